@@ -1,0 +1,1 @@
+"""Shared pure helpers: angles, geodesy, the boat model, polar, QoS, heartbeat, message conversions."""

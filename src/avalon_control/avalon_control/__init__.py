@@ -1,0 +1,1 @@
+"""Sailor: sail trim and cascaded yaw-rate rudder controller with model inversion."""

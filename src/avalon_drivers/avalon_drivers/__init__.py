@@ -1,0 +1,1 @@
+"""Drivers: NMEA GPS/wind, IMU, AIS, Pololu Maestro servos over pyserial URLs."""

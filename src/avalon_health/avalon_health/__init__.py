@@ -1,0 +1,1 @@
+"""Health monitor: sensor faults, dead nodes, yaw-rate residual, blocked rudder, diagnostics."""

@@ -1,0 +1,1 @@
+"""Navigation: skipper, polar-optimal navigator, velocity-obstacle avoidance."""

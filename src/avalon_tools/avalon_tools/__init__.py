@@ -1,0 +1,1 @@
+"""Launcher and the avalon CLI: launch, run, topic, bag, plot, dashboard, bench."""
