@@ -1,0 +1,104 @@
+"""WGS84 geodetic <-> local NED tangent plane.
+
+The local frame is the tangent plane at an origin on the ellipsoid: x north, y east, in
+metres, the thesis's NED frame with down dropped. ``to_ned`` projects a point on the
+ellipsoid (height 0) orthogonally onto that plane; ``to_geodetic`` inverts it exactly by
+finding the ellipsoid point that projects to (x, y), so a round trip is exact to well below
+a millimetre at ocean-crossing-leg distances. Distances in the plane match geodesic
+distances from the origin to within ~0.01 % at 100 km (the plane's chord shortening).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+# WGS84 ellipsoid
+WGS84_A = 6378137.0
+WGS84_F = 1.0 / 298.257223563
+WGS84_E2 = WGS84_F * (2.0 - WGS84_F)
+
+
+class GeodesyError(ValueError):
+    """Raised for latitudes/longitudes outside their valid range."""
+
+
+def _check_latlon(lat_deg: float, lon_deg: float) -> None:
+    if not (math.isfinite(lat_deg) and -90.0 <= lat_deg <= 90.0):
+        raise GeodesyError(f"latitude {lat_deg!r} deg is outside [-90, 90]")
+    if not (math.isfinite(lon_deg) and -180.0 <= lon_deg <= 360.0):
+        raise GeodesyError(f"longitude {lon_deg!r} deg is outside [-180, 360]")
+
+
+def geodetic_to_ecef(lat_deg: float, lon_deg: float, h_m: float = 0.0) -> tuple[float, float, float]:
+    """WGS84 latitude/longitude (deg) and ellipsoidal height (m) to ECEF metres."""
+    lat, lon = math.radians(lat_deg), math.radians(lon_deg)
+    sl, cl = math.sin(lat), math.cos(lat)
+    n = WGS84_A / math.sqrt(1.0 - WGS84_E2 * sl * sl)
+    return ((n + h_m) * cl * math.cos(lon), (n + h_m) * cl * math.sin(lon),
+            (n * (1.0 - WGS84_E2) + h_m) * sl)
+
+
+def ecef_to_geodetic(x: float, y: float, z: float) -> tuple[float, float, float]:
+    """ECEF metres to WGS84 latitude/longitude (deg) and height (m) (Bowring + refinement)."""
+    lon = math.atan2(y, x)
+    p = math.hypot(x, y)
+    lat = math.atan2(z, p * (1.0 - WGS84_E2))
+    h = 0.0
+    for _ in range(6):
+        sl = math.sin(lat)
+        n = WGS84_A / math.sqrt(1.0 - WGS84_E2 * sl * sl)
+        h = p / math.cos(lat) - n if abs(lat) < math.radians(89.0) else z / sl - n * (1.0 - WGS84_E2)
+        lat = math.atan2(z, p * (1.0 - WGS84_E2 * n / (n + h)))
+    return math.degrees(lat), math.degrees(lon), h
+
+
+@dataclass(frozen=True)
+class LocalFrame:
+    """Local NED tangent plane at ``(origin_lat, origin_lon)`` in degrees.
+
+    ``to_ned(lat, lon) -> (x_north_m, y_east_m)``; ``to_geodetic(x, y) -> (lat, lon)``.
+    """
+
+    origin_lat: float
+    origin_lon: float
+
+    def __post_init__(self) -> None:
+        _check_latlon(self.origin_lat, self.origin_lon)
+        lat, lon = math.radians(self.origin_lat), math.radians(self.origin_lon)
+        sl, cl, so, co = math.sin(lat), math.cos(lat), math.sin(lon), math.cos(lon)
+        # rows: north, east, down unit vectors in ECEF
+        object.__setattr__(self, "_r", ((-sl * co, -sl * so, cl), (-so, co, 0.0),
+                                        (-cl * co, -cl * so, -sl)))
+        object.__setattr__(self, "_o", geodetic_to_ecef(self.origin_lat, self.origin_lon))
+
+    def to_ned(self, lat_deg: float, lon_deg: float, h_m: float = 0.0) -> tuple[float, float]:
+        """Geodetic degrees to local (north, east) metres."""
+        _check_latlon(lat_deg, lon_deg)
+        p = geodetic_to_ecef(lat_deg, lon_deg, h_m)
+        d = (p[0] - self._o[0], p[1] - self._o[1], p[2] - self._o[2])
+        rn, re, _ = self._r  # type: ignore[attr-defined]
+        return (rn[0] * d[0] + rn[1] * d[1] + rn[2] * d[2],
+                re[0] * d[0] + re[1] * d[1] + re[2] * d[2])
+
+    def to_geodetic(self, x_north_m: float, y_east_m: float) -> tuple[float, float]:
+        """Local (north, east) metres to geodetic degrees on the ellipsoid (height 0)."""
+        rn, re, rd = self._r  # type: ignore[attr-defined]
+        # Start from the sphere's drop below the tangent plane, then correct the down
+        # offset by the residual ellipsoidal height until the point lies on the ellipsoid.
+        down = (x_north_m ** 2 + y_east_m ** 2) / (2.0 * WGS84_A)
+        lat = lon = 0.0
+        for _ in range(8):
+            ex = self._o[0] + rn[0] * x_north_m + re[0] * y_east_m + rd[0] * down  # type: ignore[attr-defined]
+            ey = self._o[1] + rn[1] * x_north_m + re[1] * y_east_m + rd[1] * down  # type: ignore[attr-defined]
+            ez = self._o[2] + rn[2] * x_north_m + re[2] * y_east_m + rd[2] * down  # type: ignore[attr-defined]
+            lat, lon, h = ecef_to_geodetic(ex, ey, ez)
+            # moving along the plane's down axis changes height by about -cos(angle) * step
+            up_lat, up_lon = math.radians(lat), math.radians(lon)
+            up = (math.cos(up_lat) * math.cos(up_lon), math.cos(up_lat) * math.sin(up_lon), math.sin(up_lat))
+            cos_angle = -(up[0] * rd[0] + up[1] * rd[1] + up[2] * rd[2])
+            down += h / cos_angle
+            if abs(h) < 1e-6:
+                break
+        if lon > 180.0:
+            lon -= 360.0
+        return lat, lon

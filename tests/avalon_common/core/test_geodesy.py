@@ -1,0 +1,51 @@
+import math
+
+import numpy as np
+import pytest
+from geographiclib.geodesic import Geodesic
+
+from avalon_common.core.geodesy import GeodesyError, LocalFrame
+
+ORIGINS = [(47.37, 8.54), (60.1, 24.9), (-33.9, 151.2), (0.0, -30.0), (78.2, 15.6)]
+
+
+@pytest.mark.parametrize("lat0, lon0", ORIGINS)
+def test_distance_matches_karney_geodesic_to_100km(lat0, lon0):
+    frame = LocalFrame(lat0, lon0)
+    rng = np.random.default_rng(1)
+    for dist in (10.0, 1e3, 1e4, 5e4, 1e5):
+        for az in rng.uniform(0, 360, 6):
+            p = Geodesic.WGS84.Direct(lat0, lon0, az, dist)
+            x, y = frame.to_ned(p["lat2"], p["lon2"])
+            assert math.hypot(x, y) == pytest.approx(dist, rel=1e-3)
+            # bearing in the plane agrees with the geodesic azimuth at the origin
+            bearing = math.degrees(math.atan2(y, x)) % 360
+            assert abs((bearing - az + 180) % 360 - 180) < 0.1
+
+
+@pytest.mark.parametrize("lat0, lon0", ORIGINS)
+def test_round_trip_below_a_millimetre_within_10km(lat0, lon0):
+    frame = LocalFrame(lat0, lon0)
+    rng = np.random.default_rng(2)
+    for x, y in rng.uniform(-1e4, 1e4, size=(50, 2)):
+        lat, lon = frame.to_geodetic(x, y)
+        x2, y2 = frame.to_ned(lat, lon)
+        assert math.hypot(x2 - x, y2 - y) < 1e-3
+        # and the point really is where the plane says: geodesic distance from origin
+        g = Geodesic.WGS84.Inverse(lat0, lon0, lat, lon)
+        assert g["s12"] == pytest.approx(math.hypot(x, y), rel=1e-4, abs=1e-3)
+
+
+def test_north_is_x_and_east_is_y():
+    frame = LocalFrame(10.0, 20.0)
+    x, y = frame.to_ned(10.01, 20.0)
+    assert x > 1000 and abs(y) < 1e-6
+    x, y = frame.to_ned(10.0, 20.01)
+    assert y > 1000 and abs(x) < 5.0
+
+
+def test_bad_coordinates_raise_named_errors():
+    with pytest.raises(GeodesyError, match="latitude"):
+        LocalFrame(91.0, 0.0)
+    with pytest.raises(GeodesyError, match="longitude"):
+        LocalFrame(0.0, 0.0).to_ned(0.0, float("nan"))
