@@ -1,0 +1,319 @@
+"""Boat polar from the model: steady speed against true wind angle and speed.
+
+For every true wind speed and every heading angle to the true wind, :func:`steady_state`
+solves the model's steady straight-line equilibrium (yaw rate 0, surge, sway and yaw forces
+balanced, both rudders at the angle that balances the yaw moment, heel quasi-static) with
+``scipy.optimize.root``, and the boom angle is chosen to maximise the speed (coarse scan and
+a bounded Brent refinement). The result is then expressed against the angle between the
+true wind and the COURSE THROUGH THE WATER (heading plus leeway), which is what the
+navigator plans with (the controller adds the leeway back, eq. 17), and the speed is the
+speed through the water, ``hypot(u, v)``. Leeway at low speed is what closes the no-go zone.
+
+Polars are cached on disk as ``polar-<params.digest()>-<grid>.npz`` in ``cache_dir``
+(default ``$AVALON_CACHE_DIR`` or ``~/.cache/avalon``).
+"""
+from __future__ import annotations
+
+import bisect
+import hashlib
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import minimize_scalar, root
+
+from avalon_common.core.angles import wrap_pi
+from avalon_common.core.model import BoatParams, Environment, _eval
+
+DEFAULT_TWS_GRID = (1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 12.0, 14.0, 17.0, 20.0)
+DEFAULT_TWA_GRID_DEG_STEP = 5.0
+_HEADING_ANGLES_DEG = tuple(range(10, 181, 5))
+_SAIL_SCAN_DEG = tuple(range(-180, 1, 15))
+
+
+class PolarError(ValueError):
+    """Bad polar input or an unreadable cache file."""
+
+
+@dataclass(frozen=True)
+class SteadyState:
+    """A steady straight-line sailing state, wind from starboard.
+
+    u, v: m/s through the water (body frame); rudder: rad, both rudders; heel: rad;
+    sail: rad boom angle; twa_heading: rad, true wind angle off the bow;
+    twa_course: rad, true wind angle off the course through the water.
+    """
+
+    u: float
+    v: float
+    rudder: float
+    heel: float
+    sail: float
+    twa_heading: float
+    twa_course: float
+
+    @property
+    def speed(self) -> float:
+        """Speed through the water, m/s."""
+        return math.hypot(self.u, self.v)
+
+
+def steady_state(params: BoatParams, tws: float, twa_heading: float, sail: float,
+                 guess: tuple[float, float, float, float] | None = None) -> SteadyState | None:
+    """Steady state at true wind speed ``tws`` (m/s) from ``twa_heading`` rad off the bow
+    (+ = from starboard) with boom angle ``sail`` (rad); None if there is no forward-moving
+    equilibrium within the rudder limits.
+
+    ``guess`` = (u, v, rudder, heel) starts the root finder (warm start).
+    """
+    k = params._k  # type: ignore[attr-defined]
+    e = Environment(tws, twa_heading)._k  # type: ignore[attr-defined]
+    scale = 1.0 / max(1.0, 0.5 * params.rho_air * params.sail_area_m2 * tws * tws)
+
+    def resid(z: np.ndarray) -> list[float]:
+        u, v, d, h = float(z[0]), float(z[1]), float(z[2]), float(z[3])
+        xh, yh, n, heel_t, _, _ = _eval(k, e, 0.0, 0.0, 0.0, u, v, 0.0, h, d, d, sail, 0.0, False)
+        return [xh * scale, yh * scale, n * scale, heel_t - h]
+
+    x0 = guess if guess is not None else (0.3 * tws * max(0.2, math.sin(abs(twa_heading))), 0.0, 0.0, 0.0)
+    sol = root(resid, np.asarray(x0, dtype=float), method="hybr", options={"xtol": 1e-9})
+    u, v, d, h = (float(a) for a in sol.x)
+    if not sol.success or u <= 1e-3 or abs(d) > params.rudder_limit_rad or abs(h) > 1.4:
+        return None
+    if max(abs(r) for r in resid(sol.x)) > 1e-6:
+        return None
+    twa_c = abs(wrap_pi(twa_heading - math.atan2(v, u)))
+    return SteadyState(u, v, d, h, sail, twa_heading, twa_c)
+
+
+def best_steady_state(params: BoatParams, tws: float, twa_heading: float,
+                      start: SteadyState | None = None) -> SteadyState | None:
+    """The steady state of maximum speed at this heading over all boom angles (wind from
+    starboard, so the boom is in [-pi, 0]); None if nothing sails forward."""
+    cache: dict[float, SteadyState | None] = {}
+    last: list[SteadyState | None] = [start]
+
+    def solve(s: float) -> SteadyState | None:
+        key = round(s, 9)
+        if key not in cache:
+            prev = last[0]
+            guess = (prev.u, prev.v, prev.rudder, prev.heel) if prev is not None else None
+            st = steady_state(params, tws, twa_heading, s, guess)
+            if st is None and guess is not None:
+                st = steady_state(params, tws, twa_heading, s, None)
+            cache[key] = st
+            if st is not None:
+                last[0] = st
+        return cache[key]
+
+    best: SteadyState | None = None
+    for s_deg in _SAIL_SCAN_DEG:
+        st = solve(math.radians(s_deg))
+        if st is not None and (best is None or st.speed > best.speed):
+            best = st
+    if best is None:
+        return None
+    lo = max(-math.pi, best.sail - math.radians(15.0))
+    hi = min(0.0, best.sail + math.radians(15.0))
+    last[0] = best
+
+    def neg_speed(s: float) -> float:
+        st = solve(s)
+        return -st.speed if st is not None else 0.0
+
+    res = minimize_scalar(neg_speed, bounds=(lo, hi), method="bounded",
+                          options={"xatol": math.radians(0.3)})
+    st = solve(float(res.x))
+    if st is not None and st.speed > best.speed:
+        best = st
+    return best
+
+
+def _upper_envelope(x_pts: np.ndarray, y_pts: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """Max over the piecewise-linear segments (x_i, y_i)-(x_i+1, y_i+1) at each grid x; 0
+    where no segment covers x. Handles a non-monotonic x sequence."""
+    out = np.zeros_like(grid)
+    for i in range(len(x_pts) - 1):
+        xa, xb, ya, yb = x_pts[i], x_pts[i + 1], y_pts[i], y_pts[i + 1]
+        if xb < xa:
+            xa, xb, ya, yb = xb, xa, yb, ya
+        sel = (grid >= xa - 1e-12) & (grid <= xb + 1e-12)
+        if not np.any(sel):
+            continue
+        w = (grid[sel] - xa) / (xb - xa) if xb > xa else np.zeros(int(sel.sum()))
+        out[sel] = np.maximum(out[sel], ya + w * (yb - ya))
+    return out
+
+
+@dataclass(frozen=True)
+class Polar:
+    """Steady boat speed through the water against true wind angle and speed.
+
+    twa_grid: rad in [0, pi], angle between the true wind (from) and the course through the
+    water. tws_grid: m/s, ascending. speeds: m/s, shape (len(tws_grid), len(twa_grid)).
+    sails: optimal boom angle (rad) for wind from starboard (negate for port), NaN where the
+    boat does not sail; leeways: heading minus course (rad, wind from starboard) likewise.
+    """
+
+    twa_grid: np.ndarray
+    tws_grid: np.ndarray
+    speeds: np.ndarray
+    sails: np.ndarray
+    leeways: np.ndarray
+    digest: str = ""
+
+    def __post_init__(self) -> None:
+        if self.speeds.shape != (len(self.tws_grid), len(self.twa_grid)):
+            raise PolarError(f"polar speeds shape {self.speeds.shape} does not match the grids")
+        # Plain lists for the scalar fast path (bisect on floats beats numpy on scalars).
+        object.__setattr__(self, "_twa", [float(a) for a in self.twa_grid])
+        object.__setattr__(self, "_tws", [0.0] + [float(a) for a in self.tws_grid])
+        rows = [[0.0] * len(self.twa_grid)] + [[float(v) for v in row] for row in self.speeds]
+        object.__setattr__(self, "_rows", rows)
+
+    def speed(self, twa: float, tws: float) -> float:
+        """Steady speed (m/s) at true wind angle ``twa`` rad (either side, folded to
+        [0, pi]) and true wind speed ``tws`` m/s (bilinear; 0 at tws 0, held at the
+        grid's top speed beyond it)."""
+        a = abs(wrap_pi(float(twa)))
+        w = float(tws)
+        if not (math.isfinite(a) and math.isfinite(w)):
+            return math.nan
+        if w <= 0.0:
+            return 0.0
+        ga, gw, rows = self._twa, self._tws, self._rows  # type: ignore[attr-defined]
+        ia = min(max(bisect.bisect_right(ga, a) - 1, 0), len(ga) - 2)
+        fa = (a - ga[ia]) / (ga[ia + 1] - ga[ia])
+        fa = 0.0 if fa < 0.0 else (1.0 if fa > 1.0 else fa)
+        if w >= gw[-1]:
+            iw, fw = len(gw) - 2, 1.0
+        else:
+            iw = bisect.bisect_right(gw, w) - 1
+            fw = (w - gw[iw]) / (gw[iw + 1] - gw[iw])
+        r0, r1 = rows[iw], rows[iw + 1]
+        s0 = r0[ia] + fa * (r0[ia + 1] - r0[ia])
+        s1 = r1[ia] + fa * (r1[ia + 1] - r1[ia])
+        return s0 + fw * (s1 - s0)
+
+    def speeds_at(self, tws: float, twa: np.ndarray) -> np.ndarray:
+        """Vectorised :meth:`speed` over an array of true wind angles (rad)."""
+        return np.array([self.speed(float(a), tws) for a in np.ravel(twa)]).reshape(np.shape(twa))
+
+    def _best_vmg(self, tws: float, lo: float, hi: float, sign: float) -> tuple[float, float]:
+        angles = np.linspace(lo, hi, int(round(math.degrees(hi - lo) * 4)) + 1)
+        vmg = sign * self.speeds_at(tws, angles) * np.cos(angles)
+        i = int(np.argmax(vmg))
+        return float(angles[i]), float(vmg[i])
+
+    def best_upwind(self, tws: float) -> tuple[float, float]:
+        """(twa rad, vmg m/s > 0) of the best velocity made good towards the wind."""
+        return self._best_vmg(tws, 0.0, math.pi / 2, 1.0)
+
+    def best_downwind(self, tws: float) -> tuple[float, float]:
+        """(twa rad, vmg m/s > 0) of the best velocity made good away from the wind."""
+        return self._best_vmg(tws, math.pi / 2, math.pi, -1.0)
+
+    def no_go_angle(self, tws: float) -> float:
+        """Half-angle (rad) of the no-go zone: the best upwind VMG angle. Sailing closer to
+        the wind than this makes less progress to windward than beating at it."""
+        return self.best_upwind(tws)[0]
+
+    def max_speed(self, tws: float) -> tuple[float, float]:
+        """(twa rad, speed m/s) of the fastest point of sail at ``tws``."""
+        angles = np.linspace(0.0, math.pi, 721)
+        sp = self.speeds_at(tws, angles)
+        i = int(np.argmax(sp))
+        return float(angles[i]), float(sp[i])
+
+
+def compute_polar(params: BoatParams, twa_grid: np.ndarray | None = None,
+                  tws_grid: np.ndarray | tuple[float, ...] | None = None) -> Polar:
+    """Polar of ``params`` on ``twa_grid`` (rad in [0, pi], default every 5 deg) and
+    ``tws_grid`` (m/s, default DEFAULT_TWS_GRID). Takes a few seconds on the defaults."""
+    twa_g, tws_g = _grids(twa_grid, tws_grid)
+    speeds = np.zeros((len(tws_g), len(twa_g)))
+    sails = np.full_like(speeds, np.nan)
+    leeways = np.full_like(speeds, np.nan)
+    for i, tws in enumerate(tws_g):
+        pts: list[SteadyState] = []
+        prev: SteadyState | None = None
+        for hdeg in _HEADING_ANGLES_DEG:
+            st = best_steady_state(params, float(tws), math.radians(hdeg), prev)
+            if st is not None:
+                pts.append(st)
+                prev = st
+        if len(pts) < 2:
+            continue
+        xc = np.array([p.twa_course for p in pts])
+        sp = np.array([p.speed for p in pts])
+        # Mirror the sweep about dead downwind so the curve continues through twa = pi.
+        speeds[i] = _upper_envelope(np.concatenate([xc, 2.0 * math.pi - xc[::-1]]),
+                                    np.concatenate([sp, sp[::-1]]), twa_g)
+        # Sail and leeway of the nearest solved point in course angle, where it sails.
+        for j, a in enumerate(twa_g):
+            if speeds[i, j] > 0.0:
+                nearest = pts[int(np.argmin(np.abs(xc - a)))]
+                sails[i, j] = nearest.sail
+                leeways[i, j] = nearest.twa_course - nearest.twa_heading
+    return Polar(twa_g, tws_g, speeds, sails, leeways, params.digest())
+
+
+def _grids(twa_grid: np.ndarray | None,
+           tws_grid: np.ndarray | tuple[float, ...] | None) -> tuple[np.ndarray, np.ndarray]:
+    if twa_grid is None:
+        twa_g = np.radians(np.arange(0.0, 180.0 + 1e-9, DEFAULT_TWA_GRID_DEG_STEP))
+    else:
+        twa_g = np.asarray(twa_grid, dtype=float)
+    tws_g = np.asarray(DEFAULT_TWS_GRID if tws_grid is None else tws_grid, dtype=float)
+    if twa_g.ndim != 1 or len(twa_g) < 2 or np.any(np.diff(twa_g) <= 0) \
+            or twa_g[0] < 0.0 or twa_g[-1] > math.pi + 1e-12:
+        raise PolarError("twa_grid must be ascending angles in [0, pi] (rad), at least 2")
+    if tws_g.ndim != 1 or len(tws_g) < 1 or np.any(np.diff(tws_g) <= 0) or tws_g[0] <= 0.0:
+        raise PolarError("tws_grid must be ascending positive wind speeds (m/s)")
+    return twa_g, tws_g
+
+
+def default_cache_dir() -> Path:
+    """``$AVALON_CACHE_DIR`` or ``~/.cache/avalon``."""
+    env = os.environ.get("AVALON_CACHE_DIR")
+    return Path(env) if env else Path.home() / ".cache" / "avalon"
+
+
+def polar_cache_path(params: BoatParams, cache_dir: str | Path | None = None,
+                     twa_grid: np.ndarray | None = None,
+                     tws_grid: np.ndarray | tuple[float, ...] | None = None) -> Path:
+    """Cache file of this parameter set and grid."""
+    twa_g, tws_g = _grids(twa_grid, tws_grid)
+    grid_key = hashlib.sha256(np.concatenate([twa_g, [-1.0], tws_g]).tobytes()).hexdigest()[:8]
+    base = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    return base / f"polar-{params.digest()}-{grid_key}.npz"
+
+
+def load_polar(params: BoatParams, cache_dir: str | Path | None = None,
+               twa_grid: np.ndarray | None = None,
+               tws_grid: np.ndarray | tuple[float, ...] | None = None) -> Polar:
+    """The polar of ``params`` from the disk cache, computing and storing it on a miss."""
+    path = polar_cache_path(params, cache_dir, twa_grid, tws_grid)
+    if path.exists():
+        try:
+            with np.load(path) as z:
+                return Polar(z["twa_grid"], z["tws_grid"], z["speeds"], z["sails"],
+                             z["leeways"], str(z["digest"]))
+        except (OSError, KeyError, ValueError) as exc:
+            raise PolarError(f"polar cache file {path} is unreadable ({exc}); delete it") from None
+    polar = compute_polar(params, twa_grid, tws_grid)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    # Write to a temp file and rename, so a concurrent reader never sees half a file.
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp.npz")
+    os.close(fd)
+    try:
+        np.savez(tmp, twa_grid=polar.twa_grid, tws_grid=polar.tws_grid, speeds=polar.speeds,
+                 sails=polar.sails, leeways=polar.leeways, digest=np.array(polar.digest))
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return polar
