@@ -1,0 +1,240 @@
+"""Environment: true wind with gusts and scripted shifts, current and regular waves.
+
+Wind gusts are two independent Ornstein-Uhlenbeck processes, one on the speed offset (m/s)
+and one on the direction offset (rad), each with a stationary standard deviation and a
+correlation time. They are advanced by the exact OU transition on a fixed time grid
+(``grid_dt_s``, default 0.1 s) and linearly interpolated in between, so the wind a seed
+produces does not depend on the physics step or on how often it is queried.
+
+Scripted shifts add a speed and/or direction change from a given time, either as a step
+(``ramp_s`` = 0) or as a linear ramp over ``ramp_s``. Shifts accumulate.
+
+Current (speed, compass direction it flows TOWARDS) and waves (height, period, compass
+direction they travel TOWARDS) are constant. The model's ``Environment`` carries them to
+the force computation; :meth:`EnvironmentModel.wave_slope` gives the local sea-surface
+slope the IMU model uses for wave-induced roll and pitch.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from avalon_common.core.angles import wrap_2pi
+
+from ._rng import NormalBuffer
+from .errors import EnvironmentConfigError
+
+G = 9.81  # m/s^2, as the model uses for the wave dispersion relation
+
+
+
+@dataclass(frozen=True)
+class GustConfig:
+    """Ornstein-Uhlenbeck gusts. ``speed_std`` m/s and ``dir_std`` rad are the stationary
+    standard deviations; ``speed_tau_s`` / ``dir_tau_s`` the correlation times (s).
+    A std of 0 disables that process."""
+
+    speed_std: float = 0.0
+    speed_tau_s: float = 10.0
+    dir_std: float = 0.0
+    dir_tau_s: float = 30.0
+
+
+@dataclass(frozen=True)
+class WindShift:
+    """A scripted change from time ``t_s``: ``speed_delta`` m/s and ``dir_delta`` rad
+    (+ = veer, clockwise), as a step (``ramp_s`` = 0) or a linear ramp over ``ramp_s``."""
+
+    t_s: float
+    speed_delta: float = 0.0
+    dir_delta: float = 0.0
+    ramp_s: float = 0.0
+
+
+@dataclass(frozen=True)
+class WindConfig:
+    """Mean true wind: ``speed`` m/s, ``dir`` compass rad the wind comes FROM."""
+
+    speed: float = 0.0
+    dir: float = 0.0
+    gusts: GustConfig = field(default_factory=GustConfig)
+    shifts: tuple[WindShift, ...] = ()
+
+
+@dataclass(frozen=True)
+class CurrentConfig:
+    """Homogeneous current: ``speed`` m/s, ``dir`` compass rad it flows TOWARDS."""
+
+    speed: float = 0.0
+    dir: float = 0.0
+
+
+@dataclass(frozen=True)
+class WaveConfig:
+    """Regular waves: ``height`` m (crest to trough), ``period`` s (0 = no waves), ``dir``
+    compass rad they travel TOWARDS."""
+
+    height: float = 0.0
+    period: float = 0.0
+    dir: float = 0.0
+
+
+@dataclass(frozen=True)
+class EnvironmentConfig:
+    """Everything the environment needs; ``grid_dt_s`` is the gust process time step."""
+
+    wind: WindConfig = field(default_factory=WindConfig)
+    current: CurrentConfig = field(default_factory=CurrentConfig)
+    waves: WaveConfig = field(default_factory=WaveConfig)
+    grid_dt_s: float = 0.1
+
+
+@dataclass(frozen=True)
+class EnvironmentSnapshot:
+    """The environment at time ``t`` (s). Field names match the model's ``Environment``;
+    ``gust_speed`` (m/s) and ``gust_dir`` (rad) are the stochastic parts already included
+    in ``true_wind_speed`` / ``true_wind_dir``."""
+
+    t: float
+    true_wind_speed: float
+    true_wind_dir: float
+    current_speed: float
+    current_dir: float
+    wave_height: float
+    wave_period: float
+    wave_dir: float
+    gust_speed: float
+    gust_dir: float
+
+    def to_model(self) -> Any:
+        """The same values as an ``avalon_common.core.model.Environment``."""
+        from avalon_common.core.model import Environment
+
+        return Environment(true_wind_speed=self.true_wind_speed, true_wind_dir=self.true_wind_dir,
+                           current_speed=self.current_speed, current_dir=self.current_dir,
+                           wave_height=self.wave_height, wave_period=self.wave_period,
+                           wave_dir=self.wave_dir)
+
+
+def _check(cfg: EnvironmentConfig) -> None:
+    g = cfg.wind.gusts
+    checks = [
+        (cfg.wind.speed >= 0.0, "wind speed must be >= 0"),
+        (g.speed_std >= 0.0 and g.dir_std >= 0.0, "gust std must be >= 0"),
+        (g.speed_tau_s > 0.0 and g.dir_tau_s > 0.0, "gust correlation time must be > 0"),
+        (cfg.current.speed >= 0.0, "current speed must be >= 0"),
+        (cfg.waves.height >= 0.0 and cfg.waves.period >= 0.0, "wave height/period must be >= 0"),
+        (cfg.grid_dt_s > 0.0, "grid_dt_s must be > 0"),
+    ]
+    for ok, msg in checks:
+        if not ok:
+            raise EnvironmentConfigError(msg)
+    for s in cfg.wind.shifts:
+        if s.ramp_s < 0.0:
+            raise EnvironmentConfigError(f"wind shift at t={s.t_s} s: ramp_s must be >= 0")
+
+
+class _OU:
+    """Exact discretisation of dx = -x/tau dt + sigma*sqrt(2/tau) dW on a fixed grid."""
+
+    __slots__ = ("a", "b", "x")
+
+    def __init__(self, std: float, tau: float, dt: float, x0: float) -> None:
+        self.a = math.exp(-dt / tau)
+        self.b = std * math.sqrt(1.0 - self.a * self.a)
+        self.x = x0
+
+    def advance(self, z: float) -> float:
+        self.x = self.a * self.x + self.b * z
+        return self.x
+
+
+class EnvironmentModel:
+    """Time-varying environment driven by a seeded generator.
+
+    Query with non-decreasing times (the simulation does); a time earlier than the current
+    gust grid interval raises :class:`EnvironmentConfigError`. The gust processes start from a
+    draw of their stationary distribution, so statistics hold from t = 0.
+    """
+
+    def __init__(self, cfg: EnvironmentConfig, rng: np.random.Generator) -> None:
+        _check(cfg)
+        self.cfg = cfg
+        g = cfg.wind.gusts
+        self._dt = cfg.grid_dt_s
+        # separate buffers so speed and direction draws never interleave differently
+        self._zs = NormalBuffer(np.random.Generator(np.random.PCG64(rng.integers(2**63))))
+        self._zd = NormalBuffer(np.random.Generator(np.random.PCG64(rng.integers(2**63))))
+        self._ou_s = _OU(g.speed_std, g.speed_tau_s, self._dt, g.speed_std * self._zs.next())
+        self._ou_d = _OU(g.dir_std, g.dir_tau_s, self._dt, g.dir_std * self._zd.next())
+        self._k = 0  # grid index of the left end of the current interval
+        self._s0, self._d0 = self._ou_s.x, self._ou_d.x
+        self._s1, self._d1 = self._ou_s.advance(self._zs.next()), self._ou_d.advance(self._zd.next())
+        self._shifts = tuple(sorted(cfg.wind.shifts, key=lambda s: s.t_s))
+        w = cfg.waves
+        self._wave_k = (4.0 * math.pi ** 2 / (G * w.period ** 2)) if w.period > 0.0 else 0.0
+        self._wave_w = (2.0 * math.pi / w.period) if w.period > 0.0 else 0.0
+
+    def gusts(self, t: float) -> tuple[float, float]:
+        """(speed offset m/s, direction offset rad) of the gust processes at ``t`` s."""
+        if t < self._k * self._dt - 1e-9:
+            raise EnvironmentConfigError(f"environment queried at t={t} s, before its state at "
+                                    f"{self._k * self._dt} s")
+        while t > (self._k + 1) * self._dt:
+            self._k += 1
+            self._s0, self._d0 = self._s1, self._d1
+            self._s1 = self._ou_s.advance(self._zs.next())
+            self._d1 = self._ou_d.advance(self._zd.next())
+        f = t / self._dt - self._k
+        f = 0.0 if f < 0.0 else f
+        return self._s0 + f * (self._s1 - self._s0), self._d0 + f * (self._d1 - self._d0)
+
+    def shift(self, t: float) -> tuple[float, float]:
+        """Summed scripted (speed m/s, direction rad) change in effect at ``t`` s."""
+        ds = dd = 0.0
+        for s in self._shifts:
+            if t < s.t_s:
+                break
+            frac = 1.0 if s.ramp_s <= 0.0 else min(1.0, (t - s.t_s) / s.ramp_s)
+            ds += frac * s.speed_delta
+            dd += frac * s.dir_delta
+        return ds, dd
+
+    def at(self, t: float) -> EnvironmentSnapshot:
+        """The environment at time ``t`` s (see :class:`EnvironmentSnapshot`)."""
+        gs, gd = self.gusts(t)
+        ss, sd = self.shift(t)
+        w, c, wv = self.cfg.wind, self.cfg.current, self.cfg.waves
+        speed = w.speed + ss + gs
+        return EnvironmentSnapshot(
+            t=t, true_wind_speed=speed if speed > 0.0 else 0.0,
+            true_wind_dir=wrap_2pi(w.dir + sd + gd),
+            current_speed=c.speed, current_dir=c.dir,
+            wave_height=wv.height, wave_period=wv.period, wave_dir=wv.dir,
+            gust_speed=gs, gust_dir=gd)
+
+    def current_ned(self) -> tuple[float, float]:
+        """Current velocity over ground, (north, east) m/s."""
+        c = self.cfg.current
+        return c.speed * math.cos(c.dir), c.speed * math.sin(c.dir)
+
+    def wave_elevation(self, x: float, y: float, t: float) -> float:
+        """Sea surface height above mean level (m, up) at NED (x, y) m, time t s (eq. 11)."""
+        wv = self.cfg.waves
+        if self._wave_k == 0.0 or wv.height == 0.0:
+            return 0.0
+        x0 = x * math.cos(wv.dir) + y * math.sin(wv.dir)
+        return 0.5 * wv.height * math.cos(self._wave_k * x0 - self._wave_w * t)
+
+    def wave_slope(self, x: float, y: float, t: float) -> tuple[float, float]:
+        """Gradient of the sea surface height (dimensionless, rise per metre) towards
+        (north, east) at NED (x, y), time t (eq. 12 resolved along the wave direction)."""
+        wv = self.cfg.waves
+        if self._wave_k == 0.0 or wv.height == 0.0:
+            return 0.0, 0.0
+        x0 = x * math.cos(wv.dir) + y * math.sin(wv.dir)
+        s = -0.5 * self._wave_k * wv.height * math.sin(self._wave_k * x0 - self._wave_w * t)
+        return s * math.cos(wv.dir), s * math.sin(wv.dir)
