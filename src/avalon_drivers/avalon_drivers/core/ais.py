@@ -1,0 +1,328 @@
+"""AIS decoding (!AIVDM contacts, !AIVDO own ship) on top of pyais.
+
+`AisParser.parse(sentence, t_s)` takes one framed, checksum-checked sentence and the
+receive time ``t_s`` (seconds, any monotonic clock supplied by the caller: the node's
+clock, simulated time in tests; never the wall clock). Multipart messages are reassembled
+per (talker, VDM/VDO, sequence id, channel, fragment count); fragment 1 (re)starts a group,
+later fragments must arrive in order, and a group not completed within ``timeout_s`` of
+its first fragment is discarded (``fragments_expired``).
+
+Message types 1/2/3 (class A position), 5 (class A static), 18 (class B position),
+19 (class B extended) and 24 (class B static, parts A and B) become `AisReport`; any other
+type is counted per type in ``AisCounters.other_types`` and otherwise ignored.
+
+"Not available" codes become NaN: latitude 91, longitude 181, speed 102.3 kn, course 360,
+heading 511, rate of turn -128 (and +-127, "turning, no rate indicator": magnitude
+unknown); dimensions bow+stern = 0 or port+starboard = 0. Fields a message type does not
+carry are NaN / ``""`` / ITU "not available" integers (nav_status 15, ship_type 0).
+
+Sentences from VDO (own ship) carry ``own_ship=True``; `split_own_ship` separates them so
+the node never publishes the own ship as a contact.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from pyais.constants import TurnRate
+from pyais.messages import AISSentence, NMEASentenceFactory
+
+from avalon_common.core.angles import wrap_2pi
+
+from .framing import Counters, LineFramer
+
+KNOT_MPS = 1852.0 / 3600.0
+_NAN = math.nan
+_DEG = math.pi / 180.0
+#: Message types decoded into reports; their AIS class.
+REPORT_TYPES: dict[int, str] = {1: "A", 2: "A", 3: "A", 5: "A", 18: "B", 19: "B", 24: "B"}
+#: ITU "not defined" navigation status, used when a message carries none.
+NAV_STATUS_UNDEFINED = 15
+
+
+@dataclass
+class AisCounters(Counters):
+    """`Counters` plus AIS specifics.
+
+    ``fragments_expired``: incomplete multipart groups dropped on timeout;
+    ``fragments_dropped``: out-of-order or orphan fragments; ``fragments``: fragments
+    buffered into a multipart group; ``own_ship``: reports from VDO; ``other_types``:
+    message type -> count for types not turned into reports. ``parsed`` counts complete
+    (reassembled) messages decoded by pyais.
+    """
+
+    fragments: int = 0
+    fragments_expired: int = 0
+    fragments_dropped: int = 0
+    own_ship: int = 0
+    other_types: dict[int, int] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, slots=True)
+class AisReport:
+    """One decoded AIS position or static report.
+
+    Units: degrees WGS84 for lat/lon, m/s, compass rad [0, 2pi) for course and heading,
+    rad/s (+ = turning to starboard) for rate of turn, metres for dimensions (from the
+    GNSS antenna to bow/stern/port/starboard). ``length_m`` = bow + stern, ``beam_m`` =
+    port + starboard. ``part`` is the type 24 part number (0 = A name, 1 = B), else -1.
+    """
+
+    mmsi: int
+    msg_type: int
+    ais_class: str
+    own_ship: bool
+    channel: str
+    lat_deg: float = _NAN
+    lon_deg: float = _NAN
+    sog_mps: float = _NAN
+    cog_rad: float = _NAN
+    heading_rad: float = _NAN
+    rot_rad_s: float = _NAN
+    nav_status: int = NAV_STATUS_UNDEFINED
+    name: str = ""
+    callsign: str = ""
+    ship_type: int = 0
+    dim_to_bow_m: float = _NAN
+    dim_to_stern_m: float = _NAN
+    dim_to_port_m: float = _NAN
+    dim_to_starboard_m: float = _NAN
+    length_m: float = _NAN
+    beam_m: float = _NAN
+    part: int = -1
+    t_s: float = _NAN
+
+    @property
+    def has_position(self) -> bool:
+        """True when latitude and longitude are both available."""
+        return not (math.isnan(self.lat_deg) or math.isnan(self.lon_deg))
+
+
+def split_own_ship(reports: list[AisReport]) -> tuple[list[AisReport], list[AisReport]]:
+    """(contacts, own_ship) from a list of reports."""
+    contacts = [r for r in reports if not r.own_ship]
+    own = [r for r in reports if r.own_ship]
+    return contacts, own
+
+
+# --- field conversions (pyais values -> SI / NaN) -------------------------------------
+
+def ais_lat(value: Any) -> float:
+    """Latitude deg; NaN for 91 (not available), out of range or missing."""
+    if not isinstance(value, (int, float)) or not -90.0 <= value <= 90.0:
+        return _NAN
+    return float(value)
+
+
+def ais_lon(value: Any) -> float:
+    """Longitude deg; NaN for 181 (not available), out of range or missing."""
+    if not isinstance(value, (int, float)) or not -180.0 <= value <= 180.0:
+        return _NAN
+    return float(value)
+
+
+def ais_sog(value: Any) -> float:
+    """Speed over ground m/s from knots; NaN for 102.3 (not available) or missing."""
+    if not isinstance(value, (int, float)) or not 0.0 <= value < 102.25:
+        return _NAN
+    return float(value) * KNOT_MPS
+
+
+def ais_cog(value: Any) -> float:
+    """Course over ground, compass rad, from degrees; NaN for 360 (not available)."""
+    if not isinstance(value, (int, float)) or not 0.0 <= value < 360.0:
+        return _NAN
+    return wrap_2pi(float(value) * _DEG)
+
+
+def ais_heading(value: Any) -> float:
+    """True heading, compass rad, from integer degrees; NaN for 511 (not available)."""
+    if not isinstance(value, (int, float)) or not 0 <= value <= 359:
+        return _NAN
+    return wrap_2pi(float(value) * _DEG)
+
+
+def ais_rot(value: Any) -> float:
+    """Rate of turn rad/s (+ starboard) from pyais deg/min; NaN if not available or no TI."""
+    if isinstance(value, TurnRate) or not isinstance(value, (int, float)):
+        return _NAN
+    if not math.isfinite(value) or abs(value) > 720.0:
+        return _NAN
+    return float(value) * _DEG / 60.0
+
+
+def ais_text(value: Any) -> str:
+    """AIS 6-bit text without the '@' padding and blanks."""
+    if not isinstance(value, str):
+        return ""
+    return value.replace("@", " ").strip()
+
+
+def _int(value: Any, default: int) -> int:
+    try:
+        return int(value) if value is not None else default
+    except (TypeError, ValueError):
+        return default
+
+
+def _dims(msg: Any) -> dict[str, float]:
+    """Dimension fields of types 5/19/24B; a zero pair means not available."""
+    bow, stern = getattr(msg, "to_bow", None), getattr(msg, "to_stern", None)
+    port, stbd = getattr(msg, "to_port", None), getattr(msg, "to_starboard", None)
+    out: dict[str, float] = {}
+    if isinstance(bow, int) and isinstance(stern, int) and bow + stern > 0:
+        out.update(dim_to_bow_m=float(bow), dim_to_stern_m=float(stern),
+                   length_m=float(bow + stern))
+    if isinstance(port, int) and isinstance(stbd, int) and port + stbd > 0:
+        out.update(dim_to_port_m=float(port), dim_to_starboard_m=float(stbd),
+                   beam_m=float(port + stbd))
+    return out
+
+
+def report_from_message(msg: Any, own_ship: bool, channel: str, t_s: float = _NAN) -> AisReport | None:
+    """Build an `AisReport` from a decoded pyais message; None for unsupported types.
+
+    Raises ValueError for a message truncated before its MMSI. Fields a truncated payload
+    lacks (pyais gives None) become NaN / defaults.
+    """
+    msg_type = _int(getattr(msg, "msg_type", None), -1)
+    ais_class = REPORT_TYPES.get(msg_type)
+    if ais_class is None:
+        return None
+    if not isinstance(getattr(msg, "mmsi", None), int):
+        raise ValueError(f"AIS type {msg_type} message too short to carry an MMSI")
+    common: dict[str, Any] = dict(mmsi=msg.mmsi, msg_type=msg_type, ais_class=ais_class,
+                                  own_ship=own_ship, channel=channel, t_s=t_s)
+    if msg_type in (1, 2, 3, 18, 19):
+        common.update(lat_deg=ais_lat(msg.lat), lon_deg=ais_lon(msg.lon),
+                      sog_mps=ais_sog(msg.speed), cog_rad=ais_cog(msg.course),
+                      heading_rad=ais_heading(msg.heading))
+    if msg_type in (1, 2, 3):
+        common.update(rot_rad_s=ais_rot(msg.turn),
+                      nav_status=_int(msg.status, NAV_STATUS_UNDEFINED))
+    if msg_type in (5, 19):
+        common.update(name=ais_text(msg.shipname), ship_type=_int(msg.ship_type, 0), **_dims(msg))
+    if msg_type == 5:
+        common.update(callsign=ais_text(msg.callsign))
+    if msg_type == 24:
+        part = _int(getattr(msg, "partno", None), -1)
+        common.update(part=part)
+        if part == 0:
+            common.update(name=ais_text(msg.shipname))
+        elif part == 1:
+            common.update(callsign=ais_text(msg.callsign), ship_type=_int(msg.ship_type, 0),
+                          **_dims(msg))
+    return AisReport(**common)
+
+
+@dataclass
+class _Group:
+    t_first: float
+    parts: list[AISSentence]
+
+
+class AisParser:
+    """Framed !AIVDM/!AIVDO sentences -> `AisReport` s, with multipart reassembly.
+
+    Args:
+        timeout_s: an incomplete multipart group older than this is dropped.
+        max_groups: cap on simultaneously pending groups (oldest dropped first).
+    """
+
+    def __init__(self, counters: AisCounters | None = None, timeout_s: float = 2.0,
+                 max_groups: int = 64) -> None:
+        if not timeout_s > 0.0:
+            raise ValueError(f"AIS multipart timeout_s must be > 0, got {timeout_s}")
+        self.counters = counters if counters is not None else AisCounters()
+        self.timeout_s = float(timeout_s)
+        self.max_groups = int(max_groups)
+        self._groups: dict[tuple[str, str, int, str, int], _Group] = {}
+
+    @property
+    def pending_groups(self) -> int:
+        """Number of incomplete multipart messages waiting for fragments."""
+        return len(self._groups)
+
+    def expire(self, t_s: float) -> None:
+        """Drop multipart groups whose first fragment is older than ``timeout_s``."""
+        if not self._groups:
+            return
+        stale = [k for k, g in self._groups.items() if t_s - g.t_first > self.timeout_s]
+        for key in stale:
+            del self._groups[key]
+            self.counters.fragments_expired += 1
+
+    def parse(self, sentence: bytes, t_s: float) -> list[AisReport]:
+        """Decode one framed sentence received at ``t_s`` s; never raises on bad content."""
+        counters = self.counters
+        self.expire(t_s)
+        kind = sentence[3:6]
+        if sentence[:1] != b"!" or kind not in (b"VDM", b"VDO"):
+            counters.unknown += 1
+            return []
+        try:
+            part = NMEASentenceFactory.produce(sentence)
+            if not isinstance(part, AISSentence):
+                counters.unknown += 1
+                return []
+            whole = self._assemble(part, t_s)
+            if whole is None:
+                return []
+            msg = whole.decode()
+            own = whole.type == "VDO"
+            report = report_from_message(msg, own, whole.channel, t_s)
+        except Exception:  # noqa: BLE001 - a driver must survive any input
+            counters.errors += 1
+            return []
+        counters.parsed += 1
+        if report is None:
+            msg_type = _int(getattr(msg, "msg_type", None), -1)
+            counters.other_types[msg_type] = counters.other_types.get(msg_type, 0) + 1
+            return []
+        counters.outputs += 1
+        if own:
+            counters.own_ship += 1
+        return [report]
+
+    def _assemble(self, part: AISSentence, t_s: float) -> AISSentence | None:
+        if part.frag_cnt == 1:
+            return part
+        seq = part.seq_id if part.seq_id is not None else -1
+        key = (part.talker_id, part.type, seq, part.channel, part.frag_cnt)
+        groups = self._groups
+        if part.frag_num == 1:
+            if key not in groups and len(groups) >= self.max_groups:
+                oldest = min(groups, key=lambda k: groups[k].t_first)
+                del groups[oldest]
+                self.counters.fragments_expired += 1
+            groups[key] = _Group(t_s, [part])
+            self.counters.fragments += 1
+            return None
+        group = groups.get(key)
+        if group is None or part.frag_num != len(group.parts) + 1:
+            self.counters.fragments_dropped += 1
+            return None
+        group.parts.append(part)
+        self.counters.fragments += 1
+        if len(group.parts) < part.frag_cnt:
+            return None
+        del groups[key]
+        return AISSentence.assemble_from_iterable(group.parts)
+
+
+class AisDecoder:
+    """Framer + `AisParser` for raw bytes, sharing one `AisCounters`."""
+
+    def __init__(self, counters: AisCounters | None = None, timeout_s: float = 2.0,
+                 **framer_kwargs: Any) -> None:
+        self.counters = counters if counters is not None else AisCounters()
+        self.framer = LineFramer(counters=self.counters, **framer_kwargs)
+        self.parser = AisParser(self.counters, timeout_s)
+
+    def feed(self, chunk: bytes, t_s: float) -> list[AisReport]:
+        """Frame ``chunk`` received at ``t_s`` and decode every completed sentence."""
+        out: list[AisReport] = []
+        for sentence in self.framer.feed(chunk):
+            out.extend(self.parser.parse(sentence, t_s))
+        return out
