@@ -1,0 +1,1 @@
+"""ROS-facing helpers of avalon_common (these import rclpy and messages; core/ does not)."""

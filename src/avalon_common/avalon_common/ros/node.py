@@ -1,0 +1,121 @@
+"""Small pieces every Avalon node uses: parameters with descriptors, heartbeat, main()."""
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Callable, Sequence
+from typing import Any, TypeVar
+
+import rclpy
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from avalon_msgs.msg import Heartbeat
+
+from .qos import COMMAND
+
+HEARTBEAT_PERIOD_S = 0.5  # 2 Hz, DESIGN.md
+
+
+def declare(node: Node, name: str, default: Any, description: str,
+            value_range: tuple[float, float] | None = None, step: float = 0.0,
+            read_only: bool = False) -> Any:
+    """Declare a parameter with a descriptor (description, and range for numbers); return its value.
+
+    ``value_range`` is (min, max) inclusive; for ints an IntegerRange is used.
+    """
+    desc = ParameterDescriptor(name=name, description=description, read_only=read_only)
+    if value_range is not None:
+        lo, hi = value_range
+        if isinstance(default, bool):
+            raise TypeError(f"parameter {name}: a bool has no range")
+        if isinstance(default, int):
+            desc.integer_range = [IntegerRange(from_value=int(lo), to_value=int(hi), step=int(step))]
+        else:
+            desc.floating_point_range = [FloatingPointRange(from_value=float(lo), to_value=float(hi),
+                                                            step=float(step))]
+    return node.declare_parameter(name, default, desc).value
+
+
+class Heartbeater:
+    """Publishes ``heartbeat`` (avalon_msgs/Heartbeat) at 2 Hz with name, sequence and pid."""
+
+    def __init__(self, node: Node, period_s: float = HEARTBEAT_PERIOD_S) -> None:
+        self._node = node
+        self._pub = node.create_publisher(Heartbeat, "heartbeat", COMMAND)
+        self._seq = 0
+        self.state = Heartbeat.STATE_OK
+        self._timer = node.create_timer(period_s, self.beat)
+
+    def beat(self) -> None:
+        """Publish one heartbeat now."""
+        msg = Heartbeat()
+        msg.header.stamp = self._node.get_clock().now().to_msg()
+        msg.node_name = self._node.get_fully_qualified_name()
+        msg.sequence = self._seq
+        msg.pid = os.getpid()
+        msg.state = self.state
+        self._pub.publish(msg)
+        self._seq += 1
+
+
+class AvalonNode(Node):
+    """A Node with a heartbeat and helpers for declared, live-updatable parameters."""
+
+    def __init__(self, name: str, **kwargs: Any) -> None:
+        super().__init__(name, **kwargs)
+        self.heartbeat = Heartbeater(self)
+        self._param_listeners: list[Callable[[dict[str, Any]], None]] = []
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+    def declare(self, name: str, default: Any, description: str,
+                value_range: tuple[float, float] | None = None, step: float = 0.0,
+                read_only: bool = False) -> Any:
+        """See :func:`declare`."""
+        return declare(self, name, default, description, value_range, step, read_only)
+
+    def on_parameters(self, listener: Callable[[dict[str, Any]], None]) -> None:
+        """Call ``listener({name: value})`` after parameters change at run time."""
+        self._param_listeners.append(listener)
+
+    def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        # Ranges are enforced by rclpy from the descriptors; here we only forward values.
+        changed = {p.name: p.value for p in params}
+        for listener in self._param_listeners:
+            try:
+                listener(changed)
+            except (ValueError, TypeError) as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
+
+
+NodeT = TypeVar("NodeT", bound=Node)
+
+
+def spin_node(factory: Callable[[], NodeT], args: Sequence[str] | None = None,
+              multithreaded: bool = False) -> int:
+    """Jazzy-safe main(): init, build the node, spin until Ctrl-C/shutdown, clean up.
+
+    A user mistake raised as ValueError during construction prints one line, no traceback.
+    """
+    rclpy.init(args=list(args) if args is not None else sys.argv)
+    node: Node | None = None
+    code = 0
+    try:
+        node = factory()
+        executor = MultiThreadedExecutor() if multithreaded else SingleThreadedExecutor()
+        executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as exc:  # bad parameter/config given by the user
+        print(f"error: {exc}", file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

@@ -1,0 +1,19 @@
+"""The three QoS profiles of DESIGN.md, so publishers and subscribers always match."""
+from __future__ import annotations
+
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
+
+#: Sensor streams: best effort, keep last 5 (a late sample is worth less than a new one).
+SENSOR = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5,
+                    reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE)
+#: Commands and status: reliable, keep last 10.
+COMMAND = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+#: Routes and mission status: reliable, transient local, depth 1 (late joiners get the last one).
+LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: /clock: reliable so a lockstep run never loses a tick.
+CLOCK = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                   reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+
+PROFILES = {"sensor": SENSOR, "command": COMMAND, "latched": LATCHED, "clock": CLOCK}
