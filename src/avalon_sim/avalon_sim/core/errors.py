@@ -23,4 +23,9 @@ class TrafficError(SimError):
 
 
 class FaultError(SimError):
-    """Invalid fault kind, target, timing or parameters."""
+    """Invalid fault kind, target, timing or parameters; ``key`` names the bad field
+    ("kind", "target", "start", "duration", "params.<name>") when known."""
+
+    def __init__(self, message: str, key: str | None = None) -> None:
+        super().__init__(message)
+        self.key = key

@@ -95,42 +95,49 @@ class FaultSpec:
 def validate_fault(spec: FaultSpec) -> FaultSpec:
     """Check ``spec``; returns it with params copied. Raises :class:`FaultError`."""
     if spec.kind not in FAULT_KINDS:
-        raise FaultError(f"unknown fault kind {spec.kind!r} (expected one of {', '.join(FAULT_KINDS)})")
+        raise FaultError(f"unknown fault kind {spec.kind!r} (expected one of {', '.join(FAULT_KINDS)})",
+                         "kind")
     if spec.kind in SENSOR_KINDS:
         if spec.target not in SENSOR_TARGETS:
             raise FaultError(f"fault {spec.kind}: unknown sensor target {spec.target!r} "
-                             f"(expected one of {', '.join(SENSOR_TARGETS)})")
+                             f"(expected one of {', '.join(SENSOR_TARGETS)})", "target")
         if spec.target == "ais" and spec.kind != "dropout":
-            raise FaultError(f"fault {spec.kind}: target 'ais' only supports dropout")
+            raise FaultError(f"fault {spec.kind}: target 'ais' only supports dropout", "target")
     elif spec.kind == "rudder_blocked":
         if spec.target not in RUDDER_TARGETS:
             raise FaultError(f"fault rudder_blocked: target must be rudder_left or rudder_right, "
-                             f"got {spec.target!r}")
+                             f"got {spec.target!r}", "target")
     elif not (isinstance(spec.target, str) and spec.target):
-        raise FaultError("fault node_kill: target must be a node name")
-    if not (isinstance(spec.start, (int, float)) and math.isfinite(spec.start) and spec.start >= 0.0):
-        raise FaultError(f"fault {spec.kind}: start must be a finite time >= 0 s, got {spec.start!r}")
-    if not (isinstance(spec.duration, (int, float)) and spec.duration > 0.0):
+        raise FaultError("fault node_kill: target must be a node name", "target")
+    if (isinstance(spec.start, bool) or not isinstance(spec.start, (int, float))
+            or not math.isfinite(spec.start) or spec.start < 0.0):
+        raise FaultError(f"fault {spec.kind}: start must be a finite time >= 0 s, got {spec.start!r}",
+                         "start")
+    if (isinstance(spec.duration, bool) or not isinstance(spec.duration, (int, float))
+            or not spec.duration > 0.0):
         raise FaultError(f"fault {spec.kind}: duration must be > 0 s (inf = permanent), "
-                         f"got {spec.duration!r}")
+                         f"got {spec.duration!r}", "duration")
     params = dict(spec.params or {})
     for k in params:
         if k not in _PARAMS[spec.kind]:
             allowed = ", ".join(_PARAMS[spec.kind]) or "none"
-            raise FaultError(f"fault {spec.kind}: unknown param {k!r} (allowed: {allowed})")
+            raise FaultError(f"fault {spec.kind}: unknown param {k!r} (allowed: {allowed})",
+                             f"params.{k}")
     if "fields" in params:
         fields = params["fields"]
         if isinstance(fields, str) or not isinstance(fields, Sequence):
-            raise FaultError(f"fault {spec.kind}: param fields must be a list of field names")
+            raise FaultError(f"fault {spec.kind}: param fields must be a list of field names",
+                             "params.fields")
         known = set().union(*(_SIGNALS[c] for c in SENSOR_TARGETS[spec.target]))
         bad = [f for f in fields if f not in known]
         if bad:
             raise FaultError(f"fault {spec.kind} on {spec.target}: unknown field {bad[0]!r} "
-                             f"(known: {', '.join(sorted(known))})")
+                             f"(known: {', '.join(sorted(known))})", "params.fields")
         params["fields"] = tuple(fields)
     for k in ("scale", "angle", "step"):
         if k in params and not (isinstance(params[k], (int, float)) and math.isfinite(params[k])):
-            raise FaultError(f"fault {spec.kind}: param {k} must be a finite number, got {params[k]!r}")
+            raise FaultError(f"fault {spec.kind}: param {k} must be a finite number, got {params[k]!r}",
+                             f"params.{k}")
     return dataclasses.replace(spec, params=params)
 
 

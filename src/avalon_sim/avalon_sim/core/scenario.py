@@ -16,6 +16,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import re
 import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -342,7 +343,13 @@ def _boat(n: _Node) -> Any:
             return base
         return model.BoatParams.from_dict({**_params_dict(base), **overrides})
     except model.ModelParamsError as e:
-        raise ScenarioError(f"{n.src}: {n.key('overrides')}: {str(e).splitlines()[0]}") from None
+        msg = str(e).splitlines()[0]
+        bad = re.search(r"'(\w+)'", msg)
+        if bad and bad.group(1) in overrides:
+            where = n.key(f"overrides.{bad.group(1)}")
+        else:
+            where = n.key("params_file" if pfile else "overrides")
+        raise ScenarioError(f"{n.src}: {where}: {msg}") from None
 
 
 def _params_dict(params: Any) -> dict[str, Any]:
@@ -500,7 +507,9 @@ def _faults(top: _Node) -> tuple[FaultSpec, ...]:
         try:
             out.append(validate_fault(FaultSpec(kind, target, start, duration, params)))
         except FaultError as e:
-            f.fail(None, str(e))
+            key = {"start": "start_s", "duration": "duration_s", "params.angle": "params.angle_deg"}.get(
+                e.key or "", e.key)
+            f.fail(key, str(e))
     return tuple(out)
 
 

@@ -7,13 +7,14 @@ trajectory for the same scenario, seed and commands.
 
 One physics step (``scenario.sim.physics_dt_s``) from time t0 to t1 = t0 + dt:
 
-1. faults starting/ending at t0 are applied (their :class:`FaultEvent` records are
-   returned); a blocked rudder is pinned at its angle;
-2. the servos follow the command (first-order lag, rate limit, travel limit);
-3. the shared model ``avalon_common.core.model.step`` integrates the boat ("thesis" eq.
+1. the servos follow the command (first-order lag, rate limit, travel limit) unless a
+   rudder is blocked;
+2. the shared model ``avalon_common.core.model.step`` integrates the boat ("thesis" eq.
    15-16 or "rk4") in the environment at t0;
-4. the environment is evaluated at t1; every sensor due at t1 samples the truth, and the
-   fault manager may freeze / offset / zero / drop the sample; the AIS traffic advances.
+3. the environment is evaluated at t1; faults starting/ending at t1 take effect (their
+   :class:`FaultEvent` records are returned, a blocked rudder is pinned at once);
+4. every sensor due at t1 samples the truth, and the fault manager may freeze / offset /
+   zero / drop the sample; the AIS traffic advances to t1.
 
 Determinism: every random component has its own generator derived from (seed, component
 name) (:func:`avalon_sim.core._rng.stream`), time is an integer tick count times dt, and
@@ -122,6 +123,9 @@ class Simulation:
                                sc.traffic.loss_probability, sc.traffic.tick_s)
         self.faults = FaultManager(sc.faults, stream(seed_, "faults"))
         self._k = 0
+        self._pending: list[SensorEvent] = []  # fault events not yet returned by step()
+        self._blocked: dict[str, float] = {}
+        self._update_faults()
         self._snap = self.environment.at(0.0)
         self._env = self._snap.to_model()
         # kinematics derived from the last step (initial: at rest in the body frame)
@@ -188,31 +192,47 @@ class Simulation:
         start_s = now if start is None else start
         if isinstance(start_s, (int, float)) and start_s < now - 1e-9:
             raise FaultError(f"fault {kind}: start {start_s:g} s is before the current time {now:g} s")
-        return self.faults.inject(kind, target, start_s, duration, params)
+        fid = self.faults.inject(kind, target, start_s, duration, params)
+        self._update_faults()
+        return fid
 
     def clear_fault(self, fault_id: int) -> None:
         """End a fault now (or drop it if it has not started). Raises FaultError if unknown."""
         self.faults.clear(fault_id, self.t)
+        self._update_faults()
 
     def clear_faults(self, target: str = "") -> list[int]:
         """End every fault on ``target`` ("" = all) now; returns the ids cleared."""
-        return self.faults.clear_target(target, self.t)
+        ids = self.faults.clear_target(target, self.t)
+        self._update_faults()
+        return ids
+
+    def _update_faults(self) -> None:
+        """Start/end faults at the current time: queue their events (returned by the next
+        :meth:`step`) and pin blocked rudders at once, so samples stamped at or after a
+        fault's start show it."""
+        t = self.t
+        self._pending.extend(self.faults.update(t, {"rudder_left": self._servo_l.angle,
+                                                    "rudder_right": self._servo_r.angle}))
+        self._blocked = self.faults.blocked(t)
+        if "rudder_left" in self._blocked:
+            self._servo_l.hold(self._blocked["rudder_left"])
+        if "rudder_right" in self._blocked:
+            self._servo_r.hold(self._blocked["rudder_right"])
 
     # ------------------------------------------------------------------ stepping
 
     def step(self, cmd: ActuatorCommand) -> list[SensorEvent]:
-        """Advance one physics step following ``cmd``; returns the records produced
-        (fault events at the step start, then sensor samples and AIS messages at its end)."""
+        """Advance one physics step following ``cmd``; returns the records produced: fault
+        events (at their start/end time), then the sensor samples and AIS messages stamped
+        at the step's end time."""
         dt = self.dt
         t0 = self._k * dt
         self._cmd = cmd
         faults = self.faults
-        out: list[SensorEvent] = []
-        blocked: dict[str, float] = {}
-        if faults.any_scheduled:
-            out.extend(faults.update(t0, {"rudder_left": self._servo_l.angle,
-                                          "rudder_right": self._servo_r.angle}))
-            blocked = faults.blocked(t0)
+        out: list[SensorEvent] = self._pending
+        self._pending = []
+        blocked = self._blocked
         sl = self._servo_l.hold(blocked["rudder_left"]) if "rudder_left" in blocked \
             else self._servo_l.update(cmd.rudder_left, dt)
         sr = self._servo_r.hold(blocked["rudder_right"]) if "rudder_right" in blocked \
@@ -230,6 +250,10 @@ class Simulation:
         self._fy = (s1.v - s0.v) / dt + s1.u * s1.yaw_rate
         self._snap = self.environment.at(t1)
         self._env = self._snap.to_model()
+        if faults.any_scheduled or blocked:
+            self._update_faults()
+            out.extend(self._pending)
+            self._pending = []
         self._sample(t1, out)
         ais = self.traffic.advance_to(t1)
         if ais:

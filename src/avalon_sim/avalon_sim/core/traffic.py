@@ -247,10 +247,12 @@ class Traffic:
 
     def _report(self, ship: _Ship, t: float, out: list[AisSample]) -> None:
         spec = ship.spec
-        due = (t + 1e-9 >= ship.first_pos) if ship.last_pos == -math.inf else (
-            t + 1e-9 >= ship.last_pos + ship.position_interval())
-        if due:
-            ship.last_pos = t
+        due_t = ship.first_pos if ship.last_pos == -math.inf else (
+            ship.last_pos + ship.position_interval())
+        if t + 1e-9 >= due_t:
+            # keep the nominal slot time so tick quantisation does not stretch intervals;
+            # a slot already missed (the interval just shrank) restarts from now
+            ship.last_pos = due_t if t - due_t < self._tick else t
             lat, lon = self._frame.to_geodetic(ship.x, ship.y)
             res = 1.0 / 600000.0
             cog = wrap_2pi(_q(ship.course, math.radians(0.1)))
