@@ -28,9 +28,9 @@ rudder_area_m2: 0.07        # each
 rudder_x_m: -1.6            # aft of the reference centre
 rudder_y_m: 0.3
 rudder_limit_rad: 0.52      # +-30 deg
-rudder_cl_slope: 2.6
-rudder_stall_rad: 0.68      # low aspect ratio: c_l rises up to about 33 deg
-rudder_stall_width_rad: 0.06
+rudder_cl_slope: 2.2
+rudder_stall_rad: 0.78      # low aspect ratio: c_l rises up to about 38 deg (c_l max 1.3)
+rudder_stall_width_rad: 0.07
 rudder_cd0: 0.012
 rudder_cd_induced: 0.22
 rudder_cd_flat: 1.2

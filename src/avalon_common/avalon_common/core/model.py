@@ -111,9 +111,9 @@ class BoatParams:
     rudder_x_m: float = -1.6          # aft of the reference point (negative)
     rudder_y_m: float = 0.3
     rudder_limit_rad: float = 0.52
-    rudder_cl_slope: float = 2.6
-    rudder_stall_rad: float = 0.68
-    rudder_stall_width_rad: float = 0.06
+    rudder_cl_slope: float = 2.2
+    rudder_stall_rad: float = 0.78
+    rudder_stall_width_rad: float = 0.07
     rudder_cd0: float = 0.012
     rudder_cd_induced: float = 0.22
     rudder_cd_flat: float = 1.2

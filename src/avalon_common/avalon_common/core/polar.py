@@ -31,7 +31,7 @@ from avalon_common.core.model import BoatParams, Environment, _eval
 DEFAULT_TWS_GRID = (1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 12.0, 14.0, 17.0, 20.0)
 DEFAULT_TWA_GRID_DEG_STEP = 5.0
 _HEADING_ANGLES_DEG = tuple(range(10, 181, 5))
-_SAIL_SCAN_DEG = tuple(range(-180, 1, 15))
+_SAIL_SCAN_DEG = tuple(range(-180, 1, 20))
 
 
 class PolarError(ValueError):
@@ -79,7 +79,7 @@ def steady_state(params: BoatParams, tws: float, twa_heading: float, sail: float
         return [xh * scale, yh * scale, n * scale, heel_t - h]
 
     x0 = guess if guess is not None else (0.3 * tws * max(0.2, math.sin(abs(twa_heading))), 0.0, 0.0, 0.0)
-    sol = root(resid, np.asarray(x0, dtype=float), method="hybr", options={"xtol": 1e-9})
+    sol = root(resid, np.asarray(x0, dtype=float), method="hybr", options={"xtol": 1e-8})
     u, v, d, h = (float(a) for a in sol.x)
     if not sol.success or u <= 1e-3 or abs(d) > params.rudder_limit_rad or abs(h) > 1.4:
         return None
@@ -116,19 +116,26 @@ def best_steady_state(params: BoatParams, tws: float, twa_heading: float,
             best = st
     if best is None:
         return None
-    lo = max(-math.pi, best.sail - math.radians(15.0))
-    hi = min(0.0, best.sail + math.radians(15.0))
-    last[0] = best
 
     def neg_speed(s: float) -> float:
         st = solve(s)
         return -st.speed if st is not None else 0.0
 
-    res = minimize_scalar(neg_speed, bounds=(lo, hi), method="bounded",
-                          options={"xatol": math.radians(0.3)})
-    st = solve(float(res.x))
-    if st is not None and st.speed > best.speed:
-        best = st
+    # Refine around the best scanned angle and, when it is elsewhere, around the previous
+    # heading's optimum: the optimum moves smoothly with the heading except where the sail
+    # switches between lift and drag modes, and the coarse scan alone can miss that basin.
+    centres = [best.sail]
+    if start is not None and abs(start.sail - best.sail) > math.radians(10.0):
+        centres.append(start.sail)
+    for centre in centres:
+        lo = max(-math.pi, centre - math.radians(20.0))
+        hi = min(0.0, centre + math.radians(20.0))
+        last[0] = best
+        res = minimize_scalar(neg_speed, bounds=(lo, hi), method="bounded",
+                              options={"xatol": math.radians(0.5)})
+        st = solve(float(res.x))
+        if st is not None and st.speed > best.speed:
+            best = st
     return best
 
 
