@@ -14,6 +14,7 @@ from avalon_common.core.model import (
     BoatParams,
     BoatState,
     Environment,
+    ModelError,
     ModelParamsError,
     apparent_wind,
     compute_forces,
@@ -256,10 +257,30 @@ def test_stable_at_dt_0_05_and_thesis_agrees_with_rk4(tws):
         assert abs(wrap_pi(a.heading - b.heading)) < 0.05
 
 
-def test_unknown_method_rejected():
-    with pytest.raises(ValueError, match="method"):
-        step(P, BoatState(0, 0, 0, 0, 0, 0), Environment(0, 0), Actuators(0, 0, 0), 0.0, DT,
-             method="euler")
+def test_bad_inputs_rejected():
+    args = (P, BoatState(0, 0, 0, 0, 0, 0), Environment(0, 0), Actuators(0, 0, 0), 0.0)
+    with pytest.raises(ModelError, match="method"):
+        step(*args, DT, method="euler")
+    with pytest.raises(ModelError, match="dt"):
+        step(*args, 0.0)
+    with pytest.raises(ModelError, match="dt"):
+        step(*args, math.nan)
+    with pytest.raises(ModelError, match="side"):
+        rudder_moment(P, args[1], args[2], 0.1, "middle")
+
+
+@pytest.mark.parametrize("method", ["thesis", "rk4"])
+def test_heel_lag_and_quasi_static_heel(method):
+    env = Environment(8.0, math.radians(90.0))
+    act = Actuators(0.0, 0.0, math.radians(-70.0))
+    s0 = BoatState(0, 0, 0, 1.0, 0, 0, 0.0)
+    target = compute_forces(P, s0, env, act).heel_target
+    assert target < -0.05
+    lagged = step(P, s0, env, act, 0.0, DT, method)
+    assert target < lagged.heel < 0.0  # moves towards the target, not all the way
+    assert lagged.heel == pytest.approx(target * DT / P.heel_tau_s, rel=0.1)
+    static = dataclasses.replace(P, heel_tau_s=0.0)
+    assert step(static, s0, env, act, 0.0, DT, method).heel == pytest.approx(target)
 
 
 # ---------------------------------------------------------------- rudders, eq. 7-9, 20-26, 39

@@ -73,7 +73,11 @@ _asin = math.asin
 _exp = math.exp
 
 
-class ModelParamsError(ValueError):
+class ModelError(ValueError):
+    """Bad input to the model (unknown method or rudder side, non-positive time step)."""
+
+
+class ModelParamsError(ModelError):
     """Bad boat parameters: the message names the offending key."""
 
 
@@ -521,7 +525,7 @@ def _side_sign(side: str) -> float:
         return -1.0
     if side == "right":
         return 1.0
-    raise ValueError(f"rudder side must be 'left' or 'right', got {side!r}")
+    raise ModelError(f"rudder side must be 'left' or 'right', got {side!r}")
 
 
 def _area_factor(k: tuple, heel: float, sign: float) -> float:
@@ -605,6 +609,8 @@ def step(params: BoatParams, state: BoatState, env: Environment, act: Actuators,
     The heel follows its first-order lag (backward Euler in "thesis"), or jumps to the
     quasi-static value when ``heel_tau_s == 0``.
     """
+    if not dt > 0.0:  # also catches NaN
+        raise ModelError(f"time step dt must be > 0 s, got {dt!r}")
     k = params._k  # type: ignore[attr-defined]
     e = env._k  # type: ignore[attr-defined]
     x, y, psi, u, v, r, heel = (state.x, state.y, state.heading, state.u, state.v,
@@ -640,7 +646,7 @@ def step(params: BoatParams, state: BoatState, env: Environment, act: Actuators,
         if k[34] <= 0.0:
             out[6] = _eval(k, e, x, y, psi, u, v, r, heel, dl, dr, sl, t, False)[3]
         return BoatState(out[0], out[1], wrap_2pi(out[2]), out[3], out[4], out[5], out[6])
-    raise ValueError(f"unknown integration method {method!r} (use 'thesis' or 'rk4')")
+    raise ModelError(f"unknown integration method {method!r} (use 'thesis' or 'rk4')")
 
 
 def predict_yaw_rate(params: BoatParams, state: BoatState, env: Environment, act: Actuators,
