@@ -203,18 +203,36 @@ class EnvironmentModel:
             dd += frac * s.dir_delta
         return ds, dd
 
-    def at(self, t: float) -> EnvironmentSnapshot:
-        """The environment at time ``t`` s (see :class:`EnvironmentSnapshot`)."""
+    def wind_at(self, t: float) -> tuple[float, float, float, float]:
+        """True wind at ``t`` s: (speed m/s, compass direction FROM rad, gust speed part
+        m/s, gust direction part rad) -- the hot-path form of :meth:`at`."""
         gs, gd = self.gusts(t)
-        ss, sd = self.shift(t)
-        w, c, wv = self.cfg.wind, self.cfg.current, self.cfg.waves
-        speed = w.speed + ss + gs
+        ds = dd = 0.0
+        if self._shifts and t >= self._shifts[0].t_s:
+            ds, dd = self.shift(t)
+        w = self.cfg.wind
+        speed = w.speed + ds + gs
+        return (speed if speed > 0.0 else 0.0), wrap_2pi(w.dir + dd + gd), gs, gd
+
+    def snapshot(self, t: float, wind: tuple[float, float, float, float]) -> EnvironmentSnapshot:
+        """An :class:`EnvironmentSnapshot` at ``t`` from a :meth:`wind_at` result."""
+        c, wv = self.cfg.current, self.cfg.waves
         return EnvironmentSnapshot(
-            t=t, true_wind_speed=speed if speed > 0.0 else 0.0,
-            true_wind_dir=wrap_2pi(w.dir + sd + gd),
+            t=t, true_wind_speed=wind[0], true_wind_dir=wind[1],
             current_speed=c.speed, current_dir=c.dir,
             wave_height=wv.height, wave_period=wv.period, wave_dir=wv.dir,
-            gust_speed=gs, gust_dir=gd)
+            gust_speed=wind[2], gust_dir=wind[3])
+
+    def at(self, t: float) -> EnvironmentSnapshot:
+        """The environment at time ``t`` s (see :class:`EnvironmentSnapshot`)."""
+        return self.snapshot(t, self.wind_at(t))
+
+    def model_environment(self, wind: tuple[float, float, float, float]) -> Any:
+        """An ``avalon_common.core.model.Environment`` for a :meth:`wind_at` result."""
+        from avalon_common.core.model import Environment
+
+        c, wv = self.cfg.current, self.cfg.waves
+        return Environment(wind[0], wind[1], c.speed, c.dir, wv.height, wv.period, wv.dir)
 
     def current_ned(self) -> tuple[float, float]:
         """Current velocity over ground, (north, east) m/s."""

@@ -168,6 +168,7 @@ class FaultManager:
         self._faults: list[_Active] = []
         self._next_id = 1
         self._last: dict[type, SensorEvent] = {}  # last emitted sample per type
+        self._next_change = math.inf
         for s in specs:
             self.inject(s.kind, s.target, s.start, s.duration, s.params)
 
@@ -178,6 +179,7 @@ class FaultManager:
         fid = self._next_id
         self._next_id += 1
         self._faults.append(_Active(fid, spec))
+        self._refresh()
         return fid
 
     def clear(self, fault_id: int, t: float) -> None:
@@ -189,6 +191,7 @@ class FaultManager:
                     del self._faults[i]
                 else:
                     f.spec = dataclasses.replace(f.spec, duration=max(t - f.spec.start, 1e-12))
+                self._refresh()
                 return
         raise FaultError(f"no fault with id {fault_id}")
 
@@ -227,6 +230,7 @@ class FaultManager:
             if f.started and not f.ended and not f.active(t):
                 f.ended = True
                 events.append(FaultEvent(t, f.fid, f.spec.kind, f.spec.target, "end"))
+        self._refresh()
         return events
 
     def blocked(self, t: float) -> dict[str, float]:
@@ -235,9 +239,19 @@ class FaultManager:
                 if f.spec.kind == "rudder_blocked" and f.started and f.active(t)}
 
     @property
-    def any_scheduled(self) -> bool:
-        """True while any fault has not finished (a cheap fast-path test for callers)."""
-        return any(not f.ended for f in self._faults)
+    def next_change(self) -> float:
+        """Earliest time (s) a fault starts or ends (inf = none pending): callers need to
+        :meth:`update` only once the time reaches it."""
+        return self._next_change
+
+    def _refresh(self) -> None:
+        nxt = math.inf
+        for f in self._faults:
+            if not f.started:
+                nxt = min(nxt, f.spec.start)
+            elif not f.ended:
+                nxt = min(nxt, f.spec.start + f.spec.duration)
+        self._next_change = nxt
 
     def apply(self, sample: SensorEvent) -> SensorEvent | None:
         """The sample as the faulted sensor emits it at ``sample.stamp`` (None = dropped)."""

@@ -117,7 +117,7 @@ class Simulation:
         self._gps_fix = GpsFixSensor(sc.sensors.gps, self.frame, stream(seed_, "gps_fix"))
         self._gps_vel = GpsVelSensor(sc.sensors.gps, stream(seed_, "gps_vel"))
         self._imu = ImuSensor(sc.sensors.imu, stream(seed_, "imu"))
-        self._wind = WindSensor(sc.sensors.wind, stream(seed_, "wind"))
+        self._wind_sensor = WindSensor(sc.sensors.wind, stream(seed_, "wind"))
         self._act = ActuatorSensor(sc.sensors.actuators, stream(seed_, "actuators"))
         self.traffic = Traffic(sc.traffic.ships, self.frame, stream(seed_, "traffic"),
                                sc.traffic.loss_probability, sc.traffic.tick_s)
@@ -126,8 +126,8 @@ class Simulation:
         self._pending: list[SensorEvent] = []  # fault events not yet returned by step()
         self._blocked: dict[str, float] = {}
         self._update_faults()
-        self._snap = self.environment.at(0.0)
-        self._env = self._snap.to_model()
+        self._wind = self.environment.wind_at(0.0)
+        self._env = self.environment.model_environment(self._wind)
         # kinematics derived from the last step (initial: at rest in the body frame)
         cps, sps = math.cos(s.heading), math.sin(s.heading)
         cn, ce = self.environment.current_ned()
@@ -173,7 +173,8 @@ class Simulation:
             self._truth = Truth(
                 t=t, state=st, lat=lat, lon=lon, vel_north=self._vn, vel_east=self._ve,
                 sog=math.hypot(self._vn, self._ve), cog=wrap_2pi(math.atan2(self._ve, self._vn)),
-                actuators=act, command=self._cmd, environment=self._snap, forces=forces,
+                actuators=act, command=self._cmd,
+                environment=self.environment.snapshot(t, self._wind), forces=forces,
                 blocked=tuple(sorted(self.faults.blocked(t).items())),
                 active_faults=tuple((fid, f.kind, f.target) for fid, f in self.faults.active(t)),
                 ships=self.traffic.truth())
@@ -248,9 +249,11 @@ class Simulation:
         # specific force, body frame: d(V)/dt in the rotating frame (current is uniform)
         self._fx = (s1.u - s0.u) / dt - s1.v * s1.yaw_rate
         self._fy = (s1.v - s0.v) / dt + s1.u * s1.yaw_rate
-        self._snap = self.environment.at(t1)
-        self._env = self._snap.to_model()
-        if faults.any_scheduled or blocked:
+        wind = self.environment.wind_at(t1)
+        if wind[0] != self._wind[0] or wind[1] != self._wind[1]:  # constant wind: reuse
+            self._env = self.environment.model_environment(wind)
+        self._wind = wind
+        if t1 + 1e-9 >= faults.next_change:
             self._update_faults()
             out.extend(self._pending)
             self._pending = []
@@ -295,9 +298,9 @@ class Simulation:
             r = apply(out_imu)
             if r is not None:
                 out.append(r)
-        if self._wind.schedule.due(t):
+        if self._wind_sensor.schedule.due(t):
             aws, awa = model.apparent_wind(s, self._env)
-            r = apply(self._wind.measure(t, awa, aws))
+            r = apply(self._wind_sensor.measure(t, awa, aws))
             if r is not None:
                 out.append(r)
         if self._act.schedule.due(t):
@@ -416,10 +419,10 @@ def run_closed_loop(scenario: Scenario | str | os.PathLike[str] | Mapping[str, A
 
 def _record(cols: dict[str, np.ndarray], i: int, sim: Simulation, cmd: ActuatorCommand) -> None:
     s = sim._state
-    snap = sim._snap
+    wind = sim._wind
     row = (sim.t, s.x, s.y, s.heading, s.u, s.v, s.yaw_rate, s.heel,
            math.hypot(sim._vn, sim._ve), wrap_2pi(math.atan2(sim._ve, sim._vn)),
-           snap.true_wind_speed, snap.true_wind_dir, sim._servo_l.angle, sim._servo_r.angle,
+           wind[0], wind[1], sim._servo_l.angle, sim._servo_r.angle,
            sim._servo_s.angle, cmd.rudder_left, cmd.rudder_right, cmd.sail)
     for c, v in zip(Trajectory.COLUMNS, row):
         cols[c][i] = v
