@@ -15,7 +15,7 @@ if str(_SRC) not in sys.path:
     sys.path.insert(0, str(_SRC))
 
 
-def _median_step_us(method: str, repeats: int = 7, n: int = 5000) -> float:
+def _median_step_us(method: str, repeats: int = 15, n: int = 2000) -> float:
     from avalon_common.core.model import Actuators, BoatParams, BoatState, Environment, step
 
     params = BoatParams()
@@ -40,7 +40,7 @@ def _median_step_us(method: str, repeats: int = 7, n: int = 5000) -> float:
 
 @benchmark("sim.core_step_us", unit="us", goal="<= 20")
 def core_step_us() -> float:
-    """One physics step of the full model (eq. 15-16 update), pure core; median of 7x5000."""
+    """One physics step of the full model (eq. 15-16 update), pure core; median of 15 x 2000 steps."""
     return _median_step_us("thesis")
 
 
