@@ -32,7 +32,7 @@ environment:
 sensors:
   gps: {fix_rate_hz: 5.0, vel_rate_hz: 5.0, pos_noise_m: 1.0, pos_bias_m: 1.5, pos_bias_tau_s: 300.0,
         vel_noise_mps: 0.05}
-  imu: {rate_hz: 20.0, heading_noise_deg: 0.5, heading_bias_deg: 1.0, roll_noise_deg: 0.3,
+  imu: {rate_hz: 10.0, heading_noise_deg: 0.5, heading_bias_deg: 1.0, roll_noise_deg: 0.3,
         pitch_noise_deg: 0.3, yaw_rate_noise_deg_s: 0.3, yaw_rate_bias_deg_s: 0.05,
         accel_noise_mps2: 0.05}
   wind: {rate_hz: 4.0, angle_noise_deg: 3.0, angle_bias_deg: 2.0, speed_noise_mps: 0.2,

@@ -78,6 +78,8 @@ def _err(d: Any) -> str:
     (lambda d: d["sim"].update(seed=1.5), "sim.seed", "expected an integer"),
     (lambda d: d.update(sensors={"imu": {"rate_hz": 0}}), "sensors.imu.rate_hz", "> 0"),
     (lambda d: d.update(sensors={"gyro": {}}), "sensors.gyro", "unknown key"),
+    (lambda d: d.update(sensors={"imu": {"rate_hz": 20.0}}), "sensors.imu.rate_hz", "lockstep grid"),
+    (lambda d: d.update(sensors={"imu": {"rate_hz": 10.0, "phase_s": 0.03}}), "sensors.imu.phase_s", "whole multiple"),
     (lambda d: d.update(servos={"rudder": {"rate_deg": 3}}), "servos.rudder.rate_deg", "unknown key"),
     (lambda d: d.update(boat={"overrides": {"mass": 3}}), "boat.overrides.mass", "unknown"),
     (lambda d: d.update(boat={"overrides": {"mass_kg": -3}}), "boat.overrides.mass_kg", "> 0"),

@@ -118,14 +118,14 @@ def test_servo_rate_limit_and_travel_limit() -> None:
 
 def test_sensor_rates_in_the_simulation(scenario_dict) -> None:
     d = scenario_dict(sensors={"gps": {"fix_rate_hz": 2.0, "vel_rate_hz": 4.0},
-                               "imu": {"rate_hz": 25.0}, "wind": {"rate_hz": 4.0},
+                               "imu": {"rate_hz": 50.0}, "wind": {"rate_hz": 4.0},
                                "actuators": {"rate_hz": 10.0}})
     sim = Simulation(d)
     stamps: dict[str, list[float]] = defaultdict(list)
     for _ in range(200):  # 20 s
         for r in sim.step_control_period(ActuatorCommand(0.0, 0.0, 1.2)):
             stamps[type(r).__name__].append(r.stamp)
-    expected = {"GpsFix": 2.0, "GpsVel": 4.0, "ImuSample": 25.0, "WindSample": 4.0,
+    expected = {"GpsFix": 2.0, "GpsVel": 4.0, "ImuSample": 50.0, "WindSample": 4.0,
                 "ActuatorStateSample": 10.0}
     for name, rate in expected.items():
         st = np.array(stamps[name])
@@ -146,3 +146,15 @@ def test_measured_rudder_lags_the_command_in_the_simulation(scenario_dict) -> No
     assert left[9] == pytest.approx(math.radians(30.0) * 0.2, rel=1e-6)  # still slewing at 0.2 s
     assert left[-1] == pytest.approx(0.4, abs=1e-3)
     assert samples[0].cmd_rudder_left == 0.4
+
+
+def test_every_control_period_ends_with_the_imu_sample_at_its_end(scenario_dict) -> None:
+    """The lockstep trigger: the last record of a period is the IMU sample stamped t_k."""
+    ship = {"mmsi": 227000001, "course_deg": 0.0, "speed_kn": 25.0, "start": {"x_m": 0.0, "y_m": 500.0}}
+    for rate in (10.0, 50.0):
+        sim = Simulation(scenario_dict(sensors={"imu": {"rate_hz": rate}}, traffic={"ships": [ship]}))
+        for _ in range(30):
+            recs = sim.step_control_period(ActuatorCommand(0.0, 0.0, 1.2))
+            assert type(recs[-1]).__name__ == "ImuSample" and recs[-1].stamp == pytest.approx(sim.t)
+            stamps = [r.stamp for r in recs]
+            assert stamps == sorted(stamps)

@@ -142,6 +142,7 @@ class Scenario:
         """A copy with some :class:`SimSettings` fields changed (validated)."""
         sim = dataclasses.replace(self.sim, **changes)
         _check_sim(sim, self.source)
+        _check_imu_lockstep(self.sensors.imu, sim, self.source)
         return dataclasses.replace(self, sim=sim)
 
 
@@ -547,6 +548,26 @@ def _check_sim(s: SimSettings, src: str) -> None:
         fail("duration_s", f"must be > 0, got {s.duration_s:g}")
 
 
+def _whole(a: float, b: float) -> bool:
+    """a is a whole (>= 1) multiple of b."""
+    r = a / b
+    return r >= 1.0 - 1e-9 and abs(r - round(r)) < 1e-6
+
+
+def _check_imu_lockstep(imu: ImuConfig, sim: SimSettings, src: str) -> None:
+    """Lockstep (docs/ROS_READY.md) triggers on the IMU sample stamped at every control
+    period, so the IMU must sample on the physics grid and on every control boundary."""
+    period = 1.0 / imu.rate_hz
+    if not (_whole(period, sim.physics_dt_s) and _whole(sim.control_period_s, period)):
+        raise ScenarioError(
+            f"{src}: sensors.imu.rate_hz: {imu.rate_hz:g} Hz does not fit the lockstep grid: the "
+            f"IMU period must be a whole multiple of sim.physics_dt_s ({sim.physics_dt_s:g} s) and "
+            f"sim.control_period_s ({sim.control_period_s:g} s) a whole multiple of the IMU period")
+    if not math.isnan(imu.phase_s) and not _whole(imu.phase_s + period, period):
+        raise ScenarioError(f"{src}: sensors.imu.phase_s: must be a whole multiple of the IMU "
+                            f"period ({period:g} s) so a sample lands on every control period")
+
+
 def _sim(n: _Node) -> SimSettings:
     s = SimSettings(physics_dt_s=n.number("physics_dt_s", 0.02),
                     control_period_s=n.number("control_period_s", 0.1),
@@ -594,6 +615,7 @@ def load_scenario(source: str | os.PathLike[str] | Mapping[str, Any]) -> Scenari
     boat = _boat(top.node("boat"))
     environment = _environment(top.node("environment"))
     sensors = _sensors(top.node("sensors"))
+    _check_imu_lockstep(sensors.imu, sim, src)
     servos = _servos(top.node("servos"), boat)
     traffic = _traffic(top.node("traffic"), frame)
     faults = _faults(top)

@@ -64,7 +64,7 @@ class ImuConfig:
     """IMU/AHRS. 1-sigma white noise and constant biases: angles rad, yaw rate rad/s,
     accelerations m/s^2."""
 
-    rate_hz: float = 20.0
+    rate_hz: float = 10.0
     phase_s: float = math.nan
     heading_noise: float = math.radians(0.5)
     heading_bias: float = 0.0

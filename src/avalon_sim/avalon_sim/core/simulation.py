@@ -14,7 +14,8 @@ One physics step (``scenario.sim.physics_dt_s``) from time t0 to t1 = t0 + dt:
 3. the environment is evaluated at t1; faults starting/ending at t1 take effect (their
    :class:`FaultEvent` records are returned, a blocked rudder is pinned at once);
 4. every sensor due at t1 samples the truth, and the fault manager may freeze / offset /
-   zero / drop the sample; the AIS traffic advances to t1.
+   zero / drop the sample; the AIS traffic advances to t1. Within a tick the IMU sample
+   comes last (the lockstep trigger of docs/ROS_READY.md).
 
 Determinism: every random component has its own generator derived from (seed, component
 name) (:func:`avalon_sim.core._rng.stream`), time is an integer tick count times dt, and
@@ -258,12 +259,6 @@ class Simulation:
             out.extend(self._pending)
             self._pending = []
         self._sample(t1, out)
-        ais = self.traffic.advance_to(t1)
-        if ais:
-            for m in ais:
-                r = faults.apply(m)
-                if r is not None:
-                    out.append(r)
         return out
 
     def step_control_period(self, cmd: ActuatorCommand) -> list[SensorEvent]:
@@ -283,6 +278,8 @@ class Simulation:
         return out
 
     def _sample(self, t: float, out: list[SensorEvent]) -> None:
+        """Sensor samples due at tick time ``t``, the IMU last: it is the lockstep trigger
+        (docs/ROS_READY.md), so within a tick everything else precedes it."""
         s = self._state
         apply = self.faults.apply
         if self._gps_fix.schedule.due(t):
@@ -293,11 +290,6 @@ class Simulation:
             r = apply(self._gps_vel.measure(t, self._vn, self._ve))
             if r is not None:
                 out.append(r)
-        if self._imu.schedule.due(t):
-            out_imu = self._imu_sample(t, s)
-            r = apply(out_imu)
-            if r is not None:
-                out.append(r)
         if self._wind_sensor.schedule.due(t):
             aws, awa = model.apparent_wind(s, self._env)
             r = apply(self._wind_sensor.measure(t, awa, aws))
@@ -306,6 +298,16 @@ class Simulation:
         if self._act.schedule.due(t):
             r = apply(self._act.measure(t, self._servo_l.angle, self._servo_r.angle,
                                         self._servo_s.angle, self._cmd))
+            if r is not None:
+                out.append(r)
+        ais = self.traffic.advance_to(t)
+        if ais:
+            for m in ais:
+                r = apply(m)
+                if r is not None:
+                    out.append(r)
+        if self._imu.schedule.due(t):
+            r = apply(self._imu_sample(t, s))
             if r is not None:
                 out.append(r)
 
