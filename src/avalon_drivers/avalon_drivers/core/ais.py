@@ -22,6 +22,7 @@ the node never publishes the own ship as a contact.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -37,6 +38,7 @@ _NAN = math.nan
 _DEG = math.pi / 180.0
 #: Message types decoded into reports; their AIS class.
 REPORT_TYPES: dict[int, str] = {1: "A", 2: "A", 3: "A", 5: "A", 18: "B", 19: "B", 24: "B"}
+_CLASS_TYPE = re.compile(r"MessageType(\d+)")
 #: ITU "not defined" navigation status, used when a message carries none.
 NAV_STATUS_UNDEFINED = 15
 
@@ -159,6 +161,11 @@ def ais_text(value: Any) -> str:
     return value.replace("@", " ").strip()
 
 
+def _f(msg: Any, name: str) -> Any:
+    """Field of a pyais message, None when absent (truncated or unexpected class)."""
+    return getattr(msg, name, None)
+
+
 def _int(value: Any, default: int) -> int:
     try:
         return int(value) if value is not None else default
@@ -180,7 +187,8 @@ def _dims(msg: Any) -> dict[str, float]:
     return out
 
 
-def report_from_message(msg: Any, own_ship: bool, channel: str, t_s: float = _NAN) -> AisReport | None:
+def report_from_message(msg: Any, own_ship: bool, channel: str,
+                        t_s: float = _NAN) -> AisReport | None:
     """Build an `AisReport` from a decoded pyais message; None for unsupported types.
 
     Raises ValueError for a message truncated before its MMSI. Fields a truncated payload
@@ -190,29 +198,34 @@ def report_from_message(msg: Any, own_ship: bool, channel: str, t_s: float = _NA
     ais_class = REPORT_TYPES.get(msg_type)
     if ais_class is None:
         return None
-    if not isinstance(getattr(msg, "mmsi", None), int):
+    match = _CLASS_TYPE.match(type(msg).__name__)
+    if match is None or int(match.group(1)) != msg_type:
+        # pyais picks the class from the first fragment: a corrupt group can disagree.
+        raise ValueError(f"AIS type field {msg_type} disagrees with {type(msg).__name__}")
+    if not isinstance(_f(msg, "mmsi"), int):
         raise ValueError(f"AIS type {msg_type} message too short to carry an MMSI")
-    common: dict[str, Any] = dict(mmsi=msg.mmsi, msg_type=msg_type, ais_class=ais_class,
+    common: dict[str, Any] = dict(mmsi=_f(msg, "mmsi"), msg_type=msg_type, ais_class=ais_class,
                                   own_ship=own_ship, channel=channel, t_s=t_s)
     if msg_type in (1, 2, 3, 18, 19):
-        common.update(lat_deg=ais_lat(msg.lat), lon_deg=ais_lon(msg.lon),
-                      sog_mps=ais_sog(msg.speed), cog_rad=ais_cog(msg.course),
-                      heading_rad=ais_heading(msg.heading))
+        common.update(lat_deg=ais_lat(_f(msg, "lat")), lon_deg=ais_lon(_f(msg, "lon")),
+                      sog_mps=ais_sog(_f(msg, "speed")), cog_rad=ais_cog(_f(msg, "course")),
+                      heading_rad=ais_heading(_f(msg, "heading")))
     if msg_type in (1, 2, 3):
-        common.update(rot_rad_s=ais_rot(msg.turn),
-                      nav_status=_int(msg.status, NAV_STATUS_UNDEFINED))
+        common.update(rot_rad_s=ais_rot(_f(msg, "turn")),
+                      nav_status=_int(_f(msg, "status"), NAV_STATUS_UNDEFINED))
     if msg_type in (5, 19):
-        common.update(name=ais_text(msg.shipname), ship_type=_int(msg.ship_type, 0), **_dims(msg))
+        common.update(name=ais_text(_f(msg, "shipname")),
+                      ship_type=_int(_f(msg, "ship_type"), 0), **_dims(msg))
     if msg_type == 5:
-        common.update(callsign=ais_text(msg.callsign))
+        common.update(callsign=ais_text(_f(msg, "callsign")))
     if msg_type == 24:
-        part = _int(getattr(msg, "partno", None), -1)
+        part = _int(_f(msg, "partno"), -1)
         common.update(part=part)
         if part == 0:
-            common.update(name=ais_text(msg.shipname))
+            common.update(name=ais_text(_f(msg, "shipname")))
         elif part == 1:
-            common.update(callsign=ais_text(msg.callsign), ship_type=_int(msg.ship_type, 0),
-                          **_dims(msg))
+            common.update(callsign=ais_text(_f(msg, "callsign")),
+                          ship_type=_int(_f(msg, "ship_type"), 0), **_dims(msg))
     return AisReport(**common)
 
 

@@ -185,6 +185,11 @@ def seconds_of_day(value: Any) -> float:
     return _NAN
 
 
+def _get(msg: Any, name: str) -> Any:
+    """Field ``name`` of a pynmeagps message; "" (empty) when a short sentence lacks it."""
+    return getattr(msg, name, "")
+
+
 def _int_or(value: Any, default: int) -> int:
     if isinstance(value, int) and not isinstance(value, bool):
         return value
@@ -192,8 +197,8 @@ def _int_or(value: Any, default: int) -> int:
 
 
 def _lat_lon(msg: Any) -> tuple[float, float] | None:
-    lat = num(getattr(msg, "lat", ""))
-    lon = num(getattr(msg, "lon", ""))
+    lat = num(_get(msg, "lat"))
+    lon = num(_get(msg, "lon"))
     if math.isnan(lat) or math.isnan(lon) or abs(lat) > 90.0 or abs(lon) > 180.0:
         return None
     return lat, lon
@@ -264,101 +269,106 @@ class NmeaParser:
 
     # --- positions -------------------------------------------------------------------
     def _gga(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
-        quality = _int_or(msg.quality, 0)
+        quality = _int_or(_get(msg, "quality"), 0)
         pos = _lat_lon(msg)
         if quality <= 0 or pos is None:
             return []
-        return [Fix(talker, kind, pos[0], pos[1], num(msg.alt), num(msg.sep), quality,
-                    num(msg.HDOP), _int_or(msg.numSV, -1), seconds_of_day(msg.time))]
+        return [_full_fix(msg, talker, kind, pos, quality)]
 
     def _gll(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
         pos = _lat_lon(msg)
-        mode = getattr(msg, "posMode", "")
-        if msg.status != "A" or not _mode_ok(mode) or pos is None:
+        mode = _get(msg, "posMode")
+        if _get(msg, "status") != "A" or not _mode_ok(mode) or pos is None:
             return []
         quality = MODE_TO_QUALITY.get(mode[:1] if isinstance(mode, str) else "", 1) or 1
         return [Fix(talker, kind, pos[0], pos[1], _NAN, _NAN, quality, _NAN, -1,
-                    seconds_of_day(msg.time))]
+                    seconds_of_day(_get(msg, "time")))]
 
     def _gns(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
         pos = _lat_lon(msg)
-        modes = msg.posMode if isinstance(msg.posMode, str) else ""
-        good = [c for c in modes if c not in "NV"]
+        modes = _get(msg, "posMode")
+        good = [c for c in modes if c not in "NV"] if isinstance(modes, str) else []
         if not good or pos is None:
             return []
         quality = max(MODE_TO_QUALITY.get(c, 1) for c in good)
-        return [Fix(talker, kind, pos[0], pos[1], num(msg.alt), num(msg.sep), quality,
-                    num(msg.HDOP), _int_or(msg.numSV, -1), seconds_of_day(msg.time))]
+        return [_full_fix(msg, talker, kind, pos, quality)]
 
     def _rmc(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
-        mode = getattr(msg, "posMode", "")
-        if msg.status != "A" or not _mode_ok(mode):
+        mode = _get(msg, "posMode")
+        if _get(msg, "status") != "A" or not _mode_ok(mode):
             return []
         out: list[NmeaSample] = []
-        t = seconds_of_day(msg.time)
+        t = seconds_of_day(_get(msg, "time"))
         pos = _lat_lon(msg)
         if pos is not None:
             quality = MODE_TO_QUALITY.get(mode[:1] if isinstance(mode, str) else "", 1) or 1
-            date = msg.date if isinstance(msg.date, datetime.date) else None
+            date = _get(msg, "date")
+            date = date if isinstance(date, datetime.date) else None
             out.append(Fix(talker, kind, pos[0], pos[1], _NAN, _NAN, quality, _NAN, -1, t, date))
-        sog = num(msg.spd)
+        sog = num(_get(msg, "spd"))
         if not math.isnan(sog):
-            out.append(Velocity(talker, kind, _compass(msg.cog), sog * KNOT_MPS, t))
+            out.append(Velocity(talker, kind, _compass(_get(msg, "cog")), sog * KNOT_MPS, t))
         return out
 
     # --- motion ----------------------------------------------------------------------
     def _vtg(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
-        if not _mode_ok(getattr(msg, "posMode", "")):
+        if not _mode_ok(_get(msg, "posMode")):
             return []
-        sog = num(msg.sogn) * KNOT_MPS
+        sog = num(_get(msg, "sogn")) * KNOT_MPS
         if math.isnan(sog):
-            sog = num(msg.sogk) * KMH_MPS
+            sog = num(_get(msg, "sogk")) * KMH_MPS
         if math.isnan(sog):
             return []
-        return [Velocity(talker, kind, _compass(msg.cogt), sog)]
+        return [Velocity(talker, kind, _compass(_get(msg, "cogt")), sog)]
 
     def _vhw(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
-        speed = num(msg.spdN) * KNOT_MPS
+        speed = num(_get(msg, "spdN")) * KNOT_MPS
         if math.isnan(speed):
-            speed = num(msg.spdK) * KMH_MPS
+            speed = num(_get(msg, "spdK")) * KMH_MPS
         if math.isnan(speed):
             return []
-        return [WaterSpeed(talker, kind, speed, _compass(msg.hdgT), _compass(msg.hdgM))]
+        return [WaterSpeed(talker, kind, speed, _compass(_get(msg, "hdgT")),
+                           _compass(_get(msg, "hdgM")))]
 
     def _rot(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
-        rate = num(msg.rot)
-        if msg.valid != "A" or math.isnan(rate):
+        rate = num(_get(msg, "rot"))
+        if _get(msg, "valid") != "A" or math.isnan(rate):
             return []
         return [RateOfTurn(talker, kind, rate * _DEG / 60.0)]
 
     # --- wind ------------------------------------------------------------------------
     def _mwv(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
-        angle = num(msg.angle)
-        speed = num(msg.speed)
-        factor = SPEED_UNITS_MPS.get(msg.speedu) if isinstance(msg.speedu, str) else None
-        reference = msg.reference if msg.reference in ("R", "T") else ""
-        if (msg.status != "A" or math.isnan(angle) or math.isnan(speed) or factor is None
-                or not reference or speed < 0.0):
+        angle = num(_get(msg, "angle"))
+        speed = num(_get(msg, "speed"))
+        unit = _get(msg, "speedu")
+        factor = SPEED_UNITS_MPS.get(unit) if isinstance(unit, str) else None
+        reference = _get(msg, "reference")
+        if (_get(msg, "status") != "A" or math.isnan(angle) or math.isnan(speed) or factor is None
+                or reference not in ("R", "T") or speed < 0.0):
             return []
         return [Wind(talker, kind, wrap_pi(angle * _DEG), speed * factor, reference)]
 
     # --- heading and attitude ----------------------------------------------------------
     def _hdt(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
-        heading = num(msg.headingT)
-        return [] if math.isnan(heading) else [Heading(talker, kind, wrap_2pi(heading * _DEG), "T")]
-
-    def _hdm(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
-        heading = num(msg.headingM)
-        return [] if math.isnan(heading) else [Heading(talker, kind, wrap_2pi(heading * _DEG), "M")]
-
-    def _hdg(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
-        heading = num(msg.headingM)
+        heading = num(_get(msg, "headingT"))
         if math.isnan(heading):
             return []
-        deviation = _signed_ew(msg.deviation, msg.deviationEW)
+        return [Heading(talker, kind, wrap_2pi(heading * _DEG), "T")]
+
+    def _hdm(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
+        heading = num(_get(msg, "headingM"))
+        if math.isnan(heading):
+            return []
+        return [Heading(talker, kind, wrap_2pi(heading * _DEG), "M")]
+
+    def _hdg(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
+        heading = num(_get(msg, "headingM"))
+        if math.isnan(heading):
+            return []
+        deviation = _signed_ew(_get(msg, "deviation"), _get(msg, "deviationEW"))
         if not math.isnan(deviation):
             heading += deviation
-        variation = _signed_ew(msg.variation, msg.variationEW)
+        variation = _signed_ew(_get(msg, "variation"), _get(msg, "variationEW"))
         reference = "M"
         if not math.isnan(variation):
             heading += variation
@@ -366,8 +376,8 @@ class NmeaParser:
         return [Heading(talker, kind, wrap_2pi(heading * _DEG), reference)]
 
     def _ths(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
-        heading = num(msg.headt)
-        if math.isnan(heading) or msg.mi == "V":
+        heading = num(_get(msg, "headt"))
+        if math.isnan(heading) or _get(msg, "mi") == "V":
             return []
         return [Heading(talker, kind, wrap_2pi(heading * _DEG), "T")]
 
@@ -392,6 +402,13 @@ class NmeaParser:
         if math.isnan(pitch) and math.isnan(roll):
             return []
         return [PitchRoll(talker, kind, pitch, roll)]
+
+
+def _full_fix(msg: Any, talker: str, kind: str, pos: tuple[float, float], quality: int) -> Fix:
+    """Fix with the GGA/GNS extras: altitude, geoid separation, HDOP, satellites."""
+    return Fix(talker, kind, pos[0], pos[1], num(_get(msg, "alt")), num(_get(msg, "sep")),
+               quality, num(_get(msg, "HDOP")), _int_or(_get(msg, "numSV"), -1),
+               seconds_of_day(_get(msg, "time")))
 
 
 def _compass(value_deg: Any) -> float:
