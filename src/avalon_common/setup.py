@@ -7,6 +7,7 @@ PACKAGE = "avalon_common"
 
 # One console script per node: "executable = module:function".
 CONSOLE_SCRIPTS: list[str] = [
+    "dummy_node = avalon_common.nodes.dummy:main",
 ]
 
 setup(

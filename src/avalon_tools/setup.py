@@ -7,6 +7,7 @@ PACKAGE = "avalon_tools"
 
 # One console script per node: "executable = module:function".
 CONSOLE_SCRIPTS: list[str] = [
+    "launcher = avalon_tools.nodes.launcher:main",
 ]
 
 setup(
@@ -17,6 +18,7 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
         ("share/" + PACKAGE + "/config", glob("config/*.yaml")),
+        ("share/" + PACKAGE + "/profiles", glob("profiles/*.yaml")),
     ],
     install_requires=["setuptools"],
     zip_safe=True,

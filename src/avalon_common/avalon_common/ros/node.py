@@ -11,6 +11,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
 
 from avalon_msgs.msg import Heartbeat
@@ -37,7 +38,16 @@ def declare(node: Node, name: str, default: Any, description: str,
         else:
             desc.floating_point_range = [FloatingPointRange(from_value=float(lo), to_value=float(hi),
                                                             step=float(step))]
-    return node.declare_parameter(name, default, desc).value
+    if isinstance(default, float):
+        # `-p gain:=1` arrives as INTEGER; a float parameter should accept it (ROS 2 won't).
+        overrides = getattr(node, "_parameter_overrides", {})
+        given = overrides.get(name)
+        if given is not None and given.type_ == Parameter.Type.INTEGER:
+            overrides[name] = Parameter(name, Parameter.Type.DOUBLE, float(given.value))
+    try:
+        return node.declare_parameter(name, default, desc).value
+    except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
+        raise ValueError(f"parameter {name}: {exc}") from None
 
 
 class Heartbeater:

@@ -1,0 +1,76 @@
+"""The launcher process: supervises a profile's nodes and serves `launcher/restart_node`."""
+from __future__ import annotations
+
+import signal
+import sys
+import threading
+import time
+from pathlib import Path
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
+
+from avalon_msgs.srv import RestartNode
+
+from ..core.profile import Profile
+from ..core.supervisor import Supervisor
+
+
+def run_launcher(profile: Profile, run_dir: Path, duration_s: float | None = None,
+                 on_started=None, should_stop=None) -> int:
+    """Run until SIGINT/SIGTERM (or ``duration_s`` wall seconds, or ``should_stop()``); 0 on a clean stop."""
+    stop = threading.Event()
+
+    def on_signal(signum: int, _frame) -> None:
+        stop.set()
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    sup = Supervisor(profile, run_dir)
+    if profile.domain_id is not None:
+        import os
+        os.environ["ROS_DOMAIN_ID"] = str(profile.domain_id)
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, signal_handler_options=SignalHandlerOptions.NO)
+    node = rclpy.create_node("launcher", context=ctx)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(node)
+
+    def restart_cb(req: RestartNode.Request, resp: RestartNode.Response) -> RestartNode.Response:
+        name = req.node_name.lstrip("/").split("/")[-1]
+        resp.success, resp.message, resp.restarts = sup.restart(name, req.reason)
+        return resp
+
+    node.create_service(RestartNode, "launcher/restart_node", restart_cb)
+    sup.say(f"profile {profile.path} with {len(profile.nodes)} node(s); logs in {run_dir}")
+    sup.start_all()
+    if on_started is not None:
+        on_started(sup)
+    t_end = None if duration_s is None else time.monotonic() + duration_s
+    code = 0
+    try:
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=0.05)
+            sup.poll()
+            if t_end is not None and time.monotonic() >= t_end:
+                sup.say(f"duration {duration_s:.1f} s reached")
+                break
+            if should_stop is not None and should_stop(sup):
+                break
+    finally:
+        sup.say("stopping")
+        sup.stop_all()
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+        for s, h in old.items():
+            signal.signal(s, h)
+    if any(n.state == "failed" for n in sup.nodes.values()):
+        code = 1
+    return code
+
+
+def main() -> None:
+    """Console entry: `launcher PROFILE.yaml [--duration S]` (same as `avalon launch`)."""
+    from ..verbs.launch import main_argv
+    raise SystemExit(main_argv(sys.argv[1:]))

@@ -1,0 +1,95 @@
+"""Helpers for tests that talk ROS: private context, waiting on conditions, node processes.
+
+Every wait has a timeout; every started process is killed (whole process group) at teardown.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@contextmanager
+def ros_node(name: str) -> Iterator[tuple[Node, SingleThreadedExecutor]]:
+    """A node in its own rclpy context and executor, torn down on exit."""
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    node = rclpy.create_node(name, context=ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    try:
+        yield node, ex
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+
+
+def spin_until(executor: SingleThreadedExecutor, cond: Callable[[], bool], timeout_s: float) -> bool:
+    """Spin until ``cond()`` is true or ``timeout_s`` wall seconds passed; return cond()."""
+    deadline = time.monotonic() + timeout_s
+    while not cond():
+        if time.monotonic() > deadline:
+            return False
+        executor.spin_once(timeout_sec=0.05)
+    return True
+
+
+def wait_until(cond: Callable[[], bool], timeout_s: float, poll_s: float = 0.05) -> bool:
+    """Poll ``cond()`` (no ROS) until true or timeout."""
+    deadline = time.monotonic() + timeout_s
+    while not cond():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(poll_s)
+    return True
+
+
+class Processes:
+    """Starts commands in their own process groups and kills them all at ``close()``."""
+
+    def __init__(self) -> None:
+        self.procs: list[subprocess.Popen] = []
+
+    def start(self, argv: Sequence[str], log: Path | None = None, env: dict | None = None) -> subprocess.Popen:
+        out = open(log, "wb") if log else subprocess.DEVNULL
+        p = subprocess.Popen(list(argv), stdout=out, stderr=subprocess.STDOUT, start_new_session=True,
+                             env={**os.environ, **(env or {})})
+        self.procs.append(p)
+        return p
+
+    def run_node(self, pkg: str, exe: str, *ros_args: str, log: Path | None = None) -> subprocess.Popen:
+        """Start an installed node like `ros2 run pkg exe --ros-args ...`."""
+        argv = [sys.executable, str(ROOT / "scripts" / "avalon"), "run", pkg, exe]
+        if ros_args:
+            argv += ["--ros-args", *ros_args]
+        return self.start(argv, log=log)
+
+    def close(self, timeout_s: float = 5.0) -> None:
+        for p in self.procs:
+            if p.poll() is None:
+                try:
+                    os.killpg(p.pid, signal.SIGINT)
+                except ProcessLookupError:
+                    pass
+        deadline = time.monotonic() + timeout_s
+        for p in self.procs:
+            try:
+                p.wait(max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                try:
+                    os.killpg(p.pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+                p.wait(2.0)
