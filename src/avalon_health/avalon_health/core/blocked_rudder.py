@@ -2,8 +2,9 @@
 
 Each rudder's measured angle is compared with what a healthy servo would show: a reference
 servo model (first-order lag ``servo_tau_s`` with slew limit ``servo_rate_rad_s``) driven by
-the command, so a servo that is still slewing after a command change is not an error. A
-rudder is blocked when
+the command (clipped to the mechanical limit ``max_angle_rad``), so a servo that is still
+slewing after a command change, or resting at its end stop, is not an error. A rudder is
+blocked when
 
 * the tracking error |measured - reference| exceeds ``tolerance_rad`` for at least
   ``window_s`` (and ``min_samples`` samples), and
@@ -36,6 +37,7 @@ class BlockedRudderConfig:
 
     servo_rate_rad_s: float = 1.0
     servo_tau_s: float = 0.15
+    max_angle_rad: float = 0.52       # mechanical limit: a command beyond it is not an error
     tolerance_rad: float = 0.05
     stuck_tolerance_rad: float = 0.025
     window_s: float = 1.0
@@ -46,7 +48,7 @@ class BlockedRudderConfig:
 
     def __post_init__(self) -> None:
         for name in ("servo_rate_rad_s", "tolerance_rad", "stuck_tolerance_rad", "window_s",
-                     "history_s", "max_dt_s"):
+                     "history_s", "max_dt_s", "max_angle_rad"):
             require_positive(name, getattr(self, name))
         require_non_negative("servo_tau_s", self.servo_tau_s)
         require_non_negative("clear_s", self.clear_s)
@@ -116,7 +118,8 @@ class RudderTracker:
             self.run.clear()
         else:
             gain = 1.0 if c.servo_tau_s == 0 else 1.0 - math.exp(-dt / c.servo_tau_s)
-            step = (commanded - self.expected) * gain
+            target = min(max(commanded, -c.max_angle_rad), c.max_angle_rad)
+            step = (target - self.expected) * gain
             lim = c.servo_rate_rad_s * dt
             self.expected += min(max(step, -lim), lim)
         self.prev_t = t

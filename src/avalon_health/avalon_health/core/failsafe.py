@@ -245,12 +245,16 @@ class DeadReckoner:
             raise HealthError("dead-reckoning fix needs finite t, x, y")
         self.anchor_t, self.anchor_x, self.anchor_y = t, x, y
         self.dx = self.dy = 0.0
-        h = list(self._hist)
-        for i, (ti, hi, si) in enumerate(h[:-1]):
+        # walk back from the newest motion sample to the one in force at t
+        h = self._hist
+        for i in range(len(h) - 2, -1, -1):
+            ti, hi, si = h[i]
             a, b = max(ti, t), h[i + 1][0]
             if b > a:
                 self.dx += si * math.cos(hi) * (b - a)
                 self.dy += si * math.sin(hi) * (b - a)
+            if ti <= t:
+                break
 
     def position(self, t: float) -> tuple[float, float]:
         """Dead-reckoned (x, y) NED m at ``t`` s (NaN before the first fix)."""

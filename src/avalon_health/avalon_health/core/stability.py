@@ -10,8 +10,8 @@ command u_k. Eq. 26 predicts r_{k+1} = N/I_z dt + r_k with the shared boat model
 Above ``threshold_rad_s`` the stability flag goes up; it clears below
 ``clear_ratio * threshold_rad_s``. ``horizon_steps`` > 1 chains the prediction over that
 many steps feeding back its own yaw rate (the other inputs come from each step's
-measurements), which makes a persistent moment error (a blocked rudder) stand out more
-against noise; 1 is eq. 26 exactly.
+measurements), which makes a persistent moment error (a blocked rudder) stand out
+against noise; 1 is eq. 26 exactly (default 10, see :class:`StabilityConfig`).
 
 The predictor is injected: any ``YawPredictor`` callable ``(inputs, t, dt) -> r_{k+1}``;
 :func:`model_yaw_predictor` adapts the shared model to it.
@@ -127,7 +127,11 @@ class StabilityConfig:
     clear_ratio: float = 0.6
     min_samples: int = 10
     max_dt_s: float = 1.0
-    horizon_steps: int = 1
+    # Eq. 26 chained over this many IMU steps (1 = the thesis's one-step prediction). One
+    # step at 10 Hz moves N/I_z dt so little that a +10 deg blocked rudder stays within
+    # the noise (e_SI 0.007 -> 0.022 rad/s with the shared model); 10 steps (1 s) lift it
+    # to ~0.1 rad/s while the nominal stays ~0.005 rad/s.
+    horizon_steps: int = 10
 
     def __post_init__(self) -> None:
         require_positive("window_s", self.window_s)
