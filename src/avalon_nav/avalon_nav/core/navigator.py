@@ -1,0 +1,350 @@
+"""Navigator: desired heading from the current waypoint, the true wind and the polar.
+
+Local NED frame (x north, y east, m); compass headings rad; the true wind direction ``twd``
+is where the wind comes FROM. Tack sign ``+1`` = starboard tack (see :mod:`.sailing`).
+
+Behaviour (thesis 3.2 "Navigator", improved):
+
+* Straight to the target when that course is sailable and not slower than tacking: the
+  target bearing lies between the polar-optimal upwind and downwind VMG angles
+  (``Polar.best_upwind`` / ``best_downwind`` at the current true wind speed, not a fixed
+  angle).
+* Otherwise beat (or run) at those VMG angles on the current tack. Tack (jibe) when the
+  target comes onto the other tack's layline (the course becomes sailable on the other tack)
+  or the boat leaves the corridor of ``xtrack_limit_m`` around the leg while heading out.
+* Hysteresis: a minimum time between manoeuvres, and the wind direction used for those
+  decisions only follows the filtered wind once it has shifted by more than
+  ``wind_shift_threshold_rad`` (the steered angles follow the filtered wind all the time).
+* A manoeuvre (tack / jibe) is reported until the heading is within
+  ``maneuver_tolerance_rad`` of the command (or a timeout).
+* In irons (speed below ``irons_speed_mps`` with the bow inside the no-go zone for
+  ``irons_time_s``): bear away to a reach (``recovery_reach_rad`` off the wind) on the tack
+  the bow already points to, until the boat has way on again.
+* Avoidance: while active, steer for its evasive waypoint NP instead of the skipper's;
+  the corridor is ignored and the manoeuvre interval does not delay a safety manoeuvre.
+* Hold (station keeping at the last waypoint): inside the hold radius, reach back and forth
+  across the wind through the mark, sailing higher when the mark is upwind and lower when
+  it is downwind, turning when the mark is half a radius behind.
+* Baseline (ArduPilot-style, for side-by-side measurement): fixed 45 deg no-go angle as the
+  beat angle, 10 m corridor, no downwind VMG tacking (:meth:`NavigatorParams.baseline`).
+"""
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, replace
+from typing import Optional, Tuple
+
+from .sailing import PointOfSail, PolarLike, bearing_to, heading_on_tack, point_of_sail, sdiff, tack_of
+from .skipper import NavWaypoint
+
+
+class NavMode(str, enum.Enum):
+    """What the navigator is doing."""
+
+    IDLE = "idle"
+    DIRECT = "direct"
+    BEAT = "beat"
+    RUN = "run"
+    HOLD = "hold"
+    IRONS_RECOVERY = "irons_recovery"
+
+
+class Maneuver(str, enum.Enum):
+    """Manoeuvre in progress (``nav/heading_cmd``)."""
+
+    NONE = "none"
+    TACK = "tack"
+    JIBE = "jibe"
+
+
+@dataclass(frozen=True)
+class NavigatorParams:
+    """Navigator tuning; angles rad, distances m, times s, speeds m/s."""
+
+    mode: str = "polar"  # "polar" or "baseline"
+    xtrack_limit_m: float = 150.0
+    baseline_no_go_rad: float = math.radians(45.0)
+    downwind_vmg: bool = True
+    min_maneuver_interval_s: float = 20.0
+    wind_shift_threshold_rad: float = math.radians(8.0)
+    maneuver_tolerance_rad: float = math.radians(10.0)
+    maneuver_timeout_s: float = 40.0
+    irons_speed_mps: float = 0.3
+    irons_time_s: float = 6.0
+    irons_margin_rad: float = math.radians(5.0)
+    recovery_reach_rad: float = math.radians(90.0)
+    recovery_speed_mps: float = 0.8
+    recovery_timeout_s: float = 40.0
+    hold_reach_rad: float = math.radians(100.0)
+    hold_gain_rad: float = math.radians(40.0)  # per hold radius of up/downwind offset
+    hold_turn_fraction: float = 0.5
+
+    def __post_init__(self) -> None:
+        if self.mode not in ("polar", "baseline"):
+            raise ValueError(f"navigator mode must be 'polar' or 'baseline', got {self.mode!r}")
+        if not self.xtrack_limit_m > 0.0:
+            raise ValueError(f"navigator xtrack_limit_m must be > 0, got {self.xtrack_limit_m}")
+
+    @classmethod
+    def baseline(cls, no_go_rad: float = math.radians(45.0), xtrack_limit_m: float = 10.0) -> "NavigatorParams":
+        """ArduPilot-style baseline: fixed no-go/beat angle, narrow corridor, runs dead downwind."""
+        return cls(mode="baseline", baseline_no_go_rad=no_go_rad, xtrack_limit_m=xtrack_limit_m,
+                   downwind_vmg=False)
+
+
+@dataclass(frozen=True)
+class NavInput:
+    """One navigator update: time ``t`` s, position NED m, heading/COG rad, SOG m/s, filtered
+    true wind (``twd`` rad FROM, ``tws`` m/s), the skipper's waypoint (None = idle), and the
+    avoidance state with its evasive waypoint NP (NED m)."""
+
+    t: float
+    x: float
+    y: float
+    heading: float
+    sog: float
+    twd: float
+    tws: float
+    waypoint: Optional[NavWaypoint]
+    cog: float = math.nan
+    avoid_active: bool = False
+    avoid_x: float = math.nan
+    avoid_y: float = math.nan
+
+
+@dataclass(frozen=True)
+class HeadingCommand:
+    """``nav/heading_cmd``: desired compass heading (rad), point of sail, manoeuvre in
+    progress, avoidance flag, mode, tack (+1 starboard / -1 port), the target steered for
+    (NED m), the heading the route alone would ask for, in-irons flag, manoeuvre counts
+    and the cross-track error to the leg (m, + = right of the leg)."""
+
+    heading: float
+    point_of_sail: PointOfSail
+    maneuver: Maneuver
+    avoidance_active: bool
+    mode: NavMode
+    tack: int
+    target_x: float
+    target_y: float
+    route_heading: float
+    in_irons: bool
+    tacks: int
+    jibes: int
+    xtrack_m: float
+
+
+def cross_track(x: float, y: float, sx: float, sy: float, wx: float, wy: float) -> Tuple[float, float]:
+    """(signed cross-track error m, + = right of the leg; leg bearing rad) of (x, y) to the
+    leg from (sx, sy) to (wx, wy); (0, bearing to the mark) for a degenerate leg."""
+    lx, ly = wx - sx, wy - sy
+    norm = math.hypot(lx, ly)
+    if norm < 1e-6:
+        return 0.0, bearing_to(x, y, wx, wy)
+    ux, uy = lx / norm, ly / norm
+    return ux * (y - sy) - uy * (x - sx), math.atan2(uy, ux) % (2.0 * math.pi)
+
+
+class Navigator:
+    """Stateful heading planner. Call :meth:`update` at the control rate."""
+
+    def __init__(self, polar: PolarLike, params: NavigatorParams = NavigatorParams()) -> None:
+        self.polar = polar
+        self.params = params
+        self.tack: Optional[int] = None
+        self.twd_ref = math.nan
+        self.maneuver = Maneuver.NONE
+        self.maneuver_start = -math.inf
+        self.last_maneuver_t = -math.inf
+        self.tacks = 0
+        self.jibes = 0
+        self.hold_dir = 0
+        self.irons_since = math.nan
+        self.recovering = False
+        self.recovery_start = -math.inf
+        self.recovery_tack = 1
+        self.last_cmd = math.nan
+        self._wp_key: Optional[Tuple[float, float, int]] = None
+
+    # ---- angles -------------------------------------------------------------------------
+    def angles(self, tws: float) -> Tuple[float, float]:
+        """(beat angle, run angle) rad from the true wind: polar-optimal VMG angles, or the
+        baseline's fixed no-go angle and pi (dead downwind)."""
+        if self.params.mode == "baseline":
+            up = self.params.baseline_no_go_rad
+        else:
+            up = self.polar.best_upwind(tws)[0]
+        down = self.polar.best_downwind(tws)[0] if self.params.downwind_vmg else math.pi
+        return up, down
+
+    # ---- helpers ------------------------------------------------------------------------
+    def _can_maneuver(self, t: float, urgent: bool) -> bool:
+        return urgent or t - self.last_maneuver_t >= self.params.min_maneuver_interval_s
+
+    def _start_maneuver(self, t: float, heading_now: float, cmd: float, twd: float) -> None:
+        rel0 = abs(sdiff(heading_now, twd))
+        rel1 = abs(sdiff(cmd, twd))
+        kind = Maneuver.TACK if rel0 + rel1 <= math.pi else Maneuver.JIBE
+        self.maneuver = kind
+        self.maneuver_start = t
+        self.last_maneuver_t = t
+        if kind == Maneuver.TACK:
+            self.tacks += 1
+        else:
+            self.jibes += 1
+
+    def _update_wind_ref(self, twd: float) -> float:
+        if not math.isfinite(self.twd_ref) or abs(sdiff(twd, self.twd_ref)) > self.params.wind_shift_threshold_rad:
+            self.twd_ref = twd
+        return self.twd_ref
+
+    # ---- main ---------------------------------------------------------------------------
+    def update(self, inp: NavInput) -> HeadingCommand:
+        """Plan the heading for one step; see the module docstring for the rules."""
+        p = self.params
+        t = inp.t
+        twd, tws = inp.twd, inp.tws
+        wp = inp.waypoint
+        if wp is None or not (math.isfinite(twd) and math.isfinite(tws) and math.isfinite(inp.x)):
+            hdg = inp.heading if math.isfinite(inp.heading) else 0.0
+            self.maneuver = Maneuver.NONE
+            return HeadingCommand(hdg % (2 * math.pi), PointOfSail.BEAM_REACH if not math.isfinite(twd) else
+                                  point_of_sail(hdg, twd, self.polar.no_go_angle(tws), self.angles(tws)[0]),
+                                  Maneuver.NONE, inp.avoid_active, NavMode.IDLE, self.tack or 1, math.nan, math.nan,
+                                  hdg, False, self.tacks, self.jibes, math.nan)
+        if self.tack is None:
+            self.tack = tack_of(inp.heading, twd) if math.isfinite(inp.heading) else 1
+        key = (wp.x, wp.y, wp.index)
+        if key != self._wp_key:
+            self._wp_key = key
+            self.hold_dir = 0
+        twd_ref = self._update_wind_ref(twd)
+        up, down = self.angles(tws)
+        no_go = self.polar.no_go_angle(tws)
+        heading_now = inp.heading if math.isfinite(inp.heading) else (self.last_cmd if math.isfinite(self.last_cmd)
+                                                                       else 0.0)
+
+        avoiding = bool(inp.avoid_active and math.isfinite(inp.avoid_x) and math.isfinite(inp.avoid_y))
+        tx, ty = (inp.avoid_x, inp.avoid_y) if avoiding else (wp.x, wp.y)
+        xte, leg_brg = cross_track(inp.x, inp.y, wp.leg_start_x, wp.leg_start_y, wp.x, wp.y)
+
+        # --- in irons ------------------------------------------------------------------
+        rel_bow = sdiff(twd, heading_now)  # wind relative to the bow, + = from starboard
+        stalled = (math.isfinite(inp.sog) and inp.sog < p.irons_speed_mps and abs(rel_bow) < no_go + p.irons_margin_rad)
+        if stalled and not self.recovering:
+            if math.isnan(self.irons_since):
+                self.irons_since = t
+            if t - self.irons_since >= p.irons_time_s:
+                self.recovering = True
+                self.recovery_start = t
+                if abs(rel_bow) > math.radians(2.0):
+                    self.recovery_tack = 1 if rel_bow > 0 else -1  # fall off the way the bow points
+                else:
+                    r = sdiff(bearing_to(inp.x, inp.y, tx, ty), twd)
+                    self.recovery_tack = -1 if r > 0 else 1  # towards the target's side
+        elif not stalled:
+            self.irons_since = math.nan
+        if self.recovering:
+            done = (inp.sog >= p.recovery_speed_mps and abs(rel_bow) >= no_go + p.irons_margin_rad)
+            if done or t - self.recovery_start > p.recovery_timeout_s:
+                self.recovering = False
+                self.irons_since = math.nan
+                self.tack = self.recovery_tack
+                self.last_maneuver_t = t
+            else:
+                cmd = heading_on_tack(twd, p.recovery_reach_rad, self.recovery_tack)
+                self.maneuver = Maneuver.NONE
+                self.last_cmd = cmd
+                return HeadingCommand(cmd, point_of_sail(cmd, twd, no_go, up), Maneuver.NONE, avoiding,
+                                      NavMode.IRONS_RECOVERY, self.recovery_tack, tx, ty, cmd, True, self.tacks,
+                                      self.jibes, xte)
+
+        # --- target selection and heading ------------------------------------------------
+        dist = math.hypot(tx - inp.x, ty - inp.y)
+        if wp.hold and not avoiding and dist <= wp.radius_m:
+            mode, want_tack, cmd = self._hold(inp, wp, twd, up)
+        else:
+            mode, want_tack, cmd = self._course(inp, tx, ty, twd, twd_ref, up, down, xte, leg_brg,
+                                                corridor=not avoiding and not wp.hold)
+        if want_tack != self.tack:
+            if self._can_maneuver(t, urgent=avoiding):
+                self.tack = want_tack
+                self._start_maneuver(t, heading_now, cmd, twd)
+            else:
+                cmd = self._stay_on_tack(inp, tx, ty, twd, up, down)
+                mode = NavMode.BEAT if abs(sdiff(cmd, twd)) < math.pi / 2 else NavMode.RUN
+        # Manoeuvre in progress until the heading is close to the command.
+        if self.maneuver != Maneuver.NONE:
+            if abs(sdiff(heading_now, cmd)) < p.maneuver_tolerance_rad or t - self.maneuver_start > p.maneuver_timeout_s:
+                self.maneuver = Maneuver.NONE
+        self.last_cmd = cmd
+        route_heading = cmd if not avoiding else self._route_heading(inp, wp, twd, up, down)
+        return HeadingCommand(cmd, point_of_sail(cmd, twd, no_go, up), self.maneuver, avoiding, mode,
+                              int(self.tack), tx, ty, route_heading, False, self.tacks, self.jibes, xte)
+
+    # ---- pieces -------------------------------------------------------------------------
+    def _course(self, inp: NavInput, tx: float, ty: float, twd: float, twd_ref: float, up: float, down: float,
+                xte: float, leg_brg: float, corridor: bool) -> Tuple[NavMode, int, float]:
+        """(mode, wanted tack, heading) towards (tx, ty)."""
+        assert self.tack is not None
+        b = bearing_to(inp.x, inp.y, tx, ty)
+        r_ref = sdiff(b, twd_ref)  # target direction relative to the wind (decisions)
+        r = sdiff(b, twd)
+        if up <= abs(r_ref) <= down:
+            want = 1 if r_ref < 0 else -1  # the target lies on this tack's side
+            # Steer the bearing unless the actual wind put it inside the VMG angles.
+            if abs(r) < up:
+                return NavMode.BEAT, want, heading_on_tack(twd, up, want)
+            if abs(r) > down:
+                return NavMode.RUN, want, heading_on_tack(twd, down, want)
+            return NavMode.DIRECT, want, b
+        upwind = abs(r_ref) < up
+        angle = up if upwind else down
+        mode = NavMode.BEAT if upwind else NavMode.RUN
+        want = self.tack
+        if corridor and abs(xte) > self.params.xtrack_limit_m:
+            h = heading_on_tack(twd, angle, want)
+            outward = math.sin(h - leg_brg)  # > 0: moving to the right of the leg
+            if (xte > 0 and outward > 0) or (xte < 0 and outward < 0):
+                want = -want
+        return mode, want, heading_on_tack(twd, angle, want)
+
+    def _stay_on_tack(self, inp: NavInput, tx: float, ty: float, twd: float, up: float, down: float) -> float:
+        """Heading on the current tack while a manoeuvre must wait (overstanding briefly)."""
+        assert self.tack is not None
+        b = bearing_to(inp.x, inp.y, tx, ty)
+        r = sdiff(b, twd)
+        if abs(r) < math.pi / 2:
+            return heading_on_tack(twd, up, self.tack)
+        return heading_on_tack(twd, down if self.params.downwind_vmg else max(down, math.radians(150.0)), self.tack)
+
+    def _route_heading(self, inp: NavInput, wp: NavWaypoint, twd: float, up: float, down: float) -> float:
+        """Heading towards the skipper's waypoint without changing state (for avoidance)."""
+        assert self.tack is not None
+        b = bearing_to(inp.x, inp.y, wp.x, wp.y)
+        r = sdiff(b, twd)
+        if abs(r) < up:
+            return heading_on_tack(twd, up, self.tack)
+        if abs(r) > down:
+            return heading_on_tack(twd, down, self.tack)
+        return b
+
+    def _hold(self, inp: NavInput, wp: NavWaypoint, twd: float, up: float) -> Tuple[NavMode, int, float]:
+        """Station keeping inside the hold radius: reach across the wind through the mark."""
+        p = self.params
+        ox, oy = wp.x - inp.x, wp.y - inp.y
+        along = ox * math.cos(twd) + oy * math.sin(twd)  # > 0: the mark is upwind of us
+        cdir = twd + math.pi / 2  # crosswind axis
+        cross = ox * math.cos(cdir) + oy * math.sin(cdir)
+        if self.hold_dir == 0:
+            self.hold_dir = 1 if cross >= 0 else -1
+        elif cross * self.hold_dir < -p.hold_turn_fraction * wp.radius_m:
+            self.hold_dir = -self.hold_dir  # the mark is well behind: turn back
+        theta = p.hold_reach_rad - p.hold_gain_rad * along / wp.radius_m
+        theta = min(max(theta, up + math.radians(5.0)), math.radians(150.0))
+        cmd = (twd + self.hold_dir * theta) % (2 * math.pi)
+        return NavMode.HOLD, tack_of(cmd, twd), cmd
+
+
+__all__ = ["Navigator", "NavigatorParams", "NavInput", "HeadingCommand", "NavMode", "Maneuver", "cross_track"]
