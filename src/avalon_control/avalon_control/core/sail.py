@@ -84,8 +84,8 @@ class SailConfig:
     heel_limit_enabled: bool = True
     heel_max_rad: float = 25.0 * DEG
     heel_ease_band_rad: float = 10.0 * DEG
-    sail_limit_rad: float = 100.0 * DEG
-    sail_rate_max_rps: float = 30.0 * DEG
+    sail_limit_rad: float = 90.0 * DEG
+    sail_rate_max_rps: float = 20.0 * DEG
     pos_boundaries_rad: tuple[float, float, float, float] = (30 * DEG, 60 * DEG, 110 * DEG,
                                                              150 * DEG)
     pos_hysteresis_rad: float = 5.0 * DEG

@@ -1,0 +1,87 @@
+"""Latest-value latch that turns a stream of sensor readings into :class:`SailorInputs`.
+
+The sailor node calls the ``on_*`` methods from its subscriptions; the simulator's
+closed-loop runner hands records (duck-typed: IMU, wind, GPS velocity, actuator state and
+fault events, recognised by their attributes) to :meth:`InputLatch.feed`. Either way
+:meth:`InputLatch.inputs` assembles the newest values; anything never received is NaN.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from typing import Any
+
+from .sailor import SailorInputs
+
+NAN = math.nan
+
+
+class InputLatch:
+    """Holds the newest value of every sailor input (rad, rad/s, m/s)."""
+
+    def __init__(self) -> None:
+        self.heading_cmd = NAN
+        self.heading = NAN
+        self.yaw_rate = NAN
+        self.heel = NAN
+        self.aws = NAN
+        self.awa = NAN
+        self.vel_north = NAN
+        self.vel_east = NAN
+        self.rudder_left = NAN
+        self.rudder_right = NAN
+        self.sail = NAN
+        self.blocked: dict[str, float] = {}
+        self.yaw_rate_cmd = NAN
+        self.stamp = NAN
+
+    def on_heading_cmd(self, heading: float) -> None:
+        """Desired heading, compass rad (NaN = hold)."""
+        self.heading_cmd = heading
+
+    def on_imu(self, heading: float, yaw_rate: float, roll: float, stamp: float = NAN) -> None:
+        """IMU heading (compass rad), yaw rate (rad/s, + to starboard), roll (rad, + stbd down)."""
+        self.heading, self.yaw_rate, self.heel = heading, yaw_rate, roll
+        self.stamp = stamp
+
+    def on_wind(self, angle: float, speed: float) -> None:
+        """Apparent wind angle (rad, + from starboard) and speed (m/s)."""
+        self.awa, self.aws = angle, speed
+
+    def on_gps_vel(self, vel_north: float, vel_east: float) -> None:
+        """Velocity over ground, NED m/s."""
+        self.vel_north, self.vel_east = vel_north, vel_east
+
+    def on_actuators(self, rudder_left: float, rudder_right: float, sail: float) -> None:
+        """Measured actuator angles, rad."""
+        self.rudder_left, self.rudder_right, self.sail = rudder_left, rudder_right, sail
+
+    def on_blocked(self, blocked: dict[str, float]) -> None:
+        """Blocked rudders {"left"|"right": stuck angle rad} (empty = none blocked)."""
+        self.blocked = dict(blocked)
+
+    def feed(self, records: Iterable[Any]) -> None:
+        """Absorb simulator records in order (unknown record types are ignored)."""
+        for r in records:
+            if hasattr(r, "yaw_rate") and hasattr(r, "roll"):
+                self.on_imu(r.heading, r.yaw_rate, r.roll, getattr(r, "stamp", NAN))
+            elif hasattr(r, "angle") and hasattr(r, "speed") and not hasattr(r, "mmsi"):
+                self.on_wind(r.angle, r.speed)
+            elif hasattr(r, "vel_north") and hasattr(r, "vel_east"):
+                self.on_gps_vel(r.vel_north, r.vel_east)
+            elif hasattr(r, "cmd_rudder_left"):
+                self.on_actuators(r.rudder_left, r.rudder_right, r.sail)
+
+    def inputs(self) -> SailorInputs:
+        """The newest values as one SailorInputs."""
+        return SailorInputs(
+            heading_cmd=self.heading_cmd, heading=self.heading, yaw_rate=self.yaw_rate,
+            heel=self.heel, apparent_wind_speed=self.aws, apparent_wind_angle=self.awa,
+            vel_north=self.vel_north, vel_east=self.vel_east,
+            rudder_left_measured=self.rudder_left, rudder_right_measured=self.rudder_right,
+            sail_measured=self.sail, blocked=dict(self.blocked), yaw_rate_cmd=self.yaw_rate_cmd)
+
+    @property
+    def ready(self) -> bool:
+        """True once heading and yaw rate have been received (the minimum to steer)."""
+        return not (math.isnan(self.heading) or math.isnan(self.yaw_rate))

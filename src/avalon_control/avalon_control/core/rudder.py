@@ -1,0 +1,654 @@
+"""Rudder control: the cascaded yaw-rate controller of thesis ch. 4.3 and the old
+heading-error PID of ch. 3.2, plus leeway compensation (eq. 17-18).
+
+New controller (fig. 25)::
+
+    heading error --PID 1--> desired yaw rate --PID 2 (IMU yaw rate)--> desired torque N*
+    N* --(model inversion, eq. 19-24)--> rudder angle
+
+The inversion solves ``f(a) = n(s) + N_left(a) + N_right(a) - N* = 0`` for the common rudder
+angle ``a`` with the shared boat model (:mod:`avalon_common.core.model`), evaluated at the
+current state, wind and sail. ``n(s)`` is :func:`moment_without_rudders` (eq. 20), the rudder
+moments come from :func:`rudder_moment` (with the heel-dependent area of eq. 39 when the
+model's ``heel_rudder_area`` flag is on). With one rudder blocked (eq. 29) the blocked
+rudder's moment at its stuck angle joins ``n(s)`` as a constant and only the working rudder
+is solved for.
+
+Search (eq. 23-24, fig. 23-24):
+
+1. the bracket starts at the apparent water angle at the rudder(s) +- 7 deg (zero angle of
+   attack is at the water angle) and widens in steps to the rudder limits until ``f``
+   changes sign;
+2. before a root is trusted ``f`` is sampled across the bracket and must be monotone
+   (increasing: positive rudder turns the bow to starboard); past stall the sampled
+   sub-interval that brackets the root on the rising branch closest to the water angle is
+   used instead;
+3. ``scipy.optimize.brentq`` finds the root -> case ``"root"``;
+4. at low speed (< 0.5 kn) or when no trusted root exists, the angle minimising ``|f|``
+   (``scipy.optimize.minimize_scalar``, bounded) is taken -> ``"minimum"``, or
+   ``"saturated"`` when that angle is a rudder limit.
+
+Angles in rad, moments in N·m, rates in rad/s, speeds in m/s.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy.optimize import brentq, minimize_scalar
+
+from avalon_common.core.angles import wrap_2pi, wrap_pi
+from avalon_common.core.model import (
+    BoatParams, BoatState, Environment, moment_without_rudders, rudder_moment,
+    rudder_water_angle,
+)
+
+from .errors import ControlConfigError, ControlError
+from .pid import Pid, PidGains
+
+DEG = math.pi / 180.0
+KNOT = 1852.0 / 3600.0
+SIDES = ("left", "right")
+RUDDER_MODES = ("yaw_rate_cascade", "heading_pid")
+CASES = ("root", "minimum", "saturated", "blocked")
+
+
+# --------------------------------------------------------------------------------------
+# Model inversion
+# --------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class InversionSettings:
+    """Search settings of the torque -> rudder inversion.
+
+    Attributes:
+        bracket_halfwidth_rad: initial half-width around the water angle (eq. 23), rad.
+        widen_factor: each widening multiplies the half-width by this (until the limits).
+        monotone_samples: interior samples used to check monotonicity of f in a bracket.
+        low_speed_mps: below this water speed at the rudders the minimum of |f| is taken.
+        xtol_rad: root / minimum tolerance on the angle, rad.
+    """
+
+    bracket_halfwidth_rad: float = 7.0 * DEG
+    widen_factor: float = 2.0
+    monotone_samples: int = 5
+    low_speed_mps: float = 0.5 * KNOT
+    xtol_rad: float = 1e-10
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.bracket_halfwidth_rad <= math.pi / 2:
+            raise ControlConfigError("inversion bracket_halfwidth_rad must lie in (0, pi/2]")
+        if self.widen_factor <= 1.0:
+            raise ControlConfigError("inversion widen_factor must be > 1")
+        if not 1 <= int(self.monotone_samples) <= 50:
+            raise ControlConfigError("inversion monotone_samples must lie in [1, 50]")
+        if self.low_speed_mps < 0.0:
+            raise ControlConfigError("inversion low_speed_mps must be >= 0")
+        if not 0.0 < self.xtol_rad < 1e-2:
+            raise ControlConfigError("inversion xtol_rad must lie in (0, 0.01)")
+
+
+@dataclass(frozen=True)
+class InversionResult:
+    """Outcome of one inversion.
+
+    angle: rudder angle for the working rudder(s), rad (within the limits).
+    case: "root" | "minimum" | "saturated" | "blocked" (both rudders blocked: nothing to solve).
+    iterations: iterations of brentq / minimize_scalar (0 when none ran).
+    function_calls: evaluations of f in total (sampling included).
+    torque_cmd: N* asked for, N·m.
+    torque_achieved: total yaw moment the model predicts at ``angle``, N·m.
+    moment_without_rudders: n(s) of eq. 20 (blocked rudder's moment included), N·m.
+    water_angle: bracket centre, the apparent water angle at the working rudder(s), rad.
+    bracket: (lo, hi) of the last bracket searched, rad.
+    working: rudders solved for ("left", "right", or both).
+    """
+
+    angle: float
+    case: str
+    iterations: int
+    function_calls: int
+    torque_cmd: float
+    torque_achieved: float
+    moment_without_rudders: float
+    water_angle: float
+    bracket: tuple[float, float]
+    working: tuple[str, ...]
+
+    @property
+    def residual(self) -> float:
+        """N* minus the achieved moment, N·m (0 for a root)."""
+        return self.torque_cmd - self.torque_achieved
+
+
+def invert_rudder_torque(params: BoatParams, state: BoatState, env: Environment, sail: float,
+                         torque_cmd: float, *, t: float = 0.0,
+                         limits: tuple[float, float] | None = None,
+                         blocked: dict[str, float] | None = None,
+                         settings: InversionSettings = InversionSettings()) -> InversionResult:
+    """Rudder angle that makes the model's total yaw moment equal ``torque_cmd`` (N·m).
+
+    Args:
+        params, state, env: the shared model evaluated at the current state and wind.
+        sail: boom angle, rad (its moment is part of n(s)).
+        torque_cmd: desired total yaw moment N*, N·m (+ = bow to starboard).
+        t: time, s (wave phase in n(s)).
+        limits: (min, max) rudder angle, rad; default +- params.rudder_limit_rad.
+        blocked: {side: stuck angle rad} for blocked rudders (eq. 29).
+        settings: search settings.
+
+    Raises ControlError for NaN inputs or bad limits.
+    """
+    if math.isnan(torque_cmd) or math.isnan(sail):
+        raise ControlError("rudder inversion: torque_cmd or sail is NaN")
+    lim_lo, lim_hi = limits if limits is not None else (-params.rudder_limit_rad,
+                                                        params.rudder_limit_rad)
+    if not lim_lo < lim_hi:
+        raise ControlError(f"rudder inversion: limits {lim_lo}..{lim_hi} are empty")
+    blocked = dict(blocked or {})
+    for side, ang in blocked.items():
+        if side not in SIDES:
+            raise ControlError(f"rudder inversion: unknown blocked rudder {side!r}")
+        if math.isnan(ang):
+            raise ControlError(f"rudder inversion: blocked {side} rudder angle is NaN")
+    working = tuple(s for s in SIDES if s not in blocked)
+
+    n_free = moment_without_rudders(params, state, env, sail, t)
+    n_const = n_free + sum(rudder_moment(params, state, env, ang, side, t)
+                           for side, ang in blocked.items())
+    if not working:
+        return InversionResult(math.nan, "blocked", 0, 0, torque_cmd, n_const, n_const,
+                               math.nan, (lim_lo, lim_hi), ())
+
+    target = torque_cmd - n_const
+    calls = 0
+    cache: dict[float, float] = {}
+
+    def f(a: float) -> float:
+        nonlocal calls
+        hit = cache.get(a)
+        if hit is not None:
+            return hit
+        calls += 1
+        val = -target
+        for side in working:
+            val += rudder_moment(params, state, env, a, side, t)
+        cache[a] = val
+        return val
+
+    water = [rudder_water_angle(params, state, s) for s in working]
+    centre = float(np.mean(water))
+    centre_c = min(max(centre, lim_lo), lim_hi)
+    # water speed at the rudders (eq. 9) decides the low-speed case of fig. 24
+    speed = math.hypot(state.u - state.yaw_rate * params.rudder_y_m,
+                       state.v + state.yaw_rate * params.rudder_x_m)
+
+    def achieved(a: float) -> float:
+        return f(a) + torque_cmd
+
+    if speed >= settings.low_speed_mps:
+        half = settings.bracket_halfwidth_rad
+        while True:
+            lo = max(lim_lo, centre - half)
+            hi = min(lim_hi, centre + half)
+            if hi - lo > 1e-12:
+                found = _trusted_bracket(f, lo, hi, centre_c, settings.monotone_samples)
+                if found is not None:
+                    a0, b0 = found
+                    fa, fb = f(a0), f(b0)
+                    if fa == 0.0 or fb == 0.0:
+                        root = a0 if fa == 0.0 else b0
+                        return InversionResult(root, "root", 0, calls, torque_cmd,
+                                               achieved(root), n_const, centre, (lo, hi),
+                                               working)
+                    root, info = brentq(f, a0, b0, xtol=settings.xtol_rad,
+                                        maxiter=100, full_output=True, disp=False)
+                    if info.converged:
+                        return InversionResult(float(root), "root", int(info.iterations),
+                                               calls, torque_cmd, achieved(float(root)),
+                                               n_const, centre, (lo, hi), working)
+            if lo <= lim_lo and hi >= lim_hi:
+                break
+            half *= settings.widen_factor
+
+    angle, nit = _minimise_abs(f, lim_lo, lim_hi, centre_c, target, settings)
+    at_limit = abs(angle - lim_lo) < 1e-9 or abs(angle - lim_hi) < 1e-9
+    return InversionResult(angle, "saturated" if at_limit else "minimum", nit, calls,
+                           torque_cmd, achieved(angle), n_const, centre, (lim_lo, lim_hi),
+                           working)
+
+
+def _trusted_bracket(f, lo: float, hi: float, centre: float,
+                     n_interior: int) -> tuple[float, float] | None:
+    """A sub-interval of [lo, hi] where f changes sign and rises monotonically, or None.
+
+    f is sampled at the ends and ``n_interior`` interior points. If the samples rise
+    monotonically and the ends differ in sign, the whole bracket is trusted. Otherwise the
+    sampled interval with a sign change on a rising stretch (both neighbouring slopes
+    positive) closest to ``centre`` is returned.
+    """
+    f_lo, f_hi = f(lo), f(hi)
+    if (f_lo > 0.0 and f_hi > 0.0) or (f_lo < 0.0 and f_hi < 0.0):
+        # A non-monotone f could still cross zero twice inside (past stall); the rising
+        # branch through the water angle is what matters, and it is monotone within
+        # +-stall of the water angle, so an equal-sign bracket has no usable root.
+        return None
+    grid = np.linspace(lo, hi, n_interior + 2)
+    vals = np.array([f_lo, *[f(float(a)) for a in grid[1:-1]], f_hi])
+    d = np.diff(vals)
+    if np.all(d > 0.0):
+        return lo, hi
+    best: tuple[float, float] | None = None
+    best_dist = math.inf
+    for i in range(len(grid) - 1):
+        if d[i] <= 0.0 or not (vals[i] <= 0.0 <= vals[i + 1]):
+            continue
+        # the neighbouring stretches must rise too: the root is on the attached-flow branch
+        if i > 0 and d[i - 1] <= 0.0:
+            continue
+        if i + 1 < len(d) and d[i + 1] <= 0.0:
+            continue
+        dist = abs(0.5 * (grid[i] + grid[i + 1]) - centre)
+        if dist < best_dist:
+            best, best_dist = (float(grid[i]), float(grid[i + 1])), dist
+    return best
+
+
+def _minimise_abs(f, lo: float, hi: float, centre: float, target: float,
+                  settings: InversionSettings) -> tuple[float, int]:
+    """Angle in [lo, hi] minimising |f| (fig. 24): sampled, then refined with a bounded
+    Brent search around the best sample. A flat f (no rudder authority) gives the limit in
+    the direction of the demand, or the water angle when nothing is demanded."""
+    n = max(9, settings.monotone_samples + 2)
+    grid = np.linspace(lo, hi, n)
+    vals = np.array([f(float(a)) for a in grid])
+    absv = np.abs(vals)
+    spread = float(np.max(vals) - np.min(vals))
+    if spread <= 1e-9 * (1.0 + abs(target)):
+        if abs(target) <= 1e-9:
+            return centre, 0
+        return (hi if target > 0.0 else lo), 0
+    i = int(np.argmin(absv))
+    if i in (0, n - 1):
+        # |f| still falling towards a limit: the limit itself is the minimum (saturated)
+        j = 1 if i == 0 else n - 2
+        if absv[j] > absv[i]:
+            return float(grid[i]), 0
+    a_lo = float(grid[max(i - 1, 0)])
+    a_hi = float(grid[min(i + 1, n - 1)])
+    res = minimize_scalar(lambda a: abs(f(a)), bounds=(a_lo, a_hi), method="bounded",
+                          options={"xatol": max(settings.xtol_rad, 1e-9)})
+    best = float(res.x)
+    best_abs = abs(f(best))
+    # the bounded search never lands exactly on a bound: prefer the sample if it is better
+    if absv[i] <= best_abs:
+        best, best_abs = float(grid[i]), float(absv[i])
+    return best, int(res.nit)
+
+
+# --------------------------------------------------------------------------------------
+# Leeway (eq. 17-18)
+# --------------------------------------------------------------------------------------
+
+def leeway_correction(surge: float, sway: float, heel: float, heave: float = 0.0, *,
+                      max_rad: float = 15.0 * DEG, min_speed_mps: float = 0.3) -> float:
+    """Heading correction for leeway drift, rad, to ADD to the desired heading (eq. 17-18).
+
+    v_drift = sqrt(sway^2 + heave^2) * sign(heel) (eq. 18). Heel to starboard (> 0) means
+    the wind comes from port and pushes the boat to starboard, so the bow must point closer
+    to the wind, i.e. to port: the correction is -atan(v_drift / v_boat). (The thesis writes
+    +atan with its roll sign convention; ours is heel > 0 = starboard side down.) The
+    result is limited to +-max_rad and is 0 below ``min_speed_mps`` surge or for NaN input.
+
+    Args:
+        surge: boat speed along the bow, m/s.
+        sway: lateral speed, m/s (+ = to starboard).
+        heel: heel (roll) angle, rad, + = starboard side down.
+        heave: vertical speed, m/s (eq. 18's v_z; usually 0).
+    """
+    if any(math.isnan(x) for x in (surge, sway, heel, heave)) or surge < min_speed_mps:
+        return 0.0
+    v_drift = math.hypot(sway, heave) * (1.0 if heel > 0.0 else (-1.0 if heel < 0.0 else 0.0))
+    corr = -math.atan(v_drift / surge)
+    return min(max(corr, -max_rad), max_rad)
+
+
+# --------------------------------------------------------------------------------------
+# Controllers
+# --------------------------------------------------------------------------------------
+
+def _default_heading_pid() -> PidGains:
+    # higher derivative term (on the IMU yaw rate) than proportional, as in ch. 4.3
+    return PidGains(kp=1.0, ki=0.0, kd=2.0, derivative_on_measurement=True, angle_error=True,
+                    output_min=-0.2, output_max=0.2, integral_limit=0.05)
+
+
+def _default_yaw_rate_pid() -> PidGains:
+    return PidGains(kp=1200.0, ki=1500.0, kd=0.0, derivative_filter_s=0.2,
+                    output_min=-2000.0, output_max=2000.0, integral_limit=600.0)
+
+
+def _default_old_pid() -> PidGains:
+    # a plain autopilot heading PID (derivative from the IMU yaw rate), as in ch. 3.2
+    return PidGains(kp=1.0, ki=0.1, kd=0.5, derivative_on_measurement=True, angle_error=True,
+                    output_min=-0.52, output_max=0.52, integral_limit=0.52)
+
+
+@dataclass(frozen=True)
+class RudderConfig:
+    """Rudder controller parameters.
+
+    Attributes:
+        mode: "yaw_rate_cascade" (ch. 4.3) or "heading_pid" (old, ch. 3.2).
+        heading_pid: PID 1, heading error (rad) -> desired yaw rate (rad/s); its output
+            limits are +-yaw_rate_max_rps.
+        yaw_rate_pid: PID 2, yaw-rate error (rad/s) -> desired torque (N·m); output limits
+            +-torque_max_nm.
+        old_pid: heading error (rad) -> rudder angle (rad); output limits +-limit_rad.
+        yaw_rate_max_rps: limit of the desired yaw rate, rad/s.
+        yaw_accel_max_rps2: slew limit of the desired yaw rate, rad/s^2: a heading step
+            asks for a yaw-rate ramp rather than a step the rudders cannot follow.
+        yaw_accel_feedforward: add I_z * d(desired yaw rate)/dt to the desired torque.
+        servo_lag_tolerance_rad: a rudder whose feedback trails its command by more than
+            this counts as saturated (anti-windup), rad.
+        yaw_rate_prediction: PID 2 acts on the yaw rate predicted one control period ahead
+            from the model moment at the measured rudder angles (eq. 26), compensating the
+            servo and sampling delay.
+        torque_max_nm: limit of the desired torque, N·m.
+        limit_rad: rudder angle limit, rad (at most the model's rudder_limit_rad).
+        rate_max_rps: rudder servo slew limit, rad/s.
+        inversion: search settings of the torque -> rudder inversion.
+        leeway_enabled: correct the heading command for leeway (eq. 17-18).
+        leeway_max_rad: limit of the leeway correction, rad.
+        leeway_min_speed_mps: no leeway correction below this surge speed, m/s.
+        leeway_filter_s: low-pass time constant of the leeway correction, s (0 = none).
+        heel_rudder_area: evaluate the model with the heel-dependent rudder area (eq. 39);
+            sets the model's own ``heel_rudder_area`` flag, the one the simulator uses.
+    """
+
+    mode: str = "yaw_rate_cascade"
+    heading_pid: PidGains = field(default_factory=_default_heading_pid)
+    yaw_rate_pid: PidGains = field(default_factory=_default_yaw_rate_pid)
+    old_pid: PidGains = field(default_factory=_default_old_pid)
+    yaw_rate_max_rps: float = 0.2
+    yaw_accel_max_rps2: float = 0.3
+    yaw_accel_feedforward: bool = True
+    servo_lag_tolerance_rad: float = 1.0 * DEG
+    yaw_rate_prediction: bool = True
+    torque_max_nm: float = 2000.0
+    limit_rad: float = 0.52
+    rate_max_rps: float = 40.0 * DEG
+    inversion: InversionSettings = field(default_factory=InversionSettings)
+    leeway_enabled: bool = True
+    leeway_max_rad: float = 15.0 * DEG
+    leeway_min_speed_mps: float = 0.3
+    leeway_filter_s: float = 5.0
+    heel_rudder_area: bool = True
+
+    def __post_init__(self) -> None:
+        if self.mode not in RUDDER_MODES:
+            raise ControlConfigError(f"rudder mode {self.mode!r} not one of {RUDDER_MODES}")
+        if not 0.0 < self.yaw_rate_max_rps <= 2.0:
+            raise ControlConfigError("rudder yaw_rate_max_rps must lie in (0, 2]")
+        if not 0.0 < self.yaw_accel_max_rps2 <= 20.0:
+            raise ControlConfigError("rudder yaw_accel_max_rps2 must lie in (0, 20]")
+        if not 0.0 < self.servo_lag_tolerance_rad <= 0.5:
+            raise ControlConfigError("rudder servo_lag_tolerance_rad must lie in (0, 0.5]")
+        if not self.torque_max_nm > 0.0:
+            raise ControlConfigError("rudder torque_max_nm must be > 0")
+        if not 0.0 < self.limit_rad <= math.pi / 2:
+            raise ControlConfigError("rudder limit_rad must lie in (0, pi/2]")
+        if not self.rate_max_rps > 0.0:
+            raise ControlConfigError("rudder rate_max_rps must be > 0")
+        if not 0.0 <= self.leeway_max_rad <= math.pi / 4:
+            raise ControlConfigError("rudder leeway_max_rad must lie in [0, pi/4]")
+        if self.leeway_min_speed_mps < 0.0 or self.leeway_filter_s < 0.0:
+            raise ControlConfigError("rudder leeway_min_speed_mps and leeway_filter_s must "
+                                     "be >= 0")
+        # the loop limits are owned by the named fields; keep the PIDs consistent
+        object.__setattr__(self, "heading_pid", replace(
+            self.heading_pid, output_min=-self.yaw_rate_max_rps,
+            output_max=self.yaw_rate_max_rps, angle_error=True))
+        object.__setattr__(self, "yaw_rate_pid", replace(
+            self.yaw_rate_pid, output_min=-self.torque_max_nm, output_max=self.torque_max_nm,
+            angle_error=False))
+        object.__setattr__(self, "old_pid", replace(
+            self.old_pid, output_min=-self.limit_rad, output_max=self.limit_rad,
+            angle_error=True))
+
+
+@dataclass(frozen=True)
+class RudderInputs:
+    """What the rudder controller sees at one step.
+
+    heading_cmd: desired heading, compass rad (NaN = hold the current heading).
+    heading: measured heading, compass rad. yaw_rate: IMU yaw rate, rad/s.
+    heel: rad (+ = starboard down). surge, sway: body-frame speeds, m/s (through the water
+    when known, else over ground). sail: current boom angle, rad.
+    env: the wind the model should assume (true wind estimated from apparent wind).
+    yaw_rate_cmd: direct desired yaw rate, rad/s, bypassing PID 1 (tuning, reverse spiral);
+    NaN = use PID 1.
+    blocked: {side: stuck angle rad} from the health monitor.
+    rudder_left_measured, rudder_right_measured: servo feedback, rad (NaN = unknown): a
+    rudder still far from its last command counts as saturated for the anti-windup.
+    """
+
+    heading_cmd: float
+    heading: float
+    yaw_rate: float
+    heel: float
+    surge: float
+    sway: float
+    sail: float
+    env: Environment
+    yaw_rate_cmd: float = math.nan
+    blocked: dict[str, float] = field(default_factory=dict)
+    heave: float = 0.0
+    rudder_left_measured: float = math.nan
+    rudder_right_measured: float = math.nan
+
+
+@dataclass(frozen=True)
+class RudderDecision:
+    """Output of one rudder step (rad, rad/s, N·m)."""
+
+    rudder_left: float
+    rudder_right: float
+    heading_cmd_corrected: float
+    leeway_correction: float
+    heading_error: float
+    yaw_rate_desired: float
+    torque_desired: float
+    torque_achieved: float
+    solver_case: str
+    solver_iterations: int
+    solver_calls: int
+    rudder_target: float
+    saturation: int
+
+
+class RudderController:
+    """Both rudder controllers behind one interface, switchable by ``config.mode``.
+
+    Holds the PIDs, the rate limiter state and the leeway filter. ``set_config`` swaps
+    gains and limits at run time (the PIDs keep their integrators, re-clamped).
+    """
+
+    def __init__(self, params: BoatParams, config: RudderConfig = RudderConfig()) -> None:
+        self._base_params = params
+        self.config = config
+        self.heading_pid = Pid(config.heading_pid)
+        self.yaw_rate_pid = Pid(config.yaw_rate_pid)
+        self.old_pid = Pid(config.old_pid)
+        self._apply_params()
+        self._prev: dict[str, float] = {}
+        self._leeway = 0.0
+        self._hold_heading: float | None = None
+        self._r_des: float | None = None
+        self.last: RudderDecision | None = None
+
+    def _apply_params(self) -> None:
+        # eq. 39 is the model's own function, switched through its flag
+        self.params = replace(self._base_params, heel_rudder_area=self.config.heel_rudder_area)
+
+    def set_config(self, config: RudderConfig) -> None:
+        """Apply new parameters at once; switching mode resets the newly active loops."""
+        old_mode = self.config.mode
+        self.config = config
+        self.heading_pid.set_gains(config.heading_pid)
+        self.yaw_rate_pid.set_gains(config.yaw_rate_pid)
+        self.old_pid.set_gains(config.old_pid)
+        self._apply_params()
+        if config.mode != old_mode:
+            self._r_des = None
+            self.heading_pid.reset()
+            self.yaw_rate_pid.reset()
+            self.old_pid.reset()
+
+    def set_params(self, params: BoatParams) -> None:
+        """Swap the boat model parameters (the eq. 39 flag still follows the config)."""
+        self._base_params = params
+        self._apply_params()
+
+    def reset(self, rudder_left: float = math.nan, rudder_right: float = math.nan) -> None:
+        """Clear integrators, filters and the rate limiter (seeded with measured angles)."""
+        self.heading_pid.reset()
+        self.yaw_rate_pid.reset()
+        self.old_pid.reset()
+        self._prev = {k: v for k, v in (("left", rudder_left), ("right", rudder_right))
+                      if not math.isnan(v)}
+        self._leeway = 0.0
+        self._hold_heading = None
+        self._r_des = None
+        self.last = None
+
+    def _rate_limit(self, side: str, target: float, dt: float) -> float:
+        cfg = self.config
+        lim = min(cfg.limit_rad, self.params.rudder_limit_rad)
+        target = min(max(target, -lim), lim)
+        prev = self._prev.get(side, target)
+        step = cfg.rate_max_rps * dt
+        out = min(max(target, prev - step), prev + step)
+        self._prev[side] = out
+        return out
+
+    def update(self, inp: RudderInputs, dt: float, t: float = 0.0) -> RudderDecision:
+        """One control step of ``dt`` seconds at time ``t``; see the module docstring.
+
+        Raises ControlError for dt <= 0 or a NaN heading / yaw rate.
+        """
+        if not dt > 0.0:
+            raise ControlError(f"rudder dt must be > 0, got {dt}")
+        if math.isnan(inp.heading) or math.isnan(inp.yaw_rate):
+            raise ControlError("rudder controller needs heading and yaw_rate (got NaN)")
+        cfg = self.config
+        lim = min(cfg.limit_rad, self.params.rudder_limit_rad)
+
+        # desired heading: hold the current one when nothing is commanded
+        if math.isnan(inp.heading_cmd):
+            if self._hold_heading is None:
+                self._hold_heading = inp.heading
+            heading_cmd = self._hold_heading
+        else:
+            self._hold_heading = None
+            heading_cmd = inp.heading_cmd
+        raw_leeway = 0.0
+        if cfg.leeway_enabled:
+            raw_leeway = leeway_correction(inp.surge, inp.sway, inp.heel, inp.heave,
+                                           max_rad=cfg.leeway_max_rad,
+                                           min_speed_mps=cfg.leeway_min_speed_mps)
+        if cfg.leeway_filter_s > 0.0:
+            self._leeway += dt / (cfg.leeway_filter_s + dt) * (raw_leeway - self._leeway)
+        else:
+            self._leeway = raw_leeway
+        leeway = self._leeway if cfg.leeway_enabled else 0.0
+        heading_opt = wrap_2pi(heading_cmd + leeway)
+        heading_error = wrap_pi(heading_opt - inp.heading)
+
+        blocked = {s: a for s, a in inp.blocked.items() if s in SIDES and not math.isnan(a)}
+        working = [s for s in SIDES if s not in blocked]
+
+        if cfg.mode == "heading_pid":
+            target = self.old_pid.update(heading_opt, inp.heading, dt,
+                                         measurement_rate=inp.yaw_rate)
+            cmds = {s: self._rate_limit(s, target, dt) for s in working}
+            for s, a in blocked.items():
+                cmds[s] = self._rate_limit(s, a, dt)
+            sat = 0
+            if working and abs(cmds[working[0]] - target) > 1e-12:
+                sat = 1 if target > cmds[working[0]] else -1
+            dec = RudderDecision(cmds["left"], cmds["right"], heading_opt, leeway,
+                                 heading_error, math.nan, math.nan, math.nan, "none", 0, 0,
+                                 target, sat)
+            self.last = dec
+            return dec
+
+        # anti-windup: stop both integrators in the direction the rudders cannot follow,
+        # whether limited (previous step's torque shortfall) or still travelling (servo
+        # lag/slew: feedback behind the last command)
+        sat_prev = self.last.saturation if self.last is not None else 0
+        if sat_prev == 0 and self.last is not None:
+            lag = 0.0
+            for side, meas in (("left", inp.rudder_left_measured),
+                               ("right", inp.rudder_right_measured)):
+                if side in working and not math.isnan(meas):
+                    prev_cmd = self.last.rudder_left if side == "left" else self.last.rudder_right
+                    lag += prev_cmd - meas
+            if abs(lag) > cfg.servo_lag_tolerance_rad * max(1, len(working)):
+                sat_prev = 1 if lag > 0.0 else -1
+        if math.isnan(inp.yaw_rate_cmd):
+            r_raw = self.heading_pid.update(heading_opt, inp.heading, dt,
+                                            measurement_rate=inp.yaw_rate,
+                                            downstream_saturation=sat_prev)
+        else:
+            r_raw = min(max(inp.yaw_rate_cmd, -cfg.yaw_rate_max_rps), cfg.yaw_rate_max_rps)
+        # slew-limit the desired yaw rate (starting from the measured one after a reset)
+        r_prev = self._r_des if self._r_des is not None else inp.yaw_rate
+        max_step = cfg.yaw_accel_max_rps2 * dt
+        r_des = min(max(r_raw, r_prev - max_step), r_prev + max_step)
+        r_des = min(max(r_des, -cfg.yaw_rate_max_rps), cfg.yaw_rate_max_rps)
+        # feed-forward of the planned yaw acceleration (I_z * d r*/dt): a yaw-rate ramp
+        # then needs no integral action, which would overshoot at the ramp's end
+        ff = 0.0
+        if cfg.yaw_accel_feedforward and self._r_des is not None:
+            ff = self.params.inertia_z_kgm2 * (r_des - self._r_des) / dt
+        self._r_des = r_des
+        state = BoatState(0.0, 0.0, inp.heading, inp.surge, inp.sway, inp.yaw_rate,
+                          0.0 if math.isnan(inp.heel) else inp.heel)
+        sail = 0.0 if math.isnan(inp.sail) else inp.sail
+        # one-period yaw-rate prediction (eq. 26 with the measured rudders): the new command
+        # only acts after the servos move, so PID 2 regulates the yaw rate it will meet
+        r_meas = inp.yaw_rate
+        if cfg.yaw_rate_prediction:
+            meas = {"left": inp.rudder_left_measured, "right": inp.rudder_right_measured}
+            meas.update(blocked)
+            if not any(math.isnan(a) for a in meas.values()):
+                n_now = moment_without_rudders(self.params, state, inp.env, sail, t) + sum(
+                    rudder_moment(self.params, state, inp.env, a, side, t)
+                    for side, a in meas.items())
+                r_meas = inp.yaw_rate + n_now / self.params.inertia_z_kgm2 * dt
+        torque = self.yaw_rate_pid.update(r_des, r_meas, dt, feedforward=ff,
+                                          downstream_saturation=sat_prev)
+        inv = invert_rudder_torque(self.params, state, inp.env, sail, torque, t=t,
+                                   limits=(-lim, lim), blocked=blocked,
+                                   settings=cfg.inversion)
+        cmds = {}
+        for s in working:
+            cmds[s] = self._rate_limit(s, inv.angle, dt)
+        for s, a in blocked.items():
+            cmds[s] = self._rate_limit(s, a, dt)
+        # torque the commanded (limited, rate-limited) rudders really give
+        if working:
+            achieved = inv.moment_without_rudders + sum(
+                rudder_moment(self.params, state, inp.env, cmds[s], s, t) for s in working)
+        else:
+            achieved = inv.torque_achieved
+        residual = torque - achieved
+        tol = 1e-6 * max(1.0, abs(torque)) + 1e-3
+        sat = 0 if abs(residual) <= tol else (1 if residual > 0.0 else -1)
+        dec = RudderDecision(cmds["left"], cmds["right"], heading_opt, leeway, heading_error,
+                             r_des, torque, achieved, inv.case, inv.iterations,
+                             inv.function_calls, inv.angle, sat)
+        self.last = dec
+        return dec
