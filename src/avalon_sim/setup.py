@@ -7,6 +7,7 @@ PACKAGE = "avalon_sim"
 
 # One console script per node: "executable = module:function".
 CONSOLE_SCRIPTS: list[str] = [
+    "simulator = avalon_sim.nodes.simulator:main",
 ]
 
 setup(
