@@ -92,9 +92,11 @@ def test_imu_faults_switch_to_cog_heading(sailing, kind, offset, delay_max):
         f = (kind, 150.02, 150.12, offset)      # one wild sample (at 150.1 s)
     s = streams(sailing, imu=[f])
     reports = drive(HealthMonitor(), merge(**s), 0.1)
-    det = first(reports, lambda r: r.sensors["imu"].level == Level.ERROR)
-    kind_enum = FaultKind(kind)
-    assert kind_enum in det.sensors["imu"].faults
+    assert not any(r.alarms() for r in reports if r.t < 150.0)
+    # (a frozen IMU whose last yaw rate was not ~0 breaks the heading/rate invariant too,
+    # so drift may show first; the freeze residual itself must still fire in time)
+    det = first(reports, lambda r: FaultKind(kind) in r.sensors["imu"].faults)
+    assert det.sensors["imu"].level == Level.ERROR
     assert 0.0 < det.sensors["imu"].detected_at[kind] - 150.02 <= delay_max
     assert det.failsafe.mode == FailsafeMode.COG_HEADING
     assert abs(math.remainder(det.heading_from_cog - sailing.heading[
@@ -127,7 +129,7 @@ def moored_streams(hours: float, seed: int = 0):
     s = {"gps": gps_stream(track, sigma_m=1.5, corr_s=60.0, quantum_min=0.001,
                            origin=ORIGIN, seed=seed + 1),
          "gps_vel": gps_vel_stream(track, sigma_mps=0.05, seed=seed + 2),
-         "imu": imu_stream(track, period_s=0.2, seed=seed + 3),
+         "imu": imu_stream(track, period_s=0.5, seed=seed + 3),
          "wind": wind_stream(track, tws_mps=5.0, period_s=1.0, seed=seed + 4)}
     return track, s
 

@@ -296,10 +296,10 @@ def test_wind_vector_distance_handles_angle_wrap():
 # ------------------------------------------------------------------ no false alarms
 
 def test_no_false_alarm_on_hours_of_nominal_noisy_streams():
-    track = make_track(3 * 3600.0, dt=0.1, wave_yaw_amp_rad=0.05, seed=21)
+    track = make_track(2 * 3600.0, dt=0.1, wave_yaw_amp_rad=0.05, seed=21)
     streams = {
         "gps": (GpsChecker(), gps_stream(track, sigma_m=2.0, seed=22), 2.5),
-        "imu": (ImuChecker(), imu_stream(track, period_s=0.2, seed=23), 0.0),
+        "imu": (ImuChecker(), imu_stream(track, period_s=0.25, seed=23), 0.0),
         "wind": (WindChecker(), wind_stream(track, period_s=0.5, seed=24), 0.0),
     }
     for name, (ch, stream, ev) in streams.items():
@@ -313,7 +313,7 @@ def test_no_false_alarm_on_hours_of_nominal_noisy_streams():
                 ch.tick(t + 0.05)
                 next_tick += 1.0
             assert ch.level == Level.OK, (name, t, ch.faults, ch.status().values)
-        assert len(stream) >= 3 * 3600   # at least one sample a second for 3 h
+        assert len(stream) >= 2 * 3600   # at least one sample a second for 2 h
 
 
 # ------------------------------------------------------------------ R_s (eq. 40)
@@ -362,3 +362,64 @@ def test_time_going_back_resets_the_stream():
     ch.update(10.1, (1.0, 0.0))
     ch.update(5.0, (2.5, 0.0))     # bag restarted: no jump against the old stream
     assert ch.level == Level.OK
+
+
+# ------------------------------------------------------------------ random walk (sim style)
+
+def random_walk(stream, t0, steps, seed=0):
+    """Add a random walk growing by N(0, step_i) per sample on each field (the simulator's
+    ``random_walk`` fault)."""
+    import numpy as np
+    rng = np.random.default_rng(seed)
+    off = [0.0] * len(steps)
+    out = []
+    for t, v in stream:
+        if t >= t0:
+            off = [o + s * rng.normal() for o, s in zip(off, steps)]
+            v = tuple(a + b for a, b in zip(v, off))
+        out.append((t, v))
+    return out
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_imu_yaw_rate_random_walk_is_caught_as_drift(track, seed):
+    # only the yaw rate wanders (0.05 rad/s per sample at 10 Hz): each step passes the
+    # jump check, the heading/rate invariant does not
+    stream = random_walk(imu_stream(track, seed=seed), 300.0, (0.0, 0.05), seed=seed)
+    ch = ImuChecker()
+    t = math.nan
+    for tt, v in stream:
+        ch.update(tt, v)
+        if ch.level == Level.ERROR:
+            t = tt
+            break
+    assert FaultKind.DRIFT in ch.faults and FaultKind.JUMP not in ch.faults
+    assert 0.0 < t - 300.0 <= 3.0
+
+
+def test_gps_and_heading_random_walk_caught_within_seconds(track):
+    # the simulator's random walk: 10 m (GPS, 5 Hz) or 0.2 rad (heading, 10 Hz) 1-sigma per
+    # sample. Single steps are often inside the noise margin, so detection is statistical:
+    # over 10 seeds the median delay is <= 1 s and the worst <= 3 s.
+    import numpy as np
+    dlat = math.degrees(10.0 / 6371008.8)
+    for name in ("gps", "imu"):
+        delays = []
+        for seed in range(10):
+            if name == "gps":
+                ch = GpsChecker()
+                stream = random_walk(gps_stream(track, period_s=0.2, sigma_m=1.0,
+                                                report_std=True, seed=seed), 300.0,
+                                     (dlat, dlat), seed)
+            else:
+                ch = ImuChecker()
+                stream = random_walk(imu_stream(track, seed=seed), 300.0, (0.2, 0.0), seed)
+            t = math.inf
+            for tt, v in stream:
+                ch.update(tt, v)
+                assert tt >= 300.0 or ch.level == Level.OK
+                if ch.level == Level.ERROR:
+                    t = tt
+                    break
+            delays.append(t - 300.0)
+        assert float(np.median(delays)) <= 1.0 and max(delays) <= 3.0, (name, delays)

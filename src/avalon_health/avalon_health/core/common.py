@@ -31,6 +31,8 @@ class FaultKind(str, Enum):
     FREEZE = "freeze"    # inside a small circle (fig. 29) while evidence says it must change
     STALE = "stale"      # no message for k expected periods (or never)
     INVALID = "invalid"  # messages arrive but carry NaN (no fix / sensor says invalid)
+    DRIFT = "drift"      # random walk seen as inconsistency between two fields (IMU
+                         # heading change vs integrated yaw rate)
 
 
 @dataclass(frozen=True)

@@ -4,7 +4,7 @@ Each sensor stream (GPS position, IMU heading/yaw rate, apparent wind) gets inde
 residuals, one per failure type, each latched with hysteresis (:class:`~.common.Latch`):
 
 * **zero** - every field is exactly 0.0 (a dead link filling in zeros); detected on the
-  sample.
+  sample. The caller may declare all-zero plausible (a becalmed vane reading 0 deg).
 * **jump** - the step from the last trusted sample leaves the reachable region (fig. 28):
   maximum rate x dt + noise margin; detected on the sample that jumps. The reference is
   the last *trusted* sample, so a single wild point is rejected and, after a persistent
@@ -19,6 +19,8 @@ residuals, one per failure type, each latched with hysteresis (:class:`~.common.
   learnt as the median of recent intervals. A sensor never heard is stale after
   ``startup_grace_s``.
 * **invalid** - messages arrive but carry NaN for longer than ``invalid_window_s``.
+* **drift** (IMU) - a random walk that passes the jump check step by step: over a window
+  the heading change no longer matches the integrated yaw rate.
 
 The per-sensor residual of eq. 40, ``R_s = sum_i m_i (c_i - c^_i)``, is evaluated with the
 latched indicators of the individual residuals (each already the normalised comparison of
@@ -71,6 +73,7 @@ class CheckWeights:
     freeze: float = 1.0
     stale: float = 1.0
     invalid: float = 1.0
+    drift: float = 1.0
 
     def of(self, kind: FaultKind) -> float:
         """Weight of ``kind``."""
@@ -90,6 +93,7 @@ class SensorCheckConfig:
     stale_periods: float = 2.5
     startup_grace_s: float = 5.0
     period_learn_n: int = 15
+    jump_baseline_s: float = 2.0             # older trusted samples also checked (random walk)
     freeze_window_s: float = 2.0
     freeze_min_samples: int = 3
     freeze_radius: float = 0.5
@@ -115,7 +119,10 @@ class SensorCheckConfig:
                 if not isinstance(v, int) or v < 1:
                     raise HealthError(f"{f.name} must be an integer >= 1, got {v!r}")
                 continue
-            if f.name in ("clear_s", "freeze_min_expected_change", "freeze_radius"):
+            if f.name in ("clear_s", "freeze_min_expected_change", "freeze_radius", "drift_rel",
+                          "jump_baseline_s",
+                          "drift_bias_rad_s", "time_margin_s", "jump_margin_m", "jump_margin_frac",
+                          "fluctuation_rate_mps2", "calm_speed_mps"):
                 require_non_negative(f.name, v)
                 continue
             require_positive(f.name, v)
@@ -132,8 +139,8 @@ class GpsCheckConfig(SensorCheckConfig):
     or ``assumed_std_m`` when the fix carries none (set it from the receiver's spec)."""
 
     max_speed_mps: float = 5.0        # AVALON tops ~3 m/s; + current and surfing
-    time_margin_s: float = 0.5        # fix timing jitter (NMEA stamps have 1 s resolution)
-    jump_margin_m: float = 5.0
+    time_margin_s: float = 0.2        # fix timing jitter
+    jump_margin_m: float = 3.0
     jump_sigma_k: float = 5.0
     assumed_std_m: float = 2.0
     freeze_radius: float = 0.5        # below the 1.85 m quantum of 3-decimal NMEA minutes
@@ -156,6 +163,13 @@ class ImuCheckConfig(SensorCheckConfig):
     freeze_min_samples: int = 5
     identical_is_fault: bool = True   # a gyro always shows noise
     invalid_window_s: float = 1.0
+    # drift: |heading change - integral of yaw rate| over drift_window_s must stay below
+    # drift_margin_rad + drift_rel * |integral| (heel makes body yaw rate differ from the
+    # heading rate by a few %) + drift_bias_rad_s * window (gyro bias)
+    drift_window_s: float = 2.0
+    drift_margin_rad: float = 0.06
+    drift_rel: float = 0.1
+    drift_bias_rad_s: float = 0.01
 
 
 @dataclass(frozen=True)
@@ -279,36 +293,66 @@ class ZeroCheck:
 
 
 class JumpCheck:
-    """Jump / random walk (fig. 28): the step from the last trusted sample exceeds the
-    reachable region given by ``ratio_fn``. Detected on the sample that jumps."""
+    """Jump / random walk (fig. 28): the step from a trusted sample exceeds the reachable
+    region given by ``ratio_fn``. Detected on the sample that jumps.
+
+    The new sample is checked against the last trusted sample and, for a random walk whose
+    single steps stay small, against older trusted samples up to ``baseline_s`` back (lags
+    1, 2, 4, 8, ... samples): the walk's displacement grows like sqrt(n) x step while the
+    region grows like max speed x n x dt, so the longer baselines catch it within a few
+    samples. The newest trusted sample is always kept, so after a persistent offset the
+    region keeps growing with the elapsed time until the new values become reachable.
+    """
 
     kind = FaultKind.JUMP
 
-    def __init__(self, ratio_fn: JumpRatio, clear_samples: int = 3, clear_s: float = 1.0) -> None:
+    def __init__(self, ratio_fn: JumpRatio, clear_samples: int = 3, clear_s: float = 1.0,
+                 baseline_s: float = 0.0) -> None:
         self.ratio_fn = ratio_fn
+        self.baseline_s = baseline_s
         self.latch = Latch(clear_samples, clear_s)
-        self.ref_t = math.nan
-        self.ref_value: Value | None = None
+        self.refs: deque[tuple[float, Value]] = deque()
         self.last_ratio = math.nan
         self.last_bad = False
 
-    def set_reference(self, t: float, value: Value) -> None:
-        """Make ``value`` at ``t`` the trusted reference (e.g. the anchor of a freeze)."""
-        self.ref_t, self.ref_value = t, value
+    @property
+    def ref_value(self) -> Value | None:
+        """The newest trusted sample's value (None before the first)."""
+        return self.refs[-1][1] if self.refs else None
+
+    @property
+    def ref_t(self) -> float:
+        """The newest trusted sample's time, s (NaN before the first)."""
+        return self.refs[-1][0] if self.refs else math.nan
+
+    def set_reference(self, t: float, value: Value, keep_older: bool = False) -> None:
+        """Make ``value`` at ``t`` the newest trusted reference; unless ``keep_older``,
+        forget the others (e.g. rewinding to the anchor of a freeze)."""
+        if not keep_older:
+            self.refs.clear()
+        self.refs.append((t, value))
+        while len(self.refs) > 1 and self.refs[0][0] < t - self.baseline_s:
+            self.refs.popleft()
 
     def update(self, t: float, value: Value, trust: bool = True) -> CheckResult:
-        """Evaluate one sample at ``t`` s; an accepted sample becomes the new reference
+        """Evaluate one sample at ``t`` s; an accepted sample becomes the newest reference
         unless ``trust`` is False (e.g. inside a detected freeze)."""
-        if self.ref_value is None:
+        if not self.refs:
             self.last_ratio, self.last_bad = 0.0, False
             if trust:
                 self.set_reference(t, value)
         else:
-            ratio = self.ratio_fn(self.ref_value, value, max(t - self.ref_t, 0.0))
+            n = len(self.refs)
+            ratio = 0.0
+            lag = 1
+            while lag <= n:
+                rt, rv = self.refs[n - lag]
+                ratio = max(ratio, self.ratio_fn(rv, value, max(t - rt, 0.0)))
+                lag *= 2
             self.last_ratio = ratio
             self.last_bad = ratio > 1.0
             if not self.last_bad and trust:
-                self.set_reference(t, value)
+                self.set_reference(t, value, keep_older=True)
         self.latch.update(t, self.last_bad)
         return self.result()
 
@@ -514,6 +558,61 @@ class InvalidCheck:
                            self.last_residual, self.last_bad)
 
 
+class DriftCheck:
+    """Random walk seen as an inconsistency between a heading and its rate: over the last
+    ``window_s`` the heading change must match the integrated yaw rate within
+    ``margin_rad + rel * |integral| + bias_rad_s * window``. A slow random walk on either
+    field passes the jump check step by step but breaks this invariant."""
+
+    kind = FaultKind.DRIFT
+
+    def __init__(self, window_s: float, margin_rad: float, rel: float, bias_rad_s: float,
+                 clear_samples: int = 3, clear_s: float = 1.0) -> None:
+        self.window_s = window_s
+        self.margin_rad = margin_rad
+        self.rel = rel
+        self.bias_rad_s = bias_rad_s
+        self.latch = Latch(clear_samples, clear_s)
+        self.samples: deque[tuple[float, float, float]] = deque()  # t, heading, yaw rate
+        self.integral = 0.0          # integral of the yaw rate over the samples held
+        self.last_bad = False
+        self.last_residual = 0.0
+
+    def reset(self) -> None:
+        """Forget the window (a gap or a rejected sample breaks the integration)."""
+        self.samples.clear()
+        self.integral = 0.0
+
+    def update(self, t: float, heading: float, yaw_rate: float) -> CheckResult:
+        """Add one sample (compass rad, rad/s) and evaluate the window."""
+        if self.samples:
+            t1, _, r1 = self.samples[-1]
+            if t - t1 > self.window_s or t < t1:
+                self.reset()
+            else:
+                self.integral += 0.5 * (r1 + yaw_rate) * (t - t1)
+        self.samples.append((t, heading, yaw_rate))
+        while len(self.samples) > 2 and self.samples[1][0] <= t - self.window_s:
+            t0, _, r0 = self.samples.popleft()
+            ta, _, ra = self.samples[0]
+            self.integral -= 0.5 * (r0 + ra) * (ta - t0)
+        span = t - self.samples[0][0]
+        if span >= 0.9 * self.window_s:
+            dh = _wrap_pi(heading - self.samples[0][1])
+            allowed = self.margin_rad + self.rel * abs(self.integral) + self.bias_rad_s * span
+            self.last_residual = abs(dh - self.integral) / allowed
+        else:
+            self.last_residual = 0.0
+        self.last_bad = self.last_residual > 1.0
+        self.latch.update(t, self.last_bad)
+        return self.result()
+
+    def result(self) -> CheckResult:
+        """Current state."""
+        return CheckResult(self.kind, self.latch.active, self.latch.detected_at,
+                           self.last_residual, self.last_bad)
+
+
 # ------------------------------------------------------------------- one sensor stream
 
 @dataclass(frozen=True)
@@ -556,7 +655,7 @@ class SensorChecker:
         self.n_fields = tuple(n_fields)
         c = config
         self.zero = ZeroCheck(c.clear_samples, c.clear_s)
-        self.jump = JumpCheck(jump_ratio, c.clear_samples, c.clear_s)
+        self.jump = JumpCheck(jump_ratio, c.clear_samples, c.clear_s, c.jump_baseline_s)
         self.freeze = FreezeCheck(distance, c.freeze_radius, c.freeze_window_s,
                                   c.freeze_min_samples, c.freeze_min_expected_change,
                                   c.identical_is_fault, c.clear_samples, c.clear_s)
@@ -568,7 +667,8 @@ class SensorChecker:
         self.last_good: tuple[float, Value] | None = None
         self.last_accepted = False
 
-    def _checks(self) -> tuple[ZeroCheck | JumpCheck | FreezeCheck | StaleCheck | InvalidCheck, ...]:
+    def _checks(self) -> tuple[ZeroCheck | JumpCheck | FreezeCheck | StaleCheck | InvalidCheck
+                               | DriftCheck, ...]:
         return (self.zero, self.jump, self.freeze, self.stale, self.invalid)
 
     def _snapshot(self) -> dict[FaultKind, bool]:
@@ -625,10 +725,14 @@ class SensorChecker:
             self.last_good = (self.freeze.anchor_t, self.freeze.anchor_value)
         in_freeze = self.freeze.latch.active and self.freeze.last_bad
         self.jump.update(t, v, trust=not in_freeze)
+        self._update_extra(t, v)
         if not self.jump.last_bad and not in_freeze:
             self.last_good = (t, v)
             self.last_accepted = True
         return pre + self._events(t, before)
+
+    def _update_extra(self, t: float, v: Value) -> None:
+        """Hook for sensor-specific residuals on a valid, non-zero sample."""
 
     def tick(self, t: float) -> list[HealthEvent]:
         """Monitor tick at ``t`` s: evaluates the stale residual."""
@@ -698,6 +802,25 @@ class ImuChecker(SensorChecker):
     def __init__(self, config: ImuCheckConfig | None = None, name: str = "imu") -> None:
         cfg = config or ImuCheckConfig()
         super().__init__(name, cfg, imu_jump_ratio(cfg), imu_heading_distance, (2,))
+        self.drift = DriftCheck(cfg.drift_window_s, cfg.drift_margin_rad, cfg.drift_rel,
+                                cfg.drift_bias_rad_s, cfg.clear_samples, cfg.clear_s)
+
+    def reset(self) -> None:
+        """Forget the stream (time went backwards)."""
+        super().reset()
+        cfg: ImuCheckConfig = self.config  # type: ignore[assignment]
+        self.drift = DriftCheck(cfg.drift_window_s, cfg.drift_margin_rad, cfg.drift_rel,
+                                cfg.drift_bias_rad_s, cfg.clear_samples, cfg.clear_s)
+
+    def _checks(self) -> tuple[ZeroCheck | JumpCheck | FreezeCheck | StaleCheck | InvalidCheck
+                               | DriftCheck, ...]:
+        return (*super()._checks(), self.drift)
+
+    def _update_extra(self, t: float, v: Value) -> None:
+        if self.jump.last_bad:
+            self.drift.reset()    # a wild point is the jump residual's, not a drift
+        else:
+            self.drift.update(t, v[0], v[1])
 
 
 class WindChecker(SensorChecker):
