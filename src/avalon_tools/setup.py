@@ -8,12 +8,16 @@ PACKAGE = "avalon_tools"
 # One console script per node: "executable = module:function".
 CONSOLE_SCRIPTS: list[str] = [
     "launcher = avalon_tools.nodes.launcher:main",
+    "recorder = avalon_tools.nodes.recorder:main",
+    "player = avalon_tools.nodes.player:main",
+    "dashboard = avalon_tools.nodes.dashboard:main",
 ]
 
 setup(
     name=PACKAGE,
     version="0.1.0",
     packages=find_packages(exclude=["test"]),
+    package_data={PACKAGE: ["web/*.html", "web/*.js", "web/*.css"]},  # the dashboard's front end
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),

@@ -187,7 +187,7 @@ def run_recorder(opts: RecordOptions, ros_args: Sequence[str] | None = None,
     except BagError as exc:
         raise CliError(str(exc)) from None
     ctx = rclpy.Context()
-    rclpy.init(args=list(ros_args) if ros_args else None, context=ctx,
+    rclpy.init(args=list(ros_args) if ros_args else [], context=ctx,
                signal_handler_options=SignalHandlerOptions.NO)
     old_term = signal.signal(signal.SIGTERM, _interrupt)
     overrides = [Parameter("use_sim_time", value=True)] if opts.use_sim_time else []

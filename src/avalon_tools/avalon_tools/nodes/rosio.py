@@ -120,7 +120,7 @@ def cli_node(name: str, args: Sequence[str] | None = None,
              parameter_overrides: list | None = None) -> Iterator[tuple[Node, SingleThreadedExecutor]]:
     """An rclpy node in its own context for a CLI verb; SIGTERM stops it like Ctrl-C."""
     ctx = rclpy.Context()
-    rclpy.init(args=list(args) if args is not None else None, context=ctx,
+    rclpy.init(args=list(args) if args is not None else [], context=ctx,
                signal_handler_options=SignalHandlerOptions.NO)
     old = signal.getsignal(signal.SIGTERM)
     signal.signal(signal.SIGTERM, _raise_interrupt)

@@ -1,0 +1,244 @@
+"""Bag player node: republishes a rosbag2 bag with its recorded timing (``ros2 bag play``).
+
+Each topic gets a publisher whose QoS follows the profiles offered when it was recorded
+(reliable / transient local only if every recorded publisher was). Messages go out raw
+(CDR bytes as stored). ``--clock`` publishes ``/clock`` with the bag time at a fixed rate
+(and skips a recorded ``/clock``), so a stack with ``use_sim_time`` follows the bag.
+"""
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import rclpy
+import rclpy.duration
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from rclpy.utilities import remove_ros_args
+from rosbags.interfaces import QosDurability
+
+from ..core.bagio import BagError, adapt_qos, open_reader
+from ..core.errors import CliError
+from .rosio import absolute, message_class, to_rclpy_qos
+
+
+@dataclass
+class PlayOptions:
+    """How to play a bag."""
+
+    bag: Path
+    rate: float = 1.0
+    loop: bool = False
+    topics: list[str] = field(default_factory=list)     # absolute names; empty = all
+    remap: dict[str, str] = field(default_factory=dict)  # absolute -> absolute
+    clock_hz: float = 0.0                                # 0 = no /clock
+    start_offset_s: float = 0.0
+    wait_for_subscribers_s: float = 0.0
+    quiet: bool = False
+
+
+def add_play_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of `avalon bag play` (ros2 bag play names)."""
+    p.add_argument("bag", type=Path, help="bag directory")
+    p.add_argument("-r", "--rate", type=float, default=1.0, help="playback rate factor (default 1.0)")
+    p.add_argument("-l", "--loop", action="store_true", help="start again at the end")
+    p.add_argument("--topics", nargs="+", default=[], metavar="TOPIC", help="play only these topics")
+    p.add_argument("-m", "--remap", nargs="+", default=[], metavar="FROM:=TO", help="rename topics, a:=b")
+    p.add_argument("--clock", nargs="?", type=float, const=40.0, default=0.0, metavar="HZ",
+                   help="publish /clock with the bag time at HZ (default 40 Hz when given)")
+    p.add_argument("--start-offset", type=float, default=0.0, metavar="S", help="skip the first S seconds")
+    p.add_argument("--wait-for-subscribers", type=float, default=0.0, metavar="S",
+                   help="before playing, wait up to S s until every topic has a subscriber")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+
+
+def options_from_args(args: argparse.Namespace) -> PlayOptions:
+    """Validate parsed arguments; CliError for user mistakes."""
+    if not args.rate > 0:
+        raise CliError(f"--rate must be > 0, got {args.rate}")
+    if args.start_offset < 0:
+        raise CliError(f"--start-offset must be >= 0, got {args.start_offset}")
+    if args.clock < 0:
+        raise CliError(f"--clock rate must be > 0 Hz, got {args.clock}")
+    remap = {}
+    for r in args.remap:
+        if ":=" not in r:
+            raise CliError(f"bad remap '{r}' (expected FROM:=TO)")
+        a, b = r.split(":=", 1)
+        remap[absolute(a)] = absolute(b)
+    return PlayOptions(bag=args.bag, rate=args.rate, loop=args.loop, topics=[absolute(t) for t in args.topics],
+                       remap=remap, clock_hz=args.clock, start_offset_s=args.start_offset,
+                       wait_for_subscribers_s=args.wait_for_subscribers, quiet=args.quiet)
+
+
+def _sleep_until(t: float, now: Callable[[], float] = time.perf_counter) -> None:
+    """Sleep coarsely, then spin the last half millisecond for timing precision."""
+    while True:
+        d = t - now()
+        if d <= 0:
+            return
+        if d > 0.0015:
+            time.sleep(d - 0.001)
+        elif d > 0.0002:
+            time.sleep(0)
+        # else: busy-wait the last 0.2 ms
+
+
+class Player:
+    """Publishes the messages of one bag through ``node``."""
+
+    def __init__(self, node: Node, opts: PlayOptions) -> None:
+        self.node = node
+        self.opts = opts
+        try:
+            self.reader = open_reader(opts.bag)
+        except BagError as exc:
+            raise CliError(str(exc)) from None
+        conns = self.reader.connections
+        known = {c.topic for c in conns}
+        missing = [t for t in opts.topics if t not in known]
+        if missing:
+            raise CliError(f"bag '{opts.bag}' has no topic '{missing[0]}' (has: {', '.join(sorted(known))})")
+        self.connections = [c for c in conns if (not opts.topics or c.topic in opts.topics)
+                            and not (opts.clock_hz and c.topic == "/clock")]
+        self.publishers: dict[int, Any] = {}
+        by_topic: dict[str, list] = {}
+        for c in self.connections:
+            by_topic.setdefault(c.topic, []).append(c)
+        for topic, cs in by_topic.items():
+            offered = [q for c in cs for q in c.ext.offered_qos_profiles]
+            adapted = adapt_qos(offered)
+            depth = 1 if adapted.durability == QosDurability.TRANSIENT_LOCAL else 100
+            try:
+                cls = message_class(cs[0].msgtype)
+            except CliError as exc:
+                self._say(f"warning: not playing {topic}: {exc}")
+                continue
+            pub = node.create_publisher(cls, opts.remap.get(topic, topic), to_rclpy_qos(adapted, depth))
+            for c in cs:
+                self.publishers[c.id] = pub
+        self.clock_pub = None
+        if opts.clock_hz:
+            from rosgraph_msgs.msg import Clock as ClockMsg
+            from avalon_common.ros.qos import CLOCK
+            self._clock_cls = ClockMsg
+            self.clock_pub = node.create_publisher(ClockMsg, "/clock", CLOCK)
+        self.published = 0
+        self.timing_errors_s: list[float] = []
+
+    def _say(self, text: str) -> None:
+        if not self.opts.quiet:
+            print(text, flush=True)
+
+    def wait_for_subscribers(self, timeout_s: float) -> bool:
+        """Wait until every publisher has at least one subscriber (or the timeout)."""
+        deadline = time.monotonic() + timeout_s
+        pubs = set(self.publishers.values())
+        while time.monotonic() < deadline:
+            if all(p.get_subscription_count() > 0 for p in pubs):
+                return True
+            time.sleep(0.02)
+        return False
+
+    def _publish_clock(self, bag_ns: int) -> None:
+        msg = self._clock_cls()
+        msg.clock.sec, msg.clock.nanosec = divmod(int(bag_ns), 1_000_000_000)
+        self.clock_pub.publish(msg)  # type: ignore[union-attr]
+
+    def play_once(self) -> int:
+        """Play the bag one time through; returns the number of messages published."""
+        start_ns = self.reader.start_time + int(self.opts.start_offset_s * 1e9)
+        rate = self.opts.rate
+        t0_wall: float | None = None
+        t0_bag = start_ns
+        clock_period = 1.0 / self.opts.clock_hz if self.opts.clock_hz else 0.0
+        next_clock = 0.0
+        n = 0
+        for conn, ts, data in self.reader.messages(connections=self.connections, start=start_ns):
+            pub = self.publishers.get(conn.id)
+            if pub is None:
+                continue
+            if t0_wall is None:
+                t0_wall = time.perf_counter()
+                t0_bag = ts
+                next_clock = t0_wall
+            target = t0_wall + (ts - t0_bag) / 1e9 / rate
+            while self.clock_pub is not None and next_clock <= target:
+                _sleep_until(next_clock)
+                self._publish_clock(t0_bag + int((next_clock - t0_wall) * rate * 1e9))
+                next_clock += clock_period
+            _sleep_until(target)
+            pub.publish(bytes(data))
+            self.timing_errors_s.append(time.perf_counter() - target)
+            n += 1
+            if not rclpy.ok(context=self.node.context):
+                break
+        self.published += n
+        return n
+
+    def play(self) -> int:
+        """Play (looping if asked) until done or interrupted; returns messages published."""
+        if self.opts.wait_for_subscribers_s > 0 and not self.wait_for_subscribers(self.opts.wait_for_subscribers_s):
+            self._say("warning: not every topic has a subscriber; playing anyway")
+        while True:
+            self.play_once()
+            if not self.opts.loop:
+                break
+        return self.published
+
+    def close(self) -> None:
+        self.reader.close()
+
+
+def _interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
+def run_player(opts: PlayOptions, ros_args: Sequence[str] | None = None, node_name: str = "player") -> int:
+    """Play a bag in this process; Ctrl-C/SIGTERM stops it."""
+    ctx = rclpy.Context()
+    rclpy.init(args=list(ros_args) if ros_args else [], context=ctx, signal_handler_options=SignalHandlerOptions.NO)
+    old_term = signal.signal(signal.SIGTERM, _interrupt)
+    node = rclpy.create_node(node_name, context=ctx, start_parameter_services=False)
+    player = None
+    try:
+        player = Player(node, opts)
+        player._say(f"Playing '{opts.bag}' at rate {opts.rate:g}" + (" (looping)" if opts.loop else ""))
+        player.play()
+        # let reliable subscribers acknowledge the last samples before we vanish
+        for pub in set(player.publishers.values()):
+            pub.wait_for_all_acked(rclpy.duration.Duration(seconds=1.0))
+    except KeyboardInterrupt:
+        pass
+    finally:
+        signal.signal(signal.SIGTERM, old_term)
+        if player is not None:
+            player.close()
+            player._say(f"Published {player.published} messages")
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Console script ``player``: same options as `avalon bag play` (plus --ros-args)."""
+    argv = list(sys.argv if argv is None else argv)
+    cli = remove_ros_args(argv)[1:]
+    ros_args = argv[argv.index("--ros-args"):] if "--ros-args" in argv else None
+    parser = argparse.ArgumentParser(prog="player", description="play a rosbag2 bag")
+    add_play_arguments(parser)
+    try:
+        return run_player(options_from_args(parser.parse_args(cli)), ros_args)
+    except CliError as exc:
+        print(f"player: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
