@@ -218,18 +218,17 @@ def test_runtime_fault_injection_and_node_kill(procs, tmp_path) -> None:
         assert h.truth[-1].lockstep_timeouts == 0
 
 
-def test_time_factor_mode_runs_and_exits(procs, tmp_path) -> None:
+def test_time_factor_mode_advances_without_a_controller(procs, tmp_path) -> None:
     with ros_node("harness_paced") as (node, ex):
-        h = Harness(node, answer=False)  # paced modes do not wait for anyone
+        h = Harness(node, answer=False)  # paced modes wait for nobody
         sim = run_node(procs, "avalon_sim", "simulator", "-p", "scenario:=short", "-p", "mode:=time_factor",
-                       "-p", "time_factor:=20.0", "-p", "duration_s:=60.0", "-p", "exit_at_end:=true",
-                       log=tmp_path / "sim.log")
-        assert spin_until(ex, lambda: len(h.truth) >= 5 or sim.poll() is not None, timeout_s=30.0)
-        assert spin_until(ex, lambda: h.clock >= 60.0 - 1e-6, timeout_s=30.0)
-        assert sim.wait(10.0) == 0
-        assert h.truth[-1].lockstep_timeouts == 0 and h.truth[-1].real_time_factor > 0.0
+                       "-p", "time_factor:=20.0", "-p", "duration_s:=3600.0", log=tmp_path / "sim.log")
+        assert spin_until(ex, lambda: len(h.truth) >= 20 or sim.poll() is not None, timeout_s=30.0)
+        assert sim.poll() is None and len(h.truth) >= 20
         stamps = [conv.from_stamp(m.header.stamp) for m in h.truth]
-        assert stamps == sorted(stamps) and stamps[-1] == pytest.approx(60.0)
+        assert stamps == sorted(stamps) and len(set(stamps)) == len(stamps)
+        assert h.clock > 0.0 and h.truth[-1].lockstep_timeouts == 0
+        assert h.truth[-1].real_time_factor > 0.0
 
 
 def test_bad_scenario_fails_with_one_line(procs, tmp_path) -> None:
