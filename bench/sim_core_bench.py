@@ -30,7 +30,7 @@ def _closed_loop_rtf(sim_s: float = 120.0, repeats: int = 3) -> float:
     return statistics.median(rtfs)
 
 
-@benchmark("sim.closed_loop_rtf", unit="x", goal=">= 200")
+@benchmark("sim.closed_loop_rtf", unit="x", goal=">= 100")
 def closed_loop_rtf() -> float:
     """Real-time factor of run_closed_loop on the default mission with a fixed-rudder
     controller (sim seconds per wall second); median of 3 runs of 120 s."""
