@@ -79,7 +79,7 @@ class WorldSetup:
     wave_height_m: float = 0.0
     wave_period_s: float = 3.0
     wave_dir: float = 0.0
-    physics_dt_s: float = 0.02
+    physics_dt_s: float = 0.05
     control_period_s: float = 0.1
     servo_tau_s: float = 0.1
     servo_rate_rps: float = 60.0 * DEG
@@ -297,7 +297,7 @@ class ReverseSpiralResult:
 
 
 def reverse_spiral_test(controller: str, setup: WorldSetup = WorldSetup(), *,
-                        max_yaw_rate: float = 6.0 * DEG, step: float = 2.0 * DEG,
+                        max_yaw_rate: float = 10.0 * DEG, step: float = 2.5 * DEG,
                         settle_s: float = 8.0, average_s: float = 3.0, seed: int = 0,
                         config: SailorConfig | None = None) -> ReverseSpiralResult:
     """Closed-loop reverse spiral for ``controller`` "new" or "old" (see module docstring).

@@ -212,7 +212,7 @@ def invert_rudder_torque(params: BoatParams, state: BoatState, env: Environment,
                 break
             half *= settings.widen_factor
 
-    angle, nit = _minimise_abs(f, lim_lo, lim_hi, centre_c, target, settings)
+    angle, nit = _minimise_abs(f, lim_lo, lim_hi, centre_c, target, settings, cache)
     at_limit = abs(angle - lim_lo) < 1e-9 or abs(angle - lim_hi) < 1e-9
     return InversionResult(angle, "saturated" if at_limit else "minimum", nit, calls,
                            torque_cmd, achieved(angle), n_const, centre, (lim_lo, lim_hi),
@@ -256,34 +256,39 @@ def _trusted_bracket(f, lo: float, hi: float, centre: float,
 
 
 def _minimise_abs(f, lo: float, hi: float, centre: float, target: float,
-                  settings: InversionSettings) -> tuple[float, int]:
-    """Angle in [lo, hi] minimising |f| (fig. 24): sampled, then refined with a bounded
-    Brent search around the best sample. A flat f (no rudder authority) gives the limit in
+                  settings: InversionSettings, cache: dict[float, float]) -> tuple[float, int]:
+    """Angle in [lo, hi] minimising |f| (fig. 24): sampled (a 2.5 deg grid plus every point
+    the root search already evaluated), then refined with a bounded Brent search between
+    the neighbours of the best sample. A flat f (no rudder authority) gives the limit in
     the direction of the demand, or the water angle when nothing is demanded."""
-    n = max(9, settings.monotone_samples + 2)
-    grid = np.linspace(lo, hi, n)
-    vals = np.array([f(float(a)) for a in grid])
+    n = max(9, int(math.ceil((hi - lo) / (2.5 * DEG))) + 1, settings.monotone_samples + 2)
+    for a in np.linspace(lo, hi, n):
+        f(float(a))
+    pts = sorted((a, v) for a, v in cache.items() if lo <= a <= hi)
+    grid = np.array([a for a, _ in pts])
+    vals = np.array([v for _, v in pts])
     absv = np.abs(vals)
     spread = float(np.max(vals) - np.min(vals))
     if spread <= 1e-9 * (1.0 + abs(target)):
         if abs(target) <= 1e-9:
             return centre, 0
         return (hi if target > 0.0 else lo), 0
+    m = len(grid)
     i = int(np.argmin(absv))
-    if i in (0, n - 1):
+    if i in (0, m - 1):
         # |f| still falling towards a limit: the limit itself is the minimum (saturated)
-        j = 1 if i == 0 else n - 2
+        j = 1 if i == 0 else m - 2
         if absv[j] > absv[i]:
             return float(grid[i]), 0
     a_lo = float(grid[max(i - 1, 0)])
-    a_hi = float(grid[min(i + 1, n - 1)])
+    a_hi = float(grid[min(i + 1, m - 1)])
     res = minimize_scalar(lambda a: abs(f(a)), bounds=(a_lo, a_hi), method="bounded",
                           options={"xatol": max(settings.xtol_rad, 1e-9)})
     best = float(res.x)
     best_abs = abs(f(best))
     # the bounded search never lands exactly on a bound: prefer the sample if it is better
     if absv[i] <= best_abs:
-        best, best_abs = float(grid[i]), float(absv[i])
+        best = float(grid[i])
     return best, int(res.nit)
 
 

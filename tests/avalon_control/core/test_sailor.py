@@ -1,0 +1,190 @@
+"""Tests of the Sailor (sail + rudder behind one update), its flat parameters and inputs."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from avalon_common.core.angles import wrap_pi
+from avalon_common.core.model import (
+    Actuators, BoatParams, BoatState, Environment, apparent_wind, compute_forces,
+)
+from avalon_control.core.errors import ControlConfigError, ControlError
+from avalon_control.core.inputs import InputLatch
+from avalon_control.core.sailor import (
+    PARAM_SPECS, Sailor, SailorConfig, SailorInputs, config_from_params, config_to_params,
+    true_wind_from_apparent, with_param,
+)
+
+D = math.radians
+
+
+def sensor_view(state: BoatState, env: Environment, heading_cmd: float,
+                act: Actuators | None = None) -> SailorInputs:
+    aws, awa = apparent_wind(state, env)
+    c, s = math.cos(state.heading), math.sin(state.heading)
+    return SailorInputs(
+        heading_cmd=heading_cmd, heading=state.heading, yaw_rate=state.yaw_rate,
+        heel=state.heel, apparent_wind_speed=aws, apparent_wind_angle=awa,
+        vel_north=state.u * c - state.v * s, vel_east=state.u * s + state.v * c,
+        rudder_left_measured=act.rudder_left if act else math.nan,
+        rudder_right_measured=act.rudder_right if act else math.nan,
+        sail_measured=act.sail if act else math.nan)
+
+
+@pytest.mark.parametrize("heading,u,v", [(0.3, 2.0, 0.1), (4.0, 0.5, -0.2), (2.0, 0.0, 0.0)])
+def test_true_wind_is_inverse_of_model_apparent_wind(heading: float, u: float, v: float) -> None:
+    env = Environment(7.0, D(250))
+    st = BoatState(0, 0, heading, u, v, 0.0)
+    aws, awa = apparent_wind(st, env)
+    c, s = math.cos(heading), math.sin(heading)
+    tws, twd = true_wind_from_apparent(aws, awa, heading, u * c - v * s, u * s + v * c)
+    assert tws == pytest.approx(7.0)
+    assert wrap_pi(twd - D(250)) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_every_parameter_has_a_range_and_description_and_round_trips() -> None:
+    cfg = SailorConfig()
+    flat = config_to_params(cfg)
+    assert set(flat) == {s.name for s in PARAM_SPECS}
+    for spec in PARAM_SPECS:
+        assert spec.description
+        v = flat[spec.name]
+        if spec.kind in ("float", "int"):
+            assert spec.lo <= v <= spec.hi, spec.name
+        if spec.kind == "str":
+            assert v in spec.choices
+    assert config_from_params(flat) == cfg
+    assert flat["rudder_mode"] == "yaw_rate_cascade"
+
+
+def test_with_param_validates() -> None:
+    cfg = SailorConfig()
+    with pytest.raises(ControlConfigError, match="unknown sailor parameter"):
+        with_param(cfg, "rudder.kp", 1.0)
+    with pytest.raises(ControlConfigError, match="rudder_limit_rad"):
+        with_param(cfg, "rudder_limit_rad", 5.0)
+    with pytest.raises(ControlConfigError, match="rudder_mode"):
+        with_param(cfg, "rudder_mode", "autopilot")
+    with pytest.raises(ControlConfigError, match="leeway.enabled"):
+        with_param(cfg, "leeway.enabled", 1.0)
+    # consistency checks of the sub-configs run too
+    with pytest.raises(ControlConfigError, match="depower"):
+        with_param(cfg, "sail.depower_start_mps", 50.0)
+    assert with_param(cfg, "heading_pid.kp", 2.0).rudder.heading_pid.kp == 2.0
+    # the yaw-rate limit owns PID 1's output limits
+    c2 = with_param(cfg, "yaw_rate_max_rps", 0.1)
+    assert c2.rudder.heading_pid.output_max == 0.1
+
+
+ENV = Environment(6.0, D(300))
+
+
+def test_set_param_takes_effect_at_once() -> None:
+    sailor = Sailor()
+    st = BoatState(0, 0, 0.0, 2.5, 0.0, 0.0)
+    cmd, status = sailor.update(0.0, sensor_view(st, ENV, D(60)))
+    assert status.mode == "yaw_rate_cascade"
+    sailor.set_param("rudder_limit_rad", D(3))
+    sailor.set_param("rudder_rate_max_rps", 10.0)
+    cmd, status = sailor.update(0.1, sensor_view(st, ENV, D(60)))
+    assert abs(cmd.rudder_left) <= D(3) + 1e-12
+    sailor.set_param("rudder_mode", "heading_pid")
+    cmd, status = sailor.update(0.2, sensor_view(st, ENV, D(60)))
+    assert status.mode == "heading_pid" and status.solver_case == "none"
+    before = sailor.config
+    with pytest.raises(ControlConfigError):
+        sailor.set_param("sail.rate_max_rps", -1.0)
+    assert sailor.config is before
+    assert sailor.get_param("rudder_limit_rad") == pytest.approx(D(3))
+
+
+def test_status_carries_what_a_tuner_needs() -> None:
+    sailor = Sailor()
+    st = BoatState(0, 0, 0.0, 2.2, 0.1, 0.02, D(8))
+    cmd, s = sailor.update(0.0, sensor_view(st, ENV, D(15)))
+    assert s.yaw_rate_desired > 0 and s.yaw_rate_measured == 0.02
+    assert s.solver_case == "root" and s.solver_iterations > 0
+    assert math.isfinite(s.torque_desired) and math.isfinite(s.alpha_sail)
+    assert s.leeway_correction < 0.0          # heeled to starboard, drifting to starboard
+    assert s.point_of_sail == "close_hauled" and s.tack == "port"
+    assert s.true_wind_speed == pytest.approx(6.0)
+    assert (cmd.rudder_left, cmd.rudder_right, cmd.sail) == (
+        s.rudder_left_cmd, s.rudder_right_cmd, s.sail_cmd)
+
+
+def test_sail_command_gives_alpha_sail_in_the_model() -> None:
+    sailor = Sailor()
+    st = BoatState(0, 0, D(30), 2.0, 0.0, 0.0)      # wind from 300: awa -90, beam reach
+    act = Actuators(0.0, 0.0, 0.0)
+    for k in range(100):                            # let the sail servo rate limit settle
+        cmd, s = sailor.update(0.1 * k, sensor_view(st, ENV, D(30)))
+        act = Actuators(cmd.rudder_left, cmd.rudder_right, cmd.sail)
+    f = compute_forces(sailor.params, st, ENV, act)
+    assert abs(f.alpha_sail) == pytest.approx(s.alpha_sail, abs=1e-9)
+    assert cmd.sail > 0.0                        # wind from port: boom to starboard
+    assert s.point_of_sail == "beam_reach"
+    assert f.sail[0] > 0.0                       # the sail drives the boat forward
+
+
+def test_blocked_rudder_is_reported_and_held() -> None:
+    sailor = Sailor()
+    st = BoatState(0, 0, 0.0, 2.5, 0.0, 0.0)
+    base = sensor_view(st, ENV, 0.0, Actuators(0.15, 0.0, D(40)))
+    inp = SailorInputs(**{**base.__dict__, "blocked": {"left": 0.15}})
+    cmd, s = sailor.update(0.0, inp)
+    assert s.blocked_rudder == "left"
+    assert cmd.rudder_left == pytest.approx(0.15)
+    assert cmd.rudder_right < 0.0
+
+
+def test_time_handling_and_bad_input() -> None:
+    sailor = Sailor()
+    st = BoatState(0, 0, 0.0, 2.5, 0.0, 0.0)
+    sailor.update(5.0, sensor_view(st, ENV, D(20)))
+    sailor.update(5.1, sensor_view(st, ENV, D(20)))
+    assert sailor.rudder.heading_pid.last is not None
+    sailor.update(1.0, sensor_view(st, ENV, D(20)))   # time went backwards: reset, no error
+    with pytest.raises(ControlError, match="heading"):
+        sailor.update(2.0, SailorInputs(0.0, math.nan, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0))
+
+
+class _Imu:
+    def __init__(self, stamp, heading, roll, yaw_rate):
+        self.stamp, self.heading, self.roll, self.pitch = stamp, heading, roll, 0.0
+        self.yaw_rate = yaw_rate
+
+
+class _Wind:
+    def __init__(self, stamp, angle, speed):
+        self.stamp, self.angle, self.speed = stamp, angle, speed
+
+
+class _Vel:
+    def __init__(self, stamp, vn, ve):
+        self.stamp, self.vel_north, self.vel_east = stamp, vn, ve
+        self.sog, self.cog = math.hypot(vn, ve), 0.0
+
+
+class _Act:
+    def __init__(self, stamp, l, r, s):
+        self.stamp, self.rudder_left, self.rudder_right, self.sail = stamp, l, r, s
+        self.cmd_rudder_left = self.cmd_rudder_right = self.cmd_sail = 0.0
+
+
+def test_input_latch_assembles_newest_values() -> None:
+    latch = InputLatch()
+    assert not latch.ready
+    latch.feed([_Imu(0.0, 1.0, 0.1, 0.02), _Wind(0.0, -1.0, 5.0), _Vel(0.0, 1.0, 2.0),
+                _Act(0.0, 0.1, 0.2, 0.3), _Imu(0.05, 1.1, 0.12, 0.03), object()])
+    latch.on_heading_cmd(2.0)
+    latch.on_blocked({"right": 0.2})
+    inp = latch.inputs()
+    assert latch.ready
+    assert (inp.heading, inp.yaw_rate, inp.heel) == (1.1, 0.03, 0.12)
+    assert (inp.apparent_wind_angle, inp.apparent_wind_speed) == (-1.0, 5.0)
+    assert (inp.vel_north, inp.vel_east) == (1.0, 2.0)
+    assert (inp.rudder_left_measured, inp.sail_measured) == (0.1, 0.3)
+    assert inp.heading_cmd == 2.0 and inp.blocked == {"right": 0.2}
+    assert np.isnan(InputLatch().inputs().heading)
