@@ -188,3 +188,38 @@ def test_input_latch_assembles_newest_values() -> None:
     assert (inp.rudder_left_measured, inp.sail_measured) == (0.1, 0.3)
     assert inp.heading_cmd == 2.0 and inp.blocked == {"right": 0.2}
     assert np.isnan(InputLatch().inputs().heading)
+
+
+def test_safe_mode_centres_rudders_and_luffs_the_sail() -> None:
+    sailor = Sailor()
+    st = BoatState(0, 0, D(30), 2.0, 0.0, 0.0)
+    for k in range(30):
+        cmd, s = sailor.update(0.1 * k, sensor_view(st, ENV, D(80)))
+    assert abs(cmd.rudder_left) > D(2)
+    base = sensor_view(st, ENV, D(80))
+    safe = SailorInputs(**{**base.__dict__, "safe_mode": True})
+    rate = sailor.config.rudder.rate_max_rps
+    prev = cmd.rudder_left
+    for k in range(30, 200):
+        cmd, s = sailor.update(0.1 * k, safe)
+        assert abs(cmd.rudder_left - prev) <= rate * 0.1 + 1e-12
+        prev = cmd.rudder_left
+    assert s.mode == "safe" and s.alpha_sail == 0.0
+    assert cmd.rudder_left == 0.0 and cmd.rudder_right == 0.0
+    aws, awa = apparent_wind(st, ENV)
+    assert wrap_pi(awa + cmd.sail) == pytest.approx(0.0, abs=1e-9)   # luffing
+
+
+def test_latch_steers_by_course_over_ground_in_imu_failsafe() -> None:
+    latch = InputLatch()
+    latch.on_failsafe(False, cog_heading=True)
+    latch.cog_rate_filter_s = 0.0
+    for k in range(5):   # turning to starboard at 0.05 rad/s, 2 m/s
+        cog = 0.3 + 0.05 * 0.2 * k
+        latch.on_gps_vel(2.0 * math.cos(cog), 2.0 * math.sin(cog), 0.2 * k)
+    assert latch.ready
+    inp = latch.inputs()
+    assert inp.heading == pytest.approx(0.3 + 0.05 * 0.8)
+    assert inp.yaw_rate == pytest.approx(0.05)
+    latch.on_failsafe(True)
+    assert latch.inputs().safe_mode and math.isnan(latch.inputs().heading)

@@ -11,6 +11,8 @@ import math
 from collections.abc import Iterable
 from typing import Any
 
+from avalon_common.core.angles import wrap_2pi, wrap_pi
+
 from .sailor import SailorInputs
 
 NAN = math.nan
@@ -34,6 +36,12 @@ class InputLatch:
         self.blocked: dict[str, float] = {}
         self.yaw_rate_cmd = NAN
         self.stamp = NAN
+        self.safe_mode = False
+        self.cog_heading = False
+        self.cog_min_speed_mps = 0.3
+        self.cog_rate_filter_s = 2.0
+        self._cog: tuple[float, float] | None = None   # (stamp, cog) of the last GPS velocity
+        self._cog_rate = 0.0
 
     def on_heading_cmd(self, heading: float) -> None:
         """Desired heading, compass rad (NaN = hold)."""
@@ -48,9 +56,25 @@ class InputLatch:
         """Apparent wind angle (rad, + from starboard) and speed (m/s)."""
         self.awa, self.aws = angle, speed
 
-    def on_gps_vel(self, vel_north: float, vel_east: float) -> None:
-        """Velocity over ground, NED m/s."""
+    def on_gps_vel(self, vel_north: float, vel_east: float, stamp: float = NAN) -> None:
+        """Velocity over ground, NED m/s, at ``stamp`` s (for the COG-rate fallback)."""
         self.vel_north, self.vel_east = vel_north, vel_east
+        if math.isnan(stamp) or math.hypot(vel_north, vel_east) < self.cog_min_speed_mps:
+            self._cog = None
+            return
+        cog = wrap_2pi(math.atan2(vel_east, vel_north))
+        if self._cog is not None and stamp > self._cog[0]:
+            dt = stamp - self._cog[0]
+            rate = wrap_pi(cog - self._cog[1]) / dt
+            a = dt / (self.cog_rate_filter_s + dt) if self.cog_rate_filter_s > 0 else 1.0
+            self._cog_rate += a * (rate - self._cog_rate)
+        self._cog = (stamp, cog)
+
+    def on_failsafe(self, safe_mode: bool, cog_heading: bool = False) -> None:
+        """Health fail-safe: ``safe_mode`` (rudders centred, sail luffing) and
+        ``cog_heading`` (IMU faulty: steer by the GPS course over ground and its rate)."""
+        self.safe_mode = bool(safe_mode)
+        self.cog_heading = bool(cog_heading)
 
     def on_actuators(self, rudder_left: float, rudder_right: float, sail: float) -> None:
         """Measured actuator angles, rad."""
@@ -68,20 +92,27 @@ class InputLatch:
             elif hasattr(r, "angle") and hasattr(r, "speed") and not hasattr(r, "mmsi"):
                 self.on_wind(r.angle, r.speed)
             elif hasattr(r, "vel_north") and hasattr(r, "vel_east"):
-                self.on_gps_vel(r.vel_north, r.vel_east)
+                self.on_gps_vel(r.vel_north, r.vel_east, getattr(r, "stamp", NAN))
             elif hasattr(r, "cmd_rudder_left"):
                 self.on_actuators(r.rudder_left, r.rudder_right, r.sail)
 
     def inputs(self) -> SailorInputs:
-        """The newest values as one SailorInputs."""
+        """The newest values as one SailorInputs (heading and yaw rate from the GPS course
+        in the COG fail-safe, while the boat moves fast enough for a course)."""
+        heading, yaw_rate = self.heading, self.yaw_rate
+        if self.cog_heading and self._cog is not None:
+            heading, yaw_rate = self._cog[1], self._cog_rate
         return SailorInputs(
-            heading_cmd=self.heading_cmd, heading=self.heading, yaw_rate=self.yaw_rate,
+            heading_cmd=self.heading_cmd, heading=heading, yaw_rate=yaw_rate,
             heel=self.heel, apparent_wind_speed=self.aws, apparent_wind_angle=self.awa,
             vel_north=self.vel_north, vel_east=self.vel_east,
             rudder_left_measured=self.rudder_left, rudder_right_measured=self.rudder_right,
-            sail_measured=self.sail, blocked=dict(self.blocked), yaw_rate_cmd=self.yaw_rate_cmd)
+            sail_measured=self.sail, blocked=dict(self.blocked), yaw_rate_cmd=self.yaw_rate_cmd,
+            safe_mode=self.safe_mode)
 
     @property
     def ready(self) -> bool:
-        """True once heading and yaw rate have been received (the minimum to steer)."""
+        """True once heading and yaw rate are available (the minimum to steer)."""
+        if self.cog_heading and self._cog is not None:
+            return True
         return not (math.isnan(self.heading) or math.isnan(self.yaw_rate))

@@ -538,6 +538,20 @@ class RudderController:
         self._prev[side] = out
         return out
 
+    def safe(self, heading: float, dt: float) -> RudderDecision:
+        """Fail-safe step: rudders centred (rate-limited), loops reset; rad."""
+        self.heading_pid.reset()
+        self.yaw_rate_pid.reset()
+        self.old_pid.reset()
+        self._r_des = None
+        self._hold_heading = None
+        left = self._rate_limit("left", 0.0, dt)
+        right = self._rate_limit("right", 0.0, dt)
+        dec = RudderDecision(left, right, math.nan, 0.0, math.nan, math.nan, math.nan, math.nan,
+                             "none", 0, 0, 0.0, 0)
+        self.last = dec
+        return dec
+
     def update(self, inp: RudderInputs, dt: float, t: float = 0.0) -> RudderDecision:
         """One control step of ``dt`` seconds at time ``t``; see the module docstring.
 

@@ -251,7 +251,7 @@ class SailController:
         self.last_command = sail_angle
 
     def update(self, awa: float, aws: float, heel: float, dt: float,
-               measured_sail: float = math.nan) -> SailDecision:
+               measured_sail: float = math.nan, force_luff: bool = False) -> SailDecision:
         """One trim step.
 
         Args:
@@ -260,6 +260,7 @@ class SailController:
             heel: heel angle, rad, + = starboard side down (NaN = unknown, no easing).
             dt: time since the previous step, s (> 0).
             measured_sail: measured boom angle, rad; seeds the rate limiter on the first step.
+            force_luff: fail-safe: alpha_sail = 0 (the sail weathervanes, no drive).
         """
         if not dt > 0.0:
             raise ControlConfigError(f"sail dt must be > 0, got {dt}")
@@ -274,7 +275,7 @@ class SailController:
         a_tab = table_alpha(cfg, awa)
         dep = depower_factor(cfg, aws)
         ease = heel_factor(cfg, heel)
-        alpha = a_tab * dep * ease
+        alpha = 0.0 if force_luff else a_tab * dep * ease
         target = sail_angle_for(awa, alpha, tack)
         target = min(max(target, -cfg.sail_limit_rad), cfg.sail_limit_rad)
         prev = self.last_command

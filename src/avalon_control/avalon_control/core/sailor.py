@@ -310,6 +310,7 @@ class SailorInputs:
     rudder_left_measured, rudder_right_measured, sail_measured: actuator angles, rad.
     blocked: {"left"|"right": stuck angle rad} reported by the health monitor.
     yaw_rate_cmd: direct yaw-rate command, rad/s, bypassing PID 1 (tuning/reverse spiral).
+    safe_mode: fail-safe (health FAILSAFE_SAFE_SAIL): rudders centred, sail luffing.
     """
 
     heading_cmd: float
@@ -325,13 +326,17 @@ class SailorInputs:
     sail_measured: float = math.nan
     blocked: dict[str, float] = field(default_factory=dict)
     yaw_rate_cmd: float = math.nan
+    safe_mode: bool = False
 
 
 @dataclass(frozen=True)
 class ControllerStatus:
     """What a tuner needs from one step (rad, rad/s, N·m, m/s).
 
-    solver_case: "root" | "minimum" | "saturated" | "blocked" (cascade), "none" (old PID).
+    mode: the rudder mode, or "safe" in the fail-safe.
+    solver_case: "root" | "minimum" | "saturated" | "blocked" (cascade), "none" (old PID,
+    safe mode). solver_iterations: iterations of brentq / minimize_scalar; solver_calls:
+    evaluations of the torque function (sampling included).
     """
 
     stamp: float
@@ -346,11 +351,13 @@ class ControllerStatus:
     torque_achieved: float
     solver_case: str
     solver_iterations: int
+    solver_calls: int
     rudder_target: float
     rudder_left_cmd: float
     rudder_right_cmd: float
     sail_cmd: float
     alpha_sail: float
+    apparent_wind_angle: float
     leeway_correction: float
     point_of_sail: str
     tack: str
@@ -466,26 +473,32 @@ class Sailor:
             Actuators(rl, rr, sl), t)
 
         sd = self.sail.update(inp.apparent_wind_angle, inp.apparent_wind_speed, inp.heel, dt,
-                              measured_sail=inp.sail_measured)
+                              measured_sail=inp.sail_measured, force_luff=inp.safe_mode)
         sail_now = inp.sail_measured if not math.isnan(inp.sail_measured) else sd.command
-        rd = self.rudder.update(RudderInputs(
-            heading_cmd=inp.heading_cmd, heading=h, yaw_rate=inp.yaw_rate, heel=inp.heel,
-            surge=surge, sway=sway, sail=sail_now, env=self._env,
-            yaw_rate_cmd=inp.yaw_rate_cmd, blocked=inp.blocked,
-            rudder_left_measured=inp.rudder_left_measured,
-            rudder_right_measured=inp.rudder_right_measured), dt, t)
+        if inp.safe_mode:
+            rd = self.rudder.safe(h, dt)
+        else:
+            rd = self.rudder.update(RudderInputs(
+                heading_cmd=inp.heading_cmd, heading=h, yaw_rate=inp.yaw_rate, heel=inp.heel,
+                surge=surge, sway=sway, sail=sail_now, env=self._env,
+                yaw_rate_cmd=inp.yaw_rate_cmd, blocked=inp.blocked,
+                rudder_left_measured=inp.rudder_left_measured,
+                rudder_right_measured=inp.rudder_right_measured), dt, t)
         cmd = ActuatorCommand(rd.rudder_left, rd.rudder_right, sd.command)
         blocked_names = ",".join(sorted(s for s, a in inp.blocked.items()
                                         if not math.isnan(a)))
         status = ControllerStatus(
-            stamp=t, mode=self.config.rudder.mode, heading_cmd=inp.heading_cmd,
+            stamp=t, mode="safe" if inp.safe_mode else self.config.rudder.mode,
+            heading_cmd=inp.heading_cmd,
             heading_cmd_corrected=rd.heading_cmd_corrected, heading=h,
             heading_error=rd.heading_error, yaw_rate_desired=rd.yaw_rate_desired,
             yaw_rate_measured=inp.yaw_rate, torque_desired=rd.torque_desired,
             torque_achieved=rd.torque_achieved, solver_case=rd.solver_case,
-            solver_iterations=rd.solver_iterations, rudder_target=rd.rudder_target,
+            solver_iterations=rd.solver_iterations, solver_calls=rd.solver_calls,
+            rudder_target=rd.rudder_target,
             rudder_left_cmd=rd.rudder_left, rudder_right_cmd=rd.rudder_right,
             sail_cmd=sd.command, alpha_sail=sd.alpha_sail,
+            apparent_wind_angle=inp.apparent_wind_angle,
             leeway_correction=rd.leeway_correction, point_of_sail=sd.point_of_sail.value,
             tack=sd.tack.value, true_wind_speed=self._env.true_wind_speed,
             true_wind_dir=self._env.true_wind_dir, blocked_rudder=blocked_names)
