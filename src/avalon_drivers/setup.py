@@ -7,6 +7,10 @@ PACKAGE = "avalon_drivers"
 
 # One console script per node: "executable = module:function".
 CONSOLE_SCRIPTS: list[str] = [
+    "gps_driver = avalon_drivers.nodes.gps_driver:main",
+    "imu_driver = avalon_drivers.nodes.imu_driver:main",
+    "ais_driver = avalon_drivers.nodes.ais_driver:main",
+    "servo_driver = avalon_drivers.nodes.servo_driver:main",
 ]
 
 setup(

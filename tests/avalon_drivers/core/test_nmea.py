@@ -2,16 +2,19 @@
 from __future__ import annotations
 
 import datetime
+import functools
 import math
+import operator
 import random
 import re
+from functools import reduce
 from pathlib import Path
 
 import pytest
 from pynmeagps import NMEAReader
 from pynmeagps.nmeatypes_core import VALCKSUM
 
-from avalon_drivers.core.framing import LineFramer, read_chunks
+from avalon_drivers.core.framing import Counters, LineFramer, read_chunks
 from avalon_drivers.core.nmea import (
     Fix, Heading, NmeaDecoder, NmeaParser, PitchRoll, RateOfTurn, Velocity, WaterSpeed, Wind,
 )
@@ -22,13 +25,21 @@ KN = 1852.0 / 3600.0
 D2R = math.pi / 180.0
 
 
-def _decode_file(path: Path) -> tuple[NmeaDecoder, list]:
-    decoder = NmeaDecoder(comment_prefix=b"#")
-    out: list = []
-    for chunk in read_chunks(str(path)):
-        out += decoder.feed(chunk)
-    out += decoder.flush()
-    return decoder, out
+@functools.lru_cache(maxsize=None)
+def _framed_and_parsed(path: Path) -> tuple[list[bytes], list[list], Counters]:
+    """Framer + parser over a whole log: sentences, samples per sentence, counters.
+
+    Cached: the plaka log is decoded once for the tests that need it.
+    """
+    framer = LineFramer(comment_prefix=b"#")
+    parser = NmeaParser(framer.counters)
+    sentences = list(framer.feed_iter(read_chunks(str(path))))
+    return sentences, [parser.parse(s) for s in sentences], framer.counters
+
+
+def _decode_file(path: Path) -> tuple[Counters, list]:
+    _, samples, counters = _framed_and_parsed(path)
+    return counters, [s for per_sentence in samples for s in per_sentence]
 
 
 def _independent_lines(path: Path) -> list[bytes]:
@@ -113,21 +124,34 @@ def _expected(msg) -> list[tuple[str, dict]]:
 ANGLE_FIELDS = {"cog_rad", "angle_rad", "heading_rad", "heading_true_rad"}
 
 
+COMPARED_TYPES = {b"GGA", b"GLL", b"GNS", b"RMC", b"VTG", b"MWV", b"HDT", b"HDM", b"VHW"}
+
+
+def _checksum_ok(line: bytes) -> bool:
+    """Independent NMEA checksum check (per-byte XOR), for the framing comparison."""
+    star = line.find(b"*")
+    if star < 0 or len(line) < star + 3:
+        return False
+    try:
+        return int(line[star + 1:star + 3], 16) == reduce(operator.xor, line[1:star], 0)
+    except ValueError:
+        return False
+
+
 @pytest.mark.parametrize("path", NMEA_FILES, ids=lambda p: p.name)
 def test_every_log_decodes_and_matches_pynmeagps_sentence_by_sentence(path: Path) -> None:
-    framer = LineFramer(comment_prefix=b"#")
-    parser = NmeaParser(framer.counters)
-    sentences = list(framer.feed_iter(read_chunks(str(path))))
-    naive = _independent_lines(path)
-    library = {line: _library(line) for line in set(naive) | set(sentences)}
-    # Framing agrees with a naive line split + pynmeagps' own checksum check.
-    assert ([s for s in sentences if library[s] is not None]
-            == [s for s in naive if library[s] is not None])
+    sentences, parsed, counters = _framed_and_parsed(path)  # parsing must never raise
+    # Framing agrees with a naive line split + an independent checksum check (the framer
+    # cuts receiver trailers after *HH, so compare up to the checksum).
+    naive = [line[:line.find(b"*") + 3] for line in _independent_lines(path) if _checksum_ok(line)]
+    assert sentences == naive
     compared = 0
-    for sentence in sentences:
-        samples = parser.parse(sentence)  # must never raise
-        msg = library[sentence]
-        if msg is None or msg.msgID not in ("GGA", "GLL", "GNS", "RMC", "VTG", "MWV", "HDT", "HDM", "VHW"):
+    for sentence, samples in zip(sentences, parsed):
+        if sentence[3:6] not in COMPARED_TYPES:
+            continue
+        msg = _library(sentence)
+        if msg is None:
+            assert samples == [], sentence
             continue
         expected = _expected(msg)
         assert [type(s).__name__ for s in samples] == [name for name, _ in expected], sentence
@@ -135,16 +159,15 @@ def test_every_log_decodes_and_matches_pynmeagps_sentence_by_sentence(path: Path
             assert sample.talker == msg.talker
             for key, value in fields.items():
                 got = getattr(sample, key)
-                if isinstance(value, str) or isinstance(value, int) and not isinstance(value, bool) \
-                        and key == "fix_quality":
+                if isinstance(value, str) or key == "fix_quality":
                     assert got == value, (sentence, key)
                 elif key in ANGLE_FIELDS:
                     assert _ang_close(got, value), (sentence, key, got, value)
                 else:
                     assert _close(got, float(value)), (sentence, key, got, value)
             compared += 1
-    assert parser.counters.errors == 0
-    assert parser.counters.parsed + parser.counters.unknown + parser.counters.errors == len(sentences)
+    assert counters.errors == 0
+    assert counters.parsed + counters.unknown + counters.errors == len(sentences)
     if path.name not in ("gpsd-ublox-neo-m8n.log", "gpsd-bu303-moving.log", "gpsd-trimble-smtx.log"):
         assert compared > 0
 
@@ -168,7 +191,7 @@ def _valid_count(path: Path, kind: str, status_field: str) -> int:
 
 def test_plaka_fixes_and_winds_equal_valid_gll_and_mwv_counts() -> None:
     path = DATA / "nmea" / "signalk-plaka.log"
-    decoder, out = _decode_file(path)
+    counters, out = _decode_file(path)
     fixes = [s for s in out if isinstance(s, Fix)]
     winds = [s for s in out if isinstance(s, Wind)]
     n_gll = _valid_count(path, "GLL", "status")
@@ -181,7 +204,7 @@ def test_plaka_fixes_and_winds_equal_valid_gll_and_mwv_counts() -> None:
     assert sum(w.is_apparent for w in winds) == sum(1 for w in winds if w.reference == "R")
     # The empty HDT/HDM of this log give no heading and no error.
     assert not any(isinstance(s, Heading) for s in out)
-    assert decoder.counters.errors == 0
+    assert counters.errors == 0
     assert all(-math.pi < w.angle_rad <= math.pi for w in winds)
     assert any(isinstance(s, WaterSpeed) for s in out)
 
@@ -196,12 +219,12 @@ def test_ublox_binary_log_yields_exactly_its_nmea_fixes() -> None:
     raw = path.read_bytes()
     expected = sum(len(_expected(m)) for m in map(_library, _nmea_in_bytes(raw)) if m is not None
                    and m.msgID in ("GGA", "GLL", "GNS", "RMC"))
-    decoder, out = _decode_file(path)
+    counters, out = _decode_file(path)
     fixes = [s for s in out if isinstance(s, Fix)]
     # This capture turns out to hold UBX binary only (no NMEA text): 0 fixes, all skipped.
     assert len(fixes) == expected
-    assert decoder.counters.garbage_bytes > 0.8 * len(raw) - 400  # ~400 bytes of comments
-    assert decoder.counters.errors == 0
+    assert counters.garbage_bytes > 0.8 * len(raw) - 400  # ~400 bytes of comments
+    assert counters.errors == 0
 
 
 def test_nmea_spliced_into_ubx_binary_all_comes_out() -> None:

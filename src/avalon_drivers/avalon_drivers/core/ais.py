@@ -69,6 +69,7 @@ class AisReport:
     rad/s (+ = turning to starboard) for rate of turn, metres for dimensions (from the
     GNSS antenna to bow/stern/port/starboard). ``length_m`` = bow + stern, ``beam_m`` =
     port + starboard. ``part`` is the type 24 part number (0 = A name, 1 = B), else -1.
+    ``position_accuracy``: True = high (DGNSS, < 10 m), from position reports.
     """
 
     mmsi: int
@@ -93,6 +94,7 @@ class AisReport:
     length_m: float = _NAN
     beam_m: float = _NAN
     part: int = -1
+    position_accuracy: bool = False
     t_s: float = _NAN
 
     @property
@@ -209,7 +211,8 @@ def report_from_message(msg: Any, own_ship: bool, channel: str,
     if msg_type in (1, 2, 3, 18, 19):
         common.update(lat_deg=ais_lat(_f(msg, "lat")), lon_deg=ais_lon(_f(msg, "lon")),
                       sog_mps=ais_sog(_f(msg, "speed")), cog_rad=ais_cog(_f(msg, "course")),
-                      heading_rad=ais_heading(_f(msg, "heading")))
+                      heading_rad=ais_heading(_f(msg, "heading")),
+                      position_accuracy=bool(_f(msg, "accuracy")))
     if msg_type in (1, 2, 3):
         common.update(rot_rad_s=ais_rot(_f(msg, "turn")),
                       nav_status=_int(_f(msg, "status"), NAV_STATUS_UNDEFINED))

@@ -178,6 +178,15 @@ class ServoCalibration:
         return (min(a, b), max(a, b))
 
 
+#: Default channels and calibrations of the servo driver (and of the simulator's emulated
+#: Maestro in HIL): rudders +-0.55 rad over 1000..2000 us, sail (boom) +-pi/2.
+DEFAULT_CALIBRATIONS: dict[str, ServoCalibration] = {
+    "rudder_left": ServoCalibration(channel=0, center_us=1500.0, us_per_rad=900.0),
+    "rudder_right": ServoCalibration(channel=1, center_us=1500.0, us_per_rad=900.0),
+    "sail": ServoCalibration(channel=2, center_us=1500.0, us_per_rad=1000.0 / math.pi),
+}
+
+
 @dataclass
 class _Channel:
     position_qus: float

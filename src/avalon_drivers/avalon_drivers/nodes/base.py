@@ -1,0 +1,126 @@
+"""Shared parts of the line-oriented sensor drivers (gps, imu, ais): port, counters, diagnostics."""
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+from avalon_common.ros.conversions import from_stamp
+from avalon_common.ros.node import AvalonNode
+from avalon_common.ros.qos import COMMAND, SENSOR
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from ..core.backoff import Backoff
+from ..core.framing import Counters, LineFramer
+from .port import PortReader, is_replay
+
+
+class LineDriverNode(AvalonNode):
+    """Base node: declares the port parameters, runs a `PortReader`, publishes diagnostics.
+
+    Subclasses implement `handle_sentence(sentence, t_s)`; it runs in the reader thread
+    (publishing from there is fine in rclpy). ``t_s`` is the node clock at reception
+    (sim time under ``use_sim_time``). Subclasses create their data publishers with
+    ``self.sensor_qos`` (SENSOR unless ``publisher_qos`` is 'reliable').
+    """
+
+    def __init__(self, name: str, default_port: str, default_baudrate: int,
+                 counters: Counters | None = None, vectornav: bool = False) -> None:
+        super().__init__(name)
+        self.port_url: str = self.declare("port", default_port,
+                                          "pyserial URL (/dev/ttyUSB0, socket://host:port, rfc2217://, "
+                                          "loop://) or file://PATH to replay a log")
+        baudrate = self.declare("baudrate", default_baudrate, "serial baud rate", (50, 4_000_000))
+        replay_rate = self.declare("replay_rate_hz", 0.0,
+                                   "file:// replay: lines per second, 0 = as fast as possible", (0.0, 1e7))
+        replay_loop = self.declare("replay_loop", False, "file:// replay: start again at the end")
+        replay_delay = self.declare("replay_start_delay_s", 0.0,
+                                    "file:// replay: wait this long before the first line, s", (0.0, 3600.0))
+        accept_missing = self.declare("accept_missing_checksum", False,
+                                      "accept sentences without *HH (counted in missing_checksum)")
+        max_line = self.declare("max_line_len", 256, "longest sentence in bytes; longer ones are dropped",
+                                (16, 65536))
+        backoff_max = self.declare("reconnect_max_s", 1.0, "longest wait between reconnect attempts, s",
+                                   (0.05, 60.0))
+        self._diag_period = self.declare("diagnostics_period_s", 1.0, "diagnostics publishing period, s",
+                                         (0.1, 60.0))
+        qos_name = self.declare("publisher_qos", "sensor",
+                                "'sensor' (best effort, keep last 5: live data) or 'reliable' "
+                                "(reliable, keep last publisher_depth: lossless replays)")
+        depth = self.declare("publisher_depth", 1000, "history depth of 'reliable' publishers", (1, 100000))
+        if qos_name == "sensor":
+            self.sensor_qos = SENSOR
+        elif qos_name == "reliable":
+            self.sensor_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                                         reliability=ReliabilityPolicy.RELIABLE,
+                                         durability=DurabilityPolicy.VOLATILE)
+        else:
+            raise ValueError(f"parameter publisher_qos must be 'sensor' or 'reliable', got {qos_name!r}")
+        self._stale_s = self.declare("stale_after_s", 3.0,
+                                     "diagnostics warn when no valid sample came for this long, s",
+                                     (0.1, 3600.0))
+        self.counters = counters if counters is not None else Counters()
+        self.framer = LineFramer(max_line_len=max_line, accept_missing_checksum=accept_missing,
+                                 vectornav=vectornav,
+                                 comment_prefix=b"#" if is_replay(self.port_url) else None,
+                                 counters=self.counters)
+        self._last_output_monotonic = -1.0
+        self._diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", COMMAND)
+        self.create_timer(self._diag_period, self._publish_diagnostics)
+        self.reader = PortReader(self.port_url, self._on_data, baudrate=baudrate,
+                                 replay_rate_hz=replay_rate, replay_loop=replay_loop,
+                                 replay_start_delay_s=replay_delay,
+                                 on_status=self._on_status,
+                                 backoff=Backoff(initial_s=min(0.1, backoff_max), max_s=backoff_max))
+
+    def start(self) -> None:
+        """Start reading (call at the end of the subclass constructor)."""
+        self.reader.start()
+
+    def now_s(self) -> float:
+        """Node clock in seconds (sim time under use_sim_time)."""
+        return from_stamp(self.get_clock().now().to_msg())
+
+    def handle_sentence(self, sentence: bytes, t_s: float) -> int:
+        """Decode and publish one framed sentence; return the number of messages published."""
+        raise NotImplementedError
+
+    def extra_diagnostics(self) -> dict[str, Any]:
+        """Driver-specific key/values added to the diagnostics status."""
+        return {}
+
+    def _on_data(self, chunk: bytes) -> None:
+        sentences = self.framer.feed(chunk)
+        if not sentences:
+            return
+        t_s = self.now_s()
+        for sentence in sentences:
+            if self.handle_sentence(sentence, t_s):
+                self._last_output_monotonic = time.monotonic()
+
+    def _on_status(self, message: str) -> None:
+        self.get_logger().info(message)
+
+    def _publish_diagnostics(self) -> None:
+        status = self.reader.status
+        level, message = DiagnosticStatus.OK, "receiving"
+        age = time.monotonic() - self._last_output_monotonic if self._last_output_monotonic >= 0 else None
+        if not status.connected:
+            level, message = DiagnosticStatus.ERROR, f"disconnected: {status.last_error or 'not opened yet'}"
+        elif status.replay_done:
+            level, message = DiagnosticStatus.OK, "replay finished"
+        elif age is None or age > self._stale_s:
+            level, message = DiagnosticStatus.WARN, "connected, no valid data"
+        values = {**status.as_dict(), **self.counters.as_dict(), **self.extra_diagnostics()}
+        diag = DiagnosticStatus(level=level, name=self.get_fully_qualified_name(), message=message,
+                                hardware_id=self.port_url,
+                                values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+        msg = DiagnosticArray(status=[diag])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self._diag_pub.publish(msg)
+
+    def destroy_node(self) -> None:
+        """Stop the reader thread before the node goes."""
+        self.reader.stop()
+        super().destroy_node()
