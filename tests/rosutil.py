@@ -71,7 +71,7 @@ class Processes:
 
     def run_node(self, pkg: str, exe: str, *ros_args: str, log: Path | None = None) -> subprocess.Popen:
         """Start an installed node like `ros2 run pkg exe --ros-args ...`."""
-        argv = [sys.executable, str(ROOT / "scripts" / "avalon"), "run", pkg, exe]
+        argv = [str(ROOT / "scripts" / "avalon"), "run", pkg, exe]
         if ros_args:
             argv += ["--ros-args", *ros_args]
         return self.start(argv, log=log)

@@ -41,3 +41,10 @@ float64 wave_direction                # rad, [0, 2pi) compass, waves travel TOWA
 
 uint32 lockstep_timeouts              # control periods advanced without the sailor's command
 float64 real_time_factor              # sim seconds per wall second over the last second
+
+# True state of the scenario's AIS ships (parallel arrays, one entry per ship), for scoring
+uint32[] ship_mmsi                    # Maritime Mobile Service Identity of each ship
+float64[] ship_x                      # m, local north of each ship
+float64[] ship_y                      # m, local east of each ship
+float64[] ship_course                 # rad, [0, 2pi) compass course over ground of each ship
+float64[] ship_speed                  # m/s, speed over ground of each ship

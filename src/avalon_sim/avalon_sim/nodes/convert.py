@@ -134,6 +134,11 @@ def sim_truth(tr: Truth, step: int, lockstep_timeouts: int, rtf: float) -> SimTr
     msg.wave_height, msg.wave_period, msg.wave_direction = e.wave_height, e.wave_period, e.wave_dir
     msg.lockstep_timeouts = lockstep_timeouts
     msg.real_time_factor = rtf
+    msg.ship_mmsi = [sh.mmsi for sh in tr.ships]
+    msg.ship_x = [sh.x for sh in tr.ships]
+    msg.ship_y = [sh.y for sh in tr.ships]
+    msg.ship_course = [sh.course for sh in tr.ships]
+    msg.ship_speed = [sh.speed for sh in tr.ships]
     return msg
 
 
