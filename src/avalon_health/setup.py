@@ -7,6 +7,7 @@ PACKAGE = "avalon_health"
 
 # One console script per node: "executable = module:function".
 CONSOLE_SCRIPTS: list[str] = [
+    "health_monitor = avalon_health.nodes.health_monitor:main",
 ]
 
 setup(

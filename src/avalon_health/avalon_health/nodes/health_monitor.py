@@ -1,0 +1,255 @@
+"""health_monitor: sensor faults, dead/hung nodes, yaw-rate stability, blocked rudder,
+fail-safe mode (issue 6). A thin shell around avalon_health.core.monitor.HealthMonitor.
+
+Subscribes: ``gps/fix`` (NavSatFix), ``gps/vel`` (TwistStamped ENU), ``gps/water_speed``
+(TwistStamped, body x = speed through water), ``imu/data`` (Imu), ``wind/apparent``
+(avalon_msgs/Wind; only REFERENCE_APPARENT), ``heartbeat`` (avalon_msgs/Heartbeat),
+``control/actuators`` (ActuatorCommand), ``actuators/state`` (ActuatorState).
+Publishes at ``rate_hz``: ``health/status`` (avalon_msgs/HealthStatus) and ``diagnostics``
+(diagnostic_msgs/DiagnosticArray, one status per sensor and node). Calls
+``launcher/restart_node`` for a dead or hung node (with back-off; escalates to the safe
+mode after ``max_restart_failures``). Every transition is logged.
+
+Times: message header stamps (the sender's clock, sim time under use_sim_time); a zero
+stamp falls back to the reception time. Node names are the last component of the
+heartbeat's fully qualified name, as the launcher expects.
+
+Run: ``ros2 run avalon_health health_monitor --ros-args -p use_sim_time:=true``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import Any
+
+from geometry_msgs.msg import TwistStamped
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import Imu, NavSatFix
+
+from avalon_common.ros.conversions import (from_stamp, imu_to_attitude, navsatfix_to_latlon,
+                                           to_stamp, twist_to_cog_sog)
+from avalon_common.ros.node import AvalonNode, spin_node
+from avalon_common.ros.qos import COMMAND, SENSOR
+from avalon_msgs.msg import ActuatorCommand, ActuatorState, Heartbeat, HealthStatus, Wind
+from avalon_msgs.srv import RestartNode
+from diagnostic_msgs.msg import DiagnosticArray
+
+from ..core.blocked_rudder import BlockedRudderConfig
+from ..core.common import HealthError
+from ..core.failsafe import FailsafeConfig
+from ..core.heartbeats import HeartbeatConfig, RestartRequest
+from ..core.monitor import SENSORS, HealthMonitor, MonitorConfig
+from ..core.sensor_checks import GpsCheckConfig, ImuCheckConfig, WindCheckConfig
+from ..core.stability import StabilityConfig, YawPredictor, model_yaw_predictor
+from .convert import event_text, report_to_diagnostics, report_to_status
+
+
+class HealthMonitorNode(AvalonNode):
+    """See the module docstring."""
+
+    def __init__(self) -> None:
+        super().__init__("health_monitor")
+        d = self.declare
+        rate = d("rate_hz", 10.0, "monitor tick rate, Hz (heartbeat counters count ticks)",
+                 (0.5, 100.0))
+        sensors = self._string_list("sensors", list(SENSORS),
+                                    "monitored sensor streams (gps, imu, wind)")
+        expected = self._string_list("expected_nodes", [],
+                                     "nodes reported STALE if never heard")
+        critical = self._string_list("critical_nodes", [],
+                                     "nodes whose loss forces the safe mode; empty = all")
+        hb_timeout = d("heartbeat_timeout_s", 1.0,
+                       "silence after which a node is not running, s (2 missed 2 Hz beats)",
+                       (0.1, 60.0))
+        hb = HeartbeatConfig.for_timeout(
+            hb_timeout, 1.0 / rate,
+            restart_enabled=d("restart_enabled", True, "ask the launcher to restart dead nodes"),
+            restart_grace_s=d("restart_grace_s", 5.0,
+                              "wait for a heartbeat after a restart request, s", (0.1, 600.0)),
+            backoff_initial_s=d("restart_backoff_s", 1.0, "first back-off after a failed restart, s",
+                                (0.01, 600.0)),
+            backoff_max_s=d("restart_backoff_max_s", 30.0, "largest back-off, s", (0.01, 3600.0)),
+            max_failures=d("max_restart_failures", 3, "failures before escalating to ERROR",
+                           (1, 1000)),
+            stable_s=d("restart_stable_s", 30.0, "alive this long after a restart = recovered, s",
+                       (0.0, 3600.0)))
+        gps = GpsCheckConfig(
+            max_speed_mps=d("gps_max_speed_mps", 5.0, "fastest the boat can move, m/s", (0.1, 100.0)),
+            assumed_std_m=d("gps_assumed_std_m", 2.0,
+                            "fix 1-sigma when NavSatFix carries no covariance, m", (0.01, 100.0)),
+            identical_is_fault=d("gps_identical_is_fault", False,
+                                 "bitwise repeated fixes are a freeze (receiver always noisy)"))
+        imu = ImuCheckConfig(
+            max_yaw_rate_rad_s=d("imu_max_yaw_rate_rad_s", 1.0, "fastest yaw, rad/s", (0.01, 20.0)),
+            identical_is_fault=d("imu_identical_is_fault", True,
+                                 "bitwise repeated IMU samples are a freeze (gyro always noisy)"))
+        wind = WindCheckConfig(identical_is_fault=d(
+            "wind_identical_is_fault", False,
+            "bitwise repeated wind samples are a freeze (false for real, damped instruments)"))
+        freeze_window = d("freeze_window_s", 2.0, "freeze window, s", (0.1, 600.0))
+        stale_periods = d("stale_periods", 2.5, "stale after this many expected periods",
+                          (1.0, 100.0))
+        gps, imu, wind = (replace(c, freeze_window_s=freeze_window, stale_periods=stale_periods)
+                          for c in (gps, imu, wind))
+        stab = StabilityConfig(
+            threshold_rad_s=d("stability_threshold_rad_s", 0.05, "e_SI threshold, rad/s",
+                              (1e-4, 10.0)),
+            window_s=d("stability_window_s", 5.0, "e_SI window, s", (0.1, 600.0)),
+            horizon_steps=d("stability_horizon_steps", 10,
+                            "eq. 26 chained over this many IMU steps (1 = one step)", (1, 1000)))
+        rudder = BlockedRudderConfig(
+            tolerance_rad=d("rudder_tolerance_rad", 0.05, "tracking error tolerance, rad",
+                            (0.001, 1.0)),
+            window_s=d("rudder_window_s", 1.0, "error must persist this long, s", (0.05, 60.0)),
+            servo_rate_rad_s=d("servo_rate_rad_s", 1.0, "servo slew rate of the reference, rad/s",
+                               (0.01, 100.0)),
+            max_angle_rad=d("rudder_max_angle_rad", 0.52, "rudder end stop, rad", (0.01, 1.6)))
+        fs = FailsafeConfig(critical_nodes=tuple(critical) or None,
+                            min_dwell_s=d("failsafe_dwell_s", 3.0,
+                                          "wait before stepping down to a milder mode, s",
+                                          (0.0, 600.0)))
+        try:
+            config = MonitorConfig(sensors=tuple(sensors), gps=gps, imu=imu, wind=wind,
+                                   heartbeat=hb, expected_nodes=tuple(expected),
+                                   stability=stab, rudder=rudder, failsafe=fs)
+        except HealthError as exc:
+            raise ValueError(str(exc)) from None
+        predictor = self._predictor(d("use_model", True,
+                                      "yaw-rate residual with the shared boat model"),
+                                    d("boat_params", "", "boat parameter YAML ('' = defaults)"))
+        self.monitor = HealthMonitor(config, predictor)
+        self.own_name = self.get_name()
+        self.last_event = ""
+        self.restart_client = self.create_client(RestartNode, "launcher/restart_node")
+        self.status_pub = self.create_publisher(HealthStatus, "health/status", COMMAND)
+        self.diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", COMMAND)
+        self.create_subscription(NavSatFix, "gps/fix", self._on_fix, SENSOR)
+        self.create_subscription(TwistStamped, "gps/vel", self._on_vel, SENSOR)
+        self.create_subscription(TwistStamped, "gps/water_speed", self._on_water, SENSOR)
+        self.create_subscription(Imu, "imu/data", self._on_imu, SENSOR)
+        self.create_subscription(Wind, "wind/apparent", self._on_wind, SENSOR)
+        self.create_subscription(Heartbeat, "heartbeat", self._on_heartbeat, COMMAND)
+        self.create_subscription(ActuatorCommand, "control/actuators", self._on_command, COMMAND)
+        self.create_subscription(ActuatorState, "actuators/state", self._on_actuators, SENSOR)
+        self.create_timer(1.0 / rate, self._tick)
+        self.get_logger().info(f"monitoring {', '.join(sensors) or 'no sensors'}; heartbeat "
+                               f"timeout {hb.initial_count} ticks at {rate:g} Hz; "
+                               f"stability {'on' if predictor else 'off'}")
+
+    # ------------------------------------------------------------------ setup helpers
+    def _string_list(self, name: str, default: list[str], description: str) -> list[str]:
+        """A string-array parameter; an empty default needs the type declared explicitly."""
+        desc = ParameterDescriptor(name=name, description=description)
+        if default:
+            value = self.declare_parameter(name, default, desc).value
+        else:
+            value = self.declare_parameter(name, Parameter.Type.STRING_ARRAY, desc).value
+        return [v for v in (value or []) if v]
+
+    def _predictor(self, use_model: bool, params_path: str) -> YawPredictor | None:
+        if not use_model:
+            return None
+        from avalon_common.core import model
+        params = model.load_params(params_path) if params_path else model.BoatParams()
+        return model_yaw_predictor(params)
+
+    def _t(self, stamp: Any) -> float:
+        t = from_stamp(stamp)
+        return t if t > 0.0 else self.get_clock().now().nanoseconds * 1e-9
+
+    def _feed(self, sensor: str, t: float, value: tuple[float, ...]) -> None:
+        try:
+            self.monitor.feed(sensor, t, value)
+        except HealthError as exc:
+            self.get_logger().warning(f"{sensor}: {exc}", throttle_duration_sec=10.0)
+
+    # ------------------------------------------------------------------ callbacks
+    def _on_fix(self, msg: NavSatFix) -> None:
+        ll = navsatfix_to_latlon(msg)
+        var = msg.position_covariance[0]
+        std = math.sqrt(var) if (msg.position_covariance_type != NavSatFix.COVARIANCE_TYPE_UNKNOWN
+                                 and var > 0.0) else math.nan
+        lat, lon = ll if ll is not None else (math.nan, math.nan)
+        self._feed("gps", self._t(msg.header.stamp), (lat, lon, std))
+
+    def _on_vel(self, msg: TwistStamped) -> None:
+        cog, sog = twist_to_cog_sog(msg)
+        self._feed("gps_vel", self._t(msg.header.stamp), (sog, cog))
+
+    def _on_water(self, msg: TwistStamped) -> None:
+        self._feed("water_speed", self._t(msg.header.stamp), (msg.twist.linear.x,))
+
+    def _on_imu(self, msg: Imu) -> None:
+        att = imu_to_attitude(msg)
+        self._feed("imu", self._t(msg.header.stamp), (att.heading, att.yaw_rate, att.roll))
+
+    def _on_wind(self, msg: Wind) -> None:
+        if msg.reference != Wind.REFERENCE_APPARENT:
+            return
+        self._feed("wind", self._t(msg.header.stamp), (msg.angle, msg.speed))
+
+    def _on_heartbeat(self, msg: Heartbeat) -> None:
+        name = msg.node_name.rstrip("/").split("/")[-1]
+        if not name or name == self.own_name:
+            return
+        self.monitor.feed_heartbeat(name, int(msg.sequence), self._t(msg.header.stamp),
+                                    int(msg.pid) if msg.pid else None)
+
+    def _on_command(self, msg: ActuatorCommand) -> None:
+        self.monitor.feed_command(self._t(msg.header.stamp), msg.rudder_left, msg.rudder_right,
+                                  msg.sail)
+
+    def _on_actuators(self, msg: ActuatorState) -> None:
+        self.monitor.feed_actuator_state(self._t(msg.header.stamp), msg.rudder_left,
+                                         msg.rudder_right, msg.sail, msg.rudder_left_target,
+                                         msg.rudder_right_target)
+
+    # ------------------------------------------------------------------ tick
+    def _tick(self) -> None:
+        now = self.get_clock().now()
+        t = now.nanoseconds * 1e-9
+        report = self.monitor.tick(t)
+        log = self.get_logger()
+        for e in report.events:
+            text = event_text(e)
+            if e.source == "failsafe":
+                self.last_event = text
+            if e.to_state in ("ok", "alive", "stable", "normal"):
+                log.info(text)
+            else:
+                log.warning(text)
+        for req in report.restart_requests:
+            self._restart(req)
+        stamp = to_stamp(t)
+        self.status_pub.publish(report_to_status(report, stamp, self.last_event))
+        self.diag_pub.publish(report_to_diagnostics(report, stamp))
+
+    def _restart(self, req: RestartRequest) -> None:
+        log = self.get_logger()
+        t = self.get_clock().now().nanoseconds * 1e-9
+        if not self.restart_client.service_is_ready():
+            log.warning(f"restart {req.node}: launcher/restart_node not available")
+            self.monitor.restart_result(req.node, t, False, "launcher/restart_node not available")
+            return
+        log.warning(f"restart {req.node} (attempt {req.attempt}): {req.reason}")
+        future = self.restart_client.call_async(RestartNode.Request(node_name=req.node,
+                                                                    reason=req.reason))
+
+        def done(fut: Any, node: str = req.node) -> None:
+            t_done = self.get_clock().now().nanoseconds * 1e-9
+            try:
+                resp = fut.result()
+            except Exception as exc:  # noqa: BLE001 - the service call itself failed
+                self.monitor.restart_result(node, t_done, False, str(exc))
+                return
+            if not resp.success:
+                log.warning(f"restart {node} refused: {resp.message}")
+            self.monitor.restart_result(node, t_done, bool(resp.success), resp.message)
+
+        future.add_done_callback(done)
+
+
+def main(args: list[str] | None = None) -> None:
+    """Console entry point."""
+    raise SystemExit(spin_node(HealthMonitorNode, args))
