@@ -7,6 +7,7 @@ PACKAGE = "avalon_control"
 
 # One console script per node: "executable = module:function".
 CONSOLE_SCRIPTS: list[str] = [
+    "sailor = avalon_control.nodes.sailor:main",
 ]
 
 setup(

@@ -261,3 +261,15 @@ def test_config_validation() -> None:
         RudderController(P).update(_inputs(), 0.0)
     with pytest.raises(ControlError, match="NaN"):
         RudderController(P).update(_inputs(heading=math.nan), 0.1)
+
+
+def test_reduced_limit_holds_at_once_despite_the_slew_limit() -> None:
+    cfg = RudderConfig(leeway_enabled=False, mode="heading_pid", rate_max_rps=D(10))
+    ctl = RudderController(P, cfg)
+    ctl.reset(0.0, 0.0)
+    for _ in range(50):
+        dec = ctl.update(_inputs(heading_cmd=D(60)), 0.1)
+    assert dec.rudder_left > D(20)
+    ctl.set_config(replace(cfg, limit_rad=D(5)))
+    dec = ctl.update(_inputs(heading_cmd=D(60)), 0.1)
+    assert dec.rudder_left == pytest.approx(D(5))

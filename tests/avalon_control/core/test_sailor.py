@@ -223,3 +223,18 @@ def test_latch_steers_by_course_over_ground_in_imu_failsafe() -> None:
     assert inp.yaw_rate == pytest.approx(0.05)
     latch.on_failsafe(True)
     assert latch.inputs().safe_mode and math.isnan(latch.inputs().heading)
+
+
+def test_packaged_parameter_file_matches_the_core_defaults() -> None:
+    import yaml
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[3] / "src" / "avalon_control" / "config" / "sailor.yaml"
+    params = yaml.safe_load(path.read_text())["sailor"]["ros__parameters"]
+    node_only = {"rate_hz", "lockstep", "boat_params"}
+    flat = {k: v for k, v in params.items() if k not in node_only}
+    cfg = config_from_params(flat)
+    defaults = config_to_params(SailorConfig())
+    assert set(flat) | {"control_period_s"} == set(defaults)
+    for k, v in config_to_params(cfg).items():
+        assert v == pytest.approx(defaults[k], rel=1e-9) if not isinstance(v, str) else v == defaults[k]

@@ -535,6 +535,8 @@ class RudderController:
         prev = self._prev.get(side, target)
         step = cfg.rate_max_rps * dt
         out = min(max(target, prev - step), prev + step)
+        # the travel limit wins over the slew limit (e.g. right after the limit was reduced)
+        out = min(max(out, -lim), lim)
         self._prev[side] = out
         return out
 

@@ -1,0 +1,181 @@
+"""sailor: sail trim and rudder control (thesis ch. 3.2, 4.3), a thin shell around
+avalon_control.core.sailor.Sailor.
+
+Subscribes: ``nav/heading_cmd`` (avalon_msgs/HeadingCommand), ``imu/data`` (Imu),
+``wind/apparent`` (avalon_msgs/Wind, REFERENCE_APPARENT only), ``gps/vel`` (TwistStamped
+ENU), ``actuators/state`` (avalon_msgs/ActuatorState), ``health/status``
+(avalon_msgs/HealthStatus: blocked rudder -> eq. 29 compensation, FAILSAFE_SAFE_SAIL ->
+rudders centred and sail luffing, FAILSAFE_IMU_COG_HEADING -> steer by the GPS course).
+Publishes at ``rate_hz``: ``control/actuators`` (ActuatorCommand) and ``control/status``
+(ControllerStatus), both stamped with the tick time.
+
+Every gain and limit of :data:`avalon_control.core.sailor.PARAM_SPECS` is a parameter with
+a descriptor (range, description); a change through the parameter services is checked by
+the core and applied at once (no restart), or rejected with the reason.
+
+Lockstep (docs/ROS_READY.md): the tick for time t_k is computed once an ``imu/data`` sample
+stamped >= t_k has arrived; if the timer fires first the tick is deferred to that IMU
+callback (or computed with the data at hand when the next tick is due).
+
+Run: ``ros2 run avalon_control sailor --ros-args -p use_sim_time:=true``.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from geometry_msgs.msg import TwistStamped
+from sensor_msgs.msg import Imu
+
+from avalon_common.ros.conversions import from_stamp, imu_to_attitude, to_stamp
+from avalon_common.ros.node import AvalonNode, spin_node
+from avalon_common.ros.qos import COMMAND, SENSOR
+from avalon_msgs.msg import (ActuatorCommand, ActuatorState, ControllerStatus, HeadingCommand,
+                             HealthStatus, Wind)
+
+from ..core.errors import ControlError
+from ..core.inputs import InputLatch
+from ..core.sailor import PARAM_SPECS, Sailor, config_from_params, config_to_params
+from .convert import command_to_msg, health_to_inputs, status_to_msg
+
+# control_period_s follows rate_hz (one source of truth for the node's period)
+NODE_SKIPS = {"control_period_s"}
+_EPS_S = 1e-6
+
+
+class SailorNode(AvalonNode):
+    """See the module docstring."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__("sailor", **kwargs)
+        d = self.declare
+        self.rate_hz = d("rate_hz", 10.0, "control rate, Hz", (1.0, 100.0))
+        self.lockstep = d("lockstep", True,
+                          "compute tick t only once an imu/data sample stamped >= t arrived")
+        boat = d("boat_params", "", "boat parameter YAML for the model inversion ('' = defaults)")
+        from avalon_common.core.model import BoatParams, load_params
+        params = load_params(boat) if boat else BoatParams()
+        defaults = config_to_params(Sailor().config)
+        values: dict[str, Any] = {}
+        for spec in PARAM_SPECS:
+            if spec.name in NODE_SKIPS:
+                continue
+            default = defaults[spec.name]
+            desc = spec.description
+            if spec.kind in ("float", "int"):
+                rng = (spec.lo, spec.hi)
+                values[spec.name] = d(spec.name, default, desc, rng)
+            elif spec.kind == "str":
+                values[spec.name] = d(spec.name, default, f"{desc} (one of {', '.join(spec.choices)})")
+            else:
+                values[spec.name] = d(spec.name, default, desc)
+        values["control_period_s"] = 1.0 / self.rate_hz
+        try:
+            config = config_from_params(values)
+        except ControlError as exc:
+            raise ValueError(str(exc)) from None
+        self.sailor = Sailor(params, config)
+        self.latch = InputLatch()
+        self.pending_t: float | None = None
+        self.ticks = 0
+        self.act_pub = self.create_publisher(ActuatorCommand, "control/actuators", COMMAND)
+        self.status_pub = self.create_publisher(ControllerStatus, "control/status", COMMAND)
+        self.create_subscription(HeadingCommand, "nav/heading_cmd", self._on_heading, COMMAND)
+        self.create_subscription(Imu, "imu/data", self._on_imu, SENSOR)
+        self.create_subscription(Wind, "wind/apparent", self._on_wind, SENSOR)
+        self.create_subscription(TwistStamped, "gps/vel", self._on_vel, SENSOR)
+        self.create_subscription(ActuatorState, "actuators/state", self._on_actuators, SENSOR)
+        self.create_subscription(HealthStatus, "health/status", self._on_health, COMMAND)
+        self.timer = self.create_timer(1.0 / self.rate_hz, self._on_timer)
+        self.on_parameters(self._apply_parameters)
+        self.get_logger().info(f"sailor at {self.rate_hz:g} Hz, rudder mode "
+                               f"{config.rudder.mode}, lockstep {'on' if self.lockstep else 'off'}")
+
+    # ------------------------------------------------------------------ parameters
+    def _apply_parameters(self, changed: dict[str, Any]) -> None:
+        """Check all changed parameters together in the core, then apply at once."""
+        values = {k: v for k, v in changed.items()
+                  if k in {s.name for s in PARAM_SPECS} and k not in NODE_SKIPS}
+        rate = changed.get("rate_hz")
+        if rate is not None:
+            values["control_period_s"] = 1.0 / float(rate)
+        if "lockstep" in changed:
+            self.lockstep = bool(changed["lockstep"])
+        if values:
+            try:
+                config = config_from_params(values, base=self.sailor.config)
+            except ControlError as exc:
+                raise ValueError(str(exc)) from None
+            self.sailor.set_config(config)
+        if rate is not None and float(rate) != self.rate_hz:
+            self.rate_hz = float(rate)
+            self.destroy_timer(self.timer)
+            self.timer = self.create_timer(1.0 / self.rate_hz, self._on_timer)
+        if values or rate is not None:
+            self.get_logger().info(f"parameters applied: {', '.join(sorted(changed))}")
+
+    # ------------------------------------------------------------------ inputs
+    def _on_heading(self, msg: HeadingCommand) -> None:
+        self.latch.on_heading_cmd(msg.heading)
+
+    def _on_imu(self, msg: Imu) -> None:
+        att = imu_to_attitude(msg)
+        stamp = from_stamp(msg.header.stamp)
+        self.latch.on_imu(att.heading, att.yaw_rate, att.roll, stamp)
+        if self.pending_t is not None and stamp >= self.pending_t - _EPS_S:
+            t, self.pending_t = self.pending_t, None
+            self._compute(t)
+
+    def _on_wind(self, msg: Wind) -> None:
+        if msg.reference == Wind.REFERENCE_APPARENT:
+            self.latch.on_wind(msg.angle, msg.speed)
+
+    def _on_vel(self, msg: TwistStamped) -> None:
+        # ENU twist: x = east, y = north
+        self.latch.on_gps_vel(msg.twist.linear.y, msg.twist.linear.x,
+                              from_stamp(msg.header.stamp))
+
+    def _on_actuators(self, msg: ActuatorState) -> None:
+        self.latch.on_actuators(msg.rudder_left, msg.rudder_right, msg.sail)
+
+    def _on_health(self, msg: HealthStatus) -> None:
+        blocked, safe, cog = health_to_inputs(msg)
+        self.latch.on_blocked(blocked)
+        self.latch.on_failsafe(safe, cog)
+
+    # ------------------------------------------------------------------ ticks
+    def _on_timer(self) -> None:
+        t = self.get_clock().now().nanoseconds * 1e-9
+        if self.pending_t is not None:
+            # the IMU for the previous tick never came: steer with what we have
+            pt, self.pending_t = self.pending_t, None
+            self._compute(pt)
+        imu_t = self.latch.stamp
+        if self.lockstep and not (imu_t >= t - _EPS_S) and not self.latch.cog_heading:
+            self.pending_t = t
+            return
+        self._compute(t)
+
+    def _compute(self, t: float) -> None:
+        if not self.latch.ready:
+            self.get_logger().warning("no IMU heading/yaw rate yet: not steering",
+                                      throttle_duration_sec=10.0)
+            return
+        try:
+            cmd, status = self.sailor.update(t, self.latch.inputs())
+        except ControlError as exc:
+            self.get_logger().warning(f"control step skipped: {exc}", throttle_duration_sec=5.0)
+            return
+        stamp = to_stamp(t)
+        self.act_pub.publish(command_to_msg(cmd, stamp))
+        self.status_pub.publish(status_to_msg(status, stamp))
+        self.ticks += 1
+
+
+def main(args: list[str] | None = None) -> None:
+    """Console entry point ``sailor``."""
+    raise SystemExit(spin_node(SailorNode, args))
+
+
+if __name__ == "__main__":
+    main()

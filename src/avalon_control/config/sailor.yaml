@@ -1,0 +1,60 @@
+# Sailor parameters (ROS 2 parameter YAML) = the core defaults of
+# avalon_control.core.sailor.SailorConfig. Units in the names; angles in rad.
+# Use: ros2 run avalon_control sailor --ros-args --params-file <this file>
+sailor:
+  ros__parameters:
+    rate_hz: 10.0            # control rate, Hz (control_period_s follows it)
+    lockstep: true           # tick t waits for imu/data stamped >= t
+    boat_params: ""          # boat parameter YAML for the inversion ('' = defaults)
+    velocity_filter_s: 1.0
+    rudder_mode: yaw_rate_cascade
+    heading_pid.kp: 1.0
+    heading_pid.ki: 0.0
+    heading_pid.kd: 2.0
+    heading_pid.integral_limit: 0.05
+    heading_pid.derivative_filter_s: 0.0
+    heading_pid.anti_windup: clamp
+    heading_pid.tracking_time_s: 1.0
+    yaw_rate_pid.kp: 1200.0
+    yaw_rate_pid.ki: 1500.0
+    yaw_rate_pid.kd: 0.0
+    yaw_rate_pid.integral_limit: 600.0
+    yaw_rate_pid.derivative_filter_s: 0.2
+    yaw_rate_pid.anti_windup: clamp
+    yaw_rate_pid.tracking_time_s: 1.0
+    old_pid.kp: 1.0
+    old_pid.ki: 0.1
+    old_pid.kd: 0.5
+    old_pid.integral_limit: 0.52
+    old_pid.derivative_filter_s: 0.0
+    old_pid.anti_windup: clamp
+    old_pid.tracking_time_s: 1.0
+    yaw_rate_max_rps: 0.2
+    yaw_accel_max_rps2: 0.3
+    yaw_accel_feedforward: true
+    servo_lag_tolerance_rad: 0.017453292519943295
+    yaw_rate_prediction: true
+    torque_max_nm: 2000.0
+    rudder_limit_rad: 0.52
+    rudder_rate_max_rps: 0.6981317007977318
+    inversion.bracket_halfwidth_rad: 0.12217304763960307
+    inversion.widen_factor: 2.0
+    inversion.monotone_samples: 5
+    inversion.low_speed_mps: 0.25722222222222224
+    leeway.enabled: true
+    leeway.max_rad: 0.2617993877991494
+    leeway.min_speed_mps: 0.3
+    leeway.filter_s: 5.0
+    heel_rudder_area: true
+    sail.alpha_table_awa: [0.0, 0.4363323129985824, 0.6108652381980153, 0.8726646259971648, 1.2217304763960306, 1.5707963267948966, 1.9198621771937625, 2.2689280275926285, 2.6179938779914944, 2.8797932657906435, 3.141592653589793]
+    sail.alpha_table_alpha: [0.0, 0.0, 0.24434609527920614, 0.2792526803190927, 0.29670597283903605, 0.3141592653589793, 0.3839724354387525, 0.6108652381980153, 1.0471975511965976, 1.3962634015954636, 1.5707963267948966]
+    sail.depower_start_mps: 9.0
+    sail.depower_full_mps: 20.0
+    sail.heel_limit_enabled: true
+    sail.heel_max_rad: 0.4363323129985824
+    sail.heel_ease_band_rad: 0.17453292519943295
+    sail.limit_rad: 1.5707963267948966
+    sail.rate_max_rps: 0.3490658503988659
+    sail.pos_boundaries_rad: [0.5235987755982988, 1.0471975511965976, 1.9198621771937625, 2.6179938779914944]
+    sail.pos_hysteresis_rad: 0.08726646259971647
+    sail.tack_hysteresis_rad: 0.08726646259971647

@@ -1,0 +1,126 @@
+"""sailor node: steers from imu/wind/gps/heading_cmd, publishes control/actuators and
+control/status, and applies parameter changes made through the parameter services at once
+(or rejects them with a reason)."""
+from __future__ import annotations
+
+import math
+import time
+
+import pytest
+from geometry_msgs.msg import TwistStamped
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from rosutil import ROOT, Processes, ros_node, spin_until
+
+from avalon_common.core.frames import Attitude
+from avalon_common.ros import conversions as conv
+from avalon_common.ros.qos import COMMAND, SENSOR
+from avalon_msgs.msg import ActuatorCommand, ControllerStatus, HeadingCommand, HealthStatus, Wind
+from sensor_msgs.msg import Imu
+
+
+@pytest.fixture
+def sailor_process(tmp_path):
+    procs = Processes()
+    log = tmp_path / "sailor.log"
+    try:
+        procs.start([str(ROOT / "scripts" / "avalon"), "run", "avalon_control", "sailor",
+                     "--ros-args", "--params-file",
+                     str(ROOT / "src" / "avalon_control" / "config" / "sailor.yaml"),
+                     "-p", "rate_hz:=10.0"], log=log)
+        yield log
+    finally:
+        procs.close()
+
+
+def _call(ex, future, timeout_s=10.0):
+    assert spin_until(ex, future.done, timeout_s)
+    return future.result()
+
+
+def test_sailor_steers_and_applies_parameters_at_once(sailor_process):
+    with ros_node("sailor_test") as (node, ex):
+        cmds: list[ActuatorCommand] = []
+        stats: list[ControllerStatus] = []
+        node.create_subscription(ActuatorCommand, "control/actuators", cmds.append, COMMAND)
+        node.create_subscription(ControllerStatus, "control/status", stats.append, COMMAND)
+        imu_pub = node.create_publisher(Imu, "imu/data", SENSOR)
+        wind_pub = node.create_publisher(Wind, "wind/apparent", SENSOR)
+        vel_pub = node.create_publisher(TwistStamped, "gps/vel", SENSOR)
+        hdg_pub = node.create_publisher(HeadingCommand, "nav/heading_cmd", COMMAND)
+        health_pub = node.create_publisher(HealthStatus, "health/status", COMMAND)
+        health = {"msg": None}
+
+        def publish():
+            stamp = conv.to_stamp(time.time())
+            # a boat that yaws at whatever rate the sailor last asked for (a perfect inner loop)
+            r = stats[-1].desired_yaw_rate if stats and math.isfinite(stats[-1].desired_yaw_rate) else 0.0
+            imu_pub.publish(conv.attitude_to_imu(Attitude(heading=0.0, roll=0.05, yaw_rate=r),
+                                                 stamp))
+            w = Wind(reference=Wind.REFERENCE_APPARENT, angle=-1.2, speed=6.0)
+            w.header.stamp = stamp
+            wind_pub.publish(w)
+            vel_pub.publish(conv.cog_sog_to_twist(0.0, 2.5, stamp))
+            h = HeadingCommand(heading=math.radians(30.0))
+            h.header.stamp = stamp
+            hdg_pub.publish(h)
+            if health["msg"] is not None:
+                health_pub.publish(health["msg"])
+
+        node.create_timer(0.05, publish)   # 20 Hz, like the IMU
+        assert spin_until(ex, lambda: len(stats) >= 5, 30.0), sailor_process.read_text()
+        s = stats[-1]
+        assert s.rudder_mode == ControllerStatus.RUDDER_MODE_YAW_RATE_CASCADE
+        assert s.solver_case == ControllerStatus.SOLVER_ROOT and s.solver_iterations > 0
+        assert s.desired_yaw_rate > 0.0 and s.desired_torque > 0.0
+        assert abs(s.solver_residual) < 1e-3
+        assert cmds[-1].rudder_left > 0.0            # turn to starboard towards 30 deg
+        assert s.desired_heading == pytest.approx(math.radians(30.0) + s.leeway_correction)
+
+        params = AsyncParameterClient(node, "sailor")
+        assert params.wait_for_services(10.0)
+        # every gain/limit is declared with a description and, for numbers, a range
+        desc = _call(ex, params.describe_parameters(["rudder_limit_rad", "yaw_rate_pid.kp",
+                                                     "rudder_mode"])).descriptors
+        assert all(d.description for d in desc)
+        assert desc[0].floating_point_range[0].to_value == pytest.approx(math.pi / 2)
+
+        # a new rudder limit holds from the very next command
+        res = _call(ex, params.set_parameters([Parameter("rudder_limit_rad", value=0.02)]))
+        assert res.results[0].successful
+        t_set = time.time()
+        n = len(cmds)
+        assert spin_until(ex, lambda: len(cmds) >= n + 3, 10.0)
+        after = [c for c in cmds[n:] if conv.from_stamp(c.header.stamp) > t_set]
+        assert after and all(abs(c.rudder_left) <= 0.02 + 1e-9 for c in after)
+
+        # out of range (descriptor) and inconsistent (core check) values are rejected
+        res = _call(ex, params.set_parameters([Parameter("rudder_limit_rad", value=5.0)]))
+        assert not res.results[0].successful
+        res = _call(ex, params.set_parameters([Parameter("sail.depower_start_mps", value=79.0)]))
+        assert not res.results[0].successful and "depower" in res.results[0].reason
+        res = _call(ex, params.set_parameters([Parameter("rudder_mode", value="autopilot")]))
+        assert not res.results[0].successful
+        got = _call(ex, params.get_parameters(["rudder_limit_rad"])).values[0].double_value
+        assert got == pytest.approx(0.02)
+
+        # switching the controller at run time
+        res = _call(ex, params.set_parameters([Parameter("rudder_mode", value="heading_pid")]))
+        assert res.results[0].successful
+        n = len(stats)
+        assert spin_until(ex, lambda: len(stats) >= n + 2, 10.0)
+        assert stats[-1].rudder_mode == ControllerStatus.RUDDER_MODE_HEADING_PID
+        assert stats[-1].solver_case == ControllerStatus.SOLVER_NONE
+
+        # a blocked rudder from health/status is held at its angle and compensated
+        _call(ex, params.set_parameters([Parameter("rudder_mode", value="yaw_rate_cascade"),
+                                         Parameter("rudder_limit_rad", value=0.5)]))
+        hs = HealthStatus(rudder_blocked=True, blocked_rudder=HealthStatus.RUDDER_LEFT,
+                          blocked_rudder_angle=-0.1)
+        health["msg"] = hs
+        assert spin_until(ex, lambda: stats and stats[-1].blocked_rudder_compensation, 10.0)
+        n = len(cmds)
+        assert spin_until(ex, lambda: len(cmds) >= n + 2, 10.0)
+        assert cmds[-1].rudder_left == pytest.approx(-0.1, abs=0.05)
+        assert cmds[-1].rudder_right > cmds[-1].rudder_left
