@@ -40,7 +40,7 @@ def first(reports, pred):
 
 @pytest.fixture(scope="module")
 def sailing():
-    return make_track(420.0, dt=0.05, speed_mps=2.5, seed=9)
+    return make_track(300.0, dt=0.05, speed_mps=2.5, seed=9)
 
 
 def test_gps_freeze_mid_course_dead_reckons_until_the_fix_returns(sailing):
