@@ -1,4 +1,9 @@
-"""Seeded fuzz: >= 100,000 mutated lines per framer/parser; nothing escapes, valid lines survive."""
+"""Seeded fuzz: nothing escapes the framers/parsers, valid lines interleaved with garbage survive.
+
+The framer + NMEA path runs 100,000 mutated lines here; AIS and IMU run 30,000 each to keep
+the suite short, and the benchmark `drivers.fuzz_inputs` (bench/drivers_bench.py) runs
+100,000 per parser.
+"""
 from __future__ import annotations
 
 import math
@@ -14,6 +19,7 @@ from avalon_drivers.core.nmea import NmeaParser, sentence_type
 
 DATA = Path(__file__).resolve().parents[3].parent / "shared" / "data"
 N_MUTATED = 100_000
+N_MUTATED_SHORT = 30_000
 
 
 def _framed(path: Path, limit: int | None = None) -> list[bytes]:
@@ -55,14 +61,14 @@ def _imu_corpus() -> list[bytes]:
 
 
 def _run(corpus: list[bytes], framer: LineFramer, parse, expected: dict[bytes, list],
-         seed: int) -> tuple[int, int, int, int]:
+         seed: int, n_mutated: int = N_MUTATED) -> tuple[int, int, int, int]:
     """Feed every fuzz input; check each pristine line comes out with its clean decode.
 
     Returns (pristine inserted, pristine framed back, pristine lines with a reference
     decode in ``expected``, those decoded exactly like the reference).
     """
     inserted = recovered = checkable = decoded_ok = 0
-    for data, pristine in fuzz_inputs(corpus, N_MUTATED, seed):
+    for data, pristine in fuzz_inputs(corpus, n_mutated, seed):
         sentences = framer.feed(data)
         results = [parse(s) for s in sentences]  # any exception fails the test
         if pristine:
@@ -106,10 +112,10 @@ def test_fuzz_framer_and_ais_parser() -> None:
     framer = LineFramer(counters=counters)
     parser = AisParser()
     inserted, recovered, checkable, decoded_ok = _run(
-        corpus, framer, lambda s: parser.parse(s, 0.0), expected, seed=2025)
-    assert recovered == inserted > 9_000
-    assert decoded_ok == checkable > 8_000
-    assert parser.counters.parsed + parser.counters.errors > 20_000
+        corpus, framer, lambda s: parser.parse(s, 0.0), expected, seed=2025, n_mutated=N_MUTATED_SHORT)
+    assert recovered == inserted > 3_000
+    assert decoded_ok == checkable > 2_500
+    assert parser.counters.parsed + parser.counters.errors > 6_000
     assert parser.pending_groups <= parser.max_groups
 
 
@@ -121,10 +127,10 @@ def test_fuzz_framer_and_imu_parser() -> None:
     framer = LineFramer(counters=counters, vectornav=True)
     parser = ImuParser(counters)
     inserted, recovered, checkable, decoded_ok = _run(corpus, framer, parser.parse, expected,
-                                                      seed=2026)
-    assert recovered == inserted > 9_000
-    assert decoded_ok == checkable > 6_000
-    assert counters.parsed + counters.errors > 20_000
+                                                      seed=2026, n_mutated=N_MUTATED_SHORT)
+    assert recovered == inserted > 3_000
+    assert decoded_ok == checkable > 2_000
+    assert counters.parsed + counters.errors > 6_000
 
 
 def test_fuzz_random_chunk_boundaries_keep_valid_lines() -> None:

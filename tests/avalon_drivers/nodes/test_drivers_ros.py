@@ -71,21 +71,32 @@ def _diag_values(msg: DiagnosticArray) -> dict[str, str]:
     return {kv.key: kv.value for kv in msg.status[0].values}
 
 
-def _valid_count(path: Path, kind: bytes) -> int:
-    """Valid GLL / MWV sentences of a log, by pynmeagps directly (status A, fields present)."""
-    n = 0
+KN = 1852.0 / 3600.0
+
+
+def _valid_values(path: Path) -> tuple[list, list]:
+    """Independent of the driver: (lat, lon) of every valid GLL and (angle rad, speed m/s)
+    of every valid MWV (pynmeagps with its checksum check, status A, fields present)."""
+    fixes, winds = [], []
     for line in path.read_bytes().splitlines():
-        if line[3:6] != kind:
+        kind = line[3:6]
+        if kind not in (b"GLL", b"MWV"):
             continue
         try:
             msg = NMEAReader.parse(line.strip())
         except Exception:  # noqa: BLE001 - refused = not valid
             continue
         if kind == b"GLL" and msg.status == "A" and isinstance(msg.lat, float):
-            n += 1
+            fixes.append(_key(msg.lat, msg.lon))
         if kind == b"MWV" and msg.status == "A" and isinstance(msg.angle, float) and isinstance(msg.speed, float):
-            n += 1
-    return n
+            factor = {"N": KN, "K": 1 / 3.6, "M": 1.0}[msg.speedu]
+            winds.append(_key(math.remainder(math.radians(msg.angle), 2 * math.pi), msg.speed * factor))
+    return fixes, winds
+
+
+def _key(a: float, b: float) -> tuple[float, float]:
+    """Values rounded far below the data's resolution, to compare across code paths."""
+    return round(a, 9), round(b, 9)
 
 
 def test_gps_replay_plaka_counts_fixes_and_winds(procs) -> None:
@@ -100,10 +111,8 @@ def test_gps_replay_plaka_counts_fixes_and_winds(procs) -> None:
     checked over ptys below, with reliable publishers.
     """
     path = DATA / "nmea" / "signalk-plaka.log"
-    n_gll, n_mwv = _valid_count(path, b"GLL"), _valid_count(path, b"MWV")
-    expected = NmeaDecoder().feed(path.read_bytes())
-    want_fix = [(s.lat_deg, s.lon_deg) for s in expected if isinstance(s, Fix)]
-    want_wind = [(s.angle_rad, s.speed_mps) for s in expected if type(s).__name__ == "Wind"]
+    want_fix, want_wind = _valid_values(path)
+    n_gll, n_mwv = len(want_fix), len(want_wind)
     with ros_node("plaka_listener") as (node, ex):
         fixes, winds, diags = [], [], []
         node.create_subscription(NavSatFix, "gps/fix", fixes.append, LIVE)
@@ -115,12 +124,13 @@ def test_gps_replay_plaka_counts_fixes_and_winds(procs) -> None:
         assert spin_until(ex, done, 30.0), "replay did not finish"
         spin_until(ex, lambda: len(fixes) >= n_gll and len(winds) >= n_mwv, 2.0)
         final = [_diag_values(d) for d in diags if _diag_values(d).get("replay_done") == "True"][-1]
-    assert int(final["published_fix"]) == n_gll == len(want_fix)
-    assert int(final["published_wind"]) == n_mwv == len(want_wind)
+    assert n_gll > 7000 and n_mwv > 7000
+    assert int(final["published_fix"]) == n_gll
+    assert int(final["published_wind"]) == n_mwv
     assert int(final["published_vel"]) > 7000
     assert int(final["errors"]) == 0 and final["comment_lines"] == "0"
-    assert _is_subsequence([(m.latitude, m.longitude) for m in fixes], want_fix)
-    assert _is_subsequence([(m.angle, m.speed) for m in winds], want_wind)
+    assert _is_subsequence([_key(m.latitude, m.longitude) for m in fixes], want_fix)
+    assert _is_subsequence([_key(m.angle, m.speed) for m in winds], want_wind)
     assert len(fixes) > n_gll // 2 and len(winds) > n_mwv // 2
     assert {w.reference for w in winds} == {Wind.REFERENCE_APPARENT, Wind.REFERENCE_TRUE}
 

@@ -246,7 +246,10 @@ class MaestroEmulator:
             rate_qus_s = ch.speed * 100.0 if ch.speed else self.rate_us_per_s * 4.0
             step = rate_qus_s * dt_s
             delta = ch.target_qus - ch.position_qus
-            ch.position_qus = ch.target_qus if abs(delta) <= step else ch.position_qus + math.copysign(step, delta)
+            if abs(delta) <= step:
+                ch.position_qus = float(ch.target_qus)
+            else:
+                ch.position_qus += math.copysign(step, delta)
 
     # --- protocol -------------------------------------------------------------------
     def feed(self, data: bytes) -> bytes:

@@ -42,33 +42,22 @@ class ServoDriver(AvalonNode):
     def __init__(self) -> None:
         super().__init__("servo_driver")
         self.port_url = self.declare("port", "/dev/ttyACM0", "pyserial URL of the Maestro command port")
-        self.baudrate = self.declare("baudrate", 115200, "serial baud rate (ignored on USB)", (300, 4_000_000))
-        device = self.declare("device_number", -1, "Pololu protocol device number, -1 = compact protocol",
-                              (-1, 127))
+        self.baudrate = self.declare("baudrate", 115200, "serial baud rate (ignored on USB)",
+                                     (300, 4_000_000))
+        device = self.declare("device_number", -1,
+                              "Pololu protocol device number, -1 = compact protocol", (-1, 127))
         self.device: int | None = None if device < 0 else device
         rate_hz = self.declare("rate_hz", 20.0, "command/feedback loop rate, Hz", (1.0, 200.0))
-        self.read_timeout_s = self.declare("read_timeout_s", 0.05, "wait for position replies, s", (0.001, 1.0))
-        reconnect_max = self.declare("reconnect_max_s", 1.0, "longest wait between reconnects, s", (0.05, 60.0))
-        self.timeout = CommandTimeout(
-            self.declare("command_timeout_s", 1.0, "no command for this long -> safe position, s", (0.05, 60.0)),
-            self.declare("sail_eased_rad", 1.2, "boom angle of the safe position (magnitude), rad",
-                         (0.0, math.pi)))
-        self.cal: dict[str, ServoCalibration] = {}
-        for name in ACTUATORS:
-            d = DEFAULT_CALIBRATIONS[name]
-            try:
-                self.cal[name] = ServoCalibration(
-                    channel=self.declare(f"{name}.channel", d.channel, f"{name}: Maestro channel", (0, 23)),
-                    center_us=self.declare(f"{name}.center_us", d.center_us, f"{name}: pulse at 0 rad, us",
-                                           (100.0, 4000.0)),
-                    us_per_rad=self.declare(f"{name}.us_per_rad", d.us_per_rad, f"{name}: us per rad",
-                                            (1.0, 10000.0)),
-                    min_us=self.declare(f"{name}.min_us", d.min_us, f"{name}: lowest pulse, us", (100.0, 4000.0)),
-                    max_us=self.declare(f"{name}.max_us", d.max_us, f"{name}: highest pulse, us",
-                                        (100.0, 4000.0)),
-                    reversed=self.declare(f"{name}.reversed", d.reversed, f"{name}: angle sign reversed"))
-            except MaestroError as exc:
-                raise ValueError(f"{name}: {exc}") from None
+        self.read_timeout_s = self.declare("read_timeout_s", 0.05, "wait for position replies, s",
+                                           (0.001, 1.0))
+        reconnect_max = self.declare("reconnect_max_s", 1.0, "longest wait between reconnects, s",
+                                     (0.05, 60.0))
+        timeout_s = self.declare("command_timeout_s", 1.0,
+                                 "no command for this long -> safe position, s", (0.05, 60.0))
+        eased = self.declare("sail_eased_rad", 1.2, "boom angle of the safe position (magnitude), rad",
+                             (0.0, math.pi))
+        self.timeout = CommandTimeout(timeout_s, eased)
+        self.cal: dict[str, ServoCalibration] = {name: self._declare_calibration(name) for name in ACTUATORS}
         channels = [c.channel for c in self.cal.values()]
         if len(set(channels)) != len(channels):
             raise ValueError(f"actuator channels must differ, got {channels}")
@@ -82,6 +71,22 @@ class ServoDriver(AvalonNode):
         self.create_subscription(ActuatorCommand, "control/actuators", self._on_command, COMMAND)
         self.create_timer(1.0 / rate_hz, self._tick)
         self.create_timer(1.0, self._publish_diagnostics)
+
+    def _declare_calibration(self, name: str) -> ServoCalibration:
+        d = DEFAULT_CALIBRATIONS[name]
+        us_range = (100.0, 4000.0)
+        try:
+            return ServoCalibration(
+                channel=self.declare(f"{name}.channel", d.channel, f"{name}: Maestro channel", (0, 23)),
+                center_us=self.declare(f"{name}.center_us", d.center_us, f"{name}: pulse at 0 rad, us",
+                                       us_range),
+                us_per_rad=self.declare(f"{name}.us_per_rad", d.us_per_rad, f"{name}: us per rad",
+                                        (1.0, 10000.0)),
+                min_us=self.declare(f"{name}.min_us", d.min_us, f"{name}: lowest pulse, us", us_range),
+                max_us=self.declare(f"{name}.max_us", d.max_us, f"{name}: highest pulse, us", us_range),
+                reversed=self.declare(f"{name}.reversed", d.reversed, f"{name}: angle sign reversed"))
+        except MaestroError as exc:
+            raise ValueError(f"{name}: {exc}") from None
 
     def _apply(self, changed: dict[str, Any]) -> None:
         if "command_timeout_s" in changed:
@@ -133,7 +138,8 @@ class ServoDriver(AvalonNode):
     def _transact(self, targets_qus: dict[str, int]) -> dict[str, float]:
         """Send targets, read positions; return measured angles (NaN on a missing reply)."""
         assert self.port is not None
-        out = b"".join(encode_set_target(self.cal[n].channel, targets_qus[n], self.device) for n in ACTUATORS)
+        out = b"".join(encode_set_target(self.cal[n].channel, targets_qus[n], self.device)
+                       for n in ACTUATORS)
         out += b"".join(encode_get_position(self.cal[n].channel, self.device) for n in ACTUATORS)
         reset = getattr(self.port, "reset_input_buffer", None)
         if reset is not None:
@@ -146,7 +152,8 @@ class ServoDriver(AvalonNode):
         measured: dict[str, float] = {}
         for i, name in enumerate(ACTUATORS):
             chunk = reply[2 * i: 2 * i + 2]
-            measured[name] = self.cal[name].qus_to_angle(decode_position(chunk)) if len(chunk) == 2 else math.nan
+            measured[name] = (self.cal[name].qus_to_angle(decode_position(chunk)) if len(chunk) == 2
+                              else math.nan)
         if len(reply) < 2 * len(ACTUATORS):
             self.stats["short_replies"] += 1
         return measured
