@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import os
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -85,6 +85,48 @@ def _field_types(msgtype: str, text: str) -> set[str]:
     return out
 
 
+_IDL_TO_MSG = {"boolean": "bool", "octet": "byte", "float": "float32", "double": "float64",
+               "long double": "float64"}
+
+
+def _msg_type(idl: str) -> tuple[str, str | None]:
+    """rosidl Python type string -> (.msg type, nested 'pkg/Type' or None)."""
+    m = re.fullmatch(r"sequence<([^,>]+)(?:,\s*(\d+))?>", idl)
+    if m:
+        base, dep = _msg_type(m.group(1).strip())
+        return (f"{base}[<={m.group(2)}]" if m.group(2) else f"{base}[]"), dep
+    m = re.fullmatch(r"(.+)\[(\d+)\]", idl)
+    if m:
+        base, dep = _msg_type(m.group(1))
+        return f"{base}[{m.group(2)}]", dep
+    if "/" in idl:
+        return idl, idl
+    return _IDL_TO_MSG.get(idl, idl), None
+
+
+def class_type_name(cls: type) -> str:
+    """'pkg/msg/Type' of a generated message class."""
+    return f"{cls.__module__.split('.')[0]}/msg/{cls.__name__}"
+
+
+def class_msg_text(cls: type) -> tuple[str, list[str]]:
+    """(.msg text of the fields, nested type names) from a generated class's
+    ``get_fields_and_field_types()`` (constants are not needed for the layout or hash)."""
+    lines, deps = [], []
+    for name, idl in cls.get_fields_and_field_types().items():  # type: ignore[attr-defined]
+        t, dep = _msg_type(idl)
+        lines.append(f"{t} {name}")
+        if dep:
+            deps.append(dep)
+    return "\n".join(lines) + "\n", deps
+
+
+def _import_class(type_name: str) -> type:
+    import importlib
+    parts = type_name.split("/")
+    return getattr(importlib.import_module(f"{parts[0]}.msg"), parts[-1])
+
+
 class TypeRegistry:
     """Message definitions for recording, and a typestore for reading bags.
 
@@ -97,6 +139,7 @@ class TypeRegistry:
         self.prefixes = list(ament_prefixes() if prefixes is None else prefixes)
         self.jazzy: Typestore = get_typestore(Stores.ROS2_JAZZY)
         self.installed: Typestore = Typestore()
+        self.classes: Typestore = Typestore()
         self._register_package(self.jazzy, AVALON_MSGS)
 
     def _register_package(self, store: Typestore, package: str) -> None:
@@ -105,8 +148,14 @@ class TypeRegistry:
             if folder.is_dir():
                 types = {}
                 for f in sorted(folder.glob("*.msg")):
-                    types.update(get_types_from_msg(f.read_text(), f"{package}/msg/{f.stem}"))
-                store.register(types)
+                    try:
+                        types.update(get_types_from_msg(f.read_text(), f"{package}/msg/{f.stem}"))
+                    except Exception:  # noqa: BLE001 - a broken file only loses that type
+                        continue
+                try:
+                    store.register(types)
+                except Exception:  # noqa: BLE001 - e.g. a dependency missing: per-type fallback later
+                    pass
                 return
 
     def _load_installed(self, msgtype: str, seen: set[str] | None = None) -> None:
@@ -124,15 +173,36 @@ class TypeRegistry:
             self._load_installed(dep, seen)
         self.installed.register(get_types_from_msg(text, msgtype))
 
-    def definition(self, msgtype: str, expected_rihs01: str | None = None) -> TypeDefinition:
+    def _load_class(self, cls: type, resolve: Callable[[str], type]) -> str:
+        """Register the layout of a generated message class (and its nested types) in the
+        ``classes`` store; returns its 'pkg/msg/Type' name."""
+        name = class_type_name(cls)
+        if name in self.classes.fielddefs:
+            return name
+        text, deps = class_msg_text(cls)
+        for dep in deps:
+            self._load_class(resolve(dep), resolve)
+        self.classes.register(get_types_from_msg(text, name))
+        return name
+
+    def definition(self, msgtype: str, expected_rihs01: str | None = None, cls: type | None = None,
+                   resolve: Callable[[str], type] | None = None) -> TypeDefinition:
         """Definition text and RIHS01 hash of ``msgtype`` (any 'pkg/Type' spelling).
 
-        ``expected_rihs01`` is the hash the publisher announced (empty/None = unknown); the
-        first store reproducing it wins. Raises TypeDefinitionError when none does.
+        ``expected_rihs01`` is the hash the publisher announced (empty/None = unknown). With
+        the generated Python class ``cls`` (``resolve`` maps nested type names to classes),
+        its field layout is the last resort and, without an expected hash, the reference:
+        the definition stored must describe the bytes the class serializes. The first store
+        reproducing the expected hash wins (Jazzy + avalon_msgs, installed .msg, the class).
+        Raises TypeDefinitionError when none does.
         """
         msgtype = normalize_type(msgtype)
+        if cls is not None:
+            self._load_class(cls, resolve or _import_class)
+            if not expected_rihs01:
+                expected_rihs01 = self.classes.hash_rihs01(msgtype)
         tried: list[str] = []
-        for store in (self.jazzy, self.installed):
+        for store in (self.jazzy, self.installed, self.classes):
             if store is self.installed:
                 try:
                     self._load_installed(msgtype)

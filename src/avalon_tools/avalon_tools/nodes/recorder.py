@@ -144,8 +144,9 @@ class Recorder:
             self._warn(f"topic {topic} has publishers of several types; recording {msgtype}")
         expected = str(infos[0].topic_type_hash) if infos else ""
         try:
-            typedef = self.registry.definition(msgtype, expected if expected.startswith("RIHS01_") else None)
             cls = message_class(msgtype)
+            typedef = self.registry.definition(msgtype, expected if expected.startswith("RIHS01_") else None,
+                                               cls=cls)
         except (TypeDefinitionError, CliError) as exc:
             self._skipped.add(topic)
             self._warn(f"not recording {topic}: {exc}")

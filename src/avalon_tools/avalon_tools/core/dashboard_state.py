@@ -1,0 +1,301 @@
+"""The live dashboard's picture of the boat, built from messages given as plain mappings.
+
+Pure Python (no rclpy): the dashboard node turns every message into a mapping with the
+generic :func:`avalon_tools.core.echo.message_to_ordereddict` and calls
+:meth:`DashboardState.update`; :meth:`DashboardState.snapshot` is the JSON the page draws
+(NaN/inf become null). Positions are in one local NED frame: the route's origin, else the
+first position seen; the track is kept in WGS84 and re-projected when the origin changes.
+"""
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Mapping
+from typing import Any
+
+from avalon_common.core.geodesy import LocalFrame
+
+#: topics (relative) the dashboard listens to, with their types
+TOPICS: dict[str, str] = {
+    "sim/truth": "avalon_msgs/msg/SimTruth",
+    "gps/fix": "sensor_msgs/msg/NavSatFix",
+    "gps/vel": "geometry_msgs/msg/TwistStamped",
+    "wind/apparent": "avalon_msgs/msg/Wind",
+    "actuators/state": "avalon_msgs/msg/ActuatorState",
+    "control/actuators": "avalon_msgs/msg/ActuatorCommand",
+    "control/status": "avalon_msgs/msg/ControllerStatus",
+    "nav/heading_cmd": "avalon_msgs/msg/HeadingCommand",
+    "nav/waypoint": "avalon_msgs/msg/Waypoint",
+    "ais/report": "avalon_msgs/msg/AisReport",
+    "avoidance/status": "avalon_msgs/msg/AvoidanceStatus",
+    "health/status": "avalon_msgs/msg/HealthStatus",
+    "mission/route": "avalon_msgs/msg/Route",
+    "mission/status": "avalon_msgs/msg/MissionStatus",
+}
+#: topics published latched (reliable, transient local): subscribe so to get the last one
+LATCHED_TOPICS = {"mission/route", "mission/status"}
+
+LEVELS = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
+FAILSAFES = {0: "none", 1: "GPS dead reckoning", 2: "IMU: COG heading", 3: "wind: last good", 4: "safe sail"}
+MISSION_STATES = {0: "idle", 1: "sailing", 2: "holding", 3: "done"}
+THREATS = {0: "none", 1: "low", 2: "medium", 3: "high"}
+SITUATIONS = {0: "none", 1: "head-on", 2: "crossing, give way", 3: "crossing, stand on", 4: "overtaking",
+              5: "overtaken"}
+POINTS_OF_SAIL = {0: "in irons", 1: "close hauled", 2: "beam reach", 3: "broad reach", 4: "running"}
+CONTACT_TIMEOUT_S = 600.0
+
+
+def _num(v: Any) -> float | None:
+    """JSON-safe float: NaN/inf/non-numbers -> None."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return None
+    return float(v) if math.isfinite(v) else None
+
+
+def _valid_latlon(lat: Any, lon: Any) -> bool:
+    return _num(lat) is not None and _num(lon) is not None and -90 <= lat <= 90 and -180 <= lon <= 180
+
+
+class DashboardState:
+    """Thread-safe aggregate of the latest messages; ``clock()`` is wall seconds (ages)."""
+
+    def __init__(self, track_points: int = 3000, track_spacing_m: float = 2.0,
+                 clock: Callable[[], float] = time.monotonic, polar: Any = None) -> None:
+        self._lock = threading.Lock()
+        self._clock = clock
+        self.polar = polar
+        self.version = 0
+        self._last: dict[str, tuple[float, Mapping[str, Any]]] = {}
+        self._counts: dict[str, int] = {}
+        self._origin: tuple[float, float] | None = None
+        self._origin_from_route = False
+        self._frame: LocalFrame | None = None
+        self._track_ll: deque[tuple[float, float]] = deque(maxlen=track_points)
+        self._track_xy: deque[tuple[float, float]] = deque(maxlen=track_points)
+        self._spacing = track_spacing_m
+        self._ais: dict[int, tuple[float, Mapping[str, Any]]] = {}
+        self._names: dict[int, str] = {}
+
+    # --- frame -----------------------------------------------------------------------------
+    def _set_origin(self, lat: float, lon: float, from_route: bool) -> None:
+        self._origin = (lat, lon)
+        self._origin_from_route = from_route
+        self._frame = LocalFrame(lat, lon)
+        self._track_xy = deque((self._frame.to_ned(a, b) for a, b in self._track_ll), maxlen=self._track_xy.maxlen)
+
+    def _xy(self, lat: Any, lon: Any) -> tuple[float | None, float | None]:
+        if self._frame is None or not _valid_latlon(lat, lon):
+            return None, None
+        x, y = self._frame.to_ned(float(lat), float(lon))
+        return x, y
+
+    # --- input -----------------------------------------------------------------------------
+    def update(self, topic: str, msg: Mapping[str, Any]) -> None:
+        """Take one message of ``topic`` (relative name, any namespace prefix allowed)."""
+        key = next((k for k in TOPICS if topic.lstrip("/") == k or topic.endswith("/" + k)), None)
+        if key is None:
+            return
+        now = self._clock()
+        with self._lock:
+            self._last[key] = (now, msg)
+            self._counts[key] = self._counts.get(key, 0) + 1
+            if key == "mission/route":
+                lat, lon = msg.get("origin_latitude"), msg.get("origin_longitude")
+                wps = msg.get("waypoints") or []
+                if not _valid_latlon(lat, lon) and wps:
+                    lat, lon = wps[0].get("latitude"), wps[0].get("longitude")
+                if _valid_latlon(lat, lon):
+                    self._set_origin(float(lat), float(lon), True)
+            elif key in ("sim/truth", "gps/fix"):
+                if key == "gps/fix" and self._fresh("sim/truth", now, 2.0):
+                    pass  # the truth draws the track while it is there
+                else:
+                    self._add_track(msg.get("latitude"), msg.get("longitude"))
+            elif key == "ais/report":
+                mmsi = int(msg.get("mmsi", 0))
+                if msg.get("name"):
+                    self._names[mmsi] = str(msg["name"]).strip()
+                if msg.get("has_position") and not msg.get("own_ship"):
+                    self._ais[mmsi] = (now, msg)
+            self.version += 1
+
+    def _add_track(self, lat: Any, lon: Any) -> None:
+        if not _valid_latlon(lat, lon):
+            return
+        lat, lon = float(lat), float(lon)
+        if self._frame is None:
+            self._set_origin(lat, lon, False)
+        assert self._frame is not None
+        x, y = self._frame.to_ned(lat, lon)
+        if self._track_xy:
+            px, py = self._track_xy[-1]
+            if math.hypot(x - px, y - py) < self._spacing:
+                return
+        self._track_ll.append((lat, lon))
+        self._track_xy.append((x, y))
+
+    def _fresh(self, key: str, now: float, max_age_s: float) -> bool:
+        got = self._last.get(key)
+        return got is not None and now - got[0] <= max_age_s
+
+    def _msg(self, key: str) -> Mapping[str, Any] | None:
+        got = self._last.get(key)
+        return got[1] if got else None
+
+    # --- output ----------------------------------------------------------------------------
+    def snapshot(self) -> dict[str, Any]:
+        """Everything the page shows, JSON-ready."""
+        now = self._clock()
+        with self._lock:
+            return self._snapshot(now)
+
+    def _snapshot(self, now: float) -> dict[str, Any]:
+        truth = self._msg("sim/truth")
+        fix = self._msg("gps/fix")
+        status = self._msg("control/status")
+        act = self._msg("actuators/state")
+        cmd = self._msg("control/actuators")
+        hcmd = self._msg("nav/heading_cmd")
+        wind = self._msg("wind/apparent")
+        vel = self._msg("gps/vel")
+
+        boat: dict[str, Any] = {"x": None, "y": None, "latitude": None, "longitude": None}
+        src = truth if truth is not None and self._fresh("sim/truth", now, 5.0) else fix
+        if src is not None and _valid_latlon(src.get("latitude"), src.get("longitude")):
+            boat["latitude"], boat["longitude"] = _num(src["latitude"]), _num(src["longitude"])
+            boat["x"], boat["y"] = self._xy(src["latitude"], src["longitude"])
+        heading = truth.get("heading") if truth is not None else (status.get("heading") if status else None)
+        boat["heading"] = _num(heading)
+        boat["desired_heading"] = _num(status.get("desired_heading")) if status else (
+            _num(hcmd.get("heading")) if hcmd else None)
+        boat["yaw_rate"] = _num(truth.get("yaw_rate")) if truth else (_num(status.get("yaw_rate")) if status else None)
+        boat["heel"] = _num(truth.get("heel")) if truth else None
+        meas = act if act is not None else truth
+        for k in ("rudder_left", "rudder_right", "sail"):
+            boat[k] = _num(meas.get(k)) if meas is not None else None
+            boat[k + "_cmd"] = _num(cmd.get(k)) if cmd is not None else None
+
+        speed: dict[str, Any] = {"sog": None, "stw": None, "cog": None, "polar": None}
+        if truth is not None:
+            speed.update(sog=_num(truth.get("sog")), stw=_num(truth.get("u")), cog=_num(truth.get("cog")))
+        elif vel is not None:
+            lin = vel.get("twist", {}).get("linear", {})
+            e, n = _num(lin.get("x")), _num(lin.get("y"))  # ENU
+            if e is not None and n is not None:
+                speed["sog"] = math.hypot(e, n)
+                speed["cog"] = math.atan2(e, n) % (2 * math.pi)
+
+        true_wind: dict[str, Any] = {"speed": None, "direction": None, "source": None}
+        if truth is not None:
+            true_wind = {"speed": _num(truth.get("true_wind_speed")),
+                         "direction": _num(truth.get("true_wind_direction")), "source": "truth"}
+        elif hcmd is not None:
+            true_wind = {"speed": _num(hcmd.get("true_wind_speed")),
+                         "direction": _num(hcmd.get("true_wind_direction")), "source": "navigator estimate"}
+        apparent: dict[str, Any] = {"speed": None, "angle": None, "source": None}
+        if wind is not None and wind.get("reference", 0) == 0:
+            apparent = {"speed": _num(wind.get("speed")), "angle": _num(wind.get("angle")), "source": "anemometer"}
+        elif truth is not None:
+            apparent = {"speed": _num(truth.get("apparent_wind_speed")),
+                        "angle": _num(truth.get("apparent_wind_angle")), "source": "truth"}
+        if self.polar is not None and boat["heading"] is not None and true_wind["direction"] is not None \
+                and true_wind["speed"] is not None:
+            twa = abs((true_wind["direction"] - boat["heading"] + math.pi) % (2 * math.pi) - math.pi)
+            speed["polar"] = _num(self.polar.speed(twa, true_wind["speed"]))
+
+        current = {"speed": _num(truth.get("current_speed")), "direction": _num(truth.get("current_direction"))} \
+            if truth else {"speed": None, "direction": None}
+        waves = {"height": _num(truth.get("wave_height")), "period": _num(truth.get("wave_period")),
+                 "direction": _num(truth.get("wave_direction"))} if truth else \
+            {"height": None, "period": None, "direction": None}
+
+        route = self._msg("mission/route")
+        wp_msg = self._msg("nav/waypoint")
+        waypoints = []
+        for w in (route.get("waypoints") or []) if route else []:
+            x, y = self._xy(w.get("latitude"), w.get("longitude"))
+            waypoints.append({"name": w.get("name", ""), "x": x, "y": y, "radius": _num(w.get("radius")),
+                              "hold": bool(w.get("hold"))})
+        current_wp = int(wp_msg["index"]) if wp_msg is not None and "index" in wp_msg else None
+
+        av = self._msg("avoidance/status")
+        evasive = None
+        if av is not None and av.get("active"):
+            ex, ey = self._xy(av.get("evasive_latitude"), av.get("evasive_longitude"))
+            if ex is not None:
+                evasive = {"x": ex, "y": ey}
+        av_contacts = {int(c.get("mmsi", 0)): c for c in (av.get("contacts") or [])} if av else {}
+        contacts = []
+        for mmsi, (t, rep) in sorted(self._ais.items()):
+            if now - t > CONTACT_TIMEOUT_S:
+                continue
+            x, y = self._xy(rep.get("latitude"), rep.get("longitude"))
+            c = av_contacts.get(mmsi, {})
+            contacts.append({"mmsi": mmsi, "name": self._names.get(mmsi, ""), "x": x, "y": y,
+                             "cog": _num(rep.get("cog")), "sog": _num(rep.get("sog")),
+                             "cpa": _num(c.get("cpa")), "tcpa": _num(c.get("tcpa")),
+                             "distance": _num(c.get("distance")), "bearing": _num(c.get("bearing")),
+                             "threat": THREATS.get(c.get("threat"), None) if c else None,
+                             "situation": SITUATIONS.get(c.get("situation"), None) if c else None,
+                             "age": now - t})
+        for mmsi, c in av_contacts.items():  # tracked but no AIS position here (e.g. a replay)
+            if mmsi not in self._ais:
+                contacts.append({"mmsi": mmsi, "name": c.get("name", ""), "x": None, "y": None, "cog": None,
+                                 "sog": None, "cpa": _num(c.get("cpa")), "tcpa": _num(c.get("tcpa")),
+                                 "distance": _num(c.get("distance")), "bearing": _num(c.get("bearing")),
+                                 "threat": THREATS.get(c.get("threat")), "situation": SITUATIONS.get(c.get("situation")),
+                                 "age": None})
+
+        hs = self._msg("health/status")
+        health = None
+        if hs is not None:
+            health = {"level": LEVELS.get(hs.get("level"), str(hs.get("level"))),
+                      "failsafe": FAILSAFES.get(hs.get("failsafe"), str(hs.get("failsafe"))),
+                      "unstable": bool(hs.get("unstable")), "rudder_blocked": bool(hs.get("rudder_blocked")),
+                      "last_event": hs.get("last_event", ""),
+                      "sensors": [{"name": s.get("name", ""), "level": LEVELS.get(s.get("level"), "?"),
+                                   "faults": int(s.get("faults", 0)), "age": _num(s.get("age"))}
+                                  for s in hs.get("sensors") or []],
+                      "nodes": [{"name": n.get("name", ""), "level": LEVELS.get(n.get("level"), "?"),
+                                 "alive": bool(n.get("alive")), "hung": bool(n.get("hung"))}
+                                for n in hs.get("nodes") or []]}
+
+        ms = self._msg("mission/status")
+        mission = None
+        if ms is not None:
+            mission = {"state": MISSION_STATES.get(ms.get("state"), str(ms.get("state"))),
+                       "name": ms.get("mission_name", ""), "waypoint_index": ms.get("waypoint_index"),
+                       "waypoint_count": ms.get("waypoint_count"), "waypoint_name": ms.get("waypoint_name", ""),
+                       "distance": _num(ms.get("distance")), "bearing": _num(ms.get("bearing")),
+                       "eta": _num(ms.get("eta")), "distance_to_go": _num(ms.get("distance_to_go")),
+                       "marks_reached": ms.get("marks_reached"), "message": ms.get("message", "")}
+        elif route is not None:
+            mission = {"state": "route received", "name": route.get("name", ""), "waypoint_index": current_wp,
+                       "waypoint_count": len(waypoints), "waypoint_name": "", "distance": None, "bearing": None,
+                       "eta": None, "distance_to_go": None, "marks_reached": None, "message": ""}
+
+        nav = None
+        if hcmd is not None:
+            nav = {"heading": _num(hcmd.get("heading")),
+                   "point_of_sail": POINTS_OF_SAIL.get(hcmd.get("point_of_sail"), None),
+                   "avoidance_active": bool(hcmd.get("avoidance_active"))}
+        stamp = None
+        if truth is not None:
+            st = truth.get("header", {}).get("stamp", {})
+            stamp = _num(st.get("sec", 0) + st.get("nanosec", 0) * 1e-9)
+        return {
+            "version": self.version,
+            "sim_time": stamp,
+            "origin": list(self._origin) if self._origin else None,
+            "boat": boat, "speed": speed, "true_wind": true_wind, "apparent_wind": apparent,
+            "current": current, "waves": waves,
+            "track": [[round(x, 2), round(y, 2)] for x, y in self._track_xy],
+            "waypoints": waypoints, "current_waypoint": current_wp, "evasive": evasive,
+            "avoidance": {"active": bool(av.get("active")), "reason": av.get("reason", ""),
+                          "min_cpa": _num(av.get("min_cpa"))} if av else None,
+            "contacts": contacts, "health": health, "mission": mission, "nav": nav,
+            "ages": {k: round(now - t, 2) for k, (t, _) in self._last.items()},
+            "counts": dict(self._counts),
+        }
