@@ -8,6 +8,12 @@ from the repo root.
 * control.loop_area_ratio: reverse-spiral hysteresis-loop area of the new controller over
   the old one's (maneuvers.reverse_spiral_test, motor ship, seeds 0-3, summed).
 * control.inversion_us: one torque -> rudder inversion (root case), median of 9 x 200.
+* control.latency_p99_ms: the sailor node in its own process (use_sim_time, lockstep) and
+  this process driving it like the simulator does: per 0.1 s tick, wind, GPS velocity and
+  heading command, then ``imu/data`` stamped t_k, then ``/clock`` = t_k; latency = from the
+  ``imu/data`` publish to the arrival of the ``control/actuators`` message stamped t_k,
+  99th percentile over 400 ticks (after 20 warm-up ticks). Needs the built workspace
+  (``scripts/avalon bench`` sources it).
 """
 from __future__ import annotations
 
@@ -112,10 +118,92 @@ def inversion_us(repeats: int = 9, n: int = 200) -> float:
     return statistics.median(times)
 
 
+@benchmark("control.latency_p99_ms", unit="ms", goal="<= 2")
+def latency_p99_ms(ticks: int = 400, warmup: int = 20) -> float:
+    """imu/data publish -> control/actuators arrival through DDS, two processes, p99."""
+    import os
+    import signal
+    import subprocess
+
+    import numpy as np
+    import rclpy
+    from geometry_msgs.msg import TwistStamped
+    from rclpy.executors import SingleThreadedExecutor
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import Imu
+
+    from avalon_common.core.frames import Attitude
+    from avalon_common.ros import conversions as conv
+    from avalon_common.ros.qos import CLOCK, COMMAND, SENSOR
+    from avalon_msgs.msg import ActuatorCommand, HeadingCommand, Wind
+
+    env = dict(os.environ)
+    env.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    os.environ.update({k: env[k] for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")})
+    proc = subprocess.Popen([str(_ROOT / "scripts" / "avalon"), "run", "avalon_control",
+                             "sailor", "--ros-args", "-p", "use_sim_time:=true",
+                             "-p", "rate_hz:=10.0"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True, env=env)
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    node = rclpy.create_node("control_latency_bench", context=ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    got: dict[float, float] = {}
+    node.create_subscription(ActuatorCommand, "control/actuators",
+                             lambda m: got.setdefault(round(conv.from_stamp(m.header.stamp), 3),
+                                                      time.perf_counter()), COMMAND)
+    clock_pub = node.create_publisher(Clock, "/clock", CLOCK)
+    imu_pub = node.create_publisher(Imu, "imu/data", SENSOR)
+    wind_pub = node.create_publisher(Wind, "wind/apparent", SENSOR)
+    vel_pub = node.create_publisher(TwistStamped, "gps/vel", SENSOR)
+    hdg_pub = node.create_publisher(HeadingCommand, "nav/heading_cmd", COMMAND)
+    lat: list[float] = []
+    try:
+        k = 0
+        deadline = time.monotonic() + 60.0
+        while len(lat) < ticks:
+            k += 1
+            t = 1000.0 + 0.1 * k
+            stamp = conv.to_stamp(t)
+            w = Wind(reference=Wind.REFERENCE_APPARENT, angle=-1.2, speed=6.0)
+            w.header.stamp = stamp
+            wind_pub.publish(w)
+            vel_pub.publish(conv.cog_sog_to_twist(0.0, 2.5, stamp))
+            h = HeadingCommand(heading=0.05)
+            h.header.stamp = stamp
+            hdg_pub.publish(h)
+            t0 = time.perf_counter()
+            imu_pub.publish(conv.attitude_to_imu(Attitude(heading=0.0, roll=0.05), stamp))
+            clock_pub.publish(Clock(clock=stamp))
+            key = round(t, 3)
+            wait_until = time.monotonic() + (0.5 if lat else 2.0)
+            while key not in got and time.monotonic() < wait_until:
+                ex.spin_once(timeout_sec=0.002)
+            if key in got and k > warmup:
+                lat.append((got[key] - t0) * 1e3)
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"sailor answered only {len(lat)} of {ticks} ticks in 60 s")
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+        try:
+            os.killpg(proc.pid, signal.SIGINT)
+            proc.wait(5.0)
+        except (ProcessLookupError, subprocess.TimeoutExpired):
+            os.killpg(proc.pid, signal.SIGKILL)
+    latency_p99_ms.last = lat  # type: ignore[attr-defined]
+    return float(np.percentile(lat, 99))
+
+
 if __name__ == "__main__":
     for name, fn in (("control.inversion_us", inversion_us),
                      ("control.heading_rms_deg", heading_rms_deg),
                      ("control.heading_rms_deg_old", heading_rms_deg_old),
-                     ("control.loop_area_ratio", loop_area_ratio)):
+                     ("control.loop_area_ratio", loop_area_ratio),
+                     ("control.latency_p99_ms", latency_p99_ms)):
         t0 = time.perf_counter()
         print(f"{name} {fn():.4g}   ({time.perf_counter() - t0:.1f} s)")

@@ -39,7 +39,7 @@ sailor:
     rudder_rate_max_rps: 0.6981317007977318
     inversion.bracket_halfwidth_rad: 0.12217304763960307
     inversion.widen_factor: 2.0
-    inversion.monotone_samples: 5
+    inversion.monotone_samples: 3
     inversion.low_speed_mps: 0.25722222222222224
     leeway.enabled: true
     leeway.max_rad: 0.2617993877991494

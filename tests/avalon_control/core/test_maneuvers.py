@@ -84,3 +84,11 @@ def test_zigzag_follows_desired_yaw_rate(tmp_path) -> None:
     assert h.max() > 15.0 and h.min() < -15.0
     png = plot_zigzag(res, tmp_path / "zigzag.png")
     assert png.stat().st_size > 1000
+
+
+def test_maneuver_cli_zigzag_writes_png_and_prints_overshoot(tmp_path, capsys) -> None:
+    from avalon_control.core.maneuver_cli import run
+
+    assert run(["zigzag", "--out", str(tmp_path), "--swings", "2", "--half-period-s", "10"]) == 0
+    text = capsys.readouterr().out
+    assert "overshoot per swing" in text and (tmp_path / "zigzag.png").stat().st_size > 1000

@@ -238,3 +238,13 @@ def test_packaged_parameter_file_matches_the_core_defaults() -> None:
     assert set(flat) | {"control_period_s"} == set(defaults)
     for k, v in config_to_params(cfg).items():
         assert v == pytest.approx(defaults[k], rel=1e-9) if not isinstance(v, str) else v == defaults[k]
+
+
+def test_status_residual_is_at_the_inverted_angle() -> None:
+    sailor = Sailor()
+    sailor.set_param("rudder_rate_max_rps", 0.05)      # the command lags the inversion
+    st = BoatState(0, 0, 0.0, 2.5, 0.0, 0.0)
+    sailor.update(0.0, sensor_view(st, ENV, 0.0))
+    cmd, s = sailor.update(0.1, sensor_view(st, ENV, D(30)))
+    assert s.solver_case == "root" and abs(s.solver_residual) < 1e-6 * max(1.0, abs(s.torque_desired))
+    assert abs(s.torque_achieved - s.torque_desired) > 1.0   # slew-limited command falls short

@@ -72,7 +72,7 @@ class InversionSettings:
 
     bracket_halfwidth_rad: float = 7.0 * DEG
     widen_factor: float = 2.0
-    monotone_samples: int = 5
+    monotone_samples: int = 3
     low_speed_mps: float = 0.5 * KNOT
     xtol_rad: float = 1e-10
 
@@ -178,7 +178,7 @@ def invert_rudder_torque(params: BoatParams, state: BoatState, env: Environment,
         return val
 
     water = [rudder_water_angle(params, state, s) for s in working]
-    centre = float(np.mean(water))
+    centre = sum(water) / len(water)
     centre_c = min(max(centre, lim_lo), lim_hi)
     # water speed at the rudders (eq. 9) decides the low-speed case of fig. 24
     speed = math.hypot(state.u - state.yaw_rate * params.rudder_y_m,
@@ -234,10 +234,12 @@ def _trusted_bracket(f, lo: float, hi: float, centre: float,
         # branch through the water angle is what matters, and it is monotone within
         # +-stall of the water angle, so an equal-sign bracket has no usable root.
         return None
-    grid = np.linspace(lo, hi, n_interior + 2)
-    vals = np.array([f_lo, *[f(float(a)) for a in grid[1:-1]], f_hi])
-    d = np.diff(vals)
-    if np.all(d > 0.0):
+    # plain floats: this runs every control step, numpy's overhead would dominate
+    step = (hi - lo) / (n_interior + 1)
+    grid = [lo + i * step for i in range(n_interior + 1)] + [hi]
+    vals = [f_lo, *[f(a) for a in grid[1:-1]], f_hi]
+    d = [b - a for a, b in zip(vals, vals[1:])]
+    if all(x > 0.0 for x in d):
         return lo, hi
     best: tuple[float, float] | None = None
     best_dist = math.inf
@@ -251,7 +253,7 @@ def _trusted_bracket(f, lo: float, hi: float, centre: float,
             continue
         dist = abs(0.5 * (grid[i] + grid[i + 1]) - centre)
         if dist < best_dist:
-            best, best_dist = (float(grid[i]), float(grid[i + 1])), dist
+            best, best_dist = (grid[i], grid[i + 1]), dist
     return best
 
 
@@ -471,6 +473,7 @@ class RudderDecision:
     solver_calls: int
     rudder_target: float
     saturation: int
+    solver_residual: float = math.nan  # N m, model moment at rudder_target minus desired
 
 
 class RudderController:
@@ -670,6 +673,7 @@ class RudderController:
         sat = 0 if abs(residual) <= tol else (1 if residual > 0.0 else -1)
         dec = RudderDecision(cmds["left"], cmds["right"], heading_opt, leeway, heading_error,
                              r_des, torque, achieved, inv.case, inv.iterations,
-                             inv.function_calls, inv.angle, sat)
+                             inv.function_calls, inv.angle, sat,
+                             inv.torque_achieved - inv.torque_cmd)
         self.last = dec
         return dec

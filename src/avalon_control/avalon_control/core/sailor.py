@@ -336,7 +336,9 @@ class ControllerStatus:
     mode: the rudder mode, or "safe" in the fail-safe.
     solver_case: "root" | "minimum" | "saturated" | "blocked" (cascade), "none" (old PID,
     safe mode). solver_iterations: iterations of brentq / minimize_scalar; solver_calls:
-    evaluations of the torque function (sampling included).
+    evaluations of the torque function (sampling included); solver_residual: model moment
+    at the inverted angle minus the desired torque, N·m (torque_achieved is the moment at
+    the command actually sent, after the rudder slew limit).
     """
 
     stamp: float
@@ -352,6 +354,7 @@ class ControllerStatus:
     solver_case: str
     solver_iterations: int
     solver_calls: int
+    solver_residual: float
     rudder_target: float
     rudder_left_cmd: float
     rudder_right_cmd: float
@@ -451,10 +454,12 @@ class Sailor:
         self._last_t = t
 
         h = inp.heading
-        vn = 0.0 if math.isnan(inp.vel_north) else inp.vel_north
-        ve = 0.0 if math.isnan(inp.vel_east) else inp.vel_east
-        surge_raw = vn * math.cos(h) + ve * math.sin(h)
-        sway_raw = -vn * math.sin(h) + ve * math.cos(h)
+        have_vel = not (math.isnan(inp.vel_north) or math.isnan(inp.vel_east))
+        vn = inp.vel_north if have_vel else 0.0
+        ve = inp.vel_east if have_vel else 0.0
+        # no GPS velocity yet: the observer predicts (or stays unset) instead of taking 0
+        surge_raw = vn * math.cos(h) + ve * math.sin(h) if have_vel else math.nan
+        sway_raw = -vn * math.sin(h) + ve * math.cos(h) if have_vel else math.nan
         if not (math.isnan(inp.apparent_wind_speed) or math.isnan(inp.apparent_wind_angle)):
             # true wind from the raw GPS velocity (what the vane saw relative to)
             tws, twd = true_wind_from_apparent(inp.apparent_wind_speed, inp.apparent_wind_angle,
@@ -495,6 +500,7 @@ class Sailor:
             yaw_rate_measured=inp.yaw_rate, torque_desired=rd.torque_desired,
             torque_achieved=rd.torque_achieved, solver_case=rd.solver_case,
             solver_iterations=rd.solver_iterations, solver_calls=rd.solver_calls,
+            solver_residual=rd.solver_residual,
             rudder_target=rd.rudder_target,
             rudder_left_cmd=rd.rudder_left, rudder_right_cmd=rd.rudder_right,
             sail_cmd=sd.command, alpha_sail=sd.alpha_sail,

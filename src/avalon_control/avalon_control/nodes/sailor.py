@@ -13,9 +13,11 @@ Every gain and limit of :data:`avalon_control.core.sailor.PARAM_SPECS` is a para
 a descriptor (range, description); a change through the parameter services is checked by
 the core and applied at once (no restart), or rejected with the reason.
 
-Lockstep (docs/ROS_READY.md): the tick for time t_k is computed once an ``imu/data`` sample
-stamped >= t_k has arrived; if the timer fires first the tick is deferred to that IMU
-callback (or computed with the data at hand when the next tick is due).
+Lockstep (docs/ROS_READY.md): ticks lie on the grid t_k = k / rate_hz. With ``lockstep`` on,
+the tick t_k is computed in the ``imu/data`` callback as soon as a sample stamped >= t_k
+arrives (the IMU is the trigger input, so the command does not wait for ``/clock`` and the
+timer); the timer is only the fallback that steers with the data at hand when the IMU is
+more than half a period overdue. With ``lockstep`` off the timer alone drives the ticks.
 
 Run: ``ros2 run avalon_control sailor --ros-args -p use_sim_time:=true``.
 """
@@ -40,7 +42,6 @@ from .convert import command_to_msg, health_to_inputs, status_to_msg
 
 # control_period_s follows rate_hz (one source of truth for the node's period)
 NODE_SKIPS = {"control_period_s"}
-_EPS_S = 1e-6
 
 
 class SailorNode(AvalonNode):
@@ -51,7 +52,8 @@ class SailorNode(AvalonNode):
         d = self.declare
         self.rate_hz = d("rate_hz", 10.0, "control rate, Hz", (1.0, 100.0))
         self.lockstep = d("lockstep", True,
-                          "compute tick t only once an imu/data sample stamped >= t arrived")
+                          "compute tick t when the imu/data sample stamped >= t arrives "
+                          "(the timer is then only a fallback)")
         boat = d("boat_params", "", "boat parameter YAML for the model inversion ('' = defaults)")
         from avalon_common.core.model import BoatParams, load_params
         params = load_params(boat) if boat else BoatParams()
@@ -76,7 +78,7 @@ class SailorNode(AvalonNode):
             raise ValueError(str(exc)) from None
         self.sailor = Sailor(params, config)
         self.latch = InputLatch()
-        self.pending_t: float | None = None
+        self.last_t: float | None = None
         self.ticks = 0
         self.act_pub = self.create_publisher(ActuatorCommand, "control/actuators", COMMAND)
         self.status_pub = self.create_publisher(ControllerStatus, "control/status", COMMAND)
@@ -122,9 +124,10 @@ class SailorNode(AvalonNode):
         att = imu_to_attitude(msg)
         stamp = from_stamp(msg.header.stamp)
         self.latch.on_imu(att.heading, att.yaw_rate, att.roll, stamp)
-        if self.pending_t is not None and stamp >= self.pending_t - _EPS_S:
-            t, self.pending_t = self.pending_t, None
-            self._compute(t)
+        if self.lockstep:
+            tick = self._grid(stamp)
+            if self._due(tick):
+                self._compute(tick)
 
     def _on_wind(self, msg: Wind) -> None:
         if msg.reference == Wind.REFERENCE_APPARENT:
@@ -144,17 +147,24 @@ class SailorNode(AvalonNode):
         self.latch.on_failsafe(safe, cog)
 
     # ------------------------------------------------------------------ ticks
+    def _grid(self, t: float) -> float:
+        """The latest tick time k / rate_hz at or before t, s."""
+        return math.floor(t * self.rate_hz + 1e-6) / self.rate_hz
+
+    def _due(self, tick: float) -> bool:
+        return self.last_t is None or tick > self.last_t + 0.5 / self.rate_hz
+
     def _on_timer(self) -> None:
         t = self.get_clock().now().nanoseconds * 1e-9
-        if self.pending_t is not None:
-            # the IMU for the previous tick never came: steer with what we have
-            pt, self.pending_t = self.pending_t, None
-            self._compute(pt)
-        imu_t = self.latch.stamp
-        if self.lockstep and not (imu_t >= t - _EPS_S) and not self.latch.cog_heading:
-            self.pending_t = t
+        if not self.lockstep or self.latch.cog_heading:
+            self._compute(t)
             return
-        self._compute(t)
+        # fallback: the trigger (IMU) for this tick is more than half a period late
+        if self.last_t is None or t - self.last_t > 1.5 / self.rate_hz:
+            if self.last_t is not None:
+                self.get_logger().warning("imu/data overdue: steering with the last data",
+                                          throttle_duration_sec=10.0)
+            self._compute(t)
 
     def _compute(self, t: float) -> None:
         if not self.latch.ready:
@@ -166,8 +176,9 @@ class SailorNode(AvalonNode):
         except ControlError as exc:
             self.get_logger().warning(f"control step skipped: {exc}", throttle_duration_sec=5.0)
             return
+        self.last_t = t
         stamp = to_stamp(t)
-        self.act_pub.publish(command_to_msg(cmd, stamp))
+        self.act_pub.publish(command_to_msg(cmd, stamp))   # the command first: latency
         self.status_pub.publish(status_to_msg(status, stamp))
         self.ticks += 1
 
