@@ -1,8 +1,6 @@
 """Tests of the maneuver tooling: spiral, reverse spiral, zig-zag, their metrics and plots."""
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 

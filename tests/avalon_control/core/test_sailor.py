@@ -8,7 +8,7 @@ import pytest
 
 from avalon_common.core.angles import wrap_pi
 from avalon_common.core.model import (
-    Actuators, BoatParams, BoatState, Environment, apparent_wind, compute_forces,
+    Actuators, BoatState, Environment, apparent_wind, compute_forces,
 )
 from avalon_control.core.errors import ControlConfigError, ControlError
 from avalon_control.core.inputs import InputLatch

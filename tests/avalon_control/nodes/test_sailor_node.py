@@ -8,7 +8,6 @@ import time
 
 import pytest
 from geometry_msgs.msg import TwistStamped
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rosutil import ROOT, Processes, ros_node, spin_until
