@@ -3,6 +3,7 @@ uint8 FAULT_JUMP=1                    # bit: sample outside the reachable region
 uint8 FAULT_FREEZE=2                  # bit: samples stuck in a small circle while moving (fig. 29)
 uint8 FAULT_ZERO=4                    # bit: exact zero output
 uint8 FAULT_STALE=8                   # bit: no message for k periods
+uint8 FAULT_INVALID=16                # bit: NaN / invalid data for longer than a window
 
 string name                           # "gps", "imu", "wind", ...
 uint8 level                           # avalon_msgs/HealthStatus LEVEL_*

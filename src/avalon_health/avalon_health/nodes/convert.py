@@ -20,10 +20,10 @@ FAILSAFE = {FailsafeMode.NORMAL: HealthStatus.FAILSAFE_NONE,
             FailsafeMode.LAST_GOOD_WIND: HealthStatus.FAILSAFE_WIND_LAST_GOOD,
             FailsafeMode.SAFE: HealthStatus.FAILSAFE_SAFE_SAIL}
 
-# SensorHealth has no bit for INVALID (NaN data); DRIFT is a random walk like JUMP.
+# DRIFT (heading vs integrated yaw rate) is a random walk, reported like JUMP.
 FAULT_BITS = {FaultKind.JUMP: SensorHealth.FAULT_JUMP, FaultKind.DRIFT: SensorHealth.FAULT_JUMP,
               FaultKind.FREEZE: SensorHealth.FAULT_FREEZE, FaultKind.ZERO: SensorHealth.FAULT_ZERO,
-              FaultKind.STALE: SensorHealth.FAULT_STALE, FaultKind.INVALID: 0}
+              FaultKind.STALE: SensorHealth.FAULT_STALE, FaultKind.INVALID: SensorHealth.FAULT_INVALID}
 
 
 def fault_bits(faults: tuple[FaultKind, ...]) -> int:
