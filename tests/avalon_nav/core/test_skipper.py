@@ -105,6 +105,10 @@ def test_status_distance_bearing_and_eta(polar):
     assert st.eta_s == pytest.approx(150.0)
     # The second leg (north) is dead upwind: two boards at 45 deg, VMG 2 cos 45.
     assert st.eta_route_s == pytest.approx(150.0 + 300.0 / (2.0 * math.cos(math.radians(45.0))))
+    assert st.distance_to_go_m == pytest.approx(600.0) and st.marks_reached == 0
+    st = s.update(0.0, 295.0, twd=0.0, tws=5.0)
+    assert st.index == 1 and st.marks_reached == 1
+    assert st.distance_to_go_m == pytest.approx(math.hypot(300.0, 5.0))
     # Unknown wind: unknown ETA.
     assert math.isnan(s.update(0.0, 0.0).eta_s)
 

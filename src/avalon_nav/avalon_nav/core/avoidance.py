@@ -41,13 +41,13 @@ from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass, field
-from typing import Dict, Optional, Tuple
+from dataclasses import dataclass, field, replace
+from typing import Dict, NamedTuple, Optional, Tuple
 
 import numpy as np
 
 from ._angles import TWO_PI, signed_diff_arr
-from .sailing import PolarLike, sdiff
+from .sailing import PolarLike, cached, sdiff
 from .tracker import ContactArrays
 
 
@@ -82,7 +82,7 @@ class AvoidanceParams:
     horizon_min_s: float = 45.0
     horizon_max_s: float = 600.0
     heading_step_rad: float = math.radians(3.0)
-    no_go_margin_rad: float = math.radians(3.0)
+    no_go_margin_rad: float = 0.0  # candidates need twa >= polar.no_go_angle + this
     min_speed_mps: float = 0.2
     stationary_speed_mps: float = 0.3
     head_on_sector_rad: float = math.radians(22.5)
@@ -98,8 +98,7 @@ class AvoidanceParams:
     np_max_time_s: float = 300.0
 
 
-@dataclass(frozen=True)
-class ContactAssessment:
+class ContactAssessment(NamedTuple):
     """Per-contact result: NED position (m) and velocity (m/s) at decision time, CPA (m)
     and TCPA (s, negative = diverging) on the present own velocity, threat level 0-3
     (3 imminent on the present course, 2 collision course beyond the horizon or on the
@@ -122,7 +121,8 @@ class AvoidanceDecision:
     """``avoidance/status``: whether avoidance is active, the evasive heading (compass rad;
     the preferred heading when inactive), the evasive waypoint NP (NED m, NaN when
     inactive), a one-line reason, the all-blocked flag, whether the decision was held during
-    a manoeuvre, the horizon T_h (s) and the per-contact assessments."""
+    a manoeuvre, the horizon T_h (s), the per-contact assessments, and the smallest CPA (m)
+    over all contacts if the boat steers ``heading`` at its polar speed (NaN: no contacts)."""
 
     active: bool
     heading: float
@@ -134,6 +134,7 @@ class AvoidanceDecision:
     horizon_s: float = math.nan
     threat_mmsi: int = 0
     contacts: Tuple[ContactAssessment, ...] = ()
+    min_cpa_m: float = math.nan
 
 
 # ---------------------------------------------------------------------------------------
@@ -321,15 +322,16 @@ class _Geometry:
             setattr(g, name, getattr(self, name)[idx])
         return g
 
-    def blocked(self, vx: np.ndarray, vy: np.ndarray, radius_scale: float, with_cone: bool = False):
+    def blocked(self, vx: np.ndarray, vy: np.ndarray, radius_scale, with_cone: bool = False):
         """(blocked (k, n), in_cc (k, n) or None, d.w (k, n), |w|^2 (k, n)) for own
-        velocities (vx, vy) (k,): the same tests as :func:`velocity_obstacle_mask`."""
+        velocities (vx, vy) (k,): the same tests as :func:`velocity_obstacle_mask`.
+        ``radius_scale`` scales R, a float or one factor per velocity (k,)."""
         wx = vx[:, None] - self.vbx
         wy = vy[:, None] - self.vby
         dw = wx * self.dx + wy * self.dy
         ww = wx * wx + wy * wy
         cross = self.dx * wy - self.dy * wx
-        R = self.R * radius_scale
+        R = self.R * (radius_scale if np.ndim(radius_scale) == 0 else np.asarray(radius_scale)[:, None])
         r2 = R * R
         inside = self.dist <= R
         in_cc = np.where(inside, dw > 0.0, (dw > 0.0) & (cross * cross < r2 * ww))
@@ -348,6 +350,10 @@ class Avoidance:
     params: AvoidanceParams = field(default_factory=AvoidanceParams)
     last: Optional[AvoidanceDecision] = None
     _hold_since: float = field(default=math.nan, repr=False)
+
+    def __post_init__(self) -> None:
+        self.polar = cached(self.polar)
+
     _speed_cache: Dict[float, np.ndarray] = field(default_factory=dict, repr=False)
     _cand_cache: Dict[Tuple[float, float], Tuple[np.ndarray, np.ndarray, np.ndarray]] = field(
         default_factory=dict, repr=False)
@@ -405,6 +411,18 @@ class Avoidance:
             v = max(fallback_mps, self.params.min_speed_mps)
         return v
 
+    def _finish(self, dec: AvoidanceDecision, g: Optional["_Geometry"], twd: float, tws: float,
+                speed0: float) -> AvoidanceDecision:
+        """Store ``dec`` as the last decision, with the smallest CPA on its heading."""
+        if g is not None and g.dx.size:
+            v = self.pref_speed(dec.heading, twd, tws, speed0)
+            wx = v * math.cos(dec.heading) - g.vbx
+            wy = v * math.sin(dec.heading) - g.vby
+            t = np.maximum((wx * g.dx + wy * g.dy) / np.maximum(wx * wx + wy * wy, 1e-12), 0.0)
+            dec = replace(dec, min_cpa_m=float(np.min(np.hypot(g.dx - wx * t, g.dy - wy * t))))
+        self.last = dec
+        return dec
+
     def decide(
         self,
         own_pos: Tuple[float, float],
@@ -442,23 +460,28 @@ class Avoidance:
         horizon = derive_horizon(p, pref_speed)  # for a point contact (reported when there is none)
         vpx, vpy = pref_speed * math.cos(preferred_heading), pref_speed * math.sin(preferred_heading)
         was_active = self.last is not None and self.last.active
+        g: Optional[_Geometry] = None
         if n == 0:
             dec = AvoidanceDecision(False, preferred_heading % TWO_PI, math.nan, math.nan, "no contacts",
                                     held=maneuvering, horizon_s=horizon)
-            self.last = dec
-            return dec
+            return self._finish(dec, g, twd, tws, speed0)
 
         horizons = np.asarray(derive_horizon(p, pref_speed, contacts.radius), dtype=float).reshape(-1)
         horizon = float(horizons.max())
         g = _Geometry(contacts, ox, oy, p.own_radius_m + p.safety_margin_m, horizons)
         # --- per-contact assessment on the present and the preferred velocity ------------
-        rows_x = np.array([v0x, vpx])
-        rows_y = np.array([v0y, vpy])
-        blk, in_cc, dw, ww = g.blocked(rows_x, rows_y, 1.0, with_cone=True)
-        if was_active:  # hysteresis: the route must clear a larger radius to end avoidance
-            pref_blocked = g.blocked(rows_x[1:], rows_y[1:], p.clear_margin)[0][0]
-        else:
-            pref_blocked = blk[1]
+        # Rows: present velocity, preferred velocity, preferred with the clear margin (while
+        # active: hysteresis, the route must clear a larger radius to end avoidance), and the
+        # evasive velocity already chosen (to commit to it).
+        last = self.last
+        commit = was_active and last is not None and not last.all_blocked and not maneuvering
+        ks = self.pref_speed(last.heading, twd, tws, speed0) if commit else 0.0
+        kh = last.heading if commit else 0.0
+        rows_x = np.array([v0x, vpx, vpx, ks * math.cos(kh)])
+        rows_y = np.array([v0y, vpy, vpy, ks * math.sin(kh)])
+        scales = np.array([1.0, 1.0, p.clear_margin if was_active else 1.0, 1.0])
+        blk, in_cc, dw, ww = g.blocked(rows_x, rows_y, scales, with_cone=True)
+        pref_blocked = blk[2]
         tcpa_all = np.where(ww > 1e-12, dw / np.maximum(ww, 1e-12), 0.0)
         tcpa0 = tcpa_all[0]
         t0 = np.maximum(tcpa0, 0.0)
@@ -477,13 +500,11 @@ class Avoidance:
             g.vbx.tolist(), g.vby.tolist(), cpa0.tolist(), tcpa0.tolist(), threat.tolist(), sits, g.R.tolist()))
         if maneuvering:
             dec = self._hold(assessments, preferred_heading, horizon)
-            self.last = dec
-            return dec
+            return self._finish(dec, g, twd, tws, speed0)
         if not pref_blocked.any():
             dec = AvoidanceDecision(False, preferred_heading % TWO_PI, math.nan, math.nan, "clear",
                                     horizon_s=horizon, contacts=assessments)
-            self.last = dec
-            return dec
+            return self._finish(dec, g, twd, tws, speed0)
 
         # Most urgent threat: the earliest closest approach on the preferred course.
         thr = np.flatnonzero(pref_blocked)
@@ -495,18 +516,15 @@ class Avoidance:
 
         # Commit to an evasive heading while it keeps its margin (Rule 8: one substantial,
         # readily apparent alteration rather than a succession of small ones).
-        last = self.last
-        if was_active and last is not None and not last.all_blocked and not maneuvering:
-            ks = self.pref_speed(last.heading, twd, tws, speed0)
-            kx, ky = np.array([ks * math.cos(last.heading)]), np.array([ks * math.sin(last.heading)])
-            kb, _, kdw, kww = g.blocked(kx, ky, 1.0)
-            kt = np.minimum(np.maximum(kdw / np.maximum(kww, 1e-12), 0.0), g.horizon)
-            kclear = np.hypot(g.dx - (kx[:, None] - g.vbx) * kt, g.dy - (ky[:, None] - g.vby) * kt) - g.R
-            if not kb.any() and bool(np.all(kclear >= (p.selection_margin - 1.0) * g.R)):
-                dec = AvoidanceDecision(True, last.heading, ox + float(kx[0]) * t_s, oy + float(ky[0]) * t_s,
+        if commit and not blk[3].any():
+            kx, ky = float(rows_x[3]), float(rows_y[3])
+            kt = np.minimum(np.maximum(tcpa_all[3], 0.0), g.horizon)
+            kclear = np.hypot(g.dx - (kx - g.vbx) * kt, g.dy - (ky - g.vby) * kt) - g.R
+            if bool(np.all(kclear >= (p.selection_margin - 1.0) * g.R)):
+                assert last is not None
+                dec = AvoidanceDecision(True, last.heading, ox + kx * t_s, oy + ky * t_s,
                                         last.reason, False, False, horizon, a_star.mmsi, assessments)
-                self.last = dec
-                return dec
+                return self._finish(dec, g, twd, tws, speed0)
 
         tws_ok = math.isfinite(tws) and math.isfinite(twd)
         if tws_ok:
@@ -524,8 +542,7 @@ class Avoidance:
             dec = AvoidanceDecision(True, preferred_heading % TWO_PI, math.nan, math.nan,
                                     "no sailable heading", True, horizon_s=horizon, threat_mmsi=a_star.mmsi,
                                     contacts=assessments)
-            self.last = dec
-            return dec
+            return self._finish(dec, g, twd, tws, speed0)
 
         # Only contacts that could reach their enlarged disc within the horizon matter here.
         vmax = float(cand_s.max())
@@ -584,8 +601,7 @@ class Avoidance:
                       f"cpa {a_star.cpa_m:.0f} m in {max(a_star.tcpa_s, 0.0):.0f} s, steer {math.degrees(h):.0f} deg")
         dec = AvoidanceDecision(True, h, ox + float(cand_v[k, 0]) * t_s, oy + float(cand_v[k, 1]) * t_s,
                                 reason, all_blocked, False, horizon, a_star.mmsi, assessments)
-        self.last = dec
-        return dec
+        return self._finish(dec, g, twd, tws, speed0)
 
     def may_matter(self, own_pos: Tuple[float, float], contacts: ContactArrays, max_own_speed_mps: float) -> bool:
         """False if no contact can come within its enlarged radius (times the clear margin)

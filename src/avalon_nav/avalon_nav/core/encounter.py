@@ -22,7 +22,7 @@ import numpy as np
 
 from .avoidance import Avoidance, AvoidanceParams, contact_arrays, derive_horizon
 from .kinematic import KinematicBoat
-from .sailing import PolarLike, heading_on_tack, sdiff, tack_of
+from .sailing import PolarLike, cached, heading_on_tack, sdiff, tack_of
 
 SINGLE_KINDS = ("head-on", "crossing-port", "crossing-starboard", "overtaking", "being-overtaken")
 ALL_KINDS = SINGLE_KINDS + ("two-ship", "three-ship")
@@ -187,6 +187,7 @@ def simulate_encounter(
     is frozen while the boat is tacking or jibing (its heading on the other tack than the
     command and more than ``maneuver_tolerance_rad`` off).
     """
+    polar = cached(polar)  # the kinematic boat asks for the no-go angle every step
     radii = [safety_radius(params, s.radius_m) for s in enc.contacts]
     if not with_avoidance:
         md = straight_line_min_dist(enc)
@@ -200,26 +201,51 @@ def simulate_encounter(
     vel = np.array([[s.vx, s.vy] for s in enc.contacts])
     rad = np.array([s.radius_m for s in enc.contacts])
     radii_arr = np.array(radii)
-    min_d = np.full(len(enc.contacts), np.inf)
     cmd = enc.route_heading
     decisions = blocked = 0
     max_dev = 0.0
-    steps = int(math.ceil(enc.duration_s / dt))
     every = max(int(round(decision_period_s / dt)), 1)
     pref_speed = av.pref_speed(enc.route_heading, enc.twd, enc.tws, enc.own_speed)
     horizon = derive_horizon(params, pref_speed, rad)
     v_pref = pref_speed * np.array([math.cos(enc.route_heading), math.sin(enc.route_heading)])
-    for k in range(steps + 1):
+    # Fast-forward the opening stretch where nothing can need a decision yet: the boat sails
+    # its route at its polar speed, and no gap can shrink faster than the relative speed.
+    w = np.hypot(v_pref[0] - vel[:, 0], v_pref[1] - vel[:, 1])
+    gap0 = np.hypot(p0[:, 0], p0[:, 1]) - radii_arr * params.clear_margin - w * horizon
+    t_ff = float(np.min(np.maximum(gap0, 0.0) / np.maximum(w, 1e-9)))
+    k0 = int(min(t_ff, enc.duration_s) // (dt * every)) * every
+    t0 = k0 * dt
+    if k0 and abs(b.speed - pref_speed) < 1e-9:
+        b.x, b.y = float(v_pref[0] * t0), float(v_pref[1] * t0)
+        d = p0
+        ww = np.maximum(np.einsum("ij,ij->i", vel - v_pref, vel - v_pref), 1e-12)
+        ts = np.clip(-np.einsum("ij,ij->i", d, vel - v_pref) / ww, 0.0, t0)
+        min_d = np.hypot(*(d + (vel - v_pref) * ts[:, None]).T)
+    else:
+        k0, t0 = 0, 0.0
+        min_d = np.full(len(enc.contacts), np.inf)
+    steps = int(math.ceil(enc.duration_s / dt))
+    rel_prev = None
+    for k in range(k0, steps + 1):
         t = k * dt
         pos = p0 + vel * t
         rel = pos - (b.x, b.y)
-        dist = np.hypot(rel[:, 0], rel[:, 1])
-        np.minimum(min_d, dist, out=min_d)
+        if rel_prev is None:
+            dist = np.hypot(rel[:, 0], rel[:, 1])
+            np.minimum(min_d, dist, out=min_d)
+        else:
+            # Exact minimum over the step: both move in straight lines within it.
+            dr = rel - rel_prev
+            s_ = np.clip(-np.einsum("ij,ij->i", rel_prev, dr) / np.maximum(np.einsum("ij,ij->i", dr, dr), 1e-12),
+                         0.0, 1.0)
+            seg = rel_prev + dr * s_[:, None]
+            np.minimum(min_d, np.hypot(seg[:, 0], seg[:, 1]), out=min_d)
+            dist = np.hypot(rel[:, 0], rel[:, 1])
+        rel_prev = rel
         if k == steps:
             break
-        if k % every == 0:
+        if (k - k0) % every == 0:
             active = av.last is not None and av.last.active
-            arrays = contact_arrays(mmsi, pos, vel, rad)
             if not active:
                 bv = np.array(b.velocity)
                 diverging = np.all((rel @ bv - np.einsum("ij,ij->i", rel, vel)) < 0.0) and np.all(dist > 2 * radii_arr)
@@ -232,8 +258,8 @@ def simulate_encounter(
             if active or bool(np.any(gap <= closing)):
                 maneuvering = (tack_of(b.heading, enc.twd) != tack_of(cmd, enc.twd)) and abs(
                     sdiff(cmd, b.heading)) > maneuver_tolerance_rad
-                dec = av.decide((b.x, b.y), b.velocity, b.heading, enc.route_heading, enc.twd, enc.tws, arrays,
-                                maneuvering=maneuvering, now_s=t)
+                dec = av.decide((b.x, b.y), b.velocity, b.heading, enc.route_heading, enc.twd, enc.tws,
+                                contact_arrays(mmsi, pos, vel, rad), maneuvering=maneuvering, now_s=t)
                 decisions += 1
                 blocked += int(dec.active and dec.all_blocked and not dec.held)
                 cmd = dec.heading if dec.active else enc.route_heading
@@ -274,6 +300,7 @@ def run_monte_carlo(
     ``min_cpa_p01_m`` is the 1st percentile over encounters of the minimum distance to any
     contact with avoidance; ``min_clearance_p01_m`` the same for distance minus safety radius.
     """
+    polar = cached(polar)
     encs = generate_encounters(n, seed, polar, twd, tws, params)
     with_av = [simulate_encounter(e, polar, params, True, **sim_kwargs) for e in encs]
     without = [simulate_encounter(e, polar, params, False) for e in encs]

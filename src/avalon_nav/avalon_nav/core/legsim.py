@@ -9,14 +9,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable, List, Optional, Sequence, Tuple
+from typing import Callable, Dict, List, Sequence, Tuple
 
 import numpy as np
 
 from .kinematic import KinematicBoat
 from .mission import LocalRoute, LocalWaypoint
 from .navigator import Navigator, NavigatorParams, NavInput
-from .sailing import PolarLike, course_time, sdiff
+from .sailing import PolarLike, cached, course_time, sdiff
 from .skipper import Skipper, SkipperState
 from .wind import WindEstimator
 
@@ -43,6 +43,7 @@ def kinematic_step(boat: KinematicBoat, twd: float, tws: float, polar: PolarLike
     """A step function over :class:`KinematicBoat` in a steady true wind, and the first
     observation. The apparent wind is computed from the true wind and the boat velocity."""
     state = {"t": t0}
+    polar = cached(polar)
 
     def observe() -> Observation:
         vx, vy = boat.velocity
@@ -64,7 +65,8 @@ def kinematic_step(boat: KinematicBoat, twd: float, tws: float, polar: PolarLike
 class RouteResult:
     """Outcome: elapsed time (s), whether the route was completed, manoeuvre counts, the
     times each waypoint was reached (s), the largest heading turn accumulated near any mark
-    (rad; > 2 pi means the boat orbited it), and the track (t, x, y, heading) rows."""
+    (rad; > 2 pi means the boat orbited it), the track (t, x, y, heading) rows and how many
+    steps the navigator spent in each mode."""
 
     time_s: float
     completed: bool
@@ -73,6 +75,7 @@ class RouteResult:
     reached_at_s: List[float]
     max_turn_near_mark_rad: float
     track: np.ndarray = field(repr=False)
+    mode_steps: Dict[str, int] = field(default_factory=dict)
 
     @property
     def orbited(self) -> bool:
@@ -104,6 +107,7 @@ def sail_route(
     max_turn = 0.0
     last_idx = 0
     prev_heading = obs.heading
+    modes: Dict[str, int] = {}
     while obs.t - t_start < max_time_s:
         wind.add(obs.t, obs.awa, obs.aws, obs.heading, obs.cog, obs.sog)
         est = wind.estimate(obs.t)
@@ -118,13 +122,14 @@ def sail_route(
         wp = skipper.current_waypoint()
         cmd = nav.update(NavInput(obs.t, obs.x, obs.y, obs.heading, obs.sog, est.twd, est.tws, wp, cog=obs.cog))
         rows.append((obs.t, obs.x, obs.y, obs.heading))
+        modes[cmd.mode.value] = modes.get(cmd.mode.value, 0) + 1
         if wp is not None and math.hypot(wp.x - obs.x, wp.y - obs.y) < orbit_radius_factor * wp.radius_m:
             turn_near += abs(sdiff(obs.heading, prev_heading))
         prev_heading = obs.heading
         obs = step(cmd.heading, dt)
     max_turn = max(max_turn, turn_near)
     done = skipper.state == SkipperState.DONE
-    return RouteResult(obs.t - t_start, done, nav.tacks, nav.jibes, reached, max_turn, np.asarray(rows))
+    return RouteResult(obs.t - t_start, done, nav.tacks, nav.jibes, reached, max_turn, np.asarray(rows), modes)
 
 
 def upwind_leg_vmg(

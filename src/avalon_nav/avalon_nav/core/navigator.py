@@ -17,9 +17,10 @@ Behaviour (thesis 3.2 "Navigator", improved):
   ``wind_shift_threshold_rad`` (the steered angles follow the filtered wind all the time).
 * A manoeuvre (tack / jibe) is reported until the heading is within
   ``maneuver_tolerance_rad`` of the command (or a timeout).
-* In irons (speed below ``irons_speed_mps`` with the bow inside the no-go zone for
-  ``irons_time_s``): bear away to a reach (``recovery_reach_rad`` off the wind) on the tack
-  the bow already points to, until the boat has way on again.
+* In irons (speed below ``irons_speed_mps`` -- and below half the close-hauled polar speed,
+  so light air does not count -- with the bow more than ``irons_margin_rad`` inside the
+  no-go zone for ``irons_time_s``): bear away to a reach (``recovery_reach_rad`` off the
+  wind) on the tack the bow already points to, until the boat has way on again.
 * Avoidance: while active, steer for its evasive waypoint NP instead of the skipper's;
   the corridor is ignored and the manoeuvre interval does not delay a safety manoeuvre.
 * Hold (station keeping at the last waypoint): inside the hold radius, reach back and forth
@@ -35,7 +36,7 @@ import math
 from dataclasses import dataclass, replace
 from typing import Optional, Tuple
 
-from .sailing import PointOfSail, PolarLike, bearing_to, heading_on_tack, point_of_sail, sdiff, tack_of
+from .sailing import PointOfSail, PolarLike, bearing_to, cached, heading_on_tack, point_of_sail, sdiff, tack_of
 from .skipper import NavWaypoint
 
 
@@ -150,7 +151,7 @@ class Navigator:
     """Stateful heading planner. Call :meth:`update` at the control rate."""
 
     def __init__(self, polar: PolarLike, params: NavigatorParams = NavigatorParams()) -> None:
-        self.polar = polar
+        self.polar = cached(polar)
         self.params = params
         self.tack: Optional[int] = None
         self.twd_ref = math.nan
@@ -231,7 +232,11 @@ class Navigator:
 
         # --- in irons ------------------------------------------------------------------
         rel_bow = sdiff(twd, heading_now)  # wind relative to the bow, + = from starboard
-        stalled = (math.isfinite(inp.sog) and inp.sog < p.irons_speed_mps and abs(rel_bow) < no_go + p.irons_margin_rad)
+        # Slow compared with what the boat makes close-hauled in this wind (light air is not
+        # "in irons"), and the bow inside the no-go zone.
+        slow = min(p.irons_speed_mps, 0.5 * self.polar.speed(up, tws))
+        irons_angle = min(no_go, up) - p.irons_margin_rad
+        stalled = math.isfinite(inp.sog) and inp.sog < slow and abs(rel_bow) < irons_angle
         if stalled and not self.recovering:
             if math.isnan(self.irons_since):
                 self.irons_since = t
@@ -246,7 +251,8 @@ class Navigator:
         elif not stalled:
             self.irons_since = math.nan
         if self.recovering:
-            done = (inp.sog >= p.recovery_speed_mps and abs(rel_bow) >= no_go + p.irons_margin_rad)
+            done = (inp.sog >= min(p.recovery_speed_mps, 0.6 * self.polar.speed(p.recovery_reach_rad, tws))
+                    and abs(rel_bow) >= min(no_go, up))
             if done or t - self.recovery_start > p.recovery_timeout_s:
                 self.recovering = False
                 self.irons_since = math.nan

@@ -138,6 +138,53 @@ def course_time(dx: float, dy: float, twd: float, tws: float, polar: PolarLike) 
     return best
 
 
+class PolarCache:
+    """Wraps a polar and memoises ``best_upwind``/``best_downwind``/``no_go_angle`` per true
+    wind speed rounded to ``resolution_mps`` (they search a grid and cost ~1 ms each in
+    ``avalon_common.core.polar``; the navigator asks every control tick). ``speed`` passes
+    through unchanged."""
+
+    def __init__(self, polar: PolarLike, resolution_mps: float = 0.01, max_entries: int = 4096) -> None:
+        self.polar = polar
+        self.resolution = resolution_mps
+        self.max_entries = max_entries
+        self._cache: dict = {}
+
+    def _key(self, name: str, tws: float):
+        return name, round(float(tws) / self.resolution)
+
+    def _get(self, name: str, tws: float):
+        key = self._key(name, tws)
+        hit = self._cache.get(key)
+        if hit is None:
+            if len(self._cache) >= self.max_entries:
+                self._cache.clear()
+            hit = getattr(self.polar, name)(key[1] * self.resolution)
+            self._cache[key] = hit
+        return hit
+
+    def speed(self, twa: float, tws: float) -> float:
+        """Boat speed (m/s) at ``twa`` rad and ``tws`` m/s (not cached)."""
+        return self.polar.speed(twa, tws)
+
+    def best_upwind(self, tws: float) -> Tuple[float, float]:
+        """Cached ``best_upwind``."""
+        return self._get("best_upwind", tws)
+
+    def best_downwind(self, tws: float) -> Tuple[float, float]:
+        """Cached ``best_downwind``."""
+        return self._get("best_downwind", tws)
+
+    def no_go_angle(self, tws: float) -> float:
+        """Cached ``no_go_angle``."""
+        return self._get("no_go_angle", tws)
+
+
+def cached(polar: PolarLike) -> PolarLike:
+    """``polar`` wrapped in a :class:`PolarCache` (unless it already is one)."""
+    return polar if isinstance(polar, PolarCache) else PolarCache(polar)
+
+
 @dataclass(frozen=True)
 class AnalyticPolar:
     """A smooth stand-in polar with the AVALON order of magnitude (top speed ~3 m/s = 6 kn).

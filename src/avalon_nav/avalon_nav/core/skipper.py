@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any, Mapping, Optional, Tuple, Union
 
 from .mission import FrameLike, LocalRoute, Mission, MissionError, mission_from_source
-from .sailing import PolarLike, bearing_to, course_time
+from .sailing import PolarLike, bearing_to, cached, course_time
 
 
 class SkipperState(str, enum.Enum):
@@ -51,8 +51,9 @@ class NavWaypoint:
 class SkipperStatus:
     """``mission/status``: index of the current waypoint, distance (m) and bearing (rad,
     compass) to it, ETA (s, polar at the current true wind; NaN if unknown or no progress
-    possible), ETA to the end of the route/lap (s), state, laps completed, and how the last
-    waypoint was reached ("radius" / "line" / "")."""
+    possible), ETA to the end of the route/lap (s), state, laps completed, how the last
+    waypoint was reached ("radius" / "line" / ""), the distance to go along the remaining
+    legs of the route/lap (m) and the number of marks reached so far (counting laps)."""
 
     state: SkipperState
     index: int
@@ -63,6 +64,8 @@ class SkipperStatus:
     eta_route_s: float
     laps: int
     last_reached_by: str
+    distance_to_go_m: float = math.nan
+    marks_reached: int = 0
 
 
 @dataclass
@@ -83,8 +86,13 @@ class Skipper:
     laps: int = 0
     state: SkipperState = SkipperState.IDLE
     last_reached_by: str = ""
+    marks_reached: int = 0
     _leg: Optional[_Leg] = field(default=None, repr=False)
     _loop_override: Optional[bool] = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.polar is not None:
+            self.polar = cached(self.polar)
 
     # ---- route management -------------------------------------------------------------
     def set_route(self, route: LocalRoute, position: Optional[Tuple[float, float]] = None) -> None:
@@ -95,6 +103,7 @@ class Skipper:
         self.route = route
         self.index = 0
         self.laps = 0
+        self.marks_reached = 0
         self.last_reached_by = ""
         self._loop_override = None
         self.state = SkipperState.SAILING
@@ -178,6 +187,7 @@ class Skipper:
                 how = "line"
             if how:
                 self.last_reached_by = how
+                self.marks_reached += 1
                 self._advance(x, y)
         return self._status(x, y, twd, tws)
 
@@ -217,20 +227,26 @@ class Skipper:
     def _status(self, x: float, y: float, twd: float, tws: float) -> SkipperStatus:
         wp = self.current_waypoint()
         if wp is None or not (math.isfinite(x) and math.isfinite(y)):
+            togo = 0.0 if self.state == SkipperState.DONE else math.nan
             return SkipperStatus(self.state, self.index, wp, math.nan, math.nan, math.nan, math.nan, self.laps,
-                                 self.last_reached_by)
+                                 self.last_reached_by, togo, self.marks_reached)
         dist = math.hypot(wp.x - x, wp.y - y)
         brg = bearing_to(x, y, wp.x, wp.y)
         if self.state == SkipperState.HOLDING:
             eta = 0.0 if dist <= wp.radius_m else self._eta(wp.x - x, wp.y - y, twd, tws)
-            return SkipperStatus(self.state, self.index, wp, dist, brg, eta, eta, self.laps, self.last_reached_by)
+            return SkipperStatus(self.state, self.index, wp, dist, brg, eta, eta, self.laps, self.last_reached_by,
+                                 dist, self.marks_reached)
         eta = self._eta(wp.x - x, wp.y - y, twd, tws)
         total = eta
+        togo = dist
         assert self.route is not None
         wps = self.route.waypoints
         for i in range(self.index, len(wps) - 1):
-            total += self._eta(wps[i + 1].x - wps[i].x, wps[i + 1].y - wps[i].y, twd, tws)
-        return SkipperStatus(self.state, self.index, wp, dist, brg, eta, total, self.laps, self.last_reached_by)
+            dx, dy = wps[i + 1].x - wps[i].x, wps[i + 1].y - wps[i].y
+            total += self._eta(dx, dy, twd, tws)
+            togo += math.hypot(dx, dy)
+        return SkipperStatus(self.state, self.index, wp, dist, brg, eta, total, self.laps, self.last_reached_by,
+                             togo, self.marks_reached)
 
 
 __all__ = ["Skipper", "SkipperState", "SkipperStatus", "NavWaypoint"]

@@ -16,6 +16,9 @@ Plausibility filter (every outcome is counted in :attr:`ContactTracker.counters`
   ``max_speed_mps`` (default 50 kn) -> rejected; a second report consistent with the
   rejected one (and not with the track) re-seeds the track (``track_reset``);
 * ``own_echo``: our own MMSI, or a contact within ``own_echo_radius_m`` of our position;
+* ``too_far``: farther than ``max_range_m`` (default 100 km, beyond VHF range) from our
+  position -- real logs contain bogus positions thousands of km away (a moored ship at
+  11N 1W in the Merrimac sample);
 * ``stale``: older than the last accepted report of that MMSI.
 
 Timeouts follow the ITU-R M.1371-5 reporting intervals (Class A table 1, Class B table 2):
@@ -57,6 +60,7 @@ COUNTER_KEYS = (
     "position_jump",
     "track_reset",
     "own_echo",
+    "too_far",
     "stale",
     "unknown_type",
     "dropped_timeout",
@@ -93,6 +97,7 @@ class TrackerParams:
     max_speed_mps: float = 50.0 * KNOT
     jump_slack_m: float = 100.0  # GPS/antenna noise allowed on top of max_speed * dt
     own_echo_radius_m: float = 10.0
+    max_range_m: float = 100_000.0
     own_mmsi: Optional[int] = None
     timeout_factor: float = 3.0
     min_timeout_s: float = 30.0
@@ -190,6 +195,16 @@ class ContactTracker:
     _own: Optional[Tuple[float, float, float]] = field(default=None, repr=False)
 
     # ---- inputs -----------------------------------------------------------------------
+    def set_frame(self, frame: FrameLike) -> None:
+        """Switch to another local frame (e.g. a new route origin): every contact's position
+        is recomputed from its last reported latitude/longitude; velocities are unchanged.
+        The own position must be given again in the new frame."""
+        self.frame = frame
+        for c in self._contacts.values():
+            c.x, c.y = (float(v) for v in frame.to_ned(c.lat, c.lon))
+        self._pending.clear()
+        self._own = None
+
     def set_own_position(self, x: float, y: float, t: float) -> None:
         """Our NED position (m) at time ``t`` s, for the own-echo filter."""
         if math.isfinite(x) and math.isfinite(y):
@@ -245,8 +260,12 @@ class ContactTracker:
         heading = float(r.heading) if math.isfinite(r.heading) and 0.0 <= r.heading < 2.0 * math.pi else math.nan
 
         x, y = self.frame.to_ned(lat, lon)
-        if self._own is not None and math.hypot(x - self._own[0], y - self._own[1]) <= p.own_echo_radius_m:
-            return self._count("own_echo")
+        if self._own is not None:
+            rng = math.hypot(x - self._own[0], y - self._own[1])
+            if rng <= p.own_echo_radius_m:
+                return self._count("own_echo")
+            if rng > p.max_range_m:
+                return self._count("too_far")
 
         class_b = r.msg_type in CLASS_B_TYPES
         c = self._contacts.get(r.mmsi)

@@ -1,0 +1,224 @@
+"""Navigator: direct vs beat/run at polar VMG angles, layline and corridor tacks with
+hysteresis, jibes, in-irons recovery, avoidance hand-over, hold, ArduPilot baseline."""
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from avalon_nav.core.navigator import Maneuver, Navigator, NavigatorParams, NavInput, NavMode, cross_track
+from avalon_nav.core.sailing import PointOfSail
+from avalon_nav.core.skipper import NavWaypoint
+
+TWD = 0.0  # wind from north
+TWS = 6.0
+
+
+def wp(x, y, sx=0.0, sy=0.0, radius=10.0, hold=False, index=0) -> NavWaypoint:
+    return NavWaypoint(x, y, radius, "m", index, sx, sy, hold)
+
+
+def inp(t, x, y, heading_deg, waypoint, sog=2.0, twd=TWD, **kw) -> NavInput:
+    return NavInput(t, x, y, math.radians(heading_deg) % (2 * math.pi), sog, twd, TWS, waypoint, **kw)
+
+
+def deg(a: float) -> float:
+    return math.degrees(a) % 360.0
+
+
+def test_cross_track_sign_and_bearing():
+    e, brg = cross_track(50.0, 10.0, 0.0, 0.0, 100.0, 0.0)
+    assert e == pytest.approx(10.0) and brg == pytest.approx(0.0)  # east of a northbound leg = right
+    e, _ = cross_track(50.0, -10.0, 0.0, 0.0, 100.0, 0.0)
+    assert e == pytest.approx(-10.0)
+
+
+def test_direct_when_sailable(polar):
+    nav = Navigator(polar)
+    cmd = nav.update(inp(0.0, 0.0, 0.0, 90.0, wp(0.0, 500.0)))  # mark east: beam reach
+    assert cmd.mode == NavMode.DIRECT and deg(cmd.heading) == pytest.approx(90.0)
+    assert cmd.point_of_sail == PointOfSail.BEAM_REACH and cmd.maneuver == Maneuver.NONE
+    assert cmd.tack == -1  # wind from port
+
+
+def test_beats_at_the_polar_optimal_angle_not_a_fixed_one(make_polar):
+    for up in (45.0, 52.0):
+        nav = Navigator(make_polar(up_deg=up))
+        cmd = nav.update(inp(0.0, 0.0, 0.0, 300.0, wp(1000.0, 0.0)))  # dead upwind, on starboard tack
+        assert cmd.mode == NavMode.BEAT and cmd.tack == 1
+        assert deg(cmd.heading) == pytest.approx(360.0 - up)
+        assert cmd.point_of_sail == PointOfSail.CLOSE_HAULED and cmd.maneuver == Maneuver.NONE
+
+
+def test_runs_at_the_polar_optimal_downwind_angle(polar):
+    nav = Navigator(polar)
+    # Mark dead downwind, heading 200 (wind over the starboard quarter): starboard-tack run
+    # at the best downwind VMG angle, 150 deg off the wind.
+    cmd = nav.update(inp(0.0, 0.0, 0.0, 200.0, wp(-1000.0, 0.0)))
+    assert cmd.mode == NavMode.RUN and cmd.tack == 1
+    assert deg(cmd.heading) == pytest.approx(210.0)
+    assert cmd.point_of_sail == PointOfSail.RUNNING
+
+
+def test_tacks_on_the_layline(polar):
+    nav = Navigator(polar, NavigatorParams(min_maneuver_interval_s=0.0, xtrack_limit_m=1000.0))
+    mark = wp(1000.0, 0.0)
+    # Starboard tack (heading 315) west of the mark: the mark bears 10-40 deg off the wind.
+    cmd = nav.update(inp(0.0, 0.0, 0.0, 315.0, mark))
+    assert cmd.tack == 1 and cmd.mode == NavMode.BEAT
+    # Still inside the laylines: bearing 30 deg -> keep beating on starboard.
+    cmd = nav.update(inp(1.0, 1000.0 - 400.0 * math.cos(math.radians(30)), -400.0 * math.sin(math.radians(30)),
+                         315.0, mark))
+    assert cmd.tack == 1 and cmd.maneuver == Maneuver.NONE
+    # On the port layline: the mark bears 46 deg (beyond the 45 deg beat angle): tack.
+    b = math.radians(46.0)
+    cmd = nav.update(inp(2.0, 1000.0 - 400.0 * math.cos(b), -400.0 * math.sin(b), 315.0, mark))
+    assert cmd.tack == -1 and cmd.maneuver == Maneuver.TACK and nav.tacks == 1
+    assert deg(cmd.heading) == pytest.approx(46.0)
+    # The manoeuvre lasts until the heading is within tolerance of the command.
+    cmd = nav.update(inp(3.0, 1000.0 - 400.0 * math.cos(b), -400.0 * math.sin(b), 10.0, mark))
+    assert cmd.maneuver == Maneuver.TACK
+    cmd = nav.update(inp(4.0, 1000.0 - 400.0 * math.cos(b), -400.0 * math.sin(b), 40.0, mark))
+    assert cmd.maneuver == Maneuver.NONE and nav.tacks == 1
+
+
+def test_corridor_tack_with_minimum_interval(polar):
+    p = NavigatorParams(xtrack_limit_m=50.0, min_maneuver_interval_s=30.0)
+    nav = Navigator(polar, p)
+    mark = wp(2000.0, 0.0)  # leg north from the origin, dead upwind
+    assert nav.update(inp(0.0, 100.0, -40.0, 315.0, mark)).tack == 1  # inside the corridor
+    nav.last_maneuver_t = 0.0  # as if we had just tacked at t = 0
+    # 60 m left of the leg and heading further left (315): tack, but not before 30 s.
+    cmd = nav.update(inp(10.0, 200.0, -60.0, 315.0, mark))
+    assert cmd.tack == 1 and cmd.maneuver == Maneuver.NONE
+    cmd = nav.update(inp(20.0, 210.0, -62.0, 315.0, mark))
+    assert cmd.tack == 1  # held off by the minimum interval
+    cmd = nav.update(inp(31.0, 220.0, -64.0, 315.0, mark))
+    assert cmd.tack == -1 and cmd.maneuver == Maneuver.TACK and deg(cmd.heading) == pytest.approx(45.0)
+    # On port tack heading back in: no tack though still outside.
+    cmd = nav.update(inp(70.0, 230.0, -58.0, 45.0, mark))
+    assert cmd.tack == -1 and nav.tacks == 1
+    # Outside on the other side heading out: tack back.
+    cmd = nav.update(inp(110.0, 300.0, 55.0, 45.0, mark))
+    assert cmd.tack == 1 and nav.tacks == 2
+
+
+def test_wind_shift_threshold_hysteresis_at_the_layline(polar):
+    nav = Navigator(polar, NavigatorParams(min_maneuver_interval_s=0.0, wind_shift_threshold_rad=math.radians(8),
+                                           xtrack_limit_m=1000.0))
+    mark = wp(1000.0, 0.0)
+    b = math.radians(43.0)  # 2 deg inside the port layline (beat angle 45)
+    x, y = 1000.0 - 400.0 * math.cos(b), -400.0 * math.sin(b)
+    assert nav.update(inp(0.0, x, y, 315.0, mark)).tack == 1
+    # The wind veers 5 deg (mark now 38 deg off): below the threshold, decisions keep the
+    # reference wind and nothing flips; a 5 deg back the other way neither.
+    for t, w in [(1.0, 5.0), (2.0, -5.0), (3.0, 4.0)]:
+        cmd = nav.update(inp(t, x, y, 315.0, mark, twd=math.radians(w) % (2 * math.pi)))
+        assert cmd.tack == 1 and cmd.maneuver == Maneuver.NONE
+        # ...while the steered angle follows the wind.
+        assert deg(cmd.heading) == pytest.approx((w - 45.0) % 360.0)
+    # A 10 deg backing (mark 53 deg off the wind) is a real shift: tack onto the layline.
+    cmd = nav.update(inp(4.0, x, y, 315.0, mark, twd=math.radians(-10.0) % (2 * math.pi)))
+    assert cmd.tack == -1 and cmd.maneuver == Maneuver.TACK
+
+
+def test_jibes_downwind_on_the_corridor(polar):
+    nav = Navigator(polar, NavigatorParams(xtrack_limit_m=50.0, min_maneuver_interval_s=0.0))
+    mark = wp(-2000.0, 0.0)  # dead downwind
+    cmd = nav.update(inp(0.0, -100.0, 10.0, 150.0, mark))
+    assert cmd.mode == NavMode.RUN and cmd.tack == -1 and deg(cmd.heading) == pytest.approx(150.0)
+    cmd = nav.update(inp(10.0, -300.0, 60.0, 150.0, mark))  # 60 m right of the leg, heading out (east)
+    assert cmd.tack == 1 and cmd.maneuver == Maneuver.JIBE and nav.jibes == 1
+    assert deg(cmd.heading) == pytest.approx(210.0)
+
+
+def test_in_irons_detected_and_recovered(polar):
+    nav = Navigator(polar, NavigatorParams(irons_time_s=5.0))
+    mark = wp(1000.0, 0.0)
+    # Bow 10 deg to starboard of the wind, no way on.
+    for t in range(5):
+        cmd = nav.update(inp(float(t), 0.0, 0.0, 10.0, mark, sog=0.05))
+        assert cmd.mode != NavMode.IRONS_RECOVERY
+    cmd = nav.update(inp(5.0, 0.0, 0.0, 10.0, mark, sog=0.05))
+    assert cmd.mode == NavMode.IRONS_RECOVERY and cmd.in_irons
+    # Falls off the way the bow points: wind on the port bow -> port tack reach at 90 deg.
+    assert cmd.tack == -1 and deg(cmd.heading) == pytest.approx(90.0)
+    assert cmd.point_of_sail == PointOfSail.BEAM_REACH
+    cmd = nav.update(inp(8.0, 0.0, 0.0, 60.0, mark, sog=0.5))
+    assert cmd.mode == NavMode.IRONS_RECOVERY  # no way on yet
+    cmd = nav.update(inp(12.0, 0.0, 0.0, 85.0, mark, sog=1.2))
+    assert cmd.mode == NavMode.BEAT and cmd.tack == -1 and not cmd.in_irons
+    # A normal tack through the wind (short slow-down) is not "in irons".
+    nav2 = Navigator(polar, NavigatorParams(irons_time_s=5.0))
+    for t in range(4):
+        assert nav2.update(inp(float(t), 0.0, 0.0, 0.0, mark, sog=0.2)).mode != NavMode.IRONS_RECOVERY
+
+
+def test_avoidance_waypoint_then_back_to_route(polar):
+    nav = Navigator(polar)
+    mark = wp(0.0, 1000.0)  # east, beam reach
+    cmd = nav.update(inp(0.0, 0.0, 0.0, 90.0, mark, avoid_active=True, avoid_x=-100.0, avoid_y=100.0))
+    assert cmd.avoidance_active and (cmd.target_x, cmd.target_y) == (-100.0, 100.0)
+    assert deg(cmd.heading) == pytest.approx(135.0)
+    assert deg(cmd.route_heading) == pytest.approx(90.0)
+    cmd = nav.update(inp(10.0, -70.0, 70.0, 135.0, mark))
+    assert not cmd.avoidance_active and (cmd.target_x, cmd.target_y) == (0.0, 1000.0)
+    assert deg(cmd.heading) == pytest.approx(math.degrees(math.atan2(930.0, 70.0)))
+
+
+def test_avoidance_manoeuvre_not_delayed_by_the_interval(polar):
+    nav = Navigator(polar, NavigatorParams(min_maneuver_interval_s=1000.0))
+    mark = wp(1000.0, 0.0)
+    nav.update(inp(0.0, 0.0, 0.0, 315.0, mark))
+    nav.last_maneuver_t = 0.0
+    # NP on the other tack: tack at once.
+    cmd = nav.update(inp(1.0, 0.0, 0.0, 315.0, mark, avoid_active=True, avoid_x=100.0, avoid_y=200.0))
+    assert cmd.tack == -1 and cmd.maneuver == Maneuver.TACK
+
+
+def test_hold_reaches_across_the_wind_through_the_mark(polar):
+    nav = Navigator(polar, NavigatorParams(min_maneuver_interval_s=0.0))
+    mark = wp(0.0, 0.0, radius=40.0, hold=True)
+    cmd = nav.update(inp(0.0, 0.0, -10.0, 90.0, mark))  # 10 m west of the mark: reach east
+    assert cmd.mode == NavMode.HOLD and 60.0 < deg(cmd.heading) < 120.0
+    cmd = nav.update(inp(10.0, 0.0, 10.0, 95.0, mark))  # just past it: keep going
+    assert 60.0 < deg(cmd.heading) < 120.0
+    cmd = nav.update(inp(20.0, 0.0, 25.0, 95.0, mark))  # half a radius past: turn back west
+    assert 240.0 < deg(cmd.heading) < 300.0 and cmd.maneuver != Maneuver.NONE
+    # Downwind of the mark: sail higher.
+    hi = nav.update(inp(30.0, -20.0, 0.0, 270.0, mark))
+    assert abs(math.remainder(hi.heading - TWD, 2 * math.pi)) < math.radians(90.0)
+    # Outside the radius: sail back to it like to any mark.
+    cmd = nav.update(inp(40.0, 0.0, 200.0, 270.0, mark))
+    assert cmd.mode == NavMode.DIRECT and deg(cmd.heading) == pytest.approx(270.0)
+
+
+def test_baseline_uses_fixed_45_and_10m_corridor(make_polar):
+    polar = make_polar(up_deg=52.0)
+    nav = Navigator(polar, NavigatorParams.baseline())
+    assert nav.params.xtrack_limit_m == 10.0
+    mark = wp(1000.0, 0.0)
+    cmd = nav.update(inp(0.0, 0.0, 0.0, 315.0, mark))
+    assert deg(cmd.heading) == pytest.approx(315.0)  # 45 deg, not the polar's 52
+    nav.last_maneuver_t = -100.0
+    cmd = nav.update(inp(30.0, 20.0, -12.0, 315.0, mark))  # 12 m out: tack
+    assert cmd.maneuver == Maneuver.TACK
+    # Dead downwind it runs straight (no VMG jibing).
+    nav2 = Navigator(polar, NavigatorParams.baseline())
+    cmd = nav2.update(inp(0.0, 0.0, 0.0, 180.0, wp(-1000.0, 0.0)))
+    assert deg(cmd.heading) == pytest.approx(180.0) and cmd.mode == NavMode.DIRECT
+
+
+def test_idle_without_waypoint_or_wind(polar):
+    nav = Navigator(polar)
+    cmd = nav.update(inp(0.0, 0.0, 0.0, 123.0, None))
+    assert cmd.mode == NavMode.IDLE and deg(cmd.heading) == pytest.approx(123.0)
+    cmd = nav.update(NavInput(0.0, 0.0, 0.0, 1.0, 1.0, math.nan, math.nan, wp(10.0, 0.0)))
+    assert cmd.mode == NavMode.IDLE
+
+
+def test_bad_params():
+    with pytest.raises(ValueError, match="mode"):
+        NavigatorParams(mode="fast")
+    with pytest.raises(ValueError, match="xtrack_limit_m"):
+        NavigatorParams(xtrack_limit_m=0.0)
