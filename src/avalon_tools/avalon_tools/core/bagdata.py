@@ -20,7 +20,7 @@ from rosbags.typesys import Stores, get_typestore
 from avalon_common.core.geodesy import LocalFrame
 
 from .bagio import BagError, open_reader
-from .typestore import TypeRegistry
+from .typestore import TypeRegistry, deserialize_lenient
 
 #: topic (relative) -> message type the plots understand
 TOPICS = {
@@ -157,7 +157,7 @@ def read_course(path: str | os.PathLike[str], registry: TypeRegistry | None = No
             for conn, ts, data in reader.messages(connections=conns):
                 key = _match(conn.topic)
                 assert key is not None
-                msg = reader.deserialize(data, conn.msgtype)
+                msg = deserialize_lenient(reader.typestore, data, conn.msgtype)
                 raw[key].append((ts * 1e-9, _stamp_s(msg), msg))
     except Exception as exc:  # rosbags raises several types for corrupt data
         if isinstance(exc, BagError):

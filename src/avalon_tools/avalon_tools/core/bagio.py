@@ -20,6 +20,7 @@ from __future__ import annotations
 import os
 import re
 import sqlite3
+import struct
 import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field, replace
@@ -534,11 +535,8 @@ def _salvage_mcap(path: Path) -> tuple[Path, int]:
                 elif kind == "Message":
                     messages.append(rec)
                 good_end = f.tell()
-        except (McapError, EOFError, ValueError, OSError, IndexError) as exc:  # truncated or torn record
-            _ = exc
-        except Exception as exc:  # noqa: BLE001 - mcap raises struct.error on torn headers
-            if type(exc).__name__ != "error":
-                raise
+        except (McapError, EOFError, ValueError, OSError, IndexError, struct.error):
+            pass  # the first torn record: everything before it is kept
         size = f.seek(0, os.SEEK_END)
     tmp = path.with_name(path.name + ".repair")
     if tmp.exists():
@@ -648,6 +646,42 @@ def repair_bag(path: str | os.PathLike[str]) -> RepairReport:
     last = max((f.end_ns for f in all_files if f.count), default=0)
     return RepairReport(rewritten=rewritten, messages=sum(f.count for f in all_files), dropped_bytes=dropped,
                         last_message_ns=last)
+
+
+def flushed_counts(path: str | os.PathLike[str]) -> dict[str, int]:
+    """Messages per topic that reached the disk so far, also while a recorder is writing
+    (MCAP: complete records up to the first torn one; SQLite: committed rows)."""
+    bag = Path(path)
+    counts: dict[str, int] = {}
+    if not bag.is_dir():
+        return counts
+    for p in _storage_files(bag):
+        if p.suffix == ".db3":
+            try:
+                db = sqlite3.connect(f"file:{p}?mode=ro", uri=True)
+                try:
+                    rows = db.execute("SELECT t.name, count(m.id) FROM topics t LEFT JOIN messages m "
+                                      "ON m.topic_id = t.id GROUP BY t.id").fetchall()
+                finally:
+                    db.close()
+            except sqlite3.Error:
+                continue
+            for name, n in rows:
+                counts[name] = counts.get(name, 0) + n
+            continue
+        channels: dict[int, str] = {}
+        with open(p, "rb") as f:
+            try:
+                for rec in StreamReader(f, emit_chunks=False).records:
+                    kind = type(rec).__name__
+                    if kind == "Channel":
+                        channels[rec.id] = rec.topic
+                        counts.setdefault(rec.topic, 0)
+                    elif kind == "Message" and rec.channel_id in channels:
+                        counts[channels[rec.channel_id]] += 1
+            except Exception:  # noqa: BLE001 - the end of what is on disk (a torn record)
+                pass
+    return counts
 
 
 # --- reading ------------------------------------------------------------------------------------

@@ -127,6 +127,21 @@ def _import_class(type_name: str) -> type:
     return getattr(importlib.import_module(f"{parts[0]}.msg"), parts[-1])
 
 
+def deserialize_lenient(store: Typestore, data: bytes | memoryview, typename: str) -> object:
+    """Deserialize CDR like ``store.deserialize_cdr`` but accept trailing bytes.
+
+    rclpy (Fast-CDR) sizes a serialized message by its estimate, which counts alignment
+    padding of empty sequences, so messages with empty float64[] fields carry up to 4 bytes
+    per sequence of trailing garbage; rosbags rejects more than 3. The fields parse fine.
+    """
+    if len(data) < 4 or bytes(data[:2]) not in (b"\x00\x00", b"\x00\x01"):
+        raise ValueError(f"{typename}: invalid or unsupported CDR encapsulation")
+    msgdef = store.get_msgdef(typename)
+    func = msgdef.deserialize_cdr_le if data[1] else msgdef.deserialize_cdr_be
+    message, _ = func(memoryview(data)[4:], 0, msgdef.cls, store)
+    return message
+
+
 class TypeRegistry:
     """Message definitions for recording, and a typestore for reading bags.
 

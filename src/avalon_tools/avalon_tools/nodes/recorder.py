@@ -40,6 +40,7 @@ class RecordOptions:
     topics: list[str] = field(default_factory=list)   # absolute names; empty with all_topics
     all_topics: bool = False
     exclude: str | None = None                         # regex on the absolute name
+    regex: str | None = None                           # record every topic matching this (like -a)
     storage: str = "mcap"
     max_bag_size: int = 0
     max_bag_duration_s: float = 0.0
@@ -58,6 +59,8 @@ def add_record_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("-o", "--output", type=Path, default=None,
                    help="bag directory to create (default rosbag2_YYYY_MM_DD-HH_MM_SS)")
     p.add_argument("-s", "--storage", choices=STORAGES, default="mcap", help="storage format (default mcap)")
+    p.add_argument("-e", "--regex", default=None, metavar="REGEX",
+                   help="record every topic matching this regex, including ones that appear later")
     p.add_argument("-x", "--exclude", default=None, metavar="REGEX", help="skip topics matching this regex")
     p.add_argument("-b", "--max-bag-size", type=int, default=0, metavar="BYTES",
                    help="split the bag when a file reaches this size (0 = never)")
@@ -73,15 +76,16 @@ def add_record_arguments(p: argparse.ArgumentParser) -> None:
 
 def options_from_args(args: argparse.Namespace) -> RecordOptions:
     """Validate parsed arguments; CliError for user mistakes."""
-    if args.all and args.topics:
-        raise CliError("give either -a or a list of topics, not both")
-    if not args.all and not args.topics:
-        raise CliError("nothing to record: give -a or at least one TOPIC")
-    if args.exclude:
-        try:
-            re.compile(args.exclude)
-        except re.error as exc:
-            raise CliError(f"bad --exclude regex: {exc}") from None
+    if sum((bool(args.all), bool(args.topics), bool(args.regex))) > 1:
+        raise CliError("give only one of -a, -e REGEX or a list of topics")
+    if not args.all and not args.topics and not args.regex:
+        raise CliError("nothing to record: give -a, -e REGEX or at least one TOPIC")
+    for opt, value in (("--exclude", args.exclude), ("--regex", args.regex)):
+        if value:
+            try:
+                re.compile(value)
+            except re.error as exc:
+                raise CliError(f"bad {opt} regex: {exc}") from None
     if args.flush_period <= 0 or args.flush_period > 1.0:
         raise CliError("--flush-period must be in (0, 1] s so a crash loses at most 1 s")
     if args.depth < 1:
@@ -90,7 +94,7 @@ def options_from_args(args: argparse.Namespace) -> RecordOptions:
     if out.exists():
         raise CliError(f"output '{out}' exists already, not overwriting")
     return RecordOptions(output=out, topics=[absolute(t) for t in args.topics], all_topics=args.all,
-                         exclude=args.exclude, storage=args.storage, max_bag_size=args.max_bag_size,
+                         exclude=args.exclude, regex=args.regex, storage=args.storage, max_bag_size=args.max_bag_size,
                          max_bag_duration_s=args.max_bag_duration, include_hidden=args.include_hidden_topics,
                          use_sim_time=args.use_sim_time, flush_period_s=args.flush_period, depth=args.depth,
                          quiet=args.quiet)
@@ -113,6 +117,7 @@ class Recorder:
         self.counts: dict[str, int] = {}
         self._skipped: set[str] = set()
         self._exclude = re.compile(opts.exclude) if opts.exclude else None
+        self._regex = re.compile(opts.regex) if opts.regex else None
         sim_time = opts.use_sim_time or bool(node.get_parameter("use_sim_time").value)
         self._clock = node.get_clock() if sim_time else None
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -125,7 +130,9 @@ class Recorder:
             return False
         if self._exclude is not None and self._exclude.search(topic):
             return False
-        if self.opts.all_topics:
+        if self.opts.all_topics or self._regex is not None:
+            if self._regex is not None and not self._regex.search(topic):
+                return False
             return self.opts.include_hidden or not _hidden(topic)
         return topic in self.opts.topics
 
