@@ -66,8 +66,8 @@ class MonitorConfig:
     evidence_max_age_s: float = 5.0
     moving_speed_mps: float = 0.5
     yaw_rate_deadband_rad_s: float = 0.02
-    cog_evidence_speed_mps: float = 1.5
-    cog_smoothing_s: float = 1.0
+    cog_evidence_speed_mps: float = 2.0  # COG below this is too noisy to prove a turn
+    cog_smoothing_s: float = 3.0  # GPS COG noise is ~3 deg at 2 m/s: smooth before using it as turn evidence
 
     def __post_init__(self) -> None:
         for s in self.sensors:
