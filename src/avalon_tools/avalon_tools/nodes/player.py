@@ -39,6 +39,7 @@ class PlayOptions:
     remap: dict[str, str] = field(default_factory=dict)  # absolute -> absolute
     clock_hz: float = 0.0                                # 0 = no /clock
     start_offset_s: float = 0.0
+    playback_duration_s: float = 0.0                     # 0 = to the end
     wait_for_subscribers_s: float = 0.0
     quiet: bool = False
 
@@ -53,6 +54,8 @@ def add_play_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--clock", nargs="?", type=float, const=40.0, default=0.0, metavar="HZ",
                    help="publish /clock with the bag time at HZ (default 40 Hz when given)")
     p.add_argument("--start-offset", type=float, default=0.0, metavar="S", help="skip the first S seconds")
+    p.add_argument("--playback-duration", type=float, default=0.0, metavar="S",
+                   help="play only S seconds of the bag (default: to the end)")
     p.add_argument("--wait-for-subscribers", type=float, default=0.0, metavar="S",
                    help="before playing, wait up to S s until every topic has a subscriber")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
@@ -64,6 +67,8 @@ def options_from_args(args: argparse.Namespace) -> PlayOptions:
         raise CliError(f"--rate must be > 0, got {args.rate}")
     if args.start_offset < 0:
         raise CliError(f"--start-offset must be >= 0, got {args.start_offset}")
+    if args.playback_duration < 0:
+        raise CliError(f"--playback-duration must be >= 0, got {args.playback_duration}")
     if args.clock < 0:
         raise CliError(f"--clock rate must be > 0 Hz, got {args.clock}")
     remap = {}
@@ -74,6 +79,7 @@ def options_from_args(args: argparse.Namespace) -> PlayOptions:
         remap[absolute(a)] = absolute(b)
     return PlayOptions(bag=args.bag, rate=args.rate, loop=args.loop, topics=[absolute(t) for t in args.topics],
                        remap=remap, clock_hz=args.clock, start_offset_s=args.start_offset,
+                       playback_duration_s=args.playback_duration,
                        wait_for_subscribers_s=args.wait_for_subscribers, quiet=args.quiet)
 
 
@@ -160,7 +166,8 @@ class Player:
         clock_period = 1.0 / self.opts.clock_hz if self.opts.clock_hz else 0.0
         next_clock = 0.0
         n = 0
-        for conn, ts, data in self.reader.messages(connections=self.connections, start=start_ns):
+        stop_ns = start_ns + int(self.opts.playback_duration_s * 1e9) if self.opts.playback_duration_s else None
+        for conn, ts, data in self.reader.messages(connections=self.connections, start=start_ns, stop=stop_ns):
             pub = self.publishers.get(conn.id)
             if pub is None:
                 continue
