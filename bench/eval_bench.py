@@ -1,0 +1,70 @@
+"""Benchmarks measured on the batch simulator with the full stack's cores (avalon_tools.core.evaluation)."""
+from __future__ import annotations
+
+import functools
+
+from bench.registry import benchmark
+
+
+@functools.lru_cache(maxsize=None)
+def _ev():
+    from avalon_tools.core import evaluation
+    return evaluation
+
+
+@functools.lru_cache(maxsize=None)
+def _blocked() -> dict:
+    return _ev().blocked_rudder_course()
+
+
+@benchmark("nav.upwind_vmg_ratio", unit="ratio", goal=">= 0.95")
+def upwind_vmg_ratio() -> float:
+    """2 km dead-upwind leg, 12 kn with gusts and waves: achieved VMG / polar best VMG."""
+    return _ev().upwind_leg()["ratio"]
+
+
+@benchmark("nav.upwind_vmg_ratio_baseline45", unit="ratio", goal="(baseline)")
+def upwind_vmg_ratio_baseline45() -> float:
+    """The same leg with the ArduPilot-style navigator: fixed 45 deg, 10 m corridor."""
+    return _ev().upwind_leg(baseline=True)["ratio"]
+
+
+@benchmark("nav.course_time_ratio", unit="ratio", goal="<= 1.10")
+def course_time_ratio() -> float:
+    """Default 4-mark course (no traffic/faults): sailed time / polar-optimal estimate."""
+    return _ev().course_time()["ratio"]
+
+
+@benchmark("health.false_alarms_1h", unit="count", goal="0")
+def health_false_alarms_1h() -> float:
+    """One hour of nominal sailing (laps of the default course) with gusts, waves, current."""
+    return _ev().nominal_false_alarms(duration_s=3600.0)["false_alarms"]
+
+
+@benchmark("health.blocked_rudder_course_done", unit="bool", goal="1")
+def health_blocked_rudder_course_done() -> float:
+    """Right rudder blocked at +10 deg at t = 300 s on the 4-mark course: 1 if completed."""
+    return _blocked()["completed"]
+
+
+@benchmark("health.blocked_rudder_detect_s", unit="s", goal="<= 2")
+def health_blocked_rudder_detect_s() -> float:
+    return _blocked()["detect_delay_s"]
+
+
+@benchmark("health.sim_delay_zero_s", unit="s", goal="<= 1 sample (0.2 s at 5 Hz GPS)")
+def health_sim_delay_zero_s() -> float:
+    """GPS zero output injected in the simulator: seconds until the health monitor alarms."""
+    return _ev().fault_delay("zero", "gps")
+
+
+@benchmark("health.sim_delay_jump_s", unit="s", goal="<= 1 sample (0.2 s)")
+def health_sim_delay_jump_s() -> float:
+    """GPS random walk (wild points) injected in the simulator."""
+    return _ev().fault_delay("random_walk", "gps")
+
+
+@benchmark("health.sim_delay_freeze_s", unit="s", goal="<= 3")
+def health_sim_delay_freeze_s() -> float:
+    """GPS freeze injected in the simulator while sailing."""
+    return _ev().fault_delay("freeze", "gps")

@@ -1,0 +1,206 @@
+"""Seeded evaluation suites through the batch simulator (the full stack's cores).
+
+Each function builds a scenario from :func:`base_scenario`, runs
+:func:`avalon_sim.core.simulation.run_closed_loop` with a :class:`StackController` and
+returns plain numbers; `avalon evaluate` prints them as one table and the benchmarks in
+``bench/eval_bench.py`` register them under their fixed names.
+"""
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from avalon_common.core.angles import signed_diff
+from avalon_common.core.polar import Polar, load_polar
+from avalon_nav.core.navigator import NavigatorParams
+from avalon_sim.core.scenario import Scenario, load_scenario
+from avalon_sim.core.simulation import Trajectory, run_closed_loop
+
+from .batch import StackController, StackOptions
+
+KNOT = 1852.0 / 3600.0
+
+BASE: dict[str, Any] = {
+    "name": "evaluation",
+    "origin": {"lat_deg": 46.5, "lon_deg": -4.0},
+    "start": {"x_m": 0.0, "y_m": 0.0, "heading_deg": 0.0, "speed_kn": 1.0, "sail_deg": 60.0},
+    "boat": {},
+    "environment": {
+        "wind": {"speed_kn": 12.0, "from_deg": 270.0,
+                 "gusts": {"speed_std_kn": 1.5, "speed_tau_s": 8.0, "dir_std_deg": 5.0, "dir_tau_s": 40.0}},
+        "current": {"speed_kn": 0.0, "towards_deg": 180.0},
+        "waves": {"height_m": 0.5, "period_s": 3.5, "towards_deg": 90.0},
+    },
+    "route": {"name": "eval", "radius_m": 15.0, "waypoints": [{"name": "M1", "x_m": 600.0, "y_m": 0.0}]},
+    "sim": {"physics_dt_s": 0.02, "control_period_s": 0.1, "seed": 1, "duration_s": 600.0},
+}
+
+
+def base_scenario(**overrides: Any) -> dict[str, Any]:
+    """A deep copy of :data:`BASE` with top-level sections replaced by ``overrides``."""
+    data = copy.deepcopy(BASE)
+    for key, value in overrides.items():
+        data[key] = value
+    return data
+
+
+@dataclass
+class RunResult:
+    """One batch run: the controller (events, final status) and the trajectory."""
+
+    scenario: Scenario
+    stack: StackController
+    trajectory: Trajectory
+    completed: bool
+    t_complete: float
+    extra: dict[str, float] = field(default_factory=dict)
+
+
+def run(scenario: Scenario | dict[str, Any], options: StackOptions | None = None, seed: int | None = None,
+        duration_s: float | None = None, stop_when_done: bool = True) -> RunResult:
+    """Run the stack on ``scenario``; with ``stop_when_done`` the run ends at the last mark."""
+    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    stack = StackController(sc, options)
+    done_at = [math.nan]
+
+    class _Done(Exception):
+        pass
+
+    def controller(t: float, records: list) -> Any:
+        cmd = stack(t, records)
+        if stack.completed and math.isnan(done_at[0]):
+            done_at[0] = t
+            if stop_when_done:
+                raise _Done
+        return cmd
+
+    try:
+        traj = run_closed_loop(sc, controller, seed=seed, duration_s=duration_s)
+    except _Done:
+        traj = None  # type: ignore[assignment]
+    return RunResult(sc, stack, traj, stack.completed, done_at[0])
+
+
+def leg_estimate(polar: Polar, tws: float, twd: float, start: tuple[float, float], end: tuple[float, float]) -> float:
+    """Polar-optimal time (s) for one leg: beat or run at the best VMG when the direct course
+    is outside the sailable range, else the polar speed on the direct course."""
+    dx, dy = end[0] - start[0], end[1] - start[1]
+    dist = math.hypot(dx, dy)
+    if dist == 0.0:
+        return 0.0
+    bearing = math.atan2(dy, dx)
+    twa = abs(signed_diff(twd, bearing))
+    up_twa, up_vmg = polar.best_upwind(tws)
+    dn_twa, dn_vmg = polar.best_downwind(tws)
+    if twa < up_twa:
+        return dist / (up_vmg * math.cos(twa) if twa > 0 else up_vmg)
+    if twa > dn_twa:
+        return dist / (dn_vmg * math.cos(math.pi - twa))
+    return dist / polar.speed(twa, tws)
+
+
+def course_estimate(sc: Scenario, polar: Polar) -> float:
+    """Polar-optimal estimate (s) for the scenario's route from its start, at its mean wind."""
+    env = sc.environment.wind
+    tws, twd = env.speed, env.dir
+    pts = [(sc.start.x, sc.start.y)] + [sc.frame.to_ned(w.lat, w.lon) for w in sc.route.waypoints]
+    return sum(leg_estimate(polar, tws, twd, a, b) for a, b in zip(pts, pts[1:]))
+
+
+def upwind_leg(seed: int = 1, length_m: float = 2000.0, baseline: bool = False,
+               tws_kn: float = 12.0) -> dict[str, float]:
+    """Beat to a mark ``length_m`` dead upwind. VMG ratio = achieved VMG / polar best VMG."""
+    data = base_scenario(route={"name": "upwind", "radius_m": 15.0,
+                                "waypoints": [{"name": "W", "x_m": 0.0, "y_m": -length_m}]},
+                         sim={**BASE["sim"], "seed": seed, "duration_s": 8.0 * length_m})
+    data["environment"]["wind"]["speed_kn"] = tws_kn
+    sc = load_scenario(data)
+    nav = NavigatorParams.baseline() if baseline else NavigatorParams()
+    res = run(sc, StackOptions(navigator=nav, health=False))
+    polar = res.stack.polar
+    best = polar.best_upwind(tws_kn * KNOT)[1]
+    t = res.t_complete
+    vmg = (length_m - res.scenario.route.waypoints[0].radius_m) / t if math.isfinite(t) else 0.0
+    return {"completed": float(res.completed), "time_s": t, "vmg_mps": vmg, "polar_vmg_mps": best,
+            "ratio": vmg / best, "tacks": float(res.stack.tacks)}
+
+
+def course_time(seed: int = 1) -> dict[str, float]:
+    """The default 4-mark course without traffic or faults: time against the polar estimate."""
+    data = load_scenario_dict("default")
+    data["traffic"] = {"ships": []}
+    data["faults"] = []
+    data["sim"] = {**data["sim"], "seed": seed}
+    sc = load_scenario(data)
+    res = run(sc, StackOptions())
+    est = course_estimate(sc, res.stack.polar)
+    return {"completed": float(res.completed), "time_s": res.t_complete, "estimate_s": est,
+            "ratio": res.t_complete / est, "tacks": float(res.stack.tacks)}
+
+
+def load_scenario_dict(name: str) -> dict[str, Any]:
+    """The raw mapping of a shipped scenario (avalon_sim/config/<name>.yaml)."""
+    import yaml
+
+    from avalon_sim.core.scenario import config_path
+    return yaml.safe_load(config_path(name).read_text())
+
+
+def nominal_false_alarms(duration_s: float = 3600.0, seed: int = 7) -> dict[str, float]:
+    """Health alarms in a nominal run (gusts, waves, current; no faults) sailing laps."""
+    data = load_scenario_dict("default")
+    data["traffic"] = {"ships": []}
+    data["faults"] = []
+    data["route"] = {**data["route"], "loop": True}
+    data["sim"] = {**data["sim"], "seed": seed, "duration_s": duration_s}
+    res = run(load_scenario(data), StackOptions(), stop_when_done=False)
+    alarms = [e for e in res.stack.events if e.kind == "fault_detected"]
+    return {"false_alarms": float(len(alarms)), "sim_s": duration_s,
+            "marks": float(res.stack.last_status.marks_reached if res.stack.last_status else 0)}
+
+
+def blocked_rudder_course(seed: int = 3, angle_deg: float = 10.0, t_block_s: float = 300.0) -> dict[str, float]:
+    """The 4-mark course with the right rudder blocked at ``angle_deg`` from ``t_block_s``."""
+    data = load_scenario_dict("default")
+    data["traffic"] = {"ships": []}
+    data["faults"] = [{"kind": "rudder_blocked", "target": "rudder_right", "start_s": t_block_s,
+                       "value_deg": angle_deg}]
+    data["sim"] = {**data["sim"], "seed": seed, "duration_s": 2400.0}
+    res = run(load_scenario(data), StackOptions())
+    det = [e.t for e in res.stack.events if e.kind == "fault_detected" and "rudder" in e.text]
+    rep = res.stack.last_health
+    return {"completed": float(res.completed), "time_s": res.t_complete,
+            "detect_delay_s": (det[0] - t_block_s) if det else math.nan,
+            "estimated_angle_deg": math.degrees(rep.rudders.right.angle) if rep is not None else math.nan}
+
+
+def fault_delay(kind: str, target: str, seed: int = 5, t_fault_s: float = 120.0, **params: Any) -> float:
+    """Seconds from injecting ``kind`` on ``target`` to the health monitor's alarm (NaN: missed)."""
+    data = base_scenario(faults=[{"kind": kind, "target": target, "start_s": t_fault_s, "duration_s": 60.0,
+                                  **params}],
+                         sim={**BASE["sim"], "seed": seed, "duration_s": t_fault_s + 40.0})
+    res = run(load_scenario(data), StackOptions(), stop_when_done=False)
+    det = res.stack.fault_detect_times.get(target)
+    return (det - t_fault_s) if det is not None and det >= t_fault_s else math.nan
+
+
+def encounter_suite(n: int = 500, seed: int = 11, tws_kn: float = 12.0) -> dict[str, float]:
+    """The avoidance Monte Carlo (seeded kinematic encounters of avalon_nav.core.encounter)
+    on this boat's polar: collisions with and without avoidance, 1st-percentile min CPA."""
+    from avalon_common.core.model import load_params
+    from avalon_nav.core.encounter import run_monte_carlo
+    s = run_monte_carlo(n, seed, load_polar(load_params()), tws=tws_kn * KNOT)
+    return {"encounters": float(s.encounters), "collisions": float(s.collisions),
+            "collisions_without_avoidance": float(s.collisions_without), "min_cpa_p01_m": s.min_cpa_p01_m,
+            "all_blocked": float(s.all_blocked_decisions)}
+
+
+def summarize(values: list[float]) -> tuple[float, float]:
+    """(median, max) ignoring NaN."""
+    arr = np.asarray(values, dtype=float)
+    arr = arr[np.isfinite(arr)]
+    return (float(np.median(arr)), float(np.max(arr))) if arr.size else (math.nan, math.nan)
