@@ -7,6 +7,9 @@ PACKAGE = "avalon_nav"
 
 # One console script per node: "executable = module:function".
 CONSOLE_SCRIPTS: list[str] = [
+    "skipper = avalon_nav.nodes.skipper:main",
+    "navigator = avalon_nav.nodes.navigator:main",
+    "avoidance = avalon_nav.nodes.avoidance:main",
 ]
 
 setup(

@@ -72,9 +72,10 @@ def test_single_head_on_encounter_is_avoided(polar):
 
 
 def test_monte_carlo_500_encounters_no_collision(polar):
-    # >= 500 encounters, all kinds, points of sail and speed ratios; dt 2 s keeps it quick
-    # (the minimum distance is exact within each step).
-    s = run_monte_carlo(504, 2024, polar, twd=TWD, tws=6.0, dt=2.0)
+    # >= 500 encounters, all kinds, points of sail and speed ratios. A decision every 4 s on
+    # a 2 s step keeps it quick and is harsher than the nodes' rate (the minimum distance is
+    # exact within each step); the benchmark flies 1 s steps with decisions every 2 s.
+    s = run_monte_carlo(504, 2024, polar, twd=TWD, tws=6.0, dt=2.0, decision_period_s=4.0)
     assert s.encounters == 504
     assert s.collisions == 0, [(r.index, r.kind, r.min_clearance_m) for r in s.results if r.collided]
     assert s.collisions_without > 0.5 * s.encounters  # most collide without avoidance

@@ -222,3 +222,13 @@ def test_bad_params():
         NavigatorParams(mode="fast")
     with pytest.raises(ValueError, match="xtrack_limit_m"):
         NavigatorParams(xtrack_limit_m=0.0)
+
+
+def test_stateless_route_heading(polar):
+    from avalon_nav.core.navigator import route_heading
+
+    up = wp(1000.0, 0.0)
+    assert deg(route_heading(0.0, 0.0, up, TWD, TWS, 1, polar)) == pytest.approx(315.0)
+    assert deg(route_heading(0.0, 0.0, up, TWD, TWS, -1, polar)) == pytest.approx(45.0)
+    assert deg(route_heading(0.0, 0.0, wp(0.0, 100.0), TWD, TWS, 1, polar)) == pytest.approx(90.0)
+    assert deg(route_heading(0.0, 0.0, wp(-1000.0, 0.0), TWD, TWS, 1, polar)) == pytest.approx(210.0)

@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Dict, NamedTuple, Optional, Tuple
 
 import numpy as np
@@ -419,7 +419,8 @@ class Avoidance:
             wx = v * math.cos(dec.heading) - g.vbx
             wy = v * math.sin(dec.heading) - g.vby
             t = np.maximum((wx * g.dx + wy * g.dy) / np.maximum(wx * wx + wy * wy, 1e-12), 0.0)
-            dec = replace(dec, min_cpa_m=float(np.min(np.hypot(g.dx - wx * t, g.dy - wy * t))))
+            # Built frozen; filling in this one derived field avoids a second construction.
+            object.__setattr__(dec, "min_cpa_m", float(np.min(np.hypot(g.dx - wx * t, g.dy - wy * t))))
         self.last = dec
         return dec
 

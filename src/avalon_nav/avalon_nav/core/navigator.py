@@ -147,6 +147,22 @@ def cross_track(x: float, y: float, sx: float, sy: float, wx: float, wy: float) 
     return ux * (y - sy) - uy * (x - sx), math.atan2(uy, ux) % (2.0 * math.pi)
 
 
+def route_heading(x: float, y: float, wp: NavWaypoint, twd: float, tws: float, tack: int, polar: PolarLike,
+                  params: NavigatorParams = NavigatorParams()) -> float:
+    """Heading (rad) the route alone asks for from (x, y), without any navigator state: the
+    bearing to ``wp`` when sailable, else the beat/run VMG angle on ``tack``. The avoidance
+    uses it as its preferred heading (what the boat would steer without avoidance)."""
+    up = params.baseline_no_go_rad if params.mode == "baseline" else polar.best_upwind(tws)[0]
+    down = polar.best_downwind(tws)[0] if params.downwind_vmg else math.pi
+    b = bearing_to(x, y, wp.x, wp.y)
+    r = sdiff(b, twd)
+    if abs(r) < up:
+        return heading_on_tack(twd, up, tack)
+    if abs(r) > down:
+        return heading_on_tack(twd, down, tack)
+    return b
+
+
 class Navigator:
     """Stateful heading planner. Call :meth:`update` at the control rate."""
 
@@ -328,13 +344,7 @@ class Navigator:
     def _route_heading(self, inp: NavInput, wp: NavWaypoint, twd: float, up: float, down: float) -> float:
         """Heading towards the skipper's waypoint without changing state (for avoidance)."""
         assert self.tack is not None
-        b = bearing_to(inp.x, inp.y, wp.x, wp.y)
-        r = sdiff(b, twd)
-        if abs(r) < up:
-            return heading_on_tack(twd, up, self.tack)
-        if abs(r) > down:
-            return heading_on_tack(twd, down, self.tack)
-        return b
+        return route_heading(inp.x, inp.y, wp, twd, inp.tws, self.tack, self.polar, self.params)
 
     def _hold(self, inp: NavInput, wp: NavWaypoint, twd: float, up: float) -> Tuple[NavMode, int, float]:
         """Station keeping inside the hold radius: reach across the wind through the mark."""
@@ -353,4 +363,4 @@ class Navigator:
         return NavMode.HOLD, tack_of(cmd, twd), cmd
 
 
-__all__ = ["Navigator", "NavigatorParams", "NavInput", "HeadingCommand", "NavMode", "Maneuver", "cross_track"]
+__all__ = ["route_heading", "Navigator", "NavigatorParams", "NavInput", "HeadingCommand", "NavMode", "Maneuver", "cross_track"]

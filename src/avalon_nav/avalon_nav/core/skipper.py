@@ -218,6 +218,11 @@ class Skipper:
             return NavWaypoint(wp.x, wp.y, self.route.hold_radius_m, wp.name, self.index, start[0], start[1], True)
         return NavWaypoint(wp.x, wp.y, wp.radius_m, wp.name, self.index, start[0], start[1], False)
 
+    def status(self, x: float = math.nan, y: float = math.nan, twd: float = math.nan,
+               tws: float = math.nan) -> SkipperStatus:
+        """The status at boat position (x, y) NED m without advancing the route."""
+        return self._status(x, y, twd, tws)
+
     def _eta(self, dx: float, dy: float, twd: float, tws: float) -> float:
         if self.polar is None or not (math.isfinite(twd) and math.isfinite(tws)):
             return math.nan
