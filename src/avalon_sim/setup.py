@@ -8,6 +8,7 @@ PACKAGE = "avalon_sim"
 # One console script per node: "executable = module:function".
 CONSOLE_SCRIPTS: list[str] = [
     "simulator = avalon_sim.nodes.simulator:main",
+    "serial_bridge = avalon_sim.nodes.serial_bridge:main",
 ]
 
 setup(

@@ -235,6 +235,14 @@ class MaestroEmulator:
         """Current (emulated) position of ``channel`` in us."""
         return self._state[channel].position_qus / 4.0
 
+    def set_position_us(self, channel: int, us: float) -> None:
+        """Set the position ``channel`` reports (us), e.g. the angle a simulated servo
+        really has in hardware-in-the-loop; `advance` moves on from there."""
+        _check_channel(channel)
+        if channel >= self.channels:
+            raise MaestroError(f"emulator has {self.channels} channels, got channel {channel}")
+        self._state[channel].position_qus = float(min(MAX_VALUE, max(0.0, us * 4.0)))
+
     # --- dynamics -------------------------------------------------------------------
     def advance(self, dt_s: float) -> None:
         """Move positions toward targets for ``dt_s`` seconds (rate limited)."""
