@@ -43,6 +43,23 @@ nodes:
     # repeat itself. The replies cross a pty, well inside read_timeout_s.
     parameters: {port: /tmp/avalon-hil/maestro, rate_hz: 10.0, command_timeout_s: 1.0}
 
+  # The stack, as in the sim profile. lockstep: the sailor and navigator tick when the
+  # IMU sample of their period arrives (here from imu_driver), the timer being a fallback.
+  - name: skipper
+    package: avalon_nav
+    executable: skipper
+    parameters: {status_rate_hz: 1.0}
+
+  - name: avoidance
+    package: avalon_nav
+    executable: avoidance
+    parameters: {rate_hz: 1.0}
+
+  - name: navigator
+    package: avalon_nav
+    executable: navigator
+    parameters: {rate_hz: 5.0, lockstep: true}
+
   - name: sailor
     package: avalon_control
     executable: sailor
@@ -52,7 +69,8 @@ nodes:
     package: avalon_health
     executable: health_monitor
     parameters:
-      expected_nodes: [serial_bridge, gps_driver, imu_driver, ais_driver, servo_driver, sailor]
+      expected_nodes: [serial_bridge, gps_driver, imu_driver, ais_driver, servo_driver,
+                       skipper, avoidance, navigator, sailor, simulator]
       # Heartbeat silence is counted in sim time, and the simulator beats at 2 Hz of WALL
       # time (it does not run on sim time): at time_factor F it beats every 0.5 F sim s.
       # Keep this > 0.5 F with margin (4 -> 2 s between beats).
