@@ -101,3 +101,49 @@ def test_config_validation() -> None:
         SailConfig(depower_start_mps=10.0, depower_full_mps=5.0)
     with pytest.raises(ControlConfigError, match="alpha_table_awa"):
         SailConfig(alpha_table_awa=(0.0, 0.0), alpha_table_alpha=(0.0, 0.1))
+
+
+def test_model_alpha_is_the_polar_trim() -> None:
+    """The drive optimum of the sail foil is the trim the polar's speed-maximising boom
+    angle implies (close hauled, reaching and running, light and fresh wind)."""
+    from avalon_common.core.model import BoatParams, BoatState, Environment, apparent_wind
+    from avalon_common.core.polar import best_steady_state
+    from avalon_control.core.sail import optimal_alpha
+
+    params = BoatParams()
+    for tws, hdg in ((3.0, 44.0), (6.0, 44.0), (6.0, 90.0), (9.0, 40.0), (9.0, 160.0)):
+        st = best_steady_state(params, tws, D(hdg))
+        assert st is not None
+        _aws, awa = apparent_wind(BoatState(0.0, 0.0, 0.0, st.u, st.v, 0.0, st.heel),
+                                  Environment(tws, D(hdg)))
+        polar_alpha = awa + st.sail   # wind from starboard, boom to port
+        assert optimal_alpha(params.sail_foil, awa) == pytest.approx(polar_alpha, abs=D(1.0))
+
+
+def test_model_alpha_beats_other_angles_of_attack() -> None:
+    from avalon_common.core.coefficients import lift_drag
+    from avalon_common.core.model import BoatParams
+    from avalon_control.core.sail import optimal_alpha
+
+    foil = BoatParams().sail_foil
+    for awa in (D(30), D(60), D(110), D(140), D(175)):
+        a = optimal_alpha(foil, awa)
+        drive = lambda x: lift_drag(x, foil)[0] * math.sin(awa) - lift_drag(x, foil)[1] * math.cos(awa)
+        assert all(drive(a) >= drive(x) - 1e-9 for x in np.linspace(0.0, math.pi / 2, 181))
+        assert optimal_alpha(foil, -awa) == pytest.approx(a)
+
+
+def test_alpha_source_selects_model_or_table() -> None:
+    from avalon_common.core.model import BoatParams
+
+    table = SailConfig(alpha_source="table", alpha_table_awa=(0.0, math.pi),
+                       alpha_table_alpha=(D(5), D(5)), sail_rate_max_rps=100.0)
+    assert SailController(table).update(D(35), 5.0, 0.0, 0.1).alpha_sail == pytest.approx(D(5))
+    model = SailController(SailConfig(sail_rate_max_rps=100.0))
+    d = model.update(D(35), 5.0, 0.0, 0.1)
+    # close hauled the sail works just below its stall angle, well above the old 14 deg
+    assert D(15) < d.alpha_sail < BoatParams().sail_stall_rad
+    assert wrap_pi(D(35) + d.command) == pytest.approx(d.alpha_sail)
+    with pytest.raises(ControlConfigError, match="alpha_source"):
+        SailConfig(alpha_source="guess")
+

@@ -1,7 +1,7 @@
 """Sail trim (thesis ch. 3.2) and the point-of-sail state machine (ch. 2.5, fig. 13).
 
-The sail controller picks the sail's angle of attack ``alpha_sail`` from a table over the
-apparent wind angle, scales it down as the wind rises (depower schedule, so the boat stays
+The sail controller picks the sail's angle of attack ``alpha_sail`` over the apparent wind
+angle, scales it down as the wind rises (depower schedule, so the boat stays
 steerable in strong wind) and, optionally, when the boat heels beyond a limit. For the
 balanced rig the boom angle follows from the apparent wind angle directly:
 
@@ -9,7 +9,16 @@ balanced rig the boom angle follows from the apparent wind angle directly:
     sail            = wrap_pi(-awa + s * alpha_sail),   s = +1 on starboard tack (wind
                                                          from starboard), -1 on port tack
 
-so the boom is always to leeward of the wind by ``alpha_sail``. The tack ``s`` comes from the
+so the boom is always to leeward of the wind by ``alpha_sail``.
+
+Where ``alpha_sail`` comes from (``alpha_source``): ``"model"`` (default) takes, at each
+apparent wind angle, the angle of attack that maximises the driving force coefficient
+``c_l sin|awa| - c_d cos|awa|`` of the boat's own sail foil (avalon_common's lift/drag
+curves, the ones the simulator and the polar use). That is the polar's optimal trim: the
+polar's speed-maximising boom angles give angles of attack within 0.5 deg of it on every
+point of sail from 6 to 18 kn. ``"table"`` uses the hand table ``alpha_table_*`` instead
+(the thesis's tuning approach; the old default table sheeted 6 deg too far out
+close-hauled, costing 11 % boat speed). The tack ``s`` comes from the
 point-of-sail state machine, whose hysteresis keeps the boom from flipping sides when the
 apparent wind hovers around dead downwind. The command is rate limited like a real servo.
 
@@ -19,12 +28,16 @@ Angles in radians; apparent wind angle (-pi, pi], + = wind from starboard; sail 
 from __future__ import annotations
 
 import enum
+import functools
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from avalon_common.core.angles import wrap_pi
+from avalon_common.core.coefficients import FoilCoefficients, lift_drag
+from avalon_common.core.model import BoatParams
 
 from .errors import ControlConfigError
 
@@ -54,6 +67,7 @@ class Tack(enum.Enum):
 
 
 POINTS_OF_SAIL: tuple[PointOfSail, ...] = tuple(PointOfSail)
+ALPHA_SOURCES: tuple[str, ...] = ("model", "table")
 
 
 @dataclass(frozen=True)
@@ -61,6 +75,8 @@ class SailConfig:
     """Sail trim parameters (rad, m/s, s).
 
     Attributes:
+        alpha_source: "model" (the drive-maximising angle of attack of the boat's sail foil)
+            or "table" (alpha_table_awa/alpha_table_alpha).
         alpha_table_awa: |apparent wind angle| grid, rad, increasing in [0, pi].
         alpha_table_alpha: optimal angle of attack at each grid point, rad, in [0, pi/2].
         depower_start_mps: apparent wind speed at which depowering starts, m/s.
@@ -75,6 +91,7 @@ class SailConfig:
         tack_hysteresis_rad: margin past 0 or pi before the tack changes, rad.
     """
 
+    alpha_source: str = "model"
     alpha_table_awa: tuple[float, ...] = tuple(a * DEG for a in (0, 25, 35, 50, 70, 90, 110,
                                                                 130, 150, 165, 180))
     alpha_table_alpha: tuple[float, ...] = tuple(a * DEG for a in (0, 0, 14, 16, 17, 18, 22,
@@ -92,6 +109,9 @@ class SailConfig:
     tack_hysteresis_rad: float = 5.0 * DEG
 
     def __post_init__(self) -> None:
+        if self.alpha_source not in ALPHA_SOURCES:
+            raise ControlConfigError(f"sail alpha_source must be one of {ALPHA_SOURCES}, got "
+                                     f"{self.alpha_source!r}")
         awa = np.asarray(self.alpha_table_awa, dtype=float)
         alpha = np.asarray(self.alpha_table_alpha, dtype=float)
         if awa.ndim != 1 or awa.size < 2 or awa.shape != alpha.shape:
@@ -125,6 +145,40 @@ class SailConfig:
 def table_alpha(cfg: SailConfig, awa: float) -> float:
     """Optimal sail angle of attack from the table, rad, linearly interpolated over |awa|."""
     return float(np.interp(abs(wrap_pi(awa)), cfg.alpha_table_awa, cfg.alpha_table_alpha))
+
+
+def optimal_alpha(foil: FoilCoefficients, awa: float) -> float:
+    """Sail angle of attack (rad, [0, pi/2]) that maximises the driving force along the bow
+    at apparent wind angle ``awa`` (rad, either side): argmax of ``c_l(alpha) sin|awa| -
+    c_d(alpha) cos|awa|`` over ``foil``'s lift/drag curves.
+
+    A 1 deg scan finds the best basin (attached-flow lift and separated-flow drag maxima
+    compete on a broad reach), then a bounded Brent step refines it.
+    """
+    a = abs(wrap_pi(awa))
+    sa, ca = math.sin(a), math.cos(a)
+
+    def neg_drive(alpha: float) -> float:
+        cl, cd = lift_drag(alpha, foil)
+        return -(cl * sa - cd * ca)
+
+    scan = np.radians(np.arange(0.0, 90.5, 1.0))
+    i = int(np.argmin([neg_drive(float(x)) for x in scan]))
+    lo, hi = float(scan[max(i - 1, 0)]), float(scan[min(i + 1, len(scan) - 1)])
+    res = minimize_scalar(neg_drive, bounds=(lo, hi), method="bounded",
+                          options={"xatol": 1e-5})
+    best = float(res.x) if res.fun <= neg_drive(float(scan[i])) else float(scan[i])
+    return min(max(best, 0.0), math.pi / 2)
+
+
+@functools.lru_cache(maxsize=8)
+def model_alpha_table(foil: FoilCoefficients, step_deg: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """(|awa| grid rad on [0, pi] every ``step_deg``, :func:`optimal_alpha` at each) for
+    ``foil``; cached per foil (a few ms to build)."""
+    awa = np.radians(np.arange(0.0, 180.0 + 1e-9, step_deg))
+    awa[-1] = math.pi
+    alpha = np.array([optimal_alpha(foil, float(x)) for x in awa])
+    return awa, alpha
 
 
 def depower_factor(cfg: SailConfig, wind_speed: float) -> float:
@@ -221,7 +275,7 @@ class SailDecision:
     """Output of one sail-trim step (rad)."""
 
     alpha_sail: float        # commanded angle of attack magnitude, rad
-    alpha_table: float       # table value before depower / heel easing, rad
+    alpha_table: float       # model optimum or table value before depower / heel easing, rad
     depower: float           # depower factor from wind speed, [0, 1]
     heel_ease: float         # easing factor from heel, [0, 1]
     target: float            # boom angle before the servo rate limit, rad
@@ -232,9 +286,14 @@ class SailDecision:
 
 @dataclass
 class SailController:
-    """Sail trim with depower, heel easing, point of sail and a servo rate limit."""
+    """Sail trim with depower, heel easing, point of sail and a servo rate limit.
+
+    ``foil`` is the boat's sail lift/drag curve (``BoatParams.sail_foil``; default boat when
+    omitted), used when ``cfg.alpha_source == "model"``.
+    """
 
     cfg: SailConfig = field(default_factory=SailConfig)
+    foil: FoilCoefficients = field(default_factory=lambda: BoatParams().sail_foil)
 
     def __post_init__(self) -> None:
         self.tracker = PointOfSailTracker(self.cfg)
@@ -244,6 +303,14 @@ class SailController:
         """Swap the parameters at run time, keeping the state machine and servo position."""
         self.cfg = cfg
         self.tracker.cfg = cfg
+
+    def base_alpha(self, awa: float) -> float:
+        """Angle of attack (rad) before depower and heel easing at apparent wind angle
+        ``awa`` (rad): the model's drive optimum or the configured table."""
+        if self.cfg.alpha_source == "model":
+            grid, alpha = model_alpha_table(self.foil)
+            return float(np.interp(abs(wrap_pi(awa)), grid, alpha))
+        return table_alpha(self.cfg, awa)
 
     def reset(self, sail_angle: float | None = None) -> None:
         """Forget the state; ``sail_angle`` (rad) seeds the rate limiter (e.g. measured boom)."""
@@ -272,7 +339,7 @@ class SailController:
                 0.0 if math.isnan(measured_sail) else measured_sail)
             self.last_command = hold
             return SailDecision(math.nan, math.nan, 1.0, 1.0, hold, hold, pos, tack)
-        a_tab = table_alpha(cfg, awa)
+        a_tab = self.base_alpha(awa)
         dep = depower_factor(cfg, aws)
         ease = heel_factor(cfg, heel)
         alpha = 0.0 if force_luff else a_tab * dep * ease

@@ -140,10 +140,14 @@ PARAM_SPECS: tuple[ParamSpec, ...] = tuple([
     ParamSpec("heel_rudder_area", "rudder.heel_rudder_area", "bool",
               description="heel-dependent rudder area in the inversion (eq. 39, the model's "
                           "heel_rudder_area flag)"),
+    ParamSpec("sail.alpha_source", "sail.alpha_source", "str",
+              description="sail angle of attack: model (drive optimum of the boat's sail foil, "
+                          "the polar's trim) or table (sail.alpha_table_*)",
+              choices=("model", "table")),
     ParamSpec("sail.alpha_table_awa", "sail.alpha_table_awa", "float_array", 0.0, math.pi,
               "|apparent wind angle| grid of the angle-of-attack table, rad, increasing"),
     ParamSpec("sail.alpha_table_alpha", "sail.alpha_table_alpha", "float_array", 0.0,
-              math.pi / 2, "optimal sail angle of attack at each grid point, rad"),
+              math.pi / 2, "sail angle of attack at each grid point (alpha_source table), rad"),
     ParamSpec("sail.depower_start_mps", "sail.depower_start_mps", "float", 0.0, 60.0,
               "apparent wind speed where depowering starts, m/s"),
     ParamSpec("sail.depower_full_mps", "sail.depower_full_mps", "float", 0.1, 80.0,
@@ -394,7 +398,7 @@ class Sailor:
         self.params = params or BoatParams()
         self.config = config or SailorConfig()
         self.rudder = RudderController(self.params, self.config.rudder)
-        self.sail = SailController(self.config.sail)
+        self.sail = SailController(self.config.sail, self.params.sail_foil)
         self._last_t: float | None = None
         self._env = Environment(0.0, 0.0)
         self.observer = VelocityObserver(self.config.velocity_filter_s)
