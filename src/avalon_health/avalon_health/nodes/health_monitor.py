@@ -25,6 +25,7 @@ from typing import Any
 from geometry_msgs.msg import TwistStamped
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile
 from sensor_msgs.msg import Imu, NavSatFix
 
 from avalon_common.ros.conversions import (from_stamp, imu_to_attitude, navsatfix_to_latlon,
@@ -124,11 +125,16 @@ class HealthMonitorNode(AvalonNode):
         self.restart_client = self.create_client(RestartNode, "launcher/restart_node")
         self.status_pub = self.create_publisher(HealthStatus, "health/status", COMMAND)
         self.diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", COMMAND)
-        self.create_subscription(NavSatFix, "gps/fix", self._on_fix, SENSOR)
-        self.create_subscription(TwistStamped, "gps/vel", self._on_vel, SENSOR)
-        self.create_subscription(TwistStamped, "gps/water_speed", self._on_water, SENSOR)
-        self.create_subscription(Imu, "imu/data", self._on_imu, SENSOR)
-        self.create_subscription(Wind, "wind/apparent", self._on_wind, SENSOR)
+        # Best effort like the publishers, but a deep queue: in an accelerated simulation a
+        # busy monitor must fall behind, not drop samples and call the sensor stale.
+        sensor_qos = QoSProfile(depth=200, reliability=SENSOR.reliability, durability=SENSOR.durability,
+                                history=SENSOR.history)
+        self._data_t = math.nan  # newest sensor stamp seen, s
+        self.create_subscription(NavSatFix, "gps/fix", self._on_fix, sensor_qos)
+        self.create_subscription(TwistStamped, "gps/vel", self._on_vel, sensor_qos)
+        self.create_subscription(TwistStamped, "gps/water_speed", self._on_water, sensor_qos)
+        self.create_subscription(Imu, "imu/data", self._on_imu, sensor_qos)
+        self.create_subscription(Wind, "wind/apparent", self._on_wind, sensor_qos)
         self.create_subscription(Heartbeat, "heartbeat", self._on_heartbeat, COMMAND)
         self.create_subscription(ActuatorCommand, "control/actuators", self._on_command, COMMAND)
         self.create_subscription(ActuatorState, "actuators/state", self._on_actuators, SENSOR)
@@ -159,6 +165,8 @@ class HealthMonitorNode(AvalonNode):
         return t if t > 0.0 else self.get_clock().now().nanoseconds * 1e-9
 
     def _feed(self, sensor: str, t: float, value: tuple[float, ...]) -> None:
+        if not t <= self._data_t:
+            self._data_t = t
         try:
             self.monitor.feed(sensor, t, value)
         except HealthError as exc:
@@ -207,8 +215,13 @@ class HealthMonitorNode(AvalonNode):
 
     # ------------------------------------------------------------------ tick
     def _tick(self) -> None:
-        now = self.get_clock().now()
-        t = now.nanoseconds * 1e-9
+        t = self.get_clock().now().nanoseconds * 1e-9
+        if self.get_parameter("use_sim_time").value and math.isfinite(self._data_t):
+            # Under sim time the simulator is the only clock and the sensor source at once:
+            # judge staleness against the newest data processed, so a monitor that lags the
+            # accelerated /clock does not see every stream as stale (a dead simulator stops
+            # the clock too). On the boat (wall time) the clock is the reference.
+            t = min(t, self._data_t)
         report = self.monitor.tick(t)
         log = self.get_logger()
         for e in report.events:

@@ -220,7 +220,7 @@ def parse_profile(data: Any, path: Path) -> Profile:
             parameters=dict(_mapping(f"{where}: parameters", raw.get("parameters"))),
             remap={str(k): str(v) for k, v in _mapping(f"{where}: remap", raw.get("remap")).items()},
             env={str(k): str(v) for k, v in _mapping(f"{where}: env", raw.get("env")).items()},
-            args=tuple(str(a) for a in args), respawn=bool(raw.get("respawn", True)),
+            args=tuple(os.path.expandvars(str(a)) for a in args), respawn=bool(raw.get("respawn", True)),
             use_sim_time=None if sim_time is None else bool(sim_time)))
     return Profile(path=path, nodes=tuple(nodes), domain_id=domain, env=env, restart=restart,
                    shutdown=shutdown, description=str(data.get("description", "")))

@@ -18,8 +18,12 @@ from ..core.supervisor import Supervisor
 
 
 def run_launcher(profile: Profile, run_dir: Path, duration_s: float | None = None,
-                 on_started=None, should_stop=None) -> int:
-    """Run until SIGINT/SIGTERM (or ``duration_s`` wall seconds, or ``should_stop()``); 0 on a clean stop."""
+                 on_started=None, should_stop=None, extra_node=None) -> int:
+    """Run until SIGINT/SIGTERM (or ``duration_s`` wall seconds, or ``should_stop(supervisor)``).
+
+    ``extra_node(context)`` may build one more rclpy node (e.g. a progress monitor) that the
+    launcher's executor spins alongside its own. Returns 0 on a clean stop, 1 if a node gave up.
+    """
     stop = threading.Event()
 
     def on_signal(signum: int, _frame) -> None:
@@ -42,6 +46,9 @@ def run_launcher(profile: Profile, run_dir: Path, duration_s: float | None = Non
         return resp
 
     node.create_service(RestartNode, "launcher/restart_node", restart_cb)
+    extra = extra_node(ctx) if extra_node is not None else None
+    if extra is not None:
+        executor.add_node(extra)
     sup.say(f"profile {profile.path} with {len(profile.nodes)} node(s); logs in {run_dir}")
     sup.start_all()
     if on_started is not None:
@@ -61,6 +68,8 @@ def run_launcher(profile: Profile, run_dir: Path, duration_s: float | None = Non
         sup.say("stopping")
         sup.stop_all()
         executor.shutdown()
+        if extra is not None:
+            extra.destroy_node()
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
         for s, h in old.items():
