@@ -3,7 +3,8 @@
 Layout is standard rosbag2 (metadata version 9, as ROS 2 Jazzy writes it):
 ``DIR/metadata.yaml`` plus ``DIR/<name>_<i>.mcap`` (default) or ``.db3`` files.
 
-* MCAP files are written with the `mcap` library: ``ros2`` profile, ``ros2msg`` schemas
+* MCAP files are written by :mod:`.mcapwrite` (a lean writer; the `mcap` library reads,
+  validates and repairs them): ``ros2`` profile, ``ros2msg`` schemas
   (text from :mod:`.typestore`), ``cdr`` channels whose metadata carries
   ``offered_qos_profiles`` and ``topic_type_hash`` like rosbag2's MCAP plugin. Chunks are
   closed and the file flushed on :meth:`BagWriter.flush` (the recorder calls it twice a
@@ -31,12 +32,11 @@ import yaml
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap.stream_reader import StreamReader
-from mcap.writer import CompressionType
-from mcap.writer import Writer as McapLibWriter
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import Reader, ReaderError
 from rosbags.rosbag2.metadata import dump_qos_v9, parse_qos
 
+from .mcapwrite import McapStream
 from .typestore import TypeDefinition
 
 METADATA_VERSION = 9
@@ -159,36 +159,30 @@ def write_metadata(bag: Path, metadata: dict[str, Any]) -> None:
 # --- storage files -----------------------------------------------------------------------------
 
 class _McapFile:
-    """One MCAP file written with the mcap library; ``flush`` closes the chunk and flushes."""
+    """One MCAP file (lean writer); ``flush`` closes the chunk and flushes the file."""
 
-    def __init__(self, path: Path, chunk_size: int, compression: CompressionType) -> None:
+    def __init__(self, path: Path, chunk_size: int, compression: str) -> None:
         self.path = path
-        self._stream = open(path, "xb")
-        self._w = McapLibWriter(self._stream, chunk_size=chunk_size, compression=compression)
-        self._w.start(profile="ros2", library="avalon_tools")
+        self._w = McapStream(path, chunk_size=chunk_size, compression=compression)
         self._schemas: dict[str, int] = {}
-        self._channels: dict[int, int] = {}   # topic id -> channel id
         self._seq: dict[int, int] = {}
-        self._bytes = self._stream.tell()  # chunks are buffered: count record bytes ourselves
 
     def add_topic(self, topic_id: int, topic: TopicStats, typedef: TypeDefinition) -> None:
         sid = self._schemas.get(typedef.msgtype)
         if sid is None:
-            sid = self._w.register_schema(name=typedef.msgtype, encoding="ros2msg", data=typedef.msgdef.encode())
+            sid = len(self._schemas) + 1
+            self._w.add_schema(sid, typedef.msgtype, "ros2msg", typedef.msgdef.encode())
             self._schemas[typedef.msgtype] = sid
-        self._channels[topic_id] = self._w.register_channel(
-            topic=topic.name, message_encoding="cdr", schema_id=sid,
-            metadata={"offered_qos_profiles": qos_yaml(topic.qos), "topic_type_hash": typedef.rihs01})
+        self._w.add_channel(topic_id, sid, topic.name, "cdr",
+                            {"offered_qos_profiles": qos_yaml(topic.qos), "topic_type_hash": typedef.rihs01})
         self._seq[topic_id] = 0
 
     def write(self, topic_id: int, timestamp_ns: int, data: bytes) -> None:
-        self._seq[topic_id] += 1
-        self._w.add_message(self._channels[topic_id], log_time=timestamp_ns, data=data,
-                            publish_time=timestamp_ns, sequence=self._seq[topic_id])
-        self._bytes += len(data) + 47  # message record + its index entry
+        seq = self._seq[topic_id] = self._seq[topic_id] + 1
+        self._w.write(topic_id, timestamp_ns, data, seq)
 
     def size(self) -> int:
-        return self._bytes
+        return self._w.bytes_written
 
     def flush(self) -> None:
         self._w.flush()
@@ -196,8 +190,7 @@ class _McapFile:
     def close(self, metadata: dict[str, Any]) -> None:
         self._w.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(
             metadata["rosbag2_bagfile_information"], sort_keys=False)})
-        self._w.finish()
-        self._stream.close()
+        self._w.close()
 
 
 # rosbag2's SQLite schema version 4 (what rosbags and Jazzy's sqlite3 plugin write).
@@ -285,8 +278,9 @@ class BagWriter:
         self.max_bag_size = int(max_bag_size)
         self.max_bag_duration_ns = int(max_bag_duration_s * 1e9)
         self._chunk_size = chunk_size
-        self._compression = {"none": CompressionType.NONE, "zstd": CompressionType.ZSTD,
-                             "lz4": CompressionType.LZ4}[compression]
+        if compression not in ("none", "zstd", "lz4"):
+            raise BagError(f"unknown compression '{compression}' (choose from: none, zstd, lz4)")
+        self._compression = "" if compression == "none" else compression
         self.topics: list[TopicStats] = []
         self._typedefs: list[TypeDefinition] = []
         self.files: list[FileStats] = []
@@ -541,17 +535,15 @@ def _salvage_mcap(path: Path) -> tuple[Path, int]:
     tmp = path.with_name(path.name + ".repair")
     if tmp.exists():
         tmp.unlink()
-    with open(tmp, "xb") as out:
-        w = McapLibWriter(out, compression=CompressionType.NONE)
-        w.start(profile="ros2", library="avalon_tools repair")
-        sid_map = {sid: w.register_schema(s.name, s.encoding, s.data) for sid, s in schemas.items()}
-        cid_map = {cid: w.register_channel(c.topic, c.message_encoding, sid_map.get(c.schema_id, 0), c.metadata)
-                   for cid, c in channels.items()}
-        for m in sorted(messages, key=lambda r: r.log_time):
-            if m.channel_id in cid_map:
-                w.add_message(cid_map[m.channel_id], log_time=m.log_time, data=m.data,
-                              publish_time=m.publish_time, sequence=m.sequence)
-        w.finish()
+    w = McapStream(tmp, library="avalon_tools repair")
+    for sid, sc in schemas.items():
+        w.add_schema(sid, sc.name, sc.encoding, sc.data)
+    for cid, ch in channels.items():
+        w.add_channel(cid, ch.schema_id, ch.topic, ch.message_encoding, ch.metadata)
+    for m in sorted(messages, key=lambda r: r.log_time):
+        if m.channel_id in channels:
+            w.write(m.channel_id, m.log_time, m.data, m.sequence)
+    w.close()
     return tmp, max(0, size - good_end)
 
 
@@ -648,40 +640,118 @@ def repair_bag(path: str | os.PathLike[str]) -> RepairReport:
                         last_message_ns=last)
 
 
+class FlushedCounter:
+    """Messages per topic that reached the disk, also while a recorder is still writing.
+
+    Incremental: each call scans only what was appended since the last one (MCAP record
+    headers; message payloads are skipped), so a caller can poll a large live bag. SQLite
+    files are counted with a query on the committed rows.
+    """
+
+    _MAGIC = b"\x89MCAP0\r\n"
+
+    def __init__(self, path: str | os.PathLike[str]) -> None:
+        self.bag = Path(path)
+        self._state: dict[Path, tuple[int, bool]] = {}     # file -> (next record offset, complete)
+        self._channels: dict[tuple[Path, int], str] = {}
+        self._mcap_counts: dict[str, int] = {}
+
+    def counts(self) -> dict[str, int]:
+        """Topic -> messages on disk now."""
+        out: dict[str, int] = {}
+        if not self.bag.is_dir():
+            return out
+        for p in _storage_files(self.bag):
+            if p.suffix == ".mcap":
+                self._scan_mcap(p)
+            else:
+                for name, n in self._sqlite_counts(p).items():
+                    out[name] = out.get(name, 0) + n
+        for name, n in self._mcap_counts.items():
+            out[name] = out.get(name, 0) + n
+        return out
+
+    @staticmethod
+    def _sqlite_counts(p: Path) -> dict[str, int]:
+        try:
+            db = sqlite3.connect(f"file:{p}?mode=ro", uri=True)
+            try:
+                rows = db.execute("SELECT t.name, count(m.id) FROM topics t LEFT JOIN messages m "
+                                  "ON m.topic_id = t.id GROUP BY t.id").fetchall()
+            finally:
+                db.close()
+        except sqlite3.Error:
+            return {}
+        return {name: n for name, n in rows}
+
+    def _records(self, p: Path, buf: memoryview, start: int, top: bool) -> int:
+        """Walk records in ``buf`` from ``start``; returns where the first incomplete one starts."""
+        pos, end = start, len(buf)
+        unpack = struct.unpack_from
+        while pos + 9 <= end:
+            op = buf[pos]
+            (length,) = unpack("<Q", buf, pos + 1)
+            body = pos + 9
+            if body + length > end:
+                break
+            if op == 0x04:  # channel: id u16, schema id u16, topic string
+                cid, = unpack("<H", buf, body)
+                (n,) = unpack("<I", buf, body + 4)
+                topic = bytes(buf[body + 8:body + 8 + n]).decode()
+                self._channels[(p, cid)] = topic
+                self._mcap_counts.setdefault(topic, 0)
+            elif op == 0x05:  # message: channel id u16 first
+                cid, = unpack("<H", buf, body)
+                topic = self._channels.get((p, cid))
+                if topic is not None:
+                    self._mcap_counts[topic] += 1
+            elif op == 0x06 and top:  # chunk: times, sizes, crc, compression, records
+                (clen,) = unpack("<I", buf, body + 28)
+                comp = bytes(buf[body + 32:body + 32 + clen]).decode()
+                rec_off = body + 32 + clen
+                (rlen,) = unpack("<Q", buf, rec_off)
+                data = buf[rec_off + 8:rec_off + 8 + rlen]
+                if comp:
+                    (usize,) = unpack("<Q", buf, body + 16)
+                    data = memoryview(_decompress(comp, bytes(data), usize))
+                self._records(p, data, 0, False)
+            elif op == 0x02 and top:  # footer: the file is complete
+                self._state[p] = (body + length, True)
+                return body + length
+            pos = body + length
+        return pos
+
+    def _scan_mcap(self, p: Path) -> None:
+        offset, done = self._state.get(p, (len(self._MAGIC), False))
+        if done:
+            return
+        try:
+            with open(p, "rb") as f:
+                f.seek(offset)
+                buf = memoryview(f.read())
+        except OSError:
+            return
+        try:
+            used = self._records(p, buf, 0, True)
+        except (struct.error, UnicodeDecodeError, ValueError):
+            return  # a torn record: try again next time
+        if not self._state.get(p, (0, False))[1]:
+            self._state[p] = (offset + used, False)
+
+
+def _decompress(kind: str, data: bytes, size: int) -> bytes:
+    if kind == "zstd":
+        import zstandard
+        return zstandard.ZstdDecompressor().decompress(data, max_output_size=size)
+    if kind == "lz4":
+        import lz4.frame
+        return lz4.frame.decompress(data)
+    raise BagError(f"unknown MCAP chunk compression '{kind}'")
+
+
 def flushed_counts(path: str | os.PathLike[str]) -> dict[str, int]:
-    """Messages per topic that reached the disk so far, also while a recorder is writing
-    (MCAP: complete records up to the first torn one; SQLite: committed rows)."""
-    bag = Path(path)
-    counts: dict[str, int] = {}
-    if not bag.is_dir():
-        return counts
-    for p in _storage_files(bag):
-        if p.suffix == ".db3":
-            try:
-                db = sqlite3.connect(f"file:{p}?mode=ro", uri=True)
-                try:
-                    rows = db.execute("SELECT t.name, count(m.id) FROM topics t LEFT JOIN messages m "
-                                      "ON m.topic_id = t.id GROUP BY t.id").fetchall()
-                finally:
-                    db.close()
-            except sqlite3.Error:
-                continue
-            for name, n in rows:
-                counts[name] = counts.get(name, 0) + n
-            continue
-        channels: dict[int, str] = {}
-        with open(p, "rb") as f:
-            try:
-                for rec in StreamReader(f, emit_chunks=False).records:
-                    kind = type(rec).__name__
-                    if kind == "Channel":
-                        channels[rec.id] = rec.topic
-                        counts.setdefault(rec.topic, 0)
-                    elif kind == "Message" and rec.channel_id in channels:
-                        counts[channels[rec.channel_id]] += 1
-            except Exception:  # noqa: BLE001 - the end of what is on disk (a torn record)
-                pass
-    return counts
+    """Messages per topic that reached the disk so far (see :class:`FlushedCounter`)."""
+    return FlushedCounter(path).counts()
 
 
 # --- reading ------------------------------------------------------------------------------------

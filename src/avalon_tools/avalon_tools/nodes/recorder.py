@@ -21,7 +21,8 @@ from typing import Any
 
 import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
@@ -48,7 +49,7 @@ class RecordOptions:
     use_sim_time: bool = False
     flush_period_s: float = 0.5
     discovery_period_s: float = 0.5
-    depth: int = 1000
+    depth: int = 10000
     quiet: bool = False
 
 
@@ -70,7 +71,8 @@ def add_record_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--use-sim-time", action="store_true", help="stamp messages with /clock time")
     p.add_argument("--flush-period", type=float, default=0.5, metavar="S",
                    help="write buffered data to disk at least this often (default 0.5 s)")
-    p.add_argument("--depth", type=int, default=1000, help="subscription queue depth (default 1000)")
+    p.add_argument("--depth", type=int, default=10000,
+                   help="subscription queue depth: how many messages per topic may wait for the writer (default 10000)")
     p.add_argument("-q", "--quiet", action="store_true", help="do not print subscriptions")
 
 
@@ -182,10 +184,6 @@ class Recorder:
         print(f"recorder: warning: {text}", file=sys.stderr, flush=True)
 
 
-def _interrupt(signum: int, frame: Any) -> None:
-    raise KeyboardInterrupt
-
-
 def run_recorder(opts: RecordOptions, ros_args: Sequence[str] | None = None,
                  node_name: str = "recorder") -> int:
     """Record until Ctrl-C/SIGTERM, then close the bag cleanly and print a summary."""
@@ -197,11 +195,15 @@ def run_recorder(opts: RecordOptions, ros_args: Sequence[str] | None = None,
     ctx = rclpy.Context()
     rclpy.init(args=list(ros_args) if ros_args else [], context=ctx,
                signal_handler_options=SignalHandlerOptions.NO)
-    old_term = signal.signal(signal.SIGTERM, _interrupt)
+    # Ctrl-C / SIGTERM only set a flag: an exception raised inside a callback of the
+    # events executor would be reported as fatal instead of ending the spin cleanly.
+    stop: list[int] = []
+    old = {sig: signal.signal(sig, lambda signum, frame: stop.append(signum))
+           for sig in (signal.SIGINT, signal.SIGTERM)}
     overrides = [Parameter("use_sim_time", value=True)] if opts.use_sim_time else []
     node = rclpy.create_node(node_name, context=ctx, parameter_overrides=overrides,
                              start_parameter_services=False)
-    from rclpy.experimental import EventsExecutor
+    # the events executor delivers about twice the messages per second of the default one
     executor = EventsExecutor(context=ctx)
     executor.add_node(node)
     rec = Recorder(node, writer, opts)
@@ -209,12 +211,13 @@ def run_recorder(opts: RecordOptions, ros_args: Sequence[str] | None = None,
         print(f"Recording to '{opts.output}' ({opts.storage})", flush=True)
     try:
         rec.discover()
-        while ctx.ok():
+        while ctx.ok() and not stop:
             executor.spin_once(timeout_sec=0.2)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        signal.signal(signal.SIGTERM, old_term)
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
         # drain what already arrived, without blocking, before closing the bag
         try:
             for _ in range(10000):
