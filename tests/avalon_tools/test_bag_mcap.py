@@ -1,0 +1,83 @@
+"""The lean MCAP writer against the `mcap` library's readers, and type definitions for bags."""
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+from mcap.stream_reader import StreamReader
+from rclpy.serialization import serialize_message
+from rosbags.rosbag2 import Reader
+
+from avalon_tools.core.bagio import BagWriter, FlushedCounter, make_qos, read_info
+from avalon_tools.core.mcapwrite import McapStream
+from avalon_tools.core.typestore import TypeDefinitionError, TypeRegistry, class_type_name, normalize_type
+
+
+@pytest.mark.parametrize("compression", ["", "zstd", "lz4"])
+def test_mcap_stream_is_valid_mcap(tmp_path: Path, compression: str) -> None:
+    path = tmp_path / "x.mcap"
+    w = McapStream(path, chunk_size=4096, compression=compression)
+    w.add_schema(1, "std_msgs/msg/UInt64", "ros2msg", b"uint64 data\n")
+    w.add_channel(1, 1, "/a", "cdr", {"offered_qos_profiles": ""})
+    w.add_channel(2, 1, "/b", "cdr", {"offered_qos_profiles": ""})
+    sent = []
+    for i in range(2000):
+        data = bytes(4) + i.to_bytes(8, "little")
+        w.write(1 + i % 2, 1000 + i, data, sequence=i)
+        sent.append((1 + i % 2, 1000 + i, data))
+        if i == 700:
+            w.flush()
+    w.add_metadata("rosbag2", {"serialized_metadata": "x: 1"})
+    w.close()
+    with open(path, "rb") as f:
+        reader = make_reader(f, validate_crcs=True)
+        summary = reader.get_summary()
+        assert summary.statistics.message_count == 2000 and summary.statistics.channel_message_counts == {1: 1000, 2: 1000}
+        assert len(summary.chunk_indexes) > 3 and {c.topic for c in summary.channels.values()} == {"/a", "/b"}
+        got = [(c.id, m.log_time, m.data) for _, c, m in reader.iter_messages(log_time_order=True)]
+        assert got == sent
+        assert [m.name for m in reader.iter_metadata()] == ["rosbag2"]
+    with open(path, "rb") as f:  # a sequential reader with CRC checks agrees
+        n = sum(1 for r in StreamReader(f, validate_crcs=True).records if type(r).__name__ == "Message")
+    assert n == 2000
+
+
+def test_split_bag_reads_in_order_everywhere(tmp_path: Path) -> None:
+    from std_msgs.msg import UInt64
+    reg = TypeRegistry()
+    d = reg.definition(class_type_name(UInt64), cls=UInt64)
+    w = BagWriter(tmp_path / "s", max_bag_size=20_000, compression="zstd")
+    a = w.add_topic("/a", d, [make_qos()])
+    for i in range(3000):
+        w.write(a, 10**18 + i * 1000, serialize_message(UInt64(data=i)))
+    w.close()
+    info = read_info(tmp_path / "s")
+    assert len(info.files) >= 3 and info.message_count == 3000
+    with Reader(tmp_path / "s") as r:
+        assert [int.from_bytes(d[4:12], "little") for _, _, d in r.messages()] == list(range(3000))
+    assert FlushedCounter(tmp_path / "s").counts() == {"/a": 3000}
+
+
+def test_type_definitions(tmp_path: Path) -> None:
+    from avalon_msgs.msg import ActuatorCommand, AvoidanceStatus
+    reg = TypeRegistry()
+    d = reg.definition("avalon_msgs/AvoidanceStatus", cls=AvoidanceStatus)
+    assert d.msgtype == "avalon_msgs/msg/AvoidanceStatus" and d.rihs01.startswith("RIHS01_")
+    # dependencies follow the top-level definition, as ros2 bag writes them
+    assert "MSG: avalon_msgs/Contact" in d.msgdef and "MSG: std_msgs/Header" in d.msgdef
+    assert normalize_type("std_msgs/String") == "std_msgs/msg/String"
+    with pytest.raises(TypeDefinitionError, match="not a message type"):
+        normalize_type("String")
+    # an installed .msg that no longer matches the built code: the class's layout wins
+    share = tmp_path / "prefix" / "share" / "avalon_msgs" / "msg"
+    share.mkdir(parents=True)
+    (share / "ActuatorCommand.msg").write_text("std_msgs/Header header\nfloat64 rudder_left\n")
+    stale = TypeRegistry(prefixes=[tmp_path / "prefix"])
+    good = reg.definition("avalon_msgs/msg/ActuatorCommand", cls=ActuatorCommand)
+    got = stale.definition("avalon_msgs/msg/ActuatorCommand", cls=ActuatorCommand)
+    assert got.rihs01 == good.rihs01 and "float64 sail" in got.msgdef
+    with pytest.raises(TypeDefinitionError, match="differs from the publisher"):
+        stale.definition("avalon_msgs/msg/ActuatorCommand", expected_rihs01="RIHS01_" + "0" * 64)
+    shutil.rmtree(tmp_path / "prefix")
