@@ -1,0 +1,43 @@
+"""The main job end to end: `avalon sim` on the shortened default scenario, through the
+launcher (one process per node, lockstep), recording a bag and writing the plot."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+from pathlib import Path
+
+from rosbags.highlevel import AnyReader
+
+from rosutil import ROOT
+
+AVALON = str(ROOT / "scripts" / "avalon")
+
+
+def test_sim_short_default_scenario_end_to_end(tmp_path):
+    run_dir = tmp_path / "run"
+    p = subprocess.Popen([AVALON, "sim", "--scenario", "default_short", "--run-dir", str(run_dir),
+                          "--wall-timeout", "400"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                         text=True, start_new_session=True)
+    try:
+        out, _ = p.communicate(timeout=480)
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        out, _ = p.communicate()
+        raise AssertionError("avalon sim did not finish:\n" + out[-3000:])
+    summary = out[out.find("=== summary ==="):]
+    assert p.returncode == 0, out[-4000:]
+    assert "mission      : COMPLETED (2/2 marks)" in summary
+    assert "COLLISION" not in summary
+    assert "fault        : freeze on gps at 100 s: detected after" in summary
+    assert "mark 1/2 reached" in out and "fault detected  gps" in out
+    bag = run_dir / "bag"
+    assert (bag / "metadata.yaml").is_file()
+    with AnyReader([bag]) as reader:
+        topics = {c.topic: c.msgcount for c in reader.connections}
+    for topic in ("/sim/truth", "/gps/fix", "/imu/data", "/control/actuators", "/nav/heading_cmd",
+                  "/health/status", "/ais/report", "/mission/status"):
+        assert topics.get(topic, 0) > 0, f"{topic} missing from the bag: {sorted(topics)}"
+    plot = run_dir / "course.png"
+    assert plot.is_file() and plot.stat().st_size > 20_000
+    assert (run_dir / "logs" / "sailor.log").is_file()
