@@ -182,6 +182,8 @@ class Navigator:
         self.recovery_start = -math.inf
         self.recovery_tack = 1
         self.last_cmd = math.nan
+        self.maneuver_log: list = []  # (t, "tack"/"jibe", reason) of the last 100 manoeuvres
+        self._reason = ""
         self._wp_key: Optional[Tuple[float, float, int]] = None
 
     # ---- angles -------------------------------------------------------------------------
@@ -210,6 +212,8 @@ class Navigator:
             self.tacks += 1
         else:
             self.jibes += 1
+        self.maneuver_log.append((t, kind.value, self._reason))
+        del self.maneuver_log[:-100]
 
     def _update_wind_ref(self, twd: float) -> float:
         if not math.isfinite(self.twd_ref) or abs(sdiff(twd, self.twd_ref)) > self.params.wind_shift_threshold_rad:
@@ -284,8 +288,10 @@ class Navigator:
 
         # --- target selection and heading ------------------------------------------------
         dist = math.hypot(tx - inp.x, ty - inp.y)
+        self._reason = "avoidance" if avoiding else "layline"
         if wp.hold and not avoiding and dist <= wp.radius_m:
             mode, want_tack, cmd = self._hold(inp, wp, twd, up)
+            self._reason = "hold"
         else:
             mode, want_tack, cmd = self._course(inp, tx, ty, twd, twd_ref, up, down, xte, leg_brg,
                                                 corridor=not avoiding and not wp.hold)
@@ -330,6 +336,7 @@ class Navigator:
             outward = math.sin(h - leg_brg)  # > 0: moving to the right of the leg
             if (xte > 0 and outward > 0) or (xte < 0 and outward < 0):
                 want = -want
+                self._reason = "corridor"
         return mode, want, heading_on_tack(twd, angle, want)
 
     def _stay_on_tack(self, inp: NavInput, tx: float, ty: float, twd: float, up: float, down: float) -> float:
