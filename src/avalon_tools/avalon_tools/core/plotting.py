@@ -49,16 +49,25 @@ def check_output(path: Path) -> Path:
     return path
 
 
-def _deg_wrapped(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Compass radians -> (degrees [0, 360) with NaN inserted at wrap-arounds, jump indices)."""
-    d = np.degrees(np.mod(a, 2 * math.pi))
-    out = d.astype(float).copy()
+def _heading_centre(*arrays: np.ndarray) -> float:
+    """Circular mean (rad) of all finite headings: the centre of the heading axis."""
+    a = np.concatenate([np.asarray(x, dtype=float) for x in arrays]) if arrays else np.array([])
+    a = a[np.isfinite(a)]
+    if not len(a):
+        return math.pi
+    return float(np.arctan2(np.mean(np.sin(a)), np.mean(np.cos(a))) % (2 * math.pi))
+
+
+def _deg_wrapped(a: np.ndarray, centre: float) -> tuple[np.ndarray, np.ndarray]:
+    """Compass radians -> (degrees within centre +- 180 with NaN inserted at wrap-arounds,
+    jump indices), so a course around north does not jump between 0 and 360."""
+    d = np.degrees(centre + (np.asarray(a, dtype=float) - centre + math.pi) % (2 * math.pi) - math.pi)
     jumps = np.where(np.abs(np.diff(d)) > 180.0)[0]
-    return np.insert(out, jumps + 1, np.nan), jumps
+    return np.insert(d, jumps + 1, np.nan), jumps
 
 
-def _plot_heading(ax: Any, s: Series, key: str, **kw: Any) -> None:
-    y, jumps = _deg_wrapped(s[key])
+def _plot_heading(ax: Any, s: Series, key: str, centre: float, **kw: Any) -> None:
+    y, jumps = _deg_wrapped(s[key], centre)
     t = np.insert(s.t.astype(float), jumps + 1, np.nan)
     ax.plot(t, y, **kw)
 
@@ -193,21 +202,26 @@ def _draw_heading(ax: Any, data: CourseData) -> bool:
     ax.set_title("Heading")
     ax.set_ylabel("deg")
     drawn = False
+    parts = [s["heading"] for s in (data.status, data.truth, data.heading_cmd) if s is not None]
+    c = _heading_centre(*parts)
     if data.status is not None:
-        _plot_heading(ax, data.status, "heading", color="tab:blue", lw=1.0, label="heading (sailor)")
-        _plot_heading(ax, data.status, "desired_heading", color="tab:red", lw=1.0, ls="--",
+        _plot_heading(ax, data.status, "heading", c, color="tab:blue", lw=1.0, label="heading (sailor)")
+        _plot_heading(ax, data.status, "desired_heading", c, color="tab:red", lw=1.0, ls="--",
                       label="desired heading (after leeway)")
         drawn = True
     elif data.truth is not None:
-        _plot_heading(ax, data.truth, "heading", color="tab:blue", lw=1.0, label="heading (truth)")
+        _plot_heading(ax, data.truth, "heading", c, color="tab:blue", lw=1.0, label="heading (truth)")
         drawn = True
     if data.heading_cmd is not None:
-        _plot_heading(ax, data.heading_cmd, "heading", color="tab:orange", lw=0.8, alpha=0.8,
+        _plot_heading(ax, data.heading_cmd, "heading", c, color="tab:orange", lw=0.8, alpha=0.8,
                       label="heading command (navigator)")
         drawn = True
     if drawn:
-        ax.set_ylim(0, 360)
-        ax.set_yticks([0, 90, 180, 270, 360])
+        lo = math.degrees(c) - 180.0
+        ax.set_ylim(lo, lo + 360.0)
+        ticks = np.arange(math.ceil(lo / 90.0) * 90.0, lo + 360.1, 90.0)
+        ax.set_yticks(ticks)
+        ax.set_yticklabels([f"{t % 360:.0f}" for t in ticks])
         ax.legend(loc="upper right", fontsize=7)
     else:
         _no_data(ax, "control/status, nav/heading_cmd")
