@@ -183,6 +183,7 @@ def run_dashboard(args: argparse.Namespace, ros_args: Sequence[str] | None = Non
     spinner = threading.Thread(target=spin, name="ros", daemon=True)
     spinner.start()
     loop = asyncio.new_event_loop()
+    asyncio.set_event_loop(loop)
     stop = asyncio.Event()
 
     def announce(port: int) -> None:
@@ -200,6 +201,11 @@ def run_dashboard(args: argparse.Namespace, ros_args: Sequence[str] | None = Non
         print(f"dashboard: error: {exc}", file=sys.stderr)
         code = 2
     finally:
+        pending = asyncio.all_tasks(loop)  # open event streams
+        for task in pending:
+            task.cancel()
+        if pending:
+            loop.run_until_complete(asyncio.wait(pending, timeout=2.0))
         loop.close()
         executor.shutdown(timeout_sec=1.0)
         node.destroy_node()
