@@ -6,7 +6,6 @@ import collections
 import math
 
 import numpy as np
-import pytest
 
 from avalon_nav.core.avoidance import AvoidanceParams
 from avalon_nav.core.encounter import (

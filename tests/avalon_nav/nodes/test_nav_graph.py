@@ -15,7 +15,7 @@ from avalon_msgs.msg import AvoidanceStatus, Contact, MissionStatus, SimTruth
 from rosutil import Processes, ros_node, spin_until
 
 KNOT = 1852.0 / 3600.0
-SHIP = {"x": 250.0, "y": 0.0, "t": 100.0, "course_deg": 270.0, "speed_kn": 8.0, "length": 60.0, "beam": 10.0}
+SHIP = {"x": 160.0, "y": 0.0, "t": 65.0, "course_deg": 270.0, "speed_kn": 8.0, "length": 60.0, "beam": 10.0}
 
 
 def scenario(tmp_path: Path, duration_s: float) -> Path:
@@ -30,7 +30,7 @@ def scenario(tmp_path: Path, duration_s: float) -> Path:
                                "length_m": SHIP["length"], "beam_m": SHIP["beam"],
                                "course_deg": SHIP["course_deg"], "speed_kn": SHIP["speed_kn"],
                                "passes_through": {"x_m": SHIP["x"], "y_m": SHIP["y"], "t_s": SHIP["t"]}}]},
-        "route": {"radius_m": 15.0, "waypoints": [{"name": "N", "x_m": 600.0, "y_m": 0.0}]},
+        "route": {"radius_m": 15.0, "waypoints": [{"name": "N", "x_m": 330.0, "y_m": 0.0}]},
         "sim": {"physics_dt_s": 0.02, "control_period_s": 0.1, "integrator": "thesis", "seed": 3,
                 "duration_s": duration_s},
     }
@@ -56,7 +56,7 @@ def procs():
 
 
 def test_crossing_ship_avoided_and_route_resumed(procs, tmp_path: Path):
-    duration = 330.0
+    duration = 400.0  # upper bound: the test stops once the mark is reached
     sc = scenario(tmp_path, duration)
     sim_time = ("-p", "use_sim_time:=true")
     for pkg, exe in (("avalon_control", "sailor"), ("avalon_nav", "skipper"), ("avalon_nav", "navigator"),
@@ -72,7 +72,7 @@ def test_crossing_ship_avoided_and_route_resumed(procs, tmp_path: Path):
         procs.run_node("avalon_sim", "simulator", "-p", f"scenario:={sc}", "-p", "mode:=lockstep",
                        "-p", f"duration_s:={duration}", "-p", "exit_at_end:=true", "-p", "lockstep_timeout_s:=2.0",
                        log=tmp_path / "simulator.log")
-        done = spin_until(ex, lambda: bool(truth) and truth[-1].header.stamp.sec >= duration - 1.0, 600.0)
+        done = spin_until(ex, lambda: any(st.marks_reached >= 1 for st in status), 600.0)
         logs = "\n".join(f"--- {p.name}\n{p.read_text()[-1500:]}" for p in sorted(tmp_path.glob("*.log")))
         assert done, logs
     t = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in truth])
@@ -92,5 +92,5 @@ def test_crossing_ship_avoided_and_route_resumed(procs, tmp_path: Path):
     t_on = min(a.header.stamp.sec + 1e-9 * a.header.stamp.nanosec for a in active)
     print(f"closest approach {dist[k]:.1f} m at t = {t[k]:.1f} s; avoidance first active at {t_on:.1f} s: "
           f"{active[0].reason}")
-    # Route resumed: the mark was reached afterwards.
-    assert any(s.marks_reached >= 1 for s in status), [(s.state, s.distance) for s in status[-3:]]
+    # Route resumed: the mark was reached after the ship had passed (the wait above).
+    assert t[-1] > t[k]

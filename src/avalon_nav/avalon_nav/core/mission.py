@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping, Optional, Protocol, Tuple, Union
+from typing import Any, Mapping, Protocol, Tuple, Union
 
 import yaml
 

@@ -17,7 +17,7 @@ from typing import Protocol, Tuple, runtime_checkable
 
 import numpy as np
 
-from ._angles import signed_diff, wrap_2pi
+from ._angles import wrap_2pi
 
 
 @runtime_checkable
