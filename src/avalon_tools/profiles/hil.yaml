@@ -73,8 +73,11 @@ nodes:
                        skipper, avoidance, navigator, sailor, simulator]
       # Heartbeat silence is counted in sim time, and the simulator beats at 2 Hz of WALL
       # time (it does not run on sim time): at time_factor F it beats every 0.5 F sim s.
-      # Keep this > 0.5 F with margin (4 -> 2 s between beats).
-      heartbeat_timeout_s: 5.0
+      # Keep this well above 0.5 F (4 -> 2 s between beats; 10 s = 2.5 wall s).
+      heartbeat_timeout_s: 10.0
+      # Command -> measured angle crosses the servo driver's 10 Hz loop, two ptys and a
+      # sim period (~0.3 s); 2 s leaves room for a loaded machine's wall jitter x F.
+      rudder_window_s: 2.0
       # The drivers stamp at reception with the node clock, which moves in /clock steps
       # of one control period (0.1 s): a sample can look a period older than it is, and a
       # loaded machine adds wall-time jitter x F. 10 periods: IMU stale after 1 s, GPS 2 s.
@@ -83,11 +86,15 @@ nodes:
   - name: simulator
     package: avalon_sim
     executable: simulator
+    respawn: false                 # a restarted simulator would restart the scenario
     use_sim_time: false            # it makes the sim time
     parameters:
       scenario: default
       mode: time_factor            # lockstep cannot work across serial lines
       time_factor: 4.0
+      # A late callback catches up at most 3 periods, else the run slows down: during a
+      # burst the simulator reads no servo command, which a serial loop cannot take.
+      max_burst_periods: 3
       publish_route: true
     remap:
       gps/fix: sim/gps/fix

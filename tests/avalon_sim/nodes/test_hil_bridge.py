@@ -184,9 +184,10 @@ def test_bridge_writes_protocol_and_emulates_the_maestro(procs, tmp_path: Path) 
             cmd = commands[-1]
             for n in ACT:
                 assert getattr(cmd, n) == pytest.approx(cal[n].qus_to_angle(cal[n].angle_to_qus(wanted[n])))
-            spin(lambda: int(diags.get("/serial_bridge/maestro", {}).get("replies", "0")) >= 1
+            n_cmds = len(commands)
+            spin(lambda: int(diags["/serial_bridge/maestro"]["commands_published"]) >= n_cmds
+                 and int(diags["/serial_bridge/maestro"]["replies"]) >= 1
                  and int(diags["/serial_bridge/gps"]["lines_out"]) >= 4)
-            assert int(diags["/serial_bridge/maestro"]["commands_published"]) >= len(commands) > 0
             assert diags["/serial_bridge"]["encode_errors"] == "0"
     finally:
         for p in ports.values():

@@ -309,8 +309,10 @@ class SerialBridge(AvalonNode):
                 "bytes_in": s.bytes_in, "unheard_lines": s.unheard_lines,
                 "dropped_bytes": s.dropped_bytes, "lines_per_s": round(self._rates.get(dev, 0.0), 2)}
             if dev == "maestro":
+                with self._lock:
+                    angles = self.maestro.angles()
                 values.update(replies=self.maestro.replies, commands_published=self.commands_published,
-                              **{f"position_{n}": round(a, 4) for n, a in self.maestro.angles().items()})
+                              **{f"position_{n}": round(a, 4) for n, a in angles.items()})
             if not connected:
                 level, text = DiagnosticStatus.WARN, "no driver on the port"
             elif not s.lines_out:

@@ -10,8 +10,9 @@ Serves sim/inject_fault (avalon_msgs/srv/InjectFault).
 Modes (parameter ``mode``, changeable at run time):
 
 * ``realtime``: one control period per control period of wall time;
-* ``time_factor``: ``time_factor`` sim seconds per wall second (catching up in bursts when a
-  callback was late, never faster on average);
+* ``time_factor``: ``time_factor`` sim seconds per wall second (catching up in bursts of at
+  most ``max_burst_periods`` when a callback was late, never faster on average; a burst
+  handles no input, so hardware-in-the-loop keeps it small and runs slower instead);
 * ``lockstep`` (docs/ROS_READY.md): at control period k the node publishes every sample with
   stamp <= t_k in time order (the imu/data sample stamped t_k last), sim/truth, then
   /clock = t_k, and advances to t_k+1 once each of ``lockstep_topics`` has a message stamped
@@ -84,6 +85,9 @@ class SimulatorNode(AvalonNode):
                                             "wall s to wait for lockstep participants at start", (0.0, 3600.0))
         duration = self.declare("duration_s", 0.0, "sim s to run; 0 = the scenario's duration", (0.0, 1e8))
         self.exit_at_end = self.declare("exit_at_end", False, "shut the node down when the run ends")
+        self.max_burst = self.declare("max_burst_periods", 50,
+                                      "paced modes: most periods one late callback catches up; "
+                                      "beyond that the pace re-anchors (the run goes slower)", (1, 1000))
         publish_route = self.declare("publish_route", True, "publish the scenario route on mission/route")
         if self.mode not in MODES:
             raise ValueError(f"parameter mode: must be one of {', '.join(MODES)}, got {self.mode!r}")
@@ -149,6 +153,7 @@ class SimulatorNode(AvalonNode):
             raise ValueError(f"mode must be one of {', '.join(MODES)}")
         self.mode = changed.get("mode", self.mode)
         self.time_factor = changed.get("time_factor", self.time_factor)
+        self.max_burst = changed.get("max_burst_periods", self.max_burst)
         self.lockstep_timeout_s = changed.get("lockstep_timeout_s", self.lockstep_timeout_s)
         self._rt_base = None  # re-anchor the pacing at the new rate
         self._last_advance_wall = time.monotonic()
@@ -220,10 +225,10 @@ class SimulatorNode(AvalonNode):
             self._rt_base = (now, self.sim.t)
         due = self._rt_base[1] + (now - self._rt_base[0]) * factor
         burst = 0
-        while self.sim.t + 0.5 * self.sim.control_period <= due and not self.finished and burst < 50:
+        while self.sim.t + 0.5 * self.sim.control_period <= due and not self.finished and burst < self.max_burst:
             self._advance()
             burst += 1
-        if burst == 50:  # cannot keep up: re-anchor instead of bursting forever
+        if burst == self.max_burst:  # cannot keep up: re-anchor instead of bursting forever
             self._rt_base = (now, self.sim.t)
 
     def _participants_ready(self) -> bool:
