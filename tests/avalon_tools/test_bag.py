@@ -3,7 +3,6 @@ playback timing, QoS, /clock, remapping, and one-line errors."""
 from __future__ import annotations
 
 import os
-import shutil
 import signal
 import subprocess
 import sys

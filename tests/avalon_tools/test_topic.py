@@ -123,7 +123,6 @@ def _cli(procs: Processes, tmp: Path, name: str, *args: str) -> tuple[subprocess
 
 def test_echo_list_hz_pub_live(tmp_path: Path) -> None:
     from avalon_msgs.msg import AvoidanceStatus, HeadingCommand, Route, SimTruth
-    from std_msgs.msg import String
     procs = Processes()
     try:
         with ros_node("topic_test") as (node, ex):
