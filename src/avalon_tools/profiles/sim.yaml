@@ -9,7 +9,9 @@ nodes:
     parameters:
       scenario: default
       mode: lockstep
-      lockstep_topics: [control/actuators]
+      # wait for the sailor's command and the health monitor's tick each period, so no
+      # node falls behind the accelerated clock (a lagging monitor would see stale sensors)
+      lockstep_topics: [control/actuators, health/status]
   - name: skipper
     package: avalon_nav
     executable: skipper

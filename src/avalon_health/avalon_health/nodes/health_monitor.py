@@ -215,7 +215,7 @@ class HealthMonitorNode(AvalonNode):
 
     # ------------------------------------------------------------------ tick
     def _tick(self) -> None:
-        t = self.get_clock().now().nanoseconds * 1e-9
+        now = t = self.get_clock().now().nanoseconds * 1e-9
         if self.get_parameter("use_sim_time").value and math.isfinite(self._data_t):
             # Under sim time the simulator is the only clock and the sensor source at once:
             # judge staleness against the newest data processed, so a monitor that lags the
@@ -234,7 +234,9 @@ class HealthMonitorNode(AvalonNode):
                 log.warning(text)
         for req in report.restart_requests:
             self._restart(req)
-        stamp = to_stamp(t)
+        # Stamped with the clock, not the data time: a lockstep simulator waiting for this
+        # tick's health/status (lockstep_topics) sees it as done for the current period.
+        stamp = to_stamp(now)
         self.status_pub.publish(report_to_status(report, stamp, self.last_event))
         self.diag_pub.publish(report_to_diagnostics(report, stamp))
 
