@@ -8,6 +8,14 @@
   <license>Apache-2.0</license>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>avalon_common</exec_depend>
+  <exec_depend>avalon_sim</exec_depend>
+  <exec_depend>avalon_nav</exec_depend>
+  <exec_depend>avalon_control</exec_depend>
+  <exec_depend>avalon_health</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-aiohttp</exec_depend>
+  <exec_depend>rosbags-pip</exec_depend>
+  <exec_depend>mcap-pip</exec_depend>
   <exec_depend>avalon_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
