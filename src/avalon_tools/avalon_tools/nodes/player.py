@@ -8,6 +8,7 @@ Each topic gets a publisher whose QoS follows the profiles offered when it was r
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 import time
@@ -77,7 +78,10 @@ def options_from_args(args: argparse.Namespace) -> PlayOptions:
             raise CliError(f"bad remap '{r}' (expected FROM:=TO)")
         a, b = r.split(":=", 1)
         remap[absolute(a)] = absolute(b)
-    return PlayOptions(bag=args.bag, rate=args.rate, loop=args.loop, topics=[absolute(t) for t in args.topics],
+    bag = Path(os.path.expandvars(str(args.bag)))  # profiles pass e.g. $AVALON_BAG unexpanded
+    if "$" in str(bag):
+        raise CliError(f"bag path '{bag}' names an unset environment variable")
+    return PlayOptions(bag=bag, rate=args.rate, loop=args.loop, topics=[absolute(t) for t in args.topics],
                        remap=remap, clock_hz=args.clock, start_offset_s=args.start_offset,
                        playback_duration_s=args.playback_duration,
                        wait_for_subscribers_s=args.wait_for_subscribers, quiet=args.quiet)

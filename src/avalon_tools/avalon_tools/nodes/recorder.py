@@ -4,7 +4,7 @@
 node of a launch profile (`avalon launch PROFILE --record DIR`). Messages are never
 deserialized: each subscription is ``raw=True`` and hands its CDR bytes to the writer,
 stamped with the reception time (system time, or ROS time with ``--use-sim-time``).
-With ``-a`` the graph is polled twice a second, so topics that appear later are recorded
+With ``-a`` the graph is polled five times a second, so topics that appear later are recorded
 too. The bag is flushed every ``--flush-period`` (0.5 s), so a ``kill -9`` loses < 1 s.
 """
 from __future__ import annotations
@@ -48,7 +48,7 @@ class RecordOptions:
     include_hidden: bool = False
     use_sim_time: bool = False
     flush_period_s: float = 0.5
-    discovery_period_s: float = 0.5
+    discovery_period_s: float = 0.2
     depth: int = 10000
     quiet: bool = False
 

@@ -59,9 +59,11 @@ def main(args: argparse.Namespace) -> int:
 def with_recorder(profile: Profile, output: Path) -> Profile:
     """``profile`` plus a recorder node that records every topic (-a) into bag ``output``.
 
-    The recorder comes first, so it is up before the nodes whose topics it records and is
-    stopped last. It stamps with system time (like ``ros2 bag record``) and is not
-    respawned: a restarted recorder would need a new bag directory.
+    The recorder comes first, so it is up before the nodes whose topics it records. When
+    the profile runs on sim time, messages are stamped with /clock time (like ``ros2 bag
+    record --use-sim-time``), so bag time, header stamps and a replayed /clock agree;
+    otherwise with system time. It is not respawned: a restarted recorder would need a new
+    bag directory.
     """
     from ..core.resolve import ResolveError, resolve_executable
     output = Path(output).resolve()
@@ -73,6 +75,8 @@ def with_recorder(profile: Profile, output: Path) -> Profile:
         exe = resolve_executable("avalon_tools", "recorder")
     except ResolveError as exc:
         raise CliError(f"cannot record: {exc}") from None
+    sim_time = any(n.use_sim_time for n in profile.nodes)
     node = NodeSpec(name="recorder", package="avalon_tools", executable="recorder", executable_path=exe,
-                    args=("-a", "-o", str(output)), respawn=False, use_sim_time=False)
+                    args=("-a", "-o", str(output), *(("--use-sim-time",) if sim_time else ())),
+                    respawn=False, use_sim_time=sim_time)
     return dataclasses.replace(profile, nodes=(node, *profile.nodes))
