@@ -170,34 +170,50 @@ def test_record_counts_types_qos_and_late_topics(tmp_path: Path) -> None:
             assert spin_until(ex, lambda: all(p.get_subscription_count() for p, _ in pubs.values())
                               and route.get_subscription_count(), 30.0), log.read_text()
             ignored = node.create_publisher(Heartbeat, "t/ignored", COMMAND)
-            sent = {t: 0 for t in pubs}
-            for i in range(60):
-                ignored.publish(Heartbeat())
+            warm = 10**6  # counters of warm-up messages
+
+            def publish(i: int) -> None:
                 for topic, (pub, cls) in pubs.items():
                     msg = cls()
                     if cls is Heartbeat:
                         msg.sequence = i
                     elif cls is SimTruth:
                         msg.step = i
+                    else:
+                        msg.header.frame_id = str(i)
                     pub.publish(msg)
-                    sent[topic] += 1
+                ignored.publish(Heartbeat())
+
+            # A writer can see the reader before the reader knows the writer; best-effort data
+            # sent in between is dropped by DDS. Warm up until each topic reached the bag.
+            k = 0
+
+            def warmed() -> bool:
+                nonlocal k
+                publish(warm + k)
+                k += 1
+                ex.spin_once(timeout_sec=0.05)
+                return all(flushed_counts(bag).get(t, 0) > 0 for t in pubs)
+            assert wait_until(warmed, 30.0, poll_s=0.0), flushed_counts(bag)
+            base = flushed_counts(bag)
+            for i in range(60):
+                publish(i)
                 ex.spin_once(timeout_sec=0.004)
             # a topic that appears after the recording started is picked up too
             late = node.create_publisher(Wind, "t/late", COMMAND)
             assert spin_until(ex, lambda: late.get_subscription_count() > 0, 30.0), log.read_text()
             for i in range(20):
                 late.publish(Wind(speed=float(i)))
-            sent["/t/late"] = 20
-            sent["/t/route"] = 1
-            want = dict(sent)
-            assert wait_until(lambda: all(flushed_counts(bag).get(t, 0) >= n for t, n in want.items()), 30.0), \
-                flushed_counts(bag)
+            want = {t: 60 for t in pubs}
+            want.update({"/t/late": 20, "/t/route": 1})
+            need = {t: (base.get(t, 0) if t in pubs else 0) + n for t, n in want.items()}
+            assert wait_until(lambda: all(flushed_counts(bag).get(t, 0) >= n for t, n in need.items()), 30.0), \
+                (flushed_counts(bag), need)
             infos = {t: node.get_publishers_info_by_topic(t)[0] for t in want}
             assert _stop(rec) == 0, log.read_text()
     finally:
         procs.close()
     info = read_info(bag)
-    assert {t.name: t.count for t in info.topics} == want, "every published message is in the bag"
     for t in info.topics:  # type hashes equal what the publishers announced; QoS as offered
         assert t.rihs01 == str(infos[t.name].topic_type_hash)
         offered = infos[t.name].qos_profile
@@ -209,13 +225,19 @@ def test_record_counts_types_qos_and_late_topics(tmp_path: Path) -> None:
         msgs = {}
         for c, _, d in r.messages():
             msgs.setdefault(c.topic, []).append(deserialize_lenient(r.typestore, d, c.msgtype))
-    assert [m.sequence for m in msgs["/t/heartbeat"]] == list(range(60))
-    assert [m.step for m in msgs["/t/truth"]] == list(range(60))
-    assert msgs["/t/route"][0].name == "latched before the recorder started"
+    assert {t.name: t.count for t in info.topics} == {t: len(v) for t, v in msgs.items()}, "info counts the bag"
+    assert set(msgs) == set(want), "no /t/ignored, nothing else"
+    # every message each publisher sent after the warm-up is there, in order (their own counters)
+    assert [m.sequence for m in msgs["/t/heartbeat"] if m.sequence < warm] == list(range(60))
+    assert [m.step for m in msgs["/t/truth"] if m.step < warm] == list(range(60))
+    assert [m.header.frame_id for m in msgs["/t/imu"] if int(m.header.frame_id) < warm] == \
+        [str(i) for i in range(60)]
+    assert [m.speed for m in msgs["/t/late"]] == [float(i) for i in range(20)]
+    assert msgs["/t/route"][0].name == "latched before the recorder started" and len(msgs["/t/route"]) == 1
     with open(next(bag.glob("*.mcap")), "rb") as fh:
-        assert sum(1 for _ in make_reader(fh).iter_messages()) == sum(want.values())
+        assert sum(1 for _ in make_reader(fh).iter_messages()) == info.message_count
     res = _run("bag", "info", str(bag))
-    assert res.returncode == 0 and f"Messages:          {sum(want.values())}" in res.stdout
+    assert res.returncode == 0 and f"Messages:          {info.message_count}" in res.stdout
 
 
 def test_kill_9_then_repair_loses_at_most_one_second(tmp_path: Path) -> None:
@@ -290,8 +312,10 @@ def test_play_timing_qos_clock_remap_offset(tmp_path: Path) -> None:
             node.create_subscription(Route, "p/latched", lambda m: got["latched"].append(m.name), LATCHED)
             node.create_subscription(Clock, "/clock", lambda m: got["clock"].append(
                 m.clock.sec * 10**9 + m.clock.nanosec), QoSProfile(depth=200))
+            # --delay: our best-effort reader must also have matched the player's writer
             p = procs.start([*CLI, "bag", "play", str(bag), "--remap", "/p/fast:=/p/fast2", "--clock", "50",
-                             "--start-offset", "1.0", "--wait-for-subscribers", "30"], log=tmp_path / "play.log")
+                             "--start-offset", "1.0", "--wait-for-subscribers", "30", "--delay", "1.0"],
+                            log=tmp_path / "play.log")
             assert spin_until(ex, lambda: p.poll() is not None, 60.0), (tmp_path / "play.log").read_text()
             assert p.returncode == 0, (tmp_path / "play.log").read_text()
             assert spin_until(ex, lambda: len(got["fast"]) >= 100 and len(got["slow"]) >= 20, 10.0)

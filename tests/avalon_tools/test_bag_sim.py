@@ -132,7 +132,7 @@ def test_record_ten_minutes_of_sim(tmp_path: Path) -> None:
                 node.create_subscription(cls, topic, lambda _m, _t=topic: got[_t].append(time.monotonic()), qos)
             play = procs.start([*CLI, "bag", "play", str(bag), "--topics", "/imu/data", "/sim/truth", "/gps/fix",
                                 "--start-offset", str(offset_s), "--playback-duration", str(dur_s),
-                                "--wait-for-subscribers", "30"], log=tmp_path / "play.log")
+                                "--wait-for-subscribers", "30", "--delay", "1.0"], log=tmp_path / "play.log")
             assert spin_until(ex, lambda: play.poll() is not None, 90.0)
             spin_until(ex, lambda: all(len(got[t]) >= len(v) for t, v in recorded.items()), 5.0)
     finally:

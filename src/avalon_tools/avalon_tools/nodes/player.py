@@ -42,6 +42,7 @@ class PlayOptions:
     start_offset_s: float = 0.0
     playback_duration_s: float = 0.0                     # 0 = to the end
     wait_for_subscribers_s: float = 0.0
+    delay_s: float = 0.0
     quiet: bool = False
 
 
@@ -59,6 +60,9 @@ def add_play_arguments(p: argparse.ArgumentParser) -> None:
                    help="play only S seconds of the bag (default: to the end)")
     p.add_argument("--wait-for-subscribers", type=float, default=0.0, metavar="S",
                    help="before playing, wait up to S s until every topic has a subscriber")
+    p.add_argument("--delay", type=float, default=0.0, metavar="S",
+                   help="wait S s before playing (after --wait-for-subscribers), e.g. so best-effort "
+                        "subscribers have matched the player's publishers")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
 
 
@@ -68,6 +72,8 @@ def options_from_args(args: argparse.Namespace) -> PlayOptions:
         raise CliError(f"--rate must be > 0, got {args.rate}")
     if args.start_offset < 0:
         raise CliError(f"--start-offset must be >= 0, got {args.start_offset}")
+    if args.delay < 0:
+        raise CliError(f"--delay must be >= 0, got {args.delay}")
     if args.playback_duration < 0:
         raise CliError(f"--playback-duration must be >= 0, got {args.playback_duration}")
     if args.clock < 0:
@@ -84,7 +90,7 @@ def options_from_args(args: argparse.Namespace) -> PlayOptions:
     return PlayOptions(bag=bag, rate=args.rate, loop=args.loop, topics=[absolute(t) for t in args.topics],
                        remap=remap, clock_hz=args.clock, start_offset_s=args.start_offset,
                        playback_duration_s=args.playback_duration,
-                       wait_for_subscribers_s=args.wait_for_subscribers, quiet=args.quiet)
+                       wait_for_subscribers_s=args.wait_for_subscribers, delay_s=args.delay, quiet=args.quiet)
 
 
 def _sleep_until(t: float, now: Callable[[], float] = time.perf_counter) -> None:
@@ -197,6 +203,8 @@ class Player:
         """Play (looping if asked) until done or interrupted; returns messages published."""
         if self.opts.wait_for_subscribers_s > 0 and not self.wait_for_subscribers(self.opts.wait_for_subscribers_s):
             self._say("warning: not every topic has a subscriber; playing anyway")
+        if self.opts.delay_s > 0:
+            time.sleep(self.opts.delay_s)
         while True:
             self.play_once()
             if not self.opts.loop:
