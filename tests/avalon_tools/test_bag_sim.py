@@ -114,13 +114,18 @@ def test_record_ten_minutes_of_sim(tmp_path: Path) -> None:
     assert truth[-1] == pytest.approx(SIM_S) and truth[-1] - truth[0] >= SIM_S - 30.0, "10 min of sim time"
 
     # playing a slice back gives the recorded topic rates
-    offset_s, dur_s = 8.0, 6.0
-    recorded = {}
+    # a slice from 5 s after the sensors started (bag time is sim time: before the recorder's
+    # first /clock it stamps 0, e.g. the latched route)
+    dur_s = 8.0
+    recorded: dict[str, list[float]] = {}
     with AnyReader([bag], default_typestore=get_typestore(Stores.EMPTY)) as r:
-        t0 = r.start_time + int(offset_s * 1e9)
+        first_imu = next(ts for c, ts, _ in r.messages() if c.topic == "/imu/data" and ts > 0)
+        t0 = first_imu + 5 * 10**9
+        offset_s = (t0 - r.start_time) / 1e9
         for c, ts, _ in r.messages():
             if t0 <= ts < t0 + int(dur_s * 1e9) and c.topic in ("/imu/data", "/sim/truth", "/gps/fix"):
                 recorded.setdefault(c.topic, []).append(ts * 1e-9)
+    assert all(len(v) >= 20 for v in recorded.values()) and len(recorded) == 3, {k: len(v) for k, v in recorded.items()}
     got: dict[str, list[float]] = defaultdict(list)
     from avalon_msgs.msg import SimTruth
     from sensor_msgs.msg import Imu, NavSatFix
