@@ -232,3 +232,46 @@ def test_stateless_route_heading(polar):
     assert deg(route_heading(0.0, 0.0, up, TWD, TWS, -1, polar)) == pytest.approx(45.0)
     assert deg(route_heading(0.0, 0.0, wp(0.0, 100.0), TWD, TWS, 1, polar)) == pytest.approx(90.0)
     assert deg(route_heading(0.0, 0.0, wp(-1000.0, 0.0), TWD, TWS, 1, polar)) == pytest.approx(210.0)
+
+
+def test_corridor_scales_with_leg_length(polar):
+    """With xtrack_leg_fraction the corridor half-width is a fraction of the leg (at least
+    xtrack_limit_m): 200 m off a 2 km leg is inside a 0.15 corridor, outside a 150 m one."""
+    mark = wp(0.0, -2000.0, radius=15.0)
+    # wind from the west, mark 2 km upwind; the boat 200 m north of the leg on port tack
+    # (heading NW, outwards)
+    inp = NavInput(t=100.0, x=200.0, y=-500.0, heading=math.radians(320.0), sog=1.9,
+                   twd=math.radians(270.0), tws=TWS, waypoint=mark)
+    fixed = Navigator(polar, NavigatorParams(xtrack_limit_m=150.0))
+    scaled = Navigator(polar, NavigatorParams(xtrack_limit_m=150.0, xtrack_leg_fraction=0.15))
+    assert fixed.update(inp).tack == 1          # tacks back into the corridor
+    assert scaled.update(inp).tack == -1        # still inside the 300 m corridor
+
+
+def test_header_tack(polar):
+    """Beating on port tack (heading = twd + angle, NW in a westerly), the wind veers 10 deg
+    from its slow mean: the bow turns away from the mean wind (headed), so the navigator
+    tacks; backing by as much lifts port tack and keeps it there."""
+    mark = wp(0.0, -2000.0, radius=15.0)
+    up = polar.best_upwind(TWS)[0]
+
+    def run(shift_deg: float, params: NavigatorParams) -> int:
+        nav = Navigator(polar, params)
+        twd = math.radians(270.0)
+        for k in range(300):  # settle the slow mean on 270 deg, on port tack
+            nav.update(NavInput(t=float(k), x=0.0, y=-10.0 * k / 300, heading=twd + up, sog=1.9, twd=twd,
+                                tws=TWS, waypoint=mark))
+        twd2 = math.radians(270.0 + shift_deg)
+        cmd = nav.update(NavInput(t=300.0, x=0.0, y=-10.0, heading=twd2 + up, sog=1.9, twd=twd2, tws=TWS,
+                                  waypoint=mark))
+        return cmd.tack
+
+    on = NavigatorParams(header_tack_rad=math.radians(8.0))
+    assert run(0.0, on) == -1
+    assert run(+10.0, on) == 1          # veered: headed on port tack -> tack
+    assert run(-10.0, on) == -1         # backed: lifted
+    assert run(+10.0, NavigatorParams()) == -1  # off by default
+    with pytest.raises(ValueError, match="header_tack_rad"):
+        NavigatorParams(header_tack_rad=0.0)
+    with pytest.raises(ValueError, match="xtrack_leg_fraction"):
+        NavigatorParams(xtrack_leg_fraction=-0.1)

@@ -11,7 +11,20 @@ Behaviour (thesis 3.2 "Navigator", improved):
   angle).
 * Otherwise beat (or run) at those VMG angles on the current tack. Tack (jibe) when the
   target comes onto the other tack's layline (the course becomes sailable on the other tack)
-  or the boat leaves the corridor of ``xtrack_limit_m`` around the leg while heading out.
+  or the boat leaves the corridor around the leg while heading out. The corridor's
+  half-width is ``xtrack_leg_fraction`` of the leg's length, at least ``xtrack_limit_m``:
+  each tack costs about 3.5 s of VMG, and a fixed 150 m corridor made a 2 km beat take 8
+  tacks (1.7 % of the leg) where 4 do; scaling with the leg keeps the number of tacks per
+  beat and the lateral excursion (exposure to a persistent shift) in proportion. Off by
+  default (fraction 0: the fixed 150 m corridor); 0.15 is the recommended value.
+* Wind shifts: beating, tack when headed, i.e. when the filtered wind has shifted by more
+  than ``header_tack_rad`` from its slow mean (time constant ``wind_mean_tau_s``) towards
+  the bow on this tack (the other tack is then lifted by as much). Sailing a fixed angle to
+  an oscillating wind otherwise leaves the gain or loss from the shifts to chance: with
+  5 deg shifts (40 s correlation) it varied a 2 km beat's VMG by +-2 %. Inside the corridor
+  only, not in the baseline. Off by default: at 8 deg it gained 0.5 % on average over 5
+  seeds of the 2 km gusty beat (within the seed-to-seed spread); 5-6 deg tacked on the
+  estimator's noise and lag (19-24 tacks, slower).
 * Hysteresis: a minimum time between manoeuvres, and the wind direction used for those
   decisions only follows the filtered wind once it has shifted by more than
   ``wind_shift_threshold_rad`` (the steered angles follow the filtered wind all the time).
@@ -64,7 +77,8 @@ class NavigatorParams:
     """Navigator tuning; angles rad, distances m, times s, speeds m/s."""
 
     mode: str = "polar"  # "polar" or "baseline"
-    xtrack_limit_m: float = 150.0
+    xtrack_limit_m: float = 150.0  # minimum corridor half-width
+    xtrack_leg_fraction: float = 0.0  # corridor half-width per m of leg length (0 = fixed)
     baseline_no_go_rad: float = math.radians(45.0)
     downwind_vmg: bool = True
     min_maneuver_interval_s: float = 20.0
@@ -80,18 +94,26 @@ class NavigatorParams:
     hold_reach_rad: float = math.radians(100.0)
     hold_gain_rad: float = math.radians(40.0)  # per hold radius of up/downwind offset
     hold_turn_fraction: float = 0.5
+    header_tack_rad: float = math.inf  # tack when headed by more than this; inf = never
+    wind_mean_tau_s: float = 300.0
 
     def __post_init__(self) -> None:
         if self.mode not in ("polar", "baseline"):
             raise ValueError(f"navigator mode must be 'polar' or 'baseline', got {self.mode!r}")
         if not self.xtrack_limit_m > 0.0:
             raise ValueError(f"navigator xtrack_limit_m must be > 0, got {self.xtrack_limit_m}")
+        if not 0.0 <= self.xtrack_leg_fraction <= 1.0:
+            raise ValueError(f"navigator xtrack_leg_fraction must lie in [0, 1], got {self.xtrack_leg_fraction}")
+        if not self.header_tack_rad > 0.0:
+            raise ValueError(f"navigator header_tack_rad must be > 0, got {self.header_tack_rad}")
+        if not self.wind_mean_tau_s > 0.0:
+            raise ValueError(f"navigator wind_mean_tau_s must be > 0, got {self.wind_mean_tau_s}")
 
     @classmethod
     def baseline(cls, no_go_rad: float = math.radians(45.0), xtrack_limit_m: float = 10.0) -> "NavigatorParams":
         """ArduPilot-style baseline: fixed no-go/beat angle, narrow corridor, runs dead downwind."""
         return cls(mode="baseline", baseline_no_go_rad=no_go_rad, xtrack_limit_m=xtrack_limit_m,
-                   downwind_vmg=False)
+                   downwind_vmg=False, header_tack_rad=math.inf, xtrack_leg_fraction=0.0)
 
 
 @dataclass(frozen=True)
@@ -171,6 +193,10 @@ class Navigator:
         self.params = params
         self.tack: Optional[int] = None
         self.twd_ref = math.nan
+        self.twd_mean = math.nan  # slow mean of the filtered wind (shift reference), rad
+        self._t_wind = math.nan
+        self._shift = 0.0
+        self._xtrack_limit = params.xtrack_limit_m  # corridor half-width of the current leg, m
         self.maneuver = Maneuver.NONE
         self.maneuver_start = -math.inf
         self.last_maneuver_t = -math.inf
@@ -215,6 +241,19 @@ class Navigator:
         self.maneuver_log.append((t, kind.value, self._reason))
         del self.maneuver_log[:-100]
 
+    def _update_wind_mean(self, t: float, twd: float) -> float:
+        """Exponential mean of the wind direction on the unit circle; returns the shift
+        (rad, + = veered / clockwise) of ``twd`` from it."""
+        if not math.isfinite(self.twd_mean) or not t > self._t_wind:
+            if not math.isfinite(self.twd_mean):
+                self.twd_mean = twd
+            self._t_wind = t if math.isfinite(t) else self._t_wind
+            return sdiff(twd, self.twd_mean)
+        k = min(1.0, (t - self._t_wind) / self.params.wind_mean_tau_s)
+        self._t_wind = t
+        self.twd_mean = (self.twd_mean + k * sdiff(twd, self.twd_mean)) % (2.0 * math.pi)
+        return sdiff(twd, self.twd_mean)
+
     def _update_wind_ref(self, twd: float) -> float:
         if not math.isfinite(self.twd_ref) or abs(sdiff(twd, self.twd_ref)) > self.params.wind_shift_threshold_rad:
             self.twd_ref = twd
@@ -241,6 +280,7 @@ class Navigator:
             self._wp_key = key
             self.hold_dir = 0
         twd_ref = self._update_wind_ref(twd)
+        self._shift = self._update_wind_mean(t, twd)
         up, down = self.angles(tws)
         no_go = self.polar.no_go_angle(tws)
         heading_now = inp.heading if math.isfinite(inp.heading) else (self.last_cmd if math.isfinite(self.last_cmd)
@@ -249,6 +289,8 @@ class Navigator:
         avoiding = bool(inp.avoid_active and math.isfinite(inp.avoid_x) and math.isfinite(inp.avoid_y))
         tx, ty = (inp.avoid_x, inp.avoid_y) if avoiding else (wp.x, wp.y)
         xte, leg_brg = cross_track(inp.x, inp.y, wp.leg_start_x, wp.leg_start_y, wp.x, wp.y)
+        self._xtrack_limit = max(p.xtrack_limit_m, p.xtrack_leg_fraction
+                                 * math.hypot(wp.x - wp.leg_start_x, wp.y - wp.leg_start_y))
 
         # --- in irons ------------------------------------------------------------------
         rel_bow = sdiff(twd, heading_now)  # wind relative to the bow, + = from starboard
@@ -331,7 +373,15 @@ class Navigator:
         angle = up if upwind else down
         mode = NavMode.BEAT if upwind else NavMode.RUN
         want = self.tack
-        if corridor and abs(xte) > self.params.xtrack_limit_m:
+        if corridor and upwind and self.tack * self._shift < -self.params.header_tack_rad:
+            # Headed: heading = twd - tack * angle, so a shift against the tack sign turns
+            # the bow away from the mean wind on this tack and towards it on the other.
+            h = heading_on_tack(twd, angle, -want)
+            outward = math.sin(h - leg_brg)
+            if abs(xte) <= self._xtrack_limit or (xte > 0) != (outward > 0):
+                want = -want
+                self._reason = "header"
+        if corridor and abs(xte) > self._xtrack_limit:
             h = heading_on_tack(twd, angle, want)
             outward = math.sin(h - leg_brg)  # > 0: moving to the right of the leg
             if (xte > 0 and outward > 0) or (xte < 0 and outward < 0):
