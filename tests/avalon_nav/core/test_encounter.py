@@ -80,3 +80,11 @@ def test_monte_carlo_500_encounters_no_collision(polar):
     assert s.collisions_without > 0.5 * s.encounters  # most collide without avoidance
     assert s.min_clearance_p01_m >= 0.0
     assert s.min_cpa_p01_m > AvoidanceParams().own_radius_m + AvoidanceParams().safety_margin_m
+
+
+def test_contacts_start_well_outside_the_safety_radius_even_in_light_air(polar):
+    params = AvoidanceParams()
+    for tws in (1.0, 6.0):
+        for e in generate_encounters(84, 4, polar, TWD, tws, params):
+            for s in e.contacts:
+                assert math.hypot(s.x0, s.y0) >= 3.0 * safety_radius(params, s.radius_m) - 1e-6

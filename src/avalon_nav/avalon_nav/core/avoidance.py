@@ -91,7 +91,7 @@ class AvoidanceParams:
     w_ahead: float = math.radians(60.0)
     w_maneuver: float = math.radians(60.0)
     w_change: float = 1.0
-    tight_fraction: float = 0.8  # tight spot: accept headings with >= this share of the best clearance
+    tight_fraction: float = 1.0  # tight spot: accept headings with >= this share of the best clearance
     w_slow: float = math.radians(20.0)
     max_hold_s: float = 20.0
     np_min_time_s: float = 20.0

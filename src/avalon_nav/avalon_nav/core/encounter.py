@@ -114,11 +114,13 @@ def generate_encounters(
     tws: float = 6.0,
     params: AvoidanceParams = AvoidanceParams(),
     kinds: Sequence[str] = ALL_KINDS,
+    start_clear_radii: float = 3.0,
 ) -> List[Encounter]:
     """``n`` seeded encounters cycling through ``kinds`` and the points of sail (close-hauled
     at the polar's best upwind angle, 60, 90, 120, 150 deg and the best downwind angle) on
     both tacks. Every contact would pass within 60 % of the safety radius of the boat's
-    straight track (a collision without avoidance)."""
+    straight track (a collision without avoidance), and starts at least
+    ``start_clear_radii`` safety radii away from the boat."""
     rng = np.random.default_rng(seed)
     pos = _points_of_sail(polar, tws)
     out: List[Encounter] = []
@@ -143,11 +145,17 @@ def generate_encounters(
             t_meet = (t0 + rng.uniform(150.0, 300.0)) if slow_closing else t0 + rng.uniform(-40.0, 40.0) * (j > 0)
             radius = float(rng.uniform(3.0, 60.0))
             vb = ratio * v * np.array([math.cos(course), math.sin(course)])
-            meet = v * t_meet * np.array([math.cos(h), math.sin(h)])
             rel = v * np.array([math.cos(h), math.sin(h)]) - vb
             nrm = np.array([-rel[1], rel[0]]) / max(float(np.hypot(*rel)), 1e-9)
             miss = rng.uniform(-0.6, 0.6) * safety_radius(params, radius)
-            start = meet + miss * nrm - vb * t_meet
+            # Slowly closing contacts in light air would start inside the safety radius:
+            # push the meeting later until the contact starts at least 3 radii away.
+            for _ in range(40):
+                meet = v * t_meet * np.array([math.cos(h), math.sin(h)])
+                start = meet + miss * nrm - vb * t_meet
+                if float(np.hypot(*start)) >= start_clear_radii * safety_radius(params, radius):
+                    break
+                t_meet *= 1.25
             ships.append(ShipTrack(200_000_000 + 10 * i + j, float(start[0]), float(start[1]), float(vb[0]),
                                    float(vb[1]), radius, str(sk)))
             t_meets.append(t_meet)
