@@ -10,6 +10,7 @@ import rclpy
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
@@ -58,7 +59,9 @@ class Heartbeater:
         self._pub = node.create_publisher(Heartbeat, "heartbeat", COMMAND)
         self._seq = 0
         self.state = Heartbeat.STATE_OK
-        self._timer = node.create_timer(period_s, self.beat)
+        # Liveness is about the process, so the heartbeat runs on the steady clock even under
+        # use_sim_time: at 20x sim time a 2 Hz sim-time beat would be 40 Hz of wall-clock noise.
+        self._timer = node.create_timer(period_s, self.beat, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def beat(self) -> None:
         """Publish one heartbeat now."""

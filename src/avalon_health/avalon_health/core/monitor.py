@@ -329,10 +329,27 @@ class HealthMonitor:
         self._events += self.heartbeats.restart_result(node, t, ok, message)
 
     # ------------------------------------------------------------------ tick
-    def tick(self, t: float) -> HealthReport:
-        """Advance the counters and stale checks, decide the fail-safe mode, report."""
-        requests, ev = self.heartbeats.tick(t)
+    def tick_heartbeats(self, wall_t: float) -> list[RestartRequest]:
+        """Advance only the heartbeat counters, on their own (wall) clock.
+
+        Process liveness is a wall-clock matter: under an accelerated sim clock a node that
+        is descheduled for 100 ms misses a second of sim-time heartbeats, and a restart
+        takes wall seconds. A node on sim time therefore feeds heartbeats with wall times,
+        calls this from a steady timer and ``tick(t, heartbeats=False)`` for the rest.
+        Returns the restart requests to execute now; events go into the next report.
+        """
+        requests, ev = self.heartbeats.tick(wall_t)
         self._events += ev
+        return requests
+
+    def tick(self, t: float, heartbeats: bool = True) -> HealthReport:
+        """Advance the counters and stale checks, decide the fail-safe mode, report.
+
+        ``heartbeats=False`` when :meth:`tick_heartbeats` runs the counters separately."""
+        requests: list[RestartRequest] = []
+        if heartbeats:
+            requests, ev = self.heartbeats.tick(t)
+            self._events += ev
         for ch in self.checkers.values():
             self._events += ch.tick(t)
         sensors = {n: ch.status() for n, ch in self.checkers.items()}

@@ -19,11 +19,13 @@ Run: ``ros2 run avalon_health health_monitor --ros-args -p use_sim_time:=true``.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import replace
 from typing import Any
 
 from geometry_msgs.msg import TwistStamped
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import Imu, NavSatFix
@@ -139,6 +141,10 @@ class HealthMonitorNode(AvalonNode):
         self.create_subscription(ActuatorCommand, "control/actuators", self._on_command, COMMAND)
         self.create_subscription(ActuatorState, "actuators/state", self._on_actuators, SENSOR)
         self.create_timer(1.0 / rate, self._tick)
+        # Under sim time, node liveness is judged on the steady clock (see tick_heartbeats).
+        self._sim_time = bool(self.get_parameter("use_sim_time").value)
+        if self._sim_time:
+            self.create_timer(1.0 / rate, self._tick_heartbeats, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"monitoring {', '.join(sensors) or 'no sensors'}; heartbeat "
                                f"timeout {hb.initial_count} ticks at {rate:g} Hz; "
                                f"stability {'on' if predictor else 'off'}")
@@ -201,8 +207,8 @@ class HealthMonitorNode(AvalonNode):
         name = msg.node_name.rstrip("/").split("/")[-1]
         if not name or name == self.own_name:
             return
-        self.monitor.feed_heartbeat(name, int(msg.sequence), self._t(msg.header.stamp),
-                                    int(msg.pid) if msg.pid else None)
+        t = self._hb_now() if self._sim_time else self._t(msg.header.stamp)
+        self.monitor.feed_heartbeat(name, int(msg.sequence), t, int(msg.pid) if msg.pid else None)
 
     def _on_command(self, msg: ActuatorCommand) -> None:
         self.monitor.feed_command(self._t(msg.header.stamp), msg.rudder_left, msg.rudder_right,
@@ -222,7 +228,7 @@ class HealthMonitorNode(AvalonNode):
             # accelerated /clock does not see every stream as stale (a dead simulator stops
             # the clock too). On the boat (wall time) the clock is the reference.
             t = min(t, self._data_t)
-        report = self.monitor.tick(t)
+        report = self.monitor.tick(t, heartbeats=not self._sim_time)
         log = self.get_logger()
         for e in report.events:
             text = event_text(e)
@@ -240,9 +246,17 @@ class HealthMonitorNode(AvalonNode):
         self.status_pub.publish(report_to_status(report, stamp, self.last_event))
         self.diag_pub.publish(report_to_diagnostics(report, stamp))
 
+    def _hb_now(self) -> float:
+        """Time for heartbeats and restarts: steady wall time under sim time, else ROS time."""
+        return time.monotonic() if self._sim_time else self.get_clock().now().nanoseconds * 1e-9
+
+    def _tick_heartbeats(self) -> None:
+        for req in self.monitor.tick_heartbeats(self._hb_now()):
+            self._restart(req)
+
     def _restart(self, req: RestartRequest) -> None:
         log = self.get_logger()
-        t = self.get_clock().now().nanoseconds * 1e-9
+        t = self._hb_now()
         if not self.restart_client.service_is_ready():
             log.warning(f"restart {req.node}: launcher/restart_node not available")
             self.monitor.restart_result(req.node, t, False, "launcher/restart_node not available")
@@ -252,7 +266,7 @@ class HealthMonitorNode(AvalonNode):
                                                                     reason=req.reason))
 
         def done(fut: Any, node: str = req.node) -> None:
-            t_done = self.get_clock().now().nanoseconds * 1e-9
+            t_done = self._hb_now()
             try:
                 resp = fut.result()
             except Exception as exc:  # noqa: BLE001 - the service call itself failed
