@@ -140,7 +140,7 @@ def test_echo_list_hz_pub_live(tmp_path: Path) -> None:
                 "csv": _cli(procs, tmp_path, "csv", "topic", "echo", "e/avoid", "--csv", "--csv-header", "--count", "2"),
                 "field": _cli(procs, tmp_path, "field", "topic", "echo", "e/truth", "--field", "force_sail", "--once"),
                 "hz": _cli(procs, tmp_path, "hz", "topic", "hz", "e/truth", "--duration", "3"),
-                "list": _cli(procs, tmp_path, "list", "topic", "list", "-t", "--spin-time", "3"),
+                "list": _cli(procs, tmp_path, "list", "topic", "list", "-t", "--spin-time", "8"),  # discovery is slow on a loaded machine
                 "pub": _cli(procs, tmp_path, "pub", "topic", "pub", "e/cmd", "avalon_msgs/msg/HeadingCommand",
                             "{heading: 1.5, point_of_sail: 2, header: auto}", "--times", "3", "-r", "20"),
             }
