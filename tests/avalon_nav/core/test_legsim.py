@@ -26,11 +26,14 @@ def test_upwind_leg_reaches_mark_with_good_vmg_and_sane_tacks(make_polar):
     assert res.completed and not res.orbited
     assert 2 <= res.tacks <= 20 and res.jibes == 0
     assert ratio > 0.9  # kinematic boat; the >= 95 % acceptance is on the simulator
-    # The track stays inside the corridor (150 m) plus a manoeuvre's overshoot.
+    # The track stays inside the corridor (the default half-width for a 2 km leg) plus a
+    # manoeuvre's overshoot.
+    p = NavigatorParams()
+    half_width = max(p.xtrack_limit_m, p.xtrack_leg_fraction * 2000.0)
     tr = res.track
     along = np.array([math.cos(TWD), math.sin(TWD)])
     lateral = tr[:, 1] * -along[1] + tr[:, 2] * along[0]
-    assert np.max(np.abs(lateral)) < 150.0 + 40.0
+    assert np.max(np.abs(lateral)) < half_width + 40.0
 
 
 def test_baseline_45_deg_is_slower_and_tacks_more(make_polar):

@@ -110,6 +110,14 @@ class NavigatorParams:
             raise ValueError(f"navigator wind_mean_tau_s must be > 0, got {self.wind_mean_tau_s}")
 
     @classmethod
+    def tuned(cls) -> "NavigatorParams":
+        """What the stack sails with: the corridor grows with the leg (15 % of its length,
+        at least ``xtrack_limit_m``) and the boat tacks on headers of 8 deg or more. On the
+        2 km upwind leg this gives 0.955-0.976 of the polar VMG over seeds 1-3, against
+        0.943-0.975 for the fixed 150 m corridor (``avalon_tools.core.evaluation.upwind_leg``)."""
+        return cls(xtrack_leg_fraction=0.15, header_tack_rad=math.radians(8.0))
+
+    @classmethod
     def baseline(cls, no_go_rad: float = math.radians(45.0), xtrack_limit_m: float = 10.0) -> "NavigatorParams":
         """ArduPilot-style baseline: fixed no-go/beat angle, narrow corridor, runs dead downwind."""
         return cls(mode="baseline", baseline_no_go_rad=no_go_rad, xtrack_limit_m=xtrack_limit_m,

@@ -44,7 +44,9 @@ NAN = math.nan
 
 # Navigator parameters exposed as ROS parameters: (name, description, range or None).
 PARAMS = (
-    ("xtrack_limit_m", "corridor half width around the leg, m", (1.0, 5000.0)),
+    ("xtrack_limit_m", "corridor half width around the leg (minimum), m", (1.0, 5000.0)),
+    ("xtrack_leg_fraction", "corridor half width as a fraction of the leg length (0 = fixed)", (0.0, 1.0)),
+    ("header_tack_rad", "tack when headed by more than this from the slow mean wind, rad (inf = never)", None),
     ("baseline_no_go_rad", "baseline mode: fixed no-go/beat angle, rad", (0.3, 1.4)),
     ("min_maneuver_interval_s", "minimum time between tacks/jibes, s", (0.0, 600.0)),
     ("wind_shift_threshold_rad", "wind shift that changes tack decisions, rad", (0.0, 1.0)),
@@ -72,7 +74,7 @@ class NavigatorNode(AvalonNode):
         self.frame = FrameKeeper(d("origin_latitude", NAN, "deg, map origin (NaN = from mission/route)"),
                                  d("origin_longitude", NAN, "deg, map origin (NaN = from mission/route)"))
         boat = d("boat_params", "", "boat parameter YAML for the polar ('' = defaults)")
-        base = NavigatorParams.baseline() if mode == "baseline" else NavigatorParams()
+        base = NavigatorParams.baseline() if mode == "baseline" else NavigatorParams.tuned()
         values = {name: d(name, float(getattr(base, name)), desc, rng) for name, desc, rng in PARAMS}
         try:
             params = replace(base, **values)

@@ -50,7 +50,7 @@ class StackOptions:
 
     avoidance: bool = True
     health: bool = True
-    navigator: NavigatorParams = field(default_factory=NavigatorParams)
+    navigator: NavigatorParams = field(default_factory=NavigatorParams.tuned)
     avoidance_params: AvoidanceParams = field(default_factory=AvoidanceParams)
     sailor: SailorConfig = field(default_factory=SailorConfig)
     health_config: MonitorConfig | None = None

@@ -119,7 +119,7 @@ def upwind_leg(seed: int = 1, length_m: float = 2000.0, baseline: bool = False,
                          sim={**BASE["sim"], "seed": seed, "duration_s": 8.0 * length_m})
     data["environment"]["wind"]["speed_kn"] = tws_kn
     sc = load_scenario(data)
-    nav = NavigatorParams.baseline() if baseline else NavigatorParams()
+    nav = NavigatorParams.baseline() if baseline else NavigatorParams.tuned()
     res = run(sc, StackOptions(navigator=nav, health=False))
     polar = res.stack.polar
     best = polar.best_upwind(tws_kn * KNOT)[1]
