@@ -91,6 +91,7 @@ class StackController:
         self._tacks = self._jibes = 0
         self._avoid_active = False
         self._alarms: dict[str, tuple] = {}
+        self._blocked: dict[str, float] = {}
         self._failsafe = "normal"
         self.fault_detect_times: dict[str, float] = {}
         self.fault_inject_times: dict[str, float] = {}
@@ -158,7 +159,14 @@ class StackController:
             self.events.append(StackEvent(t, "failsafe", f"{self._failsafe} -> {mode}: {rep.failsafe.reason}"))
             self._failsafe = mode
         self.latch.on_failsafe(rep.failsafe.rudder_centred, rep.failsafe.heading_source == "cog")
-        self.latch.on_blocked({side: angle for side, angle, _since in rep.rudders.blocked})
+        blocked = {side: angle for side, angle, _since in rep.rudders.blocked}
+        for side, angle in blocked.items():
+            if side not in self._blocked:
+                name = f"rudder_{side}"
+                self.fault_detect_times.setdefault(name, t)
+                self.events.append(StackEvent(t, "fault_detected", f"{name} blocked at {math.degrees(angle):.1f} deg"))
+        self._blocked = blocked
+        self.latch.on_blocked(blocked)
 
     def _nav_position(self) -> tuple[float, float]:
         """GPS position, or the health monitor's dead reckoning while the GPS is faulty."""

@@ -168,13 +168,13 @@ def blocked_rudder_course(seed: int = 3, angle_deg: float = 10.0, t_block_s: flo
     data = load_scenario_dict("default")
     data["traffic"] = {"ships": []}
     data["faults"] = [{"kind": "rudder_blocked", "target": "rudder_right", "start_s": t_block_s,
-                       "value_deg": angle_deg}]
+                       "params": {"angle_deg": angle_deg}}]
     data["sim"] = {**data["sim"], "seed": seed, "duration_s": 2400.0}
     res = run(load_scenario(data), StackOptions())
-    det = [e.t for e in res.stack.events if e.kind == "fault_detected" and "rudder" in e.text]
+    det = res.stack.fault_detect_times.get("rudder_right")
     rep = res.stack.last_health
     return {"completed": float(res.completed), "time_s": res.t_complete,
-            "detect_delay_s": (det[0] - t_block_s) if det else math.nan,
+            "detect_delay_s": (det - t_block_s) if det is not None else math.nan,
             "estimated_angle_deg": math.degrees(rep.rudders.right.angle) if rep is not None else math.nan}
 
 
