@@ -34,3 +34,10 @@ def test_gps_fault_delays_in_the_simulator():
     assert ev.fault_delay("zero", "gps") <= 0.2 + 1e-9       # the first zero sample (5 Hz)
     assert ev.fault_delay("freeze", "gps") <= 3.0
     assert ev.fault_delay("random_walk", "gps") <= 1.0
+
+
+def test_no_false_alarm_in_nominal_sailing_with_gusts_and_waves():
+    # 15 min of laps here; `bench health.false_alarms_1h` runs the full hour (0 measured).
+    res = ev.nominal_false_alarms(duration_s=900.0, seed=7)
+    assert res["false_alarms"] == 0.0, res
+    assert res["marks"] >= 3

@@ -98,6 +98,7 @@ class SensorCheckConfig:
     freeze_min_samples: int = 3
     freeze_radius: float = 0.5
     freeze_min_expected_change: float = 3.0
+    freeze_angle_evidence_weight: float = 1.0  # weight of an angle evidence's change (see FreezeCheck)
     identical_is_fault: bool = False
     invalid_window_s: float = 5.0
     clear_samples: int = 3
@@ -120,6 +121,7 @@ class SensorCheckConfig:
                     raise HealthError(f"{f.name} must be an integer >= 1, got {v!r}")
                 continue
             if f.name in ("clear_s", "freeze_min_expected_change", "freeze_radius", "drift_rel",
+                          "freeze_angle_evidence_weight",
                           "jump_baseline_s",
                           "drift_bias_rad_s", "time_margin_s", "jump_margin_m", "jump_margin_frac",
                           "fluctuation_rate_mps2", "calm_speed_mps"):
@@ -160,6 +162,9 @@ class ImuCheckConfig(SensorCheckConfig):
     fallback_period_s: float = 0.1
     freeze_radius: float = 0.02       # rad of heading
     freeze_min_expected_change: float = 0.1  # rad the heading should have turned
+    # COG turns count at 40 %: on a straight course leeway and current make the COG wander
+    # by several degrees as the speed changes (an hour of gusty sailing showed 6 deg).
+    freeze_angle_evidence_weight: float = 0.4
     freeze_min_samples: int = 5
     identical_is_fault: bool = True   # a gyro always shows noise
     invalid_window_s: float = 1.0
@@ -378,7 +383,10 @@ class FreezeCheck:
 
     def __init__(self, distance_fn: Distance, radius: float, window_s: float,
                  min_samples: int, min_expected_change: float, identical_is_fault: bool,
-                 clear_samples: int = 3, clear_s: float = 1.0) -> None:
+                 clear_samples: int = 3, clear_s: float = 1.0, angle_evidence_weight: float = 1.0) -> None:
+        # An angle evidence (GPS COG for the heading) wanders on a straight course as leeway
+        # and the current's share change with boat speed; it counts at this weight.
+        self.angle_evidence_weight = angle_evidence_weight
         self.distance_fn = distance_fn
         self.radius = radius
         self.window_s = window_s
@@ -409,7 +417,7 @@ class FreezeCheck:
     @property
     def expected_change(self) -> float:
         """Change the evidence says the value should have shown since the run start."""
-        return abs(self.integrated) + self.angle_change
+        return abs(self.integrated) + self.angle_evidence_weight * self.angle_change
 
     def update(self, t: float, value: Value, evidence_rate: float = 0.0,
                evidence_angle: float = math.nan) -> CheckResult:
@@ -658,7 +666,8 @@ class SensorChecker:
         self.jump = JumpCheck(jump_ratio, c.clear_samples, c.clear_s, c.jump_baseline_s)
         self.freeze = FreezeCheck(distance, c.freeze_radius, c.freeze_window_s,
                                   c.freeze_min_samples, c.freeze_min_expected_change,
-                                  c.identical_is_fault, c.clear_samples, c.clear_s)
+                                  c.identical_is_fault, c.clear_samples, c.clear_s,
+                                  c.freeze_angle_evidence_weight)
         self.stale = StaleCheck(c.stale_periods, c.expected_period_s, c.fallback_period_s,
                                 c.startup_grace_s, c.period_learn_n)
         self.invalid = InvalidCheck(c.invalid_window_s, c.clear_samples, c.clear_s)
