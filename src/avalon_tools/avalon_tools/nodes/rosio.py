@@ -103,11 +103,15 @@ def wait_for_topic(node: Node, executor: Any, topic: str, timeout_s: float) -> s
         executor.spin_once(timeout_sec=0.05)
 
 
-def discover(node: Node, executor: Any, settle_s: float = 0.5, max_s: float = 3.0) -> dict[str, list[str]]:
-    """Topic -> types once the graph stopped changing for ``settle_s`` (at most ``max_s``)."""
+def discover(node: Node, executor: Any, settle_s: float = 0.5, max_s: float = 3.0,
+             min_s: float = 0.0) -> dict[str, list[str]]:
+    """Topic -> types once the graph stopped changing for ``settle_s`` after at least
+    ``min_s`` (at most ``max_s``). Endpoints of other participants trickle in; on a loaded
+    machine a pause of more than ``settle_s`` between them is common, hence ``min_s``."""
     start = last_change = time.monotonic()
     seen = dict(node.get_topic_names_and_types())
-    while time.monotonic() - last_change < settle_s and time.monotonic() - start < max_s:
+    while ((time.monotonic() - last_change < settle_s or time.monotonic() - start < min_s)
+           and time.monotonic() - start < max_s):
         executor.spin_once(timeout_sec=0.05)
         now = dict(node.get_topic_names_and_types())
         if now != seen:

@@ -73,7 +73,8 @@ def main(args: argparse.Namespace) -> int:
 def _list(args: argparse.Namespace) -> int:
     from ..nodes.rosio import cli_node, discover
     with cli_node("_avalon_topic_list") as (node, ex):
-        topics = discover(node, ex, settle_s=min(0.5, args.spin_time), max_s=max(args.spin_time, 0.1))
+        # like `ros2 topic list --spin-time`: listen that long, then until the graph settles
+        topics = discover(node, ex, settle_s=0.5, min_s=args.spin_time, max_s=args.spin_time + 5.0)
     for name in sorted(topics):
         print(f"{name} [{', '.join(topics[name])}]" if args.show_types else name)
     return 0
