@@ -62,7 +62,7 @@ class Heartbeater:
         # Liveness is about the process, so the heartbeat runs on the steady clock even under
         # use_sim_time: at 20x sim time a 2 Hz sim-time beat would be 40 Hz of wall-clock noise.
         self._timer = node.create_timer(period_s, self.beat, clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.beat()  # at once: a restarted node is known alive without waiting a period
+
 
     def beat(self) -> None:
         """Publish one heartbeat now."""
