@@ -78,3 +78,13 @@ def test_route_both_ways_with_local_coordinates():
     assert back.waypoints == route.waypoints
     assert back.loop and back.name == "test"
     assert np.allclose(back.origin, (60.0, 25.0))
+
+
+def test_ned_velocity_twist_both_ways():
+    from avalon_common.ros.conversions import ned_velocity_to_twist, twist_to_ned_velocity
+    msg = ned_velocity_to_twist(1.5, -0.5, to_stamp(3.0))
+    assert (msg.twist.linear.x, msg.twist.linear.y) == (-0.5, 1.5)   # ENU: x east, y north
+    assert twist_to_ned_velocity(msg) == (1.5, -0.5)
+    cog, sog = twist_to_cog_sog(msg)
+    assert sog == pytest.approx(math.hypot(1.5, 0.5))
+    assert cog == pytest.approx(math.atan2(-0.5, 1.5) % (2 * math.pi))

@@ -82,6 +82,21 @@ def cog_sog_to_twist(cog: float, sog: float, stamp: Time, frame_id: str = "earth
     return msg
 
 
+def ned_velocity_to_twist(vel_north: float, vel_east: float, stamp: Time,
+                          frame_id: str = "earth") -> TwistStamped:
+    """NED ground velocity (m/s) -> TwistStamped with the ENU linear velocity of REP-103."""
+    msg = TwistStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.twist.linear.x, msg.twist.linear.y = vel_east, vel_north
+    return msg
+
+
+def twist_to_ned_velocity(msg: TwistStamped) -> tuple[float, float]:
+    """TwistStamped (ENU linear velocity) -> (vel_north, vel_east) m/s."""
+    return msg.twist.linear.y, msg.twist.linear.x
+
+
 def twist_to_cog_sog(msg: TwistStamped) -> tuple[float, float]:
     """TwistStamped ENU -> (COG rad compass, SOG m/s); COG NaN at zero speed."""
     return velocity_to_cog_sog(msg.twist.linear.x, msg.twist.linear.y)

@@ -29,7 +29,7 @@ from typing import Any
 from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import Imu
 
-from avalon_common.ros.conversions import from_stamp, imu_to_attitude, to_stamp
+from avalon_common.ros.conversions import from_stamp, imu_to_attitude, to_stamp, twist_to_ned_velocity
 from avalon_common.ros.node import AvalonNode, spin_node
 from avalon_common.ros.qos import COMMAND, SENSOR
 from avalon_msgs.msg import (ActuatorCommand, ActuatorState, ControllerStatus, HeadingCommand,
@@ -134,9 +134,7 @@ class SailorNode(AvalonNode):
             self.latch.on_wind(msg.angle, msg.speed)
 
     def _on_vel(self, msg: TwistStamped) -> None:
-        # ENU twist: x = east, y = north
-        self.latch.on_gps_vel(msg.twist.linear.y, msg.twist.linear.x,
-                              from_stamp(msg.header.stamp))
+        self.latch.on_gps_vel(*twist_to_ned_velocity(msg), from_stamp(msg.header.stamp))
 
     def _on_actuators(self, msg: ActuatorState) -> None:
         self.latch.on_actuators(msg.rudder_left, msg.rudder_right, msg.sail)

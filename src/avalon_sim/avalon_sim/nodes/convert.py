@@ -43,12 +43,7 @@ def gps_fix(s: GpsFix, cfg: SensorsConfig) -> NavSatFix:
 
 def gps_vel(s: GpsVel) -> TwistStamped:
     """GpsVel -> geometry_msgs/TwistStamped, ENU linear velocity over ground."""
-    msg = TwistStamped()
-    msg.header.stamp = conv.to_stamp(s.stamp)
-    msg.header.frame_id = "earth"
-    msg.twist.linear.x = s.vel_east
-    msg.twist.linear.y = s.vel_north
-    return msg
+    return conv.ned_velocity_to_twist(s.vel_north, s.vel_east, conv.to_stamp(s.stamp))
 
 
 def imu(s: ImuSample, cfg: SensorsConfig) -> Imu:

@@ -68,7 +68,8 @@ def fix_record(msg: NavSatFix) -> GpsFix:
 def vel_record(msg: TwistStamped) -> GpsVel:
     """TwistStamped (ENU over ground) -> GpsVel."""
     cog, sog = conv.twist_to_cog_sog(msg)
-    return GpsVel(conv.from_stamp(msg.header.stamp), msg.twist.linear.y, msg.twist.linear.x, sog, cog)
+    vel_north, vel_east = conv.twist_to_ned_velocity(msg)
+    return GpsVel(conv.from_stamp(msg.header.stamp), vel_north, vel_east, sog, cog)
 
 
 def imu_record(msg: Imu) -> tuple[ImuSample, float, float]:
