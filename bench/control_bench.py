@@ -128,12 +128,12 @@ def latency_p99_ms(ticks: int = 400, warmup: int = 20) -> float:
     import numpy as np
     import rclpy
     from geometry_msgs.msg import TwistStamped
-    from rclpy.executors import SingleThreadedExecutor
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import Imu
 
     from avalon_common.core.frames import Attitude
     from avalon_common.ros import conversions as conv
+    from avalon_common.ros.node import make_executor
     from avalon_common.ros.qos import CLOCK, COMMAND, SENSOR
     from avalon_msgs.msg import ActuatorCommand, HeadingCommand, Wind
 
@@ -149,7 +149,9 @@ def latency_p99_ms(ticks: int = 400, warmup: int = 20) -> float:
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
     node = rclpy.create_node("control_latency_bench", context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
+    # the same executor as the nodes (EventsExecutor): the arrival stamp should not carry
+    # the Python executor's wait-set rebuild
+    ex = make_executor(context=ctx)
     ex.add_node(node)
     got: dict[float, float] = {}
     node.create_subscription(ActuatorCommand, "control/actuators",

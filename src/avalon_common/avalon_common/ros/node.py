@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import sys
 from collections.abc import Callable, Sequence
 from typing import Any, TypeVar
@@ -12,6 +13,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
 
@@ -109,26 +111,62 @@ class AvalonNode(Node):
 NodeT = TypeVar("NodeT", bound=Node)
 
 
+EXECUTOR_ENV = "AVALON_EXECUTOR"  # events (default) | single | multi
+
+
+def make_executor(multithreaded: bool = False, context: rclpy.Context | None = None):
+    """The executor our nodes spin in.
+
+    rclpy's EventsExecutor (C++, rclpy.experimental) by default: the Python executors rebuild
+    a wait set per callback, which costs more CPU per message than our callbacks do and made
+    the accelerated simulation CPU-bound. ``AVALON_EXECUTOR=single|multi`` picks rclpy's
+    SingleThreaded/MultiThreadedExecutor instead (e.g. to compare or to debug).
+    """
+    choice = os.environ.get(EXECUTOR_ENV, "multi" if multithreaded else "events")
+    if choice == "multi":
+        return MultiThreadedExecutor(context=context)
+    if choice == "single":
+        return SingleThreadedExecutor(context=context)
+    if choice != "events":
+        raise ValueError(f"{EXECUTOR_ENV}={choice!r}: expected events, single or multi")
+    from rclpy.experimental import EventsExecutor
+    return EventsExecutor(context=context)
+
+
 def spin_node(factory: Callable[[], NodeT], args: Sequence[str] | None = None,
               multithreaded: bool = False) -> int:
-    """Jazzy-safe main(): init, build the node, spin until Ctrl-C/shutdown, clean up.
+    """Jazzy-safe main(): init, build the node, spin until Ctrl-C/SIGTERM/shutdown, clean up.
 
-    A user mistake raised as ValueError during construction prints one line, no traceback.
+    SIGINT/SIGTERM only set a flag that the spin loop checks every 0.1 s: an exception raised
+    inside a callback of the events executor (as rclpy's own handler would raise) is fatal
+    there instead of ending the spin. A user mistake raised as ValueError during
+    construction prints one line, no traceback.
     """
-    rclpy.init(args=list(args) if args is not None else sys.argv)
+    rclpy.init(args=list(args) if args is not None else sys.argv,
+               signal_handler_options=SignalHandlerOptions.NO)
+    stop: list[int] = []
+    old = {sig: signal.signal(sig, lambda signum, _frame: stop.append(signum))
+           for sig in (signal.SIGINT, signal.SIGTERM)}
     node: Node | None = None
+    executor = None
     code = 0
     try:
         node = factory()
-        executor = MultiThreadedExecutor() if multithreaded else SingleThreadedExecutor()
+        executor = make_executor(multithreaded)
         executor.add_node(node)
-        executor.spin()
+        # spin_once in a loop: EventsExecutor.spin() (rclpy 7.1) ran no callbacks here
+        while rclpy.ok() and not stop:
+            executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ValueError as exc:  # bad parameter/config given by the user
         print(f"error: {exc}", file=sys.stderr)
         code = 2
     finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+        if executor is not None:
+            executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

@@ -126,7 +126,8 @@ class SimulatorNode(AvalonNode):
                 spec = dataclasses.replace(spec, name=sc.name)
             self.pub_route.publish(conv.route_to_msg(spec, conv.to_stamp(0.0)))
 
-        self.create_subscription(ActuatorCommandMsg, ACTUATORS_TOPIC, self._on_command, COMMAND)
+        self._lockstep_subs: dict[str, Any] = {
+            ACTUATORS_TOPIC: self.create_subscription(ActuatorCommandMsg, ACTUATORS_TOPIC, self._on_command, COMMAND)}
         self.create_subscription(Heartbeat, "heartbeat", self._on_heartbeat, COMMAND)
         self._pending_topics = [t for t in self.lockstep_topics if t != ACTUATORS_TOPIC]
         self.create_service(InjectFault, "sim/inject_fault", self._on_inject)
@@ -192,8 +193,8 @@ class SimulatorNode(AvalonNode):
                 continue
             pkg, _, name = types[full][0].split("/")
             msg_type = getattr(importlib.import_module(f"{pkg}.msg"), name)
-            self.create_subscription(msg_type, topic,
-                                     lambda m, tp=topic: self._on_lockstep_input(tp, m), COMMAND)
+            self._lockstep_subs[topic] = self.create_subscription(
+                msg_type, topic, lambda m, tp=topic: self._on_lockstep_input(tp, m), COMMAND)
             self._pending_topics.remove(topic)
 
     def _on_tick(self) -> None:
@@ -232,10 +233,23 @@ class SimulatorNode(AvalonNode):
             self._rt_base = (now, self.sim.t)
 
     def _participants_ready(self) -> bool:
+        """Every lockstep publisher and every sensor subscriber known to the graph is matched.
+
+        The graph (count_publishers/count_subscribers) learns of an endpoint before the two
+        ends have matched; starting then lost the first sample and cost a lockstep timeout,
+        so the first period differed from run to run.
+        """
         if self._pending_topics:
             return False
-        pubs = all(self.count_publishers(tp) > 0 for tp in self.lockstep_topics)
-        return pubs and self.pub_imu.get_subscription_count() > 0
+        for topic, sub in self._lockstep_subs.items():
+            known = self.count_publishers(topic)
+            if known == 0 or sub.get_publisher_count() < known:
+                return False
+        imu_subs = self.count_subscribers(self.pub_imu.topic_name)
+        if imu_subs == 0:
+            return False
+        sensor_pubs = (self.pub_imu, self.pub_fix, self.pub_vel, self.pub_wind, self.pub_act, self.pub_clock)
+        return all(p.get_subscription_count() >= self.count_subscribers(p.topic_name) for p in sensor_pubs)
 
     # ------------------------------------------------------------------ the step
 

@@ -43,8 +43,11 @@ class ProfileError(ValueError):
 
 @dataclass(frozen=True)
 class RestartPolicy:
-    """Back-off restarts: delay doubles from ``backoff_initial_s`` up to ``backoff_max_s``.
+    """Back-off restarts: the first restart after a crash is immediate; each further one in a
+    row waits ``backoff_initial_s``, doubling up to ``backoff_max_s``.
 
+    A node that crashed once is usually fine again at once, and the boat is without it until
+    then (a dead IMU node is a boat without heading); the back-off is for crash loops.
     After ``max_restarts`` restarts without ``stable_after_s`` of uptime in between, give up.
     """
 
@@ -55,7 +58,9 @@ class RestartPolicy:
 
     def delay(self, consecutive_failures: int) -> float:
         """Seconds to wait before restart number ``consecutive_failures`` (1-based)."""
-        return min(self.backoff_max_s, self.backoff_initial_s * 2 ** max(0, consecutive_failures - 1))
+        if consecutive_failures <= 1:
+            return 0.0
+        return min(self.backoff_max_s, self.backoff_initial_s * 2 ** (consecutive_failures - 2))
 
 
 @dataclass(frozen=True)

@@ -35,6 +35,15 @@ def _die_with_parent(parent_pid: int) -> Callable[[], None]:
     return preexec
 
 
+def _is_stopped(pid: int) -> bool:
+    """True when the process is stopped (state T/t in /proc/PID/stat), e.g. by SIGSTOP."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return False
+    return stat[stat.rindex(")") + 2:][:1] in ("T", "t")
+
+
 @dataclass
 class ManagedNode:
     """Run-time state of one node process."""
@@ -157,7 +166,14 @@ class Supervisor:
             if node is None:
                 return False, f"unknown node '{name}' (known: {', '.join(self.nodes)})", 0
             if node.proc is not None and node.proc.poll() is None:
-                self._stop_one(node)
+                if _is_stopped(node.proc.pid):
+                    # a hung (SIGSTOPped) process cannot act on SIGINT/SIGTERM: waiting for
+                    # it would only add the shutdown timeouts to the outage
+                    self._signal(node, signal.SIGKILL)
+                    node.proc.wait(2.0)
+                    self._signal(node, signal.SIGKILL)
+                else:
+                    self._stop_one(node)
             node.restarts += 1
             node.consecutive_failures = 0
             self.say(f"restarting {name} on request" + (f": {reason}" if reason else ""))

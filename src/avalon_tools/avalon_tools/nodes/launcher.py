@@ -8,9 +8,9 @@ import time
 from pathlib import Path
 
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
+from avalon_common.ros.node import make_executor
 from avalon_msgs.srv import RestartNode
 
 from ..core.profile import Profile
@@ -18,11 +18,12 @@ from ..core.supervisor import Supervisor
 
 
 def run_launcher(profile: Profile, run_dir: Path, duration_s: float | None = None,
-                 on_started=None, should_stop=None, extra_node=None) -> int:
+                 on_started=None, should_stop=None, extra_node=None, console=None) -> int:
     """Run until SIGINT/SIGTERM (or ``duration_s`` wall seconds, or ``should_stop(supervisor)``).
 
     ``extra_node(context)`` may build one more rclpy node (e.g. a progress monitor) that the
-    launcher's executor spins alongside its own. Returns 0 on a clean stop, 1 if a node gave up.
+    launcher's executor spins alongside its own. ``console`` receives the prefixed node and
+    launcher lines (default stdout). Returns 0 on a clean stop, 1 if a node gave up.
     """
     stop = threading.Event()
 
@@ -30,14 +31,14 @@ def run_launcher(profile: Profile, run_dir: Path, duration_s: float | None = Non
         stop.set()
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    sup = Supervisor(profile, run_dir)
+    sup = Supervisor(profile, run_dir, console=console)
     if profile.domain_id is not None:
         import os
         os.environ["ROS_DOMAIN_ID"] = str(profile.domain_id)
     ctx = rclpy.Context()
     rclpy.init(context=ctx, signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node("launcher", context=ctx)
-    executor = SingleThreadedExecutor(context=ctx)
+    executor = make_executor(context=ctx)
     executor.add_node(node)
 
     def restart_cb(req: RestartNode.Request, resp: RestartNode.Response) -> RestartNode.Response:

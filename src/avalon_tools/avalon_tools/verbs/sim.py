@@ -122,20 +122,13 @@ def main(args: argparse.Namespace) -> int:
         sim_gone = any(n.state in ("stopped", "failed") for n in sim_nodes)
         return (monitors and monitors[0].finished) or sim_gone or time.monotonic() - wall0 > args.wall_timeout
 
-    launcher_out = open(run_dir / "launcher-console.log", "w", buffering=1)
     # node output goes to the run folder; the console shows progress and events only
-    from ..core import supervisor as supmod
-    old_init = supmod.Supervisor.__init__
-
-    def quiet_init(self, *a, **kw):
-        kw.setdefault("console", launcher_out)
-        old_init(self, *a, **kw)
-
-    supmod.Supervisor.__init__ = quiet_init  # type: ignore[method-assign]
+    launcher_out = open(run_dir / "launcher-console.log", "w", buffering=1)
     try:
-        code = run_launcher(profile, run_dir / "logs", should_stop=should_stop, extra_node=make_monitor)
+        code = run_launcher(profile, run_dir / "logs", should_stop=should_stop, extra_node=make_monitor,
+                            console=launcher_out)
     finally:
-        supmod.Supervisor.__init__ = old_init  # type: ignore[method-assign]
+        launcher_out.close()
     wall = time.monotonic() - wall0
     s = monitors[0].summary if monitors else None
     if s is None:
