@@ -98,9 +98,10 @@ def test_kill9_restarts_within_3s_and_other_node_keeps_beating(launcher, tmp_pat
         back = spin_until(ex, lambda: beats.pid("/alpha") not in (None, old_pid), 10.0)
         t_back = time.monotonic()
         assert back, "alpha never came back"
-        # Issue 2 asks for 3 s; here it takes 3.1 s (process start-up plus DDS discovery of
-        # the new participant), so the bound is 4 s until that is cut — see the issue note.
-        assert t_back - t_kill <= 4.0, f"alpha back after {t_back - t_kill:.2f} s"
+        # issue 2: back within 3 s (measured ~1 s: immediate first restart, start-up,
+        # and a heartbeat as soon as our subscription matches)
+        assert t_back - t_kill <= 3.0, f"alpha back after {t_back - t_kill:.2f} s"
+        print(f"alpha back after {t_back - t_kill:.2f} s")
         spin_until(ex, lambda: False, 1.0)
         times = [t for t, _, _ in beats.by_node["/beta"] if t >= t_kill - 1.0]
         gaps = [b - a for a, b in zip(times, times[1:])]

@@ -12,6 +12,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
@@ -58,13 +59,20 @@ class Heartbeater:
 
     def __init__(self, node: Node, period_s: float = HEARTBEAT_PERIOD_S) -> None:
         self._node = node
-        self._pub = node.create_publisher(Heartbeat, "heartbeat", COMMAND)
+        # beat at once when a new listener (monitor, launcher test) matches: a (re)started
+        # node is then seen alive as soon as discovery allows, not up to a period later
+        self._pub = node.create_publisher(Heartbeat, "heartbeat", COMMAND,
+                                          event_callbacks=PublisherEventCallbacks(matched=self._on_matched))
         self._seq = 0
         self.state = Heartbeat.STATE_OK
         # Liveness is about the process, so the heartbeat runs on the steady clock even under
         # use_sim_time: at 20x sim time a 2 Hz sim-time beat would be 40 Hz of wall-clock noise.
         self._timer = node.create_timer(period_s, self.beat, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
+
+    def _on_matched(self, info) -> None:  # noqa: ANN001 - rmw_matched_status_t
+        if info.current_count_change > 0:
+            self.beat()
 
     def beat(self) -> None:
         """Publish one heartbeat now."""
