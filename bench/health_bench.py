@@ -1,15 +1,20 @@
-"""Health-monitor benchmarks measurable on the pure core (no simulator, no ROS yet).
+"""Health-monitor benchmarks: detection delays on the pure core, node restarts end to end.
 
 Detection delays are measured on cheap synthetic streams (avalon_health.core.synthetic:
 a kinematic boat at 2.5 m/s, GPS 1 Hz with 1.5 m noise, IMU 10 Hz, apparent wind 4 Hz) fed
 through a full HealthMonitor ticking at 10 Hz: delay = time of the first report that shows
 the fault - fault onset, in seconds, WORST over 10 onsets at random phases and over the
-three sensors (so the 1 Hz GPS dominates: "1 sample" = 1.0 s). The dead-node delay uses
-synthetic 2 Hz heartbeats and a 10 Hz tick (the HeartbeatMonitor's countdown counters).
-The simulator-based ones (false alarms in 1 h, restart time, blocked-rudder course) are to
-be wired once the simulator and launcher run the stack.
+three sensors (so the 1 Hz GPS dominates: "1 sample" = 1.0 s).
+``health.delay_dead_node_synthetic_s`` is the heartbeat countdown alone (synthetic 2 Hz
+heartbeats, 10 Hz tick). ``health.delay_dead_node_s`` and ``health.restart_s`` are measured
+end to end in ROS (:func:`restart_trials`: launcher, health_monitor and a dummy node as
+separate processes; the node is SIGSTOPped or SIGKILLed and only the monitor's
+``launcher/restart_node`` call brings it back). The 1-hour false-alarm run and the
+blocked-rudder course are in bench/eval_bench.py (avalon_tools.core.evaluation).
 
-Run: `.venv/bin/python -m bench.health_bench` from the repo root, or `scripts/avalon bench`.
+Run: `.venv/bin/python -m bench.health_bench` from the repo root (`... restart` for the ROS
+trials only, printed one by one), or `scripts/avalon bench`. The ROS part needs
+`source scripts/env.sh`.
 """
 from __future__ import annotations
 
@@ -97,10 +102,11 @@ def delay_freeze_s() -> float:
     return worst_delay_s("freeze", ("gps", "imu"))
 
 
-@benchmark("health.delay_dead_node_s", unit="s", goal="<= 1.5")
-def delay_dead_node_s() -> float:
-    """Dead node: 2 Hz heartbeats stop at a random phase; worst delay over 20 onsets until
-    the 10 Hz-ticked countdown counter reports it (core only; no real process killed)."""
+@benchmark("health.delay_dead_node_synthetic_s", unit="s", goal="<= 1.5")
+def delay_dead_node_synthetic_s() -> float:
+    """Dead node on the core only: synthetic 2 Hz heartbeats stop at a random phase; worst
+    delay over 20 onsets until the 10 Hz-ticked countdown counter reports it (no process,
+    no DDS). The end-to-end value through ROS is ``health.delay_dead_node_s``."""
     from avalon_health.core.heartbeats import HeartbeatMonitor
 
     rng = np.random.default_rng(3)
@@ -117,6 +123,184 @@ def delay_dead_node_s() -> float:
                 worst = max(worst, t - death)
                 break
     return worst
+
+
+# ---------------------------------------------------------------------------------------
+# End to end through ROS: launcher + health_monitor + a dummy node, real processes and DDS
+# ---------------------------------------------------------------------------------------
+
+E2E_TRIALS = {"hung": 4, "dead": 3}   # SIGSTOP (only the monitor can see it), SIGKILL (respawn off)
+_E2E_CACHE: dict[str, list[dict[str, float]]] = {}
+
+
+def _victim_status(msg, name: str):  # type: ignore[no-untyped-def]
+    return next((n for n in msg.nodes if n.name == name), None)
+
+
+def restart_trials(trials: dict[str, int] | None = None, seed: int = 5,
+                   timeout_s: float = 30.0) -> list[dict[str, float]]:
+    """Kill or stop a supervised node and time the monitor's detection and the restart.
+
+    A launcher profile (private ROS_DOMAIN_ID, LOCALHOST discovery) runs the health_monitor
+    (10 Hz, 1 s heartbeat timeout, no sensor streams, ``restart_stable_s`` 2 s so that the
+    trials do not count as a crash loop) and ``victim``, a dummy node heartbeating at 2 Hz
+    with respawn off. Per trial, at a random phase after one of its heartbeats the victim
+    gets SIGSTOP ("hung": alive but silent, the launcher cannot see it) or SIGKILL ("dead":
+    the launcher sees it exit but does not respawn it). Only the monitor's
+    ``launcher/restart_node`` call brings it back. Times are wall clock at this observer:
+
+    * ``detect_s``: signal -> first ``health/status`` showing the victim not alive;
+    * ``restart_s``: that status -> first heartbeat of the new pid;
+    * ``alive_s``: that status -> first ``health/status`` showing the victim alive again.
+
+    Returns one dict per trial (``kind`` 0 = hung, 1 = dead). Every wait has a timeout
+    (a missed step gives NaN); the launcher and any process stopped here are killed at
+    the end. Needs the built workspace (``source scripts/env.sh``).
+    """
+    import os
+    import random
+    import signal
+    import subprocess
+    import tempfile
+
+    import rclpy
+    import yaml
+    from rclpy.executors import SingleThreadedExecutor
+
+    from avalon_common.ros.qos import COMMAND
+    from avalon_msgs.msg import HealthStatus, Heartbeat
+
+    trials = dict(E2E_TRIALS if trials is None else trials)
+    rng = random.Random(seed)
+    domain = 200 + os.getpid() % 30   # private: never a running stack or a test session
+    results: list[dict[str, float]] = []
+    stopped: list[int] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        profile = Path(tmp) / "restart_bench.yaml"
+        profile.write_text(yaml.safe_dump({
+            "domain_id": domain, "env": {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"},
+            "nodes": [
+                {"name": "health_monitor", "package": "avalon_health", "executable": "health_monitor",
+                 "parameters": {"rate_hz": 10.0, "heartbeat_timeout_s": 1.0, "sensors": [""],
+                                "use_model": False, "expected_nodes": ["victim"],
+                                "restart_grace_s": 8.0, "restart_stable_s": 2.0}},
+                {"name": "victim", "package": "avalon_common", "executable": "dummy_node",
+                 "respawn": False}]}))
+        env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+        launcher = subprocess.Popen([str(_ROOT / "scripts" / "avalon"), "launch", str(profile),
+                                     "--run-dir", str(Path(tmp) / "run")], env=env,
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT,
+                                    start_new_session=True)
+        ctx = rclpy.Context()
+        rclpy.init(args=[], context=ctx, domain_id=domain)
+        node = rclpy.create_node("restart_bench", context=ctx)
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(node)
+        beats: list[tuple[float, int]] = []       # (arrival, pid) of the victim
+        statuses: list[tuple[float, bool]] = []   # (arrival, victim alive)
+
+        def on_beat(msg: Heartbeat) -> None:
+            if msg.node_name.rstrip("/").split("/")[-1] == "victim":
+                beats.append((time.monotonic(), int(msg.pid)))
+
+        def on_status(msg: HealthStatus) -> None:
+            v = _victim_status(msg, "victim")
+            if v is not None:
+                statuses.append((time.monotonic(), bool(v.alive)))
+
+        node.create_subscription(Heartbeat, "heartbeat", on_beat, COMMAND)
+        node.create_subscription(HealthStatus, "health/status", on_status, COMMAND)
+
+        def spin_until(cond, limit_s: float) -> bool:  # type: ignore[no-untyped-def]
+            end = time.monotonic() + limit_s
+            while not cond():
+                if time.monotonic() > end:
+                    return False
+                ex.spin_once(timeout_sec=0.02)
+            return True
+
+        def first_after(seq, t0: float, pred):  # type: ignore[no-untyped-def]
+            return next((x for x in seq if x[0] > t0 and pred(x)), None)
+
+        try:
+            if not spin_until(lambda: beats and statuses and statuses[-1][1], 3 * timeout_s):
+                raise RuntimeError("health monitor never reported the victim alive")
+            plan = [k for k, n in trials.items() for _ in range(n)]
+            rng.shuffle(plan)
+            for kind in plan:
+                # alive and out of the crash-loop window (restart_stable_s) since the last trial
+                t_ok = time.monotonic()
+                spin_until(lambda: time.monotonic() > t_ok + 3.0, 3.5)
+                n0 = len(beats)
+                if not spin_until(lambda: len(beats) > n0, timeout_s):
+                    break
+                pid = beats[-1][1]
+                delay = rng.uniform(0.0, 0.5)   # random phase within the 2 Hz period
+                t_phase = time.monotonic()
+                spin_until(lambda: time.monotonic() > t_phase + delay, delay + 0.1)
+                t_sig = time.monotonic()
+                os.kill(pid, signal.SIGSTOP if kind == "hung" else signal.SIGKILL)
+                if kind == "hung":
+                    stopped.append(pid)
+                spin_until(lambda: first_after(statuses, t_sig, lambda s: not s[1]), timeout_s)
+                det = first_after(statuses, t_sig, lambda s: not s[1])
+                t_det = det[0] if det else math.nan
+                spin_until(lambda: first_after(beats, t_sig, lambda b: b[1] != pid), timeout_s)
+                back = first_after(beats, t_sig, lambda b: b[1] != pid)
+                t_back = back[0] if back else math.nan
+                spin_until(lambda: first_after(statuses, t_back, lambda s: s[1]), timeout_s)
+                alive = first_after(statuses, t_back, lambda s: s[1]) if back else None
+                results.append({"kind": 0.0 if kind == "hung" else 1.0, "detect_s": t_det - t_sig,
+                                "restart_s": t_back - t_det,
+                                "alive_s": (alive[0] - t_det) if alive else math.nan})
+                if not (back and alive):
+                    break
+        finally:
+            ex.shutdown()
+            node.destroy_node()
+            rclpy.try_shutdown(context=ctx)
+            for pid in stopped:   # a stopped victim the launcher never replaced
+                try:
+                    os.kill(pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+            try:
+                os.killpg(launcher.pid, signal.SIGINT)
+                launcher.wait(20)
+            except ProcessLookupError:
+                pass
+            except subprocess.TimeoutExpired:
+                os.killpg(launcher.pid, signal.SIGKILL)
+                launcher.wait(5)
+    return results
+
+
+def _e2e() -> list[dict[str, float]]:
+    if "trials" not in _E2E_CACHE:
+        _E2E_CACHE["trials"] = restart_trials()
+    return _E2E_CACHE["trials"]
+
+
+def _median(key: str) -> float:
+    vals = [r[key] for r in _e2e() if math.isfinite(r[key])]
+    if len(vals) < sum(E2E_TRIALS.values()):
+        return math.nan   # a trial timed out: no number rather than a flattering one
+    return statistics.median(vals)
+
+
+@benchmark("health.delay_dead_node_s", unit="s", goal="<= 1.5")
+def delay_dead_node_s() -> float:
+    """End to end (see :func:`restart_trials`): SIGSTOP or SIGKILL of a supervised 2 Hz
+    node -> health/status reports it not alive; median over 7 trials at random phases."""
+    return _median("detect_s")
+
+
+@benchmark("health.restart_s", unit="s", goal="<= 5")
+def restart_s() -> float:
+    """End to end (see :func:`restart_trials`): detection on health/status -> first
+    heartbeat of the node's new process, restarted through launcher/restart_node; median
+    over 7 trials (4 hung via SIGSTOP, 3 dead via SIGKILL with respawn off)."""
+    return _median("restart_s")
 
 
 @benchmark("health.monitor_tick_us", unit="us", goal="<= 1000")
@@ -138,8 +322,17 @@ def monitor_tick_us() -> float:
 
 
 if __name__ == "__main__":
+    if sys.argv[1:] == ["restart"]:   # only the end-to-end ROS trials, each printed
+        for r in _e2e():
+            print({k: round(v, 3) for k, v in r.items()})
+        for name, fn in (("health.delay_dead_node_s", delay_dead_node_s),
+                         ("health.restart_s", restart_s)):
+            print(f"{name} {fn():.3f}")
+        raise SystemExit(0)
     for name, fn in (("health.delay_zero_s", delay_zero_s), ("health.delay_jump_s", delay_jump_s),
                      ("health.delay_freeze_s", delay_freeze_s),
+                     ("health.delay_dead_node_synthetic_s", delay_dead_node_synthetic_s),
+                     ("health.monitor_tick_us", monitor_tick_us),
                      ("health.delay_dead_node_s", delay_dead_node_s),
-                     ("health.monitor_tick_us", monitor_tick_us)):
+                     ("health.restart_s", restart_s)):
         print(f"{name} {fn():.3f}")
