@@ -19,10 +19,11 @@ End to end (the issue's definition; needs the built workspace):
   wind/apparent, gps/water_speed, gps/heading) must equal what the core decodes from the
   written sentences (``one_fix_per_epoch:=false`` so a cycled log counts simply).
 
-Loss is judged like a real serial line: the pty master is non-blocking and a write the pty
-cannot take (its buffer is ~20 kB, ~60 ms of AIS at 7,500/s) is dropped and counted as
-overrun, as a UART overrun would; a driver that falls behind therefore loses data instead
-of slowing the writer down. The driver publishes reliable with a deep history
+Loss is judged like on a real serial line: the device side emits on schedule into a
+64 kB FIFO (`_Line`: the receive buffering of a serial port; a pty alone holds only
+~20 kB) that drains into the non-blocking pty master as fast as the pty takes it; a
+sentence that does not fit the FIFO is lost (overrun), as on a UART. A driver that falls
+behind therefore loses data instead of slowing the device down. The driver publishes reliable with a deep history
 (``publisher_qos:=reliable``, the lossless configuration) and the listener subscribes with
 the same QoS; ``AVALON_BENCH_DRIVERS_QOS=sensor`` measures the default best-effort
 publishers instead. Driver and listener run in a private ROS domain, localhost discovery,
@@ -35,6 +36,7 @@ real captures through framer -> parser -> dataclasses.
 from __future__ import annotations
 
 import bisect
+import collections
 import os
 import signal
 import statistics
@@ -143,6 +145,7 @@ WINDOW_ENV = "AVALON_BENCH_DRIVERS_WINDOW_S"
 QOS_ENV = "AVALON_BENCH_DRIVERS_QOS"
 _DRAIN_S = 2.0  # everything written must have arrived this long after the last write
 _TICK_S = 0.002  # writer period: a few sentences per write, like a busy device
+LINE_BUFFER_BYTES = 64 * 1024  # see _Line
 _AIS_TOPICS = ("ais/report",)
 _NMEA_TOPICS = ("gps/fix", "gps/vel", "wind/apparent", "gps/water_speed", "gps/heading")
 
@@ -304,6 +307,8 @@ class StepResult:
     expected: dict[str, int]
     received: dict[str, int]
     drain_s: float
+    driver_cpu: float  # CPU seconds per second of the driver process while writing (1 = one core)
+    bench_cpu: float  # same for this process (writer + listener)
 
     @property
     def lossless(self) -> bool:
@@ -312,40 +317,108 @@ class StepResult:
                 and self.achieved_per_s >= 0.97 * self.rate)
 
 
+def _cpu_s(pid: int) -> float:
+    """User + system CPU seconds of process ``pid`` so far (Linux /proc), NaN if unknown."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return float("nan")
+
+
+class _Line:
+    """The device side of the serial line: sentences join a bounded FIFO on schedule and go
+    into the pty master as fast as it takes them; what does not fit the FIFO is lost.
+
+    The FIFO (`LINE_BUFFER_BYTES`) gives the line the slack of a serial port's receive
+    buffer: a pty alone holds ~20 kB (~50 ms at 7,500 AIS sentences/s), less than a stall
+    of this (writing) process on the shared machine, whose catch-up burst would otherwise
+    be counted against the driver. Whole sentences are kept or dropped, so the counts stay
+    exact.
+    """
+
+    def __init__(self, master: int, cycle: _Cycle, start: int, topics: list[str]) -> None:
+        self.master, self.cycle = master, cycle
+        self.next = start  # next sentence to enqueue
+        self.runs: collections.deque[list[int]] = collections.deque()  # [first, end) sentence runs
+        self.head_bytes = 0  # bytes of runs[0][0] already in the pty
+        self.queued_bytes = 0
+        self.written = self.overrun = 0
+        self.expected = {t: 0 for t in topics}
+
+    def enqueue(self, count: int) -> None:
+        """The device emits the next ``count`` sentences."""
+        i, cycle = self.next, self.cycle
+        room = LINE_BUFFER_BYTES - self.queued_bytes
+        size = cycle.offset(i + count) - cycle.offset(i)
+        fit = count if size <= room else cycle.complete(i, room)
+        if fit:
+            if self.runs and self.runs[-1][1] == i:
+                self.runs[-1][1] = i + fit
+            else:
+                self.runs.append([i, i + fit])
+            self.queued_bytes += cycle.offset(i + fit) - cycle.offset(i)
+            for t in self.expected:
+                self.expected[t] += cycle.expected(t, i + fit) - cycle.expected(t, i)
+        self.overrun += count - fit
+        self.next = i + count
+
+    def pump(self) -> None:
+        """Move queued bytes into the pty until it is full or the FIFO empty."""
+        cycle = self.cycle
+        while self.runs:
+            first, end = self.runs[0]
+            data = cycle.chunk(first, end)[self.head_bytes:]
+            try:
+                n = os.write(self.master, data)
+            except BlockingIOError:
+                return
+            self.queued_bytes -= n
+            if n == len(data):
+                self.written += end - first
+                self.runs.popleft()
+                self.head_bytes = 0
+                continue
+            done = cycle.complete(first, self.head_bytes + n)
+            self.written += done
+            self.runs[0][0] = first + done
+            self.head_bytes = self.head_bytes + n - (cycle.offset(first + done) - cycle.offset(first))
+            return
+
+
 def _offer(master: int, cycle: _Cycle, start: int, rate: float, window_s: float,
-           listener: _Listener) -> StepResult:
-    """Write ``rate`` sentences/s for ``window_s`` from sentence index ``start``."""
+           listener: _Listener, driver_pid: int) -> StepResult:
+    """Emit ``rate`` sentences/s for ``window_s`` from sentence index ``start``."""
     offered = int(rate * window_s)
+    cpu0, own0 = _cpu_s(driver_pid), time.process_time()
     base = dict(listener.counts)
-    index = start  # next sentence of the endless cycle
-    written = overrun = 0
-    expected = {t: 0 for t in listener.counts}
+    line = _Line(master, cycle, start, list(listener.counts))
     t0 = time.perf_counter()
     done = 0
     while done < offered:
         due = min(offered, int((time.perf_counter() - t0) * rate) + 1)
         if due > done:
-            data = cycle.chunk(index, index + due - done)
-            try:
-                nbytes = os.write(master, data)
-            except BlockingIOError:
-                nbytes = 0
-            whole = cycle.complete(index, nbytes) if nbytes < len(data) else due - done
-            for t in expected:
-                expected[t] += cycle.expected(t, index + whole) - cycle.expected(t, index)
-            written += whole
-            overrun += due - done - whole
-            # A partly written sentence is broken on the line; the next one starts clean.
-            index += due - done
+            line.enqueue(due - done)
             done = due
+        line.pump()
         time.sleep(_TICK_S)
-    achieved = offered / (time.perf_counter() - t0)
+    flush_end = time.perf_counter() + _DRAIN_S
+    while line.runs and time.perf_counter() < flush_end:
+        line.pump()
+        time.sleep(_TICK_S)
+    elapsed = time.perf_counter() - t0
+    achieved = line.written / elapsed
+    driver_cpu = (_cpu_s(driver_pid) - cpu0) / elapsed
+    bench_cpu = (time.process_time() - own0) / elapsed
     t_end = time.monotonic()
+    expected = line.expected
     got = lambda: {t: listener.counts[t] - base[t] for t in base}  # noqa: E731
     _wait(lambda: all(got()[t] >= expected[t] for t in expected), _DRAIN_S, 0.01)
     drain = time.monotonic() - t_end
     time.sleep(0.2)  # anything extra (duplicates) would show now
-    return StepResult(rate, offered, written, overrun, achieved, expected, got(), drain)
+    overrun = line.overrun + sum(end - first for first, end in line.runs)  # never left the FIFO
+    return StepResult(rate, offered, line.written, overrun, achieved, expected, got(), drain,
+                      driver_cpu, bench_cpu)
 
 
 def e2e_lossless_rate(kind: str, rates: tuple[int, ...] = RATES, window_s: float | None = None,
@@ -413,12 +486,13 @@ def e2e_lossless_rate(kind: str, rates: tuple[int, ...] = RATES, window_s: float
         for rate in rates:
             ok = False
             for attempt in range(2):  # one retry: the shared machine has load spikes of seconds
-                r = _offer(master, cycle, index, float(rate), window, listener)
+                r = _offer(master, cycle, index, float(rate), window, listener, proc.pid)
                 index += r.offered
                 results.append(r)
                 say(f"  {kind} {rate}/s (achieved {r.achieved_per_s:.0f}/s): written {r.written}, "
                     f"overrun {r.overrun}, received {sum(r.received.values())}/{sum(r.expected.values())} "
-                    f"{'' if r.lossless else r.received} drain {r.drain_s:.2f} s "
+                    f"{'' if r.lossless else r.received} drain {r.drain_s:.2f} s, cpu driver "
+                    f"{r.driver_cpu:.2f} bench {r.bench_cpu:.2f}, load {os.getloadavg()[0]:.1f}: "
                     f"{'ok' if r.lossless else 'LOSS'}")
                 ok = r.lossless
                 if ok:

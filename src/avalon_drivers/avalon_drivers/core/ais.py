@@ -189,6 +189,20 @@ def _dims(msg: Any) -> dict[str, float]:
     return out
 
 
+_CLASS_TYPES: dict[type, int] = {}
+#: Types whose report carries only position fields (the fast path of `report_from_message`).
+_POSITION_ONLY = frozenset((1, 2, 3, 18))
+
+
+def _class_type(cls: type) -> int:
+    """Message type number in a pyais class name (MessageType18 -> 18), -1 if none; cached."""
+    number = _CLASS_TYPES.get(cls)
+    if number is None:
+        match = _CLASS_TYPE.match(cls.__name__)
+        number = _CLASS_TYPES[cls] = int(match.group(1)) if match else -1
+    return number
+
+
 def report_from_message(msg: Any, own_ship: bool, channel: str,
                         t_s: float = _NAN) -> AisReport | None:
     """Build an `AisReport` from a decoded pyais message; None for unsupported types.
@@ -200,12 +214,25 @@ def report_from_message(msg: Any, own_ship: bool, channel: str,
     ais_class = REPORT_TYPES.get(msg_type)
     if ais_class is None:
         return None
-    match = _CLASS_TYPE.match(type(msg).__name__)
-    if match is None or int(match.group(1)) != msg_type:
+    if _class_type(type(msg)) != msg_type:
         # pyais picks the class from the first fragment: a corrupt group can disagree.
         raise ValueError(f"AIS type field {msg_type} disagrees with {type(msg).__name__}")
-    if not isinstance(_f(msg, "mmsi"), int):
+    mmsi = getattr(msg, "mmsi", None)
+    if not isinstance(mmsi, int):
         raise ValueError(f"AIS type {msg_type} message too short to carry an MMSI")
+    if msg_type in _POSITION_ONLY:
+        # The bulk of the traffic: one call, no intermediate dict (same fields as below).
+        g = getattr
+        class_a = msg_type != 18
+        return AisReport(mmsi=mmsi, msg_type=msg_type, ais_class=ais_class, own_ship=own_ship,
+                         channel=channel, lat_deg=ais_lat(g(msg, "lat", None)),
+                         lon_deg=ais_lon(g(msg, "lon", None)), sog_mps=ais_sog(g(msg, "speed", None)),
+                         cog_rad=ais_cog(g(msg, "course", None)),
+                         heading_rad=ais_heading(g(msg, "heading", None)),
+                         rot_rad_s=ais_rot(g(msg, "turn", None)) if class_a else _NAN,
+                         nav_status=(_int(g(msg, "status", None), NAV_STATUS_UNDEFINED) if class_a
+                                     else NAV_STATUS_UNDEFINED),
+                         position_accuracy=bool(g(msg, "accuracy", None)), t_s=t_s)
     common: dict[str, Any] = dict(mmsi=_f(msg, "mmsi"), msg_type=msg_type, ais_class=ais_class,
                                   own_ship=own_ship, channel=channel, t_s=t_s)
     if msg_type in (1, 2, 3, 18, 19):

@@ -13,16 +13,19 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from ..core.backoff import Backoff
 from ..core.framing import Counters, LineFramer
-from .port import PortReader, is_replay
+from .port import ChunkWorker, PortReader, is_replay
 
 
 class LineDriverNode(AvalonNode):
     """Base node: declares the port parameters, runs a `PortReader`, publishes diagnostics.
 
-    Subclasses implement `handle_sentence(sentence, t_s)`; it runs in the reader thread
-    (publishing from there is fine in rclpy). ``t_s`` is the node clock at reception
-    (sim time under ``use_sim_time``). Subclasses create their data publishers with
-    ``self.sensor_qos`` (SENSOR unless ``publisher_qos`` is 'reliable').
+    Two threads besides the executor: the `PortReader` only reads the port and queues each
+    chunk with its reception time; a `ChunkWorker` frames and decodes the queued chunks in
+    batches and calls `handle_sentence(sentence, t_s)` for each sentence (publishing from
+    there is fine in rclpy). A slow decode therefore never stalls the port. ``t_s`` is the
+    node clock when the chunk was read (sim time under ``use_sim_time``). Subclasses create
+    their data publishers with ``self.sensor_qos`` (SENSOR unless ``publisher_qos`` is
+    'reliable').
     """
 
     def __init__(self, name: str, default_port: str, default_baudrate: int,
@@ -49,6 +52,9 @@ class LineDriverNode(AvalonNode):
                                 "'sensor' (best effort, keep last 5: live data) or 'reliable' "
                                 "(reliable, keep last publisher_depth: lossless replays)")
         depth = self.declare("publisher_depth", 1000, "history depth of 'reliable' publishers", (1, 100000))
+        max_queue = self.declare("max_queue_bytes", 4_000_000,
+                                 "bytes read but not decoded yet; a chunk beyond this is dropped "
+                                 "(counted as queue_dropped_bytes)", (4096, 1 << 30))
         if qos_name == "sensor":
             self.sensor_qos = SENSOR
         elif qos_name == "reliable":
@@ -68,14 +74,20 @@ class LineDriverNode(AvalonNode):
         self._last_output_monotonic = -1.0
         self._diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", COMMAND)
         self.create_timer(self._diag_period, self._publish_diagnostics)
+        self._clock = self.get_clock()
+        # A replay file can wait for the decoder (lossless); a live port cannot be paused.
+        self._block_when_full = is_replay(self.port_url)
+        self.worker = ChunkWorker(self._decode_batch, max_bytes=max_queue, on_error=self._on_status,
+                                  name=f"decoder {self.port_url}")
         self.reader = PortReader(self.port_url, self._on_data, baudrate=baudrate,
                                  replay_rate_hz=replay_rate, replay_loop=replay_loop,
                                  replay_start_delay_s=replay_delay,
-                                 on_status=self._on_status,
+                                 on_status=self._on_status, read_size=16384,
                                  backoff=Backoff(initial_s=min(0.1, backoff_max), max_s=backoff_max))
 
     def start(self) -> None:
-        """Start reading (call at the end of the subclass constructor)."""
+        """Start decoding and reading (call at the end of the subclass constructor)."""
+        self.worker.start()
         self.reader.start()
 
     def now_s(self) -> float:
@@ -91,28 +103,37 @@ class LineDriverNode(AvalonNode):
         return {}
 
     def _on_data(self, chunk: bytes) -> None:
-        sentences = self.framer.feed(chunk)
-        if not sentences:
-            return
-        t_s = self.now_s()
-        for sentence in sentences:
-            if self.handle_sentence(sentence, t_s):
-                self._last_output_monotonic = time.monotonic()
+        # Reader thread: stamp and queue only, so the port is drained at once.
+        self.worker.put(self._clock.now().nanoseconds * 1e-9, chunk, block=self._block_when_full)
+
+    def _decode_batch(self, batch: list[tuple[float, bytes]]) -> None:
+        # Decoder thread (ChunkWorker).
+        feed, handle = self.framer.feed, self.handle_sentence
+        outputs = 0
+        for t_s, chunk in batch:
+            for sentence in feed(chunk):
+                outputs += handle(sentence, t_s)
+        if outputs:
+            self._last_output_monotonic = time.monotonic()
 
     def _on_status(self, message: str) -> None:
         self.get_logger().info(message)
 
     def _publish_diagnostics(self) -> None:
         status = self.reader.status
+        # A replay is finished once the decoder has also handled everything read.
+        replay_done = status.replay_done and self.worker.queued_bytes == 0
         level, message = DiagnosticStatus.OK, "receiving"
         age = time.monotonic() - self._last_output_monotonic if self._last_output_monotonic >= 0 else None
         if not status.connected:
             level, message = DiagnosticStatus.ERROR, f"disconnected: {status.last_error or 'not opened yet'}"
-        elif status.replay_done:
+        elif replay_done:
             level, message = DiagnosticStatus.OK, "replay finished"
         elif age is None or age > self._stale_s:
             level, message = DiagnosticStatus.WARN, "connected, no valid data"
-        values = {**status.as_dict(), **self.counters.as_dict(), **self.extra_diagnostics()}
+        values = {**status.as_dict(), **self.worker.as_dict(), **self.counters.as_dict(),
+                  **self.extra_diagnostics()}
+        values["replay_done"] = replay_done
         diag = DiagnosticStatus(level=level, name=self.get_fully_qualified_name(), message=message,
                                 hardware_id=self.port_url,
                                 values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
@@ -121,6 +142,7 @@ class LineDriverNode(AvalonNode):
         self._diag_pub.publish(msg)
 
     def destroy_node(self) -> None:
-        """Stop the reader thread before the node goes."""
+        """Stop the reader and decoder threads before the node goes."""
         self.reader.stop()
+        self.worker.stop()
         super().destroy_node()

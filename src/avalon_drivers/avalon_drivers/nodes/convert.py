@@ -15,6 +15,7 @@ from avalon_msgs.msg import Wind as WindMsg
 from ..core.ais import AisReport
 from ..core.imu import ImuSample
 from ..core.nmea import Fix, WaterSpeed, Wind
+from .cdr import msg_from_values
 
 #: Variance used for an attitude angle the sensor did not give (orientation must hold a
 #: number): large enough that no consumer trusts it.
@@ -112,23 +113,34 @@ def imu_sample_to_msg(s: ImuSample, stamp: Time, orientation_var: float, gyro_va
     return msg
 
 
+#: Leaf fields of avalon_msgs/AisReport in wire order: what `ais_values` returns.
+AIS_REPORT_FIELDS = ("header.stamp.sec", "header.stamp.nanosec", "header.frame_id", "mmsi", "msg_type",
+                     "ais_class", "own_ship", "has_position", "latitude", "longitude", "sog", "cog",
+                     "heading", "rot", "nav_status", "position_accuracy", "name", "callsign",
+                     "ship_type", "length", "beam", "dim_to_bow", "dim_to_stern", "dim_to_port",
+                     "dim_to_starboard")
+
+
+def stamp_parts(t_s: float) -> tuple[int, int]:
+    """Seconds -> (sec, nanosec) of builtin_interfaces/Time, rounded like `to_stamp`."""
+    sec = math.floor(t_s)
+    nsec = int(round((t_s - sec) * 1e9))
+    if nsec >= 1_000_000_000:
+        sec, nsec = sec + 1, nsec - 1_000_000_000
+    return int(sec), nsec
+
+
+def ais_values(r: AisReport, sec: int, nanosec: int, frame_id: str = "earth") -> tuple:
+    """Core AisReport -> leaf values of avalon_msgs/AisReport (`AIS_REPORT_FIELDS` order),
+    NaN kept for "not available"; for `cdr.FastPublisher`."""
+    return (sec, nanosec, frame_id, r.mmsi, r.msg_type,
+            AisReportMsg.CLASS_A if r.ais_class == "A" else AisReportMsg.CLASS_B,
+            r.own_ship, r.has_position, r.lat_deg, r.lon_deg, r.sog_mps, r.cog_rad,
+            r.heading_rad, r.rot_rad_s, max(0, min(15, r.nav_status)), r.position_accuracy,
+            r.name, r.callsign, max(0, min(255, r.ship_type)), r.length_m, r.beam_m,
+            r.dim_to_bow_m, r.dim_to_stern_m, r.dim_to_port_m, r.dim_to_starboard_m)
+
+
 def ais_to_msg(r: AisReport, stamp: Time, frame_id: str = "earth") -> AisReportMsg:
     """Core AisReport -> avalon_msgs/AisReport (NaN kept for "not available")."""
-    msg = AisReportMsg()
-    msg.header.stamp = stamp
-    msg.header.frame_id = frame_id
-    msg.mmsi = r.mmsi
-    msg.msg_type = r.msg_type
-    msg.ais_class = AisReportMsg.CLASS_A if r.ais_class == "A" else AisReportMsg.CLASS_B
-    msg.own_ship = r.own_ship
-    msg.has_position = r.has_position
-    msg.latitude, msg.longitude = r.lat_deg, r.lon_deg
-    msg.sog, msg.cog, msg.heading, msg.rot = r.sog_mps, r.cog_rad, r.heading_rad, r.rot_rad_s
-    msg.nav_status = max(0, min(15, r.nav_status))
-    msg.position_accuracy = r.position_accuracy
-    msg.name, msg.callsign = r.name, r.callsign
-    msg.ship_type = max(0, min(255, r.ship_type))
-    msg.length, msg.beam = r.length_m, r.beam_m
-    msg.dim_to_bow, msg.dim_to_stern = r.dim_to_bow_m, r.dim_to_stern_m
-    msg.dim_to_port, msg.dim_to_starboard = r.dim_to_port_m, r.dim_to_starboard_m
-    return msg
+    return msg_from_values(AisReportMsg, AIS_REPORT_FIELDS, ais_values(r, stamp.sec, stamp.nanosec, frame_id))

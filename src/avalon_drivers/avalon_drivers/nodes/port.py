@@ -8,9 +8,16 @@ No rclpy here, so it is testable on its own. `open_port(url)` accepts everything
 `PortReader` owns the port in a background thread: it reads chunks and hands them to a
 callback, and when the port fails (device unplugged, socket or pty closed) it closes it
 and reopens with `core.backoff.Backoff`, reporting each transition through ``on_status``.
+
+`ChunkWorker` decouples reading from decoding: the reader's callback only queues the chunk
+(with its reception time) and a second thread decodes whole batches. A busy port (a pty
+buffers only ~20 kB, a UART far less) is then drained even while the decoder is busy, so
+a burst is queued instead of overrunning the device side; the queue is bounded and what
+does not fit is dropped and counted.
 """
 from __future__ import annotations
 
+import queue
 import threading
 import time
 from dataclasses import dataclass, field
@@ -240,3 +247,93 @@ class PortReader(threading.Thread):
                 port.close()
             except Exception:  # noqa: BLE001 - closing a dead port may fail; nothing to do
                 pass
+
+
+class ChunkWorker(threading.Thread):
+    """Decoding thread fed with ``(t_s, chunk)`` by `put` (any thread, never blocks).
+
+    ``handler(batch)`` runs in this thread with every chunk queued since the last call, in
+    order (a list of ``(t_s, chunk)``); an exception in it is reported through ``on_error``
+    and the worker carries on. At most ``max_bytes`` may wait (a single bigger chunk is
+    taken when nothing waits): beyond that `put` either drops the chunk, counted in
+    ``dropped_bytes`` / ``dropped_chunks`` (a live device cannot be paused: a decoder that
+    cannot keep up loses data visibly, memory stays bounded), or with ``block=True`` waits
+    for room (file replay: lossless flow control).
+    """
+
+    def __init__(self, handler: Callable[[list[tuple[float, bytes]]], None], max_bytes: int = 4_000_000,
+                 on_error: Callable[[str], None] | None = None, name: str = "chunk-worker") -> None:
+        super().__init__(name=name, daemon=True)
+        if max_bytes < 1:
+            raise ValueError(f"max_queue_bytes must be >= 1, got {max_bytes}")
+        self.handler = handler
+        self.max_bytes = int(max_bytes)
+        self.on_error = on_error or (lambda message: None)
+        self._queue: queue.SimpleQueue[tuple[float, bytes] | None] = queue.SimpleQueue()
+        # Each counter has one writer thread (put side / worker side): no lock needed.
+        self.bytes_in = 0
+        self.bytes_out = 0
+        self.dropped_bytes = 0
+        self.dropped_chunks = 0
+        self.batches = 0
+        self._stop_event = threading.Event()
+        self._room = threading.Event()  # set by the worker after each batch (blocking put)
+
+    @property
+    def queued_bytes(self) -> int:
+        """Bytes queued and not yet handled."""
+        return self.bytes_in - self.bytes_out
+
+    def put(self, t_s: float, chunk: bytes, block: bool = False) -> bool:
+        """Queue ``chunk`` received at ``t_s``. When the queue is full: without ``block`` drop
+        it (counted) and return False; with ``block`` wait for room (False if stopped)."""
+        size = len(chunk)
+        while 0 < self.bytes_in - self.bytes_out and self.bytes_in - self.bytes_out + size > self.max_bytes:
+            if not block:
+                self.dropped_bytes += size
+                self.dropped_chunks += 1
+                return False
+            if self._stop_event.is_set():
+                return False
+            self._room.clear()
+            if self.bytes_in - self.bytes_out + size <= self.max_bytes:
+                break
+            self._room.wait(0.05)
+        self.bytes_in += size
+        self._queue.put((t_s, chunk))
+        return True
+
+    def stop(self, join_timeout_s: float = 2.0) -> None:
+        """Finish the current batch and end the thread (queued chunks are discarded)."""
+        self._stop_event.set()
+        self._queue.put(None)
+        if self.is_alive() and threading.current_thread() is not self:
+            self.join(join_timeout_s)
+
+    def run(self) -> None:
+        get, get_nowait = self._queue.get, self._queue.get_nowait
+        while not self._stop_event.is_set():
+            item = get()
+            if item is None:
+                continue
+            batch = [item]
+            try:
+                while len(batch) < 10_000:
+                    nxt = get_nowait()
+                    if nxt is None:
+                        break
+                    batch.append(nxt)
+            except queue.Empty:
+                pass
+            try:
+                self.handler(batch)
+            except Exception as exc:  # noqa: BLE001 - never let a bug kill the decoder
+                self.on_error(f"decoder raised {type(exc).__name__}: {exc}")
+            self.bytes_out += sum(len(chunk) for _, chunk in batch)
+            self.batches += 1
+            self._room.set()
+
+    def as_dict(self) -> dict[str, Any]:
+        """Key/values for diagnostics."""
+        return {"queue_bytes": self.queued_bytes, "queue_dropped_bytes": self.dropped_bytes,
+                "queue_dropped_chunks": self.dropped_chunks}
