@@ -199,6 +199,62 @@ def test_ais_over_pty_contacts_and_own_ship_apart(procs, pty_pair) -> None:
     assert any(m.msg_type == 5 and m.name for m in reports)
 
 
+def _position_report_lines() -> list[bytes]:
+    """Single-part !AIVDM lines of the SignalK captures that decode to one contact report."""
+    out = []
+    for name in ("signalk-nais300-merrimac.log", "signalk-nais400-merrimac.log"):
+        for line in (DATA / "ais" / name).read_bytes().splitlines():
+            if line.startswith(b"!AIVDM,1,1,") and len(AisDecoder().feed(line + b"\r\n", 0.0)) == 1:
+                out.append(line.strip() + b"\r\n")
+    return out
+
+
+def _write_all(master: int, data: bytes) -> None:
+    """Blocking writes as fast as the pty takes them (a burst, no pauses)."""
+    view = memoryview(data)
+    while view:
+        view = view[os.write(master, view):]
+
+
+@pytest.mark.parametrize("fast", ["true", "false"])
+def test_ais_burst_over_pty_loses_nothing(procs, pty_pair, fast: str) -> None:
+    """2,000 position reports written in one burst: every one arrives as ais/report, in
+    order, with the values the core decodes (both publishing paths); the decode queue
+    dropped nothing."""
+    master, slave = pty_pair
+    lines = _position_report_lines()
+    burst = [lines[i % len(lines)] for i in range(2000)]
+    expected = AisDecoder().feed(b"".join(burst), 0.0)
+    assert len(expected) == 2000
+    with ros_node("ais_burst_listener") as (node, ex):
+        reports, diags = [], []
+        node.create_subscription(AisReport, "ais/report", reports.append, DEEP)
+        # this driver's diagnostics only (by its port), whatever else shares the domain
+        node.create_subscription(DiagnosticArray, "diagnostics",
+                                 lambda m: diags.append(m) if m.status[0].hardware_id == slave else None, COMMAND)
+        _run_node(procs, "ais_driver", f"port:={slave}", "diagnostics_period_s:=0.2",
+                  f"fast_publish:={fast}", *RELIABLE)
+        assert spin_until(ex, lambda: any(_diag_values(d).get("connected") == "True" for d in diags), 15.0)
+        assert spin_until(ex, lambda: node.count_publishers("ais/report") > 0, 10.0)
+        writer = threading.Thread(target=_write_all, args=(master, b"".join(burst)), daemon=True)
+        writer.start()
+        assert spin_until(ex, lambda: len(reports) >= 2000, 30.0), len(reports)
+        n_diag = len(diags)
+        assert spin_until(ex, lambda: len(diags) > n_diag + 1, 5.0)  # counters after the burst
+        spin_until(ex, lambda: False, 0.3)  # nothing beyond the burst either
+        final = _diag_values(diags[-1])
+    assert len(reports) == 2000
+    assert final["fast_publish"] == ("True" if fast == "true" else "False"), final
+    assert final["published_report"] == "2000" and final["queue_dropped_bytes"] == "0"
+    assert [m.mmsi for m in reports] == [r.mmsi for r in expected]
+    same = lambda a, b: a == b or (math.isnan(a) and math.isnan(b))  # noqa: E731 - NaN: not available
+    for got, want in zip(reports, expected):
+        assert same(got.latitude, want.lat_deg) and same(got.longitude, want.lon_deg)
+        assert same(got.sog, want.sog_mps) and same(got.heading, want.heading_rad)
+        assert got.msg_type == want.msg_type and got.nav_status == want.nav_status
+    assert sum(m.has_position for m in reports) > 1500
+
+
 def test_imu_over_pty_vectornav(procs, pty_pair) -> None:
     master, slave = pty_pair
     samples = [(0.1 * i % 6.28, 0.02 * (i % 10), -0.03 * (i % 7)) for i in range(200)]

@@ -1,13 +1,14 @@
-"""Port layer without ROS: file replay pacing, reader thread, reconnect on a loop:// port."""
+"""Port layer without ROS: file replay pacing, reader thread, reconnect, decode worker."""
 from __future__ import annotations
 
 import threading
+import time
 from pathlib import Path
 
 import pytest
 
 from avalon_drivers.core.backoff import Backoff
-from avalon_drivers.nodes.port import PortReader, ReplayPort, is_replay, open_port
+from avalon_drivers.nodes.port import ChunkWorker, PortReader, ReplayPort, is_replay, open_port
 from rosutil import wait_until
 
 
@@ -111,3 +112,88 @@ def test_reader_survives_a_raising_handler(tmp_path: Path) -> None:
     finally:
         reader.stop()
     assert calls.is_set() and any("RuntimeError" in m for m in messages)
+
+
+def test_worker_hands_over_everything_in_order_in_batches() -> None:
+    got: list[tuple[float, bytes]] = []
+    sizes: list[int] = []
+    gate = threading.Event()
+
+    def handler(batch: list[tuple[float, bytes]]) -> None:
+        gate.wait(5.0)  # hold the first batch so that the rest queues up
+        got.extend(batch)
+        sizes.append(len(batch))
+
+    worker = ChunkWorker(handler, max_bytes=10_000)
+    worker.start()
+    try:
+        for i in range(200):
+            assert worker.put(float(i), b"%03d" % i)
+        gate.set()
+        assert wait_until(lambda: len(got) == 200, 5.0)
+    finally:
+        worker.stop()
+    assert got == [(float(i), b"%03d" % i) for i in range(200)]
+    assert len(sizes) < 200 and max(sizes) > 1  # queued chunks came as batches
+    assert worker.queued_bytes == 0 and worker.dropped_bytes == 0
+
+
+def test_worker_drops_beyond_its_bound_and_counts() -> None:
+    release = threading.Event()
+    got: list[bytes] = []
+    worker = ChunkWorker(lambda batch: (release.wait(5.0), got.extend(c for _, c in batch)), max_bytes=100)
+    worker.start()
+    try:
+        assert worker.put(0.0, b"x" * 10)  # taken by the (blocked) handler at once
+        assert wait_until(lambda: worker.batches == 0 and worker._queue.empty(), 2.0)
+        accepted = [worker.put(1.0, b"y" * 30) for _ in range(5)]
+        assert accepted == [True, True, True, False, False]  # 10 + 3 * 30 <= 100
+        assert worker.put(2.0, b"z" * 500) is False  # bigger than the bound with data waiting
+        assert worker.dropped_chunks == 3 and worker.dropped_bytes == 560
+        assert worker.as_dict()["queue_dropped_bytes"] == 560
+        release.set()
+        assert wait_until(lambda: worker.queued_bytes == 0, 5.0)
+        assert worker.put(3.0, b"w" * 500)  # nothing waits: a big chunk is taken
+        assert wait_until(lambda: worker.queued_bytes == 0, 5.0)
+    finally:
+        worker.stop()
+    assert b"".join(got) == b"x" * 10 + b"y" * 90 + b"w" * 500
+
+
+def test_worker_blocking_put_waits_for_room_and_loses_nothing() -> None:
+    got: list[bytes] = []
+
+    def slow(batch: list[tuple[float, bytes]]) -> None:
+        got.extend(c for _, c in batch)
+        time.sleep(0.01)
+
+    worker = ChunkWorker(slow, max_bytes=64)
+    worker.start()
+    try:
+        for i in range(100):
+            assert worker.put(0.0, b"%04d" % i * 4, block=True)  # 16 bytes each
+        assert wait_until(lambda: len(got) == 100, 10.0)
+    finally:
+        worker.stop()
+    assert got == [b"%04d" % i * 4 for i in range(100)] and worker.dropped_chunks == 0
+
+
+def test_worker_survives_a_raising_handler_and_stops() -> None:
+    errors: list[str] = []
+    seen: list[bytes] = []
+
+    def handler(batch: list[tuple[float, bytes]]) -> None:
+        seen.extend(c for _, c in batch)
+        if b"bad" in seen[-1]:
+            raise RuntimeError("bug")
+
+    worker = ChunkWorker(handler, on_error=errors.append)
+    worker.start()
+    worker.put(0.0, b"bad")
+    assert wait_until(lambda: errors, 5.0)
+    worker.put(1.0, b"good")
+    assert wait_until(lambda: seen[-1:] == [b"good"], 5.0)
+    worker.stop()
+    assert not worker.is_alive() and "RuntimeError: bug" in errors[0]
+    with pytest.raises(ValueError, match="max_queue_bytes"):
+        ChunkWorker(handler, max_bytes=0)
