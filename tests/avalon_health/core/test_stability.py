@@ -1,5 +1,5 @@
-"""Yaw-rate stability residual (eq. 26-28) with an injected predictor, plus one test with
-the shared boat model."""
+"""Yaw-rate stability residual (eq. 26-28) with an injected predictor, plus tests with the
+shared boat model (quasi-static sway, a blocked rudder in closed loop)."""
 from __future__ import annotations
 
 import math
@@ -7,10 +7,11 @@ import math
 import numpy as np
 import pytest
 
+from avalon_common.core.angles import signed_diff
 from avalon_health.core.common import HealthError
-from avalon_health.core.stability import (StabilityConfig, StabilityMonitor, YawInputs,
-                                          model_yaw_predictor, true_wind_from_apparent,
-                                          yaw_inputs_from_measurements)
+from avalon_health.core.stability import (ModelYawPredictor, StabilityConfig, StabilityMonitor,
+                                          YawInputs, model_yaw_predictor,
+                                          true_wind_from_apparent, yaw_inputs_from_measurements)
 
 B, TAU, DT = 0.5, 1.5, 0.1   # first-order yaw model: r' = (B * rudder - r) / TAU
 
@@ -26,23 +27,20 @@ def inputs(r: float, rudder: float) -> YawInputs:
                      true_wind_dir=0.0, rudder_left=rudder, rudder_right=rudder, sail=0.3)
 
 
-def simulate(config: StabilityConfig, disturbance_from: float = math.inf,
-             disturbance_to: float = math.inf, rudder_lost_from: float = math.inf,
-             duration: float = 200.0, seed: int = 0):
-    """Linear boat under a sinusoidal rudder command, process and IMU noise. From
-    ``disturbance_from`` an unmodelled yaw moment (1 rad/s^2 at 0.3 Hz, e.g. broaching);
-    from ``rudder_lost_from`` the rudders have no effect. Returns (times, flags, monitor)."""
+def simulate(config: StabilityConfig, disturbance=lambda t: 0.0, rudder_lost_from: float = math.inf,
+             cmd_offset: float = 0.0, duration: float = 200.0, seed: int = 0):
+    """Linear boat under a sinusoidal rudder command (plus ``cmd_offset``), process and IMU
+    noise, an unmodelled yaw acceleration ``disturbance(t)`` rad/s^2; from
+    ``rudder_lost_from`` the rudders have no effect. Returns (times, flags, e_SI, monitor)."""
     rng = np.random.default_rng(seed)
     mon = StabilityMonitor(linear_predictor, config)
     r = 0.0
     times, flags, esi = [], [], []
     for k in range(int(duration / DT)):
         t = k * DT
-        cmd = 0.3 * math.sin(2 * math.pi * t / 8.0)
+        cmd = cmd_offset + 0.3 * math.sin(2 * math.pi * t / 8.0)
         eff = 0.0 if t >= rudder_lost_from else cmd
-        acc = (B * eff - r) / TAU + rng.normal(0.0, 0.02)
-        if disturbance_from <= t < disturbance_to:
-            acc += 1.0 * math.sin(2 * math.pi * 0.3 * t)
+        acc = (B * eff - r) / TAU + rng.normal(0.0, 0.02) + disturbance(t)
         r += DT * acc
         meas = r + rng.normal(0.0, 0.01)
         mon.update(t, inputs(meas, cmd), meas)
@@ -52,42 +50,84 @@ def simulate(config: StabilityConfig, disturbance_from: float = math.inf,
     return np.array(times), np.array(flags), np.array(esi), mon
 
 
-def test_nominal_noisy_yaw_never_flags():
+@pytest.mark.parametrize("statistic", ["bias", "mean_abs"])
+def test_nominal_noisy_yaw_never_flags(statistic):
     for h in (1, 10):
-        t, flags, esi, _ = simulate(StabilityConfig(horizon_steps=h), duration=1200.0, seed=h)
+        cfg = StabilityConfig(horizon_steps=h, statistic=statistic)
+        t, flags, esi, _ = simulate(cfg, duration=600.0, seed=h)
         assert not flags.any()
-        assert np.nanmax(esi) < 0.5 * StabilityConfig().threshold_rad_s
+        assert np.nanmax(esi) < 0.5 * cfg.threshold_rad_s
 
 
-def test_unmodelled_yaw_moment_raises_the_flag_and_it_clears_after():
-    t, flags, esi, mon = simulate(StabilityConfig(horizon_steps=1), disturbance_from=60.0,
-                                  disturbance_to=120.0, duration=160.0)
+def test_one_sided_unmodelled_moment_raises_the_flag_and_it_clears_after():
+    # e.g. a broach: the boat is pushed round one way for a minute
+    cfg = StabilityConfig()
+    t, flags, esi, mon = simulate(cfg, disturbance=lambda t: 0.25 if 60.0 <= t < 120.0 else 0.0,
+                                  duration=160.0)
     assert not flags[t < 60.0].any()
     first = t[flags][0]
-    assert 60.0 < first < 66.0          # within about one window of the onset
-    assert not flags[-1]                # the disturbance ended: flag down again
-    assert np.nanmax(esi[(t > 70) & (t < 120)]) > StabilityConfig().threshold_rad_s
+    assert 60.0 < first < 60.0 + cfg.window_s   # within one window of the onset
+    assert not flags[-1]                         # the disturbance ended: flag down again
+    assert np.nanmin(esi[(t > 75) & (t < 120)]) > cfg.threshold_rad_s
+    assert mon.status().bias < 0.2 * cfg.threshold_rad_s
+
+
+def test_wave_like_oscillating_moment_averages_out_of_the_bias_but_not_of_the_mean_abs():
+    # an unpredicted yaw moment at a wave encounter period (2.9 s): zero mean
+    waves = lambda t: 0.3 * math.sin(2 * math.pi * t / 2.9)  # noqa: E731
+    t, flags, esi, mon = simulate(StabilityConfig(statistic="bias"), disturbance=waves, duration=300.0)
+    assert not flags.any()
+    t, flags_abs, esi_abs, _ = simulate(StabilityConfig(statistic="mean_abs"), disturbance=waves,
+                                        duration=300.0)
+    assert flags_abs[t > 30.0].all()            # eq. 28 as printed sees only the waves
+    assert np.nanmax(esi) < 0.5 * np.nanmin(esi_abs[t > 30.0])
 
 
 def test_lost_rudder_effect_needs_the_chained_prediction():
-    # one-step (eq. 26 as is): the missing rudder moment is too small per 0.1 s step
-    t, flags1, esi1, _ = simulate(StabilityConfig(horizon_steps=1), rudder_lost_from=100.0)
-    # ten chained steps (1 s): the error accumulates and the flag goes up
-    t, flags10, esi10, _ = simulate(StabilityConfig(horizon_steps=10), rudder_lost_from=100.0)
+    # the command has a mean (weather helm): without rudder effect the boat turns away
+    cfg1 = StabilityConfig(horizon_steps=1, threshold_rad_s=0.03)
+    cfg10 = StabilityConfig(horizon_steps=10, threshold_rad_s=0.03)
+    t, flags1, esi1, _ = simulate(cfg1, rudder_lost_from=100.0, cmd_offset=0.15)
+    t, flags10, esi10, _ = simulate(cfg10, rudder_lost_from=100.0, cmd_offset=0.15)
+    # one step (eq. 26 as is): the missing rudder moment is too small per 0.1 s step
     assert not flags1.any()
+    # ten chained steps (1 s): the error accumulates and the flag goes up
     assert not flags10[t < 100.0].any() and flags10[t > 110.0].any()
     assert np.nanmax(esi10[t > 100]) > 2.5 * np.nanmax(esi1[t > 100])
 
 
-def test_e_si_is_the_mean_absolute_error_over_the_window():
-    # predictor always 0.1 rad/s too high: e_SI = 0.1 exactly, bias = -0.1
+def test_e_si_statistics_over_the_window():
+    # predictor always 0.1 rad/s too high: both statistics 0.1, bias -0.1
+    for statistic in ("bias", "mean_abs"):
+        mon = StabilityMonitor(lambda x, t, dt: x.yaw_rate + 0.1,
+                               StabilityConfig(window_s=2.0, min_samples=5, horizon_steps=1,
+                                               statistic=statistic))
+        for k in range(50):
+            mon.update(k * DT, inputs(0.0, 0.0), 0.0)
+        st = mon.status()
+        assert st.e_si == pytest.approx(0.1) and st.bias == pytest.approx(-0.1)
+        assert st.mean_abs == pytest.approx(0.1)
+        assert st.unstable and st.n == 21   # samples within the last 2 s
+    # errors alternating +-0.1: no bias, mean |error| 0.1
+    for statistic, expected in (("bias", 0.0), ("mean_abs", 0.1)):
+        mon = StabilityMonitor(lambda x, t, dt: x.yaw_rate + (0.1 if round(t / DT) % 2 else -0.1),
+                               StabilityConfig(window_s=2.0, min_samples=5, horizon_steps=1,
+                                               statistic=statistic))
+        for k in range(50):
+            mon.update(k * DT, inputs(0.0, 0.0), 0.0)
+        assert mon.e_si == pytest.approx(expected, abs=0.01)
+        assert mon.unstable == (statistic == "mean_abs")
+
+
+def test_e_si_is_undefined_until_the_window_is_half_full():
     mon = StabilityMonitor(lambda x, t, dt: x.yaw_rate + 0.1,
-                           StabilityConfig(window_s=2.0, min_samples=5, horizon_steps=1))
-    for k in range(50):
+                           StabilityConfig(window_s=10.0, min_samples=5, horizon_steps=1))
+    for k in range(40):          # 3.9 s of errors < 5 s
         mon.update(k * DT, inputs(0.0, 0.0), 0.0)
-    st = mon.status()
-    assert st.e_si == pytest.approx(0.1) and st.bias == pytest.approx(-0.1)
-    assert st.unstable and st.n == 21   # samples within the last 2 s
+    assert math.isnan(mon.e_si) and not mon.unstable and mon.status().n == 39
+    for k in range(40, 60):
+        mon.update(k * DT, inputs(0.0, 0.0), 0.0)
+    assert mon.e_si == pytest.approx(0.1) and mon.unstable
 
 
 def test_gap_in_the_imu_resets_the_window():
@@ -118,39 +158,92 @@ def test_config_validation():
         StabilityConfig(clear_ratio=1.5)
     with pytest.raises(HealthError, match="horizon_steps"):
         StabilityConfig(horizon_steps=0)
+    with pytest.raises(HealthError, match="statistic"):
+        StabilityConfig(statistic="median")
+    with pytest.raises(HealthError, match="min_fill"):
+        StabilityConfig(min_fill=2.0)
+    with pytest.raises(HealthError, match="sway source"):
+        ModelYawPredictor(sway="log")
+
+
+def _steady_sailing(params, env, act, seconds: float = 120.0):
+    """The model integrated with constant inputs until it settles (a steady turn)."""
+    from avalon_common.core import model as m
+
+    state = m.BoatState(0.0, 0.0, 0.0, 2.0, 0.0, 0.0)
+    for k in range(int(seconds / 0.05)):
+        state = m.step(params, state, env, act, k * 0.05, 0.05)
+    return state
+
+
+def test_quasi_static_sway_is_the_models_steady_drift_and_ignores_the_current():
+    from avalon_common.core import model as m
+
+    params = m.BoatParams()
+    twd, tws, sail = math.radians(80.0), 7.0, -0.8
+    act = m.Actuators(0.03, 0.03, sail)
+    current = (0.3, math.radians(200.0))          # flows towards SSW at 0.3 m/s
+    env = m.Environment(tws, twd, *current)
+    s = _steady_sailing(params, env, act)
+    d = m.derivatives(params, s, env, act)
+    assert abs(d[4]) < 1e-4 and abs(d[5]) < 1e-4 and abs(s.v) > 0.02   # settled, drifting
+    # what the monitor measures: velocity over ground (current included), true wind over
+    # ground from the apparent wind
+    vn, ve = d[0], d[1]
+    sog, cog = math.hypot(vn, ve), math.atan2(ve, vn) % (2 * math.pi)
+    aws, awa = m.apparent_wind(s, env)
+    x = yaw_inputs_from_measurements(s.heading, s.yaw_rate, sog, cog, awa, aws,
+                                     act.rudder_left, act.rudder_right, sail, s.heel)
+    assert abs(x.v - s.v) > 0.05                  # GPS sway is off by the current
+    pred = model_yaw_predictor(params)
+    v = pred.prepare(x).v
+    # the balance of the model at the measured inputs: the true drift through the water,
+    # up to the small error of u taken over ground
+    assert v == pytest.approx(s.v, abs=0.02)
+    gps = model_yaw_predictor(params, sway="gps")
+    assert gps.prepare(x).v == x.v
+    # the same inputs but the true water velocities: the root is the steady drift exactly
+    x_water = YawInputs(heading=s.heading, u=s.u, v=0.0, yaw_rate=s.yaw_rate, true_wind_speed=tws,
+                        true_wind_dir=twd, rudder_left=act.rudder_left,
+                        rudder_right=act.rudder_right, sail=sail, heel=s.heel,
+                        current_speed=current[0], current_dir=current[1])
+    assert model_yaw_predictor(params).quasi_static_sway(x_water) == pytest.approx(s.v, abs=1e-3)
 
 
 def test_with_the_shared_boat_model_a_blocked_rudder_raises_the_flag():
     """Integration: avalon_common.core.model both as the truth (step) and, through
-    model_yaw_predictor, as eq. 26. The left rudder blocks at +10 deg at 60 s while the
-    predictor keeps using the command."""
+    model_yaw_predictor, as eq. 26. A heading controller weaves the boat gently; the left
+    rudder blocks at +10 deg at 60 s while the predictor keeps using the command (no
+    actuator feedback), and the controller compensates with the other rudder."""
     from avalon_common.core import model as m
 
     params = m.BoatParams()
-    env = m.Environment(true_wind_speed=6.0, true_wind_dir=math.radians(60.0))
+    tws, twd, sail = 7.0, math.radians(90.0), -0.9   # beam reach
+    env = m.Environment(true_wind_speed=tws, true_wind_dir=twd)
     predictor = model_yaw_predictor(params)
-    state = m.BoatState(0.0, 0.0, 0.0, 2.0, 0.0, 0.0)
     # the adapter reproduces the model's own eq. 26
-    act = m.Actuators(0.1, 0.1, -0.6)
-    x = YawInputs(heading=0.0, u=2.0, v=0.0, yaw_rate=0.0, true_wind_speed=6.0,
-                  true_wind_dir=math.radians(60.0), rudder_left=0.1, rudder_right=0.1, sail=-0.6)
-    assert predictor(x, 0.0, 0.1) == pytest.approx(m.predict_yaw_rate(params, state, env, act,
-                                                                      0.0, 0.1))
+    x = YawInputs(heading=0.0, u=2.0, v=0.05, yaw_rate=0.02, true_wind_speed=tws,
+                  true_wind_dir=twd, rudder_left=0.1, rudder_right=0.1, sail=sail)
+    assert predictor(x, 0.0, 0.1) == pytest.approx(m.predict_yaw_rate(
+        params, m.BoatState(0.0, 0.0, 0.0, 2.0, 0.05, 0.02), env, m.Actuators(0.1, 0.1, sail), 0.0, 0.1))
+    state = m.BoatState(0.0, 0.0, 0.0, 2.0, 0.0, 0.0)
     rng = np.random.default_rng(1)
     mon = StabilityMonitor(predictor, StabilityConfig())
-    flagged_before = flagged_after = False
-    for k in range(1200):
+    flagged_before, first = False, math.nan
+    for k in range(1000):
         t = k * DT
-        cmd = 0.15 * math.sin(2 * math.pi * t / 10.0)
-        left = math.radians(10.0) if t >= 60.0 else cmd
         meas = state.yaw_rate + rng.normal(0.0, 0.005)
+        ref = 0.3 * math.sin(2 * math.pi * t / 40.0)
+        cmd = max(-0.5, min(0.5, -signed_diff(state.heading, ref) - meas))
+        left = math.radians(10.0) if t >= 60.0 else cmd
         mon.update(t, YawInputs(heading=state.heading, u=state.u, v=state.v, yaw_rate=meas,
-                                true_wind_speed=6.0, true_wind_dir=math.radians(60.0),
-                                rudder_left=cmd, rudder_right=cmd, sail=-0.6,
-                                heel=state.heel), meas)
+                                true_wind_speed=tws, true_wind_dir=twd, rudder_left=cmd,
+                                rudder_right=cmd, sail=sail, heel=state.heel), meas)
         if t < 60.0:
             flagged_before |= mon.unstable
-        else:
-            flagged_after |= mon.unstable
-        state = m.step(params, state, env, m.Actuators(left, cmd, -0.6), t, DT)
-    assert not flagged_before and flagged_after
+        elif mon.unstable and math.isnan(first):
+            first = t
+        state = m.step(params, state, env, m.Actuators(left, cmd, sail), t, DT)
+    assert not flagged_before
+    assert 60.0 < first < 60.0 + StabilityConfig().window_s
+    assert mon.unstable and mon.status().bias > 0.0   # turns to starboard more than predicted

@@ -74,8 +74,11 @@ def test_stale_gps_and_silent_node_are_reported_and_restart_is_requested(monitor
         def fake(st):
             return next((n for n in st.nodes if n.name == "fake_driver"), None)
 
+        # OK with fixes received (a finite age): during its start-up grace the monitor
+        # reports a GPS it has not heard yet as OK too
         assert spin_until(ex, lambda: last() is not None and gps(last()) is not None
                           and gps(last()).level == HealthStatus.LEVEL_OK
+                          and math.isfinite(gps(last()).age)
                           and fake(last()) is not None and fake(last()).alive, 30.0), \
             monitor_process.read_text()
         assert last().failsafe == HealthStatus.FAILSAFE_NONE

@@ -3,28 +3,71 @@
 At step k the monitor knows the state (measured yaw rate r_k included) and the rudder
 command u_k. Eq. 26 predicts r_{k+1} = N/I_z dt + r_k with the shared boat model
 (``avalon_common.core.model.predict_yaw_rate``); at step k+1 the IMU measures r_{k+1}
-(eq. 27) and eq. 28 averages |prediction - measurement| over a window:
+(eq. 27), and eq. 28 compares the two over a window. ``horizon_steps`` > 1 chains the
+prediction over that many steps feeding back its own yaw rate (the other inputs come from
+each step's measurements), which makes a persistent moment error (a blocked rudder) stand
+out against noise; 1 is eq. 26 exactly (default 10, see :class:`StabilityConfig`).
 
-    e_SI = 1/n sum |r^_{k+1} - r_{k+1}|
+Two statistics of the errors e = r_measured - r_predicted over the window:
+
+* ``"bias"`` (default): e_SI = |1/n sum e|, the norm of the mean error;
+* ``"mean_abs"``: e_SI = 1/n sum |e|, eq. 28 as printed (the mean of the norms).
+
+Why the default departs from the printed eq. 28: in waves the model (which cannot know
+the sea) misses the wave yaw moment, so e oscillates at the encounter period (2.5-7 s)
+with an amplitude that grows with the sea state. The mean of |e| measures that amplitude
+(0.065-0.1 rad/s in the default mission's 0.6 m sea, above any useful threshold), the
+mean of e averages it out over a window of a few wave periods, while what the residual is
+for (a rudder that does not act as commanded, a model that no longer fits the boat) gives
+a persistent error of one sign (measured distributions below).
 
 Above ``threshold_rad_s`` the stability flag goes up; it clears below
-``clear_ratio * threshold_rad_s``. ``horizon_steps`` > 1 chains the prediction over that
-many steps feeding back its own yaw rate (the other inputs come from each step's
-measurements), which makes a persistent moment error (a blocked rudder) stand out
-against noise; 1 is eq. 26 exactly (default 10, see :class:`StabilityConfig`).
+``clear_ratio * threshold_rad_s``.
+
+The sway velocity through the water v matters: the keel's side force makes the yaw
+moment very sensitive to it (1 deg of drift angle at 2.5 m/s is ~0.04 m/s). v from GPS
+(sog sin(cog - heading)) carries the current and the compass bias; with the default
+mission's 0.4 kn current and 1 deg heading bias that was a constant ~0.09 m/s error, which
+the chained prediction turned into a constant 0.055 rad/s e_SI on a calm sea - above the
+old 0.05 threshold by itself. :class:`ModelYawPredictor` therefore replaces v by the
+quasi-static drift of the model (sway force balance, solved with scipy's brentq),
+which knows neither current nor compass bias (``sway="gps"`` keeps the GPS value).
+
+Measured (batch stack of avalon_tools, default mission: 0.6 m / 3.5 s waves, 1.5 kn
+gusts, 0.4 kn current, no traffic or faults, laps; horizon 10 steps, window 10 s), rad/s:
+
+================================================  ========  ======  =====  ==========
+run                                               statistic median  max    flag up
+================================================  ========  ======  =====  ==========
+nominal, 3 x 1 h (seeds 7, 1, 2)                  bias      0.021   0.056  never
+same                                              mean_abs  0.090   0.130
+same, old residual (GPS sway, mean_abs, 5 s)      mean_abs  0.066   0.125  71-75 %
+calm sea (no waves), 600 s                        bias      0.004   0.012  never
+1.0 m waves, 3.5 s / 5 s period, 900 s            bias      0.041   0.077  never
+right rudder stuck +10 deg, no actuator feedback  bias      0.22    0.40   after 7.6 s
+sail CE 0.35 m / 0.5 m aft of the model's         bias      0.10    0.17   86 / 95 %
+both rudders half the modelled area               bias      0.05    0.09   5 %
+old heading PID, kp 8, kd 0 (limit cycle)         bias      0.010   0.051  never
+================================================  ========  ======  =====  ==========
+
+The nominal maxima come at mark roundings. Default threshold 0.09 = 1.6 x the nominal
+maximum (1.2 x in the 1 m sea), cleared below 0.6 x. The old heading PID oscillates
+(yaw-rate std 0.30 rad/s against 0.075 nominal) but the model explains that motion: the
+rudder does what it is told, so a controller limit cycle is not a model residual and eq.
+26-28 cannot flag it.
 
 The predictor is injected: any ``YawPredictor`` callable ``(inputs, t, dt) -> r_{k+1}``;
-:func:`model_yaw_predictor` adapts the shared model to it.
+if it also has ``prepare(inputs) -> inputs`` that is applied once per sample (e.g. the
+sway estimate), and ``predict_many(inputs, yaw_rates, t, dt)`` is used for the chains of
+one step. :func:`model_yaw_predictor` adapts the shared model.
 """
 from __future__ import annotations
 
 import math
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
-
-import numpy as np
 
 from .common import HealthError, HealthEvent, require_positive
 
@@ -58,25 +101,97 @@ YawPredictor = Callable[[YawInputs, float, float], float]
 """(inputs at step k, t_k s, dt s) -> predicted yaw rate at t_k + dt, rad/s."""
 
 
-def model_yaw_predictor(params: Any = None) -> YawPredictor:
-    """Adapt ``avalon_common.core.model.predict_yaw_rate`` (eq. 26) to :data:`YawPredictor`.
+SWAY_SOURCES = ("model", "gps")
+STATISTICS = ("bias", "mean_abs")
 
-    ``params`` a ``BoatParams`` (default: the model's defaults). Imports the model lazily
-    so the rest of the health core works without it.
+
+class ModelYawPredictor:
+    """``avalon_common.core.model.predict_yaw_rate`` (eq. 26) as a :data:`YawPredictor`.
+
+    ``params`` a ``BoatParams`` (default: the model's defaults). ``sway`` "model": the
+    sway velocity v is replaced (in :meth:`prepare`) by the model's quasi-static drift;
+    "gps": the inputs' v (from velocity over ground) is used as it is. Imports the model
+    lazily so the rest of the health core works without it.
     """
-    from avalon_common.core import model as m  # noqa: PLC0415 - optional dependency
 
-    p = params if params is not None else m.BoatParams()
+    def __init__(self, params: Any = None, sway: str = "model",
+                 max_sway_mps: float = 2.0) -> None:
+        from scipy.optimize import brentq  # noqa: PLC0415 - only needed with the model
 
-    def predict(x: YawInputs, t: float, dt: float) -> float:
-        state = m.BoatState(x=0.0, y=0.0, heading=x.heading, u=x.u, v=x.v,
-                            yaw_rate=x.yaw_rate, heel=x.heel)
+        from avalon_common.core import model as m  # noqa: PLC0415 - optional dependency
+
+        if sway not in SWAY_SOURCES:
+            raise HealthError(f"sway source must be one of {', '.join(SWAY_SOURCES)}, got {sway!r}")
+        require_positive("max_sway_mps", max_sway_mps)
+        self._m = m
+        self._brentq = brentq
+        self.params = params if params is not None else m.BoatParams()
+        self.sway = sway
+        self.max_sway_mps = max_sway_mps
+        self._last_sway = math.nan   # warm start of the drift root search, m/s
+
+    def _env_act(self, x: YawInputs) -> tuple[Any, Any]:
+        m = self._m
         env = m.Environment(true_wind_speed=x.true_wind_speed, true_wind_dir=x.true_wind_dir,
                             current_speed=x.current_speed, current_dir=x.current_dir)
         act = m.Actuators(rudder_left=x.rudder_left, rudder_right=x.rudder_right, sail=x.sail)
-        return float(m.predict_yaw_rate(p, state, env, act, t, dt))
+        return env, act
 
-    return predict
+    def quasi_static_sway(self, x: YawInputs) -> float:
+        """Sway velocity through the water (m/s, + = to starboard) at which the model's
+        sway acceleration vanishes for the other inputs of ``x``; NaN when no root lies
+        within +-``max_sway_mps`` (or an input is NaN). The bracket starts around the
+        previous root (the drift changes little from one sample to the next)."""
+        m = self._m
+        env, act = self._env_act(x)
+        params, deriv, state_cls = self.params, m.derivatives, m.BoatState
+
+        def sway_accel(v: float) -> float:
+            return deriv(params, state_cls(0.0, 0.0, x.heading, x.u, v, x.yaw_rate, x.heel),
+                         env, act)[4]
+
+        vmax = self.max_sway_mps
+        centre = min(max(self._last_sway, -vmax), vmax) if math.isfinite(self._last_sway) else 0.0
+        half = 0.05
+        while True:
+            lo, hi = max(centre - half, -vmax), min(centre + half, vmax)
+            f_lo, f_hi = sway_accel(lo), sway_accel(hi)
+            if not (math.isfinite(f_lo) and math.isfinite(f_hi)):
+                return math.nan
+            if f_lo * f_hi <= 0.0:
+                break
+            if lo <= -vmax and hi >= vmax:
+                return math.nan
+            half *= 4.0
+        v = float(self._brentq(sway_accel, lo, hi, xtol=2e-4))
+        self._last_sway = v
+        return v
+
+    def prepare(self, x: YawInputs) -> YawInputs:
+        """The inputs the prediction chain uses: v from :meth:`quasi_static_sway` when
+        ``sway`` is "model" (the GPS value is kept when the balance has no root)."""
+        if self.sway != "model":
+            return x
+        v = self.quasi_static_sway(x)
+        return replace(x, v=v) if math.isfinite(v) else x
+
+    def predict_many(self, x: YawInputs, yaw_rates: Sequence[float], t: float,
+                     dt: float) -> list[float]:
+        """Eq. 26 from the inputs ``x`` with each of ``yaw_rates`` (rad/s) in place of
+        ``x.yaw_rate``: the chained predictions of one step share everything else."""
+        m = self._m
+        env, act = self._env_act(x)
+        params, predict, state_cls = self.params, m.predict_yaw_rate, m.BoatState
+        return [float(predict(params, state_cls(0.0, 0.0, x.heading, x.u, x.v, r, x.heel),
+                              env, act, t, dt)) for r in yaw_rates]
+
+    def __call__(self, x: YawInputs, t: float, dt: float) -> float:
+        return self.predict_many(x, (x.yaw_rate,), t, dt)[0]
+
+
+def model_yaw_predictor(params: Any = None, sway: str = "model") -> ModelYawPredictor:
+    """The shared model as the stability residual's predictor (see :class:`ModelYawPredictor`)."""
+    return ModelYawPredictor(params, sway)
 
 
 def true_wind_from_apparent(heading: float, sog: float, cog: float, awa: float,
@@ -119,13 +234,18 @@ def yaw_inputs_from_measurements(heading: float, yaw_rate: float, sog: float, co
 
 @dataclass(frozen=True)
 class StabilityConfig:
-    """e_SI window (s), threshold (rad/s), hysteresis ratio, minimum sample count, the
-    largest step (s) still predicted across, and the prediction horizon in steps."""
+    """e_SI window (s), statistic (see the module docstring), threshold (rad/s),
+    hysteresis ratio, the minimum window fill (samples and fraction of ``window_s``
+    covered) before e_SI is defined, the largest step (s) still predicted across, and the
+    prediction horizon in steps. The defaults come from the measurements in the module
+    docstring."""
 
-    window_s: float = 5.0
-    threshold_rad_s: float = 0.05
+    window_s: float = 10.0
+    threshold_rad_s: float = 0.09
+    statistic: str = "bias"
     clear_ratio: float = 0.6
     min_samples: int = 10
+    min_fill: float = 0.5
     max_dt_s: float = 1.0
     # Eq. 26 chained over this many IMU steps (1 = the thesis's one-step prediction). One
     # step at 10 Hz moves N/I_z dt so little that a +10 deg blocked rudder stays within
@@ -137,8 +257,12 @@ class StabilityConfig:
         require_positive("window_s", self.window_s)
         require_positive("threshold_rad_s", self.threshold_rad_s)
         require_positive("max_dt_s", self.max_dt_s)
+        if self.statistic not in STATISTICS:
+            raise HealthError(f"statistic must be one of {', '.join(STATISTICS)}, got {self.statistic!r}")
         if not 0.0 < self.clear_ratio <= 1.0:
             raise HealthError(f"clear_ratio must be in (0, 1], got {self.clear_ratio!r}")
+        if not 0.0 <= self.min_fill <= 1.0:
+            raise HealthError(f"min_fill must be in [0, 1], got {self.min_fill!r}")
         for name in ("min_samples", "horizon_steps"):
             v = getattr(self, name)
             if not isinstance(v, int) or v < 1:
@@ -147,8 +271,9 @@ class StabilityConfig:
 
 @dataclass(frozen=True)
 class StabilityStatus:
-    """``unstable`` flag; ``e_si`` rad/s (eq. 28, NaN until enough samples); ``bias`` the
-    signed mean error (measured - predicted) rad/s; ``n`` samples in the window;
+    """``unstable`` flag; ``e_si`` rad/s, the configured statistic (NaN until the window
+    is filled enough); ``bias`` the signed mean error (measured - predicted) and
+    ``mean_abs`` the mean |error| (eq. 28 as printed), rad/s; ``n`` samples in the window;
     ``last_prediction`` rad/s; ``since`` s when the flag went up (NaN when down)."""
 
     unstable: bool
@@ -157,6 +282,7 @@ class StabilityStatus:
     n: int
     last_prediction: float
     since: float
+    mean_abs: float = math.nan
 
 
 class StabilityMonitor:
@@ -164,6 +290,9 @@ class StabilityMonitor:
 
     def __init__(self, predictor: YawPredictor, config: StabilityConfig | None = None) -> None:
         self.predictor = predictor
+        # optional extras of a predictor (ModelYawPredictor has both)
+        self._prepare: Callable[[YawInputs], YawInputs] | None = getattr(predictor, "prepare", None)
+        self._predict_many: Callable[..., list[float]] | None = getattr(predictor, "predict_many", None)
         self.config = config or StabilityConfig()
         self.prev_t = math.nan
         self.prev_inputs: YawInputs | None = None
@@ -190,6 +319,8 @@ class StabilityMonitor:
         if not (math.isfinite(measured_yaw_rate) and math.isfinite(inputs.yaw_rate)):
             self.reset()
             return events
+        if self._prepare is not None:
+            inputs = self._prepare(inputs)
         if self.prev_inputs is not None:
             dt = t - self.prev_t
             if dt <= 0.0 or dt > c.max_dt_s:
@@ -197,10 +328,14 @@ class StabilityMonitor:
             else:
                 # each chain continues from its own predicted yaw rate (k-step prediction)
                 self.chains.append([0.0, self.prev_inputs.yaw_rate])
-                for chain in self.chains:
-                    x = (self.prev_inputs if chain[0] == 0
-                         else replace(self.prev_inputs, yaw_rate=chain[1]))
-                    chain[1] = float(self.predictor(x, self.prev_t, dt))
+                if self._predict_many is not None:
+                    preds = self._predict_many(self.prev_inputs, [ch[1] for ch in self.chains],
+                                               self.prev_t, dt)
+                else:
+                    preds = [float(self.predictor(replace(self.prev_inputs, yaw_rate=ch[1]),
+                                                  self.prev_t, dt)) for ch in self.chains]
+                for chain, pred in zip(self.chains, preds):
+                    chain[1] = pred
                     chain[0] += 1
                 # chains advance together, so the oldest is the one that is complete
                 while self.chains and self.chains[0][0] >= c.horizon_steps:
@@ -223,15 +358,29 @@ class StabilityMonitor:
                                           f"e_SI {e_si:.3g} rad/s"))
         return events
 
+    def _filled(self) -> bool:
+        c = self.config
+        return (len(self.errors) >= c.min_samples
+                and self.errors[-1][0] - self.errors[0][0] >= c.min_fill * c.window_s - 1e-9)
+
+    @property
+    def bias(self) -> float:
+        """Signed mean error (measured - predicted) over the window, rad/s (NaN if empty)."""
+        return sum(e for _, e in self.errors) / len(self.errors) if self.errors else math.nan
+
+    @property
+    def mean_abs(self) -> float:
+        """Eq. 28 as printed: mean |prediction - measurement| over the window, rad/s."""
+        return sum(abs(e) for _, e in self.errors) / len(self.errors) if self.errors else math.nan
+
     @property
     def e_si(self) -> float:
-        """Eq. 28: mean |prediction - measurement| over the window, rad/s (NaN if too few)."""
-        if len(self.errors) < self.config.min_samples:
+        """The configured statistic over the window, rad/s (NaN until filled enough)."""
+        if not self._filled():
             return math.nan
-        return float(np.mean(np.abs([e for _, e in self.errors])))
+        return abs(self.bias) if self.config.statistic == "bias" else self.mean_abs
 
     def status(self) -> StabilityStatus:
         """Snapshot."""
-        bias = float(np.mean([e for _, e in self.errors])) if self.errors else math.nan
-        return StabilityStatus(self.unstable, self.e_si, bias, len(self.errors),
-                               self.last_prediction, self.since)
+        return StabilityStatus(self.unstable, self.e_si, self.bias, len(self.errors),
+                               self.last_prediction, self.since, self.mean_abs)

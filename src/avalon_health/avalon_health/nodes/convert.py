@@ -117,7 +117,8 @@ def report_to_diagnostics(r: HealthReport, stamp: Time, prefix: str = "health") 
         arr.status.append(DiagnosticStatus(
             level=_level(Level.WARN if st.unstable else Level.OK), name=f"{prefix}/stability",
             message="unstable" if st.unstable else "stable",
-            values=_kv({"e_si_rad_s": st.e_si, "bias_rad_s": st.bias, "n": st.n,
+            values=_kv({"e_si_rad_s": st.e_si, "bias_rad_s": st.bias,
+                        "mean_abs_rad_s": st.mean_abs, "n": st.n,
                         "last_prediction_rad_s": st.last_prediction})))
     for rs in (r.rudders.left, r.rudders.right):
         arr.status.append(DiagnosticStatus(

@@ -95,12 +95,20 @@ class HealthMonitorNode(AvalonNode):
                           (1.0, 100.0))
         gps, imu, wind = (replace(c, freeze_window_s=freeze_window, stale_periods=stale_periods)
                           for c in (gps, imu, wind))
-        stab = StabilityConfig(
-            threshold_rad_s=d("stability_threshold_rad_s", 0.05, "e_SI threshold, rad/s",
+        sdef = StabilityConfig()
+        stab_kw = dict(
+            threshold_rad_s=d("stability_threshold_rad_s", sdef.threshold_rad_s,
+                              "e_SI threshold, rad/s (nominal 0.6 m sea: max 0.056 over 3 h)",
                               (1e-4, 10.0)),
-            window_s=d("stability_window_s", 5.0, "e_SI window, s", (0.1, 600.0)),
-            horizon_steps=d("stability_horizon_steps", 10,
+            window_s=d("stability_window_s", sdef.window_s, "e_SI window, s", (0.1, 600.0)),
+            statistic=d("stability_statistic", sdef.statistic,
+                        "e_SI over the window: bias = |mean error| (wave yaw averages out), "
+                        "mean_abs = mean |error| (eq. 28 as printed)"),
+            horizon_steps=d("stability_horizon_steps", sdef.horizon_steps,
                             "eq. 26 chained over this many IMU steps (1 = one step)", (1, 1000)))
+        sway = d("stability_sway", "model",
+                 "sway velocity for eq. 26: model = quasi-static drift of the boat model "
+                 "(immune to current and compass bias), gps = from course/speed over ground")
         rudder = BlockedRudderConfig(
             tolerance_rad=d("rudder_tolerance_rad", 0.05, "tracking error tolerance, rad",
                             (0.001, 1.0)),
@@ -112,15 +120,16 @@ class HealthMonitorNode(AvalonNode):
                             min_dwell_s=d("failsafe_dwell_s", 3.0,
                                           "wait before stepping down to a milder mode, s",
                                           (0.0, 600.0)))
+        use_model = d("use_model", True, "yaw-rate residual with the shared boat model")
+        params_path = d("boat_params", "", "boat parameter YAML ('' = defaults)")
         try:
+            stab = StabilityConfig(**stab_kw)
             config = MonitorConfig(sensors=tuple(sensors), gps=gps, imu=imu, wind=wind,
                                    heartbeat=hb, expected_nodes=tuple(expected),
                                    stability=stab, rudder=rudder, failsafe=fs)
+            predictor = self._predictor(use_model, params_path, sway)
         except HealthError as exc:
             raise ValueError(str(exc)) from None
-        predictor = self._predictor(d("use_model", True,
-                                      "yaw-rate residual with the shared boat model"),
-                                    d("boat_params", "", "boat parameter YAML ('' = defaults)"))
         self.monitor = HealthMonitor(config, predictor)
         self.own_name = self.get_name()
         self.last_event = ""
@@ -159,12 +168,12 @@ class HealthMonitorNode(AvalonNode):
             value = self.declare_parameter(name, Parameter.Type.STRING_ARRAY, desc).value
         return [v for v in (value or []) if v]
 
-    def _predictor(self, use_model: bool, params_path: str) -> YawPredictor | None:
+    def _predictor(self, use_model: bool, params_path: str, sway: str) -> YawPredictor | None:
         if not use_model:
             return None
         from avalon_common.core import model
         params = model.load_params(params_path) if params_path else model.BoatParams()
-        return model_yaw_predictor(params)
+        return model_yaw_predictor(params, sway)
 
     def _t(self, stamp: Any) -> float:
         t = from_stamp(stamp)
