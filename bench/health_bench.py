@@ -133,6 +133,19 @@ E2E_TRIALS = {"hung": 4, "dead": 3}   # SIGSTOP (only the monitor can see it), S
 _E2E_CACHE: dict[str, list[dict[str, float]]] = {}
 
 
+def _start_time(pid: int) -> float:
+    """Start of process ``pid`` on the time.monotonic() clock (both count from boot on
+    Linux; /proc resolution 10 ms), s; NaN if unknown."""
+    import os
+
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+        ticks = int(stat[stat.rindex(")") + 2:].split()[19])
+    except (OSError, ValueError, IndexError):
+        return math.nan
+    return ticks / os.sysconf("SC_CLK_TCK")
+
+
 def _victim_status(msg, name: str):  # type: ignore[no-untyped-def]
     return next((n for n in msg.nodes if n.name == name), None)
 
@@ -150,6 +163,8 @@ def restart_trials(trials: dict[str, int] | None = None, seed: int = 5,
     ``launcher/restart_node`` call brings it back. Times are wall clock at this observer:
 
     * ``detect_s``: signal -> first ``health/status`` showing the victim not alive;
+    * ``spawn_s``: that status -> start of the new process (/proc; the monitor's service
+      call and the launcher's kill and spawn);
     * ``restart_s``: that status -> first heartbeat of the new pid;
     * ``alive_s``: that status -> first ``health/status`` showing the victim alive again.
 
@@ -251,6 +266,7 @@ def restart_trials(trials: dict[str, int] | None = None, seed: int = 5,
                 spin_until(lambda: first_after(statuses, t_back, lambda s: s[1]), timeout_s)
                 alive = first_after(statuses, t_back, lambda s: s[1]) if back else None
                 results.append({"kind": 0.0 if kind == "hung" else 1.0, "detect_s": t_det - t_sig,
+                                "spawn_s": (_start_time(back[1]) - t_det) if back else math.nan,
                                 "restart_s": t_back - t_det,
                                 "alive_s": (alive[0] - t_det) if alive else math.nan})
                 if not (back and alive):
@@ -321,6 +337,37 @@ def monitor_tick_us() -> float:
     return statistics.median(times)
 
 
+@benchmark("health.stability_update_us", unit="us", goal="(per IMU sample; 10 Hz)")
+def stability_update_us() -> float:
+    """Cost of one stability-residual update with the shared model (quasi-static sway
+    root + 10 chained eq. 26 predictions) on a boat weaving on a beam reach; median of
+    5 x 600 updates."""
+    from avalon_common.core import model as m
+    from avalon_health.core.stability import StabilityMonitor, YawInputs, model_yaw_predictor
+
+    params = m.BoatParams()
+    tws, twd, sail = 7.0, math.pi / 2, -0.9
+    env = m.Environment(tws, twd)
+    state = m.BoatState(0.0, 0.0, 0.0, 2.0, 0.0, 0.0)
+    samples = []
+    for k in range(600):
+        t = 0.1 * k
+        cmd = 0.1 * math.sin(2 * math.pi * t / 20.0)
+        samples.append((t, YawInputs(heading=state.heading, u=state.u, v=state.v,
+                                     yaw_rate=state.yaw_rate, true_wind_speed=tws,
+                                     true_wind_dir=twd, rudder_left=cmd, rudder_right=cmd,
+                                     sail=sail, heel=state.heel)))
+        state = m.step(params, state, env, m.Actuators(cmd, cmd, sail), t, 0.1)
+    times = []
+    for _ in range(5):
+        mon = StabilityMonitor(model_yaw_predictor(params))
+        t0 = time.perf_counter()
+        for t, x in samples:
+            mon.update(t, x, x.yaw_rate)
+        times.append((time.perf_counter() - t0) / len(samples) * 1e6)
+    return statistics.median(times)
+
+
 if __name__ == "__main__":
     if sys.argv[1:] == ["restart"]:   # only the end-to-end ROS trials, each printed
         for r in _e2e():
@@ -333,6 +380,7 @@ if __name__ == "__main__":
                      ("health.delay_freeze_s", delay_freeze_s),
                      ("health.delay_dead_node_synthetic_s", delay_dead_node_synthetic_s),
                      ("health.monitor_tick_us", monitor_tick_us),
+                     ("health.stability_update_us", stability_update_us),
                      ("health.delay_dead_node_s", delay_dead_node_s),
                      ("health.restart_s", restart_s)):
         print(f"{name} {fn():.3f}")
