@@ -240,6 +240,40 @@ def test_record_counts_types_qos_and_late_topics(tmp_path: Path) -> None:
     assert res.returncode == 0 and f"Messages:          {info.message_count}" in res.stdout
 
 
+def test_burst_is_recorded_without_loss(tmp_path: Path) -> None:
+    """Bursts on two reliable topics, published much faster than the recorder takes them (but
+    within its queue depth), are in the bag completely and in order, also when the recorder
+    is stopped right after the publishers saw every message acknowledged."""
+    from rclpy.duration import Duration
+    from rclpy.qos import HistoryPolicy
+    from std_msgs.msg import UInt64
+    n = 5000  # per topic; the recorder's queues hold 10000 each
+    topics = ("/burst_test/one", "/burst_test/two")
+    procs = Processes()
+    bag, log = tmp_path / "burst", tmp_path / "burst.log"
+    try:
+        with ros_node("bag_burst_pub") as (node, ex):
+            qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=n, reliability=ReliabilityPolicy.RELIABLE)
+            pubs = [node.create_publisher(UInt64, t, qos) for t in topics]
+            rec = _start_recorder(procs, bag, log, *topics)
+            assert spin_until(ex, lambda: all(p.get_subscription_count() for p in pubs), 30.0), log.read_text()
+            for i in range(n):
+                for p in pubs:
+                    p.publish(serialize_message(UInt64(data=i)))
+            assert all(p.wait_for_all_acked(Duration(seconds=60.0)) for p in pubs)
+            assert _stop(rec) == 0, log.read_text()
+    finally:
+        procs.close()
+    got: dict[str, list[int]] = {t: [] for t in topics}
+    with Reader(bag) as r:
+        for c, _, d in r.messages():
+            got[c.topic].append(int.from_bytes(d[4:12], "little"))
+    for t in topics:
+        assert got[t] == list(range(n)), f"{t}: {n - len(set(got[t]))} of {n} missing"
+    assert {t.name: t.count for t in read_info(bag).topics} == {t: n for t in topics}
+    assert f"Recorded {2 * n} messages on 2 topics" in log.read_text()
+
+
 def test_kill_9_then_repair_loses_at_most_one_second(tmp_path: Path) -> None:
     from std_msgs.msg import UInt64
     procs = Processes()

@@ -44,6 +44,61 @@ def test_mcap_stream_is_valid_mcap(tmp_path: Path, compression: str) -> None:
     assert n == 2000
 
 
+@pytest.mark.parametrize("storage,limit", [("mcap", 0), ("sqlite3", 0), ("mcap", 30_000)])
+def test_write_many_equals_write(tmp_path: Path, storage: str, limit: int) -> None:
+    """The recorder's batch path stores what per-message writes store: same messages, stamps,
+    per-topic counts, MCAP sequence numbers and split points."""
+    from std_msgs.msg import UInt64
+    d = TypeRegistry().definition(class_type_name(UInt64), cls=UInt64)
+    t0 = 10**18
+    # two topics, batches of uneven size, /b's batch older than /a's last one
+    batches = [("a", [(t0 + i * 1000, serialize_message(UInt64(data=i))) for i in range(0, 700)]),
+               ("b", [(t0 + i * 1000 + 1, serialize_message(UInt64(data=10**6 + i))) for i in range(0, 900)]),
+               ("a", [(t0 + i * 1000, serialize_message(UInt64(data=i))) for i in range(700, 2000)]),
+               ("b", [])]
+    bags = {}
+    for mode in ("single", "many"):
+        bag = tmp_path / mode
+        w = BagWriter(bag, storage=storage, max_bag_size=limit, chunk_size=8192)
+        ids = {"a": w.add_topic("/a", d, [make_qos()]), "b": w.add_topic("/b", d, [make_qos()])}
+        for topic, items in batches:
+            if mode == "many":
+                w.write_many([(ids[topic], ts, data) for ts, data in items])
+            else:
+                for ts, data in items:
+                    w.write(ids[topic], ts, data)
+            w.flush()
+        if mode == "many":  # one batch of both topics, interleaved
+            w.write_many([(ids["a" if i % 2 else "b"], t0 + 5 * 10**6 + i, serialize_message(UInt64(data=i)))
+                          for i in range(100)])
+        else:
+            for i in range(100):
+                w.write(ids["a" if i % 2 else "b"], t0 + 5 * 10**6 + i, serialize_message(UInt64(data=i)))
+        w.close()
+        bags[mode] = bag
+    info = {m: read_info(b) for m, b in bags.items()}
+    assert {t.name: t.count for t in info["many"].topics} == {"/a": 2050, "/b": 950}
+    assert [(f.count, f.start_ns, f.end_ns) for f in info["many"].files] == \
+        [(f.count, f.start_ns, f.end_ns) for f in info["single"].files]
+    if limit:
+        assert len(info["many"].files) > 2, "the size limit splits the batched bag too"
+    read = {}
+    for m, b in bags.items():
+        with Reader(b) as r:
+            read[m] = [(c.topic, ts, bytes(data)) for c, ts, data in r.messages()]
+    assert read["many"] == read["single"] and len(read["many"]) == 3000
+    if storage == "mcap":
+        seqs = {}
+        for m, b in bags.items():
+            seqs[m] = []
+            for f in sorted(b.glob("*.mcap")):
+                with open(f, "rb") as fh:
+                    seqs[m] += sorted((c.topic, msg.sequence) for _, c, msg in make_reader(fh).iter_messages())
+        assert seqs["many"] == seqs["single"]
+        if not limit:  # (sequence numbers count per file)
+            assert [s for t, s in sorted(seqs["many"]) if t == "/a"] == list(range(1, 2051))
+
+
 def test_split_bag_reads_in_order_everywhere(tmp_path: Path) -> None:
     from std_msgs.msg import UInt64
     reg = TypeRegistry()

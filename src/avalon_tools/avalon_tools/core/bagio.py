@@ -23,6 +23,7 @@ import re
 import sqlite3
 import struct
 import time
+from collections import Counter
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -121,6 +122,17 @@ class FileStats:
             self.end_ns = max(self.end_ns, timestamp_ns)
         self.count += 1
 
+    def add_many(self, lo_ns: int, hi_ns: int, n: int) -> None:
+        """``n`` messages stamped between ``lo_ns`` and ``hi_ns``."""
+        if n <= 0:
+            return
+        if self.count == 0:
+            self.start_ns, self.end_ns = lo_ns, hi_ns
+        else:
+            self.start_ns = min(self.start_ns, lo_ns)
+            self.end_ns = max(self.end_ns, hi_ns)
+        self.count += n
+
 
 def build_metadata(storage: str, files: Sequence[FileStats], topics: Sequence[TopicStats]) -> dict[str, Any]:
     """The ``metadata.yaml`` mapping of rosbag2 version 9."""
@@ -181,6 +193,9 @@ class _McapFile:
         seq = self._seq[topic_id] = self._seq[topic_id] + 1
         self._w.write(topic_id, timestamp_ns, data, seq)
 
+    def write_many(self, items: Sequence[tuple[int, int, bytes]]) -> None:
+        self._w.write_many(items, self._seq)
+
     def size(self) -> int:
         return self._w.bytes_written
 
@@ -234,6 +249,10 @@ class _SqliteFile:
         self._db.execute("INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?)",
                          (topic_id, timestamp_ns, data))
         self._bytes += len(data) + 24
+
+    def write_many(self, items: Sequence[tuple[int, int, bytes]]) -> None:
+        self._db.executemany("INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?)", items)
+        self._bytes += sum(len(data) for _, _, data in items) + 24 * len(items)
 
     def size(self) -> int:
         return self._bytes
@@ -330,6 +349,26 @@ class BagWriter:
         f.write(topic_id, timestamp_ns, data)  # type: ignore[union-attr]
         cur.add(timestamp_ns)
         self.topics[topic_id - 1].count += 1
+
+    def write_many(self, items: Sequence[tuple[int, int, bytes]]) -> None:
+        """Append ``(topic id, timestamp ns, CDR bytes)`` messages in the given order (the
+        recorder's batch path); the same result as :meth:`write` per item. With a size or
+        duration limit it is exactly that, so a split falls between the right two messages."""
+        if not items:
+            return
+        if self.max_bag_size or self.max_bag_duration_ns:
+            for tid, ts, data in items:
+                self.write(tid, ts, data)
+            return
+        f = self._file
+        if f is None:
+            raise BagError(f"bag '{self.path}' is closed")
+        f.write_many(items)
+        stamps = [ts for _, ts, _ in items]
+        self.files[-1].add_many(min(stamps), max(stamps), len(items))
+        topics = self.topics
+        for tid, n in Counter(tid for tid, _, _ in items).items():
+            topics[tid - 1].count += n
 
     def _split(self) -> None:
         assert self._file is not None

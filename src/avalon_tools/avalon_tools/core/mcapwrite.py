@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import struct
 import zlib
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import BinaryIO
 
@@ -99,6 +99,35 @@ class McapStream:
         if log_time > self._c_end:
             self._c_end = log_time
         self.bytes_written += 31 + len(data) + 16
+        if len(chunk) >= self.chunk_size:
+            self._close_chunk()
+
+    def write_many(self, items: Sequence[tuple[int, int, bytes]], sequences: dict[int, int]) -> None:
+        """Append ``(channel id, log_time ns, data)`` messages in the given order, as
+        :meth:`write` would one by one. ``sequences`` maps a channel to its last sequence
+        number and is advanced in place. One loop without per-message calls: the recorder
+        hands over everything it took in one go."""
+        chunk = self._chunk
+        index = self._index
+        counts = self._counts
+        pack = _MSG_HEAD.pack
+        lo, hi = self._c_start, self._c_end
+        nbytes = 0
+        for cid, log_time, data in items:
+            seq = sequences[cid] = sequences[cid] + 1
+            idx = index[cid]
+            idx.append(log_time)
+            idx.append(len(chunk))
+            chunk += pack(_OP_MESSAGE, 22 + len(data), cid, seq & 0xFFFFFFFF, log_time, log_time)
+            chunk += data
+            counts[cid] += 1
+            nbytes += 47 + len(data)
+            if log_time < lo:
+                lo = log_time
+            if log_time > hi:
+                hi = log_time
+        self._c_start, self._c_end = lo, hi
+        self.bytes_written += nbytes
         if len(chunk) >= self.chunk_size:
             self._close_chunk()
 

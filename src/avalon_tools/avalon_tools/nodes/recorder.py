@@ -2,27 +2,27 @@
 
 `avalon bag record ...` runs it in-process; the ``recorder`` console script runs it as a
 node of a launch profile (`avalon launch PROFILE --record DIR`). Messages are never
-deserialized: each subscription is ``raw=True`` and hands its CDR bytes to the writer,
-stamped with the reception time (system time, or ROS time with ``--use-sim-time``).
-With ``-a`` the graph is polled five times a second, so topics that appear later are recorded
-too. The bag is flushed every ``--flush-period`` (0.5 s), so a ``kill -9`` loses < 1 s.
+deserialized: each subscription is ``raw=True`` and its CDR bytes go to the writer in
+batches (see :class:`Recorder`), stamped with their reception time (system time, or the
+/clock time with ``--use-sim-time``). With ``-a`` the graph is polled five times a second,
+so topics that appear later are recorded too. The bag is flushed every ``--flush-period``
+(0.5 s), so a ``kill -9`` loses < 1 s.
 """
 from __future__ import annotations
 
 import argparse
+import bisect
 import re
 import signal
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import rclpy
-from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
-from rclpy.experimental import EventsExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
@@ -49,6 +49,7 @@ class RecordOptions:
     use_sim_time: bool = False
     flush_period_s: float = 0.5
     discovery_period_s: float = 0.2
+    batch_period_s: float = 0.005                      # nap after a wake that took messages
     depth: int = 10000
     quiet: bool = False
 
@@ -106,8 +107,30 @@ def _hidden(topic: str) -> bool:
     return any(part.startswith("_") for part in topic.split("/"))
 
 
+@dataclass
+class _Recorded:
+    """One recorded topic: its raw subscription and where its messages go."""
+
+    topic: str
+    topic_id: int
+    sub: Any
+    cls: type
+    take: Callable[[type, bool], Any]
+
+
 class Recorder:
-    """Subscribes raw to the chosen topics of ``node`` and writes everything into ``writer``."""
+    """Subscribes raw to the chosen topics of ``node`` and writes everything into ``writer``.
+
+    No executor: :meth:`spin_once` waits on a wait set of the node's subscriptions, then
+    takes *every* message waiting in each ready one and hands them to the writer as one
+    batch (:meth:`BagWriter.write_many`). An executor calls a Python callback per message
+    and looks up the subscription's attributes on every event; taking in a loop costs
+    about half the CPU per message. Messages are stamped with their DDS reception time
+    (``received_timestamp``), so batching does not blur the stamps; with sim time, with the
+    /clock time in effect when they arrived. After a wake that took messages the loop naps
+    ``batch_period_s`` (the DDS reader queues hold them, ``depth`` deep), so a busy topic is
+    drained in batches instead of waking the process for each message.
+    """
 
     def __init__(self, node: Node, writer: BagWriter, opts: RecordOptions,
                  registry: TypeRegistry | None = None) -> None:
@@ -120,12 +143,15 @@ class Recorder:
         self._skipped: set[str] = set()
         self._exclude = re.compile(opts.exclude) if opts.exclude else None
         self._regex = re.compile(opts.regex) if opts.regex else None
-        sim_time = opts.use_sim_time or bool(node.get_parameter("use_sim_time").value)
-        self._clock = node.get_clock() if sim_time else None
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
-        # timers on the steady clock: flushing must not stop when /clock stops
-        node.create_timer(opts.flush_period_s, self.writer.flush, clock=steady)
-        node.create_timer(opts.discovery_period_s, self.discover, clock=steady)
+        self.sim_time = opts.use_sim_time or bool(node.get_parameter("use_sim_time").value)
+        self._recorded: dict[int, _Recorded] = {}        # subscription handle pointer -> topic
+        self._others: dict[int, Any] = {}                # e.g. the time source's /clock subscription
+        self._wait_set: Any = None
+        self._handles: list[Any] = []
+        self._n_subs = -1                                # recorded topics when the wait set was built
+        # (reception ns, sim ns) of recent /clock messages, to stamp by reception time
+        self._clock_rx: list[int] = []
+        self._clock_sim: list[int] = []
 
     def _wanted(self, topic: str) -> bool:
         if topic in self.subscriptions or topic in self._skipped:
@@ -163,25 +189,132 @@ class Recorder:
         qos = matched_qos(self.node, topic, depth=self.opts.depth)
         topic_id = self.writer.add_topic(topic, typedef, offered_qos(self.node, topic))
         self.counts[topic] = 0
-        clock = self._clock
-        writer_write = self.writer.write
-        counts = self.counts
-
-        if clock is None:
-            def on_message(data: bytes, _tid: int = topic_id, _topic: str = topic) -> None:
-                writer_write(_tid, time.time_ns(), data)
-                counts[_topic] += 1
-        else:
-            def on_message(data: bytes, _tid: int = topic_id, _topic: str = topic) -> None:
-                writer_write(_tid, clock.now().nanoseconds, data)
-                counts[_topic] += 1
-
-        self.subscriptions[topic] = self.node.create_subscription(cls, topic, on_message, qos, raw=True)
+        # the callback is never called: spin_once takes the messages itself
+        sub = self.node.create_subscription(cls, topic, _never_called, qos, raw=True)
+        self.subscriptions[topic] = sub
+        self._recorded[sub.handle.pointer] = _Recorded(topic, topic_id, sub, cls, sub.handle.take_message)
         if not self.opts.quiet:
             print(f"Subscribed to topic '{topic}' ({msgtype})", flush=True)
 
+    def _refresh(self) -> None:
+        """(Re)build the wait set when the node's subscriptions changed."""
+        subs = list(self.node.subscriptions)
+        self._others = {s.handle.pointer: s for s in subs if s.handle.pointer not in self._recorded}
+        # others first: /clock must be taken before the messages it stamps
+        ordered = list(self._others.values()) + [r.sub for r in self._recorded.values()]
+        self._handles = [s.handle for s in ordered]
+        self._wait_set = _rclpy.WaitSet(len(ordered), 0, 0, 0, 0, 0, self.node.context.handle)
+        self._n_subs = len(self._recorded)
+
+    def spin_once(self, timeout_s: float) -> int:
+        """Wait up to ``timeout_s`` for messages, then take and write all of them; returns how many."""
+        if self._n_subs != len(self._recorded):
+            self._refresh()
+        if not self._handles:  # rcl cannot wait on an empty wait set
+            time.sleep(max(0.0, timeout_s))
+            return 0
+        ws = self._wait_set
+        ws.clear_entities()
+        for h in self._handles:
+            ws.add_subscription(h)
+        ws.wait(int(max(0.0, timeout_s) * 1e9))
+        ready = ws.get_ready_entities("subscription")
+        if not ready:
+            return 0
+        for ptr in ready:  # not ours (e.g. /clock of the time source): run its callback
+            other = self._others.get(ptr)
+            if other is not None:
+                self._take_other(other)
+        batch: list[tuple[int, int, bytes]] = []
+        runs = 0
+        for ptr in ready:
+            rec = self._recorded.get(ptr)
+            if rec is not None and self._take_recorded(rec, batch):
+                runs += 1
+        if runs > 1:  # several topics: write in reception order (each topic's run is in order already)
+            batch.sort(key=_stamp_of)
+        self.writer.write_many(batch)
+        return len(batch)
+
+    def drain(self) -> int:
+        """Take whatever is waiting now, without blocking; returns how many messages."""
+        total = 0
+        for _ in range(1000):
+            n = self.spin_once(0.0)
+            total += n
+            if n == 0:
+                break
+        return total
+
+    def _take_other(self, sub: Any) -> None:
+        for _ in range(1000):
+            got = sub.handle.take_message(sub.msg_type, sub.raw)
+            if got is None:
+                return
+            msg, info = got
+            if self.sim_time and sub.topic_name == "/clock" and hasattr(msg, "clock"):
+                self._clock_rx.append(int(info["received_timestamp"]) or time.time_ns())
+                self._clock_sim.append(msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
+                if len(self._clock_rx) > 4096:
+                    del self._clock_rx[:2048], self._clock_sim[:2048]
+            sub.callback(msg)
+
+    def _take_recorded(self, rec: _Recorded, out: list[tuple[int, int, bytes]], limit: int = 100_000) -> int:
+        """Take every waiting message of ``rec`` into ``out`` as (topic id, stamp, bytes)."""
+        take, cls, tid = rec.take, rec.cls, rec.topic_id
+        start = len(out)
+        append = out.append
+        for _ in range(limit):
+            got = take(cls, True)
+            if got is None:
+                break
+            append((tid, got[1]["received_timestamp"], got[0]))
+        n = len(out) - start
+        if not n:
+            return 0
+        if self.sim_time:
+            out[start:] = [(tid, self._sim_stamp(rx), data) for _, rx, data in out[start:]]
+        elif not out[start][1]:  # an rmw without reception stamps
+            now = time.time_ns()
+            out[start:] = [(tid, now, data) for _, _, data in out[start:]]
+        self.counts[rec.topic] += n
+        return n
+
+    def _sim_stamp(self, rx_ns: int) -> int:
+        """The /clock time in effect when a message was received (0 before the first /clock)."""
+        if not rx_ns:  # an rmw without reception stamps: the latest /clock
+            return self._clock_sim[-1] if self._clock_sim else 0
+        i = bisect.bisect_right(self._clock_rx, rx_ns) - 1
+        return self._clock_sim[i] if i >= 0 else 0
+
+    def spin(self, stop: Callable[[], bool]) -> None:
+        """Record until ``stop()`` is true: discover, take, flush on the steady clock."""
+        o = self.opts
+        now = time.monotonic()
+        next_flush = now + o.flush_period_s
+        next_discovery = now + o.discovery_period_s
+        while not stop():
+            n = self.spin_once(min(0.2, max(0.0, min(next_flush, next_discovery) - time.monotonic())))
+            now = time.monotonic()
+            if now >= next_flush:
+                self.writer.flush()
+                next_flush = max(next_flush + o.flush_period_s, now + 0.5 * o.flush_period_s)
+            if now >= next_discovery:
+                self.discover()
+                next_discovery = now + o.discovery_period_s
+            if n and o.batch_period_s > 0:
+                time.sleep(o.batch_period_s)
+
     def _warn(self, text: str) -> None:
         print(f"recorder: warning: {text}", file=sys.stderr, flush=True)
+
+
+def _stamp_of(item: tuple[int, int, bytes]) -> int:
+    return item[1]
+
+
+def _never_called(_data: bytes) -> None:
+    raise AssertionError("recorded subscriptions are taken by Recorder.spin_once, not by an executor")
 
 
 def run_recorder(opts: RecordOptions, ros_args: Sequence[str] | None = None,
@@ -195,40 +328,29 @@ def run_recorder(opts: RecordOptions, ros_args: Sequence[str] | None = None,
     ctx = rclpy.Context()
     rclpy.init(args=list(ros_args) if ros_args else [], context=ctx,
                signal_handler_options=SignalHandlerOptions.NO)
-    # Ctrl-C / SIGTERM only set a flag: an exception raised inside a callback of the
-    # events executor would be reported as fatal instead of ending the spin cleanly.
+    # Ctrl-C / SIGTERM only set a flag; the loop looks at it at least every 0.2 s
     stop: list[int] = []
     old = {sig: signal.signal(sig, lambda signum, frame: stop.append(signum))
            for sig in (signal.SIGINT, signal.SIGTERM)}
     overrides = [Parameter("use_sim_time", value=True)] if opts.use_sim_time else []
     node = rclpy.create_node(node_name, context=ctx, parameter_overrides=overrides,
                              start_parameter_services=False)
-    # the events executor delivers about twice the messages per second of the default one
-    executor = EventsExecutor(context=ctx)
-    executor.add_node(node)
     rec = Recorder(node, writer, opts)
     if not opts.quiet:
         print(f"Recording to '{opts.output}' ({opts.storage})", flush=True)
     try:
         rec.discover()
-        while ctx.ok() and not stop:
-            executor.spin_once(timeout_sec=0.2)
-    except (KeyboardInterrupt, ExternalShutdownException):
+        rec.spin(lambda: bool(stop) or not ctx.ok())
+    except KeyboardInterrupt:
         pass
     finally:
         for sig, handler in old.items():
             signal.signal(sig, handler)
-        # drain what already arrived, without blocking, before closing the bag
-        try:
-            for _ in range(10000):
-                before = writer.message_count
-                executor.spin_once(timeout_sec=0.0)
-                if writer.message_count == before:
-                    break
-        except Exception:  # noqa: BLE001 - shutting down; the bag matters more
-            pass
+        try:  # what already arrived goes into the bag before it is closed
+            rec.drain()
+        except Exception as exc:  # noqa: BLE001 - shutting down; the bag matters more
+            rec._warn(f"could not take the last messages: {exc}")
         writer.close()
-        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
     if not opts.quiet:
