@@ -9,12 +9,17 @@ nodes:
     parameters:
       scenario: default
       mode: lockstep
-      # wait for the sailor's command and the health monitor's tick each period, so no
-      # node falls behind the accelerated clock (a lagging monitor would see stale sensors)
-      lockstep_topics: [control/actuators, health/status]
+      # wait for every node's answer before the next period: the sailor's command and the
+      # health monitor's tick each period, the navigator (5 Hz), avoidance (1 Hz) and skipper (5 Hz)
+      # once per their own period (topic@P, P = 1 / the node's rate). Then no node falls
+      # behind the accelerated clock and a run gives the same result on a loaded machine.
+      lockstep_topics: [control/actuators, health/status, nav/heading_cmd@0.2, avoidance/status@1.0,
+                        mission/status@0.2]
   - name: skipper
     package: avalon_nav
     executable: skipper
+    parameters:
+      status_rate_hz: 5.0          # under sim time a waypoint switch goes out with the next tick
   - name: navigator
     package: avalon_nav
     executable: navigator

@@ -57,3 +57,34 @@ def test_heartbeat_2hz_with_sequence(ros):
     ex.shutdown()
     node.destroy_node()
     listener.destroy_node()
+
+
+def test_periodic_tick_follows_clock_grid_under_sim_time(ros):
+    from rosgraph_msgs.msg import Clock as ClockMsg
+
+    from avalon_common.ros import conversions as conv
+    from avalon_common.ros.node import PeriodicTick, make_executor
+    from avalon_common.ros.qos import CLOCK
+
+    node = AvalonNode("tick_test", context=ros, parameter_overrides=[Parameter("use_sim_time", value=True)])
+    src = rclpy.create_node("clock_src", context=ros)
+    ticks = []
+    tick = PeriodicTick(node, 2.0, ticks.append)
+    assert tick.on_sim_clock
+    pub = src.create_publisher(ClockMsg, "/clock", CLOCK)
+    ex = make_executor(context=ros)
+    ex.add_node(node)
+    ex.add_node(src)
+    assert spin_until(ex, lambda: pub.get_subscription_count() > 0)
+    for k in range(0, 21):               # 0 .. 2.0 s in 0.1 s steps
+        pub.publish(ClockMsg(clock=conv.to_stamp(0.1 * k)))
+        spin_until(ex, lambda: False, 0.01)
+    assert spin_until(ex, lambda: len(ticks) >= 5)
+    assert ticks == pytest.approx([0.0, 0.5, 1.0, 1.5, 2.0])
+    tick.set_rate(1.0)
+    pub.publish(ClockMsg(clock=conv.to_stamp(3.05)))
+    assert spin_until(ex, lambda: len(ticks) >= 6)
+    assert ticks[-1] == pytest.approx(3.0)
+    ex.shutdown()
+    node.destroy_node()
+    src.destroy_node()

@@ -18,9 +18,12 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
 
+from rosgraph_msgs.msg import Clock as ClockMsg
+
 from avalon_msgs.msg import Heartbeat
 
-from .qos import COMMAND
+from ..core.lockstep import GridTicker
+from .qos import CLOCK, COMMAND
 
 HEARTBEAT_PERIOD_S = 0.5  # 2 Hz, DESIGN.md
 
@@ -84,6 +87,51 @@ class Heartbeater:
         msg.state = self.state
         self._pub.publish(msg)
         self._seq += 1
+
+
+class PeriodicTick:
+    """Calls ``callback(t)`` (t in s) ``rate_hz`` times per second of the node's clock.
+
+    On wall time it is a timer. Under ``use_sim_time`` it ticks from the /clock messages
+    themselves, on the grid k / rate_hz: rclpy's sim-time timers (in the events executor)
+    were seen to skip a tick now and then at 10x, and a lockstep simulator that waits for
+    the node's output would then stall. /clock comes after the sensor samples of its period,
+    so a tick sees all data up to t.
+    """
+
+    def __init__(self, node: Node, rate_hz: float, callback: Callable[[float], None]) -> None:
+        self._node = node
+        self._callback = callback
+        self._timer = None
+        self._sub = None
+        self._grid: GridTicker | None = None
+        self.set_rate(rate_hz)
+
+    def set_rate(self, rate_hz: float) -> None:
+        """Change the rate (Hz) at once."""
+        if self._timer is not None:
+            self._node.destroy_timer(self._timer)
+            self._timer = None
+        if self._node.get_parameter("use_sim_time").value:
+            self._grid = GridTicker(rate_hz)
+            if self._sub is None:
+                self._sub = self._node.create_subscription(ClockMsg, "/clock", self._on_clock, CLOCK)
+        else:
+            if self._sub is not None:
+                self._node.destroy_subscription(self._sub)
+                self._sub = None
+            self._timer = self._node.create_timer(
+                1.0 / rate_hz, lambda: self._callback(self._node.get_clock().now().nanoseconds * 1e-9))
+
+    @property
+    def on_sim_clock(self) -> bool:
+        """True when ticking from /clock (use_sim_time)."""
+        return self._sub is not None
+
+    def _on_clock(self, msg: ClockMsg) -> None:
+        tick = self._grid.due(msg.clock.sec + msg.clock.nanosec * 1e-9) if self._grid else None
+        if tick is not None:
+            self._callback(tick)
 
 
 class AvalonNode(Node):

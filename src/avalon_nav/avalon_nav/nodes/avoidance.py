@@ -25,7 +25,7 @@ from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import Imu, NavSatFix
 
 from avalon_common.ros import conversions as conv
-from avalon_common.ros.node import AvalonNode, spin_node
+from avalon_common.ros.node import AvalonNode, PeriodicTick, spin_node
 from avalon_common.ros.qos import COMMAND, LATCHED, SENSOR
 from avalon_msgs.msg import AisReport as AisReportMsg
 from avalon_msgs.msg import AvoidanceStatus, HeadingCommand, Route, Waypoint
@@ -34,7 +34,7 @@ from ..core.avoidance import Avoidance, AvoidanceParams
 from ..core.navigator import route_heading
 from ..core.skipper import NavWaypoint
 from ..core.tracker import ContactTracker, TrackerParams
-from .convert import decision_to_msg, implausible_count, msg_to_ais, msg_to_waypoint
+from .convert import decision_to_msg, idle_status, implausible_count, msg_to_ais, msg_to_waypoint
 from .skipper import load_polar_param
 from .state import FrameKeeper, OwnShip
 
@@ -91,7 +91,7 @@ class AvoidanceNode(AvalonNode):
         self.create_subscription(Waypoint, "nav/waypoint", self._on_waypoint, LATCHED)
         self.create_subscription(HeadingCommand, "nav/heading_cmd", self._on_heading, COMMAND)
         self.create_subscription(Route, "mission/route", self._on_route, LATCHED)
-        self.timer = self.create_timer(1.0 / self.rate_hz, self._tick)
+        self.tick = PeriodicTick(self, self.rate_hz, self._tick)
         self.on_parameters(self._apply_parameters)
         self._ensure_tracker()
 
@@ -117,8 +117,7 @@ class AvoidanceNode(AvalonNode):
                 self.tracker.params = self.tracker_params
         if "rate_hz" in changed and float(changed["rate_hz"]) != self.rate_hz:
             self.rate_hz = float(changed["rate_hz"])
-            self.destroy_timer(self.timer)
-            self.timer = self.create_timer(1.0 / self.rate_hz, self._tick)
+            self.tick.set_rate(self.rate_hz)
 
     # ------------------------------------------------------------------ inputs
     def _now(self) -> float:
@@ -177,10 +176,13 @@ class AvoidanceNode(AvalonNode):
         self.tracker.update(msg_to_ais(msg, conv.from_stamp(msg.header.stamp)))
 
     # ------------------------------------------------------------------ tick
-    def _tick(self) -> None:
+    def _tick(self, t: float) -> None:
+        # every tick publishes, also without a decision: the status says why, and a lockstep
+        # simulator waiting for this node's tick (lockstep_topics) is answered
         if self.tracker is None or not self.own.has_fix:
+            self.pub.publish(idle_status("no route frame yet" if self.tracker is None else "no GPS fix yet",
+                                         conv.to_stamp(t)))
             return
-        t = self._now()
         x, y = self.frame.to_ned(self.own.lat, self.own.lon)
         self.tracker.set_own_position(x, y, t)
         arrays = self.tracker.arrays(t)
@@ -189,6 +191,7 @@ class AvoidanceNode(AvalonNode):
         tws = hc.true_wind_speed if hc is not None else NAN
         heading = self.own.heading if math.isfinite(self.own.heading) else self.own.course()
         if not math.isfinite(heading):
+            self.pub.publish(idle_status("no heading yet", conv.to_stamp(t)))
             return
         tack = int(hc.tack) if hc is not None and hc.tack != 0 else 1
         preferred = heading

@@ -164,6 +164,18 @@ def decision_to_msg(dec: AvoidanceDecision, contacts: Dict[int, CoreContact], no
     return msg
 
 
+def idle_status(reason: str, stamp: Any) -> AvoidanceStatus:
+    """An inactive AvoidanceStatus that says why no decision was made (e.g. no fix yet)."""
+    msg = AvoidanceStatus()
+    msg.header.stamp = stamp
+    msg.header.frame_id = "map"
+    msg.active = False
+    msg.heading = msg.evasive_x = msg.evasive_y = NAN
+    msg.evasive_latitude = msg.evasive_longitude = msg.min_cpa = NAN
+    msg.reason = reason
+    return msg
+
+
 def implausible_count(counters: Dict[str, int]) -> int:
     """Reports rejected by the tracker's plausibility filter (see core.tracker)."""
     keys: Iterable[str] = ("bad_mmsi", "not_available", "out_of_range", "sog_out_of_range", "position_jump",

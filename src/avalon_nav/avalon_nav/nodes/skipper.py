@@ -23,7 +23,7 @@ from sensor_msgs.msg import NavSatFix
 
 from avalon_common.core.geodesy import LocalFrame
 from avalon_common.ros import conversions as conv
-from avalon_common.ros.node import AvalonNode, spin_node
+from avalon_common.ros.node import AvalonNode, PeriodicTick, spin_node
 from avalon_common.ros.qos import COMMAND, LATCHED, SENSOR
 from avalon_msgs.msg import HeadingCommand, MissionStatus, Route, Waypoint
 
@@ -73,7 +73,7 @@ class SkipperNode(AvalonNode):
         self.create_subscription(Route, "mission/route", self._on_route, LATCHED)
         self.create_subscription(NavSatFix, "gps/fix", self._on_fix, SENSOR)
         self.create_subscription(HeadingCommand, "nav/heading_cmd", self._on_heading, COMMAND)
-        self.create_timer(1.0 / self.rate_hz, self._publish)
+        self.tick = PeriodicTick(self, self.rate_hz, lambda t: self._publish(t))
         self.on_parameters(self._apply_parameters)
         if mission_file:
             try:
@@ -128,15 +128,19 @@ class SkipperNode(AvalonNode):
         self.skipper.update(self.x, self.y, self.twd, self.tws)
         wp = self.skipper.current_waypoint()
         key = None if wp is None else (wp.index, wp.hold, self.skipper.laps)
-        if key != self.last_wp_key:
+        # On the boat a new waypoint goes out at once. Under sim time it goes out with the
+        # next tick: the lockstep simulator waits for ticks, so the navigator then sees the
+        # switch at the same sim time in every run.
+        if key != self.last_wp_key and not self.tick.on_sim_clock:
             self._publish()
 
     def _on_heading(self, msg: HeadingCommand) -> None:
         self.twd, self.tws = msg.true_wind_direction, msg.true_wind_speed
 
     # ------------------------------------------------------------------ outputs
-    def _publish(self) -> None:
-        stamp = self.get_clock().now().to_msg()
+    def _publish(self, t: float | None = None) -> None:
+        """Publish waypoint and status, stamped ``t`` (s; the periodic tick's time) or now."""
+        stamp = conv.to_stamp(t) if t is not None else self.get_clock().now().to_msg()
         st = self.skipper.status(self.x, self.y, self.twd, self.tws)
         wp = st.waypoint
         if wp is not None and self.frame is not None:

@@ -15,9 +15,12 @@ Modes (parameter ``mode``, changeable at run time):
   handles no input, so hardware-in-the-loop keeps it small and runs slower instead);
 * ``lockstep`` (docs/ROS_READY.md): at control period k the node publishes every sample with
   stamp <= t_k in time order (the imu/data sample stamped t_k last), sim/truth, then
-  /clock = t_k, and advances to t_k+1 once each of ``lockstep_topics`` has a message stamped
-  >= t_k, or after ``lockstep_timeout_s`` wall seconds (counted, SimTruth.lockstep_timeouts).
-  It starts when every lockstep topic has a publisher and imu/data a subscriber (or after
+  /clock = t_k, and advances to t_k+1 once each of ``lockstep_topics`` has answered t_k, or
+  after ``lockstep_timeout_s`` wall seconds (counted, SimTruth.lockstep_timeouts). An entry
+  ``topic`` answers every period (a message stamped >= t_k); ``topic@P`` belongs to a node
+  running every P sim seconds and has answered when its newest stamp is > t_k - P (so a
+  1 Hz node is waited for once a second, also when a restart put it off the grid).
+  It starts when every endpoint of the lockstep topics and the sensors has matched (or after
   ``lockstep_start_timeout_s``); the first period runs on the initial command, exactly as
   :func:`avalon_sim.core.run_closed_loop` does, so a lockstep run with a controller that is a
   function of the published records gives the same trajectory as the closed loop.
@@ -58,6 +61,23 @@ MODES = ("realtime", "time_factor", "lockstep")
 ACTUATORS_TOPIC = "control/actuators"
 
 
+def parse_lockstep_entry(entry: str) -> tuple[str, float | None]:
+    """'topic' -> (topic, None); 'topic@P' -> (topic, P s). ValueError names a bad entry."""
+    topic, sep, period = entry.partition("@")
+    topic = topic.strip()
+    if not topic:
+        raise ValueError(f"lockstep_topics: empty topic in {entry!r}")
+    if not sep:
+        return topic, None
+    try:
+        p = float(period)
+    except ValueError:
+        raise ValueError(f"lockstep_topics: {entry!r}: period after '@' must be seconds, got {period!r}") from None
+    if not (p > 0.0 and math.isfinite(p)):
+        raise ValueError(f"lockstep_topics: {entry!r}: period must be > 0 s")
+    return topic, p
+
+
 def _resolve_scenario(value: str) -> Path:
     """A path to a YAML file, or the name of a shipped scenario (config/<name>.yaml)."""
     p = Path(value).expanduser()
@@ -76,9 +96,13 @@ class SimulatorNode(AvalonNode):
         self.mode = self.declare("mode", "realtime", "realtime | time_factor | lockstep")
         self.time_factor = self.declare("time_factor", 1.0, "sim s per wall s in time_factor mode",
                                         (0.01, 100000.0))
-        self.lockstep_topics: list[str] = list(self.declare(
-            "lockstep_topics", [ACTUATORS_TOPIC], "topics that must answer each period in lockstep",
+        entries = list(self.declare(
+            "lockstep_topics", [ACTUATORS_TOPIC],
+            "topics that must answer each period in lockstep; 'topic@P' for a node running every P s",
             read_only=True))
+        # topic -> answer period in sim s (None = every control period)
+        self.lockstep_periods: dict[str, float | None] = dict(parse_lockstep_entry(e) for e in entries)
+        self.lockstep_topics: list[str] = list(self.lockstep_periods)
         self.lockstep_timeout_s = self.declare("lockstep_timeout_s", 1.0,
                                                "wall s to wait for the lockstep topics", (0.001, 3600.0))
         self.start_timeout_s = self.declare("lockstep_start_timeout_s", 10.0,
@@ -108,6 +132,8 @@ class SimulatorNode(AvalonNode):
         self._rtf_window: deque[tuple[float, float]] = deque()
         self._rtf = 0.0
         self._last_stamp: dict[str, float] = {}
+        self._first_records: list[Any] = []
+        self._first_resends = 0
         self._pids: dict[str, int] = {}
         self._cfg = sc.sensors
 
@@ -174,9 +200,15 @@ class SimulatorNode(AvalonNode):
         if self.mode == "lockstep" and self._started and not self.finished and self._answered():
             self._advance()
 
+    def _answered_topic(self, topic: str) -> bool:
+        period = self.lockstep_periods[topic]
+        if period is None:
+            return self._last_stamp.get(topic, -math.inf) >= self.sim.t - 1e-6
+        # a node ticking every P s first answers at its first grid point after the start
+        return self._last_stamp.get(topic, 0.0) > self.sim.t - period + 1e-6
+
     def _answered(self) -> bool:
-        tk = self.sim.t - 1e-6
-        return all(self._last_stamp.get(tp, -math.inf) >= tk for tp in self.lockstep_topics)
+        return all(self._answered_topic(tp) for tp in self.lockstep_topics)
 
     def _on_heartbeat(self, msg: Heartbeat) -> None:
         self._pids[msg.node_name] = msg.pid
@@ -211,10 +243,11 @@ class SimulatorNode(AvalonNode):
                 else:
                     self._publish_clock(self.sim.t)
                 return
+            if now - self._last_advance_wall >= self.lockstep_timeout_s and self._resend_first_period(now):
+                return
             if now - self._last_advance_wall >= self.lockstep_timeout_s:
                 self.lockstep_timeouts += 1
-                missing = [tp for tp in self.lockstep_topics
-                           if self._last_stamp.get(tp, -math.inf) < self.sim.t - 1e-6]
+                missing = [tp for tp in self.lockstep_topics if not self._answered_topic(tp)]
                 self.get_logger().warn(f"lockstep timeout #{self.lockstep_timeouts} at t={self.sim.t:.2f} s "
                                        f"waiting for {', '.join(missing)}")
                 self._advance()
@@ -231,6 +264,25 @@ class SimulatorNode(AvalonNode):
             burst += 1
         if burst == self.max_burst:  # cannot keep up: re-anchor instead of bursting forever
             self._rt_base = (now, self.sim.t)
+
+    def _resend_first_period(self, now: float) -> bool:
+        """Publish the first period's samples again when a participant has not answered it.
+
+        A subscriber whose side of discovery is still in progress drops the first samples
+        even though this side has matched it; advancing anyway would make the first command
+        (and so the run) depend on start-up timing. Up to 3 tries, then the normal timeout.
+        """
+        if self.periods != 1 or self._first_resends >= 3 or not self._first_records:
+            return False
+        self._first_resends += 1
+        self.get_logger().info(f"lockstep: first period not answered; sending it again "
+                               f"(try {self._first_resends} of 3)")
+        for r in self._first_records:
+            if not isinstance(r, FaultEvent):
+                self._publish_record(r)
+        self._publish_clock(self.sim.t)
+        self._last_advance_wall = now
+        return True
 
     def _participants_ready(self) -> bool:
         """Every lockstep publisher and every sensor subscriber known to the graph is matched.
@@ -257,6 +309,8 @@ class SimulatorNode(AvalonNode):
         """One control period: step the core, publish its records, truth and /clock."""
         records = self.sim.step_control_period(self.cmd)
         self.periods += 1
+        if self.periods == 1:
+            self._first_records = list(records)
         for r in records:
             self._publish_record(r)
         now = time.monotonic()

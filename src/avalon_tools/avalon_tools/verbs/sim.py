@@ -120,7 +120,9 @@ def main(args: argparse.Namespace) -> int:
     def should_stop(sup) -> bool:
         sim_nodes = [n for n in sup.nodes.values() if n.spec.executable == "simulator"]
         sim_gone = any(n.state in ("stopped", "failed") for n in sim_nodes)
-        return (monitors and monitors[0].finished) or sim_gone or time.monotonic() - wall0 > args.wall_timeout
+        gave_up = any(n.state == "failed" for n in sup.nodes.values())  # the launcher said why
+        return (monitors and monitors[0].finished) or sim_gone or gave_up or \
+            time.monotonic() - wall0 > args.wall_timeout
 
     # node output goes to the run folder; the console shows progress and events only
     launcher_out = open(run_dir / "launcher-console.log", "w", buffering=1)
