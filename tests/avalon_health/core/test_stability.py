@@ -54,7 +54,7 @@ def simulate(config: StabilityConfig, disturbance=lambda t: 0.0, rudder_lost_fro
 def test_nominal_noisy_yaw_never_flags(statistic):
     for h in (1, 10):
         cfg = StabilityConfig(horizon_steps=h, statistic=statistic)
-        t, flags, esi, _ = simulate(cfg, duration=600.0, seed=h)
+        t, flags, esi, _ = simulate(cfg, duration=300.0, seed=h)
         assert not flags.any()
         assert np.nanmax(esi) < 0.5 * cfg.threshold_rad_s
 

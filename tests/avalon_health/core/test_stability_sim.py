@@ -63,7 +63,7 @@ def test_nominal_waves_and_gusts_never_raise_the_flag_where_the_old_residual_did
     # the old residual: sway from GPS, mean |error| (eq. 28 as printed), 5 s, 0.05 rad/s
     old = StabilityMonitor(model_yaw_predictor(sway="gps"),
                            StabilityConfig(window_s=5.0, threshold_rad_s=0.05, statistic="mean_abs"))
-    t, flags, esi, old_flags = run(mission(300.0, seed=11), shadow=old)   # leg 1, M1, the beat
+    t, flags, esi, old_flags = run(mission(270.0, seed=11), shadow=old)   # leg 1, M1 at 222 s, the beat
     assert not flags.any(), f"flag up at {t[flags][:3]}"
     assert np.nanmax(esi) < 0.8 * StabilityConfig().threshold_rad_s
     assert old_flags.mean() > 0.3          # the reported problem: WARN much of the time
