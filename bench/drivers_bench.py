@@ -11,8 +11,9 @@ End to end (the issue's definition; needs the built workspace):
   at a fixed offered rate for ``AVALON_BENCH_DRIVERS_WINDOW_S`` seconds (default 10) and
   counts the ``ais/report`` messages that arrive (raw subscription, EventsExecutor). The
   value is the highest offered rate of `RATES` at which every written sentence arrived,
-  within 2 s after the last one (one retry per rate against load spikes of the shared
-  machine; the ladder stops at the first rate that fails twice).
+  within 1 s after the last one (a backlog that takes longer means the driver does not
+  keep up); one retry per rate against load spikes of the shared machine, and the ladder
+  stops at the first rate that fails twice.
 * ``drivers.nmea_sentences_per_s``: the same with the ``gps_driver`` and a multiplexed NMEA
   bus (signalk-gps.log GGA/GSA/GSV/RMC/VTG + 20,000 lines of signalk-plaka.log, 15 types,
   about a quarter of them published); every topic's count (gps/fix, gps/vel,
@@ -20,10 +21,14 @@ End to end (the issue's definition; needs the built workspace):
   written sentences (``one_fix_per_epoch:=false`` so a cycled log counts simply).
 
 Loss is judged like on a real serial line: the device side emits on schedule into a
-64 kB FIFO (`_Line`: the receive buffering of a serial port; a pty alone holds only
-~20 kB) that drains into the non-blocking pty master as fast as the pty takes it; a
-sentence that does not fit the FIFO is lost (overrun), as on a UART. A driver that falls
-behind therefore loses data instead of slowing the device down. The driver publishes reliable with a deep history
+64 kB FIFO (`_Line`: slack for scheduling hiccups; a pty alone holds only ~20 kB, ~50 ms
+of AIS at 7,500/s) that drains into the non-blocking pty master as fast as the pty takes
+it; a sentence that does not fit the FIFO is lost (overrun), as on a UART. A driver that falls
+behind therefore loses data instead of slowing the device down. When this (writing)
+process itself is not scheduled for more than 20 ms, the device pauses for that long
+instead of emitting the backlog as one burst (the offered rate holds over the time it
+runs; the stalls are reported, and a step stalled for over 10 % of its window does not
+count as lossless). The driver publishes reliable with a deep history
 (``publisher_qos:=reliable``, the lossless configuration) and the listener subscribes with
 the same QoS; ``AVALON_BENCH_DRIVERS_QOS=sensor`` measures the default best-effort
 publishers instead. Driver and listener run in a private ROS domain, localhost discovery,
@@ -143,9 +148,11 @@ def fuzz_count(n_per_parser: int = 100_000) -> int:
 RATES = (2500, 5000, 7500, 10000, 12500, 15000, 20000)
 WINDOW_ENV = "AVALON_BENCH_DRIVERS_WINDOW_S"
 QOS_ENV = "AVALON_BENCH_DRIVERS_QOS"
-_DRAIN_S = 2.0  # everything written must have arrived this long after the last write
+_DRAIN_S = 1.0  # everything written must have arrived this long after the last write
+_MAX_STALL_FRACTION = 0.1  # a step whose writer was stalled longer than this fraction is void
 _TICK_S = 0.002  # writer period: a few sentences per write, like a busy device
 LINE_BUFFER_BYTES = 64 * 1024  # see _Line
+_STALL_S = 0.02  # a writer tick later than this is a stall of this process (see _offer)
 _AIS_TOPICS = ("ais/report",)
 _NMEA_TOPICS = ("gps/fix", "gps/vel", "wind/apparent", "gps/water_speed", "gps/heading")
 
@@ -295,6 +302,20 @@ def _wait(cond: Callable[[], bool], timeout_s: float, poll_s: float = 0.02) -> b
     return True
 
 
+def _quiesce(listener: _Listener, quiet_s: float = 0.5, timeout_s: float = 30.0) -> None:
+    """Wait until no message arrived for ``quiet_s`` (the driver's backlog is out)."""
+    end = time.monotonic() + timeout_s
+    last = dict(listener.counts)
+    quiet_since = time.monotonic()
+    while time.monotonic() < end:
+        time.sleep(0.05)
+        now = dict(listener.counts)
+        if now != last:
+            last, quiet_since = now, time.monotonic()
+        elif time.monotonic() - quiet_since >= quiet_s:
+            return
+
+
 @dataclass
 class StepResult:
     """One offered rate: what was written, lost at the pty, expected and received."""
@@ -309,11 +330,18 @@ class StepResult:
     drain_s: float
     driver_cpu: float  # CPU seconds per second of the driver process while writing (1 = one core)
     bench_cpu: float  # same for this process (writer + listener)
+    writer_stall_s: float  # time this process was not scheduled while writing (schedule shifted)
+
+    @property
+    def writer_starved(self) -> bool:
+        """This process was not scheduled for too long to judge the driver."""
+        return self.writer_stall_s > _MAX_STALL_FRACTION * self.offered / self.rate
 
     @property
     def lossless(self) -> bool:
-        """No overrun, every expected message arrived (no more), and the rate was kept."""
-        return (self.overrun == 0 and self.received == self.expected
+        """No overrun, every expected message arrived in time (no more), the rate was kept
+        and the writer ran."""
+        return (self.overrun == 0 and self.received == self.expected and not self.writer_starved
                 and self.achieved_per_s >= 0.97 * self.rate)
 
 
@@ -330,11 +358,9 @@ class _Line:
     """The device side of the serial line: sentences join a bounded FIFO on schedule and go
     into the pty master as fast as it takes them; what does not fit the FIFO is lost.
 
-    The FIFO (`LINE_BUFFER_BYTES`) gives the line the slack of a serial port's receive
-    buffer: a pty alone holds ~20 kB (~50 ms at 7,500 AIS sentences/s), less than a stall
-    of this (writing) process on the shared machine, whose catch-up burst would otherwise
-    be counted against the driver. Whole sentences are kept or dropped, so the counts stay
-    exact.
+    The FIFO (`LINE_BUFFER_BYTES`, ~170 ms of AIS at 7,500/s) is slack for the scheduling
+    hiccups of a shared machine: a pty alone holds ~20 kB (~50 ms). Whole sentences are
+    kept or dropped, so the counts stay exact.
     """
 
     def __init__(self, master: int, cycle: _Cycle, start: int, topics: list[str]) -> None:
@@ -393,10 +419,18 @@ def _offer(master: int, cycle: _Cycle, start: int, rate: float, window_s: float,
     cpu0, own0 = _cpu_s(driver_pid), time.process_time()
     base = dict(listener.counts)
     line = _Line(master, cycle, start, list(listener.counts))
-    t0 = time.perf_counter()
+    t0 = last = time.perf_counter()
     done = 0
+    stalled = 0.0
     while done < offered:
-        due = min(offered, int((time.perf_counter() - t0) * rate) + 1)
+        now = time.perf_counter()
+        if now - last > _STALL_S:
+            # This process was not scheduled: the device pauses rather than bursting the
+            # backlog at once, so the driver is not blamed for the writer's own stall.
+            t0 += now - last - _TICK_S
+            stalled += now - last - _TICK_S
+        last = now
+        due = min(offered, int((now - t0) * rate) + 1)
         if due > done:
             line.enqueue(due - done)
             done = due
@@ -406,10 +440,10 @@ def _offer(master: int, cycle: _Cycle, start: int, rate: float, window_s: float,
     while line.runs and time.perf_counter() < flush_end:
         line.pump()
         time.sleep(_TICK_S)
-    elapsed = time.perf_counter() - t0
+    elapsed = time.perf_counter() - t0  # without the writer's stalls
     achieved = line.written / elapsed
-    driver_cpu = (_cpu_s(driver_pid) - cpu0) / elapsed
-    bench_cpu = (time.process_time() - own0) / elapsed
+    driver_cpu = (_cpu_s(driver_pid) - cpu0) / (elapsed + stalled)
+    bench_cpu = (time.process_time() - own0) / (elapsed + stalled)
     t_end = time.monotonic()
     expected = line.expected
     got = lambda: {t: listener.counts[t] - base[t] for t in base}  # noqa: E731
@@ -418,7 +452,7 @@ def _offer(master: int, cycle: _Cycle, start: int, rate: float, window_s: float,
     time.sleep(0.2)  # anything extra (duplicates) would show now
     overrun = line.overrun + sum(end - first for first, end in line.runs)  # never left the FIFO
     return StepResult(rate, offered, line.written, overrun, achieved, expected, got(), drain,
-                      driver_cpu, bench_cpu)
+                      driver_cpu, bench_cpu, stalled)
 
 
 def e2e_lossless_rate(kind: str, rates: tuple[int, ...] = RATES, window_s: float | None = None,
@@ -489,15 +523,16 @@ def e2e_lossless_rate(kind: str, rates: tuple[int, ...] = RATES, window_s: float
                 r = _offer(master, cycle, index, float(rate), window, listener, proc.pid)
                 index += r.offered
                 results.append(r)
-                say(f"  {kind} {rate}/s (achieved {r.achieved_per_s:.0f}/s): written {r.written}, "
+                say(f"  {kind} {rate}/s (achieved {r.achieved_per_s:.0f}/s, writer stalls "
+                    f"{r.writer_stall_s:.2f} s): written {r.written}, "
                     f"overrun {r.overrun}, received {sum(r.received.values())}/{sum(r.expected.values())} "
                     f"{'' if r.lossless else r.received} drain {r.drain_s:.2f} s, cpu driver "
                     f"{r.driver_cpu:.2f} bench {r.bench_cpu:.2f}, load {os.getloadavg()[0]:.1f}: "
-                    f"{'ok' if r.lossless else 'LOSS'}")
+                    f"{'ok' if r.lossless else 'writer starved' if r.writer_starved else 'LOSS'}")
                 ok = r.lossless
                 if ok:
                     break
-                _wait(lambda: False, 1.0)  # let a backlog clear before the retry
+                _quiesce(listener)  # a backlog must not count in the retry
             if not ok:
                 break
             best = float(rate)
