@@ -31,7 +31,7 @@ runs; the stalls are reported, and a step stalled for over 10 % of its window do
 count as lossless). The driver publishes reliable with a deep history
 (``publisher_qos:=reliable``, the lossless configuration) and the listener subscribes with
 the same QoS; ``AVALON_BENCH_DRIVERS_QOS=sensor`` measures the default best-effort
-publishers instead. Driver and listener run in a private ROS domain, localhost discovery,
+publishers instead (the listener then subscribes best effort, still with a deep queue). Driver and listener run in a private ROS domain, localhost discovery,
 under a private namespace; the driver process is always killed at the end.
 
 Core only (no ROS, no port; an upper bound on the end-to-end rate):
@@ -257,8 +257,10 @@ class _Listener:
         rclpy.init(args=[], context=self.ctx, domain_id=domain_id)
         self.node = rclpy.create_node("drivers_bench_listener", namespace=namespace, context=self.ctx,
                                       start_parameter_services=False)
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50_000, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.VOLATILE) if reliable else SENSOR
+        # Deep history either way: the listener's queue must not be what loses messages.
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50_000,
+                         reliability=ReliabilityPolicy.RELIABLE if reliable else SENSOR.reliability,
+                         durability=DurabilityPolicy.VOLATILE)
         self.counts = {t: 0 for t in topics}
         self.last_raw: dict[str, bytes] = {}
         self.subs = {t: self.node.create_subscription(cls, t, self._counter(t), qos, raw=True)
