@@ -32,7 +32,7 @@ from sensor_msgs.msg import Imu, NavSatFix
 
 from avalon_common.ros.conversions import (from_stamp, imu_to_attitude, navsatfix_to_latlon,
                                            to_stamp, twist_to_cog_sog)
-from avalon_common.ros.node import AvalonNode, spin_node
+from avalon_common.ros.node import AvalonNode, PeriodicTick, spin_node
 from avalon_common.ros.qos import COMMAND, SENSOR
 from avalon_msgs.msg import ActuatorCommand, ActuatorState, Heartbeat, HealthStatus, Wind
 from avalon_msgs.srv import RestartNode
@@ -141,6 +141,7 @@ class HealthMonitorNode(AvalonNode):
         sensor_qos = QoSProfile(depth=200, reliability=SENSOR.reliability, durability=SENSOR.durability,
                                 history=SENSOR.history)
         self._data_t = math.nan  # newest sensor stamp seen, s
+        self._last_sample_t: dict[str, float] = {}
         self.create_subscription(NavSatFix, "gps/fix", self._on_fix, sensor_qos)
         self.create_subscription(TwistStamped, "gps/vel", self._on_vel, sensor_qos)
         self.create_subscription(TwistStamped, "gps/water_speed", self._on_water, sensor_qos)
@@ -149,7 +150,9 @@ class HealthMonitorNode(AvalonNode):
         self.create_subscription(Heartbeat, "heartbeat", self._on_heartbeat, COMMAND)
         self.create_subscription(ActuatorCommand, "control/actuators", self._on_command, COMMAND)
         self.create_subscription(ActuatorState, "actuators/state", self._on_actuators, SENSOR)
-        self.create_timer(1.0 / rate, self._tick)
+        # under sim time it ticks from /clock on the k/rate grid (PeriodicTick), so a lockstep
+        # simulator gets one health/status per period at the same sim times in every run
+        self.tick = PeriodicTick(self, rate, self._tick)
         # Under sim time, node liveness is judged on the steady clock (see tick_heartbeats).
         self._sim_time = bool(self.get_parameter("use_sim_time").value)
         if self._sim_time:
@@ -179,7 +182,18 @@ class HealthMonitorNode(AvalonNode):
         t = from_stamp(stamp)
         return t if t > 0.0 else self.get_clock().now().nanoseconds * 1e-9
 
+    def _fresh(self, stream: str, t: float) -> bool:
+        """False for a sample not newer than the last one of its stream (a duplicate, e.g. the
+        lockstep simulator re-sending a period a late subscriber missed): it carries nothing
+        new, and counting it twice would make runs differ."""
+        if t <= self._last_sample_t.get(stream, -math.inf):
+            return False
+        self._last_sample_t[stream] = t
+        return True
+
     def _feed(self, sensor: str, t: float, value: tuple[float, ...]) -> None:
+        if not self._fresh(sensor, t):
+            return
         if not t <= self._data_t:
             self._data_t = t
         try:
@@ -224,13 +238,15 @@ class HealthMonitorNode(AvalonNode):
                                   msg.sail)
 
     def _on_actuators(self, msg: ActuatorState) -> None:
+        if not self._fresh("actuators", self._t(msg.header.stamp)):
+            return
         self.monitor.feed_actuator_state(self._t(msg.header.stamp), msg.rudder_left,
                                          msg.rudder_right, msg.sail, msg.rudder_left_target,
                                          msg.rudder_right_target)
 
     # ------------------------------------------------------------------ tick
-    def _tick(self) -> None:
-        now = t = self.get_clock().now().nanoseconds * 1e-9
+    def _tick(self, now: float) -> None:
+        t = now
         if self.get_parameter("use_sim_time").value and math.isfinite(self._data_t):
             # Under sim time the simulator is the only clock and the sensor source at once:
             # judge staleness against the newest data processed, so a monitor that lags the

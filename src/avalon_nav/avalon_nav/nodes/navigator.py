@@ -87,6 +87,7 @@ class NavigatorNode(AvalonNode):
         self.avoid: Optional[AvoidanceStatus] = None
         self.health: Optional[HealthStatus] = None
         self.last_t: Optional[float] = None
+        self._last_wind_t = -math.inf  # stamp of the newest wind sample taken, s
         self.pub = self.create_publisher(HeadingCommand, "nav/heading_cmd", COMMAND)
         self.create_subscription(Waypoint, "nav/waypoint", self._on_waypoint, LATCHED)
         self.create_subscription(AvoidanceStatus, "avoidance/status", self._on_avoid, COMMAND)
@@ -151,6 +152,9 @@ class NavigatorNode(AvalonNode):
 
     def _on_wind(self, msg: Wind) -> None:
         t = conv.from_stamp(msg.header.stamp)
+        if t <= self._last_wind_t:  # a duplicate (e.g. a re-sent lockstep period) adds nothing
+            return
+        self._last_wind_t = t
         if msg.reference == Wind.REFERENCE_TRUE:
             self.wind.add_true(t, msg.true_direction, msg.true_speed)
         else:

@@ -133,6 +133,7 @@ class SimulatorNode(AvalonNode):
         self._rtf = 0.0
         self._last_stamp: dict[str, float] = {}
         self._first_records: list[Any] = []
+        self._resent_this_period = False
         self._first_resends = 0
         self._pids: dict[str, int] = {}
         self._cfg = sc.sensors
@@ -243,9 +244,13 @@ class SimulatorNode(AvalonNode):
                 else:
                     self._publish_clock(self.sim.t)
                 return
-            if now - self._last_advance_wall >= self.lockstep_timeout_s and self._resend_first_period(now):
+            waited = now - self._last_advance_wall
+            if waited >= 0.25 * self.lockstep_timeout_s and not self._resent_this_period:
+                self._resend_period()
                 return
-            if now - self._last_advance_wall >= self.lockstep_timeout_s:
+            if waited >= self.lockstep_timeout_s and self._resend_first_period(now):
+                return
+            if waited >= self.lockstep_timeout_s:
                 self.lockstep_timeouts += 1
                 missing = [tp for tp in self.lockstep_topics if not self._answered_topic(tp)]
                 self.get_logger().warn(f"lockstep timeout #{self.lockstep_timeouts} at t={self.sim.t:.2f} s "
@@ -264,6 +269,18 @@ class SimulatorNode(AvalonNode):
             burst += 1
         if burst == self.max_burst:  # cannot keep up: re-anchor instead of bursting forever
             self._rt_base = (now, self.sim.t)
+
+    def _resend_period(self) -> None:
+        """A quarter of the timeout without an answer: publish /clock again (and, in the first
+        period, its samples). A subscriber still finishing discovery drops what it is sent
+        although this side has matched it; a node that missed /clock t_k never ticks t_k.
+        Sending the same time again is harmless to everyone else."""
+        self._resent_this_period = True
+        if self.periods == 1:
+            for r in self._first_records:
+                if not isinstance(r, FaultEvent):
+                    self._publish_record(r)
+        self._publish_clock(self.sim.t)
 
     def _resend_first_period(self, now: float) -> bool:
         """Publish the first period's samples again when a participant has not answered it.
@@ -309,6 +326,7 @@ class SimulatorNode(AvalonNode):
         """One control period: step the core, publish its records, truth and /clock."""
         records = self.sim.step_control_period(self.cmd)
         self.periods += 1
+        self._resent_this_period = False
         if self.periods == 1:
             self._first_records = list(records)
         for r in records:
