@@ -91,6 +91,7 @@ class StackController:
         self._tacks = self._jibes = 0
         self._avoid_active = False
         self._alarms: dict[str, tuple] = {}
+        self._unstable = False
         self._blocked: dict[str, float] = {}
         self._failsafe = "normal"
         self.fault_detect_times: dict[str, float] = {}
@@ -154,6 +155,12 @@ class StackController:
             if name not in alarms:
                 self.events.append(StackEvent(t, "fault_cleared", f"{name} healthy again"))
         self._alarms = alarms
+        # the stability flag (eq. 26-28) is an alarm too: a false one counts in the nominal runs
+        unstable = rep.stability is not None and rep.stability.unstable
+        if unstable and not self._unstable:
+            self.fault_detect_times.setdefault("stability", t)
+            self.events.append(StackEvent(t, "fault_detected", f"stability: e_SI {rep.stability.e_si:.3f} rad/s"))
+        self._unstable = unstable
         mode = rep.failsafe.mode.value
         if mode != self._failsafe:
             self.events.append(StackEvent(t, "failsafe", f"{self._failsafe} -> {mode}: {rep.failsafe.reason}"))
