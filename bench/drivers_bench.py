@@ -553,6 +553,8 @@ def e2e_lossless_rate(kind: str, rates: tuple[int, ...] = RATES, window_s: float
         log.close()
         if best > 0.0:
             os.unlink(log.name)
+        else:
+            say(f"  {exe} log kept: {log.name}")
     return best, results
 
 
