@@ -18,6 +18,7 @@ definition cannot produce wrong bytes silently.
 """
 from __future__ import annotations
 
+import functools
 import re
 import struct
 from collections.abc import Callable, Sequence
@@ -126,18 +127,27 @@ class CdrPacker:
         return b"".join(parts)
 
 
+@functools.lru_cache(maxsize=64)
+def _setter_plan(fields: tuple[str, ...]) -> tuple[tuple[tuple[str, ...], str, int], ...]:
+    """(path of parents, leaf attribute, array index or -1) per dotted field name."""
+    plan = []
+    for name in fields:
+        *path, leaf = name.split(".")
+        array = _ARRAY.fullmatch(leaf)
+        plan.append((tuple(path), array.group(1), int(array.group(2))) if array else (tuple(path), leaf, -1))
+    return tuple(plan)
+
+
 def msg_from_values(msg_cls: type, fields: Sequence[str], values: Sequence[Any]) -> Any:
     """An ordinary message of ``msg_cls`` with the leaf ``fields`` (dotted, ``name[i]`` for
     array elements) set to ``values``."""
     msg = msg_cls()
-    for name, value in zip(fields, values, strict=True):
-        *path, leaf = name.split(".")
+    for (path, leaf, index), value in zip(_setter_plan(tuple(fields)), values, strict=True):
         obj = msg
         for part in path:
             obj = getattr(obj, part)
-        array = _ARRAY.fullmatch(leaf)
-        if array:
-            getattr(obj, array.group(1))[int(array.group(2))] = value
+        if index >= 0:
+            getattr(obj, leaf)[index] = value
         else:
             setattr(obj, leaf, value)
     return msg
