@@ -461,8 +461,6 @@ def e2e_lossless_rate(kind: str, rates: tuple[int, ...] = RATES, window_s: float
                       reliable: bool | None = None, verbose: bool = True) -> tuple[float, list[StepResult]]:
     """Highest offered rate (sentences/s) of ``rates`` that ``kind`` ('ais' or 'nmea') carried
     from a pty to its topics without loss; and every step's result. See module docstring."""
-    from diagnostic_msgs.msg import DiagnosticArray  # noqa: F401 - import check of the workspace
-
     window = float(window_s if window_s is not None else os.environ.get(WINDOW_ENV, "10"))
     if reliable is None:
         reliable = os.environ.get(QOS_ENV, "reliable") != "sensor"
