@@ -87,7 +87,9 @@ def test_sigstopped_node_is_reported_hung_and_restarted_by_the_monitor(stack):
         assert spin_until(ex, lambda: any(t > t_stop and p != old_pid for t, p in beats), 30.0), log()
         new_pid = next(p for t, p in beats if t > t_stop and p != old_pid)
         assert spin_until(ex, lambda: victim().alive and not victim().hung, 15.0), victim()
-        assert victim().restarts_requested == 1
+        # one request normally; on a loaded machine the monitor may retry once (back-off)
+        # before the new process's first heartbeat is in, which is its documented policy
+        assert 1 <= victim().restarts_requested <= 2, (victim(), log())
         # the new process keeps heartbeating; the stopped one was killed, not resumed
         n = len(beats)
         assert spin_until(ex, lambda: len(beats) >= n + 2, 10.0)
