@@ -15,10 +15,10 @@ from avalon_tools.core.mcapwrite import McapStream
 from avalon_tools.core.typestore import TypeDefinitionError, TypeRegistry, class_type_name, normalize_type
 
 
-@pytest.mark.parametrize("compression", ["", "zstd", "lz4"])
-def test_mcap_stream_is_valid_mcap(tmp_path: Path, compression: str) -> None:
+@pytest.mark.parametrize("compression,background", [("", False), ("zstd", False), ("lz4", False), ("", True)])
+def test_mcap_stream_is_valid_mcap(tmp_path: Path, compression: str, background: bool) -> None:
     path = tmp_path / "x.mcap"
-    w = McapStream(path, chunk_size=4096, compression=compression)
+    w = McapStream(path, chunk_size=4096, compression=compression, background_io=background)
     w.add_schema(1, "std_msgs/msg/UInt64", "ros2msg", b"uint64 data\n")
     w.add_channel(1, 1, "/a", "cdr", {"offered_qos_profiles": ""})
     w.add_channel(2, 1, "/b", "cdr", {"offered_qos_profiles": ""})

@@ -173,9 +173,9 @@ def write_metadata(bag: Path, metadata: dict[str, Any]) -> None:
 class _McapFile:
     """One MCAP file (lean writer); ``flush`` closes the chunk and flushes the file."""
 
-    def __init__(self, path: Path, chunk_size: int, compression: str) -> None:
+    def __init__(self, path: Path, chunk_size: int, compression: str, background_io: bool = False) -> None:
         self.path = path
-        self._w = McapStream(path, chunk_size=chunk_size, compression=compression)
+        self._w = McapStream(path, chunk_size=chunk_size, compression=compression, background_io=background_io)
         self._schemas: dict[str, int] = {}
         self._seq: dict[int, int] = {}
 
@@ -276,12 +276,14 @@ class BagWriter:
 
     ``max_bag_size`` bytes / ``max_bag_duration_s`` seconds (0 = no limit) split the bag into
     ``<name>_0``, ``<name>_1``, ... files like ``ros2 bag record``. Every file declares
-    every topic known when it is opened or later.
+    every topic known when it is opened or later. ``background_io`` (MCAP only; the
+    recorder uses it): a thread writes the files, so :meth:`write`/:meth:`flush` never wait
+    on the disk; :meth:`close` (and a split) waits until the file is complete.
     """
 
     def __init__(self, path: str | os.PathLike[str], storage: str = "mcap", max_bag_size: int = 0,
                  max_bag_duration_s: float = 0.0, chunk_size: int = 768 * 1024,
-                 compression: str = "none") -> None:
+                 compression: str = "none", background_io: bool = False) -> None:
         self.path = Path(path)
         if storage not in STORAGES:
             raise BagError(f"unknown storage '{storage}' (choose from: {', '.join(STORAGES)})")
@@ -294,6 +296,7 @@ class BagWriter:
         except OSError as exc:
             raise BagError(f"cannot create bag directory '{self.path}': {exc.strerror}") from None
         self.storage = storage
+        self._background_io = background_io
         self.max_bag_size = int(max_bag_size)
         self.max_bag_duration_ns = int(max_bag_duration_s * 1e9)
         self._chunk_size = chunk_size
@@ -312,8 +315,8 @@ class BagWriter:
     def _open_file(self) -> None:
         name = self._file_name(len(self.files))
         path = self.path / name
-        self._file = _McapFile(path, self._chunk_size, self._compression) if self.storage == "mcap" \
-            else _SqliteFile(path)
+        self._file = _McapFile(path, self._chunk_size, self._compression, self._background_io) \
+            if self.storage == "mcap" else _SqliteFile(path)
         self.files.append(FileStats(name))
         for i, (topic, typedef) in enumerate(zip(self.topics, self._typedefs)):
             self._file.add_topic(i + 1, topic, typedef)

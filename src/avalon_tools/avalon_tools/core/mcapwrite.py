@@ -15,7 +15,9 @@ writer leaves only whole chunks behind (plus at most one torn record).
 """
 from __future__ import annotations
 
+import queue
 import struct
+import threading
 import zlib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -44,16 +46,72 @@ def _record(op: int, body: bytes) -> bytes:
     return bytes([op]) + _U64.pack(len(body)) + body
 
 
+class _BackgroundFile:
+    """Writes and flushes of one file, done in order by a thread of its own, so the caller
+    never waits on the disk (a write can block for hundreds of ms when the machine's disk
+    is busy). A write error is raised by the next call after it happened, and by close()."""
+
+    _FLUSH = object()
+    _CLOSE = object()
+
+    def __init__(self, f: BinaryIO) -> None:
+        self._f = f
+        self._q: queue.SimpleQueue[object] = queue.SimpleQueue()
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name=f"mcap-io {f.name}", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        while True:
+            item = self._q.get()
+            try:
+                if item is self._CLOSE:
+                    self._f.close()
+                    return
+                if self._error is not None:
+                    continue  # after an error, only the close still matters
+                if item is self._FLUSH:
+                    self._f.flush()
+                else:
+                    self._f.write(item)  # type: ignore[arg-type]
+            except BaseException as exc:  # noqa: BLE001 - handed to the writer's thread
+                self._error = exc
+
+    def _check(self) -> None:
+        if self._error is not None:
+            raise OSError(f"writing {self._f.name} failed: {self._error}")
+
+    def write(self, data: bytes) -> None:
+        self._check()
+        self._q.put(data)
+
+    def flush(self) -> None:
+        self._check()
+        self._q.put(self._FLUSH)
+
+    def close(self) -> None:
+        self._q.put(self._CLOSE)
+        self._thread.join()
+        self._check()
+
+
 class McapStream:
-    """Writes one MCAP file with the ``ros2`` profile; not thread-safe (callers serialise)."""
+    """Writes one MCAP file with the ``ros2`` profile; not thread-safe (callers serialise).
+
+    With ``background_io`` the file is written by a thread (:class:`_BackgroundFile`):
+    :meth:`flush` then hands the closed chunk to that thread instead of waiting for the
+    disk; :meth:`close` waits until everything is written.
+    """
 
     def __init__(self, path: Path, chunk_size: int = 768 * 1024, compression: str = "",
-                 library: str = "avalon_tools") -> None:
+                 library: str = "avalon_tools", background_io: bool = False) -> None:
         if compression not in ("", "zstd", "lz4"):
             raise ValueError(f"unknown MCAP compression '{compression}' (none, zstd, lz4)")
-        self._f: BinaryIO = open(path, "xb")
-        self._f.write(MAGIC + _record(_OP_HEADER, _s("ros2") + _s(library)))
-        self._pos = self._f.tell()
+        f: BinaryIO = open(path, "xb")
+        head = MAGIC + _record(_OP_HEADER, _s("ros2") + _s(library))
+        f.write(head)
+        self._f: BinaryIO | _BackgroundFile = _BackgroundFile(f) if background_io else f
+        self._pos = len(head)
         self.chunk_size = chunk_size
         self.compression = compression
         self._schemas: dict[int, bytes] = {}

@@ -108,6 +108,19 @@ def _hidden(topic: str) -> bool:
 
 
 @dataclass
+class LoopStats:
+    """How the recording loop kept up (printed at the end; a loss points at one of these)."""
+
+    max_batch: int = 0           # most messages taken in one wake
+    max_flush_s: float = 0.0     # longest flush (disk write of the open chunk)
+    max_away_s: float = 0.0      # longest time not taking after a busy wake (writing, flushing, nap)
+
+    def text(self) -> str:
+        return (f"largest batch {self.max_batch}, longest flush {self.max_flush_s * 1e3:.1f} ms, "
+                f"longest pause in taking {self.max_away_s * 1e3:.1f} ms")
+
+
+@dataclass
 class _Recorded:
     """One recorded topic: its raw subscription and where its messages go."""
 
@@ -152,6 +165,8 @@ class Recorder:
         # (reception ns, sim ns) of recent /clock messages, to stamp by reception time
         self._clock_rx: list[int] = []
         self._clock_sim: list[int] = []
+        self._taken_at: float | None = None   # when the last wake that took messages finished taking
+        self.stats = LoopStats()
 
     def _wanted(self, topic: str) -> bool:
         if topic in self.subscriptions or topic in self._skipped:
@@ -217,9 +232,13 @@ class Recorder:
         ws.clear_entities()
         for h in self._handles:
             ws.add_subscription(h)
+        t = time.monotonic()
+        if self._taken_at is not None:
+            self.stats.max_away_s = max(self.stats.max_away_s, t - self._taken_at)
         ws.wait(int(max(0.0, timeout_s) * 1e9))
         ready = ws.get_ready_entities("subscription")
         if not ready:
+            self._taken_at = None
             return 0
         for ptr in ready:  # not ours (e.g. /clock of the time source): run its callback
             other = self._others.get(ptr)
@@ -231,9 +250,11 @@ class Recorder:
             rec = self._recorded.get(ptr)
             if rec is not None and self._take_recorded(rec, batch):
                 runs += 1
+        self._taken_at = time.monotonic()
         if runs > 1:  # several topics: write in reception order (each topic's run is in order already)
             batch.sort(key=_stamp_of)
         self.writer.write_many(batch)
+        self.stats.max_batch = max(self.stats.max_batch, len(batch))
         return len(batch)
 
     def drain(self) -> int:
@@ -293,11 +314,14 @@ class Recorder:
         now = time.monotonic()
         next_flush = now + o.flush_period_s
         next_discovery = now + o.discovery_period_s
+        st = self.stats
         while not stop():
             n = self.spin_once(min(0.2, max(0.0, min(next_flush, next_discovery) - time.monotonic())))
             now = time.monotonic()
             if now >= next_flush:
                 self.writer.flush()
+                done = time.monotonic()
+                st.max_flush_s = max(st.max_flush_s, done - now)
                 next_flush = max(next_flush + o.flush_period_s, now + 0.5 * o.flush_period_s)
             if now >= next_discovery:
                 self.discover()
@@ -321,8 +345,10 @@ def run_recorder(opts: RecordOptions, ros_args: Sequence[str] | None = None,
                  node_name: str = "recorder") -> int:
     """Record until Ctrl-C/SIGTERM, then close the bag cleanly and print a summary."""
     try:
+        # the take loop must not wait on the disk: a blocked write stops taking, and a reader
+        # queue that fills up drops messages
         writer = BagWriter(opts.output, storage=opts.storage, max_bag_size=opts.max_bag_size,
-                           max_bag_duration_s=opts.max_bag_duration_s)
+                           max_bag_duration_s=opts.max_bag_duration_s, background_io=True)
     except BagError as exc:
         raise CliError(str(exc)) from None
     ctx = rclpy.Context()
@@ -354,8 +380,8 @@ def run_recorder(opts: RecordOptions, ros_args: Sequence[str] | None = None,
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
     if not opts.quiet:
-        print(f"Recorded {writer.message_count} messages on {len(rec.subscriptions)} topics to '{opts.output}'",
-              flush=True)
+        print(f"Recorded {writer.message_count} messages on {len(rec.subscriptions)} topics to '{opts.output}' "
+              f"({rec.stats.text()})", flush=True)
     return 0
 
 
