@@ -2,20 +2,28 @@
 
 Run: `scripts/avalon bench` or `python -m bench.bags_bench` from the repo root.
 
-* ``bags.record_msgs_per_s_lossless``: the recorder (a separate process, as in a launch)
-  records one topic of small messages (std_msgs/UInt64, reliable, keep last 1000 at the
-  publisher) at increasing rates; the value is the highest rate at which every message
-  reached the bag (one retry per rate, against load spikes of the shared machine). The issue asks for 60 s per rate; to keep `avalon bench` short each
-  rate runs ``AVALON_BENCH_RECORD_WINDOW_S`` seconds (default 10; set 60 for the full
-  measurement). The name stays.
+* ``bags.record_msgs_per_s_lossless``: the recorder and a publisher run as two separate
+  processes (as in a launch). The publisher sends small messages (std_msgs/UInt64 carrying
+  its own counter 0..N-1; reliable, keep last one second of messages) from a steady 5 ms
+  timer in batches, for ``AVALON_BENCH_RECORD_WINDOW_S`` seconds per rate (default 10; the
+  issue's full measurement is 60). The recorder is stopped with SIGINT, the bag is read back
+  with rosbags and loss is counted exactly: N minus the distinct counters in the bag. The
+  value is the highest rate of ``RATES`` with zero loss that the publisher also achieved
+  (>= 97 %); one retry per rate against load spikes of the shared machine.
+* ``bags.record_cpu_s_per_10k_msgs``: the recorder's CPU seconds (user + system, from
+  /proc) per 10,000 messages while recording 1,000 msg/s for 10 s, about the rate of the
+  ``sim`` profile.
 * ``bags.play_timing_error_ms_p99``: a 5 s bag at 100 Hz (+ 10 Hz) is played by `avalon
-  bag play` (separate process); a subscriber here timestamps arrivals; the error of a
-  message is its arrival time minus its recorded time, both relative to the first message;
-  the value is the 99th percentile of |error| in ms, median over 3 plays.
+  bag play` (separate process); measured at the subscriber: each arrival's DDS reception
+  time (``received_timestamp``) minus its recorded time, less the median of that difference
+  (the constant start offset and latency); the value is the 99th percentile of |error| in
+  ms, median over 3 plays. The player's own publish-time error is printed too.
 """
 from __future__ import annotations
 
+import json
 import os
+import re
 import shutil
 import signal
 import statistics
@@ -33,169 +41,268 @@ for _p in (ROOT / "src" / "avalon_tools", ROOT / "src" / "avalon_common"):
         sys.path.insert(0, str(_p))
 
 RATES = (2000, 5000, 8000, 12000, 16000, 20000, 25000)
+BATCH_PERIOD_S = 0.005
+TOPIC = "/bench/count"
 
 
 def _env() -> dict[str, str]:
     env = dict(os.environ)
     env.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))  # private: never see a running stack
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT / "src" / "avalon_tools"), env.get("PYTHONPATH", "")])
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), str(ROOT / "src" / "avalon_tools"), env.get("PYTHONPATH", "")])
     return env
 
 
-class _Node:
-    """An rclpy node in its own context (bench-local, like tests/rosutil.ros_node)."""
-
-    def __init__(self, name: str) -> None:
-        import rclpy
-        from rclpy.executors import SingleThreadedExecutor
-        self.rclpy = rclpy
-        self.ctx = rclpy.Context()
-        rclpy.init(args=[], context=self.ctx)
-        self.node = rclpy.create_node(name, context=self.ctx)
-        self.ex = SingleThreadedExecutor(context=self.ctx)
-        self.ex.add_node(self.node)
-
-    def spin_until(self, cond, timeout_s: float) -> bool:  # type: ignore[no-untyped-def]
-        end = time.monotonic() + timeout_s
-        while not cond():
-            if time.monotonic() > end:
-                return False
-            self.ex.spin_once(timeout_sec=0.02)
-        return True
-
-    def close(self) -> None:
-        self.ex.shutdown()
-        self.node.destroy_node()
-        self.rclpy.try_shutdown(context=self.ctx)
+def _cpu_s(pid: int) -> float:
+    """User + system CPU seconds of process ``pid`` so far."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def _stop(p: subprocess.Popen) -> None:
+def _stop(p: subprocess.Popen, timeout_s: float = 30.0) -> None:
     if p.poll() is None:
         os.killpg(p.pid, signal.SIGINT)
         try:
-            p.wait(20)
+            p.wait(timeout_s)
         except subprocess.TimeoutExpired:
             os.killpg(p.pid, signal.SIGKILL)
             p.wait(5)
 
 
-def record_lossless_rate(window_s: float | None = None, rates: tuple[int, ...] = RATES) -> float:
-    """Highest tried rate (msg/s) recorded without loss over ``window_s`` per rate."""
+# --- recording ----------------------------------------------------------------------------------
+
+def publish_main(topic: str, rate: float, window_s: float, recorder_pid: int) -> dict[str, float]:
+    """The publisher process: ``rate * window_s`` UInt64 counters on ``topic``, in batches
+    every 5 ms on a steady schedule (a late batch catches up). Returns what it sent and the
+    recorder's CPU seconds over the window."""
+    import rclpy
+    from rclpy.duration import Duration
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+    from rclpy.serialization import serialize_message
     from std_msgs.msg import UInt64
 
-    from avalon_tools.core.bagio import FlushedCounter
-    window = float(window_s if window_s is not None else os.environ.get("AVALON_BENCH_RECORD_WINDOW_S", "10"))
+    rclpy.init()
+    node = rclpy.create_node("bag_bench_pub", start_parameter_services=False)
+    depth = max(1000, int(rate))  # one second of messages: a reliable writer keeps what is not acked yet
+    pub = node.create_publisher(UInt64, topic, QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                                                          reliability=ReliabilityPolicy.RELIABLE))
+    deadline = time.monotonic() + 60.0
+    while pub.get_subscription_count() == 0:
+        if time.monotonic() > deadline:
+            raise SystemExit("the recorder never subscribed")
+        time.sleep(0.01)
+    time.sleep(0.5)
+    count = int(rate * window_s)
+    msg = UInt64()
+    cpu0 = _cpu_s(recorder_pid)
+    t0 = time.perf_counter()
+    i = k = 0
+    while i < count:
+        k += 1
+        due = min(count, int((time.perf_counter() - t0) * rate) + 1)
+        while i < due:
+            msg.data = i
+            pub.publish(serialize_message(msg))
+            i += 1
+        d = t0 + k * BATCH_PERIOD_S - time.perf_counter()
+        if d > 0:
+            time.sleep(d)
+    elapsed = time.perf_counter() - t0
+    acked = pub.wait_for_all_acked(Duration(seconds=20.0))
+    cpu = _cpu_s(recorder_pid) - cpu0
+    node.destroy_node()
+    rclpy.shutdown()
+    return {"count": count, "achieved": count / elapsed, "acked": bool(acked), "recorder_cpu_s": cpu}
+
+
+def _bag_counters(bag: Path, topic: str) -> list[int]:
+    from rosbags.rosbag2 import Reader
+    with Reader(bag) as r:
+        conns = [c for c in r.connections if c.topic == topic]
+        return [int.from_bytes(d[4:12], "little") for _, _, d in r.messages(connections=conns)] if conns else []
+
+
+def _gaps(seen: set[int], count: int, rate: float, limit: int = 8) -> list[tuple[float, int]]:
+    """The first runs of missing counters as (publish time s, length)."""
+    out: list[tuple[float, int]] = []
+    i = 0
+    while i < count and len(out) < limit:
+        if i in seen:
+            i += 1
+            continue
+        j = i
+        while j < count and j not in seen:
+            j += 1
+        out.append((round(i / rate, 2), j - i))
+        i = j
+    return out
+
+
+def record_run(rate: float, window_s: float) -> dict[str, float]:
+    """One recording: fresh recorder and publisher processes; loss counted in the bag."""
     env = _env()
-    os.environ["ROS_DOMAIN_ID"] = env["ROS_DOMAIN_ID"]
     tmp = Path(tempfile.mkdtemp(prefix="avalon-bag-bench-"))
     bag = tmp / "bag"
-    rec = subprocess.Popen([sys.executable, "-m", "avalon_tools.nodes.recorder", "-e", "^/bench/", "-o", str(bag),
-                            "-q"], env=env, start_new_session=True, stdout=subprocess.DEVNULL)
-    n = _Node("bag_bench_pub")
-    counter = FlushedCounter(bag)
-    best = 0.0
+    log = tmp / "recorder.log"
+    with open(log, "wb") as out_f:
+        rec = subprocess.Popen([sys.executable, "-m", "avalon_tools.nodes.recorder", TOPIC, "-o", str(bag)],
+                               env=env, start_new_session=True, stdout=out_f, stderr=subprocess.STDOUT)
     try:
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-        for rate in rates:
-            ok = False
-            for attempt in range(2):  # one retry: the shared machine has load spikes of seconds
-                topic = f"/bench/r{rate}_{attempt}"
-                pub = n.node.create_publisher(UInt64, topic, qos)
-                if not n.spin_until(lambda: pub.get_subscription_count() > 0, 30.0):
-                    raise RuntimeError("the recorder never subscribed")
-                count = int(rate * window)
-                msg = UInt64()
-                t0 = time.perf_counter()
-                for i in range(count):
-                    target = t0 + i / rate
-                    while True:
-                        d = target - time.perf_counter()
-                        if d <= 0:
-                            break
-                        if d > 0.002:
-                            time.sleep(d - 0.001)
-                    msg.data = i
-                    pub.publish(msg)
-                achieved = count / (time.perf_counter() - t0)
-                # a recorder that lags but catches up is still lossless: allow 10 s to drain
-                deadline = time.monotonic() + 10.0
-                got = 0
-                while time.monotonic() < deadline:
-                    got = counter.counts().get(topic, 0)
-                    if got >= count:
-                        break
-                    time.sleep(0.25)  # polling a file: keep the CPU for the recorder
-                n.node.destroy_publisher(pub)
-                print(f"  rate {rate}/s (achieved {achieved:.0f}/s): recorded {got}/{count}", file=sys.stderr)
-                ok = got == count and achieved >= 0.97 * rate
-                if ok:
-                    break
-            if not ok:
-                break
-            best = float(rate)
+        pub = subprocess.run([sys.executable, "-m", "bench.bags_bench", "--publish", TOPIC, str(rate), str(window_s),
+                              str(rec.pid)], env=env, cwd=ROOT, capture_output=True, text=True,
+                             timeout=window_s * 3 + 120)
+        if pub.returncode != 0:
+            raise RuntimeError(f"bench publisher failed: {pub.stderr.strip()[-500:]}")
+        out = json.loads(pub.stdout.strip().splitlines()[-1])
+        _stop(rec)
+        if rec.returncode != 0:
+            raise RuntimeError(f"recorder exited with {rec.returncode}")
+        got = _bag_counters(bag, TOPIC)
+        count = int(out["count"])
+        out["recorded"] = len(got)
+        seen = {v for v in got if 0 <= v < count}
+        out["lost"] = count - len(seen)
+        out["gaps"] = _gaps(seen, count, rate)
+        m = re.search(r"Recorded \d+ messages .*\((.*)\)", log.read_text())
+        out["loop"] = m.group(1) if m else ""
     finally:
-        n.close()
         _stop(rec)
         shutil.rmtree(tmp, ignore_errors=True)
+    return out
+
+
+def record_lossless_rate(window_s: float | None = None, rates: tuple[int, ...] = RATES) -> float:
+    """Highest tried rate (msg/s) recorded without loss over ``window_s`` per rate."""
+    window = float(window_s if window_s is not None else os.environ.get("AVALON_BENCH_RECORD_WINDOW_S", "10"))
+    best = 0.0
+    for rate in rates:
+        ok = False
+        for _attempt in range(2):  # one retry: the shared machine has load spikes of seconds
+            r = record_run(rate, window)
+            per10k = r["recorder_cpu_s"] / max(1, r["count"]) * 1e4
+            print(f"  rate {rate}/s for {window:g} s (achieved {r['achieved']:.0f}/s): lost {r['lost']} of "
+                  f"{r['count']}; recorder CPU {r['recorder_cpu_s']:.2f} s = {per10k:.3f} s/10k msgs; "
+                  f"load {os.getloadavg()[0]:.1f}" + (f"; gaps (s, n) {r['gaps']}; {r['loop']}" if r["lost"] else ""),
+                  file=sys.stderr)
+            ok = r["lost"] == 0 and r["achieved"] >= 0.97 * rate
+            if ok:
+                break
+        if not ok:
+            break
+        best = float(rate)
     return best
 
 
-def play_timing_error_p99_ms(repeats: int = 3) -> float:
-    """p99 |arrival - recorded| timing error (ms) of `avalon bag play`, median over plays."""
-    import numpy as np
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
+def record_cpu_per_10k(rate: float = 1000.0, window_s: float = 10.0) -> float:
+    """Recorder CPU seconds per 10,000 messages at ``rate`` (median of 3 runs)."""
+    vals = []
+    for _ in range(3):
+        r = record_run(rate, window_s)
+        if r["lost"]:
+            print(f"  warning: {r['lost']} messages lost at {rate}/s", file=sys.stderr)
+        vals.append(r["recorder_cpu_s"] / r["count"] * 1e4)
+    print(f"  recorder CPU at {rate:g}/s: {', '.join(f'{v:.3f}' for v in vals)} s/10k msgs", file=sys.stderr)
+    return statistics.median(vals)
+
+
+# --- playback -----------------------------------------------------------------------------------
+
+def _play_bag(bag: Path) -> int:
+    """5 s at 100 Hz on /pb/fast (counter i, recorded at i * 10 ms) plus 10 Hz on /pb/slow."""
     from rclpy.serialization import serialize_message
     from std_msgs.msg import UInt64
 
     from avalon_tools.core.bagio import BagWriter, make_qos
     from avalon_tools.core.typestore import TypeRegistry, class_type_name
-    env = _env()
-    os.environ["ROS_DOMAIN_ID"] = env["ROS_DOMAIN_ID"]
-    tmp = Path(tempfile.mkdtemp(prefix="avalon-play-bench-"))
-    bag = tmp / "bag"
-    reg = TypeRegistry()
-    d = reg.definition(class_type_name(UInt64), cls=UInt64)
+    d = TypeRegistry().definition(class_type_name(UInt64), cls=UInt64)
     w = BagWriter(bag)
     fast = w.add_topic("/pb/fast", d, [make_qos("reliable", "volatile", 10)])
     slow = w.add_topic("/pb/slow", d, [make_qos("reliable", "volatile", 10)])
     t0 = 1_800_000_000 * 10**9
-    for i in range(500):  # 100 Hz for 5 s
+    n = 500
+    for i in range(n):
         w.write(fast, t0 + i * 10_000_000, serialize_message(UInt64(data=i)))
         if i % 10 == 0:
             w.write(slow, t0 + i * 10_000_000 + 1, serialize_message(UInt64(data=i)))
     w.close()
-    results = []
-    n = _Node("play_bench_sub")
+    return n
+
+
+def play_timing_errors_ms(repeats: int = 3) -> tuple[list[float], list[str]]:
+    """Per play: p99 |error| (ms) at the subscriber, and the player's publish-time summary."""
+    import numpy as np
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import UInt64
+
+    env = _env()
+    tmp = Path(tempfile.mkdtemp(prefix="avalon-play-bench-"))
+    bag = tmp / "bag"
+    n = _play_bag(bag)
+    p99s: list[float] = []
+    publish_side: list[str] = []
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=int(env["ROS_DOMAIN_ID"]))
+    node = rclpy.create_node("play_bench_sub", context=ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
     try:
         for _ in range(repeats):
-            rx: list[tuple[float, int]] = []
-            sub = n.node.create_subscription(UInt64, "/pb/fast", lambda m: rx.append((time.perf_counter(), m.data)),
-                                             QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
-            p = subprocess.Popen([sys.executable, "-m", "avalon_tools.cli", "bag", "play", str(bag), "-q",
+            rx: list[tuple[int, int]] = []
+            qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+            # DDS reception stamps: the subscriber's own executor latency is not counted
+            subs = [node.create_subscription(UInt64, "/pb/fast", lambda m, info: rx.append(
+                (int(info["received_timestamp"]), m.data)), qos),
+                node.create_subscription(UInt64, "/pb/slow", lambda m, info: None, qos)]
+            p = subprocess.Popen([sys.executable, "-m", "avalon_tools.cli", "bag", "play", str(bag),
                                   "--wait-for-subscribers", "30"], env=env, start_new_session=True,
-                                 stdout=subprocess.DEVNULL)
+                                 stdout=subprocess.PIPE, text=True)
             try:
-                n.spin_until(lambda: p.poll() is not None and len(rx) >= 500, 60.0)
+                end = time.monotonic() + 90.0
+                while p.poll() is None and time.monotonic() < end:
+                    ex.spin_once(timeout_sec=0.02)
+                grace = time.monotonic() + 2.0  # stragglers after the player exited
+                while len(rx) < n and time.monotonic() < grace:
+                    ex.spin_once(timeout_sec=0.02)
+                out = p.communicate(timeout=30)[0] if p.poll() is not None else ""
             finally:
                 _stop(p)
-            n.node.destroy_subscription(sub)
-            if len(rx) < 450:
-                raise RuntimeError(f"only {len(rx)} of 500 played messages arrived")
-            arr = np.array([t for t, _ in rx])
-            rec = np.array([v * 0.01 for _, v in rx])
-            err = (arr - arr[0]) - (rec - rec[0])
-            results.append(float(np.percentile(np.abs(err), 99) * 1e3))
+            for s in subs:
+                node.destroy_subscription(s)
+            if len(rx) < 0.9 * n:
+                raise RuntimeError(f"only {len(rx)} of {n} played messages arrived")
+            arr = np.array([t for t, _ in rx], dtype=np.float64) * 1e-9
+            rec = np.array([v for _, v in rx], dtype=np.float64) * 0.01
+            err = (arr - rec) - np.median(arr - rec)
+            p99s.append(float(np.percentile(np.abs(err), 99) * 1e3))
+            m = re.search(r"timing error at publish: (.*)", out or "")
+            publish_side.append(m.group(1) if m else "?")
     finally:
-        n.close()
+        ex.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
         shutil.rmtree(tmp, ignore_errors=True)
-    return statistics.median(results)
+    return p99s, publish_side
+
+
+def play_timing_error_p99_ms(repeats: int = 3) -> float:
+    """p99 |arrival - recorded| timing error (ms) of `avalon bag play`, median over plays."""
+    p99s, publish_side = play_timing_errors_ms(repeats)
+    for v, s in zip(p99s, publish_side):
+        print(f"  play: p99 {v:.2f} ms at the subscriber; at publish {s}; load {os.getloadavg()[0]:.1f}",
+              file=sys.stderr)
+    return statistics.median(p99s)
 
 
 @benchmark("bags.record_msgs_per_s_lossless", unit="msg/s", goal=">= 5000")
 def record_msgs_per_s_lossless() -> float:
     return record_lossless_rate()
+
+
+@benchmark("bags.record_cpu_s_per_10k_msgs", unit="s", goal="")
+def record_cpu_s_per_10k_msgs() -> float:
+    return record_cpu_per_10k()
 
 
 @benchmark("bags.play_timing_error_ms_p99", unit="ms", goal="<= 5")
@@ -204,5 +311,9 @@ def play_timing_error_ms_p99() -> float:
 
 
 if __name__ == "__main__":
+    if len(sys.argv) == 6 and sys.argv[1] == "--publish":
+        print(json.dumps(publish_main(sys.argv[2], float(sys.argv[3]), float(sys.argv[4]), int(sys.argv[5]))))
+        raise SystemExit(0)
     print(f"bags.play_timing_error_ms_p99 = {play_timing_error_ms_p99():.2f} ms")
+    print(f"bags.record_cpu_s_per_10k_msgs = {record_cpu_s_per_10k_msgs():.3f} s")
     print(f"bags.record_msgs_per_s_lossless = {record_msgs_per_s_lossless():.0f} msg/s")

@@ -2,17 +2,22 @@
 
 Each topic gets a publisher whose QoS follows the profiles offered when it was recorded
 (reliable / transient local only if every recorded publisher was). Messages go out raw
-(CDR bytes as stored). ``--clock`` publishes ``/clock`` with the bag time at a fixed rate
+(CDR bytes as stored, never deserialized), each at its recorded time on
+``time.perf_counter`` (sleep, then a 0.3 ms busy-wait); a thread reads the bag ahead, so
+the publishing loop never waits on the disk. At the end it prints how late the publish
+calls were (p50/p99/max). ``--clock`` publishes ``/clock`` with the bag time at a fixed rate
 (and skips a recorded ``/clock``), so a stack with ``use_sim_time`` follows the bag.
 """
 from __future__ import annotations
 
 import argparse
 import os
+import queue
 import signal
 import sys
+import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -93,17 +98,83 @@ def options_from_args(args: argparse.Namespace) -> PlayOptions:
                        wait_for_subscribers_s=args.wait_for_subscribers, delay_s=args.delay, quiet=args.quiet)
 
 
-def _sleep_until(t: float, now: Callable[[], float] = time.perf_counter) -> None:
-    """Sleep coarsely, then spin the last half millisecond for timing precision."""
-    while True:
-        d = t - now()
-        if d <= 0:
-            return
-        if d > 0.0015:
-            time.sleep(d - 0.001)
-        elif d > 0.0002:
-            time.sleep(0)
-        # else: busy-wait the last 0.2 ms
+SPIN_S = 0.0003  # the last 0.3 ms before a message is due are busy-waited (sleep overshoots ~0.1 ms)
+
+
+def _sleep_until(t: float, now: Callable[[], float] = time.perf_counter, spin_s: float = SPIN_S) -> None:
+    """Wait until ``now() >= t``: one sleep that ends ``spin_s`` early, then a busy-wait."""
+    d = t - now()
+    if d > spin_s:
+        time.sleep(d - spin_s)
+    while now() < t:
+        pass
+
+
+class _Prefetch:
+    """Reads the bag ahead in a thread, so the publishing loop never waits on the disk or on
+    parsing a chunk (rosbags parses a whole chunk when its first message is needed).
+
+    Yields lists of ``(connection id, timestamp ns, CDR bytes)`` in time order; a read error
+    is raised in the consumer.
+    """
+
+    def __init__(self, reader: Any, connections: Sequence[Any], start_ns: int, stop_ns: int | None,
+                 batch: int = 256, depth: int = 64) -> None:
+        self._q: queue.Queue[Any] = queue.Queue(maxsize=depth)
+        self._stop = threading.Event()
+        self._args = (reader, list(connections), start_ns, stop_ns, batch)
+        self._thread = threading.Thread(target=self._run, name="bag-prefetch", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        reader, conns, start_ns, stop_ns, size = self._args
+        try:
+            batch: list[tuple[int, int, bytes]] = []
+            for conn, ts, data in reader.messages(connections=conns, start=start_ns, stop=stop_ns):
+                batch.append((conn.id, ts, bytes(data)))
+                if len(batch) >= size:
+                    self._put(batch)
+                    batch = []
+                    if self._stop.is_set():
+                        return
+            if batch:
+                self._put(batch)
+        except Exception as exc:  # noqa: BLE001 - handed to the consumer
+            self._put(exc)
+        finally:
+            self._put(None)
+
+    def _put(self, item: Any) -> None:
+        while not self._stop.is_set():
+            try:
+                self._q.put(item, timeout=0.1)
+                return
+            except queue.Full:
+                continue
+
+    def __iter__(self) -> Iterator[list[tuple[int, int, bytes]]]:
+        while True:
+            item = self._q.get()
+            if item is None:
+                return
+            if isinstance(item, Exception):
+                raise item
+            yield item
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2.0)
+
+
+def timing_summary(errors_s: Sequence[float]) -> str:
+    """'p50 0.05 ms, p99 0.31 ms, max 1.20 ms' of publish-time errors (late is positive)."""
+    if not errors_s:
+        return "no messages"
+    e = sorted(errors_s)
+
+    def q(p: float) -> float:
+        return e[min(len(e) - 1, int(round(p * (len(e) - 1))))] * 1e3
+    return f"p50 {q(0.5):.2f} ms, p99 {q(0.99):.2f} ms, max {e[-1] * 1e3:.2f} ms"
 
 
 class Player:
@@ -168,7 +239,13 @@ class Player:
         self.clock_pub.publish(msg)  # type: ignore[union-attr]
 
     def play_once(self) -> int:
-        """Play the bag one time through; returns the number of messages published."""
+        """Play the bag one time through; returns the number of messages published.
+
+        Message ``i`` is due at ``t0 + (ts_i - ts_0) / rate`` on ``time.perf_counter``; the
+        loop sleeps until shortly before, busy-waits the rest and publishes the stored CDR
+        bytes as they are (no deserialization). ``timing_errors_s`` gets, per message, how
+        late the publish call started.
+        """
         start_ns = self.reader.start_time + int(self.opts.start_offset_s * 1e9)
         rate = self.opts.rate
         t0_wall: float | None = None
@@ -177,25 +254,34 @@ class Player:
         next_clock = 0.0
         n = 0
         stop_ns = start_ns + int(self.opts.playback_duration_s * 1e9) if self.opts.playback_duration_s else None
-        for conn, ts, data in self.reader.messages(connections=self.connections, start=start_ns, stop=stop_ns):
-            pub = self.publishers.get(conn.id)
-            if pub is None:
-                continue
-            if t0_wall is None:
-                t0_wall = time.perf_counter()
-                t0_bag = ts
-                next_clock = t0_wall
-            target = t0_wall + (ts - t0_bag) / 1e9 / rate
-            while self.clock_pub is not None and next_clock <= target:
-                _sleep_until(next_clock)
-                self._publish_clock(t0_bag + int((next_clock - t0_wall) * rate * 1e9))
-                next_clock += clock_period
-            _sleep_until(target)
-            pub.publish(bytes(data))
-            self.timing_errors_s.append(time.perf_counter() - target)
-            n += 1
-            if not rclpy.ok(context=self.node.context):
-                break
+        publishers = self.publishers
+        errors = self.timing_errors_s
+        clock = time.perf_counter
+        ids = [c.id for c in self.connections if c.id in publishers]
+        if not ids:
+            return 0
+        feed = _Prefetch(self.reader, [c for c in self.connections if c.id in publishers], start_ns, stop_ns)
+        try:
+            for batch in feed:
+                for cid, ts, data in batch:
+                    pub = publishers[cid]
+                    if t0_wall is None:
+                        t0_wall = clock()
+                        t0_bag = ts
+                        next_clock = t0_wall
+                    target = t0_wall + (ts - t0_bag) * 1e-9 / rate
+                    while self.clock_pub is not None and next_clock <= target:
+                        _sleep_until(next_clock)
+                        self._publish_clock(t0_bag + int((next_clock - t0_wall) * rate * 1e9))
+                        next_clock += clock_period
+                    _sleep_until(target)
+                    errors.append(clock() - target)
+                    pub.publish(data)
+                    n += 1
+                if not rclpy.ok(context=self.node.context):
+                    break
+        finally:
+            feed.close()
         self.published += n
         return n
 
@@ -225,6 +311,9 @@ def run_player(opts: PlayOptions, ros_args: Sequence[str] | None = None, node_na
     rclpy.init(args=list(ros_args) if ros_args else [], context=ctx, signal_handler_options=SignalHandlerOptions.NO)
     old_term = signal.signal(signal.SIGTERM, _interrupt)
     node = rclpy.create_node(node_name, context=ctx, start_parameter_services=False)
+    # the prefetch thread parses chunks holding the GIL: let the publishing loop have it
+    # back within 0.5 ms instead of the default 5 ms when a message is due
+    sys.setswitchinterval(0.0005)
     player = None
     try:
         player = Player(node, opts)
@@ -239,7 +328,8 @@ def run_player(opts: PlayOptions, ros_args: Sequence[str] | None = None, node_na
         signal.signal(signal.SIGTERM, old_term)
         if player is not None:
             player.close()
-            player._say(f"Published {player.published} messages")
+            player._say(f"Published {player.published} messages; timing error at publish: "
+                        f"{timing_summary(player.timing_errors_s)}")
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
     return 0
