@@ -13,5 +13,7 @@ source "$_AVALON_ENV_ROOT/install/setup.bash"
 [ $_avalon_had_u = 1 ] && set -u
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
 export AVALON_ROOT="$_AVALON_ENV_ROOT"
+# discovery timing (config/fastdds.xml says why); a profile file of the user's wins
+export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$AVALON_ROOT/config/fastdds.xml}"
 case ":$PATH:" in *":$AVALON_ROOT/scripts:"*) ;; *) export PATH="$AVALON_ROOT/scripts:$PATH" ;; esac
 unset _AVALON_ENV_ROOT _avalon_had_u
