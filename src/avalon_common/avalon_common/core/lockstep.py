@@ -4,6 +4,11 @@ from __future__ import annotations
 import math
 
 
+def grid_time(t: float, rate_hz: float) -> float:
+    """The latest grid point k / rate_hz at or before ``t`` (s); 1 us tolerance for float steps."""
+    return math.floor(t * rate_hz + 1e-6) / rate_hz
+
+
 class GridTicker:
     """Decides when a node running at ``rate_hz`` ticks, on the grid t_k = k / rate_hz (s).
 
@@ -19,8 +24,8 @@ class GridTicker:
         self.last: float | None = None
 
     def grid(self, t: float) -> float:
-        """The latest grid point k / rate_hz at or before ``t`` (s); 1 us tolerance."""
-        return math.floor(t * self.rate_hz + 1e-6) / self.rate_hz
+        """The latest grid point k / rate_hz at or before ``t`` (s)."""
+        return grid_time(t, self.rate_hz)
 
     def due(self, t: float) -> float | None:
         """The grid tick to run now that the clock reads ``t`` (s), or None if it already ran."""

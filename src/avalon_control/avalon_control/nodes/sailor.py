@@ -23,12 +23,12 @@ Run: ``ros2 run avalon_control sailor --ros-args -p use_sim_time:=true``.
 """
 from __future__ import annotations
 
-import math
 from typing import Any
 
 from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import Imu
 
+from avalon_common.core.lockstep import grid_time
 from avalon_common.ros.conversions import from_stamp, imu_to_attitude, to_stamp, twist_to_ned_velocity
 from avalon_common.ros.node import AvalonNode, spin_node
 from avalon_common.ros.qos import COMMAND, SENSOR
@@ -147,7 +147,7 @@ class SailorNode(AvalonNode):
     # ------------------------------------------------------------------ ticks
     def _grid(self, t: float) -> float:
         """The latest tick time k / rate_hz at or before t, s."""
-        return math.floor(t * self.rate_hz + 1e-6) / self.rate_hz
+        return grid_time(t, self.rate_hz)
 
     def _due(self, tick: float) -> bool:
         return self.last_t is None or tick > self.last_t + 0.5 / self.rate_hz

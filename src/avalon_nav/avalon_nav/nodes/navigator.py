@@ -28,6 +28,7 @@ from typing import Any, Optional
 from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import Imu, NavSatFix
 
+from avalon_common.core.lockstep import grid_time
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.node import AvalonNode, spin_node
 from avalon_common.ros.qos import COMMAND, LATCHED, SENSOR
@@ -165,7 +166,7 @@ class NavigatorNode(AvalonNode):
         stamp = conv.from_stamp(msg.header.stamp)
         self.own.heading, self.own.t_imu = att.heading, stamp
         if self.lockstep:
-            tick = math.floor(stamp * self.rate_hz + 1e-6) / self.rate_hz
+            tick = grid_time(stamp, self.rate_hz)
             if self.last_t is None or tick > self.last_t + 0.5 / self.rate_hz:
                 self._compute(tick)
 
