@@ -274,6 +274,56 @@ def test_burst_is_recorded_without_loss(tmp_path: Path) -> None:
     assert f"Recorded {2 * n} messages on 2 topics" in log.read_text()
 
 
+@pytest.mark.parametrize("record_clock", [False, True])
+def test_sim_time_stamps_are_the_clock_at_reception(tmp_path: Path, record_clock: bool) -> None:
+    """With --use-sim-time a message is stamped with the last /clock received before it,
+    whether /clock is recorded too (then each /clock is stamped with itself) or only read."""
+    from rosgraph_msgs.msg import Clock
+    from std_msgs.msg import UInt64
+    from avalon_common.ros.qos import CLOCK
+    pattern = "^/simstamp_test/" + ("|^/clock$" if record_clock else "")
+    procs = Processes()
+    bag, log = tmp_path / "simstamp", tmp_path / "simstamp.log"
+
+    def clock(sec: int) -> Clock:
+        m = Clock()
+        m.clock.sec = sec
+        return m
+    try:
+        with ros_node("bag_simstamp_pub") as (node, ex):
+            cpub = node.create_publisher(Clock, "/clock", CLOCK)
+            dpub = node.create_publisher(UInt64, "/simstamp_test/data", COMMAND)
+            rec = _start_recorder(procs, bag, log, "--use-sim-time", "-e", pattern)
+            # the recorder reads /clock for stamps; a recorded /clock replaces that subscription
+            assert spin_until(ex, lambda: dpub.get_subscription_count() > 0 and cpub.get_subscription_count() > 0
+                              and (not record_clock or "topic '/clock'" in log.read_text()), 30.0), log.read_text()
+            for _ in range(50):  # warm-up: best-effort /clock readers may miss the first samples
+                cpub.publish(clock(500))
+                ex.spin_once(timeout_sec=0.01)
+            for k in range(1, 21):
+                cpub.publish(clock(1000 + k))
+                ex.spin_once(timeout_sec=0.02)
+                dpub.publish(UInt64(data=k))
+                ex.spin_once(timeout_sec=0.02)
+            assert wait_until(lambda: flushed_counts(bag).get("/simstamp_test/data", 0) >= 20, 30.0)
+            assert _stop(rec) == 0, log.read_text()
+    finally:
+        procs.close()
+    data, clocks = {}, []
+    with Reader(bag) as r:
+        for c, ts, d in r.messages():
+            if c.topic == "/clock":
+                clocks.append((ts, int.from_bytes(d[4:8], "little", signed=True) * 10**9))
+            else:
+                data[int.from_bytes(d[4:12], "little")] = ts
+    assert data == {k: (1000 + k) * 10**9 for k in range(1, 21)}
+    if record_clock:
+        assert clocks and all(ts == sim for ts, sim in clocks), "a recorded /clock is stamped with itself"
+        assert [sim for _, sim in clocks][-20:] == [(1000 + k) * 10**9 for k in range(1, 21)]
+    else:
+        assert not clocks
+
+
 def test_kill_9_then_repair_loses_at_most_one_second(tmp_path: Path) -> None:
     from std_msgs.msg import UInt64
     procs = Processes()

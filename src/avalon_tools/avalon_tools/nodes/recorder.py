@@ -14,6 +14,7 @@ import argparse
 import bisect
 import re
 import signal
+import struct
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -25,6 +26,7 @@ import rclpy
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
@@ -49,7 +51,7 @@ class RecordOptions:
     use_sim_time: bool = False
     flush_period_s: float = 0.5
     discovery_period_s: float = 0.2
-    batch_period_s: float = 0.005                      # nap after a wake that took messages
+    batch_period_s: float = 0.02                       # nap after a wake that took messages
     depth: int = 10000
     quiet: bool = False
 
@@ -122,27 +124,39 @@ class LoopStats:
 
 @dataclass
 class _Recorded:
-    """One recorded topic: its raw subscription and where its messages go."""
+    """One subscription of the recorder: a recorded topic and/or the /clock that stamps."""
 
     topic: str
-    topic_id: int
+    topic_id: int          # 0: not recorded (the /clock subscription that only stamps)
     sub: Any
     cls: type
     take: Callable[[type, bool], Any]
+    clock: bool = False    # its messages are /clock times for stamping (sim time)
+
+
+_CLOCK_LE, _CLOCK_BE = struct.Struct("<iI"), struct.Struct(">iI")
+
+
+def clock_ns(cdr: bytes) -> int:
+    """Time (ns) in a serialized rosgraph_msgs/Clock: CDR header, int32 sec, uint32 nanosec."""
+    sec, nsec = (_CLOCK_LE if cdr[1] & 1 else _CLOCK_BE).unpack_from(cdr, 4)
+    return sec * 1_000_000_000 + nsec
 
 
 class Recorder:
     """Subscribes raw to the chosen topics of ``node`` and writes everything into ``writer``.
 
-    No executor: :meth:`spin_once` waits on a wait set of the node's subscriptions, then
-    takes *every* message waiting in each ready one and hands them to the writer as one
-    batch (:meth:`BagWriter.write_many`). An executor calls a Python callback per message
-    and looks up the subscription's attributes on every event; taking in a loop costs
-    about half the CPU per message. Messages are stamped with their DDS reception time
+    No executor: :meth:`spin_once` waits on a wait set of the subscriptions, then takes
+    *every* message waiting in each ready one and hands them to the writer as one batch
+    (:meth:`BagWriter.write_many`), in reception order. An executor calls a Python callback
+    per message and looks up the subscription's attributes on every event; taking in a loop
+    costs about half the CPU per message. Messages are stamped with their DDS reception time
     (``received_timestamp``), so batching does not blur the stamps; with sim time, with the
-    /clock time in effect when they arrived. After a wake that took messages the loop naps
-    ``batch_period_s`` (the DDS reader queues hold them, ``depth`` deep), so a busy topic is
-    drained in batches instead of waking the process for each message.
+    /clock time in effect when they arrived (from the recorder's own raw /clock
+    subscription, taken first; the node's time source is switched off). After a wake that
+    took messages the loop naps ``batch_period_s``: the DDS reader queues hold the messages
+    meanwhile (``depth``, but Fast DDS keeps at most 5000 unread samples per subscription by
+    default), so busy topics are drained in batches instead of one wake per message.
     """
 
     def __init__(self, node: Node, writer: BagWriter, opts: RecordOptions,
@@ -156,17 +170,27 @@ class Recorder:
         self._skipped: set[str] = set()
         self._exclude = re.compile(opts.exclude) if opts.exclude else None
         self._regex = re.compile(opts.regex) if opts.regex else None
-        self.sim_time = opts.use_sim_time or bool(node.get_parameter("use_sim_time").value)
-        self._recorded: dict[int, _Recorded] = {}        # subscription handle pointer -> topic
-        self._others: dict[int, Any] = {}                # e.g. the time source's /clock subscription
+        self._recorded: dict[int, _Recorded] = {}        # subscription handle pointer -> what it is
         self._wait_set: Any = None
         self._handles: list[Any] = []
-        self._n_subs = -1                                # recorded topics when the wait set was built
+        self._n_subs = -1                                # subscriptions when the wait set was built
         # (reception ns, sim ns) of recent /clock messages, to stamp by reception time
         self._clock_rx: list[int] = []
         self._clock_sim: list[int] = []
+        self._clock_only: _Recorded | None = None
         self._taken_at: float | None = None   # when the last wake that took messages finished taking
         self.stats = LoopStats()
+        self.sim_time = opts.use_sim_time or bool(node.get_parameter("use_sim_time").value)
+        if self.sim_time:
+            if node.get_parameter("use_sim_time").value:
+                # stamps come from our raw /clock subscription; the time source's would be a
+                # second, deserializing one that nothing here spins
+                node.set_parameters([Parameter("use_sim_time", value=False)])
+            from rosgraph_msgs.msg import Clock
+            qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)  # matches any /clock publisher
+            sub = node.create_subscription(Clock, "/clock", _never_called, qos, raw=True)
+            self._clock_only = _Recorded("/clock", 0, sub, Clock, sub.handle.take_message, clock=True)
+            self._recorded[sub.handle.pointer] = self._clock_only
 
     def _wanted(self, topic: str) -> bool:
         if topic in self.subscriptions or topic in self._skipped:
@@ -207,17 +231,20 @@ class Recorder:
         # the callback is never called: spin_once takes the messages itself
         sub = self.node.create_subscription(cls, topic, _never_called, qos, raw=True)
         self.subscriptions[topic] = sub
-        self._recorded[sub.handle.pointer] = _Recorded(topic, topic_id, sub, cls, sub.handle.take_message)
+        clock = self._clock_only is not None and topic == "/clock" and msgtype == "rosgraph_msgs/msg/Clock"
+        self._recorded[sub.handle.pointer] = _Recorded(topic, topic_id, sub, cls, sub.handle.take_message,
+                                                       clock=clock)
+        if clock and self._clock_only is not None:  # the recorded /clock stamps from now on
+            del self._recorded[self._clock_only.sub.handle.pointer]
+            self.node.destroy_subscription(self._clock_only.sub)
+            self._clock_only = None
         if not self.opts.quiet:
             print(f"Subscribed to topic '{topic}' ({msgtype})", flush=True)
 
     def _refresh(self) -> None:
-        """(Re)build the wait set when the node's subscriptions changed."""
-        subs = list(self.node.subscriptions)
-        self._others = {s.handle.pointer: s for s in subs if s.handle.pointer not in self._recorded}
-        # others first: /clock must be taken before the messages it stamps
-        ordered = list(self._others.values()) + [r.sub for r in self._recorded.values()]
-        self._handles = [s.handle for s in ordered]
+        """(Re)build the wait set when the subscriptions changed; /clock first."""
+        ordered = sorted(self._recorded.values(), key=lambda r: not r.clock)
+        self._handles = [r.sub.handle for r in ordered]
         self._wait_set = _rclpy.WaitSet(len(ordered), 0, 0, 0, 0, 0, self.node.context.handle)
         self._n_subs = len(self._recorded)
 
@@ -240,15 +267,13 @@ class Recorder:
         if not ready:
             self._taken_at = None
             return 0
-        for ptr in ready:  # not ours (e.g. /clock of the time source): run its callback
-            other = self._others.get(ptr)
-            if other is not None:
-                self._take_other(other)
+        # (ready comes in wait set order: /clock first, before the messages it stamps)
         batch: list[tuple[int, int, bytes]] = []
         runs = 0
+        recorded = self._recorded
         for ptr in ready:
-            rec = self._recorded.get(ptr)
-            if rec is not None and self._take_recorded(rec, batch):
+            rec = recorded.get(ptr)
+            if rec is not None and self._take(rec, batch):
                 runs += 1
         self._taken_at = time.monotonic()
         if runs > 1:  # several topics: write in reception order (each topic's run is in order already)
@@ -267,39 +292,45 @@ class Recorder:
                 break
         return total
 
-    def _take_other(self, sub: Any) -> None:
-        for _ in range(1000):
-            got = sub.handle.take_message(sub.msg_type, sub.raw)
-            if got is None:
-                return
-            msg, info = got
-            if self.sim_time and sub.topic_name == "/clock" and hasattr(msg, "clock"):
-                self._clock_rx.append(int(info["received_timestamp"]) or time.time_ns())
-                self._clock_sim.append(msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
-                if len(self._clock_rx) > 4096:
-                    del self._clock_rx[:2048], self._clock_sim[:2048]
-            sub.callback(msg)
-
-    def _take_recorded(self, rec: _Recorded, out: list[tuple[int, int, bytes]], limit: int = 100_000) -> int:
-        """Take every waiting message of ``rec`` into ``out`` as (topic id, stamp, bytes)."""
+    def _take(self, rec: _Recorded, out: list[tuple[int, int, bytes]], limit: int = 100_000) -> int:
+        """Take every waiting message of ``rec``; recorded ones go to ``out`` as (topic id,
+        stamp, bytes). Returns how many were recorded."""
         take, cls, tid = rec.take, rec.cls, rec.topic_id
-        start = len(out)
-        append = out.append
+        taken: list[tuple[int, int, bytes]] = []
+        append = taken.append
         for _ in range(limit):
             got = take(cls, True)
             if got is None:
                 break
             append((tid, got[1]["received_timestamp"], got[0]))
-        n = len(out) - start
-        if not n:
+        if not taken:
+            return 0
+        if rec.clock:
+            for _, rx, data in taken:
+                self._add_clock(rx, data)
+        if not tid:
             return 0
         if self.sim_time:
-            out[start:] = [(tid, self._sim_stamp(rx), data) for _, rx, data in out[start:]]
-        elif not out[start][1]:  # an rmw without reception stamps
+            taken = [(tid, self._sim_stamp(rx), data) for _, rx, data in taken]
+        elif not taken[0][1]:  # an rmw without reception stamps
             now = time.time_ns()
-            out[start:] = [(tid, now, data) for _, _, data in out[start:]]
-        self.counts[rec.topic] += n
-        return n
+            taken = [(tid, now, data) for _, _, data in taken]
+        out += taken
+        self.counts[rec.topic] += len(taken)
+        return len(taken)
+
+    def _add_clock(self, rx_ns: int, cdr: bytes) -> None:
+        try:
+            sim_ns = clock_ns(cdr)
+        except (struct.error, IndexError):
+            return
+        rx_ns = rx_ns or time.time_ns()
+        if self._clock_rx and rx_ns < self._clock_rx[-1]:
+            rx_ns = self._clock_rx[-1]  # keep the reception times sorted for bisect
+        self._clock_rx.append(rx_ns)
+        self._clock_sim.append(sim_ns)
+        if len(self._clock_rx) > 4096:
+            del self._clock_rx[:2048], self._clock_sim[:2048]
 
     def _sim_stamp(self, rx_ns: int) -> int:
         """The /clock time in effect when a message was received (0 before the first /clock)."""
@@ -358,9 +389,7 @@ def run_recorder(opts: RecordOptions, ros_args: Sequence[str] | None = None,
     stop: list[int] = []
     old = {sig: signal.signal(sig, lambda signum, frame: stop.append(signum))
            for sig in (signal.SIGINT, signal.SIGTERM)}
-    overrides = [Parameter("use_sim_time", value=True)] if opts.use_sim_time else []
-    node = rclpy.create_node(node_name, context=ctx, parameter_overrides=overrides,
-                             start_parameter_services=False)
+    node = rclpy.create_node(node_name, context=ctx, start_parameter_services=False)
     rec = Recorder(node, writer, opts)
     if not opts.quiet:
         print(f"Recording to '{opts.output}' ({opts.storage})", flush=True)
