@@ -131,7 +131,9 @@ def test_bridge_writes_protocol_and_emulates_the_maestro(procs, tmp_path: Path) 
                 return True
             gps_lines = _read_lines(ports["gps"], b"$GPGGA", 1,
                                     lambda c: spin(lambda: publish_gps() and c()))
-            rest = _read_lines(ports["gps"], b"$GPVTG", 1, spin)
+            # keep publishing: the VTG of the epoch may have come in the same read as the GGA,
+            # whose buffer _read_lines drops
+            rest = _read_lines(ports["gps"], b"$GPVTG", 1, lambda c: spin(lambda: publish_gps() and c()))
             assert gps_lines[0] == want[0] and want[2] in rest
 
             wind = Wind(reference=Wind.REFERENCE_APPARENT, angle=-0.5, speed=5.0)
