@@ -13,11 +13,13 @@ Run: `scripts/avalon bench` or `python -m bench.bags_bench` from the repo root.
 * ``bags.record_cpu_s_per_10k_msgs``: the recorder's CPU seconds (user + system, from
   /proc) per 10,000 messages while recording 1,000 msg/s for 10 s, about the rate of the
   ``sim`` profile.
-* ``bags.play_timing_error_ms_p99``: a 5 s bag at 100 Hz (+ 10 Hz) is played by `avalon
-  bag play` (separate process); measured at the subscriber: each arrival's DDS reception
-  time (``received_timestamp``) minus its recorded time, less the median of that difference
-  (the constant start offset and latency); the value is the 99th percentile of |error| in
-  ms, median over 3 plays. The player's own publish-time error is printed too.
+* ``bags.play_timing_error_ms_p99``: a 10 s bag (100 Hz measured topic, 10 Hz, and 1 kHz
+  of 400-byte arrays, about 6 MCAP chunks, like a recorded run) is played by `avalon bag
+  play` (separate process); measured at the subscriber: each arrival's DDS reception time
+  (``received_timestamp``) of the 100 Hz topic minus its recorded time, less the median of
+  that difference (the constant start offset and latency); the value is the 99th
+  percentile of |error| in ms, median over 3 plays. The player's own publish-time error is
+  printed too.
 """
 from __future__ import annotations
 
@@ -207,23 +209,37 @@ def record_cpu_per_10k(rate: float = 1000.0, window_s: float = 10.0) -> float:
 
 # --- playback -----------------------------------------------------------------------------------
 
+PLAY_S = 10.0
+BULK_HZ = 1000
+BULK_BYTES = 400
+
+
 def _play_bag(bag: Path) -> int:
-    """5 s at 100 Hz on /pb/fast (counter i, recorded at i * 10 ms) plus 10 Hz on /pb/slow."""
+    """PLAY_S s of 100 Hz on /pb/fast (counter i, recorded at i * 10 ms), 10 Hz on /pb/slow and
+    BULK_HZ of BULK_BYTES-byte arrays on /pb/bulk: several MCAP chunks, like a recorded run,
+    so reading the bag happens during the play. Returns the number of /pb/fast messages."""
     from rclpy.serialization import serialize_message
-    from std_msgs.msg import UInt64
+    from std_msgs.msg import UInt8MultiArray, UInt64
 
     from avalon_tools.core.bagio import BagWriter, make_qos
     from avalon_tools.core.typestore import TypeRegistry, class_type_name
-    d = TypeRegistry().definition(class_type_name(UInt64), cls=UInt64)
+    reg = TypeRegistry()
+    d = reg.definition(class_type_name(UInt64), cls=UInt64)
     w = BagWriter(bag)
-    fast = w.add_topic("/pb/fast", d, [make_qos("reliable", "volatile", 10)])
-    slow = w.add_topic("/pb/slow", d, [make_qos("reliable", "volatile", 10)])
+    qos = [make_qos("reliable", "volatile", 10)]
+    fast = w.add_topic("/pb/fast", d, qos)
+    slow = w.add_topic("/pb/slow", d, qos)
+    bulk = w.add_topic("/pb/bulk", reg.definition(class_type_name(UInt8MultiArray), cls=UInt8MultiArray), qos)
+    payload = serialize_message(UInt8MultiArray(data=bytes(BULK_BYTES)))
     t0 = 1_800_000_000 * 10**9
-    n = 500
+    n = int(PLAY_S * 100)
+    per_tick = BULK_HZ // 100
     for i in range(n):
         w.write(fast, t0 + i * 10_000_000, serialize_message(UInt64(data=i)))
         if i % 10 == 0:
             w.write(slow, t0 + i * 10_000_000 + 1, serialize_message(UInt64(data=i)))
+        for k in range(per_tick):
+            w.write(bulk, t0 + i * 10_000_000 + 2 + k * (10_000_000 // per_tick), payload)
     w.close()
     return n
 
@@ -234,7 +250,7 @@ def play_timing_errors_ms(repeats: int = 3) -> tuple[list[float], list[str]]:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from std_msgs.msg import UInt64
+    from std_msgs.msg import UInt8MultiArray, UInt64
 
     env = _env()
     tmp = Path(tempfile.mkdtemp(prefix="avalon-play-bench-"))
@@ -254,7 +270,8 @@ def play_timing_errors_ms(repeats: int = 3) -> tuple[list[float], list[str]]:
             # DDS reception stamps: the subscriber's own executor latency is not counted
             subs = [node.create_subscription(UInt64, "/pb/fast", lambda m, info: rx.append(
                 (int(info["received_timestamp"]), m.data)), qos),
-                node.create_subscription(UInt64, "/pb/slow", lambda m, info: None, qos)]
+                node.create_subscription(UInt64, "/pb/slow", lambda m, info: None, qos),
+                node.create_subscription(UInt8MultiArray, "/pb/bulk", lambda m: None, qos, raw=True)]
             p = subprocess.Popen([sys.executable, "-m", "avalon_tools.cli", "bag", "play", str(bag),
                                   "--wait-for-subscribers", "30"], env=env, start_new_session=True,
                                  stdout=subprocess.PIPE, text=True)

@@ -11,6 +11,7 @@ calls were (p50/p99/max). ``--clock`` publishes ``/clock`` with the bag time at 
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import queue
 import signal
@@ -161,6 +162,13 @@ class _Prefetch:
                 raise item
             yield item
 
+    def warm(self, timeout_s: float = 2.0) -> None:
+        """Wait until the queue is full or the whole bag is read (at most ``timeout_s``), so
+        the first seconds of the play do not share the interpreter with a reader at full speed."""
+        deadline = time.monotonic() + timeout_s
+        while not self._q.full() and self._thread.is_alive() and time.monotonic() < deadline:
+            time.sleep(0.005)
+
     def close(self) -> None:
         self._stop.set()
         self._thread.join(timeout=2.0)
@@ -261,6 +269,10 @@ class Player:
         if not ids:
             return 0
         feed = _Prefetch(self.reader, [c for c in self.connections if c.id in publishers], start_ns, stop_ns)
+        feed.warm()
+        # the objects alive now never need collecting: a full collection over them would stop
+        # the publishing loop for milliseconds
+        gc.freeze()
         try:
             for batch in feed:
                 for cid, ts, data in batch:
@@ -282,6 +294,7 @@ class Player:
                     break
         finally:
             feed.close()
+            gc.unfreeze()
         self.published += n
         return n
 

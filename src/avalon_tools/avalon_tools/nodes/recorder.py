@@ -75,7 +75,8 @@ def add_record_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--flush-period", type=float, default=0.5, metavar="S",
                    help="write buffered data to disk at least this often (default 0.5 s)")
     p.add_argument("--depth", type=int, default=10000,
-                   help="subscription queue depth: how many messages per topic may wait for the writer (default 10000)")
+                   help="subscription queue depth: how many messages per topic may wait to be taken (default "
+                        "10000; Fast DDS itself keeps at most 5000 unread samples per subscription)")
     p.add_argument("-q", "--quiet", action="store_true", help="do not print subscriptions")
 
 
