@@ -247,7 +247,9 @@ def test_burst_is_recorded_without_loss(tmp_path: Path) -> None:
     from rclpy.duration import Duration
     from rclpy.qos import HistoryPolicy
     from std_msgs.msg import UInt64
-    n = 5000  # per topic; the recorder's queues hold 10000 each
+    # per topic; the publishers keep all n until acknowledged, and the recorder's reader
+    # (depth 10000, Fast DDS holds at most 5000 unread) only acknowledges what it holds
+    n = 5000
     topics = ("/burst_test/one", "/burst_test/two")
     procs = Processes()
     bag, log = tmp_path / "burst", tmp_path / "burst.log"
