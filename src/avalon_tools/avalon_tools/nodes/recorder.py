@@ -406,9 +406,16 @@ def run_recorder(opts: RecordOptions, ros_args: Sequence[str] | None = None,
             rec.drain()
         except Exception as exc:  # noqa: BLE001 - shutting down; the bag matters more
             rec._warn(f"could not take the last messages: {exc}")
-        writer.close()
+        code = 0
+        try:
+            writer.close()
+        except OSError as exc:  # e.g. the disk filled up; what reached it is kept (repair)
+            rec._warn(f"could not finish the bag: {exc}")
+            code = 1
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
+    if code:
+        return code
     if not opts.quiet:
         print(f"Recorded {writer.message_count} messages on {len(rec.subscriptions)} topics to '{opts.output}' "
               f"({rec.stats.text()})", flush=True)
