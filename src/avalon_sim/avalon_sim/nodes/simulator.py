@@ -246,6 +246,7 @@ class SimulatorNode(AvalonNode):
                 return
             waited = now - self._last_advance_wall
             if waited >= 0.25 * self.lockstep_timeout_s and not self._resent_this_period:
+                self._resent_this_period = True
                 self._resend_period()
                 return
             if waited >= self.lockstep_timeout_s and self._resend_first_period(now):
@@ -271,11 +272,12 @@ class SimulatorNode(AvalonNode):
             self._rt_base = (now, self.sim.t)
 
     def _resend_period(self) -> None:
-        """A quarter of the timeout without an answer: publish /clock again (and, in the first
-        period, its samples). A subscriber still finishing discovery drops what it is sent
-        although this side has matched it; a node that missed /clock t_k never ticks t_k.
-        Sending the same time again is harmless to everyone else."""
-        self._resent_this_period = True
+        """Publish /clock t_k again, and in the first period its samples too.
+
+        A subscriber still finishing discovery drops what it is sent although this side has
+        matched it, and a node that missed /clock t_k never ticks t_k. The same time again is
+        harmless to everyone else; the nodes drop samples not newer than their last.
+        """
         if self.periods == 1:
             for r in self._first_records:
                 if not isinstance(r, FaultEvent):
@@ -283,21 +285,14 @@ class SimulatorNode(AvalonNode):
         self._publish_clock(self.sim.t)
 
     def _resend_first_period(self, now: float) -> bool:
-        """Publish the first period's samples again when a participant has not answered it.
-
-        A subscriber whose side of discovery is still in progress drops the first samples
-        even though this side has matched it; advancing anyway would make the first command
-        (and so the run) depend on start-up timing. Up to 3 tries, then the normal timeout.
-        """
+        """At the timeout of the first period, re-send it instead of advancing (up to 3 times):
+        advancing would make the first command, and so the run, depend on start-up timing."""
         if self.periods != 1 or self._first_resends >= 3 or not self._first_records:
             return False
         self._first_resends += 1
         self.get_logger().info(f"lockstep: first period not answered; sending it again "
                                f"(try {self._first_resends} of 3)")
-        for r in self._first_records:
-            if not isinstance(r, FaultEvent):
-                self._publish_record(r)
-        self._publish_clock(self.sim.t)
+        self._resend_period()
         self._last_advance_wall = now
         return True
 
