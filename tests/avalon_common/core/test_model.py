@@ -16,6 +16,7 @@ from avalon_common.core.model import (
     Environment,
     ModelError,
     ModelParamsError,
+    RudderMomentCurve,
     apparent_wind,
     compute_forces,
     derivatives,
@@ -342,6 +343,28 @@ def test_heel_dependent_rudder_area_eq39():
     assert rudder_moment(P, out, ENV, d, "right") == 0.0
     off = dataclasses.replace(P, heel_rudder_area=False)
     assert rudder_moment(off, heeled, ENV, d, "left") == pytest.approx(nl0)
+
+
+@pytest.mark.parametrize("heel_area", [True, False])
+def test_rudder_moment_curve_is_rudder_moment_at_a_frozen_flow(heel_area):
+    params = dataclasses.replace(P, heel_rudder_area=heel_area)
+    rng = np.random.default_rng(4)
+    for _ in range(40):
+        st = BoatState(0.0, 0.0, rng.uniform(0, 6.28), rng.uniform(-0.5, 3.5),
+                       rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4), rng.uniform(-0.8, 0.8))
+        both = RudderMomentCurve(params, st)
+        left = RudderMomentCurve(params, st, ("left",))
+        right = RudderMomentCurve(params, st, ("right",))
+        for d in rng.uniform(-3.2, 3.2, 7):  # past stall and wrapped too
+            nl = rudder_moment(params, st, ENV, d, "left")
+            nr = rudder_moment(params, st, ENV, d, "right")
+            assert left(d) == pytest.approx(nl, rel=1e-12, abs=1e-9)
+            assert right(d) == pytest.approx(nr, rel=1e-12, abs=1e-9)
+            assert both(d) == pytest.approx(nl + nr, rel=1e-12, abs=1e-9)
+    rest = BoatState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    assert RudderMomentCurve(P, rest)(0.3) == 0.0
+    with pytest.raises(ModelError, match="rudder side"):
+        RudderMomentCurve(P, rest, ("middle",))
 
 
 def test_predict_yaw_rate_matches_thesis_step():

@@ -559,6 +559,48 @@ def rudder_moment(params: BoatParams, state: BoatState, env: Environment, rudder
     return rudder_forces(params, state, rudder_angle, side)[2]
 
 
+class RudderMomentCurve:
+    """Total yaw moment (N·m) of the rudders in ``sides`` as a function of their common
+    angle (rad), at a fixed ``state``: the same eq. 7-9 and 39 as :func:`rudder_moment`.
+
+    The flow at each rudder does not depend on the rudder angle, so the speed, water angle
+    and moment arms are worked out once here and one call costs two foil evaluations: the
+    rudder inversion evaluates the moment many times per control step at one state.
+    With ``N = rx Y - ry X`` and the lift/drag split of :func:`_rudder`, the moment of one
+    rudder is ``A c_l(a - w) + B c_d(a - w)`` with constants A, B and water angle w.
+    """
+
+    __slots__ = ("_terms", "_foil")
+
+    def __init__(self, params: BoatParams, state: BoatState,
+                 sides: tuple[str, ...] = ("left", "right")) -> None:
+        k = params._k  # type: ignore[attr-defined]
+        kq, rx = k[12], k[13]
+        self._foil = tuple(k[15:21])
+        terms = []
+        for side in sides:
+            sign = _side_sign(side)
+            ry = sign * k[14]
+            upx = state.u - state.yaw_rate * ry
+            upy = state.v + state.yaw_rate * rx
+            spd2 = upx * upx + upy * upy
+            if spd2 < 1e-18:
+                continue  # a rudder at rest makes no force (as in _rudder)
+            q = kq * _area_factor(k, state.heel, sign) * _sqrt(spd2)
+            terms.append((-_atan2(upy, upx), -q * (rx * upx + ry * upy),
+                          q * (ry * upx - rx * upy)))
+        self._terms = tuple(terms)
+
+    def __call__(self, angle: float) -> float:
+        """Yaw moment of the rudders at common angle ``angle`` rad, N·m (+ bow to starboard)."""
+        slope, stall, width, cd0, kind, cdf = self._foil
+        total = 0.0
+        for wa, a_cl, b_cd in self._terms:
+            cl, cd = foil_lift_drag(angle - wa, slope, stall, width, cd0, kind, cdf)
+            total += a_cl * cl + b_cd * cd
+        return total
+
+
 def rudder_water_angle(params: BoatParams, state: BoatState, side: str) -> float:
     """Apparent water angle at one rudder (eq. 24), rad, in the rudder-angle convention:
     the rudder angle at which that rudder is aligned with the local flow (zero angle of

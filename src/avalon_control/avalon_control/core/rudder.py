@@ -40,8 +40,8 @@ from scipy.optimize import brentq, minimize_scalar
 
 from avalon_common.core.angles import wrap_2pi, wrap_pi
 from avalon_common.core.model import (
-    BoatParams, BoatState, Environment, moment_without_rudders, rudder_moment,
-    rudder_water_angle,
+    BoatParams, BoatState, Environment, RudderMomentCurve, moment_without_rudders,
+    rudder_moment, rudder_water_angle,
 )
 
 from .errors import ControlConfigError, ControlError
@@ -164,6 +164,8 @@ def invert_rudder_torque(params: BoatParams, state: BoatState, env: Environment,
     target = torque_cmd - n_const
     calls = 0
     cache: dict[float, float] = {}
+    # the flow at the rudders does not depend on their angle: freeze it once per step
+    moment = RudderMomentCurve(params, state, working)
 
     def f(a: float) -> float:
         nonlocal calls
@@ -171,9 +173,7 @@ def invert_rudder_torque(params: BoatParams, state: BoatState, env: Environment,
         if hit is not None:
             return hit
         calls += 1
-        val = -target
-        for side in working:
-            val += rudder_moment(params, state, env, a, side, t)
+        val = moment(a) - target
         cache[a] = val
         return val
 
@@ -224,7 +224,8 @@ def _trusted_bracket(f, lo: float, hi: float, centre: float,
     """A sub-interval of [lo, hi] where f changes sign and rises monotonically, or None.
 
     f is sampled at the ends and ``n_interior`` interior points. If the samples rise
-    monotonically and the ends differ in sign, the whole bracket is trusted. Otherwise the
+    monotonically and the ends differ in sign, the whole bracket is trusted and the
+    sampled interval with the sign change is returned. Otherwise the
     sampled interval with a sign change on a rising stretch (both neighbouring slopes
     positive) closest to ``centre`` is returned.
     """
@@ -240,6 +241,11 @@ def _trusted_bracket(f, lo: float, hi: float, centre: float,
     vals = [f_lo, *[f(a) for a in grid[1:-1]], f_hi]
     d = [b - a for a, b in zip(vals, vals[1:])]
     if all(x > 0.0 for x in d):
+        # monotone: the root lies between the two samples around the sign change, a
+        # bracket 1 / (n_interior + 1) as wide for brentq
+        for i in range(len(grid) - 1):
+            if vals[i] <= 0.0 <= vals[i + 1]:
+                return grid[i], grid[i + 1]
         return lo, hi
     best: tuple[float, float] | None = None
     best_dist = math.inf
