@@ -10,7 +10,7 @@ from avalon_common.core.angles import wrap_pi
 from avalon_control.core.errors import ControlConfigError
 from avalon_control.core.sail import (
     PointOfSail, PointOfSailTracker, SailConfig, SailController, Tack, depower_factor,
-    sail_angle_for, table_alpha,
+    interp_clamped, sail_angle_for, table_alpha,
 )
 
 D = math.radians
@@ -21,6 +21,15 @@ def test_table_interpolates_symmetrically() -> None:
     assert table_alpha(cfg, D(45)) == pytest.approx(D(10))
     assert table_alpha(cfg, -D(45)) == pytest.approx(D(10))
     assert table_alpha(cfg, D(135)) == pytest.approx(D(55))
+
+
+def test_interp_clamped_is_np_interp() -> None:
+    rng = np.random.default_rng(3)
+    xs = tuple(np.cumsum(rng.uniform(0.01, 0.5, 12)))
+    ys = tuple(rng.uniform(-1.0, 1.0, 12))
+    for x in [xs[0] - 1.0, *xs, xs[-1] + 1.0, *rng.uniform(xs[0] - 0.2, xs[-1] + 0.2, 200)]:
+        assert interp_clamped(float(x), xs, ys) == pytest.approx(np.interp(x, xs, ys),
+                                                                 rel=1e-12, abs=1e-15)
 
 
 def test_sail_depowers_with_wind() -> None:

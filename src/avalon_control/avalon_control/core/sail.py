@@ -27,6 +27,7 @@ Angles in radians; apparent wind angle (-pi, pi], + = wind from starboard; sail 
 """
 from __future__ import annotations
 
+import bisect
 import enum
 import functools
 import math
@@ -142,9 +143,24 @@ class SailConfig:
             raise ControlConfigError("sail tack_hysteresis_rad must lie in [0, pi/4)")
 
 
+def interp_clamped(x: float, xs: tuple[float, ...], ys: tuple[float, ...]) -> float:
+    """Linear interpolation of (xs, ys) at x, held constant beyond the ends (as np.interp).
+
+    xs increasing. Plain floats and bisect: one scalar per control step, where numpy's call
+    overhead (and its cold code paths, once every 100 ms) costs more than the arithmetic.
+    """
+    i = bisect.bisect_right(xs, x)
+    if i == 0:
+        return ys[0]
+    if i >= len(xs):
+        return ys[-1]
+    x0, x1 = xs[i - 1], xs[i]
+    return ys[i - 1] + (ys[i] - ys[i - 1]) * (x - x0) / (x1 - x0)
+
+
 def table_alpha(cfg: SailConfig, awa: float) -> float:
     """Optimal sail angle of attack from the table, rad, linearly interpolated over |awa|."""
-    return float(np.interp(abs(wrap_pi(awa)), cfg.alpha_table_awa, cfg.alpha_table_alpha))
+    return interp_clamped(abs(wrap_pi(awa)), cfg.alpha_table_awa, cfg.alpha_table_alpha)
 
 
 def optimal_alpha(foil: FoilCoefficients, awa: float) -> float:
@@ -172,13 +188,13 @@ def optimal_alpha(foil: FoilCoefficients, awa: float) -> float:
 
 
 @functools.lru_cache(maxsize=8)
-def model_alpha_table(foil: FoilCoefficients, step_deg: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+def model_alpha_table(foil: FoilCoefficients,
+                      step_deg: float = 1.0) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """(|awa| grid rad on [0, pi] every ``step_deg``, :func:`optimal_alpha` at each) for
     ``foil``; cached per foil (a few ms to build)."""
     awa = np.radians(np.arange(0.0, 180.0 + 1e-9, step_deg))
     awa[-1] = math.pi
-    alpha = np.array([optimal_alpha(foil, float(x)) for x in awa])
-    return awa, alpha
+    return (tuple(float(a) for a in awa), tuple(optimal_alpha(foil, float(a)) for a in awa))
 
 
 def depower_factor(cfg: SailConfig, wind_speed: float) -> float:
@@ -233,7 +249,7 @@ class PointOfSailTracker:
         self.tack = None
 
     def _raw_index(self, abs_awa: float) -> int:
-        return int(np.searchsorted(self.cfg.pos_boundaries_rad, abs_awa, side="right"))
+        return bisect.bisect_right(self.cfg.pos_boundaries_rad, abs_awa)
 
     def update(self, awa: float) -> tuple[PointOfSail, Tack]:
         """Feed one apparent wind angle (rad); returns the (possibly unchanged) state and tack.
@@ -309,7 +325,7 @@ class SailController:
         ``awa`` (rad): the model's drive optimum or the configured table."""
         if self.cfg.alpha_source == "model":
             grid, alpha = model_alpha_table(self.foil)
-            return float(np.interp(abs(wrap_pi(awa)), grid, alpha))
+            return interp_clamped(abs(wrap_pi(awa)), grid, alpha)
         return table_alpha(self.cfg, awa)
 
     def reset(self, sail_angle: float | None = None) -> None:
