@@ -5,6 +5,7 @@ sailor:
   ros__parameters:
     rate_hz: 10.0            # control rate, Hz (control_period_s follows it)
     lockstep: true           # tick t waits for imu/data stamped >= t
+    gc_after_tick: true      # Python GC right after each step, not inside the IMU callback
     boat_params: ""          # boat parameter YAML for the inversion ('' = defaults)
     velocity_filter_s: 1.0
     rudder_mode: yaw_rate_cascade

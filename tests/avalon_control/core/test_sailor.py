@@ -114,6 +114,25 @@ def test_status_carries_what_a_tuner_needs() -> None:
         s.rudder_left_cmd, s.rudder_right_cmd, s.sail_cmd)
 
 
+def test_command_first_then_the_status_of_that_step() -> None:
+    with pytest.raises(ControlError, match="before the first control step"):
+        Sailor().status()
+    a, b = Sailor(), Sailor()
+    st = BoatState(0, 0, 0.0, 2.2, 0.1, 0.02, D(8))
+    for k in range(5):
+        inp = sensor_view(st, ENV, D(15 + 10 * k))
+        cmd_a, status_a = a.update(0.1 * k, inp)
+        cmd_b = b.command(0.1 * k, inp)
+        assert cmd_b == cmd_a and b.last_command == cmd_b
+        assert b.last_status is None            # built only when asked for
+        assert b.status() == status_a and b.status() is b.status()
+    # a status asked for late still describes its own step
+    b.command(0.5, sensor_view(st, ENV, D(90)))
+    late = b.status()
+    b.command(0.6, sensor_view(st, ENV, D(-90)))
+    assert late.stamp == 0.5 and b.status().stamp == pytest.approx(0.6)
+
+
 def test_sail_command_gives_alpha_sail_in_the_model() -> None:
     sailor = Sailor()
     st = BoatState(0, 0, D(30), 2.0, 0.0, 0.0)      # wind from 300: awa -90, beam reach
@@ -231,7 +250,7 @@ def test_packaged_parameter_file_matches_the_core_defaults() -> None:
 
     path = Path(__file__).resolve().parents[3] / "src" / "avalon_control" / "config" / "sailor.yaml"
     params = yaml.safe_load(path.read_text())["sailor"]["ros__parameters"]
-    node_only = {"rate_hz", "lockstep", "boat_params"}
+    node_only = {"rate_hz", "lockstep", "gc_after_tick", "boat_params"}
     flat = {k: v for k, v in params.items() if k not in node_only}
     cfg = config_from_params(flat)
     defaults = config_to_params(SailorConfig())

@@ -129,3 +129,30 @@ def test_sailor_steers_and_applies_parameters_at_once(sailor_process):
         assert spin_until(ex, lambda: len(cmds) >= n + 2, 10.0)
         assert cmds[-1].rudder_left == pytest.approx(-0.1, abs=0.05)
         assert cmds[-1].rudder_right > cmds[-1].rudder_left
+
+
+@pytest.mark.parametrize("gc_after_tick", [True, False])
+def test_garbage_collection_after_each_tick_and_given_back_on_destroy(gc_after_tick):
+    import gc
+
+    import rclpy
+
+    from avalon_control.nodes.sailor import SailorNode
+
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    try:
+        node = SailorNode(context=ctx, parameter_overrides=[
+            Parameter("use_sim_time", value=True),
+            Parameter("gc_after_tick", value=gc_after_tick)])
+        assert gc.isenabled() is not gc_after_tick
+        node._on_heading(HeadingCommand(heading=0.3))
+        for k in range(1, 4):
+            node._on_imu(conv.attitude_to_imu(Attitude(heading=0.0), conv.to_stamp(0.1 * k)))
+        assert node.ticks == 3
+        assert node.gc.calls == (3 if gc_after_tick else 0)
+        node.destroy_node()
+        assert gc.isenabled()
+    finally:
+        gc.enable()
+        rclpy.try_shutdown(context=ctx)

@@ -404,6 +404,8 @@ class Sailor:
         self.observer = VelocityObserver(self.config.velocity_filter_s)
         self.last_status: ControllerStatus | None = None
         self.last_command: ActuatorCommand | None = None
+        # (t, inputs, rudder decision, sail decision) of the last step, for status()
+        self._step: tuple[float, SailorInputs, Any, Any, Environment, str] | None = None
 
     # -- configuration -----------------------------------------------------------------
     def set_config(self, config: SailorConfig) -> None:
@@ -437,8 +439,19 @@ class Sailor:
 
     # -- control step ------------------------------------------------------------------
     def update(self, t: float, inp: SailorInputs) -> tuple[ActuatorCommand, ControllerStatus]:
-        """One control step at time ``t`` (s). dt is the time since the previous call (the
-        nominal period on the first call); time running backwards resets the controller.
+        """One control step at time ``t`` (s): :meth:`command` then :meth:`status`.
+
+        Raises ControlError when heading or yaw rate is NaN (nothing sensible to steer by).
+        """
+        cmd = self.command(t, inp)
+        return cmd, self.status()
+
+    def command(self, t: float, inp: SailorInputs) -> ActuatorCommand:
+        """One control step at time ``t`` (s); returns the actuator command (rad).
+
+        dt is the time since the previous call (the nominal period on the first call); time
+        running backwards resets the controller. The tuning record of the step is built
+        only when :meth:`status` asks for it, so a node can send the command first.
 
         Raises ControlError when heading or yaw rate is NaN (nothing sensible to steer by).
         """
@@ -494,12 +507,27 @@ class Sailor:
                 rudder_left_measured=inp.rudder_left_measured,
                 rudder_right_measured=inp.rudder_right_measured), dt, t)
         cmd = ActuatorCommand(rd.rudder_left, rd.rudder_right, sd.command)
+        self.last_command = cmd
+        self.last_status = None
+        self._step = (t, inp, rd, sd, self._env, self.config.rudder.mode)
+        return cmd
+
+    def status(self) -> ControllerStatus:
+        """The tuning record of the last :meth:`command` step (built once, then cached).
+
+        Raises ControlError before the first step.
+        """
+        if self.last_status is not None:
+            return self.last_status
+        if self._step is None:
+            raise ControlError("sailor status asked for before the first control step")
+        t, inp, rd, sd, env, mode = self._step
         blocked_names = ",".join(sorted(s for s, a in inp.blocked.items()
                                         if not math.isnan(a)))
         status = ControllerStatus(
-            stamp=t, mode="safe" if inp.safe_mode else self.config.rudder.mode,
+            stamp=t, mode="safe" if inp.safe_mode else mode,
             heading_cmd=inp.heading_cmd,
-            heading_cmd_corrected=rd.heading_cmd_corrected, heading=h,
+            heading_cmd_corrected=rd.heading_cmd_corrected, heading=inp.heading,
             heading_error=rd.heading_error, yaw_rate_desired=rd.yaw_rate_desired,
             yaw_rate_measured=inp.yaw_rate, torque_desired=rd.torque_desired,
             torque_achieved=rd.torque_achieved, solver_case=rd.solver_case,
@@ -510,10 +538,10 @@ class Sailor:
             sail_cmd=sd.command, alpha_sail=sd.alpha_sail,
             apparent_wind_angle=inp.apparent_wind_angle,
             leeway_correction=rd.leeway_correction, point_of_sail=sd.point_of_sail.value,
-            tack=sd.tack.value, true_wind_speed=self._env.true_wind_speed,
-            true_wind_dir=self._env.true_wind_dir, blocked_rudder=blocked_names)
-        self.last_command, self.last_status = cmd, status
-        return cmd, status
+            tack=sd.tack.value, true_wind_speed=env.true_wind_speed,
+            true_wind_dir=env.true_wind_dir, blocked_rudder=blocked_names)
+        self.last_status = status
+        return status
 
 
 __all__ = [

@@ -19,6 +19,11 @@ arrives (the IMU is the trigger input, so the command does not wait for ``/clock
 timer); the timer is only the fallback that steers with the data at hand when the IMU is
 more than half a period overdue. With ``lockstep`` off the timer alone drives the ticks.
 
+Latency (imu/data -> control/actuators): each step sends the command before it builds the
+tuning record, and with ``gc_after_tick`` (default) Python's garbage collector runs right
+after the step instead of at an allocation threshold somewhere inside it
+(:class:`avalon_common.core.gc_control.DeferredGc`).
+
 Run: ``ros2 run avalon_control sailor --ros-args -p use_sim_time:=true``.
 """
 from __future__ import annotations
@@ -28,6 +33,7 @@ from typing import Any
 from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import Imu
 
+from avalon_common.core.gc_control import DeferredGc
 from avalon_common.core.lockstep import grid_time
 from avalon_common.ros.conversions import from_stamp, imu_to_attitude, to_stamp, twist_to_ned_velocity
 from avalon_common.ros.node import AvalonNode, spin_node
@@ -54,6 +60,10 @@ class SailorNode(AvalonNode):
         self.lockstep = d("lockstep", True,
                           "compute tick t when the imu/data sample stamped >= t arrives "
                           "(the timer is then only a fallback)")
+        gc_after_tick = d("gc_after_tick", True,
+                          "run Python's garbage collector right after each control step "
+                          "instead of whenever allocations cross its threshold (keeps its "
+                          "pauses, up to ~1 ms, off the imu/data -> control/actuators path)")
         boat = d("boat_params", "", "boat parameter YAML for the model inversion ('' = defaults)")
         from avalon_common.core.model import BoatParams, load_params
         params = load_params(boat) if boat else BoatParams()
@@ -90,6 +100,9 @@ class SailorNode(AvalonNode):
         self.create_subscription(HealthStatus, "health/status", self._on_health, COMMAND)
         self.timer = self.create_timer(1.0 / self.rate_hz, self._on_timer)
         self.on_parameters(self._apply_parameters)
+        self.gc = DeferredGc()
+        if gc_after_tick:
+            self.gc.start()
         self.get_logger().info(f"sailor at {self.rate_hz:g} Hz, rudder mode "
                                f"{config.rudder.mode}, lockstep {'on' if self.lockstep else 'off'}")
 
@@ -103,6 +116,11 @@ class SailorNode(AvalonNode):
             values["control_period_s"] = 1.0 / float(rate)
         if "lockstep" in changed:
             self.lockstep = bool(changed["lockstep"])
+        if "gc_after_tick" in changed:
+            if changed["gc_after_tick"]:
+                self.gc.start()
+            else:
+                self.gc.stop()
         if values:
             try:
                 config = config_from_params(values, base=self.sailor.config)
@@ -153,6 +171,8 @@ class SailorNode(AvalonNode):
         return self.last_t is None or tick > self.last_t + 0.5 / self.rate_hz
 
     def _on_timer(self) -> None:
+        # no control step for a while (no IMU): free reference cycles anyway
+        self.gc.collect_if_idle(1.0)
         t = self.get_clock().now().nanoseconds * 1e-9
         if not self.lockstep or self.latch.cog_heading:
             self._compute(t)
@@ -170,15 +190,22 @@ class SailorNode(AvalonNode):
                                       throttle_duration_sec=10.0)
             return
         try:
-            cmd, status = self.sailor.update(t, self.latch.inputs())
+            cmd = self.sailor.command(t, self.latch.inputs())
         except ControlError as exc:
             self.get_logger().warning(f"control step skipped: {exc}", throttle_duration_sec=5.0)
             return
         self.last_t = t
         stamp = to_stamp(t)
-        self.act_pub.publish(command_to_msg(cmd, stamp))   # the command first: latency
-        self.status_pub.publish(status_to_msg(status, stamp))
+        # the command first (latency); the tuning record is only built after it is sent
+        self.act_pub.publish(command_to_msg(cmd, stamp))
+        self.status_pub.publish(status_to_msg(self.sailor.status(), stamp))
         self.ticks += 1
+        self.gc.collect()
+
+    def destroy_node(self) -> None:
+        """Give garbage collection back to CPython (matters when nodes share a process)."""
+        self.gc.stop()
+        super().destroy_node()
 
 
 def main(args: list[str] | None = None) -> None:
