@@ -12,8 +12,13 @@ from the repo root.
   this process driving it like the simulator does: per 0.1 s tick, wind, GPS velocity and
   heading command, then ``imu/data`` stamped t_k, then ``/clock`` = t_k; latency = from the
   ``imu/data`` publish to the arrival of the ``control/actuators`` message stamped t_k,
-  99th percentile over 400 ticks (after 20 warm-up ticks). Needs the built workspace
-  (``scripts/avalon bench`` sources it).
+  99th percentile over 400 ticks (after 20 warm-up ticks). Ticks follow each other at
+  once, as in a lockstep run. Needs the built workspace (``scripts/avalon bench`` sources it).
+* control.latency_floor_p99_ms: the same harness with a null node in place of the sailor
+  (bench/echo_node.py: same subscriptions, QoS and executor, answers each IMU sample at
+  once): what DDS, rclpy and the machine cost before the sailor does any work. On these
+  shared machines the floor itself moves by 3x between hours, so read the sailor's number
+  next to the floor measured in the same run.
 """
 from __future__ import annotations
 
@@ -121,11 +126,34 @@ def inversion_us(repeats: int = 9, n: int = 200) -> float:
 @benchmark("control.latency_p99_ms", unit="ms", goal="<= 2")
 def latency_p99_ms(ticks: int = 400, warmup: int = 20) -> float:
     """imu/data publish -> control/actuators arrival through DDS, two processes, p99."""
+    lat = _latency_run([str(_ROOT / "scripts" / "avalon"), "run", "avalon_control", "sailor",
+                        "--ros-args", "-p", "use_sim_time:=true", "-p", "rate_hz:=10.0"],
+                       ticks, warmup)
+    latency_p99_ms.last = lat  # type: ignore[attr-defined]
+    return _p99(lat)
+
+
+@benchmark("control.latency_floor_p99_ms", unit="ms", goal="(reference for control.latency_p99_ms)")
+def latency_floor_p99_ms(ticks: int = 400, warmup: int = 20) -> float:
+    """The same harness with a null node answering at once: the DDS/rclpy floor, p99."""
+    lat = _latency_run([sys.executable, "-m", "bench.echo_node"], ticks, warmup, "echo node")
+    latency_floor_p99_ms.last = lat  # type: ignore[attr-defined]
+    return _p99(lat)
+
+
+def _p99(lat: list[float]) -> float:
+    import numpy as np
+
+    return float(np.percentile(lat, 99))
+
+
+def _latency_run(cmd: list[str], ticks: int, warmup: int, name: str = "sailor") -> list[float]:
+    """Drive the node started by ``cmd`` like the simulator does (module docstring) and
+    return the per-tick latencies, ms."""
     import os
     import signal
     import subprocess
 
-    import numpy as np
     import rclpy
     from geometry_msgs.msg import TwistStamped
     from rosgraph_msgs.msg import Clock
@@ -141,11 +169,8 @@ def latency_p99_ms(ticks: int = 400, warmup: int = 20) -> float:
     env.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     os.environ.update({k: env[k] for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")})
-    proc = subprocess.Popen([str(_ROOT / "scripts" / "avalon"), "run", "avalon_control",
-                             "sailor", "--ros-args", "-p", "use_sim_time:=true",
-                             "-p", "rate_hz:=10.0"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True, env=env)
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True, env=env, cwd=str(_ROOT))
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
     node = rclpy.create_node("control_latency_bench", context=ctx)
@@ -187,7 +212,7 @@ def latency_p99_ms(ticks: int = 400, warmup: int = 20) -> float:
             if key in got and k > warmup:
                 lat.append((got[key] - t0) * 1e3)
             if time.monotonic() > deadline:
-                raise RuntimeError(f"sailor answered only {len(lat)} of {ticks} ticks in 60 s")
+                raise RuntimeError(f"{name} answered only {len(lat)} of {ticks} ticks in 60 s")
     finally:
         ex.shutdown()
         node.destroy_node()
@@ -197,8 +222,7 @@ def latency_p99_ms(ticks: int = 400, warmup: int = 20) -> float:
             proc.wait(5.0)
         except (ProcessLookupError, subprocess.TimeoutExpired):
             os.killpg(proc.pid, signal.SIGKILL)
-    latency_p99_ms.last = lat  # type: ignore[attr-defined]
-    return float(np.percentile(lat, 99))
+    return lat
 
 
 if __name__ == "__main__":
@@ -206,6 +230,7 @@ if __name__ == "__main__":
                      ("control.heading_rms_deg", heading_rms_deg),
                      ("control.heading_rms_deg_old", heading_rms_deg_old),
                      ("control.loop_area_ratio", loop_area_ratio),
-                     ("control.latency_p99_ms", latency_p99_ms)):
+                     ("control.latency_p99_ms", latency_p99_ms),
+                     ("control.latency_floor_p99_ms", latency_floor_p99_ms)):
         t0 = time.perf_counter()
         print(f"{name} {fn():.4g}   ({time.perf_counter() - t0:.1f} s)")
