@@ -41,3 +41,28 @@ def test_sim_short_default_scenario_end_to_end(tmp_path):
     plot = run_dir / "course.png"
     assert plot.is_file() and plot.stat().st_size > 20_000
     assert (run_dir / "logs" / "sailor.log").is_file()
+
+
+def test_sim_ending_at_its_duration_stops_the_run_and_is_not_restarted(tmp_path):
+    """--duration shorter than the mission: the simulator ends the run, says so in its last
+    heartbeat, the health monitor does not restart it and `avalon sim` reports at once."""
+    run_dir = tmp_path / "run"
+    p = subprocess.Popen([AVALON, "sim", "--scenario", "default_short", "--duration", "30",
+                          "--no-record", "--run-dir", str(run_dir), "--wall-timeout", "200"],
+                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                         start_new_session=True)
+    try:
+        out, _ = p.communicate(timeout=260)
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        out, _ = p.communicate()
+        raise AssertionError("avalon sim did not stop at the end of its duration:\n" + out[-3000:])
+    summary = out[out.find("=== summary ==="):]
+    assert p.returncode == 1, out[-4000:]          # the mission was not completed
+    assert "mission      : NOT completed (0/2 marks)" in summary
+    assert "sim time     : 0:00:30 (30 s)" in summary
+    assert "lockstep timeouts 0" in summary
+    console = (run_dir / "launcher-console.log").read_text()
+    assert "restarting simulator" not in console, console[-3000:]
+    sim_log = (run_dir / "logs" / "simulator.log").read_text()
+    assert sim_log.count("run complete at t=30.00 s") == 1 and sim_log.count("simulator: scenario") == 1

@@ -200,3 +200,20 @@ def test_for_timeout_and_config_validation():
 def test_read_proc_state_of_this_process_and_of_a_missing_one():
     assert read_proc_state(os.getpid()) in ("R", "S", "D")
     assert read_proc_state(2 ** 22 + 12345) is None
+
+
+def test_finished_node_is_not_restarted_and_alive_again_when_it_comes_back():
+    mon = HeartbeatMonitor(HeartbeatConfig(), proc_state=FakeProc())
+    requests, events = run(mon, 0.0, 5.0, lambda t: ["simulator"], pids={"simulator": 99})
+    events += mon.heartbeat("simulator", 50, 5.05, 99, finished=True)
+    assert events[-1].to_state == "finished"
+    requests, events = run(mon, 5.1, 30.0, lambda t: [], requests, events)
+    assert requests == []                     # its silence is the end of the run
+    st = mon.status()["simulator"]
+    assert st.state == NodeState.FINISHED and st.level == Level.OK and not st.restart_pending
+    assert mon.failed_nodes() == []
+    # started again (a new run): alive, and watched again
+    events += mon.heartbeat("simulator", 0, 30.5, 123)
+    assert mon.status()["simulator"].state == NodeState.ALIVE
+    requests, events = run(mon, 30.6, 33.0, lambda t: [], requests, events)
+    assert [r.node for r in requests] == ["simulator"]

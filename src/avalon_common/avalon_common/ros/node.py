@@ -77,6 +77,12 @@ class Heartbeater:
         if info.current_count_change > 0:
             self.beat()
 
+    def finish(self) -> None:
+        """Say at once that this node ends on purpose (STATE_FINISHED): a health monitor
+        then does not take the silence that follows for a crash and restart the node."""
+        self.state = Heartbeat.STATE_FINISHED
+        self.beat()
+
     def beat(self) -> None:
         """Publish one heartbeat now."""
         msg = Heartbeat()

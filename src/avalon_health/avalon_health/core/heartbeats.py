@@ -26,7 +26,12 @@ dead        ERROR silent, process missing (or pid unknown); restart requested
 hung        ERROR silent, process present (stopped 'T' or not responding); restart
             requested (the launcher kills and relaunches it)
 failed      ERROR escalated after ``max_failures`` failures; fail-safe
+finished    OK    its last heartbeat said it ends on purpose (the simulator at the end
+            of its run); its silence is not a fault, so no restart
 =========== ===== ==========================================================
+
+A heartbeat from a finished node that is not itself marked finished (the node started
+again) makes it alive again.
 """
 from __future__ import annotations
 
@@ -63,10 +68,12 @@ class NodeState(str, Enum):
     DEAD = "dead"
     HUNG = "hung"
     FAILED = "failed"
+    FINISHED = "finished"
 
 
 _LEVEL = {NodeState.UNKNOWN: Level.STALE, NodeState.ALIVE: Level.OK, NodeState.DEAD: Level.ERROR,
-          NodeState.HUNG: Level.ERROR, NodeState.FAILED: Level.ERROR}
+          NodeState.HUNG: Level.ERROR, NodeState.FAILED: Level.ERROR,
+          NodeState.FINISHED: Level.OK}
 
 
 @dataclass(frozen=True)
@@ -175,8 +182,10 @@ class HeartbeatMonitor:
             self.nodes[name] = _Node(name, self.config.initial_count)
 
     # ------------------------------------------------------------------ inputs
-    def heartbeat(self, node: str, seq: int, t: float, pid: int | None = None) -> list[HealthEvent]:
-        """A heartbeat from ``node`` with sequence number ``seq`` at ``t`` s."""
+    def heartbeat(self, node: str, seq: int, t: float, pid: int | None = None,
+                  finished: bool = False) -> list[HealthEvent]:
+        """A heartbeat from ``node`` with sequence number ``seq`` at ``t`` s; ``finished``:
+        the node says it ends on purpose (no restart when it falls silent)."""
         if not node:
             raise HealthError("heartbeat node name is empty")
         n = self.nodes.get(node)
@@ -197,6 +206,14 @@ class HeartbeatMonitor:
         n.last_seq = seq
         if pid is not None:
             n.pid = pid
+        if finished:
+            if n.state != NodeState.FINISHED:
+                events.append(HealthEvent(t, f"node/{node}", n.state.value,
+                                          NodeState.FINISHED.value, "node says it has finished"))
+                n.state = NodeState.FINISHED
+                n.restart_deadline = math.nan
+                n.next_attempt_t = math.nan
+            return events
         if n.state != NodeState.ALIVE:
             was = n.state
             n.state = NodeState.ALIVE
@@ -262,6 +279,8 @@ class HeartbeatMonitor:
         for n in self.nodes.values():
             if n.state == NodeState.UNKNOWN:
                 n.unknown_ticks += 1
+                continue
+            if n.state == NodeState.FINISHED:
                 continue
             if n.state == NodeState.ALIVE:
                 n.counter = max(n.counter - 1, 0)

@@ -306,9 +306,11 @@ class HealthMonitor:
                                               self.wind[2], left, right, sail, self.imu[3])
         self._events += self.stability.update(t, inputs, yaw_rate)
 
-    def feed_heartbeat(self, node: str, seq: int, t: float, pid: int | None = None) -> None:
-        """A heartbeat from ``node`` (sequence number ``seq``, optional process id)."""
-        self._events += self.heartbeats.heartbeat(node, seq, t, pid)
+    def feed_heartbeat(self, node: str, seq: int, t: float, pid: int | None = None,
+                       finished: bool = False) -> None:
+        """A heartbeat from ``node`` (sequence number ``seq``, optional process id;
+        ``finished``: the node ends on purpose)."""
+        self._events += self.heartbeats.heartbeat(node, seq, t, pid, finished)
 
     def feed_command(self, t: float, rudder_left: float, rudder_right: float, sail: float) -> None:
         """The controller's actuator command (rad)."""

@@ -231,7 +231,8 @@ class HealthMonitorNode(AvalonNode):
         if not name or name == self.own_name:
             return
         t = self._hb_now() if self._sim_time else self._t(msg.header.stamp)
-        self.monitor.feed_heartbeat(name, int(msg.sequence), t, int(msg.pid) if msg.pid else None)
+        self.monitor.feed_heartbeat(name, int(msg.sequence), t, int(msg.pid) if msg.pid else None,
+                                    finished=msg.state == Heartbeat.STATE_FINISHED)
 
     def _on_command(self, msg: ActuatorCommand) -> None:
         self.monitor.feed_command(self._t(msg.header.stamp), msg.rudder_left, msg.rudder_right,

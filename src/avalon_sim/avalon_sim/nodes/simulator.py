@@ -367,6 +367,9 @@ class SimulatorNode(AvalonNode):
         self.get_logger().info(f"run complete at t={self.sim.t:.2f} s: {self.periods} periods, "
                                f"{self.lockstep_timeouts} lockstep timeouts")
         if self.exit_at_end:
+            # the acks below can take seconds (Fast DDS solicits them with its periodic
+            # heartbeat), so say first that the silence is the end of the run, not a crash
+            self.heartbeat.finish()
             # let reliable subscribers receive the last truth and /clock before going away
             for pub in (self.pub_truth, self.pub_clock):
                 pub.wait_for_all_acked(Duration(seconds=2.0))
