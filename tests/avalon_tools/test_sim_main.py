@@ -66,3 +66,45 @@ def test_sim_ending_at_its_duration_stops_the_run_and_is_not_restarted(tmp_path)
     assert "restarting simulator" not in console, console[-3000:]
     sim_log = (run_dir / "logs" / "simulator.log").read_text()
     assert sim_log.count("run complete at t=30.00 s") == 1 and sim_log.count("simulator: scenario") == 1
+
+
+def _run_and_read(run_dir, duration_s):
+    p = subprocess.Popen([AVALON, "sim", "--scenario", "default_short", "--duration",
+                          str(duration_s), "--run-dir", str(run_dir), "--wall-timeout", "200"],
+                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                         start_new_session=True)
+    try:
+        out, _ = p.communicate(timeout=260)
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        out, _ = p.communicate()
+        raise AssertionError("avalon sim did not finish:\n" + out[-3000:])
+    assert "lockstep timeouts 0" in out, out[-3000:]
+    series: dict[str, dict[float, tuple]] = {"/control/actuators": {}, "/nav/heading_cmd": {},
+                                             "/sim/truth": {}}
+    with AnyReader([run_dir / "bag"]) as reader:
+        conns = [c for c in reader.connections if c.topic in series]
+        for conn, _t, raw in reader.messages(connections=conns):
+            m = reader.deserialize(raw, conn.msgtype)
+            stamp = round(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, 3)
+            if conn.topic == "/control/actuators":
+                value = (m.rudder_left, m.rudder_right, m.sail)
+            elif conn.topic == "/nav/heading_cmd":
+                value = (m.heading, m.maneuver)
+            else:
+                value = (m.x, m.y, m.heading, m.u, m.v, m.yaw_rate, m.heel)
+            series[conn.topic][stamp] = value
+    return series
+
+
+def test_two_lockstep_runs_of_the_whole_graph_are_identical(tmp_path):
+    """Deterministic lockstep: the same scenario and seed through six processes gives the
+    same commands and the same trajectory, bit for bit, in every period (the bag's first
+    and last second are left out: the recorder starts and stops around the run)."""
+    a = _run_and_read(tmp_path / "a", 40)
+    b = _run_and_read(tmp_path / "b", 40)
+    for topic in a:
+        common = sorted(s for s in set(a[topic]) & set(b[topic]) if 1.0 <= s <= 39.0)
+        assert len(common) >= 0.95 * (38 / (0.2 if topic == "/nav/heading_cmd" else 0.1)), topic
+        diff = [s for s in common if a[topic][s] != b[topic][s]]
+        assert not diff, f"{topic} differs first at t={diff[0]}: {a[topic][diff[0]]} vs {b[topic][diff[0]]}"

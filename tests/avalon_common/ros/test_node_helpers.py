@@ -88,3 +88,78 @@ def test_periodic_tick_follows_clock_grid_under_sim_time(ros):
     ex.shutdown()
     node.destroy_node()
     src.destroy_node()
+
+
+def test_lockstep_inputs_hold_a_producers_message_until_the_barrier_passes_it(ros):
+    """A periodic node with lockstep_inputs: a message stamped t_k that arrives before the
+    node's tick at t_k is not seen by that tick; the tick at t_k waits for the t_k-1 one."""
+    from rosgraph_msgs.msg import Clock as ClockMsg
+
+    from avalon_common.ros import conversions as conv
+    from avalon_common.ros.node import PeriodicTick, declare_lockstep_inputs, make_executor
+    from avalon_common.ros.qos import CLOCK
+
+    node = AvalonNode("gate_test", context=ros, parameter_overrides=[
+        Parameter("use_sim_time", value=True),
+        Parameter("lockstep_inputs", value=["heartbeat_in"])])
+    inputs = declare_lockstep_inputs(node)
+    assert inputs.active
+    seen: list[float] = []
+    ticks: list[tuple[float, float]] = []
+    node.create_subscription(Heartbeat, "heartbeat_in", inputs.wrap(
+        "heartbeat_in", lambda m: seen.append(conv.from_stamp(m.header.stamp))), COMMAND)
+    PeriodicTick(node, 10.0, lambda t: ticks.append((t, seen[-1] if seen else -1.0)), inputs)
+    src = rclpy.create_node("gate_src", context=ros)
+    clock = src.create_publisher(ClockMsg, "/clock", CLOCK)
+    data = src.create_publisher(Heartbeat, "heartbeat_in", COMMAND)
+    ex = make_executor(context=ros)
+    ex.add_node(node)
+    ex.add_node(src)
+    assert spin_until(ex, lambda: clock.get_subscription_count() >= 2
+                      and data.get_subscription_count() > 0)
+
+    def beat(t):
+        msg = Heartbeat()
+        msg.header.stamp = conv.to_stamp(t)
+        data.publish(msg)
+
+    clock.publish(ClockMsg(clock=conv.to_stamp(0.0)))
+    assert spin_until(ex, lambda: len(ticks) == 1)
+    beat(0.1)                                     # the producer's answer for t = 0.1 ...
+    spin_until(ex, lambda: False, 0.1)
+    clock.publish(ClockMsg(clock=conv.to_stamp(0.1)))
+    assert spin_until(ex, lambda: len(ticks) == 2)
+    assert ticks[1] == (pytest.approx(0.1), -1.0)  # ... is not for the tick at 0.1
+    clock.publish(ClockMsg(clock=conv.to_stamp(0.2)))   # tick 0.2 needs the 0.1 answer: here
+    assert spin_until(ex, lambda: len(ticks) == 3)
+    assert ticks[2] == (pytest.approx(0.2), pytest.approx(0.1))
+    clock.publish(ClockMsg(clock=conv.to_stamp(0.3)))   # the 0.2 answer comes late
+    spin_until(ex, lambda: False, 0.1)
+    assert len(ticks) == 3                        # the tick waits for it
+    beat(0.2)
+    assert spin_until(ex, lambda: len(ticks) == 4)
+    assert ticks[3] == (pytest.approx(0.3), pytest.approx(0.2)) and inputs.timeouts == 0
+    clock.publish(ClockMsg(clock=conv.to_stamp(0.4)))   # never answered: runs after the timeout
+    assert spin_until(ex, lambda: len(ticks) == 5, 3.0)
+    assert inputs.timeouts == 1
+    ex.shutdown()
+    node.destroy_node()
+    src.destroy_node()
+
+
+def test_lockstep_inputs_off_by_default_and_bad_entries_rejected(ros):
+    from avalon_common.ros.node import declare_lockstep_inputs
+
+    node = AvalonNode("gate_off", context=ros)
+    inputs = declare_lockstep_inputs(node)
+    handler = print
+    assert not inputs.active and inputs.wrap("x", handler) is handler
+    ran = []
+    inputs.run_when_ready(1.0, ran.append)
+    assert ran == [1.0]
+    node.destroy_node()
+    bad = AvalonNode("gate_bad", context=ros, parameter_overrides=[
+        Parameter("lockstep_inputs", value=["nav/heading_cmd@fast"])])
+    with pytest.raises(ValueError, match="parameter lockstep_inputs: .*period"):
+        declare_lockstep_inputs(bad)
+    bad.destroy_node()

@@ -238,14 +238,3 @@ def test_bad_scenario_fails_with_one_line(procs, tmp_path) -> None:
     assert sim.wait(20.0) == 2
     text = log.read_text()
     assert "route.waypoints[0].y_m: missing required key" in text and "Traceback" not in text
-
-
-def test_lockstep_entries_parse_with_periods():
-    from avalon_sim.nodes.simulator import parse_lockstep_entry
-
-    assert parse_lockstep_entry("control/actuators") == ("control/actuators", None)
-    assert parse_lockstep_entry("nav/heading_cmd@0.2") == ("nav/heading_cmd", 0.2)
-    with pytest.raises(ValueError, match="period"):
-        parse_lockstep_entry("mission/status@soon")
-    with pytest.raises(ValueError, match="> 0"):
-        parse_lockstep_entry("mission/status@0")

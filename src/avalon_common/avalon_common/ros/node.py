@@ -1,28 +1,31 @@
 """Small pieces every Avalon node uses: parameters with descriptors, heartbeat, main()."""
 from __future__ import annotations
 
+import math
 import os
 import signal
 import sys
+import time
 from collections.abc import Callable, Sequence
 from typing import Any, TypeVar
 
 import rclpy
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
                                 SetParametersResult)
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
+                               ParameterUninitializedException)
 from rclpy.parameter import Parameter
 
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from avalon_msgs.msg import Heartbeat
 
-from ..core.lockstep import GridTicker
+from ..core.lockstep import GridTicker, InputGate
 from .qos import CLOCK, COMMAND
 
 HEARTBEAT_PERIOD_S = 0.5  # 2 Hz, DESIGN.md
@@ -95,6 +98,118 @@ class Heartbeater:
         self._seq += 1
 
 
+class LockstepInputs:
+    """The node side of :class:`avalon_common.core.lockstep.InputGate`: messages from other
+    lockstep nodes reach the node's handlers only when a tick may use them.
+
+    ``entries`` ("topic" or "topic@P", the node's ``lockstep_inputs`` parameter) name the
+    gated subscriptions; empty = off, and every handler runs at once as usual. A tick at
+    t_k (``run_when_ready``) uses the barrier t_{k-1} = the newest /clock before t_k; it waits
+    until the gate has the producers' answers for it, feeds the released messages to their
+    handlers in stamp order, then runs. After ``timeout_s`` of wall time it runs with what
+    is there (counted in ``timeouts``, warned): the simulator has then timed out too.
+    """
+
+    def __init__(self, node: Node, entries: Sequence[str], timeout_s: float = 0.25) -> None:
+        self._node = node
+        self.gate: InputGate[Any] | None = InputGate(list(entries)) if entries else None
+        self.timeout_s = timeout_s
+        self.timeouts = 0
+        self._handlers: dict[str, Callable[[Any], None]] = {}
+        self._pending: tuple[float, Callable[[float], None], float, float] | None = None
+        self._clocks: list[float] = []
+        if self.gate is not None:
+            node.create_subscription(ClockMsg, "/clock", self._on_clock, CLOCK)
+            node.create_timer(0.02, self._check, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    @property
+    def active(self) -> bool:
+        """True when some input is gated."""
+        return self.gate is not None
+
+    def wrap(self, topic: str, handler: Callable[[Any], None]) -> Callable[[Any], None]:
+        """The subscription callback for ``topic``: ``handler`` itself when the topic is not
+        gated, else one that holds the message (stamped by its header) for a tick."""
+        gate = self.gate
+        if gate is None or not gate.gated(topic):
+            return handler
+        self._handlers[topic] = handler
+
+        def hold(msg: Any) -> None:
+            gate.offer(topic, msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9, msg)
+            self._check()
+
+        return hold
+
+    def _on_clock(self, msg: ClockMsg) -> None:
+        t = msg.clock.sec + msg.clock.nanosec * 1e-9
+        if not self._clocks or t > self._clocks[-1]:
+            self._clocks.append(t)
+            del self._clocks[:-8]
+        elif t < self._clocks[-1] - 1e-6:
+            self._clocks = [t]   # time went back: a new run
+
+    def _barrier(self, t: float) -> float:
+        """t_{k-1} for a tick at t: the newest /clock before it (-inf before any)."""
+        before = [c for c in self._clocks if c < t - 1e-6]
+        return before[-1] if before else -math.inf
+
+    def run_when_ready(self, t: float, fn: Callable[[float], None]) -> None:
+        """Run ``fn(t)`` for the tick at ``t`` s as soon as its gated inputs are here."""
+        if self.gate is None:
+            fn(t)
+            return
+        if self._pending is not None:   # a newer tick came first: the older one must not wait
+            self._run(force=True)
+        self._pending = (t, fn, self._barrier(t), time.monotonic())
+        self._check()
+
+    def _check(self) -> None:
+        if self._pending is not None:
+            self._run(force=time.monotonic() - self._pending[3] >= self.timeout_s)
+
+    def _run(self, force: bool) -> None:
+        assert self.gate is not None and self._pending is not None
+        t, fn, barrier, _since = self._pending
+        missing = self.gate.missing(barrier)
+        if missing and not force:
+            return
+        self._pending = None
+        if missing:
+            self.timeouts += 1
+            self._node.get_logger().warning(
+                f"lockstep inputs: tick {t:.2f} s ran without {', '.join(missing)} for "
+                f"t={barrier:.2f} s (timeout #{self.timeouts})", throttle_duration_sec=5.0)
+        for topic, _stamp, msg in self.gate.release(barrier):
+            self._handlers[topic](msg)
+        fn(t)
+
+
+def declare_lockstep_inputs(node: Node) -> LockstepInputs:
+    """Declare ``lockstep_inputs`` (string array, unset = none gated) and
+    ``lockstep_input_timeout_s`` on ``node`` and return its :class:`LockstepInputs`.
+
+    ValueError (one line) for a bad entry.
+    """
+    desc = ParameterDescriptor(
+        name="lockstep_inputs", type=ParameterType.PARAMETER_STRING_ARRAY,
+        description="inputs from other lockstep nodes a tick at t_k takes only up to t_k-1, "
+                    "waiting for them ('topic' = every period, 'topic@P' = a node ticking "
+                    "every P s); unset = none (not in a lockstep simulation)")
+    node.declare_parameter("lockstep_inputs", Parameter.Type.STRING_ARRAY, desc)
+    try:
+        entries = list(node.get_parameter("lockstep_inputs").value or [])
+    except ParameterUninitializedException:
+        entries = []
+    timeout = declare(node, "lockstep_input_timeout_s", 0.25,
+                      "wall seconds a tick waits for its lockstep inputs before it runs anyway",
+                      (0.01, 10.0))
+    try:
+        return LockstepInputs(node, [e for e in entries if e.strip()], timeout)
+    except ValueError as exc:
+        raise ValueError(f"parameter lockstep_inputs: {exc}") from None
+
+
 class PeriodicTick:
     """Calls ``callback(t)`` (t in s) ``rate_hz`` times per second of the node's clock.
 
@@ -105,9 +220,11 @@ class PeriodicTick:
     so a tick sees all data up to t.
     """
 
-    def __init__(self, node: Node, rate_hz: float, callback: Callable[[float], None]) -> None:
+    def __init__(self, node: Node, rate_hz: float, callback: Callable[[float], None],
+                 inputs: LockstepInputs | None = None) -> None:
         self._node = node
         self._callback = callback
+        self._inputs = inputs
         self._timer = None
         self._sub = None
         self._grid: GridTicker | None = None
@@ -137,7 +254,10 @@ class PeriodicTick:
     def _on_clock(self, msg: ClockMsg) -> None:
         tick = self._grid.due(msg.clock.sec + msg.clock.nanosec * 1e-9) if self._grid else None
         if tick is not None:
-            self._callback(tick)
+            if self._inputs is not None:
+                self._inputs.run_when_ready(tick, self._callback)
+            else:
+                self._callback(tick)
 
 
 class AvalonNode(Node):

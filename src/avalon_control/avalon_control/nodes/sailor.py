@@ -18,6 +18,9 @@ the tick t_k is computed in the ``imu/data`` callback as soon as a sample stampe
 arrives (the IMU is the trigger input, so the command does not wait for ``/clock`` and the
 timer); the timer is only the fallback that steers with the data at hand when the IMU is
 more than half a period overdue. With ``lockstep`` off the timer alone drives the ticks.
+``lockstep_inputs`` (the sim profile: ``nav/heading_cmd@0.2``, ``health/status``) makes tick
+t_k take the navigator's and the monitor's messages only up to t_k-1, and wait for them,
+so every run sees the same inputs (:class:`avalon_common.ros.node.LockstepInputs`).
 
 Latency (imu/data -> control/actuators): each step sends the command before it builds the
 tuning record, and with ``gc_after_tick`` (default) Python's garbage collector runs right
@@ -36,7 +39,7 @@ from sensor_msgs.msg import Imu
 from avalon_common.core.gc_control import DeferredGc
 from avalon_common.core.lockstep import grid_time
 from avalon_common.ros.conversions import from_stamp, imu_to_attitude, to_stamp, twist_to_ned_velocity
-from avalon_common.ros.node import AvalonNode, spin_node
+from avalon_common.ros.node import AvalonNode, declare_lockstep_inputs, spin_node
 from avalon_common.ros.qos import COMMAND, SENSOR
 from avalon_msgs.msg import (ActuatorCommand, ActuatorState, ControllerStatus, HeadingCommand,
                              HealthStatus, Wind)
@@ -92,12 +95,16 @@ class SailorNode(AvalonNode):
         self.ticks = 0
         self.act_pub = self.create_publisher(ActuatorCommand, "control/actuators", COMMAND)
         self.status_pub = self.create_publisher(ControllerStatus, "control/status", COMMAND)
-        self.create_subscription(HeadingCommand, "nav/heading_cmd", self._on_heading, COMMAND)
+        self.inputs = declare_lockstep_inputs(self)
+        self._scheduled_t: float | None = None
+        self.create_subscription(HeadingCommand, "nav/heading_cmd",
+                                 self.inputs.wrap("nav/heading_cmd", self._on_heading), COMMAND)
         self.create_subscription(Imu, "imu/data", self._on_imu, SENSOR)
         self.create_subscription(Wind, "wind/apparent", self._on_wind, SENSOR)
         self.create_subscription(TwistStamped, "gps/vel", self._on_vel, SENSOR)
         self.create_subscription(ActuatorState, "actuators/state", self._on_actuators, SENSOR)
-        self.create_subscription(HealthStatus, "health/status", self._on_health, COMMAND)
+        self.create_subscription(HealthStatus, "health/status",
+                                 self.inputs.wrap("health/status", self._on_health), COMMAND)
         self.timer = self.create_timer(1.0 / self.rate_hz, self._on_timer)
         self.on_parameters(self._apply_parameters)
         self.gc = DeferredGc()
@@ -145,7 +152,8 @@ class SailorNode(AvalonNode):
         if self.lockstep:
             tick = self._grid(stamp)
             if self._due(tick):
-                self._compute(tick)
+                self._scheduled_t = tick
+                self.inputs.run_when_ready(tick, self._compute)
 
     def _on_wind(self, msg: Wind) -> None:
         if msg.reference == Wind.REFERENCE_APPARENT:
@@ -168,7 +176,9 @@ class SailorNode(AvalonNode):
         return grid_time(t, self.rate_hz)
 
     def _due(self, tick: float) -> bool:
-        return self.last_t is None or tick > self.last_t + 0.5 / self.rate_hz
+        last = self.last_t if self._scheduled_t is None else (
+            self._scheduled_t if self.last_t is None else max(self.last_t, self._scheduled_t))
+        return last is None or tick > last + 0.5 / self.rate_hz
 
     def _on_timer(self) -> None:
         # no control step for a while (no IMU): free reference cycles anyway

@@ -32,7 +32,7 @@ from sensor_msgs.msg import Imu, NavSatFix
 
 from avalon_common.ros.conversions import (from_stamp, imu_to_attitude, navsatfix_to_latlon,
                                            to_stamp, twist_to_cog_sog)
-from avalon_common.ros.node import AvalonNode, PeriodicTick, spin_node
+from avalon_common.ros.node import AvalonNode, PeriodicTick, declare_lockstep_inputs, spin_node
 from avalon_common.ros.qos import COMMAND, SENSOR
 from avalon_msgs.msg import ActuatorCommand, ActuatorState, Heartbeat, HealthStatus, Wind
 from avalon_msgs.srv import RestartNode
@@ -148,11 +148,13 @@ class HealthMonitorNode(AvalonNode):
         self.create_subscription(Imu, "imu/data", self._on_imu, sensor_qos)
         self.create_subscription(Wind, "wind/apparent", self._on_wind, sensor_qos)
         self.create_subscription(Heartbeat, "heartbeat", self._on_heartbeat, COMMAND)
-        self.create_subscription(ActuatorCommand, "control/actuators", self._on_command, COMMAND)
+        self.inputs = declare_lockstep_inputs(self)
+        self.create_subscription(ActuatorCommand, "control/actuators",
+                                 self.inputs.wrap("control/actuators", self._on_command), COMMAND)
         self.create_subscription(ActuatorState, "actuators/state", self._on_actuators, SENSOR)
         # under sim time it ticks from /clock on the k/rate grid (PeriodicTick), so a lockstep
         # simulator gets one health/status per period at the same sim times in every run
-        self.tick = PeriodicTick(self, rate, self._tick)
+        self.tick = PeriodicTick(self, rate, self._tick, self.inputs)
         # Under sim time, node liveness is judged on the steady clock (see tick_heartbeats).
         self._sim_time = bool(self.get_parameter("use_sim_time").value)
         if self._sim_time:

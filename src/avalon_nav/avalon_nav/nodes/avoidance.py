@@ -25,7 +25,7 @@ from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import Imu, NavSatFix
 
 from avalon_common.ros import conversions as conv
-from avalon_common.ros.node import AvalonNode, PeriodicTick, spin_node
+from avalon_common.ros.node import AvalonNode, PeriodicTick, declare_lockstep_inputs, spin_node
 from avalon_common.ros.qos import COMMAND, LATCHED, SENSOR
 from avalon_msgs.msg import AisReport as AisReportMsg
 from avalon_msgs.msg import AvoidanceStatus, HeadingCommand, Route, Waypoint
@@ -89,9 +89,11 @@ class AvoidanceNode(AvalonNode):
         self.create_subscription(TwistStamped, "gps/vel", self._on_vel, SENSOR)
         self.create_subscription(Imu, "imu/data", self._on_imu, SENSOR)
         self.create_subscription(Waypoint, "nav/waypoint", self._on_waypoint, LATCHED)
-        self.create_subscription(HeadingCommand, "nav/heading_cmd", self._on_heading, COMMAND)
+        self.inputs = declare_lockstep_inputs(self)
+        self.create_subscription(HeadingCommand, "nav/heading_cmd",
+                                 self.inputs.wrap("nav/heading_cmd", self._on_heading), COMMAND)
         self.create_subscription(Route, "mission/route", self._on_route, LATCHED)
-        self.tick = PeriodicTick(self, self.rate_hz, self._tick)
+        self.tick = PeriodicTick(self, self.rate_hz, self._tick, self.inputs)
         self.on_parameters(self._apply_parameters)
         self._ensure_tracker()
 

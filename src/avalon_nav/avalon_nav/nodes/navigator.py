@@ -30,7 +30,7 @@ from sensor_msgs.msg import Imu, NavSatFix
 
 from avalon_common.core.lockstep import grid_time
 from avalon_common.ros import conversions as conv
-from avalon_common.ros.node import AvalonNode, spin_node
+from avalon_common.ros.node import AvalonNode, declare_lockstep_inputs, spin_node
 from avalon_common.ros.qos import COMMAND, LATCHED, SENSOR
 from avalon_msgs.msg import AvoidanceStatus, HeadingCommand, HealthStatus, Route, Waypoint, Wind
 
@@ -91,13 +91,17 @@ class NavigatorNode(AvalonNode):
         self._last_wind_t = -math.inf  # stamp of the newest wind sample taken, s
         self.pub = self.create_publisher(HeadingCommand, "nav/heading_cmd", COMMAND)
         self.create_subscription(Waypoint, "nav/waypoint", self._on_waypoint, LATCHED)
-        self.create_subscription(AvoidanceStatus, "avoidance/status", self._on_avoid, COMMAND)
+        self.inputs = declare_lockstep_inputs(self)
+        self._scheduled_t: Optional[float] = None
+        self.create_subscription(AvoidanceStatus, "avoidance/status",
+                                 self.inputs.wrap("avoidance/status", self._on_avoid), COMMAND)
         self.create_subscription(Wind, "wind/apparent", self._on_wind, SENSOR)
         self.create_subscription(NavSatFix, "gps/fix", self._on_fix, SENSOR)
         self.create_subscription(TwistStamped, "gps/vel", self._on_vel, SENSOR)
         self.create_subscription(Imu, "imu/data", self._on_imu, SENSOR)
         self.create_subscription(Route, "mission/route", self._on_route, LATCHED)
-        self.create_subscription(HealthStatus, "health/status", self._on_health, COMMAND)
+        self.create_subscription(HealthStatus, "health/status",
+                                 self.inputs.wrap("health/status", self._on_health), COMMAND)
         self.timer = self.create_timer(1.0 / self.rate_hz, self._on_timer)
         self.on_parameters(self._apply_parameters)
         self.get_logger().info(f"navigator '{params.mode}' at {self.rate_hz:g} Hz, corridor "
@@ -167,8 +171,10 @@ class NavigatorNode(AvalonNode):
         self.own.heading, self.own.t_imu = att.heading, stamp
         if self.lockstep:
             tick = grid_time(stamp, self.rate_hz)
-            if self.last_t is None or tick > self.last_t + 0.5 / self.rate_hz:
-                self._compute(tick)
+            last = max((x for x in (self.last_t, self._scheduled_t) if x is not None), default=None)
+            if last is None or tick > last + 0.5 / self.rate_hz:
+                self._scheduled_t = tick
+                self.inputs.run_when_ready(tick, self._compute)
 
     def _on_timer(self) -> None:
         t = self._now()

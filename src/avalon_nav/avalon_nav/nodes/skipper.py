@@ -23,7 +23,7 @@ from sensor_msgs.msg import NavSatFix
 
 from avalon_common.core.geodesy import LocalFrame
 from avalon_common.ros import conversions as conv
-from avalon_common.ros.node import AvalonNode, PeriodicTick, spin_node
+from avalon_common.ros.node import AvalonNode, PeriodicTick, declare_lockstep_inputs, spin_node
 from avalon_common.ros.qos import COMMAND, LATCHED, SENSOR
 from avalon_msgs.msg import HeadingCommand, MissionStatus, Route, Waypoint
 
@@ -72,8 +72,10 @@ class SkipperNode(AvalonNode):
         self.status_pub = self.create_publisher(MissionStatus, "mission/status", LATCHED)
         self.create_subscription(Route, "mission/route", self._on_route, LATCHED)
         self.create_subscription(NavSatFix, "gps/fix", self._on_fix, SENSOR)
-        self.create_subscription(HeadingCommand, "nav/heading_cmd", self._on_heading, COMMAND)
-        self.tick = PeriodicTick(self, self.rate_hz, lambda t: self._publish(t))
+        self.inputs = declare_lockstep_inputs(self)
+        self.create_subscription(HeadingCommand, "nav/heading_cmd",
+                                 self.inputs.wrap("nav/heading_cmd", self._on_heading), COMMAND)
+        self.tick = PeriodicTick(self, self.rate_hz, lambda t: self._publish(t), self.inputs)
         self.on_parameters(self._apply_parameters)
         if mission_file:
             try:

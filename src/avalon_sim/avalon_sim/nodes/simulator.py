@@ -20,8 +20,8 @@ Modes (parameter ``mode``, changeable at run time):
   ``topic`` answers every period (a message stamped >= t_k); ``topic@P`` belongs to a node
   running every P sim seconds and has answered when its newest stamp is > t_k - P (so a
   1 Hz node is waited for once a second, also when a restart put it off the grid).
-  It starts when every endpoint of the lockstep topics and the sensors has matched (or after
-  ``lockstep_start_timeout_s``); the first period runs on the initial command, exactly as
+  It starts ``lockstep_start_settle_s`` after every endpoint of the lockstep topics and the
+  sensors has matched (or after ``lockstep_start_timeout_s``); the first period runs on the initial command, exactly as
   :func:`avalon_sim.core.run_closed_loop` does, so a lockstep run with a controller that is a
   function of the published records gives the same trajectory as the closed loop.
 
@@ -45,6 +45,7 @@ from rclpy.duration import Duration
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, NavSatFix
 
+from avalon_common.core.lockstep import lockstep_answered, parse_lockstep_entry
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.node import AvalonNode, spin_node
 from avalon_common.ros.qos import CLOCK, COMMAND, LATCHED, SENSOR
@@ -59,23 +60,6 @@ from . import convert
 
 MODES = ("realtime", "time_factor", "lockstep")
 ACTUATORS_TOPIC = "control/actuators"
-
-
-def parse_lockstep_entry(entry: str) -> tuple[str, float | None]:
-    """'topic' -> (topic, None); 'topic@P' -> (topic, P s). ValueError names a bad entry."""
-    topic, sep, period = entry.partition("@")
-    topic = topic.strip()
-    if not topic:
-        raise ValueError(f"lockstep_topics: empty topic in {entry!r}")
-    if not sep:
-        return topic, None
-    try:
-        p = float(period)
-    except ValueError:
-        raise ValueError(f"lockstep_topics: {entry!r}: period after '@' must be seconds, got {period!r}") from None
-    if not (p > 0.0 and math.isfinite(p)):
-        raise ValueError(f"lockstep_topics: {entry!r}: period must be > 0 s")
-    return topic, p
 
 
 def _resolve_scenario(value: str) -> Path:
@@ -101,12 +85,22 @@ class SimulatorNode(AvalonNode):
             "topics that must answer each period in lockstep; 'topic@P' for a node running every P s",
             read_only=True))
         # topic -> answer period in sim s (None = every control period)
-        self.lockstep_periods: dict[str, float | None] = dict(parse_lockstep_entry(e) for e in entries)
+        try:
+            self.lockstep_periods: dict[str, float | None] = dict(
+                parse_lockstep_entry(e) for e in entries)
+        except ValueError as exc:
+            raise ValueError(f"parameter lockstep_topics: {exc}") from None
         self.lockstep_topics: list[str] = list(self.lockstep_periods)
         self.lockstep_timeout_s = self.declare("lockstep_timeout_s", 1.0,
                                                "wall s to wait for the lockstep topics", (0.001, 3600.0))
         self.start_timeout_s = self.declare("lockstep_start_timeout_s", 10.0,
                                             "wall s to wait for lockstep participants at start", (0.0, 3600.0))
+        # this side sees an endpoint matched before the other side does; a best-effort sample
+        # sent in between (the first actuator state, say) is lost on one run and not another
+        self.start_settle_s = self.declare("lockstep_start_settle_s", 0.5,
+                                           "wall s to keep publishing /clock 0 after every "
+                                           "participant has matched, before the first period "
+                                           "(the remote ends finish matching)", (0.0, 60.0))
         duration = self.declare("duration_s", 0.0, "sim s to run; 0 = the scenario's duration", (0.0, 1e8))
         self.exit_at_end = self.declare("exit_at_end", False, "shut the node down when the run ends")
         self.max_burst = self.declare("max_burst_periods", 50,
@@ -127,6 +121,7 @@ class SimulatorNode(AvalonNode):
         self.finished = False
         self._started = False
         self._start_wall = time.monotonic()
+        self._ready_since: float | None = None
         self._last_advance_wall = self._start_wall
         self._rt_base: tuple[float, float] | None = None  # (wall, sim) origin for paced modes
         self._rtf_window: deque[tuple[float, float]] = deque()
@@ -202,11 +197,8 @@ class SimulatorNode(AvalonNode):
             self._advance()
 
     def _answered_topic(self, topic: str) -> bool:
-        period = self.lockstep_periods[topic]
-        if period is None:
-            return self._last_stamp.get(topic, -math.inf) >= self.sim.t - 1e-6
-        # a node ticking every P s first answers at its first grid point after the start
-        return self._last_stamp.get(topic, 0.0) > self.sim.t - period + 1e-6
+        return lockstep_answered(self._last_stamp.get(topic), self.sim.t,
+                                 self.lockstep_periods[topic])
 
     def _answered(self) -> bool:
         return all(self._answered_topic(tp) for tp in self.lockstep_topics)
@@ -237,7 +229,10 @@ class SimulatorNode(AvalonNode):
         if self.mode == "lockstep":
             self._subscribe_pending_topics()
             if not self._started:
-                if self._participants_ready() or now - self._start_wall >= self.start_timeout_s:
+                if self._ready_since is None and self._participants_ready():
+                    self._ready_since = now
+                settled = self._ready_since is not None and now - self._ready_since >= self.start_settle_s
+                if settled or now - self._start_wall >= self.start_timeout_s:
                     self._started = True
                     self.get_logger().info("lockstep: starting")
                     self._advance()  # the first period runs on the initial command
