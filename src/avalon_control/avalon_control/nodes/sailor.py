@@ -176,8 +176,8 @@ class SailorNode(AvalonNode):
         return grid_time(t, self.rate_hz)
 
     def _due(self, tick: float) -> bool:
-        last = self.last_t if self._scheduled_t is None else (
-            self._scheduled_t if self.last_t is None else max(self.last_t, self._scheduled_t))
+        # a tick waiting for its lockstep inputs counts as done: the IMU may come twice
+        last = max((x for x in (self.last_t, self._scheduled_t) if x is not None), default=None)
         return last is None or tick > last + 0.5 / self.rate_hz
 
     def _on_timer(self) -> None:
