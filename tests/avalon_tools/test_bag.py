@@ -19,10 +19,10 @@ from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 from rosutil import Processes, ros_node, spin_until, wait_until
 
+from avalon_common.core.typestore import TypeRegistry, class_type_name, deserialize_lenient
 from avalon_common.ros.qos import COMMAND, LATCHED, SENSOR
 from avalon_tools.core.bagio import (BagError, BagWriter, check_bag_dir, flushed_counts, format_info, make_qos,
                                      open_reader, read_info, repair_bag)
-from avalon_tools.core.typestore import TypeRegistry, class_type_name, deserialize_lenient
 
 CLI = [sys.executable, "-m", "avalon_tools.cli"]
 REG = TypeRegistry()

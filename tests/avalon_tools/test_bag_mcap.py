@@ -10,9 +10,9 @@ from mcap.stream_reader import StreamReader
 from rclpy.serialization import serialize_message
 from rosbags.rosbag2 import Reader
 
+from avalon_common.core.typestore import TypeDefinitionError, TypeRegistry, class_type_name, normalize_type
 from avalon_tools.core.bagio import BagWriter, FlushedCounter, make_qos, read_info
 from avalon_tools.core.mcapwrite import McapStream
-from avalon_tools.core.typestore import TypeDefinitionError, TypeRegistry, class_type_name, normalize_type
 
 
 @pytest.mark.parametrize("compression,background", [("", False), ("zstd", False), ("lz4", False), ("", True)])

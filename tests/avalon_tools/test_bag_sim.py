@@ -26,9 +26,9 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 from rosutil import Processes, ros_node, spin_until, wait_until
 
+from avalon_common.core.typestore import deserialize_lenient
 from avalon_tools.core.bagio import read_info
 from avalon_tools.core.resolve import ResolveError, resolve_executable
-from avalon_tools.core.typestore import deserialize_lenient
 
 CLI = [sys.executable, "-m", "avalon_tools.cli"]
 SIM_S = 600.0

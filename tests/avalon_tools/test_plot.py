@@ -12,10 +12,10 @@ from rclpy.serialization import serialize_message
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from avalon_common.core.geodesy import LocalFrame
+from avalon_common.core.typestore import TypeRegistry, class_type_name
 from avalon_tools.core.bagdata import read_course
 from avalon_tools.core.bagio import BagError
 from avalon_tools.core.plotting import PANELS, PlotError, plot_course, plot_polar
-from avalon_tools.core.typestore import TypeRegistry, class_type_name
 
 ROOT = Path(__file__).resolve().parents[2]
 ORIGIN = (47.30, 8.55)

@@ -18,9 +18,9 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
 from avalon_common.core.geodesy import LocalFrame
+from avalon_common.core.typestore import TypeRegistry, deserialize_lenient
 
 from .bagio import BagError, open_reader
-from .typestore import TypeRegistry, deserialize_lenient
 
 #: topic (relative) -> message type the plots understand
 TOPICS = {

@@ -37,8 +37,9 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from rosbags.rosbag2 import Reader, ReaderError
 from rosbags.rosbag2.metadata import dump_qos_v9, parse_qos
 
+from avalon_common.core.typestore import TypeDefinition
+
 from .mcapwrite import McapStream
-from .typestore import TypeDefinition
 
 METADATA_VERSION = 9
 ROS_DISTRO = "jazzy"

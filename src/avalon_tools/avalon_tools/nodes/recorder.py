@@ -30,9 +30,10 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
+from avalon_common.core.typestore import TypeDefinitionError, TypeRegistry
+
 from ..core.bagio import STORAGES, BagError, BagWriter
 from ..core.errors import CliError
-from ..core.typestore import TypeDefinitionError, TypeRegistry
 from .rosio import absolute, matched_qos, message_class, offered_qos
 
 @dataclass
