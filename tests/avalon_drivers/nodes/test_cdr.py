@@ -1,8 +1,10 @@
-"""CdrPacker against the middleware's own serializer, on the drivers' message types."""
+"""CdrPacker (rosbags' serializer) against the middleware's own, on the drivers' message
+types; FastPublisher's start-up check and its fallback to ordinary messages."""
 from __future__ import annotations
 
 import math
 import random
+import re
 from pathlib import Path
 
 import pytest
@@ -12,14 +14,18 @@ from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import Imu, NavSatFix
 
 from avalon_drivers.core.ais import AisDecoder
-from avalon_drivers.nodes.cdr import (CdrError, CdrPacker, leaf_fields, msg_from_values, msg_values,
-                                      same_wire)
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from rosutil import ros_node, spin_until
+
+from avalon_common.core.typestore import class_type_name
+from avalon_drivers.nodes.cdr import (CdrError, CdrPacker, FastPublisher, default_store, leaf_fields,
+                                      msg_from_values, msg_values, same_wire)
 from avalon_drivers.nodes.convert import AIS_REPORT_FIELDS, ais_to_msg, ais_values, stamp_parts
 from avalon_common.ros.conversions import to_stamp
 from avalon_msgs.msg import AisReport, Wind
 
 DATA = Path(__file__).resolve().parents[3].parent / "shared" / "data"
-_RANGES = {"boolean": None, "octet": (0, 255), "uint8": (0, 255), "int8": (-128, 127),
+_RANGES = {"byte": (0, 255), "uint8": (0, 255), "int8": (-128, 127),
            "uint16": (0, 65535), "int16": (-32768, 32767), "uint32": (0, 2**32 - 1),
            "int32": (-2**31, 2**31 - 1), "uint64": (0, 2**64 - 1), "int64": (-2**63, 2**63 - 1)}
 
@@ -28,14 +34,14 @@ def _random_values(msg_cls: type, rng: random.Random) -> tuple:
     """Random leaf values of every kind, strings of random length (so alignment after them
     varies), NaN/inf sometimes."""
     out = []
-    for _, typ in leaf_fields(msg_cls):
-        if typ == "boolean":
+    for _, typ in leaf_fields(default_store(msg_cls), class_type_name(msg_cls)):
+        if typ == "bool":
             out.append(rng.random() < 0.5)
         elif typ in _RANGES:
             out.append(rng.randint(*_RANGES[typ]))
         elif typ == "string":
             out.append("".join(rng.choice("abcÅé xyz0123") for _ in range(rng.randint(0, 13))))
-        elif typ == "float":
+        elif typ == "float32":
             out.append(float(rng.choice([math.nan, math.inf, 0.0, 0.5, -2.25])))  # exact in float32
         else:
             out.append(rng.choice([math.nan, -math.inf, rng.uniform(-1e6, 1e6)]))
@@ -56,16 +62,17 @@ def test_packer_matches_serialize_message(msg_cls: type) -> None:
         reference = serialize_message(msg_from_values(msg_cls, packer.fields, values))
         assert len(packed) == len(reference) and packed[:4] == reference[:4]
         assert _same(msg_values(deserialize_message(packed, msg_cls), packer.fields), values)
-        assert same_wire(packed, reference, msg_cls)
+        assert same_wire(packed, reference, msg_cls, packer.fields)
 
 
 def test_same_wire_sees_a_changed_value_or_length() -> None:
     packer = CdrPacker(Wind)
     values = (1, 2, "base_link", 0, 0.5, 3.0, math.nan, math.nan)
     reference = serialize_message(msg_from_values(Wind, packer.fields, values))
-    assert same_wire(packer.pack(values), reference, Wind)
-    assert not same_wire(packer.pack((1, 2, "base_link", 0, 0.5, 3.5, math.nan, math.nan)), reference, Wind)
-    assert not same_wire(packer.pack((1, 2, "base_lin", 0, 0.5, 3.0, math.nan, math.nan)), reference, Wind)
+    fields = packer.fields
+    assert same_wire(packer.pack(values), reference, Wind, fields)
+    assert not same_wire(packer.pack((1, 2, "base_link", 0, 0.5, 3.5, math.nan, math.nan)), reference, Wind, fields)
+    assert not same_wire(packer.pack((1, 2, "base_lin", 0, 0.5, 3.0, math.nan, math.nan)), reference, Wind, fields)
 
 
 def test_fields_follow_the_message_definition() -> None:
@@ -86,6 +93,8 @@ def test_bad_types_and_values_raise_cdr_error() -> None:
         packer.pack((1, 2, "x", 300, 0.5, 3.0, 0.0, 0.0))  # uint8 reference
     with pytest.raises(CdrError, match="does not fit"):
         packer.pack((1, 2, None, 0, 0.5, 3.0, 0.0, 0.0))
+    with pytest.raises(CdrError, match="does not fit"):
+        packer.pack((1, 2, "x", 0, "0.5", 3.0, 0.0, 0.0))
 
 
 def test_ais_values_are_the_message_of_ais_to_msg() -> None:
@@ -109,3 +118,53 @@ def test_ais_values_are_the_message_of_ais_to_msg() -> None:
         assert _same((decoded.latitude, decoded.longitude, decoded.sog, decoded.cog, decoded.heading,
                       decoded.length), (r.lat_deg, r.lon_deg, r.sog_mps, r.cog_rad, r.heading_rad, r.length_m))
         assert decoded.header.stamp.sec == sec and decoded.header.frame_id == "earth"
+
+
+def _wind_store(definition: str) -> object:
+    """The Jazzy store with avalon_msgs/Wind replaced by ``definition``."""
+    store = get_typestore(Stores.ROS2_JAZZY)
+    store.register(get_types_from_msg(definition, "avalon_msgs/msg/Wind"))
+    return store
+
+
+_WIND_FIELDS = ("header.stamp.sec", "header.stamp.nanosec", "header.frame_id", "reference", "angle",
+                "speed", "true_direction", "true_speed")
+_WIND_PROBES = [(1_700_000_000, 123, "base_link", 1, -0.5, 3.0, math.nan, 2.5)]
+
+
+def _published(pub: FastPublisher, node, ex, values: list[tuple]) -> list[tuple]:
+    """Publish ``values`` through ``pub``; the leaf values a subscriber of its topic receives
+    (in wire order)."""
+    got: list[Wind] = []
+    node.create_subscription(Wind, pub.publisher.topic_name, got.append, 100)
+    assert spin_until(ex, lambda: pub.publisher.get_subscription_count() > 0, 10.0)
+    for v in values:
+        pub.publish(v)
+    assert spin_until(ex, lambda: len(got) >= len(values), 10.0)
+    return [msg_values(m, _WIND_FIELDS) for m in got]
+
+
+_NARROW_WIND = ("std_msgs/Header header\nuint8 reference\nfloat64 angle\n"
+                "float32 speed\n"  # padding before true_direction keeps the length; the values differ
+                "float64 true_direction\nfloat64 true_speed\n")
+_SEQUENCE_WIND = "std_msgs/Header header\nfloat64[] angle\n"
+_SWAPPED = _WIND_FIELDS[:3] + ("angle", "reference") + _WIND_FIELDS[5:]
+
+
+@pytest.mark.parametrize("case, reason", [("fast", "^$"), ("disabled", "disabled by parameter"),
+                                          ("wrong_definition", "differ from the middleware"),
+                                          ("wrong_order", "not in wire order"), ("sequence", "not supported")])
+def test_fast_publisher_checks_then_falls_back(case: str, reason: str) -> None:
+    """The middleware reads back the published values on either path; the rosbags path is
+    only taken when its bytes match the middleware's at start-up."""
+    kwargs = {"disabled": {"enabled": False}}.get(case, {})
+    if case in ("wrong_definition", "sequence"):
+        kwargs = {"store": _wind_store(_NARROW_WIND if case == "wrong_definition" else _SEQUENCE_WIND)}
+    fields = _SWAPPED if case == "wrong_order" else _WIND_FIELDS
+    values = [(1, 2 + i, "wind", 0, 0.25 * i, 3.5, math.nan, -1.0) for i in range(5)]
+    with ros_node(f"cdr_{case}") as (node, ex):
+        pub = FastPublisher(node, Wind, f"wind_{case}", 100, fields, _WIND_PROBES, **kwargs)
+        assert pub.fast == (case == "fast") and re.search(reason, pub.reason), pub.reason
+        swap = case == "wrong_order"  # the caller gives the values in its field order
+        received = _published(pub, node, ex, [v[:3] + (v[4], v[3]) + v[5:] if swap else v for v in values])
+    assert len(received) == len(values) and all(_same(r, v) for r, v in zip(received, values))

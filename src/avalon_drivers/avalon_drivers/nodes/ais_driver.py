@@ -10,10 +10,10 @@ Publishes (SENSOR QoS):
 Multipart messages are reassembled per sequence id and channel; an incomplete one is
 dropped after ``multipart_timeout_s`` (node clock).
 
-Reports go out as CDR bytes packed by `cdr.FastPublisher` (checked against the
-middleware's serializer at start-up; ``fast_publish:=false`` or a failed check publishes
-ordinary messages): at thousands of sentences per second, building and converting Python
-messages would cost as much as decoding.
+Reports go out as CDR bytes serialised by rosbags through `cdr.FastPublisher` (checked
+against the middleware's serializer at start-up; ``fast_publish:=false`` or a failed check
+publishes ordinary messages): at thousands of sentences per second, building and
+converting rclpy messages would cost as much as decoding.
 
 Run: ``ros2 run avalon_drivers ais_driver --ros-args -p port:=/dev/ttyUSB2 -p baudrate:=38400``.
 """
@@ -29,7 +29,7 @@ from .base import LineDriverNode
 from .cdr import FastPublisher
 from .convert import AIS_REPORT_FIELDS, ais_values, stamp_parts
 
-#: Reports the packer must serialise exactly like the middleware before it is used.
+#: Reports rosbags must serialise like the middleware (same values read back) before it is used.
 _PROBES = (
     AisReport(mmsi=244123456, msg_type=1, ais_class="A", own_ship=False, channel="A", lat_deg=52.1,
               lon_deg=4.25, sog_mps=5.5, cog_rad=1.25, rot_rad_s=-0.01, nav_status=0, position_accuracy=True),
@@ -48,8 +48,8 @@ class AisDriver(LineDriverNode):
         timeout_s = self.declare("multipart_timeout_s", 2.0,
                                  "drop an incomplete multipart message after this long, s", (0.1, 60.0))
         fast = self.declare("fast_publish", True,
-                            "publish reports as CDR packed in Python (verified at start-up) instead of "
-                            "building rclpy messages")
+                            "publish reports as CDR serialised by rosbags (verified at start-up) instead "
+                            "of building rclpy messages")
         self.parser = AisParser(counters, timeout_s=timeout_s)
         probes = [ais_values(r, 1_700_000_000, 123_456_789) for r in _PROBES]
         probes.append(ais_values(_PROBES[0], 0, 0, ""))

@@ -1,20 +1,17 @@
-"""Flat ROS messages -> CDR bytes with `struct`, for rclpy's ``publish(bytes)``.
+"""Flat ROS messages -> CDR bytes by rosbags' serializer, for rclpy's ``publish(bytes)``.
 
 Why: publishing an avalon_msgs/AisReport the usual way costs ~13 us to build the Python
 message (25 property setters and a nested Header) and ~20 us in ``publish`` (the C
 conversion reads every field back through its Python property) per message, about as
-much as decoding the sentence. `CdrPacker` writes the same bytes from a tuple of values in
-a few struct calls; ``publish(bytes)`` then only hands them to the middleware (~4 us).
+much as decoding the sentence. Here the message is built as the rosbags dataclass of its
+type (from `avalon_common.core.typestore`: the Jazzy store plus the installed avalon_msgs)
+straight from a tuple of leaf values, serialised by ``Typestore.serialize_cdr`` (little
+endian, as Fast DDS writes it), and ``publish(bytes)`` only hands the bytes to the
+middleware.
 
-The layout is not written by hand: it is derived from the message class
-(``get_fields_and_field_types``: basic types, unbounded strings, nested messages and
-fixed-size arrays of basic types; anything else raises `CdrError`), following classic CDR
-(XCDR1, little endian, the ROS 2 default): a 4-byte encapsulation header, then every
-primitive aligned to its size (8 at most) from the start of the payload, strings as a
-uint32 length (with the NUL) + bytes + NUL. `FastPublisher` checks its packer against
-``rclpy.serialization.serialize_message`` (the middleware's own serializer) at start-up
-and falls back to ordinary messages if they ever differ, so a different RMW or message
-definition cannot produce wrong bytes silently.
+`FastPublisher` checks the bytes against ``rclpy.serialization.serialize_message`` (the
+middleware's own serializer) at start-up and falls back to ordinary messages if they ever
+differ, so a different RMW or message definition cannot produce wrong bytes silently.
 """
 from __future__ import annotations
 
@@ -24,107 +21,130 @@ import struct
 from collections.abc import Callable, Sequence
 from typing import Any
 
-_BASIC: dict[str, str] = {"boolean": "?", "octet": "B", "uint8": "B", "int8": "b", "uint16": "H",
-                          "int16": "h", "uint32": "I", "int32": "i", "uint64": "Q", "int64": "q",
-                          "float": "f", "double": "d"}
+import numpy as np
+from rosbags.interfaces import Nodetype
+from rosbags.serde import SerdeError
+from rosbags.typesys.store import Typestore
+
+from avalon_common.core.typestore import TypeDefinitionError, TypeRegistry, class_type_name
+
 _ARRAY = re.compile(r"(\w+)\[(\d+)\]")
-#: Encapsulation header: CDR, little endian, no options.
-CDR_LE_HEADER = b"\x00\x01\x00\x00"
-_STRING = "string"
-_U32 = struct.Struct("<I")
-_PAD = (b"", b"\0", b"\0\0", b"\0\0\0")
 
 
 class CdrError(ValueError):
     """A message type the packer cannot lay out, or values that do not fit it."""
 
 
-def leaf_fields(msg_cls: type, prefix: str = "") -> list[tuple[str, str]]:
-    """(dotted name, basic type or 'string') of every leaf of ``msg_cls`` in wire order.
+@functools.lru_cache(maxsize=1)
+def _registry() -> TypeRegistry:
+    # One per process: building the Jazzy store takes ~0.5 s.
+    return TypeRegistry()
 
-    Fixed arrays become one leaf per element (``name[i]``); nested messages are expanded.
+
+def default_store(msg_cls: type) -> Typestore:
+    """The typestore that knows ``msg_cls`` (Jazzy + installed avalon_msgs, else installed .msg)."""
+    try:
+        return _registry().store_for([class_type_name(msg_cls)])
+    except TypeDefinitionError as exc:
+        raise CdrError(str(exc)) from None
+
+
+def leaf_fields(store: Typestore, typename: str, prefix: str = "") -> list[tuple[str, str]]:
+    """(dotted name, basic type) of every leaf of ``typename`` ('pkg/msg/Type') in wire order.
+
+    Fixed arrays of basic types become one leaf per element (``name[i]``); nested messages
+    are expanded; sequences raise CdrError (a flat tuple cannot say how long they are).
     """
+    if typename not in store.fielddefs:
+        raise CdrError(f"{typename}: not in the typestore")
     out: list[tuple[str, str]] = []
-    sample = None
-    for name, typ in msg_cls.get_fields_and_field_types().items():  # type: ignore[attr-defined]
+    for name, (node, spec) in store.fielddefs[typename][1]:
         full = f"{prefix}{name}"
-        array = _ARRAY.fullmatch(typ)
-        if typ in _BASIC or typ == _STRING:
-            out.append((full, typ))
-        elif array and array.group(1) in _BASIC:
-            out += [(f"{full}[{i}]", array.group(1)) for i in range(int(array.group(2)))]
-        elif "/" in typ and "<" not in typ and "[" not in typ:
-            if sample is None:
-                sample = msg_cls()
-            out += leaf_fields(type(getattr(sample, name)), f"{full}.")
+        if node == Nodetype.BASE:
+            out.append((full, spec[0]))
+        elif node == Nodetype.NAME:
+            out += leaf_fields(store, spec, f"{full}.")
+        elif node == Nodetype.ARRAY and spec[0][0] == Nodetype.BASE:
+            out += [(f"{full}[{i}]", spec[0][1][0]) for i in range(spec[1])]
         else:
-            raise CdrError(f"{msg_cls.__name__}.{name}: field type {typ!r} not supported by the CDR packer")
+            raise CdrError(f"{typename}.{name}: field type not supported by the CDR packer "
+                           "(a sequence or an array of messages)")
     return out
 
 
-def _segment_structs(codes: str) -> list[struct.Struct]:
-    """For a run of primitives, one Struct per start offset modulo 8 (padding included)."""
-    structs = []
-    for start in range(8):
-        fmt, pos = "<", start
-        for code in codes:
-            size = struct.calcsize(code)
-            pad = -pos % size
-            fmt += "x" * pad + code
-            pos += pad + size
-        structs.append(struct.Struct(fmt))
-    return structs
+_NUMPY_DTYPE = {"bool": "bool_", "byte": "uint8", "char": "uint8"}  # other basic names are numpy's
+
+
+def _constructor(store: Typestore, typename: str, start: int = 0) -> tuple[Callable[[Sequence[Any]], Any], int]:
+    """(``build(values)`` -> the rosbags dataclass of ``typename`` from the leaf values at
+    ``values[start:]``, number of leaves). Offsets are fixed (no sequences), so a run of
+    basic fields is one slice: an AisReport is two slices and three dataclass calls."""
+    cls = store.types[typename]
+    # Parts: ("run", a, b, None) = values[a:b] as arguments; ("array", a, b, f) = f(values[a:b])
+    # as one argument; ("nested", a, b, f) = f(values), a nested message from values[a:b].
+    parts: list[tuple[str, int, int, Callable[[Any], Any] | None]] = []
+    pos = start
+    for _, (node, spec) in store.fielddefs[typename][1]:
+        if node == Nodetype.BASE:
+            if parts and parts[-1][0] == "run":
+                parts[-1] = ("run", parts[-1][1], pos + 1, None)
+            else:
+                parts.append(("run", pos, pos + 1, None))
+            pos += 1
+        elif node == Nodetype.NAME:
+            nested, count = _constructor(store, spec, pos)
+            parts.append(("nested", pos, pos + count, nested))
+            pos += count
+        else:  # fixed array of a basic type (leaf_fields rejected the rest): numpy, as rosbags reads them
+            base, count = spec[0][1][0], spec[1]
+            make = list if base == "string" else functools.partial(np.array, dtype=_NUMPY_DTYPE.get(base, base))
+            parts.append(("array", pos, pos + count, make))
+            pos += count
+    if len(parts) == 1 and parts[0][0] == "run":  # only basic fields, e.g. builtin_interfaces/Time
+        a, b = parts[0][1:3]
+        return (lambda values: cls(*values[a:b])), pos - start
+
+    def build(values: Sequence[Any]) -> Any:
+        args: list[Any] = []
+        for kind, a, b, f in parts:
+            if kind == "run":
+                args += values[a:b]
+            elif kind == "nested":
+                args.append(f(values))  # type: ignore[misc]
+            else:
+                args.append(f(values[a:b]))  # type: ignore[misc]
+        return cls(*args)
+    return build, pos - start
 
 
 class CdrPacker:
-    """Serialises one message type from a flat tuple of its leaf values (see `fields`)."""
+    """Serialises one message type from a flat tuple of its leaf values (see `fields`) with
+    rosbags (``store``: default `default_store`)."""
 
-    def __init__(self, msg_cls: type) -> None:
+    def __init__(self, msg_cls: type, store: Typestore | None = None) -> None:
         self.msg_cls = msg_cls
-        leaves = leaf_fields(msg_cls)
+        self.typename = class_type_name(msg_cls)
+        self.store = default_store(msg_cls) if store is None else store
         #: Dotted leaf names, the order `pack` expects its values in.
-        self.fields: tuple[str, ...] = tuple(name for name, _ in leaves)
-        # Plan: ("s", None) for a string, or (n values, structs by start offset % 8).
-        self._plan: list[tuple[int, list[struct.Struct] | None]] = []
-        run = ""
-        for _, typ in leaves + [("", _STRING)]:  # sentinel string flushes the last run
-            if typ == _STRING:
-                if run:
-                    self._plan.append((len(run), _segment_structs(run)))
-                    run = ""
-                self._plan.append((1, None))
-            else:
-                run += _BASIC[typ]
-        self._plan.pop()  # the sentinel
+        self.fields: tuple[str, ...] = tuple(name for name, _ in leaf_fields(self.store, self.typename))
+        self._build = _constructor(self.store, self.typename)[0]
+
+    def message(self, values: Sequence[Any]) -> Any:
+        """The rosbags dataclass with these leaf values."""
+        if len(values) != len(self.fields):
+            raise CdrError(f"{self.typename}: {len(values)} values for {len(self.fields)} fields")
+        return self._build(values)
 
     def pack(self, values: Sequence[Any]) -> bytes:
         """CDR bytes (with the encapsulation header) of the message with these leaf values.
 
         Raises CdrError for a wrong number of values or a value that does not fit its type.
         """
-        if len(values) != len(self.fields):
-            raise CdrError(f"{self.msg_cls.__name__}: {len(values)} values for {len(self.fields)} fields")
-        parts = [CDR_LE_HEADER]
-        append, u32 = parts.append, _U32.pack
-        pos = i = 0
+        msg = self.message(values)
         try:
-            for count, structs in self._plan:
-                if structs is None:
-                    text = values[i].encode()
-                    pad = -pos % 4
-                    append(_PAD[pad])
-                    append(u32(len(text) + 1))
-                    append(text)
-                    append(b"\0")
-                    pos += pad + 5 + len(text)
-                else:
-                    st = structs[pos & 7]
-                    append(st.pack(*values[i:i + count]))
-                    pos += st.size
-                i += count
-        except (struct.error, AttributeError) as exc:
-            raise CdrError(f"{self.msg_cls.__name__}: value does not fit: {exc}") from None
-        return b"".join(parts)
+            return bytes(self.store.serialize_cdr(msg, self.typename, little_endian=True))
+        except (struct.error, SerdeError, AttributeError, TypeError, ValueError) as exc:
+            raise CdrError(f"{self.typename}: value does not fit: {exc}") from None
 
 
 @functools.lru_cache(maxsize=64)
@@ -139,8 +159,8 @@ def _setter_plan(fields: tuple[str, ...]) -> tuple[tuple[tuple[str, ...], str, i
 
 
 def msg_from_values(msg_cls: type, fields: Sequence[str], values: Sequence[Any]) -> Any:
-    """An ordinary message of ``msg_cls`` with the leaf ``fields`` (dotted, ``name[i]`` for
-    array elements) set to ``values``."""
+    """An ordinary (rclpy) message of ``msg_cls`` with the leaf ``fields`` (dotted, ``name[i]``
+    for array elements) set to ``values``."""
     msg = msg_cls()
     for (path, leaf, index), value in zip(_setter_plan(tuple(fields)), values, strict=True):
         obj = msg
@@ -154,26 +174,26 @@ def msg_from_values(msg_cls: type, fields: Sequence[str], values: Sequence[Any])
 
 
 def msg_values(msg: Any, fields: Sequence[str]) -> tuple:
-    """The leaf values of ``msg`` (inverse of `msg_from_values`)."""
+    """The leaf values of ``msg`` (an rclpy message or a rosbags dataclass; inverse of
+    `msg_from_values`)."""
     out = []
-    for name in fields:
+    for (path, leaf, index) in _setter_plan(tuple(fields)):
         obj = msg
-        for part in name.split("."):
-            array = _ARRAY.fullmatch(part)
-            obj = getattr(obj, array.group(1))[int(array.group(2))] if array else getattr(obj, part)
+        for part in path:
+            obj = getattr(obj, part)
+        obj = getattr(obj, leaf)[index] if index >= 0 else getattr(obj, leaf)
         out.append(obj.item() if hasattr(obj, "item") else obj)
     return tuple(out)
 
 
-def same_wire(a: bytes, b: bytes, msg_cls: type) -> bool:
-    """True when two CDR serialisations of ``msg_cls`` have the same length and decode to the
-    same leaf values (NaN equal to NaN). Byte equality is too strict: the middleware leaves
-    alignment padding uninitialised."""
+def same_wire(a: bytes, b: bytes, msg_cls: type, fields: Sequence[str]) -> bool:
+    """True when two CDR serialisations of ``msg_cls`` have the same length and header and
+    the middleware reads the same leaf ``fields`` back from both (NaN equal to NaN). Byte
+    equality is too strict: the middleware leaves alignment padding uninitialised."""
     from rclpy.serialization import deserialize_message
 
     if len(a) != len(b) or a[:4] != b[:4]:
         return False
-    fields = [name for name, _ in leaf_fields(msg_cls)]
     va = msg_values(deserialize_message(a, msg_cls), fields)
     vb = msg_values(deserialize_message(b, msg_cls), fields)
     return all(x == y or (x != x and y != y) for x, y in zip(va, vb, strict=True))
@@ -185,17 +205,18 @@ class FastPublisher:
     Args:
         node: the rclpy node; msg_cls, topic, qos: as for ``create_publisher``.
         fields: the dotted leaf names the values come in (see `CdrPacker.fields`).
-        probes: value tuples on which the packer must reproduce
-            ``serialize_message`` exactly at start-up (use NaN, strings, non-zero fields).
+        probes: value tuples on which the packer must reproduce ``serialize_message``
+            (same length, same values read back) at start-up; use NaN, strings, non-zero fields.
         enabled: False forces ordinary messages.
+        store: the rosbags typestore to serialise with (default `default_store`).
 
-    Otherwise (packer not verified, fields not in wire order) ordinary messages are built
-    with `msg_from_values` and published; ``fast`` tells which path is in use and
-    ``reason`` why the fallback was taken.
+    Otherwise (type unknown to the typestore, fields not in wire order, bytes differ)
+    ordinary messages are built with `msg_from_values` and published; ``fast`` tells which
+    path is in use and ``reason`` why the fallback was taken.
     """
 
     def __init__(self, node: Any, msg_cls: type, topic: str, qos: Any, fields: Sequence[str],
-                 probes: Sequence[Sequence[Any]], enabled: bool = True) -> None:
+                 probes: Sequence[Sequence[Any]], enabled: bool = True, store: Typestore | None = None) -> None:
         from rclpy.serialization import serialize_message
 
         self.publisher = node.create_publisher(msg_cls, topic, qos)
@@ -206,13 +227,13 @@ class FastPublisher:
         self._pack: Callable[[Sequence[Any]], bytes] | None = None
         if enabled:
             try:
-                packer = CdrPacker(msg_cls)
+                packer = CdrPacker(msg_cls, store)
                 if packer.fields != self.fields:
-                    raise CdrError(f"{msg_cls.__name__}: fields are not in wire order {packer.fields}")
+                    raise CdrError(f"{packer.typename}: fields are not in wire order {packer.fields}")
                 for values in probes:
-                    if not same_wire(packer.pack(values), serialize_message(msg_from_values(msg_cls, self.fields,
-                                                                                         values)), msg_cls):
-                        raise CdrError(f"{msg_cls.__name__}: packed bytes differ from the middleware's")
+                    reference = serialize_message(msg_from_values(msg_cls, self.fields, values))
+                    if not same_wire(packer.pack(values), reference, msg_cls, self.fields):
+                        raise CdrError(f"{packer.typename}: rosbags' bytes differ from the middleware's")
                 self._pack, self.fast = packer.pack, True
             except CdrError as exc:
                 self.reason = str(exc)
