@@ -222,7 +222,7 @@ def _play_bag(bag: Path) -> int:
     from std_msgs.msg import UInt8MultiArray, UInt64
 
     from avalon_tools.core.bagio import BagWriter, make_qos
-    from avalon_tools.core.typestore import TypeRegistry, class_type_name
+    from avalon_common.core.typestore import TypeRegistry, class_type_name
     reg = TypeRegistry()
     d = reg.definition(class_type_name(UInt64), cls=UInt64)
     w = BagWriter(bag)
