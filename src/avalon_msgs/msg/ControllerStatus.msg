@@ -17,7 +17,8 @@ float64 desired_yaw_rate              # rad/s, + = to starboard (PID 1 output)
 float64 yaw_rate                      # rad/s, measured
 float64 desired_torque                # N m, desired total yaw moment N* (PID 2 output); NaN in heading_pid mode
 uint8 solver_case                     # one of SOLVER_*
-uint32 solver_iterations              # function evaluations of the root finder/minimiser
+uint32 solver_iterations              # iterations of the root finder (brentq) or minimiser (minimize_scalar)
+uint32 solver_evaluations             # evaluations of the torque function f, bracket sampling included
 float64 solver_residual               # N m, f(rudder) - N* at the chosen angle
 float64 rudder_left                   # rad, commanded
 float64 rudder_right                  # rad, commanded

@@ -77,8 +77,8 @@ def test_sailor_steers_and_applies_parameters_at_once(sailor_process):
         assert s.rudder_mode == ControllerStatus.RUDDER_MODE_YAW_RATE_CASCADE
         # the fake boat ignores the rudders, so the demand grows into saturation later on
         roots = [x for x in stats[:3] if x.solver_case == ControllerStatus.SOLVER_ROOT]
-        assert roots and all(x.solver_iterations > 0 and abs(x.solver_residual) < 1e-3
-                             for x in roots)
+        assert roots and all(x.solver_evaluations > x.solver_iterations > 0
+                             and abs(x.solver_residual) < 1e-3 for x in roots)
         assert s.desired_yaw_rate > 0.0 and s.desired_torque > 0.0
         assert cmds[-1].rudder_left > 0.0            # turn to starboard towards 30 deg
         assert s.desired_heading == pytest.approx(math.radians(30.0) + s.leeway_correction)

@@ -32,9 +32,8 @@ def command_to_msg(cmd: CoreCommand, stamp: Time) -> ActuatorCommand:
 
 
 def status_to_msg(s: CoreStatus, stamp: Time) -> ControllerStatus:
-    """Core ControllerStatus -> avalon_msgs/ControllerStatus (solver_iterations carries the
-    torque-function evaluations, solver_residual = model moment at the inverted angle minus
-    the desired torque)."""
+    """Core ControllerStatus -> avalon_msgs/ControllerStatus (solver_residual = model moment
+    at the inverted angle minus the desired torque)."""
     msg = ControllerStatus()
     msg.header.stamp = stamp
     msg.rudder_mode = (ControllerStatus.RUDDER_MODE_HEADING_PID if s.mode == "heading_pid"
@@ -46,7 +45,8 @@ def status_to_msg(s: CoreStatus, stamp: Time) -> ControllerStatus:
     msg.yaw_rate = float(s.yaw_rate_measured)
     msg.desired_torque = float(s.torque_desired)
     msg.solver_case = SOLVER.get(s.solver_case, ControllerStatus.SOLVER_NONE)
-    msg.solver_iterations = int(s.solver_calls)
+    msg.solver_iterations = int(s.solver_iterations)
+    msg.solver_evaluations = int(s.solver_calls)
     msg.solver_residual = float(s.solver_residual)
     msg.rudder_left = float(s.rudder_left_cmd)
     msg.rudder_right = float(s.rudder_right_cmd)
