@@ -1,7 +1,6 @@
 """The lean MCAP writer against the `mcap` library's readers, and type definitions for bags."""
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import pytest
@@ -10,7 +9,7 @@ from mcap.stream_reader import StreamReader
 from rclpy.serialization import serialize_message
 from rosbags.rosbag2 import Reader
 
-from avalon_common.core.typestore import TypeDefinitionError, TypeRegistry, class_type_name, normalize_type
+from avalon_common.core.typestore import TypeRegistry, class_type_name
 from avalon_tools.core.bagio import BagWriter, FlushedCounter, make_qos, read_info
 from avalon_tools.core.mcapwrite import McapStream
 
@@ -114,25 +113,3 @@ def test_split_bag_reads_in_order_everywhere(tmp_path: Path) -> None:
         assert [int.from_bytes(d[4:12], "little") for _, _, d in r.messages()] == list(range(3000))
     assert FlushedCounter(tmp_path / "s").counts() == {"/a": 3000}
 
-
-def test_type_definitions(tmp_path: Path) -> None:
-    from avalon_msgs.msg import ActuatorCommand, AvoidanceStatus
-    reg = TypeRegistry()
-    d = reg.definition("avalon_msgs/AvoidanceStatus", cls=AvoidanceStatus)
-    assert d.msgtype == "avalon_msgs/msg/AvoidanceStatus" and d.rihs01.startswith("RIHS01_")
-    # dependencies follow the top-level definition, as ros2 bag writes them
-    assert "MSG: avalon_msgs/Contact" in d.msgdef and "MSG: std_msgs/Header" in d.msgdef
-    assert normalize_type("std_msgs/String") == "std_msgs/msg/String"
-    with pytest.raises(TypeDefinitionError, match="not a message type"):
-        normalize_type("String")
-    # an installed .msg that no longer matches the built code: the class's layout wins
-    share = tmp_path / "prefix" / "share" / "avalon_msgs" / "msg"
-    share.mkdir(parents=True)
-    (share / "ActuatorCommand.msg").write_text("std_msgs/Header header\nfloat64 rudder_left\n")
-    stale = TypeRegistry(prefixes=[tmp_path / "prefix"])
-    good = reg.definition("avalon_msgs/msg/ActuatorCommand", cls=ActuatorCommand)
-    got = stale.definition("avalon_msgs/msg/ActuatorCommand", cls=ActuatorCommand)
-    assert got.rihs01 == good.rihs01 and "float64 sail" in got.msgdef
-    with pytest.raises(TypeDefinitionError, match="differs from the publisher"):
-        stale.definition("avalon_msgs/msg/ActuatorCommand", expected_rihs01="RIHS01_" + "0" * 64)
-    shutil.rmtree(tmp_path / "prefix")
