@@ -14,19 +14,26 @@ from rosutil import ROOT
 AVALON = str(ROOT / "scripts" / "avalon")
 
 
-def test_sim_short_default_scenario_end_to_end(tmp_path):
-    run_dir = tmp_path / "run"
-    p = subprocess.Popen([AVALON, "sim", "--scenario", "default_short", "--run-dir", str(run_dir),
-                          "--wall-timeout", "400"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+def _run_sim(args: list[str], timeout_s: float, what: str = "avalon sim did not finish"):
+    """Run `avalon sim ARGS` in its own session; (returncode, output). Killed, with the output
+    in the assertion, if it runs past ``timeout_s``."""
+    p = subprocess.Popen([AVALON, "sim", *args], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                          text=True, start_new_session=True)
     try:
-        out, _ = p.communicate(timeout=480)
+        out, _ = p.communicate(timeout=timeout_s)
     except subprocess.TimeoutExpired:
         os.killpg(p.pid, signal.SIGKILL)
         out, _ = p.communicate()
-        raise AssertionError("avalon sim did not finish:\n" + out[-3000:])
+        raise AssertionError(f"{what}:\n" + out[-3000:])
+    return p.returncode, out
+
+
+def test_sim_short_default_scenario_end_to_end(tmp_path):
+    run_dir = tmp_path / "run"
+    code, out = _run_sim(["--scenario", "default_short", "--run-dir", str(run_dir),
+                          "--wall-timeout", "400"], 480)
     summary = out[out.find("=== summary ==="):]
-    assert p.returncode == 0, out[-4000:]
+    assert code == 0, out[-4000:]
     assert "mission      : COMPLETED (2/2 marks)" in summary
     assert "COLLISION" not in summary
     assert "fault        : freeze on gps at 100 s: detected after" in summary
@@ -47,18 +54,11 @@ def test_sim_ending_at_its_duration_stops_the_run_and_is_not_restarted(tmp_path)
     """--duration shorter than the mission: the simulator ends the run, says so in its last
     heartbeat, the health monitor does not restart it and `avalon sim` reports at once."""
     run_dir = tmp_path / "run"
-    p = subprocess.Popen([AVALON, "sim", "--scenario", "default_short", "--duration", "30",
-                          "--no-record", "--run-dir", str(run_dir), "--wall-timeout", "200"],
-                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                         start_new_session=True)
-    try:
-        out, _ = p.communicate(timeout=260)
-    except subprocess.TimeoutExpired:
-        os.killpg(p.pid, signal.SIGKILL)
-        out, _ = p.communicate()
-        raise AssertionError("avalon sim did not stop at the end of its duration:\n" + out[-3000:])
+    code, out = _run_sim(["--scenario", "default_short", "--duration", "30", "--no-record",
+                          "--run-dir", str(run_dir), "--wall-timeout", "200"], 260,
+                         "avalon sim did not stop at the end of its duration")
     summary = out[out.find("=== summary ==="):]
-    assert p.returncode == 1, out[-4000:]          # the mission was not completed
+    assert code == 1, out[-4000:]          # the mission was not completed
     assert "mission      : NOT completed (0/2 marks)" in summary
     assert "sim time     : 0:00:30 (30 s)" in summary
     assert "lockstep timeouts 0" in summary
@@ -69,16 +69,8 @@ def test_sim_ending_at_its_duration_stops_the_run_and_is_not_restarted(tmp_path)
 
 
 def _run_and_read(run_dir, duration_s):
-    p = subprocess.Popen([AVALON, "sim", "--scenario", "default_short", "--duration",
-                          str(duration_s), "--run-dir", str(run_dir), "--wall-timeout", "200"],
-                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                         start_new_session=True)
-    try:
-        out, _ = p.communicate(timeout=260)
-    except subprocess.TimeoutExpired:
-        os.killpg(p.pid, signal.SIGKILL)
-        out, _ = p.communicate()
-        raise AssertionError("avalon sim did not finish:\n" + out[-3000:])
+    _code, out = _run_sim(["--scenario", "default_short", "--duration", str(duration_s),
+                           "--run-dir", str(run_dir), "--wall-timeout", "200"], 260)
     assert "lockstep timeouts 0" in out, out[-3000:]
     series: dict[str, dict[float, tuple]] = {"/control/actuators": {}, "/nav/heading_cmd": {},
                                              "/sim/truth": {}}
