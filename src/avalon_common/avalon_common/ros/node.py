@@ -118,9 +118,13 @@ class LockstepInputs:
         self._handlers: dict[str, Callable[[Any], None]] = {}
         self._pending: tuple[float, Callable[[float], None], float, float] | None = None
         self._clocks: list[float] = []
+        self._timer = None
         if self.gate is not None:
             node.create_subscription(ClockMsg, "/clock", self._on_clock, CLOCK)
-            node.create_timer(0.02, self._check, clock=Clock(clock_type=ClockType.STEADY_TIME))
+            # polls for the timeout only while a tick waits
+            self._timer = node.create_timer(0.02, self._check,
+                                            clock=Clock(clock_type=ClockType.STEADY_TIME))
+            self._timer.cancel()
 
     @property
     def active(self) -> bool:
@@ -163,6 +167,8 @@ class LockstepInputs:
             self._run(force=True)
         self._pending = (t, fn, self._barrier(t), time.monotonic())
         self._check()
+        if self._pending is not None and self._timer is not None:
+            self._timer.reset()
 
     def _check(self) -> None:
         if self._pending is not None:
@@ -175,6 +181,8 @@ class LockstepInputs:
         if missing and not force:
             return
         self._pending = None
+        if self._timer is not None:
+            self._timer.cancel()
         if missing:
             self.timeouts += 1
             self._node.get_logger().warning(
