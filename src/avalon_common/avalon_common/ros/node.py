@@ -110,7 +110,7 @@ class LockstepInputs:
     is there (counted in ``timeouts``, warned): the simulator has then timed out too.
     """
 
-    def __init__(self, node: Node, entries: Sequence[str], timeout_s: float = 0.25) -> None:
+    def __init__(self, node: Node, entries: Sequence[str], timeout_s: float = 1.0) -> None:
         self._node = node
         self.gate: InputGate[Any] | None = InputGate(list(entries)) if entries else None
         self.timeout_s = timeout_s
@@ -209,7 +209,7 @@ def declare_lockstep_inputs(node: Node) -> LockstepInputs:
         entries = list(node.get_parameter("lockstep_inputs").value or [])
     except ParameterUninitializedException:
         entries = []
-    timeout = declare(node, "lockstep_input_timeout_s", 0.25,
+    timeout = declare(node, "lockstep_input_timeout_s", 1.0,
                       "wall seconds a tick waits for its lockstep inputs before it runs anyway",
                       (0.01, 10.0))
     try:
