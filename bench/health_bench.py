@@ -11,6 +11,8 @@ end to end in ROS (:func:`restart_trials`: launcher, health_monitor and a dummy 
 separate processes; the node is SIGSTOPped or SIGKILLed and only the monitor's
 ``launcher/restart_node`` call brings it back). The 1-hour false-alarm run and the
 blocked-rudder course are in bench/eval_bench.py (avalon_tools.core.evaluation).
+``health.limit_cycle_delay_s`` runs the whole stack in the batch simulator
+(avalon_tools.core.batch) with the old heading PID switched to kp 8 mid-run.
 
 Run: `.venv/bin/python -m bench.health_bench` from the repo root (`... restart` for the ROS
 trials only, printed one by one), or `scripts/avalon bench`. The ROS part needs
@@ -368,6 +370,66 @@ def stability_update_us() -> float:
     return statistics.median(times)
 
 
+def limit_cycle_run(seed: int = 7, t_switch_s: float = 120.0, duration_s: float = 240.0,
+                    kp: float = 8.0, kd: float = 0.0) -> dict[str, float]:
+    """Default mission (0.6 m waves, gusts, current; no traffic or faults; laps) with the
+    old heading PID (``rudder_mode: heading_pid``) at its default gains, switched to
+    ``kp``/``kd`` at ``t_switch_s`` (the limit cycle at kp 8, kd 0). Returns the
+    detection delay after the switch (s, NaN: missed), whether the flag was up before
+    the switch, the fraction of ticks flagged after the first detection, and whether
+    ``report.stability.unstable`` (what the batch stack counts) followed the flag."""
+    for _pkg in ("avalon_control", "avalon_nav", "avalon_sim", "avalon_tools"):
+        if str(_ROOT / "src" / _pkg) not in sys.path:
+            sys.path.insert(0, str(_ROOT / "src" / _pkg))
+    from avalon_control.core.sailor import SailorConfig, with_param
+    from avalon_sim.core.scenario import load_scenario
+    from avalon_sim.core.simulation import run_closed_loop
+    from avalon_tools.core.batch import StackController, StackOptions
+    from avalon_tools.core.evaluation import load_scenario_dict
+
+    data = load_scenario_dict("default")
+    data["traffic"] = {"ships": []}
+    data["faults"] = []
+    data["route"] = {**data["route"], "loop": True}
+    data["sim"] = {**data["sim"], "seed": seed, "duration_s": duration_s}
+    sc = load_scenario(data)
+    stack = StackController(sc, StackOptions(
+        sailor=with_param(SailorConfig(), "rudder_mode", "heading_pid")))
+    ticks: list[tuple[float, bool, bool]] = []
+
+    def controller(t, records):  # type: ignore[no-untyped-def]
+        if t >= t_switch_s and stack.sailor.get_param("old_pid.kp") != kp:
+            stack.sailor.set_param("old_pid.kp", kp)
+            stack.sailor.set_param("old_pid.kd", kd)
+        cmd = stack(t, records)
+        rep = stack.last_health
+        ticks.append((t, rep.limit_cycle.active, rep.stability.unstable))
+        return cmd
+
+    run_closed_loop(sc, controller)
+    after = [tk for tk in ticks if tk[0] >= t_switch_s and tk[1]]
+    first = after[0][0] if after else math.nan
+    later = [tk for tk in ticks if tk[0] >= first]
+    return {"delay_s": first - t_switch_s,
+            "flag_before": float(any(tk[1] for tk in ticks if tk[0] < t_switch_s)),
+            "flagged_after": sum(tk[1] for tk in later) / len(later) if later else 0.0,
+            "counted": float(all(tk[1] <= tk[2] for tk in ticks))}
+
+
+@benchmark("health.limit_cycle_delay_s", unit="s", goal="<= 20 (3 cycles of ~3.5 s + margin)")
+def limit_cycle_delay_s() -> float:
+    """Old heading PID switched from its default gains to kp 8 / kd 0 at 120 s in the
+    default mission (batch stack, sim seconds): switch -> first report with the limit
+    cycle flagged; worst over seeds 7, 1, 2 (NaN if one was missed or flagged before)."""
+    worst = 0.0
+    for seed in (7, 1, 2):
+        r = limit_cycle_run(seed)
+        if r["flag_before"] or not math.isfinite(r["delay_s"]):
+            return math.nan
+        worst = max(worst, r["delay_s"])
+    return worst
+
+
 if __name__ == "__main__":
     if sys.argv[1:] == ["restart"]:   # only the end-to-end ROS trials, each printed
         for r in _e2e():
@@ -381,6 +443,7 @@ if __name__ == "__main__":
                      ("health.delay_dead_node_synthetic_s", delay_dead_node_synthetic_s),
                      ("health.monitor_tick_us", monitor_tick_us),
                      ("health.stability_update_us", stability_update_us),
+                     ("health.limit_cycle_delay_s", limit_cycle_delay_s),
                      ("health.delay_dead_node_s", delay_dead_node_s),
                      ("health.restart_s", restart_s)):
         print(f"{name} {fn():.3f}")

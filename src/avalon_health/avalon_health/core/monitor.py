@@ -1,5 +1,5 @@
-"""HealthMonitor: ties the sensor residuals, heartbeats, stability residual, blocked-rudder
-detector and fail-safe policy together. Pure Python; the ROS node feeds it and publishes
+"""HealthMonitor: ties the sensor residuals, heartbeats, stability residual, steering
+limit-cycle detector, blocked-rudder detector and fail-safe policy together. Pure Python; the ROS node feeds it and publishes
 the :class:`HealthReport` as ``diagnostics`` and ``health/status``.
 
 Inputs (times in s on one clock, e.g. sim time; units SI, angles rad):
@@ -21,12 +21,19 @@ turn when its own yaw rate says so (beyond a dead band) or the course over groun
 ``cog_evidence_speed_mps``) turns; the apparent wind should change when the boat turns or
 moves in more than a calm. A moored or becalmed boat gives no evidence, so it never shows
 a freeze.
+
+The system is unstable (``HealthReport.unstable``, WARN) when the yaw-rate residual
+(:mod:`stability`, needs a predictor) or the steering limit-cycle detector
+(:mod:`limit_cycle`, fed the commanded rudder and the IMU yaw rate; works without a
+predictor) says so. With a predictor, ``HealthReport.stability.unstable`` carries the
+combined flag and ``.reason`` the cause, so a consumer reading only ``stability`` sees a
+limit cycle too.
 """
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from avalon_common.core.geodesy import LocalFrame
 
@@ -36,6 +43,7 @@ from .failsafe import (DeadReckoner, FailsafeConfig, FailsafeDecision, FailsafeI
                        FailsafePolicy)
 from .heartbeats import (HeartbeatConfig, HeartbeatMonitor, NodeStatus, ProcStateFn,
                          RestartRequest, read_proc_state)
+from .limit_cycle import LimitCycleConfig, LimitCycleDetector, LimitCycleStatus
 from .sensor_checks import (GpsCheckConfig, GpsChecker, ImuCheckConfig, ImuChecker,
                             SensorChecker, SensorStatus, WindCheckConfig, WindChecker,
                             wind_evidence_rate)
@@ -61,6 +69,7 @@ class MonitorConfig:
     heartbeat: HeartbeatConfig = field(default_factory=HeartbeatConfig)
     expected_nodes: tuple[str, ...] = ()
     stability: StabilityConfig = field(default_factory=StabilityConfig)
+    limit_cycle: LimitCycleConfig = field(default_factory=LimitCycleConfig)
     rudder: BlockedRudderConfig = field(default_factory=BlockedRudderConfig)
     failsafe: FailsafeConfig = field(default_factory=FailsafeConfig)
     evidence_max_age_s: float = 5.0
@@ -97,7 +106,8 @@ class HealthReport:
     """Everything one tick found.
 
     ``level`` worst of all (STALE counts as ERROR here); per-sensor and per-node statuses;
-    stability (None without a predictor); both rudders; the fail-safe decision; dead
+    stability (None without a predictor; its ``unstable`` includes a limit cycle); the
+    steering limit cycle; both rudders; the fail-safe decision; dead
     reckoning; the last good true wind (speed m/s, FROM direction compass rad, t s);
     the course over ground to steer by when the IMU is out (compass rad, NaN unknown);
     restart requests to execute now; events since the previous tick.
@@ -115,6 +125,23 @@ class HealthReport:
     heading_from_cog: float
     restart_requests: tuple[RestartRequest, ...]
     events: tuple[HealthEvent, ...]
+    limit_cycle: LimitCycleStatus | None = None
+
+    @property
+    def unstable(self) -> bool:
+        """The system stability flag: yaw-rate residual or steering limit cycle."""
+        return bool((self.stability is not None and self.stability.unstable)
+                    or (self.limit_cycle is not None and self.limit_cycle.active))
+
+    @property
+    def unstable_reason(self) -> str:
+        """Why :attr:`unstable` is set, one line ("" when stable)."""
+        reasons = []
+        if self.stability is not None and self.stability.residual_unstable:
+            reasons.append(self.stability.reason)
+        if self.limit_cycle is not None and self.limit_cycle.active:
+            reasons.append(self.limit_cycle.reason)
+        return "; ".join(r for r in reasons if r)
 
     def alarms(self) -> dict[str, tuple[FaultKind, ...]]:
         """Sensors not OK with their fault kinds (handy for tests and logs)."""
@@ -137,6 +164,7 @@ class HealthMonitor:
             self.checkers["wind"] = WindChecker(c.wind)
         self.heartbeats = HeartbeatMonitor(c.heartbeat, c.expected_nodes, proc_state)
         self.stability = StabilityMonitor(predictor, c.stability) if predictor else None
+        self.limit_cycle = LimitCycleDetector(c.limit_cycle)
         self.rudders = BlockedRudderDetector(c.rudder)
         self.policy = FailsafePolicy(c.failsafe)
         self.dr = DeadReckoner()
@@ -260,6 +288,7 @@ class HealthMonitor:
             if math.isfinite(cog):
                 self.dr.motion(t, cog, self._dr_speed(t))
         self._update_stability(t, heading, yaw_rate)
+        self._update_limit_cycle(t, yaw_rate)
 
     def _feed_wind(self, ch: SensorChecker, t: float, value: Sequence[float]) -> None:
         c = self.config
@@ -305,6 +334,17 @@ class HealthMonitor:
         inputs = yaw_inputs_from_measurements(heading, yaw_rate, sog, cog, self.wind[1],
                                               self.wind[2], left, right, sail, self.imu[3])
         self._events += self.stability.update(t, inputs, yaw_rate)
+
+    def _update_limit_cycle(self, t: float, yaw_rate: float) -> None:
+        """The commanded rudder (mean of both, rad) against the IMU yaw rate; a faulty IMU
+        or a command older than the detector's ``max_gap_s`` resets its window."""
+        cmd_t = self.command[0]
+        fresh = math.isfinite(cmd_t) and 0.0 <= t - cmd_t <= self.config.limit_cycle.max_gap_s
+        rudders = [u for u in self.command[1:3] if math.isfinite(u)]
+        rudder = sum(rudders) / len(rudders) if rudders else math.nan
+        if not (fresh and self._sensor_ok("imu")):
+            rudder = math.nan   # resets the window (and clears the flag)
+        self._events += self.limit_cycle.update(t, rudder, yaw_rate)
 
     def feed_heartbeat(self, node: str, seq: int, t: float, pid: int | None = None,
                        finished: bool = False) -> None:
@@ -381,7 +421,14 @@ class HealthMonitor:
         cog = self.gps_vel[2] if (self._fresh(self.gps_vel[0], t) and not faulted("gps")) else math.nan
 
         levels = [s.level for s in sensors.values()] + [n.level for n in nodes.values()]
-        if self.stability is not None and self.stability.unstable:
+        cycle = self.limit_cycle.status()
+        stability = self.stability.status() if self.stability else None
+        if stability is not None and cycle.active:
+            reason = "; ".join(r for r in (stability.reason, cycle.reason) if r)
+            stability = replace(stability, unstable=True, limit_cycle=True, reason=reason,
+                                since=stability.since if stability.residual_unstable
+                                else cycle.since)
+        if (stability is not None and stability.unstable) or cycle.active:
             levels.append(Level.WARN)
         if rudders.blocked:
             levels.append(Level.WARN if len(rudders.blocked) == 1 else Level.ERROR)
@@ -391,10 +438,11 @@ class HealthMonitor:
             worst = max(worst, eff)
         report = HealthReport(
             t=t, level=Level(worst), sensors=sensors, nodes=nodes,
-            stability=self.stability.status() if self.stability else None,
+            stability=stability,
             rudders=rudders, failsafe=decision, dead_reckoning=dr,
             last_good_true_wind=self.last_good_true_wind, heading_from_cog=cog,
-            restart_requests=tuple(self._requests + requests), events=tuple(self._events))
+            restart_requests=tuple(self._requests + requests), events=tuple(self._events),
+            limit_cycle=cycle)
         self._events = []
         self._requests = []
         return report

@@ -54,7 +54,18 @@ The nominal maxima come at mark roundings. Default threshold 0.09 = 1.6 x the no
 maximum (1.2 x in the 1 m sea), cleared below 0.6 x. The old heading PID oscillates
 (yaw-rate std 0.30 rad/s against 0.075 nominal) but the model explains that motion: the
 rudder does what it is told, so a controller limit cycle is not a model residual and eq.
-26-28 cannot flag it.
+26-28 cannot flag it. :mod:`limit_cycle` does (the rudder feeding a periodic yaw
+oscillation; 11-13 s after the switch to kp 8, never in the nominal or 1 m sea runs
+above); the monitor's report carries either cause in ``StabilityStatus.unstable``.
+
+================================================  ==============================  ==========
+limit-cycle detector (:mod:`limit_cycle`)         run                             flag up
+================================================  ==============================  ==========
+nominal, 2 x 1 h (seeds 7, 1)                     default controller              never
+1.0 m waves, 1800 s, 3.5 s / 5 s / 3.5 s period   default controller, seeds 7/1/2 never
+old heading PID, default gains, 2 x 1200 s        seeds 7, 1                      never
+old heading PID, kp 8, kd 0 from 120 s            seeds 7, 1, 2                   11.1-12.5 s
+================================================  ==============================  ==========
 
 The predictor is injected: any ``YawPredictor`` callable ``(inputs, t, dt) -> r_{k+1}``;
 if it also has ``prepare(inputs) -> inputs`` that is applied once per sample (e.g. the
@@ -274,7 +285,12 @@ class StabilityStatus:
     """``unstable`` flag; ``e_si`` rad/s, the configured statistic (NaN until the window
     is filled enough); ``bias`` the signed mean error (measured - predicted) and
     ``mean_abs`` the mean |error| (eq. 28 as printed), rad/s; ``n`` samples in the window;
-    ``last_prediction`` rad/s; ``since`` s when the flag went up (NaN when down)."""
+    ``last_prediction`` rad/s; ``since`` s when the flag went up (NaN when down).
+
+    In a :class:`~avalon_health.core.monitor.HealthReport` ``unstable`` is the system's
+    stability flag: the residual's (``residual_unstable``) or a steering limit cycle
+    (``limit_cycle``, :mod:`limit_cycle`); ``reason`` says which, one line ("" when
+    stable)."""
 
     unstable: bool
     e_si: float
@@ -283,6 +299,9 @@ class StabilityStatus:
     last_prediction: float
     since: float
     mean_abs: float = math.nan
+    residual_unstable: bool = False
+    limit_cycle: bool = False
+    reason: str = ""
 
 
 class StabilityMonitor:
@@ -382,5 +401,9 @@ class StabilityMonitor:
 
     def status(self) -> StabilityStatus:
         """Snapshot."""
-        return StabilityStatus(self.unstable, self.e_si, self.bias, len(self.errors),
-                               self.last_prediction, self.since, self.mean_abs)
+        e_si = self.e_si
+        reason = (f"yaw-rate residual e_SI {e_si:.3g} rad/s (threshold "
+                  f"{self.config.threshold_rad_s:.3g})") if self.unstable else ""
+        return StabilityStatus(self.unstable, e_si, self.bias, len(self.errors),
+                               self.last_prediction, self.since, self.mean_abs,
+                               residual_unstable=self.unstable, reason=reason)

@@ -65,7 +65,9 @@ def report_to_status(r: HealthReport, stamp: Time, last_event: str) -> HealthSta
     msg.failsafe = FAILSAFE[r.failsafe.mode]
     msg.sensors = [sensor_health(s, r.t) for s in r.sensors.values()]
     msg.nodes = [node_health(n, r.t) for n in r.nodes.values()]
-    msg.unstable = bool(r.stability is not None and r.stability.unstable)
+    # the residual's flag or a steering limit cycle (no field of its own in HealthStatus:
+    # the diagnostics' health/stability and health/limit_cycle entries say which)
+    msg.unstable = r.unstable
     msg.yaw_rate_residual = float(r.stability.e_si) if r.stability is not None else math.nan
     blocked = r.rudders.blocked
     msg.rudder_blocked = bool(blocked)
@@ -96,7 +98,7 @@ def _kv(values: dict[str, object]) -> list[KeyValue]:
 
 def report_to_diagnostics(r: HealthReport, stamp: Time, prefix: str = "health") -> DiagnosticArray:
     """HealthReport -> diagnostic_msgs/DiagnosticArray: one status per sensor and per node,
-    plus stability, rudders and the fail-safe mode (rqt_robot_monitor / aggregator)."""
+    plus stability, the steering limit cycle, rudders and the fail-safe mode (rqt_robot_monitor / aggregator)."""
     arr = DiagnosticArray()
     arr.header.stamp = stamp
     for s in r.sensors.values():
@@ -112,14 +114,27 @@ def report_to_diagnostics(r: HealthReport, stamp: Time, prefix: str = "health") 
                         "last_heartbeat_t": n.last_heartbeat_t, "last_seq": n.last_seq,
                         "counter": n.counter, "restarts_requested": n.restarts_requested,
                         "restarts_observed": n.restarts_observed, "failures": n.failures})))
+    unstable_text = f"unstable: {r.unstable_reason}" if r.unstable else "stable"
     if r.stability is not None:
         st = r.stability
         arr.status.append(DiagnosticStatus(
-            level=_level(Level.WARN if st.unstable else Level.OK), name=f"{prefix}/stability",
-            message="unstable" if st.unstable else "stable",
+            level=_level(Level.WARN if r.unstable else Level.OK), name=f"{prefix}/stability",
+            message=unstable_text,
             values=_kv({"e_si_rad_s": st.e_si, "bias_rad_s": st.bias,
                         "mean_abs_rad_s": st.mean_abs, "n": st.n,
-                        "last_prediction_rad_s": st.last_prediction})))
+                        "last_prediction_rad_s": st.last_prediction,
+                        "residual_unstable": st.residual_unstable,
+                        "limit_cycle": bool(r.limit_cycle is not None and r.limit_cycle.active)})))
+    if r.limit_cycle is not None:
+        lc = r.limit_cycle
+        arr.status.append(DiagnosticStatus(
+            level=_level(Level.WARN if lc.active else Level.OK), name=f"{prefix}/limit_cycle",
+            message=lc.reason if lc.active else "no steering oscillation",
+            values=_kv({"since": lc.since, "rudder_half_cycles": lc.rudder_half_cycles,
+                        "yaw_half_cycles": lc.yaw_half_cycles,
+                        "rudder_amplitude_rad": lc.rudder_amplitude_rad,
+                        "yaw_amplitude_rad_s": lc.yaw_amplitude_rad_s,
+                        "period_s": lc.period_s, "correlation": lc.correlation})))
     for rs in (r.rudders.left, r.rudders.right):
         arr.status.append(DiagnosticStatus(
             level=_level(Level.WARN if rs.blocked else Level.OK), name=f"{prefix}/rudder/{rs.side}",

@@ -1,5 +1,6 @@
-"""health_monitor: sensor faults, dead/hung nodes, yaw-rate stability, blocked rudder,
-fail-safe mode (issue 6). A thin shell around avalon_health.core.monitor.HealthMonitor.
+"""health_monitor: sensor faults, dead/hung nodes, yaw-rate stability, steering limit
+cycle, blocked rudder, fail-safe mode (issue 6). A thin shell around
+avalon_health.core.monitor.HealthMonitor.
 
 Subscribes: ``gps/fix`` (NavSatFix), ``gps/vel`` (TwistStamped ENU), ``gps/water_speed``
 (TwistStamped, body x = speed through water), ``imu/data`` (Imu), ``wind/apparent``
@@ -42,6 +43,7 @@ from ..core.blocked_rudder import BlockedRudderConfig
 from ..core.common import HealthError
 from ..core.failsafe import FailsafeConfig
 from ..core.heartbeats import HeartbeatConfig, RestartRequest
+from ..core.limit_cycle import LimitCycleConfig
 from ..core.monitor import SENSORS, HealthMonitor, MonitorConfig
 from ..core.sensor_checks import GpsCheckConfig, ImuCheckConfig, WindCheckConfig
 from ..core.stability import StabilityConfig, YawPredictor, model_yaw_predictor
@@ -106,6 +108,38 @@ class HealthMonitorNode(AvalonNode):
                         "mean_abs = mean |error| (eq. 28 as printed)"),
             horizon_steps=d("stability_horizon_steps", sdef.horizon_steps,
                             "eq. 26 chained over this many IMU steps (1 = one step)", (1, 1000)))
+        ldef = LimitCycleConfig()
+        cycle_kw = dict(
+            enabled=d("limit_cycle_enabled", ldef.enabled,
+                      "flag a steering limit cycle (rudder feeding a yaw oscillation) as unstable"),
+            window_s=d("limit_cycle_window_s", ldef.window_s,
+                       "limit-cycle window, s (holds min_half_cycles of the slowest cycle)",
+                       (1.0, 600.0)),
+            rudder_amplitude_rad=d("limit_cycle_rudder_amplitude_rad", ldef.rudder_amplitude_rad,
+                                   "a large rudder swing reaches this far from its slow mean, "
+                                   "rad (the kp 8 cycle: 0.52)", (0.01, 1.6)),
+            yaw_amplitude_rad_s=d("limit_cycle_yaw_amplitude_rad_s", ldef.yaw_amplitude_rad_s,
+                                  "a large yaw-rate swing reaches this far from its slow mean, "
+                                  "rad/s", (0.01, 5.0)),
+            min_half_cycles=d("limit_cycle_min_half_cycles", ldef.min_half_cycles,
+                              "large rudder and yaw half-cycles in the window to flag",
+                              (2, 1000)),
+            clear_half_cycles=d("limit_cycle_clear_half_cycles", ldef.clear_half_cycles,
+                                "clear at this many large half-cycles or fewer (hysteresis)",
+                                (0, 999)),
+            max_half_period_s=d("limit_cycle_max_half_period_s", ldef.max_half_period_s,
+                                "longest half-cycle counted as oscillation, s", (0.1, 600.0)),
+            period_ratio_max=d("limit_cycle_period_ratio_max", ldef.period_ratio_max,
+                               "rudder and yaw-rate half-periods agree within this ratio",
+                               (1.0, 10.0)),
+            min_correlation=d("limit_cycle_min_correlation", ldef.min_correlation,
+                              "rudder-yaw rate correlation to flag (> 0: the rudder feeds the "
+                              "oscillation; a stable controller in waves is < 0)", (-1.0, 1.0)),
+            clear_correlation=d("limit_cycle_clear_correlation", ldef.clear_correlation,
+                                "clear below this correlation (hysteresis)", (-1.0, 1.0)),
+            highpass_s=d("limit_cycle_highpass_s", ldef.highpass_s,
+                         "high-pass time constant before the correlation (removes turns), s",
+                         (0.1, 600.0)))
         sway = d("stability_sway", "model",
                  "sway velocity for eq. 26: model = quasi-static drift of the boat model "
                  "(immune to current and compass bias), gps = from course/speed over ground")
@@ -124,9 +158,11 @@ class HealthMonitorNode(AvalonNode):
         params_path = d("boat_params", "", "boat parameter YAML ('' = defaults)")
         try:
             stab = StabilityConfig(**stab_kw)
+            cycle = LimitCycleConfig(**cycle_kw)
             config = MonitorConfig(sensors=tuple(sensors), gps=gps, imu=imu, wind=wind,
                                    heartbeat=hb, expected_nodes=tuple(expected),
-                                   stability=stab, rudder=rudder, failsafe=fs)
+                                   stability=stab, limit_cycle=cycle, rudder=rudder,
+                                   failsafe=fs)
             predictor = self._predictor(use_model, params_path, sway)
         except HealthError as exc:
             raise ValueError(str(exc)) from None
@@ -161,7 +197,8 @@ class HealthMonitorNode(AvalonNode):
             self.create_timer(1.0 / rate, self._tick_heartbeats, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"monitoring {', '.join(sensors) or 'no sensors'}; heartbeat "
                                f"timeout {hb.initial_count} ticks at {rate:g} Hz; "
-                               f"stability {'on' if predictor else 'off'}")
+                               f"stability {'on' if predictor else 'off'}; limit cycle "
+                               f"{'on' if cycle.enabled else 'off'}")
 
     # ------------------------------------------------------------------ setup helpers
     def _string_list(self, name: str, default: list[str], description: str) -> list[str]:
