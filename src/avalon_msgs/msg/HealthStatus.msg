@@ -20,7 +20,8 @@ uint8 failsafe                        # one of FAILSAFE_*
 avalon_msgs/SensorHealth[] sensors    # one entry per monitored sensor stream (gps, imu, wind, ...)
 avalon_msgs/NodeHealth[] nodes        # one entry per node seen on heartbeat
 
-bool unstable                         # yaw-rate residual e_SI (eq. 28) above its threshold
+bool unstable                         # yaw-rate residual e_SI (eq. 28) above its threshold, or a steering limit cycle
+bool limit_cycle                      # the rudder feeds a periodic yaw oscillation (an oscillating controller, thesis 4.2)
 float64 yaw_rate_residual             # rad/s, e_SI over the window; NaN unknown
 
 bool rudder_blocked                   # one rudder does not follow its command

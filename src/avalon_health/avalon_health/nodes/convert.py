@@ -68,6 +68,7 @@ def report_to_status(r: HealthReport, stamp: Time, last_event: str) -> HealthSta
     # the residual's flag or a steering limit cycle (no field of its own in HealthStatus:
     # the diagnostics' health/stability and health/limit_cycle entries say which)
     msg.unstable = r.unstable
+    msg.limit_cycle = r.limit_cycle is not None and r.limit_cycle.active
     msg.yaw_rate_residual = float(r.stability.e_si) if r.stability is not None else math.nan
     blocked = r.rudders.blocked
     msg.rudder_blocked = bool(blocked)

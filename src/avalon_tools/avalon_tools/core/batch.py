@@ -159,7 +159,7 @@ class StackController:
         unstable = rep.stability is not None and rep.stability.unstable
         if unstable and not self._unstable:
             self.fault_detect_times.setdefault("stability", t)
-            self.events.append(StackEvent(t, "fault_detected", f"stability: e_SI {rep.stability.e_si:.3f} rad/s"))
+            self.events.append(StackEvent(t, "fault_detected", f"stability: {rep.unstable_reason}"))
         self._unstable = unstable
         mode = rep.failsafe.mode.value
         if mode != self._failsafe:
