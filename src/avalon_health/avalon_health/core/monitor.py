@@ -76,7 +76,10 @@ class MonitorConfig:
     moving_speed_mps: float = 0.5
     yaw_rate_deadband_rad_s: float = 0.02
     cog_evidence_speed_mps: float = 2.0  # COG below this is too noisy to prove a turn
-    cog_smoothing_s: float = 3.0  # GPS COG noise is ~3 deg at 2 m/s: smooth before using it as turn evidence
+    # GPS COG is noisy (~3 deg at 2 m/s) and swings with the waves' orbital velocity (in
+    # 1 m / 3.5 s waves a 3 s average still moved it 0.2 rad while the heading held, a false
+    # IMU freeze): smooth over more than a wave period before using it as turn evidence
+    cog_smoothing_s: float = 8.0
 
     def __post_init__(self) -> None:
         for s in self.sensors:
