@@ -8,7 +8,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
 from avalon_common.ros.node import AvalonNode
-from avalon_common.ros.qos import COMMAND
+from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE
 from avalon_msgs.msg import Heartbeat
 
 
@@ -111,7 +111,7 @@ def test_lockstep_inputs_hold_a_producers_message_until_the_barrier_passes_it(ro
     PeriodicTick(node, 10.0, lambda t: ticks.append((t, seen[-1] if seen else -1.0)), inputs)
     src = rclpy.create_node("gate_src", context=ros)
     clock = src.create_publisher(ClockMsg, "/clock", CLOCK)
-    data = src.create_publisher(Heartbeat, "heartbeat_in", COMMAND)
+    data = src.create_publisher(Heartbeat, "heartbeat_in", COMMAND_DURABLE)
     ex = make_executor(context=ros)
     ex.add_node(node)
     ex.add_node(src)
@@ -163,3 +163,34 @@ def test_lockstep_inputs_off_by_default_and_bad_entries_rejected(ros):
     with pytest.raises(ValueError, match="parameter lockstep_inputs: .*period"):
         declare_lockstep_inputs(bad)
     bad.destroy_node()
+
+
+def test_gated_input_sent_before_the_subscription_matched_still_arrives(ros):
+    """The producer answered before this node's subscription had matched (start-up): the
+    durable QoS of gated inputs delivers it anyway, so the tick does not wait in vain."""
+    from avalon_common.ros import conversions as conv
+    from avalon_common.ros.node import declare_lockstep_inputs, make_executor
+
+    src = rclpy.create_node("late_src", context=ros)
+    data = src.create_publisher(Heartbeat, "late_in", COMMAND_DURABLE)
+    for t in (0.0, 0.2):
+        msg = Heartbeat()
+        msg.header.stamp = conv.to_stamp(t)
+        data.publish(msg)
+    node = AvalonNode("late_gate", context=ros, parameter_overrides=[
+        Parameter("use_sim_time", value=True), Parameter("lockstep_inputs", value=["late_in@0.2"])])
+    inputs = declare_lockstep_inputs(node)
+    seen: list[float] = []
+    node.create_subscription(Heartbeat, "late_in", inputs.wrap(
+        "late_in", lambda m: seen.append(conv.from_stamp(m.header.stamp))),
+        inputs.qos("late_in", COMMAND))
+    ex = make_executor(context=ros)
+    ex.add_node(node)
+    ex.add_node(src)
+    assert spin_until(ex, lambda: not inputs.gate.missing(0.3))
+    inputs.run_when_ready(0.4, lambda t: None)   # barrier: no /clock yet -> nothing released
+    assert seen == []
+    assert [s for _, s, _ in inputs.gate.release(0.3)] == [0.0, 0.2]
+    ex.shutdown()
+    node.destroy_node()
+    src.destroy_node()

@@ -20,13 +20,14 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
                                ParameterUninitializedException)
 from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile
 
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from avalon_msgs.msg import Heartbeat
 
 from ..core.lockstep import GridTicker, InputGate
-from .qos import CLOCK, COMMAND
+from .qos import CLOCK, COMMAND, COMMAND_DURABLE
 
 HEARTBEAT_PERIOD_S = 0.5  # 2 Hz, DESIGN.md
 
@@ -144,6 +145,11 @@ class LockstepInputs:
             self._check()
 
         return hold
+
+    def qos(self, topic: str, default: QoSProfile) -> QoSProfile:
+        """The subscription QoS for ``topic``: durable (COMMAND_DURABLE, whose writers keep
+        their last messages for late joiners) when gated, else ``default``."""
+        return COMMAND_DURABLE if self.gate is not None and self.gate.gated(topic) else default
 
     def _on_clock(self, msg: ClockMsg) -> None:
         t = msg.clock.sec + msg.clock.nanosec * 1e-9

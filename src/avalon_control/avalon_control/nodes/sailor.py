@@ -40,7 +40,7 @@ from avalon_common.core.gc_control import DeferredGc
 from avalon_common.core.lockstep import grid_time
 from avalon_common.ros.conversions import from_stamp, imu_to_attitude, to_stamp, twist_to_ned_velocity
 from avalon_common.ros.node import AvalonNode, declare_lockstep_inputs, spin_node
-from avalon_common.ros.qos import COMMAND, SENSOR
+from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE, SENSOR
 from avalon_msgs.msg import (ActuatorCommand, ActuatorState, ControllerStatus, HeadingCommand,
                              HealthStatus, Wind)
 
@@ -93,18 +93,20 @@ class SailorNode(AvalonNode):
         self.latch = InputLatch()
         self.last_t: float | None = None
         self.ticks = 0
-        self.act_pub = self.create_publisher(ActuatorCommand, "control/actuators", COMMAND)
+        self.act_pub = self.create_publisher(ActuatorCommand, "control/actuators", COMMAND_DURABLE)
         self.status_pub = self.create_publisher(ControllerStatus, "control/status", COMMAND)
         self.inputs = declare_lockstep_inputs(self)
         self._scheduled_t: float | None = None
         self.create_subscription(HeadingCommand, "nav/heading_cmd",
-                                 self.inputs.wrap("nav/heading_cmd", self._on_heading), COMMAND)
+                                 self.inputs.wrap("nav/heading_cmd", self._on_heading),
+                                 self.inputs.qos("nav/heading_cmd", COMMAND))
         self.create_subscription(Imu, "imu/data", self._on_imu, SENSOR)
         self.create_subscription(Wind, "wind/apparent", self._on_wind, SENSOR)
         self.create_subscription(TwistStamped, "gps/vel", self._on_vel, SENSOR)
         self.create_subscription(ActuatorState, "actuators/state", self._on_actuators, SENSOR)
         self.create_subscription(HealthStatus, "health/status",
-                                 self.inputs.wrap("health/status", self._on_health), COMMAND)
+                                 self.inputs.wrap("health/status", self._on_health),
+                                 self.inputs.qos("health/status", COMMAND))
         self.timer = self.create_timer(1.0 / self.rate_hz, self._on_timer)
         self.on_parameters(self._apply_parameters)
         self.gc = DeferredGc()

@@ -34,7 +34,7 @@ from sensor_msgs.msg import Imu, NavSatFix
 from avalon_common.ros.conversions import (from_stamp, imu_to_attitude, navsatfix_to_latlon,
                                            to_stamp, twist_to_cog_sog)
 from avalon_common.ros.node import AvalonNode, PeriodicTick, declare_lockstep_inputs, spin_node
-from avalon_common.ros.qos import COMMAND, SENSOR
+from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE, SENSOR
 from avalon_msgs.msg import ActuatorCommand, ActuatorState, Heartbeat, HealthStatus, Wind
 from avalon_msgs.srv import RestartNode
 from diagnostic_msgs.msg import DiagnosticArray
@@ -170,7 +170,7 @@ class HealthMonitorNode(AvalonNode):
         self.own_name = self.get_name()
         self.last_event = ""
         self.restart_client = self.create_client(RestartNode, "launcher/restart_node")
-        self.status_pub = self.create_publisher(HealthStatus, "health/status", COMMAND)
+        self.status_pub = self.create_publisher(HealthStatus, "health/status", COMMAND_DURABLE)
         self.diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", COMMAND)
         # Best effort like the publishers, but a deep queue: in an accelerated simulation a
         # busy monitor must fall behind, not drop samples and call the sensor stale.
@@ -186,7 +186,8 @@ class HealthMonitorNode(AvalonNode):
         self.create_subscription(Heartbeat, "heartbeat", self._on_heartbeat, COMMAND)
         self.inputs = declare_lockstep_inputs(self)
         self.create_subscription(ActuatorCommand, "control/actuators",
-                                 self.inputs.wrap("control/actuators", self._on_command), COMMAND)
+                                 self.inputs.wrap("control/actuators", self._on_command),
+                                 self.inputs.qos("control/actuators", COMMAND))
         self.create_subscription(ActuatorState, "actuators/state", self._on_actuators, SENSOR)
         # under sim time it ticks from /clock on the k/rate grid (PeriodicTick), so a lockstep
         # simulator gets one health/status per period at the same sim times in every run

@@ -26,7 +26,7 @@ from sensor_msgs.msg import Imu, NavSatFix
 
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.node import AvalonNode, PeriodicTick, declare_lockstep_inputs, spin_node
-from avalon_common.ros.qos import COMMAND, LATCHED, SENSOR
+from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE, LATCHED, SENSOR
 from avalon_msgs.msg import AisReport as AisReportMsg
 from avalon_msgs.msg import AvoidanceStatus, HeadingCommand, Route, Waypoint
 
@@ -82,7 +82,7 @@ class AvoidanceNode(AvalonNode):
         self.own = OwnShip()
         self.waypoint: Optional[NavWaypoint] = None
         self.heading_cmd: Optional[HeadingCommand] = None
-        self.pub = self.create_publisher(AvoidanceStatus, "avoidance/status", COMMAND)
+        self.pub = self.create_publisher(AvoidanceStatus, "avoidance/status", COMMAND_DURABLE)
         self.create_subscription(AisReportMsg, "ais/report", self._on_ais, SENSOR)
         self.create_subscription(AisReportMsg, "ais/own_ship", self._on_own_ais, SENSOR)
         self.create_subscription(NavSatFix, "gps/fix", self._on_fix, SENSOR)
@@ -91,7 +91,8 @@ class AvoidanceNode(AvalonNode):
         self.create_subscription(Waypoint, "nav/waypoint", self._on_waypoint, LATCHED)
         self.inputs = declare_lockstep_inputs(self)
         self.create_subscription(HeadingCommand, "nav/heading_cmd",
-                                 self.inputs.wrap("nav/heading_cmd", self._on_heading), COMMAND)
+                                 self.inputs.wrap("nav/heading_cmd", self._on_heading),
+                                 self.inputs.qos("nav/heading_cmd", COMMAND))
         self.create_subscription(Route, "mission/route", self._on_route, LATCHED)
         self.tick = PeriodicTick(self, self.rate_hz, self._tick, self.inputs)
         self.on_parameters(self._apply_parameters)

@@ -31,7 +31,7 @@ from sensor_msgs.msg import Imu, NavSatFix
 from avalon_common.core.lockstep import grid_time
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.node import AvalonNode, declare_lockstep_inputs, spin_node
-from avalon_common.ros.qos import COMMAND, LATCHED, SENSOR
+from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE, LATCHED, SENSOR
 from avalon_msgs.msg import AvoidanceStatus, HeadingCommand, HealthStatus, Route, Waypoint, Wind
 
 from ..core.navigator import Navigator, NavigatorParams, NavInput
@@ -89,19 +89,21 @@ class NavigatorNode(AvalonNode):
         self.health: Optional[HealthStatus] = None
         self.last_t: Optional[float] = None
         self._last_wind_t = -math.inf  # stamp of the newest wind sample taken, s
-        self.pub = self.create_publisher(HeadingCommand, "nav/heading_cmd", COMMAND)
+        self.pub = self.create_publisher(HeadingCommand, "nav/heading_cmd", COMMAND_DURABLE)
         self.create_subscription(Waypoint, "nav/waypoint", self._on_waypoint, LATCHED)
         self.inputs = declare_lockstep_inputs(self)
         self._scheduled_t: Optional[float] = None
         self.create_subscription(AvoidanceStatus, "avoidance/status",
-                                 self.inputs.wrap("avoidance/status", self._on_avoid), COMMAND)
+                                 self.inputs.wrap("avoidance/status", self._on_avoid),
+                                 self.inputs.qos("avoidance/status", COMMAND))
         self.create_subscription(Wind, "wind/apparent", self._on_wind, SENSOR)
         self.create_subscription(NavSatFix, "gps/fix", self._on_fix, SENSOR)
         self.create_subscription(TwistStamped, "gps/vel", self._on_vel, SENSOR)
         self.create_subscription(Imu, "imu/data", self._on_imu, SENSOR)
         self.create_subscription(Route, "mission/route", self._on_route, LATCHED)
         self.create_subscription(HealthStatus, "health/status",
-                                 self.inputs.wrap("health/status", self._on_health), COMMAND)
+                                 self.inputs.wrap("health/status", self._on_health),
+                                 self.inputs.qos("health/status", COMMAND))
         self.timer = self.create_timer(1.0 / self.rate_hz, self._on_timer)
         self.on_parameters(self._apply_parameters)
         self.get_logger().info(f"navigator '{params.mode}' at {self.rate_hz:g} Hz, corridor "

@@ -74,7 +74,8 @@ class SkipperNode(AvalonNode):
         self.create_subscription(NavSatFix, "gps/fix", self._on_fix, SENSOR)
         self.inputs = declare_lockstep_inputs(self)
         self.create_subscription(HeadingCommand, "nav/heading_cmd",
-                                 self.inputs.wrap("nav/heading_cmd", self._on_heading), COMMAND)
+                                 self.inputs.wrap("nav/heading_cmd", self._on_heading),
+                                 self.inputs.qos("nav/heading_cmd", COMMAND))
         self.tick = PeriodicTick(self, self.rate_hz, lambda t: self._publish(t), self.inputs)
         self.on_parameters(self._apply_parameters)
         if mission_file:
