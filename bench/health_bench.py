@@ -377,7 +377,7 @@ def limit_cycle_run(seed: int = 7, t_switch_s: float = 120.0, duration_s: float 
     ``kp``/``kd`` at ``t_switch_s`` (the limit cycle at kp 8, kd 0). Returns the
     detection delay after the switch (s, NaN: missed), whether the flag was up before
     the switch, the fraction of ticks flagged after the first detection, and whether
-    ``report.stability.unstable`` (what the batch stack counts) followed the flag."""
+    ``report.unstable`` (what the batch stack counts) followed the flag."""
     for _pkg in ("avalon_control", "avalon_nav", "avalon_sim", "avalon_tools"):
         if str(_ROOT / "src" / _pkg) not in sys.path:
             sys.path.insert(0, str(_ROOT / "src" / _pkg))
@@ -403,7 +403,7 @@ def limit_cycle_run(seed: int = 7, t_switch_s: float = 120.0, duration_s: float 
             stack.sailor.set_param("old_pid.kd", kd)
         cmd = stack(t, records)
         rep = stack.last_health
-        ticks.append((t, rep.limit_cycle.active, rep.stability.unstable))
+        ticks.append((t, rep.limit_cycle.active, rep.unstable))
         return cmd
 
     run_closed_loop(sc, controller)

@@ -170,7 +170,7 @@ def test_monitor_reports_the_limit_cycle_as_unstable_without_a_predictor():
 def test_batch_stack_old_pid_kp8_is_flagged_and_counted_as_a_stability_alarm():
     """The default mission (0.6 m waves, gusts, current) with the old heading PID: its
     default gains for 40 s, then kp 8 / kd 0 (the limit cycle). The flag must come after
-    the switch, through ``report.stability.unstable`` (what the batch stack counts)."""
+    the switch, through ``report.unstable`` (what the batch stack counts)."""
     from avalon_control.core.sailor import SailorConfig, with_param
     from avalon_sim.core.scenario import load_scenario
     from avalon_sim.core.simulation import run_closed_loop
@@ -193,8 +193,7 @@ def test_batch_stack_old_pid_kp8_is_flagged_and_counted_as_a_stability_alarm():
             stack.sailor.set_param("old_pid.kd", 0.0)
         cmd = stack(t, records)
         rep = stack.last_health
-        ticks.append((t, rep.limit_cycle.active, rep.stability.unstable,
-                      rep.stability.residual_unstable))
+        ticks.append((t, rep.limit_cycle.active, rep.unstable, rep.stability.unstable))
         return cmd
 
     run_closed_loop(sc, controller)

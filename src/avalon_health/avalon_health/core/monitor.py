@@ -25,15 +25,14 @@ a freeze.
 The system is unstable (``HealthReport.unstable``, WARN) when the yaw-rate residual
 (:mod:`stability`, needs a predictor) or the steering limit-cycle detector
 (:mod:`limit_cycle`, fed the commanded rudder and the IMU yaw rate; works without a
-predictor) says so. With a predictor, ``HealthReport.stability.unstable`` carries the
-combined flag and ``.reason`` the cause, so a consumer reading only ``stability`` sees a
-limit cycle too.
+predictor) says so; ``HealthReport.unstable_reason`` names the cause, while
+``HealthReport.stability`` stays the residual's own status.
 """
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 from avalon_common.core.geodesy import LocalFrame
 
@@ -109,8 +108,8 @@ class HealthReport:
     """Everything one tick found.
 
     ``level`` worst of all (STALE counts as ERROR here); per-sensor and per-node statuses;
-    stability (None without a predictor; its ``unstable`` includes a limit cycle); the
-    steering limit cycle; both rudders; the fail-safe decision; dead
+    the yaw-rate residual (None without a predictor); the steering limit cycle (their
+    union is :attr:`unstable`); both rudders; the fail-safe decision; dead
     reckoning; the last good true wind (speed m/s, FROM direction compass rad, t s);
     the course over ground to steer by when the IMU is out (compass rad, NaN unknown);
     restart requests to execute now; events since the previous tick.
@@ -140,7 +139,7 @@ class HealthReport:
     def unstable_reason(self) -> str:
         """Why :attr:`unstable` is set, one line ("" when stable)."""
         reasons = []
-        if self.stability is not None and self.stability.residual_unstable:
+        if self.stability is not None and self.stability.unstable:
             reasons.append(self.stability.reason)
         if self.limit_cycle is not None and self.limit_cycle.active:
             reasons.append(self.limit_cycle.reason)
@@ -426,11 +425,6 @@ class HealthMonitor:
         levels = [s.level for s in sensors.values()] + [n.level for n in nodes.values()]
         cycle = self.limit_cycle.status()
         stability = self.stability.status() if self.stability else None
-        if stability is not None and cycle.active:
-            reason = "; ".join(r for r in (stability.reason, cycle.reason) if r)
-            stability = replace(stability, unstable=True, limit_cycle=True, reason=reason,
-                                since=stability.since if stability.residual_unstable
-                                else cycle.since)
         if (stability is not None and stability.unstable) or cycle.active:
             levels.append(Level.WARN)
         if rudders.blocked:

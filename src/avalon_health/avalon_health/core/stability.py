@@ -56,7 +56,7 @@ maximum (1.2 x in the 1 m sea), cleared below 0.6 x. The old heading PID oscilla
 rudder does what it is told, so a controller limit cycle is not a model residual and eq.
 26-28 cannot flag it. :mod:`limit_cycle` does (the rudder feeding a periodic yaw
 oscillation; 11-13 s after the switch to kp 8, never in the nominal or 1 m sea runs
-above); the monitor's report carries either cause in ``StabilityStatus.unstable``.
+above); the monitor's report carries either cause in ``HealthReport.unstable``.
 
 ================================================  ==============================  ==========
 limit-cycle detector (:mod:`limit_cycle`)         run                             flag up
@@ -285,12 +285,9 @@ class StabilityStatus:
     """``unstable`` flag; ``e_si`` rad/s, the configured statistic (NaN until the window
     is filled enough); ``bias`` the signed mean error (measured - predicted) and
     ``mean_abs`` the mean |error| (eq. 28 as printed), rad/s; ``n`` samples in the window;
-    ``last_prediction`` rad/s; ``since`` s when the flag went up (NaN when down).
-
-    In a :class:`~avalon_health.core.monitor.HealthReport` ``unstable`` is the system's
-    stability flag: the residual's (``residual_unstable``) or a steering limit cycle
-    (``limit_cycle``, :mod:`limit_cycle`); ``reason`` says which, one line ("" when
-    stable)."""
+    ``last_prediction`` rad/s; ``since`` s when the flag went up (NaN when down);
+    ``reason`` one line while it is up ("" otherwise). The system's flag, residual or
+    steering limit cycle, is :attr:`~avalon_health.core.monitor.HealthReport.unstable`."""
 
     unstable: bool
     e_si: float
@@ -299,8 +296,6 @@ class StabilityStatus:
     last_prediction: float
     since: float
     mean_abs: float = math.nan
-    residual_unstable: bool = False
-    limit_cycle: bool = False
     reason: str = ""
 
 
@@ -405,5 +400,4 @@ class StabilityMonitor:
         reason = (f"yaw-rate residual e_SI {e_si:.3g} rad/s (threshold "
                   f"{self.config.threshold_rad_s:.3g})") if self.unstable else ""
         return StabilityStatus(self.unstable, e_si, self.bias, len(self.errors),
-                               self.last_prediction, self.since, self.mean_abs,
-                               residual_unstable=self.unstable, reason=reason)
+                               self.last_prediction, self.since, self.mean_abs, reason=reason)

@@ -124,7 +124,7 @@ def report_to_diagnostics(r: HealthReport, stamp: Time, prefix: str = "health") 
             values=_kv({"e_si_rad_s": st.e_si, "bias_rad_s": st.bias,
                         "mean_abs_rad_s": st.mean_abs, "n": st.n,
                         "last_prediction_rad_s": st.last_prediction,
-                        "residual_unstable": st.residual_unstable,
+                        "residual_unstable": st.unstable,
                         "limit_cycle": bool(r.limit_cycle is not None and r.limit_cycle.active)})))
     if r.limit_cycle is not None:
         lc = r.limit_cycle

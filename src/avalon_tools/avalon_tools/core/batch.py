@@ -155,8 +155,9 @@ class StackController:
             if name not in alarms:
                 self.events.append(StackEvent(t, "fault_cleared", f"{name} healthy again"))
         self._alarms = alarms
-        # the stability flag (eq. 26-28) is an alarm too: a false one counts in the nominal runs
-        unstable = rep.stability is not None and rep.stability.unstable
+        # the stability flag (eq. 26-28 residual or a steering limit cycle) is an alarm too:
+        # a false one counts in the nominal runs
+        unstable = rep.unstable
         if unstable and not self._unstable:
             self.fault_detect_times.setdefault("stability", t)
             self.events.append(StackEvent(t, "fault_detected", f"stability: {rep.unstable_reason}"))
