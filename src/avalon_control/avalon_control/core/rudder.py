@@ -241,12 +241,10 @@ def _trusted_bracket(f, lo: float, hi: float, centre: float,
     vals = [f_lo, *[f(a) for a in grid[1:-1]], f_hi]
     d = [b - a for a, b in zip(vals, vals[1:])]
     if all(x > 0.0 for x in d):
-        # monotone: the root lies between the two samples around the sign change, a
-        # bracket 1 / (n_interior + 1) as wide for brentq
-        for i in range(len(grid) - 1):
-            if vals[i] <= 0.0 <= vals[i + 1]:
-                return grid[i], grid[i + 1]
-        return lo, hi
+        # rising with f_lo <= 0 <= f_hi: the root lies between the two samples around the
+        # sign change, a bracket 1 / (n_interior + 1) as wide for brentq
+        i = next(i for i in range(len(grid) - 1) if vals[i] <= 0.0 <= vals[i + 1])
+        return grid[i], grid[i + 1]
     best: tuple[float, float] | None = None
     best_dist = math.inf
     for i in range(len(grid) - 1):
