@@ -119,6 +119,7 @@ class LockstepInputs:
         self._handlers: dict[str, Callable[[Any], None]] = {}
         self._pending: tuple[float, Callable[[float], None], float, float] | None = None
         self._clocks: list[float] = []
+        self._scheduled_t: float | None = None
         self._timer = None
         if self.gate is not None:
             node.create_subscription(ClockMsg, "/clock", self._on_clock, CLOCK)
@@ -163,6 +164,17 @@ class LockstepInputs:
         """t_{k-1} for a tick at t: the newest /clock before it (-inf before any)."""
         before = [c for c in self._clocks if c < t - 1e-6]
         return before[-1] if before else -math.inf
+
+    def schedule_tick(self, tick: float, done_t: float | None, period_s: float,
+                      fn: Callable[[float], None]) -> None:
+        """For a node triggered by a sample (the IMU): run ``fn(tick)`` once its inputs are
+        here, unless that tick already ran (``done_t``: the node's last computed tick, s)
+        or was scheduled before (a sample may come twice, e.g. a re-sent period)."""
+        last = max((x for x in (done_t, self._scheduled_t) if x is not None), default=None)
+        if last is not None and tick <= last + 0.5 * period_s:
+            return
+        self._scheduled_t = tick
+        self.run_when_ready(tick, fn)
 
     def run_when_ready(self, t: float, fn: Callable[[float], None]) -> None:
         """Run ``fn(t)`` for the tick at ``t`` s as soon as its gated inputs are here."""

@@ -96,7 +96,6 @@ class SailorNode(AvalonNode):
         self.act_pub = self.create_publisher(ActuatorCommand, "control/actuators", COMMAND_DURABLE)
         self.status_pub = self.create_publisher(ControllerStatus, "control/status", COMMAND)
         self.inputs = declare_lockstep_inputs(self)
-        self._scheduled_t: float | None = None
         self.create_subscription(HeadingCommand, "nav/heading_cmd",
                                  self.inputs.wrap("nav/heading_cmd", self._on_heading),
                                  self.inputs.qos("nav/heading_cmd", COMMAND))
@@ -152,10 +151,8 @@ class SailorNode(AvalonNode):
         stamp = from_stamp(msg.header.stamp)
         self.latch.on_imu(att.heading, att.yaw_rate, att.roll, stamp)
         if self.lockstep:
-            tick = self._grid(stamp)
-            if self._due(tick):
-                self._scheduled_t = tick
-                self.inputs.run_when_ready(tick, self._compute)
+            self.inputs.schedule_tick(grid_time(stamp, self.rate_hz), self.last_t,
+                                      1.0 / self.rate_hz, self._compute)
 
     def _on_wind(self, msg: Wind) -> None:
         if msg.reference == Wind.REFERENCE_APPARENT:
@@ -173,15 +170,6 @@ class SailorNode(AvalonNode):
         self.latch.on_failsafe(safe, cog)
 
     # ------------------------------------------------------------------ ticks
-    def _grid(self, t: float) -> float:
-        """The latest tick time k / rate_hz at or before t, s."""
-        return grid_time(t, self.rate_hz)
-
-    def _due(self, tick: float) -> bool:
-        # a tick waiting for its lockstep inputs counts as done: the IMU may come twice
-        last = max((x for x in (self.last_t, self._scheduled_t) if x is not None), default=None)
-        return last is None or tick > last + 0.5 / self.rate_hz
-
     def _on_timer(self) -> None:
         # no control step for a while (no IMU): free reference cycles anyway
         self.gc.collect_if_idle(1.0)

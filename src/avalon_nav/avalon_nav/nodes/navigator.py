@@ -92,7 +92,6 @@ class NavigatorNode(AvalonNode):
         self.pub = self.create_publisher(HeadingCommand, "nav/heading_cmd", COMMAND_DURABLE)
         self.create_subscription(Waypoint, "nav/waypoint", self._on_waypoint, LATCHED)
         self.inputs = declare_lockstep_inputs(self)
-        self._scheduled_t: Optional[float] = None
         self.create_subscription(AvoidanceStatus, "avoidance/status",
                                  self.inputs.wrap("avoidance/status", self._on_avoid),
                                  self.inputs.qos("avoidance/status", COMMAND))
@@ -172,11 +171,8 @@ class NavigatorNode(AvalonNode):
         stamp = conv.from_stamp(msg.header.stamp)
         self.own.heading, self.own.t_imu = att.heading, stamp
         if self.lockstep:
-            tick = grid_time(stamp, self.rate_hz)
-            last = max((x for x in (self.last_t, self._scheduled_t) if x is not None), default=None)
-            if last is None or tick > last + 0.5 / self.rate_hz:
-                self._scheduled_t = tick
-                self.inputs.run_when_ready(tick, self._compute)
+            self.inputs.schedule_tick(grid_time(stamp, self.rate_hz), self.last_t,
+                                      1.0 / self.rate_hz, self._compute)
 
     def _on_timer(self) -> None:
         t = self._now()
