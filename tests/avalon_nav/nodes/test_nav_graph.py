@@ -59,9 +59,14 @@ def test_crossing_ship_avoided_and_route_resumed(procs, tmp_path: Path):
     duration = 400.0  # upper bound: the test stops once the mark is reached
     sc = scenario(tmp_path, duration)
     sim_time = ("-p", "use_sim_time:=true")
-    for pkg, exe in (("avalon_control", "sailor"), ("avalon_nav", "skipper"), ("avalon_nav", "navigator"),
-                     ("avalon_nav", "avoidance")):
-        procs.run_node(pkg, exe, *sim_time, log=tmp_path / f"{exe}.log")
+    # the whole graph in lockstep, as the sim profile runs it (without the health monitor),
+    # so the encounter plays out the same on a loaded machine
+    heading = ("-p", "lockstep_inputs:=[nav/heading_cmd@0.2]")
+    for pkg, exe, extra in (("avalon_control", "sailor", heading),
+                            ("avalon_nav", "skipper", heading + ("-p", "status_rate_hz:=5.0")),
+                            ("avalon_nav", "navigator", ("-p", "lockstep_inputs:=[avoidance/status@1.0]")),
+                            ("avalon_nav", "avoidance", heading)):
+        procs.run_node(pkg, exe, *sim_time, *extra, log=tmp_path / f"{exe}.log")
     with ros_node("t_graph") as (node, ex):
         truth: list = []
         status: list = []
@@ -71,6 +76,8 @@ def test_crossing_ship_avoided_and_route_resumed(procs, tmp_path: Path):
         node.create_subscription(AvoidanceStatus, "avoidance/status", avoid.append, COMMAND)
         procs.run_node("avalon_sim", "simulator", "-p", f"scenario:={sc}", "-p", "mode:=lockstep",
                        "-p", f"duration_s:={duration}", "-p", "exit_at_end:=true", "-p", "lockstep_timeout_s:=2.0",
+                       "-p", "lockstep_topics:=[control/actuators, nav/heading_cmd@0.2, "
+                             "avoidance/status@1.0, mission/status@0.2]",
                        log=tmp_path / "simulator.log")
         done = spin_until(ex, lambda: any(st.marks_reached >= 1 for st in status), 600.0)
         logs = "\n".join(f"--- {p.name}\n{p.read_text()[-1500:]}" for p in sorted(tmp_path.glob("*.log")))
