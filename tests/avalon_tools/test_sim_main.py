@@ -97,6 +97,8 @@ def test_two_lockstep_runs_of_the_whole_graph_are_identical(tmp_path):
     b = _run_and_read(tmp_path / "b", 40)
     for topic in a:
         common = sorted(s for s in set(a[topic]) & set(b[topic]) if 1.0 <= s <= 39.0)
-        assert len(common) >= 0.95 * (38 / (0.2 if topic == "/nav/heading_cmd" else 0.1)), topic
+        # under load a run's recorder can join a topic a few seconds late (CI: 4.2 s), so
+        # most, not all, periods are in both bags; every one that is must be equal
+        assert len(common) >= 0.8 * (38 / (0.2 if topic == "/nav/heading_cmd" else 0.1)), topic
         diff = [s for s in common if a[topic][s] != b[topic][s]]
         assert not diff, f"{topic} differs first at t={diff[0]}: {a[topic][diff[0]]} vs {b[topic][diff[0]]}"
