@@ -21,6 +21,7 @@ Run: `scripts/avalon bench` or `python -m bench.bags_bench` from the repo root.
   percentile of |error| in ms, median over 3 plays. The player's own publish-time error is
   printed too.
 """
+
 from __future__ import annotations
 
 import json
@@ -51,7 +52,9 @@ def _env() -> dict[str, str]:
     env = dict(os.environ)
     env.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))  # private: never see a running stack
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), str(ROOT / "src" / "avalon_tools"), env.get("PYTHONPATH", "")])
+    env["PYTHONPATH"] = os.pathsep.join(
+        [str(ROOT), str(ROOT / "src" / "avalon_tools"), env.get("PYTHONPATH", "")]
+    )
     return env
 
 
@@ -73,6 +76,7 @@ def _stop(p: subprocess.Popen, timeout_s: float = 30.0) -> None:
 
 # --- recording ----------------------------------------------------------------------------------
 
+
 def publish_main(topic: str, rate: float, window_s: float, recorder_pid: int) -> dict[str, float]:
     """The publisher process: ``rate * window_s`` UInt64 counters on ``topic``, in batches
     every 5 ms on a steady schedule (a late batch catches up). Returns what it sent and the
@@ -86,8 +90,11 @@ def publish_main(topic: str, rate: float, window_s: float, recorder_pid: int) ->
     rclpy.init()
     node = rclpy.create_node("bag_bench_pub", start_parameter_services=False)
     depth = max(1000, int(rate))  # one second of messages: a reliable writer keeps what is not acked yet
-    pub = node.create_publisher(UInt64, topic, QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
-                                                          reliability=ReliabilityPolicy.RELIABLE))
+    pub = node.create_publisher(
+        UInt64,
+        topic,
+        QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE),
+    )
     deadline = time.monotonic() + 60.0
     while pub.get_subscription_count() == 0:
         if time.monotonic() > deadline:
@@ -119,9 +126,12 @@ def publish_main(topic: str, rate: float, window_s: float, recorder_pid: int) ->
 
 def _bag_counters(bag: Path, topic: str) -> list[int]:
     from rosbags.rosbag2 import Reader
+
     with Reader(bag) as r:
         conns = [c for c in r.connections if c.topic == topic]
-        return [int.from_bytes(d[4:12], "little") for _, _, d in r.messages(connections=conns)] if conns else []
+        return (
+            [int.from_bytes(d[4:12], "little") for _, _, d in r.messages(connections=conns)] if conns else []
+        )
 
 
 def _gaps(seen: set[int], count: int, rate: float, limit: int = 8) -> list[tuple[float, int]]:
@@ -147,12 +157,31 @@ def record_run(rate: float, window_s: float) -> dict[str, float]:
     bag = tmp / "bag"
     log = tmp / "recorder.log"
     with open(log, "wb") as out_f:
-        rec = subprocess.Popen([sys.executable, "-m", "avalon_tools.nodes.recorder", TOPIC, "-o", str(bag)],
-                               env=env, start_new_session=True, stdout=out_f, stderr=subprocess.STDOUT)
+        rec = subprocess.Popen(
+            [sys.executable, "-m", "avalon_tools.nodes.recorder", TOPIC, "-o", str(bag)],
+            env=env,
+            start_new_session=True,
+            stdout=out_f,
+            stderr=subprocess.STDOUT,
+        )
     try:
-        pub = subprocess.run([sys.executable, "-m", "bench.bags_bench", "--publish", TOPIC, str(rate), str(window_s),
-                              str(rec.pid)], env=env, cwd=ROOT, capture_output=True, text=True,
-                             timeout=window_s * 3 + 120)
+        pub = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "bench.bags_bench",
+                "--publish",
+                TOPIC,
+                str(rate),
+                str(window_s),
+                str(rec.pid),
+            ],
+            env=env,
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            timeout=window_s * 3 + 120,
+        )
         if pub.returncode != 0:
             raise RuntimeError(f"bench publisher failed: {pub.stderr.strip()[-500:]}")
         out = json.loads(pub.stdout.strip().splitlines()[-1])
@@ -182,10 +211,13 @@ def record_lossless_rate(window_s: float | None = None, rates: tuple[int, ...] =
         for _attempt in range(2):  # one retry: the shared machine has load spikes of seconds
             r = record_run(rate, window)
             per10k = r["recorder_cpu_s"] / max(1, r["count"]) * 1e4
-            print(f"  rate {rate}/s for {window:g} s (achieved {r['achieved']:.0f}/s): lost {r['lost']} of "
-                  f"{r['count']}; recorder CPU {r['recorder_cpu_s']:.2f} s = {per10k:.3f} s/10k msgs; "
-                  f"load {os.getloadavg()[0]:.1f}" + (f"; gaps (s, n) {r['gaps']}; {r['loop']}" if r["lost"] else ""),
-                  file=sys.stderr)
+            print(
+                f"  rate {rate}/s for {window:g} s (achieved {r['achieved']:.0f}/s): lost {r['lost']} of "
+                f"{r['count']}; recorder CPU {r['recorder_cpu_s']:.2f} s = {per10k:.3f} s/10k msgs; "
+                f"load {os.getloadavg()[0]:.1f}"
+                + (f"; gaps (s, n) {r['gaps']}; {r['loop']}" if r["lost"] else ""),
+                file=sys.stderr,
+            )
             ok = r["lost"] == 0 and r["achieved"] >= 0.97 * rate
             if ok:
                 break
@@ -221,8 +253,9 @@ def _play_bag(bag: Path) -> int:
     from rclpy.serialization import serialize_message
     from std_msgs.msg import UInt8MultiArray, UInt64
 
-    from avalon_tools.core.bagio import BagWriter, make_qos
     from avalon_common.core.typestore import TypeRegistry, class_type_name
+    from avalon_tools.core.bagio import BagWriter, make_qos
+
     reg = TypeRegistry()
     d = reg.definition(class_type_name(UInt64), cls=UInt64)
     w = BagWriter(bag)
@@ -268,13 +301,32 @@ def play_timing_errors_ms(repeats: int = 3) -> tuple[list[float], list[str]]:
             rx: list[tuple[int, int]] = []
             qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
             # DDS reception stamps: the subscriber's own executor latency is not counted
-            subs = [node.create_subscription(UInt64, "/pb/fast", lambda m, info: rx.append(
-                (int(info["received_timestamp"]), m.data)), qos),
+            subs = [
+                node.create_subscription(
+                    UInt64,
+                    "/pb/fast",
+                    lambda m, info, rx=rx: rx.append((int(info["received_timestamp"]), m.data)),
+                    qos,
+                ),
                 node.create_subscription(UInt64, "/pb/slow", lambda m, info: None, qos),
-                node.create_subscription(UInt8MultiArray, "/pb/bulk", lambda m: None, qos, raw=True)]
-            p = subprocess.Popen([sys.executable, "-m", "avalon_tools.cli", "bag", "play", str(bag),
-                                  "--wait-for-subscribers", "30"], env=env, start_new_session=True,
-                                 stdout=subprocess.PIPE, text=True)
+                node.create_subscription(UInt8MultiArray, "/pb/bulk", lambda m: None, qos, raw=True),
+            ]
+            p = subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "avalon_tools.cli",
+                    "bag",
+                    "play",
+                    str(bag),
+                    "--wait-for-subscribers",
+                    "30",
+                ],
+                env=env,
+                start_new_session=True,
+                stdout=subprocess.PIPE,
+                text=True,
+            )
             try:
                 end = time.monotonic() + 90.0
                 while p.poll() is None and time.monotonic() < end:
@@ -306,9 +358,11 @@ def play_timing_errors_ms(repeats: int = 3) -> tuple[list[float], list[str]]:
 def play_timing_error_p99_ms(repeats: int = 3) -> float:
     """p99 |arrival - recorded| timing error (ms) of `avalon bag play`, median over plays."""
     p99s, publish_side = play_timing_errors_ms(repeats)
-    for v, s in zip(p99s, publish_side):
-        print(f"  play: p99 {v:.2f} ms at the subscriber; at publish {s}; load {os.getloadavg()[0]:.1f}",
-              file=sys.stderr)
+    for v, s in zip(p99s, publish_side, strict=False):
+        print(
+            f"  play: p99 {v:.2f} ms at the subscriber; at publish {s}; load {os.getloadavg()[0]:.1f}",
+            file=sys.stderr,
+        )
     return statistics.median(p99s)
 
 

@@ -20,6 +20,7 @@ from the repo root.
   shared machines the floor itself moves by 3x between hours, so read the sailor's number
   next to the floor measured in the same run.
 """
+
 from __future__ import annotations
 
 import math
@@ -43,13 +44,17 @@ LOOP_SEEDS = (0, 1, 2, 3)
 
 def _scenario(waves_m: float = 0.5) -> dict[str, Any]:
     return {
-        "name": "control-bench", "origin": {"lat_deg": 46.5, "lon_deg": -4.0},
+        "name": "control-bench",
+        "origin": {"lat_deg": 46.5, "lon_deg": -4.0},
         "start": {"heading_deg": 0.0, "speed_kn": 4.0, "sail_deg": 45.0},
         "environment": {
-            "wind": {"speed_kn": 12.0, "from_deg": 300.0,
-                     "gusts": {"speed_std_kn": 1.5, "speed_tau_s": 8.0, "dir_std_deg": 5.0,
-                               "dir_tau_s": 30.0}},
-            "waves": {"height_m": waves_m, "period_s": 3.0, "towards_deg": 90.0}},
+            "wind": {
+                "speed_kn": 12.0,
+                "from_deg": 300.0,
+                "gusts": {"speed_std_kn": 1.5, "speed_tau_s": 8.0, "dir_std_deg": 5.0, "dir_tau_s": 30.0},
+            },
+            "waves": {"height_m": waves_m, "period_s": 3.0, "towards_deg": 90.0},
+        },
         "route": {"waypoints": [{"x_m": 1000.0, "y_m": 0.0}]},
         "sim": {"physics_dt_s": 0.02, "control_period_s": 0.1, "seed": 1, "duration_s": 60.0},
     }
@@ -77,7 +82,7 @@ def heading_rms(mode: str, seed: int, duration_s: float = 60.0) -> float:
 
     traj = run_closed_loop(_scenario(), ctl, seed=seed, duration_s=duration_s)
     h = np.degrees(np.unwrap(traj.heading))[traj.t >= 10.0]
-    return float(np.sqrt(np.mean(h ** 2)))
+    return float(np.sqrt(np.mean(h**2)))
 
 
 @benchmark("control.heading_rms_deg", unit="deg", goal="<= 2")
@@ -126,9 +131,21 @@ def inversion_us(repeats: int = 9, n: int = 200) -> float:
 @benchmark("control.latency_p99_ms", unit="ms", goal="<= 2")
 def latency_p99_ms(ticks: int = 400, warmup: int = 20) -> float:
     """imu/data publish -> control/actuators arrival through DDS, two processes, p99."""
-    lat = _latency_run([str(_ROOT / "scripts" / "avalon"), "run", "avalon_control", "sailor",
-                        "--ros-args", "-p", "use_sim_time:=true", "-p", "rate_hz:=10.0"],
-                       ticks, warmup)
+    lat = _latency_run(
+        [
+            str(_ROOT / "scripts" / "avalon"),
+            "run",
+            "avalon_control",
+            "sailor",
+            "--ros-args",
+            "-p",
+            "use_sim_time:=true",
+            "-p",
+            "rate_hz:=10.0",
+        ],
+        ticks,
+        warmup,
+    )
     latency_p99_ms.last = lat  # type: ignore[attr-defined]
     return _p99(lat)
 
@@ -169,8 +186,14 @@ def _latency_run(cmd: list[str], ticks: int, warmup: int, name: str = "sailor") 
     env.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     os.environ.update({k: env[k] for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")})
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True, env=env, cwd=str(_ROOT))
+    proc = subprocess.Popen(
+        cmd,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+        env=env,
+        cwd=str(_ROOT),
+    )
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
     node = rclpy.create_node("control_latency_bench", context=ctx)
@@ -179,9 +202,12 @@ def _latency_run(cmd: list[str], ticks: int, warmup: int, name: str = "sailor") 
     ex = make_executor(context=ctx)
     ex.add_node(node)
     got: dict[float, float] = {}
-    node.create_subscription(ActuatorCommand, "control/actuators",
-                             lambda m: got.setdefault(round(conv.from_stamp(m.header.stamp), 3),
-                                                      time.perf_counter()), COMMAND)
+    node.create_subscription(
+        ActuatorCommand,
+        "control/actuators",
+        lambda m: got.setdefault(round(conv.from_stamp(m.header.stamp), 3), time.perf_counter()),
+        COMMAND,
+    )
     clock_pub = node.create_publisher(Clock, "/clock", CLOCK)
     imu_pub = node.create_publisher(Imu, "imu/data", SENSOR)
     wind_pub = node.create_publisher(Wind, "wind/apparent", SENSOR)
@@ -226,11 +252,13 @@ def _latency_run(cmd: list[str], ticks: int, warmup: int, name: str = "sailor") 
 
 
 if __name__ == "__main__":
-    for name, fn in (("control.inversion_us", inversion_us),
-                     ("control.heading_rms_deg", heading_rms_deg),
-                     ("control.heading_rms_deg_old", heading_rms_deg_old),
-                     ("control.loop_area_ratio", loop_area_ratio),
-                     ("control.latency_p99_ms", latency_p99_ms),
-                     ("control.latency_floor_p99_ms", latency_floor_p99_ms)):
+    for name, fn in (
+        ("control.inversion_us", inversion_us),
+        ("control.heading_rms_deg", heading_rms_deg),
+        ("control.heading_rms_deg_old", heading_rms_deg_old),
+        ("control.loop_area_ratio", loop_area_ratio),
+        ("control.latency_p99_ms", latency_p99_ms),
+        ("control.latency_floor_p99_ms", latency_floor_p99_ms),
+    ):
         t0 = time.perf_counter()
         print(f"{name} {fn():.4g}   ({time.perf_counter() - t0:.1f} s)")

@@ -31,13 +31,15 @@ runs; the stalls are reported, and a step stalled for over 10 % of its window do
 count as lossless). The driver publishes reliable with a deep history
 (``publisher_qos:=reliable``, the lossless configuration) and the listener subscribes with
 the same QoS; ``AVALON_BENCH_DRIVERS_QOS=sensor`` measures the default best-effort
-publishers instead (the listener then subscribes best effort, still with a deep queue). Driver and listener run in a private ROS domain, localhost discovery,
+publishers instead (the listener then subscribes best effort, still with a deep queue).
+Driver and listener run in a private ROS domain, localhost discovery,
 under a private namespace; the driver process is always killed at the end.
 
 Core only (no ROS, no port; an upper bound on the end-to-end rate):
 ``drivers.nmea_core_sentences_per_s`` and ``drivers.ais_core_sentences_per_s`` push the
 real captures through framer -> parser -> dataclasses.
 """
+
 from __future__ import annotations
 
 import bisect
@@ -73,7 +75,7 @@ def _rate(stream: bytes, make_decoder, feed, repeats: int) -> float:
         decoder = make_decoder()
         t0 = time.perf_counter()
         for i in range(0, len(stream), _CHUNK):
-            feed(decoder, stream[i:i + _CHUNK], i)
+            feed(decoder, stream[i : i + _CHUNK], i)
         elapsed = time.perf_counter() - t0
         rates.append(decoder.counters.lines / elapsed)
     return statistics.median(rates)
@@ -97,8 +99,10 @@ def ais_rate(repeats: int = 5, copies: int = 8) -> float:
     multipart, own ship, proprietary lines), repeated ``copies`` times (~10k sentences)."""
     from avalon_drivers.core.ais import AisDecoder
 
-    one = b"".join((_DATA / "ais" / name).read_bytes()
-                   for name in ("signalk-nais300-merrimac.log", "signalk-nais400-merrimac.log"))
+    one = b"".join(
+        (_DATA / "ais" / name).read_bytes()
+        for name in ("signalk-nais300-merrimac.log", "signalk-nais400-merrimac.log")
+    )
     stream = one * copies
     return _rate(stream, AisDecoder, lambda d, chunk, i: d.feed(chunk, i * 1e-4), repeats)
 
@@ -119,10 +123,14 @@ def fuzz_count(n_per_parser: int = 100_000) -> int:
         framer = LineFramer(comment_prefix=b"#")
         return list(framer.feed_iter(read_chunks(str(path))))[:limit]
 
-    nmea = (framed(_DATA / "nmea" / "signalk-plaka.log", 3000)
-            + framed(_DATA / "nmea" / "signalk-gps.log", 2000))
-    ais = [s for name in ("signalk-nais300-merrimac.log", "signalk-nais400-merrimac.log",
-                          "gpsd-sample.aivdm") for s in framed(_DATA / "ais" / name, 10_000)]
+    nmea = framed(_DATA / "nmea" / "signalk-plaka.log", 3000) + framed(
+        _DATA / "nmea" / "signalk-gps.log", 2000
+    )
+    ais = [
+        s
+        for name in ("signalk-nais300-merrimac.log", "signalk-nais400-merrimac.log", "gpsd-sample.aivdm")
+        for s in framed(_DATA / "ais" / name, 10_000)
+    ]
     rng = random.Random(3)
     imu = []
     for _ in range(200):
@@ -187,8 +195,12 @@ def nmea_bench_sentences() -> tuple[list[bytes], list[dict[str, int]]]:
     for s in framer.feed(stream) + framer.flush():
         per: dict[str, int] = {}
         for sample in parser.parse(s):
-            topic = {Fix: "gps/fix", Velocity: "gps/vel", Wind: "wind/apparent",
-                     WaterSpeed: "gps/water_speed"}.get(type(sample))
+            topic = {
+                Fix: "gps/fix",
+                Velocity: "gps/vel",
+                Wind: "wind/apparent",
+                WaterSpeed: "gps/water_speed",
+            }.get(type(sample))
             if isinstance(sample, Heading):
                 topic = "gps/heading" if sample.reference == "T" else None
             if topic is not None:
@@ -201,7 +213,9 @@ def nmea_bench_sentences() -> tuple[list[bytes], list[dict[str, int]]]:
 class _Cycle:
     """The sentence list repeated forever: bytes of sentences [i, j), and expected counts."""
 
-    def __init__(self, sentences: list[bytes], outputs: list[dict[str, int]], topics: tuple[str, ...]) -> None:
+    def __init__(
+        self, sentences: list[bytes], outputs: list[dict[str, int]], topics: tuple[str, ...]
+    ) -> None:
         self.n = len(sentences)
         self.data = b"".join(sentences)
         self.offsets = [0]
@@ -225,7 +239,7 @@ class _Cycle:
         while a < b:
             start = a % size
             take = min(b - a, size - start)
-            out += self.data[start:start + take]
+            out += self.data[start : start + take]
             a += take
         return bytes(out)
 
@@ -252,19 +266,26 @@ class _Listener:
         from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
         from avalon_common.ros.qos import SENSOR
+
         self.rclpy = rclpy
         self.ctx = rclpy.Context()
         rclpy.init(args=[], context=self.ctx, domain_id=domain_id)
-        self.node = rclpy.create_node("drivers_bench_listener", namespace=namespace, context=self.ctx,
-                                      start_parameter_services=False)
+        self.node = rclpy.create_node(
+            "drivers_bench_listener", namespace=namespace, context=self.ctx, start_parameter_services=False
+        )
         # Deep history either way: the listener's queue must not be what loses messages.
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50_000,
-                         reliability=ReliabilityPolicy.RELIABLE if reliable else SENSOR.reliability,
-                         durability=DurabilityPolicy.VOLATILE)
+        qos = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST,
+            depth=50_000,
+            reliability=ReliabilityPolicy.RELIABLE if reliable else SENSOR.reliability,
+            durability=DurabilityPolicy.VOLATILE,
+        )
         self.counts = {t: 0 for t in topics}
         self.last_raw: dict[str, bytes] = {}
-        self.subs = {t: self.node.create_subscription(cls, t, self._counter(t), qos, raw=True)
-                     for t, cls in topics.items()}
+        self.subs = {
+            t: self.node.create_subscription(cls, t, self._counter(t), qos, raw=True)
+            for t, cls in topics.items()
+        }
         self.ex = EventsExecutor(context=self.ctx)
         self.ex.add_node(self.node)
         self._stop = threading.Event()
@@ -277,6 +298,7 @@ class _Listener:
         def on_message(raw: bytes) -> None:
             counts[topic] += 1
             last[topic] = raw
+
         return on_message
 
     def _spin(self) -> None:
@@ -343,8 +365,12 @@ class StepResult:
     def lossless(self) -> bool:
         """No overrun, every expected message arrived in time (no more), the rate was kept
         and the writer ran."""
-        return (self.overrun == 0 and self.received == self.expected and not self.writer_starved
-                and self.achieved_per_s >= 0.97 * self.rate)
+        return (
+            self.overrun == 0
+            and self.received == self.expected
+            and not self.writer_starved
+            and self.achieved_per_s >= 0.97 * self.rate
+        )
 
 
 def _cpu_s(pid: int) -> float:
@@ -396,7 +422,7 @@ class _Line:
         cycle = self.cycle
         while self.runs:
             first, end = self.runs[0]
-            data = cycle.chunk(first, end)[self.head_bytes:]
+            data = cycle.chunk(first, end)[self.head_bytes :]
             try:
                 n = os.write(self.master, data)
             except BlockingIOError:
@@ -414,8 +440,9 @@ class _Line:
             return
 
 
-def _offer(master: int, cycle: _Cycle, start: int, rate: float, window_s: float,
-           listener: _Listener, driver_pid: int) -> StepResult:
+def _offer(
+    master: int, cycle: _Cycle, start: int, rate: float, window_s: float, listener: _Listener, driver_pid: int
+) -> StepResult:
     """Emit ``rate`` sentences/s for ``window_s`` from sentence index ``start``."""
     offered = int(rate * window_s)
     cpu0, own0 = _cpu_s(driver_pid), time.process_time()
@@ -453,12 +480,18 @@ def _offer(master: int, cycle: _Cycle, start: int, rate: float, window_s: float,
     drain = time.monotonic() - t_end
     time.sleep(0.2)  # anything extra (duplicates) would show now
     overrun = line.overrun + sum(end - first for first, end in line.runs)  # never left the FIFO
-    return StepResult(rate, offered, line.written, overrun, achieved, expected, got(), drain,
-                      driver_cpu, bench_cpu, stalled)
+    return StepResult(
+        rate, offered, line.written, overrun, achieved, expected, got(), drain, driver_cpu, bench_cpu, stalled
+    )
 
 
-def e2e_lossless_rate(kind: str, rates: tuple[int, ...] = RATES, window_s: float | None = None,
-                      reliable: bool | None = None, verbose: bool = True) -> tuple[float, list[StepResult]]:
+def e2e_lossless_rate(
+    kind: str,
+    rates: tuple[int, ...] = RATES,
+    window_s: float | None = None,
+    reliable: bool | None = None,
+    verbose: bool = True,
+) -> tuple[float, list[StepResult]]:
     """Highest offered rate (sentences/s) of ``rates`` that ``kind`` ('ais' or 'nmea') carried
     from a pty to its topics without loss; and every step's result. See module docstring."""
     window = float(window_s if window_s is not None else os.environ.get(WINDOW_ENV, "10"))
@@ -466,6 +499,7 @@ def e2e_lossless_rate(kind: str, rates: tuple[int, ...] = RATES, window_s: float
         reliable = os.environ.get(QOS_ENV, "reliable") != "sensor"
     if kind == "ais":
         from avalon_msgs.msg import AisReport
+
         sentences = ais_bench_sentences()
         outputs = [{"ais/report": 1}] * len(sentences)
         topics: dict[str, type] = {"ais/report": AisReport}
@@ -475,9 +509,15 @@ def e2e_lossless_rate(kind: str, rates: tuple[int, ...] = RATES, window_s: float
         from sensor_msgs.msg import Imu, NavSatFix
 
         from avalon_msgs.msg import Wind
+
         sentences, outputs = nmea_bench_sentences()
-        topics = {"gps/fix": NavSatFix, "gps/vel": TwistStamped, "wind/apparent": Wind,
-                  "gps/water_speed": TwistStamped, "gps/heading": Imu}
+        topics = {
+            "gps/fix": NavSatFix,
+            "gps/vel": TwistStamped,
+            "wind/apparent": Wind,
+            "gps/water_speed": TwistStamped,
+            "gps/heading": Imu,
+        }
         exe, params = "gps_driver", ["one_fix_per_epoch:=false"]
     else:
         raise ValueError(f"kind must be 'ais' or 'nmea', got {kind!r}")
@@ -489,8 +529,16 @@ def e2e_lossless_rate(kind: str, rates: tuple[int, ...] = RATES, window_s: float
     tty.setraw(slave)
     os.set_blocking(master, False)
     log = tempfile.NamedTemporaryFile(prefix=f"drivers-bench-{kind}-", suffix=".log", delete=False)
-    argv = [str(_ROOT / "install" / "avalon_drivers" / "lib" / "avalon_drivers" / exe), "--ros-args",
-            "-r", f"__ns:={namespace}", "-p", f"port:={os.ttyname(slave)}", "-p", "diagnostics_period_s:=1.0"]
+    argv = [
+        str(_ROOT / "install" / "avalon_drivers" / "lib" / "avalon_drivers" / exe),
+        "--ros-args",
+        "-r",
+        f"__ns:={namespace}",
+        "-p",
+        f"port:={os.ttyname(slave)}",
+        "-p",
+        "diagnostics_period_s:=1.0",
+    ]
     if reliable:
         argv += ["-p", "publisher_qos:=reliable", "-p", "publisher_depth:=50000"]
     for p in params:
@@ -519,16 +567,18 @@ def e2e_lossless_rate(kind: str, rates: tuple[int, ...] = RATES, window_s: float
         index = 0
         for rate in rates:
             ok = False
-            for attempt in range(2):  # one retry: the shared machine has load spikes of seconds
+            for _attempt in range(2):  # one retry: the shared machine has load spikes of seconds
                 r = _offer(master, cycle, index, float(rate), window, listener, proc.pid)
                 index += r.offered
                 results.append(r)
-                say(f"  {kind} {rate}/s (achieved {r.achieved_per_s:.0f}/s, writer stalls "
+                say(
+                    f"  {kind} {rate}/s (achieved {r.achieved_per_s:.0f}/s, writer stalls "
                     f"{r.writer_stall_s:.2f} s): written {r.written}, "
                     f"overrun {r.overrun}, received {sum(r.received.values())}/{sum(r.expected.values())} "
                     f"{'' if r.lossless else r.received} drain {r.drain_s:.2f} s, cpu driver "
                     f"{r.driver_cpu:.2f} bench {r.bench_cpu:.2f}, load {os.getloadavg()[0]:.1f}: "
-                    f"{'ok' if r.lossless else 'writer starved' if r.writer_starved else 'LOSS'}")
+                    f"{'ok' if r.lossless else 'writer starved' if r.writer_starved else 'LOSS'}"
+                )
                 ok = r.lossless
                 if ok:
                     break

@@ -2,6 +2,7 @@
 subscribes to (same QoS, same executor) and answers each ``imu/data`` sample at once with
 an ``control/actuators`` message carrying its stamp. What the sailor adds on top of this is
 its own work. Run by bench/control_bench.py as ``python -m bench.echo_node``."""
+
 from __future__ import annotations
 
 import rclpy
@@ -15,8 +16,9 @@ from avalon_msgs.msg import ActuatorCommand, HeadingCommand, Wind
 
 def main() -> None:
     rclpy.init()
-    node = rclpy.create_node("sailor", parameter_overrides=[
-        rclpy.parameter.Parameter("use_sim_time", value=True)])
+    node = rclpy.create_node(
+        "sailor", parameter_overrides=[rclpy.parameter.Parameter("use_sim_time", value=True)]
+    )
     pub = node.create_publisher(ActuatorCommand, "control/actuators", COMMAND)
 
     def on_imu(msg: Imu) -> None:

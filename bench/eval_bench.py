@@ -1,4 +1,5 @@
 """Benchmarks measured on the batch simulator with the full stack's cores (avalon_tools.core.evaluation)."""
+
 from __future__ import annotations
 
 import functools
@@ -6,13 +7,14 @@ import functools
 from bench.registry import benchmark
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _ev():
     from avalon_tools.core import evaluation
+
     return evaluation
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _blocked() -> dict:
     return _ev().blocked_rudder_course()
 

@@ -1,4 +1,5 @@
 """Benchmarks of the ROS graph (separate processes through DDS, started by the launcher)."""
+
 from __future__ import annotations
 
 import os
@@ -15,7 +16,9 @@ from bench.registry import benchmark
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _lockstep_rtf(nodes: list[dict], t_from: float = 10.0, t_to: float = 70.0, timeout_s: float = 300.0) -> float:
+def _lockstep_rtf(
+    nodes: list[dict], t_from: float = 10.0, t_to: float = 70.0, timeout_s: float = 300.0
+) -> float:
     """Sim seconds per wall second of the graph in lockstep between sim times t_from and t_to."""
     import rclpy
 
@@ -27,13 +30,25 @@ def _lockstep_rtf(nodes: list[dict], t_from: float = 10.0, t_to: float = 70.0, t
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     with tempfile.TemporaryDirectory() as tmp:
         profile = Path(tmp) / "bench.yaml"
-        sim = {"name": "simulator", "package": "avalon_sim", "executable": "simulator", "respawn": False,
-               "parameters": {"scenario": "default", "mode": "lockstep", "duration_s": t_to + 5.0,
-                              "exit_at_end": True}}
+        sim = {
+            "name": "simulator",
+            "package": "avalon_sim",
+            "executable": "simulator",
+            "respawn": False,
+            "parameters": {
+                "scenario": "default",
+                "mode": "lockstep",
+                "duration_s": t_to + 5.0,
+                "exit_at_end": True,
+            },
+        }
         profile.write_text(yaml.safe_dump({"use_sim_time": True, "nodes": [sim, *nodes]}))
-        proc = subprocess.Popen([str(ROOT / "scripts" / "avalon"), "launch", str(profile), "--run-dir",
-                                 str(Path(tmp) / "run")], stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT,
-                                start_new_session=True)
+        proc = subprocess.Popen(
+            [str(ROOT / "scripts" / "avalon"), "launch", str(profile), "--run-dir", str(Path(tmp) / "run")],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
         ctx = rclpy.Context()
         rclpy.init(context=ctx)
         node = rclpy.create_node("rtf_bench", context=ctx)
@@ -49,6 +64,7 @@ def _lockstep_rtf(nodes: list[dict], t_from: float = 10.0, t_to: float = 70.0, t
         node.create_subscription(SimTruth, "sim/truth", on_truth, COMMAND)
         deadline = time.monotonic() + timeout_s
         from rclpy.executors import SingleThreadedExecutor
+
         try:
             ex = SingleThreadedExecutor(context=ctx)
             ex.add_node(node)
@@ -78,7 +94,14 @@ def graph_rtf_lockstep() -> float:
 @benchmark("sim.graph_rtf_lockstep_full", unit="x", goal="(main job needs >= 7.5)")
 def graph_rtf_lockstep_full() -> float:
     """The whole `sim` profile (simulator, skipper, navigator, avoidance, sailor, health)."""
-    nodes = [{"name": n, "package": p, "executable": n} for p, n in (
-        ("avalon_nav", "skipper"), ("avalon_nav", "navigator"), ("avalon_nav", "avoidance"),
-        ("avalon_control", "sailor"), ("avalon_health", "health_monitor"))]
+    nodes = [
+        {"name": n, "package": p, "executable": n}
+        for p, n in (
+            ("avalon_nav", "skipper"),
+            ("avalon_nav", "navigator"),
+            ("avalon_nav", "avoidance"),
+            ("avalon_control", "sailor"),
+            ("avalon_health", "health_monitor"),
+        )
+    ]
     return _lockstep_rtf(nodes)

@@ -18,6 +18,7 @@ Run: `.venv/bin/python -m bench.health_bench` from the repo root (`... restart` 
 trials only, printed one by one), or `scripts/avalon bench`. The ROS part needs
 `source scripts/env.sh`.
 """
+
 from __future__ import annotations
 
 import math
@@ -43,10 +44,12 @@ def _streams(seed: int):
     from avalon_health.core import synthetic as syn
 
     track = syn.make_track(45.0, dt=0.05, speed_mps=2.5, seed=seed)
-    return {"gps": syn.gps_stream(track, sigma_m=1.5, seed=seed + 1),
-            "gps_vel": syn.gps_vel_stream(track, seed=seed + 2),
-            "imu": syn.imu_stream(track, seed=seed + 3),
-            "wind": syn.wind_stream(track, seed=seed + 4)}
+    return {
+        "gps": syn.gps_stream(track, sigma_m=1.5, seed=seed + 1),
+        "gps_vel": syn.gps_vel_stream(track, seed=seed + 2),
+        "imu": syn.imu_stream(track, seed=seed + 3),
+        "wind": syn.wind_stream(track, seed=seed + 4),
+    }
 
 
 def _delay(sensor: str, kind: str, onset: float, seed: int) -> float:
@@ -56,15 +59,14 @@ def _delay(sensor: str, kind: str, onset: float, seed: int) -> float:
     from avalon_health.core.monitor import HealthMonitor
 
     s = _streams(seed)
-    offsets = {"gps": (math.degrees(80.0 / 6371008.8), 0.0), "imu": (0.8, 0.0),
-               "wind": (1.5, 0.0)}
+    offsets = {"gps": (math.degrees(80.0 / 6371008.8), 0.0), "imu": (0.8, 0.0), "wind": (1.5, 0.0)}
     if kind == "jump":
         # one wild sample: the first one at or after the onset
         t_first = next(t for t, _ in s[sensor] if t >= onset)
         s[sensor] = syn.inject(s[sensor], "jump", onset, t_first + 1e-6, offsets[sensor])
     else:
         s[sensor] = syn.inject(s[sensor], kind, onset)
-        if sensor == "gps" and kind == "freeze":   # the receiver freezes as a whole
+        if sensor == "gps" and kind == "freeze":  # the receiver freezes as a whole
             s["gps_vel"] = syn.inject(s["gps_vel"], "freeze", onset)
     mon = HealthMonitor()
     for r in syn.drive(mon, syn.merge(**s), TICK_S):
@@ -131,7 +133,7 @@ def delay_dead_node_synthetic_s() -> float:
 # End to end through ROS: launcher + health_monitor + a dummy node, real processes and DDS
 # ---------------------------------------------------------------------------------------
 
-E2E_TRIALS = {"hung": 4, "dead": 3}   # SIGSTOP (only the monitor can see it), SIGKILL (respawn off)
+E2E_TRIALS = {"hung": 4, "dead": 3}  # SIGSTOP (only the monitor can see it), SIGKILL (respawn off)
 _E2E_CACHE: dict[str, list[dict[str, float]]] = {}
 
 
@@ -142,7 +144,7 @@ def _start_time(pid: int) -> float:
 
     try:
         stat = Path(f"/proc/{pid}/stat").read_text()
-        ticks = int(stat[stat.rindex(")") + 2:].split()[19])
+        ticks = int(stat[stat.rindex(")") + 2 :].split()[19])
     except (OSError, ValueError, IndexError):
         return math.nan
     return ticks / os.sysconf("SC_CLK_TCK")
@@ -152,8 +154,9 @@ def _victim_status(msg, name: str):  # type: ignore[no-untyped-def]
     return next((n for n in msg.nodes if n.name == name), None)
 
 
-def restart_trials(trials: dict[str, int] | None = None, seed: int = 5,
-                   timeout_s: float = 30.0) -> list[dict[str, float]]:
+def restart_trials(
+    trials: dict[str, int] | None = None, seed: int = 5, timeout_s: float = 30.0
+) -> list[dict[str, float]]:
     """Kill or stop a supervised node and time the monitor's detection and the restart.
 
     A launcher profile (private ROS_DOMAIN_ID, LOCALHOST discovery) runs the health_monitor
@@ -189,32 +192,56 @@ def restart_trials(trials: dict[str, int] | None = None, seed: int = 5,
 
     trials = dict(E2E_TRIALS if trials is None else trials)
     rng = random.Random(seed)
-    domain = 200 + os.getpid() % 30   # private: never a running stack or a test session
+    domain = 200 + os.getpid() % 30  # private: never a running stack or a test session
     results: list[dict[str, float]] = []
     stopped: list[int] = []
     with tempfile.TemporaryDirectory() as tmp:
         profile = Path(tmp) / "restart_bench.yaml"
-        profile.write_text(yaml.safe_dump({
-            "domain_id": domain, "env": {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"},
-            "nodes": [
-                {"name": "health_monitor", "package": "avalon_health", "executable": "health_monitor",
-                 "parameters": {"rate_hz": 10.0, "heartbeat_timeout_s": 1.0, "sensors": [""],
-                                "use_model": False, "expected_nodes": ["victim"],
-                                "restart_grace_s": 8.0, "restart_stable_s": 2.0}},
-                {"name": "victim", "package": "avalon_common", "executable": "dummy_node",
-                 "respawn": False}]}))
+        profile.write_text(
+            yaml.safe_dump(
+                {
+                    "domain_id": domain,
+                    "env": {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"},
+                    "nodes": [
+                        {
+                            "name": "health_monitor",
+                            "package": "avalon_health",
+                            "executable": "health_monitor",
+                            "parameters": {
+                                "rate_hz": 10.0,
+                                "heartbeat_timeout_s": 1.0,
+                                "sensors": [""],
+                                "use_model": False,
+                                "expected_nodes": ["victim"],
+                                "restart_grace_s": 8.0,
+                                "restart_stable_s": 2.0,
+                            },
+                        },
+                        {
+                            "name": "victim",
+                            "package": "avalon_common",
+                            "executable": "dummy_node",
+                            "respawn": False,
+                        },
+                    ],
+                }
+            )
+        )
         env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
-        launcher = subprocess.Popen([str(_ROOT / "scripts" / "avalon"), "launch", str(profile),
-                                     "--run-dir", str(Path(tmp) / "run")], env=env,
-                                    stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT,
-                                    start_new_session=True)
+        launcher = subprocess.Popen(
+            [str(_ROOT / "scripts" / "avalon"), "launch", str(profile), "--run-dir", str(Path(tmp) / "run")],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
         ctx = rclpy.Context()
         rclpy.init(args=[], context=ctx, domain_id=domain)
         node = rclpy.create_node("restart_bench", context=ctx)
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(node)
-        beats: list[tuple[float, int]] = []       # (arrival, pid) of the victim
-        statuses: list[tuple[float, bool]] = []   # (arrival, victim alive)
+        beats: list[tuple[float, int]] = []  # (arrival, pid) of the victim
+        statuses: list[tuple[float, bool]] = []  # (arrival, victim alive)
 
         def on_beat(msg: Heartbeat) -> None:
             if msg.node_name.rstrip("/").split("/")[-1] == "victim":
@@ -252,7 +279,7 @@ def restart_trials(trials: dict[str, int] | None = None, seed: int = 5,
                 if not spin_until(lambda: len(beats) > n0, timeout_s):
                     break
                 pid = beats[-1][1]
-                delay = rng.uniform(0.0, 0.5)   # random phase within the 2 Hz period
+                delay = rng.uniform(0.0, 0.5)  # random phase within the 2 Hz period
                 t_phase = time.monotonic()
                 spin_until(lambda: time.monotonic() > t_phase + delay, delay + 0.1)
                 t_sig = time.monotonic()
@@ -267,17 +294,22 @@ def restart_trials(trials: dict[str, int] | None = None, seed: int = 5,
                 t_back = back[0] if back else math.nan
                 spin_until(lambda: first_after(statuses, t_back, lambda s: s[1]), timeout_s)
                 alive = first_after(statuses, t_back, lambda s: s[1]) if back else None
-                results.append({"kind": 0.0 if kind == "hung" else 1.0, "detect_s": t_det - t_sig,
-                                "spawn_s": (_start_time(back[1]) - t_det) if back else math.nan,
-                                "restart_s": t_back - t_det,
-                                "alive_s": (alive[0] - t_det) if alive else math.nan})
+                results.append(
+                    {
+                        "kind": 0.0 if kind == "hung" else 1.0,
+                        "detect_s": t_det - t_sig,
+                        "spawn_s": (_start_time(back[1]) - t_det) if back else math.nan,
+                        "restart_s": t_back - t_det,
+                        "alive_s": (alive[0] - t_det) if alive else math.nan,
+                    }
+                )
                 if not (back and alive):
                     break
         finally:
             ex.shutdown()
             node.destroy_node()
             rclpy.try_shutdown(context=ctx)
-            for pid in stopped:   # a stopped victim the launcher never replaced
+            for pid in stopped:  # a stopped victim the launcher never replaced
                 try:
                     os.kill(pid, signal.SIGKILL)
                 except ProcessLookupError:
@@ -302,7 +334,7 @@ def _e2e() -> list[dict[str, float]]:
 def _median(key: str) -> float:
     vals = [r[key] for r in _e2e() if math.isfinite(r[key])]
     if len(vals) < sum(E2E_TRIALS.values()):
-        return math.nan   # a trial timed out: no number rather than a flattering one
+        return math.nan  # a trial timed out: no number rather than a flattering one
     return statistics.median(vals)
 
 
@@ -355,10 +387,23 @@ def stability_update_us() -> float:
     for k in range(600):
         t = 0.1 * k
         cmd = 0.1 * math.sin(2 * math.pi * t / 20.0)
-        samples.append((t, YawInputs(heading=state.heading, u=state.u, v=state.v,
-                                     yaw_rate=state.yaw_rate, true_wind_speed=tws,
-                                     true_wind_dir=twd, rudder_left=cmd, rudder_right=cmd,
-                                     sail=sail, heel=state.heel)))
+        samples.append(
+            (
+                t,
+                YawInputs(
+                    heading=state.heading,
+                    u=state.u,
+                    v=state.v,
+                    yaw_rate=state.yaw_rate,
+                    true_wind_speed=tws,
+                    true_wind_dir=twd,
+                    rudder_left=cmd,
+                    rudder_right=cmd,
+                    sail=sail,
+                    heel=state.heel,
+                ),
+            )
+        )
         state = m.step(params, state, env, m.Actuators(cmd, cmd, sail), t, 0.1)
     times = []
     for _ in range(5):
@@ -370,8 +415,9 @@ def stability_update_us() -> float:
     return statistics.median(times)
 
 
-def limit_cycle_run(seed: int = 7, t_switch_s: float = 120.0, duration_s: float = 240.0,
-                    kp: float = 8.0, kd: float = 0.0) -> dict[str, float]:
+def limit_cycle_run(
+    seed: int = 7, t_switch_s: float = 120.0, duration_s: float = 240.0, kp: float = 8.0, kd: float = 0.0
+) -> dict[str, float]:
     """Default mission (0.6 m waves, gusts, current; no traffic or faults; laps) with the
     old heading PID (``rudder_mode: heading_pid``) at its default gains, switched to
     ``kp``/``kd`` at ``t_switch_s`` (the limit cycle at kp 8, kd 0). Returns the
@@ -393,8 +439,7 @@ def limit_cycle_run(seed: int = 7, t_switch_s: float = 120.0, duration_s: float 
     data["route"] = {**data["route"], "loop": True}
     data["sim"] = {**data["sim"], "seed": seed, "duration_s": duration_s}
     sc = load_scenario(data)
-    stack = StackController(sc, StackOptions(
-        sailor=with_param(SailorConfig(), "rudder_mode", "heading_pid")))
+    stack = StackController(sc, StackOptions(sailor=with_param(SailorConfig(), "rudder_mode", "heading_pid")))
     ticks: list[tuple[float, bool, bool]] = []
 
     def controller(t, records):  # type: ignore[no-untyped-def]
@@ -410,10 +455,12 @@ def limit_cycle_run(seed: int = 7, t_switch_s: float = 120.0, duration_s: float 
     after = [tk for tk in ticks if tk[0] >= t_switch_s and tk[1]]
     first = after[0][0] if after else math.nan
     later = [tk for tk in ticks if tk[0] >= first]
-    return {"delay_s": first - t_switch_s,
-            "flag_before": float(any(tk[1] for tk in ticks if tk[0] < t_switch_s)),
-            "flagged_after": sum(tk[1] for tk in later) / len(later) if later else 0.0,
-            "counted": float(all(tk[1] <= tk[2] for tk in ticks))}
+    return {
+        "delay_s": first - t_switch_s,
+        "flag_before": float(any(tk[1] for tk in ticks if tk[0] < t_switch_s)),
+        "flagged_after": sum(tk[1] for tk in later) / len(later) if later else 0.0,
+        "counted": float(all(tk[1] <= tk[2] for tk in ticks)),
+    }
 
 
 @benchmark("health.limit_cycle_delay_s", unit="s", goal="<= 20 (3 cycles of ~3.5 s + margin)")
@@ -431,19 +478,21 @@ def limit_cycle_delay_s() -> float:
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] == ["restart"]:   # only the end-to-end ROS trials, each printed
+    if sys.argv[1:] == ["restart"]:  # only the end-to-end ROS trials, each printed
         for r in _e2e():
             print({k: round(v, 3) for k, v in r.items()})
-        for name, fn in (("health.delay_dead_node_s", delay_dead_node_s),
-                         ("health.restart_s", restart_s)):
+        for name, fn in (("health.delay_dead_node_s", delay_dead_node_s), ("health.restart_s", restart_s)):
             print(f"{name} {fn():.3f}")
         raise SystemExit(0)
-    for name, fn in (("health.delay_zero_s", delay_zero_s), ("health.delay_jump_s", delay_jump_s),
-                     ("health.delay_freeze_s", delay_freeze_s),
-                     ("health.delay_dead_node_synthetic_s", delay_dead_node_synthetic_s),
-                     ("health.monitor_tick_us", monitor_tick_us),
-                     ("health.stability_update_us", stability_update_us),
-                     ("health.limit_cycle_delay_s", limit_cycle_delay_s),
-                     ("health.delay_dead_node_s", delay_dead_node_s),
-                     ("health.restart_s", restart_s)):
+    for name, fn in (
+        ("health.delay_zero_s", delay_zero_s),
+        ("health.delay_jump_s", delay_jump_s),
+        ("health.delay_freeze_s", delay_freeze_s),
+        ("health.delay_dead_node_synthetic_s", delay_dead_node_synthetic_s),
+        ("health.monitor_tick_us", monitor_tick_us),
+        ("health.stability_update_us", stability_update_us),
+        ("health.limit_cycle_delay_s", limit_cycle_delay_s),
+        ("health.delay_dead_node_s", delay_dead_node_s),
+        ("health.restart_s", restart_s),
+    ):
         print(f"{name} {fn():.3f}")

@@ -4,6 +4,7 @@ The Monte Carlo runs the pure cores with a kinematic boat (avalon_nav.core.encou
 the lead wires the full simulator; the nav.upwind_vmg_ratio family will be registered there
 (``avalon_nav.core.legsim.upwind_leg_vmg`` takes any step function).
 """
+
 from __future__ import annotations
 
 import functools

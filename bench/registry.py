@@ -4,13 +4,14 @@
 (or writes as JSON) `{"name", "value", "unit", "goal"}`. A benchmark returns one number,
 usually a median over repeats; names are fixed so results compare across sessions.
 """
+
 from __future__ import annotations
 
 import importlib
 import pkgutil
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 BenchFn = Callable[[], float]
 

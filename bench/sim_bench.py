@@ -1,5 +1,6 @@
 """Simulator core benchmarks (model part). Run: `scripts/avalon bench` or
 `.venv/bin/python -m bench.sim_bench` from the repo root."""
+
 from __future__ import annotations
 
 import math

@@ -1,5 +1,6 @@
 """Simulator core benchmark: closed loop without ROS. Run: `scripts/avalon bench` or
 `.venv/bin/python -m bench.sim_core_bench` from the repo root."""
+
 from __future__ import annotations
 
 import statistics

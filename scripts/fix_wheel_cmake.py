@@ -6,6 +6,7 @@ dir `/opt/python/cpXY-cpXY/include/pythonX.Y` and its numpy include dir. CMake r
 imported targets with non-existent include paths, so building avalon_msgs fails until they
 are rewritten to this venv's paths. Idempotent: a second run finds nothing to change.
 """
+
 from __future__ import annotations
 
 import re

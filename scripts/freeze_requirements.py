@@ -4,6 +4,7 @@ Run as `.venv/bin/python scripts/freeze_requirements.py` after adding a dependen
 The ROS wheels also drop `*.egg-info` folders of their Python packages into site-packages
 (rclpy, std_msgs, ...); those are not installable distributions and are left out.
 """
+
 from __future__ import annotations
 
 import importlib.metadata as md

@@ -1,4 +1,5 @@
 """Session-wide test setup: sources on sys.path and a private ROS domain per session."""
+
 from __future__ import annotations
 
 import os

@@ -2,12 +2,12 @@
 
 Every wait has a timeout; every started process is killed (whole process group) at teardown.
 """
+
 from __future__ import annotations
 
 import os
 import signal
 import subprocess
-import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -62,10 +62,17 @@ class Processes:
     def __init__(self) -> None:
         self.procs: list[subprocess.Popen] = []
 
-    def start(self, argv: Sequence[str], log: Path | None = None, env: dict | None = None) -> subprocess.Popen:
+    def start(
+        self, argv: Sequence[str], log: Path | None = None, env: dict | None = None
+    ) -> subprocess.Popen:
         out = open(log, "wb") if log else subprocess.DEVNULL
-        p = subprocess.Popen(list(argv), stdout=out, stderr=subprocess.STDOUT, start_new_session=True,
-                             env={**os.environ, **(env or {})})
+        p = subprocess.Popen(
+            list(argv),
+            stdout=out,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+            env={**os.environ, **(env or {})},
+        )
         self.procs.append(p)
         return p
 

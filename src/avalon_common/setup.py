@@ -1,4 +1,5 @@
 """Build script for avalon_common (ament_python)."""
+
 from glob import glob
 
 from setuptools import find_packages, setup
@@ -23,7 +24,9 @@ setup(
     zip_safe=True,
     maintainer="Avalon developers",
     maintainer_email="dev@avalon.invalid",
-    description="Shared pure helpers: angles, geodesy, the boat model, polar, QoS, heartbeat, message conversions.",
+    description=(
+        "Shared pure helpers: angles, geodesy, the boat model, polar, QoS, heartbeat, message conversions."
+    ),
     license="Apache-2.0",
     entry_points={"console_scripts": CONSOLE_SCRIPTS},
 )

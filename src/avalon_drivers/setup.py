@@ -1,4 +1,5 @@
 """Build script for avalon_drivers (ament_python)."""
+
 from glob import glob
 
 from setuptools import find_packages, setup

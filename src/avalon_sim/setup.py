@@ -1,4 +1,5 @@
 """Build script for avalon_sim (ament_python)."""
+
 from glob import glob
 
 from setuptools import find_packages, setup
@@ -24,7 +25,10 @@ setup(
     zip_safe=True,
     maintainer="Avalon developers",
     maintainer_email="dev@avalon.invalid",
-    description="Simulator: thesis 3-DOF sailboat model integration, environment, sensors, AIS traffic, faults, /clock, lockstep, HIL ptys.",
+    description=(
+        "Simulator: thesis 3-DOF sailboat model integration, environment, sensors, AIS traffic, faults, "
+        "/clock, lockstep, HIL ptys."
+    ),
     license="Apache-2.0",
     entry_points={"console_scripts": CONSOLE_SCRIPTS},
 )

@@ -1,4 +1,5 @@
 """Every avalon_msgs type round-trips through rclpy serialization and reads in rosbags."""
+
 from __future__ import annotations
 
 import importlib
@@ -15,9 +16,21 @@ PKG = Path(__file__).resolve().parents[2] / "src" / "avalon_msgs"
 MSG_FILES = sorted((PKG / "msg").glob("*.msg"))
 SRV_FILES = sorted((PKG / "srv").glob("*.srv"))
 
-DESIGN_TYPES = {"Wind", "AisReport", "Waypoint", "Route", "MissionStatus", "AvoidanceStatus",
-                "HeadingCommand", "ActuatorCommand", "ActuatorState", "ControllerStatus",
-                "Heartbeat", "HealthStatus", "SimTruth"}
+DESIGN_TYPES = {
+    "Wind",
+    "AisReport",
+    "Waypoint",
+    "Route",
+    "MissionStatus",
+    "AvoidanceStatus",
+    "HeadingCommand",
+    "ActuatorCommand",
+    "ActuatorState",
+    "ControllerStatus",
+    "Heartbeat",
+    "HealthStatus",
+    "SimTruth",
+}
 
 
 def all_types():
@@ -44,7 +57,7 @@ def fill(msg, rng: random.Random, depth: int = 0):
 
 def value_for(typ: str, cur, rng: random.Random, depth: int):
     if typ.startswith("sequence<"):
-        inner = typ[len("sequence<"):-1]
+        inner = typ[len("sequence<") : -1]
         n = 2 if depth < 2 else 0
         return [value_for(inner, None, rng, depth + 1) for _ in range(n)]
     if "[" in typ:  # fixed array like double[3]
@@ -59,7 +72,7 @@ def value_for(typ: str, cur, rng: random.Random, depth: int):
         return f"s{rng.randint(0, 999)}"
     if typ.startswith("uint") or typ in ("octet", "char"):
         bits = {"uint8": 8, "uint16": 16, "uint32": 32, "uint64": 64, "octet": 8, "char": 8}[typ]
-        return rng.randint(1, min(2 ** bits - 1, 250))
+        return rng.randint(1, min(2**bits - 1, 250))
     if typ.startswith("int"):
         return rng.randint(-100, 100)
     # nested message "pkg/Type"
@@ -111,7 +124,7 @@ def assert_same(rclpy_msg, rb_msg, path="msg"):
             assert_same(a, b, f"{path}.{name}")
         elif isinstance(a, (list, tuple)) and a and hasattr(a[0], "get_fields_and_field_types"):
             assert len(a) == len(b), f"{path}.{name}"
-            for i, (x, y) in enumerate(zip(a, b)):
+            for i, (x, y) in enumerate(zip(a, b, strict=False)):
                 assert_same(x, y, f"{path}.{name}[{i}]")
         elif isinstance(a, float):
             assert a == b or (math.isnan(a) and math.isnan(b)), f"{path}.{name}: {a} != {b}"

@@ -1,5 +1,6 @@
 """Bags: writer/reader round trips, split, repair after kill -9, recording live publishers,
 playback timing, QoS, /clock, remapping, and one-line errors."""
+
 from __future__ import annotations
 
 import os
@@ -17,12 +18,21 @@ from rosbags.highlevel import AnyReader
 from rosbags.interfaces import QosDurability, QosReliability
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
-from rosutil import Processes, ros_node, spin_until, wait_until
 
 from avalon_common.core.typestore import TypeRegistry, class_type_name, deserialize_lenient
 from avalon_common.ros.qos import COMMAND, LATCHED, SENSOR
-from avalon_tools.core.bagio import (BagError, BagWriter, check_bag_dir, flushed_counts, format_info, make_qos,
-                                     open_reader, read_info, repair_bag)
+from avalon_tools.core.bagio import (
+    BagError,
+    BagWriter,
+    check_bag_dir,
+    flushed_counts,
+    format_info,
+    make_qos,
+    open_reader,
+    read_info,
+    repair_bag,
+)
+from rosutil import Processes, ros_node, spin_until, wait_until
 
 CLI = [sys.executable, "-m", "avalon_tools.cli"]
 REG = TypeRegistry()
@@ -38,9 +48,12 @@ def _run(*args: str, timeout: float = 60.0) -> subprocess.CompletedProcess:
 
 # --- pure: writer, reader, info, repair ------------------------------------------------------------
 
+
 def _write_bag(path: Path, storage: str, n: int = 300, **kw) -> dict[str, int]:
-    from avalon_msgs.msg import Heartbeat, Route
     from std_msgs.msg import UInt64
+
+    from avalon_msgs.msg import Heartbeat, Route
+
     w = BagWriter(path, storage=storage, **kw)
     a = w.add_topic("/a", _defn(UInt64), [make_qos("reliable", "volatile", 10)])
     b = w.add_topic("/hb", _defn(Heartbeat), [make_qos("best_effort", "volatile", 5)])
@@ -72,7 +85,9 @@ def test_round_trip_split_and_info(tmp_path: Path, storage: str) -> None:
     assert "Topic: /a " in text and "Count: 300" in text
     # rosbags reads every message back, in time order, with the definitions stored in the bag
     with AnyReader([bag], default_typestore=get_typestore(Stores.EMPTY)) as r:
-        vals = [deserialize_lenient(r.typestore, d, c.msgtype).data for c, _, d in r.messages() if c.topic == "/a"]
+        vals = [
+            deserialize_lenient(r.typestore, d, c.msgtype).data for c, _, d in r.messages() if c.topic == "/a"
+        ]
         stamps = [t for _, t, _ in r.messages()]
     assert vals == list(range(300)) and stamps == sorted(stamps)
     if storage == "mcap":  # the mcap library's own reader agrees
@@ -82,7 +97,9 @@ def test_round_trip_split_and_info(tmp_path: Path, storage: str) -> None:
                 reader = make_reader(fh)
                 n += sum(1 for _ in reader.iter_messages())
                 for ch in reader.get_summary().channels.values():
-                    assert "offered_qos_profiles" in ch.metadata and ch.metadata["topic_type_hash"].startswith("RIHS01_")
+                    assert "offered_qos_profiles" in ch.metadata and ch.metadata[
+                        "topic_type_hash"
+                    ].startswith("RIHS01_")
         assert n == sum(want.values())
 
 
@@ -96,6 +113,7 @@ def test_duration_split(tmp_path: Path) -> None:
 def test_truncated_mcap_is_repaired(tmp_path: Path) -> None:
     """A recorder killed mid-write leaves chunks on disk and no summary: repair keeps them all."""
     from std_msgs.msg import UInt64
+
     bag = tmp_path / "cut"
     w = BagWriter(bag)
     a = w.add_topic("/a", _defn(UInt64))
@@ -130,10 +148,12 @@ def test_errors_name_the_problem(tmp_path: Path) -> None:
         check_bag_dir(tmp_path / "b" / "b_0.mcap")
     with pytest.raises(BagError, match="unknown storage"):
         BagWriter(tmp_path / "c", storage="bag1")
-    for args, needle in ((("bag", "info", str(tmp_path / "nope")), "does not exist"),
-                         (("bag", "info", str(tmp_path)), "not a bag directory"),
-                         (("bag", "play", str(tmp_path / "b"), "--topics", "/zzz"), "no topic '/zzz'"),
-                         (("bag", "repair", str(tmp_path / "nope")), "does not exist")):
+    for args, needle in (
+        (("bag", "info", str(tmp_path / "nope")), "does not exist"),
+        (("bag", "info", str(tmp_path)), "not a bag directory"),
+        (("bag", "play", str(tmp_path / "b"), "--topics", "/zzz"), "no topic '/zzz'"),
+        (("bag", "repair", str(tmp_path / "nope")), "does not exist"),
+    ):
         res = _run(*args)
         assert res.returncode == 2, res
         lines = res.stderr.strip().splitlines()
@@ -143,6 +163,7 @@ def test_errors_name_the_problem(tmp_path: Path) -> None:
 
 
 # --- live recording -------------------------------------------------------------------------------
+
 
 def _start_recorder(procs: Processes, out: Path, log: Path, *extra: str) -> subprocess.Popen:
     return procs.start([sys.executable, "-m", "avalon_tools.nodes.recorder", "-o", str(out), *extra], log=log)
@@ -154,26 +175,37 @@ def _stop(p: subprocess.Popen, timeout_s: float = 20.0) -> int:
 
 
 def test_record_counts_types_qos_and_late_topics(tmp_path: Path) -> None:
-    from avalon_msgs.msg import Heartbeat, Route, SimTruth, Wind
     from sensor_msgs.msg import Imu
+
+    from avalon_msgs.msg import Heartbeat, Route, SimTruth, Wind
+
     procs = Processes()
     bag, log = tmp_path / "rec", tmp_path / "rec.log"
     try:
         with ros_node("bag_test_pub") as (node, ex):
             route = node.create_publisher(Route, "t/route", LATCHED)
             route.publish(Route(name="latched before the recorder started"))
-            pubs = {"/t/heartbeat": (node.create_publisher(Heartbeat, "t/heartbeat", COMMAND), Heartbeat),
-                    "/t/truth": (node.create_publisher(SimTruth, "t/truth", SENSOR), SimTruth),
-                    "/t/imu": (node.create_publisher(Imu, "t/imu", SENSOR), Imu)}
-            # -e records like -a (topics that appear later too) but only ours: other test sessions may share the host
+            pubs = {
+                "/t/heartbeat": (node.create_publisher(Heartbeat, "t/heartbeat", COMMAND), Heartbeat),
+                "/t/truth": (node.create_publisher(SimTruth, "t/truth", SENSOR), SimTruth),
+                "/t/imu": (node.create_publisher(Imu, "t/imu", SENSOR), Imu),
+            }
+            # -e records like -a (topics that appear later too) but only ours: other test sessions
+            # may share the host
             rec = _start_recorder(procs, bag, log, "-e", "^/t/", "--exclude", "^/t/ignored$")
-            assert spin_until(ex, lambda: all(p.get_subscription_count() for p, _ in pubs.values())
-                              and route.get_subscription_count(), 30.0), log.read_text()
+            assert spin_until(
+                ex,
+                lambda: (
+                    all(p.get_subscription_count() for p, _ in pubs.values())
+                    and route.get_subscription_count()
+                ),
+                30.0,
+            ), log.read_text()
             ignored = node.create_publisher(Heartbeat, "t/ignored", COMMAND)
             warm = 10**6  # counters of warm-up messages
 
             def publish(i: int) -> None:
-                for topic, (pub, cls) in pubs.items():
+                for _topic, (pub, cls) in pubs.items():
                     msg = cls()
                     if cls is Heartbeat:
                         msg.sequence = i
@@ -194,6 +226,7 @@ def test_record_counts_types_qos_and_late_topics(tmp_path: Path) -> None:
                 k += 1
                 ex.spin_once(timeout_sec=0.05)
                 return all(flushed_counts(bag).get(t, 0) > 0 for t in pubs)
+
             assert wait_until(warmed, 30.0, poll_s=0.0), flushed_counts(bag)
             base = flushed_counts(bag)
             for i in range(60):
@@ -207,8 +240,9 @@ def test_record_counts_types_qos_and_late_topics(tmp_path: Path) -> None:
             want = {t: 60 for t in pubs}
             want.update({"/t/late": 20, "/t/route": 1})
             need = {t: (base.get(t, 0) if t in pubs else 0) + n for t, n in want.items()}
-            assert wait_until(lambda: all(flushed_counts(bag).get(t, 0) >= n for t, n in need.items()), 30.0), \
-                (flushed_counts(bag), need)
+            assert wait_until(
+                lambda: all(flushed_counts(bag).get(t, 0) >= n for t, n in need.items()), 30.0
+            ), (flushed_counts(bag), need)
             infos = {t: node.get_publishers_info_by_topic(t)[0] for t in want}
             assert _stop(rec) == 0, log.read_text()
     finally:
@@ -217,21 +251,27 @@ def test_record_counts_types_qos_and_late_topics(tmp_path: Path) -> None:
     for t in info.topics:  # type hashes equal what the publishers announced; QoS as offered
         assert t.rihs01 == str(infos[t.name].topic_type_hash)
         offered = infos[t.name].qos_profile
-        assert (t.qos[0].reliability == QosReliability.RELIABLE) == (offered.reliability == ReliabilityPolicy.RELIABLE)
-        assert (t.qos[0].durability == QosDurability.TRANSIENT_LOCAL) == \
-            (offered.durability == DurabilityPolicy.TRANSIENT_LOCAL)
+        assert (t.qos[0].reliability == QosReliability.RELIABLE) == (
+            offered.reliability == ReliabilityPolicy.RELIABLE
+        )
+        assert (t.qos[0].durability == QosDurability.TRANSIENT_LOCAL) == (
+            offered.durability == DurabilityPolicy.TRANSIENT_LOCAL
+        )
     # the bag describes itself: readable with only its own definitions (no typestore given)
     with AnyReader([bag], default_typestore=get_typestore(Stores.EMPTY)) as r:
         msgs = {}
         for c, _, d in r.messages():
             msgs.setdefault(c.topic, []).append(deserialize_lenient(r.typestore, d, c.msgtype))
-    assert {t.name: t.count for t in info.topics} == {t: len(v) for t, v in msgs.items()}, "info counts the bag"
+    assert {t.name: t.count for t in info.topics} == {t: len(v) for t, v in msgs.items()}, (
+        "info counts the bag"
+    )
     assert set(msgs) == set(want), "no /t/ignored, nothing else"
     # every message each publisher sent after the warm-up is there, in order (their own counters)
     assert [m.sequence for m in msgs["/t/heartbeat"] if m.sequence < warm] == list(range(60))
     assert [m.step for m in msgs["/t/truth"] if m.step < warm] == list(range(60))
-    assert [m.header.frame_id for m in msgs["/t/imu"] if int(m.header.frame_id) < warm] == \
-        [str(i) for i in range(60)]
+    assert [m.header.frame_id for m in msgs["/t/imu"] if int(m.header.frame_id) < warm] == [
+        str(i) for i in range(60)
+    ]
     assert [m.speed for m in msgs["/t/late"]] == [float(i) for i in range(20)]
     assert msgs["/t/route"][0].name == "latched before the recorder started" and len(msgs["/t/route"]) == 1
     with open(next(bag.glob("*.mcap")), "rb") as fh:
@@ -247,6 +287,7 @@ def test_burst_is_recorded_without_loss(tmp_path: Path) -> None:
     from rclpy.duration import Duration
     from rclpy.qos import HistoryPolicy
     from std_msgs.msg import UInt64
+
     # per topic; the publishers keep all n until acknowledged, and the recorder's reader
     # (depth 10000, Fast DDS holds at most 5000 unread) only acknowledges what it holds
     n = 5000
@@ -258,7 +299,9 @@ def test_burst_is_recorded_without_loss(tmp_path: Path) -> None:
             qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=n, reliability=ReliabilityPolicy.RELIABLE)
             pubs = [node.create_publisher(UInt64, t, qos) for t in topics]
             rec = _start_recorder(procs, bag, log, *topics)
-            assert spin_until(ex, lambda: all(p.get_subscription_count() for p in pubs), 30.0), log.read_text()
+            assert spin_until(ex, lambda: all(p.get_subscription_count() for p in pubs), 30.0), (
+                log.read_text()
+            )
             for i in range(n):
                 for p in pubs:
                     p.publish(serialize_message(UInt64(data=i)))
@@ -282,7 +325,9 @@ def test_sim_time_stamps_are_the_clock_at_reception(tmp_path: Path, record_clock
     whether /clock is recorded too (then each /clock is stamped with itself) or only read."""
     from rosgraph_msgs.msg import Clock
     from std_msgs.msg import UInt64
+
     from avalon_common.ros.qos import CLOCK
+
     pattern = "^/simstamp_test/" + ("|^/clock$" if record_clock else "")
     procs = Processes()
     bag, log = tmp_path / "simstamp", tmp_path / "simstamp.log"
@@ -291,14 +336,22 @@ def test_sim_time_stamps_are_the_clock_at_reception(tmp_path: Path, record_clock
         m = Clock()
         m.clock.sec = sec
         return m
+
     try:
         with ros_node("bag_simstamp_pub") as (node, ex):
             cpub = node.create_publisher(Clock, "/clock", CLOCK)
             dpub = node.create_publisher(UInt64, "/simstamp_test/data", COMMAND)
             rec = _start_recorder(procs, bag, log, "--use-sim-time", "-e", pattern)
             # the recorder reads /clock for stamps; a recorded /clock replaces that subscription
-            assert spin_until(ex, lambda: dpub.get_subscription_count() > 0 and cpub.get_subscription_count() > 0
-                              and (not record_clock or "topic '/clock'" in log.read_text()), 30.0), log.read_text()
+            assert spin_until(
+                ex,
+                lambda: (
+                    dpub.get_subscription_count() > 0
+                    and cpub.get_subscription_count() > 0
+                    and (not record_clock or "topic '/clock'" in log.read_text())
+                ),
+                30.0,
+            ), log.read_text()
             for _ in range(50):  # warm-up: best-effort /clock readers may miss the first samples
                 cpub.publish(clock(500))
                 ex.spin_once(timeout_sec=0.01)
@@ -328,6 +381,7 @@ def test_sim_time_stamps_are_the_clock_at_reception(tmp_path: Path, record_clock
 
 def test_kill_9_then_repair_loses_at_most_one_second(tmp_path: Path) -> None:
     from std_msgs.msg import UInt64
+
     procs = Processes()
     bag, log = tmp_path / "killed", tmp_path / "killed.log"
     try:
@@ -344,6 +398,7 @@ def test_kill_9_then_repair_loses_at_most_one_second(tmp_path: Path) -> None:
                     i += 1
                 ex.spin_once(timeout_sec=0.01)
                 return flushed_counts(bag).get("/k/count", 0) > 300
+
             assert wait_until(publish_until_flushed, 60.0, poll_s=0.0)
             for _ in range(20):  # still publishing when the recorder dies
                 publish_until_flushed()
@@ -368,10 +423,13 @@ def test_kill_9_then_repair_loses_at_most_one_second(tmp_path: Path) -> None:
 
 # --- playback --------------------------------------------------------------------------------------
 
+
 def test_play_timing_qos_clock_remap_offset(tmp_path: Path) -> None:
-    from avalon_msgs.msg import Route
     from rosgraph_msgs.msg import Clock
     from std_msgs.msg import UInt64
+
+    from avalon_msgs.msg import Route
+
     bag = tmp_path / "play"
     w = BagWriter(bag)
     fast = w.add_topic("/p/fast", _defn(UInt64), [make_qos("reliable", "volatile", 10)])
@@ -390,18 +448,46 @@ def test_play_timing_qos_clock_remap_offset(tmp_path: Path) -> None:
     got: dict[str, list] = {"fast": [], "slow": [], "latched": [], "clock": []}
     try:
         with ros_node("bag_play_sub") as (node, ex):
-            node.create_subscription(UInt64, "p/fast2", lambda m: got["fast"].append((time.monotonic(), m.data)),
-                                     QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE))
-            node.create_subscription(UInt64, "p/slow", lambda m: got["slow"].append((time.monotonic(), m.data)),
-                                     QoSProfile(depth=200, reliability=ReliabilityPolicy.BEST_EFFORT))
+            node.create_subscription(
+                UInt64,
+                "p/fast2",
+                lambda m: got["fast"].append((time.monotonic(), m.data)),
+                QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE),
+            )
+            node.create_subscription(
+                UInt64,
+                "p/slow",
+                lambda m: got["slow"].append((time.monotonic(), m.data)),
+                QoSProfile(depth=200, reliability=ReliabilityPolicy.BEST_EFFORT),
+            )
             # transient local only matches a transient local publisher: the offered QoS is replayed
             node.create_subscription(Route, "p/latched", lambda m: got["latched"].append(m.name), LATCHED)
-            node.create_subscription(Clock, "/clock", lambda m: got["clock"].append(
-                m.clock.sec * 10**9 + m.clock.nanosec), QoSProfile(depth=200))
+            node.create_subscription(
+                Clock,
+                "/clock",
+                lambda m: got["clock"].append(m.clock.sec * 10**9 + m.clock.nanosec),
+                QoSProfile(depth=200),
+            )
             # --delay: our best-effort reader must also have matched the player's writer
-            p = procs.start([*CLI, "bag", "play", str(bag), "--remap", "/p/fast:=/p/fast2", "--clock", "50",
-                             "--start-offset", "1.0", "--wait-for-subscribers", "30", "--delay", "1.0"],
-                            log=tmp_path / "play.log")
+            p = procs.start(
+                [
+                    *CLI,
+                    "bag",
+                    "play",
+                    str(bag),
+                    "--remap",
+                    "/p/fast:=/p/fast2",
+                    "--clock",
+                    "50",
+                    "--start-offset",
+                    "1.0",
+                    "--wait-for-subscribers",
+                    "30",
+                    "--delay",
+                    "1.0",
+                ],
+                log=tmp_path / "play.log",
+            )
             assert spin_until(ex, lambda: p.poll() is not None, 60.0), (tmp_path / "play.log").read_text()
             assert p.returncode == 0, (tmp_path / "play.log").read_text()
             assert spin_until(ex, lambda: len(got["fast"]) >= 100 and len(got["slow"]) >= 20, 10.0)

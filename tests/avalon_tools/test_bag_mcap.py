@@ -1,4 +1,5 @@
 """The lean MCAP writer against the `mcap` library's readers, and type definitions for bags."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -33,7 +34,10 @@ def test_mcap_stream_is_valid_mcap(tmp_path: Path, compression: str, background:
     with open(path, "rb") as f:
         reader = make_reader(f, validate_crcs=True)
         summary = reader.get_summary()
-        assert summary.statistics.message_count == 2000 and summary.statistics.channel_message_counts == {1: 1000, 2: 1000}
+        assert summary.statistics.message_count == 2000 and summary.statistics.channel_message_counts == {
+            1: 1000,
+            2: 1000,
+        }
         assert len(summary.chunk_indexes) > 3 and {c.topic for c in summary.channels.values()} == {"/a", "/b"}
         got = [(c.id, m.log_time, m.data) for _, c, m in reader.iter_messages(log_time_order=True)]
         assert got == sent
@@ -48,13 +52,16 @@ def test_write_many_equals_write(tmp_path: Path, storage: str, limit: int) -> No
     """The recorder's batch path stores what per-message writes store: same messages, stamps,
     per-topic counts, MCAP sequence numbers and split points."""
     from std_msgs.msg import UInt64
+
     d = TypeRegistry().definition(class_type_name(UInt64), cls=UInt64)
     t0 = 10**18
     # two topics, batches of uneven size, /b's batch older than /a's last one
-    batches = [("a", [(t0 + i * 1000, serialize_message(UInt64(data=i))) for i in range(0, 700)]),
-               ("b", [(t0 + i * 1000 + 1, serialize_message(UInt64(data=10**6 + i))) for i in range(0, 900)]),
-               ("a", [(t0 + i * 1000, serialize_message(UInt64(data=i))) for i in range(700, 2000)]),
-               ("b", [])]
+    batches = [
+        ("a", [(t0 + i * 1000, serialize_message(UInt64(data=i))) for i in range(0, 700)]),
+        ("b", [(t0 + i * 1000 + 1, serialize_message(UInt64(data=10**6 + i))) for i in range(0, 900)]),
+        ("a", [(t0 + i * 1000, serialize_message(UInt64(data=i))) for i in range(700, 2000)]),
+        ("b", []),
+    ]
     bags = {}
     for mode in ("single", "many"):
         bag = tmp_path / mode
@@ -68,8 +75,12 @@ def test_write_many_equals_write(tmp_path: Path, storage: str, limit: int) -> No
                     w.write(ids[topic], ts, data)
             w.flush()
         if mode == "many":  # one batch of both topics, interleaved
-            w.write_many([(ids["a" if i % 2 else "b"], t0 + 5 * 10**6 + i, serialize_message(UInt64(data=i)))
-                          for i in range(100)])
+            w.write_many(
+                [
+                    (ids["a" if i % 2 else "b"], t0 + 5 * 10**6 + i, serialize_message(UInt64(data=i)))
+                    for i in range(100)
+                ]
+            )
         else:
             for i in range(100):
                 w.write(ids["a" if i % 2 else "b"], t0 + 5 * 10**6 + i, serialize_message(UInt64(data=i)))
@@ -77,8 +88,9 @@ def test_write_many_equals_write(tmp_path: Path, storage: str, limit: int) -> No
         bags[mode] = bag
     info = {m: read_info(b) for m, b in bags.items()}
     assert {t.name: t.count for t in info["many"].topics} == {"/a": 2050, "/b": 950}
-    assert [(f.count, f.start_ns, f.end_ns) for f in info["many"].files] == \
-        [(f.count, f.start_ns, f.end_ns) for f in info["single"].files]
+    assert [(f.count, f.start_ns, f.end_ns) for f in info["many"].files] == [
+        (f.count, f.start_ns, f.end_ns) for f in info["single"].files
+    ]
     if limit:
         assert len(info["many"].files) > 2, "the size limit splits the batched bag too"
     read = {}
@@ -92,7 +104,9 @@ def test_write_many_equals_write(tmp_path: Path, storage: str, limit: int) -> No
             seqs[m] = []
             for f in sorted(b.glob("*.mcap")):
                 with open(f, "rb") as fh:
-                    seqs[m] += sorted((c.topic, msg.sequence) for _, c, msg in make_reader(fh).iter_messages())
+                    seqs[m] += sorted(
+                        (c.topic, msg.sequence) for _, c, msg in make_reader(fh).iter_messages()
+                    )
         assert seqs["many"] == seqs["single"]
         if not limit:  # (sequence numbers count per file)
             assert [s for t, s in sorted(seqs["many"]) if t == "/a"] == list(range(1, 2051))
@@ -100,6 +114,7 @@ def test_write_many_equals_write(tmp_path: Path, storage: str, limit: int) -> No
 
 def test_split_bag_reads_in_order_everywhere(tmp_path: Path) -> None:
     from std_msgs.msg import UInt64
+
     reg = TypeRegistry()
     d = reg.definition(class_type_name(UInt64), cls=UInt64)
     w = BagWriter(tmp_path / "s", max_bag_size=20_000, compression="zstd")
@@ -112,4 +127,3 @@ def test_split_bag_reads_in_order_everywhere(tmp_path: Path) -> None:
     with Reader(tmp_path / "s") as r:
         assert [int.from_bytes(d[4:12], "little") for _, _, d in r.messages()] == list(range(3000))
     assert FlushedCounter(tmp_path / "s").counts() == {"/a": 3000}
-

@@ -7,6 +7,7 @@ simulator's fixed-period stamps must run without a gap. The bag must read with r
 and with the mcap library, `bag info` must count what is in it, and playing a slice back
 must give the recorded topic rates.
 """
+
 from __future__ import annotations
 
 import os
@@ -24,11 +25,11 @@ from mcap.reader import make_reader
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
-from rosutil import Processes, ros_node, spin_until, wait_until
 
 from avalon_common.core.typestore import deserialize_lenient
 from avalon_tools.core.bagio import read_info
 from avalon_tools.core.resolve import ResolveError, resolve_executable
+from rosutil import Processes, ros_node, spin_until, wait_until
 
 CLI = [sys.executable, "-m", "avalon_tools.cli"]
 SIM_S = 600.0
@@ -44,13 +45,26 @@ def _have(pkg: str, exe: str) -> bool:
         return False
 
 
-pytestmark = pytest.mark.skipif(not _have("avalon_sim", "simulator"),
-                                reason="needs the avalon_sim simulator executable (scripts/setup)")
+pytestmark = pytest.mark.skipif(
+    not _have("avalon_sim", "simulator"), reason="needs the avalon_sim simulator executable (scripts/setup)"
+)
 
 
 def _profile(path: Path) -> Path:
-    nodes = [{"name": "simulator", "package": "avalon_sim", "executable": "simulator", "respawn": False,
-              "parameters": {"mode": "time_factor", "time_factor": FACTOR, "duration_s": SIM_S, "exit_at_end": True}}]
+    nodes = [
+        {
+            "name": "simulator",
+            "package": "avalon_sim",
+            "executable": "simulator",
+            "respawn": False,
+            "parameters": {
+                "mode": "time_factor",
+                "time_factor": FACTOR,
+                "duration_s": SIM_S,
+                "exit_at_end": True,
+            },
+        }
+    ]
     if _have("avalon_control", "sailor"):
         nodes.append({"name": "sailor", "package": "avalon_control", "executable": "sailor"})
     path.write_text(yaml.safe_dump({"use_sim_time": True, "restart": {"max_restarts": 0}, "nodes": nodes}))
@@ -62,7 +76,9 @@ def _read(bag: Path) -> tuple[dict[str, int], dict[str, list[float]], list[int],
     stamps: dict[str, list[float]] = defaultdict(list)
     steps: list[int] = []
     beats: dict[str, list[int]] = defaultdict(list)
-    with AnyReader([bag], default_typestore=get_typestore(Stores.EMPTY)) as r:  # only the bag's own definitions
+    with AnyReader(
+        [bag], default_typestore=get_typestore(Stores.EMPTY)
+    ) as r:  # only the bag's own definitions
         for c, _, d in r.messages():
             counts[c.topic] += 1
             m = deserialize_lenient(r.typestore, d, c.msgtype)
@@ -81,10 +97,23 @@ def test_record_ten_minutes_of_sim(tmp_path: Path) -> None:
     procs = Processes()
     bag, log = tmp_path / "sim_bag", tmp_path / "launch.log"
     try:
-        p = procs.start([*CLI, "launch", str(_profile(tmp_path / "sim.yaml")), "--record", str(bag),
-                         "--run-dir", str(tmp_path / "run"), "--duration", "300"], log=log)
-        assert wait_until(lambda: "simulator exited" in log.read_text() or p.poll() is not None, 240.0), \
+        p = procs.start(
+            [
+                *CLI,
+                "launch",
+                str(_profile(tmp_path / "sim.yaml")),
+                "--record",
+                str(bag),
+                "--run-dir",
+                str(tmp_path / "run"),
+                "--duration",
+                "300",
+            ],
+            log=log,
+        )
+        assert wait_until(lambda: "simulator exited" in log.read_text() or p.poll() is not None, 240.0), (
             log.read_text()[-3000:]
+        )
         os.killpg(p.pid, signal.SIGINT)
         assert p.wait(60) == 0, log.read_text()[-3000:]
     finally:
@@ -125,19 +154,43 @@ def test_record_ten_minutes_of_sim(tmp_path: Path) -> None:
         for c, ts, _ in r.messages():
             if t0 <= ts < t0 + int(dur_s * 1e9) and c.topic in ("/imu/data", "/sim/truth", "/gps/fix"):
                 recorded.setdefault(c.topic, []).append(ts * 1e-9)
-    assert all(len(v) >= 20 for v in recorded.values()) and len(recorded) == 3, {k: len(v) for k, v in recorded.items()}
+    assert all(len(v) >= 20 for v in recorded.values()) and len(recorded) == 3, {
+        k: len(v) for k, v in recorded.items()
+    }
     got: dict[str, list[float]] = defaultdict(list)
-    from avalon_msgs.msg import SimTruth
     from sensor_msgs.msg import Imu, NavSatFix
+
+    from avalon_msgs.msg import SimTruth
+
     procs = Processes()
     try:
         with ros_node("sim_bag_replay") as (node, ex):
             qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
             for topic, cls in (("/imu/data", Imu), ("/sim/truth", SimTruth), ("/gps/fix", NavSatFix)):
-                node.create_subscription(cls, topic, lambda _m, _t=topic: got[_t].append(time.monotonic()), qos)
-            play = procs.start([*CLI, "bag", "play", str(bag), "--topics", "/imu/data", "/sim/truth", "/gps/fix",
-                                "--start-offset", str(offset_s), "--playback-duration", str(dur_s),
-                                "--wait-for-subscribers", "30", "--delay", "1.0"], log=tmp_path / "play.log")
+                node.create_subscription(
+                    cls, topic, lambda _m, _t=topic: got[_t].append(time.monotonic()), qos
+                )
+            play = procs.start(
+                [
+                    *CLI,
+                    "bag",
+                    "play",
+                    str(bag),
+                    "--topics",
+                    "/imu/data",
+                    "/sim/truth",
+                    "/gps/fix",
+                    "--start-offset",
+                    str(offset_s),
+                    "--playback-duration",
+                    str(dur_s),
+                    "--wait-for-subscribers",
+                    "30",
+                    "--delay",
+                    "1.0",
+                ],
+                log=tmp_path / "play.log",
+            )
             assert spin_until(ex, lambda: play.poll() is not None, 90.0)
             spin_until(ex, lambda: all(len(got[t]) >= len(v) for t, v in recorded.items()), 5.0)
     finally:

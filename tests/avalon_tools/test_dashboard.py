@@ -4,6 +4,7 @@ A dashboard process subscribes to topics we publish here; the page must render, 
 boat on the map canvas (pixels of the hull colour at the position the page reports), and
 update its values when the published state changes.
 """
+
 from __future__ import annotations
 
 import io
@@ -16,16 +17,22 @@ from pathlib import Path
 
 import pytest
 from PIL import Image
-from rosutil import Processes, ros_node, wait_until
 
 from avalon_common.core.geodesy import LocalFrame
 from avalon_common.ros.qos import LATCHED, SENSOR
+from rosutil import Processes, ros_node, wait_until
 
 CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
-                 "--disable-sync", "--no-first-run"]
-HULL_RGB = (253, 126, 20)     # #fd7e14 in app.js
-SEA_RGB = (234, 242, 248)     # #eaf2f8
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+HULL_RGB = (253, 126, 20)  # #fd7e14 in app.js
+SEA_RGB = (234, 242, 248)  # #eaf2f8
 ORIGIN = (47.30, 8.55)
 
 
@@ -50,6 +57,7 @@ def dashboard(tmp_path: Path):
             if m:
                 port.append(int(m.group(1)))
             return bool(m)
+
         assert wait_until(started, 30.0), log.read_text()
         yield f"http://127.0.0.1:{port[0]}"
     finally:
@@ -60,11 +68,31 @@ class Stack:
     """Publishes a small scene: route, boat truth, actuators, an AIS ship, avoidance, health, mission."""
 
     def __init__(self, node) -> None:
-        from avalon_msgs.msg import (ActuatorState, AisReport, AvoidanceStatus, Contact, HealthStatus, MissionStatus,
-                                     Route, SensorHealth, SimTruth, Waypoint)
-        self.m = dict(ActuatorState=ActuatorState, AisReport=AisReport, AvoidanceStatus=AvoidanceStatus,
-                      Contact=Contact, HealthStatus=HealthStatus, MissionStatus=MissionStatus, Route=Route,
-                      SensorHealth=SensorHealth, SimTruth=SimTruth, Waypoint=Waypoint)
+        from avalon_msgs.msg import (
+            ActuatorState,
+            AisReport,
+            AvoidanceStatus,
+            Contact,
+            HealthStatus,
+            MissionStatus,
+            Route,
+            SensorHealth,
+            SimTruth,
+            Waypoint,
+        )
+
+        self.m = dict(
+            ActuatorState=ActuatorState,
+            AisReport=AisReport,
+            AvoidanceStatus=AvoidanceStatus,
+            Contact=Contact,
+            HealthStatus=HealthStatus,
+            MissionStatus=MissionStatus,
+            Route=Route,
+            SensorHealth=SensorHealth,
+            SimTruth=SimTruth,
+            Waypoint=Waypoint,
+        )
         self.frame = LocalFrame(*ORIGIN)
         self.pubs = {
             "route": node.create_publisher(Route, "mission/route", LATCHED),
@@ -84,25 +112,66 @@ class Stack:
         route = m["Route"](name="harbour loop", origin_latitude=ORIGIN[0], origin_longitude=ORIGIN[1])
         for i, (wx, wy) in enumerate([(0.0, 0.0), (200.0, 120.0)]):
             lat, lon = self.frame.to_geodetic(wx, wy)
-            route.waypoints.append(m["Waypoint"](name=f"M{i}", index=i, latitude=lat, longitude=lon, radius=15.0))
+            route.waypoints.append(
+                m["Waypoint"](name=f"M{i}", index=i, latitude=lat, longitude=lon, radius=15.0)
+            )
         self.pubs["route"].publish(route)
-        self.pubs["mission"].publish(m["MissionStatus"](state=1, mission_name="harbour loop", waypoint_index=1,
-                                                        waypoint_count=2, waypoint_name="M1", distance=180.0))
+        self.pubs["mission"].publish(
+            m["MissionStatus"](
+                state=1,
+                mission_name="harbour loop",
+                waypoint_index=1,
+                waypoint_count=2,
+                waypoint_name="M1",
+                distance=180.0,
+            )
+        )
         lat, lon = self.frame.to_geodetic(x, y)
-        self.pubs["truth"].publish(m["SimTruth"](latitude=lat, longitude=lon, x=x, y=y, heading=heading, sog=sog, u=sog,
-                                                 true_wind_speed=6.0, true_wind_direction=math.radians(20.0),
-                                                 apparent_wind_speed=7.0, apparent_wind_angle=math.radians(-30.0),
-                                                 current_speed=0.3, current_direction=math.radians(90.0),
-                                                 wave_height=0.8, wave_period=4.0, wave_direction=math.radians(200.0)))
+        self.pubs["truth"].publish(
+            m["SimTruth"](
+                latitude=lat,
+                longitude=lon,
+                x=x,
+                y=y,
+                heading=heading,
+                sog=sog,
+                u=sog,
+                true_wind_speed=6.0,
+                true_wind_direction=math.radians(20.0),
+                apparent_wind_speed=7.0,
+                apparent_wind_angle=math.radians(-30.0),
+                current_speed=0.3,
+                current_direction=math.radians(90.0),
+                wave_height=0.8,
+                wave_period=4.0,
+                wave_direction=math.radians(200.0),
+            )
+        )
         self.pubs["act"].publish(m["ActuatorState"](rudder_left=0.1, rudder_right=0.1, sail=0.5))
         alat, alon = self.frame.to_geodetic(150.0, 160.0)
-        self.pubs["ais"].publish(m["AisReport"](mmsi=244123000, msg_type=1, has_position=True, latitude=alat,
-                                                longitude=alon, sog=4.0, cog=math.radians(250.0), name="NORDIC STAR"))
+        self.pubs["ais"].publish(
+            m["AisReport"](
+                mmsi=244123000,
+                msg_type=1,
+                has_position=True,
+                latitude=alat,
+                longitude=alon,
+                sog=4.0,
+                cog=math.radians(250.0),
+                name="NORDIC STAR",
+            )
+        )
         elat, elon = self.frame.to_geodetic(60.0, -10.0)
-        av = m["AvoidanceStatus"](active=True, reason="crossing 244123000: give way", evasive_latitude=elat,
-                                  evasive_longitude=elon, min_cpa=35.0)
-        av.contacts.append(m["Contact"](mmsi=244123000, name="NORDIC STAR", cpa=35.0, tcpa=42.0, distance=170.0,
-                                        threat=3))
+        av = m["AvoidanceStatus"](
+            active=True,
+            reason="crossing 244123000: give way",
+            evasive_latitude=elat,
+            evasive_longitude=elon,
+            min_cpa=35.0,
+        )
+        av.contacts.append(
+            m["Contact"](mmsi=244123000, name="NORDIC STAR", cpa=35.0, tcpa=42.0, distance=170.0, threat=3)
+        )
         self.pubs["avoid"].publish(av)
         hs = m["HealthStatus"](level=level, last_event="wind sensor stale" if level else "")
         hs.sensors.append(m["SensorHealth"](name="wind", level=level))
@@ -121,6 +190,7 @@ def _publish_until(stack: Stack, ex, url: str, cond, timeout_s: float, **kw) -> 
             got.update(s)
             return True
         return False
+
     assert wait_until(check, timeout_s, poll_s=0.2), f"dashboard never showed the published state: {got}"
     return got
 
@@ -131,21 +201,38 @@ def _hull_pixels(png: bytes, cx: float, cy: float, r: int = 9) -> int:
     for dx in range(-r, r + 1):
         for dy in range(-r, r + 1):
             px = img.getpixel((int(cx) + dx, int(cy) + dy))
-            if all(abs(a - b) < 40 for a, b in zip(px, HULL_RGB)):
+            if all(abs(a - b) < 40 for a, b in zip(px, HULL_RGB, strict=False)):
                 n += 1
     return n
 
 
 def test_page_shows_boat_and_live_values(dashboard: str, tmp_path: Path) -> None:
     from playwright.sync_api import sync_playwright
+
     with ros_node("dashboard_test_pub") as (node, ex):
         stack = Stack(node)
-        assert wait_until(lambda: (ex.spin_once(timeout_sec=0.05), stack.matched())[1], 30.0), \
+        assert wait_until(lambda: (ex.spin_once(timeout_sec=0.05), stack.matched())[1], 30.0), (
             "the dashboard never subscribed to every topic"
-        s = _publish_until(stack, ex, dashboard,
-                           lambda s: s["boat"]["heading"] is not None and s["mission"] and s["health"]
-                           and s["contacts"] and s["waypoints"], 30.0, heading=math.radians(45.0), sog=1.5, level=1)
-        assert s["boat"]["x"] == pytest.approx(40.0, abs=0.5) and s["boat"]["y"] == pytest.approx(20.0, abs=0.5)
+        )
+        s = _publish_until(
+            stack,
+            ex,
+            dashboard,
+            lambda s: (
+                s["boat"]["heading"] is not None
+                and s["mission"]
+                and s["health"]
+                and s["contacts"]
+                and s["waypoints"]
+            ),
+            30.0,
+            heading=math.radians(45.0),
+            sog=1.5,
+            level=1,
+        )
+        assert s["boat"]["x"] == pytest.approx(40.0, abs=0.5) and s["boat"]["y"] == pytest.approx(
+            20.0, abs=0.5
+        )
         assert s["evasive"]["x"] == pytest.approx(60.0, abs=0.5)
         assert s["contacts"][0]["cpa"] == 35.0 and s["contacts"][0]["name"] == "NORDIC STAR"
 
@@ -154,8 +241,12 @@ def test_page_shows_boat_and_live_values(dashboard: str, tmp_path: Path) -> None
             try:
                 page = browser.new_page(viewport={"width": 1280, "height": 820}, device_scale_factor=1)
                 page.goto(dashboard + "/", timeout=20_000)
-                page.wait_for_function("document.getElementById('map').dataset.boatX !== undefined", timeout=20_000)
-                page.wait_for_function("document.getElementById('heading').textContent === '45°'", timeout=20_000)
+                page.wait_for_function(
+                    "document.getElementById('map').dataset.boatX !== undefined", timeout=20_000
+                )
+                page.wait_for_function(
+                    "document.getElementById('heading').textContent === '45°'", timeout=20_000
+                )
                 canvas = page.locator("#map")
                 bx = float(canvas.get_attribute("data-boat-x"))
                 by = float(canvas.get_attribute("data-boat-y"))
@@ -163,7 +254,7 @@ def test_page_shows_boat_and_live_values(dashboard: str, tmp_path: Path) -> None
                 assert _hull_pixels(shot, bx, by) > 40, "no boat hull drawn where the page says the boat is"
                 img = Image.open(io.BytesIO(shot)).convert("RGB")
                 corner = img.getpixel((5, img.height // 2))
-                assert all(abs(a - b) < 10 for a, b in zip(corner, SEA_RGB))
+                assert all(abs(a - b) < 10 for a, b in zip(corner, SEA_RGB, strict=False))
                 assert page.text_content("#speed-sog").startswith("1.50 m/s")
                 assert page.text_content("#health-badge") == "health: WARN"
                 assert page.text_content("#mission-state") == "sailing"
@@ -171,17 +262,32 @@ def test_page_shows_boat_and_live_values(dashboard: str, tmp_path: Path) -> None
                 assert tw.startswith("6.00 m/s") and tw.endswith("from 20°")
                 assert cur.startswith("0.30 m/s") and cur.endswith("to 90°")
                 assert "0.8 m" in page.text_content("#waves")
-                assert "NORDIC STAR" in page.text_content("#contacts") and "35 m" in page.text_content("#contacts")
+                assert "NORDIC STAR" in page.text_content("#contacts") and "35 m" in page.text_content(
+                    "#contacts"
+                )
                 assert page.text_content("#avoidance").startswith("ACTIVE")
                 page.screenshot(path=str(tmp_path / "dashboard.png"))
 
                 # the simulation moves on: new heading, speed, health; the page follows live
-                _publish_until(stack, ex, dashboard, lambda s: s["speed"]["sog"] == 2.5, 30.0,
-                               heading=math.radians(120.0), sog=2.5, level=0, x=60.0, y=45.0)
-                page.wait_for_function("document.getElementById('heading').textContent === '120°'", timeout=20_000)
+                _publish_until(
+                    stack,
+                    ex,
+                    dashboard,
+                    lambda s: s["speed"]["sog"] == 2.5,
+                    30.0,
+                    heading=math.radians(120.0),
+                    sog=2.5,
+                    level=0,
+                    x=60.0,
+                    y=45.0,
+                )
+                page.wait_for_function(
+                    "document.getElementById('heading').textContent === '120°'", timeout=20_000
+                )
                 assert page.text_content("#speed-sog").startswith("2.50 m/s")
-                page.wait_for_function("document.getElementById('health-badge').textContent === 'health: OK'",
-                                       timeout=20_000)
+                page.wait_for_function(
+                    "document.getElementById('health-badge').textContent === 'health: OK'", timeout=20_000
+                )
                 bx2 = float(canvas.get_attribute("data-boat-x"))
                 by2 = float(canvas.get_attribute("data-boat-y"))
                 assert (bx2, by2) != (bx, by)
@@ -198,9 +304,8 @@ def test_remote_client_is_refused_without_token() -> None:
     from aiohttp.test_utils import TestClient, TestServer
 
     from avalon_tools.core.dashboard_state import DashboardState
-    from avalon_tools.nodes.dashboard import build_app
+    from avalon_tools.nodes.dashboard import _is_loopback, build_app
 
-    from avalon_tools.nodes.dashboard import _is_loopback
     assert _is_loopback("127.0.0.1") and _is_loopback("::1") and not _is_loopback("192.168.1.20")
 
     async def run() -> tuple[int, int, int]:
@@ -209,10 +314,12 @@ def test_remote_client_is_refused_without_token() -> None:
         @web.middleware
         async def pretend_remote(request: web.Request, handler):  # the peer address a LAN client would have
             return await handler(request.clone(remote="192.168.1.20"))
+
         app.middlewares.insert(0, pretend_remote)
         async with TestClient(TestServer(app)) as client:
             a = (await client.get("/api/state")).status
             b = (await client.get("/api/state?token=wrong")).status
             c = (await client.get("/api/state?token=s3cret")).status
         return a, b, c
+
     assert asyncio.run(run()) == (401, 401, 200)

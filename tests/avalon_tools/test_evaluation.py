@@ -1,4 +1,5 @@
 """Acceptance on the batch simulator (the full model and every core, no ROS), fixed seeds."""
+
 from __future__ import annotations
 
 import math
@@ -10,8 +11,8 @@ def test_upwind_leg_reaches_95_percent_of_polar_vmg_and_beats_the_45_deg_baselin
     polar_nav = ev.upwind_leg(seed=1)
     assert polar_nav["completed"] == 1.0
     assert polar_nav["ratio"] >= 0.95, polar_nav
-    assert 2 <= polar_nav["tacks"] <= 20, polar_nav       # sane: a beat, no ping-pong
-    baseline = ev.upwind_leg(seed=1, baseline=True)       # ArduPilot-style: 45 deg, 10 m corridor
+    assert 2 <= polar_nav["tacks"] <= 20, polar_nav  # sane: a beat, no ping-pong
+    baseline = ev.upwind_leg(seed=1, baseline=True)  # ArduPilot-style: 45 deg, 10 m corridor
     assert baseline["completed"] == 1.0
     assert baseline["ratio"] < polar_nav["ratio"] - 0.05, (baseline, polar_nav)
     assert baseline["tacks"] > polar_nav["tacks"]
@@ -31,7 +32,7 @@ def test_blocked_rudder_detected_within_2s_and_course_completed_on_the_other():
 
 
 def test_gps_fault_delays_in_the_simulator():
-    assert ev.fault_delay("zero", "gps") <= 0.2 + 1e-9       # the first zero sample (5 Hz)
+    assert ev.fault_delay("zero", "gps") <= 0.2 + 1e-9  # the first zero sample (5 Hz)
     assert ev.fault_delay("freeze", "gps") <= 3.0
     assert ev.fault_delay("random_walk", "gps") <= 1.0
 

@@ -1,19 +1,19 @@
 """Launcher acceptance: restarts after kill -9, clean SIGINT shutdown, restart service, bad profiles."""
+
 from __future__ import annotations
 
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
 import yaml
 
+from avalon_common.ros.qos import COMMAND
 from avalon_msgs.msg import Heartbeat
 from avalon_msgs.srv import RestartNode
-from avalon_common.ros.qos import COMMAND
 from rosutil import ROOT, ros_node, spin_until, wait_until
 
 AVALON = str(ROOT / "scripts" / "avalon")
@@ -56,9 +56,12 @@ def launcher(tmp_path):
     procs = []
 
     def start(profile: Path, *extra: str) -> subprocess.Popen:
-        p = subprocess.Popen([AVALON, "launch", str(profile), "--run-dir", str(tmp_path / "run"), *extra],
-                             stdout=open(tmp_path / "launcher.out", "wb"), stderr=subprocess.STDOUT,
-                             start_new_session=True)
+        p = subprocess.Popen(
+            [AVALON, "launch", str(profile), "--run-dir", str(tmp_path / "run"), *extra],
+            stdout=open(tmp_path / "launcher.out", "wb"),
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
         procs.append(p)
         return p
 
@@ -83,10 +86,14 @@ class Beats:
 
 
 def test_kill9_restarts_within_3s_and_other_node_keeps_beating(launcher, tmp_path):
-    profile = write_profile(tmp_path, [
-        {"name": "alpha", "package": "avalon_common", "executable": "dummy_node"},
-        {"name": "beta", "package": "avalon_common", "executable": "dummy_node"}],
-        restart={"backoff_initial_s": 0.2})
+    profile = write_profile(
+        tmp_path,
+        [
+            {"name": "alpha", "package": "avalon_common", "executable": "dummy_node"},
+            {"name": "beta", "package": "avalon_common", "executable": "dummy_node"},
+        ],
+        restart={"backoff_initial_s": 0.2},
+    )
     proc = launcher(profile)
     beats = Beats()
     with ros_node("hb_watch") as (node, ex):
@@ -104,7 +111,7 @@ def test_kill9_restarts_within_3s_and_other_node_keeps_beating(launcher, tmp_pat
         print(f"alpha back after {t_back - t_kill:.2f} s")
         spin_until(ex, lambda: False, 1.0)
         times = [t for t, _, _ in beats.by_node["/beta"] if t >= t_kill - 1.0]
-        gaps = [b - a for a, b in zip(times, times[1:])]
+        gaps = [b - a for a, b in zip(times, times[1:], strict=False)]
         assert max(gaps) < 1.25, f"beta stopped heartbeating for {max(gaps):.2f} s"
     assert proc.poll() is None
     log = (tmp_path / "run" / "launcher.log").read_text()
@@ -113,29 +120,47 @@ def test_kill9_restarts_within_3s_and_other_node_keeps_beating(launcher, tmp_pat
 
 
 def test_sigint_stops_every_child_within_5s(launcher, tmp_path):
-    profile = write_profile(tmp_path, [
-        {"name": "a", "package": "avalon_common", "executable": "dummy_node"},
-        {"name": "b", "package": "avalon_common", "executable": "dummy_node"}])
+    profile = write_profile(
+        tmp_path,
+        [
+            {"name": "a", "package": "avalon_common", "executable": "dummy_node"},
+            {"name": "b", "package": "avalon_common", "executable": "dummy_node"},
+        ],
+    )
     proc = launcher(profile)
-    assert wait_until(lambda: (tmp_path / "run" / "b.log").exists()
-                      and "dummy started" in (tmp_path / "run" / "b.log").read_text(), 20.0)
+    assert wait_until(
+        lambda: (
+            (tmp_path / "run" / "b.log").exists()
+            and "dummy started" in (tmp_path / "run" / "b.log").read_text()
+        ),
+        20.0,
+    )
     children = descendants(proc.pid)
     assert len([c for c in children if alive(c)]) >= 2
     t0 = time.monotonic()
     os.kill(proc.pid, signal.SIGINT)
     proc.wait(10)
-    assert all(wait_until(lambda c=c: not alive(c), 5.0 - (time.monotonic() - t0)) for c in children), \
+    assert all(wait_until(lambda c=c: not alive(c), 5.0 - (time.monotonic() - t0)) for c in children), (
         "a child outlived the launcher"
+    )
     assert time.monotonic() - t0 <= 5.0
     assert proc.returncode == 0
 
 
 def test_restart_service_and_give_up_after_max_restarts(launcher, tmp_path):
-    profile = write_profile(tmp_path, [
-        {"name": "steady", "package": "avalon_common", "executable": "dummy_node"},
-        {"name": "crashy", "package": "avalon_common", "executable": "dummy_node",
-         "parameters": {"exit_after_s": 0.2}}],
-        restart={"max_restarts": 2, "backoff_initial_s": 0.1})
+    profile = write_profile(
+        tmp_path,
+        [
+            {"name": "steady", "package": "avalon_common", "executable": "dummy_node"},
+            {
+                "name": "crashy",
+                "package": "avalon_common",
+                "executable": "dummy_node",
+                "parameters": {"exit_after_s": 0.2},
+            },
+        ],
+        restart={"max_restarts": 2, "backoff_initial_s": 0.1},
+    )
     launcher(profile)
     log = tmp_path / "run" / "launcher.log"
     assert wait_until(lambda: log.exists() and "giving up" in log.read_text(), 30.0)
@@ -153,21 +178,36 @@ def test_restart_service_and_give_up_after_max_restarts(launcher, tmp_path):
     assert wait_until(lambda: (tmp_path / "run" / "steady.log").read_text().count("dummy started") == 2, 10.0)
 
 
-@pytest.mark.parametrize("content, expected", [
-    ("nodes: [{name: a, package: nopkg, executable: x}]", "package 'nopkg' not found"),
-    ("nodes: [{name: a, package: avalon_common, executable: nope}]", "no executable 'nope'"),
-    ("nodes: [{name: a, package: avalon_common, executable: dummy_node, params_file: missing.yaml}]",
-     "params file"),
-    ("nodes: [{name: a, package: avalon_common, executable: dummy_node, colour: red}]", "unknown key 'colour'"),
-    ("nodes: [{name: a, package: avalon_common, executable: dummy_node}\n  bad: [", "bad YAML"),
-    ("nodes: [{name: a, package: avalon_common, executable: dummy_node},"
-     " {name: a, package: avalon_common, executable: dummy_node}]", "duplicate node name 'a'"),
-])
+@pytest.mark.parametrize(
+    "content, expected",
+    [
+        ("nodes: [{name: a, package: nopkg, executable: x}]", "package 'nopkg' not found"),
+        ("nodes: [{name: a, package: avalon_common, executable: nope}]", "no executable 'nope'"),
+        (
+            "nodes: [{name: a, package: avalon_common, executable: dummy_node, params_file: missing.yaml}]",
+            "params file",
+        ),
+        (
+            "nodes: [{name: a, package: avalon_common, executable: dummy_node, colour: red}]",
+            "unknown key 'colour'",
+        ),
+        ("nodes: [{name: a, package: avalon_common, executable: dummy_node}\n  bad: [", "bad YAML"),
+        (
+            "nodes: [{name: a, package: avalon_common, executable: dummy_node},"
+            " {name: a, package: avalon_common, executable: dummy_node}]",
+            "duplicate node name 'a'",
+        ),
+    ],
+)
 def test_bad_profile_one_line_error(tmp_path, content, expected):
     path = tmp_path / "bad.yaml"
     path.write_text(content)
-    res = subprocess.run([AVALON, "launch", str(path), "--run-dir", str(tmp_path / "run")],
-                         capture_output=True, text=True, timeout=60)
+    res = subprocess.run(
+        [AVALON, "launch", str(path), "--run-dir", str(tmp_path / "run")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert res.returncode == 2
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and expected in lines[0], res.stderr
@@ -178,8 +218,13 @@ def test_avalon_run_matches_installed_script(tmp_path):
     exe = ROOT / "install" / "avalon_common" / "lib" / "avalon_common" / "dummy_node"
     outs = []
     for argv in ([AVALON, "run", "avalon_common", "dummy_node"], [str(exe)]):
-        p = subprocess.Popen([*argv, "--ros-args", "-p", "x:=1", "-p", "label:=hi"], stdout=subprocess.PIPE,
-                             stderr=subprocess.STDOUT, text=True, start_new_session=True)
+        p = subprocess.Popen(
+            [*argv, "--ros-args", "-p", "x:=1", "-p", "label:=hi"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            start_new_session=True,
+        )
         line = ""
         try:
             deadline = time.monotonic() + 30

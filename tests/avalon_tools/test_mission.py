@@ -1,4 +1,5 @@
 """`avalon mission load FILE`: the skipper's loader parses it, a latched Route goes out."""
+
 from __future__ import annotations
 
 import subprocess
@@ -6,12 +7,12 @@ import sys
 from pathlib import Path
 
 import pytest
-from rosutil import Processes, ros_node, spin_until
 
 from avalon_common.core.geodesy import LocalFrame
 from avalon_common.ros.qos import LATCHED
 from avalon_tools.core.errors import CliError
 from avalon_tools.verbs.mission import route_from_file
+from rosutil import Processes, ros_node, spin_until
 
 CLI = [sys.executable, "-m", "avalon_tools.cli"]
 MISSION = """\
@@ -41,6 +42,7 @@ def test_route_from_file(tmp_path: Path) -> None:
 
 def test_load_sends_latched_route_to_skipper(tmp_path: Path) -> None:
     from avalon_msgs.msg import MissionStatus, Route
+
     f = tmp_path / "m.yaml"
     f.write_text(MISSION)
     procs = Processes()
@@ -51,9 +53,16 @@ def test_load_sends_latched_route_to_skipper(tmp_path: Path) -> None:
 
             def on_route(msg: Route) -> None:  # what the skipper does: take it, report it
                 routes.append(msg)
-                status.publish(MissionStatus(state=MissionStatus.STATE_SAILING, mission_name=msg.name,
-                                             waypoint_index=0, waypoint_count=len(msg.waypoints),
-                                             waypoint_name=msg.waypoints[0].name))
+                status.publish(
+                    MissionStatus(
+                        state=MissionStatus.STATE_SAILING,
+                        mission_name=msg.name,
+                        waypoint_index=0,
+                        waypoint_count=len(msg.waypoints),
+                        waypoint_name=msg.waypoints[0].name,
+                    )
+                )
+
             node.create_subscription(Route, "mission/route", on_route, LATCHED)
             log = tmp_path / "load.log"
             p = procs.start([*CLI, "mission", "load", str(f), "--timeout", "30"], log=log)
@@ -76,9 +85,11 @@ def test_errors_are_one_line(tmp_path: Path) -> None:
     f.write_text(MISSION)
     empty = tmp_path / "empty.yaml"
     empty.write_text("name: x\nwaypoints: []\n")
-    for args, needle in (((str(f), "--timeout", "1", "--namespace", "nobody_here"), "is the skipper running?"),
-                         ((str(empty),), "no waypoints"),
-                         ((str(tmp_path / "missing.yaml"),), "cannot read")):
+    for args, needle in (
+        ((str(f), "--timeout", "1", "--namespace", "nobody_here"), "is the skipper running?"),
+        ((str(empty),), "no waypoints"),
+        ((str(tmp_path / "missing.yaml"),), "cannot read"),
+    ):
         res = subprocess.run([*CLI, "mission", "load", *args], capture_output=True, text=True, timeout=60)
         assert res.returncode == 2, res
         lines = res.stderr.strip().splitlines()

@@ -1,4 +1,5 @@
 """`avalon plot`: a course bag synthesised with rosbags' Writer -> an image with every panel."""
+
 from __future__ import annotations
 
 import math
@@ -30,9 +31,21 @@ def _stamp(msg, t: float) -> None:
 def synth_course(path: Path, duration_s: float = 100.0, topics: set[str] | None = None) -> dict[str, int]:
     """A 10 Hz course bag: the boat beats north-east to a mark, an AIS ship crosses,
     the health monitor raises and clears a warning. Returns message counts per topic."""
-    from avalon_msgs.msg import (ActuatorCommand, ActuatorState, AisReport, AvoidanceStatus, Contact,
-                                 ControllerStatus, HeadingCommand, HealthStatus, Route, SimTruth, Waypoint)
     from sensor_msgs.msg import NavSatFix
+
+    from avalon_msgs.msg import (
+        ActuatorCommand,
+        ActuatorState,
+        AisReport,
+        AvoidanceStatus,
+        Contact,
+        ControllerStatus,
+        HeadingCommand,
+        HealthStatus,
+        Route,
+        SimTruth,
+        Waypoint,
+    )
 
     reg = TypeRegistry()
     frame = LocalFrame(*ORIGIN)
@@ -63,11 +76,25 @@ def synth_course(path: Path, duration_s: float = 100.0, topics: set[str] | None 
             x += speed * math.cos(heading) * 0.1
             y += speed * math.sin(heading) * 0.1
             lat, lon = frame.to_geodetic(x, y)
-            tr = SimTruth(step=k, x=x, y=y, latitude=lat, longitude=lon, heading=heading, u=speed, sog=speed,
-                          cog=heading, yaw_rate=0.01 * math.cos(t), rudder_left=0.05 * math.sin(t),
-                          rudder_right=0.05 * math.sin(t), sail=0.4, true_wind_speed=5.0,
-                          true_wind_direction=math.radians(10.0), apparent_wind_speed=6.0,
-                          apparent_wind_angle=math.radians(-35.0))
+            tr = SimTruth(
+                step=k,
+                x=x,
+                y=y,
+                latitude=lat,
+                longitude=lon,
+                heading=heading,
+                u=speed,
+                sog=speed,
+                cog=heading,
+                yaw_rate=0.01 * math.cos(t),
+                rudder_left=0.05 * math.sin(t),
+                rudder_right=0.05 * math.sin(t),
+                sail=0.4,
+                true_wind_speed=5.0,
+                true_wind_direction=math.radians(10.0),
+                apparent_wind_speed=6.0,
+                apparent_wind_angle=math.radians(-35.0),
+            )
             _stamp(tr, t)
             write("sim/truth", tr, t)
             if k % 10 == 0:
@@ -75,12 +102,22 @@ def synth_course(path: Path, duration_s: float = 100.0, topics: set[str] | None 
                 _stamp(fix, t)
                 write("gps/fix", fix, t)
                 ais_lat, ais_lon = frame.to_geodetic(250.0 - 4.0 * t, 60.0 + 1.5 * t)
-                rep = AisReport(mmsi=244123000, msg_type=1, has_position=True, latitude=ais_lat,
-                                longitude=ais_lon, sog=4.3, cog=math.radians(160.0), name="NORDIC STAR")
+                rep = AisReport(
+                    mmsi=244123000,
+                    msg_type=1,
+                    has_position=True,
+                    latitude=ais_lat,
+                    longitude=ais_lon,
+                    sog=4.3,
+                    cog=math.radians(160.0),
+                    name="NORDIC STAR",
+                )
                 _stamp(rep, t)
                 write("ais/report", rep, t)
-                hs = HealthStatus(level=1 if 40.0 <= t < 70.0 else 0,
-                                  last_event="wind sensor stale" if 40.0 <= t < 70.0 else "")
+                hs = HealthStatus(
+                    level=1 if 40.0 <= t < 70.0 else 0,
+                    last_event="wind sensor stale" if 40.0 <= t < 70.0 else "",
+                )
                 _stamp(hs, t)
                 write("health/status", hs, t)
                 wp = Waypoint(name="mark", index=1, latitude=mark_lat, longitude=mark_lon, radius=15.0)
@@ -88,21 +125,32 @@ def synth_course(path: Path, duration_s: float = 100.0, topics: set[str] | None 
                 write("nav/waypoint", wp, t)
                 av = AvoidanceStatus(active=50.0 <= t < 60.0, min_cpa=40.0)
                 ev_lat, ev_lon = frame.to_geodetic(x + 30.0, y - 20.0)
-                av.evasive_latitude, av.evasive_longitude = (ev_lat, ev_lon) if av.active else (math.nan, math.nan)
+                av.evasive_latitude, av.evasive_longitude = (
+                    (ev_lat, ev_lon) if av.active else (math.nan, math.nan)
+                )
                 av.contacts.append(Contact(mmsi=244123000, cpa=40.0, tcpa=20.0))
                 _stamp(av, t)
                 write("avoidance/status", av, t)
             hc = HeadingCommand(heading=heading, true_wind_direction=math.radians(10.0), true_wind_speed=5.0)
             _stamp(hc, t)
             write("nav/heading_cmd", hc, t)
-            cs = ControllerStatus(heading=heading, desired_heading=heading + 0.02, yaw_rate=0.01 * math.cos(t),
-                                  desired_yaw_rate=0.012 * math.cos(t), rudder_left=0.05, rudder_right=0.05, sail=0.4)
+            cs = ControllerStatus(
+                heading=heading,
+                desired_heading=heading + 0.02,
+                yaw_rate=0.01 * math.cos(t),
+                desired_yaw_rate=0.012 * math.cos(t),
+                rudder_left=0.05,
+                rudder_right=0.05,
+                sail=0.4,
+            )
             _stamp(cs, t)
             write("control/status", cs, t)
             ac = ActuatorCommand(rudder_left=0.05 * math.sin(t), rudder_right=0.05 * math.sin(t), sail=0.4)
             _stamp(ac, t)
             write("control/actuators", ac, t)
-            st = ActuatorState(rudder_left=0.05 * math.sin(t - 0.1), rudder_right=0.05 * math.sin(t - 0.1), sail=0.4)
+            st = ActuatorState(
+                rudder_left=0.05 * math.sin(t - 0.1), rudder_right=0.05 * math.sin(t - 0.1), sail=0.4
+            )
             _stamp(st, t)
             write("actuators/state", st, t)
     return counts
@@ -137,7 +185,9 @@ def test_course_plot_has_every_panel(tmp_path: Path) -> None:
     assert len(data.truth) == counts["sim/truth"]
     assert len(data.marks) == 2 and data.marks[1].name == "mark"
     # the mark is at 300 m north, 150 m east of the route origin
-    assert data.marks[1].x == pytest.approx(300.0, abs=0.5) and data.marks[1].y == pytest.approx(150.0, abs=0.5)
+    assert data.marks[1].x == pytest.approx(300.0, abs=0.5) and data.marks[1].y == pytest.approx(
+        150.0, abs=0.5
+    )
     assert 244123000 in data.ais and data.ais_names[244123000] == "NORDIC STAR"
     assert len(data.cpas) == 1 and 0.0 < data.cpas[0].distance < 300.0
     assert [round(e.t) for e in data.health_events] == [40, 70]
@@ -179,11 +229,19 @@ def _tiny(tmp_path: Path) -> Path:
 def test_cli_plot_one_line_errors(tmp_path: Path) -> None:
     bag = _tiny(tmp_path)
     out = tmp_path / "cli.png"
-    ok = subprocess.run([sys.executable, "-m", "avalon_tools.cli", "plot", str(bag), "-o", str(out)],
-                        capture_output=True, text=True, timeout=120)
+    ok = subprocess.run(
+        [sys.executable, "-m", "avalon_tools.cli", "plot", str(bag), "-o", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert ok.returncode == 0, ok.stderr
     assert out.exists() and "no data for" in ok.stdout
-    bad = subprocess.run([sys.executable, "-m", "avalon_tools.cli", "plot", str(tmp_path / "nope")],
-                         capture_output=True, text=True, timeout=60)
+    bad = subprocess.run(
+        [sys.executable, "-m", "avalon_tools.cli", "plot", str(tmp_path / "nope")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert bad.returncode == 2
     assert bad.stderr.strip().count("\n") == 0 and "does not exist" in bad.stderr

@@ -1,11 +1,11 @@
 """The main job end to end: `avalon sim` on the shortened default scenario, through the
 launcher (one process per node, lockstep), recording a bag and writing the plot."""
+
 from __future__ import annotations
 
 import os
 import signal
 import subprocess
-from pathlib import Path
 
 from rosbags.highlevel import AnyReader
 
@@ -17,22 +17,28 @@ AVALON = str(ROOT / "scripts" / "avalon")
 def _run_sim(args: list[str], timeout_s: float, what: str = "avalon sim did not finish"):
     """Run `avalon sim ARGS` in its own session; (returncode, output). Killed, with the output
     in the assertion, if it runs past ``timeout_s``."""
-    p = subprocess.Popen([AVALON, "sim", *args], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                         text=True, start_new_session=True)
+    p = subprocess.Popen(
+        [AVALON, "sim", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+    )
     try:
         out, _ = p.communicate(timeout=timeout_s)
-    except subprocess.TimeoutExpired:
+    except subprocess.TimeoutExpired as err:
         os.killpg(p.pid, signal.SIGKILL)
         out, _ = p.communicate()
-        raise AssertionError(f"{what}:\n" + out[-3000:])
+        raise AssertionError(f"{what}:\n" + out[-3000:]) from err
     return p.returncode, out
 
 
 def test_sim_short_default_scenario_end_to_end(tmp_path):
     run_dir = tmp_path / "run"
-    code, out = _run_sim(["--scenario", "default_short", "--run-dir", str(run_dir),
-                          "--wall-timeout", "400"], 480)
-    summary = out[out.find("=== summary ==="):]
+    code, out = _run_sim(
+        ["--scenario", "default_short", "--run-dir", str(run_dir), "--wall-timeout", "400"], 480
+    )
+    summary = out[out.find("=== summary ===") :]
     assert code == 0, out[-4000:]
     assert "mission      : COMPLETED (2/2 marks)" in summary
     assert "COLLISION" not in summary
@@ -42,8 +48,16 @@ def test_sim_short_default_scenario_end_to_end(tmp_path):
     assert (bag / "metadata.yaml").is_file()
     with AnyReader([bag]) as reader:
         topics = {c.topic: c.msgcount for c in reader.connections}
-    for topic in ("/sim/truth", "/gps/fix", "/imu/data", "/control/actuators", "/nav/heading_cmd",
-                  "/health/status", "/ais/report", "/mission/status"):
+    for topic in (
+        "/sim/truth",
+        "/gps/fix",
+        "/imu/data",
+        "/control/actuators",
+        "/nav/heading_cmd",
+        "/health/status",
+        "/ais/report",
+        "/mission/status",
+    ):
         assert topics.get(topic, 0) > 0, f"{topic} missing from the bag: {sorted(topics)}"
     plot = run_dir / "course.png"
     assert plot.is_file() and plot.stat().st_size > 20_000
@@ -54,11 +68,23 @@ def test_sim_ending_at_its_duration_stops_the_run_and_is_not_restarted(tmp_path)
     """--duration shorter than the mission: the simulator ends the run, says so in its last
     heartbeat, the health monitor does not restart it and `avalon sim` reports at once."""
     run_dir = tmp_path / "run"
-    code, out = _run_sim(["--scenario", "default_short", "--duration", "30", "--no-record",
-                          "--run-dir", str(run_dir), "--wall-timeout", "200"], 260,
-                         "avalon sim did not stop at the end of its duration")
-    summary = out[out.find("=== summary ==="):]
-    assert code == 1, out[-4000:]          # the mission was not completed
+    code, out = _run_sim(
+        [
+            "--scenario",
+            "default_short",
+            "--duration",
+            "30",
+            "--no-record",
+            "--run-dir",
+            str(run_dir),
+            "--wall-timeout",
+            "200",
+        ],
+        260,
+        "avalon sim did not stop at the end of its duration",
+    )
+    summary = out[out.find("=== summary ===") :]
+    assert code == 1, out[-4000:]  # the mission was not completed
     assert "mission      : NOT completed (0/2 marks)" in summary
     assert "sim time     : 0:00:30 (30 s)" in summary
     assert "lockstep timeouts 0" in summary
@@ -69,11 +95,25 @@ def test_sim_ending_at_its_duration_stops_the_run_and_is_not_restarted(tmp_path)
 
 
 def _run_and_read(run_dir, duration_s):
-    _code, out = _run_sim(["--scenario", "default_short", "--duration", str(duration_s),
-                           "--run-dir", str(run_dir), "--wall-timeout", "200"], 260)
+    _code, out = _run_sim(
+        [
+            "--scenario",
+            "default_short",
+            "--duration",
+            str(duration_s),
+            "--run-dir",
+            str(run_dir),
+            "--wall-timeout",
+            "200",
+        ],
+        260,
+    )
     assert "lockstep timeouts 0" in out, out[-3000:]
-    series: dict[str, dict[float, tuple]] = {"/control/actuators": {}, "/nav/heading_cmd": {},
-                                             "/sim/truth": {}}
+    series: dict[str, dict[float, tuple]] = {
+        "/control/actuators": {},
+        "/nav/heading_cmd": {},
+        "/sim/truth": {},
+    }
     with AnyReader([run_dir / "bag"]) as reader:
         conns = [c for c in reader.connections if c.topic in series]
         for conn, _t, raw in reader.messages(connections=conns):

@@ -1,4 +1,5 @@
 """`avalon topic list|echo|hz|pub` and the generic YAML printer/filler behind them."""
+
 from __future__ import annotations
 
 import importlib
@@ -10,12 +11,18 @@ from pathlib import Path
 
 import pytest
 import yaml
-from rosutil import Processes, ros_node, spin_until
 
 from avalon_common.ros.qos import COMMAND, LATCHED, SENSOR
-from avalon_tools.core.echo import (MessageFieldError, csv_header, get_field, message_to_csv, message_to_yaml,
-                                    set_message_fields)
+from avalon_tools.core.echo import (
+    MessageFieldError,
+    csv_header,
+    get_field,
+    message_to_csv,
+    message_to_yaml,
+    set_message_fields,
+)
 from avalon_tools.core.rates import RateMeter
+from rosutil import Processes, ros_node, spin_until
 
 CLI = [sys.executable, "-m", "avalon_tools.cli"]
 ROOT = Path(__file__).resolve().parents[2]
@@ -45,6 +52,7 @@ def _value(base: str, seed: int):
 def fill(msg, seed: int = 1):
     """Give every field (recursively) a distinct non-default value."""
     from avalon_tools.core.echo import import_message_class
+
     for i, (name, t) in enumerate(type(msg).get_fields_and_field_types().items()):
         s = seed * 31 + i
         m = re.fullmatch(r"sequence<([^,>]+)(?:, \d+)?>", t) or re.fullmatch(r"(.+)\[(\d+)\]", t)
@@ -91,6 +99,7 @@ def test_yaml_prints_every_field_and_round_trips(cls) -> None:
 
 def test_nan_fields_and_field_paths() -> None:
     from avalon_msgs.msg import AvoidanceStatus, Contact
+
     msg = AvoidanceStatus(heading=math.nan, contacts=[Contact(mmsi=7, cpa=12.5)])
     assert "heading: .nan" in message_to_yaml(msg)
     assert get_field(msg, "contacts[0].cpa") == 12.5 and get_field(msg, "contacts.0.mmsi") == 7
@@ -116,6 +125,7 @@ def test_rate_meter() -> None:
 
 # --- against a live graph -------------------------------------------------------------------------
 
+
 def _cli(procs: Processes, tmp: Path, name: str, *args: str) -> tuple[subprocess.Popen, Path]:
     log = tmp / f"{name}.log"
     return procs.start([*CLI, *args], log=log), log
@@ -123,26 +133,59 @@ def _cli(procs: Processes, tmp: Path, name: str, *args: str) -> tuple[subprocess
 
 def test_echo_list_hz_pub_live(tmp_path: Path) -> None:
     from avalon_msgs.msg import AvoidanceStatus, HeadingCommand, Route, SimTruth
+
     procs = Processes()
     try:
         with ros_node("topic_test") as (node, ex):
-            samples = {"e/avoid": fill(AvoidanceStatus()), "e/truth": fill(SimTruth()),
-                       "e/route": fill(Route())}
-            pubs = {"e/avoid": node.create_publisher(AvoidanceStatus, "e/avoid", COMMAND),
-                    "e/truth": node.create_publisher(SimTruth, "e/truth", SENSOR),
-                    "e/route": node.create_publisher(Route, "e/route", LATCHED)}
+            samples = {
+                "e/avoid": fill(AvoidanceStatus()),
+                "e/truth": fill(SimTruth()),
+                "e/route": fill(Route()),
+            }
+            pubs = {
+                "e/avoid": node.create_publisher(AvoidanceStatus, "e/avoid", COMMAND),
+                "e/truth": node.create_publisher(SimTruth, "e/truth", SENSOR),
+                "e/route": node.create_publisher(Route, "e/route", LATCHED),
+            }
             got: list[HeadingCommand] = []
             node.create_subscription(HeadingCommand, "e/cmd", got.append, COMMAND)
             runs = {
                 "avoid": _cli(procs, tmp_path, "avoid", "topic", "echo", "e/avoid", "--once"),
                 "truth": _cli(procs, tmp_path, "truth", "topic", "echo", "/e/truth", "--once"),
                 "route": _cli(procs, tmp_path, "route", "topic", "echo", "e/route", "--once"),
-                "csv": _cli(procs, tmp_path, "csv", "topic", "echo", "e/avoid", "--csv", "--csv-header", "--count", "2"),
-                "field": _cli(procs, tmp_path, "field", "topic", "echo", "e/truth", "--field", "force_sail", "--once"),
+                "csv": _cli(
+                    procs,
+                    tmp_path,
+                    "csv",
+                    "topic",
+                    "echo",
+                    "e/avoid",
+                    "--csv",
+                    "--csv-header",
+                    "--count",
+                    "2",
+                ),
+                "field": _cli(
+                    procs, tmp_path, "field", "topic", "echo", "e/truth", "--field", "force_sail", "--once"
+                ),
                 "hz": _cli(procs, tmp_path, "hz", "topic", "hz", "e/truth", "--duration", "3"),
-                "list": _cli(procs, tmp_path, "list", "topic", "list", "-t", "--spin-time", "8"),  # discovery is slow on a loaded machine
-                "pub": _cli(procs, tmp_path, "pub", "topic", "pub", "e/cmd", "avalon_msgs/msg/HeadingCommand",
-                            "{heading: 1.5, point_of_sail: 2, header: auto}", "--times", "3", "-r", "20"),
+                "list": _cli(
+                    procs, tmp_path, "list", "topic", "list", "-t", "--spin-time", "8"
+                ),  # discovery is slow on a loaded machine
+                "pub": _cli(
+                    procs,
+                    tmp_path,
+                    "pub",
+                    "topic",
+                    "pub",
+                    "e/cmd",
+                    "avalon_msgs/msg/HeadingCommand",
+                    "{heading: 1.5, point_of_sail: 2, header: auto}",
+                    "--times",
+                    "3",
+                    "-r",
+                    "20",
+                ),
             }
             pubs["e/route"].publish(samples["e/route"])
 
@@ -151,6 +194,7 @@ def test_echo_list_hz_pub_live(tmp_path: Path) -> None:
                     pubs[k].publish(samples[k])
                 ex.spin_once(timeout_sec=0.05)  # ~20 Hz
                 return all(p.poll() is not None for p, _ in runs.values())
+
             assert spin_until(ex, step, 90.0), {k: log.read_text() for k, (_, log) in runs.items()}
             spin_until(ex, lambda: len(got) >= 3, 5.0)
     finally:
@@ -162,23 +206,33 @@ def test_echo_list_hz_pub_live(tmp_path: Path) -> None:
         doc = out[key].split("\n---\n")[0]
         assert yaml.safe_load(doc) == _fields(samples[topic]), f"echo of {topic} must print every field"
     lines = out["csv"].strip().splitlines()
-    assert lines[0] == ",".join(csv_header(samples["e/avoid"])) and lines[1] == message_to_csv(samples["e/avoid"])
+    assert lines[0] == ",".join(csv_header(samples["e/avoid"])) and lines[1] == message_to_csv(
+        samples["e/avoid"]
+    )
     assert len(lines) == 3
     assert yaml.safe_load(out["field"].split("\n---\n")[0]) == list(samples["e/truth"].force_sail)
     rates = [float(x) for x in re.findall(r"average rate: ([\d.]+)", out["hz"])]
     assert rates and 5.0 < rates[-1] < 40.0  # ~20 Hz published; the shared machine adds jitter
     assert "/e/avoid [avalon_msgs/msg/AvoidanceStatus]" in out["list"]
     assert "/e/route [avalon_msgs/msg/Route]" in out["list"]
-    assert len(got) == 3 and got[0].heading == 1.5 and got[0].point_of_sail == 2 and got[0].header.stamp.sec > 0
+    assert (
+        len(got) == 3 and got[0].heading == 1.5 and got[0].point_of_sail == 2 and got[0].header.stamp.sec > 0
+    )
 
 
-@pytest.mark.parametrize("args, needle", [
-    (("topic", "echo", "/no/such/topic", "--timeout", "1"), "topic '/no/such/topic' is not published"),
-    (("topic", "echo", "/x", "avalon_msgs/msg/Nope", "--timeout", "1"), "has no message type 'Nope'"),
-    (("topic", "pub", "/x", "avalon_msgs/msg/HeadingCommand", "{headng: 1}", "--once"), "no field 'headng'"),
-    (("topic", "pub", "/x", "avalon_msgs/msg/HeadingCommand", "{heading: [1}", "--once"), "bad YAML"),
-    (("topic", "pub", "/x", "no_pkg/msg/Foo", "{}"), "unknown message package 'no_pkg'"),
-])
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (("topic", "echo", "/no/such/topic", "--timeout", "1"), "topic '/no/such/topic' is not published"),
+        (("topic", "echo", "/x", "avalon_msgs/msg/Nope", "--timeout", "1"), "has no message type 'Nope'"),
+        (
+            ("topic", "pub", "/x", "avalon_msgs/msg/HeadingCommand", "{headng: 1}", "--once"),
+            "no field 'headng'",
+        ),
+        (("topic", "pub", "/x", "avalon_msgs/msg/HeadingCommand", "{heading: [1}", "--once"), "bad YAML"),
+        (("topic", "pub", "/x", "no_pkg/msg/Foo", "{}"), "unknown message package 'no_pkg'"),
+    ],
+)
 def test_one_line_errors(args: tuple[str, ...], needle: str) -> None:
     res = subprocess.run([*CLI, *args], capture_output=True, text=True, timeout=60)
     assert res.returncode == 2

@@ -1,1 +1,2 @@
-"""Simulator: thesis 3-DOF sailboat model integration, environment, sensors, AIS traffic, faults, /clock, lockstep, HIL ptys."""
+"""Simulator: thesis 3-DOF sailboat model integration, environment, sensors, AIS traffic, faults,
+/clock, lockstep, HIL ptys."""

@@ -3,6 +3,7 @@
 Each verb lives in its own module and registers a sub-parser; modules are imported only
 when their verb runs, so `avalon --help` stays fast.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -54,8 +55,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if verb == "run":
         # `run` passes everything after PKG EXE through untouched (like ros2 run)
         from avalon_tools.verbs import run as run_verb
+
         try:
-            return run_verb.run_passthrough(argv[argv.index("run") + 1:])
+            return run_verb.run_passthrough(argv[argv.index("run") + 1 :])
         except CliError as exc:
             print(f"avalon run: error: {exc}", file=sys.stderr)
             return 2

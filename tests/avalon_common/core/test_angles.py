@@ -6,16 +6,27 @@ import pytest
 from avalon_common.core.angles import circular_mean, signed_diff, wrap_2pi, wrap_pi, wrap_pi_array
 
 
-@pytest.mark.parametrize("a, expected", [(0.0, 0.0), (2 * math.pi, 0.0), (-0.1, 2 * math.pi - 0.1),
-                                         (7.0, 7.0 - 2 * math.pi), (-1e-18, 0.0)])
+@pytest.mark.parametrize(
+    "a, expected",
+    [(0.0, 0.0), (2 * math.pi, 0.0), (-0.1, 2 * math.pi - 0.1), (7.0, 7.0 - 2 * math.pi), (-1e-18, 0.0)],
+)
 def test_wrap_2pi(a, expected):
     got = wrap_2pi(a)
     assert 0.0 <= got < 2 * math.pi
     assert got == pytest.approx(expected, abs=1e-12)
 
 
-@pytest.mark.parametrize("a, expected", [(math.pi, math.pi), (-math.pi, math.pi), (3 * math.pi / 2, -math.pi / 2),
-                                         (0.2, 0.2), (-0.2, -0.2), (4 * math.pi + 0.1, 0.1)])
+@pytest.mark.parametrize(
+    "a, expected",
+    [
+        (math.pi, math.pi),
+        (-math.pi, math.pi),
+        (3 * math.pi / 2, -math.pi / 2),
+        (0.2, 0.2),
+        (-0.2, -0.2),
+        (4 * math.pi + 0.1, 0.1),
+    ],
+)
 def test_wrap_pi(a, expected):
     got = wrap_pi(a)
     assert -math.pi < got <= math.pi

@@ -1,4 +1,5 @@
 """DeferredGc: automatic collection off, cycles freed exactly when collect() is called."""
+
 from __future__ import annotations
 
 import gc
@@ -31,8 +32,8 @@ def deferred():
 def test_collection_happens_only_when_asked(deferred) -> None:
     deferred.start()
     assert not gc.isenabled() and deferred.active
-    assert gc.get_freeze_count() > 0          # what existed at start is frozen
-    refs = [_cycle() for _ in range(2000)]     # far past the automatic threshold (700)
+    assert gc.get_freeze_count() > 0  # what existed at start is frozen
+    refs = [_cycle() for _ in range(2000)]  # far past the automatic threshold (700)
     assert all(r() is not None for r in refs)  # nothing collected behind our back
     freed = deferred.collect()
     assert freed >= 4000 and all(r() is None for r in refs)
@@ -59,7 +60,7 @@ def test_stop_restores_cpython_collection(deferred) -> None:
     deferred.start()
     deferred.stop()
     assert gc.isenabled() and gc.get_freeze_count() == 0 and not deferred.active
-    assert deferred.collect() == 0             # inactive: a no-op
+    assert deferred.collect() == 0  # inactive: a no-op
     ref = _cycle()
     gc.collect()
     assert ref() is None

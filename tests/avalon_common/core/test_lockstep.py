@@ -1,11 +1,11 @@
 """GridTicker: ticks on k / rate_hz whatever steps the clock takes; the lockstep barrier
 (entries, answered) and the InputGate that makes a node's inputs the same in every run."""
+
 import random
 
 import pytest
 
-from avalon_common.core.lockstep import (GridTicker, InputGate, lockstep_answered,
-                                         parse_lockstep_entry)
+from avalon_common.core.lockstep import GridTicker, InputGate, lockstep_answered, parse_lockstep_entry
 
 
 def test_ticks_once_per_grid_point_from_control_period_steps():
@@ -17,20 +17,20 @@ def test_ticks_once_per_grid_point_from_control_period_steps():
 def test_float_steps_do_not_lose_or_double_a_tick():
     g = GridTicker(5.0)
     t, got = 0.0, []
-    for _ in range(1000):        # accumulated 0.1 steps drift below the grid points
+    for _ in range(1000):  # accumulated 0.1 steps drift below the grid points
         t += 0.1
         tick = g.due(t)
         if tick is not None:
             got.append(tick)
     # the first call reports the grid point 0.0 it falls after, then every 0.2 s to 100 s
     assert got[0] == 0.0 and len(got) == 501 and got[-1] == pytest.approx(100.0)
-    assert all(abs(b - a - 0.2) < 1e-9 for a, b in zip(got, got[1:]))
+    assert all(abs(b - a - 0.2) < 1e-9 for a, b in zip(got, got[1:], strict=False))
 
 
 def test_jump_reports_the_latest_grid_point_only():
     g = GridTicker(5.0)
     assert g.due(0.0) == 0.0
-    assert g.due(3.37) == pytest.approx(3.2)   # a restart or a pause: one tick, on the grid
+    assert g.due(3.37) == pytest.approx(3.2)  # a restart or a pause: one tick, on the grid
     assert g.due(3.39) is None
 
 
@@ -56,7 +56,7 @@ def test_answered_every_period_and_every_p_seconds():
     # a 0.2 s node answers for t = 0.5 with its 0.4 tick, for t = 0.6 only with 0.6
     assert lockstep_answered(0.4, 0.5, 0.2) and not lockstep_answered(0.4, 0.6, 0.2)
     assert lockstep_answered(0.6, 0.6, 0.2)
-    assert lockstep_answered(None, 0.1, 0.2)      # before its first grid tick
+    assert lockstep_answered(None, 0.1, 0.2)  # before its first grid tick
     assert not lockstep_answered(None, 1.0, 0.2)
 
 
@@ -86,14 +86,14 @@ def test_gate_gives_every_tick_the_same_inputs_whatever_the_arrival_order(seed):
             t, barrier = round(k * dt, 6), round((k - 1) * dt, 6)
             # everything up to the barrier has been sent; some of t_k's come early too
             while queue and queue[0][1] <= barrier + 1e-9:
-                if rng.random() < 0.3:           # late: arrives after the tick began
+                if rng.random() < 0.3:  # late: arrives after the tick began
                     break
                 gate.offer(*queue.pop(0))
             while queue and queue[0][1] <= t + 1e-9 and rng.random() < 0.5:
-                gate.offer(*queue.pop(0))        # early: the producer's t_k answer
-            while gate.missing(barrier):         # the tick waits for the late ones
+                gate.offer(*queue.pop(0))  # early: the producer's t_k answer
+            while gate.missing(barrier):  # the tick waits for the late ones
                 gate.offer(*queue.pop(0))
-            for topic, stamp, payload in gate.release(barrier):
+            for topic, _stamp, payload in gate.release(barrier):
                 seen[topic] = payload
             log.append((t, dict(seen)))
         return log
@@ -116,11 +116,11 @@ def test_gate_release_order_and_first_ticks():
     assert gate.missing(None) == [] and gate.missing(0.0) == [] and gate.missing(0.1) == ["a"]
     gate.offer("b", 0.0, "b0")
     gate.offer("a", 0.0, "a0")
-    assert gate.release(0.0) == []                # no barrier at t = 0
+    assert gate.release(0.0) == []  # no barrier at t = 0
     gate.offer("a", 0.1, "a1")
     gate.offer("a", 0.2, "a2")
     assert gate.missing(0.1) == []
-    assert gate.release(0.1) == [("a", 0.0, "a0"), ("a", 0.1, "a1")]   # b: not before 1 s
+    assert gate.release(0.1) == [("a", 0.0, "a0"), ("a", 0.1, "a1")]  # b: not before 1 s
     assert gate.missing(1.0) == ["a", "b"]
-    gate.offer("a", 0.15, "late")                 # out of order: released with the next
+    gate.offer("a", 0.15, "late")  # out of order: released with the next
     assert gate.release(None) == [("b", 0.0, "b0"), ("a", 0.15, "late"), ("a", 0.2, "a2")]

@@ -1,4 +1,5 @@
 """Acceptance tests of the thesis ch. 2 boat model (avalon_common.core.model)."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -47,10 +48,12 @@ def simulate(env, act_fn, state, seconds, dt=DT, method="thesis", params=P):
 
 def heading_hold(target, sail, gain=1.0, damp=0.8, trim=0.0):
     """Simple PD rudder law around ``trim`` (positive rudder turns to starboard)."""
+
     def act(t, s):
         d = trim - gain * wrap_pi(s.heading - target) - damp * s.yaw_rate
         d = max(-P.rudder_limit_rad, min(P.rudder_limit_rad, d))
         return Actuators(d, d, sail)
+
     return act
 
 
@@ -60,11 +63,13 @@ def fixed(act):
 
 # ---------------------------------------------------------------- basic physics
 
+
 @pytest.mark.parametrize("method", ["thesis", "rk4"])
 def test_no_wind_no_current_boat_stays_still(method):
     env = Environment(0.0, 0.0)
-    traj = simulate(env, fixed(Actuators(0.2, -0.1, 0.7)), BoatState(5.0, -3.0, 1.0, 0, 0, 0),
-                    20.0, method=method)
+    traj = simulate(
+        env, fixed(Actuators(0.2, -0.1, 0.7)), BoatState(5.0, -3.0, 1.0, 0, 0, 0), 20.0, method=method
+    )
     last = traj[-1]
     assert (last.x, last.y, last.heading) == (5.0, -3.0, 1.0)
     assert (last.u, last.v, last.yaw_rate, last.heel) == (0.0, 0.0, 0.0, 0.0)
@@ -76,8 +81,7 @@ def test_current_only_drifts_with_the_current(method):
     # "Current only": the air moves with the water, so nothing acts on the boat relative
     # to the water and it is carried exactly at the current's velocity over ground.
     env = Environment(cs, (cd + math.pi) % (2 * math.pi), current_speed=cs, current_dir=cd)
-    traj = simulate(env, fixed(Actuators(0.0, 0.0, 0.0)), BoatState(0, 0, 0.3, 0, 0, 0), 30.0,
-                    method=method)
+    traj = simulate(env, fixed(Actuators(0.0, 0.0, 0.0)), BoatState(0, 0, 0.3, 0, 0, 0), 30.0, method=method)
     last = traj[-1]
     assert last.x == pytest.approx(cs * math.cos(cd) * 30.0, rel=1e-9)
     assert last.y == pytest.approx(cs * math.sin(cd) * 30.0, rel=1e-9)
@@ -86,8 +90,7 @@ def test_current_only_drifts_with_the_current(method):
     # (sail kept feathered so it cannot sail on that wind).
     env_still = Environment(0.0, 0.0, cs, cd)
     feathered = lambda t, s: Actuators(0.0, 0.0, -apparent_wind(s, env_still)[1])  # noqa: E731
-    still_air = simulate(env_still, feathered, BoatState(0, 0, 0.3, 0, 0, 0), 30.0,
-                         method=method)[-1]
+    still_air = simulate(env_still, feathered, BoatState(0, 0, 0.3, 0, 0, 0), 30.0, method=method)[-1]
     along = still_air.x * math.cos(cd) + still_air.y * math.sin(cd)
     assert 0.97 * cs * 30.0 < along < cs * 30.0
 
@@ -103,7 +106,7 @@ def test_uniform_current_leaves_motion_through_water_unchanged(method):
     cs, cd = 1.0, math.radians(200.0)
     env = Environment(cs, cd - math.pi, cs, cd)
     flowing = simulate(env, act, start, 20.0, method=method)
-    for a, b in zip(still, flowing):
+    for a, b in zip(still, flowing, strict=False):
         assert b.u == pytest.approx(a.u, abs=1e-9)
         assert b.v == pytest.approx(a.v, abs=1e-9)
         assert b.yaw_rate == pytest.approx(a.yaw_rate, abs=1e-9)
@@ -118,11 +121,17 @@ def test_uniform_current_leaves_motion_through_water_unchanged(method):
 
 @pytest.mark.parametrize("method", ["thesis", "rk4"])
 def test_damping_only_speed_decays_monotonically(method):
-    traj = simulate(Environment(0.0, 0.0), fixed(Actuators(0.0, 0.0, 0.0)),
-                    BoatState(0, 0, 0, 3.5, 0.6, 0.3), 60.0, method=method)
+    traj = simulate(
+        Environment(0.0, 0.0),
+        fixed(Actuators(0.0, 0.0, 0.0)),
+        BoatState(0, 0, 0, 3.5, 0.6, 0.3),
+        60.0,
+        method=method,
+    )
     speed = np.array([math.hypot(s.u, s.v) for s in traj])
-    energy = np.array([0.5 * P.mass_kg * (s.u ** 2 + s.v ** 2) + 0.5 * P.inertia_z_kgm2 * s.yaw_rate ** 2
-                       for s in traj])
+    energy = np.array(
+        [0.5 * P.mass_kg * (s.u**2 + s.v**2) + 0.5 * P.inertia_z_kgm2 * s.yaw_rate**2 for s in traj]
+    )
     assert np.all(np.diff(speed) < 0.0)
     assert np.all(np.diff(energy) < 0.0)
     assert speed[-1] < 0.2 * speed[0]
@@ -132,8 +141,15 @@ def test_damping_only_speed_decays_monotonically(method):
 def test_wind_from_port_and_starboard_give_mirrored_trajectories():
     twa = math.radians(70.0)
     env_s = Environment(7.0, twa, 0.3, math.radians(30), 0.4, 3.0, math.radians(120))
-    env_p = Environment(7.0, -twa % (2 * math.pi), 0.3, math.radians(-30) % (2 * math.pi),
-                        0.4, 3.0, math.radians(-120) % (2 * math.pi))
+    env_p = Environment(
+        7.0,
+        -twa % (2 * math.pi),
+        0.3,
+        math.radians(-30) % (2 * math.pi),
+        0.4,
+        3.0,
+        math.radians(-120) % (2 * math.pi),
+    )
 
     def act_s(t, s):
         d = 0.15 * math.sin(0.3 * t)
@@ -146,7 +162,7 @@ def test_wind_from_port_and_starboard_give_mirrored_trajectories():
     for method in ("thesis", "rk4"):
         ts = simulate(env_s, act_s, BoatState(0, 0, 0, 1.0, 0, 0), 40.0, method=method)
         tp = simulate(env_p, act_p, BoatState(0, 0, 0, 1.0, 0, 0), 40.0, method=method)
-        for a, b in zip(ts, tp):
+        for a, b in zip(ts, tp, strict=False):
             assert b.x == pytest.approx(a.x, abs=1e-9)
             assert b.y == pytest.approx(-a.y, abs=1e-9)
             assert wrap_pi(b.heading + a.heading) == pytest.approx(0.0, abs=1e-9)
@@ -182,7 +198,7 @@ def test_sail_at_zero_angle_of_attack_gives_only_drag(awa_deg):
     # Force along the apparent wind's flow direction only (no lift), of drag size.
     flow = (-math.cos(awa), -math.sin(awa))
     assert xs * flow[1] - ys * flow[0] == pytest.approx(0.0, abs=1e-9)
-    q = 0.5 * P.rho_air * aws ** 2 * P.sail_area_m2 * math.cos(0.1) ** 2
+    q = 0.5 * P.rho_air * aws**2 * P.sail_area_m2 * math.cos(0.1) ** 2
     assert math.hypot(xs, ys) == pytest.approx(q * P.sail_cd0, rel=1e-9)
     if abs(awa_deg) < 90.0:
         assert xs < 0.0  # no drive upwind
@@ -202,10 +218,9 @@ def test_sail_drives_when_trimmed_and_heels_to_leeward():
 
 def test_beam_reach_settles_at_steady_speed():
     env = Environment(6.5, math.radians(90.0))
-    traj = simulate(env, heading_hold(0.0, math.radians(-50.0)), BoatState(0, 0, 0, 0, 0, 0),
-                    150.0)
+    traj = simulate(env, heading_hold(0.0, math.radians(-50.0)), BoatState(0, 0, 0, 0, 0, 0), 150.0)
     u = np.array([s.u for s in traj])
-    tail = u[-int(30.0 / DT):]
+    tail = u[-int(30.0 / DT) :]
     assert tail.max() - tail.min() < 0.005 * tail.mean()
     assert tail.mean() > 2.0
     assert abs(wrap_pi(traj[-1].heading)) < 0.1  # PD hold: small offset for the weather helm
@@ -215,11 +230,14 @@ def test_beam_reach_settles_at_steady_speed():
 @pytest.mark.parametrize("tws_kn", [12.0, 13.5, 15.0])
 def test_top_speed_on_reach_about_6_knots_with_small_drift(tws_kn):
     tws = tws_kn * KN
-    best = max((best_steady_state(P, tws, math.radians(h)) for h in (80, 95, 110)),
-               key=lambda s: s.speed)
+    best = max((best_steady_state(P, tws, math.radians(h)) for h in (80, 95, 110)), key=lambda s: s.speed)
     # The steady state is reached by simulation from rest with that sail.
-    traj = simulate(Environment(tws, best.twa_heading), heading_hold(0.0, best.sail, trim=best.rudder),
-                    BoatState(0, 0, 0, 0, 0, 0), 120.0)
+    traj = simulate(
+        Environment(tws, best.twa_heading),
+        heading_hold(0.0, best.sail, trim=best.rudder),
+        BoatState(0, 0, 0, 0, 0, 0),
+        120.0,
+    )
     last = traj[-1]
     assert last.u == pytest.approx(best.u, rel=0.01)
     assert 5.0 * KN < last.u < 7.0 * KN
@@ -227,8 +245,9 @@ def test_top_speed_on_reach_about_6_knots_with_small_drift(tws_kn):
 
 
 def test_13_5_knots_reach_is_close_to_6_knots():
-    best = max((best_steady_state(P, 13.5 * KN, math.radians(h)) for h in (85, 95, 105)),
-               key=lambda s: s.speed)
+    best = max(
+        (best_steady_state(P, 13.5 * KN, math.radians(h)) for h in (85, 95, 105)), key=lambda s: s.speed
+    )
     assert best.u / KN == pytest.approx(6.0, abs=0.4)
 
 
@@ -251,7 +270,7 @@ def test_stable_at_dt_0_05_and_thesis_agrees_with_rk4(tws):
         assert max(abs(s.u) for s in traj) < 6.0
         assert max(abs(s.yaw_rate) for s in traj) < 1.5
     dist = max(math.hypot(s.x, s.y) for s in ref)
-    for a, b, c in zip(th, rk, ref):
+    for a, b, c in zip(th, rk, ref, strict=False):
         assert math.hypot(a.x - c.x, a.y - c.y) < 0.03 * dist
         assert math.hypot(b.x - c.x, b.y - c.y) < 0.005 * dist
         assert abs(a.u - c.u) < 0.15 and abs(b.u - c.u) < 0.02  # thesis: 1st order
@@ -302,14 +321,20 @@ def test_rudder_moment_monotonic_within_limits_at_cruising_speed(side, state):
 def test_moment_split_adds_up_to_total():
     act = Actuators(0.12, -0.05, -0.7)
     f = compute_forces(P, CRUISE, ENV, act, t=3.0)
-    n = (moment_without_rudders(P, CRUISE, ENV, act.sail, t=3.0)
-         + rudder_moment(P, CRUISE, ENV, act.rudder_left, "left", t=3.0)
-         + rudder_moment(P, CRUISE, ENV, act.rudder_right, "right", t=3.0))
+    n = (
+        moment_without_rudders(P, CRUISE, ENV, act.sail, t=3.0)
+        + rudder_moment(P, CRUISE, ENV, act.rudder_left, "left", t=3.0)
+        + rudder_moment(P, CRUISE, ENV, act.rudder_right, "right", t=3.0)
+    )
     assert n == pytest.approx(f.total[2], rel=1e-12)
     assert rudder_forces(P, CRUISE, act.rudder_left, "left") == pytest.approx(f.rudder_left)
     for i in range(3):
-        assert f.total[i] == pytest.approx(sum(getattr(f, k)[i] for k in (
-            "sail", "rudder_left", "rudder_right", "damping", "current", "wind", "waves")))
+        assert f.total[i] == pytest.approx(
+            sum(
+                getattr(f, k)[i]
+                for k in ("sail", "rudder_left", "rudder_right", "damping", "current", "wind", "waves")
+            )
+        )
 
 
 def test_rudder_water_angle_is_the_zero_lift_rudder_angle():
@@ -350,8 +375,15 @@ def test_rudder_moment_curve_is_rudder_moment_at_a_frozen_flow(heel_area):
     params = dataclasses.replace(P, heel_rudder_area=heel_area)
     rng = np.random.default_rng(4)
     for _ in range(40):
-        st = BoatState(0.0, 0.0, rng.uniform(0, 6.28), rng.uniform(-0.5, 3.5),
-                       rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4), rng.uniform(-0.8, 0.8))
+        st = BoatState(
+            0.0,
+            0.0,
+            rng.uniform(0, 6.28),
+            rng.uniform(-0.5, 3.5),
+            rng.uniform(-0.4, 0.4),
+            rng.uniform(-0.4, 0.4),
+            rng.uniform(-0.8, 0.8),
+        )
         both = RudderMomentCurve(params, st)
         left = RudderMomentCurve(params, st, ("left",))
         right = RudderMomentCurve(params, st, ("right",))
@@ -392,6 +424,7 @@ def test_derivatives_consistent_with_forces():
 
 # ---------------------------------------------------------------- environment terms
 
+
 def test_apparent_wind_vector_sum():
     env = Environment(5.0, math.radians(45.0), 1.0, math.radians(90.0))
     s = BoatState(0, 0, 0.0, 2.0, 0.0, 0.0)
@@ -419,7 +452,7 @@ def test_wave_forces_repeat_at_encounter_period():
     h, tw = 0.5, 3.0
     env = Environment(0.0, 0.0, wave_height=h, wave_period=tw, wave_dir=0.3)
     omega = 2 * math.pi / tw
-    k = omega ** 2 / 9.81
+    k = omega**2 / 9.81
     u = 2.0
     heading = 0.0
     omega_e = omega - k * u * math.cos(0.3 - heading)  # boat heads north at u
@@ -433,7 +466,7 @@ def test_wave_forces_repeat_at_encounter_period():
         assert waves(t0 + te) == pytest.approx(waves(t0), abs=1e-6)
         assert waves(t0 + 0.5 * te) == pytest.approx(tuple(-f for f in waves(t0)), abs=1e-6)
     amp = max(abs(waves(t)[0]) for t in np.linspace(0, te, 50))
-    a = 1025 * 9.81 * (1 - math.exp(-k * P.hull_draft_m)) / k ** 2
+    a = 1025 * 9.81 * (1 - math.exp(-k * P.hull_draft_m)) / k**2
     b, c = k * P.length_m / 2 * math.cos(0.3), k * P.beam_m / 2 * math.sin(0.3)
     # eq. 11-12: X amplitude 2 a B sin(b) sin(c)/c * k h/2
     assert amp == pytest.approx(2 * a * P.beam_m * math.sin(b) * math.sin(c) / c * k * h / 2, rel=1e-3)
@@ -442,6 +475,7 @@ def test_wave_forces_repeat_at_encounter_period():
 
 
 # ---------------------------------------------------------------- coefficient curves
+
 
 @pytest.mark.parametrize("foil", [P.sail_foil, P.rudder_foil])
 def test_coefficient_curves_shape(foil):
@@ -461,10 +495,13 @@ def test_coefficient_curves_shape(foil):
     assert cd90 == pytest.approx(foil.cd0 + foil.cd_flat, abs=1e-4)
     assert max(np.abs(np.diff(cl))) < 0.1  # smoothly joined (0.5 deg steps)
     # wrapping: alpha and alpha + 2 pi are the same
-    assert foil_lift_drag(0.3 + 2 * math.pi, *dataclasses.astuple(foil)) == pytest.approx(lift_drag(0.3, foil))
+    assert foil_lift_drag(0.3 + 2 * math.pi, *dataclasses.astuple(foil)) == pytest.approx(
+        lift_drag(0.3, foil)
+    )
 
 
 # ---------------------------------------------------------------- parameters
+
 
 def test_default_yaml_matches_defaults_and_digest_is_stable():
     p = load_params()

@@ -1,4 +1,5 @@
 """Tests of the model-derived polar (avalon_common.core.polar)."""
+
 from __future__ import annotations
 
 import dataclasses

@@ -5,9 +5,18 @@ import pytest
 
 from avalon_common.core.frames import Attitude
 from avalon_common.core.route import RouteSpec, WaypointSpec
-from avalon_common.ros.conversions import (attitude_to_imu, cog_sog_to_twist, from_stamp, imu_to_attitude,
-                                           latlon_to_navsatfix, msg_to_route, navsatfix_to_latlon,
-                                           route_to_msg, to_stamp, twist_to_cog_sog)
+from avalon_common.ros.conversions import (
+    attitude_to_imu,
+    cog_sog_to_twist,
+    from_stamp,
+    imu_to_attitude,
+    latlon_to_navsatfix,
+    msg_to_route,
+    navsatfix_to_latlon,
+    route_to_msg,
+    to_stamp,
+    twist_to_cog_sog,
+)
 
 
 def test_stamp_round_trip():
@@ -17,12 +26,19 @@ def test_stamp_round_trip():
 
 @pytest.mark.parametrize("heading_deg", [0, 45, 90, 180, 270, 359])
 def test_imu_heading_north_is_enu_yaw_90(heading_deg):
-    att = Attitude(heading=math.radians(heading_deg), roll=0.1, pitch=-0.05, yaw_rate=0.2,
-                   accel_x=1.0, accel_y=0.5, accel_z=9.8)
+    att = Attitude(
+        heading=math.radians(heading_deg),
+        roll=0.1,
+        pitch=-0.05,
+        yaw_rate=0.2,
+        accel_x=1.0,
+        accel_y=0.5,
+        accel_z=9.8,
+    )
     msg = attitude_to_imu(att, to_stamp(1.0))
     q = msg.orientation
     # yaw in ENU = 90deg - heading (approximately, roll/pitch small)
-    yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y ** 2 + q.z ** 2))
+    yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y**2 + q.z**2))
     expected = math.radians(90 - heading_deg)
     assert math.cos(yaw - expected) > math.cos(0.02)
     # turning to starboard (clockwise seen from above) is negative z rate in FLU
@@ -38,7 +54,7 @@ def test_imu_heading_north_is_enu_yaw_90(heading_deg):
 def test_imu_roll_starboard_down_positive_roll_in_flu():
     msg = attitude_to_imu(Attitude(heading=0.0, roll=0.3), to_stamp(0))
     q = msg.orientation
-    roll = math.atan2(2 * (q.w * q.x + q.y * q.z), 1 - 2 * (q.x ** 2 + q.y ** 2))
+    roll = math.atan2(2 * (q.w * q.x + q.y * q.z), 1 - 2 * (q.x**2 + q.y**2))
     assert roll == pytest.approx(0.3)
 
 
@@ -63,10 +79,15 @@ def test_navsatfix_both_ways_and_no_fix():
 
 
 def test_route_both_ways_with_local_coordinates():
-    route = RouteSpec(waypoints=(WaypointSpec(60.0, 25.0, 20.0, "start"),
-                                 WaypointSpec(60.01, 25.0, 15.0, "north"),
-                                 WaypointSpec(60.01, 25.02, 30.0, "east", hold=True)),
-                      name="test", loop=True)
+    route = RouteSpec(
+        waypoints=(
+            WaypointSpec(60.0, 25.0, 20.0, "start"),
+            WaypointSpec(60.01, 25.0, 15.0, "north"),
+            WaypointSpec(60.01, 25.02, 30.0, "east", hold=True),
+        ),
+        name="test",
+        loop=True,
+    )
     msg = route_to_msg(route)
     assert [w.index for w in msg.waypoints] == [0, 1, 2]
     assert msg.waypoints[0].x == pytest.approx(0.0, abs=1e-6)
@@ -82,8 +103,9 @@ def test_route_both_ways_with_local_coordinates():
 
 def test_ned_velocity_twist_both_ways():
     from avalon_common.ros.conversions import ned_velocity_to_twist, twist_to_ned_velocity
+
     msg = ned_velocity_to_twist(1.5, -0.5, to_stamp(3.0))
-    assert (msg.twist.linear.x, msg.twist.linear.y) == (-0.5, 1.5)   # ENU: x east, y north
+    assert (msg.twist.linear.x, msg.twist.linear.y) == (-0.5, 1.5)  # ENU: x east, y north
     assert twist_to_ned_velocity(msg) == (1.5, -0.5)
     cog, sog = twist_to_cog_sog(msg)
     assert sog == pytest.approx(math.hypot(1.5, 0.5))

@@ -1,4 +1,5 @@
 """Parameter descriptors and the heartbeat helper, in-process with a private domain."""
+
 import os
 import time
 
@@ -76,7 +77,7 @@ def test_periodic_tick_follows_clock_grid_under_sim_time(ros):
     ex.add_node(node)
     ex.add_node(src)
     assert spin_until(ex, lambda: pub.get_subscription_count() > 0)
-    for k in range(0, 21):               # 0 .. 2.0 s in 0.1 s steps
+    for k in range(0, 21):  # 0 .. 2.0 s in 0.1 s steps
         pub.publish(ClockMsg(clock=conv.to_stamp(0.1 * k)))
         spin_until(ex, lambda: False, 0.01)
     assert spin_until(ex, lambda: len(ticks) >= 5)
@@ -99,15 +100,24 @@ def test_lockstep_inputs_hold_a_producers_message_until_the_barrier_passes_it(ro
     from avalon_common.ros.node import PeriodicTick, declare_lockstep_inputs, make_executor
     from avalon_common.ros.qos import CLOCK
 
-    node = AvalonNode("gate_test", context=ros, parameter_overrides=[
-        Parameter("use_sim_time", value=True),
-        Parameter("lockstep_inputs", value=["heartbeat_in"])])
+    node = AvalonNode(
+        "gate_test",
+        context=ros,
+        parameter_overrides=[
+            Parameter("use_sim_time", value=True),
+            Parameter("lockstep_inputs", value=["heartbeat_in"]),
+        ],
+    )
     inputs = declare_lockstep_inputs(node)
     assert inputs.active
     seen: list[float] = []
     ticks: list[tuple[float, float]] = []
-    node.create_subscription(Heartbeat, "heartbeat_in", inputs.wrap(
-        "heartbeat_in", lambda m: seen.append(conv.from_stamp(m.header.stamp))), COMMAND)
+    node.create_subscription(
+        Heartbeat,
+        "heartbeat_in",
+        inputs.wrap("heartbeat_in", lambda m: seen.append(conv.from_stamp(m.header.stamp))),
+        COMMAND,
+    )
     PeriodicTick(node, 10.0, lambda t: ticks.append((t, seen[-1] if seen else -1.0)), inputs)
     src = rclpy.create_node("gate_src", context=ros)
     clock = src.create_publisher(ClockMsg, "/clock", CLOCK)
@@ -115,8 +125,7 @@ def test_lockstep_inputs_hold_a_producers_message_until_the_barrier_passes_it(ro
     ex = make_executor(context=ros)
     ex.add_node(node)
     ex.add_node(src)
-    assert spin_until(ex, lambda: clock.get_subscription_count() >= 2
-                      and data.get_subscription_count() > 0)
+    assert spin_until(ex, lambda: clock.get_subscription_count() >= 2 and data.get_subscription_count() > 0)
 
     def beat(t):
         msg = Heartbeat()
@@ -125,21 +134,21 @@ def test_lockstep_inputs_hold_a_producers_message_until_the_barrier_passes_it(ro
 
     clock.publish(ClockMsg(clock=conv.to_stamp(0.0)))
     assert spin_until(ex, lambda: len(ticks) == 1)
-    beat(0.1)                                     # the producer's answer for t = 0.1 ...
+    beat(0.1)  # the producer's answer for t = 0.1 ...
     spin_until(ex, lambda: False, 0.1)
     clock.publish(ClockMsg(clock=conv.to_stamp(0.1)))
     assert spin_until(ex, lambda: len(ticks) == 2)
     assert ticks[1] == (pytest.approx(0.1), -1.0)  # ... is not for the tick at 0.1
-    clock.publish(ClockMsg(clock=conv.to_stamp(0.2)))   # tick 0.2 needs the 0.1 answer: here
+    clock.publish(ClockMsg(clock=conv.to_stamp(0.2)))  # tick 0.2 needs the 0.1 answer: here
     assert spin_until(ex, lambda: len(ticks) == 3)
     assert ticks[2] == (pytest.approx(0.2), pytest.approx(0.1))
-    clock.publish(ClockMsg(clock=conv.to_stamp(0.3)))   # the 0.2 answer comes late
+    clock.publish(ClockMsg(clock=conv.to_stamp(0.3)))  # the 0.2 answer comes late
     spin_until(ex, lambda: False, 0.1)
-    assert len(ticks) == 3                        # the tick waits for it
+    assert len(ticks) == 3  # the tick waits for it
     beat(0.2)
     assert spin_until(ex, lambda: len(ticks) == 4)
     assert ticks[3] == (pytest.approx(0.3), pytest.approx(0.2)) and inputs.timeouts == 0
-    clock.publish(ClockMsg(clock=conv.to_stamp(0.4)))   # never answered: runs after the timeout
+    clock.publish(ClockMsg(clock=conv.to_stamp(0.4)))  # never answered: runs after the timeout
     assert spin_until(ex, lambda: len(ticks) == 5, 3.0)
     assert inputs.timeouts == 1
     ex.shutdown()
@@ -158,8 +167,11 @@ def test_lockstep_inputs_off_by_default_and_bad_entries_rejected(ros):
     inputs.run_when_ready(1.0, ran.append)
     assert ran == [1.0]
     node.destroy_node()
-    bad = AvalonNode("gate_bad", context=ros, parameter_overrides=[
-        Parameter("lockstep_inputs", value=["nav/heading_cmd@fast"])])
+    bad = AvalonNode(
+        "gate_bad",
+        context=ros,
+        parameter_overrides=[Parameter("lockstep_inputs", value=["nav/heading_cmd@fast"])],
+    )
     with pytest.raises(ValueError, match="parameter lockstep_inputs: .*period"):
         declare_lockstep_inputs(bad)
     bad.destroy_node()
@@ -177,18 +189,27 @@ def test_gated_input_sent_before_the_subscription_matched_still_arrives(ros):
         msg = Heartbeat()
         msg.header.stamp = conv.to_stamp(t)
         data.publish(msg)
-    node = AvalonNode("late_gate", context=ros, parameter_overrides=[
-        Parameter("use_sim_time", value=True), Parameter("lockstep_inputs", value=["late_in@0.2"])])
+    node = AvalonNode(
+        "late_gate",
+        context=ros,
+        parameter_overrides=[
+            Parameter("use_sim_time", value=True),
+            Parameter("lockstep_inputs", value=["late_in@0.2"]),
+        ],
+    )
     inputs = declare_lockstep_inputs(node)
     seen: list[float] = []
-    node.create_subscription(Heartbeat, "late_in", inputs.wrap(
-        "late_in", lambda m: seen.append(conv.from_stamp(m.header.stamp))),
-        inputs.qos("late_in", COMMAND))
+    node.create_subscription(
+        Heartbeat,
+        "late_in",
+        inputs.wrap("late_in", lambda m: seen.append(conv.from_stamp(m.header.stamp))),
+        inputs.qos("late_in", COMMAND),
+    )
     ex = make_executor(context=ros)
     ex.add_node(node)
     ex.add_node(src)
     assert spin_until(ex, lambda: not inputs.gate.missing(0.3))
-    inputs.run_when_ready(0.4, lambda t: None)   # barrier: no /clock yet -> nothing released
+    inputs.run_when_ready(0.4, lambda t: None)  # barrier: no /clock yet -> nothing released
     assert seen == []
     assert [s for _, s, _ in inputs.gate.release(0.3)] == [0.0, 0.2]
     ex.shutdown()

@@ -1,4 +1,5 @@
 """Tests of the maneuver tooling: spiral, reverse spiral, zig-zag, their metrics and plots."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -6,15 +7,24 @@ import pytest
 
 from avalon_control.core.errors import ControlError
 from avalon_control.core.maneuvers import (
-    DEG, WorldSetup, World, loop_area, plot_reverse_spiral, plot_spiral, plot_zigzag,
-    reverse_spiral_test, spiral_test, yaw_rate_overshoot, zigzag_test,
+    DEG,
+    World,
+    WorldSetup,
+    loop_area,
+    plot_reverse_spiral,
+    plot_spiral,
+    plot_zigzag,
+    reverse_spiral_test,
+    spiral_test,
+    yaw_rate_overshoot,
+    zigzag_test,
 )
 
 
 def test_loop_area_of_known_shapes() -> None:
     x = np.linspace(-1.0, 1.0, 11)
     assert loop_area(x, x, x) == 0.0
-    assert loop_area(x, x + 0.5, x - 0.5) == pytest.approx(2.0)   # band of height 1, width 2
+    assert loop_area(x, x + 0.5, x - 0.5) == pytest.approx(2.0)  # band of height 1, width 2
     assert loop_area(x[::-1], (x + 0.5)[::-1], (x - 0.5)[::-1]) == pytest.approx(2.0)
     rng = np.random.default_rng(0)
     noise = rng.normal(0, 0.01, (2, 11))
@@ -25,7 +35,7 @@ def test_yaw_rate_overshoot_metric() -> None:
     t = np.arange(0.0, 20.0, 0.1)
     desired = np.where(t < 10.0, 0.1, -0.1)
     actual = desired * 1.0
-    actual[(t > 2) & (t < 3)] = 0.112          # 12 % over in the first swing
+    actual[(t > 2) & (t < 3)] = 0.112  # 12 % over in the first swing
     over = yaw_rate_overshoot(t, desired, actual, [0.0, 10.0])
     assert over == pytest.approx([12.0, 0.0])
     assert yaw_rate_overshoot(t, desired * 0.0, actual, [0.0, 10.0]).size == 0
@@ -35,7 +45,7 @@ def test_motor_ship_world_keeps_speed_and_neglects_sail() -> None:
     setup = WorldSetup()
     w = World(setup, seed=0)
     for _ in range(100):
-        w.advance(0.0, 0.0, 1.0)                 # sail angle has no effect
+        w.advance(0.0, 0.0, 1.0)  # sail angle has no effect
     assert w.state.u == pytest.approx(2.47, abs=0.1)
     assert abs(w.state.yaw_rate) < 1e-9
     with pytest.raises(ControlError, match="multiple"):
@@ -49,7 +59,8 @@ def test_spiral_of_the_stable_motor_ship_is_single_valued(tmp_path) -> None:
     # positive rudder turns to starboard, monotone, mirror symmetric
     assert np.all(np.diff(res.yaw_rate_down) < 0)
     assert res.yaw_rate_down[0] > 0.1 and res.yaw_rate_down == pytest.approx(
-        -res.yaw_rate_down[::-1], abs=1e-3)
+        -res.yaw_rate_down[::-1], abs=1e-3
+    )
     span = float(np.ptp(res.yaw_rate_down) * np.ptp(res.rudder))
     assert res.loop_area < 1e-3 * span
     png = plot_spiral(res, tmp_path / "spiral.png")

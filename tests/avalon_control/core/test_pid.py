@@ -1,4 +1,5 @@
 """Tests of the PID used by the sailor's cascades."""
+
 from __future__ import annotations
 
 import math
@@ -21,17 +22,16 @@ def test_integral_accumulates_and_reset_clears() -> None:
     pid = Pid(PidGains(kp=0.0, ki=0.5))
     for _ in range(10):
         out = pid.update(1.0, 0.0, 0.1)
-    assert out == pytest.approx(0.5)   # ki * error * t = 0.5 * 1 * 1 s
+    assert out == pytest.approx(0.5)  # ki * error * t = 0.5 * 1 * 1 s
     pid.reset()
     assert pid.update(1.0, 0.0, 0.1) == pytest.approx(0.05)
 
 
 @pytest.mark.parametrize("mode", ["clamp", "back_calculation"])
 def test_anti_windup_bounds_integrator(mode: str) -> None:
-    gains = PidGains(kp=1.0, ki=2.0, output_min=-1.0, output_max=1.0, anti_windup=mode,
-                     tracking_time_s=0.5)
+    gains = PidGains(kp=1.0, ki=2.0, output_min=-1.0, output_max=1.0, anti_windup=mode, tracking_time_s=0.5)
     pid = Pid(gains)
-    for _ in range(2000):        # a long saturated stretch
+    for _ in range(2000):  # a long saturated stretch
         pid.update(5.0, 0.0, 0.05)
     # without anti-windup the integral would be 2 * 5 * 100 s = 1000
     assert pid.integral <= 1.0 + 1e-12
@@ -52,15 +52,15 @@ def test_integral_limit_and_downstream_saturation() -> None:
     pid2 = Pid(PidGains(kp=0.0, ki=1.0))
     for _ in range(10):
         pid2.update(1.0, 0.0, 0.1, downstream_saturation=1)
-    assert pid2.integral == 0.0          # the rudder cannot give more: no integration
+    assert pid2.integral == 0.0  # the rudder cannot give more: no integration
     pid2.update(-1.0, 0.0, 0.1, downstream_saturation=1)
-    assert pid2.integral == pytest.approx(-0.1)   # unwinding is still allowed
+    assert pid2.integral == pytest.approx(-0.1)  # unwinding is still allowed
 
 
 def test_derivative_on_measurement_has_no_kick_and_uses_rate() -> None:
     pid = Pid(PidGains(kp=0.0, kd=1.0, derivative_on_measurement=True))
     pid.update(0.0, 0.0, 0.1)
-    assert pid.update(5.0, 0.0, 0.1) == 0.0      # set-point step, measurement unchanged
+    assert pid.update(5.0, 0.0, 0.1) == 0.0  # set-point step, measurement unchanged
     assert pid.update(5.0, 0.2, 0.1) == pytest.approx(-2.0)
     assert pid.update(5.0, 0.2, 0.1, measurement_rate=0.7) == pytest.approx(-0.7)
     on_error = Pid(PidGains(kp=0.0, kd=1.0, derivative_on_measurement=False))
@@ -93,7 +93,7 @@ def test_live_gain_change_is_bumpless_and_validated() -> None:
         pid.update(1.0, 0.5, 0.1)
     before = pid.integral
     pid.set_gains(ki=5.0)
-    assert pid.integral == before              # stored as output contribution
+    assert pid.integral == before  # stored as output contribution
     assert pid.gains.ki == 5.0
     out = pid.update(1.0, 0.5, 0.1)
     assert out == pytest.approx(0.5 + before + 5.0 * 0.5 * 0.1)

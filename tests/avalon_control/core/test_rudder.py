@@ -1,4 +1,5 @@
 """Tests of the torque -> rudder inversion and the rudder controllers."""
+
 from __future__ import annotations
 
 import math
@@ -8,12 +9,20 @@ import numpy as np
 import pytest
 
 from avalon_common.core.model import (
-    BoatParams, BoatState, Environment, moment_without_rudders, rudder_moment,
+    BoatParams,
+    BoatState,
+    Environment,
+    moment_without_rudders,
+    rudder_moment,
     rudder_water_angle,
 )
 from avalon_control.core.errors import ControlConfigError, ControlError
 from avalon_control.core.rudder import (
-    InversionSettings, RudderConfig, RudderController, RudderInputs, invert_rudder_torque,
+    InversionSettings,
+    RudderConfig,
+    RudderController,
+    RudderInputs,
+    invert_rudder_torque,
     leeway_correction,
 )
 
@@ -24,9 +33,11 @@ SAIL = D(40)
 
 
 def total_moment(params, state, env, sail, left, right):
-    return (moment_without_rudders(params, state, env, sail)
-            + rudder_moment(params, state, env, left, "left")
-            + rudder_moment(params, state, env, right, "right"))
+    return (
+        moment_without_rudders(params, state, env, sail)
+        + rudder_moment(params, state, env, left, "left")
+        + rudder_moment(params, state, env, right, "right")
+    )
 
 
 STATES = [
@@ -84,12 +95,12 @@ def test_minimum_taken_past_stall_when_no_root() -> None:
     peak = max(total_moment(p, st, ENV, SAIL, a, a) for a in grid)
     res = invert_rudder_torque(p, st, ENV, SAIL, peak + 200.0, limits=(-D(60), D(60)))
     assert res.case == "minimum"
-    assert D(15) < res.angle < D(35)          # at the stall peak, not at the limit
+    assert D(15) < res.angle < D(35)  # at the stall peak, not at the limit
     assert res.torque_achieved == pytest.approx(peak, rel=1e-3)
 
 
 def test_low_speed_takes_minimum_of_abs_f() -> None:
-    st = BoatState(0, 0, 0.0, 0.15, 0.0, 0.0, 0.0)   # < 0.5 kn
+    st = BoatState(0, 0, 0.0, 0.15, 0.0, 0.0, 0.0)  # < 0.5 kn
     res = invert_rudder_torque(P, st, ENV, SAIL, 5.0)
     assert res.case in ("minimum", "saturated")
     grid = np.linspace(-P.rudder_limit_rad, P.rudder_limit_rad, 401)
@@ -114,11 +125,10 @@ def test_blocked_rudder_solves_for_working_rudder_only() -> None:
     blocked = D(20)
     res = invert_rudder_torque(P, st, ENV, SAIL, -100.0, blocked={"left": blocked})
     assert res.case == "root" and res.working == ("right",)
-    achieved = total_moment(P, st, ENV, SAIL, blocked, res.angle)   # eq. 29
+    achieved = total_moment(P, st, ENV, SAIL, blocked, res.angle)  # eq. 29
     assert achieved == pytest.approx(-100.0, rel=1e-6)
     n_free = moment_without_rudders(P, st, ENV, SAIL)
-    assert res.moment_without_rudders == pytest.approx(
-        n_free + rudder_moment(P, st, ENV, blocked, "left"))
+    assert res.moment_without_rudders == pytest.approx(n_free + rudder_moment(P, st, ENV, blocked, "left"))
     # the working rudder has to work against the stuck one
     both = invert_rudder_torque(P, st, ENV, SAIL, -100.0)
     assert res.angle < both.angle
@@ -155,16 +165,15 @@ def test_leeway_sign_and_limits() -> None:
     c = leeway_correction(2.0, 0.1, D(10))
     assert c == pytest.approx(-math.atan(0.1 / 2.0))
     assert leeway_correction(2.0, -0.1, D(-10)) == pytest.approx(math.atan(0.1 / 2.0))
-    assert leeway_correction(2.0, 0.1, 0.0) == 0.0               # sign(roll) = 0
-    assert leeway_correction(0.1, 0.1, D(10)) == 0.0              # too slow
+    assert leeway_correction(2.0, 0.1, 0.0) == 0.0  # sign(roll) = 0
+    assert leeway_correction(0.1, 0.1, D(10)) == 0.0  # too slow
     assert leeway_correction(2.0, 5.0, D(10), max_rad=D(5)) == pytest.approx(-D(5))
     assert leeway_correction(math.nan, 0.1, D(10)) == 0.0
     assert leeway_correction(2.0, 0.06, D(10), heave=0.08) == pytest.approx(-math.atan(0.1 / 2.0))
 
 
 def _inputs(**kw) -> RudderInputs:
-    base = dict(heading_cmd=0.0, heading=0.0, yaw_rate=0.0, heel=0.0, surge=2.5, sway=0.0,
-                sail=SAIL, env=ENV)
+    base = dict(heading_cmd=0.0, heading=0.0, yaw_rate=0.0, heel=0.0, surge=2.5, sway=0.0, sail=SAIL, env=ENV)
     base.update(kw)
     return RudderInputs(**base)
 
@@ -179,18 +188,26 @@ def test_rudder_limits_and_rate_limits_hold(mode: str) -> None:
     rng = np.random.default_rng(3)
     for k in range(200):
         heading_cmd = D(120) if (k // 40) % 2 == 0 else D(240)
-        dec = ctl.update(_inputs(heading_cmd=heading_cmd, heading=float(rng.uniform(0, 6.28)),
-                                 yaw_rate=float(rng.normal(0, 0.1))), dt)
-        for a, b in zip((dec.rudder_left, dec.rudder_right), prev):
+        dec = ctl.update(
+            _inputs(
+                heading_cmd=heading_cmd,
+                heading=float(rng.uniform(0, 6.28)),
+                yaw_rate=float(rng.normal(0, 0.1)),
+            ),
+            dt,
+        )
+        for a, b in zip((dec.rudder_left, dec.rudder_right), prev, strict=False):
             assert abs(a) <= D(25) + 1e-12
             assert abs(a - b) <= D(20) * dt + 1e-12
         prev = (dec.rudder_left, dec.rudder_right)
 
 
 def test_anti_windup_bounds_both_integrators() -> None:
-    cfg = RudderConfig(leeway_enabled=False,
-                       heading_pid=replace(RudderConfig().heading_pid, ki=0.5),
-                       yaw_rate_pid=replace(RudderConfig().yaw_rate_pid, integral_limit=1e4))
+    cfg = RudderConfig(
+        leeway_enabled=False,
+        heading_pid=replace(RudderConfig().heading_pid, ki=0.5),
+        yaw_rate_pid=replace(RudderConfig().yaw_rate_pid, integral_limit=1e4),
+    )
     ctl = RudderController(P, cfg)
     # a slow boat that cannot turn: the demand saturates the rudders for a long time
     for _ in range(600):
@@ -210,7 +227,7 @@ def test_cascade_status_and_direct_yaw_rate_command() -> None:
     assert dec.rudder_left == dec.rudder_right > 0.0
     ctl.reset()
     dec = ctl.update(_inputs(heading_cmd=D(10), yaw_rate_cmd=-0.01), 0.1)
-    assert dec.yaw_rate_desired == pytest.approx(-0.01)       # PID 1 bypassed
+    assert dec.yaw_rate_desired == pytest.approx(-0.01)  # PID 1 bypassed
     ctl.reset()
     # NaN heading command: hold the heading at the first NaN
     d1 = ctl.update(_inputs(heading_cmd=math.nan, heading=D(50)), 0.1)
@@ -243,13 +260,16 @@ def test_old_controller_is_heading_pid_straight_to_rudder() -> None:
 def test_blocked_rudder_in_controller_holds_stuck_angle() -> None:
     ctl = RudderController(P, RudderConfig(leeway_enabled=False, rate_max_rps=10.0))
     ctl.reset(0.2, 0.0)
-    dec = ctl.update(_inputs(heading_cmd=0.0, blocked={"left": 0.2},
-                             rudder_left_measured=0.2, rudder_right_measured=0.0), 0.1)
+    dec = ctl.update(
+        _inputs(heading_cmd=0.0, blocked={"left": 0.2}, rudder_left_measured=0.2, rudder_right_measured=0.0),
+        0.1,
+    )
     assert dec.rudder_left == pytest.approx(0.2)
-    assert dec.rudder_right < 0.0          # counters the stuck left rudder
+    assert dec.rudder_right < 0.0  # counters the stuck left rudder
     st = BoatState(0, 0, 0.0, 2.5, 0.0, 0.0, 0.0)
     assert total_moment(ctl.params, st, ENV, SAIL, 0.2, dec.rudder_target) == pytest.approx(
-        dec.torque_desired, rel=1e-6, abs=1e-6)
+        dec.torque_desired, rel=1e-6, abs=1e-6
+    )
 
 
 def test_config_validation() -> None:

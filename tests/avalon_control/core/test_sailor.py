@@ -1,4 +1,5 @@
 """Tests of the Sailor (sail + rudder behind one update), its flat parameters and inputs."""
+
 from __future__ import annotations
 
 import math
@@ -8,29 +9,46 @@ import pytest
 
 from avalon_common.core.angles import wrap_pi
 from avalon_common.core.model import (
-    Actuators, BoatState, Environment, apparent_wind, compute_forces,
+    Actuators,
+    BoatState,
+    Environment,
+    apparent_wind,
+    compute_forces,
 )
 from avalon_control.core.errors import ControlConfigError, ControlError
 from avalon_control.core.inputs import InputLatch
 from avalon_control.core.sailor import (
-    PARAM_SPECS, Sailor, SailorConfig, SailorInputs, config_from_params, config_to_params,
-    true_wind_from_apparent, with_param,
+    PARAM_SPECS,
+    Sailor,
+    SailorConfig,
+    SailorInputs,
+    config_from_params,
+    config_to_params,
+    true_wind_from_apparent,
+    with_param,
 )
 
 D = math.radians
 
 
-def sensor_view(state: BoatState, env: Environment, heading_cmd: float,
-                act: Actuators | None = None) -> SailorInputs:
+def sensor_view(
+    state: BoatState, env: Environment, heading_cmd: float, act: Actuators | None = None
+) -> SailorInputs:
     aws, awa = apparent_wind(state, env)
     c, s = math.cos(state.heading), math.sin(state.heading)
     return SailorInputs(
-        heading_cmd=heading_cmd, heading=state.heading, yaw_rate=state.yaw_rate,
-        heel=state.heel, apparent_wind_speed=aws, apparent_wind_angle=awa,
-        vel_north=state.u * c - state.v * s, vel_east=state.u * s + state.v * c,
+        heading_cmd=heading_cmd,
+        heading=state.heading,
+        yaw_rate=state.yaw_rate,
+        heel=state.heel,
+        apparent_wind_speed=aws,
+        apparent_wind_angle=awa,
+        vel_north=state.u * c - state.v * s,
+        vel_east=state.u * s + state.v * c,
         rudder_left_measured=act.rudder_left if act else math.nan,
         rudder_right_measured=act.rudder_right if act else math.nan,
-        sail_measured=act.sail if act else math.nan)
+        sail_measured=act.sail if act else math.nan,
+    )
 
 
 @pytest.mark.parametrize("heading,u,v", [(0.3, 2.0, 0.1), (4.0, 0.5, -0.2), (2.0, 0.0, 0.0)])
@@ -107,11 +125,14 @@ def test_status_carries_what_a_tuner_needs() -> None:
     assert s.yaw_rate_desired > 0 and s.yaw_rate_measured == 0.02
     assert s.solver_case == "root" and s.solver_iterations > 0
     assert math.isfinite(s.torque_desired) and math.isfinite(s.alpha_sail)
-    assert s.leeway_correction < 0.0          # heeled to starboard, drifting to starboard
+    assert s.leeway_correction < 0.0  # heeled to starboard, drifting to starboard
     assert s.point_of_sail == "close_hauled" and s.tack == "port"
     assert s.true_wind_speed == pytest.approx(6.0)
     assert (cmd.rudder_left, cmd.rudder_right, cmd.sail) == (
-        s.rudder_left_cmd, s.rudder_right_cmd, s.sail_cmd)
+        s.rudder_left_cmd,
+        s.rudder_right_cmd,
+        s.sail_cmd,
+    )
 
 
 def test_command_first_then_the_status_of_that_step() -> None:
@@ -124,7 +145,7 @@ def test_command_first_then_the_status_of_that_step() -> None:
         cmd_a, status_a = a.update(0.1 * k, inp)
         cmd_b = b.command(0.1 * k, inp)
         assert cmd_b == cmd_a and b.last_command == cmd_b
-        assert b.last_status is None            # built only when asked for
+        assert b.last_status is None  # built only when asked for
         assert b.status() == status_a and b.status() is b.status()
     # a status asked for late still describes its own step
     b.command(0.5, sensor_view(st, ENV, D(90)))
@@ -135,16 +156,16 @@ def test_command_first_then_the_status_of_that_step() -> None:
 
 def test_sail_command_gives_alpha_sail_in_the_model() -> None:
     sailor = Sailor()
-    st = BoatState(0, 0, D(30), 2.0, 0.0, 0.0)      # wind from 300: awa -90, beam reach
+    st = BoatState(0, 0, D(30), 2.0, 0.0, 0.0)  # wind from 300: awa -90, beam reach
     act = Actuators(0.0, 0.0, 0.0)
-    for k in range(100):                            # let the sail servo rate limit settle
+    for k in range(100):  # let the sail servo rate limit settle
         cmd, s = sailor.update(0.1 * k, sensor_view(st, ENV, D(30)))
         act = Actuators(cmd.rudder_left, cmd.rudder_right, cmd.sail)
     f = compute_forces(sailor.params, st, ENV, act)
     assert abs(f.alpha_sail) == pytest.approx(s.alpha_sail, abs=1e-9)
-    assert cmd.sail > 0.0                        # wind from port: boom to starboard
+    assert cmd.sail > 0.0  # wind from port: boom to starboard
     assert s.point_of_sail == "beam_reach"
-    assert f.sail[0] > 0.0                       # the sail drives the boat forward
+    assert f.sail[0] > 0.0  # the sail drives the boat forward
 
 
 def test_blocked_rudder_is_reported_and_held() -> None:
@@ -164,7 +185,7 @@ def test_time_handling_and_bad_input() -> None:
     sailor.update(5.0, sensor_view(st, ENV, D(20)))
     sailor.update(5.1, sensor_view(st, ENV, D(20)))
     assert sailor.rudder.heading_pid.last is not None
-    sailor.update(1.0, sensor_view(st, ENV, D(20)))   # time went backwards: reset, no error
+    sailor.update(1.0, sensor_view(st, ENV, D(20)))  # time went backwards: reset, no error
     with pytest.raises(ControlError, match="heading"):
         sailor.update(2.0, SailorInputs(0.0, math.nan, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0))
 
@@ -187,16 +208,24 @@ class _Vel:
 
 
 class _Act:
-    def __init__(self, stamp, l, r, s):
-        self.stamp, self.rudder_left, self.rudder_right, self.sail = stamp, l, r, s
+    def __init__(self, stamp, left, right, s):
+        self.stamp, self.rudder_left, self.rudder_right, self.sail = stamp, left, right, s
         self.cmd_rudder_left = self.cmd_rudder_right = self.cmd_sail = 0.0
 
 
 def test_input_latch_assembles_newest_values() -> None:
     latch = InputLatch()
     assert not latch.ready
-    latch.feed([_Imu(0.0, 1.0, 0.1, 0.02), _Wind(0.0, -1.0, 5.0), _Vel(0.0, 1.0, 2.0),
-                _Act(0.0, 0.1, 0.2, 0.3), _Imu(0.05, 1.1, 0.12, 0.03), object()])
+    latch.feed(
+        [
+            _Imu(0.0, 1.0, 0.1, 0.02),
+            _Wind(0.0, -1.0, 5.0),
+            _Vel(0.0, 1.0, 2.0),
+            _Act(0.0, 0.1, 0.2, 0.3),
+            _Imu(0.05, 1.1, 0.12, 0.03),
+            object(),
+        ]
+    )
     latch.on_heading_cmd(2.0)
     latch.on_blocked({"right": 0.2})
     inp = latch.inputs()
@@ -226,14 +255,14 @@ def test_safe_mode_centres_rudders_and_luffs_the_sail() -> None:
     assert s.mode == "safe" and s.alpha_sail == 0.0
     assert cmd.rudder_left == 0.0 and cmd.rudder_right == 0.0
     aws, awa = apparent_wind(st, ENV)
-    assert wrap_pi(awa + cmd.sail) == pytest.approx(0.0, abs=1e-9)   # luffing
+    assert wrap_pi(awa + cmd.sail) == pytest.approx(0.0, abs=1e-9)  # luffing
 
 
 def test_latch_steers_by_course_over_ground_in_imu_failsafe() -> None:
     latch = InputLatch()
     latch.on_failsafe(False, cog_heading=True)
     latch.cog_rate_filter_s = 0.0
-    for k in range(5):   # turning to starboard at 0.05 rad/s, 2 m/s
+    for k in range(5):  # turning to starboard at 0.05 rad/s, 2 m/s
         cog = 0.3 + 0.05 * 0.2 * k
         latch.on_gps_vel(2.0 * math.cos(cog), 2.0 * math.sin(cog), 0.2 * k)
     assert latch.ready
@@ -245,8 +274,9 @@ def test_latch_steers_by_course_over_ground_in_imu_failsafe() -> None:
 
 
 def test_packaged_parameter_file_matches_the_core_defaults() -> None:
-    import yaml
     from pathlib import Path
+
+    import yaml
 
     path = Path(__file__).resolve().parents[3] / "src" / "avalon_control" / "config" / "sailor.yaml"
     params = yaml.safe_load(path.read_text())["sailor"]["ros__parameters"]
@@ -261,9 +291,9 @@ def test_packaged_parameter_file_matches_the_core_defaults() -> None:
 
 def test_status_residual_is_at_the_inverted_angle() -> None:
     sailor = Sailor()
-    sailor.set_param("rudder_rate_max_rps", 0.05)      # the command lags the inversion
+    sailor.set_param("rudder_rate_max_rps", 0.05)  # the command lags the inversion
     st = BoatState(0, 0, 0.0, 2.5, 0.0, 0.0)
     sailor.update(0.0, sensor_view(st, ENV, 0.0))
     cmd, s = sailor.update(0.1, sensor_view(st, ENV, D(30)))
     assert s.solver_case == "root" and abs(s.solver_residual) < 1e-6 * max(1.0, abs(s.torque_desired))
-    assert abs(s.torque_achieved - s.torque_desired) > 1.0   # slew-limited command falls short
+    assert abs(s.torque_achieved - s.torque_desired) > 1.0  # slew-limited command falls short

@@ -1,6 +1,7 @@
 """sailor node: steers from imu/wind/gps/heading_cmd, publishes control/actuators and
 control/status, and applies parameter changes made through the parameter services at once
 (or rejects them with a reason)."""
+
 from __future__ import annotations
 
 import math
@@ -10,13 +11,13 @@ import pytest
 from geometry_msgs.msg import TwistStamped
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
-from rosutil import ROOT, Processes, ros_node, spin_until
+from sensor_msgs.msg import Imu
 
 from avalon_common.core.frames import Attitude
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.qos import COMMAND, SENSOR
 from avalon_msgs.msg import ActuatorCommand, ControllerStatus, HeadingCommand, HealthStatus, Wind
-from sensor_msgs.msg import Imu
+from rosutil import ROOT, Processes, ros_node, spin_until
 
 
 @pytest.fixture
@@ -24,10 +25,20 @@ def sailor_process(tmp_path):
     procs = Processes()
     log = tmp_path / "sailor.log"
     try:
-        procs.start([str(ROOT / "scripts" / "avalon"), "run", "avalon_control", "sailor",
-                     "--ros-args", "--params-file",
-                     str(ROOT / "src" / "avalon_control" / "config" / "sailor.yaml"),
-                     "-p", "rate_hz:=10.0"], log=log)
+        procs.start(
+            [
+                str(ROOT / "scripts" / "avalon"),
+                "run",
+                "avalon_control",
+                "sailor",
+                "--ros-args",
+                "--params-file",
+                str(ROOT / "src" / "avalon_control" / "config" / "sailor.yaml"),
+                "-p",
+                "rate_hz:=10.0",
+            ],
+            log=log,
+        )
         yield log
     finally:
         procs.close()
@@ -59,8 +70,11 @@ def test_sailor_steers_and_applies_parameters_at_once(sailor_process):
             want = want if math.isfinite(want) else 0.0
             boat["yaw_rate"] += (want - boat["yaw_rate"]) * 0.05 / 0.5
             boat["heading"] = (boat["heading"] + boat["yaw_rate"] * 0.05) % (2 * math.pi)
-            imu_pub.publish(conv.attitude_to_imu(
-                Attitude(heading=boat["heading"], roll=0.05, yaw_rate=boat["yaw_rate"]), stamp))
+            imu_pub.publish(
+                conv.attitude_to_imu(
+                    Attitude(heading=boat["heading"], roll=0.05, yaw_rate=boat["yaw_rate"]), stamp
+                )
+            )
             w = Wind(reference=Wind.REFERENCE_APPARENT, angle=-1.2, speed=6.0)
             w.header.stamp = stamp
             wind_pub.publish(w)
@@ -71,23 +85,25 @@ def test_sailor_steers_and_applies_parameters_at_once(sailor_process):
             if health["msg"] is not None:
                 health_pub.publish(health["msg"])
 
-        node.create_timer(0.05, publish)   # 20 Hz, like the IMU
+        node.create_timer(0.05, publish)  # 20 Hz, like the IMU
         assert spin_until(ex, lambda: len(stats) >= 5, 30.0), sailor_process.read_text()
         s = stats[-1]
         assert s.rudder_mode == ControllerStatus.RUDDER_MODE_YAW_RATE_CASCADE
         # the fake boat ignores the rudders, so the demand grows into saturation later on
         roots = [x for x in stats[:3] if x.solver_case == ControllerStatus.SOLVER_ROOT]
-        assert roots and all(x.solver_evaluations > x.solver_iterations > 0
-                             and abs(x.solver_residual) < 1e-3 for x in roots)
+        assert roots and all(
+            x.solver_evaluations > x.solver_iterations > 0 and abs(x.solver_residual) < 1e-3 for x in roots
+        )
         assert s.desired_yaw_rate > 0.0 and s.desired_torque > 0.0
-        assert cmds[-1].rudder_left > 0.0            # turn to starboard towards 30 deg
+        assert cmds[-1].rudder_left > 0.0  # turn to starboard towards 30 deg
         assert s.desired_heading == pytest.approx(math.radians(30.0) + s.leeway_correction)
 
         params = AsyncParameterClient(node, "sailor")
         assert params.wait_for_services(10.0)
         # every gain/limit is declared with a description and, for numbers, a range
-        desc = _call(ex, params.describe_parameters(["rudder_limit_rad", "yaw_rate_pid.kp",
-                                                     "rudder_mode"])).descriptors
+        desc = _call(
+            ex, params.describe_parameters(["rudder_limit_rad", "yaw_rate_pid.kp", "rudder_mode"])
+        ).descriptors
         assert all(d.description for d in desc)
         assert desc[0].floating_point_range[0].to_value == pytest.approx(math.pi / 2)
 
@@ -119,10 +135,15 @@ def test_sailor_steers_and_applies_parameters_at_once(sailor_process):
         assert stats[-1].solver_case == ControllerStatus.SOLVER_NONE
 
         # a blocked rudder from health/status is held at its angle and compensated
-        _call(ex, params.set_parameters([Parameter("rudder_mode", value="yaw_rate_cascade"),
-                                         Parameter("rudder_limit_rad", value=0.5)]))
-        hs = HealthStatus(rudder_blocked=True, blocked_rudder=HealthStatus.RUDDER_LEFT,
-                          blocked_rudder_angle=-0.1)
+        _call(
+            ex,
+            params.set_parameters(
+                [Parameter("rudder_mode", value="yaw_rate_cascade"), Parameter("rudder_limit_rad", value=0.5)]
+            ),
+        )
+        hs = HealthStatus(
+            rudder_blocked=True, blocked_rudder=HealthStatus.RUDDER_LEFT, blocked_rudder_angle=-0.1
+        )
         health["msg"] = hs
         assert spin_until(ex, lambda: stats and stats[-1].blocked_rudder_compensation, 10.0)
         n = len(cmds)
@@ -142,9 +163,13 @@ def test_garbage_collection_after_each_tick_and_given_back_on_destroy(gc_after_t
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
     try:
-        node = SailorNode(context=ctx, parameter_overrides=[
-            Parameter("use_sim_time", value=True),
-            Parameter("gc_after_tick", value=gc_after_tick)])
+        node = SailorNode(
+            context=ctx,
+            parameter_overrides=[
+                Parameter("use_sim_time", value=True),
+                Parameter("gc_after_tick", value=gc_after_tick),
+            ],
+        )
         assert gc.isenabled() is not gc_after_tick
         node._on_heading(HeadingCommand(heading=0.3))
         for k in range(1, 4):

@@ -1,4 +1,5 @@
 """AIS parser against the real captures and pyais called directly; multipart, NaN, own ship."""
+
 from __future__ import annotations
 
 import math
@@ -10,7 +11,11 @@ from pyais.constants import TurnRate
 from pyais.stream import IterMessages
 
 from avalon_drivers.core.ais import (
-    AisCounters, AisDecoder, AisParser, REPORT_TYPES, split_own_ship,
+    REPORT_TYPES,
+    AisCounters,
+    AisDecoder,
+    AisParser,
+    split_own_ship,
 )
 from avalon_drivers.core.framing import LineFramer, read_chunks
 
@@ -86,7 +91,7 @@ def test_every_capture_decodes_and_matches_pyais_message_by_message(path: Path) 
         if msg.msg_type in REPORT_TYPES:
             reference.append((nmea.type == "VDO", msg))
     assert len(reports) == len(reference) > 0
-    for report, (own, msg) in zip(reports, reference):
+    for report, (own, msg) in zip(reports, reference, strict=False):
         assert report.own_ship is own
         assert report.ais_class == REPORT_TYPES[msg.msg_type]
         for key, value in _expected_fields(msg).items():
@@ -121,11 +126,13 @@ def test_gpsd_sample_other_types_counted() -> None:
 
 def _framed(lines: list[str]) -> list[bytes]:
     framer = LineFramer()
-    return framer.feed("".join(l + "\r\n" for l in lines).encode())
+    return framer.feed("".join(line + "\r\n" for line in lines).encode())
 
 
-TYPE5 = ["!AIVDM,2,1,0,A,53brRt4000010SG;700iE@LE8@Tp4000000000153P615t0Ht0SCkjH4jC1C,0*1E",
-         "!AIVDM,2,2,0,A,`0000000001,2*75"]
+TYPE5 = [
+    "!AIVDM,2,1,0,A,53brRt4000010SG;700iE@LE8@Tp4000000000153P615t0Ht0SCkjH4jC1C,0*1E",
+    "!AIVDM,2,2,0,A,`0000000001,2*75",
+]
 
 
 def test_multipart_reassembled() -> None:
@@ -171,18 +178,53 @@ def test_multipart_keyed_by_channel_and_sequence() -> None:
 def _framed_fix(lines: list[str]) -> list[bytes]:
     """Re-checksum edited sentences, then frame them."""
     from avalon_drivers.core.framing import add_checksum
-    fixed = [add_checksum(l[1:l.index("*")].encode(), b"!").decode() for l in lines]
+
+    fixed = [add_checksum(line[1 : line.index("*")].encode(), b"!").decode() for line in lines]
     return _framed(fixed)
 
 
 def test_not_available_values_become_nan() -> None:
     # pyais-encoded type 1 / 18 with every "not available" code.
-    lines = (pyais.encode_dict({"type": 1, "mmsi": 211000001, "lat": 91, "lon": 181, "speed": 102.3,
-                                "course": 360, "heading": 511, "turn": -128}, sentence_type="VDM")
-             + pyais.encode_dict({"type": 18, "mmsi": 211000002, "lat": 91, "lon": 181, "speed": 102.3,
-                                  "course": 360, "heading": 511}, sentence_type="VDM")
-             + pyais.encode_dict({"type": 1, "mmsi": 211000003, "lat": 10, "lon": 20, "speed": 3,
-                                  "course": 90, "heading": 91, "turn": 127}, sentence_type="VDM"))
+    lines = (
+        pyais.encode_dict(
+            {
+                "type": 1,
+                "mmsi": 211000001,
+                "lat": 91,
+                "lon": 181,
+                "speed": 102.3,
+                "course": 360,
+                "heading": 511,
+                "turn": -128,
+            },
+            sentence_type="VDM",
+        )
+        + pyais.encode_dict(
+            {
+                "type": 18,
+                "mmsi": 211000002,
+                "lat": 91,
+                "lon": 181,
+                "speed": 102.3,
+                "course": 360,
+                "heading": 511,
+            },
+            sentence_type="VDM",
+        )
+        + pyais.encode_dict(
+            {
+                "type": 1,
+                "mmsi": 211000003,
+                "lat": 10,
+                "lon": 20,
+                "speed": 3,
+                "course": 90,
+                "heading": 91,
+                "turn": 127,
+            },
+            sentence_type="VDM",
+        )
+    )
     parser = AisParser()
     reports = [r for s in _framed(lines) for r in parser.parse(s, 0.0)]
     assert len(reports) == 3
@@ -195,17 +237,24 @@ def test_not_available_values_become_nan() -> None:
     assert r.cog_rad == pytest.approx(math.pi / 2) and r.heading_rad == pytest.approx(91 * D2R)
     assert r.sog_mps == pytest.approx(3 * KN)
     # Zero dimensions = not available.
-    static = pyais.encode_dict({"type": 5, "mmsi": 211000004, "shipname": "X"}, sentence_type="VDM",
-                               seq_id=1)
+    static = pyais.encode_dict({"type": 5, "mmsi": 211000004, "shipname": "X"}, sentence_type="VDM", seq_id=1)
     (s,) = [r for line in _framed(static) for r in parser.parse(line, 0.0)]
     assert math.isnan(s.length_m) and math.isnan(s.beam_m) and math.isnan(s.dim_to_bow_m)
 
 
 def test_garbage_sentences_counted_never_raise() -> None:
     parser = AisParser()
-    bad = [b"!AIVDM*00", b"!AIVDM,1,1,,A,,0*00", b"!AIVDM,9,1,,A,13aE,0*00", b"!AIVDM,1,1,,A,1,0*00",
-           b"!AIVDM,1,1,,A,13aENmgP1CPH`N`NJ2L0Mwwb2@Nj,7*00", b"!AIVDM,x,y,z,A,1,0*00",
-           b"!AIVDM,1,1,,A," + b"w" * 200 + b",0*00", b"$GPGGA,1*00", b"!AIALR,1*00"]
+    bad = [
+        b"!AIVDM*00",
+        b"!AIVDM,1,1,,A,,0*00",
+        b"!AIVDM,9,1,,A,13aE,0*00",
+        b"!AIVDM,1,1,,A,1,0*00",
+        b"!AIVDM,1,1,,A,13aENmgP1CPH`N`NJ2L0Mwwb2@Nj,7*00",
+        b"!AIVDM,x,y,z,A,1,0*00",
+        b"!AIVDM,1,1,,A," + b"w" * 200 + b",0*00",
+        b"$GPGGA,1*00",
+        b"!AIALR,1*00",
+    ]
     for line in bad:
         parser.parse(line, 0.0)
     c = parser.counters

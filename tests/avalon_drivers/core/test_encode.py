@@ -1,4 +1,5 @@
 """Encoders (HIL): encode -> frame -> parse gives the values back within quantisation."""
+
 from __future__ import annotations
 
 import datetime
@@ -11,8 +12,16 @@ from pynmeagps import NMEAReader
 
 from avalon_drivers.core.ais import AisParser
 from avalon_drivers.core.encode import (
-    EncodeError, encode_ais_position, encode_ais_static, encode_gga, encode_hdt, encode_mwv,
-    encode_rmc, encode_vnqmr, encode_vnymr, encode_vtg,
+    EncodeError,
+    encode_ais_position,
+    encode_ais_static,
+    encode_gga,
+    encode_hdt,
+    encode_mwv,
+    encode_rmc,
+    encode_vnqmr,
+    encode_vnymr,
+    encode_vtg,
 )
 from avalon_drivers.core.framing import LineFramer
 from avalon_drivers.core.imu import ImuParser, euler_to_quat
@@ -136,12 +145,15 @@ def test_ais_position_round_trip_types_1_and_18() -> None:
             lat, lon = rng.uniform(-89, 89), rng.uniform(-179, 179)
             sog, cog, hdg = rng.uniform(0, 25), rng.uniform(0, 2 * math.pi), rng.uniform(0, 2 * math.pi)
             rot = rng.uniform(-0.1, 0.1)
-            lines = encode_ais_position(211234567, lat, lon, sog, cog, hdg, rot, nav_status=8,
-                                        msg_type=msg_type, channel="B")
+            lines = encode_ais_position(
+                211234567, lat, lon, sog, cog, hdg, rot, nav_status=8, msg_type=msg_type, channel="B"
+            )
             assert pyais.decode(*lines).msg_type == msg_type  # the library reads it too
             (r,) = _ais(lines)
             assert r.mmsi == 211234567 and r.msg_type == msg_type and r.channel == "B"
-            assert r.lat_deg == pytest.approx(lat, abs=1 / 600000) and r.lon_deg == pytest.approx(lon, abs=1 / 600000)
+            assert r.lat_deg == pytest.approx(lat, abs=1 / 600000) and r.lon_deg == pytest.approx(
+                lon, abs=1 / 600000
+            )
             assert r.sog_mps == pytest.approx(sog, abs=0.051 * KN)
             assert _angle_err(r.cog_rad, cog) < 0.051 * D2R
             assert _angle_err(r.heading_rad, hdg) < 0.51 * D2R
@@ -150,7 +162,7 @@ def test_ais_position_round_trip_types_1_and_18() -> None:
                 assert r.nav_status == 8
                 # ROT_AIS = 4.733 sqrt(deg/min), rounded: quantisation grows with the rate.
                 deg_min = abs(rot) * 60 / D2R
-                tol = (2 * 4.733 * math.sqrt(deg_min) + 1) / 4.733 ** 2 * D2R / 60 + 1e-9
+                tol = (2 * 4.733 * math.sqrt(deg_min) + 1) / 4.733**2 * D2R / 60 + 1e-9
                 assert r.rot_rad_s == pytest.approx(rot, abs=tol)
 
 
@@ -159,8 +171,9 @@ def test_ais_position_not_available_and_own_ship() -> None:
     assert lines[0].startswith(b"!AIVDO")
     (r,) = _ais(lines)
     assert r.own_ship
-    assert all(math.isnan(v) for v in (r.lat_deg, r.lon_deg, r.sog_mps, r.cog_rad, r.heading_rad,
-                                       r.rot_rad_s))
+    assert all(
+        math.isnan(v) for v in (r.lat_deg, r.lon_deg, r.sog_mps, r.cog_rad, r.heading_rad, r.rot_rad_s)
+    )
     with pytest.raises(EncodeError, match="type 1 or 18"):
         encode_ais_position(1, 0, 0, 0, 0, msg_type=3)
     with pytest.raises(EncodeError, match="MMSI"):
@@ -168,15 +181,13 @@ def test_ais_position_not_available_and_own_ship() -> None:
 
 
 def test_ais_static_round_trip_types_5_and_24() -> None:
-    lines = encode_ais_static(244123456, "Avalon", "hb1234", 36, 3.2, 0.8, 0.9, 1.1, msg_type=5,
-                              seq_id=4)
+    lines = encode_ais_static(244123456, "Avalon", "hb1234", 36, 3.2, 0.8, 0.9, 1.1, msg_type=5, seq_id=4)
     assert len(lines) == 2 and lines[0].startswith(b"!AIVDM,2,1,4,")
     (r,) = _ais(lines)
     assert (r.msg_type, r.name, r.callsign, r.ship_type) == (5, "AVALON", "HB1234", 36)
     assert (r.dim_to_bow_m, r.dim_to_stern_m, r.dim_to_port_m, r.dim_to_starboard_m) == (3, 1, 1, 1)
     assert r.length_m == 4 and r.beam_m == 2
-    part_a, part_b = _ais(encode_ais_static(244123457, "small boat", "ab12", 37, 2, 2, 1, 1,
-                                            msg_type=24))
+    part_a, part_b = _ais(encode_ais_static(244123457, "small boat", "ab12", 37, 2, 2, 1, 1, msg_type=24))
     assert (part_a.part, part_a.name) == (0, "SMALL BOAT")
     assert (part_b.part, part_b.callsign, part_b.ship_type, part_b.length_m) == (1, "AB12", 37, 4)
     (nodim,) = _ais(encode_ais_static(244123458, "X", msg_type=5))

@@ -1,4 +1,5 @@
 """Line framer: chunking, terminators, garbage, overlong lines, checksums, comments."""
+
 from __future__ import annotations
 
 import binascii
@@ -8,7 +9,12 @@ from functools import reduce
 import pytest
 
 from avalon_drivers.core.framing import (
-    Counters, FramingError, LineFramer, add_checksum, nmea_checksum, vectornav_crc16,
+    Counters,
+    FramingError,
+    LineFramer,
+    add_checksum,
+    nmea_checksum,
+    vectornav_crc16,
 )
 
 GGA = b"$GPGGA,085411.000,5222.3215,N,00454.5778,E,1,4,2.95,16.0,M,47.0,M,,*61"
@@ -66,7 +72,7 @@ def test_arbitrary_chunking_gives_same_sentences() -> None:
         pos = 0
         while pos < len(stream):
             step = rng.randint(1, 40)
-            out += framer.feed(stream[pos:pos + step])
+            out += framer.feed(stream[pos : pos + step])
             pos += step
         assert out == [GGA, RMC, AIS] * 20
 

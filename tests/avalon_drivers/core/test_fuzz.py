@@ -4,6 +4,7 @@ The framer + NMEA path runs 100,000 mutated lines here; AIS and IMU run 30,000 e
 the suite short, and the benchmark `drivers.fuzz_inputs` (bench/drivers_bench.py) runs
 100,000 per parser.
 """
+
 from __future__ import annotations
 
 import math
@@ -29,8 +30,9 @@ def _framed(path: Path, limit: int | None = None) -> list[bytes]:
 
 
 def _nmea_corpus() -> list[bytes]:
-    corpus = (_framed(DATA / "nmea" / "signalk-plaka.log", 3000)
-              + _framed(DATA / "nmea" / "signalk-gps.log", 2000))
+    corpus = _framed(DATA / "nmea" / "signalk-plaka.log", 3000) + _framed(
+        DATA / "nmea" / "signalk-gps.log", 2000
+    )
     for path in sorted((DATA / "nmea").glob("gpsd-*.log")):
         corpus += _framed(path)
     # Mostly sentence types the parser decodes, so the mutations reach pynmeagps and the
@@ -60,8 +62,14 @@ def _imu_corpus() -> list[bytes]:
     return lines
 
 
-def _run(corpus: list[bytes], framer: LineFramer, parse, expected: dict[bytes, list],
-         seed: int, n_mutated: int = N_MUTATED) -> tuple[int, int, int, int]:
+def _run(
+    corpus: list[bytes],
+    framer: LineFramer,
+    parse,
+    expected: dict[bytes, list],
+    seed: int,
+    n_mutated: int = N_MUTATED,
+) -> tuple[int, int, int, int]:
     """Feed every fuzz input; check each pristine line comes out with its clean decode.
 
     Returns (pristine inserted, pristine framed back, pristine lines with a reference
@@ -89,8 +97,7 @@ def test_fuzz_framer_and_nmea_parser() -> None:
     counters = Counters()
     framer = LineFramer(counters=counters)
     parser = NmeaParser(counters)
-    inserted, recovered, checkable, decoded_ok = _run(corpus, framer, parser.parse, expected,
-                                                      seed=2024)
+    inserted, recovered, checkable, decoded_ok = _run(corpus, framer, parser.parse, expected, seed=2024)
     assert inserted > N_MUTATED // 10 - 100
     assert recovered == inserted
     assert decoded_ok == checkable == inserted
@@ -112,7 +119,8 @@ def test_fuzz_framer_and_ais_parser() -> None:
     framer = LineFramer(counters=counters)
     parser = AisParser()
     inserted, recovered, checkable, decoded_ok = _run(
-        corpus, framer, lambda s: parser.parse(s, 0.0), expected, seed=2025, n_mutated=N_MUTATED_SHORT)
+        corpus, framer, lambda s: parser.parse(s, 0.0), expected, seed=2025, n_mutated=N_MUTATED_SHORT
+    )
     assert recovered == inserted > 3_000
     assert decoded_ok == checkable > 2_500
     assert parser.counters.parsed + parser.counters.errors > 6_000
@@ -126,8 +134,9 @@ def test_fuzz_framer_and_imu_parser() -> None:
     counters = Counters()
     framer = LineFramer(counters=counters, vectornav=True)
     parser = ImuParser(counters)
-    inserted, recovered, checkable, decoded_ok = _run(corpus, framer, parser.parse, expected,
-                                                      seed=2026, n_mutated=N_MUTATED_SHORT)
+    inserted, recovered, checkable, decoded_ok = _run(
+        corpus, framer, parser.parse, expected, seed=2026, n_mutated=N_MUTATED_SHORT
+    )
     assert recovered == inserted > 3_000
     assert decoded_ok == checkable > 2_000
     assert counters.parsed + counters.errors > 6_000
@@ -146,7 +155,7 @@ def test_fuzz_random_chunk_boundaries_keep_valid_lines() -> None:
     pos = 0
     while pos < len(stream):
         step = rng.randint(1, 300)
-        for sentence in framer.feed(stream[pos:pos + step]):
+        for sentence in framer.feed(stream[pos : pos + step]):
             parser.parse(sentence)
             out.append(sentence)
         pos += step

@@ -1,4 +1,5 @@
 """IMU parser: VectorNav YMR/QMR/YPR lines and NMEA attitude assembly."""
+
 from __future__ import annotations
 
 import math
@@ -8,14 +9,23 @@ import pytest
 
 from avalon_drivers.core.framing import LineFramer, add_checksum
 from avalon_drivers.core.imu import (
-    ImuDecoder, ImuParser, euler_to_quat, parse_vectornav, quat_to_euler,
+    ImuDecoder,
+    ImuParser,
+    euler_to_quat,
+    parse_vectornav,
+    quat_to_euler,
 )
 
 D2R = math.pi / 180.0
 # Sample lines in the format of the VectorNav VN-100 user manual (checksums recomputed).
-YMR = add_checksum(b"VNYMR,+006.380,+000.023,-001.953,+1.0640,-0.2531,+3.0614,"
-                   b"+00.005,+00.344,-09.758,-0.001222,-0.000450,-0.001218")
-QMR = b"$VNQMR,+0.021375,-0.049923,+0.797361,-0.601055,-0.2354,+0.8029,+1.8875,+00.795,-00.412,-09.709,-00.0201,-00.0055,-00.0149*76"
+YMR = add_checksum(
+    b"VNYMR,+006.380,+000.023,-001.953,+1.0640,-0.2531,+3.0614,"
+    b"+00.005,+00.344,-09.758,-0.001222,-0.000450,-0.001218"
+)
+QMR = (
+    b"$VNQMR,+0.021375,-0.049923,+0.797361,-0.601055,-0.2354,+0.8029,+1.8875,"
+    b"+00.795,-00.412,-09.709,-00.0201,-00.0055,-00.0149*76"
+)
 
 
 def test_vnymr_fields_units_and_frames() -> None:
@@ -38,7 +48,9 @@ def test_vnqmr_quaternion_to_euler_consistent() -> None:
     assert s.quat_xyzw == (0.021375, -0.049923, 0.797361, -0.601055)
     q = euler_to_quat(s.heading_rad, s.pitch_rad, s.roll_rad)
     # Same rotation up to the quaternion sign.
-    dot = sum(a * b for a, b in zip(q, s.quat_xyzw)) / math.sqrt(sum(v * v for v in s.quat_xyzw))
+    dot = sum(a * b for a, b in zip(q, s.quat_xyzw, strict=False)) / math.sqrt(
+        sum(v * v for v in s.quat_xyzw)
+    )
     assert abs(dot) == pytest.approx(1.0, abs=1e-9)
     assert s.accel_mps2[2] == -9.709 and s.gyro_rad_s == (-0.0201, -0.0055, -0.0149)
 
@@ -70,10 +82,17 @@ def test_vectornav_extra_fields_and_ypr() -> None:
     assert s.heading_rad == pytest.approx(350 * D2R) and math.isnan(s.yaw_rate_rad_s)
 
 
-@pytest.mark.parametrize("body", [
-    b"VNYMR,+006.380,+000.023", b"VNYMR," + b"x," * 12, b"VNQMR,0,0,0,0,0,0,0,0,0,0,0,0,0",
-    b"VNYMR,nan,0,0,0,0,0,0,0,0,0,0,0", b"VNYMR", b"VNQMR,1,2,3",
-])
+@pytest.mark.parametrize(
+    "body",
+    [
+        b"VNYMR,+006.380,+000.023",
+        b"VNYMR," + b"x," * 12,
+        b"VNQMR,0,0,0,0,0,0,0,0,0,0,0,0,0",
+        b"VNYMR,nan,0,0,0,0,0,0,0,0,0,0,0",
+        b"VNYMR",
+        b"VNQMR,1,2,3",
+    ],
+)
 def test_bad_vectornav_lines_counted_as_errors(body: bytes) -> None:
     parser = ImuParser()
     assert parser.parse(add_checksum(body)) == []
@@ -111,6 +130,7 @@ def test_decoder_accepts_vectornav_checksum_styles() -> None:
     decoder = ImuDecoder()
     body = YMR[1:-3]
     from avalon_drivers.core.framing import vectornav_crc16
+
     stream = YMR + b"\r\n" + b"$" + body + b"*XX\r\n" + b"$%s*%04X\r\n" % (body, vectornav_crc16(body))
     out = decoder.feed(stream, 1.0)
     assert len(out) == 3 and len({s.heading_rad for s in out}) == 1

@@ -1,4 +1,5 @@
 """Pololu Maestro compact protocol, calibration and the emulator."""
+
 from __future__ import annotations
 
 import math
@@ -6,8 +7,16 @@ import math
 import pytest
 
 from avalon_drivers.core.maestro import (
-    ERROR_SERIAL_PROTOCOL, MaestroEmulator, MaestroError, ServoCalibration, decode_position,
-    encode_get_errors, encode_get_position, encode_set_speed, encode_set_target, qus_to_us,
+    ERROR_SERIAL_PROTOCOL,
+    MaestroEmulator,
+    MaestroError,
+    ServoCalibration,
+    decode_position,
+    encode_get_errors,
+    encode_get_position,
+    encode_set_speed,
+    encode_set_target,
+    qus_to_us,
     us_to_qus,
 )
 
@@ -47,19 +56,22 @@ def test_calibration_linear_limits_and_reversed() -> None:
     assert cal.angle_to_us(1.0) == 1900 and cal.angle_to_us(-1.0) == 1100  # clamped
     assert cal.angle_to_us(math.nan) == 1500
     assert cal.angle_limits == pytest.approx((-0.5, 0.5))
-    rev = ServoCalibration(channel=1, center_us=1450, us_per_rad=800, min_us=1000, max_us=2000,
-                           reversed=True)
+    rev = ServoCalibration(channel=1, center_us=1450, us_per_rad=800, min_us=1000, max_us=2000, reversed=True)
     assert rev.angle_to_us(0.25) == pytest.approx(1250)
     assert rev.us_to_angle(1250) == pytest.approx(0.25)
     assert rev.qus_to_angle(rev.angle_to_qus(0.123)) == pytest.approx(0.123, abs=1 / (4 * 800))
     assert us_to_qus(1500.3) == 6001 and qus_to_us(6001) == 1500.25
 
 
-@pytest.mark.parametrize("kwargs,match", [
-    (dict(channel=30), "channel"), (dict(channel=0, us_per_rad=0), "us_per_rad"),
-    (dict(channel=0, min_us=2000, max_us=1000), "min_us"),
-    (dict(channel=0, center_us=900), "center_us"),
-])
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        (dict(channel=30), "channel"),
+        (dict(channel=0, us_per_rad=0), "us_per_rad"),
+        (dict(channel=0, min_us=2000, max_us=1000), "min_us"),
+        (dict(channel=0, center_us=900), "center_us"),
+    ],
+)
 def test_bad_calibration_raises(kwargs: dict, match: str) -> None:
     with pytest.raises(MaestroError, match=match):
         ServoCalibration(**kwargs)
@@ -98,7 +110,7 @@ def test_emulator_speed_command_and_limits() -> None:
 def test_emulator_replies_across_split_and_batched_bytes() -> None:
     emu = MaestroEmulator(channels=4)
     batch = encode_set_target(3, 7000) + encode_get_position(3) + encode_get_position(0)
-    reply = b"".join(emu.feed(batch[i:i + 1]) for i in range(len(batch)))
+    reply = b"".join(emu.feed(batch[i : i + 1]) for i in range(len(batch)))
     assert reply == bytes([6000 & 0xFF, 6000 >> 8]) * 2  # positions not moved yet
     emu.advance(10.0)
     assert decode_position(emu.feed(encode_get_position(3))) == 7000

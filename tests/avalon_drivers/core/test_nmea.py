@@ -1,4 +1,5 @@
 """NMEA GPS / wind / heading parser against the real logs and pynmeagps called directly."""
+
 from __future__ import annotations
 
 import datetime
@@ -16,7 +17,15 @@ from pynmeagps.nmeatypes_core import VALCKSUM
 
 from avalon_drivers.core.framing import Counters, LineFramer, read_chunks
 from avalon_drivers.core.nmea import (
-    Fix, Heading, NmeaDecoder, NmeaParser, PitchRoll, RateOfTurn, Velocity, WaterSpeed, Wind,
+    Fix,
+    Heading,
+    NmeaDecoder,
+    NmeaParser,
+    PitchRoll,
+    RateOfTurn,
+    Velocity,
+    WaterSpeed,
+    Wind,
 )
 
 DATA = Path(__file__).resolve().parents[3].parent / "shared" / "data"
@@ -25,7 +34,7 @@ KN = 1852.0 / 3600.0
 D2R = math.pi / 180.0
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _framed_and_parsed(path: Path) -> tuple[list[bytes], list[list], Counters]:
     """Framer + parser over a whole log: sentences, samples per sentence, counters.
 
@@ -92,8 +101,18 @@ def _expected(msg) -> list[tuple[str, dict]]:
     out: list[tuple[str, dict]] = []
     has_pos = _isnum(getattr(msg, "lat", "")) and _isnum(getattr(msg, "lon", ""))
     if kind == "GGA" and _isnum(msg.quality) and msg.quality > 0 and has_pos:
-        out.append(("Fix", dict(lat_deg=msg.lat, lon_deg=msg.lon, alt_m=msg.alt if _isnum(msg.alt) else math.nan,
-                                fix_quality=msg.quality, time_utc_s=_secs(msg.time))))
+        out.append(
+            (
+                "Fix",
+                dict(
+                    lat_deg=msg.lat,
+                    lon_deg=msg.lon,
+                    alt_m=msg.alt if _isnum(msg.alt) else math.nan,
+                    fix_quality=msg.quality,
+                    time_utc_s=_secs(msg.time),
+                ),
+            )
+        )
     elif kind == "GLL" and msg.status == "A" and msg.posMode != "N" and has_pos:
         out.append(("Fix", dict(lat_deg=msg.lat, lon_deg=msg.lon, time_utc_s=_secs(msg.time))))
     elif kind == "GNS" and any(c not in "NV" for c in str(msg.posMode)) and has_pos:
@@ -109,8 +128,16 @@ def _expected(msg) -> list[tuple[str, dict]]:
             out.append(("Velocity", dict(sog_mps=sog, cog_rad=_compass_from(msg.cogt))))
     elif kind == "MWV" and msg.status == "A" and _isnum(msg.angle) and _isnum(msg.speed):
         factor = {"N": KN, "K": 1 / 3.6, "M": 1.0, "S": 1609.344 / 3600}[msg.speedu]
-        out.append(("Wind", dict(angle_rad=math.remainder(msg.angle * D2R, 2 * math.pi),
-                                 speed_mps=msg.speed * factor, reference=msg.reference)))
+        out.append(
+            (
+                "Wind",
+                dict(
+                    angle_rad=math.remainder(msg.angle * D2R, 2 * math.pi),
+                    speed_mps=msg.speed * factor,
+                    reference=msg.reference,
+                ),
+            )
+        )
     elif kind == "HDT" and _isnum(msg.headingT):
         out.append(("Heading", dict(heading_rad=_compass_from(msg.headingT), reference="T")))
     elif kind == "HDM" and _isnum(msg.headingM):
@@ -133,7 +160,7 @@ def _checksum_ok(line: bytes) -> bool:
     if star < 0 or len(line) < star + 3:
         return False
     try:
-        return int(line[star + 1:star + 3], 16) == reduce(operator.xor, line[1:star], 0)
+        return int(line[star + 1 : star + 3], 16) == reduce(operator.xor, line[1:star], 0)
     except ValueError:
         return False
 
@@ -143,10 +170,10 @@ def test_every_log_decodes_and_matches_pynmeagps_sentence_by_sentence(path: Path
     sentences, parsed, counters = _framed_and_parsed(path)  # parsing must never raise
     # Framing agrees with a naive line split + an independent checksum check (the framer
     # cuts receiver trailers after *HH, so compare up to the checksum).
-    naive = [line[:line.find(b"*") + 3] for line in _independent_lines(path) if _checksum_ok(line)]
+    naive = [line[: line.find(b"*") + 3] for line in _independent_lines(path) if _checksum_ok(line)]
     assert sentences == naive
     compared = 0
-    for sentence, samples in zip(sentences, parsed):
+    for sentence, samples in zip(sentences, parsed, strict=False):
         if sentence[3:6] not in COMPARED_TYPES:
             continue
         msg = _library(sentence)
@@ -155,7 +182,7 @@ def test_every_log_decodes_and_matches_pynmeagps_sentence_by_sentence(path: Path
             continue
         expected = _expected(msg)
         assert [type(s).__name__ for s in samples] == [name for name, _ in expected], sentence
-        for sample, (_, fields) in zip(samples, expected):
+        for sample, (_, fields) in zip(samples, expected, strict=False):
             assert sample.talker == msg.talker
             for key, value in fields.items():
                 got = getattr(sample, key)
@@ -217,8 +244,11 @@ def _nmea_in_bytes(data: bytes) -> list[bytes]:
 def test_ublox_binary_log_yields_exactly_its_nmea_fixes() -> None:
     path = DATA / "nmea" / "gpsd-ublox-neo-m8n.log"
     raw = path.read_bytes()
-    expected = sum(len(_expected(m)) for m in map(_library, _nmea_in_bytes(raw)) if m is not None
-                   and m.msgID in ("GGA", "GLL", "GNS", "RMC"))
+    expected = sum(
+        len(_expected(m))
+        for m in map(_library, _nmea_in_bytes(raw))
+        if m is not None and m.msgID in ("GGA", "GLL", "GNS", "RMC")
+    )
     counters, out = _decode_file(path)
     fixes = [s for s in out if isinstance(s, Fix)]
     # This capture turns out to hold UBX binary only (no NMEA text): 0 fixes, all skipped.
@@ -230,12 +260,12 @@ def test_ublox_binary_log_yields_exactly_its_nmea_fixes() -> None:
 def test_nmea_spliced_into_ubx_binary_all_comes_out() -> None:
     """Real u-blox UBX bytes with real NMEA sentences inserted at random byte offsets."""
     ubx = (DATA / "nmea" / "gpsd-ublox-neo-m8n.log").read_bytes()
-    ubx = ubx[ubx.index(b"\xb5\x62"):]  # binary part only
+    ubx = ubx[ubx.index(b"\xb5\x62") :]  # binary part only
     nmea = [s for s in _independent_lines(DATA / "nmea" / "signalk-gps.log")[:300] if _library(s)]
     rng = random.Random(7)
     offsets = sorted(rng.randrange(len(ubx)) for _ in nmea)
     parts, prev = [], 0
-    for off, sentence in zip(offsets, nmea):
+    for off, sentence in zip(offsets, nmea, strict=False):
         parts += [ubx[prev:off], sentence + b"\r\n"]
         prev = off
     parts.append(ubx[prev:])
@@ -243,7 +273,7 @@ def test_nmea_spliced_into_ubx_binary_all_comes_out() -> None:
     decoder = NmeaDecoder()
     out = []
     for i in range(0, len(stream), 64):
-        out += decoder.feed(stream[i:i + 64])
+        out += decoder.feed(stream[i : i + 64])
     clean = NmeaParser()
     expected = [s for sentence in nmea for s in clean.parse(sentence)]
     assert out == expected
@@ -258,6 +288,7 @@ def _parse1(line: bytes):
 
 def _cs(body: str) -> bytes:
     from avalon_drivers.core.framing import add_checksum
+
     return add_checksum(body.encode())
 
 
@@ -329,10 +360,20 @@ def test_fix_validity_rules() -> None:
 def test_malformed_fields_never_raise() -> None:
     parser = NmeaParser()
     weird = [
-        _cs("GPGGA,xx,yy,N,zz,E,q,,,,M,,M,,"), _cs("GPGGA"), _cs("GPRMC,,A,,,,,,,,,,"),
-        _cs("GPXDR,A,1,D"), _cs("GPXDR,A,x,D,ROLL,,,,"), _cs("GPMWV,abc,R,1,N,A"),
-        _cs("GPHDG,1,2,3,4,5,6,7,8"), _cs("PGRMZ,246,f,3"), _cs("GP"), _cs(""), b"$*00",
-        _cs("GPGLL,9999.999,N,99999.99,E,1,A,A"), _cs("GPROT,nan,A"), _cs("GPVHW,inf,T,,M,1e400,N,,K"),
+        _cs("GPGGA,xx,yy,N,zz,E,q,,,,M,,M,,"),
+        _cs("GPGGA"),
+        _cs("GPRMC,,A,,,,,,,,,,"),
+        _cs("GPXDR,A,1,D"),
+        _cs("GPXDR,A,x,D,ROLL,,,,"),
+        _cs("GPMWV,abc,R,1,N,A"),
+        _cs("GPHDG,1,2,3,4,5,6,7,8"),
+        _cs("PGRMZ,246,f,3"),
+        _cs("GP"),
+        _cs(""),
+        b"$*00",
+        _cs("GPGLL,9999.999,N,99999.99,E,1,A,A"),
+        _cs("GPROT,nan,A"),
+        _cs("GPVHW,inf,T,,M,1e400,N,,K"),
     ]
     for line in weird:
         parser.parse(line)

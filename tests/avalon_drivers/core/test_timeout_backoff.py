@@ -1,4 +1,5 @@
 """Servo command timeout and reconnect back-off (pure, supplied clock)."""
+
 from __future__ import annotations
 
 import math
@@ -34,8 +35,7 @@ def test_default_timeout_is_one_second_and_nan_commands_ignored() -> None:
     assert ct.timed_out(1.5)
 
 
-@pytest.mark.parametrize("kwargs", [dict(timeout_s=0.0), dict(sail_eased_rad=-0.1),
-                                    dict(sail_eased_rad=4.0)])
+@pytest.mark.parametrize("kwargs", [dict(timeout_s=0.0), dict(sail_eased_rad=-0.1), dict(sail_eased_rad=4.0)])
 def test_bad_timeout_config(kwargs: dict) -> None:
     with pytest.raises(CommandTimeoutError):
         CommandTimeout(**kwargs)
@@ -65,8 +65,7 @@ def test_backoff_long_outage_does_not_overflow() -> None:
     assert Backoff(initial_s=0.3, factor=1.0, max_s=1.0).delay_s(50) == 0.3
 
 
-@pytest.mark.parametrize("kwargs", [dict(initial_s=0.0), dict(factor=0.5),
-                                    dict(initial_s=2.0, max_s=1.0)])
+@pytest.mark.parametrize("kwargs", [dict(initial_s=0.0), dict(factor=0.5), dict(initial_s=2.0, max_s=1.0)])
 def test_bad_backoff_config(kwargs: dict) -> None:
     with pytest.raises(BackoffError):
         Backoff(**kwargs)

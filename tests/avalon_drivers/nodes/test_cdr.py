@@ -1,5 +1,6 @@
 """CdrPacker (rosbags' serializer) against the middleware's own, on the drivers' message
 types; FastPublisher's start-up check and its fallback to ordinary messages."""
+
 from __future__ import annotations
 
 import math
@@ -11,23 +12,38 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped
 from rclpy.serialization import deserialize_message, serialize_message
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from sensor_msgs.msg import Imu, NavSatFix
 
+from avalon_common.core.typestore import class_type_name
+from avalon_common.ros.conversions import to_stamp
 from avalon_drivers.core.ais import AisDecoder
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from avalon_drivers.nodes.cdr import (
+    CdrError,
+    CdrPacker,
+    FastPublisher,
+    default_store,
+    leaf_fields,
+    msg_from_values,
+    msg_values,
+    same_wire,
+)
+from avalon_drivers.nodes.convert import AIS_REPORT_FIELDS, ais_to_msg, ais_values, stamp_parts
+from avalon_msgs.msg import AisReport, Wind
 from rosutil import ros_node, spin_until
 
-from avalon_common.core.typestore import class_type_name
-from avalon_drivers.nodes.cdr import (CdrError, CdrPacker, FastPublisher, default_store, leaf_fields,
-                                      msg_from_values, msg_values, same_wire)
-from avalon_drivers.nodes.convert import AIS_REPORT_FIELDS, ais_to_msg, ais_values, stamp_parts
-from avalon_common.ros.conversions import to_stamp
-from avalon_msgs.msg import AisReport, Wind
-
 DATA = Path(__file__).resolve().parents[3].parent / "shared" / "data"
-_RANGES = {"byte": (0, 255), "uint8": (0, 255), "int8": (-128, 127),
-           "uint16": (0, 65535), "int16": (-32768, 32767), "uint32": (0, 2**32 - 1),
-           "int32": (-2**31, 2**31 - 1), "uint64": (0, 2**64 - 1), "int64": (-2**63, 2**63 - 1)}
+_RANGES = {
+    "byte": (0, 255),
+    "uint8": (0, 255),
+    "int8": (-128, 127),
+    "uint16": (0, 65535),
+    "int16": (-32768, 32767),
+    "uint32": (0, 2**32 - 1),
+    "int32": (-(2**31), 2**31 - 1),
+    "uint64": (0, 2**64 - 1),
+    "int64": (-(2**63), 2**63 - 1),
+}
 
 
 def _random_values(msg_cls: type, rng: random.Random) -> tuple:
@@ -49,7 +65,7 @@ def _random_values(msg_cls: type, rng: random.Random) -> tuple:
 
 
 def _same(a: tuple, b: tuple) -> bool:
-    return len(a) == len(b) and all(x == y or (x != x and y != y) for x, y in zip(a, b))
+    return len(a) == len(b) and all(x == y or (x != x and y != y) for x, y in zip(a, b, strict=False))
 
 
 @pytest.mark.parametrize("msg_cls", [AisReport, NavSatFix, Imu, TwistStamped, Wind])
@@ -71,15 +87,24 @@ def test_same_wire_sees_a_changed_value_or_length() -> None:
     reference = serialize_message(msg_from_values(Wind, packer.fields, values))
     fields = packer.fields
     assert same_wire(packer.pack(values), reference, Wind, fields)
-    assert not same_wire(packer.pack((1, 2, "base_link", 0, 0.5, 3.5, math.nan, math.nan)), reference, Wind, fields)
-    assert not same_wire(packer.pack((1, 2, "base_lin", 0, 0.5, 3.0, math.nan, math.nan)), reference, Wind, fields)
+    assert not same_wire(
+        packer.pack((1, 2, "base_link", 0, 0.5, 3.5, math.nan, math.nan)), reference, Wind, fields
+    )
+    assert not same_wire(
+        packer.pack((1, 2, "base_lin", 0, 0.5, 3.0, math.nan, math.nan)), reference, Wind, fields
+    )
 
 
 def test_fields_follow_the_message_definition() -> None:
     assert CdrPacker(AisReport).fields == AIS_REPORT_FIELDS
     fields = CdrPacker(NavSatFix).fields
-    assert fields[:5] == ("header.stamp.sec", "header.stamp.nanosec", "header.frame_id",
-                          "status.status", "status.service")
+    assert fields[:5] == (
+        "header.stamp.sec",
+        "header.stamp.nanosec",
+        "header.frame_id",
+        "status.status",
+        "status.service",
+    )
     assert fields[8:17] == tuple(f"position_covariance[{i}]" for i in range(9))
 
 
@@ -115,8 +140,10 @@ def test_ais_values_are_the_message_of_ais_to_msg() -> None:
         assert decoded.mmsi == r.mmsi and decoded.name == r.name and decoded.callsign == r.callsign
         assert decoded.msg_type == r.msg_type and decoded.own_ship == r.own_ship
         assert decoded.ais_class == (AisReport.CLASS_A if r.ais_class == "A" else AisReport.CLASS_B)
-        assert _same((decoded.latitude, decoded.longitude, decoded.sog, decoded.cog, decoded.heading,
-                      decoded.length), (r.lat_deg, r.lon_deg, r.sog_mps, r.cog_rad, r.heading_rad, r.length_m))
+        assert _same(
+            (decoded.latitude, decoded.longitude, decoded.sog, decoded.cog, decoded.heading, decoded.length),
+            (r.lat_deg, r.lon_deg, r.sog_mps, r.cog_rad, r.heading_rad, r.length_m),
+        )
         assert decoded.header.stamp.sec == sec and decoded.header.frame_id == "earth"
 
 
@@ -127,8 +154,16 @@ def _wind_store(definition: str) -> object:
     return store
 
 
-_WIND_FIELDS = ("header.stamp.sec", "header.stamp.nanosec", "header.frame_id", "reference", "angle",
-                "speed", "true_direction", "true_speed")
+_WIND_FIELDS = (
+    "header.stamp.sec",
+    "header.stamp.nanosec",
+    "header.frame_id",
+    "reference",
+    "angle",
+    "speed",
+    "true_direction",
+    "true_speed",
+)
 _WIND_PROBES = [(1_700_000_000, 123, "base_link", 1, -0.5, 3.0, math.nan, 2.5)]
 
 
@@ -144,16 +179,25 @@ def _published(pub: FastPublisher, node, ex, values: list[tuple]) -> list[tuple]
     return [msg_values(m, _WIND_FIELDS) for m in got]
 
 
-_NARROW_WIND = ("std_msgs/Header header\nuint8 reference\nfloat64 angle\n"
-                "float32 speed\n"  # padding before true_direction keeps the length; the values differ
-                "float64 true_direction\nfloat64 true_speed\n")
+_NARROW_WIND = (
+    "std_msgs/Header header\nuint8 reference\nfloat64 angle\n"
+    "float32 speed\n"  # padding before true_direction keeps the length; the values differ
+    "float64 true_direction\nfloat64 true_speed\n"
+)
 _SEQUENCE_WIND = "std_msgs/Header header\nfloat64[] angle\n"
 _SWAPPED = _WIND_FIELDS[:3] + ("angle", "reference") + _WIND_FIELDS[5:]
 
 
-@pytest.mark.parametrize("case, reason", [("fast", "^$"), ("disabled", "disabled by parameter"),
-                                          ("wrong_definition", "differ from the middleware"),
-                                          ("wrong_order", "not in wire order"), ("sequence", "not supported")])
+@pytest.mark.parametrize(
+    "case, reason",
+    [
+        ("fast", "^$"),
+        ("disabled", "disabled by parameter"),
+        ("wrong_definition", "differ from the middleware"),
+        ("wrong_order", "not in wire order"),
+        ("sequence", "not supported"),
+    ],
+)
 def test_fast_publisher_checks_then_falls_back(case: str, reason: str) -> None:
     """The middleware reads back the published values on either path; the rosbags path is
     only taken when its bytes match the middleware's at start-up."""
@@ -167,4 +211,4 @@ def test_fast_publisher_checks_then_falls_back(case: str, reason: str) -> None:
         assert pub.fast == (case == "fast") and re.search(reason, pub.reason), pub.reason
         swap = case == "wrong_order"  # the caller gives the values in its field order
         received = _published(pub, node, ex, [v[:3] + (v[4], v[3]) + v[5:] if swap else v for v in values])
-    assert len(received) == len(values) and all(_same(r, v) for r, v in zip(received, values))
+    assert len(received) == len(values) and all(_same(r, v) for r, v in zip(received, values, strict=False))

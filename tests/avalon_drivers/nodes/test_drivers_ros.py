@@ -1,4 +1,5 @@
 """The four driver nodes as real processes: replay, ptys, reconnect, servo timeout."""
+
 from __future__ import annotations
 
 import math
@@ -88,7 +89,12 @@ def _valid_values(path: Path) -> tuple[list, list]:
             continue
         if kind == b"GLL" and msg.status == "A" and isinstance(msg.lat, float):
             fixes.append(_key(msg.lat, msg.lon))
-        if kind == b"MWV" and msg.status == "A" and isinstance(msg.angle, float) and isinstance(msg.speed, float):
+        if (
+            kind == b"MWV"
+            and msg.status == "A"
+            and isinstance(msg.angle, float)
+            and isinstance(msg.speed, float)
+        ):
             factor = {"N": KN, "K": 1 / 3.6, "M": 1.0}[msg.speedu]
             winds.append(_key(math.remainder(math.radians(msg.angle), 2 * math.pi), msg.speed * factor))
     return fixes, winds
@@ -118,8 +124,14 @@ def test_gps_replay_plaka_counts_fixes_and_winds(procs) -> None:
         node.create_subscription(NavSatFix, "gps/fix", fixes.append, LIVE)
         node.create_subscription(Wind, "wind/apparent", winds.append, LIVE)
         node.create_subscription(DiagnosticArray, "diagnostics", diags.append, COMMAND)
-        _run_node(procs, "gps_driver", f"port:=file://{path}", "replay_rate_hz:=25000.0",
-                  "diagnostics_period_s:=0.5", "replay_start_delay_s:=1.5")
+        _run_node(
+            procs,
+            "gps_driver",
+            f"port:=file://{path}",
+            "replay_rate_hz:=25000.0",
+            "diagnostics_period_s:=0.5",
+            "replay_start_delay_s:=1.5",
+        )
         done = lambda: any(_diag_values(d).get("replay_done") == "True" for d in diags)  # noqa: E731
         assert spin_until(ex, done, 30.0), "replay did not finish"
         spin_until(ex, lambda: len(fixes) >= n_gll and len(winds) >= n_mwv, 2.0)
@@ -142,7 +154,7 @@ def _is_subsequence(got: list, want: list) -> bool:
 
 def _write_slowly(master: int, data: bytes, chunk: int = 512, pause_s: float = 0.002) -> None:
     for i in range(0, len(data), chunk):
-        os.write(master, data[i:i + chunk])
+        os.write(master, data[i : i + chunk])
         time.sleep(pause_s)
 
 
@@ -152,8 +164,10 @@ def test_gps_over_pty_with_binary_noise(procs, pty_pair) -> None:
     ubx = (DATA / "nmea" / "gpsd-ublox-neo-m8n.log").read_bytes()
     # Real log with real UBX binary between every 40 lines.
     lines = nmea.split(b"\n")
-    stream = b"".join(b"\n".join(lines[i:i + 40]) + b"\n" + ubx[300 + i % 1000: 700 + i % 1000]
-                      for i in range(0, len(lines), 40))
+    stream = b"".join(
+        b"\n".join(lines[i : i + 40]) + b"\n" + ubx[300 + i % 1000 : 700 + i % 1000]
+        for i in range(0, len(lines), 40)
+    )
     decoder = NmeaDecoder()
     expected, last_t = [], math.nan
     for s in decoder.feed(stream):
@@ -164,14 +178,15 @@ def test_gps_over_pty_with_binary_noise(procs, pty_pair) -> None:
         fixes, diags = [], []
         node.create_subscription(NavSatFix, "gps/fix", fixes.append, DEEP)
         node.create_subscription(DiagnosticArray, "diagnostics", diags.append, COMMAND)
-        _run_node(procs, "gps_driver", f"port:={slave}", "baudrate:=115200",
-                  "diagnostics_period_s:=0.2", *RELIABLE)
+        _run_node(
+            procs, "gps_driver", f"port:={slave}", "baudrate:=115200", "diagnostics_period_s:=0.2", *RELIABLE
+        )
         connected = lambda: any(_diag_values(d).get("connected") == "True" for d in diags)  # noqa: E731
         assert spin_until(ex, connected, 15.0)
         threading.Thread(target=_write_slowly, args=(master, stream), daemon=True).start()
         assert spin_until(ex, lambda: len(fixes) >= len(expected), 20.0), (len(fixes), len(expected))
     assert len(fixes) == len(expected) > 150
-    for got, want in zip(fixes, expected):
+    for got, want in zip(fixes, expected, strict=False):
         assert got.latitude == want.lat_deg and got.longitude == want.lon_deg
 
 
@@ -213,7 +228,7 @@ def _write_all(master: int, data: bytes) -> None:
     """Blocking writes as fast as the pty takes them (a burst, no pauses)."""
     view = memoryview(data)
     while view:
-        view = view[os.write(master, view):]
+        view = view[os.write(master, view) :]
 
 
 @pytest.mark.parametrize("fast", ["true", "false"])
@@ -230,10 +245,20 @@ def test_ais_burst_over_pty_loses_nothing(procs, pty_pair, fast: str) -> None:
         reports, diags = [], []
         node.create_subscription(AisReport, "ais/report", reports.append, DEEP)
         # this driver's diagnostics only (by its port), whatever else shares the domain
-        node.create_subscription(DiagnosticArray, "diagnostics",
-                                 lambda m: diags.append(m) if m.status[0].hardware_id == slave else None, COMMAND)
-        _run_node(procs, "ais_driver", f"port:={slave}", "diagnostics_period_s:=0.2",
-                  f"fast_publish:={fast}", *RELIABLE)
+        node.create_subscription(
+            DiagnosticArray,
+            "diagnostics",
+            lambda m: diags.append(m) if m.status[0].hardware_id == slave else None,
+            COMMAND,
+        )
+        _run_node(
+            procs,
+            "ais_driver",
+            f"port:={slave}",
+            "diagnostics_period_s:=0.2",
+            f"fast_publish:={fast}",
+            *RELIABLE,
+        )
         assert spin_until(ex, lambda: any(_diag_values(d).get("connected") == "True" for d in diags), 15.0)
         assert spin_until(ex, lambda: node.count_publishers("ais/report") > 0, 10.0)
         writer = threading.Thread(target=_write_all, args=(master, b"".join(burst)), daemon=True)
@@ -248,7 +273,7 @@ def test_ais_burst_over_pty_loses_nothing(procs, pty_pair, fast: str) -> None:
     assert final["published_report"] == "2000" and final["queue_dropped_bytes"] == "0"
     assert [m.mmsi for m in reports] == [r.mmsi for r in expected]
     same = lambda a, b: a == b or (math.isnan(a) and math.isnan(b))  # noqa: E731 - NaN: not available
-    for got, want in zip(reports, expected):
+    for got, want in zip(reports, expected, strict=False):
         assert same(got.latitude, want.lat_deg) and same(got.longitude, want.lon_deg)
         assert same(got.sog, want.sog_mps) and same(got.heading, want.heading_rad)
         assert got.msg_type == want.msg_type and got.nav_status == want.nav_status
@@ -263,13 +288,19 @@ def test_imu_over_pty_vectornav(procs, pty_pair) -> None:
         got, diags = [], []
         node.create_subscription(Imu, "imu/data", got.append, DEEP)
         node.create_subscription(DiagnosticArray, "diagnostics", diags.append, COMMAND)
-        _run_node(procs, "imu_driver", f"port:={slave}", "diagnostics_period_s:=0.2",
-                  "orientation_variance:=0.001", *RELIABLE)
+        _run_node(
+            procs,
+            "imu_driver",
+            f"port:={slave}",
+            "diagnostics_period_s:=0.2",
+            "orientation_variance:=0.001",
+            *RELIABLE,
+        )
         assert spin_until(ex, lambda: any(_diag_values(d).get("connected") == "True" for d in diags), 15.0)
         threading.Thread(target=_write_slowly, args=(master, stream), daemon=True).start()
         assert spin_until(ex, lambda: len(got) >= len(samples), 20.0)
     assert len(got) == len(samples)
-    for msg, (h, p, r) in zip(got, samples):
+    for msg, (h, p, r) in zip(got, samples, strict=False):
         att = imu_to_attitude(msg)
         assert abs(math.remainder(att.heading - h, 2 * math.pi)) < 1e-4
         assert att.pitch == pytest.approx(p, abs=1e-4) and att.roll == pytest.approx(r, abs=1e-4)
@@ -308,7 +339,7 @@ class _GgaServer:
                 try:
                     conn, _ = self._server.accept()
                     self.accepted_at.append(time.monotonic())
-                except (socket.timeout, OSError):
+                except (TimeoutError, OSError):
                     continue
             try:
                 t += 1.0
@@ -384,20 +415,39 @@ def test_servo_driver_commands_feedback_and_timeout(procs, pty_pair) -> None:
             states: list[ActuatorState] = []
             node.create_subscription(ActuatorState, "actuators/state", states.append, LIVE)
             pub = node.create_publisher(ActuatorCommand, "control/actuators", COMMAND)
-            _run_node(procs, "servo_driver", f"port:={slave}", "rate_hz:=25.0",
-                      "command_timeout_s:=1.0", "sail_eased_rad:=1.2")
+            _run_node(
+                procs,
+                "servo_driver",
+                f"port:={slave}",
+                "rate_hz:=25.0",
+                "command_timeout_s:=1.0",
+                "sail_eased_rad:=1.2",
+            )
             cmd = ActuatorCommand(rudder_left=0.2, rudder_right=0.25, sail=-0.5)
 
             def commanded() -> bool:
                 pub.publish(cmd)
-                return bool(states) and not states[-1].failsafe_active and \
-                    abs(states[-1].sail - cmd.sail) < 0.01 and abs(states[-1].rudder_left - 0.2) < 0.01
+                return (
+                    bool(states)
+                    and not states[-1].failsafe_active
+                    and abs(states[-1].sail - cmd.sail) < 0.01
+                    and abs(states[-1].rudder_left - 0.2) < 0.01
+                )
+
             assert spin_until(ex, commanded, 20.0)
-            assert emu.target_us(cal["rudder_left"].channel) == pytest.approx(cal["rudder_left"].angle_to_us(0.2), abs=0.25)
-            assert emu.target_us(cal["rudder_right"].channel) == pytest.approx(cal["rudder_right"].angle_to_us(0.25), abs=0.25)
-            assert emu.target_us(cal["sail"].channel) == pytest.approx(cal["sail"].angle_to_us(-0.5), abs=0.25)
+            assert emu.target_us(cal["rudder_left"].channel) == pytest.approx(
+                cal["rudder_left"].angle_to_us(0.2), abs=0.25
+            )
+            assert emu.target_us(cal["rudder_right"].channel) == pytest.approx(
+                cal["rudder_right"].angle_to_us(0.25), abs=0.25
+            )
+            assert emu.target_us(cal["sail"].channel) == pytest.approx(
+                cal["sail"].angle_to_us(-0.5), abs=0.25
+            )
             s = states[-1]
-            assert s.rudder_right == pytest.approx(0.25, abs=0.01) and s.sail_target == pytest.approx(-0.5, abs=1e-3)
+            assert s.rudder_right == pytest.approx(0.25, abs=0.01) and s.sail_target == pytest.approx(
+                -0.5, abs=1e-3
+            )
             # Commands stop: after the 1 s timeout the safe position, reported by the feedback.
             t_stop = time.monotonic()
             n0 = len(states)
@@ -407,7 +457,9 @@ def test_servo_driver_commands_feedback_and_timeout(procs, pty_pair) -> None:
             s = states[-1]
             assert s.failsafe_active and s.rudder_left == pytest.approx(0.0, abs=0.01)
             assert s.rudder_right == pytest.approx(0.0, abs=0.01)
-            assert emu.target_us(cal["sail"].channel) == pytest.approx(cal["sail"].angle_to_us(-1.2), abs=0.25)
+            assert emu.target_us(cal["sail"].channel) == pytest.approx(
+                cal["sail"].angle_to_us(-1.2), abs=0.25
+            )
             assert emu.target_us(cal["rudder_left"].channel) == 1500
             # Commands again: failsafe clears.
             assert spin_until(ex, commanded, 5.0)

@@ -1,4 +1,5 @@
 """Port layer without ROS: file replay pacing, reader thread, reconnect, decode worker."""
+
 from __future__ import annotations
 
 import threading
@@ -84,8 +85,12 @@ def test_reader_retries_missing_device_with_backoff(tmp_path: Path) -> None:
     target = tmp_path / "later.log"
     messages: list[str] = []
     chunks: list[bytes] = []
-    reader = PortReader(f"file://{target}", chunks.append, on_status=messages.append,
-                        backoff=Backoff(initial_s=0.01, max_s=0.05))
+    reader = PortReader(
+        f"file://{target}",
+        chunks.append,
+        on_status=messages.append,
+        backoff=Backoff(initial_s=0.01, max_s=0.05),
+    )
     reader.start()
     try:
         assert wait_until(lambda: reader.backoff.failures >= 2, 5.0)

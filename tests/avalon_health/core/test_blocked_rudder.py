@@ -1,5 +1,6 @@
 """Blocked-rudder detection: located within 2 s with the angle within 1 deg, no false alarm
 from servo lag, rate limit, end stops or noise."""
+
 from __future__ import annotations
 
 import math
@@ -7,16 +8,21 @@ import math
 import numpy as np
 import pytest
 
-from avalon_health.core.blocked_rudder import (BlockedRudderConfig, BlockedRudderDetector,
-                                               RudderTracker)
+from avalon_health.core.blocked_rudder import BlockedRudderConfig, BlockedRudderDetector, RudderTracker
 from avalon_health.core.common import HealthError
 
-DT = 0.1          # actuator state at 10 Hz
+DT = 0.1  # actuator state at 10 Hz
 LIMIT = 0.52
 
 
-def servo_run(commands: np.ndarray, rate: float = 0.8, tau: float = 0.1, noise: float = 0.003,
-              block: dict[str, tuple[float, float, float]] | None = None, seed: int = 0):
+def servo_run(
+    commands: np.ndarray,
+    rate: float = 0.8,
+    tau: float = 0.1,
+    noise: float = 0.003,
+    block: dict[str, tuple[float, float, float]] | None = None,
+    seed: int = 0,
+):
     """Simulated twin servos (slew limit ``rate`` rad/s, lag ``tau`` s, end stops, noisy
     angle sensor) following ``commands`` [n, 2]; ``block`` maps side -> (t_from, t_to,
     angle). Returns measured angles [n, 2]."""
@@ -46,10 +52,10 @@ def controller_commands(duration: float, seed: int = 0, amp: float = 0.25) -> np
     k = 30
     smooth = np.convolve(rng.normal(0, 1, n + k), np.ones(k) / k, mode="same")[:n]
     c = amp * smooth / max(np.std(smooth), 1e-9) * 0.5
-    tacks = rng.random(n) < 1.0 / 300.0          # a tack every ~30 s
+    tacks = rng.random(n) < 1.0 / 300.0  # a tack every ~30 s
     hold = np.zeros(n)
     for i in np.flatnonzero(tacks):
-        hold[i:i + 40] = rng.choice([-0.7, 0.7])  # hard over, beyond the end stop
+        hold[i : i + 40] = rng.choice([-0.7, 0.7])  # hard over, beyond the end stop
     c = np.where(hold != 0, hold, c)
     return np.stack([c, c], axis=1)
 
@@ -64,7 +70,7 @@ def feed(det: BlockedRudderDetector, cmds: np.ndarray, meas: np.ndarray):
 def test_left_rudder_blocked_at_plus_10_deg_located_within_2_s():
     n = int(200.0 / DT)
     t = np.arange(n) * DT
-    c = 0.2 * np.sin(2 * np.pi * t / 12.0)      # steering around a course
+    c = 0.2 * np.sin(2 * np.pi * t / 12.0)  # steering around a course
     cmds = np.stack([c, c], axis=1)
     t_block = 100.0
     meas = servo_run(cmds, block={"left": (t_block, math.inf, math.radians(10.0))})
@@ -88,8 +94,12 @@ def test_right_rudder_blocked_mid_course_under_a_real_looking_command():
     blocked = [e for e in events if e.to_state == "blocked"]
     assert [e.source for e in blocked] == ["rudder/right"]
     # the command moved away from +10 deg by more than the tolerance soon after 200 s
-    off = np.flatnonzero((np.arange(cmds.shape[0]) * DT >= 200.0)
-                         & (np.abs(cmds[:, 1] - math.radians(10.0)) > 0.1))[0] * DT
+    off = (
+        np.flatnonzero(
+            (np.arange(cmds.shape[0]) * DT >= 200.0) & (np.abs(cmds[:, 1] - math.radians(10.0)) > 0.1)
+        )[0]
+        * DT
+    )
     assert blocked[0].t - max(off, 200.0) < 2.0
     assert abs(det.status().right.angle - math.radians(10.0)) < math.radians(1.0)
 

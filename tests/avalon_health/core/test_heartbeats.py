@@ -1,4 +1,5 @@
 """Heartbeat countdown counters, dead vs hung, restart policy, back-off and escalation."""
+
 from __future__ import annotations
 
 import os
@@ -6,11 +7,10 @@ import os
 import pytest
 
 from avalon_health.core.common import HealthError, Level
-from avalon_health.core.heartbeats import (HeartbeatConfig, HeartbeatMonitor, NodeState,
-                                           read_proc_state)
+from avalon_health.core.heartbeats import HeartbeatConfig, HeartbeatMonitor, NodeState, read_proc_state
 
-TICK = 0.1       # 10 Hz monitor
-BEAT = 0.5       # 2 Hz heartbeats
+TICK = 0.1  # 10 Hz monitor
+BEAT = 0.5  # 2 Hz heartbeats
 
 
 class FakeProc:
@@ -44,11 +44,10 @@ def run(mon, t0, t1, beating, requests=None, events=None, seq=None, pids=None):
 
 
 def test_dead_node_detected_within_1_5_s_and_restart_requested():
-    proc = FakeProc()           # pid 1234 is not in it: the process is gone
+    proc = FakeProc()  # pid 1234 is not in it: the process is gone
     mon = HeartbeatMonitor(HeartbeatConfig(), proc_state=proc)
     kill_t = 10.23
-    requests, events = run(mon, 0.0, 20.0, lambda t: ["sailor"] if t < kill_t else [],
-                           pids={"sailor": 1234})
+    requests, events = run(mon, 0.0, 20.0, lambda t: ["sailor"] if t < kill_t else [], pids={"sailor": 1234})
     dead = [e for e in events if e.from_state == "alive" and e.to_state == "dead"]
     assert len(dead) == 1
     assert 0.0 < dead[0].t - kill_t <= 1.5
@@ -58,10 +57,9 @@ def test_dead_node_detected_within_1_5_s_and_restart_requested():
 
 def test_dead_versus_hung_from_proc_state():
     proc = FakeProc()
-    proc.states.update({1: "T", 2: "S"})   # 1: SIGSTOPped; 2 alive but silent; 3: gone
+    proc.states.update({1: "T", 2: "S"})  # 1: SIGSTOPped; 2 alive but silent; 3: gone
     mon = HeartbeatMonitor(proc_state=proc)
-    run(mon, 0.0, 5.0, lambda t: ["a", "b", "c"] if t < 2.0 else [],
-        pids={"a": 1, "b": 2, "c": 3})
+    run(mon, 0.0, 5.0, lambda t: ["a", "b", "c"] if t < 2.0 else [], pids={"a": 1, "b": 2, "c": 3})
     st = mon.status()
     assert st["a"].state == NodeState.HUNG and st["a"].proc_state == "T"
     assert st["b"].state == NodeState.HUNG and st["b"].proc_state == "S"
@@ -99,7 +97,7 @@ def test_restarted_node_recovers_and_sequence_regression_is_reported():
     seq: dict[str, int] = {}
     requests, events = run(mon, 0.0, 5.0, lambda t: ["imu_driver"] if t < 2.0 else [], seq=seq)
     assert len(requests) == 1
-    seq["imu_driver"] = -1        # the relaunched process starts counting again from 0
+    seq["imu_driver"] = -1  # the relaunched process starts counting again from 0
     seq_before = 40
     mon.nodes["imu_driver"].last_seq = seq_before
     requests, events = run(mon, 5.5, 8.0, lambda t: ["imu_driver"], seq=seq)
@@ -111,14 +109,13 @@ def test_restarted_node_recovers_and_sequence_regression_is_reported():
 
 
 def test_backoff_then_escalation_after_repeated_failures():
-    cfg = HeartbeatConfig(restart_grace_s=2.0, backoff_initial_s=1.0, backoff_factor=2.0,
-                          max_failures=3)
+    cfg = HeartbeatConfig(restart_grace_s=2.0, backoff_initial_s=1.0, backoff_factor=2.0, max_failures=3)
     mon = HeartbeatMonitor(cfg, proc_state=FakeProc())
     requests, events = run(mon, 0.0, 40.0, lambda t: ["servo_driver"] if t < 1.0 else [])
     times = [r.t for r in requests]
     # first request at detection, then each retry after grace + back-off 1, 2, 4 s ...
     assert len(times) >= 4
-    gaps = [b - a for a, b in zip(times, times[1:])]
+    gaps = [b - a for a, b in zip(times, times[1:], strict=False)]
     assert gaps[0] == pytest.approx(2.0 + 1.0, abs=0.11)
     assert gaps[1] == pytest.approx(2.0 + 2.0, abs=0.11)
     assert gaps[2] == pytest.approx(2.0 + 4.0, abs=0.11)
@@ -160,14 +157,13 @@ def test_crash_loop_escalates():
         run(mon, t, t + 0.5, beating, requests, events, seq)
         t += 0.6
         if len(requests) > n_req:
-            alive_until[0] = t + 2.0   # restarted: heartbeats again for 2 s, then dies
+            alive_until[0] = t + 2.0  # restarted: heartbeats again for 2 s, then dies
     assert mon.failed_nodes() == ["navigator"]
     assert len([e for e in events if e.to_state == "alive"]) >= 3
 
 
 def test_failed_node_that_comes_back_is_alive_again():
-    mon = HeartbeatMonitor(HeartbeatConfig(max_failures=1, restart_grace_s=1.0),
-                           proc_state=FakeProc())
+    mon = HeartbeatMonitor(HeartbeatConfig(max_failures=1, restart_grace_s=1.0), proc_state=FakeProc())
     run(mon, 0.0, 4.0, lambda t: ["gps_driver"] if t < 1.0 else [])
     assert mon.failed_nodes() == ["gps_driver"]
     run(mon, 4.1, 5.0, lambda t: ["gps_driver"])
@@ -175,8 +171,9 @@ def test_failed_node_that_comes_back_is_alive_again():
 
 
 def test_expected_node_never_heard_is_stale_after_grace():
-    mon = HeartbeatMonitor(HeartbeatConfig(startup_grace_ticks=20), expected=["ais_driver"],
-                           proc_state=FakeProc())
+    mon = HeartbeatMonitor(
+        HeartbeatConfig(startup_grace_ticks=20), expected=["ais_driver"], proc_state=FakeProc()
+    )
     for k in range(10):
         mon.tick(k * TICK)
     assert mon.status()["ais_driver"].level == Level.OK
@@ -199,7 +196,7 @@ def test_for_timeout_and_config_validation():
 
 def test_read_proc_state_of_this_process_and_of_a_missing_one():
     assert read_proc_state(os.getpid()) in ("R", "S", "D")
-    assert read_proc_state(2 ** 22 + 12345) is None
+    assert read_proc_state(2**22 + 12345) is None
 
 
 def test_finished_node_is_not_restarted_and_alive_again_when_it_comes_back():
@@ -208,7 +205,7 @@ def test_finished_node_is_not_restarted_and_alive_again_when_it_comes_back():
     events += mon.heartbeat("simulator", 50, 5.05, 99, finished=True)
     assert events[-1].to_state == "finished"
     requests, events = run(mon, 5.1, 30.0, lambda t: [], requests, events)
-    assert requests == []                     # its silence is the end of the run
+    assert requests == []  # its silence is the end of the run
     st = mon.status()["simulator"]
     assert st.state == NodeState.FINISHED and st.level == Level.OK and not st.restart_pending
     assert mon.failed_nodes() == []

@@ -2,6 +2,7 @@
 stable controller fighting wave yaw, a cycle that stops), its place in the HealthMonitor
 report, and one short batch-stack run with the old heading PID at kp 8. Times are
 simulation seconds (no wall clock)."""
+
 from __future__ import annotations
 
 import math
@@ -17,8 +18,9 @@ DT = 0.1
 LIMIT = 0.52
 
 
-def limit_cycle(t: np.ndarray, period_s: float = 3.6, onset_s: float = 0.0,
-                end_s: float = math.inf, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+def limit_cycle(
+    t: np.ndarray, period_s: float = 3.6, onset_s: float = 0.0, end_s: float = math.inf, seed: int = 0
+) -> tuple[np.ndarray, np.ndarray]:
     """A kp 8 style loop: a slew-limited bang-bang rudder (trapezoid between the stops)
     and the first-order yaw response it drives (yaw rate lags the rudder, +-0.5 rad/s),
     plus gyro noise. Quiet (rudder 0, yaw noise) outside [onset, end)."""
@@ -28,7 +30,7 @@ def limit_cycle(t: np.ndarray, period_s: float = 3.6, onset_s: float = 0.0,
     on = (t >= onset_s) & (t < end_s)
     rudder = np.where(on, rudder, 0.0)
     yaw = np.zeros_like(t)
-    tau = 0.8   # hull yaw time constant, s
+    tau = 0.8  # hull yaw time constant, s
     for k in range(1, len(t)):
         yaw[k] = yaw[k - 1] + DT / tau * (1.0 * rudder[k - 1] - yaw[k - 1])
     return rudder, yaw + rng.normal(0.0, 0.01, len(t))
@@ -45,7 +47,7 @@ def wave_yaw(t: np.ndarray, period_s: float = 3.5, seed: int = 1) -> tuple[np.nd
 
 def drive(det: LimitCycleDetector, t, rudder, yaw) -> tuple[np.ndarray, list]:
     flags, events = [], []
-    for ti, u, r in zip(t, rudder, yaw):
+    for ti, u, r in zip(t, rudder, yaw, strict=False):
         events += det.update(float(ti), float(u), float(r))
         flags.append(det.active)
     return np.array(flags), events
@@ -77,7 +79,7 @@ def test_wave_like_yaw_with_a_damping_rudder_is_not_flagged():
     det = LimitCycleDetector()
     flags, _ = drive(det, t, rudder, yaw)
     st = det.status()
-    assert st.rudder_half_cycles >= LimitCycleConfig().min_half_cycles   # it does oscillate
+    assert st.rudder_half_cycles >= LimitCycleConfig().min_half_cycles  # it does oscillate
     assert st.yaw_half_cycles >= LimitCycleConfig().min_half_cycles
     assert st.correlation < -0.5
     assert not flags.any()
@@ -123,8 +125,8 @@ def test_gap_resets_the_window():
     rudder, yaw = limit_cycle(t, period_s=3.6)
     det = LimitCycleDetector()
     flags = []
-    for ti, u, r in zip(t, rudder, yaw):
-        if 25.0 <= ti < 27.0:     # IMU silent for 2 s, more than max_gap_s
+    for ti, u, r in zip(t, rudder, yaw, strict=False):
+        if 25.0 <= ti < 27.0:  # IMU silent for 2 s, more than max_gap_s
             flags.append(det.active)
             continue
         det.update(float(ti), float(u), float(r))
@@ -135,7 +137,7 @@ def test_gap_resets_the_window():
     back = t[(t >= 27.0) & flags][0]
     assert not flags[(t >= 27.0) & (t < back)].any()
     assert 27.0 + 3 * 3.6 - 2.0 < back < 27.0 + 4 * 3.6 + 1.0, back
-    det.update(61.0, math.nan, 0.0)   # a NaN sample resets and clears too
+    det.update(61.0, math.nan, 0.0)  # a NaN sample resets and clears too
     assert not det.active
 
 
@@ -159,12 +161,12 @@ def test_monitor_reports_the_limit_cycle_as_unstable_without_a_predictor():
         mon.feed("imu", float(ti) + 0.05, (float(heading[k]), float(yaw[k])))
         reports.append(mon.tick(float(ti) + 0.05))
     last = reports[-1]
-    assert last.stability is None            # no predictor: no residual
+    assert last.stability is None  # no predictor: no residual
     assert last.limit_cycle is not None and last.limit_cycle.active
     assert last.unstable and "limit cycle" in last.unstable_reason
     assert last.level >= Level.WARN
     assert any(e.source == "limit_cycle" for r in reports for e in r.events)
-    assert not reports[50].unstable          # 5 s in: not yet three cycles
+    assert not reports[50].unstable  # 5 s in: not yet three cycles
 
 
 def test_batch_stack_old_pid_kp8_is_flagged_and_counted_as_a_stability_alarm():
@@ -182,8 +184,7 @@ def test_batch_stack_old_pid_kp8_is_flagged_and_counted_as_a_stability_alarm():
     data["faults"] = []
     data["sim"] = {**data["sim"], "seed": 7, "duration_s": 75.0}
     sc = load_scenario(data)
-    stack = StackController(sc, StackOptions(
-        sailor=with_param(SailorConfig(), "rudder_mode", "heading_pid")))
+    stack = StackController(sc, StackOptions(sailor=with_param(SailorConfig(), "rudder_mode", "heading_pid")))
     t_switch = 40.0
     ticks = []
 
@@ -203,7 +204,7 @@ def test_batch_stack_old_pid_kp8_is_flagged_and_counted_as_a_stability_alarm():
     first = t[cycle][0]
     assert first < t_switch + 25.0, first
     assert cycle[t > first + 1.0].all()
-    assert not residual.any()                  # eq. 26-28 alone cannot see it
-    assert (unstable == cycle).all()           # the report's stability flag carries it
+    assert not residual.any()  # eq. 26-28 alone cannot see it
+    assert (unstable == cycle).all()  # the report's stability flag carries it
     events = [e for e in stack.events if e.kind == "fault_detected"]
     assert [e.t for e in events] == [pytest.approx(first)]

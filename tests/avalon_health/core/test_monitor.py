@@ -1,5 +1,6 @@
 """HealthMonitor end to end on synthetic streams: faults detected in time, fail-safe modes,
 dead reckoning, restart requests, and no false alarms for moored / becalmed boats."""
+
 from __future__ import annotations
 
 import math
@@ -11,9 +12,17 @@ from avalon_health.core.common import FaultKind, HealthError, Level
 from avalon_health.core.failsafe import FailsafeMode
 from avalon_health.core.heartbeats import HeartbeatConfig
 from avalon_health.core.monitor import HealthMonitor, MonitorConfig
-from avalon_health.core.synthetic import (drive, gps_stream, gps_vel_stream, imu_stream,
-                                          inject, make_track, merge, ned_to_latlon,
-                                          wind_stream)
+from avalon_health.core.synthetic import (
+    drive,
+    gps_stream,
+    gps_vel_stream,
+    imu_stream,
+    inject,
+    make_track,
+    merge,
+    ned_to_latlon,
+    wind_stream,
+)
 
 ORIGIN = (47.0, 8.4)
 
@@ -21,10 +30,12 @@ ORIGIN = (47.0, 8.4)
 def streams(track, **faults):
     """All sensor streams of a track; ``faults`` maps a stream name to a list of
     (kind, t0, t1[, offset]) applied in order."""
-    s = {"gps": gps_stream(track, sigma_m=1.5, origin=ORIGIN),
-         "gps_vel": gps_vel_stream(track),
-         "imu": imu_stream(track),
-         "wind": wind_stream(track, tws_mps=6.0, twd_rad=1.0)}
+    s = {
+        "gps": gps_stream(track, sigma_m=1.5, origin=ORIGIN),
+        "gps_vel": gps_vel_stream(track),
+        "imu": imu_stream(track),
+        "wind": wind_stream(track, tws_mps=6.0, twd_rad=1.0),
+    }
     for name, fl in faults.items():
         for f in fl:
             s[name] = inject(s[name], f[0], f[1], f[2], *(f[3:] or ()))
@@ -57,10 +68,13 @@ def test_gps_freeze_mid_course_dead_reckons_until_the_fix_returns(sailing):
     i = np.searchsorted(sailing.t, r.t)
     lat, lon = ned_to_latlon(np.array([sailing.x[i]]), np.array([sailing.y[i]]), ORIGIN)
     frozen = [v for t, v in s["gps"] if t >= 250.0][0]
-    err_dr = np.hypot((r.dead_reckoning.lat - lat[0]) * 111195.0,
-                      (r.dead_reckoning.lon - lon[0]) * 111195.0 * math.cos(math.radians(47)))
-    err_frozen = np.hypot((frozen[0] - lat[0]) * 111195.0,
-                          (frozen[1] - lon[0]) * 111195.0 * math.cos(math.radians(47)))
+    err_dr = np.hypot(
+        (r.dead_reckoning.lat - lat[0]) * 111195.0,
+        (r.dead_reckoning.lon - lon[0]) * 111195.0 * math.cos(math.radians(47)),
+    )
+    err_frozen = np.hypot(
+        (frozen[0] - lat[0]) * 111195.0, (frozen[1] - lon[0]) * 111195.0 * math.cos(math.radians(47))
+    )
     assert err_frozen > 100.0 and err_dr < 10.0
     # fix back: no jump alarm, back to normal after the hysteresis and dwell
     end = reports[-1]
@@ -81,15 +95,18 @@ def test_nominal_sailing_reports_all_ok(sailing):
     assert abs(math.remainder(twd - 1.0, 2 * math.pi)) < 0.4
 
 
-@pytest.mark.parametrize("kind, offset, delay_max", [
-    ("zero", None, 0.11),          # the next IMU sample (10 Hz) after the onset
-    ("jump", (0.8, 0.0), 0.11),
-    ("freeze", None, 3.0),
-])
+@pytest.mark.parametrize(
+    "kind, offset, delay_max",
+    [
+        ("zero", None, 0.11),  # the next IMU sample (10 Hz) after the onset
+        ("jump", (0.8, 0.0), 0.11),
+        ("freeze", None, 3.0),
+    ],
+)
 def test_imu_faults_switch_to_cog_heading(sailing, kind, offset, delay_max):
     f = (kind, 150.02, 200.0) + ((offset,) if offset else ())
     if kind == "jump":
-        f = (kind, 150.02, 150.12, offset)      # one wild sample (at 150.1 s)
+        f = (kind, 150.02, 150.12, offset)  # one wild sample (at 150.1 s)
     s = streams(sailing, imu=[f])
     reports = drive(HealthMonitor(), merge(**s), 0.1)
     assert not any(r.alarms() for r in reports if r.t < 150.0)
@@ -99,8 +116,14 @@ def test_imu_faults_switch_to_cog_heading(sailing, kind, offset, delay_max):
     assert det.sensors["imu"].level == Level.ERROR
     assert 0.0 < det.sensors["imu"].detected_at[kind] - 150.02 <= delay_max
     assert det.failsafe.mode == FailsafeMode.COG_HEADING
-    assert abs(math.remainder(det.heading_from_cog - sailing.heading[
-        np.searchsorted(sailing.t, det.t)], 2 * math.pi)) < 0.2
+    assert (
+        abs(
+            math.remainder(
+                det.heading_from_cog - sailing.heading[np.searchsorted(sailing.t, det.t)], 2 * math.pi
+            )
+        )
+        < 0.2
+    )
 
 
 def test_wind_fault_keeps_the_last_good_true_wind(sailing):
@@ -114,8 +137,12 @@ def test_wind_fault_keeps_the_last_good_true_wind(sailing):
 
 
 def test_gps_stale_then_several_faults_heave_to(sailing):
-    s = streams(sailing, gps=[("stale", 100.05, 400.0)], gps_vel=[("stale", 100.05, 400.0)],
-                wind=[("zero", 150.1, 400.0)])
+    s = streams(
+        sailing,
+        gps=[("stale", 100.05, 400.0)],
+        gps_vel=[("stale", 100.05, 400.0)],
+        wind=[("zero", 150.1, 400.0)],
+    )
     reports = drive(HealthMonitor(), merge(**s), 0.1)
     st = first(reports, lambda r: r.sensors["gps"].level == Level.STALE)
     assert 100.0 < st.t <= 100.0 + 3 * 1.0
@@ -126,11 +153,12 @@ def test_gps_stale_then_several_faults_heave_to(sailing):
 
 def moored_streams(hours: float, seed: int = 0):
     track = make_track(hours * 3600.0, dt=0.1, moored=True, seed=seed)
-    s = {"gps": gps_stream(track, sigma_m=1.5, corr_s=60.0, quantum_min=0.001,
-                           origin=ORIGIN, seed=seed + 1),
-         "gps_vel": gps_vel_stream(track, sigma_mps=0.05, seed=seed + 2),
-         "imu": imu_stream(track, period_s=0.5, seed=seed + 3),
-         "wind": wind_stream(track, tws_mps=5.0, period_s=1.0, seed=seed + 4)}
+    s = {
+        "gps": gps_stream(track, sigma_m=1.5, corr_s=60.0, quantum_min=0.001, origin=ORIGIN, seed=seed + 1),
+        "gps_vel": gps_vel_stream(track, sigma_mps=0.05, seed=seed + 2),
+        "imu": imu_stream(track, period_s=0.5, seed=seed + 3),
+        "wind": wind_stream(track, tws_mps=5.0, period_s=1.0, seed=seed + 4),
+    }
     return track, s
 
 
@@ -148,20 +176,23 @@ def test_becalmed_boat_raises_no_alarm():
     track = make_track(1800.0, dt=0.1, moored=True)
     t_w = np.arange(0.0, 1800.0, 1.0)
     # cups at 0 with the vane left where the last puff put it, then "no data", then zeros
-    wind = [(t, (1.29, 0.0)) for t in t_w if t < 600] + \
-           [(t, (math.nan, math.nan)) for t in t_w if 600 <= t < 1200] + \
-           [(t, (0.0, 0.0)) for t in t_w if t >= 1200]
-    s = {"gps": gps_stream(track, sigma_m=1.0, corr_s=30.0, origin=ORIGIN),
-         "gps_vel": gps_vel_stream(track, sigma_mps=0.03),
-         "imu": imu_stream(track, period_s=0.2),
-         "wind": wind}
+    wind = (
+        [(t, (1.29, 0.0)) for t in t_w if t < 600]
+        + [(t, (math.nan, math.nan)) for t in t_w if 600 <= t < 1200]
+        + [(t, (0.0, 0.0)) for t in t_w if t >= 1200]
+    )
+    s = {
+        "gps": gps_stream(track, sigma_m=1.0, corr_s=30.0, origin=ORIGIN),
+        "gps_vel": gps_vel_stream(track, sigma_mps=0.03),
+        "imu": imu_stream(track, period_s=0.2),
+        "wind": wind,
+    }
     reports = drive(HealthMonitor(), merge(**s), 1.0)
     assert [(r.t, r.alarms()) for r in reports if r.alarms()] == []
 
 
 def test_dead_node_restart_request_and_escalation_to_safe_mode():
-    cfg = MonitorConfig(sensors=(), heartbeat=HeartbeatConfig(max_failures=2,
-                                                             restart_grace_s=2.0))
+    cfg = MonitorConfig(sensors=(), heartbeat=HeartbeatConfig(max_failures=2, restart_grace_s=2.0))
     mon = HealthMonitor(cfg, proc_state=lambda pid: None)
     requests, modes = [], []
     for k in range(400):
@@ -206,8 +237,7 @@ def test_blocked_rudder_is_reported_and_feeds_the_prediction():
 
 
 def test_stability_flag_reaches_the_report():
-    mon = HealthMonitor(MonitorConfig(sensors=("imu", "wind")),
-                        predictor=lambda x, t, dt: x.yaw_rate + 0.2)
+    mon = HealthMonitor(MonitorConfig(sensors=("imu", "wind")), predictor=lambda x, t, dt: x.yaw_rate + 0.2)
     for k in range(100):
         t = 0.1 * k
         mon.feed_command(t, 0.0, 0.0, 0.0)

@@ -6,6 +6,7 @@ stop at ~12:10-12:30 with identical fixes, zero water speed, zero wind speed and
 MWV status V. None of that is a sensor fault, so the monitor must stay silent; and the same
 thresholds must still catch faults injected into the real data.
 """
+
 from __future__ import annotations
 
 import math
@@ -42,13 +43,12 @@ def events():
                 continue
             if msg.msgID == "GLL":
                 ok = msg.status == "A"
-                out.append((t, "gps", (_f(msg.lat) if ok else math.nan,
-                                       _f(msg.lon) if ok else math.nan)))
+                out.append((t, "gps", (_f(msg.lat) if ok else math.nan, _f(msg.lon) if ok else math.nan)))
             elif msg.msgID == "VTG":
                 out.append((t, "gps_vel", (_f(msg.sogn) * KN, math.radians(_f(msg.cogt)))))
             elif msg.msgID == "VHW":
                 out.append((t, "water_speed", (_f(msg.spdN) * KN,)))
-            elif msg.msgID == "MWV" and msg.reference == "R":   # relative = apparent
+            elif msg.msgID == "MWV" and msg.reference == "R":  # relative = apparent
                 ok = msg.status == "A"
                 ang = math.remainder(math.radians(_f(msg.angle)), 2 * math.pi) if ok else math.nan
                 out.append((t, "wind", (ang, _f(msg.speed) * KN if ok else math.nan)))
@@ -100,7 +100,7 @@ def test_faults_injected_into_the_log_are_caught(events):
                 frozen = v
             elif t < t_freeze + 60.0:
                 v = frozen
-            elif t >= t_jump and math.isnan(t_wild):     # the first fix from 11:00:00
+            elif t >= t_jump and math.isnan(t_wild):  # the first fix from 11:00:00
                 t_wild = t
                 v = (v[0] + math.degrees(150.0 / 6371008.8), v[1])
         injected.append((t, name, v))

@@ -1,4 +1,5 @@
 """Sensor-signal residuals: detection delays on noisy synthetic streams, no false alarms."""
+
 from __future__ import annotations
 
 import math
@@ -6,12 +7,20 @@ import math
 import pytest
 
 from avalon_health.core.common import FaultKind, HealthError, Latch, Level
-from avalon_health.core.sensor_checks import (CheckWeights, FreezeCheck, GpsCheckConfig,
-                                              GpsChecker, ImuCheckConfig, ImuChecker,
-                                              StaleCheck, WindCheckConfig, WindChecker,
-                                              gps_step_m, wind_distance)
-from avalon_health.core.synthetic import (gps_stream, imu_stream, inject, make_track,
-                                          ticks, wind_stream)
+from avalon_health.core.sensor_checks import (
+    CheckWeights,
+    FreezeCheck,
+    GpsCheckConfig,
+    GpsChecker,
+    ImuCheckConfig,
+    ImuChecker,
+    StaleCheck,
+    WindCheckConfig,
+    WindChecker,
+    gps_step_m,
+    wind_distance,
+)
+from avalon_health.core.synthetic import gps_stream, imu_stream, inject, make_track, ticks, wind_stream
 
 
 def first_detection(checker, stream, kind, evidence_rate=0.0, tick_period=None):
@@ -30,18 +39,20 @@ def samples_after(stream, t_fault, t_detect):
 
 # ------------------------------------------------------------------ latch
 
+
 def test_latch_sets_at_once_and_clears_with_hysteresis():
     latch = Latch(clear_samples=3, clear_s=1.0)
     assert latch.update(0.0, False) is None
     assert latch.update(1.0, True) == "set" and latch.detected_at == 1.0
-    assert latch.update(1.5, False) is None          # 1 good
-    assert latch.update(1.6, False) is None          # 2 good
-    assert latch.update(1.7, False) is None          # 3 good but only 0.7 s
+    assert latch.update(1.5, False) is None  # 1 good
+    assert latch.update(1.6, False) is None  # 2 good
+    assert latch.update(1.7, False) is None  # 3 good but only 0.7 s
     assert latch.update(2.1, False) == "clear"
     assert not latch.active and math.isnan(latch.detected_at)
 
 
 # ------------------------------------------------------------------ GPS
+
 
 @pytest.fixture(scope="module")
 def track():
@@ -110,15 +121,15 @@ def test_moored_boat_quantised_gps_jitter_for_hours_is_no_fault():
     stream = gps_stream(moored, sigma_m=1.5, corr_s=60.0, quantum_min=0.001, seed=11)
     ch = GpsChecker()
     identical = max_identical_run(stream)
-    assert identical >= 10         # the test really contains frozen-looking stretches
+    assert identical >= 10  # the test really contains frozen-looking stretches
     for t, v in stream:
-        ch.update(t, v, evidence_rate=0.0)   # nothing says the boat moves
+        ch.update(t, v, evidence_rate=0.0)  # nothing says the boat moves
         assert ch.level == Level.OK, (t, ch.faults)
 
 
 def max_identical_run(stream):
     best = run = 0
-    for (_, a), (_, b) in zip(stream, stream[1:]):
+    for (_, a), (_, b) in zip(stream, stream[1:], strict=False):
         run = run + 1 if a == b else 0
         best = max(best, run)
     return best
@@ -127,7 +138,7 @@ def max_identical_run(stream):
 def test_gps_receiver_reported_std_widens_the_region():
     cfg = GpsCheckConfig(assumed_std_m=1.0)
     a, b = (47.0, 8.0, 10.0), (47.0 + math.degrees(40.0 / 6371008.8), 8.0, 10.0)
-    assert GpsChecker(cfg).jump.ratio_fn(a, b, 1.0) < 1.0       # 10 m sigma: reachable
+    assert GpsChecker(cfg).jump.ratio_fn(a, b, 1.0) < 1.0  # 10 m sigma: reachable
     assert GpsChecker(cfg).jump.ratio_fn(a[:2], b[:2], 1.0) > 1.0  # 1 m assumed: a jump
 
 
@@ -139,6 +150,7 @@ def test_gps_step_m_matches_a_known_distance():
 
 
 # ------------------------------------------------------------------ stale
+
 
 def test_stale_within_3_learnt_periods_and_clears_on_return(track):
     stream = inject(gps_stream(track, period_s=1.0), "stale", 300.05, 320.0)
@@ -158,22 +170,22 @@ def test_stale_within_3_learnt_periods_and_clears_on_return(track):
             assert ch.level == Level.STALE
             assert 300.0 + 2.0 < detected <= last_msg + 3 * 1.0
     assert not math.isnan(detected)
-    assert ch.level == Level.OK      # messages came back at 320 s
+    assert ch.level == Level.OK  # messages came back at 320 s
 
 
 def test_stale_with_configured_period_and_never_heard():
     s = StaleCheck(stale_periods=2.5, expected_period_s=0.2, startup_grace_s=3.0)
     s.evaluate(0.0)
     assert not s.evaluate(2.9).active
-    assert s.evaluate(3.1).active           # never heard after the grace period
+    assert s.evaluate(3.1).active  # never heard after the grace period
     s.message(3.2)
     assert not s.evaluate(3.3).active
-    assert not s.evaluate(3.7).active       # 0.5 s = 2.5 periods: not yet
+    assert not s.evaluate(3.7).active  # 0.5 s = 2.5 periods: not yet
     assert s.evaluate(3.75).active
 
 
 def test_slow_stream_is_not_stale_while_its_period_is_learnt():
-    ch = WindChecker()        # fallback period 0.25 s, but this vane talks every 4 s
+    ch = WindChecker()  # fallback period 0.25 s, but this vane talks every 4 s
     for k in range(6):
         ch.update(4.0 * k, (0.5, 5.0))
         for tk in (4.0 * k + 1.0, 4.0 * k + 3.9):
@@ -183,6 +195,7 @@ def test_slow_stream_is_not_stale_while_its_period_is_learnt():
 
 
 # ------------------------------------------------------------------ IMU
+
 
 def test_imu_heading_jump_detected_on_the_sample(track):
     stream = inject(imu_stream(track), "jump", 250.0, 250.05, offset=(0.6, 0.0))
@@ -239,16 +252,17 @@ def test_imu_still_heading_with_noisy_rate_is_no_freeze():
     # a steady AHRS heading (e.g. fused, smooth) with a noisy zero-mean gyro: the signed
     # integral of the rate stays small, so there is no evidence the heading must change
     import numpy as np
+
     rng = np.random.default_rng(3)
     ch = ImuChecker(ImuCheckConfig(identical_is_fault=False))
     for k in range(20000):
         t = 0.1 * k
-        ch.update(t, (1.0 + 0.001 * rng.normal(), 0.01 * rng.normal()),
-                  evidence_rate=0.0)
+        ch.update(t, (1.0 + 0.001 * rng.normal(), 0.01 * rng.normal()), evidence_rate=0.0)
         assert ch.level == Level.OK
 
 
 # ------------------------------------------------------------------ wind
+
 
 def test_wind_zero_output_detected_on_first_sample(track):
     stream = inject(wind_stream(track), "zero", 400.1)
@@ -268,7 +282,7 @@ def test_wind_freeze_detected_within_3_s_when_the_boat_turns(track):
     ch = WindChecker()
     t = math.nan
     for tt, v in stream:
-        ch.update(tt, v, evidence_rate=v[1] * 0.06)   # turning at 0.06 rad/s
+        ch.update(tt, v, evidence_rate=v[1] * 0.06)  # turning at 0.06 rad/s
         if FaultKind.FREEZE in ch.faults:
             t = tt
             break
@@ -281,8 +295,13 @@ def test_becalmed_wind_is_not_a_fault():
     for k in range(400):
         ch.update(0.25 * k, (1.29, 0.0), evidence_rate=0.0)
     for k in range(400, 1200):
-        ch.update(0.25 * k, (math.nan, math.nan), evidence_rate=0.0,
-                  exempt_invalid=ch.becalmed, zero_plausible=ch.becalmed)
+        ch.update(
+            0.25 * k,
+            (math.nan, math.nan),
+            evidence_rate=0.0,
+            exempt_invalid=ch.becalmed,
+            zero_plausible=ch.becalmed,
+        )
     for k in range(1200, 1300):
         ch.update(0.25 * k, (0.0, 0.0), zero_plausible=ch.becalmed)
     assert ch.level == Level.OK
@@ -294,6 +313,7 @@ def test_wind_vector_distance_handles_angle_wrap():
 
 
 # ------------------------------------------------------------------ no false alarms
+
 
 def test_no_false_alarm_on_hours_of_nominal_noisy_streams():
     track = make_track(2 * 3600.0, dt=0.1, wave_yaw_amp_rad=0.05, seed=21)
@@ -313,33 +333,41 @@ def test_no_false_alarm_on_hours_of_nominal_noisy_streams():
                 ch.tick(t + 0.05)
                 next_tick += 1.0
             assert ch.level == Level.OK, (name, t, ch.faults, ch.status().values)
-        assert len(stream) >= 2 * 3600   # at least one sample a second for 2 h
+        assert len(stream) >= 2 * 3600  # at least one sample a second for 2 h
 
 
 # ------------------------------------------------------------------ R_s (eq. 40)
+
 
 def test_weighted_residual_combines_kinds():
     cfg = WindCheckConfig(weights=CheckWeights(jump=0.5, freeze=0.5))
     ch = WindChecker(cfg)
     ch.update(0.0, (0.2, 5.0))
-    ch.update(0.25, (2.5, 5.0))          # wild angle: jump only, weight 0.5
+    ch.update(0.25, (2.5, 5.0))  # wild angle: jump only, weight 0.5
     assert ch.faults == (FaultKind.JUMP,)
     assert ch.residual == pytest.approx(0.5) and ch.level == Level.WARN
-    ch.update(0.5, (0.0, 0.0))           # zeros (weight 1) on top
+    ch.update(0.5, (0.0, 0.0))  # zeros (weight 1) on top
     assert ch.residual == pytest.approx(1.5) and ch.level == Level.ERROR
     st = ch.status()
     assert set(st.detected_at) == {"jump", "zero"} and st.values["R_s"] == pytest.approx(1.5)
 
 
 def test_freeze_check_evidence_by_course_angle():
-    fc = FreezeCheck(lambda a, b: abs(a[0] - b[0]), radius=0.02, window_s=2.0, min_samples=3,
-                     min_expected_change=0.1, identical_is_fault=False)
+    fc = FreezeCheck(
+        lambda a, b: abs(a[0] - b[0]),
+        radius=0.02,
+        window_s=2.0,
+        min_samples=3,
+        min_expected_change=0.1,
+        identical_is_fault=False,
+    )
     for k in range(31):
         r = fc.update(0.1 * k, (1.0,), evidence_angle=0.2 + 0.005 * k)
     assert r.active and fc.expected_change == pytest.approx(0.15)
 
 
 # ------------------------------------------------------------------ bad input
+
 
 def test_bad_config_and_values_raise_health_error():
     with pytest.raises(HealthError, match="max_speed_mps"):
@@ -360,23 +388,25 @@ def test_time_going_back_resets_the_stream():
     ch = ImuChecker()
     ch.update(10.0, (1.0, 0.0))
     ch.update(10.1, (1.0, 0.0))
-    ch.update(5.0, (2.5, 0.0))     # bag restarted: no jump against the old stream
+    ch.update(5.0, (2.5, 0.0))  # bag restarted: no jump against the old stream
     assert ch.level == Level.OK
 
 
 # ------------------------------------------------------------------ random walk (sim style)
 
+
 def random_walk(stream, t0, steps, seed=0):
     """Add a random walk growing by N(0, step_i) per sample on each field (the simulator's
     ``random_walk`` fault)."""
     import numpy as np
+
     rng = np.random.default_rng(seed)
     off = [0.0] * len(steps)
     out = []
     for t, v in stream:
         if t >= t0:
-            off = [o + s * rng.normal() for o, s in zip(off, steps)]
-            v = tuple(a + b for a, b in zip(v, off))
+            off = [o + s * rng.normal() for o, s in zip(off, steps, strict=False)]
+            v = tuple(a + b for a, b in zip(v, off, strict=False))
         out.append((t, v))
     return out
 
@@ -402,15 +432,19 @@ def test_gps_and_heading_random_walk_caught_within_seconds(track):
     # sample. Single steps are often inside the noise margin, so detection is statistical:
     # over 10 seeds the median delay is <= 1 s and the worst <= 3 s.
     import numpy as np
+
     dlat = math.degrees(10.0 / 6371008.8)
     for name in ("gps", "imu"):
         delays = []
         for seed in range(10):
             if name == "gps":
                 ch = GpsChecker()
-                stream = random_walk(gps_stream(track, period_s=0.2, sigma_m=1.0,
-                                                report_std=True, seed=seed), 300.0,
-                                     (dlat, dlat), seed)
+                stream = random_walk(
+                    gps_stream(track, period_s=0.2, sigma_m=1.0, report_std=True, seed=seed),
+                    300.0,
+                    (dlat, dlat),
+                    seed,
+                )
             else:
                 ch = ImuChecker()
                 stream = random_walk(imu_stream(track, seed=seed), 300.0, (0.2, 0.0), seed)

@@ -2,9 +2,8 @@
 StackController, the cores the ROS graph runs): quiet in the default mission's waves and
 gusts, raised by a rudder that does not act as commanded and by a boat that no longer
 matches its model. Times are simulation seconds (deterministic, seeded)."""
-from __future__ import annotations
 
-import math
+from __future__ import annotations
 
 import numpy as np
 
@@ -61,31 +60,33 @@ def run(data: dict, monitor_params: BoatParams | None = None, shadow: StabilityM
 
 def test_nominal_waves_and_gusts_never_raise_the_flag_where_the_old_residual_did():
     # the old residual: sway from GPS, mean |error| (eq. 28 as printed), 5 s, 0.05 rad/s
-    old = StabilityMonitor(model_yaw_predictor(sway="gps"),
-                           StabilityConfig(window_s=5.0, threshold_rad_s=0.05, statistic="mean_abs"))
-    t, flags, esi, old_flags = run(mission(270.0, seed=11), shadow=old)   # leg 1, M1 at 222 s, the beat
+    old = StabilityMonitor(
+        model_yaw_predictor(sway="gps"),
+        StabilityConfig(window_s=5.0, threshold_rad_s=0.05, statistic="mean_abs"),
+    )
+    t, flags, esi, old_flags = run(mission(270.0, seed=11), shadow=old)  # leg 1, M1 at 222 s, the beat
     assert not flags.any(), f"flag up at {t[flags][:3]}"
     assert np.nanmax(esi) < 0.8 * StabilityConfig().threshold_rad_s
-    assert old_flags.mean() > 0.3          # the reported problem: WARN much of the time
+    assert old_flags.mean() > 0.3  # the reported problem: WARN much of the time
 
 
 def test_rudder_blocked_without_feedback_raises_the_flag_within_seconds():
     # no actuator feedback (so the blocked-rudder detector is blind), right rudder stuck at
     # +10 deg from 40 s: only the yaw-rate residual can tell
-    faults = [{"kind": "dropout", "target": "actuators", "start_s": 0.0},
-              {"kind": "rudder_blocked", "target": "rudder_right", "start_s": 40.0,
-               "params": {"angle_deg": 10.0}}]
+    faults = [
+        {"kind": "dropout", "target": "actuators", "start_s": 0.0},
+        {"kind": "rudder_blocked", "target": "rudder_right", "start_s": 40.0, "params": {"angle_deg": 10.0}},
+    ]
     t, flags, esi, _ = run(mission(60.0, seed=3, faults=faults))
     assert not flags[t < 40.0].any()
     first = t[flags][0]
-    assert first < 40.0 + 12.0, first     # one window (10 s) at most, + 1 s chain
+    assert first < 40.0 + 12.0, first  # one window (10 s) at most, + 1 s chain
     assert flags[t > first].all()
 
 
 def test_boat_that_no_longer_matches_its_model_raises_the_flag():
     # the sail's centre of effort 0.5 m further aft than the monitor's model believes
     # (weather helm the model does not know: a persistent moment error)
-    t, flags, esi, _ = run(mission(60.0, seed=5, boat={"sail_ce_dist_m": 0.75}),
-                           monitor_params=BoatParams())
+    t, flags, esi, _ = run(mission(60.0, seed=5, boat={"sail_ce_dist_m": 0.75}), monitor_params=BoatParams())
     assert flags[t > 30.0].mean() > 0.8
     assert np.nanmedian(esi[t > 30.0]) > StabilityConfig().threshold_rad_s

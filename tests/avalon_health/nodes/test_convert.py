@@ -1,4 +1,5 @@
 """Health report -> avalon_msgs/HealthStatus and diagnostics: the steering limit cycle."""
+
 from __future__ import annotations
 
 import math
@@ -34,6 +35,6 @@ def test_limit_cycle_reaches_the_status_message_and_diagnostics():
     assert msg.unstable and msg.limit_cycle
     diag = report_to_diagnostics(rep, Time(sec=40))
     lc = next(s for s in diag.status if s.name == "health/limit_cycle")
-    assert "limit cycle" in lc.message and lc.level == b"\x01"   # WARN
+    assert "limit cycle" in lc.message and lc.level == b"\x01"  # WARN
     calm = report_to_status(_run(oscillate=False), Time(sec=40), "")
     assert not calm.unstable and not calm.limit_cycle

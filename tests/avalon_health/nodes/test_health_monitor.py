@@ -1,5 +1,6 @@
 """health_monitor node: a stale GPS and a silent node show up on health/status and
 diagnostics, and the launcher's restart service is called for the silent node."""
+
 from __future__ import annotations
 
 import math
@@ -7,13 +8,13 @@ import time
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
-from rosutil import ROOT, Processes, ros_node, spin_until
 from sensor_msgs.msg import NavSatFix
 
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.qos import COMMAND, SENSOR
 from avalon_msgs.msg import HealthStatus, Heartbeat, SensorHealth
 from avalon_msgs.srv import RestartNode
+from rosutil import ROOT, Processes, ros_node, spin_until
 
 
 @pytest.fixture
@@ -21,10 +22,24 @@ def monitor_process(tmp_path):
     procs = Processes()
     try:
         # started like `ros2 run` (scripts/avalon run), as the other node tests do
-        procs.start([str(ROOT / "scripts" / "avalon"), "run", "avalon_health", "health_monitor",
-                     "--ros-args", "-p", "rate_hz:=10.0", "-p", "restart_grace_s:=2.0",
-                     "-p", "sensors:=['gps']", "-p", "use_model:=false"],
-                    log=tmp_path / "health_monitor.log")
+        procs.start(
+            [
+                str(ROOT / "scripts" / "avalon"),
+                "run",
+                "avalon_health",
+                "health_monitor",
+                "--ros-args",
+                "-p",
+                "rate_hz:=10.0",
+                "-p",
+                "restart_grace_s:=2.0",
+                "-p",
+                "sensors:=['gps']",
+                "-p",
+                "use_model:=false",
+            ],
+            log=tmp_path / "health_monitor.log",
+        )
         yield tmp_path / "health_monitor.log"
     finally:
         procs.close()
@@ -54,10 +69,12 @@ def test_stale_gps_and_silent_node_are_reported_and_restart_is_requested(monitor
             k = state["k"] = state["k"] + 1
             if state["gps"]:
                 # 5 Hz fixes with a little noise, boat at rest
-                fix_pub.publish(conv.latlon_to_navsatfix(47.0 + 1e-6 * math.sin(k),
-                                                         8.4 + 1e-6 * math.cos(1.7 * k), stamp,
-                                                         horizontal_var=1.0))
-            if state["beat"] and k % 2 == 0:   # heartbeats at 2.5 Hz
+                fix_pub.publish(
+                    conv.latlon_to_navsatfix(
+                        47.0 + 1e-6 * math.sin(k), 8.4 + 1e-6 * math.cos(1.7 * k), stamp, horizontal_var=1.0
+                    )
+                )
+            if state["beat"] and k % 2 == 0:  # heartbeats at 2.5 Hz
                 msg = Heartbeat(node_name="/fake_driver", sequence=state["seq"], pid=0)
                 msg.header.stamp = stamp
                 hb_pub.publish(msg)
@@ -76,16 +93,25 @@ def test_stale_gps_and_silent_node_are_reported_and_restart_is_requested(monitor
 
         # OK with fixes received (a finite age): during its start-up grace the monitor
         # reports a GPS it has not heard yet as OK too
-        assert spin_until(ex, lambda: last() is not None and gps(last()) is not None
-                          and gps(last()).level == HealthStatus.LEVEL_OK
-                          and math.isfinite(gps(last()).age)
-                          and fake(last()) is not None and fake(last()).alive, 30.0), \
-            monitor_process.read_text()
+        assert spin_until(
+            ex,
+            lambda: (
+                last() is not None
+                and gps(last()) is not None
+                and gps(last()).level == HealthStatus.LEVEL_OK
+                and math.isfinite(gps(last()).age)
+                and fake(last()) is not None
+                and fake(last()).alive
+            ),
+            30.0,
+        ), monitor_process.read_text()
         assert last().failsafe == HealthStatus.FAILSAFE_NONE
 
         state["gps"] = False
-        assert spin_until(ex, lambda: gps(last()).level == HealthStatus.LEVEL_STALE, 15.0), \
-            (gps(last()), monitor_process.read_text())
+        assert spin_until(ex, lambda: gps(last()).level == HealthStatus.LEVEL_STALE, 15.0), (
+            gps(last()),
+            monitor_process.read_text(),
+        )
         g = gps(last())
         assert g.faults & SensorHealth.FAULT_STALE and g.age > 0.4
         assert last().failsafe == HealthStatus.FAILSAFE_GPS_DEAD_RECKONING
@@ -97,6 +123,10 @@ def test_stale_gps_and_silent_node_are_reported_and_restart_is_requested(monitor
         assert fake(last()).level == HealthStatus.LEVEL_ERROR
 
         # diagnostics carry one status per sensor and per node
-        assert spin_until(ex, lambda: any(
-            {s.name for s in d.status} >= {"health/sensor/gps", "health/node/fake_driver"}
-            for d in diags), 5.0)
+        assert spin_until(
+            ex,
+            lambda: any(
+                {s.name for s in d.status} >= {"health/sensor/gps", "health/node/fake_driver"} for d in diags
+            ),
+            5.0,
+        )

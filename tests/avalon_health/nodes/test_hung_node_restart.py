@@ -3,6 +3,7 @@ SIGSTOPped (alive but silent, which the launcher cannot see). The monitor must r
 hung and restart it through launcher/restart_node; a new process then heartbeats and the
 monitor reports it alive again. The bounds are hang guards, not timing requirements (the
 timing is bench/health_bench.py: health.delay_dead_node_s, health.restart_s)."""
+
 from __future__ import annotations
 
 import os
@@ -13,10 +14,10 @@ from pathlib import Path
 
 import pytest
 import yaml
-from rosutil import ROOT, ros_node, spin_until
 
 from avalon_common.ros.qos import COMMAND
 from avalon_msgs.msg import HealthStatus, Heartbeat
+from rosutil import ROOT, ros_node, spin_until
 
 
 def process_state(pid: int) -> str | None:
@@ -29,21 +30,43 @@ def process_state(pid: int) -> str | None:
 @pytest.fixture
 def stack(tmp_path):
     profile = tmp_path / "profile.yaml"
-    profile.write_text(yaml.safe_dump({"nodes": [
-        {"name": "health_monitor", "package": "avalon_health", "executable": "health_monitor",
-         "parameters": {"rate_hz": 10.0, "sensors": [""], "use_model": False,
-                        "expected_nodes": ["victim"], "restart_grace_s": 20.0}},
-        {"name": "victim", "package": "avalon_common", "executable": "dummy_node",
-         "respawn": False}]}))
-    proc = subprocess.Popen([str(ROOT / "scripts" / "avalon"), "launch", str(profile),
-                             "--run-dir", str(tmp_path / "run")],
-                            stdout=open(tmp_path / "launcher.out", "wb"), stderr=subprocess.STDOUT,
-                            start_new_session=True)
+    profile.write_text(
+        yaml.safe_dump(
+            {
+                "nodes": [
+                    {
+                        "name": "health_monitor",
+                        "package": "avalon_health",
+                        "executable": "health_monitor",
+                        "parameters": {
+                            "rate_hz": 10.0,
+                            "sensors": [""],
+                            "use_model": False,
+                            "expected_nodes": ["victim"],
+                            "restart_grace_s": 20.0,
+                        },
+                    },
+                    {
+                        "name": "victim",
+                        "package": "avalon_common",
+                        "executable": "dummy_node",
+                        "respawn": False,
+                    },
+                ]
+            }
+        )
+    )
+    proc = subprocess.Popen(
+        [str(ROOT / "scripts" / "avalon"), "launch", str(profile), "--run-dir", str(tmp_path / "run")],
+        stdout=open(tmp_path / "launcher.out", "wb"),
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
+    )
     stopped: list[int] = []
     try:
         yield tmp_path / "run", stopped
     finally:
-        for pid in stopped:   # never leave a stopped process behind
+        for pid in stopped:  # never leave a stopped process behind
             try:
                 os.kill(pid, signal.SIGKILL)
             except ProcessLookupError:
@@ -97,4 +120,4 @@ def test_sigstopped_node_is_reported_hung_and_restarted_by_the_monitor(stack):
         assert process_state(old_pid) in (None, "Z")
     text = log()
     assert "restarting victim on request" in text and "no heartbeat" in text, text
-    assert "victim exited" not in text   # the launcher itself never saw it die
+    assert "victim exited" not in text  # the launcher itself never saw it die

@@ -1,4 +1,5 @@
 """Fixtures for the navigation core tests: a small fake polar and a stub geodesy frame."""
+
 from __future__ import annotations
 
 import math

@@ -1,5 +1,6 @@
 """Velocity obstacles (thesis 5.3) against hand-computed cones, CPA/TCPA, COLREG
 classification and the evasive decision (5.4)."""
+
 from __future__ import annotations
 
 import math
@@ -107,8 +108,13 @@ def test_time_horizon_removes_far_collisions_eq35():
     assert full.tolist() == [True, True, True, True]
     assert within.tolist() == [False, False, True, True]
     # Per-contact horizons broadcast.
-    two = velocity_obstacle_mask(vels[:1], np.vstack([d, d]), np.zeros((2, 2)), np.array([50.0, 50.0]),
-                                 horizon_s=np.array([100.0, 200.0]))
+    two = velocity_obstacle_mask(
+        vels[:1],
+        np.vstack([d, d]),
+        np.zeros((2, 2)),
+        np.array([50.0, 50.0]),
+        horizon_s=np.array([100.0, 200.0]),
+    )
     assert two.tolist() == [[False, True]]
 
 
@@ -142,18 +148,26 @@ def test_derived_horizon_grows_with_contact_size_and_slow_boat():
 # ---- COLREG situations ------------------------------------------------------------------
 def test_classify_situations():
     own_course = 0.0  # north
-    rel = np.array([
-        [500.0, 20.0],    # ahead, coming south: head-on
-        [300.0, 300.0],   # NE, going west: crossing, contact on our starboard side
-        [300.0, -300.0],  # NW, going east: crossing, on our port side
-        [200.0, 0.0],     # ahead, same course (slower): we overtake
-        [-200.0, 10.0],   # astern, same course: being overtaken
-        [100.0, 100.0],   # stationary
-    ])
+    rel = np.array(
+        [
+            [500.0, 20.0],  # ahead, coming south: head-on
+            [300.0, 300.0],  # NE, going west: crossing, contact on our starboard side
+            [300.0, -300.0],  # NW, going east: crossing, on our port side
+            [200.0, 0.0],  # ahead, same course (slower): we overtake
+            [-200.0, 10.0],  # astern, same course: being overtaken
+            [100.0, 100.0],  # stationary
+        ]
+    )
     vel = np.array([[-3.0, 0.0], [0.0, -3.0], [0.0, 3.0], [1.0, 0.0], [4.0, 0.0], [0.0, 0.0]])
     got = classify_situations(rel, vel, own_course)
-    assert got == [Situation.HEAD_ON, Situation.CROSSING_GIVE_WAY, Situation.CROSSING_STAND_ON,
-                   Situation.OVERTAKING, Situation.BEING_OVERTAKEN, Situation.NONE]
+    assert got == [
+        Situation.HEAD_ON,
+        Situation.CROSSING_GIVE_WAY,
+        Situation.CROSSING_STAND_ON,
+        Situation.OVERTAKING,
+        Situation.BEING_OVERTAKEN,
+        Situation.NONE,
+    ]
     # The vectorised path (many contacts) agrees with the scalar path.
     many = classify_situations(np.tile(rel, (3, 1)), np.tile(vel, (3, 1)), own_course)
     assert many == got * 3
@@ -181,7 +195,9 @@ def test_head_on_turns_to_starboard(polar):
     assert 0.0 < math.remainder(dec.heading, 2 * math.pi) < math.radians(90.0)  # a starboard turn
     assert "head-on" in dec.reason
     # The evasive velocity at polar speed keeps the enlarged radius.
-    v = polar.speed(abs(math.remainder(TWD - dec.heading, 2 * math.pi)), TWS) * unit(math.degrees(dec.heading))
+    v = polar.speed(abs(math.remainder(TWD - dec.heading, 2 * math.pi)), TWS) * unit(
+        math.degrees(dec.heading)
+    )
     md, _ = straight_min_dist(v, [400.0, 0.0], [-2.0, 0.0])
     assert md >= dec.contacts[0].radius_m
     assert dec.min_cpa_m == pytest.approx(md, abs=0.05)  # reported CPA on the chosen heading
@@ -196,7 +212,9 @@ def test_crossing_from_starboard_passes_astern(polar):
     dec = av.decide((0.0, 0.0), (2.0, 0.0), 0.0, 0.0, TWD, TWS, c)
     assert dec.active and dec.contacts[0].situation == Situation.CROSSING_GIVE_WAY
     assert math.remainder(dec.heading, 2 * math.pi) > 0.0  # starboard
-    v = polar.speed(abs(math.remainder(TWD - dec.heading, 2 * math.pi)), TWS) * unit(math.degrees(dec.heading))
+    v = polar.speed(abs(math.remainder(TWD - dec.heading, 2 * math.pi)), TWS) * unit(
+        math.degrees(dec.heading)
+    )
     md, rel = straight_min_dist(v, p0, vb)
     assert md >= dec.contacts[0].radius_m
     # At the closest approach we are behind the contact (its rear semicircle, fig. 36).
@@ -247,7 +265,7 @@ def test_all_blocked_picks_the_largest_cpa_and_flags_it(polar):
     best = -np.inf
     best_h = None
     t = np.linspace(0.0, horizon, 2001)[:, None]
-    for h, vel in zip(heads, vels):
+    for h, vel in zip(heads, vels, strict=False):
         worst = np.inf
         for j in range(n):
             rel = p[j] + v[j] * t - vel * t
@@ -257,7 +275,8 @@ def test_all_blocked_picks_the_largest_cpa_and_flags_it(polar):
     got = dec.heading
     got_clear = min(
         float(np.min(np.hypot(*(p[j] + v[j] * t - vels[int(np.argmin(np.abs(heads - got)))] * t).T))) - R
-        for j in range(n))
+        for j in range(n)
+    )
     assert got_clear == pytest.approx(best, abs=1.0)
     assert best_h is not None
 
@@ -275,8 +294,9 @@ def test_no_new_decision_while_maneuvering(polar):
     held = av.decide((0.0, 0.0), (2.0, 0.0), 0.0, 0.0, TWD, TWS, c2, maneuvering=True, now_s=0.0)
     assert held.active and held.held and held.heading == first.heading
     # ... but not forever (a stalled tack must not freeze avoidance).
-    late = av.decide((0.0, 0.0), (2.0, 0.0), 0.0, 0.0, TWD, TWS, c2, maneuvering=True,
-                     now_s=av.params.max_hold_s + 1.0)
+    late = av.decide(
+        (0.0, 0.0), (2.0, 0.0), 0.0, 0.0, TWD, TWS, c2, maneuvering=True, now_s=av.params.max_hold_s + 1.0
+    )
     assert not late.held
 
 
@@ -313,8 +333,17 @@ def test_commits_to_the_evasive_heading_while_it_keeps_its_margin(polar):
     p0, vb = np.array([400.0, 0.0]), np.array([-2.0, 0.0])
     first = av.decide((0.0, 0.0), (2.0, 0.0), 0.0, 0.0, TWD, TWS, contact_arrays([1], [p0], [vb], [10.0]))
     # 10 s later along the evasive heading the same heading is kept.
-    v = polar.speed(abs(math.remainder(TWD - first.heading, 2 * math.pi)), TWS) * unit(math.degrees(first.heading))
+    v = polar.speed(abs(math.remainder(TWD - first.heading, 2 * math.pi)), TWS) * unit(
+        math.degrees(first.heading)
+    )
     own = v * 10.0
-    again = av.decide(tuple(own), tuple(v), first.heading, 0.0, TWD, TWS,
-                      contact_arrays([1], [p0 + vb * 10.0], [vb], [10.0]))
+    again = av.decide(
+        tuple(own),
+        tuple(v),
+        first.heading,
+        0.0,
+        TWD,
+        TWS,
+        contact_arrays([1], [p0 + vb * 10.0], [vb], [10.0]),
+    )
     assert again.active and again.heading == first.heading

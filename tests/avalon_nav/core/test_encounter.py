@@ -1,5 +1,6 @@
 """Encounter Monte Carlo: the generated scenarios are real collisions, and the avoidance
 (kinematic boat at polar speed, first-order heading response) avoids every one."""
+
 from __future__ import annotations
 
 import collections
@@ -45,9 +46,13 @@ def test_generator_is_seeded_pure_data_and_covers_the_space(polar):
 def test_generated_situations_are_what_they_claim(polar):
     from avalon_nav.core.avoidance import Situation, classify_situations
 
-    expect = {"head-on": Situation.HEAD_ON, "crossing-starboard": Situation.CROSSING_GIVE_WAY,
-              "crossing-port": Situation.CROSSING_STAND_ON, "overtaking": Situation.OVERTAKING,
-              "being-overtaken": Situation.BEING_OVERTAKEN}
+    expect = {
+        "head-on": Situation.HEAD_ON,
+        "crossing-starboard": Situation.CROSSING_GIVE_WAY,
+        "crossing-port": Situation.CROSSING_STAND_ON,
+        "overtaking": Situation.OVERTAKING,
+        "being-overtaken": Situation.BEING_OVERTAKEN,
+    }
     for e in generate_encounters(50, 8, polar, TWD, 6.0, kinds=tuple(expect)):
         s = e.contacts[0]
         got = classify_situations(np.array([[s.x0, s.y0]]), np.array([[s.vx, s.vy]]), e.route_heading)[0]
@@ -59,7 +64,7 @@ def test_every_encounter_collides_without_avoidance(polar):
     encs = generate_encounters(84, 9, polar, TWD, 6.0, params)
     for e in encs:
         md = straight_line_min_dist(e)
-        assert min(m - safety_radius(params, s.radius_m) for m, s in zip(md, e.contacts)) < 0.0
+        assert min(m - safety_radius(params, s.radius_m) for m, s in zip(md, e.contacts, strict=False)) < 0.0
 
 
 def test_single_head_on_encounter_is_avoided(polar):

@@ -1,6 +1,7 @@
 """Closed loop (wind estimator -> skipper -> navigator -> kinematic boat): legs reach the
 mark without orbiting, sane tack counts, polar navigator beats the 45 deg baseline, in-irons
 recovery. The full-dynamics versions run later on the simulator."""
+
 from __future__ import annotations
 
 import math
@@ -41,7 +42,9 @@ def test_baseline_45_deg_is_slower_and_tacks_more(make_polar):
     s1, o1 = kinematic_step(boat(), TWD, TWS, polar)
     r_polar, res_polar = upwind_leg_vmg(s1, o1, polar, TWD, TWS, leg_m=1000.0)
     s2, o2 = kinematic_step(boat(), TWD, TWS, polar)
-    r_base, res_base = upwind_leg_vmg(s2, o2, polar, TWD, TWS, leg_m=1000.0, nav_params=NavigatorParams.baseline())
+    r_base, res_base = upwind_leg_vmg(
+        s2, o2, polar, TWD, TWS, leg_m=1000.0, nav_params=NavigatorParams.baseline()
+    )
     assert res_base.completed and not res_base.orbited
     assert r_base < r_polar
     assert res_base.tacks > 2 * res_polar.tacks
@@ -59,8 +62,9 @@ def test_start_in_irons_triggers_recovery_and_completes(polar):
     # Start head to wind with no way on and a boat that cannot steer without way. (The
     # kinematic bow falls off by itself too, so this checks the recovery engages and hands
     # back cleanly; its decision logic is unit-tested in test_navigator.)
-    b = KinematicBoat(heading=TWD + math.radians(3.0), speed=0.0, min_turn_fraction=0.0,
-                      fall_off_rate_rad_s=0.01)
+    b = KinematicBoat(
+        heading=TWD + math.radians(3.0), speed=0.0, min_turn_fraction=0.0, fall_off_rate_rad_s=0.01
+    )
     step, obs = kinematic_step(b, TWD, TWS, polar)
     mark = (obs.x + 400.0 * math.cos(TWD), obs.y + 400.0 * math.sin(TWD))
     route = LocalRoute((LocalWaypoint(mark[0], mark[1], 10.0, "up"),), hold=False)

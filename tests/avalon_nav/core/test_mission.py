@@ -1,4 +1,5 @@
 """Mission file parsing and validation."""
+
 from __future__ import annotations
 
 import math

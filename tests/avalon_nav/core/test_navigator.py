@@ -1,5 +1,6 @@
 """Navigator: direct vs beat/run at polar VMG angles, layline and corridor tacks with
 hysteresis, jibes, in-irons recovery, avoidance hand-over, hold, ArduPilot baseline."""
+
 from __future__ import annotations
 
 import math
@@ -67,8 +68,11 @@ def test_tacks_on_the_layline(polar):
     cmd = nav.update(inp(0.0, 0.0, 0.0, 315.0, mark))
     assert cmd.tack == 1 and cmd.mode == NavMode.BEAT
     # Still inside the laylines: bearing 30 deg -> keep beating on starboard.
-    cmd = nav.update(inp(1.0, 1000.0 - 400.0 * math.cos(math.radians(30)), -400.0 * math.sin(math.radians(30)),
-                         315.0, mark))
+    cmd = nav.update(
+        inp(
+            1.0, 1000.0 - 400.0 * math.cos(math.radians(30)), -400.0 * math.sin(math.radians(30)), 315.0, mark
+        )
+    )
     assert cmd.tack == 1 and cmd.maneuver == Maneuver.NONE
     # On the port layline: the mark bears 46 deg (beyond the 45 deg beat angle): tack.
     b = math.radians(46.0)
@@ -104,8 +108,12 @@ def test_corridor_tack_with_minimum_interval(polar):
 
 
 def test_wind_shift_threshold_hysteresis_at_the_layline(polar):
-    nav = Navigator(polar, NavigatorParams(min_maneuver_interval_s=0.0, wind_shift_threshold_rad=math.radians(8),
-                                           xtrack_limit_m=1000.0))
+    nav = Navigator(
+        polar,
+        NavigatorParams(
+            min_maneuver_interval_s=0.0, wind_shift_threshold_rad=math.radians(8), xtrack_limit_m=1000.0
+        ),
+    )
     mark = wp(1000.0, 0.0)
     b = math.radians(43.0)  # 2 deg inside the port layline (beat angle 45)
     x, y = 1000.0 - 400.0 * math.cos(b), -400.0 * math.sin(b)
@@ -240,12 +248,20 @@ def test_corridor_scales_with_leg_length(polar):
     mark = wp(0.0, -2000.0, radius=15.0)
     # wind from the west, mark 2 km upwind; the boat 200 m north of the leg on port tack
     # (heading NW, outwards)
-    inp = NavInput(t=100.0, x=200.0, y=-500.0, heading=math.radians(320.0), sog=1.9,
-                   twd=math.radians(270.0), tws=TWS, waypoint=mark)
+    inp = NavInput(
+        t=100.0,
+        x=200.0,
+        y=-500.0,
+        heading=math.radians(320.0),
+        sog=1.9,
+        twd=math.radians(270.0),
+        tws=TWS,
+        waypoint=mark,
+    )
     fixed = Navigator(polar, NavigatorParams(xtrack_limit_m=150.0))
     scaled = Navigator(polar, NavigatorParams(xtrack_limit_m=150.0, xtrack_leg_fraction=0.15))
-    assert fixed.update(inp).tack == 1          # tacks back into the corridor
-    assert scaled.update(inp).tack == -1        # still inside the 300 m corridor
+    assert fixed.update(inp).tack == 1  # tacks back into the corridor
+    assert scaled.update(inp).tack == -1  # still inside the 300 m corridor
 
 
 def test_header_tack(polar):
@@ -259,17 +275,28 @@ def test_header_tack(polar):
         nav = Navigator(polar, params)
         twd = math.radians(270.0)
         for k in range(300):  # settle the slow mean on 270 deg, on port tack
-            nav.update(NavInput(t=float(k), x=0.0, y=-10.0 * k / 300, heading=twd + up, sog=1.9, twd=twd,
-                                tws=TWS, waypoint=mark))
+            nav.update(
+                NavInput(
+                    t=float(k),
+                    x=0.0,
+                    y=-10.0 * k / 300,
+                    heading=twd + up,
+                    sog=1.9,
+                    twd=twd,
+                    tws=TWS,
+                    waypoint=mark,
+                )
+            )
         twd2 = math.radians(270.0 + shift_deg)
-        cmd = nav.update(NavInput(t=300.0, x=0.0, y=-10.0, heading=twd2 + up, sog=1.9, twd=twd2, tws=TWS,
-                                  waypoint=mark))
+        cmd = nav.update(
+            NavInput(t=300.0, x=0.0, y=-10.0, heading=twd2 + up, sog=1.9, twd=twd2, tws=TWS, waypoint=mark)
+        )
         return cmd.tack
 
     on = NavigatorParams(header_tack_rad=math.radians(8.0))
     assert run(0.0, on) == -1
-    assert run(+10.0, on) == 1          # veered: headed on port tack -> tack
-    assert run(-10.0, on) == -1         # backed: lifted
+    assert run(+10.0, on) == 1  # veered: headed on port tack -> tack
+    assert run(-10.0, on) == -1  # backed: lifted
     assert run(+10.0, NavigatorParams()) == -1  # off by default
     with pytest.raises(ValueError, match="header_tack_rad"):
         NavigatorParams(header_tack_rad=0.0)

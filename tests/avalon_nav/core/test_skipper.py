@@ -1,4 +1,5 @@
 """Skipper: waypoint passage (radius and perpendicular line), hold, loop, status, ETA."""
+
 from __future__ import annotations
 
 import math

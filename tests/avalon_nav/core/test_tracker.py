@@ -1,4 +1,5 @@
 """AIS tracker: plausibility filter, static merge, dead reckoning, ITU-R M.1371 timeouts."""
+
 from __future__ import annotations
 
 import math
@@ -47,8 +48,12 @@ def test_velocity_from_track_when_sog_not_available(frame):
 
 def test_static_data_merged_before_and_after_position(frame):
     tr = ContactTracker(frame)
-    assert tr.update(AisReport(mmsi=211000002, stamp=0.0, msg_type=5, length=80.0, beam=12.0,
-                               name="NORDIC STAR@@@")) == "static_merged"
+    assert (
+        tr.update(
+            AisReport(mmsi=211000002, stamp=0.0, msg_type=5, length=80.0, beam=12.0, name="NORDIC STAR@@@")
+        )
+        == "static_merged"
+    )
     tr.update(report(frame, mmsi=211000002, t=1.0))
     c = tr.get(211000002)
     assert (c.length, c.beam, c.name) == (80.0, 12.0, "NORDIC STAR")
@@ -169,20 +174,33 @@ def _reports_from_log(path: Path):
         cog = d.get("course")
         hdg = d.get("heading")
         st = d.get("status")
-        out.append(AisReport(
-            mmsi=int(d["mmsi"]), stamp=t, msg_type=mt,
-            lat=float(d["lat"]) if d.get("lat") is not None else math.nan,
-            lon=float(d["lon"]) if d.get("lon") is not None else math.nan,
-            sog=float(sog) * KNOT if sog is not None else math.nan,
-            cog=math.radians(float(cog)) if cog is not None else math.nan,
-            heading=math.radians(float(hdg)) if hdg is not None else math.nan,
-            nav_status=int(st) if st is not None else 15,
-            length=length, beam=beam, name=str(d.get("shipname") or "")))
+        out.append(
+            AisReport(
+                mmsi=int(d["mmsi"]),
+                stamp=t,
+                msg_type=mt,
+                lat=float(d["lat"]) if d.get("lat") is not None else math.nan,
+                lon=float(d["lon"]) if d.get("lon") is not None else math.nan,
+                sog=float(sog) * KNOT if sog is not None else math.nan,
+                cog=math.radians(float(cog)) if cog is not None else math.nan,
+                heading=math.radians(float(hdg)) if hdg is not None else math.nan,
+                nav_status=int(st) if st is not None else 15,
+                length=length,
+                beam=beam,
+                name=str(d.get("shipname") or ""),
+            )
+        )
     return out
 
 
 def test_real_ais_log(make_frame):
-    path = Path(__file__).resolve().parents[3].parent / "shared" / "data" / "ais" / "signalk-nais300-merrimac.log"
+    path = (
+        Path(__file__).resolve().parents[3].parent
+        / "shared"
+        / "data"
+        / "ais"
+        / "signalk-nais300-merrimac.log"
+    )
     reps = _reports_from_log(path)
     frame = make_frame(53.15, 5.40)
     tr = ContactTracker(frame)
@@ -197,9 +215,19 @@ def test_real_ais_log(make_frame):
     assert tr.counters["static_merged"] == n_static
     assert tr.counters["received"] == len(reps) == len(outcomes)
     assert tr.counters["too_far"] >= 1  # the log has a bogus position near 11N 1W
-    rejected = sum(v for k, v in tr.counters.items() if k not in ("received", "accepted", "static_merged",
-                                                                   "dropped_timeout", "track_reset",
-                                                                   "sog_not_available"))
+    rejected = sum(
+        v
+        for k, v in tr.counters.items()
+        if k
+        not in (
+            "received",
+            "accepted",
+            "static_merged",
+            "dropped_timeout",
+            "track_reset",
+            "sog_not_available",
+        )
+    )
     assert tr.counters["accepted"] + tr.counters["static_merged"] + rejected == len(reps)
     live = tr.contacts(reps[-1].stamp)
     assert len(live) >= 5

@@ -1,4 +1,5 @@
 """True wind from apparent wind, velocity over ground and heading; windowed filter."""
+
 from __future__ import annotations
 
 import math

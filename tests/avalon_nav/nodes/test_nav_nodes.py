@@ -1,21 +1,31 @@
 """skipper, navigator and avoidance nodes: topics in, topics out, through installed
 executables (like `ros2 run`)."""
+
 from __future__ import annotations
 
 import math
 from pathlib import Path
 
 import pytest
+from geometry_msgs.msg import TwistStamped
+from sensor_msgs.msg import Imu, NavSatFix
 
 from avalon_common.core.frames import Attitude
 from avalon_common.core.geodesy import LocalFrame
 from avalon_common.core.route import RouteSpec, WaypointSpec
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.qos import COMMAND, LATCHED, SENSOR
-from avalon_msgs.msg import AisReport, AvoidanceStatus, Contact, HeadingCommand, MissionStatus, Route, Waypoint, Wind
-from geometry_msgs.msg import TwistStamped
+from avalon_msgs.msg import (
+    AisReport,
+    AvoidanceStatus,
+    Contact,
+    HeadingCommand,
+    MissionStatus,
+    Route,
+    Waypoint,
+    Wind,
+)
 from rosutil import Processes, ros_node, spin_until
-from sensor_msgs.msg import Imu, NavSatFix
 
 LAT0, LON0 = 46.5, -4.0
 FRAME = LocalFrame(LAT0, LON0)
@@ -44,8 +54,13 @@ def vel_msg(node, cog: float, sog: float) -> TwistStamped:
 
 
 def route_msg(node, marks, radius=10.0, name="test") -> Route:
-    wps = tuple(WaypointSpec(*FRAME.to_geodetic(x, y), radius_m=radius, name=f"m{i}") for i, (x, y) in enumerate(marks))
-    return conv.route_to_msg(RouteSpec(waypoints=wps, name=name, origin=(LAT0, LON0)), node.get_clock().now().to_msg())
+    wps = tuple(
+        WaypointSpec(*FRAME.to_geodetic(x, y), radius_m=radius, name=f"m{i}")
+        for i, (x, y) in enumerate(marks)
+    )
+    return conv.route_to_msg(
+        RouteSpec(waypoints=wps, name=name, origin=(LAT0, LON0)), node.get_clock().now().to_msg()
+    )
 
 
 def test_skipper_node_route_passage_and_rejected_route(procs, tmp_path: Path):
@@ -58,22 +73,30 @@ def test_skipper_node_route_passage_and_rejected_route(procs, tmp_path: Path):
         rpub = node.create_publisher(Route, "mission/route", LATCHED)
         fpub = node.create_publisher(NavSatFix, "gps/fix", SENSOR)
         rpub.publish(route_msg(node, [(200.0, 0.0), (200.0, 200.0)]))
-        assert spin_until(ex, lambda: any(s.mission_name == "test" and s.state == MissionStatus.STATE_SAILING
-                                          for s in sts), 20.0), (tmp_path / "skipper.log").read_text()
+        assert spin_until(
+            ex,
+            lambda: any(s.mission_name == "test" and s.state == MissionStatus.STATE_SAILING for s in sts),
+            20.0,
+        ), (tmp_path / "skipper.log").read_text()
+
         # The boat at the origin: heading for mark 0.
         def at(x, y, index):
             def cond():
                 fpub.publish(fix_msg(node, x, y))
                 return bool(wps) and wps[-1].index == index
+
             return spin_until(ex, cond, 10.0)
+
         assert at(0.0, 0.0, 0)
         w = wps[-1]
         assert w.x == pytest.approx(200.0, abs=0.01) and w.y == pytest.approx(0.0, abs=0.01)
         assert sts[-1].waypoint_count == 2
         # Past the perpendicular line 30 m abeam of mark 0: mark 1 is next.
         assert at(201.0, -30.0, 1)
-        assert (wps[-1].leg_start_x, wps[-1].leg_start_y) == (pytest.approx(200.0, abs=0.01),
-                                                               pytest.approx(0.0, abs=0.01))
+        assert (wps[-1].leg_start_x, wps[-1].leg_start_y) == (
+            pytest.approx(200.0, abs=0.01),
+            pytest.approx(0.0, abs=0.01),
+        )
         # A bad route is rejected with a one-line reason; the old one stays active.
         bad = route_msg(node, [(0.0, 500.0)], radius=0.0, name="bad")
         rpub.publish(bad)
@@ -87,16 +110,29 @@ def test_navigator_node_beats_at_the_polar_angle(procs, tmp_path: Path):
     from avalon_common.core.polar import load_polar
 
     up = load_polar(BoatParams()).best_upwind(6.0)[0]
-    procs.run_node("avalon_nav", "navigator", "-p", "lockstep:=false", "-p", f"origin_latitude:={LAT0}",
-                   "-p", f"origin_longitude:={LON0}", "-p", "rate_hz:=5.0", log=tmp_path / "navigator.log")
+    procs.run_node(
+        "avalon_nav",
+        "navigator",
+        "-p",
+        "lockstep:=false",
+        "-p",
+        f"origin_latitude:={LAT0}",
+        "-p",
+        f"origin_longitude:={LON0}",
+        "-p",
+        "rate_hz:=5.0",
+        log=tmp_path / "navigator.log",
+    )
     with ros_node("t_navigator") as (node, ex):
         cmds: list = []
         node.create_subscription(HeadingCommand, "nav/heading_cmd", cmds.append, COMMAND)
         wpub = node.create_publisher(Waypoint, "nav/waypoint", LATCHED)
-        pubs = {"fix": node.create_publisher(NavSatFix, "gps/fix", SENSOR),
-                "vel": node.create_publisher(TwistStamped, "gps/vel", SENSOR),
-                "imu": node.create_publisher(Imu, "imu/data", SENSOR),
-                "wind": node.create_publisher(Wind, "wind/apparent", SENSOR)}
+        pubs = {
+            "fix": node.create_publisher(NavSatFix, "gps/fix", SENSOR),
+            "vel": node.create_publisher(TwistStamped, "gps/vel", SENSOR),
+            "imu": node.create_publisher(Imu, "imu/data", SENSOR),
+            "wind": node.create_publisher(Wind, "wind/apparent", SENSOR),
+        }
         mark = Waypoint(name="up", index=0, x=1000.0, y=0.0, radius=10.0, leg_start_x=0.0, leg_start_y=0.0)
         mark.latitude, mark.longitude = FRAME.to_geodetic(1000.0, 0.0)
         wpub.publish(mark)
@@ -106,11 +142,17 @@ def test_navigator_node_beats_at_the_polar_angle(procs, tmp_path: Path):
             pubs["fix"].publish(fix_msg(node, 0.0, 0.0))
             pubs["vel"].publish(vel_msg(node, hdg, 0.0))
             pubs["imu"].publish(imu_msg(node, hdg))
-            w = Wind(reference=Wind.REFERENCE_APPARENT, angle=math.radians(60.0), speed=6.0,
-                     true_direction=math.nan, true_speed=math.nan)
+            w = Wind(
+                reference=Wind.REFERENCE_APPARENT,
+                angle=math.radians(60.0),
+                speed=6.0,
+                true_direction=math.nan,
+                true_speed=math.nan,
+            )
             w.header.stamp = node.get_clock().now().to_msg()
             pubs["wind"].publish(w)
             return bool(cmds) and math.isfinite(cmds[-1].true_wind_speed) and cmds[-1].target_x == 1000.0
+
         assert spin_until(ex, cond, 20.0), (tmp_path / "navigator.log").read_text()
         c = cmds[-1]
         assert c.true_wind_speed == pytest.approx(6.0, abs=0.05)
@@ -127,22 +169,34 @@ def test_navigator_node_beats_at_the_polar_angle(procs, tmp_path: Path):
             apub.publish(st)
             cond()
             return cmds[-1].avoidance_active
+
         assert spin_until(ex, cond2, 10.0)
         assert cmds[-1].heading == pytest.approx(math.pi / 2, abs=1e-3)
         assert (cmds[-1].target_x, cmds[-1].target_y) == (0.0, 300.0)
 
 
 def test_avoidance_node_head_on_starboard_turn_and_filter(procs, tmp_path: Path):
-    procs.run_node("avalon_nav", "avoidance", "-p", "rate_hz:=4.0", "-p", f"origin_latitude:={LAT0}",
-                   "-p", f"origin_longitude:={LON0}", log=tmp_path / "avoidance.log")
+    procs.run_node(
+        "avalon_nav",
+        "avoidance",
+        "-p",
+        "rate_hz:=4.0",
+        "-p",
+        f"origin_latitude:={LAT0}",
+        "-p",
+        f"origin_longitude:={LON0}",
+        log=tmp_path / "avoidance.log",
+    )
     with ros_node("t_avoidance") as (node, ex):
         sts: list = []
         node.create_subscription(AvoidanceStatus, "avoidance/status", sts.append, COMMAND)
-        pubs = {"fix": node.create_publisher(NavSatFix, "gps/fix", SENSOR),
-                "vel": node.create_publisher(TwistStamped, "gps/vel", SENSOR),
-                "imu": node.create_publisher(Imu, "imu/data", SENSOR),
-                "ais": node.create_publisher(AisReport, "ais/report", SENSOR),
-                "hc": node.create_publisher(HeadingCommand, "nav/heading_cmd", COMMAND)}
+        pubs = {
+            "fix": node.create_publisher(NavSatFix, "gps/fix", SENSOR),
+            "vel": node.create_publisher(TwistStamped, "gps/vel", SENSOR),
+            "imu": node.create_publisher(Imu, "imu/data", SENSOR),
+            "ais": node.create_publisher(AisReport, "ais/report", SENSOR),
+            "hc": node.create_publisher(HeadingCommand, "nav/heading_cmd", COMMAND),
+        }
         wpub = node.create_publisher(Waypoint, "nav/waypoint", LATCHED)
         mark = Waypoint(name="n", index=0, x=3000.0, y=0.0, radius=10.0, leg_start_x=0.0, leg_start_y=0.0)
         mark.latitude, mark.longitude = FRAME.to_geodetic(3000.0, 0.0)
@@ -150,10 +204,24 @@ def test_avoidance_node_head_on_starboard_turn_and_filter(procs, tmp_path: Path)
         t0 = node.get_clock().now().nanoseconds * 1e-9
 
         def ship(mmsi, x, y, cog, sog, lat=None):
-            r = AisReport(mmsi=mmsi, msg_type=1, ais_class=AisReport.CLASS_A, has_position=True, sog=sog, cog=cog,
-                          heading=math.nan, rot=math.nan, nav_status=0, length=50.0, beam=10.0,
-                          dim_to_bow=math.nan, dim_to_stern=math.nan, dim_to_port=math.nan,
-                          dim_to_starboard=math.nan, name="HEADON")
+            r = AisReport(
+                mmsi=mmsi,
+                msg_type=1,
+                ais_class=AisReport.CLASS_A,
+                has_position=True,
+                sog=sog,
+                cog=cog,
+                heading=math.nan,
+                rot=math.nan,
+                nav_status=0,
+                length=50.0,
+                beam=10.0,
+                dim_to_bow=math.nan,
+                dim_to_stern=math.nan,
+                dim_to_port=math.nan,
+                dim_to_starboard=math.nan,
+                name="HEADON",
+            )
             r.latitude, r.longitude = FRAME.to_geodetic(x, y) if lat is None else (lat, 181.0)
             r.header.stamp = node.get_clock().now().to_msg()
             return r
@@ -163,13 +231,19 @@ def test_avoidance_node_head_on_starboard_turn_and_filter(procs, tmp_path: Path)
             pubs["fix"].publish(fix_msg(node, 2.0 * t, 0.0))
             pubs["vel"].publish(vel_msg(node, 0.0, 2.0))
             pubs["imu"].publish(imu_msg(node, 0.0))
-            hc = HeadingCommand(heading=0.0, tack=HeadingCommand.TACK_PORT, true_wind_direction=math.radians(270.0),
-                                true_wind_speed=6.0, maneuver=HeadingCommand.MANEUVER_NONE)
+            hc = HeadingCommand(
+                heading=0.0,
+                tack=HeadingCommand.TACK_PORT,
+                true_wind_direction=math.radians(270.0),
+                true_wind_speed=6.0,
+                maneuver=HeadingCommand.MANEUVER_NONE,
+            )
             hc.header.stamp = node.get_clock().now().to_msg()
             pubs["hc"].publish(hc)
             pubs["ais"].publish(ship(244000001, 450.0 - 3.0 * t, 5.0, math.pi, 3.0))
             pubs["ais"].publish(ship(244000002, 0.0, 0.0, 0.0, 1.0, lat=91.0))  # "not available" position
             return bool(sts) and sts[-1].active and sts[-1].contacts_dropped_implausible > 0
+
         assert spin_until(ex, cond, 30.0), (tmp_path / "avoidance.log").read_text()
         st = sts[-1]
         assert 0.0 < st.heading < math.radians(90.0)  # starboard turn

@@ -1,4 +1,5 @@
 """Shared fixtures for the simulator core tests: small scenario dicts."""
+
 from __future__ import annotations
 
 import copy

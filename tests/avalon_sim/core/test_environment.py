@@ -1,4 +1,5 @@
 """Environment: OU gust statistics, scripted shifts, current and waves."""
+
 from __future__ import annotations
 
 import math
@@ -7,8 +8,15 @@ import numpy as np
 import pytest
 
 from avalon_sim.core._rng import stream
-from avalon_sim.core.environment import (CurrentConfig, EnvironmentConfig, EnvironmentModel,
-                                         GustConfig, WaveConfig, WindConfig, WindShift)
+from avalon_sim.core.environment import (
+    CurrentConfig,
+    EnvironmentConfig,
+    EnvironmentModel,
+    GustConfig,
+    WaveConfig,
+    WindConfig,
+    WindShift,
+)
 from avalon_sim.core.errors import EnvironmentConfigError
 
 
@@ -25,8 +33,11 @@ def _series(env: EnvironmentModel, t_end: float, dt: float) -> tuple[np.ndarray,
 
 def test_gust_statistics_match_the_configured_ou_process() -> None:
     tau_s, std, tau_d, std_d = 5.0, 1.0, 20.0, 0.1
-    env = _model(speed=8.0, dir=math.radians(270),
-                 gusts=GustConfig(speed_std=std, speed_tau_s=tau_s, dir_std=std_d, dir_tau_s=tau_d))
+    env = _model(
+        speed=8.0,
+        dir=math.radians(270),
+        gusts=GustConfig(speed_std=std, speed_tau_s=tau_s, dir_std=std_d, dir_tau_s=tau_d),
+    )
     speed, direction = _series(env, 6000.0, 0.1)
     # standard error of the mean of an OU process ~ std*sqrt(2 tau / T)
     assert abs(speed.mean() - 8.0) < 4 * std * math.sqrt(2 * tau_s / 6000.0)
@@ -64,17 +75,25 @@ def test_different_seeds_give_different_gusts() -> None:
 
 
 def test_step_shift_applies_at_its_scripted_time() -> None:
-    env = _model(speed=5.0, dir=math.radians(270),
-                 shifts=(WindShift(t_s=100.0, speed_delta=2.0, dir_delta=math.radians(20)),))
+    env = _model(
+        speed=5.0,
+        dir=math.radians(270),
+        shifts=(WindShift(t_s=100.0, speed_delta=2.0, dir_delta=math.radians(20)),),
+    )
     before, after = env.at(99.98), env.at(100.0)
     assert before.true_wind_speed == 5.0 and before.true_wind_dir == pytest.approx(math.radians(270))
     assert after.true_wind_speed == 7.0 and after.true_wind_dir == pytest.approx(math.radians(290))
 
 
 def test_ramp_shift_is_linear_and_shifts_accumulate() -> None:
-    env = _model(speed=5.0, dir=math.radians(350), shifts=(
-        WindShift(t_s=10.0, dir_delta=math.radians(20), ramp_s=20.0),
-        WindShift(t_s=50.0, speed_delta=-1.0)))
+    env = _model(
+        speed=5.0,
+        dir=math.radians(350),
+        shifts=(
+            WindShift(t_s=10.0, dir_delta=math.radians(20), ramp_s=20.0),
+            WindShift(t_s=50.0, speed_delta=-1.0),
+        ),
+    )
     assert env.at(20.0).true_wind_dir == pytest.approx(math.radians(0.0), abs=1e-9)  # wraps
     assert env.at(30.0).true_wind_dir == pytest.approx(math.radians(10.0))
     assert env.at(49.0).true_wind_speed == 5.0
@@ -100,8 +119,10 @@ def test_bad_config_raises() -> None:
 
 
 def test_current_and_waves() -> None:
-    cfg = EnvironmentConfig(current=CurrentConfig(speed=0.5, dir=math.radians(90)),
-                            waves=WaveConfig(height=1.0, period=4.0, dir=math.radians(45)))
+    cfg = EnvironmentConfig(
+        current=CurrentConfig(speed=0.5, dir=math.radians(90)),
+        waves=WaveConfig(height=1.0, period=4.0, dir=math.radians(45)),
+    )
     env = EnvironmentModel(cfg, stream(0, "environment"))
     cn, ce = env.current_ned()
     assert cn == pytest.approx(0.0, abs=1e-12) and ce == pytest.approx(0.5)
@@ -112,10 +133,14 @@ def test_current_and_waves() -> None:
     # slope = numerical gradient of the elevation (eq. 11-12)
     x, y, t, h = 3.0, -7.0, 2.5, 1e-4
     gn, ge = env.wave_slope(x, y, t)
-    assert gn == pytest.approx((env.wave_elevation(x + h, y, t) - env.wave_elevation(x - h, y, t)) / (2 * h), rel=1e-5)
-    assert ge == pytest.approx((env.wave_elevation(x, y + h, t) - env.wave_elevation(x, y - h, t)) / (2 * h), rel=1e-5)
+    assert gn == pytest.approx(
+        (env.wave_elevation(x + h, y, t) - env.wave_elevation(x - h, y, t)) / (2 * h), rel=1e-5
+    )
+    assert ge == pytest.approx(
+        (env.wave_elevation(x, y + h, t) - env.wave_elevation(x, y - h, t)) / (2 * h), rel=1e-5
+    )
     # amplitude h/2 and deep-water slope k h / 2
-    k = 4 * math.pi ** 2 / (9.81 * 16.0)
+    k = 4 * math.pi**2 / (9.81 * 16.0)
     els = [env.wave_elevation(0.0, 0.0, tt) for tt in np.linspace(0, 4, 401)]
     assert max(els) == pytest.approx(0.5, abs=1e-3)
     slopes = [math.hypot(*env.wave_slope(0.0, 0.0, tt)) for tt in np.linspace(0, 4, 401)]

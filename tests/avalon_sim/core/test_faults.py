@@ -1,4 +1,5 @@
 """Each fault kind shows on the faulted sensor's output as specified (thesis ch. 4.4)."""
+
 from __future__ import annotations
 
 import math
@@ -8,19 +9,31 @@ from typing import Any
 import numpy as np
 import pytest
 
+from avalon_sim.core._rng import stream
 from avalon_sim.core.errors import FaultError, ScenarioError
 from avalon_sim.core.faults import FaultManager, FaultSpec
-from avalon_sim.core._rng import stream
-from avalon_sim.core.samples import (ActuatorCommand, ActuatorStateSample, AisSample, FaultEvent,
-                                     GpsFix, GpsVel, ImuSample, WindSample)
+from avalon_sim.core.samples import (
+    ActuatorCommand,
+    ActuatorStateSample,
+    AisSample,
+    FaultEvent,
+    GpsFix,
+    GpsVel,
+    ImuSample,
+    WindSample,
+)
 from avalon_sim.core.scenario import load_scenario
 from avalon_sim.core.simulation import Simulation
 
 CMD = ActuatorCommand(0.0, 0.0, 1.2)
 
 
-def _run(d: dict[str, Any], t_end: float, cmd: Callable[[float], ActuatorCommand] | None = None,
-         sim: Simulation | None = None) -> list[Any]:
+def _run(
+    d: dict[str, Any],
+    t_end: float,
+    cmd: Callable[[float], ActuatorCommand] | None = None,
+    sim: Simulation | None = None,
+) -> list[Any]:
     sim = sim or Simulation(d)
     out: list[Any] = []
     while sim.t < t_end - 1e-9:
@@ -37,8 +50,11 @@ def _faulted(scenario_dict, *faults: dict[str, Any], **sections: Any) -> dict[st
 
 
 def test_freeze_repeats_the_last_values(scenario_dict) -> None:
-    d = _faulted(scenario_dict, {"kind": "freeze", "target": "gps", "start_s": 5.0, "duration_s": 4.0},
-                 {"kind": "freeze", "target": "imu", "start_s": 5.0, "duration_s": 4.0})
+    d = _faulted(
+        scenario_dict,
+        {"kind": "freeze", "target": "gps", "start_s": 5.0, "duration_s": 4.0},
+        {"kind": "freeze", "target": "imu", "start_s": 5.0, "duration_s": 4.0},
+    )
     recs = _run(d, 12.0)
     before = _of(recs, GpsFix, hi=5.0)[-1]
     during = _of(recs, GpsFix, 5.0, 9.0)
@@ -47,20 +63,29 @@ def test_freeze_repeats_the_last_values(scenario_dict) -> None:
     assert len({f.stamp for f in during}) == len(during)  # the stamp still advances
     vel_before = _of(recs, GpsVel, hi=5.0)[-1]
     assert {(v.vel_north, v.vel_east, v.sog, v.cog) for v in _of(recs, GpsVel, 5.0, 9.0)} == {
-        (vel_before.vel_north, vel_before.vel_east, vel_before.sog, vel_before.cog)}
+        (vel_before.vel_north, vel_before.vel_east, vel_before.sog, vel_before.cog)
+    }
     imu_before = _of(recs, ImuSample, hi=5.0)[-1]
     fields = ("heading", "roll", "pitch", "yaw_rate", "accel_x", "accel_y", "accel_z")
     assert {tuple(getattr(s, f) for f in fields) for s in _of(recs, ImuSample, 5.0, 9.0)} == {
-        tuple(getattr(imu_before, f) for f in fields)}
+        tuple(getattr(imu_before, f) for f in fields)
+    }
     after = _of(recs, GpsFix, 9.0)
     assert len({(f.lat, f.lon) for f in after}) == len(after)  # moving and noisy again
 
 
 def test_random_walk_produces_wild_jumps(scenario_dict) -> None:
-    d = _faulted(scenario_dict, {"kind": "random_walk", "target": "gps_fix", "start_s": 10.0,
-                                 "duration_s": 10.0},
-                 {"kind": "random_walk", "target": "imu", "start_s": 10.0, "duration_s": 10.0,
-                  "params": {"fields": ["heading"]}})
+    d = _faulted(
+        scenario_dict,
+        {"kind": "random_walk", "target": "gps_fix", "start_s": 10.0, "duration_s": 10.0},
+        {
+            "kind": "random_walk",
+            "target": "imu",
+            "start_s": 10.0,
+            "duration_s": 10.0,
+            "params": {"fields": ["heading"]},
+        },
+    )
     recs = _run(d, 20.0)
 
     def jumps(lo: float, hi: float) -> np.ndarray:
@@ -80,8 +105,11 @@ def test_random_walk_produces_wild_jumps(scenario_dict) -> None:
 
 
 def test_zero_output_is_exactly_zero(scenario_dict) -> None:
-    d = _faulted(scenario_dict, {"kind": "zero", "target": "wind", "start_s": 4.0, "duration_s": 3.0},
-                 {"kind": "zero", "target": "gps", "start_s": 4.0, "duration_s": 3.0})
+    d = _faulted(
+        scenario_dict,
+        {"kind": "zero", "target": "wind", "start_s": 4.0, "duration_s": 3.0},
+        {"kind": "zero", "target": "gps", "start_s": 4.0, "duration_s": 3.0},
+    )
     recs = _run(d, 10.0)
     during = _of(recs, WindSample, 4.0, 7.0)
     assert len(during) == 12 and all(w.angle == 0.0 and w.speed == 0.0 for w in during)
@@ -91,8 +119,11 @@ def test_zero_output_is_exactly_zero(scenario_dict) -> None:
 
 
 def test_dropout_emits_nothing(scenario_dict) -> None:
-    d = _faulted(scenario_dict, {"kind": "dropout", "target": "gps_vel", "start_s": 3.0, "duration_s": 4.0},
-                 {"kind": "dropout", "target": "actuators", "start_s": 3.0, "duration_s": 4.0})
+    d = _faulted(
+        scenario_dict,
+        {"kind": "dropout", "target": "gps_vel", "start_s": 3.0, "duration_s": 4.0},
+        {"kind": "dropout", "target": "actuators", "start_s": 3.0, "duration_s": 4.0},
+    )
     recs = _run(d, 10.0)
     assert _of(recs, GpsVel, hi=3.0) and _of(recs, GpsVel, 7.0)
     assert not _of(recs, GpsVel, 3.0, 7.0) and not _of(recs, ActuatorStateSample, 3.0, 7.0)
@@ -101,24 +132,29 @@ def test_dropout_emits_nothing(scenario_dict) -> None:
 
 def test_ais_dropout(scenario_dict) -> None:
     ship = {"mmsi": 227000001, "course_deg": 0.0, "speed_kn": 25.0, "start": {"x_m": 0.0, "y_m": 500.0}}
-    d = _faulted(scenario_dict, {"kind": "dropout", "target": "ais", "start_s": 10.0, "duration_s": 10.0},
-                 traffic={"ships": [ship]})
+    d = _faulted(
+        scenario_dict,
+        {"kind": "dropout", "target": "ais", "start_s": 10.0, "duration_s": 10.0},
+        traffic={"ships": [ship]},
+    )
     recs = _run(d, 30.0)
     assert _of(recs, AisSample, hi=10.0) and _of(recs, AisSample, 20.0)
     assert not _of(recs, AisSample, 10.0, 20.0)
 
 
 def test_blocked_rudder_stays_at_its_angle(scenario_dict) -> None:
-    d = _faulted(scenario_dict, {"kind": "rudder_blocked", "target": "rudder_left", "start_s": 2.0,
-                                 "params": {"angle_deg": 12.0}},
-                 sensors={"actuators": {"angle_noise_deg": 0.0}})
+    d = _faulted(
+        scenario_dict,
+        {"kind": "rudder_blocked", "target": "rudder_left", "start_s": 2.0, "params": {"angle_deg": 12.0}},
+        sensors={"actuators": {"angle_noise_deg": 0.0}},
+    )
     cmd = lambda t: ActuatorCommand(0.3 * math.sin(t), 0.3 * math.sin(t), 1.2)  # noqa: E731
     sim = Simulation(d)
     recs = _run(d, 12.0, cmd, sim)
     stuck = _of(recs, ActuatorStateSample, 2.0)
     assert {s.rudder_left for s in stuck} == {math.radians(12.0)}
-    assert np.ptp([s.cmd_rudder_left for s in stuck]) > 0.4       # the command keeps moving
-    assert np.ptp([s.rudder_right for s in stuck]) > 0.4          # the other rudder follows it
+    assert np.ptp([s.cmd_rudder_left for s in stuck]) > 0.4  # the command keeps moving
+    assert np.ptp([s.rudder_right for s in stuck]) > 0.4  # the other rudder follows it
     assert sim.truth.actuators.rudder_left == math.radians(12.0)
     assert sim.truth.blocked == (("rudder_left", math.radians(12.0)),)
     ev = [e for e in recs if isinstance(e, FaultEvent)]
@@ -126,8 +162,11 @@ def test_blocked_rudder_stays_at_its_angle(scenario_dict) -> None:
 
 
 def test_blocked_rudder_without_angle_sticks_where_it_is_and_releases(scenario_dict) -> None:
-    d = _faulted(scenario_dict, {"kind": "rudder_blocked", "target": "rudder_right", "start_s": 1.0,
-                                 "duration_s": 3.0}, sensors={"actuators": {"angle_noise_deg": 0.0}})
+    d = _faulted(
+        scenario_dict,
+        {"kind": "rudder_blocked", "target": "rudder_right", "start_s": 1.0, "duration_s": 3.0},
+        sensors={"actuators": {"angle_noise_deg": 0.0}},
+    )
     recs = _run(d, 8.0, lambda t: ActuatorCommand(0.0, 0.2 if t < 1.0 else -0.2, 1.2))
     during = _of(recs, ActuatorStateSample, 1.0 + 0.1, 4.0)
     pinned = {s.rudder_right for s in during}
@@ -142,7 +181,11 @@ def test_node_kill_is_an_event_for_the_launcher(scenario_dict) -> None:
     recs = _run(d, 6.0)
     ev = [e for e in recs if isinstance(e, FaultEvent)]
     assert len(ev) == 1 and (ev[0].kind, ev[0].target, ev[0].phase, ev[0].stamp) == (
-        "node_kill", "sailor", "start", 3.0)
+        "node_kill",
+        "sailor",
+        "start",
+        3.0,
+    )
 
 
 def test_runtime_injection_and_clear(scenario_dict) -> None:
@@ -167,14 +210,17 @@ def test_runtime_injection_and_clear(scenario_dict) -> None:
         sim.inject_fault("zero", "imu", start=1.0)
 
 
-@pytest.mark.parametrize("kind,target,params,msg", [
-    ("melt", "gps", {}, "unknown fault kind"),
-    ("freeze", "sonar", {}, "unknown sensor target"),
-    ("freeze", "ais", {}, "only supports dropout"),
-    ("rudder_blocked", "keel", {}, "rudder_left or rudder_right"),
-    ("random_walk", "imu", {"colour": 1}, "unknown param 'colour'"),
-    ("zero", "imu", {"fields": ["lat"]}, "unknown field 'lat'"),
-])
+@pytest.mark.parametrize(
+    "kind,target,params,msg",
+    [
+        ("melt", "gps", {}, "unknown fault kind"),
+        ("freeze", "sonar", {}, "unknown sensor target"),
+        ("freeze", "ais", {}, "only supports dropout"),
+        ("rudder_blocked", "keel", {}, "rudder_left or rudder_right"),
+        ("random_walk", "imu", {"colour": 1}, "unknown param 'colour'"),
+        ("zero", "imu", {"fields": ["lat"]}, "unknown field 'lat'"),
+    ],
+)
 def test_bad_faults_raise_one_line(kind: str, target: str, params: dict[str, Any], msg: str) -> None:
     fm = FaultManager([], stream(0, "f"))
     with pytest.raises(FaultError, match=msg) as e:
@@ -183,8 +229,12 @@ def test_bad_faults_raise_one_line(kind: str, target: str, params: dict[str, Any
 
 
 def test_scenario_fault_errors_name_the_entry(scenario_dict) -> None:
-    d = scenario_dict(faults=[{"kind": "freeze", "target": "gps", "start_s": 1.0},
-                              {"kind": "freeze", "target": "radar", "start_s": 1.0}])
+    d = scenario_dict(
+        faults=[
+            {"kind": "freeze", "target": "gps", "start_s": 1.0},
+            {"kind": "freeze", "target": "radar", "start_s": 1.0},
+        ]
+    )
     with pytest.raises(ScenarioError, match=r"faults\[1\]\.target: .*radar"):
         load_scenario(d)
 

@@ -1,4 +1,5 @@
 """Sensor models (rates, noise, biases) and servos (lag, rate limit, travel)."""
+
 from __future__ import annotations
 
 import math
@@ -11,9 +12,19 @@ from avalon_common.core.geodesy import LocalFrame
 from avalon_sim.core._rng import stream
 from avalon_sim.core.errors import SensorConfigError
 from avalon_sim.core.samples import ActuatorCommand
-from avalon_sim.core.sensors import (ActuatorSensor, ActuatorSensorConfig, GpsConfig, GpsFixSensor,
-                                     GpsVelSensor, ImuConfig, ImuSensor, Servo, ServoConfig,
-                                     WindSensor, WindSensorConfig)
+from avalon_sim.core.sensors import (
+    ActuatorSensor,
+    ActuatorSensorConfig,
+    GpsConfig,
+    GpsFixSensor,
+    GpsVelSensor,
+    ImuConfig,
+    ImuSensor,
+    Servo,
+    ServoConfig,
+    WindSensor,
+    WindSensorConfig,
+)
 from avalon_sim.core.simulation import Simulation
 
 N = 4000
@@ -22,8 +33,9 @@ N = 4000
 def test_gps_fix_white_noise_std_in_metres() -> None:
     frame = LocalFrame(46.5, -4.0)
     gps = GpsFixSensor(GpsConfig(pos_noise_m=2.0, pos_bias_m=0.0), frame, stream(1, "g"))
-    xy = np.array([frame.to_ned(f.lat, f.lon) for f in (gps.measure(0.2 * i, 100.0, -50.0)
-                                                        for i in range(N))])
+    xy = np.array(
+        [frame.to_ned(f.lat, f.lon) for f in (gps.measure(0.2 * i, 100.0, -50.0) for i in range(N))]
+    )
     err = xy - np.array([100.0, -50.0])
     assert np.abs(err.mean(axis=0)).max() < 4 * 2.0 / math.sqrt(N)
     assert err.std(axis=0) == pytest.approx([2.0, 2.0], rel=0.06)
@@ -33,8 +45,9 @@ def test_gps_fix_gauss_markov_bias_std_and_correlation() -> None:
     frame = LocalFrame(46.5, -4.0)
     cfg = GpsConfig(fix_rate_hz=5.0, pos_noise_m=0.0, pos_bias_m=3.0, pos_bias_tau_s=2.0)
     gps = GpsFixSensor(cfg, frame, stream(2, "g"))
-    n = np.array([frame.to_ned(f.lat, f.lon)[0] for f in (gps.measure(0.2 * i, 0.0, 0.0)
-                                                          for i in range(20000))])
+    n = np.array(
+        [frame.to_ned(f.lat, f.lon)[0] for f in (gps.measure(0.2 * i, 0.0, 0.0) for i in range(20000))]
+    )
     assert n.std() == pytest.approx(3.0, rel=0.1)
     rho = float(np.corrcoef(n[:-1], n[1:])[0, 1])
     assert rho == pytest.approx(math.exp(-0.2 / 2.0), abs=0.02)
@@ -51,8 +64,15 @@ def test_gps_vel_noise_and_course_over_ground() -> None:
 
 
 def test_imu_noise_and_biases() -> None:
-    cfg = ImuConfig(heading_noise=0.01, heading_bias=0.05, yaw_rate_noise=0.002,
-                    yaw_rate_bias=0.001, accel_noise=0.05, accel_bias=0.02, roll_noise=0.004)
+    cfg = ImuConfig(
+        heading_noise=0.01,
+        heading_bias=0.05,
+        yaw_rate_noise=0.002,
+        yaw_rate_bias=0.001,
+        accel_noise=0.05,
+        accel_bias=0.02,
+        roll_noise=0.004,
+    )
     imu = ImuSensor(cfg, stream(4, "i"))
     s = [imu.measure(0.0, 0.0, 0.1, 0.0, 0.2, 0.0, 0.0, -9.81) for _ in range(N)]
     hd = np.angle(np.exp(1j * np.array([x.heading for x in s])))  # heading 0 wraps
@@ -111,22 +131,32 @@ def test_servo_rate_limit_and_travel_limit() -> None:
     steps = np.diff([0.0] + angles)
     assert steps.max() <= 0.5 * dt + 1e-12
     assert angles[19] == pytest.approx(0.5 * 0.4)  # slewing at the limit for the first 0.4 s
-    assert max(angles) == pytest.approx(0.52)      # never beyond the travel
-    held = s.update(math.nan, dt)                  # NaN command holds
+    assert max(angles) == pytest.approx(0.52)  # never beyond the travel
+    held = s.update(math.nan, dt)  # NaN command holds
     assert held == angles[-1]
 
 
 def test_sensor_rates_in_the_simulation(scenario_dict) -> None:
-    d = scenario_dict(sensors={"gps": {"fix_rate_hz": 2.0, "vel_rate_hz": 4.0},
-                               "imu": {"rate_hz": 50.0}, "wind": {"rate_hz": 4.0},
-                               "actuators": {"rate_hz": 10.0}})
+    d = scenario_dict(
+        sensors={
+            "gps": {"fix_rate_hz": 2.0, "vel_rate_hz": 4.0},
+            "imu": {"rate_hz": 50.0},
+            "wind": {"rate_hz": 4.0},
+            "actuators": {"rate_hz": 10.0},
+        }
+    )
     sim = Simulation(d)
     stamps: dict[str, list[float]] = defaultdict(list)
     for _ in range(200):  # 20 s
         for r in sim.step_control_period(ActuatorCommand(0.0, 0.0, 1.2)):
             stamps[type(r).__name__].append(r.stamp)
-    expected = {"GpsFix": 2.0, "GpsVel": 4.0, "ImuSample": 50.0, "WindSample": 4.0,
-                "ActuatorStateSample": 10.0}
+    expected = {
+        "GpsFix": 2.0,
+        "GpsVel": 4.0,
+        "ImuSample": 50.0,
+        "WindSample": 4.0,
+        "ActuatorStateSample": 10.0,
+    }
     for name, rate in expected.items():
         st = np.array(stamps[name])
         assert len(st) == pytest.approx(20.0 * rate, abs=1)
@@ -135,12 +165,18 @@ def test_sensor_rates_in_the_simulation(scenario_dict) -> None:
 
 
 def test_measured_rudder_lags_the_command_in_the_simulation(scenario_dict) -> None:
-    d = scenario_dict(servos={"rudder": {"tau_s": 0.05, "rate_deg_s": 30.0}},
-                      sensors={"actuators": {"rate_hz": 50.0, "angle_noise_deg": 0.0}})
+    d = scenario_dict(
+        servos={"rudder": {"tau_s": 0.05, "rate_deg_s": 30.0}},
+        sensors={"actuators": {"rate_hz": 50.0, "angle_noise_deg": 0.0}},
+    )
     sim = Simulation(d)
     cmd = ActuatorCommand(0.4, 0.4, 1.2)
-    samples = [r for _ in range(10) for r in sim.step_control_period(cmd)
-               if type(r).__name__ == "ActuatorStateSample"]
+    samples = [
+        r
+        for _ in range(10)
+        for r in sim.step_control_period(cmd)
+        if type(r).__name__ == "ActuatorStateSample"
+    ]
     left = np.array([s.rudder_left for s in samples])
     assert np.all(np.diff(left) <= math.radians(30.0) * 0.02 + 1e-12)
     assert left[9] == pytest.approx(math.radians(30.0) * 0.2, rel=1e-6)  # still slewing at 0.2 s

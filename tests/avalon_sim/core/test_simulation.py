@@ -1,4 +1,5 @@
 """Simulation: determinism, independent random streams, truth, closed loop without ROS."""
+
 from __future__ import annotations
 
 import math
@@ -9,15 +10,26 @@ import pytest
 
 from avalon_common.core import model
 from avalon_common.core.angles import wrap_pi
-from avalon_sim.core import (ActuatorCommand, GpsFix, GpsVel, ImuSample, SimError, Simulation,
-                             WindSample, config_path, load_scenario, run_closed_loop)
+from avalon_sim.core import (
+    ActuatorCommand,
+    GpsFix,
+    GpsVel,
+    ImuSample,
+    SimError,
+    Simulation,
+    WindSample,
+    config_path,
+    load_scenario,
+    run_closed_loop,
+)
 
 SAIL = 1.2  # boom to starboard: drives with the wind from port (west, boat heading north)
 
-GUSTY = {"wind": {"speed_kn": 10.0, "from_deg": 270.0,
-                  "gusts": {"speed_std_kn": 1.5, "dir_std_deg": 5.0}},
-         "current": {"speed_kn": 0.5, "towards_deg": 180.0},
-         "waves": {"height_m": 0.5, "period_s": 3.0, "towards_deg": 90.0}}
+GUSTY = {
+    "wind": {"speed_kn": 10.0, "from_deg": 270.0, "gusts": {"speed_std_kn": 1.5, "dir_std_deg": 5.0}},
+    "current": {"speed_kn": 0.5, "towards_deg": 180.0},
+    "waves": {"height_m": 0.5, "period_s": 3.0, "towards_deg": 90.0},
+}
 SHIP = {"mmsi": 227000001, "course_deg": 90.0, "speed_kn": 12.0, "start": {"x_m": 100.0, "y_m": -300.0}}
 
 
@@ -59,14 +71,18 @@ def test_same_seed_is_bit_identical_and_other_seeds_differ(scenario_dict) -> Non
 def test_seed_defaults_to_the_scenario(scenario_dict) -> None:
     d = scenario_dict(environment=GUSTY)
     d["sim"]["seed"] = 11
-    assert run_closed_loop(d, fixed, duration_s=5.0).identical(run_closed_loop(d, fixed, seed=11, duration_s=5.0))
+    assert run_closed_loop(d, fixed, duration_s=5.0).identical(
+        run_closed_loop(d, fixed, seed=11, duration_s=5.0)
+    )
 
 
 def test_components_have_independent_random_streams(scenario_dict) -> None:
     """Changing a sensor (rate, noise) does not change the wind or the boat's path."""
     base = scenario_dict(environment=GUSTY)
-    other = scenario_dict(environment=GUSTY, sensors={"imu": {"rate_hz": 50.0, "heading_noise_deg": 2.0},
-                                                      "gps": {"fix_rate_hz": 10.0}})
+    other = scenario_dict(
+        environment=GUSTY,
+        sensors={"imu": {"rate_hz": 50.0, "heading_noise_deg": 2.0}, "gps": {"fix_rate_hz": 10.0}},
+    )
     a = run_closed_loop(base, fixed, seed=2, duration_s=10.0)
     b = run_closed_loop(other, fixed, seed=2, duration_s=10.0)
     assert np.array_equal(a.tws, b.tws) and np.array_equal(a.twd, b.twd)
@@ -105,8 +121,9 @@ def test_controller_returning_none_keeps_the_last_command(scenario_dict) -> None
 
 
 def test_truth_matches_the_model_and_the_sensors(scenario_dict) -> None:
-    d = scenario_dict(environment=GUSTY, sensors={"gps": {"pos_noise_m": 0.0, "pos_bias_m": 0.0,
-                                                          "vel_noise_mps": 0.0}})
+    d = scenario_dict(
+        environment=GUSTY, sensors={"gps": {"pos_noise_m": 0.0, "pos_bias_m": 0.0, "vel_noise_mps": 0.0}}
+    )
     sim = Simulation(d)
     recs: list[Any] = []
     for _ in range(30):
@@ -130,8 +147,10 @@ def test_truth_matches_the_model_and_the_sensors(scenario_dict) -> None:
 
 
 def test_boat_at_rest_reads_gravity_and_drifts_with_the_current(scenario_dict) -> None:
-    d = scenario_dict(environment={"current": {"speed_mps": 0.4, "towards_deg": 90.0}},
-                      start={"heading_deg": 0.0, "speed_kn": 0.0, "sail_deg": 0.0})
+    d = scenario_dict(
+        environment={"current": {"speed_mps": 0.4, "towards_deg": 90.0}},
+        start={"heading_deg": 0.0, "speed_kn": 0.0, "sail_deg": 0.0},
+    )
     sim = Simulation(d)
     recs = [r for _ in range(100) for r in sim.step_control_period(ActuatorCommand(0.0, 0.0, 0.0))]
     imu = [r for r in recs if isinstance(r, ImuSample)]
@@ -146,12 +165,14 @@ def test_boat_at_rest_reads_gravity_and_drifts_with_the_current(scenario_dict) -
 
 
 def test_waves_rock_the_imu(scenario_dict) -> None:
-    d = scenario_dict(environment={"waves": {"height_m": 1.0, "period_s": 4.0, "towards_deg": 90.0}},
-                      start={"heading_deg": 0.0, "speed_kn": 0.0, "sail_deg": 0.0})
+    d = scenario_dict(
+        environment={"waves": {"height_m": 1.0, "period_s": 4.0, "towards_deg": 90.0}},
+        start={"heading_deg": 0.0, "speed_kn": 0.0, "sail_deg": 0.0},
+    )
     sim = Simulation(d)
     recs = [r for _ in range(80) for r in sim.step_control_period(ActuatorCommand(0.0, 0.0, 0.0))]
     roll = np.array([r.roll for r in recs if isinstance(r, ImuSample)])
-    k = 4 * math.pi ** 2 / (9.81 * 16.0)
+    k = 4 * math.pi**2 / (9.81 * 16.0)
     assert np.ptp(roll) == pytest.approx(2 * math.atan(k * 0.5), rel=0.2)  # beam sea: roll, not pitch
 
 

@@ -1,4 +1,5 @@
 """AIS traffic: report intervals (ITU-R M.1371), static data, loss, ship kinematics."""
+
 from __future__ import annotations
 
 import math
@@ -11,13 +12,22 @@ from avalon_sim.core._rng import stream
 from avalon_sim.core.errors import TrafficError
 from avalon_sim.core.samples import AisSample
 from avalon_sim.core.scenario import load_scenario
-from avalon_sim.core.traffic import (KNOT, NAV_AT_ANCHOR, ShipChange, ShipSpec, Traffic,
-                                     class_a_interval, class_b_interval)
+from avalon_sim.core.traffic import (
+    KNOT,
+    NAV_AT_ANCHOR,
+    ShipChange,
+    ShipSpec,
+    Traffic,
+    class_a_interval,
+    class_b_interval,
+)
 
 FRAME = LocalFrame(46.5, -4.0)
 
 
-def _run(ships: list[ShipSpec], t_end: float, seed: int = 1, loss: float = 0.0) -> tuple[Traffic, list[AisSample]]:
+def _run(
+    ships: list[ShipSpec], t_end: float, seed: int = 1, loss: float = 0.0
+) -> tuple[Traffic, list[AisSample]]:
     tr = Traffic(ships, FRAME, stream(seed, "traffic"), loss_probability=loss)
     out: list[AisSample] = []
     for t in np.arange(1.0, t_end + 1e-9, 1.0):
@@ -26,8 +36,16 @@ def _run(ships: list[ShipSpec], t_end: float, seed: int = 1, loss: float = 0.0) 
 
 
 def _ship(mmsi: int, kn: float, cls: str = "A", **kw: object) -> ShipSpec:
-    return ShipSpec(mmsi=mmsi, name=f"S{mmsi}", x0=0.0, y0=0.0, course=math.radians(90),
-                    speed=kn * KNOT, ais_class=cls, **kw)  # type: ignore[arg-type]
+    return ShipSpec(
+        mmsi=mmsi,
+        name=f"S{mmsi}",
+        x0=0.0,
+        y0=0.0,
+        course=math.radians(90),
+        speed=kn * KNOT,
+        ais_class=cls,
+        **kw,
+    )  # type: ignore[arg-type]
 
 
 def _intervals(msgs: list[AisSample], mmsi: int, types: tuple[int, ...]) -> np.ndarray:
@@ -44,8 +62,11 @@ def test_class_a_interval_depends_on_speed(kn: float, expected: float) -> None:
 
 def test_class_a_turning_reports_faster_and_at_once() -> None:
     # 10 kn: 10 s; from t=100 s a slow 90 deg turn (0.5 deg/s, 180 s) -> 3 1/3 s
-    ship = _ship(201000002, 10.0, changes=(ShipChange(t_s=100.0, course=math.radians(180),
-                                                       turn_rate=math.radians(0.5)),))
+    ship = _ship(
+        201000002,
+        10.0,
+        changes=(ShipChange(t_s=100.0, course=math.radians(180), turn_rate=math.radians(0.5)),),
+    )
     _, msgs = _run([ship], 400.0)
     st = np.array([m.stamp for m in msgs if m.msg_type == 1])
     turning = np.diff(st[(st > 105.0) & (st < 275.0)])
@@ -97,8 +118,7 @@ def test_message_loss_rate() -> None:
 
 
 def test_ship_kinematics_position_and_quantisation() -> None:
-    ship = ShipSpec(mmsi=201000020, name="K", x0=100.0, y0=-200.0, course=math.radians(30),
-                    speed=5.0)
+    ship = ShipSpec(mmsi=201000020, name="K", x0=100.0, y0=-200.0, course=math.radians(30), speed=5.0)
     tr, msgs = _run([ship], 100.0)
     truth = tr.truth()[0]
     assert truth.x == pytest.approx(100.0 + 500.0 * math.cos(math.radians(30)), abs=1e-6)
@@ -116,8 +136,13 @@ def test_ship_kinematics_position_and_quantisation() -> None:
 
 
 def test_speed_and_course_changes_at_given_times() -> None:
-    ship = _ship(201000021, 10.0, changes=(ShipChange(t_s=50.0, course=math.radians(0), speed=2.0,
-                                                      turn_rate=math.radians(3.0), accel=0.2),))
+    ship = _ship(
+        201000021,
+        10.0,
+        changes=(
+            ShipChange(t_s=50.0, course=math.radians(0), speed=2.0, turn_rate=math.radians(3.0), accel=0.2),
+        ),
+    )
     tr = Traffic([ship], FRAME, stream(1, "t"))
     tr.advance_to(50.0)
     assert tr.truth()[0].course == pytest.approx(math.radians(90))
@@ -136,9 +161,19 @@ def test_invalid_ships_raise() -> None:
 
 
 def test_passes_through_places_the_ship_on_its_encounter(scenario_dict) -> None:
-    d = scenario_dict(traffic={"ships": [{
-        "mmsi": 227000009, "name": "X", "course_deg": 45.0, "speed_kn": 10.0,
-        "passes_through": {"x_m": 100.0, "y_m": 50.0, "t_s": 60.0}}]})
+    d = scenario_dict(
+        traffic={
+            "ships": [
+                {
+                    "mmsi": 227000009,
+                    "name": "X",
+                    "course_deg": 45.0,
+                    "speed_kn": 10.0,
+                    "passes_through": {"x_m": 100.0, "y_m": 50.0, "t_s": 60.0},
+                }
+            ]
+        }
+    )
     sc = load_scenario(d)
     tr = Traffic(sc.traffic.ships, FRAME, stream(0, "t"))
     tr.advance_to(60.0)

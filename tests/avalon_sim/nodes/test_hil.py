@@ -6,6 +6,7 @@ The bundled profile is used as it is, except for private pty links, a tiny scena
 start hold: the simulator starts at the slowest time factor and gets the profile's own once
 every node is up and every driver has its port open (nothing in the profile waits for the
 others, and the boat should not sail for a minute while 12 processes start)."""
+
 from __future__ import annotations
 
 import math
@@ -40,16 +41,44 @@ SCENARIO = {
     "start": {"heading_deg": 0.0, "speed_kn": 2.0, "sail_deg": 70.0},
     "environment": {"wind": {"speed_kn": 10.0, "from_deg": 270.0}},
     # far away (no avoidance), but their class A and B reports cross the AIS pty
-    "traffic": {"ships": [
-        {"mmsi": 227000001, "name": "FAR CARGO", "class": "A", "ship_type": 70, "length_m": 80.0,
-         "beam_m": 12.0, "course_deg": 0.0, "speed_kn": 8.0, "start": {"x_m": -1500.0, "y_m": 1500.0}},
-        {"mmsi": 227000002, "name": "FAR YACHT", "class": "B", "ship_type": 36, "length_m": 10.0,
-         "beam_m": 3.0, "course_deg": 180.0, "speed_kn": 5.0, "start": {"x_m": 1500.0, "y_m": -1500.0}},
-    ]},
-    "route": {"name": "hil-tiny", "radius_m": RADIUS_M,
-              "waypoints": [{"name": f"M{i + 1}", "x_m": x, "y_m": y} for i, (x, y) in enumerate(MARKS)]},
-    "sim": {"physics_dt_s": 0.02, "control_period_s": 0.1, "integrator": "thesis", "seed": 3,
-            "duration_s": 300.0},
+    "traffic": {
+        "ships": [
+            {
+                "mmsi": 227000001,
+                "name": "FAR CARGO",
+                "class": "A",
+                "ship_type": 70,
+                "length_m": 80.0,
+                "beam_m": 12.0,
+                "course_deg": 0.0,
+                "speed_kn": 8.0,
+                "start": {"x_m": -1500.0, "y_m": 1500.0},
+            },
+            {
+                "mmsi": 227000002,
+                "name": "FAR YACHT",
+                "class": "B",
+                "ship_type": 36,
+                "length_m": 10.0,
+                "beam_m": 3.0,
+                "course_deg": 180.0,
+                "speed_kn": 5.0,
+                "start": {"x_m": 1500.0, "y_m": -1500.0},
+            },
+        ]
+    },
+    "route": {
+        "name": "hil-tiny",
+        "radius_m": RADIUS_M,
+        "waypoints": [{"name": f"M{i + 1}", "x_m": x, "y_m": y} for i, (x, y) in enumerate(MARKS)],
+    },
+    "sim": {
+        "physics_dt_s": 0.02,
+        "control_period_s": 0.1,
+        "integrator": "thesis",
+        "seed": 3,
+        "duration_s": 300.0,
+    },
 }
 
 
@@ -74,7 +103,7 @@ def private_profile(tmp_path: Path) -> tuple[Path, float]:
         params = node.setdefault("parameters", {})
         for key, value in params.items():
             if isinstance(value, str) and value.startswith(LINK_DIR):
-                params[key] = str(links) + value[len(LINK_DIR):]
+                params[key] = str(links) + value[len(LINK_DIR) :]
         if node["name"] == "simulator":
             factor = float(params["time_factor"])
             params.update(scenario=str(scenario), time_factor=0.01)
@@ -91,8 +120,10 @@ def diag_values(status: Any) -> dict[str, str]:
 def test_hil_profile_sails_a_short_course(procs, tmp_path: Path) -> None:
     profile, factor = private_profile(tmp_path)
     t_start = time.monotonic()
-    procs.start([str(ROOT / "scripts" / "avalon"), "launch", str(profile), "--run-dir", str(tmp_path / "run")],
-                log=tmp_path / "launch.log")
+    procs.start(
+        [str(ROOT / "scripts" / "avalon"), "launch", str(profile), "--run-dir", str(tmp_path / "run")],
+        log=tmp_path / "launch.log",
+    )
     with ros_node("hil_e2e") as (node, ex):
         status: list[MissionStatus] = []
         truth: list[SimTruth] = []
@@ -105,27 +136,44 @@ def test_hil_profile_sails_a_short_course(procs, tmp_path: Path) -> None:
         node.create_subscription(SimTruth, "sim/truth", truth.append, COMMAND)
         node.create_subscription(ActuatorState, "actuators/state", act.append, SENSOR)
         node.create_subscription(ActuatorCommand, "sim/servo_command", servo_cmds.append, COMMAND)
-        node.create_subscription(Heartbeat, "heartbeat",
-                                 lambda m: pids.__setitem__(m.node_name.rsplit("/", 1)[-1], m.pid), COMMAND)
+        node.create_subscription(
+            Heartbeat, "heartbeat", lambda m: pids.__setitem__(m.node_name.rsplit("/", 1)[-1], m.pid), COMMAND
+        )
 
         def on_diag(msg: DiagnosticArray) -> None:
             for s in msg.status:
                 diags[s.name] = diag_values(s)
                 dev = s.name.rsplit("/", 1)[-1]
-                if s.name.startswith("/serial_bridge/") and truth and truth[-1].real_time_factor > 0.5 * factor:
+                if (
+                    s.name.startswith("/serial_bridge/")
+                    and truth
+                    and truth[-1].real_time_factor > 0.5 * factor
+                ):
                     rates[dev].append(float(diags[s.name]["lines_per_s"]))
+
         node.create_subscription(DiagnosticArray, "diagnostics", on_diag, COMMAND)
 
         # 1. every node up, every driver on its pty (the bridge's diagnostics are wall-clocked)
         def ready() -> bool:
             names = set(node.get_node_names())
-            want = {"serial_bridge", *DRIVERS, "skipper", "avoidance", "navigator", "sailor",
-                    "health_monitor", "simulator"}
-            return (want <= names
-                    and all(diags.get(f"/serial_bridge/{d}", {}).get("connected") == "True" for d in DEVICES)
-                    and node.count_publishers("nav/heading_cmd") > 0
-                    and node.count_publishers("control/actuators") > 0
-                    and node.count_subscribers("sim/servo_command") > 0)
+            want = {
+                "serial_bridge",
+                *DRIVERS,
+                "skipper",
+                "avoidance",
+                "navigator",
+                "sailor",
+                "health_monitor",
+                "simulator",
+            }
+            return (
+                want <= names
+                and all(diags.get(f"/serial_bridge/{d}", {}).get("connected") == "True" for d in DEVICES)
+                and node.count_publishers("nav/heading_cmd") > 0
+                and node.count_publishers("control/actuators") > 0
+                and node.count_subscribers("sim/servo_command") > 0
+            )
+
         assert spin_until(ex, ready, 90.0), f"stack not up; see {tmp_path / 'run'}"
         t_ready = time.monotonic()
 
@@ -139,15 +187,21 @@ def test_hil_profile_sails_a_short_course(procs, tmp_path: Path) -> None:
         # 3. sail until the skipper holds at (or is done with) the last mark
         def finished() -> bool:
             s = status[-1] if status else None
-            return (s is not None and s.state in (MissionStatus.STATE_HOLDING, MissionStatus.STATE_DONE)
-                    and s.marks_reached >= len(MARKS))
+            return (
+                s is not None
+                and s.state in (MissionStatus.STATE_HOLDING, MissionStatus.STATE_DONE)
+                and s.marks_reached >= len(MARKS)
+            )
 
         def too_late() -> bool:
             return bool(truth) and conv.from_stamp(truth[-1].header.stamp) > 150.0
+
         spin_until(ex, lambda: finished() or too_late(), 120.0)
         t_done = time.monotonic()
-        assert finished(), (f"course not completed: last status {status[-1] if status else None}, "
-                            f"sim t={conv.from_stamp(truth[-1].header.stamp) if truth else 'none'}")
+        assert finished(), (
+            f"course not completed: last status {status[-1] if status else None}, "
+            f"sim t={conv.from_stamp(truth[-1].header.stamp) if truth else 'none'}"
+        )
         assert spin_until(ex, lambda: all(f"/{d}" in diags for d in DRIVERS), 10.0), "no driver diagnostics"
         publishers = [i.node_name for i in node.get_publishers_info_by_topic("actuators/state")]
 
@@ -157,7 +211,9 @@ def test_hil_profile_sails_a_short_course(procs, tmp_path: Path) -> None:
         assert closest <= RADIUS_M + 5.0, f"mark ({mx}, {my}) missed by {closest:.1f} m"
     # data really flowed through the ptys and the drivers
     gps, imu, ais, servo = (diags[f"/{d}"] for d in DRIVERS)
-    assert int(gps["published_fix"]) > 50 and int(gps["published_vel"]) > 50 and int(gps["published_wind"]) > 20
+    assert (
+        int(gps["published_fix"]) > 50 and int(gps["published_vel"]) > 50 and int(gps["published_wind"]) > 20
+    )
     assert int(imu["published_imu"]) > 100 and int(ais["published_report"]) >= 3
     for d in (gps, imu, ais):
         assert d["bad_checksum"] == "0" and d["errors"] == "0" and d["connected"] == "True"
@@ -171,14 +227,19 @@ def test_hil_profile_sails_a_short_course(procs, tmp_path: Path) -> None:
     rudder = [m.rudder_left for m in act if math.isfinite(m.rudder_left)]
     assert len(rudder) > 100 and max(rudder) - min(rudder) > 0.1
     by_t = {round(conv.from_stamp(t.header.stamp), 1): t.rudder_left for t in truth}
-    diffs = [abs(m.rudder_left - by_t[k]) for m in act if math.isfinite(m.rudder_left)
-             and (k := round(conv.from_stamp(m.header.stamp), 1)) in by_t]
+    diffs = [
+        abs(m.rudder_left - by_t[k])
+        for m in act
+        if math.isfinite(m.rudder_left) and (k := round(conv.from_stamp(m.header.stamp), 1)) in by_t
+    ]
     assert len(diffs) > 50 and statistics.median(diffs) < 0.05
 
     sim_s = conv.from_stamp(truth[-1].header.stamp)
-    report = (f"hil e2e: ready after {t_ready - t_start:.1f} s wall, course in {t_done - t_ready:.1f} s wall "
-              f"(sim t={sim_s:.1f} s, factor {factor:g}); lines/s wall through the ptys (median): "
-              + ", ".join(f"{d} {statistics.median(r):.1f}" for d, r in rates.items() if r))
+    report = (
+        f"hil e2e: ready after {t_ready - t_start:.1f} s wall, course in {t_done - t_ready:.1f} s wall "
+        f"(sim t={sim_s:.1f} s, factor {factor:g}); lines/s wall through the ptys (median): "
+        + ", ".join(f"{d} {statistics.median(r):.1f}" for d, r in rates.items() if r)
+    )
     (tmp_path / "report.txt").write_text(report + "\n")
     print(report)
 
@@ -194,6 +255,7 @@ def test_hil_profile_sails_a_short_course(procs, tmp_path: Path) -> None:
                 continue
             return False
         return True
+
     gone = wait_until(all_gone, 15.0)
     if not gone:
         for pid in pids.values():

@@ -1,5 +1,6 @@
 """Pure parts of the HIL serial link: records -> exact sentences, the drivers' parsers read
 them back, the Maestro link (targets -> angles, feedback), ptys."""
+
 from __future__ import annotations
 
 import datetime
@@ -14,17 +15,31 @@ import serial
 from scipy.spatial.transform import Rotation
 
 from avalon_drivers.core.imu import parse_vectornav
-from avalon_drivers.core.maestro import (DEFAULT_CALIBRATIONS, ServoCalibration, decode_position,
-                                         encode_get_position, encode_set_target)
+from avalon_drivers.core.maestro import (
+    DEFAULT_CALIBRATIONS,
+    ServoCalibration,
+    decode_position,
+    encode_get_position,
+    encode_set_target,
+)
 from avalon_drivers.core.nmea import Fix, NmeaParser, Velocity, Wind
 from avalon_sim.core.samples import ActuatorCommand, AisSample, GpsFix, GpsVel, ImuSample, WindSample
-from avalon_sim.core.serial_link import (GpsEpochs, LinkConfig, MaestroLink, Pty, SerialLinkError,
-                                         ais_lines, body_field, gga_line, mwv_line, parse_utc,
-                                         vnymr_line)
+from avalon_sim.core.serial_link import (
+    GpsEpochs,
+    LinkConfig,
+    MaestroLink,
+    Pty,
+    SerialLinkError,
+    ais_lines,
+    body_field,
+    gga_line,
+    mwv_line,
+    parse_utc,
+    vnymr_line,
+)
 
 KN = 1852.0 / 3600.0
-CFG = LinkConfig(start_utc=datetime.datetime(2024, 6, 1, 12, 0, 0, tzinfo=datetime.timezone.utc),
-                 uere_m=3.0)
+CFG = LinkConfig(start_utc=datetime.datetime(2024, 6, 1, 12, 0, 0, tzinfo=datetime.timezone.utc), uere_m=3.0)
 # One epoch of a sample run: 61.2 s after 12:00:00 UTC.
 FIX = GpsFix(stamp=61.2, lat=46.5123456, lon=-4.0123456, alt=1.5, horizontal_std_m=2.4, valid=True)
 VEL = GpsVel(stamp=61.2, vel_north=1.0, vel_east=1.0, sog=math.sqrt(2.0), cog=math.pi / 4)
@@ -41,9 +56,11 @@ def test_gps_epoch_is_gga_rmc_vtg_exactly() -> None:
     out = epochs.on_fix(FIX) + epochs.on_vel(VEL)
     # 0.5123456 deg = 30.740736', 0.0123456 deg = 0.740736'; HDOP = 2.4 m / 3 m;
     # sqrt(2) m/s = 2.749 kn = 5.091 km/h, course 45 deg; 1 June 2024.
-    assert out == (nmea("GPGGA,120101.20,4630.74074,N,00400.74074,W,1,08,0.8,1.5,M,,M,,")
-                   + nmea("GPRMC,120101.20,A,4630.74074,N,00400.74074,W,2.75,45.0,010624,,,A")
-                   + nmea("GPVTG,45.0,T,,M,2.75,N,5.09,K,A"))
+    assert out == (
+        nmea("GPGGA,120101.20,4630.74074,N,00400.74074,W,1,08,0.8,1.5,M,,M,,")
+        + nmea("GPRMC,120101.20,A,4630.74074,N,00400.74074,W,2.75,45.0,010624,,,A")
+        + nmea("GPVTG,45.0,T,,M,2.75,N,5.09,K,A")
+    )
 
 
 def test_gps_epoch_order_and_missing_partner() -> None:
@@ -108,13 +125,17 @@ def test_wind_is_mwv_relative_in_knots() -> None:
 
 
 def test_imu_is_vnymr_with_a_consistent_magnetometer() -> None:
-    s = ImuSample(stamp=3.0, heading=1.0, roll=0.1, pitch=0.02, yaw_rate=0.05,
-                  accel_x=0.1, accel_y=0.2, accel_z=-9.8)
+    s = ImuSample(
+        stamp=3.0, heading=1.0, roll=0.1, pitch=0.02, yaw_rate=0.05, accel_x=0.1, accel_y=0.2, accel_z=-9.8
+    )
     line = vnymr_line(s, CFG, roll_rate=0.01, pitch_rate=-0.02)
     # the field in the body frame: NED -> FRD is the inverse of yaw-pitch-roll (ZYX intrinsic)
     mag = Rotation.from_euler("ZYX", [1.0, 0.02, 0.1]).inv().apply(CFG.mag_field_ned_gauss)
-    body = ("VNYMR,+057.296,+001.146,+005.730," + ",".join(f"{m:+07.4f}" for m in mag)
-            + ",+00.100,+00.200,-09.800,+0.010000,-0.020000,+0.050000")
+    body = (
+        "VNYMR,+057.296,+001.146,+005.730,"
+        + ",".join(f"{m:+07.4f}" for m in mag)
+        + ",+00.100,+00.200,-09.800,+0.010000,-0.020000,+0.050000"
+    )
     assert line == nmea(body)
     back = parse_vectornav(line.strip())
     assert back is not None
@@ -136,9 +157,19 @@ def test_body_field_rotations() -> None:
 
 
 def test_ais_position_and_static_decode_to_the_record() -> None:
-    pos = AisSample(stamp=61.2, msg_type=1, mmsi=227000001, ais_class="A", lat=46.51, lon=-4.02,
-                    sog=10.0 * KN, cog=math.radians(90.0), heading=math.radians(91.0),
-                    rot=math.radians(3.0) / 60.0, nav_status=0)
+    pos = AisSample(
+        stamp=61.2,
+        msg_type=1,
+        mmsi=227000001,
+        ais_class="A",
+        lat=46.51,
+        lon=-4.02,
+        sog=10.0 * KN,
+        cog=math.radians(90.0),
+        heading=math.radians(91.0),
+        rot=math.radians(3.0) / 60.0,
+        nav_status=0,
+    )
     (line,) = ais_lines(pos, CFG)
     assert line.startswith(b"!AIVDM,1,1,,A,") and line.endswith(b"\r\n")
     m = pyais.decode(line.strip()).asdict()
@@ -147,13 +178,30 @@ def test_ais_position_and_static_decode_to_the_record() -> None:
     assert (m["speed"], m["course"], m["heading"]) == (pytest.approx(10.0), pytest.approx(90.0), 91)
     assert m["second"] == 1  # 12:01:01.2
 
-    b = AisSample(stamp=5.0, msg_type=18, mmsi=227000002, ais_class="B", lat=46.5, lon=-4.0,
-                  sog=4.0 * KN, cog=math.radians(180.0), heading=math.nan)
+    b = AisSample(
+        stamp=5.0,
+        msg_type=18,
+        mmsi=227000002,
+        ais_class="B",
+        lat=46.5,
+        lon=-4.0,
+        sog=4.0 * KN,
+        cog=math.radians(180.0),
+        heading=math.nan,
+    )
     m = pyais.decode(ais_lines(b, CFG, channel="B")[0].strip()).asdict()
     assert (m["msg_type"], m["mmsi"], m["heading"]) == (18, 227000002, 511)  # 511 = n/a
 
-    static = AisSample(stamp=0.0, msg_type=5, mmsi=227000001, ais_class="A", name="TEST SHIP",
-                       ship_type=70, length_m=80.0, beam_m=12.0)
+    static = AisSample(
+        stamp=0.0,
+        msg_type=5,
+        mmsi=227000001,
+        ais_class="A",
+        name="TEST SHIP",
+        ship_type=70,
+        length_m=80.0,
+        beam_m=12.0,
+    )
     lines = ais_lines(static, CFG, seq_id=3)
     assert len(lines) == 2 and all(line.startswith(b"!AIVDM,2,") for line in lines)
     m = pyais.decode(*[line.strip() for line in lines]).asdict()
@@ -161,8 +209,9 @@ def test_ais_position_and_static_decode_to_the_record() -> None:
     assert (m["to_bow"], m["to_stern"], m["to_port"], m["to_starboard"]) == (40, 40, 6, 6)
 
     part_a = AisSample(stamp=0.0, msg_type=24, mmsi=227000002, ais_class="B", name="DINGHY", part=0)
-    part_b = AisSample(stamp=0.0, msg_type=24, mmsi=227000002, ais_class="B", ship_type=36,
-                       length_m=6.0, beam_m=2.0, part=1)
+    part_b = AisSample(
+        stamp=0.0, msg_type=24, mmsi=227000002, ais_class="B", ship_type=36, length_m=6.0, beam_m=2.0, part=1
+    )
     (la,), (lb,) = ais_lines(part_a, CFG), ais_lines(part_b, CFG)
     ma, mb = pyais.decode(la.strip()).asdict(), pyais.decode(lb.strip()).asdict()
     assert (ma["partno"], ma["shipname"]) == (0, "DINGHY")
@@ -183,7 +232,7 @@ def test_maestro_targets_become_the_servo_command() -> None:
     assert link.command().sail == 0.0  # the sail has no new target yet
     link.feed(_targets({"sail": -0.7}))
     cmd = link.command()
-    assert cmd.rudder_left == pytest.approx(0.2, abs=1e-12)   # 1680 us: exact in quarter-us
+    assert cmd.rudder_left == pytest.approx(0.2, abs=1e-12)  # 1680 us: exact in quarter-us
     assert cmd.rudder_right == pytest.approx(-0.1, abs=1e-12)
     sail_cal = DEFAULT_CALIBRATIONS["sail"]
     # 1500 - 0.7 * 318.31 us = 1277.18 us, sent as 5109 quarter-us
@@ -204,10 +253,14 @@ def test_maestro_reports_the_simulated_angles() -> None:
     link.set_angles(0.1, -0.05, math.nan)  # the sail angle unknown: keep its position
     sail_before = link.angles()["sail"]
     link.advance(1.0)  # no longer moves on its own
-    reply = link.feed(b"".join(encode_get_position(cal[n].channel) for n in ("rudder_left", "rudder_right", "sail")))
+    reply = link.feed(
+        b"".join(encode_get_position(cal[n].channel) for n in ("rudder_left", "rudder_right", "sail"))
+    )
     assert len(reply) == 6 and link.replies == 1
-    got = [cal[n].qus_to_angle(decode_position(reply[2 * i:2 * i + 2]))
-           for i, n in enumerate(("rudder_left", "rudder_right", "sail"))]
+    got = [
+        cal[n].qus_to_angle(decode_position(reply[2 * i : 2 * i + 2]))
+        for i, n in enumerate(("rudder_left", "rudder_right", "sail"))
+    ]
     assert got[0] == pytest.approx(0.1, abs=0.5 / 4 / 900.0)
     assert got[1] == pytest.approx(-0.05, abs=0.5 / 4 / 900.0)
     assert got[2] == pytest.approx(sail_before, abs=1e-9)
@@ -258,8 +311,10 @@ def test_pty_link_connection_and_maestro_round_trip(tmp_path) -> None:
         port = serial.serial_for_url(maestro.path, timeout=1.0)
         try:
             link.set_angles(0.1, 0.2, 0.3)
-            port.write(_targets({"rudder_left": 0.0, "rudder_right": 0.0, "sail": 0.5})
-                       + encode_get_position(DEFAULT_CALIBRATIONS["sail"].channel))
+            port.write(
+                _targets({"rudder_left": 0.0, "rudder_right": 0.0, "sail": 0.5})
+                + encode_get_position(DEFAULT_CALIBRATIONS["sail"].channel)
+            )
             data = b""
             for _ in range(50):
                 connected, readable = maestro.poll(0.1)
@@ -269,7 +324,9 @@ def test_pty_link_connection_and_maestro_round_trip(tmp_path) -> None:
             assert connected and len(data) == 14  # 3 set-targets + 1 get-position
             maestro.write(link.feed(data))
             reply = port.read(2)
-            assert DEFAULT_CALIBRATIONS["sail"].qus_to_angle(decode_position(reply)) == pytest.approx(0.3, abs=1e-3)
+            assert DEFAULT_CALIBRATIONS["sail"].qus_to_angle(decode_position(reply)) == pytest.approx(
+                0.3, abs=1e-3
+            )
             assert link.command().sail == pytest.approx(0.5, abs=1e-3)
         finally:
             port.close()

@@ -1,5 +1,6 @@
 """Simulator node: lockstep determinism and equality with the ROS-free closed loop, fault
 topics, runtime fault injection (incl. node kill), paced mode and clean exit."""
+
 from __future__ import annotations
 
 import math
@@ -10,6 +11,9 @@ from typing import Any
 
 import pytest
 import yaml
+from geometry_msgs.msg import TwistStamped
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, NavSatFix
 
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.qos import CLOCK, COMMAND, LATCHED, SENSOR
@@ -17,10 +21,7 @@ from avalon_msgs.msg import ActuatorCommand as ActuatorCommandMsg
 from avalon_msgs.msg import ActuatorState, AisReport, Heartbeat, Route, SimTruth, Wind
 from avalon_msgs.srv import InjectFault
 from avalon_sim.core import ActuatorCommand, config_path, load_scenario, run_closed_loop
-from geometry_msgs.msg import TwistStamped
-from rosgraph_msgs.msg import Clock
 from rosutil import ROOT, Processes, ros_node, spin_until, wait_until
-from sensor_msgs.msg import Imu, NavSatFix
 
 DT = 0.02  # physics step of the scenarios used here
 
@@ -43,7 +44,9 @@ class Harness:
     def __init__(self, node: Any, answer: bool = True) -> None:
         self.node = node
         self.truth: list[SimTruth] = []
-        self.topics: dict[str, list[Any]] = {k: [] for k in ("fix", "vel", "imu", "wind", "act", "ais", "route")}
+        self.topics: dict[str, list[Any]] = {
+            k: [] for k in ("fix", "vel", "imu", "wind", "act", "ais", "route")
+        }
         self.clock = -1.0
         self.cmd_pub = node.create_publisher(ActuatorCommandMsg, "control/actuators", COMMAND)
         self.answer = answer
@@ -89,14 +92,27 @@ def procs():
 
 def faulted_scenario(tmp_path: Path) -> Path:
     d = yaml.safe_load(config_path("short").read_text())
-    d["traffic"]["ships"].append({"mmsi": 227000002, "name": "FAST", "class": "A", "course_deg": 180.0,
-                                  "speed_kn": 25.0, "start": {"x_m": 800.0, "y_m": 50.0}})  # 2 s reports
+    d["traffic"]["ships"].append(
+        {
+            "mmsi": 227000002,
+            "name": "FAST",
+            "class": "A",
+            "course_deg": 180.0,
+            "speed_kn": 25.0,
+            "start": {"x_m": 800.0, "y_m": 50.0},
+        }
+    )  # 2 s reports
     d["faults"] = [
         {"kind": "freeze", "target": "gps_fix", "start_s": 2.0, "duration_s": 2.0},
         {"kind": "dropout", "target": "gps_vel", "start_s": 2.0, "duration_s": 2.0},
         {"kind": "zero", "target": "wind", "start_s": 2.0, "duration_s": 2.0},
-        {"kind": "random_walk", "target": "imu", "start_s": 2.0, "duration_s": 2.0,
-         "params": {"fields": ["heading"], "scale": 2.0}},
+        {
+            "kind": "random_walk",
+            "target": "imu",
+            "start_s": 2.0,
+            "duration_s": 2.0,
+            "params": {"fields": ["heading"], "scale": 2.0},
+        },
         {"kind": "rudder_blocked", "target": "rudder_left", "start_s": 2.0, "params": {"angle_deg": 15.0}},
     ]
     p = tmp_path / "faulted.yaml"
@@ -107,14 +123,30 @@ def faulted_scenario(tmp_path: Path) -> Path:
 def run_lockstep(procs: Processes, scenario: Path, duration: float, tmp_path: Path, tag: str) -> Harness:
     with ros_node(f"harness_{tag}") as (node, ex):
         h = Harness(node)
-        sim = run_node(procs, "avalon_sim", "simulator", "-p", f"scenario:={scenario}", "-p", "mode:=lockstep",
-                             "-p", f"duration_s:={duration}", "-p", "exit_at_end:=true",
-                             "-p", "lockstep_timeout_s:=5.0", log=tmp_path / f"sim_{tag}.log")
+        sim = run_node(
+            procs,
+            "avalon_sim",
+            "simulator",
+            "-p",
+            f"scenario:={scenario}",
+            "-p",
+            "mode:=lockstep",
+            "-p",
+            f"duration_s:={duration}",
+            "-p",
+            "exit_at_end:=true",
+            "-p",
+            "lockstep_timeout_s:=5.0",
+            log=tmp_path / f"sim_{tag}.log",
+        )
         n = int(round(duration / 0.1))
         spin_until(ex, lambda: len(h.truth) >= n or sim.poll() is not None, timeout_s=60.0)
         spin_until(ex, lambda: len(h.truth) >= n, timeout_s=1.0)  # anything still in flight
         ok = len(h.truth) >= n
-        assert ok, f"got {len(h.truth)} of {n} truth messages; log: {(tmp_path / f'sim_{tag}.log').read_text()[-2000:]}"
+        assert ok, (
+            f"got {len(h.truth)} of {n} truth messages; "
+            f"log: {(tmp_path / f'sim_{tag}.log').read_text()[-2000:]}"
+        )
         assert sim.wait(15.0) == 0  # exit_at_end: a clean exit
         spin_until(ex, lambda: h.clock >= duration - 1e-6, timeout_s=2.0)
     return h
@@ -132,8 +164,21 @@ def test_lockstep_equals_closed_loop_and_is_deterministic_under_load(procs, tmp_
         burner.wait(5.0)
 
     def key(m: SimTruth) -> tuple:
-        return (m.step, m.x, m.y, m.heading, m.u, m.v, m.yaw_rate, m.heel, m.rudder_left,
-                m.rudder_right, m.sail, tuple(m.force_total), m.true_wind_speed)
+        return (
+            m.step,
+            m.x,
+            m.y,
+            m.heading,
+            m.u,
+            m.v,
+            m.yaw_rate,
+            m.heel,
+            m.rudder_left,
+            m.rudder_right,
+            m.sail,
+            tuple(m.force_total),
+            m.true_wind_speed,
+        )
 
     assert [m.lockstep_timeouts for m in first.truth][-1] == 0
     assert [key(m) for m in first.truth] == [key(m) for m in second.truth]  # busy core: same run
@@ -144,7 +189,14 @@ def test_lockstep_equals_closed_loop_and_is_deterministic_under_load(procs, tmp_
     for i, m in enumerate(first.truth, start=1):
         assert conv.from_stamp(m.header.stamp) == pytest.approx(tr.t[i], abs=1e-9)
         assert (m.x, m.y, m.heading, m.u, m.v, m.yaw_rate, m.heel) == (
-            tr.x[i], tr.y[i], tr.heading[i], tr.u[i], tr.v[i], tr.yaw_rate[i], tr.heel[i])
+            tr.x[i],
+            tr.y[i],
+            tr.heading[i],
+            tr.u[i],
+            tr.v[i],
+            tr.yaw_rate[i],
+            tr.heel[i],
+        )
         assert (m.rudder_left, m.rudder_right, m.sail) == (tr.rudder_left[i], tr.rudder_right[i], tr.sail[i])
 
     # each fault shows on its topic (faults active over [2, 4) s)
@@ -152,11 +204,13 @@ def test_lockstep_equals_closed_loop_and_is_deterministic_under_load(procs, tmp_
     frozen = in_window(t["fix"], 2.0, 4.0)
     assert len(frozen) >= 8 and len({(f.latitude, f.longitude) for f in frozen}) == 1
     assert len({(f.latitude, f.longitude) for f in in_window(t["fix"], 4.0, 8.0)}) > 5
-    assert in_window(t["vel"], 0.0, 2.0) and not in_window(t["vel"], 2.0, 4.0) and in_window(t["vel"], 4.0, 8.0)
+    assert (
+        in_window(t["vel"], 0.0, 2.0) and not in_window(t["vel"], 2.0, 4.0) and in_window(t["vel"], 4.0, 8.0)
+    )
     zeros = in_window(t["wind"], 2.0, 4.0)
     assert zeros and all(w.angle == 0.0 and w.speed == 0.0 for w in zeros)
     headings = [conv.imu_to_attitude(m).heading for m in in_window(t["imu"], 2.0, 4.0)]
-    jumps = [abs(math.remainder(b - a, 2 * math.pi)) for a, b in zip(headings, headings[1:])]
+    jumps = [abs(math.remainder(b - a, 2 * math.pi)) for a, b in zip(headings, headings[1:], strict=False)]
     assert max(jumps) > 0.2
     stuck = in_window(t["act"], 2.1, 8.0)
     assert stuck and all(abs(s.rudder_left - math.radians(15.0)) < 0.02 for s in stuck)
@@ -171,46 +225,94 @@ def call(ex: Any, client: Any, req: InjectFault.Request) -> InjectFault.Response
 
 
 def test_runtime_fault_injection_and_node_kill(procs, tmp_path) -> None:
-    victim = run_node(procs, "avalon_common", "dummy_node", "-r", "__node:=victim", log=tmp_path / "victim.log")
+    victim = run_node(
+        procs, "avalon_common", "dummy_node", "-r", "__node:=victim", log=tmp_path / "victim.log"
+    )
     with ros_node("harness_inject") as (node, ex):
         h = Harness(node)
         beats: set[str] = set()
         node.create_subscription(Heartbeat, "heartbeat", lambda m: beats.add(m.node_name), COMMAND)
-        run_node(procs, "avalon_sim", "simulator", "-p", "scenario:=short", "-p", "mode:=lockstep",
-                       "-p", "duration_s:=600.0", log=tmp_path / "sim.log")
+        run_node(
+            procs,
+            "avalon_sim",
+            "simulator",
+            "-p",
+            "scenario:=short",
+            "-p",
+            "mode:=lockstep",
+            "-p",
+            "duration_s:=600.0",
+            log=tmp_path / "sim.log",
+        )
         client = node.create_client(InjectFault, "sim/inject_fault")
         assert client.wait_for_service(timeout_sec=20.0)
         assert spin_until(ex, lambda: len(h.truth) >= 10 and "/victim" in beats, timeout_s=30.0)
 
-        resp = call(ex, client, InjectFault.Request(kind=InjectFault.Request.KIND_ZERO, target="imu",
-                                                    start=math.nan, duration=0.0, value=math.nan))
+        resp = call(
+            ex,
+            client,
+            InjectFault.Request(
+                kind=InjectFault.Request.KIND_ZERO, target="imu", start=math.nan, duration=0.0, value=math.nan
+            ),
+        )
         assert resp.success, resp.message
         n0 = len(h.topics["imu"])
         assert spin_until(ex, lambda: len(h.topics["imu"]) >= n0 + 5, timeout_s=10.0)
-        later = h.topics["imu"][n0 + 2:]
+        later = h.topics["imu"][n0 + 2 :]
         assert all(m.linear_acceleration.z == 0.0 and m.angular_velocity.z == 0.0 for m in later)
 
-        resp = call(ex, client, InjectFault.Request(kind=InjectFault.Request.KIND_RUDDER_BLOCKED,
-                                                    target="rudder_left", start=math.nan, duration=0.0,
-                                                    value=0.25))
+        resp = call(
+            ex,
+            client,
+            InjectFault.Request(
+                kind=InjectFault.Request.KIND_RUDDER_BLOCKED,
+                target="rudder_left",
+                start=math.nan,
+                duration=0.0,
+                value=0.25,
+            ),
+        )
         assert resp.success and resp.fault_id > 0
         n1 = len(h.topics["act"])
         assert spin_until(ex, lambda: len(h.topics["act"]) >= n1 + 10, timeout_s=10.0)
-        assert all(abs(s.rudder_left - 0.25) < 0.02 for s in h.topics["act"][n1 + 2:])
+        assert all(abs(s.rudder_left - 0.25) < 0.02 for s in h.topics["act"][n1 + 2 :])
 
-        resp = call(ex, client, InjectFault.Request(kind=InjectFault.Request.KIND_CLEAR, target="",
-                                                    start=math.nan, duration=0.0, value=math.nan))
+        resp = call(
+            ex,
+            client,
+            InjectFault.Request(
+                kind=InjectFault.Request.KIND_CLEAR, target="", start=math.nan, duration=0.0, value=math.nan
+            ),
+        )
         assert resp.success and "2 fault" in resp.message
         n2 = len(h.topics["imu"])
         assert spin_until(ex, lambda: len(h.topics["imu"]) >= n2 + 5, timeout_s=10.0)
-        assert all(m.linear_acceleration.z > 9.0 for m in h.topics["imu"][n2 + 2:])
+        assert all(m.linear_acceleration.z > 9.0 for m in h.topics["imu"][n2 + 2 :])
 
-        bad = call(ex, client, InjectFault.Request(kind=InjectFault.Request.KIND_FREEZE, target="sonar",
-                                                   start=math.nan, duration=1.0, value=math.nan))
+        bad = call(
+            ex,
+            client,
+            InjectFault.Request(
+                kind=InjectFault.Request.KIND_FREEZE,
+                target="sonar",
+                start=math.nan,
+                duration=1.0,
+                value=math.nan,
+            ),
+        )
         assert not bad.success and "sonar" in bad.message
 
-        resp = call(ex, client, InjectFault.Request(kind=InjectFault.Request.KIND_NODE_KILL, target="victim",
-                                                    start=math.nan, duration=0.0, value=math.nan))
+        resp = call(
+            ex,
+            client,
+            InjectFault.Request(
+                kind=InjectFault.Request.KIND_NODE_KILL,
+                target="victim",
+                start=math.nan,
+                duration=0.0,
+                value=math.nan,
+            ),
+        )
         assert resp.success
         assert wait_until(lambda: victim.poll() is not None, timeout_s=10.0)
         assert victim.returncode == -9  # SIGKILL, like a crash
@@ -220,8 +322,20 @@ def test_runtime_fault_injection_and_node_kill(procs, tmp_path) -> None:
 def test_time_factor_mode_advances_without_a_controller(procs, tmp_path) -> None:
     with ros_node("harness_paced") as (node, ex):
         h = Harness(node, answer=False)  # paced modes wait for nobody
-        sim = run_node(procs, "avalon_sim", "simulator", "-p", "scenario:=short", "-p", "mode:=time_factor",
-                       "-p", "time_factor:=20.0", "-p", "duration_s:=3600.0", log=tmp_path / "sim.log")
+        sim = run_node(
+            procs,
+            "avalon_sim",
+            "simulator",
+            "-p",
+            "scenario:=short",
+            "-p",
+            "mode:=time_factor",
+            "-p",
+            "time_factor:=20.0",
+            "-p",
+            "duration_s:=3600.0",
+            log=tmp_path / "sim.log",
+        )
         assert spin_until(ex, lambda: len(h.truth) >= 20 or sim.poll() is not None, timeout_s=30.0)
         assert sim.poll() is None and len(h.truth) >= 20
         stamps = [conv.from_stamp(m.header.stamp) for m in h.truth]

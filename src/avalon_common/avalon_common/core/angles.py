@@ -3,6 +3,7 @@
 Compass angles (heading, course, bearing) live in [0, 2*pi); relative angles
 (apparent wind, rudder, sail, differences) live in (-pi, pi].
 """
+
 from __future__ import annotations
 
 import math
@@ -38,8 +39,10 @@ def signed_diff(a: float, b: float) -> float:
     return wrap_pi(a - b)
 
 
-def circular_mean(angles: Sequence[float] | Iterable[float] | np.ndarray,
-                  weights: Sequence[float] | np.ndarray | None = None) -> float:
+def circular_mean(
+    angles: Sequence[float] | Iterable[float] | np.ndarray,
+    weights: Sequence[float] | np.ndarray | None = None,
+) -> float:
     """Mean direction of ``angles`` (radians) in [0, 2*pi), optionally weighted.
 
     Returns NaN for an empty input or when the resultant vector vanishes

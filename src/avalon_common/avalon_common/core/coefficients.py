@@ -17,6 +17,7 @@ first-harmonic shapes in the relative wind angle gamma_R.
 
 Everything is plain ``math`` on floats: these functions sit in the simulator's hot path.
 """
+
 from __future__ import annotations
 
 import math
@@ -46,8 +47,9 @@ class FoilCoefficients:
     cd_flat: float
 
 
-def foil_lift_drag(alpha: float, slope: float, stall: float, width: float,
-                   cd0: float, k_ind: float, cd_flat: float) -> tuple[float, float]:
+def foil_lift_drag(
+    alpha: float, slope: float, stall: float, width: float, cd0: float, k_ind: float, cd_flat: float
+) -> tuple[float, float]:
     """(c_l, c_d) at angle of attack ``alpha`` (rad, any value; wrapped to (-pi, pi]).
 
     Positional-argument form of :func:`lift_drag` for the model's hot path.
@@ -72,12 +74,18 @@ def foil_lift_drag(alpha: float, slope: float, stall: float, width: float,
 
 def lift_drag(alpha: float, foil: FoilCoefficients) -> tuple[float, float]:
     """(c_l, c_d) of ``foil`` at angle of attack ``alpha`` (rad), see module docstring."""
-    return foil_lift_drag(alpha, foil.cl_slope, foil.alpha_stall_rad, foil.stall_width_rad,
-                          foil.cd0, foil.cd_induced, foil.cd_flat)
+    return foil_lift_drag(
+        alpha,
+        foil.cl_slope,
+        foil.alpha_stall_rad,
+        foil.stall_width_rad,
+        foil.cd0,
+        foil.cd_induced,
+        foil.cd_flat,
+    )
 
 
-def hull_wind_coefficients(gamma_r: float, cx: float, cy: float,
-                           cn: float) -> tuple[float, float, float]:
+def hull_wind_coefficients(gamma_r: float, cx: float, cy: float, cn: float) -> tuple[float, float, float]:
     """(c_X, c_Y, c_N) of the hull windage at relative wind angle ``gamma_r`` (rad).
 
     gamma_r is the direction the relative wind comes FROM, relative to the bow, + from

@@ -5,6 +5,7 @@ NED pitch theta: + = bow up. In ENU/FLU the same attitude has yaw = pi/2 - psi (
 clockwise from east), roll = phi (a + rotation about the forward axis lowers the starboard
 side in both), pitch = -theta (FLU's y axis points to port).
 """
+
 from __future__ import annotations
 
 import math
@@ -17,15 +18,15 @@ from .angles import wrap_2pi, wrap_pi
 class Attitude:
     """Attitude and rates in the thesis convention (radians, rad/s, m/s^2, body FRD)."""
 
-    heading: float          # compass [0, 2pi)
-    roll: float = 0.0       # + starboard down
-    pitch: float = 0.0      # + bow up
-    yaw_rate: float = 0.0   # + turning to starboard
+    heading: float  # compass [0, 2pi)
+    roll: float = 0.0  # + starboard down
+    pitch: float = 0.0  # + bow up
+    yaw_rate: float = 0.0  # + turning to starboard
     roll_rate: float = 0.0
     pitch_rate: float = 0.0
-    accel_x: float = 0.0    # forward
-    accel_y: float = 0.0    # starboard
-    accel_z: float = 0.0    # down
+    accel_x: float = 0.0  # forward
+    accel_y: float = 0.0  # starboard
+    accel_z: float = 0.0  # down
 
 
 def quaternion_from_enu_rpy(roll: float, pitch: float, yaw: float) -> tuple[float, float, float, float]:
@@ -33,10 +34,12 @@ def quaternion_from_enu_rpy(roll: float, pitch: float, yaw: float) -> tuple[floa
     cr, sr = math.cos(roll / 2), math.sin(roll / 2)
     cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
     cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
-    return (sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-            cr * cp * cy + sr * sp * sy)
+    return (
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+        cr * cp * cy + sr * sp * sy,
+    )
 
 
 def enu_rpy_from_quaternion(x: float, y: float, z: float, w: float) -> tuple[float, float, float]:

@@ -8,6 +8,7 @@ right after it has published, when the next sample is a whole period away. Refer
 counting still frees everything that is not in a cycle at once; only cycles wait for the
 next call.
 """
+
 from __future__ import annotations
 
 import gc

@@ -7,6 +7,7 @@ finding the ellipsoid point that projects to (x, y), so a round trip is exact to
 a millimetre at ocean-crossing-leg distances. Distances in the plane match geodesic
 distances from the origin to within ~0.01 % at 100 km (the plane's chord shortening).
 """
+
 from __future__ import annotations
 
 import math
@@ -34,8 +35,7 @@ def geodetic_to_ecef(lat_deg: float, lon_deg: float, h_m: float = 0.0) -> tuple[
     lat, lon = math.radians(lat_deg), math.radians(lon_deg)
     sl, cl = math.sin(lat), math.cos(lat)
     n = WGS84_A / math.sqrt(1.0 - WGS84_E2 * sl * sl)
-    return ((n + h_m) * cl * math.cos(lon), (n + h_m) * cl * math.sin(lon),
-            (n * (1.0 - WGS84_E2) + h_m) * sl)
+    return ((n + h_m) * cl * math.cos(lon), (n + h_m) * cl * math.sin(lon), (n * (1.0 - WGS84_E2) + h_m) * sl)
 
 
 def ecef_to_geodetic(x: float, y: float, z: float) -> tuple[float, float, float]:
@@ -67,8 +67,7 @@ class LocalFrame:
         lat, lon = math.radians(self.origin_lat), math.radians(self.origin_lon)
         sl, cl, so, co = math.sin(lat), math.cos(lat), math.sin(lon), math.cos(lon)
         # rows: north, east, down unit vectors in ECEF
-        object.__setattr__(self, "_r", ((-sl * co, -sl * so, cl), (-so, co, 0.0),
-                                        (-cl * co, -cl * so, -sl)))
+        object.__setattr__(self, "_r", ((-sl * co, -sl * so, cl), (-so, co, 0.0), (-cl * co, -cl * so, -sl)))
         object.__setattr__(self, "_o", geodetic_to_ecef(self.origin_lat, self.origin_lon))
 
     def to_ned(self, lat_deg: float, lon_deg: float, h_m: float = 0.0) -> tuple[float, float]:
@@ -77,15 +76,14 @@ class LocalFrame:
         p = geodetic_to_ecef(lat_deg, lon_deg, h_m)
         d = (p[0] - self._o[0], p[1] - self._o[1], p[2] - self._o[2])
         rn, re, _ = self._r  # type: ignore[attr-defined]
-        return (rn[0] * d[0] + rn[1] * d[1] + rn[2] * d[2],
-                re[0] * d[0] + re[1] * d[1] + re[2] * d[2])
+        return (rn[0] * d[0] + rn[1] * d[1] + rn[2] * d[2], re[0] * d[0] + re[1] * d[1] + re[2] * d[2])
 
     def to_geodetic(self, x_north_m: float, y_east_m: float) -> tuple[float, float]:
         """Local (north, east) metres to geodetic degrees on the ellipsoid (height 0)."""
         rn, re, rd = self._r  # type: ignore[attr-defined]
         # Start from the sphere's drop below the tangent plane, then correct the down
         # offset by the residual ellipsoidal height until the point lies on the ellipsoid.
-        down = (x_north_m ** 2 + y_east_m ** 2) / (2.0 * WGS84_A)
+        down = (x_north_m**2 + y_east_m**2) / (2.0 * WGS84_A)
         lat = lon = 0.0
         for _ in range(8):
             ex = self._o[0] + rn[0] * x_north_m + re[0] * y_east_m + rd[0] * down  # type: ignore[attr-defined]

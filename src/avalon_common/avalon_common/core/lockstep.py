@@ -1,4 +1,5 @@
 """Ticks on a fixed time grid, for nodes driven by a clock that moves in steps (sim time)."""
+
 from __future__ import annotations
 
 import math
@@ -45,6 +46,7 @@ class GridTicker:
 # The lockstep barrier, seen from the simulator and from a node
 # --------------------------------------------------------------------------------------
 
+
 def parse_lockstep_entry(entry: str) -> tuple[str, float | None]:
     """'topic' -> (topic, None): answers every control period; 'topic@P' -> (topic, P s):
     a node ticking every P s. ValueError names a bad entry."""
@@ -57,8 +59,9 @@ def parse_lockstep_entry(entry: str) -> tuple[str, float | None]:
     try:
         p = float(period)
     except ValueError:
-        raise ValueError(f"lockstep entry {entry!r}: period after '@' must be seconds, "
-                         f"got {period!r}") from None
+        raise ValueError(
+            f"lockstep entry {entry!r}: period after '@' must be seconds, got {period!r}"
+        ) from None
     if not (p > 0.0 and math.isfinite(p)):
         raise ValueError(f"lockstep entry {entry!r}: period must be > 0 s")
     return topic, p
@@ -94,8 +97,7 @@ class InputGate(Generic[T]):
 
     def __init__(self, entries: Sequence[str], history: int = 64) -> None:
         self.periods: dict[str, float | None] = dict(parse_lockstep_entry(e) for e in entries)
-        self._pending: dict[str, deque[tuple[float, T]]] = {
-            tp: deque(maxlen=history) for tp in self.periods}
+        self._pending: dict[str, deque[tuple[float, T]]] = {tp: deque(maxlen=history) for tp in self.periods}
         self._newest: dict[str, float] = {}
 
     def gated(self, topic: str) -> bool:
@@ -120,9 +122,11 @@ class InputGate(Generic[T]):
         arrived; none before the first barrier (None)."""
         if barrier_t is None:
             return []
-        return [tp for tp, p in self.periods.items()
-                if self._enforced(barrier_t, p)
-                and not lockstep_answered(self._newest.get(tp), barrier_t, p)]
+        return [
+            tp
+            for tp, p in self.periods.items()
+            if self._enforced(barrier_t, p) and not lockstep_answered(self._newest.get(tp), barrier_t, p)
+        ]
 
     def release(self, barrier_t: float | None) -> list[tuple[str, float, T]]:
         """(topic, stamp, payload) of the held messages a tick after the barrier at
@@ -143,7 +147,6 @@ class InputGate(Generic[T]):
                 continue
             if any(s <= cutoff for s, _ in held):
                 out.extend((topic, s, p) for s, p in held if s <= cutoff)
-                self._pending[topic] = deque(((s, p) for s, p in held if s > cutoff),
-                                             maxlen=held.maxlen)
+                self._pending[topic] = deque(((s, p) for s, p in held if s > cutoff), maxlen=held.maxlen)
         out.sort(key=lambda x: x[1])
         return out

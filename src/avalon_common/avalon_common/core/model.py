@@ -50,14 +50,16 @@ v' and u'.
 The hot path (:func:`_eval`) is plain ``math`` on floats with parameters and environment
 pre-packed into tuples, so one step costs a few microseconds of CPython.
 """
+
 from __future__ import annotations
 
 import hashlib
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from avalon_common.core.angles import wrap_2pi, wrap_pi
 from avalon_common.core.coefficients import FoilCoefficients, foil_lift_drag
@@ -93,26 +95,26 @@ class BoatParams:
     """
 
     # Hull and mass
-    length_m: float = 3.95            # L, hull length (hull windage, waves)
-    beam_m: float = 1.0               # B, waterline beam (waves)
-    hull_draft_m: float = 0.15        # T, canoe-body draft for the wave pressure integral
-    mass_kg: float = 400.0            # m
-    inertia_z_kgm2: float = 500.0     # I_z about the vertical axis
+    length_m: float = 3.95  # L, hull length (hull windage, waves)
+    beam_m: float = 1.0  # B, waterline beam (waves)
+    hull_draft_m: float = 0.15  # T, canoe-body draft for the wave pressure integral
+    mass_kg: float = 400.0  # m
+    inertia_z_kgm2: float = 500.0  # I_z about the vertical axis
     # Sail (balanced rig)
     sail_area_m2: float = 8.0
-    mast_x_m: float = 0.25            # mast (rotation axis) ahead of the reference point
-    sail_ce_dist_m: float = 0.25      # centre of effort behind the mast along the boom
-    sail_ce_height_m: float = 1.8     # CE height above the centre of lateral resistance
-    sail_cl_slope: float = 4.5        # 1/rad
+    mast_x_m: float = 0.25  # mast (rotation axis) ahead of the reference point
+    sail_ce_dist_m: float = 0.25  # centre of effort behind the mast along the boom
+    sail_ce_height_m: float = 1.8  # CE height above the centre of lateral resistance
+    sail_cl_slope: float = 4.5  # 1/rad
     sail_stall_rad: float = 0.38
     sail_stall_width_rad: float = 0.06
     sail_cd0: float = 0.06
     sail_cd_induced: float = 0.10
     sail_cd_flat: float = 1.3
-    sail_limit_rad: float = math.pi   # balanced rig: the boom can turn all the way round
+    sail_limit_rad: float = math.pi  # balanced rig: the boom can turn all the way round
     # Twin rudders (left = port at y = -rudder_y_m, right = starboard at +rudder_y_m)
-    rudder_area_m2: float = 0.07      # each
-    rudder_x_m: float = -1.6          # aft of the reference point (negative)
+    rudder_area_m2: float = 0.07  # each
+    rudder_x_m: float = -1.6  # aft of the reference point (negative)
     rudder_y_m: float = 0.3
     rudder_limit_rad: float = 0.52
     rudder_cl_slope: float = 2.2
@@ -121,25 +123,25 @@ class BoatParams:
     rudder_cd0: float = 0.012
     rudder_cd_induced: float = 0.22
     rudder_cd_flat: float = 1.2
-    heel_rudder_area: bool = True     # eq. 39 on/off
+    heel_rudder_area: bool = True  # eq. 39 on/off
     heel_rudder_out_rad: float = 0.6  # beta_max: windward rudder fully out of the water
     # Damping (eq. 10): quadratic d and small linear d_lin
-    damp_surge: float = 23.0          # N s^2/m^2
-    damp_sway: float = 5000.0         # N s^2/m^2 (keel)
-    damp_yaw: float = 400.0           # N m s^2/rad^2
-    damp_surge_lin: float = 5.0       # N s/m
-    damp_sway_lin: float = 50.0       # N s/m
-    damp_yaw_lin: float = 20.0        # N m s/rad
+    damp_surge: float = 23.0  # N s^2/m^2
+    damp_sway: float = 5000.0  # N s^2/m^2 (keel)
+    damp_yaw: float = 400.0  # N m s^2/rad^2
+    damp_surge_lin: float = 5.0  # N s/m
+    damp_sway_lin: float = 50.0  # N s/m
+    damp_yaw_lin: float = 20.0  # N m s/rad
     # Wave-making resistance beyond hull speed: -damp_surge_wave (u - hull_speed_ms)^2
     hull_speed_ms: float = 3.0
-    damp_surge_wave: float = 300.0    # N s^2/m^2
+    damp_surge_wave: float = 300.0  # N s^2/m^2
     # Hull windage coefficient amplitudes (c_X, c_Y, c_N curves)
     wind_cx: float = 0.03
     wind_cy: float = 0.08
     wind_cn: float = 0.01
     # Heel
     metacentric_height_m: float = 0.7  # GM, righting moment m g GM sin(heel)
-    heel_tau_s: float = 1.0            # 0 = quasi-static heel
+    heel_tau_s: float = 1.0  # 0 = quasi-static heel
     # Media
     rho_air: float = 1.23
     rho_water: float = 1025.0
@@ -155,18 +157,53 @@ class BoatParams:
             if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
                 raise ModelParamsError(f"boat parameter '{f.name}' must be a finite number, got {val!r}")
             object.__setattr__(self, f.name, float(val))
-        for name in ("length_m", "beam_m", "hull_draft_m", "mass_kg", "inertia_z_kgm2",
-                     "sail_area_m2", "rudder_area_m2", "rudder_limit_rad", "sail_limit_rad",
-                     "sail_stall_rad", "sail_stall_width_rad", "rudder_stall_rad",
-                     "rudder_stall_width_rad", "heel_rudder_out_rad", "metacentric_height_m",
-                     "rho_air", "rho_water", "gravity", "sail_cl_slope", "rudder_cl_slope"):
+        for name in (
+            "length_m",
+            "beam_m",
+            "hull_draft_m",
+            "mass_kg",
+            "inertia_z_kgm2",
+            "sail_area_m2",
+            "rudder_area_m2",
+            "rudder_limit_rad",
+            "sail_limit_rad",
+            "sail_stall_rad",
+            "sail_stall_width_rad",
+            "rudder_stall_rad",
+            "rudder_stall_width_rad",
+            "heel_rudder_out_rad",
+            "metacentric_height_m",
+            "rho_air",
+            "rho_water",
+            "gravity",
+            "sail_cl_slope",
+            "rudder_cl_slope",
+        ):
             if getattr(self, name) <= 0.0:
                 raise ModelParamsError(f"boat parameter '{name}' must be > 0, got {getattr(self, name)!r}")
-        for name in ("damp_surge", "damp_sway", "damp_yaw", "damp_surge_lin", "damp_sway_lin",
-                     "damp_yaw_lin", "heel_tau_s", "sail_cd0", "sail_cd_induced", "sail_cd_flat",
-                     "rudder_cd0", "rudder_cd_induced", "rudder_cd_flat", "wind_cx", "wind_cy",
-                     "wind_cn", "sail_ce_dist_m", "sail_ce_height_m", "rudder_y_m",
-                     "hull_speed_ms", "damp_surge_wave"):
+        for name in (
+            "damp_surge",
+            "damp_sway",
+            "damp_yaw",
+            "damp_surge_lin",
+            "damp_sway_lin",
+            "damp_yaw_lin",
+            "heel_tau_s",
+            "sail_cd0",
+            "sail_cd_induced",
+            "sail_cd_flat",
+            "rudder_cd0",
+            "rudder_cd_induced",
+            "rudder_cd_flat",
+            "wind_cx",
+            "wind_cy",
+            "wind_cn",
+            "sail_ce_dist_m",
+            "sail_ce_height_m",
+            "rudder_y_m",
+            "hull_speed_ms",
+            "damp_surge_wave",
+        ):
             if getattr(self, name) < 0.0:
                 raise ModelParamsError(f"boat parameter '{name}' must be >= 0, got {getattr(self, name)!r}")
         if self.rudder_x_m >= 0.0:
@@ -180,43 +217,78 @@ class BoatParams:
     def _pack(self) -> tuple:
         """Constants of the hot path, in the order :func:`_eval` unpacks them."""
         return (
-            self.mass_kg, self.inertia_z_kgm2,
-            0.5 * self.rho_air * self.sail_area_m2, self.mast_x_m, self.sail_ce_dist_m,
+            self.mass_kg,
+            self.inertia_z_kgm2,
+            0.5 * self.rho_air * self.sail_area_m2,
+            self.mast_x_m,
+            self.sail_ce_dist_m,
             self.sail_ce_height_m,
-            self.sail_cl_slope, self.sail_stall_rad, self.sail_stall_width_rad, self.sail_cd0,
-            self.sail_cd_induced, self.sail_cd_flat,
-            0.5 * self.rho_water * self.rudder_area_m2, self.rudder_x_m, self.rudder_y_m,
-            self.rudder_cl_slope, self.rudder_stall_rad, self.rudder_stall_width_rad,
-            self.rudder_cd0, self.rudder_cd_induced, self.rudder_cd_flat,
+            self.sail_cl_slope,
+            self.sail_stall_rad,
+            self.sail_stall_width_rad,
+            self.sail_cd0,
+            self.sail_cd_induced,
+            self.sail_cd_flat,
+            0.5 * self.rho_water * self.rudder_area_m2,
+            self.rudder_x_m,
+            self.rudder_y_m,
+            self.rudder_cl_slope,
+            self.rudder_stall_rad,
+            self.rudder_stall_width_rad,
+            self.rudder_cd0,
+            self.rudder_cd_induced,
+            self.rudder_cd_flat,
             (1.0 / self.heel_rudder_out_rad) if self.heel_rudder_area else 0.0,
-            self.damp_surge, self.damp_sway, self.damp_yaw,
-            self.damp_surge_lin, self.damp_sway_lin, self.damp_yaw_lin,
-            0.5 * self.rho_air * self.length_m ** 2, self.length_m,
-            self.wind_cx, self.wind_cy, self.wind_cn,
-            1.0 / (self.mass_kg * self.gravity * self.metacentric_height_m), self.heel_tau_s,
-            self.rho_water * self.gravity, self.beam_m, self.hull_draft_m,
-            self.hull_speed_ms, self.damp_surge_wave,
+            self.damp_surge,
+            self.damp_sway,
+            self.damp_yaw,
+            self.damp_surge_lin,
+            self.damp_sway_lin,
+            self.damp_yaw_lin,
+            0.5 * self.rho_air * self.length_m**2,
+            self.length_m,
+            self.wind_cx,
+            self.wind_cy,
+            self.wind_cn,
+            1.0 / (self.mass_kg * self.gravity * self.metacentric_height_m),
+            self.heel_tau_s,
+            self.rho_water * self.gravity,
+            self.beam_m,
+            self.hull_draft_m,
+            self.hull_speed_ms,
+            self.damp_surge_wave,
         )
 
     @property
     def sail_foil(self) -> FoilCoefficients:
         """The sail's lift/drag curve parameters."""
-        return FoilCoefficients(self.sail_cl_slope, self.sail_stall_rad, self.sail_stall_width_rad,
-                                self.sail_cd0, self.sail_cd_induced, self.sail_cd_flat)
+        return FoilCoefficients(
+            self.sail_cl_slope,
+            self.sail_stall_rad,
+            self.sail_stall_width_rad,
+            self.sail_cd0,
+            self.sail_cd_induced,
+            self.sail_cd_flat,
+        )
 
     @property
     def rudder_foil(self) -> FoilCoefficients:
         """The rudders' lift/drag curve parameters (both rudders are identical)."""
-        return FoilCoefficients(self.rudder_cl_slope, self.rudder_stall_rad,
-                                self.rudder_stall_width_rad, self.rudder_cd0,
-                                self.rudder_cd_induced, self.rudder_cd_flat)
+        return FoilCoefficients(
+            self.rudder_cl_slope,
+            self.rudder_stall_rad,
+            self.rudder_stall_width_rad,
+            self.rudder_cd0,
+            self.rudder_cd_induced,
+            self.rudder_cd_flat,
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """All parameters as a plain dict (YAML/JSON friendly)."""
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
     @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> "BoatParams":
+    def from_dict(cls, d: Mapping[str, Any]) -> BoatParams:
         """Parameters from a mapping; missing keys keep defaults.
 
         Raises ModelParamsError naming the first unknown or invalid key.
@@ -315,13 +387,23 @@ class Environment:
         if self.wave_period > 0.0 and self.wave_height > 0.0:
             omega = 2.0 * math.pi / self.wave_period
             k_wave = omega * omega / 9.81  # deep-water dispersion, k = 4 pi^2 / (g T^2)
-            waves = (True, float(self.wave_height), k_wave, omega,
-                     math.cos(self.wave_dir), math.sin(self.wave_dir), float(self.wave_dir))
+            waves = (
+                True,
+                float(self.wave_height),
+                k_wave,
+                omega,
+                math.cos(self.wave_dir),
+                math.sin(self.wave_dir),
+                float(self.wave_dir),
+            )
         else:
             waves = (False, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0)
         # Wind velocity (towards) and current velocity in NED.
-        object.__setattr__(self, "_k", (-tws * math.cos(twd), -tws * math.sin(twd),
-                                        cs * math.cos(cd), cs * math.sin(cd)) + waves)
+        object.__setattr__(
+            self,
+            "_k",
+            (-tws * math.cos(twd), -tws * math.sin(twd), cs * math.cos(cd), cs * math.sin(cd)) + waves,
+        )
 
 
 @dataclass(slots=True)
@@ -366,9 +448,23 @@ class Forces:
 # Hot path
 # --------------------------------------------------------------------------------------
 
-def _rudder(kq: float, rx: float, ry: float, slope: float, stall: float, width: float,
-            cd0: float, kind: float, cdf: float, area_f: float,
-            u: float, v: float, r: float, delta: float) -> tuple[float, float, float, float, float]:
+
+def _rudder(
+    kq: float,
+    rx: float,
+    ry: float,
+    slope: float,
+    stall: float,
+    width: float,
+    cd0: float,
+    kind: float,
+    cdf: float,
+    area_f: float,
+    u: float,
+    v: float,
+    r: float,
+    delta: float,
+) -> tuple[float, float, float, float, float]:
     """One rudder at body position (rx, ry): (X, Y, N, alpha, water_angle).
 
     Velocity of the rudder through the water (eq. 9): (u - r ry, v + r rx). water_angle is
@@ -390,15 +486,67 @@ def _rudder(kq: float, rx: float, ry: float, slope: float, stall: float, width: 
     return fx, fy, rx * fy - ry * fx, delta - wa, wa
 
 
-def _eval(k: tuple, e: tuple, x: float, y: float, psi: float, u: float, v: float, r: float,
-          heel: float, dl: float, dr: float, sl: float, t: float, full: bool) -> tuple:
+def _eval(
+    k: tuple,
+    e: tuple,
+    x: float,
+    y: float,
+    psi: float,
+    u: float,
+    v: float,
+    r: float,
+    heel: float,
+    dl: float,
+    dr: float,
+    sl: float,
+    t: float,
+    full: bool,
+) -> tuple:
     """Forces at one state. Returns (X_hydro, Y_hydro, N_tot, heel_target, uc, vc) where the
     hydro sums exclude the current terms (so u_dot = X/m + v r exactly), or the whole
     breakdown when ``full``."""
-    (m, iz, ksail, mast_x, ce_d, ce_h, s_sl, s_st, s_w, s_cd0, s_ki, s_cdf,
-     krud, rx, ry, r_sl, r_st, r_w, r_cd0, r_ki, r_cdf, inv_bmax,
-     du, dv, dyaw, du1, dv1, dyaw1, kwind, length, cx, cy, cn, inv_wgm, _tau,
-     rho_g, beam, draft, hull_speed, dwave) = k
+    (
+        m,
+        iz,
+        ksail,
+        mast_x,
+        ce_d,
+        ce_h,
+        s_sl,
+        s_st,
+        s_w,
+        s_cd0,
+        s_ki,
+        s_cdf,
+        krud,
+        rx,
+        ry,
+        r_sl,
+        r_st,
+        r_w,
+        r_cd0,
+        r_ki,
+        r_cdf,
+        inv_bmax,
+        du,
+        dv,
+        dyaw,
+        du1,
+        dv1,
+        dyaw1,
+        kwind,
+        length,
+        cx,
+        cy,
+        cn,
+        inv_wgm,
+        _tau,
+        rho_g,
+        beam,
+        draft,
+        hull_speed,
+        dwave,
+    ) = k
     wn, we, cn_, ce_, has_waves, wh, kk, om, cwd, swd, wdir = e
     cps = _cos(psi)
     sps = _sin(psi)
@@ -482,15 +630,29 @@ def _eval(k: tuple, e: tuple, x: float, y: float, psi: float, u: float, v: float
         return xh, yh, ntot, heel_t, uc, vc
     xc = -m * vc * r
     yc = m * uc * r
-    return ((xs, ys, ns), (xl, yl, nl), (xr, yr, nr), (xd, yd, nd), (xc, yc, 0.0),
-            (xw, yw, nw), (xwv, ywv, nwv), (xh + xc, yh + yc, ntot), aws, awa,
-            wrap_pi(awa + sl), heel_t, wrap_pi(al), wrap_pi(ar),
-            (xh / m + v * r, yh / m - u * r, ntot / iz))
+    return (
+        (xs, ys, ns),
+        (xl, yl, nl),
+        (xr, yr, nr),
+        (xd, yd, nd),
+        (xc, yc, 0.0),
+        (xw, yw, nw),
+        (xwv, ywv, nwv),
+        (xh + xc, yh + yc, ntot),
+        aws,
+        awa,
+        wrap_pi(awa + sl),
+        heel_t,
+        wrap_pi(al),
+        wrap_pi(ar),
+        (xh / m + v * r, yh / m - u * r, ntot / iz),
+    )
 
 
 # --------------------------------------------------------------------------------------
 # Public API
 # --------------------------------------------------------------------------------------
+
 
 def apparent_wind(state: BoatState, env: Environment) -> tuple[float, float]:
     """Apparent wind at the boat: (speed m/s, angle rad).
@@ -511,12 +673,26 @@ def apparent_wind(state: BoatState, env: Environment) -> tuple[float, float]:
     return aws, wrap_pi(_atan2(-wy, -wx))
 
 
-def compute_forces(params: BoatParams, state: BoatState, env: Environment, act: Actuators,
-                   t: float = 0.0) -> Forces:
+def compute_forces(
+    params: BoatParams, state: BoatState, env: Environment, act: Actuators, t: float = 0.0
+) -> Forces:
     """Full force breakdown (body frame) at ``state`` with actuators ``act`` at time t (s)."""
-    res = _eval(params._k, env._k, state.x, state.y, state.heading, state.u,  # type: ignore[attr-defined]
-                state.v, state.yaw_rate, state.heel, act.rudder_left, act.rudder_right,
-                act.sail, t, True)
+    res = _eval(
+        params._k,
+        env._k,
+        state.x,
+        state.y,
+        state.heading,
+        state.u,  # type: ignore[attr-defined]
+        state.v,
+        state.yaw_rate,
+        state.heel,
+        act.rudder_left,
+        act.rudder_right,
+        act.sail,
+        t,
+        True,
+    )
     return Forces(*res[:11], state.heel, *res[11:])
 
 
@@ -537,19 +713,27 @@ def _area_factor(k: tuple, heel: float, sign: float) -> float:
     return 0.0 if f < 0.0 else f
 
 
-def rudder_forces(params: BoatParams, state: BoatState, rudder_angle: float,
-                  side: str) -> Triple:
+def rudder_forces(params: BoatParams, state: BoatState, rudder_angle: float, side: str) -> Triple:
     """(X, Y, N) of one rudder ("left"|"right") at ``rudder_angle`` rad, eq. 7-9 and 39."""
     k = params._k  # type: ignore[attr-defined]
     sign = _side_sign(side)
-    fx, fy, n, _, _ = _rudder(k[12], k[13], sign * k[14], *k[15:21],
-                              _area_factor(k, state.heel, sign), state.u, state.v,
-                              state.yaw_rate, rudder_angle)
+    fx, fy, n, _, _ = _rudder(
+        k[12],
+        k[13],
+        sign * k[14],
+        *k[15:21],
+        _area_factor(k, state.heel, sign),
+        state.u,
+        state.v,
+        state.yaw_rate,
+        rudder_angle,
+    )
     return fx, fy, n
 
 
-def rudder_moment(params: BoatParams, state: BoatState, env: Environment, rudder_angle: float,
-                  side: str, t: float = 0.0) -> float:
+def rudder_moment(
+    params: BoatParams, state: BoatState, env: Environment, rudder_angle: float, side: str, t: float = 0.0
+) -> float:
     """Yaw moment N (N·m, + bow to starboard) of one rudder ("left"|"right") at
     ``rudder_angle`` (rad), with the heel-dependent area of eq. 39 when enabled.
 
@@ -572,8 +756,9 @@ class RudderMomentCurve:
 
     __slots__ = ("_terms", "_foil")
 
-    def __init__(self, params: BoatParams, state: BoatState,
-                 sides: tuple[str, ...] = ("left", "right")) -> None:
+    def __init__(
+        self, params: BoatParams, state: BoatState, sides: tuple[str, ...] = ("left", "right")
+    ) -> None:
         k = params._k  # type: ignore[attr-defined]
         kq, rx = k[12], k[13]
         self._foil = tuple(k[15:21])
@@ -587,8 +772,7 @@ class RudderMomentCurve:
             if spd2 < 1e-18:
                 continue  # a rudder at rest makes no force (as in _rudder)
             q = kq * _area_factor(k, state.heel, sign) * _sqrt(spd2)
-            terms.append((-_atan2(upy, upx), -q * (rx * upx + ry * upy),
-                          q * (ry * upx - rx * upy)))
+            terms.append((-_atan2(upy, upx), -q * (rx * upx + ry * upy), q * (ry * upx - rx * upy)))
         self._terms = tuple(terms)
 
     def __call__(self, angle: float) -> float:
@@ -613,37 +797,92 @@ def rudder_water_angle(params: BoatParams, state: BoatState, side: str) -> float
     return wrap_pi(-_atan2(upy, upx))
 
 
-def moment_without_rudders(params: BoatParams, state: BoatState, env: Environment, sail: float,
-                           t: float = 0.0) -> float:
+def moment_without_rudders(
+    params: BoatParams, state: BoatState, env: Environment, sail: float, t: float = 0.0
+) -> float:
     """n(s) of eq. 20: total yaw moment (N·m) of everything except the two rudders
     (sail, damping, current, hull wind, waves) at boom angle ``sail`` rad, time t s."""
-    f = _eval(params._k, env._k, state.x, state.y, state.heading, state.u, state.v,  # type: ignore[attr-defined]
-              state.yaw_rate, state.heel, 0.0, 0.0, sail, t, True)
+    f = _eval(
+        params._k,
+        env._k,
+        state.x,
+        state.y,
+        state.heading,
+        state.u,
+        state.v,  # type: ignore[attr-defined]
+        state.yaw_rate,
+        state.heel,
+        0.0,
+        0.0,
+        sail,
+        t,
+        True,
+    )
     return f[0][2] + f[3][2] + f[4][2] + f[5][2] + f[6][2]
 
 
-def derivatives(params: BoatParams, state: BoatState, env: Environment, act: Actuators,
-                t: float = 0.0) -> tuple[float, float, float, float, float, float, float]:
+def derivatives(
+    params: BoatParams, state: BoatState, env: Environment, act: Actuators, t: float = 0.0
+) -> tuple[float, float, float, float, float, float, float]:
     """Time derivatives (x_dot, y_dot, heading_dot, u_dot, v_dot, r_dot, heel_dot) of eq. 13
     with the NED kinematics over ground (current included)."""
-    return _deriv(params._k, env._k, state.x, state.y, state.heading, state.u, state.v,  # type: ignore[attr-defined]
-                  state.yaw_rate, state.heel, act.rudder_left, act.rudder_right, act.sail, t)
+    return _deriv(
+        params._k,
+        env._k,
+        state.x,
+        state.y,
+        state.heading,
+        state.u,
+        state.v,  # type: ignore[attr-defined]
+        state.yaw_rate,
+        state.heel,
+        act.rudder_left,
+        act.rudder_right,
+        act.sail,
+        t,
+    )
 
 
-def _deriv(k: tuple, e: tuple, x: float, y: float, psi: float, u: float, v: float, r: float,
-           heel: float, dl: float, dr: float, sl: float, t: float) -> tuple:
+def _deriv(
+    k: tuple,
+    e: tuple,
+    x: float,
+    y: float,
+    psi: float,
+    u: float,
+    v: float,
+    r: float,
+    heel: float,
+    dl: float,
+    dr: float,
+    sl: float,
+    t: float,
+) -> tuple:
     xh, yh, n, heel_t, uc, vc = _eval(k, e, x, y, psi, u, v, r, heel, dl, dr, sl, t, False)
     m = k[0]
     tau = k[34]
     cps = _cos(psi)
     sps = _sin(psi)
-    return (u * cps - v * sps + e[2], u * sps + v * cps + e[3], r,
-            xh / m + v * r, yh / m - u * r, n / k[1],
-            (heel_t - heel) / tau if tau > 0.0 else 0.0)
+    return (
+        u * cps - v * sps + e[2],
+        u * sps + v * cps + e[3],
+        r,
+        xh / m + v * r,
+        yh / m - u * r,
+        n / k[1],
+        (heel_t - heel) / tau if tau > 0.0 else 0.0,
+    )
 
 
-def step(params: BoatParams, state: BoatState, env: Environment, act: Actuators, t: float,
-         dt: float, method: str = "thesis") -> BoatState:
+def step(
+    params: BoatParams,
+    state: BoatState,
+    env: Environment,
+    act: Actuators,
+    t: float,
+    dt: float,
+    method: str = "thesis",
+) -> BoatState:
     """Advance the state by dt seconds from time t.
 
     method "thesis": the discrete update of eq. 15-16 (see module docstring);
@@ -655,8 +894,7 @@ def step(params: BoatParams, state: BoatState, env: Environment, act: Actuators,
         raise ModelError(f"time step dt must be > 0 s, got {dt!r}")
     k = params._k  # type: ignore[attr-defined]
     e = env._k  # type: ignore[attr-defined]
-    x, y, psi, u, v, r, heel = (state.x, state.y, state.heading, state.u, state.v,
-                                state.yaw_rate, state.heel)
+    x, y, psi, u, v, r, heel = (state.x, state.y, state.heading, state.u, state.v, state.yaw_rate, state.heel)
     dl, dr, sl = act.rudder_left, act.rudder_right, act.sail
     if method == "thesis":
         xh, yh, n, heel_t, _, _ = _eval(k, e, x, y, psi, u, v, r, heel, dl, dr, sl, t, False)
@@ -676,25 +914,80 @@ def step(params: BoatParams, state: BoatState, env: Environment, act: Actuators,
     if method == "rk4":
         h2 = 0.5 * dt
         k1 = _deriv(k, e, x, y, psi, u, v, r, heel, dl, dr, sl, t)
-        k2 = _deriv(k, e, x + h2 * k1[0], y + h2 * k1[1], psi + h2 * k1[2], u + h2 * k1[3],
-                    v + h2 * k1[4], r + h2 * k1[5], heel + h2 * k1[6], dl, dr, sl, t + h2)
-        k3 = _deriv(k, e, x + h2 * k2[0], y + h2 * k2[1], psi + h2 * k2[2], u + h2 * k2[3],
-                    v + h2 * k2[4], r + h2 * k2[5], heel + h2 * k2[6], dl, dr, sl, t + h2)
-        k4 = _deriv(k, e, x + dt * k3[0], y + dt * k3[1], psi + dt * k3[2], u + dt * k3[3],
-                    v + dt * k3[4], r + dt * k3[5], heel + dt * k3[6], dl, dr, sl, t + dt)
+        k2 = _deriv(
+            k,
+            e,
+            x + h2 * k1[0],
+            y + h2 * k1[1],
+            psi + h2 * k1[2],
+            u + h2 * k1[3],
+            v + h2 * k1[4],
+            r + h2 * k1[5],
+            heel + h2 * k1[6],
+            dl,
+            dr,
+            sl,
+            t + h2,
+        )
+        k3 = _deriv(
+            k,
+            e,
+            x + h2 * k2[0],
+            y + h2 * k2[1],
+            psi + h2 * k2[2],
+            u + h2 * k2[3],
+            v + h2 * k2[4],
+            r + h2 * k2[5],
+            heel + h2 * k2[6],
+            dl,
+            dr,
+            sl,
+            t + h2,
+        )
+        k4 = _deriv(
+            k,
+            e,
+            x + dt * k3[0],
+            y + dt * k3[1],
+            psi + dt * k3[2],
+            u + dt * k3[3],
+            v + dt * k3[4],
+            r + dt * k3[5],
+            heel + dt * k3[6],
+            dl,
+            dr,
+            sl,
+            t + dt,
+        )
         d6 = dt / 6.0
-        out = [s0 + d6 * (a + 2.0 * b + 2.0 * c + d)
-               for s0, a, b, c, d in zip((x, y, psi, u, v, r, heel), k1, k2, k3, k4)]
+        out = [
+            s0 + d6 * (a + 2.0 * b + 2.0 * c + d)
+            for s0, a, b, c, d in zip((x, y, psi, u, v, r, heel), k1, k2, k3, k4, strict=False)
+        ]
         if k[34] <= 0.0:
             out[6] = _eval(k, e, x, y, psi, u, v, r, heel, dl, dr, sl, t, False)[3]
         return BoatState(out[0], out[1], wrap_2pi(out[2]), out[3], out[4], out[5], out[6])
     raise ModelError(f"unknown integration method {method!r} (use 'thesis' or 'rk4')")
 
 
-def predict_yaw_rate(params: BoatParams, state: BoatState, env: Environment, act: Actuators,
-                     t: float, dt: float) -> float:
+def predict_yaw_rate(
+    params: BoatParams, state: BoatState, env: Environment, act: Actuators, t: float, dt: float
+) -> float:
     """Predicted yaw rate after dt seconds (eq. 26): r + N_tot / I_z * dt, rad/s."""
-    n = _eval(params._k, env._k, state.x, state.y, state.heading, state.u, state.v,  # type: ignore[attr-defined]
-              state.yaw_rate, state.heel, act.rudder_left, act.rudder_right, act.sail, t,
-              False)[2]
+    n = _eval(
+        params._k,
+        env._k,
+        state.x,
+        state.y,
+        state.heading,
+        state.u,
+        state.v,  # type: ignore[attr-defined]
+        state.yaw_rate,
+        state.heel,
+        act.rudder_left,
+        act.rudder_right,
+        act.sail,
+        t,
+        False,
+    )[2]
     return state.yaw_rate + n / params.inertia_z_kgm2 * dt

@@ -12,6 +12,7 @@ speed through the water, ``hypot(u, v)``. Leeway at low speed is what closes the
 Polars are cached on disk as ``polar-<params.digest()>-<grid>.npz`` in ``cache_dir``
 (default ``$AVALON_CACHE_DIR`` or ``~/.cache/avalon``).
 """
+
 from __future__ import annotations
 
 import bisect
@@ -61,8 +62,13 @@ class SteadyState:
         return math.hypot(self.u, self.v)
 
 
-def steady_state(params: BoatParams, tws: float, twa_heading: float, sail: float,
-                 guess: tuple[float, float, float, float] | None = None) -> SteadyState | None:
+def steady_state(
+    params: BoatParams,
+    tws: float,
+    twa_heading: float,
+    sail: float,
+    guess: tuple[float, float, float, float] | None = None,
+) -> SteadyState | None:
     """Steady state at true wind speed ``tws`` (m/s) from ``twa_heading`` rad off the bow
     (+ = from starboard) with boom angle ``sail`` (rad); None if there is no forward-moving
     equilibrium within the rudder limits.
@@ -89,8 +95,9 @@ def steady_state(params: BoatParams, tws: float, twa_heading: float, sail: float
     return SteadyState(u, v, d, h, sail, twa_heading, twa_c)
 
 
-def best_steady_state(params: BoatParams, tws: float, twa_heading: float,
-                      start: SteadyState | None = None) -> SteadyState | None:
+def best_steady_state(
+    params: BoatParams, tws: float, twa_heading: float, start: SteadyState | None = None
+) -> SteadyState | None:
     """The steady state of maximum speed at this heading over all boom angles (wind from
     starboard, so the boom is in [-pi, 0]); None if nothing sails forward."""
     cache: dict[float, SteadyState | None] = {}
@@ -131,8 +138,9 @@ def best_steady_state(params: BoatParams, tws: float, twa_heading: float,
         lo = max(-math.pi, centre - math.radians(20.0))
         hi = min(0.0, centre + math.radians(20.0))
         last[0] = best
-        res = minimize_scalar(neg_speed, bounds=(lo, hi), method="bounded",
-                              options={"xatol": math.radians(0.5)})
+        res = minimize_scalar(
+            neg_speed, bounds=(lo, hi), method="bounded", options={"xatol": math.radians(0.5)}
+        )
         st = solve(float(res.x))
         if st is not None and st.speed > best.speed:
             best = st
@@ -236,8 +244,11 @@ class Polar:
         return float(angles[i]), float(sp[i])
 
 
-def compute_polar(params: BoatParams, twa_grid: np.ndarray | None = None,
-                  tws_grid: np.ndarray | tuple[float, ...] | None = None) -> Polar:
+def compute_polar(
+    params: BoatParams,
+    twa_grid: np.ndarray | None = None,
+    tws_grid: np.ndarray | tuple[float, ...] | None = None,
+) -> Polar:
     """Polar of ``params`` on ``twa_grid`` (rad in [0, pi], default every 5 deg) and
     ``tws_grid`` (m/s, default DEFAULT_TWS_GRID). Takes a few seconds on the defaults."""
     twa_g, tws_g = _grids(twa_grid, tws_grid)
@@ -257,8 +268,9 @@ def compute_polar(params: BoatParams, twa_grid: np.ndarray | None = None,
         xc = np.array([p.twa_course for p in pts])
         sp = np.array([p.speed for p in pts])
         # Mirror the sweep about dead downwind so the curve continues through twa = pi.
-        speeds[i] = _upper_envelope(np.concatenate([xc, 2.0 * math.pi - xc[::-1]]),
-                                    np.concatenate([sp, sp[::-1]]), twa_g)
+        speeds[i] = _upper_envelope(
+            np.concatenate([xc, 2.0 * math.pi - xc[::-1]]), np.concatenate([sp, sp[::-1]]), twa_g
+        )
         # Sail and leeway of the nearest solved point in course angle, where it sails.
         for j, a in enumerate(twa_g):
             if speeds[i, j] > 0.0:
@@ -268,15 +280,21 @@ def compute_polar(params: BoatParams, twa_grid: np.ndarray | None = None,
     return Polar(twa_g, tws_g, speeds, sails, leeways, params.digest())
 
 
-def _grids(twa_grid: np.ndarray | None,
-           tws_grid: np.ndarray | tuple[float, ...] | None) -> tuple[np.ndarray, np.ndarray]:
+def _grids(
+    twa_grid: np.ndarray | None, tws_grid: np.ndarray | tuple[float, ...] | None
+) -> tuple[np.ndarray, np.ndarray]:
     if twa_grid is None:
         twa_g = np.radians(np.arange(0.0, 180.0 + 1e-9, DEFAULT_TWA_GRID_DEG_STEP))
     else:
         twa_g = np.asarray(twa_grid, dtype=float)
     tws_g = np.asarray(DEFAULT_TWS_GRID if tws_grid is None else tws_grid, dtype=float)
-    if twa_g.ndim != 1 or len(twa_g) < 2 or np.any(np.diff(twa_g) <= 0) \
-            or twa_g[0] < 0.0 or twa_g[-1] > math.pi + 1e-12:
+    if (
+        twa_g.ndim != 1
+        or len(twa_g) < 2
+        or np.any(np.diff(twa_g) <= 0)
+        or twa_g[0] < 0.0
+        or twa_g[-1] > math.pi + 1e-12
+    ):
         raise PolarError("twa_grid must be ascending angles in [0, pi] (rad), at least 2")
     if tws_g.ndim != 1 or len(tws_g) < 1 or np.any(np.diff(tws_g) <= 0) or tws_g[0] <= 0.0:
         raise PolarError("tws_grid must be ascending positive wind speeds (m/s)")
@@ -289,9 +307,12 @@ def default_cache_dir() -> Path:
     return Path(env) if env else Path.home() / ".cache" / "avalon"
 
 
-def polar_cache_path(params: BoatParams, cache_dir: str | Path | None = None,
-                     twa_grid: np.ndarray | None = None,
-                     tws_grid: np.ndarray | tuple[float, ...] | None = None) -> Path:
+def polar_cache_path(
+    params: BoatParams,
+    cache_dir: str | Path | None = None,
+    twa_grid: np.ndarray | None = None,
+    tws_grid: np.ndarray | tuple[float, ...] | None = None,
+) -> Path:
     """Cache file of this parameter set and grid."""
     twa_g, tws_g = _grids(twa_grid, tws_grid)
     grid_key = hashlib.sha256(np.concatenate([twa_g, [-1.0], tws_g]).tobytes()).hexdigest()[:8]
@@ -299,16 +320,20 @@ def polar_cache_path(params: BoatParams, cache_dir: str | Path | None = None,
     return base / f"polar-{params.digest()}-{grid_key}.npz"
 
 
-def load_polar(params: BoatParams, cache_dir: str | Path | None = None,
-               twa_grid: np.ndarray | None = None,
-               tws_grid: np.ndarray | tuple[float, ...] | None = None) -> Polar:
+def load_polar(
+    params: BoatParams,
+    cache_dir: str | Path | None = None,
+    twa_grid: np.ndarray | None = None,
+    tws_grid: np.ndarray | tuple[float, ...] | None = None,
+) -> Polar:
     """The polar of ``params`` from the disk cache, computing and storing it on a miss."""
     path = polar_cache_path(params, cache_dir, twa_grid, tws_grid)
     if path.exists():
         try:
             with np.load(path) as z:
-                return Polar(z["twa_grid"], z["tws_grid"], z["speeds"], z["sails"],
-                             z["leeways"], str(z["digest"]))
+                return Polar(
+                    z["twa_grid"], z["tws_grid"], z["speeds"], z["sails"], z["leeways"], str(z["digest"])
+                )
         except (OSError, KeyError, ValueError) as exc:
             raise PolarError(f"polar cache file {path} is unreadable ({exc}); delete it") from None
     polar = compute_polar(params, twa_grid, tws_grid)
@@ -317,8 +342,15 @@ def load_polar(params: BoatParams, cache_dir: str | Path | None = None,
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp.npz")
     os.close(fd)
     try:
-        np.savez(tmp, twa_grid=polar.twa_grid, tws_grid=polar.tws_grid, speeds=polar.speeds,
-                 sails=polar.sails, leeways=polar.leeways, digest=np.array(polar.digest))
+        np.savez(
+            tmp,
+            twa_grid=polar.twa_grid,
+            tws_grid=polar.tws_grid,
+            speeds=polar.speeds,
+            sails=polar.sails,
+            leeways=polar.leeways,
+            digest=np.array(polar.digest),
+        )
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

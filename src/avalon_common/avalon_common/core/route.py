@@ -1,4 +1,5 @@
 """Route types shared by the skipper, the mission loader and the message conversions."""
+
 from __future__ import annotations
 
 import math

@@ -11,6 +11,7 @@ bag is always the one the publisher used.
 Recording and reading bags (avalon_tools) and serialising messages with rosbags in the
 drivers (``avalon_drivers.nodes.cdr``) share these stores.
 """
+
 from __future__ import annotations
 
 import os
@@ -19,13 +20,28 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from rosbags.typesys import Stores, get_typestore, get_types_from_msg
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
 AVALON_MSGS = "avalon_msgs"
 
-_PRIMITIVES = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16",
-               "int32", "uint32", "int64", "uint64", "string", "wstring"}
+_PRIMITIVES = {
+    "bool",
+    "byte",
+    "char",
+    "float32",
+    "float64",
+    "int8",
+    "uint8",
+    "int16",
+    "uint16",
+    "int32",
+    "uint32",
+    "int64",
+    "uint64",
+    "string",
+    "wstring",
+}
 
 
 class TypeDefinitionError(LookupError):
@@ -36,9 +52,9 @@ class TypeDefinitionError(LookupError):
 class TypeDefinition:
     """What a bag stores about a message type."""
 
-    msgtype: str      # "pkg/msg/Type"
-    msgdef: str       # ros2msg text, dependencies after "=====\nMSG: pkg/Type" separators
-    rihs01: str       # "RIHS01_<sha256 hex>"
+    msgtype: str  # "pkg/msg/Type"
+    msgdef: str  # ros2msg text, dependencies after "=====\nMSG: pkg/Type" separators
+    rihs01: str  # "RIHS01_<sha256 hex>"
 
 
 def normalize_type(name: str) -> str:
@@ -48,7 +64,9 @@ def normalize_type(name: str) -> str:
         return f"{parts[0]}/msg/{parts[1]}"
     if len(parts) == 3 and all(parts) and parts[1] == "msg":
         return name.strip()
-    raise TypeDefinitionError(f"'{name}' is not a message type (expected pkg/msg/Type, e.g. std_msgs/msg/String)")
+    raise TypeDefinitionError(
+        f"'{name}' is not a message type (expected pkg/msg/Type, e.g. std_msgs/msg/String)"
+    )
 
 
 def ament_prefixes() -> list[Path]:
@@ -88,8 +106,13 @@ def _field_types(msgtype: str, text: str) -> set[str]:
     return out
 
 
-_IDL_TO_MSG = {"boolean": "bool", "octet": "byte", "float": "float32", "double": "float64",
-               "long double": "float64"}
+_IDL_TO_MSG = {
+    "boolean": "bool",
+    "octet": "byte",
+    "float": "float32",
+    "double": "float64",
+    "long double": "float64",
+}
 
 
 def _msg_type(idl: str) -> tuple[str, str | None]:
@@ -126,6 +149,7 @@ def class_msg_text(cls: type) -> tuple[str, list[str]]:
 
 def _import_class(type_name: str) -> type:
     import importlib
+
     parts = type_name.split("/")
     return getattr(importlib.import_module(f"{parts[0]}.msg"), parts[-1])
 
@@ -203,8 +227,13 @@ class TypeRegistry:
         self.classes.register(get_types_from_msg(text, name))
         return name
 
-    def definition(self, msgtype: str, expected_rihs01: str | None = None, cls: type | None = None,
-                   resolve: Callable[[str], type] | None = None) -> TypeDefinition:
+    def definition(
+        self,
+        msgtype: str,
+        expected_rihs01: str | None = None,
+        cls: type | None = None,
+        resolve: Callable[[str], type] | None = None,
+    ) -> TypeDefinition:
         """Definition text and RIHS01 hash of ``msgtype`` (any 'pkg/Type' spelling).
 
         ``expected_rihs01`` is the hash the publisher announced (empty/None = unknown). With

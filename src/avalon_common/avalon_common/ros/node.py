@@ -1,4 +1,5 @@
 """Small pieces every Avalon node uses: parameters with descriptors, heartbeat, main()."""
+
 from __future__ import annotations
 
 import math
@@ -10,18 +11,25 @@ from collections.abc import Callable, Sequence
 from typing import Any, TypeVar
 
 import rclpy
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
-                                SetParametersResult)
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks
+from rclpy.exceptions import (
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    ParameterUninitializedException,
+)
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
-from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
-                               ParameterUninitializedException)
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
-
+from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from avalon_msgs.msg import Heartbeat
@@ -32,9 +40,15 @@ from .qos import CLOCK, COMMAND, COMMAND_DURABLE
 HEARTBEAT_PERIOD_S = 0.5  # 2 Hz, DESIGN.md
 
 
-def declare(node: Node, name: str, default: Any, description: str,
-            value_range: tuple[float, float] | None = None, step: float = 0.0,
-            read_only: bool = False) -> Any:
+def declare(
+    node: Node,
+    name: str,
+    default: Any,
+    description: str,
+    value_range: tuple[float, float] | None = None,
+    step: float = 0.0,
+    read_only: bool = False,
+) -> Any:
     """Declare a parameter with a descriptor (description, and range for numbers); return its value.
 
     ``value_range`` is (min, max) inclusive; for ints an IntegerRange is used.
@@ -47,8 +61,9 @@ def declare(node: Node, name: str, default: Any, description: str,
         if isinstance(default, int):
             desc.integer_range = [IntegerRange(from_value=int(lo), to_value=int(hi), step=int(step))]
         else:
-            desc.floating_point_range = [FloatingPointRange(from_value=float(lo), to_value=float(hi),
-                                                            step=float(step))]
+            desc.floating_point_range = [
+                FloatingPointRange(from_value=float(lo), to_value=float(hi), step=float(step))
+            ]
     if isinstance(default, float):
         # `-p gain:=1` arrives as INTEGER; a float parameter should accept it (ROS 2 won't).
         overrides = getattr(node, "_parameter_overrides", {})
@@ -68,14 +83,14 @@ class Heartbeater:
         self._node = node
         # beat at once when a new listener (monitor, launcher test) matches: a (re)started
         # node is then seen alive as soon as discovery allows, not up to a period later
-        self._pub = node.create_publisher(Heartbeat, "heartbeat", COMMAND,
-                                          event_callbacks=PublisherEventCallbacks(matched=self._on_matched))
+        self._pub = node.create_publisher(
+            Heartbeat, "heartbeat", COMMAND, event_callbacks=PublisherEventCallbacks(matched=self._on_matched)
+        )
         self._seq = 0
         self.state = Heartbeat.STATE_OK
         # Liveness is about the process, so the heartbeat runs on the steady clock even under
         # use_sim_time: at 20x sim time a 2 Hz sim-time beat would be 40 Hz of wall-clock noise.
         self._timer = node.create_timer(period_s, self.beat, clock=Clock(clock_type=ClockType.STEADY_TIME))
-
 
     def _on_matched(self, info) -> None:  # noqa: ANN001 - rmw_matched_status_t
         if info.current_count_change > 0:
@@ -124,8 +139,7 @@ class LockstepInputs:
         if self.gate is not None:
             node.create_subscription(ClockMsg, "/clock", self._on_clock, CLOCK)
             # polls for the timeout only while a tick waits
-            self._timer = node.create_timer(0.02, self._check,
-                                            clock=Clock(clock_type=ClockType.STEADY_TIME))
+            self._timer = node.create_timer(0.02, self._check, clock=Clock(clock_type=ClockType.STEADY_TIME))
             self._timer.cancel()
 
     @property
@@ -158,15 +172,16 @@ class LockstepInputs:
             self._clocks.append(t)
             del self._clocks[:-8]
         elif t < self._clocks[-1] - 1e-6:
-            self._clocks = [t]   # time went back: a new run
+            self._clocks = [t]  # time went back: a new run
 
     def _barrier(self, t: float) -> float:
         """t_{k-1} for a tick at t: the newest /clock before it (-inf before any)."""
         before = [c for c in self._clocks if c < t - 1e-6]
         return before[-1] if before else -math.inf
 
-    def schedule_tick(self, tick: float, done_t: float | None, period_s: float,
-                      fn: Callable[[float], None]) -> None:
+    def schedule_tick(
+        self, tick: float, done_t: float | None, period_s: float, fn: Callable[[float], None]
+    ) -> None:
         """For a node triggered by a sample (the IMU): run ``fn(tick)`` once its inputs are
         here, unless that tick already ran (``done_t``: the node's last computed tick, s)
         or was scheduled before (a sample may come twice, e.g. a re-sent period)."""
@@ -181,7 +196,7 @@ class LockstepInputs:
         if self.gate is None:
             fn(t)
             return
-        if self._pending is not None:   # a newer tick came first: the older one must not wait
+        if self._pending is not None:  # a newer tick came first: the older one must not wait
             self._run(force=True)
         self._pending = (t, fn, self._barrier(t), time.monotonic())
         self._check()
@@ -205,7 +220,9 @@ class LockstepInputs:
             self.timeouts += 1
             self._node.get_logger().warning(
                 f"lockstep inputs: tick {t:.2f} s ran without {', '.join(missing)} for "
-                f"t={barrier:.2f} s (timeout #{self.timeouts})", throttle_duration_sec=5.0)
+                f"t={barrier:.2f} s (timeout #{self.timeouts})",
+                throttle_duration_sec=5.0,
+            )
         for topic, _stamp, msg in self.gate.release(barrier):
             self._handlers[topic](msg)
         fn(t)
@@ -218,18 +235,24 @@ def declare_lockstep_inputs(node: Node) -> LockstepInputs:
     ValueError (one line) for a bad entry.
     """
     desc = ParameterDescriptor(
-        name="lockstep_inputs", type=ParameterType.PARAMETER_STRING_ARRAY,
+        name="lockstep_inputs",
+        type=ParameterType.PARAMETER_STRING_ARRAY,
         description="inputs from other lockstep nodes a tick at t_k takes only up to t_k-1, "
-                    "waiting for them ('topic' = every period, 'topic@P' = a node ticking "
-                    "every P s); unset = none (not in a lockstep simulation)")
+        "waiting for them ('topic' = every period, 'topic@P' = a node ticking "
+        "every P s); unset = none (not in a lockstep simulation)",
+    )
     node.declare_parameter("lockstep_inputs", Parameter.Type.STRING_ARRAY, desc)
     try:
         entries = list(node.get_parameter("lockstep_inputs").value or [])
     except ParameterUninitializedException:
         entries = []
-    timeout = declare(node, "lockstep_input_timeout_s", 1.0,
-                      "wall seconds a tick waits for its lockstep inputs before it runs anyway",
-                      (0.01, 10.0))
+    timeout = declare(
+        node,
+        "lockstep_input_timeout_s",
+        1.0,
+        "wall seconds a tick waits for its lockstep inputs before it runs anyway",
+        (0.01, 10.0),
+    )
     try:
         return LockstepInputs(node, [e for e in entries if e.strip()], timeout)
     except ValueError as exc:
@@ -246,8 +269,13 @@ class PeriodicTick:
     so a tick sees all data up to t.
     """
 
-    def __init__(self, node: Node, rate_hz: float, callback: Callable[[float], None],
-                 inputs: LockstepInputs | None = None) -> None:
+    def __init__(
+        self,
+        node: Node,
+        rate_hz: float,
+        callback: Callable[[float], None],
+        inputs: LockstepInputs | None = None,
+    ) -> None:
         self._node = node
         self._callback = callback
         self._inputs = inputs
@@ -270,7 +298,8 @@ class PeriodicTick:
                 self._node.destroy_subscription(self._sub)
                 self._sub = None
             self._timer = self._node.create_timer(
-                1.0 / rate_hz, lambda: self._callback(self._node.get_clock().now().nanoseconds * 1e-9))
+                1.0 / rate_hz, lambda: self._callback(self._node.get_clock().now().nanoseconds * 1e-9)
+            )
 
     @property
     def on_sim_clock(self) -> bool:
@@ -295,9 +324,15 @@ class AvalonNode(Node):
         self._param_listeners: list[Callable[[dict[str, Any]], None]] = []
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
-    def declare(self, name: str, default: Any, description: str,
-                value_range: tuple[float, float] | None = None, step: float = 0.0,
-                read_only: bool = False) -> Any:
+    def declare(
+        self,
+        name: str,
+        default: Any,
+        description: str,
+        value_range: tuple[float, float] | None = None,
+        step: float = 0.0,
+        read_only: bool = False,
+    ) -> Any:
         """See :func:`declare`."""
         return declare(self, name, default, description, value_range, step, read_only)
 
@@ -338,11 +373,13 @@ def make_executor(multithreaded: bool = False, context: rclpy.Context | None = N
     if choice != "events":
         raise ValueError(f"{EXECUTOR_ENV}={choice!r}: expected events, single or multi")
     from rclpy.experimental import EventsExecutor
+
     return EventsExecutor(context=context)
 
 
-def spin_node(factory: Callable[[], NodeT], args: Sequence[str] | None = None,
-              multithreaded: bool = False) -> int:
+def spin_node(
+    factory: Callable[[], NodeT], args: Sequence[str] | None = None, multithreaded: bool = False
+) -> int:
     """Jazzy-safe main(): init, build the node, spin until Ctrl-C/SIGTERM/shutdown, clean up.
 
     SIGINT/SIGTERM only set a flag that the spin loop checks every 0.1 s: an exception raised
@@ -350,11 +387,14 @@ def spin_node(factory: Callable[[], NodeT], args: Sequence[str] | None = None,
     there instead of ending the spin. A user mistake raised as ValueError during
     construction prints one line, no traceback.
     """
-    rclpy.init(args=list(args) if args is not None else sys.argv,
-               signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(
+        args=list(args) if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO
+    )
     stop: list[int] = []
-    old = {sig: signal.signal(sig, lambda signum, _frame: stop.append(signum))
-           for sig in (signal.SIGINT, signal.SIGTERM)}
+    old = {
+        sig: signal.signal(sig, lambda signum, _frame: stop.append(signum))
+        for sig in (signal.SIGINT, signal.SIGTERM)
+    }
     node: Node | None = None
     executor = None
     code = 0

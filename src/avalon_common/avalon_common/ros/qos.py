@@ -1,28 +1,53 @@
 """The three QoS profiles of DESIGN.md, so publishers and subscribers always match."""
+
 from __future__ import annotations
 
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 #: Sensor streams: best effort, keep last 5 (a late sample is worth less than a new one).
-SENSOR = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5,
-                    reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE)
+SENSOR = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=5,
+    reliability=ReliabilityPolicy.BEST_EFFORT,
+    durability=DurabilityPolicy.VOLATILE,
+)
 #: Commands and status: reliable, keep last 10.
-COMMAND = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+COMMAND = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
 #: What lockstep nodes answer with (heading command, health status, avoidance status,
 #: actuator command): COMMAND, but the writer keeps its last 10 for late joiners. A node
 #: that takes it through ``lockstep_inputs`` subscribes durable too, so a message sent before
 #: its subscription had matched still reaches it (the simulator may already have moved on
 #: because of it). Readers asking for VOLATILE (COMMAND) match it as usual.
-COMMAND_DURABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                             reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+COMMAND_DURABLE = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
 #: Routes and mission status: reliable, transient local, depth 1 (late joiners get the last one).
-LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+LATCHED = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
 #: /clock: reliable so a lockstep run never loses a tick.
-CLOCK = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                   reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+CLOCK = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
 
-PROFILES = {"sensor": SENSOR, "command": COMMAND, "command_durable": COMMAND_DURABLE,
-            "latched": LATCHED, "clock": CLOCK}
+PROFILES = {
+    "sensor": SENSOR,
+    "command": COMMAND,
+    "command_durable": COMMAND_DURABLE,
+    "latched": LATCHED,
+    "clock": CLOCK,
+}

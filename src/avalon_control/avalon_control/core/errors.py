@@ -1,4 +1,5 @@
 """Exceptions of the avalon_control core."""
+
 from __future__ import annotations
 
 

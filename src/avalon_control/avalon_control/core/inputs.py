@@ -5,6 +5,7 @@ closed-loop runner hands records (duck-typed: IMU, wind, GPS velocity, actuator 
 fault events, recognised by their attributes) to :meth:`InputLatch.feed`. Either way
 :meth:`InputLatch.inputs` assembles the newest values; anything never received is NaN.
 """
+
 from __future__ import annotations
 
 import math
@@ -40,7 +41,7 @@ class InputLatch:
         self.cog_heading = False
         self.cog_min_speed_mps = 0.3
         self.cog_rate_filter_s = 2.0
-        self._cog: tuple[float, float] | None = None   # (stamp, cog) of the last GPS velocity
+        self._cog: tuple[float, float] | None = None  # (stamp, cog) of the last GPS velocity
         self._cog_rate = 0.0
 
     def on_heading_cmd(self, heading: float) -> None:
@@ -103,12 +104,21 @@ class InputLatch:
         if self.cog_heading and self._cog is not None:
             heading, yaw_rate = self._cog[1], self._cog_rate
         return SailorInputs(
-            heading_cmd=self.heading_cmd, heading=heading, yaw_rate=yaw_rate,
-            heel=self.heel, apparent_wind_speed=self.aws, apparent_wind_angle=self.awa,
-            vel_north=self.vel_north, vel_east=self.vel_east,
-            rudder_left_measured=self.rudder_left, rudder_right_measured=self.rudder_right,
-            sail_measured=self.sail, blocked=dict(self.blocked), yaw_rate_cmd=self.yaw_rate_cmd,
-            safe_mode=self.safe_mode)
+            heading_cmd=self.heading_cmd,
+            heading=heading,
+            yaw_rate=yaw_rate,
+            heel=self.heel,
+            apparent_wind_speed=self.aws,
+            apparent_wind_angle=self.awa,
+            vel_north=self.vel_north,
+            vel_east=self.vel_east,
+            rudder_left_measured=self.rudder_left,
+            rudder_right_measured=self.rudder_right,
+            sail_measured=self.sail,
+            blocked=dict(self.blocked),
+            yaw_rate_cmd=self.yaw_rate_cmd,
+            safe_mode=self.safe_mode,
+        )
 
     @property
     def ready(self) -> bool:

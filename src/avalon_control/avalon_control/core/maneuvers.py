@@ -26,18 +26,24 @@ acceleration.
 
 Units: SI and radians throughout (plots in degrees).
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
 from avalon_common.core.angles import wrap_2pi, wrap_pi
 from avalon_common.core.model import (
-    Actuators, BoatParams, BoatState, Environment, apparent_wind, derivatives,
+    Actuators,
+    BoatParams,
+    BoatState,
+    Environment,
+    apparent_wind,
+    derivatives,
 )
 
 from .errors import ControlError
@@ -49,6 +55,7 @@ DEG = math.pi / 180.0
 # --------------------------------------------------------------------------------------
 # The world
 # --------------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class WorldSetup:
@@ -110,9 +117,13 @@ class WorldSetup:
     def environment(self) -> Environment:
         """The (constant) environment."""
         tws = 0.0 if self.motor_ship else self.true_wind_speed
-        return Environment(tws, self.true_wind_dir, wave_height=self.wave_height_m,
-                           wave_period=self.wave_period_s if self.wave_height_m > 0 else 0.0,
-                           wave_dir=self.wave_dir)
+        return Environment(
+            tws,
+            self.true_wind_dir,
+            wave_height=self.wave_height_m,
+            wave_period=self.wave_period_s if self.wave_height_m > 0 else 0.0,
+            wave_dir=self.wave_dir,
+        )
 
 
 class World:
@@ -142,8 +153,9 @@ class World:
         d = derivatives(self.params, BoatState(*st), self.env, act, t)
         return (d[0], d[1], d[2], d[3] + self._thrust_acc, d[4], d[5], d[6])
 
-    def advance(self, rudder_left: float, rudder_right: float, sail: float,
-                blocked: dict[str, float] | None = None) -> None:
+    def advance(
+        self, rudder_left: float, rudder_right: float, sail: float, blocked: dict[str, float] | None = None
+    ) -> None:
         """Follow the command for one control period (RK4 on the model's derivatives)."""
         s = self.setup
         dt = s.physics_dt_s
@@ -157,22 +169,30 @@ class World:
                     self.rudder[i] = self._servo(self.rudder[i], cmd, lim, s.servo_rate_rps, dt)
             self.sail = self._servo(self.sail, sail, math.pi / 2, s.sail_servo_rate_rps, dt)
             act = Actuators(self.rudder[0], self.rudder[1], self.sail)
-            x0 = (self.state.x, self.state.y, self.state.heading, self.state.u, self.state.v,
-                  self.state.yaw_rate, self.state.heel)
+            x0 = (
+                self.state.x,
+                self.state.y,
+                self.state.heading,
+                self.state.u,
+                self.state.v,
+                self.state.yaw_rate,
+                self.state.heel,
+            )
             t = self.t
             h2 = 0.5 * dt
             k1 = self._deriv(x0, act, t)
-            k2 = self._deriv(tuple(a + h2 * b for a, b in zip(x0, k1)), act, t + h2)
-            k3 = self._deriv(tuple(a + h2 * b for a, b in zip(x0, k2)), act, t + h2)
-            k4 = self._deriv(tuple(a + dt * b for a, b in zip(x0, k3)), act, t + dt)
-            x1 = [a + dt / 6.0 * (b + 2 * c + 2 * d + e)
-                  for a, b, c, d, e in zip(x0, k1, k2, k3, k4)]
+            k2 = self._deriv(tuple(a + h2 * b for a, b in zip(x0, k1, strict=False)), act, t + h2)
+            k3 = self._deriv(tuple(a + h2 * b for a, b in zip(x0, k2, strict=False)), act, t + h2)
+            k4 = self._deriv(tuple(a + dt * b for a, b in zip(x0, k3, strict=False)), act, t + dt)
+            x1 = [
+                a + dt / 6.0 * (b + 2 * c + 2 * d + e)
+                for a, b, c, d, e in zip(x0, k1, k2, k3, k4, strict=False)
+            ]
             x1[2] = wrap_2pi(x1[2])
             self.state = BoatState(*x1)
             self.t += dt
 
-    def measure(self, heading_cmd: float = math.nan,
-                yaw_rate_cmd: float = math.nan) -> SailorInputs:
+    def measure(self, heading_cmd: float = math.nan, yaw_rate_cmd: float = math.nan) -> SailorInputs:
         """Noisy sensor view of the state, as the sailor sees it."""
         s = self.setup
         st = self.state
@@ -186,14 +206,18 @@ class World:
             heading=wrap_2pi(st.heading + s.heading_noise * g[0]),
             yaw_rate=st.yaw_rate + s.yaw_rate_noise * g[1],
             heel=st.heel + s.roll_noise * g[2],
-            apparent_wind_speed=aws, apparent_wind_angle=wrap_pi(awa + s.wind_angle_noise * g[3]),
-            vel_north=vn + s.vel_noise_mps * g[4], vel_east=ve + s.vel_noise_mps * g[5],
-            rudder_left_measured=self.rudder[0], rudder_right_measured=self.rudder[1],
-            sail_measured=self.sail, yaw_rate_cmd=yaw_rate_cmd)
+            apparent_wind_speed=aws,
+            apparent_wind_angle=wrap_pi(awa + s.wind_angle_noise * g[3]),
+            vel_north=vn + s.vel_noise_mps * g[4],
+            vel_east=ve + s.vel_noise_mps * g[5],
+            rudder_left_measured=self.rudder[0],
+            rudder_right_measured=self.rudder[1],
+            sail_measured=self.sail,
+            yaw_rate_cmd=yaw_rate_cmd,
+        )
 
 
-def make_sailor(controller: str, setup: WorldSetup,
-                config: SailorConfig | None = None) -> Sailor:
+def make_sailor(controller: str, setup: WorldSetup, config: SailorConfig | None = None) -> Sailor:
     """A Sailor for ``controller`` "new" (yaw-rate cascade) or "old" (heading PID) that uses
     the world's boat parameters (leeway correction off: the maneuvers measure steering)."""
     if controller not in ("new", "old"):
@@ -223,6 +247,7 @@ def loop_area(x: Sequence[float], y_down: Sequence[float], y_up: Sequence[float]
 # Spiral (open loop)
 # --------------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class SpiralResult:
     """Open-loop spiral: rudder grid (rad, from +max down) and steady yaw rates (rad/s) on
@@ -236,9 +261,15 @@ class SpiralResult:
     loop_area: float
 
 
-def spiral_test(setup: WorldSetup = WorldSetup(), *, max_rudder: float = 15.0 * DEG,
-                step: float = 2.5 * DEG, settle_s: float = 25.0, average_s: float = 5.0,
-                seed: int = 0) -> SpiralResult:
+def spiral_test(
+    setup: WorldSetup = WorldSetup(),
+    *,
+    max_rudder: float = 15.0 * DEG,
+    step: float = 2.5 * DEG,
+    settle_s: float = 25.0,
+    average_s: float = 5.0,
+    seed: int = 0,
+) -> SpiralResult:
     """Thesis 4.2 spiral test: rudder +max -> -max -> +max in ``step`` increments, settling
     ``settle_s`` at each and averaging the true yaw rate over the last ``average_s``."""
     if not 0 < step <= max_rudder or settle_s <= average_s or average_s <= 0:
@@ -265,13 +296,20 @@ def spiral_test(setup: WorldSetup = WorldSetup(), *, max_rudder: float = 15.0 * 
     up_on_grid = up[::-1]  # back to the grid order (+max first)
     r_down = np.array([d[0] for d in down])
     r_up = np.array([d[0] for d in up_on_grid])
-    return SpiralResult(grid, r_down, r_up, np.array([d[1] for d in down]),
-                        np.array([d[1] for d in up_on_grid]), loop_area(grid, r_down, r_up))
+    return SpiralResult(
+        grid,
+        r_down,
+        r_up,
+        np.array([d[1] for d in down]),
+        np.array([d[1] for d in up_on_grid]),
+        loop_area(grid, r_down, r_up),
+    )
 
 
 # --------------------------------------------------------------------------------------
 # Reverse spiral (closed loop)
 # --------------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class ReverseSpiralResult:
@@ -296,10 +334,17 @@ class ReverseSpiralResult:
     rudder: np.ndarray
 
 
-def reverse_spiral_test(controller: str, setup: WorldSetup = WorldSetup(), *,
-                        max_yaw_rate: float = 10.0 * DEG, step: float = 2.5 * DEG,
-                        settle_s: float = 8.0, average_s: float = 3.0, seed: int = 0,
-                        config: SailorConfig | None = None) -> ReverseSpiralResult:
+def reverse_spiral_test(
+    controller: str,
+    setup: WorldSetup = WorldSetup(),
+    *,
+    max_yaw_rate: float = 10.0 * DEG,
+    step: float = 2.5 * DEG,
+    settle_s: float = 8.0,
+    average_s: float = 3.0,
+    seed: int = 0,
+    config: SailorConfig | None = None,
+) -> ReverseSpiralResult:
     """Closed-loop reverse spiral for ``controller`` "new" or "old" (see module docstring).
 
     The desired yaw rate steps from +max to -max and back by ``step``, ``settle_s`` per
@@ -346,14 +391,24 @@ def reverse_spiral_test(controller: str, setup: WorldSetup = WorldSetup(), *,
     d_down = np.array([d[0] for d in down])
     d_up = np.array([d[0] for d in up_on_grid])
     return ReverseSpiralResult(
-        controller, grid, d_down, d_up, np.array([d[1] for d in down]),
-        np.array([d[1] for d in up_on_grid]), loop_area(grid, d_down, d_up),
-        np.array(ts), np.array(rs), np.array(rds), np.array(ds))
+        controller,
+        grid,
+        d_down,
+        d_up,
+        np.array([d[1] for d in down]),
+        np.array([d[1] for d in up_on_grid]),
+        loop_area(grid, d_down, d_up),
+        np.array(ts),
+        np.array(rs),
+        np.array(rds),
+        np.array(ds),
+    )
 
 
 # --------------------------------------------------------------------------------------
 # Zig-zag
 # --------------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class ZigzagResult:
@@ -373,8 +428,13 @@ class ZigzagResult:
         return float(np.max(self.overshoot_pct)) if self.overshoot_pct.size else 0.0
 
 
-def yaw_rate_overshoot(t: Sequence[float], desired: Sequence[float], actual: Sequence[float],
-                       switch_times: Sequence[float], min_peak: float = 0.5 * DEG) -> np.ndarray:
+def yaw_rate_overshoot(
+    t: Sequence[float],
+    desired: Sequence[float],
+    actual: Sequence[float],
+    switch_times: Sequence[float],
+    min_peak: float = 0.5 * DEG,
+) -> np.ndarray:
     """Overshoot (%) of the actual over the desired yaw rate in each swing.
 
     A swing runs from one heading switch to the next; in it the overshoot is
@@ -387,7 +447,7 @@ def yaw_rate_overshoot(t: Sequence[float], desired: Sequence[float], actual: Seq
     ra = np.asarray(actual, dtype=float)
     edges = [*switch_times, ta[-1] + 1e-9]
     out = []
-    for a, b in zip(edges[:-1], edges[1:]):
+    for a, b in zip(edges[:-1], edges[1:], strict=False):
         sel = (ta >= a) & (ta < b)
         if not np.any(sel):
             continue
@@ -402,9 +462,16 @@ def yaw_rate_overshoot(t: Sequence[float], desired: Sequence[float], actual: Seq
     return np.array(out)
 
 
-def zigzag_test(setup: WorldSetup | None = None, *, amplitude: float = 20.0 * DEG,
-                half_period_s: float = 15.0, swings: int = 4, lead_in_s: float = 5.0,
-                seed: int = 0, config: SailorConfig | None = None) -> ZigzagResult:
+def zigzag_test(
+    setup: WorldSetup | None = None,
+    *,
+    amplitude: float = 20.0 * DEG,
+    half_period_s: float = 15.0,
+    swings: int = 4,
+    lead_in_s: float = 5.0,
+    seed: int = 0,
+    config: SailorConfig | None = None,
+) -> ZigzagResult:
     """Zig-zag heading profile (fig. 27) through the new controller's full cascade.
 
     The heading command alternates between start +amplitude and start -amplitude every
@@ -412,8 +479,13 @@ def zigzag_test(setup: WorldSetup | None = None, *, amplitude: float = 20.0 * DE
     world: sailing on a beam reach in 6 m/s wind (not the motor ship).
     """
     if setup is None:
-        setup = WorldSetup(motor_ship=False, true_wind_speed=6.0, true_wind_dir=270.0 * DEG,
-                           start_heading=0.0, start_speed_mps=2.0)
+        setup = WorldSetup(
+            motor_ship=False,
+            true_wind_speed=6.0,
+            true_wind_dir=270.0 * DEG,
+            start_heading=0.0,
+            start_speed_mps=2.0,
+        )
     sailor = make_sailor("new", setup, config)
     world = World(setup, seed)
     per = setup.control_period_s
@@ -428,9 +500,14 @@ def zigzag_test(setup: WorldSetup | None = None, *, amplitude: float = 20.0 * DE
         hc = base if idx == 0 else wrap_2pi(base + (amplitude if idx % 2 else -amplitude))
         cmd, status = sailor.update(t, world.measure(heading_cmd=hc))
         world.advance(cmd.rudder_left, cmd.rudder_right, cmd.sail)
-        for k, v in (("t", t), ("hc", hc), ("h", world.state.heading),
-                     ("rd", status.yaw_rate_desired), ("r", world.state.yaw_rate),
-                     ("d", 0.5 * (world.rudder[0] + world.rudder[1]))):
+        for k, v in (
+            ("t", t),
+            ("hc", hc),
+            ("h", world.state.heading),
+            ("rd", status.yaw_rate_desired),
+            ("r", world.state.yaw_rate),
+            ("d", 0.5 * (world.rudder[0] + world.rudder[1])),
+        ):
             cols[k].append(v)
     arr = {k: np.array(v) for k, v in cols.items()}
     over = yaw_rate_overshoot(arr["t"], arr["rd"], arr["r"], switches)
@@ -440,6 +517,7 @@ def zigzag_test(setup: WorldSetup | None = None, *, amplitude: float = 20.0 * DE
 # --------------------------------------------------------------------------------------
 # Plots (matplotlib, Agg)
 # --------------------------------------------------------------------------------------
+
 
 def _pyplot():
     import matplotlib
@@ -476,8 +554,9 @@ def plot_reverse_spiral(results: Sequence[ReverseSpiralResult], path: str | Path
     for res in results:
         x = np.degrees(res.yaw_rate_cmd)
         area = math.degrees(math.degrees(res.loop_area))
-        ax.plot(x, np.degrees(res.rudder_down), "o-", label=f"{res.controller}: down "
-                                                            f"(loop {area:.3g} deg²/s)")
+        ax.plot(
+            x, np.degrees(res.rudder_down), "o-", label=f"{res.controller}: down (loop {area:.3g} deg²/s)"
+        )
         ax.plot(x, np.degrees(res.rudder_up), "s--", label=f"{res.controller}: up")
     ax.set_xlabel("desired yaw rate [deg/s]")
     ax.set_ylabel("mean rudder angle [deg]")

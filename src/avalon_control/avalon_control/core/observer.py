@@ -10,6 +10,7 @@ actuators and the estimated wind), corrected towards the GPS value with time con
 ``tau_s``. Surge is only low-passed (the water angle is insensitive to small surge
 errors, and the model cannot know e.g. a motor's thrust).
 """
+
 from __future__ import annotations
 
 import math
@@ -30,17 +31,26 @@ class VelocityObserver:
         self.surge = None
         self.sway = None
 
-    def update(self, params: BoatParams, env: Environment, dt: float, surge_meas: float,
-               sway_meas: float, heading: float, yaw_rate: float, heel: float,
-               act: Actuators, t: float = 0.0) -> tuple[float, float]:
+    def update(
+        self,
+        params: BoatParams,
+        env: Environment,
+        dt: float,
+        surge_meas: float,
+        sway_meas: float,
+        heading: float,
+        yaw_rate: float,
+        heel: float,
+        act: Actuators,
+        t: float = 0.0,
+    ) -> tuple[float, float]:
         """Advance the estimate by ``dt`` s and correct it with the measured surge/sway (m/s;
         NaN = no new measurement, predict only). Returns (surge, sway), m/s."""
         have = not (math.isnan(surge_meas) or math.isnan(sway_meas))
         if self.surge is None or self.sway is None or self.tau_s <= 0.0:
             if have:
                 self.surge, self.sway = surge_meas, sway_meas
-            return (0.0 if self.surge is None else self.surge,
-                    0.0 if self.sway is None else self.sway)
+            return (0.0 if self.surge is None else self.surge, 0.0 if self.sway is None else self.sway)
         u, v = self.surge, self.sway
         heel_ = 0.0 if math.isnan(heel) else heel
         d = derivatives(params, BoatState(0.0, 0.0, heading, u, v, yaw_rate, heel_), env, act, t)

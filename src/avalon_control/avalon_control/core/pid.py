@@ -15,6 +15,7 @@ Features the rudder cascade needs (thesis ch. 3.2 and 4.3):
 * gains that may change at run time without a bump: the integral is stored as its
   contribution to the output, so changing ``ki`` does not step the output.
 """
+
 from __future__ import annotations
 
 import math
@@ -61,24 +62,31 @@ class PidGains:
     tracking_time_s: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("kp", "ki", "kd", "output_min", "output_max", "integral_limit",
-                     "derivative_filter_s", "tracking_time_s"):
+        for name in (
+            "kp",
+            "ki",
+            "kd",
+            "output_min",
+            "output_max",
+            "integral_limit",
+            "derivative_filter_s",
+            "tracking_time_s",
+        ):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or math.isnan(value):
                 raise ControlConfigError(f"PID {name} must be a number, got {value!r}")
         if self.output_min >= self.output_max:
             raise ControlConfigError(
-                f"PID output_min {self.output_min} must be below output_max {self.output_max}")
+                f"PID output_min {self.output_min} must be below output_max {self.output_max}"
+            )
         if self.integral_limit < 0.0:
             raise ControlConfigError(f"PID integral_limit {self.integral_limit} must be >= 0")
         if self.derivative_filter_s < 0.0:
-            raise ControlConfigError(
-                f"PID derivative_filter_s {self.derivative_filter_s} must be >= 0")
+            raise ControlConfigError(f"PID derivative_filter_s {self.derivative_filter_s} must be >= 0")
         if self.tracking_time_s <= 0.0:
             raise ControlConfigError(f"PID tracking_time_s {self.tracking_time_s} must be > 0")
         if self.anti_windup not in ANTI_WINDUP_MODES:
-            raise ControlConfigError(
-                f"PID anti_windup {self.anti_windup!r} not one of {ANTI_WINDUP_MODES}")
+            raise ControlConfigError(f"PID anti_windup {self.anti_windup!r} not one of {ANTI_WINDUP_MODES}")
 
 
 @dataclass(frozen=True)
@@ -153,9 +161,16 @@ class Pid:
     def _diff(self, a: float, b: float) -> float:
         return wrap_pi(a - b) if self._gains.angle_error else a - b
 
-    def update(self, setpoint: float, measurement: float, dt: float, *,
-               measurement_rate: float | None = None, feedforward: float = 0.0,
-               downstream_saturation: int = 0) -> float:
+    def update(
+        self,
+        setpoint: float,
+        measurement: float,
+        dt: float,
+        *,
+        measurement_rate: float | None = None,
+        feedforward: float = 0.0,
+        downstream_saturation: int = 0,
+    ) -> float:
         """Advance the controller one step and return the limited output.
 
         Args:
@@ -220,6 +235,7 @@ class Pid:
         unsat = p + self.integral + d + feedforward
         out = min(max(unsat, g.output_min), g.output_max)
         saturated = 1 if unsat > g.output_max else (-1 if unsat < g.output_min else 0)
-        self.last = PidTerms(error=error, p=p, i=self.integral, d=d, unsaturated=unsat,
-                             output=out, saturated=saturated)
+        self.last = PidTerms(
+            error=error, p=p, i=self.integral, d=d, unsaturated=unsat, output=out, saturated=saturated
+        )
         return out

@@ -30,6 +30,7 @@ Search (eq. 23-24, fig. 23-24):
 
 Angles in rad, moments in N·m, rates in rad/s, speeds in m/s.
 """
+
 from __future__ import annotations
 
 import math
@@ -40,8 +41,13 @@ from scipy.optimize import brentq, minimize_scalar
 
 from avalon_common.core.angles import wrap_2pi, wrap_pi
 from avalon_common.core.model import (
-    BoatParams, BoatState, Environment, RudderMomentCurve, moment_without_rudders,
-    rudder_moment, rudder_water_angle,
+    BoatParams,
+    BoatState,
+    Environment,
+    RudderMomentCurve,
+    moment_without_rudders,
+    rudder_moment,
+    rudder_water_angle,
 )
 
 from .errors import ControlConfigError, ControlError
@@ -57,6 +63,7 @@ CASES = ("root", "minimum", "saturated", "blocked")
 # --------------------------------------------------------------------------------------
 # Model inversion
 # --------------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class InversionSettings:
@@ -122,11 +129,18 @@ class InversionResult:
         return self.torque_cmd - self.torque_achieved
 
 
-def invert_rudder_torque(params: BoatParams, state: BoatState, env: Environment, sail: float,
-                         torque_cmd: float, *, t: float = 0.0,
-                         limits: tuple[float, float] | None = None,
-                         blocked: dict[str, float] | None = None,
-                         settings: InversionSettings = InversionSettings()) -> InversionResult:
+def invert_rudder_torque(
+    params: BoatParams,
+    state: BoatState,
+    env: Environment,
+    sail: float,
+    torque_cmd: float,
+    *,
+    t: float = 0.0,
+    limits: tuple[float, float] | None = None,
+    blocked: dict[str, float] | None = None,
+    settings: InversionSettings = InversionSettings(),
+) -> InversionResult:
     """Rudder angle that makes the model's total yaw moment equal ``torque_cmd`` (N·m).
 
     Args:
@@ -142,8 +156,7 @@ def invert_rudder_torque(params: BoatParams, state: BoatState, env: Environment,
     """
     if math.isnan(torque_cmd) or math.isnan(sail):
         raise ControlError("rudder inversion: torque_cmd or sail is NaN")
-    lim_lo, lim_hi = limits if limits is not None else (-params.rudder_limit_rad,
-                                                        params.rudder_limit_rad)
+    lim_lo, lim_hi = limits if limits is not None else (-params.rudder_limit_rad, params.rudder_limit_rad)
     if not lim_lo < lim_hi:
         raise ControlError(f"rudder inversion: limits {lim_lo}..{lim_hi} are empty")
     blocked = dict(blocked or {})
@@ -155,11 +168,11 @@ def invert_rudder_torque(params: BoatParams, state: BoatState, env: Environment,
     working = tuple(s for s in SIDES if s not in blocked)
 
     n_free = moment_without_rudders(params, state, env, sail, t)
-    n_const = n_free + sum(rudder_moment(params, state, env, ang, side, t)
-                           for side, ang in blocked.items())
+    n_const = n_free + sum(rudder_moment(params, state, env, ang, side, t) for side, ang in blocked.items())
     if not working:
-        return InversionResult(math.nan, "blocked", 0, 0, torque_cmd, n_const, n_const,
-                               math.nan, (lim_lo, lim_hi), ())
+        return InversionResult(
+            math.nan, "blocked", 0, 0, torque_cmd, n_const, n_const, math.nan, (lim_lo, lim_hi), ()
+        )
 
     target = torque_cmd - n_const
     calls = 0
@@ -181,8 +194,9 @@ def invert_rudder_torque(params: BoatParams, state: BoatState, env: Environment,
     centre = sum(water) / len(water)
     centre_c = min(max(centre, lim_lo), lim_hi)
     # water speed at the rudders (eq. 9) decides the low-speed case of fig. 24
-    speed = math.hypot(state.u - state.yaw_rate * params.rudder_y_m,
-                       state.v + state.yaw_rate * params.rudder_x_m)
+    speed = math.hypot(
+        state.u - state.yaw_rate * params.rudder_y_m, state.v + state.yaw_rate * params.rudder_x_m
+    )
 
     def achieved(a: float) -> float:
         return f(a) + torque_cmd
@@ -199,28 +213,55 @@ def invert_rudder_torque(params: BoatParams, state: BoatState, env: Environment,
                     fa, fb = f(a0), f(b0)
                     if fa == 0.0 or fb == 0.0:
                         root = a0 if fa == 0.0 else b0
-                        return InversionResult(root, "root", 0, calls, torque_cmd,
-                                               achieved(root), n_const, centre, (lo, hi),
-                                               working)
-                    root, info = brentq(f, a0, b0, xtol=settings.xtol_rad,
-                                        maxiter=100, full_output=True, disp=False)
+                        return InversionResult(
+                            root,
+                            "root",
+                            0,
+                            calls,
+                            torque_cmd,
+                            achieved(root),
+                            n_const,
+                            centre,
+                            (lo, hi),
+                            working,
+                        )
+                    root, info = brentq(
+                        f, a0, b0, xtol=settings.xtol_rad, maxiter=100, full_output=True, disp=False
+                    )
                     if info.converged:
-                        return InversionResult(float(root), "root", int(info.iterations),
-                                               calls, torque_cmd, achieved(float(root)),
-                                               n_const, centre, (lo, hi), working)
+                        return InversionResult(
+                            float(root),
+                            "root",
+                            int(info.iterations),
+                            calls,
+                            torque_cmd,
+                            achieved(float(root)),
+                            n_const,
+                            centre,
+                            (lo, hi),
+                            working,
+                        )
             if lo <= lim_lo and hi >= lim_hi:
                 break
             half *= settings.widen_factor
 
     angle, nit = _minimise_abs(f, lim_lo, lim_hi, centre_c, target, settings, cache)
     at_limit = abs(angle - lim_lo) < 1e-9 or abs(angle - lim_hi) < 1e-9
-    return InversionResult(angle, "saturated" if at_limit else "minimum", nit, calls,
-                           torque_cmd, achieved(angle), n_const, centre, (lim_lo, lim_hi),
-                           working)
+    return InversionResult(
+        angle,
+        "saturated" if at_limit else "minimum",
+        nit,
+        calls,
+        torque_cmd,
+        achieved(angle),
+        n_const,
+        centre,
+        (lim_lo, lim_hi),
+        working,
+    )
 
 
-def _trusted_bracket(f, lo: float, hi: float, centre: float,
-                     n_interior: int) -> tuple[float, float] | None:
+def _trusted_bracket(f, lo: float, hi: float, centre: float, n_interior: int) -> tuple[float, float] | None:
     """A sub-interval of [lo, hi] where f changes sign and rises monotonically, or None.
 
     f is sampled at the ends and ``n_interior`` interior points. If the samples rise
@@ -239,7 +280,7 @@ def _trusted_bracket(f, lo: float, hi: float, centre: float,
     step = (hi - lo) / (n_interior + 1)
     grid = [lo + i * step for i in range(n_interior + 1)] + [hi]
     vals = [f_lo, *[f(a) for a in grid[1:-1]], f_hi]
-    d = [b - a for a, b in zip(vals, vals[1:])]
+    d = [b - a for a, b in zip(vals, vals[1:], strict=False)]
     if all(x > 0.0 for x in d):
         # rising with f_lo <= 0 <= f_hi: the root lies between the two samples around the
         # sign change, a bracket 1 / (n_interior + 1) as wide for brentq
@@ -261,8 +302,15 @@ def _trusted_bracket(f, lo: float, hi: float, centre: float,
     return best
 
 
-def _minimise_abs(f, lo: float, hi: float, centre: float, target: float,
-                  settings: InversionSettings, cache: dict[float, float]) -> tuple[float, int]:
+def _minimise_abs(
+    f,
+    lo: float,
+    hi: float,
+    centre: float,
+    target: float,
+    settings: InversionSettings,
+    cache: dict[float, float],
+) -> tuple[float, int]:
     """Angle in [lo, hi] minimising |f| (fig. 24): sampled (a 2.5 deg grid plus every point
     the root search already evaluated), then refined with a bounded Brent search between
     the neighbours of the best sample. A flat f (no rudder authority) gives the limit in
@@ -288,8 +336,12 @@ def _minimise_abs(f, lo: float, hi: float, centre: float, target: float,
             return float(grid[i]), 0
     a_lo = float(grid[max(i - 1, 0)])
     a_hi = float(grid[min(i + 1, m - 1)])
-    res = minimize_scalar(lambda a: abs(f(a)), bounds=(a_lo, a_hi), method="bounded",
-                          options={"xatol": max(settings.xtol_rad, 1e-9)})
+    res = minimize_scalar(
+        lambda a: abs(f(a)),
+        bounds=(a_lo, a_hi),
+        method="bounded",
+        options={"xatol": max(settings.xtol_rad, 1e-9)},
+    )
     best = float(res.x)
     best_abs = abs(f(best))
     # the bounded search never lands exactly on a bound: prefer the sample if it is better
@@ -302,8 +354,16 @@ def _minimise_abs(f, lo: float, hi: float, centre: float, target: float,
 # Leeway (eq. 17-18)
 # --------------------------------------------------------------------------------------
 
-def leeway_correction(surge: float, sway: float, heel: float, heave: float = 0.0, *,
-                      max_rad: float = 15.0 * DEG, min_speed_mps: float = 0.3) -> float:
+
+def leeway_correction(
+    surge: float,
+    sway: float,
+    heel: float,
+    heave: float = 0.0,
+    *,
+    max_rad: float = 15.0 * DEG,
+    min_speed_mps: float = 0.3,
+) -> float:
     """Heading correction for leeway drift, rad, to ADD to the desired heading (eq. 17-18).
 
     v_drift = sqrt(sway^2 + heave^2) * sign(heel) (eq. 18). Heel to starboard (> 0) means
@@ -329,21 +389,45 @@ def leeway_correction(surge: float, sway: float, heel: float, heave: float = 0.0
 # Controllers
 # --------------------------------------------------------------------------------------
 
+
 def _default_heading_pid() -> PidGains:
     # higher derivative term (on the IMU yaw rate) than proportional, as in ch. 4.3
-    return PidGains(kp=1.0, ki=0.0, kd=2.0, derivative_on_measurement=True, angle_error=True,
-                    output_min=-0.2, output_max=0.2, integral_limit=0.05)
+    return PidGains(
+        kp=1.0,
+        ki=0.0,
+        kd=2.0,
+        derivative_on_measurement=True,
+        angle_error=True,
+        output_min=-0.2,
+        output_max=0.2,
+        integral_limit=0.05,
+    )
 
 
 def _default_yaw_rate_pid() -> PidGains:
-    return PidGains(kp=1200.0, ki=1500.0, kd=0.0, derivative_filter_s=0.2,
-                    output_min=-2000.0, output_max=2000.0, integral_limit=600.0)
+    return PidGains(
+        kp=1200.0,
+        ki=1500.0,
+        kd=0.0,
+        derivative_filter_s=0.2,
+        output_min=-2000.0,
+        output_max=2000.0,
+        integral_limit=600.0,
+    )
 
 
 def _default_old_pid() -> PidGains:
     # a plain autopilot heading PID (derivative from the IMU yaw rate), as in ch. 3.2
-    return PidGains(kp=1.0, ki=0.1, kd=0.5, derivative_on_measurement=True, angle_error=True,
-                    output_min=-0.52, output_max=0.52, integral_limit=0.52)
+    return PidGains(
+        kp=1.0,
+        ki=0.1,
+        kd=0.5,
+        derivative_on_measurement=True,
+        angle_error=True,
+        output_min=-0.52,
+        output_max=0.52,
+        integral_limit=0.52,
+    )
 
 
 @dataclass(frozen=True)
@@ -415,18 +499,33 @@ class RudderConfig:
         if not 0.0 <= self.leeway_max_rad <= math.pi / 4:
             raise ControlConfigError("rudder leeway_max_rad must lie in [0, pi/4]")
         if self.leeway_min_speed_mps < 0.0 or self.leeway_filter_s < 0.0:
-            raise ControlConfigError("rudder leeway_min_speed_mps and leeway_filter_s must "
-                                     "be >= 0")
+            raise ControlConfigError("rudder leeway_min_speed_mps and leeway_filter_s must be >= 0")
         # the loop limits are owned by the named fields; keep the PIDs consistent
-        object.__setattr__(self, "heading_pid", replace(
-            self.heading_pid, output_min=-self.yaw_rate_max_rps,
-            output_max=self.yaw_rate_max_rps, angle_error=True))
-        object.__setattr__(self, "yaw_rate_pid", replace(
-            self.yaw_rate_pid, output_min=-self.torque_max_nm, output_max=self.torque_max_nm,
-            angle_error=False))
-        object.__setattr__(self, "old_pid", replace(
-            self.old_pid, output_min=-self.limit_rad, output_max=self.limit_rad,
-            angle_error=True))
+        object.__setattr__(
+            self,
+            "heading_pid",
+            replace(
+                self.heading_pid,
+                output_min=-self.yaw_rate_max_rps,
+                output_max=self.yaw_rate_max_rps,
+                angle_error=True,
+            ),
+        )
+        object.__setattr__(
+            self,
+            "yaw_rate_pid",
+            replace(
+                self.yaw_rate_pid,
+                output_min=-self.torque_max_nm,
+                output_max=self.torque_max_nm,
+                angle_error=False,
+            ),
+        )
+        object.__setattr__(
+            self,
+            "old_pid",
+            replace(self.old_pid, output_min=-self.limit_rad, output_max=self.limit_rad, angle_error=True),
+        )
 
 
 @dataclass(frozen=True)
@@ -528,8 +627,7 @@ class RudderController:
         self.heading_pid.reset()
         self.yaw_rate_pid.reset()
         self.old_pid.reset()
-        self._prev = {k: v for k, v in (("left", rudder_left), ("right", rudder_right))
-                      if not math.isnan(v)}
+        self._prev = {k: v for k, v in (("left", rudder_left), ("right", rudder_right)) if not math.isnan(v)}
         self._leeway = 0.0
         self._hold_heading = None
         self._r_des = None
@@ -556,8 +654,9 @@ class RudderController:
         self._hold_heading = None
         left = self._rate_limit("left", 0.0, dt)
         right = self._rate_limit("right", 0.0, dt)
-        dec = RudderDecision(left, right, math.nan, 0.0, math.nan, math.nan, math.nan, math.nan,
-                             "none", 0, 0, 0.0, 0)
+        dec = RudderDecision(
+            left, right, math.nan, 0.0, math.nan, math.nan, math.nan, math.nan, "none", 0, 0, 0.0, 0
+        )
         self.last = dec
         return dec
 
@@ -583,9 +682,14 @@ class RudderController:
             heading_cmd = inp.heading_cmd
         raw_leeway = 0.0
         if cfg.leeway_enabled:
-            raw_leeway = leeway_correction(inp.surge, inp.sway, inp.heel, inp.heave,
-                                           max_rad=cfg.leeway_max_rad,
-                                           min_speed_mps=cfg.leeway_min_speed_mps)
+            raw_leeway = leeway_correction(
+                inp.surge,
+                inp.sway,
+                inp.heel,
+                inp.heave,
+                max_rad=cfg.leeway_max_rad,
+                min_speed_mps=cfg.leeway_min_speed_mps,
+            )
         if cfg.leeway_filter_s > 0.0:
             self._leeway += dt / (cfg.leeway_filter_s + dt) * (raw_leeway - self._leeway)
         else:
@@ -598,17 +702,28 @@ class RudderController:
         working = [s for s in SIDES if s not in blocked]
 
         if cfg.mode == "heading_pid":
-            target = self.old_pid.update(heading_opt, inp.heading, dt,
-                                         measurement_rate=inp.yaw_rate)
+            target = self.old_pid.update(heading_opt, inp.heading, dt, measurement_rate=inp.yaw_rate)
             cmds = {s: self._rate_limit(s, target, dt) for s in working}
             for s, a in blocked.items():
                 cmds[s] = self._rate_limit(s, a, dt)
             sat = 0
             if working and abs(cmds[working[0]] - target) > 1e-12:
                 sat = 1 if target > cmds[working[0]] else -1
-            dec = RudderDecision(cmds["left"], cmds["right"], heading_opt, leeway,
-                                 heading_error, math.nan, math.nan, math.nan, "none", 0, 0,
-                                 target, sat)
+            dec = RudderDecision(
+                cmds["left"],
+                cmds["right"],
+                heading_opt,
+                leeway,
+                heading_error,
+                math.nan,
+                math.nan,
+                math.nan,
+                "none",
+                0,
+                0,
+                target,
+                sat,
+            )
             self.last = dec
             return dec
 
@@ -618,17 +733,16 @@ class RudderController:
         sat_prev = self.last.saturation if self.last is not None else 0
         if sat_prev == 0 and self.last is not None:
             lag = 0.0
-            for side, meas in (("left", inp.rudder_left_measured),
-                               ("right", inp.rudder_right_measured)):
+            for side, meas in (("left", inp.rudder_left_measured), ("right", inp.rudder_right_measured)):
                 if side in working and not math.isnan(meas):
                     prev_cmd = self.last.rudder_left if side == "left" else self.last.rudder_right
                     lag += prev_cmd - meas
             if abs(lag) > cfg.servo_lag_tolerance_rad * max(1, len(working)):
                 sat_prev = 1 if lag > 0.0 else -1
         if math.isnan(inp.yaw_rate_cmd):
-            r_raw = self.heading_pid.update(heading_opt, inp.heading, dt,
-                                            measurement_rate=inp.yaw_rate,
-                                            downstream_saturation=sat_prev)
+            r_raw = self.heading_pid.update(
+                heading_opt, inp.heading, dt, measurement_rate=inp.yaw_rate, downstream_saturation=sat_prev
+            )
         else:
             r_raw = min(max(inp.yaw_rate_cmd, -cfg.yaw_rate_max_rps), cfg.yaw_rate_max_rps)
         # slew-limit the desired yaw rate (starting from the measured one after a reset)
@@ -642,8 +756,15 @@ class RudderController:
         if cfg.yaw_accel_feedforward and self._r_des is not None:
             ff = self.params.inertia_z_kgm2 * (r_des - self._r_des) / dt
         self._r_des = r_des
-        state = BoatState(0.0, 0.0, inp.heading, inp.surge, inp.sway, inp.yaw_rate,
-                          0.0 if math.isnan(inp.heel) else inp.heel)
+        state = BoatState(
+            0.0,
+            0.0,
+            inp.heading,
+            inp.surge,
+            inp.sway,
+            inp.yaw_rate,
+            0.0 if math.isnan(inp.heel) else inp.heel,
+        )
         sail = 0.0 if math.isnan(inp.sail) else inp.sail
         # one-period yaw-rate prediction (eq. 26 with the measured rudders): the new command
         # only acts after the servos move, so PID 2 regulates the yaw rate it will meet
@@ -653,14 +774,21 @@ class RudderController:
             meas.update(blocked)
             if not any(math.isnan(a) for a in meas.values()):
                 n_now = moment_without_rudders(self.params, state, inp.env, sail, t) + sum(
-                    rudder_moment(self.params, state, inp.env, a, side, t)
-                    for side, a in meas.items())
+                    rudder_moment(self.params, state, inp.env, a, side, t) for side, a in meas.items()
+                )
                 r_meas = inp.yaw_rate + n_now / self.params.inertia_z_kgm2 * dt
-        torque = self.yaw_rate_pid.update(r_des, r_meas, dt, feedforward=ff,
-                                          downstream_saturation=sat_prev)
-        inv = invert_rudder_torque(self.params, state, inp.env, sail, torque, t=t,
-                                   limits=(-lim, lim), blocked=blocked,
-                                   settings=cfg.inversion)
+        torque = self.yaw_rate_pid.update(r_des, r_meas, dt, feedforward=ff, downstream_saturation=sat_prev)
+        inv = invert_rudder_torque(
+            self.params,
+            state,
+            inp.env,
+            sail,
+            torque,
+            t=t,
+            limits=(-lim, lim),
+            blocked=blocked,
+            settings=cfg.inversion,
+        )
         cmds = {}
         for s in working:
             cmds[s] = self._rate_limit(s, inv.angle, dt)
@@ -669,15 +797,28 @@ class RudderController:
         # torque the commanded (limited, rate-limited) rudders really give
         if working:
             achieved = inv.moment_without_rudders + sum(
-                rudder_moment(self.params, state, inp.env, cmds[s], s, t) for s in working)
+                rudder_moment(self.params, state, inp.env, cmds[s], s, t) for s in working
+            )
         else:
             achieved = inv.torque_achieved
         residual = torque - achieved
         tol = 1e-6 * max(1.0, abs(torque)) + 1e-3
         sat = 0 if abs(residual) <= tol else (1 if residual > 0.0 else -1)
-        dec = RudderDecision(cmds["left"], cmds["right"], heading_opt, leeway, heading_error,
-                             r_des, torque, achieved, inv.case, inv.iterations,
-                             inv.function_calls, inv.angle, sat,
-                             inv.torque_achieved - inv.torque_cmd)
+        dec = RudderDecision(
+            cmds["left"],
+            cmds["right"],
+            heading_opt,
+            leeway,
+            heading_error,
+            r_des,
+            torque,
+            achieved,
+            inv.case,
+            inv.iterations,
+            inv.function_calls,
+            inv.angle,
+            sat,
+            inv.torque_achieved - inv.torque_cmd,
+        )
         self.last = dec
         return dec

@@ -25,6 +25,7 @@ apparent wind hovers around dead downwind. The command is rate limited like a re
 Angles in radians; apparent wind angle (-pi, pi], + = wind from starboard; sail (boom) angle
 (-pi, pi] from the centreline, + = boom to starboard.
 """
+
 from __future__ import annotations
 
 import bisect
@@ -93,10 +94,10 @@ class SailConfig:
     """
 
     alpha_source: str = "model"
-    alpha_table_awa: tuple[float, ...] = tuple(a * DEG for a in (0, 25, 35, 50, 70, 90, 110,
-                                                                130, 150, 165, 180))
-    alpha_table_alpha: tuple[float, ...] = tuple(a * DEG for a in (0, 0, 14, 16, 17, 18, 22,
-                                                                  35, 60, 80, 90))
+    alpha_table_awa: tuple[float, ...] = tuple(
+        a * DEG for a in (0, 25, 35, 50, 70, 90, 110, 130, 150, 165, 180)
+    )
+    alpha_table_alpha: tuple[float, ...] = tuple(a * DEG for a in (0, 0, 14, 16, 17, 18, 22, 35, 60, 80, 90))
     depower_start_mps: float = 9.0
     depower_full_mps: float = 20.0
     heel_limit_enabled: bool = True
@@ -104,27 +105,25 @@ class SailConfig:
     heel_ease_band_rad: float = 10.0 * DEG
     sail_limit_rad: float = 90.0 * DEG
     sail_rate_max_rps: float = 20.0 * DEG
-    pos_boundaries_rad: tuple[float, float, float, float] = (30 * DEG, 60 * DEG, 110 * DEG,
-                                                             150 * DEG)
+    pos_boundaries_rad: tuple[float, float, float, float] = (30 * DEG, 60 * DEG, 110 * DEG, 150 * DEG)
     pos_hysteresis_rad: float = 5.0 * DEG
     tack_hysteresis_rad: float = 5.0 * DEG
 
     def __post_init__(self) -> None:
         if self.alpha_source not in ALPHA_SOURCES:
-            raise ControlConfigError(f"sail alpha_source must be one of {ALPHA_SOURCES}, got "
-                                     f"{self.alpha_source!r}")
+            raise ControlConfigError(
+                f"sail alpha_source must be one of {ALPHA_SOURCES}, got {self.alpha_source!r}"
+            )
         awa = np.asarray(self.alpha_table_awa, dtype=float)
         alpha = np.asarray(self.alpha_table_alpha, dtype=float)
         if awa.ndim != 1 or awa.size < 2 or awa.shape != alpha.shape:
-            raise ControlConfigError("sail alpha_table_awa and alpha_table_alpha need the same "
-                                     "length >= 2")
+            raise ControlConfigError("sail alpha_table_awa and alpha_table_alpha need the same length >= 2")
         if np.any(np.diff(awa) <= 0) or awa[0] < 0 or awa[-1] > math.pi + 1e-9:
             raise ControlConfigError("sail alpha_table_awa must increase within [0, pi]")
         if np.any(alpha < 0) or np.any(alpha > math.pi / 2 + 1e-9) or np.any(np.isnan(alpha)):
             raise ControlConfigError("sail alpha_table_alpha values must lie in [0, pi/2]")
         if not 0.0 <= self.depower_start_mps < self.depower_full_mps:
-            raise ControlConfigError("sail depower_start_mps must be >= 0 and below "
-                                     "depower_full_mps")
+            raise ControlConfigError("sail depower_start_mps must be >= 0 and below depower_full_mps")
         if self.heel_max_rad <= 0 or self.heel_ease_band_rad <= 0:
             raise ControlConfigError("sail heel_max_rad and heel_ease_band_rad must be > 0")
         if not 0 < self.sail_limit_rad <= math.pi:
@@ -133,12 +132,12 @@ class SailConfig:
             raise ControlConfigError("sail sail_rate_max_rps must be > 0")
         b = self.pos_boundaries_rad
         if len(b) != 4 or any(not 0 < x < math.pi for x in b) or list(b) != sorted(b):
-            raise ControlConfigError("sail pos_boundaries_rad must be 4 increasing angles "
-                                     "in (0, pi)")
+            raise ControlConfigError("sail pos_boundaries_rad must be 4 increasing angles in (0, pi)")
         gaps = np.diff([0.0, *b, math.pi])
         if not 0 <= self.pos_hysteresis_rad < 0.5 * float(np.min(gaps)):
-            raise ControlConfigError("sail pos_hysteresis_rad must be >= 0 and below half the "
-                                     "narrowest point-of-sail sector")
+            raise ControlConfigError(
+                "sail pos_hysteresis_rad must be >= 0 and below half the narrowest point-of-sail sector"
+            )
         if not 0 <= self.tack_hysteresis_rad < math.pi / 4:
             raise ControlConfigError("sail tack_hysteresis_rad must lie in [0, pi/4)")
 
@@ -181,15 +180,15 @@ def optimal_alpha(foil: FoilCoefficients, awa: float) -> float:
     scan = np.radians(np.arange(0.0, 90.5, 1.0))
     i = int(np.argmin([neg_drive(float(x)) for x in scan]))
     lo, hi = float(scan[max(i - 1, 0)]), float(scan[min(i + 1, len(scan) - 1)])
-    res = minimize_scalar(neg_drive, bounds=(lo, hi), method="bounded",
-                          options={"xatol": 1e-5})
+    res = minimize_scalar(neg_drive, bounds=(lo, hi), method="bounded", options={"xatol": 1e-5})
     best = float(res.x) if res.fun <= neg_drive(float(scan[i])) else float(scan[i])
     return min(max(best, 0.0), math.pi / 2)
 
 
 @functools.lru_cache(maxsize=8)
-def model_alpha_table(foil: FoilCoefficients,
-                      step_deg: float = 1.0) -> tuple[tuple[float, ...], tuple[float, ...]]:
+def model_alpha_table(
+    foil: FoilCoefficients, step_deg: float = 1.0
+) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """(|awa| grid rad on [0, pi] every ``step_deg``, :func:`optimal_alpha` at each) for
     ``foil``; cached per foil (a few ms to build)."""
     awa = np.radians(np.arange(0.0, 180.0 + 1e-9, step_deg))
@@ -290,12 +289,12 @@ class PointOfSailTracker:
 class SailDecision:
     """Output of one sail-trim step (rad)."""
 
-    alpha_sail: float        # commanded angle of attack magnitude, rad
-    alpha_table: float       # model optimum or table value before depower / heel easing, rad
-    depower: float           # depower factor from wind speed, [0, 1]
-    heel_ease: float         # easing factor from heel, [0, 1]
-    target: float            # boom angle before the servo rate limit, rad
-    command: float           # rate-limited, range-limited boom command, rad
+    alpha_sail: float  # commanded angle of attack magnitude, rad
+    alpha_table: float  # model optimum or table value before depower / heel easing, rad
+    depower: float  # depower factor from wind speed, [0, 1]
+    heel_ease: float  # easing factor from heel, [0, 1]
+    target: float  # boom angle before the servo rate limit, rad
+    command: float  # rate-limited, range-limited boom command, rad
     point_of_sail: PointOfSail
     tack: Tack
 
@@ -333,8 +332,15 @@ class SailController:
         self.tracker.reset()
         self.last_command = sail_angle
 
-    def update(self, awa: float, aws: float, heel: float, dt: float,
-               measured_sail: float = math.nan, force_luff: bool = False) -> SailDecision:
+    def update(
+        self,
+        awa: float,
+        aws: float,
+        heel: float,
+        dt: float,
+        measured_sail: float = math.nan,
+        force_luff: bool = False,
+    ) -> SailDecision:
         """One trim step.
 
         Args:
@@ -351,8 +357,11 @@ class SailController:
         pos, tack = self.tracker.update(awa)
         if math.isnan(awa):
             # no wind information: hold the sail where it is
-            hold = self.last_command if self.last_command is not None else (
-                0.0 if math.isnan(measured_sail) else measured_sail)
+            hold = (
+                self.last_command
+                if self.last_command is not None
+                else (0.0 if math.isnan(measured_sail) else measured_sail)
+            )
             self.last_command = hold
             return SailDecision(math.nan, math.nan, 1.0, 1.0, hold, hold, pos, tack)
         a_tab = self.base_alpha(awa)

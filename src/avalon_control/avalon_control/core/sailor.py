@@ -9,6 +9,7 @@ All gains and limits live in :class:`SailorConfig`; :data:`PARAM_SPECS` names ea
 flat parameter (the ROS node declares exactly these, with their ranges and descriptions),
 and :meth:`Sailor.set_param` changes one at run time with immediate effect.
 """
+
 from __future__ import annotations
 
 import math
@@ -67,108 +68,345 @@ class ParamSpec:
     choices: tuple[str, ...] = ()
 
 
-def _pid_specs(prefix: str, path: str, what: str, kp_hi: float, ki_hi: float,
-               kd_hi: float, unit_out: str, unit_in: str, i_hi: float) -> list[ParamSpec]:
+def _pid_specs(
+    prefix: str,
+    path: str,
+    what: str,
+    kp_hi: float,
+    ki_hi: float,
+    kd_hi: float,
+    unit_out: str,
+    unit_in: str,
+    i_hi: float,
+) -> list[ParamSpec]:
     return [
-        ParamSpec(f"{prefix}.kp", f"{path}.kp", "float", 0.0, kp_hi,
-                  f"{what} proportional gain, {unit_out} per {unit_in}"),
-        ParamSpec(f"{prefix}.ki", f"{path}.ki", "float", 0.0, ki_hi,
-                  f"{what} integral gain, {unit_out} per ({unit_in} s)"),
-        ParamSpec(f"{prefix}.kd", f"{path}.kd", "float", 0.0, kd_hi,
-                  f"{what} derivative gain, {unit_out} per ({unit_in}/s)"),
-        ParamSpec(f"{prefix}.integral_limit", f"{path}.integral_limit", "float", 0.0, i_hi,
-                  f"{what} bound on |integral term|, {unit_out}"),
-        ParamSpec(f"{prefix}.derivative_filter_s", f"{path}.derivative_filter_s", "float",
-                  0.0, 10.0, f"{what} derivative low-pass time constant, s (0 = none)"),
-        ParamSpec(f"{prefix}.anti_windup", f"{path}.anti_windup", "str",
-                  description=f"{what} anti-windup: clamp (conditional integration) or "
-                              "back_calculation", choices=("clamp", "back_calculation")),
-        ParamSpec(f"{prefix}.tracking_time_s", f"{path}.tracking_time_s", "float", 0.01,
-                  100.0, f"{what} back-calculation time constant, s"),
+        ParamSpec(
+            f"{prefix}.kp",
+            f"{path}.kp",
+            "float",
+            0.0,
+            kp_hi,
+            f"{what} proportional gain, {unit_out} per {unit_in}",
+        ),
+        ParamSpec(
+            f"{prefix}.ki",
+            f"{path}.ki",
+            "float",
+            0.0,
+            ki_hi,
+            f"{what} integral gain, {unit_out} per ({unit_in} s)",
+        ),
+        ParamSpec(
+            f"{prefix}.kd",
+            f"{path}.kd",
+            "float",
+            0.0,
+            kd_hi,
+            f"{what} derivative gain, {unit_out} per ({unit_in}/s)",
+        ),
+        ParamSpec(
+            f"{prefix}.integral_limit",
+            f"{path}.integral_limit",
+            "float",
+            0.0,
+            i_hi,
+            f"{what} bound on |integral term|, {unit_out}",
+        ),
+        ParamSpec(
+            f"{prefix}.derivative_filter_s",
+            f"{path}.derivative_filter_s",
+            "float",
+            0.0,
+            10.0,
+            f"{what} derivative low-pass time constant, s (0 = none)",
+        ),
+        ParamSpec(
+            f"{prefix}.anti_windup",
+            f"{path}.anti_windup",
+            "str",
+            description=f"{what} anti-windup: clamp (conditional integration) or back_calculation",
+            choices=("clamp", "back_calculation"),
+        ),
+        ParamSpec(
+            f"{prefix}.tracking_time_s",
+            f"{path}.tracking_time_s",
+            "float",
+            0.01,
+            100.0,
+            f"{what} back-calculation time constant, s",
+        ),
     ]
 
 
-PARAM_SPECS: tuple[ParamSpec, ...] = tuple([
-    ParamSpec("control_period_s", "control_period_s", "float", 0.001, 2.0,
-              "control period, s (10 Hz = 0.1)"),
-    ParamSpec("velocity_filter_s", "velocity_filter_s", "float", 0.0, 60.0,
-              "time constant of the surge/sway observer (GPS correction) for the inversion, s"),
-    ParamSpec("rudder_mode", "rudder.mode", "str",
-              description="rudder controller: yaw_rate_cascade (ch. 4.3) or heading_pid "
-                          "(old, ch. 3.2)", choices=RUDDER_MODES),
-    *_pid_specs("heading_pid", "rudder.heading_pid", "PID 1 heading -> yaw rate", 10.0, 1.0,
-                20.0, "rad/s", "rad", 1.0),
-    *_pid_specs("yaw_rate_pid", "rudder.yaw_rate_pid", "PID 2 yaw rate -> torque", 2e4, 2e4,
-                2e3, "N m", "rad/s", 1e4),
-    *_pid_specs("old_pid", "rudder.old_pid", "old heading PID -> rudder", 10.0, 5.0, 20.0,
-                "rad", "rad", 1.0),
-    ParamSpec("yaw_rate_max_rps", "rudder.yaw_rate_max_rps", "float", 0.01, 2.0,
-              "limit of the desired yaw rate (PID 1 output), rad/s"),
-    ParamSpec("yaw_accel_max_rps2", "rudder.yaw_accel_max_rps2", "float", 0.001, 20.0,
-              "slew limit of the desired yaw rate, rad/s^2"),
-    ParamSpec("yaw_accel_feedforward", "rudder.yaw_accel_feedforward", "bool",
-              description="add I_z * d(desired yaw rate)/dt to the desired torque"),
-    ParamSpec("servo_lag_tolerance_rad", "rudder.servo_lag_tolerance_rad", "float", 0.001,
-              0.5, "rudder feedback this far behind its command counts as saturated "
-                   "(anti-windup), rad"),
-    ParamSpec("yaw_rate_prediction", "rudder.yaw_rate_prediction", "bool",
-              description="PID 2 uses the yaw rate predicted one period ahead (eq. 26) from "
-                          "the measured rudders"),
-    ParamSpec("torque_max_nm", "rudder.torque_max_nm", "float", 1.0, 1e5,
-              "limit of the desired torque (PID 2 output), N m"),
-    ParamSpec("rudder_limit_rad", "rudder.limit_rad", "float", 0.01, math.pi / 2,
-              "rudder angle limit, rad (also capped by the model's rudder_limit_rad)"),
-    ParamSpec("rudder_rate_max_rps", "rudder.rate_max_rps", "float", 0.01, 10.0,
-              "rudder servo slew limit, rad/s"),
-    ParamSpec("inversion.bracket_halfwidth_rad", "rudder.inversion.bracket_halfwidth_rad",
-              "float", 0.001, math.pi / 2,
-              "initial root bracket half-width around the rudder water angle (eq. 23), rad"),
-    ParamSpec("inversion.widen_factor", "rudder.inversion.widen_factor", "float", 1.01, 10.0,
-              "bracket widening factor per step until the rudder limits"),
-    ParamSpec("inversion.monotone_samples", "rudder.inversion.monotone_samples", "int", 1, 50,
-              "interior samples for the monotonicity check of the torque function"),
-    ParamSpec("inversion.low_speed_mps", "rudder.inversion.low_speed_mps", "float", 0.0, 5.0,
-              "below this water speed at the rudders take the minimum of |f| (fig. 24), m/s"),
-    ParamSpec("leeway.enabled", "rudder.leeway_enabled", "bool",
-              description="correct the heading command for leeway (eq. 17-18)"),
-    ParamSpec("leeway.max_rad", "rudder.leeway_max_rad", "float", 0.0, math.pi / 4,
-              "limit of the leeway correction, rad"),
-    ParamSpec("leeway.min_speed_mps", "rudder.leeway_min_speed_mps", "float", 0.0, 5.0,
-              "no leeway correction below this surge speed, m/s"),
-    ParamSpec("leeway.filter_s", "rudder.leeway_filter_s", "float", 0.0, 120.0,
-              "low-pass time constant of the leeway correction, s"),
-    ParamSpec("heel_rudder_area", "rudder.heel_rudder_area", "bool",
-              description="heel-dependent rudder area in the inversion (eq. 39, the model's "
-                          "heel_rudder_area flag)"),
-    ParamSpec("sail.alpha_source", "sail.alpha_source", "str",
-              description="sail angle of attack: model (drive optimum of the boat's sail foil, "
-                          "the polar's trim) or table (sail.alpha_table_*)",
-              choices=("model", "table")),
-    ParamSpec("sail.alpha_table_awa", "sail.alpha_table_awa", "float_array", 0.0, math.pi,
-              "|apparent wind angle| grid of the angle-of-attack table, rad, increasing"),
-    ParamSpec("sail.alpha_table_alpha", "sail.alpha_table_alpha", "float_array", 0.0,
-              math.pi / 2, "sail angle of attack at each grid point (alpha_source table), rad"),
-    ParamSpec("sail.depower_start_mps", "sail.depower_start_mps", "float", 0.0, 60.0,
-              "apparent wind speed where depowering starts, m/s"),
-    ParamSpec("sail.depower_full_mps", "sail.depower_full_mps", "float", 0.1, 80.0,
-              "apparent wind speed where alpha_sail reaches zero, m/s"),
-    ParamSpec("sail.heel_limit_enabled", "sail.heel_limit_enabled", "bool",
-              description="ease the sail when the heel exceeds sail.heel_max_rad"),
-    ParamSpec("sail.heel_max_rad", "sail.heel_max_rad", "float", 0.01, 1.5,
-              "heel beyond which the sail is eased, rad"),
-    ParamSpec("sail.heel_ease_band_rad", "sail.heel_ease_band_rad", "float", 0.01, 1.5,
-              "heel over sail.heel_max_rad at which the sail is fully eased, rad"),
-    ParamSpec("sail.limit_rad", "sail.sail_limit_rad", "float", 0.01, math.pi,
-              "largest |boom angle|, rad"),
-    ParamSpec("sail.rate_max_rps", "sail.sail_rate_max_rps", "float", 0.01, 10.0,
-              "sail servo slew limit, rad/s"),
-    ParamSpec("sail.pos_boundaries_rad", "sail.pos_boundaries_rad", "float_array", 0.0,
-              math.pi, "|awa| boundaries in irons|close hauled|beam|broad|running, rad"),
-    ParamSpec("sail.pos_hysteresis_rad", "sail.pos_hysteresis_rad", "float", 0.0, 0.5,
-              "point-of-sail hysteresis margin, rad"),
-    ParamSpec("sail.tack_hysteresis_rad", "sail.tack_hysteresis_rad", "float", 0.0, 0.7,
-              "tack hysteresis margin around 0 and pi, rad"),
-])
+PARAM_SPECS: tuple[ParamSpec, ...] = tuple(
+    [
+        ParamSpec(
+            "control_period_s", "control_period_s", "float", 0.001, 2.0, "control period, s (10 Hz = 0.1)"
+        ),
+        ParamSpec(
+            "velocity_filter_s",
+            "velocity_filter_s",
+            "float",
+            0.0,
+            60.0,
+            "time constant of the surge/sway observer (GPS correction) for the inversion, s",
+        ),
+        ParamSpec(
+            "rudder_mode",
+            "rudder.mode",
+            "str",
+            description="rudder controller: yaw_rate_cascade (ch. 4.3) or heading_pid (old, ch. 3.2)",
+            choices=RUDDER_MODES,
+        ),
+        *_pid_specs(
+            "heading_pid",
+            "rudder.heading_pid",
+            "PID 1 heading -> yaw rate",
+            10.0,
+            1.0,
+            20.0,
+            "rad/s",
+            "rad",
+            1.0,
+        ),
+        *_pid_specs(
+            "yaw_rate_pid",
+            "rudder.yaw_rate_pid",
+            "PID 2 yaw rate -> torque",
+            2e4,
+            2e4,
+            2e3,
+            "N m",
+            "rad/s",
+            1e4,
+        ),
+        *_pid_specs(
+            "old_pid", "rudder.old_pid", "old heading PID -> rudder", 10.0, 5.0, 20.0, "rad", "rad", 1.0
+        ),
+        ParamSpec(
+            "yaw_rate_max_rps",
+            "rudder.yaw_rate_max_rps",
+            "float",
+            0.01,
+            2.0,
+            "limit of the desired yaw rate (PID 1 output), rad/s",
+        ),
+        ParamSpec(
+            "yaw_accel_max_rps2",
+            "rudder.yaw_accel_max_rps2",
+            "float",
+            0.001,
+            20.0,
+            "slew limit of the desired yaw rate, rad/s^2",
+        ),
+        ParamSpec(
+            "yaw_accel_feedforward",
+            "rudder.yaw_accel_feedforward",
+            "bool",
+            description="add I_z * d(desired yaw rate)/dt to the desired torque",
+        ),
+        ParamSpec(
+            "servo_lag_tolerance_rad",
+            "rudder.servo_lag_tolerance_rad",
+            "float",
+            0.001,
+            0.5,
+            "rudder feedback this far behind its command counts as saturated (anti-windup), rad",
+        ),
+        ParamSpec(
+            "yaw_rate_prediction",
+            "rudder.yaw_rate_prediction",
+            "bool",
+            description="PID 2 uses the yaw rate predicted one period ahead (eq. 26) from "
+            "the measured rudders",
+        ),
+        ParamSpec(
+            "torque_max_nm",
+            "rudder.torque_max_nm",
+            "float",
+            1.0,
+            1e5,
+            "limit of the desired torque (PID 2 output), N m",
+        ),
+        ParamSpec(
+            "rudder_limit_rad",
+            "rudder.limit_rad",
+            "float",
+            0.01,
+            math.pi / 2,
+            "rudder angle limit, rad (also capped by the model's rudder_limit_rad)",
+        ),
+        ParamSpec(
+            "rudder_rate_max_rps",
+            "rudder.rate_max_rps",
+            "float",
+            0.01,
+            10.0,
+            "rudder servo slew limit, rad/s",
+        ),
+        ParamSpec(
+            "inversion.bracket_halfwidth_rad",
+            "rudder.inversion.bracket_halfwidth_rad",
+            "float",
+            0.001,
+            math.pi / 2,
+            "initial root bracket half-width around the rudder water angle (eq. 23), rad",
+        ),
+        ParamSpec(
+            "inversion.widen_factor",
+            "rudder.inversion.widen_factor",
+            "float",
+            1.01,
+            10.0,
+            "bracket widening factor per step until the rudder limits",
+        ),
+        ParamSpec(
+            "inversion.monotone_samples",
+            "rudder.inversion.monotone_samples",
+            "int",
+            1,
+            50,
+            "interior samples for the monotonicity check of the torque function",
+        ),
+        ParamSpec(
+            "inversion.low_speed_mps",
+            "rudder.inversion.low_speed_mps",
+            "float",
+            0.0,
+            5.0,
+            "below this water speed at the rudders take the minimum of |f| (fig. 24), m/s",
+        ),
+        ParamSpec(
+            "leeway.enabled",
+            "rudder.leeway_enabled",
+            "bool",
+            description="correct the heading command for leeway (eq. 17-18)",
+        ),
+        ParamSpec(
+            "leeway.max_rad",
+            "rudder.leeway_max_rad",
+            "float",
+            0.0,
+            math.pi / 4,
+            "limit of the leeway correction, rad",
+        ),
+        ParamSpec(
+            "leeway.min_speed_mps",
+            "rudder.leeway_min_speed_mps",
+            "float",
+            0.0,
+            5.0,
+            "no leeway correction below this surge speed, m/s",
+        ),
+        ParamSpec(
+            "leeway.filter_s",
+            "rudder.leeway_filter_s",
+            "float",
+            0.0,
+            120.0,
+            "low-pass time constant of the leeway correction, s",
+        ),
+        ParamSpec(
+            "heel_rudder_area",
+            "rudder.heel_rudder_area",
+            "bool",
+            description="heel-dependent rudder area in the inversion (eq. 39, the model's "
+            "heel_rudder_area flag)",
+        ),
+        ParamSpec(
+            "sail.alpha_source",
+            "sail.alpha_source",
+            "str",
+            description="sail angle of attack: model (drive optimum of the boat's sail foil, "
+            "the polar's trim) or table (sail.alpha_table_*)",
+            choices=("model", "table"),
+        ),
+        ParamSpec(
+            "sail.alpha_table_awa",
+            "sail.alpha_table_awa",
+            "float_array",
+            0.0,
+            math.pi,
+            "|apparent wind angle| grid of the angle-of-attack table, rad, increasing",
+        ),
+        ParamSpec(
+            "sail.alpha_table_alpha",
+            "sail.alpha_table_alpha",
+            "float_array",
+            0.0,
+            math.pi / 2,
+            "sail angle of attack at each grid point (alpha_source table), rad",
+        ),
+        ParamSpec(
+            "sail.depower_start_mps",
+            "sail.depower_start_mps",
+            "float",
+            0.0,
+            60.0,
+            "apparent wind speed where depowering starts, m/s",
+        ),
+        ParamSpec(
+            "sail.depower_full_mps",
+            "sail.depower_full_mps",
+            "float",
+            0.1,
+            80.0,
+            "apparent wind speed where alpha_sail reaches zero, m/s",
+        ),
+        ParamSpec(
+            "sail.heel_limit_enabled",
+            "sail.heel_limit_enabled",
+            "bool",
+            description="ease the sail when the heel exceeds sail.heel_max_rad",
+        ),
+        ParamSpec(
+            "sail.heel_max_rad",
+            "sail.heel_max_rad",
+            "float",
+            0.01,
+            1.5,
+            "heel beyond which the sail is eased, rad",
+        ),
+        ParamSpec(
+            "sail.heel_ease_band_rad",
+            "sail.heel_ease_band_rad",
+            "float",
+            0.01,
+            1.5,
+            "heel over sail.heel_max_rad at which the sail is fully eased, rad",
+        ),
+        ParamSpec(
+            "sail.limit_rad", "sail.sail_limit_rad", "float", 0.01, math.pi, "largest |boom angle|, rad"
+        ),
+        ParamSpec(
+            "sail.rate_max_rps", "sail.sail_rate_max_rps", "float", 0.01, 10.0, "sail servo slew limit, rad/s"
+        ),
+        ParamSpec(
+            "sail.pos_boundaries_rad",
+            "sail.pos_boundaries_rad",
+            "float_array",
+            0.0,
+            math.pi,
+            "|awa| boundaries in irons|close hauled|beam|broad|running, rad",
+        ),
+        ParamSpec(
+            "sail.pos_hysteresis_rad",
+            "sail.pos_hysteresis_rad",
+            "float",
+            0.0,
+            0.5,
+            "point-of-sail hysteresis margin, rad",
+        ),
+        ParamSpec(
+            "sail.tack_hysteresis_rad",
+            "sail.tack_hysteresis_rad",
+            "float",
+            0.0,
+            0.7,
+            "tack hysteresis margin around 0 and pi, rad",
+        ),
+    ]
+)
 
 _SPEC_BY_NAME = {s.name: s for s in PARAM_SPECS}
 
@@ -195,8 +433,7 @@ def _coerce(spec: ParamSpec, value: Any) -> Any:
         return value
     if spec.kind == "str":
         if not isinstance(value, str) or (spec.choices and value not in spec.choices):
-            raise ControlConfigError(f"parameter {name} must be one of {spec.choices}, "
-                                     f"got {value!r}")
+            raise ControlConfigError(f"parameter {name} must be one of {spec.choices}, got {value!r}")
         return value
     if spec.kind == "int":
         if isinstance(value, bool) or not isinstance(value, int):
@@ -211,8 +448,7 @@ def _coerce(spec: ParamSpec, value: Any) -> Any:
             raise ControlConfigError(f"parameter {name} must be a list of numbers") from None
         for v in vals:
             if math.isnan(v) or not spec.lo <= v <= spec.hi:
-                raise ControlConfigError(f"parameter {name} element {v} outside "
-                                         f"[{spec.lo}, {spec.hi}]")
+                raise ControlConfigError(f"parameter {name} element {v} outside [{spec.lo}, {spec.hi}]")
         return vals
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ControlConfigError(f"parameter {name} must be a number, got {value!r}")
@@ -248,12 +484,12 @@ def config_from_params(params: dict[str, Any], base: SailorConfig | None = None)
     cfg = base or SailorConfig()
     pending = dict(params)
     # the two halves of the sail table must change together to stay the same length
-    table = {k: pending.pop(k) for k in ("sail.alpha_table_awa", "sail.alpha_table_alpha")
-             if k in pending}
+    table = {k: pending.pop(k) for k in ("sail.alpha_table_awa", "sail.alpha_table_alpha") if k in pending}
     if table:
-        new_sail = replace(cfg.sail, **{
-            _SPEC_BY_NAME[k].path.split(".")[-1]: _coerce(_SPEC_BY_NAME[k], v)
-            for k, v in table.items()})
+        new_sail = replace(
+            cfg.sail,
+            **{_SPEC_BY_NAME[k].path.split(".")[-1]: _coerce(_SPEC_BY_NAME[k], v) for k, v in table.items()},
+        )
         cfg = replace(cfg, sail=new_sail)
     for name, value in pending.items():
         cfg = with_param(cfg, name, value)
@@ -263,14 +499,21 @@ def config_from_params(params: dict[str, Any], base: SailorConfig | None = None)
 def _check_specs_cover_config() -> None:
     """Every scalar leaf of SailorConfig (except fixed internals) has a ParamSpec."""
     covered = {s.path for s in PARAM_SPECS}
-    internal = {"rudder.heading_pid.output_min", "rudder.heading_pid.output_max",
-                "rudder.heading_pid.angle_error", "rudder.heading_pid.derivative_on_measurement",
-                "rudder.yaw_rate_pid.output_min", "rudder.yaw_rate_pid.output_max",
-                "rudder.yaw_rate_pid.angle_error",
-                "rudder.yaw_rate_pid.derivative_on_measurement",
-                "rudder.old_pid.output_min", "rudder.old_pid.output_max",
-                "rudder.old_pid.angle_error", "rudder.old_pid.derivative_on_measurement",
-                "rudder.inversion.xtol_rad"}
+    internal = {
+        "rudder.heading_pid.output_min",
+        "rudder.heading_pid.output_max",
+        "rudder.heading_pid.angle_error",
+        "rudder.heading_pid.derivative_on_measurement",
+        "rudder.yaw_rate_pid.output_min",
+        "rudder.yaw_rate_pid.output_max",
+        "rudder.yaw_rate_pid.angle_error",
+        "rudder.yaw_rate_pid.derivative_on_measurement",
+        "rudder.old_pid.output_min",
+        "rudder.old_pid.output_max",
+        "rudder.old_pid.angle_error",
+        "rudder.old_pid.derivative_on_measurement",
+        "rudder.inversion.xtol_rad",
+    }
 
     def walk(obj: Any, prefix: str) -> list[str]:
         out = []
@@ -373,8 +616,9 @@ class ControllerStatus:
     blocked_rudder: str
 
 
-def true_wind_from_apparent(aws: float, awa: float, heading: float, vel_north: float,
-                            vel_east: float) -> tuple[float, float]:
+def true_wind_from_apparent(
+    aws: float, awa: float, heading: float, vel_north: float, vel_east: float
+) -> tuple[float, float]:
     """True wind (speed m/s, compass direction it comes FROM rad) over ground.
 
     The apparent wind is the air velocity relative to the boat, coming from ``awa``
@@ -393,8 +637,7 @@ def true_wind_from_apparent(aws: float, awa: float, heading: float, vel_north: f
 class Sailor:
     """Sail trim + rudder control (see module docstring)."""
 
-    def __init__(self, params: BoatParams | None = None,
-                 config: SailorConfig | None = None) -> None:
+    def __init__(self, params: BoatParams | None = None, config: SailorConfig | None = None) -> None:
         self.params = params or BoatParams()
         self.config = config or SailorConfig()
         self.rudder = RudderController(self.params, self.config.rudder)
@@ -479,33 +722,64 @@ class Sailor:
         sway_raw = -vn * math.sin(h) + ve * math.cos(h) if have_vel else math.nan
         if not (math.isnan(inp.apparent_wind_speed) or math.isnan(inp.apparent_wind_angle)):
             # true wind from the raw GPS velocity (what the vane saw relative to)
-            tws, twd = true_wind_from_apparent(inp.apparent_wind_speed, inp.apparent_wind_angle,
-                                               h, vn, ve)
+            tws, twd = true_wind_from_apparent(inp.apparent_wind_speed, inp.apparent_wind_angle, h, vn, ve)
             self._env = Environment(tws, twd)
         prev = self.last_command
-        rl = inp.rudder_left_measured if not math.isnan(inp.rudder_left_measured) else (
-            prev.rudder_left if prev else 0.0)
-        rr = inp.rudder_right_measured if not math.isnan(inp.rudder_right_measured) else (
-            prev.rudder_right if prev else 0.0)
-        sl = inp.sail_measured if not math.isnan(inp.sail_measured) else (
-            prev.sail if prev else 0.0)
+        rl = (
+            inp.rudder_left_measured
+            if not math.isnan(inp.rudder_left_measured)
+            else (prev.rudder_left if prev else 0.0)
+        )
+        rr = (
+            inp.rudder_right_measured
+            if not math.isnan(inp.rudder_right_measured)
+            else (prev.rudder_right if prev else 0.0)
+        )
+        sl = inp.sail_measured if not math.isnan(inp.sail_measured) else (prev.sail if prev else 0.0)
         self.observer.tau_s = self.config.velocity_filter_s
         surge, sway = self.observer.update(
-            self.rudder.params, self._env, dt, surge_raw, sway_raw, h, inp.yaw_rate, inp.heel,
-            Actuators(rl, rr, sl), t)
+            self.rudder.params,
+            self._env,
+            dt,
+            surge_raw,
+            sway_raw,
+            h,
+            inp.yaw_rate,
+            inp.heel,
+            Actuators(rl, rr, sl),
+            t,
+        )
 
-        sd = self.sail.update(inp.apparent_wind_angle, inp.apparent_wind_speed, inp.heel, dt,
-                              measured_sail=inp.sail_measured, force_luff=inp.safe_mode)
+        sd = self.sail.update(
+            inp.apparent_wind_angle,
+            inp.apparent_wind_speed,
+            inp.heel,
+            dt,
+            measured_sail=inp.sail_measured,
+            force_luff=inp.safe_mode,
+        )
         sail_now = inp.sail_measured if not math.isnan(inp.sail_measured) else sd.command
         if inp.safe_mode:
             rd = self.rudder.safe(h, dt)
         else:
-            rd = self.rudder.update(RudderInputs(
-                heading_cmd=inp.heading_cmd, heading=h, yaw_rate=inp.yaw_rate, heel=inp.heel,
-                surge=surge, sway=sway, sail=sail_now, env=self._env,
-                yaw_rate_cmd=inp.yaw_rate_cmd, blocked=inp.blocked,
-                rudder_left_measured=inp.rudder_left_measured,
-                rudder_right_measured=inp.rudder_right_measured), dt, t)
+            rd = self.rudder.update(
+                RudderInputs(
+                    heading_cmd=inp.heading_cmd,
+                    heading=h,
+                    yaw_rate=inp.yaw_rate,
+                    heel=inp.heel,
+                    surge=surge,
+                    sway=sway,
+                    sail=sail_now,
+                    env=self._env,
+                    yaw_rate_cmd=inp.yaw_rate_cmd,
+                    blocked=inp.blocked,
+                    rudder_left_measured=inp.rudder_left_measured,
+                    rudder_right_measured=inp.rudder_right_measured,
+                ),
+                dt,
+                t,
+            )
         cmd = ActuatorCommand(rd.rudder_left, rd.rudder_right, sd.command)
         self.last_command = cmd
         self.last_status = None
@@ -522,30 +796,50 @@ class Sailor:
         if self._step is None:
             raise ControlError("sailor status asked for before the first control step")
         t, inp, rd, sd, env, mode = self._step
-        blocked_names = ",".join(sorted(s for s, a in inp.blocked.items()
-                                        if not math.isnan(a)))
+        blocked_names = ",".join(sorted(s for s, a in inp.blocked.items() if not math.isnan(a)))
         status = ControllerStatus(
-            stamp=t, mode="safe" if inp.safe_mode else mode,
+            stamp=t,
+            mode="safe" if inp.safe_mode else mode,
             heading_cmd=inp.heading_cmd,
-            heading_cmd_corrected=rd.heading_cmd_corrected, heading=inp.heading,
-            heading_error=rd.heading_error, yaw_rate_desired=rd.yaw_rate_desired,
-            yaw_rate_measured=inp.yaw_rate, torque_desired=rd.torque_desired,
-            torque_achieved=rd.torque_achieved, solver_case=rd.solver_case,
-            solver_iterations=rd.solver_iterations, solver_calls=rd.solver_calls,
+            heading_cmd_corrected=rd.heading_cmd_corrected,
+            heading=inp.heading,
+            heading_error=rd.heading_error,
+            yaw_rate_desired=rd.yaw_rate_desired,
+            yaw_rate_measured=inp.yaw_rate,
+            torque_desired=rd.torque_desired,
+            torque_achieved=rd.torque_achieved,
+            solver_case=rd.solver_case,
+            solver_iterations=rd.solver_iterations,
+            solver_calls=rd.solver_calls,
             solver_residual=rd.solver_residual,
             rudder_target=rd.rudder_target,
-            rudder_left_cmd=rd.rudder_left, rudder_right_cmd=rd.rudder_right,
-            sail_cmd=sd.command, alpha_sail=sd.alpha_sail,
+            rudder_left_cmd=rd.rudder_left,
+            rudder_right_cmd=rd.rudder_right,
+            sail_cmd=sd.command,
+            alpha_sail=sd.alpha_sail,
             apparent_wind_angle=inp.apparent_wind_angle,
-            leeway_correction=rd.leeway_correction, point_of_sail=sd.point_of_sail.value,
-            tack=sd.tack.value, true_wind_speed=env.true_wind_speed,
-            true_wind_dir=env.true_wind_dir, blocked_rudder=blocked_names)
+            leeway_correction=rd.leeway_correction,
+            point_of_sail=sd.point_of_sail.value,
+            tack=sd.tack.value,
+            true_wind_speed=env.true_wind_speed,
+            true_wind_dir=env.true_wind_dir,
+            blocked_rudder=blocked_names,
+        )
         self.last_status = status
         return status
 
 
 __all__ = [
-    "ActuatorCommand", "ControllerStatus", "PARAM_SPECS", "ParamSpec", "Sailor",
-    "SailorConfig", "SailorInputs", "config_from_params", "config_to_params",
-    "true_wind_from_apparent", "with_param", "DEG",
+    "ActuatorCommand",
+    "ControllerStatus",
+    "PARAM_SPECS",
+    "ParamSpec",
+    "Sailor",
+    "SailorConfig",
+    "SailorInputs",
+    "config_from_params",
+    "config_to_params",
+    "true_wind_from_apparent",
+    "with_param",
+    "DEG",
 ]

@@ -1,5 +1,6 @@
 """Sailor core records <-> avalon_msgs (ActuatorCommand, ControllerStatus, HeadingCommand,
 HealthStatus). The only place the sailor touches message types besides the node."""
+
 from __future__ import annotations
 
 import math
@@ -11,14 +12,20 @@ from avalon_msgs.msg import ActuatorCommand, ControllerStatus, HeadingCommand, H
 from ..core.sailor import ActuatorCommand as CoreCommand
 from ..core.sailor import ControllerStatus as CoreStatus
 
-SOLVER = {"root": ControllerStatus.SOLVER_ROOT, "minimum": ControllerStatus.SOLVER_MINIMUM,
-          "saturated": ControllerStatus.SOLVER_SATURATED, "none": ControllerStatus.SOLVER_NONE,
-          "blocked": ControllerStatus.SOLVER_NONE}
-POINT_OF_SAIL = {"in_irons": HeadingCommand.POINT_OF_SAIL_IN_IRONS,
-                 "close_hauled": HeadingCommand.POINT_OF_SAIL_CLOSE_HAULED,
-                 "beam_reach": HeadingCommand.POINT_OF_SAIL_BEAM_REACH,
-                 "broad_reach": HeadingCommand.POINT_OF_SAIL_BROAD_REACH,
-                 "running": HeadingCommand.POINT_OF_SAIL_RUNNING}
+SOLVER = {
+    "root": ControllerStatus.SOLVER_ROOT,
+    "minimum": ControllerStatus.SOLVER_MINIMUM,
+    "saturated": ControllerStatus.SOLVER_SATURATED,
+    "none": ControllerStatus.SOLVER_NONE,
+    "blocked": ControllerStatus.SOLVER_NONE,
+}
+POINT_OF_SAIL = {
+    "in_irons": HeadingCommand.POINT_OF_SAIL_IN_IRONS,
+    "close_hauled": HeadingCommand.POINT_OF_SAIL_CLOSE_HAULED,
+    "beam_reach": HeadingCommand.POINT_OF_SAIL_BEAM_REACH,
+    "broad_reach": HeadingCommand.POINT_OF_SAIL_BROAD_REACH,
+    "running": HeadingCommand.POINT_OF_SAIL_RUNNING,
+}
 RUDDER_SIDE = {HealthStatus.RUDDER_LEFT: "left", HealthStatus.RUDDER_RIGHT: "right"}
 
 
@@ -26,8 +33,11 @@ def command_to_msg(cmd: CoreCommand, stamp: Time) -> ActuatorCommand:
     """Core actuator command (rad) -> avalon_msgs/ActuatorCommand."""
     msg = ActuatorCommand()
     msg.header.stamp = stamp
-    msg.rudder_left, msg.rudder_right, msg.sail = (float(cmd.rudder_left),
-                                                   float(cmd.rudder_right), float(cmd.sail))
+    msg.rudder_left, msg.rudder_right, msg.sail = (
+        float(cmd.rudder_left),
+        float(cmd.rudder_right),
+        float(cmd.sail),
+    )
     return msg
 
 
@@ -36,8 +46,11 @@ def status_to_msg(s: CoreStatus, stamp: Time) -> ControllerStatus:
     at the inverted angle minus the desired torque)."""
     msg = ControllerStatus()
     msg.header.stamp = stamp
-    msg.rudder_mode = (ControllerStatus.RUDDER_MODE_HEADING_PID if s.mode == "heading_pid"
-                       else ControllerStatus.RUDDER_MODE_YAW_RATE_CASCADE)
+    msg.rudder_mode = (
+        ControllerStatus.RUDDER_MODE_HEADING_PID
+        if s.mode == "heading_pid"
+        else ControllerStatus.RUDDER_MODE_YAW_RATE_CASCADE
+    )
     msg.desired_heading = float(s.heading_cmd_corrected)
     msg.heading = float(s.heading)
     msg.heading_error = float(s.heading_error)
@@ -66,5 +79,8 @@ def health_to_inputs(msg: HealthStatus) -> tuple[dict[str, float], bool, bool]:
         side = RUDDER_SIDE.get(msg.blocked_rudder)
         if side is not None:
             blocked[side] = float(msg.blocked_rudder_angle)
-    return (blocked, msg.failsafe == HealthStatus.FAILSAFE_SAFE_SAIL,
-            msg.failsafe == HealthStatus.FAILSAFE_IMU_COG_HEADING)
+    return (
+        blocked,
+        msg.failsafe == HealthStatus.FAILSAFE_SAFE_SAIL,
+        msg.failsafe == HealthStatus.FAILSAFE_IMU_COG_HEADING,
+    )

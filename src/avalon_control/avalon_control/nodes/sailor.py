@@ -29,6 +29,7 @@ after the step instead of at an allocation threshold somewhere inside it
 
 Run: ``ros2 run avalon_control sailor --ros-args -p use_sim_time:=true``.
 """
+
 from __future__ import annotations
 
 from typing import Any
@@ -41,8 +42,14 @@ from avalon_common.core.lockstep import grid_time
 from avalon_common.ros.conversions import from_stamp, imu_to_attitude, to_stamp, twist_to_ned_velocity
 from avalon_common.ros.node import AvalonNode, declare_lockstep_inputs, spin_node
 from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE, SENSOR
-from avalon_msgs.msg import (ActuatorCommand, ActuatorState, ControllerStatus, HeadingCommand,
-                             HealthStatus, Wind)
+from avalon_msgs.msg import (
+    ActuatorCommand,
+    ActuatorState,
+    ControllerStatus,
+    HeadingCommand,
+    HealthStatus,
+    Wind,
+)
 
 from ..core.errors import ControlError
 from ..core.inputs import InputLatch
@@ -60,15 +67,22 @@ class SailorNode(AvalonNode):
         super().__init__("sailor", **kwargs)
         d = self.declare
         self.rate_hz = d("rate_hz", 10.0, "control rate, Hz", (1.0, 100.0))
-        self.lockstep = d("lockstep", True,
-                          "compute tick t when the imu/data sample stamped >= t arrives "
-                          "(the timer is then only a fallback)")
-        gc_after_tick = d("gc_after_tick", True,
-                          "run Python's garbage collector right after each control step "
-                          "instead of whenever allocations cross its threshold (keeps its "
-                          "pauses, up to ~1 ms, off the imu/data -> control/actuators path)")
+        self.lockstep = d(
+            "lockstep",
+            True,
+            "compute tick t when the imu/data sample stamped >= t arrives "
+            "(the timer is then only a fallback)",
+        )
+        gc_after_tick = d(
+            "gc_after_tick",
+            True,
+            "run Python's garbage collector right after each control step "
+            "instead of whenever allocations cross its threshold (keeps its "
+            "pauses, up to ~1 ms, off the imu/data -> control/actuators path)",
+        )
         boat = d("boat_params", "", "boat parameter YAML for the model inversion ('' = defaults)")
         from avalon_common.core.model import BoatParams, load_params
+
         params = load_params(boat) if boat else BoatParams()
         defaults = config_to_params(Sailor().config)
         values: dict[str, Any] = {}
@@ -96,29 +110,38 @@ class SailorNode(AvalonNode):
         self.act_pub = self.create_publisher(ActuatorCommand, "control/actuators", COMMAND_DURABLE)
         self.status_pub = self.create_publisher(ControllerStatus, "control/status", COMMAND)
         self.inputs = declare_lockstep_inputs(self)
-        self.create_subscription(HeadingCommand, "nav/heading_cmd",
-                                 self.inputs.wrap("nav/heading_cmd", self._on_heading),
-                                 self.inputs.qos("nav/heading_cmd", COMMAND))
+        self.create_subscription(
+            HeadingCommand,
+            "nav/heading_cmd",
+            self.inputs.wrap("nav/heading_cmd", self._on_heading),
+            self.inputs.qos("nav/heading_cmd", COMMAND),
+        )
         self.create_subscription(Imu, "imu/data", self._on_imu, SENSOR)
         self.create_subscription(Wind, "wind/apparent", self._on_wind, SENSOR)
         self.create_subscription(TwistStamped, "gps/vel", self._on_vel, SENSOR)
         self.create_subscription(ActuatorState, "actuators/state", self._on_actuators, SENSOR)
-        self.create_subscription(HealthStatus, "health/status",
-                                 self.inputs.wrap("health/status", self._on_health),
-                                 self.inputs.qos("health/status", COMMAND))
+        self.create_subscription(
+            HealthStatus,
+            "health/status",
+            self.inputs.wrap("health/status", self._on_health),
+            self.inputs.qos("health/status", COMMAND),
+        )
         self.timer = self.create_timer(1.0 / self.rate_hz, self._on_timer)
         self.on_parameters(self._apply_parameters)
         self.gc = DeferredGc()
         if gc_after_tick:
             self.gc.start()
-        self.get_logger().info(f"sailor at {self.rate_hz:g} Hz, rudder mode "
-                               f"{config.rudder.mode}, lockstep {'on' if self.lockstep else 'off'}")
+        self.get_logger().info(
+            f"sailor at {self.rate_hz:g} Hz, rudder mode "
+            f"{config.rudder.mode}, lockstep {'on' if self.lockstep else 'off'}"
+        )
 
     # ------------------------------------------------------------------ parameters
     def _apply_parameters(self, changed: dict[str, Any]) -> None:
         """Check all changed parameters together in the core, then apply at once."""
-        values = {k: v for k, v in changed.items()
-                  if k in {s.name for s in PARAM_SPECS} and k not in NODE_SKIPS}
+        values = {
+            k: v for k, v in changed.items() if k in {s.name for s in PARAM_SPECS} and k not in NODE_SKIPS
+        }
         rate = changed.get("rate_hz")
         if rate is not None:
             values["control_period_s"] = 1.0 / float(rate)
@@ -151,8 +174,9 @@ class SailorNode(AvalonNode):
         stamp = from_stamp(msg.header.stamp)
         self.latch.on_imu(att.heading, att.yaw_rate, att.roll, stamp)
         if self.lockstep:
-            self.inputs.schedule_tick(grid_time(stamp, self.rate_hz), self.last_t,
-                                      1.0 / self.rate_hz, self._compute)
+            self.inputs.schedule_tick(
+                grid_time(stamp, self.rate_hz), self.last_t, 1.0 / self.rate_hz, self._compute
+            )
 
     def _on_wind(self, msg: Wind) -> None:
         if msg.reference == Wind.REFERENCE_APPARENT:
@@ -180,14 +204,14 @@ class SailorNode(AvalonNode):
         # fallback: the trigger (IMU) for this tick is more than half a period late
         if self.last_t is None or t - self.last_t > 1.5 / self.rate_hz:
             if self.last_t is not None:
-                self.get_logger().warning("imu/data overdue: steering with the last data",
-                                          throttle_duration_sec=10.0)
+                self.get_logger().warning(
+                    "imu/data overdue: steering with the last data", throttle_duration_sec=10.0
+                )
             self._compute(t)
 
     def _compute(self, t: float) -> None:
         if not self.latch.ready:
-            self.get_logger().warning("no IMU heading/yaw rate yet: not steering",
-                                      throttle_duration_sec=10.0)
+            self.get_logger().warning("no IMU heading/yaw rate yet: not steering", throttle_duration_sec=10.0)
             return
         try:
             cmd = self.sailor.command(t, self.latch.inputs())

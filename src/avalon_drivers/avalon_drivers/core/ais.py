@@ -19,6 +19,7 @@ carry are NaN / ``""`` / ITU "not available" integers (nav_status 15, ship_type 
 Sentences from VDO (own ship) carry ``own_ship=True``; `split_own_ship` separates them so
 the node never publishes the own ship as a contact.
 """
+
 from __future__ import annotations
 
 import math
@@ -112,6 +113,7 @@ def split_own_ship(reports: list[AisReport]) -> tuple[list[AisReport], list[AisR
 
 # --- field conversions (pyais values -> SI / NaN) -------------------------------------
 
+
 def ais_lat(value: Any) -> float:
     """Latitude deg; NaN for 91 (not available), out of range or missing."""
     if not isinstance(value, (int, float)) or not -90.0 <= value <= 90.0:
@@ -181,11 +183,9 @@ def _dims(msg: Any) -> dict[str, float]:
     port, stbd = getattr(msg, "to_port", None), getattr(msg, "to_starboard", None)
     out: dict[str, float] = {}
     if isinstance(bow, int) and isinstance(stern, int) and bow + stern > 0:
-        out.update(dim_to_bow_m=float(bow), dim_to_stern_m=float(stern),
-                   length_m=float(bow + stern))
+        out.update(dim_to_bow_m=float(bow), dim_to_stern_m=float(stern), length_m=float(bow + stern))
     if isinstance(port, int) and isinstance(stbd, int) and port + stbd > 0:
-        out.update(dim_to_port_m=float(port), dim_to_starboard_m=float(stbd),
-                   beam_m=float(port + stbd))
+        out.update(dim_to_port_m=float(port), dim_to_starboard_m=float(stbd), beam_m=float(port + stbd))
     return out
 
 
@@ -203,8 +203,7 @@ def _class_type(cls: type) -> int:
     return number
 
 
-def report_from_message(msg: Any, own_ship: bool, channel: str,
-                        t_s: float = _NAN) -> AisReport | None:
+def report_from_message(msg: Any, own_ship: bool, channel: str, t_s: float = _NAN) -> AisReport | None:
     """Build an `AisReport` from a decoded pyais message; None for unsupported types.
 
     Raises ValueError for a message truncated before its MMSI. Fields a truncated payload
@@ -224,28 +223,49 @@ def report_from_message(msg: Any, own_ship: bool, channel: str,
         # The bulk of the traffic: one call, no intermediate dict (same fields as below).
         g = getattr
         class_a = msg_type != 18
-        return AisReport(mmsi=mmsi, msg_type=msg_type, ais_class=ais_class, own_ship=own_ship,
-                         channel=channel, lat_deg=ais_lat(g(msg, "lat", None)),
-                         lon_deg=ais_lon(g(msg, "lon", None)), sog_mps=ais_sog(g(msg, "speed", None)),
-                         cog_rad=ais_cog(g(msg, "course", None)),
-                         heading_rad=ais_heading(g(msg, "heading", None)),
-                         rot_rad_s=ais_rot(g(msg, "turn", None)) if class_a else _NAN,
-                         nav_status=(_int(g(msg, "status", None), NAV_STATUS_UNDEFINED) if class_a
-                                     else NAV_STATUS_UNDEFINED),
-                         position_accuracy=bool(g(msg, "accuracy", None)), t_s=t_s)
-    common: dict[str, Any] = dict(mmsi=_f(msg, "mmsi"), msg_type=msg_type, ais_class=ais_class,
-                                  own_ship=own_ship, channel=channel, t_s=t_s)
+        return AisReport(
+            mmsi=mmsi,
+            msg_type=msg_type,
+            ais_class=ais_class,
+            own_ship=own_ship,
+            channel=channel,
+            lat_deg=ais_lat(g(msg, "lat", None)),
+            lon_deg=ais_lon(g(msg, "lon", None)),
+            sog_mps=ais_sog(g(msg, "speed", None)),
+            cog_rad=ais_cog(g(msg, "course", None)),
+            heading_rad=ais_heading(g(msg, "heading", None)),
+            rot_rad_s=ais_rot(g(msg, "turn", None)) if class_a else _NAN,
+            nav_status=(
+                _int(g(msg, "status", None), NAV_STATUS_UNDEFINED) if class_a else NAV_STATUS_UNDEFINED
+            ),
+            position_accuracy=bool(g(msg, "accuracy", None)),
+            t_s=t_s,
+        )
+    common: dict[str, Any] = dict(
+        mmsi=_f(msg, "mmsi"),
+        msg_type=msg_type,
+        ais_class=ais_class,
+        own_ship=own_ship,
+        channel=channel,
+        t_s=t_s,
+    )
     if msg_type in (1, 2, 3, 18, 19):
-        common.update(lat_deg=ais_lat(_f(msg, "lat")), lon_deg=ais_lon(_f(msg, "lon")),
-                      sog_mps=ais_sog(_f(msg, "speed")), cog_rad=ais_cog(_f(msg, "course")),
-                      heading_rad=ais_heading(_f(msg, "heading")),
-                      position_accuracy=bool(_f(msg, "accuracy")))
+        common.update(
+            lat_deg=ais_lat(_f(msg, "lat")),
+            lon_deg=ais_lon(_f(msg, "lon")),
+            sog_mps=ais_sog(_f(msg, "speed")),
+            cog_rad=ais_cog(_f(msg, "course")),
+            heading_rad=ais_heading(_f(msg, "heading")),
+            position_accuracy=bool(_f(msg, "accuracy")),
+        )
     if msg_type in (1, 2, 3):
-        common.update(rot_rad_s=ais_rot(_f(msg, "turn")),
-                      nav_status=_int(_f(msg, "status"), NAV_STATUS_UNDEFINED))
+        common.update(
+            rot_rad_s=ais_rot(_f(msg, "turn")), nav_status=_int(_f(msg, "status"), NAV_STATUS_UNDEFINED)
+        )
     if msg_type in (5, 19):
-        common.update(name=ais_text(_f(msg, "shipname")),
-                      ship_type=_int(_f(msg, "ship_type"), 0), **_dims(msg))
+        common.update(
+            name=ais_text(_f(msg, "shipname")), ship_type=_int(_f(msg, "ship_type"), 0), **_dims(msg)
+        )
     if msg_type == 5:
         common.update(callsign=ais_text(_f(msg, "callsign")))
     if msg_type == 24:
@@ -254,8 +274,9 @@ def report_from_message(msg: Any, own_ship: bool, channel: str,
         if part == 0:
             common.update(name=ais_text(_f(msg, "shipname")))
         elif part == 1:
-            common.update(callsign=ais_text(_f(msg, "callsign")),
-                          ship_type=_int(_f(msg, "ship_type"), 0), **_dims(msg))
+            common.update(
+                callsign=ais_text(_f(msg, "callsign")), ship_type=_int(_f(msg, "ship_type"), 0), **_dims(msg)
+            )
     return AisReport(**common)
 
 
@@ -273,8 +294,9 @@ class AisParser:
         max_groups: cap on simultaneously pending groups (oldest dropped first).
     """
 
-    def __init__(self, counters: AisCounters | None = None, timeout_s: float = 2.0,
-                 max_groups: int = 64) -> None:
+    def __init__(
+        self, counters: AisCounters | None = None, timeout_s: float = 2.0, max_groups: int = 64
+    ) -> None:
         if not timeout_s > 0.0:
             raise ValueError(f"AIS multipart timeout_s must be > 0, got {timeout_s}")
         self.counters = counters if counters is not None else AisCounters()
@@ -357,8 +379,9 @@ class AisParser:
 class AisDecoder:
     """Framer + `AisParser` for raw bytes, sharing one `AisCounters`."""
 
-    def __init__(self, counters: AisCounters | None = None, timeout_s: float = 2.0,
-                 **framer_kwargs: Any) -> None:
+    def __init__(
+        self, counters: AisCounters | None = None, timeout_s: float = 2.0, **framer_kwargs: Any
+    ) -> None:
         self.counters = counters if counters is not None else AisCounters()
         self.framer = LineFramer(counters=self.counters, **framer_kwargs)
         self.parser = AisParser(self.counters, timeout_s)

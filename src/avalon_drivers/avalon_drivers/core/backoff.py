@@ -6,6 +6,7 @@ Pure, with a caller-supplied clock. Typical use in a driver loop::
         try: open port; backoff.success()
         except OSError: backoff.failure(now)
 """
+
 from __future__ import annotations
 
 import math

@@ -6,6 +6,7 @@ The safe position is rudders centred (0 rad) and the sail eased to ``sail_eased_
 last commanded sail angle (starboard, i.e. positive, if none or zero), so a timeout does not
 gybe the boom across.
 """
+
 from __future__ import annotations
 
 import math

@@ -17,11 +17,13 @@ Quantisation: latitude/longitude 1e-5 arc-minutes (NMEA), 1/10000 arc-minute (AI
 time 0.01 s; course/heading/wind angle 0.1 deg (AIS heading 1 deg); speeds 0.01 kn
 (NMEA), 0.1 kn (AIS).
 """
+
 from __future__ import annotations
 
 import datetime
 import math
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import pyais
 
@@ -81,9 +83,16 @@ def _deg(angle_rad: float) -> float:
     return 0.0 if deg >= 360.0 else deg
 
 
-def encode_gga(lat_deg: float, lon_deg: float, alt_m: float = 0.0, time_utc_s: float = 0.0,
-               fix_quality: int = 1, num_sats: int = 8, hdop: float = 1.0,
-               talker: str = "GP") -> bytes:
+def encode_gga(
+    lat_deg: float,
+    lon_deg: float,
+    alt_m: float = 0.0,
+    time_utc_s: float = 0.0,
+    fix_quality: int = 1,
+    num_sats: int = 8,
+    hdop: float = 1.0,
+    talker: str = "GP",
+) -> bytes:
     """$--GGA fix. NaN latitude or longitude gives an empty position with quality 0."""
     _check_talker(talker)
     lat, ns = _fmt_angle_dm(lat_deg, 2, "NS")
@@ -91,14 +100,23 @@ def encode_gga(lat_deg: float, lon_deg: float, alt_m: float = 0.0, time_utc_s: f
     quality = fix_quality if lat and lon else 0
     if not 0 <= quality <= 9:
         raise EncodeError(f"GGA fix quality must be 0..9, got {fix_quality}")
-    body = (f"{talker}GGA,{_fmt_time(time_utc_s)},{lat},{ns},{lon},{ew},{quality},"
-            f"{max(0, int(num_sats)):02d},{_fmt(hdop, 1)},{_fmt(alt_m, 1)},M,,M,,")
+    body = (
+        f"{talker}GGA,{_fmt_time(time_utc_s)},{lat},{ns},{lon},{ew},{quality},"
+        f"{max(0, int(num_sats)):02d},{_fmt(hdop, 1)},{_fmt(alt_m, 1)},M,,M,,"
+    )
     return _line(body)
 
 
-def encode_rmc(lat_deg: float, lon_deg: float, sog_mps: float, cog_rad: float,
-               time_utc_s: float = 0.0, date: datetime.date = datetime.date(2000, 1, 1),
-               valid: bool = True, talker: str = "GP") -> bytes:
+def encode_rmc(
+    lat_deg: float,
+    lon_deg: float,
+    sog_mps: float,
+    cog_rad: float,
+    time_utc_s: float = 0.0,
+    date: datetime.date = datetime.date(2000, 1, 1),
+    valid: bool = True,
+    talker: str = "GP",
+) -> bytes:
     """$--RMC recommended minimum: position, speed (m/s -> kn), course (compass rad -> deg).
 
     Status is ``A`` when ``valid`` and the position is known, ``V`` otherwise.
@@ -108,8 +126,10 @@ def encode_rmc(lat_deg: float, lon_deg: float, sog_mps: float, cog_rad: float,
     lon, ew = _fmt_angle_dm(lon_deg, 3, "EW")
     ok = valid and bool(lat) and bool(lon)
     status, mode = ("A", "A") if ok else ("V", "N")
-    body = (f"{talker}RMC,{_fmt_time(time_utc_s)},{status},{lat},{ns},{lon},{ew},"
-            f"{_fmt(sog_mps / KNOT_MPS, 2)},{_fmt(_deg(cog_rad), 1)},{date:%d%m%y},,,{mode}")
+    body = (
+        f"{talker}RMC,{_fmt_time(time_utc_s)},{status},{lat},{ns},{lon},{ew},"
+        f"{_fmt(sog_mps / KNOT_MPS, 2)},{_fmt(_deg(cog_rad), 1)},{date:%d%m%y},,,{mode}"
+    )
     return _line(body)
 
 
@@ -117,16 +137,19 @@ def encode_vtg(cog_rad: float, sog_mps: float, talker: str = "GP") -> bytes:
     """$--VTG course (true, compass rad -> deg) and speed over ground (m/s -> kn and km/h)."""
     _check_talker(talker)
     mode = "N" if math.isnan(sog_mps) else "A"
-    body = (f"{talker}VTG,{_fmt(_deg(cog_rad), 1)},T,,M,{_fmt(sog_mps / KNOT_MPS, 2)},N,"
-            f"{_fmt(sog_mps * 3.6, 2)},K,{mode}")
+    body = (
+        f"{talker}VTG,{_fmt(_deg(cog_rad), 1)},T,,M,{_fmt(sog_mps / KNOT_MPS, 2)},N,"
+        f"{_fmt(sog_mps * 3.6, 2)},K,{mode}"
+    )
     return _line(body)
 
 
 _MWV_UNITS = {"N": KNOT_MPS, "K": 1.0 / 3.6, "M": 1.0}
 
 
-def encode_mwv(angle_rad: float, speed_mps: float, reference: str = "R", unit: str = "N",
-               talker: str = "WI") -> bytes:
+def encode_mwv(
+    angle_rad: float, speed_mps: float, reference: str = "R", unit: str = "N", talker: str = "WI"
+) -> bytes:
     """$--MWV wind: angle (rad, (-pi, pi], + from starboard) -> 0..360 deg from the bow.
 
     ``reference`` R (relative/apparent) or T (true); ``unit`` N (kn), K (km/h), M (m/s).
@@ -156,32 +179,47 @@ def _vec3(values: Sequence[float], name: str) -> tuple[float, float, float]:
     return float(values[0]), float(values[1]), float(values[2])
 
 
-def encode_vnymr(heading_rad: float, pitch_rad: float, roll_rad: float,
-                 mag_gauss: Sequence[float] = (0.0, 0.0, 0.0),
-                 accel_mps2: Sequence[float] = (0.0, 0.0, -9.80665),
-                 gyro_rad_s: Sequence[float] = (0.0, 0.0, 0.0)) -> bytes:
+def encode_vnymr(
+    heading_rad: float,
+    pitch_rad: float,
+    roll_rad: float,
+    mag_gauss: Sequence[float] = (0.0, 0.0, 0.0),
+    accel_mps2: Sequence[float] = (0.0, 0.0, -9.80665),
+    gyro_rad_s: Sequence[float] = (0.0, 0.0, 0.0),
+) -> bytes:
     """VectorNav $VNYMR line in the sensor's number formats (degrees, gauss, m/s^2, rad/s).
 
     Frames as in `imu.ImuSample`: heading compass, pitch + bow up, roll + starboard down,
     body vectors forward-right-down (accelerometer at rest reads z = -g).
     """
-    values = [heading_rad, pitch_rad, roll_rad, *_vec3(mag_gauss, "mag"),
-              *_vec3(accel_mps2, "accel"), *_vec3(gyro_rad_s, "gyro")]
+    values = [
+        heading_rad,
+        pitch_rad,
+        roll_rad,
+        *_vec3(mag_gauss, "mag"),
+        *_vec3(accel_mps2, "accel"),
+        *_vec3(gyro_rad_s, "gyro"),
+    ]
     if any(not math.isfinite(v) for v in values):
         raise EncodeError("VNYMR values must be finite")
     yaw = wrap_2pi(heading_rad) * _RAD
     yaw = 0.0 if round(yaw, 3) >= 360.0 else yaw
     m, a, g = values[3:6], values[6:9], values[9:12]
-    body = (f"VNYMR,{yaw:+08.3f},{wrap_pi(pitch_rad) * _RAD:+08.3f},{wrap_pi(roll_rad) * _RAD:+08.3f},"
-            f"{m[0]:+07.4f},{m[1]:+07.4f},{m[2]:+07.4f},"
-            f"{a[0]:+07.3f},{a[1]:+07.3f},{a[2]:+07.3f},"
-            f"{g[0]:+09.6f},{g[1]:+09.6f},{g[2]:+09.6f}")
+    body = (
+        f"VNYMR,{yaw:+08.3f},{wrap_pi(pitch_rad) * _RAD:+08.3f},{wrap_pi(roll_rad) * _RAD:+08.3f},"
+        f"{m[0]:+07.4f},{m[1]:+07.4f},{m[2]:+07.4f},"
+        f"{a[0]:+07.3f},{a[1]:+07.3f},{a[2]:+07.3f},"
+        f"{g[0]:+09.6f},{g[1]:+09.6f},{g[2]:+09.6f}"
+    )
     return _line(body)
 
 
-def encode_vnqmr(quat_xyzw: Sequence[float], mag_gauss: Sequence[float] = (0.0, 0.0, 0.0),
-                 accel_mps2: Sequence[float] = (0.0, 0.0, -9.80665),
-                 gyro_rad_s: Sequence[float] = (0.0, 0.0, 0.0)) -> bytes:
+def encode_vnqmr(
+    quat_xyzw: Sequence[float],
+    mag_gauss: Sequence[float] = (0.0, 0.0, 0.0),
+    accel_mps2: Sequence[float] = (0.0, 0.0, -9.80665),
+    gyro_rad_s: Sequence[float] = (0.0, 0.0, 0.0),
+) -> bytes:
     """VectorNav $VNQMR line: body-in-NED quaternion (x, y, z, w), mag, accel, gyro."""
     if len(quat_xyzw) != 4:
         raise EncodeError(f"quaternion must have 4 components, got {len(quat_xyzw)}")
@@ -189,14 +227,21 @@ def encode_vnqmr(quat_xyzw: Sequence[float], mag_gauss: Sequence[float] = (0.0, 
     m, a, g = _vec3(mag_gauss, "mag"), _vec3(accel_mps2, "accel"), _vec3(gyro_rad_s, "gyro")
     if any(not math.isfinite(v) for v in (*q, *m, *a, *g)):
         raise EncodeError("VNQMR values must be finite")
-    body = ("VNQMR," + ",".join(f"{v:+09.6f}" for v in q) + ","
-            + ",".join(f"{v:+07.4f}" for v in m) + ","
-            + ",".join(f"{v:+07.3f}" for v in a) + ","
-            + ",".join(f"{v:+09.6f}" for v in g))
+    body = (
+        "VNQMR,"
+        + ",".join(f"{v:+09.6f}" for v in q)
+        + ","
+        + ",".join(f"{v:+07.4f}" for v in m)
+        + ","
+        + ",".join(f"{v:+07.3f}" for v in a)
+        + ","
+        + ",".join(f"{v:+09.6f}" for v in g)
+    )
     return _line(body)
 
 
 # --- AIS --------------------------------------------------------------------------------
+
 
 def _tenths(value: float, not_available: float, limit_tenths: int) -> float:
     """Value for a pyais tenths field: centred in its quantum, NA code when NaN."""
@@ -206,11 +251,15 @@ def _tenths(value: float, not_available: float, limit_tenths: int) -> float:
     return (k + 0.5) / 10.0
 
 
-def _ais_lines(data: dict[str, Any], own_ship: bool, channel: str,
-               seq_id: int | None) -> list[bytes]:
+def _ais_lines(data: dict[str, Any], own_ship: bool, channel: str, seq_id: int | None) -> list[bytes]:
     try:
-        lines = pyais.encode_dict(data, talker_id="AI", sentence_type="VDO" if own_ship else "VDM",
-                                  radio_channel=channel, seq_id=seq_id)
+        lines = pyais.encode_dict(
+            data,
+            talker_id="AI",
+            sentence_type="VDO" if own_ship else "VDM",
+            radio_channel=channel,
+            seq_id=seq_id,
+        )
     except Exception as err:  # pyais raises several types for bad values
         raise EncodeError(f"AIS type {data.get('type')} cannot be encoded: {err}") from err
     return [line.encode("ascii") + b"\r\n" for line in lines]
@@ -222,10 +271,20 @@ def _check_mmsi(mmsi: int) -> int:
     return int(mmsi)
 
 
-def encode_ais_position(mmsi: int, lat_deg: float, lon_deg: float, sog_mps: float,
-                        cog_rad: float, heading_rad: float = _NAN, rot_rad_s: float = _NAN,
-                        nav_status: int = 0, msg_type: int = 1, second: int = 60,
-                        own_ship: bool = False, channel: str = "A") -> list[bytes]:
+def encode_ais_position(
+    mmsi: int,
+    lat_deg: float,
+    lon_deg: float,
+    sog_mps: float,
+    cog_rad: float,
+    heading_rad: float = _NAN,
+    rot_rad_s: float = _NAN,
+    nav_status: int = 0,
+    msg_type: int = 1,
+    second: int = 60,
+    own_ship: bool = False,
+    channel: str = "A",
+) -> list[bytes]:
     """AIS position report, type 1 (class A) or 18 (class B), as !AIVDM (!AIVDO if own ship).
 
     SI inputs (deg, m/s, compass rad, rad/s + starboard); NaN -> "not available".
@@ -234,13 +293,15 @@ def encode_ais_position(mmsi: int, lat_deg: float, lon_deg: float, sog_mps: floa
     if msg_type not in (1, 18):
         raise EncodeError(f"position reports are type 1 or 18, got {msg_type}")
     data: dict[str, Any] = {
-        "type": msg_type, "mmsi": _check_mmsi(mmsi),
+        "type": msg_type,
+        "mmsi": _check_mmsi(mmsi),
         "lat": 91.0 if math.isnan(lat_deg) else float(lat_deg),
         "lon": 181.0 if math.isnan(lon_deg) else float(lon_deg),
         "speed": _tenths(sog_mps / KNOT_MPS, 102.3, 1022),
         "course": _tenths(_deg(cog_rad), 360.0, 3599),
         "heading": 511 if math.isnan(heading_rad) else int(round(wrap_2pi(heading_rad) * _RAD)) % 360,
-        "second": int(second), "accuracy": False,
+        "second": int(second),
+        "accuracy": False,
     }
     if msg_type == 1:
         data["status"] = int(nav_status)
@@ -258,26 +319,51 @@ def _dim(value: float, limit: int) -> int:
     return 0 if math.isnan(value) else min(limit, max(0, int(round(value))))
 
 
-def encode_ais_static(mmsi: int, name: str = "", callsign: str = "", ship_type: int = 0,
-                      dim_to_bow_m: float = _NAN, dim_to_stern_m: float = _NAN,
-                      dim_to_port_m: float = _NAN, dim_to_starboard_m: float = _NAN,
-                      msg_type: int = 5, own_ship: bool = False, channel: str = "A",
-                      seq_id: int = 0) -> list[bytes]:
+def encode_ais_static(
+    mmsi: int,
+    name: str = "",
+    callsign: str = "",
+    ship_type: int = 0,
+    dim_to_bow_m: float = _NAN,
+    dim_to_stern_m: float = _NAN,
+    dim_to_port_m: float = _NAN,
+    dim_to_starboard_m: float = _NAN,
+    msg_type: int = 5,
+    own_ship: bool = False,
+    channel: str = "A",
+    seq_id: int = 0,
+) -> list[bytes]:
     """AIS static data: type 5 (class A, two sentences) or 24 (class B: part A then part B).
 
     Dimensions in metres from the GNSS antenna (NaN -> 0 = not available).
     """
     mmsi = _check_mmsi(mmsi)
-    dims = {"to_bow": _dim(dim_to_bow_m, 511), "to_stern": _dim(dim_to_stern_m, 511),
-            "to_port": _dim(dim_to_port_m, 63), "to_starboard": _dim(dim_to_starboard_m, 63)}
+    dims = {
+        "to_bow": _dim(dim_to_bow_m, 511),
+        "to_stern": _dim(dim_to_stern_m, 511),
+        "to_port": _dim(dim_to_port_m, 63),
+        "to_starboard": _dim(dim_to_starboard_m, 63),
+    }
     name, callsign = name.upper()[:20], callsign.upper()[:7]
     if msg_type == 5:
-        data = {"type": 5, "mmsi": mmsi, "callsign": callsign, "shipname": name,
-                "ship_type": int(ship_type), **dims}
+        data = {
+            "type": 5,
+            "mmsi": mmsi,
+            "callsign": callsign,
+            "shipname": name,
+            "ship_type": int(ship_type),
+            **dims,
+        }
         return _ais_lines(data, own_ship, channel, seq_id)
     if msg_type == 24:
         part_a = {"type": 24, "mmsi": mmsi, "partno": 0, "shipname": name}
-        part_b = {"type": 24, "mmsi": mmsi, "partno": 1, "callsign": callsign,
-                  "ship_type": int(ship_type), **dims}
+        part_b = {
+            "type": 24,
+            "mmsi": mmsi,
+            "partno": 1,
+            "callsign": callsign,
+            "ship_type": int(ship_type),
+            **dims,
+        }
         return _ais_lines(part_a, own_ship, channel, None) + _ais_lines(part_b, own_ship, channel, None)
     raise EncodeError(f"static reports are type 5 or 24, got {msg_type}")

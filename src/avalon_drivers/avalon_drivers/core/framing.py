@@ -25,12 +25,14 @@ Robustness rules (NMEA 0183 reserves ``$``, ``!``, CR and LF as delimiters):
 - ``comment_prefix=b"#"`` skips lines whose first byte is ``#`` (gpsd test logs); meant for
   file replay, not for live ports.
 """
+
 from __future__ import annotations
 
 import binascii
 import re
+from collections.abc import Iterable, Iterator
 from dataclasses import asdict, dataclass
-from typing import Any, Iterable, Iterator
+from typing import Any
 
 #: Default cap on a sentence, in bytes. NMEA 0183 allows 82; VectorNav ASCII lines and
 #: some proprietary sentences are longer, so the default leaves room.
@@ -252,13 +254,12 @@ class LineFramer:
                 out.append(add_checksum(body, line[:1]))
             return
         body = line[1:star]
-        digits = line[star + 1: star + 5].rstrip()
+        digits = line[star + 1 : star + 5].rstrip()
         if self.vectornav:
             if digits[:2] == b"XX":
                 out.append(line[: star + 3])
                 return
-            if (len(digits) == 4 and all(c in _HEX_DIGITS for c in digits)
-                    and not line[star + 5:].strip()):
+            if len(digits) == 4 and all(c in _HEX_DIGITS for c in digits) and not line[star + 5 :].strip():
                 if int(digits, 16) == vectornav_crc16(body):
                     out.append(line[: star + 5].upper() if digits.islower() else line[: star + 5])
                 else:
@@ -266,7 +267,7 @@ class LineFramer:
                 return
         digits = digits[:2]
         if len(digits) < 2:
-            if not digits and not line[star + 1:].strip():
+            if not digits and not line[star + 1 :].strip():
                 # "...*" with nothing after it: a missing checksum, not a wrong one.
                 counters.missing_checksum += 1
                 if self.accept_missing_checksum and body:

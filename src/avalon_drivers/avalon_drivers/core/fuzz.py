@@ -7,17 +7,43 @@ recomputed so the garbage reaches the library decoders), with an untouched corpu
 every ``valid_every`` inputs. A mutated input never equals a corpus line, so a caller can
 check that every pristine line still comes out of the framer.
 """
+
 from __future__ import annotations
 
 import random
-from typing import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 
 from .framing import nmea_checksum
 
 _PRINTABLE = bytes(range(0x20, 0x7F))
-_JUNK_FIELDS = (b"", b"-", b"+", b".", b"..", b"1e400", b"nan", b"-inf", b"99999999999999999999",
-                b"-0", b"0x1F", b"A", b"V", b"\xc3\xa9", b"12.34.56", b",,,,", b"*", b"$", b"!",
-                b"-999.9", b"360.0", b"511", b"181", b"91", b"N", b"W")
+_JUNK_FIELDS = (
+    b"",
+    b"-",
+    b"+",
+    b".",
+    b"..",
+    b"1e400",
+    b"nan",
+    b"-inf",
+    b"99999999999999999999",
+    b"-0",
+    b"0x1F",
+    b"A",
+    b"V",
+    b"\xc3\xa9",
+    b"12.34.56",
+    b",,,,",
+    b"*",
+    b"$",
+    b"!",
+    b"-999.9",
+    b"360.0",
+    b"511",
+    b"181",
+    b"91",
+    b"N",
+    b"W",
+)
 
 
 def _rand_bytes(rng: random.Random, n: int) -> bytes:
@@ -42,7 +68,7 @@ def _edit_fields(line: bytes, rng: random.Random) -> bytes:
     if op == 0 and len(fields) > 1:  # replace a field with junk
         fields[rng.randrange(1, len(fields))] = rng.choice(_JUNK_FIELDS)
     elif op == 1 and len(fields) > 1:  # drop fields
-        del fields[rng.randrange(1, len(fields)):]
+        del fields[rng.randrange(1, len(fields)) :]
     elif op == 2:  # extra fields
         fields += [rng.choice(_JUNK_FIELDS) for _ in range(rng.randint(1, 8))]
     elif op == 3:  # empty every field
@@ -81,7 +107,7 @@ def mutate(line: bytes, rng: random.Random, corpus: Sequence[bytes] = ()) -> byt
         data[i:i] = _rand_bytes(rng, rng.randint(1, 20))
     elif op == 4 and n > 1:  # deletion of a span
         i = rng.randrange(n)
-        del data[i: i + rng.randint(1, 10)]
+        del data[i : i + rng.randint(1, 10)]
     elif op == 5:  # random binary blob, may hold delimiters and line ends
         return _rand_bytes(rng, rng.randint(1, 200)) + rng.choice((b"", b"\r\n", b"\n"))
     elif op == 6:  # stray delimiters
@@ -89,7 +115,7 @@ def mutate(line: bytes, rng: random.Random, corpus: Sequence[bytes] = ()) -> byt
             data.insert(rng.randrange(n + 1), rng.choice(b"$!*\r\n,#\\"))
     elif op == 7 and corpus:  # splice two sentences
         other = rng.choice(corpus)
-        return bytes(data[: rng.randrange(n + 1)]) + other[rng.randrange(len(other) + 1):]
+        return bytes(data[: rng.randrange(n + 1)]) + other[rng.randrange(len(other) + 1) :]
     elif op == 8:  # over-long line
         return bytes(data) + bytes(data[1:]) * rng.randint(3, 8)
     else:  # ops 9-11: field edits with a valid checksum, to reach the decoders
@@ -97,10 +123,13 @@ def mutate(line: bytes, rng: random.Random, corpus: Sequence[bytes] = ()) -> byt
     return bytes(data)
 
 
-def fuzz_inputs(corpus: Sequence[bytes], n_mutated: int, seed: int,
-                valid_every: int = 10,
-                mutator: Callable[[bytes, random.Random, Sequence[bytes]], bytes] = mutate,
-                ) -> Iterator[tuple[bytes, bool]]:
+def fuzz_inputs(
+    corpus: Sequence[bytes],
+    n_mutated: int,
+    seed: int,
+    valid_every: int = 10,
+    mutator: Callable[[bytes, random.Random, Sequence[bytes]], bytes] = mutate,
+) -> Iterator[tuple[bytes, bool]]:
     """Yield ``(input bytes, is_pristine)``: ``n_mutated`` mutated lines plus, after every
     ``valid_every - 1`` of them, one untouched corpus line with CR LF.
 

@@ -19,6 +19,7 @@ NMEA attitude (`NmeaAttitude`): the latest HDT/THS heading, ROT rate of turn and
 pitch/roll are combined; a sample is emitted on every heading sentence, with the other
 quantities if they are younger than ``max_age_s`` (NaN otherwise).
 """
+
 from __future__ import annotations
 
 import math
@@ -86,10 +87,12 @@ def euler_to_quat(yaw: float, pitch: float, roll: float) -> tuple[float, float, 
     cy, sy = math.cos(yaw / 2.0), math.sin(yaw / 2.0)
     cp, sp = math.cos(pitch / 2.0), math.sin(pitch / 2.0)
     cr, sr = math.cos(roll / 2.0), math.sin(roll / 2.0)
-    return (sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-            cr * cp * cy + sr * sp * sy)
+    return (
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+        cr * cp * cy + sr * sp * sy,
+    )
 
 
 def parse_vectornav(sentence: bytes, t_s: float = _NAN) -> ImuSample | None:
@@ -99,15 +102,24 @@ def parse_vectornav(sentence: bytes, t_s: float = _NAN) -> ImuSample | None:
     `ImuParser` turns those into the ``errors`` counter.
     """
     star = sentence.find(b"*")
-    fields = sentence[1: star if star > 0 else len(sentence)].split(b",")
+    fields = sentence[1 : star if star > 0 else len(sentence)].split(b",")
     kind = fields[0]
     if kind == b"VNYMR":
         if len(fields) < 13:
             raise ValueError(f"VNYMR needs 12 values, got {len(fields) - 1}")
         v = _floats(fields[1:13])
         gyro = (v[9], v[10], v[11])
-        return ImuSample("VNYMR", wrap_2pi(v[0] * _DEG), wrap_pi(v[1] * _DEG), wrap_pi(v[2] * _DEG),
-                         gyro[2], gyro, (v[6], v[7], v[8]), (v[3], v[4], v[5]), t_s=t_s)
+        return ImuSample(
+            "VNYMR",
+            wrap_2pi(v[0] * _DEG),
+            wrap_pi(v[1] * _DEG),
+            wrap_pi(v[2] * _DEG),
+            gyro[2],
+            gyro,
+            (v[6], v[7], v[8]),
+            (v[3], v[4], v[5]),
+            t_s=t_s,
+        )
     if kind == b"VNQMR":
         if len(fields) < 14:
             raise ValueError(f"VNQMR needs 13 values, got {len(fields) - 1}")
@@ -115,14 +127,16 @@ def parse_vectornav(sentence: bytes, t_s: float = _NAN) -> ImuSample | None:
         quat = (v[0], v[1], v[2], v[3])
         yaw, pitch, roll = quat_to_euler(*quat)
         gyro = (v[10], v[11], v[12])
-        return ImuSample("VNQMR", yaw, pitch, roll, gyro[2], gyro, (v[7], v[8], v[9]),
-                         (v[4], v[5], v[6]), quat, t_s=t_s)
+        return ImuSample(
+            "VNQMR", yaw, pitch, roll, gyro[2], gyro, (v[7], v[8], v[9]), (v[4], v[5], v[6]), quat, t_s=t_s
+        )
     if kind == b"VNYPR":
         if len(fields) < 4:
             raise ValueError(f"VNYPR needs 3 values, got {len(fields) - 1}")
         v = _floats(fields[1:4])
-        return ImuSample("VNYPR", wrap_2pi(v[0] * _DEG), wrap_pi(v[1] * _DEG), wrap_pi(v[2] * _DEG),
-                         _NAN, t_s=t_s)
+        return ImuSample(
+            "VNYPR", wrap_2pi(v[0] * _DEG), wrap_pi(v[1] * _DEG), wrap_pi(v[2] * _DEG), _NAN, t_s=t_s
+        )
     return None
 
 
@@ -136,8 +150,9 @@ class NmeaAttitude:
 
     TYPES = frozenset({"HDT", "THS", "HDG", "HDM", "ROT", "XDR"})
 
-    def __init__(self, counters: Counters | None = None, max_age_s: float = 1.0,
-                 accept_magnetic: bool = False) -> None:
+    def __init__(
+        self, counters: Counters | None = None, max_age_s: float = 1.0, accept_magnetic: bool = False
+    ) -> None:
         self.counters = counters if counters is not None else Counters()
         self.parser = NmeaParser(self.counters, types=self.TYPES)
         self.max_age_s = float(max_age_s)
@@ -163,10 +178,16 @@ class NmeaAttitude:
                     continue
                 fresh_att = t_s - self._t_pitch_roll <= self.max_age_s
                 fresh_rate = t_s - self._t_rate <= self.max_age_s
-                out.append(ImuSample(
-                    "NMEA-" + sample.sentence, sample.heading_rad,
-                    self._pitch if fresh_att else _NAN, self._roll if fresh_att else _NAN,
-                    self._rate if fresh_rate else _NAN, t_s=t_s))
+                out.append(
+                    ImuSample(
+                        "NMEA-" + sample.sentence,
+                        sample.heading_rad,
+                        self._pitch if fresh_att else _NAN,
+                        self._roll if fresh_att else _NAN,
+                        self._rate if fresh_rate else _NAN,
+                        t_s=t_s,
+                    )
+                )
         return out
 
 
@@ -176,8 +197,9 @@ class ImuParser:
     Never raises on input; counts ``parsed``/``unknown``/``errors``/``outputs``.
     """
 
-    def __init__(self, counters: Counters | None = None, max_age_s: float = 1.0,
-                 accept_magnetic: bool = False) -> None:
+    def __init__(
+        self, counters: Counters | None = None, max_age_s: float = 1.0, accept_magnetic: bool = False
+    ) -> None:
         self.counters = counters if counters is not None else Counters()
         self.nmea = NmeaAttitude(self.counters, max_age_s, accept_magnetic)
 
@@ -202,8 +224,13 @@ class ImuParser:
 class ImuDecoder:
     """VectorNav-aware framer + `ImuParser` for raw bytes, sharing one `Counters`."""
 
-    def __init__(self, counters: Counters | None = None, max_age_s: float = 1.0,
-                 accept_magnetic: bool = False, **framer_kwargs: Any) -> None:
+    def __init__(
+        self,
+        counters: Counters | None = None,
+        max_age_s: float = 1.0,
+        accept_magnetic: bool = False,
+        **framer_kwargs: Any,
+    ) -> None:
         self.counters = counters if counters is not None else Counters()
         framer_kwargs.setdefault("vectornav", True)
         self.framer = LineFramer(counters=self.counters, **framer_kwargs)

@@ -19,6 +19,7 @@ width: ``us = center_us + s * angle * us_per_rad`` with ``s = -1`` if reversed, 
 `MaestroEmulator` is bytes in -> bytes out (no I/O, no clock of its own): the simulator
 puts it behind a pty for hardware-in-the-loop and calls `advance` with its own time step.
 """
+
 from __future__ import annotations
 
 import math
@@ -42,8 +43,13 @@ MAX_VALUE = 0x3FFF
 ERROR_SERIAL_PROTOCOL = 1 << 4
 #: Data bytes following each command byte.
 COMMAND_DATA_LEN: dict[int, int] = {
-    CMD_SET_TARGET: 3, CMD_SET_SPEED: 3, CMD_SET_ACCELERATION: 3, CMD_GET_POSITION: 1,
-    CMD_GET_MOVING_STATE: 0, CMD_GET_ERRORS: 0, CMD_GO_HOME: 0,
+    CMD_SET_TARGET: 3,
+    CMD_SET_SPEED: 3,
+    CMD_SET_ACCELERATION: 3,
+    CMD_GET_POSITION: 1,
+    CMD_GET_MOVING_STATE: 0,
+    CMD_GET_ERRORS: 0,
+    CMD_GO_HOME: 0,
 }
 
 
@@ -142,8 +148,9 @@ class ServoCalibration:
         if not self.us_per_rad > 0.0:
             raise MaestroError(f"us_per_rad must be > 0, got {self.us_per_rad}")
         if not 0.0 < self.min_us < self.max_us <= MAX_VALUE / 4.0:
-            raise MaestroError(f"need 0 < min_us < max_us <= {MAX_VALUE / 4.0}, got "
-                               f"{self.min_us}, {self.max_us}")
+            raise MaestroError(
+                f"need 0 < min_us < max_us <= {MAX_VALUE / 4.0}, got {self.min_us}, {self.max_us}"
+            )
         if not self.min_us <= self.center_us <= self.max_us:
             raise MaestroError(f"center_us {self.center_us} outside [{self.min_us}, {self.max_us}]")
 

@@ -29,12 +29,14 @@ Validity (a sentence that fails it yields nothing and counts as ``invalid``):
 Empty fields (``$IIHDT,,T``) therefore give no output and never raise. Any exception a
 malformed sentence provokes inside the library is caught and counted in ``errors``.
 """
+
 from __future__ import annotations
 
 import datetime
 import math
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from typing import Any, Callable, Iterable, Union
+from typing import Any, Union
 
 from pynmeagps import NMEAReader
 from pynmeagps.nmeatypes_core import VALNONE
@@ -57,7 +59,16 @@ SPEED_UNITS_MPS: dict[str, float] = {"N": KNOT_MPS, "K": KMH_MPS, "M": 1.0, "S":
 
 #: NMEA position mode indicator -> GGA-style fix quality.
 MODE_TO_QUALITY: dict[str, int] = {
-    "A": 1, "D": 2, "P": 3, "R": 4, "F": 5, "E": 6, "M": 7, "S": 8, "N": 0, "V": 0,
+    "A": 1,
+    "D": 2,
+    "P": 3,
+    "R": 4,
+    "F": 5,
+    "E": 6,
+    "M": 7,
+    "S": 8,
+    "N": 0,
+    "V": 0,
 }
 
 
@@ -165,7 +176,7 @@ class PitchRoll:
     roll_rad: float
 
 
-NmeaSample = Union[Fix, Velocity, Wind, Heading, WaterSpeed, RateOfTurn, PitchRoll]
+NmeaSample = Union[Fix, Velocity, Wind, Heading, WaterSpeed, RateOfTurn, PitchRoll]  # noqa: UP007 (a runtime alias)
 
 
 def num(value: Any) -> float:
@@ -212,7 +223,7 @@ def _mode_ok(mode: Any) -> bool:
 def sentence_type(sentence: bytes) -> tuple[str, str]:
     """(talker, type) of a framed sentence, e.g. (``"GP"``, ``"GGA"``); proprietary -> ("P", ...)."""
     comma = sentence.find(b",")
-    header = sentence[1: comma if comma > 0 else sentence.find(b"*")]
+    header = sentence[1 : comma if comma > 0 else sentence.find(b"*")]
     text = header.decode("ascii", "replace")
     if text[:1] == "P":
         return "P", text[1:]
@@ -230,17 +241,25 @@ class NmeaParser:
         {"GGA", "GLL", "GNS", "RMC", "VTG", "MWV", "HDT", "HDM", "HDG", "THS", "VHW", "ROT", "XDR"}
     )
 
-    def __init__(self, counters: Counters | None = None,
-                 types: Iterable[str] | None = None) -> None:
+    def __init__(self, counters: Counters | None = None, types: Iterable[str] | None = None) -> None:
         self.counters = counters if counters is not None else Counters()
         self.types = frozenset(types) if types is not None else self.TYPES
         unknown = self.types - self.TYPES
         if unknown:
             raise ValueError(f"NmeaParser cannot decode sentence types {sorted(unknown)}")
         self._handlers: dict[str, Callable[[Any, str, str], list[NmeaSample]]] = {
-            "GGA": self._gga, "GLL": self._gll, "GNS": self._gns, "RMC": self._rmc,
-            "VTG": self._vtg, "MWV": self._mwv, "HDT": self._hdt, "HDM": self._hdm,
-            "HDG": self._hdg, "THS": self._ths, "VHW": self._vhw, "ROT": self._rot,
+            "GGA": self._gga,
+            "GLL": self._gll,
+            "GNS": self._gns,
+            "RMC": self._rmc,
+            "VTG": self._vtg,
+            "MWV": self._mwv,
+            "HDT": self._hdt,
+            "HDM": self._hdm,
+            "HDG": self._hdg,
+            "THS": self._ths,
+            "VHW": self._vhw,
+            "ROT": self._rot,
             "XDR": self._xdr,
         }
 
@@ -281,8 +300,11 @@ class NmeaParser:
         if _get(msg, "status") != "A" or not _mode_ok(mode) or pos is None:
             return []
         quality = MODE_TO_QUALITY.get(mode[:1] if isinstance(mode, str) else "", 1) or 1
-        return [Fix(talker, kind, pos[0], pos[1], _NAN, _NAN, quality, _NAN, -1,
-                    seconds_of_day(_get(msg, "time")))]
+        return [
+            Fix(
+                talker, kind, pos[0], pos[1], _NAN, _NAN, quality, _NAN, -1, seconds_of_day(_get(msg, "time"))
+            )
+        ]
 
     def _gns(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
         pos = _lat_lon(msg)
@@ -327,8 +349,7 @@ class NmeaParser:
             speed = num(_get(msg, "spdK")) * KMH_MPS
         if math.isnan(speed):
             return []
-        return [WaterSpeed(talker, kind, speed, _compass(_get(msg, "hdgT")),
-                           _compass(_get(msg, "hdgM")))]
+        return [WaterSpeed(talker, kind, speed, _compass(_get(msg, "hdgT")), _compass(_get(msg, "hdgM")))]
 
     def _rot(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
         rate = num(_get(msg, "rot"))
@@ -343,8 +364,14 @@ class NmeaParser:
         unit = _get(msg, "speedu")
         factor = SPEED_UNITS_MPS.get(unit) if isinstance(unit, str) else None
         reference = _get(msg, "reference")
-        if (_get(msg, "status") != "A" or math.isnan(angle) or math.isnan(speed) or factor is None
-                or reference not in ("R", "T") or speed < 0.0):
+        if (
+            _get(msg, "status") != "A"
+            or math.isnan(angle)
+            or math.isnan(speed)
+            or factor is None
+            or reference not in ("R", "T")
+            or speed < 0.0
+        ):
             return []
         return [Wind(talker, kind, wrap_pi(angle * _DEG), speed * factor, reference)]
 
@@ -406,9 +433,18 @@ class NmeaParser:
 
 def _full_fix(msg: Any, talker: str, kind: str, pos: tuple[float, float], quality: int) -> Fix:
     """Fix with the GGA/GNS extras: altitude, geoid separation, HDOP, satellites."""
-    return Fix(talker, kind, pos[0], pos[1], num(_get(msg, "alt")), num(_get(msg, "sep")),
-               quality, num(_get(msg, "HDOP")), _int_or(_get(msg, "numSV"), -1),
-               seconds_of_day(_get(msg, "time")))
+    return Fix(
+        talker,
+        kind,
+        pos[0],
+        pos[1],
+        num(_get(msg, "alt")),
+        num(_get(msg, "sep")),
+        quality,
+        num(_get(msg, "HDOP")),
+        _int_or(_get(msg, "numSV"), -1),
+        seconds_of_day(_get(msg, "time")),
+    )
 
 
 def _compass(value_deg: Any) -> float:

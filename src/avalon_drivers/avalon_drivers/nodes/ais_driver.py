@@ -17,9 +17,8 @@ converting rclpy messages would cost as much as decoding.
 
 Run: ``ros2 run avalon_drivers ais_driver --ros-args -p port:=/dev/ttyUSB2 -p baudrate:=38400``.
 """
-from __future__ import annotations
 
-import math
+from __future__ import annotations
 
 from avalon_common.ros.node import spin_node
 from avalon_msgs.msg import AisReport as AisReportMsg
@@ -31,11 +30,37 @@ from .convert import AIS_REPORT_FIELDS, ais_values, stamp_parts
 
 #: Reports rosbags must serialise like the middleware (same values read back) before it is used.
 _PROBES = (
-    AisReport(mmsi=244123456, msg_type=1, ais_class="A", own_ship=False, channel="A", lat_deg=52.1,
-              lon_deg=4.25, sog_mps=5.5, cog_rad=1.25, rot_rad_s=-0.01, nav_status=0, position_accuracy=True),
-    AisReport(mmsi=9, msg_type=24, ais_class="B", own_ship=True, channel="B", name="ÅSA VIKING",
-              callsign="PD1234", ship_type=37, dim_to_bow_m=7.0, dim_to_stern_m=3.0, dim_to_port_m=1.5,
-              dim_to_starboard_m=2.0, length_m=10.0, beam_m=3.5, part=1),
+    AisReport(
+        mmsi=244123456,
+        msg_type=1,
+        ais_class="A",
+        own_ship=False,
+        channel="A",
+        lat_deg=52.1,
+        lon_deg=4.25,
+        sog_mps=5.5,
+        cog_rad=1.25,
+        rot_rad_s=-0.01,
+        nav_status=0,
+        position_accuracy=True,
+    ),
+    AisReport(
+        mmsi=9,
+        msg_type=24,
+        ais_class="B",
+        own_ship=True,
+        channel="B",
+        name="ÅSA VIKING",
+        callsign="PD1234",
+        ship_type=37,
+        dim_to_bow_m=7.0,
+        dim_to_stern_m=3.0,
+        dim_to_port_m=1.5,
+        dim_to_starboard_m=2.0,
+        length_m=10.0,
+        beam_m=3.5,
+        part=1,
+    ),
 )
 
 
@@ -45,18 +70,24 @@ class AisDriver(LineDriverNode):
     def __init__(self) -> None:
         counters = AisCounters()
         super().__init__("ais_driver", "/dev/ttyUSB2", 38400, counters=counters)
-        timeout_s = self.declare("multipart_timeout_s", 2.0,
-                                 "drop an incomplete multipart message after this long, s", (0.1, 60.0))
-        fast = self.declare("fast_publish", True,
-                            "publish reports as CDR serialised by rosbags (verified at start-up) instead "
-                            "of building rclpy messages")
+        timeout_s = self.declare(
+            "multipart_timeout_s", 2.0, "drop an incomplete multipart message after this long, s", (0.1, 60.0)
+        )
+        fast = self.declare(
+            "fast_publish",
+            True,
+            "publish reports as CDR serialised by rosbags (verified at start-up) instead "
+            "of building rclpy messages",
+        )
         self.parser = AisParser(counters, timeout_s=timeout_s)
         probes = [ais_values(r, 1_700_000_000, 123_456_789) for r in _PROBES]
         probes.append(ais_values(_PROBES[0], 0, 0, ""))
-        self.report_pub = FastPublisher(self, AisReportMsg, "ais/report", self.sensor_qos,
-                                        AIS_REPORT_FIELDS, probes, enabled=fast)
-        self.own_pub = FastPublisher(self, AisReportMsg, "ais/own_ship", self.sensor_qos,
-                                     AIS_REPORT_FIELDS, probes, enabled=fast)
+        self.report_pub = FastPublisher(
+            self, AisReportMsg, "ais/report", self.sensor_qos, AIS_REPORT_FIELDS, probes, enabled=fast
+        )
+        self.own_pub = FastPublisher(
+            self, AisReportMsg, "ais/own_ship", self.sensor_qos, AIS_REPORT_FIELDS, probes, enabled=fast
+        )
         if fast and not self.report_pub.fast:
             self.get_logger().warning(f"fast publishing off: {self.report_pub.reason}")
         self.published = {"report": 0, "own_ship": 0}
@@ -80,10 +111,12 @@ class AisDriver(LineDriverNode):
 
     def extra_diagnostics(self) -> dict[str, int | bool]:
         """Messages published per topic, pending multipart groups, publishing path."""
-        return {"published_report": self.published["report"],
-                "published_own_ship": self.published["own_ship"],
-                "pending_multipart": self.parser.pending_groups,
-                "fast_publish": self.report_pub.fast}
+        return {
+            "published_report": self.published["report"],
+            "published_own_ship": self.published["own_ship"],
+            "pending_multipart": self.parser.pending_groups,
+            "fast_publish": self.report_pub.fast,
+        }
 
 
 def main(args: list[str] | None = None) -> None:

@@ -1,15 +1,16 @@
 """Shared parts of the line-oriented sensor drivers (gps, imu, ais): port, counters, diagnostics."""
+
 from __future__ import annotations
 
 import time
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from avalon_common.ros.conversions import from_stamp
 from avalon_common.ros.node import AvalonNode
 from avalon_common.ros.qos import COMMAND, SENSOR
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from ..core.backoff import Backoff
 from ..core.framing import Counters, LineFramer
@@ -28,62 +29,99 @@ class LineDriverNode(AvalonNode):
     'reliable').
     """
 
-    def __init__(self, name: str, default_port: str, default_baudrate: int,
-                 counters: Counters | None = None, vectornav: bool = False) -> None:
+    def __init__(
+        self,
+        name: str,
+        default_port: str,
+        default_baudrate: int,
+        counters: Counters | None = None,
+        vectornav: bool = False,
+    ) -> None:
         super().__init__(name)
-        self.port_url: str = self.declare("port", default_port,
-                                          "pyserial URL (/dev/ttyUSB0, socket://host:port, rfc2217://, "
-                                          "loop://) or file://PATH to replay a log")
+        self.port_url: str = self.declare(
+            "port",
+            default_port,
+            "pyserial URL (/dev/ttyUSB0, socket://host:port, rfc2217://, "
+            "loop://) or file://PATH to replay a log",
+        )
         baudrate = self.declare("baudrate", default_baudrate, "serial baud rate", (50, 4_000_000))
-        replay_rate = self.declare("replay_rate_hz", 0.0,
-                                   "file:// replay: lines per second, 0 = as fast as possible", (0.0, 1e7))
+        replay_rate = self.declare(
+            "replay_rate_hz", 0.0, "file:// replay: lines per second, 0 = as fast as possible", (0.0, 1e7)
+        )
         replay_loop = self.declare("replay_loop", False, "file:// replay: start again at the end")
-        replay_delay = self.declare("replay_start_delay_s", 0.0,
-                                    "file:// replay: wait this long before the first line, s", (0.0, 3600.0))
-        accept_missing = self.declare("accept_missing_checksum", False,
-                                      "accept sentences without *HH (counted in missing_checksum)")
-        max_line = self.declare("max_line_len", 256, "longest sentence in bytes; longer ones are dropped",
-                                (16, 65536))
-        backoff_max = self.declare("reconnect_max_s", 1.0, "longest wait between reconnect attempts, s",
-                                   (0.05, 60.0))
-        self._diag_period = self.declare("diagnostics_period_s", 1.0, "diagnostics publishing period, s",
-                                         (0.1, 60.0))
-        qos_name = self.declare("publisher_qos", "sensor",
-                                "'sensor' (best effort, keep last 5: live data) or 'reliable' "
-                                "(reliable, keep last publisher_depth: lossless replays)")
+        replay_delay = self.declare(
+            "replay_start_delay_s",
+            0.0,
+            "file:// replay: wait this long before the first line, s",
+            (0.0, 3600.0),
+        )
+        accept_missing = self.declare(
+            "accept_missing_checksum", False, "accept sentences without *HH (counted in missing_checksum)"
+        )
+        max_line = self.declare(
+            "max_line_len", 256, "longest sentence in bytes; longer ones are dropped", (16, 65536)
+        )
+        backoff_max = self.declare(
+            "reconnect_max_s", 1.0, "longest wait between reconnect attempts, s", (0.05, 60.0)
+        )
+        self._diag_period = self.declare(
+            "diagnostics_period_s", 1.0, "diagnostics publishing period, s", (0.1, 60.0)
+        )
+        qos_name = self.declare(
+            "publisher_qos",
+            "sensor",
+            "'sensor' (best effort, keep last 5: live data) or 'reliable' "
+            "(reliable, keep last publisher_depth: lossless replays)",
+        )
         depth = self.declare("publisher_depth", 1000, "history depth of 'reliable' publishers", (1, 100000))
-        max_queue = self.declare("max_queue_bytes", 4_000_000,
-                                 "bytes read but not decoded yet; a chunk beyond this is dropped "
-                                 "(counted as queue_dropped_bytes)", (4096, 1 << 30))
+        max_queue = self.declare(
+            "max_queue_bytes",
+            4_000_000,
+            "bytes read but not decoded yet; a chunk beyond this is dropped (counted as queue_dropped_bytes)",
+            (4096, 1 << 30),
+        )
         if qos_name == "sensor":
             self.sensor_qos = SENSOR
         elif qos_name == "reliable":
-            self.sensor_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
-                                         reliability=ReliabilityPolicy.RELIABLE,
-                                         durability=DurabilityPolicy.VOLATILE)
+            self.sensor_qos = QoSProfile(
+                history=HistoryPolicy.KEEP_LAST,
+                depth=depth,
+                reliability=ReliabilityPolicy.RELIABLE,
+                durability=DurabilityPolicy.VOLATILE,
+            )
         else:
             raise ValueError(f"parameter publisher_qos must be 'sensor' or 'reliable', got {qos_name!r}")
-        self._stale_s = self.declare("stale_after_s", 3.0,
-                                     "diagnostics warn when no valid sample came for this long, s",
-                                     (0.1, 3600.0))
+        self._stale_s = self.declare(
+            "stale_after_s", 3.0, "diagnostics warn when no valid sample came for this long, s", (0.1, 3600.0)
+        )
         self.counters = counters if counters is not None else Counters()
-        self.framer = LineFramer(max_line_len=max_line, accept_missing_checksum=accept_missing,
-                                 vectornav=vectornav,
-                                 comment_prefix=b"#" if is_replay(self.port_url) else None,
-                                 counters=self.counters)
+        self.framer = LineFramer(
+            max_line_len=max_line,
+            accept_missing_checksum=accept_missing,
+            vectornav=vectornav,
+            comment_prefix=b"#" if is_replay(self.port_url) else None,
+            counters=self.counters,
+        )
         self._last_output_monotonic = -1.0
         self._diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", COMMAND)
         self.create_timer(self._diag_period, self._publish_diagnostics)
         self._clock = self.get_clock()
         # A replay file can wait for the decoder (lossless); a live port cannot be paused.
         self._block_when_full = is_replay(self.port_url)
-        self.worker = ChunkWorker(self._decode_batch, max_bytes=max_queue, on_error=self._on_status,
-                                  name=f"decoder {self.port_url}")
-        self.reader = PortReader(self.port_url, self._on_data, baudrate=baudrate,
-                                 replay_rate_hz=replay_rate, replay_loop=replay_loop,
-                                 replay_start_delay_s=replay_delay,
-                                 on_status=self._on_status, read_size=16384,
-                                 backoff=Backoff(initial_s=min(0.1, backoff_max), max_s=backoff_max))
+        self.worker = ChunkWorker(
+            self._decode_batch, max_bytes=max_queue, on_error=self._on_status, name=f"decoder {self.port_url}"
+        )
+        self.reader = PortReader(
+            self.port_url,
+            self._on_data,
+            baudrate=baudrate,
+            replay_rate_hz=replay_rate,
+            replay_loop=replay_loop,
+            replay_start_delay_s=replay_delay,
+            on_status=self._on_status,
+            read_size=16384,
+            backoff=Backoff(initial_s=min(0.1, backoff_max), max_s=backoff_max),
+        )
 
     def start(self) -> None:
         """Start decoding and reading (call at the end of the subclass constructor)."""
@@ -131,12 +169,20 @@ class LineDriverNode(AvalonNode):
             level, message = DiagnosticStatus.OK, "replay finished"
         elif age is None or age > self._stale_s:
             level, message = DiagnosticStatus.WARN, "connected, no valid data"
-        values = {**status.as_dict(), **self.worker.as_dict(), **self.counters.as_dict(),
-                  **self.extra_diagnostics()}
+        values = {
+            **status.as_dict(),
+            **self.worker.as_dict(),
+            **self.counters.as_dict(),
+            **self.extra_diagnostics(),
+        }
         values["replay_done"] = replay_done
-        diag = DiagnosticStatus(level=level, name=self.get_fully_qualified_name(), message=message,
-                                hardware_id=self.port_url,
-                                values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+        diag = DiagnosticStatus(
+            level=level,
+            name=self.get_fully_qualified_name(),
+            message=message,
+            hardware_id=self.port_url,
+            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()],
+        )
         msg = DiagnosticArray(status=[diag])
         msg.header.stamp = self.get_clock().now().to_msg()
         self._diag_pub.publish(msg)

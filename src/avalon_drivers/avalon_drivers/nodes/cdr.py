@@ -13,6 +13,7 @@ middleware.
 middleware's own serializer) at start-up and falls back to ordinary messages if they ever
 differ, so a different RMW or message definition cannot produce wrong bytes silently.
 """
+
 from __future__ import annotations
 
 import functools
@@ -67,15 +68,19 @@ def leaf_fields(store: Typestore, typename: str, prefix: str = "") -> list[tuple
         elif node == Nodetype.ARRAY and spec[0][0] == Nodetype.BASE:
             out += [(f"{full}[{i}]", spec[0][1][0]) for i in range(spec[1])]
         else:
-            raise CdrError(f"{typename}.{name}: field type not supported by the CDR packer "
-                           "(a sequence or an array of messages)")
+            raise CdrError(
+                f"{typename}.{name}: field type not supported by the CDR packer "
+                "(a sequence or an array of messages)"
+            )
     return out
 
 
 _NUMPY_DTYPE = {"bool": "bool_", "byte": "uint8", "char": "uint8"}  # other basic names are numpy's
 
 
-def _constructor(store: Typestore, typename: str, start: int = 0) -> tuple[Callable[[Sequence[Any]], Any], int]:
+def _constructor(
+    store: Typestore, typename: str, start: int = 0
+) -> tuple[Callable[[Sequence[Any]], Any], int]:
     """(``build(values)`` -> the rosbags dataclass of ``typename`` from the leaf values at
     ``values[start:]``, number of leaves). Offsets are fixed (no sequences), so a run of
     basic fields is one slice: an AisReport is two slices and three dataclass calls."""
@@ -97,7 +102,9 @@ def _constructor(store: Typestore, typename: str, start: int = 0) -> tuple[Calla
             pos += count
         else:  # fixed array of a basic type (leaf_fields rejected the rest): numpy, as rosbags reads them
             base, count = spec[0][1][0], spec[1]
-            make = list if base == "string" else functools.partial(np.array, dtype=_NUMPY_DTYPE.get(base, base))
+            make = (
+                list if base == "string" else functools.partial(np.array, dtype=_NUMPY_DTYPE.get(base, base))
+            )
             parts.append(("array", pos, pos + count, make))
             pos += count
     if len(parts) == 1 and parts[0][0] == "run":  # only basic fields, e.g. builtin_interfaces/Time
@@ -114,6 +121,7 @@ def _constructor(store: Typestore, typename: str, start: int = 0) -> tuple[Calla
             else:
                 args.append(f(values[a:b]))  # type: ignore[misc]
         return cls(*args)
+
     return build, pos - start
 
 
@@ -177,7 +185,7 @@ def msg_values(msg: Any, fields: Sequence[str]) -> tuple:
     """The leaf values of ``msg`` (an rclpy message or a rosbags dataclass; inverse of
     `msg_from_values`)."""
     out = []
-    for (path, leaf, index) in _setter_plan(tuple(fields)):
+    for path, leaf, index in _setter_plan(tuple(fields)):
         obj = msg
         for part in path:
             obj = getattr(obj, part)
@@ -215,8 +223,17 @@ class FastPublisher:
     path is in use and ``reason`` why the fallback was taken.
     """
 
-    def __init__(self, node: Any, msg_cls: type, topic: str, qos: Any, fields: Sequence[str],
-                 probes: Sequence[Sequence[Any]], enabled: bool = True, store: Typestore | None = None) -> None:
+    def __init__(
+        self,
+        node: Any,
+        msg_cls: type,
+        topic: str,
+        qos: Any,
+        fields: Sequence[str],
+        probes: Sequence[Sequence[Any]],
+        enabled: bool = True,
+        store: Typestore | None = None,
+    ) -> None:
         from rclpy.serialization import serialize_message
 
         self.publisher = node.create_publisher(msg_cls, topic, qos)

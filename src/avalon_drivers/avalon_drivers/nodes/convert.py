@@ -1,4 +1,5 @@
 """Driver core dataclasses -> ROS messages (standard ones through avalon_common conversions)."""
+
 from __future__ import annotations
 
 import math
@@ -38,8 +39,15 @@ def fix_to_navsatfix(fix: Fix, stamp: Time, uere_m: float, frame_id: str = "gps"
     else above mean sea level; horizontal variance (HDOP * UERE)^2 when HDOP is known."""
     alt = fix.alt_m + fix.geoid_sep_m if not math.isnan(fix.geoid_sep_m) else fix.alt_m
     var = (fix.hdop * uere_m) ** 2 if math.isfinite(fix.hdop) and fix.hdop > 0.0 else 0.0
-    return latlon_to_navsatfix(fix.lat_deg, fix.lon_deg, stamp, alt=alt, status=fix_status(fix.fix_quality),
-                               horizontal_var=var, frame_id=frame_id)
+    return latlon_to_navsatfix(
+        fix.lat_deg,
+        fix.lon_deg,
+        stamp,
+        alt=alt,
+        status=fix_status(fix.fix_quality),
+        horizontal_var=var,
+        frame_id=frame_id,
+    )
 
 
 def wind_to_msg(wind: Wind, stamp: Time, frame_id: str = "base_link") -> WindMsg:
@@ -64,8 +72,7 @@ def water_speed_to_twist(ws: WaterSpeed, stamp: Time, frame_id: str = "base_link
     return msg
 
 
-def heading_to_imu(heading_rad: float, stamp: Time, heading_var: float,
-                   frame_id: str = "base_link") -> Imu:
+def heading_to_imu(heading_rad: float, stamp: Time, heading_var: float, frame_id: str = "base_link") -> Imu:
     """A heading alone as sensor_msgs/Imu (REP-145 style): yaw valid, roll/pitch unknown
     (huge variance), rates and accelerations not provided (covariance[0] = -1)."""
     msg = attitude_to_imu(Attitude(heading=heading_rad), stamp, frame_id, orientation_var=heading_var)
@@ -75,8 +82,14 @@ def heading_to_imu(heading_rad: float, stamp: Time, heading_var: float,
     return msg
 
 
-def imu_sample_to_msg(s: ImuSample, stamp: Time, orientation_var: float, gyro_var: float,
-                      accel_var: float, frame_id: str = "base_link") -> Imu:
+def imu_sample_to_msg(
+    s: ImuSample,
+    stamp: Time,
+    orientation_var: float,
+    gyro_var: float,
+    accel_var: float,
+    frame_id: str = "base_link",
+) -> Imu:
     """ImuSample (compass/NED, FRD body) -> sensor_msgs/Imu (ENU, FLU) with covariances.
 
     Unknown roll/pitch are sent as 0 with `UNKNOWN_ANGLE_VAR`; unknown rates or
@@ -89,15 +102,17 @@ def imu_sample_to_msg(s: ImuSample, stamp: Time, orientation_var: float, gyro_va
     yaw_rate = s.yaw_rate_rad_s
     accel = s.accel_mps2
     accel_known = not any(math.isnan(v) for v in accel)
-    att = Attitude(heading=s.heading_rad,
-                   roll=s.roll_rad if roll_known else 0.0,
-                   pitch=s.pitch_rad if pitch_known else 0.0,
-                   yaw_rate=yaw_rate if not math.isnan(yaw_rate) else 0.0,
-                   roll_rate=gyro[0] if gyro_known else 0.0,
-                   pitch_rate=gyro[1] if gyro_known else 0.0,
-                   accel_x=accel[0] if accel_known else 0.0,
-                   accel_y=accel[1] if accel_known else 0.0,
-                   accel_z=accel[2] if accel_known else 0.0)
+    att = Attitude(
+        heading=s.heading_rad,
+        roll=s.roll_rad if roll_known else 0.0,
+        pitch=s.pitch_rad if pitch_known else 0.0,
+        yaw_rate=yaw_rate if not math.isnan(yaw_rate) else 0.0,
+        roll_rate=gyro[0] if gyro_known else 0.0,
+        pitch_rate=gyro[1] if gyro_known else 0.0,
+        accel_x=accel[0] if accel_known else 0.0,
+        accel_y=accel[1] if accel_known else 0.0,
+        accel_z=accel[2] if accel_known else 0.0,
+    )
     msg = attitude_to_imu(att, stamp, frame_id, orientation_var, gyro_var, accel_var)
     if not roll_known:
         msg.orientation_covariance[0] = UNKNOWN_ANGLE_VAR
@@ -114,11 +129,33 @@ def imu_sample_to_msg(s: ImuSample, stamp: Time, orientation_var: float, gyro_va
 
 
 #: Leaf fields of avalon_msgs/AisReport in wire order: what `ais_values` returns.
-AIS_REPORT_FIELDS = ("header.stamp.sec", "header.stamp.nanosec", "header.frame_id", "mmsi", "msg_type",
-                     "ais_class", "own_ship", "has_position", "latitude", "longitude", "sog", "cog",
-                     "heading", "rot", "nav_status", "position_accuracy", "name", "callsign",
-                     "ship_type", "length", "beam", "dim_to_bow", "dim_to_stern", "dim_to_port",
-                     "dim_to_starboard")
+AIS_REPORT_FIELDS = (
+    "header.stamp.sec",
+    "header.stamp.nanosec",
+    "header.frame_id",
+    "mmsi",
+    "msg_type",
+    "ais_class",
+    "own_ship",
+    "has_position",
+    "latitude",
+    "longitude",
+    "sog",
+    "cog",
+    "heading",
+    "rot",
+    "nav_status",
+    "position_accuracy",
+    "name",
+    "callsign",
+    "ship_type",
+    "length",
+    "beam",
+    "dim_to_bow",
+    "dim_to_stern",
+    "dim_to_port",
+    "dim_to_starboard",
+)
 
 
 def stamp_parts(t_s: float) -> tuple[int, int]:
@@ -133,12 +170,33 @@ def stamp_parts(t_s: float) -> tuple[int, int]:
 def ais_values(r: AisReport, sec: int, nanosec: int, frame_id: str = "earth") -> tuple:
     """Core AisReport -> leaf values of avalon_msgs/AisReport (`AIS_REPORT_FIELDS` order),
     NaN kept for "not available"; for `cdr.FastPublisher`."""
-    return (sec, nanosec, frame_id, r.mmsi, r.msg_type,
-            AisReportMsg.CLASS_A if r.ais_class == "A" else AisReportMsg.CLASS_B,
-            r.own_ship, r.has_position, r.lat_deg, r.lon_deg, r.sog_mps, r.cog_rad,
-            r.heading_rad, r.rot_rad_s, max(0, min(15, r.nav_status)), r.position_accuracy,
-            r.name, r.callsign, max(0, min(255, r.ship_type)), r.length_m, r.beam_m,
-            r.dim_to_bow_m, r.dim_to_stern_m, r.dim_to_port_m, r.dim_to_starboard_m)
+    return (
+        sec,
+        nanosec,
+        frame_id,
+        r.mmsi,
+        r.msg_type,
+        AisReportMsg.CLASS_A if r.ais_class == "A" else AisReportMsg.CLASS_B,
+        r.own_ship,
+        r.has_position,
+        r.lat_deg,
+        r.lon_deg,
+        r.sog_mps,
+        r.cog_rad,
+        r.heading_rad,
+        r.rot_rad_s,
+        max(0, min(15, r.nav_status)),
+        r.position_accuracy,
+        r.name,
+        r.callsign,
+        max(0, min(255, r.ship_type)),
+        r.length_m,
+        r.beam_m,
+        r.dim_to_bow_m,
+        r.dim_to_stern_m,
+        r.dim_to_port_m,
+        r.dim_to_starboard_m,
+    )
 
 
 def ais_to_msg(r: AisReport, stamp: Time, frame_id: str = "earth") -> AisReportMsg:

@@ -14,6 +14,7 @@ Publishes (all SENSOR QoS, stamped with the node clock at reception):
 
 Run: ``ros2 run avalon_drivers gps_driver --ros-args -p port:=socket://localhost:10110``.
 """
+
 from __future__ import annotations
 
 import math
@@ -35,13 +36,13 @@ class GpsDriver(LineDriverNode):
 
     def __init__(self) -> None:
         super().__init__("gps_driver", "/dev/ttyUSB0", 4800)
-        self.uere_m = self.declare("uere_m", 3.0,
-                                   "user equivalent range error, m: horizontal sigma = HDOP * uere_m",
-                                   (0.01, 100.0))
-        self.heading_var = self.declare("heading_variance", 0.0003, "heading variance, rad^2",
-                                        (0.0, 10.0))
-        self.one_fix_per_epoch = self.declare("one_fix_per_epoch", True,
-                                              "skip a fix with the same UTC time as the last one")
+        self.uere_m = self.declare(
+            "uere_m", 3.0, "user equivalent range error, m: horizontal sigma = HDOP * uere_m", (0.01, 100.0)
+        )
+        self.heading_var = self.declare("heading_variance", 0.0003, "heading variance, rad^2", (0.0, 10.0))
+        self.one_fix_per_epoch = self.declare(
+            "one_fix_per_epoch", True, "skip a fix with the same UTC time as the last one"
+        )
         self.frame_id = self.declare("frame_id", "gps", "frame_id of gps/fix")
         self.parser = NmeaParser(self.counters)
         self.fix_pub = self.create_publisher(NavSatFix, "gps/fix", self.sensor_qos)
@@ -50,8 +51,14 @@ class GpsDriver(LineDriverNode):
         self.heading_pub = self.create_publisher(Imu, "gps/heading", self.sensor_qos)
         self.water_pub = self.create_publisher(TwistStamped, "gps/water_speed", self.sensor_qos)
         self._last_fix_time = math.nan
-        self.published = {"fix": 0, "vel": 0, "wind": 0, "heading": 0, "water_speed": 0,
-                          "fix_skipped_same_epoch": 0}
+        self.published = {
+            "fix": 0,
+            "vel": 0,
+            "wind": 0,
+            "heading": 0,
+            "water_speed": 0,
+            "fix_skipped_same_epoch": 0,
+        }
         self.start()
 
     def handle_sentence(self, sentence: bytes, t_s: float) -> int:
@@ -60,8 +67,11 @@ class GpsDriver(LineDriverNode):
         stamp = to_stamp(t_s)
         for sample in self.parser.parse(sentence):
             if isinstance(sample, Fix):
-                if (self.one_fix_per_epoch and not math.isnan(sample.time_utc_s)
-                        and sample.time_utc_s == self._last_fix_time):
+                if (
+                    self.one_fix_per_epoch
+                    and not math.isnan(sample.time_utc_s)
+                    and sample.time_utc_s == self._last_fix_time
+                ):
                     self.published["fix_skipped_same_epoch"] += 1
                     continue
                 self._last_fix_time = sample.time_utc_s

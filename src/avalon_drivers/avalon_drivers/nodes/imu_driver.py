@@ -7,6 +7,7 @@ for rates/accelerations not provided; roll/pitch unknown get a huge variance).
 
 Run: ``ros2 run avalon_drivers imu_driver --ros-args -p port:=/dev/ttyUSB1 -p baudrate:=115200``.
 """
+
 from __future__ import annotations
 
 from sensor_msgs.msg import Imu
@@ -24,16 +25,19 @@ class ImuDriver(LineDriverNode):
 
     def __init__(self) -> None:
         super().__init__("imu_driver", "/dev/ttyUSB1", 115200, vectornav=True)
-        self.orientation_var = self.declare("orientation_variance", 0.0003,
-                                            "orientation variance per axis, rad^2", (0.0, 10.0))
-        self.gyro_var = self.declare("gyro_variance", 1.0e-5, "angular rate variance, (rad/s)^2",
-                                     (0.0, 10.0))
-        self.accel_var = self.declare("accel_variance", 0.01, "acceleration variance, (m/s^2)^2",
-                                      (0.0, 100.0))
-        max_age = self.declare("nmea_max_age_s", 1.0,
-                               "NMEA attitude: pitch/roll/ROT older than this are unknown, s", (0.0, 60.0))
-        magnetic = self.declare("accept_magnetic", False,
-                                "NMEA attitude: also use magnetic headings (HDM, HDG without variation)")
+        self.orientation_var = self.declare(
+            "orientation_variance", 0.0003, "orientation variance per axis, rad^2", (0.0, 10.0)
+        )
+        self.gyro_var = self.declare("gyro_variance", 1.0e-5, "angular rate variance, (rad/s)^2", (0.0, 10.0))
+        self.accel_var = self.declare(
+            "accel_variance", 0.01, "acceleration variance, (m/s^2)^2", (0.0, 100.0)
+        )
+        max_age = self.declare(
+            "nmea_max_age_s", 1.0, "NMEA attitude: pitch/roll/ROT older than this are unknown, s", (0.0, 60.0)
+        )
+        magnetic = self.declare(
+            "accept_magnetic", False, "NMEA attitude: also use magnetic headings (HDM, HDG without variation)"
+        )
         self.frame_id = self.declare("frame_id", "base_link", "frame_id of imu/data")
         self.parser = ImuParser(self.counters, max_age_s=max_age, accept_magnetic=magnetic)
         self.pub = self.create_publisher(Imu, "imu/data", self.sensor_qos)
@@ -45,8 +49,11 @@ class ImuDriver(LineDriverNode):
         samples = self.parser.parse(sentence, t_s)
         stamp = to_stamp(t_s)
         for sample in samples:
-            self.pub.publish(imu_sample_to_msg(sample, stamp, self.orientation_var, self.gyro_var,
-                                               self.accel_var, self.frame_id))
+            self.pub.publish(
+                imu_sample_to_msg(
+                    sample, stamp, self.orientation_var, self.gyro_var, self.accel_var, self.frame_id
+                )
+            )
         self.published += len(samples)
         return len(samples)
 

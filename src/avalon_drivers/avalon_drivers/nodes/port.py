@@ -15,13 +15,15 @@ buffers only ~20 kB, a UART far less) is then drained even while the decoder is 
 a burst is queued instead of overrunning the device side; the queue is bounded and what
 does not fit is dropped and counted.
 """
+
 from __future__ import annotations
 
 import queue
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable, Protocol
+from typing import Any, Protocol
 
 import serial
 
@@ -49,9 +51,15 @@ class ReplayPort:
     Nothing is returned for the first ``start_delay_s`` seconds (lets subscribers connect).
     """
 
-    def __init__(self, path: str, rate_hz: float = 0.0, timeout_s: float = 0.01,
-                 loop: bool = False, start_delay_s: float = 0.0,
-                 clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(
+        self,
+        path: str,
+        rate_hz: float = 0.0,
+        timeout_s: float = 0.01,
+        loop: bool = False,
+        start_delay_s: float = 0.0,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
         if rate_hz < 0.0:
             raise ValueError(f"replay_rate_hz must be >= 0, got {rate_hz}")
         self._fh = open(path, "rb")  # noqa: SIM115 - closed in close()
@@ -120,13 +128,19 @@ def is_replay(url: str) -> bool:
     return url.startswith(FILE_SCHEME)
 
 
-def open_port(url: str, baudrate: int = 4800, timeout_s: float = 0.01,
-              replay_rate_hz: float = 0.0, replay_loop: bool = False,
-              replay_start_delay_s: float = 0.0) -> PortLike:
+def open_port(
+    url: str,
+    baudrate: int = 4800,
+    timeout_s: float = 0.01,
+    replay_rate_hz: float = 0.0,
+    replay_loop: bool = False,
+    replay_start_delay_s: float = 0.0,
+) -> PortLike:
     """Open ``url`` (pyserial URL or ``file://PATH``); raises OSError/SerialException."""
     if is_replay(url):
-        return ReplayPort(url[len(FILE_SCHEME):], replay_rate_hz, timeout_s, replay_loop,
-                          replay_start_delay_s)
+        return ReplayPort(
+            url[len(FILE_SCHEME) :], replay_rate_hz, timeout_s, replay_loop, replay_start_delay_s
+        )
     return serial.serial_for_url(url, baudrate=baudrate, timeout=timeout_s, write_timeout=1.0)
 
 
@@ -145,9 +159,15 @@ class PortStatus:
 
     def as_dict(self) -> dict[str, Any]:
         """Key/values for diagnostics."""
-        return {"url": self.url, "connected": self.connected, "connects": self.connects,
-                "disconnects": self.disconnects, "bytes_read": self.bytes_read,
-                "last_error": self.last_error, "replay_done": self.replay_done}
+        return {
+            "url": self.url,
+            "connected": self.connected,
+            "connects": self.connects,
+            "disconnects": self.disconnects,
+            "bytes_read": self.bytes_read,
+            "last_error": self.last_error,
+            "replay_done": self.replay_done,
+        }
 
 
 class PortReader(threading.Thread):
@@ -161,11 +181,19 @@ class PortReader(threading.Thread):
         read_size: bytes per read; read_timeout_s: longest wait of one read (latency).
     """
 
-    def __init__(self, url: str, on_data: Callable[[bytes], None], baudrate: int = 4800,
-                 replay_rate_hz: float = 0.0, replay_loop: bool = False,
-                 replay_start_delay_s: float = 0.0,
-                 on_status: Callable[[str], None] | None = None, backoff: Backoff | None = None,
-                 read_size: int = 4096, read_timeout_s: float = 0.01) -> None:
+    def __init__(
+        self,
+        url: str,
+        on_data: Callable[[bytes], None],
+        baudrate: int = 4800,
+        replay_rate_hz: float = 0.0,
+        replay_loop: bool = False,
+        replay_start_delay_s: float = 0.0,
+        on_status: Callable[[str], None] | None = None,
+        backoff: Backoff | None = None,
+        read_size: int = 4096,
+        read_timeout_s: float = 0.01,
+    ) -> None:
         super().__init__(name=f"port-reader {url}", daemon=True)
         self.url = url
         self.baudrate = int(baudrate)
@@ -216,8 +244,14 @@ class PortReader(threading.Thread):
             self._stop_event.wait(min(0.05, max(0.0, self.backoff.next_attempt_s - now)))
             return False
         try:
-            self._port = open_port(self.url, self.baudrate, self.read_timeout_s,
-                                   self.replay_rate_hz, self.replay_loop, self.replay_start_delay_s)
+            self._port = open_port(
+                self.url,
+                self.baudrate,
+                self.read_timeout_s,
+                self.replay_rate_hz,
+                self.replay_loop,
+                self.replay_start_delay_s,
+            )
         except Exception as exc:  # noqa: BLE001 - OSError, SerialException, ValueError...
             delay = self.backoff.failure(now) - now
             self.status.last_error = str(exc)
@@ -261,8 +295,13 @@ class ChunkWorker(threading.Thread):
     for room (file replay: lossless flow control).
     """
 
-    def __init__(self, handler: Callable[[list[tuple[float, bytes]]], None], max_bytes: int = 4_000_000,
-                 on_error: Callable[[str], None] | None = None, name: str = "chunk-worker") -> None:
+    def __init__(
+        self,
+        handler: Callable[[list[tuple[float, bytes]]], None],
+        max_bytes: int = 4_000_000,
+        on_error: Callable[[str], None] | None = None,
+        name: str = "chunk-worker",
+    ) -> None:
         super().__init__(name=name, daemon=True)
         if max_bytes < 1:
             raise ValueError(f"max_queue_bytes must be >= 1, got {max_bytes}")
@@ -335,5 +374,8 @@ class ChunkWorker(threading.Thread):
 
     def as_dict(self) -> dict[str, Any]:
         """Key/values for diagnostics."""
-        return {"queue_bytes": self.queued_bytes, "queue_dropped_bytes": self.dropped_bytes,
-                "queue_dropped_chunks": self.dropped_chunks}
+        return {
+            "queue_bytes": self.queued_bytes,
+            "queue_dropped_bytes": self.dropped_bytes,
+            "queue_dropped_chunks": self.dropped_chunks,
+        }

@@ -14,6 +14,7 @@ the measured angles are NaN.
 
 Run: ``ros2 run avalon_drivers servo_driver --ros-args -p port:=/dev/ttyACM0``.
 """
+
 from __future__ import annotations
 
 import math
@@ -29,8 +30,14 @@ from avalon_msgs.msg import ActuatorCommand, ActuatorState
 
 from ..core.backoff import Backoff
 from ..core.command_timeout import CommandTimeout, ServoCommand
-from ..core.maestro import (DEFAULT_CALIBRATIONS, MaestroError, ServoCalibration, decode_position,
-                            encode_get_position, encode_set_target)
+from ..core.maestro import (
+    DEFAULT_CALIBRATIONS,
+    MaestroError,
+    ServoCalibration,
+    decode_position,
+    encode_get_position,
+    encode_set_target,
+)
 from .port import PortLike, open_port
 
 ACTUATORS = ("rudder_left", "rudder_right", "sail")
@@ -42,20 +49,26 @@ class ServoDriver(AvalonNode):
     def __init__(self) -> None:
         super().__init__("servo_driver")
         self.port_url = self.declare("port", "/dev/ttyACM0", "pyserial URL of the Maestro command port")
-        self.baudrate = self.declare("baudrate", 115200, "serial baud rate (ignored on USB)",
-                                     (300, 4_000_000))
-        device = self.declare("device_number", -1,
-                              "Pololu protocol device number, -1 = compact protocol", (-1, 127))
+        self.baudrate = self.declare(
+            "baudrate", 115200, "serial baud rate (ignored on USB)", (300, 4_000_000)
+        )
+        device = self.declare(
+            "device_number", -1, "Pololu protocol device number, -1 = compact protocol", (-1, 127)
+        )
         self.device: int | None = None if device < 0 else device
         rate_hz = self.declare("rate_hz", 20.0, "command/feedback loop rate, Hz", (1.0, 200.0))
-        self.read_timeout_s = self.declare("read_timeout_s", 0.05, "wait for position replies, s",
-                                           (0.001, 1.0))
-        reconnect_max = self.declare("reconnect_max_s", 1.0, "longest wait between reconnects, s",
-                                     (0.05, 60.0))
-        timeout_s = self.declare("command_timeout_s", 1.0,
-                                 "no command for this long -> safe position, s", (0.05, 60.0))
-        eased = self.declare("sail_eased_rad", 1.2, "boom angle of the safe position (magnitude), rad",
-                             (0.0, math.pi))
+        self.read_timeout_s = self.declare(
+            "read_timeout_s", 0.05, "wait for position replies, s", (0.001, 1.0)
+        )
+        reconnect_max = self.declare(
+            "reconnect_max_s", 1.0, "longest wait between reconnects, s", (0.05, 60.0)
+        )
+        timeout_s = self.declare(
+            "command_timeout_s", 1.0, "no command for this long -> safe position, s", (0.05, 60.0)
+        )
+        eased = self.declare(
+            "sail_eased_rad", 1.2, "boom angle of the safe position (magnitude), rad", (0.0, math.pi)
+        )
         self.timeout = CommandTimeout(timeout_s, eased)
         self.cal: dict[str, ServoCalibration] = {name: self._declare_calibration(name) for name in ACTUATORS}
         channels = [c.channel for c in self.cal.values()]
@@ -64,8 +77,14 @@ class ServoDriver(AvalonNode):
         self.on_parameters(self._apply)
         self.backoff = Backoff(initial_s=min(0.1, reconnect_max), max_s=reconnect_max)
         self.port: PortLike | None = None
-        self.stats: dict[str, Any] = {"connected": False, "connects": 0, "disconnects": 0,
-                                      "short_replies": 0, "commands": 0, "last_error": ""}
+        self.stats: dict[str, Any] = {
+            "connected": False,
+            "connects": 0,
+            "disconnects": 0,
+            "short_replies": 0,
+            "commands": 0,
+            "last_error": "",
+        }
         self.state_pub = self.create_publisher(ActuatorState, "actuators/state", SENSOR)
         self.diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", COMMAND)
         self.create_subscription(ActuatorCommand, "control/actuators", self._on_command, COMMAND)
@@ -78,13 +97,16 @@ class ServoDriver(AvalonNode):
         try:
             return ServoCalibration(
                 channel=self.declare(f"{name}.channel", d.channel, f"{name}: Maestro channel", (0, 23)),
-                center_us=self.declare(f"{name}.center_us", d.center_us, f"{name}: pulse at 0 rad, us",
-                                       us_range),
-                us_per_rad=self.declare(f"{name}.us_per_rad", d.us_per_rad, f"{name}: us per rad",
-                                        (1.0, 10000.0)),
+                center_us=self.declare(
+                    f"{name}.center_us", d.center_us, f"{name}: pulse at 0 rad, us", us_range
+                ),
+                us_per_rad=self.declare(
+                    f"{name}.us_per_rad", d.us_per_rad, f"{name}: us per rad", (1.0, 10000.0)
+                ),
                 min_us=self.declare(f"{name}.min_us", d.min_us, f"{name}: lowest pulse, us", us_range),
                 max_us=self.declare(f"{name}.max_us", d.max_us, f"{name}: highest pulse, us", us_range),
-                reversed=self.declare(f"{name}.reversed", d.reversed, f"{name}: angle sign reversed"))
+                reversed=self.declare(f"{name}.reversed", d.reversed, f"{name}: angle sign reversed"),
+            )
         except MaestroError as exc:
             raise ValueError(f"{name}: {exc}") from None
 
@@ -138,8 +160,7 @@ class ServoDriver(AvalonNode):
     def _transact(self, targets_qus: dict[str, int]) -> dict[str, float]:
         """Send targets, read positions; return measured angles (NaN on a missing reply)."""
         assert self.port is not None
-        out = b"".join(encode_set_target(self.cal[n].channel, targets_qus[n], self.device)
-                       for n in ACTUATORS)
+        out = b"".join(encode_set_target(self.cal[n].channel, targets_qus[n], self.device) for n in ACTUATORS)
         out += b"".join(encode_get_position(self.cal[n].channel, self.device) for n in ACTUATORS)
         reset = getattr(self.port, "reset_input_buffer", None)
         if reset is not None:
@@ -151,9 +172,10 @@ class ServoDriver(AvalonNode):
             reply += self.port.read(2 * len(ACTUATORS) - len(reply))
         measured: dict[str, float] = {}
         for i, name in enumerate(ACTUATORS):
-            chunk = reply[2 * i: 2 * i + 2]
-            measured[name] = (self.cal[name].qus_to_angle(decode_position(chunk)) if len(chunk) == 2
-                              else math.nan)
+            chunk = reply[2 * i : 2 * i + 2]
+            measured[name] = (
+                self.cal[name].qus_to_angle(decode_position(chunk)) if len(chunk) == 2 else math.nan
+            )
         if len(reply) < 2 * len(ACTUATORS):
             self.stats["short_replies"] += 1
         return measured
@@ -174,7 +196,8 @@ class ServoDriver(AvalonNode):
         msg.header.stamp = to_stamp(now)
         msg.rudder_left, msg.rudder_right, msg.sail = (measured[n] for n in ACTUATORS)
         msg.rudder_left_target, msg.rudder_right_target, msg.sail_target = (
-            self.cal[n].qus_to_angle(targets_qus[n]) for n in ACTUATORS)
+            self.cal[n].qus_to_angle(targets_qus[n]) for n in ACTUATORS
+        )
         msg.failsafe_active = failsafe
         self.state_pub.publish(msg)
 
@@ -187,9 +210,13 @@ class ServoDriver(AvalonNode):
         else:
             level, message = DiagnosticStatus.OK, "commanding"
         values = {**self.stats, "failsafe_active": self.timeout.timed_out(now)}
-        diag = DiagnosticStatus(level=level, name=self.get_fully_qualified_name(), message=message,
-                                hardware_id=self.port_url,
-                                values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+        diag = DiagnosticStatus(
+            level=level,
+            name=self.get_fully_qualified_name(),
+            message=message,
+            hardware_id=self.port_url,
+            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()],
+        )
         msg = DiagnosticArray(status=[diag])
         msg.header.stamp = to_stamp(now)
         self.diag_pub.publish(msg)

@@ -18,6 +18,7 @@ last moved (the start of the steady stretch). It clears once the rudder tracks a
 
 Angles rad, + = bow to starboard; times s.
 """
+
 from __future__ import annotations
 
 import math
@@ -37,7 +38,7 @@ class BlockedRudderConfig:
 
     servo_rate_rad_s: float = 1.0
     servo_tau_s: float = 0.15
-    max_angle_rad: float = 0.52       # mechanical limit: a command beyond it is not an error
+    max_angle_rad: float = 0.52  # mechanical limit: a command beyond it is not an error
     tolerance_rad: float = 0.05
     stuck_tolerance_rad: float = 0.025
     window_s: float = 1.0
@@ -47,8 +48,15 @@ class BlockedRudderConfig:
     max_dt_s: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("servo_rate_rad_s", "tolerance_rad", "stuck_tolerance_rad", "window_s",
-                     "history_s", "max_dt_s", "max_angle_rad"):
+        for name in (
+            "servo_rate_rad_s",
+            "tolerance_rad",
+            "stuck_tolerance_rad",
+            "window_s",
+            "history_s",
+            "max_dt_s",
+            "max_angle_rad",
+        ):
             require_positive(name, getattr(self, name))
         require_non_negative("servo_tau_s", self.servo_tau_s)
         require_non_negative("clear_s", self.clear_s)
@@ -113,7 +121,7 @@ class RudderTracker:
             return events
         dt = t - self.prev_t
         if not math.isfinite(self.expected) or not (0.0 <= dt <= c.max_dt_s):
-            self.expected = measured     # (re)start the reference where the rudder is
+            self.expected = measured  # (re)start the reference where the rudder is
             self.run_start = math.nan
             self.run.clear()
         else:
@@ -134,14 +142,17 @@ class RudderTracker:
                 self.run.clear()
             self.run.append((t, measured))
             while self.run and self.run[0][0] < t - c.window_s:
-                self.run.popleft()   # steadiness is judged on the last window only
+                self.run.popleft()  # steadiness is judged on the last window only
         else:
             self.run_start = math.nan
             self.run.clear()
 
         if not self.blocked:
-            if (math.isfinite(self.run_start) and t - self.run_start >= c.window_s
-                    and len(self.run) >= c.min_samples):
+            if (
+                math.isfinite(self.run_start)
+                and t - self.run_start >= c.window_s
+                and len(self.run) >= c.min_samples
+            ):
                 recent = np.asarray([m for _, m in self.run])
                 med = float(np.median(recent))
                 if float(np.max(np.abs(recent - med))) <= c.stuck_tolerance_rad:
@@ -152,10 +163,16 @@ class RudderTracker:
                     self.good_since = math.nan
                     self.stuck.clear()
                     self.stuck.extend(recent.tolist())
-                    events.append(HealthEvent(
-                        t, f"rudder/{self.side}", "ok", "blocked",
-                        f"blocked at {math.degrees(med):.1f} deg since {self.since:.2f} s "
-                        f"(command {math.degrees(commanded):.1f} deg)"))
+                    events.append(
+                        HealthEvent(
+                            t,
+                            f"rudder/{self.side}",
+                            "ok",
+                            "blocked",
+                            f"blocked at {math.degrees(med):.1f} deg since {self.since:.2f} s "
+                            f"(command {math.degrees(commanded):.1f} deg)",
+                        )
+                    )
         else:
             if abs(measured - self.angle) <= c.stuck_tolerance_rad:
                 # still stuck: refine the estimate over the recent samples
@@ -167,8 +184,11 @@ class RudderTracker:
                 if not math.isfinite(self.good_since):
                     self.good_since = t
                 if t - self.good_since >= c.clear_s:
-                    events.append(HealthEvent(t, f"rudder/{self.side}", "blocked", "ok",
-                                              "rudder follows its command again"))
+                    events.append(
+                        HealthEvent(
+                            t, f"rudder/{self.side}", "blocked", "ok", "rudder follows its command again"
+                        )
+                    )
                     self.blocked = False
                     self.angle = self.since = self.detected_at = math.nan
             else:
@@ -187,8 +207,15 @@ class RudderTracker:
 
     def status(self) -> RudderStatus:
         """Snapshot."""
-        return RudderStatus(self.side, self.blocked, self.angle if self.blocked else math.nan,
-                            self.since, self.detected_at, self.error, self.expected)
+        return RudderStatus(
+            self.side,
+            self.blocked,
+            self.angle if self.blocked else math.nan,
+            self.since,
+            self.detected_at,
+            self.error,
+            self.expected,
+        )
 
 
 class BlockedRudderDetector:
@@ -200,8 +227,9 @@ class BlockedRudderDetector:
         self.left = RudderTracker("left", self.config)
         self.right = RudderTracker("right", self.config)
 
-    def update(self, t: float, cmd_left: float, cmd_right: float, meas_left: float,
-               meas_right: float) -> list[HealthEvent]:
+    def update(
+        self, t: float, cmd_left: float, cmd_right: float, meas_left: float, meas_right: float
+    ) -> list[HealthEvent]:
         """Feed one sample (rad, s); returns blocked/unblocked events."""
         return self.left.update(t, cmd_left, meas_left) + self.right.update(t, cmd_right, meas_right)
 

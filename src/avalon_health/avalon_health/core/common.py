@@ -3,6 +3,7 @@
 Levels are numbered like ``diagnostic_msgs/DiagnosticStatus`` (OK=0, WARN=1, ERROR=2,
 STALE=3) so the ROS node can copy them straight into a status message.
 """
+
 from __future__ import annotations
 
 import math
@@ -26,13 +27,13 @@ class Level(IntEnum):
 class FaultKind(str, Enum):
     """Kinds of sensor-signal fault (thesis 4.4 plus the stale/invalid housekeeping)."""
 
-    ZERO = "zero"        # exact zeros on every field: the link delivers nothing
-    JUMP = "jump"        # outside the reachable region (fig. 28): random walk / wild point
-    FREEZE = "freeze"    # inside a small circle (fig. 29) while evidence says it must change
-    STALE = "stale"      # no message for k expected periods (or never)
+    ZERO = "zero"  # exact zeros on every field: the link delivers nothing
+    JUMP = "jump"  # outside the reachable region (fig. 28): random walk / wild point
+    FREEZE = "freeze"  # inside a small circle (fig. 29) while evidence says it must change
+    STALE = "stale"  # no message for k expected periods (or never)
     INVALID = "invalid"  # messages arrive but carry NaN (no fix / sensor says invalid)
-    DRIFT = "drift"      # random walk seen as inconsistency between two fields (IMU
-                         # heading change vs integrated yaw rate)
+    DRIFT = "drift"  # random walk seen as inconsistency between two fields (IMU
+    # heading change vs integrated yaw rate)
 
 
 @dataclass(frozen=True)

@@ -25,6 +25,7 @@ stepping down waits until the less severe mode has been wanted for ``min_dwell_s
 transition is returned as a :class:`~.common.HealthEvent` (t, from, to, reason).
 The servo driver has its own command timeout for when nothing commands it at all.
 """
+
 from __future__ import annotations
 
 import math
@@ -45,8 +46,13 @@ class FailsafeMode(str, Enum):
     SAFE = "safe"
 
 
-SEVERITY = {FailsafeMode.NORMAL: 0, FailsafeMode.DEAD_RECKONING: 1, FailsafeMode.COG_HEADING: 1,
-            FailsafeMode.LAST_GOOD_WIND: 1, FailsafeMode.SAFE: 2}
+SEVERITY = {
+    FailsafeMode.NORMAL: 0,
+    FailsafeMode.DEAD_RECKONING: 1,
+    FailsafeMode.COG_HEADING: 1,
+    FailsafeMode.LAST_GOOD_WIND: 1,
+    FailsafeMode.SAFE: 2,
+}
 
 
 @dataclass(frozen=True)
@@ -107,14 +113,16 @@ class FailsafeDecision:
 
 def decide(inputs: FailsafeInputs, config: FailsafeConfig, moving: bool) -> tuple[FailsafeMode, str]:
     """The policy table (module docstring) as code: first matching row wins."""
-    critical = [n for n in inputs.failed_nodes
-                if config.critical_nodes is None or n in config.critical_nodes]
+    critical = [n for n in inputs.failed_nodes if config.critical_nodes is None or n in config.critical_nodes]
     if critical:
         return FailsafeMode.SAFE, f"node(s) {', '.join(sorted(critical))} cannot be restarted"
     if inputs.blocked_rudders >= 2:
         return FailsafeMode.SAFE, "both rudders blocked"
-    faulted = [name for name, f in (("gps", inputs.gps_fault), ("imu", inputs.imu_fault),
-                                    ("wind", inputs.wind_fault)) if f]
+    faulted = [
+        name
+        for name, f in (("gps", inputs.gps_fault), ("imu", inputs.imu_fault), ("wind", inputs.wind_fault))
+        if f
+    ]
     if len(faulted) >= 2:
         return FailsafeMode.SAFE, f"several sensor faults: {', '.join(faulted)}"
     if inputs.imu_fault and not moving:
@@ -178,8 +186,15 @@ class FailsafePolicy:
 
     def _decision(self, inputs: FailsafeInputs) -> FailsafeDecision:
         m = self.mode
-        flags = [name for name, f in (("gps_fault", inputs.gps_fault), ("imu_fault", inputs.imu_fault),
-                                      ("wind_fault", inputs.wind_fault)) if f]
+        flags = [
+            name
+            for name, f in (
+                ("gps_fault", inputs.gps_fault),
+                ("imu_fault", inputs.imu_fault),
+                ("wind_fault", inputs.wind_fault),
+            )
+            if f
+        ]
         if inputs.blocked_rudders == 1:
             flags.append("rudder_blocked")
         elif inputs.blocked_rudders >= 2:
@@ -187,16 +202,23 @@ class FailsafePolicy:
         flags += [f"node_failed:{n}" for n in inputs.failed_nodes]
         safe = m == FailsafeMode.SAFE
         return FailsafeDecision(
-            mode=m, reason=self.reason, since=self.since, flags=tuple(flags),
+            mode=m,
+            reason=self.reason,
+            since=self.since,
+            flags=tuple(flags),
             position_source="dead_reckoning" if inputs.gps_fault else "gps",
-            heading_source=("none" if inputs.imu_fault and not self.moving
-                            else "cog" if inputs.imu_fault else "imu"),
+            heading_source=(
+                "none" if inputs.imu_fault and not self.moving else "cog" if inputs.imu_fault else "imu"
+            ),
             wind_source="last_good" if inputs.wind_fault else "sensor",
-            rudder_centred=safe, safe_sail=safe,
-            tack_margin_extra_rad=self.config.tack_margin_extra_rad if inputs.wind_fault else 0.0)
+            rudder_centred=safe,
+            safe_sail=safe,
+            tack_margin_extra_rad=self.config.tack_margin_extra_rad if inputs.wind_fault else 0.0,
+        )
 
 
 # ------------------------------------------------------------------ dead reckoning
+
 
 @dataclass
 class DeadReckoner:
@@ -228,7 +250,7 @@ class DeadReckoner:
         if not (math.isfinite(heading) and math.isfinite(speed_mps)):
             return
         if self._hist and t < self._hist[-1][0]:
-            self._hist.clear()   # time went backwards: start over
+            self._hist.clear()  # time went backwards: start over
         if self._hist and self.anchored:
             t0, h0, s0 = self._hist[-1]
             seg = t - max(t0, self.anchor_t)

@@ -33,6 +33,7 @@ finished    OK    its last heartbeat said it ends on purpose (the simulator at t
 A heartbeat from a finished node that is not itself marked finished (the node started
 again) makes it alive again.
 """
+
 from __future__ import annotations
 
 import math
@@ -71,9 +72,14 @@ class NodeState(str, Enum):
     FINISHED = "finished"
 
 
-_LEVEL = {NodeState.UNKNOWN: Level.STALE, NodeState.ALIVE: Level.OK, NodeState.DEAD: Level.ERROR,
-          NodeState.HUNG: Level.ERROR, NodeState.FAILED: Level.ERROR,
-          NodeState.FINISHED: Level.OK}
+_LEVEL = {
+    NodeState.UNKNOWN: Level.STALE,
+    NodeState.ALIVE: Level.OK,
+    NodeState.DEAD: Level.ERROR,
+    NodeState.HUNG: Level.ERROR,
+    NodeState.FAILED: Level.ERROR,
+    NodeState.FINISHED: Level.OK,
+}
 
 
 @dataclass(frozen=True)
@@ -106,12 +112,11 @@ class HeartbeatConfig:
             raise HealthError(f"backoff_factor must be >= 1, got {self.backoff_factor!r}")
 
     @staticmethod
-    def for_timeout(timeout_s: float, tick_period_s: float, **kw: object) -> "HeartbeatConfig":
+    def for_timeout(timeout_s: float, tick_period_s: float, **kw: object) -> HeartbeatConfig:
         """Config whose counter runs out ``timeout_s`` after the last heartbeat."""
         require_positive("timeout_s", timeout_s)
         require_positive("tick_period_s", tick_period_s)
-        return HeartbeatConfig(initial_count=max(1, math.ceil(timeout_s / tick_period_s - 1e-9)),
-                               **kw)  # type: ignore[arg-type]
+        return HeartbeatConfig(initial_count=max(1, math.ceil(timeout_s / tick_period_s - 1e-9)), **kw)  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)
@@ -173,8 +178,12 @@ class HeartbeatMonitor:
     fake in tests. Nodes are added by their first heartbeat or listed in ``expected``.
     """
 
-    def __init__(self, config: HeartbeatConfig | None = None, expected: Iterable[str] = (),
-                 proc_state: ProcStateFn = read_proc_state) -> None:
+    def __init__(
+        self,
+        config: HeartbeatConfig | None = None,
+        expected: Iterable[str] = (),
+        proc_state: ProcStateFn = read_proc_state,
+    ) -> None:
         self.config = config or HeartbeatConfig()
         self.proc_state = proc_state
         self.nodes: dict[str, _Node] = {}
@@ -182,8 +191,9 @@ class HeartbeatMonitor:
             self.nodes[name] = _Node(name, self.config.initial_count)
 
     # ------------------------------------------------------------------ inputs
-    def heartbeat(self, node: str, seq: int, t: float, pid: int | None = None,
-                  finished: bool = False) -> list[HealthEvent]:
+    def heartbeat(
+        self, node: str, seq: int, t: float, pid: int | None = None, finished: bool = False
+    ) -> list[HealthEvent]:
         """A heartbeat from ``node`` with sequence number ``seq`` at ``t`` s; ``finished``:
         the node says it ends on purpose (no restart when it falls silent)."""
         if not node:
@@ -194,11 +204,21 @@ class HeartbeatMonitor:
         events: list[HealthEvent] = []
         if n.last_seq >= 0 and seq < n.last_seq:
             n.restarts_observed += 1
-            events.append(HealthEvent(t, f"node/{node}", "running", "restarted",
-                                      f"heartbeat sequence went back {n.last_seq} -> {seq}"))
-            if n.state == NodeState.ALIVE and math.isfinite(n.recovered_at) \
-                    and t - n.recovered_at < self.config.stable_s:
-                n.failures += 1   # came back and went down again: a crash loop
+            events.append(
+                HealthEvent(
+                    t,
+                    f"node/{node}",
+                    "running",
+                    "restarted",
+                    f"heartbeat sequence went back {n.last_seq} -> {seq}",
+                )
+            )
+            if (
+                n.state == NodeState.ALIVE
+                and math.isfinite(n.recovered_at)
+                and t - n.recovered_at < self.config.stable_s
+            ):
+                n.failures += 1  # came back and went down again: a crash loop
             if n.state == NodeState.ALIVE:
                 n.recovered_at = t
         n.counter = self.config.initial_count
@@ -208,8 +228,15 @@ class HeartbeatMonitor:
             n.pid = pid
         if finished:
             if n.state != NodeState.FINISHED:
-                events.append(HealthEvent(t, f"node/{node}", n.state.value,
-                                          NodeState.FINISHED.value, "node says it has finished"))
+                events.append(
+                    HealthEvent(
+                        t,
+                        f"node/{node}",
+                        n.state.value,
+                        NodeState.FINISHED.value,
+                        "node says it has finished",
+                    )
+                )
                 n.state = NodeState.FINISHED
                 n.restart_deadline = math.nan
                 n.next_attempt_t = math.nan
@@ -218,11 +245,12 @@ class HeartbeatMonitor:
             was = n.state
             n.state = NodeState.ALIVE
             if was != NodeState.UNKNOWN:
-                n.recovered_at = t   # failures stay counted until it proves stable
+                n.recovered_at = t  # failures stay counted until it proves stable
             n.restart_deadline = math.nan
             n.next_attempt_t = math.nan
-            events.append(HealthEvent(t, f"node/{node}", was.value, NodeState.ALIVE.value,
-                                      "heartbeat received"))
+            events.append(
+                HealthEvent(t, f"node/{node}", was.value, NodeState.ALIVE.value, "heartbeat received")
+            )
         if n.failures and math.isfinite(n.recovered_at) and t - n.recovered_at >= self.config.stable_s:
             n.failures = 0
             n.attempt = 0
@@ -249,11 +277,24 @@ class HeartbeatMonitor:
         if n.failures >= self.config.max_failures and n.state != NodeState.FAILED:
             was = n.state
             n.state = NodeState.FAILED
-            return [HealthEvent(t, f"node/{n.name}", was.value, NodeState.FAILED.value,
-                                f"{why}; {n.failures} failures, escalating")]
-        return [HealthEvent(t, f"node/{n.name}", n.state.value, n.state.value,
-                            f"{why}; failure {n.failures}, next attempt in "
-                            f"{n.next_attempt_t - t:.3g} s")]
+            return [
+                HealthEvent(
+                    t,
+                    f"node/{n.name}",
+                    was.value,
+                    NodeState.FAILED.value,
+                    f"{why}; {n.failures} failures, escalating",
+                )
+            ]
+        return [
+            HealthEvent(
+                t,
+                f"node/{n.name}",
+                n.state.value,
+                n.state.value,
+                f"{why}; failure {n.failures}, next attempt in {n.next_attempt_t - t:.3g} s",
+            )
+        ]
 
     def _classify(self, n: _Node) -> NodeState:
         if n.pid is None:
@@ -290,9 +331,10 @@ class HeartbeatMonitor:
                 new = self._classify(n)
                 n.detected_at = t
                 if math.isfinite(n.recovered_at) and t - n.recovered_at < c.stable_s:
-                    n.failures += 1   # died again soon after coming back: crash loop
-                why = (f"no heartbeat for {c.initial_count} ticks (last at {n.last_heartbeat_t:.3f} s)"
-                       + (f", /proc state {n.proc_state!r}" if n.pid is not None else ", pid unknown"))
+                    n.failures += 1  # died again soon after coming back: crash loop
+                why = f"no heartbeat for {c.initial_count} ticks (last at {n.last_heartbeat_t:.3f} s)" + (
+                    f", /proc state {n.proc_state!r}" if n.pid is not None else ", pid unknown"
+                )
                 if n.failures >= c.max_failures:
                     new = NodeState.FAILED
                     why += f"; {n.failures} failures, escalating"
@@ -320,11 +362,23 @@ class HeartbeatMonitor:
             state = n.state
             level = _LEVEL[state]
             if state == NodeState.UNKNOWN and n.unknown_ticks < self.config.startup_grace_ticks:
-                level = Level.OK   # still starting up
-            out[n.name] = NodeStatus(n.name, state, level, n.counter, n.last_heartbeat_t,
-                                     n.last_seq, n.pid, n.proc_state, n.restarts_requested,
-                                     n.restarts_observed, n.failures, n.detected_at,
-                                     n.recovered_at, math.isfinite(n.restart_deadline))
+                level = Level.OK  # still starting up
+            out[n.name] = NodeStatus(
+                n.name,
+                state,
+                level,
+                n.counter,
+                n.last_heartbeat_t,
+                n.last_seq,
+                n.pid,
+                n.proc_state,
+                n.restarts_requested,
+                n.restarts_observed,
+                n.failures,
+                n.detected_at,
+                n.recovered_at,
+                math.isfinite(n.restart_deadline),
+            )
         return out
 
     def failed_nodes(self) -> list[str]:
@@ -332,5 +386,11 @@ class HeartbeatMonitor:
         return [n.name for n in self.nodes.values() if n.state == NodeState.FAILED]
 
 
-__all__ = ["HeartbeatConfig", "HeartbeatMonitor", "NodeState", "NodeStatus", "RestartRequest",
-           "read_proc_state"]
+__all__ = [
+    "HeartbeatConfig",
+    "HeartbeatMonitor",
+    "NodeState",
+    "NodeStatus",
+    "RestartRequest",
+    "read_proc_state",
+]

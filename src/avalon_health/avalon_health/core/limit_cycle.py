@@ -68,6 +68,7 @@ half-cycle. Without the regularity test (5) the 1 m sea run of 1800 s raised the
 once at 1740 s; without the high-pass, the nominal seed 7 run raised it twice at mark
 roundings (correlation +0.20 ... +0.33).
 """
+
 from __future__ import annotations
 
 import math
@@ -100,9 +101,17 @@ class LimitCycleConfig:
     max_gap_s: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("window_s", "rudder_amplitude_rad", "yaw_amplitude_rad_s",
-                     "max_half_period_s", "rudder_band_rad", "yaw_band_rad_s", "detrend_s",
-                     "highpass_s", "max_gap_s"):
+        for name in (
+            "window_s",
+            "rudder_amplitude_rad",
+            "yaw_amplitude_rad_s",
+            "max_half_period_s",
+            "rudder_band_rad",
+            "yaw_band_rad_s",
+            "detrend_s",
+            "highpass_s",
+            "max_gap_s",
+        ):
             require_positive(name, getattr(self, name))
         for name in ("min_half_cycles", "clear_half_cycles"):
             v = getattr(self, name)
@@ -111,8 +120,10 @@ class LimitCycleConfig:
         if self.min_half_cycles < 2:
             raise HealthError(f"min_half_cycles must be >= 2, got {self.min_half_cycles!r}")
         if self.clear_half_cycles >= self.min_half_cycles:
-            raise HealthError(f"clear_half_cycles ({self.clear_half_cycles}) must be below "
-                              f"min_half_cycles ({self.min_half_cycles})")
+            raise HealthError(
+                f"clear_half_cycles ({self.clear_half_cycles}) must be below "
+                f"min_half_cycles ({self.min_half_cycles})"
+            )
         require_positive("max_period_cv", self.max_period_cv)
         if not self.period_ratio_max >= 1.0:
             raise HealthError(f"period_ratio_max must be >= 1, got {self.period_ratio_max!r}")
@@ -121,8 +132,10 @@ class LimitCycleConfig:
             if not -1.0 <= v <= 1.0:
                 raise HealthError(f"{name} must be in [-1, 1], got {v!r}")
         if self.clear_correlation > self.min_correlation:
-            raise HealthError(f"clear_correlation ({self.clear_correlation}) must not exceed "
-                              f"min_correlation ({self.min_correlation})")
+            raise HealthError(
+                f"clear_correlation ({self.clear_correlation}) must not exceed "
+                f"min_correlation ({self.min_correlation})"
+            )
         if self.rudder_band_rad >= self.rudder_amplitude_rad:
             raise HealthError("rudder_band_rad must be below rudder_amplitude_rad")
         if self.yaw_band_rad_s >= self.yaw_amplitude_rad_s:
@@ -221,12 +234,11 @@ class LimitCycleDetector:
         # t, high-passed rudder command and yaw rate (the oscillation without the turns)
         self.samples: deque[tuple[float, float, float]] = deque()
         self.prev_t = math.nan
-        self._hp_mean = (math.nan, math.nan)   # slow means of rudder, yaw rate
+        self._hp_mean = (math.nan, math.nan)  # slow means of rudder, yaw rate
         self.active = False
         self.since = math.nan
         self.reason = ""
-        self._last = LimitCycleStatus(False, math.nan, 0, 0, math.nan, math.nan, math.nan,
-                                      math.nan)
+        self._last = LimitCycleStatus(False, math.nan, 0, 0, math.nan, math.nan, math.nan, math.nan)
 
     def reset(self) -> None:
         """Drop the window (a gap, an IMU fault, no command). The flag clears at the
@@ -292,31 +304,50 @@ class LimitCycleDetector:
         nu, nr = len(big_u), len(big_r)
         half_u = sum(h[1] for h in big_u) / nu if nu else math.nan
         half_r = sum(h[1] for h in big_r) / nr if nr else math.nan
-        cv_r = (math.sqrt(sum((h[1] - half_r) ** 2 for h in big_r) / nr) / half_r
-                if nr else math.nan)
+        cv_r = math.sqrt(sum((h[1] - half_r) ** 2 for h in big_r) / nr) / half_r if nr else math.nan
         # the correlation costs a pass over the window: only when it can matter
         counts_set = nu >= c.min_half_cycles and nr >= c.min_half_cycles
         corr = self.correlation() if (counts_set or self.active) else math.nan
         events: list[HealthEvent] = []
         if not self.active:
             ratio = max(half_u, half_r) / min(half_u, half_r) if counts_set else math.inf
-            if (counts_set and ratio <= c.period_ratio_max and cv_r <= c.max_period_cv
-                    and corr >= c.min_correlation):
+            if (
+                counts_set
+                and ratio <= c.period_ratio_max
+                and cv_r <= c.max_period_cv
+                and corr >= c.min_correlation
+            ):
                 self.active, self.since = True, t
-                self.reason = (f"steering limit cycle: {nu} rudder swings of "
-                               f"{_median([h[2] for h in big_u]):.2f} rad, yaw rate "
-                               f"+-{_median([h[2] for h in big_r]):.2f} rad/s, period "
-                               f"{2.0 * half_u:.1f} s, rudder-yaw correlation {corr:+.2f}")
-                events.append(HealthEvent(t, "limit_cycle", "stable", "limit_cycle",
-                                          self.reason))
-        elif (nu <= c.clear_half_cycles or nr <= c.clear_half_cycles
-              or not corr >= c.clear_correlation):
+                self.reason = (
+                    f"steering limit cycle: {nu} rudder swings of "
+                    f"{_median([h[2] for h in big_u]):.2f} rad, yaw rate "
+                    f"+-{_median([h[2] for h in big_r]):.2f} rad/s, period "
+                    f"{2.0 * half_u:.1f} s, rudder-yaw correlation {corr:+.2f}"
+                )
+                events.append(HealthEvent(t, "limit_cycle", "stable", "limit_cycle", self.reason))
+        elif nu <= c.clear_half_cycles or nr <= c.clear_half_cycles or not corr >= c.clear_correlation:
             self.active, self.since, self.reason = False, math.nan, ""
-            events.append(HealthEvent(t, "limit_cycle", "limit_cycle", "stable",
-                                      f"{nu} rudder / {nr} yaw swings, correlation {corr:+.2f}"))
+            events.append(
+                HealthEvent(
+                    t,
+                    "limit_cycle",
+                    "limit_cycle",
+                    "stable",
+                    f"{nu} rudder / {nr} yaw swings, correlation {corr:+.2f}",
+                )
+            )
         self._last = LimitCycleStatus(
-            self.active, self.since, nu, nr, _median([h[2] for h in big_u]),
-            _median([h[2] for h in big_r]), 2.0 * half_u, corr, self.reason, cv_r)
+            self.active,
+            self.since,
+            nu,
+            nr,
+            _median([h[2] for h in big_u]),
+            _median([h[2] for h in big_r]),
+            2.0 * half_u,
+            corr,
+            self.reason,
+            cv_r,
+        )
         return events
 
     def status(self) -> LimitCycleStatus:

@@ -1,5 +1,6 @@
 """HealthMonitor: ties the sensor residuals, heartbeats, stability residual, steering
-limit-cycle detector, blocked-rudder detector and fail-safe policy together. Pure Python; the ROS node feeds it and publishes
+limit-cycle detector, blocked-rudder detector and fail-safe policy together. Pure Python; the ROS node
+feeds it and publishes
 the :class:`HealthReport` as ``diagnostics`` and ``health/status``.
 
 Inputs (times in s on one clock, e.g. sim time; units SI, angles rad):
@@ -28,6 +29,7 @@ The system is unstable (``HealthReport.unstable``, WARN) when the yaw-rate resid
 predictor) says so; ``HealthReport.unstable_reason`` names the cause, while
 ``HealthReport.stability`` stays the residual's own status.
 """
+
 from __future__ import annotations
 
 import math
@@ -38,16 +40,35 @@ from avalon_common.core.geodesy import LocalFrame
 
 from .blocked_rudder import BlockedRudderConfig, BlockedRudderDetector, BlockedRudderStatus
 from .common import FaultKind, HealthError, HealthEvent, Level, require_positive
-from .failsafe import (DeadReckoner, FailsafeConfig, FailsafeDecision, FailsafeInputs,
-                       FailsafePolicy)
-from .heartbeats import (HeartbeatConfig, HeartbeatMonitor, NodeStatus, ProcStateFn,
-                         RestartRequest, read_proc_state)
+from .failsafe import DeadReckoner, FailsafeConfig, FailsafeDecision, FailsafeInputs, FailsafePolicy
+from .heartbeats import (
+    HeartbeatConfig,
+    HeartbeatMonitor,
+    NodeStatus,
+    ProcStateFn,
+    RestartRequest,
+    read_proc_state,
+)
 from .limit_cycle import LimitCycleConfig, LimitCycleDetector, LimitCycleStatus
-from .sensor_checks import (GpsCheckConfig, GpsChecker, ImuCheckConfig, ImuChecker,
-                            SensorChecker, SensorStatus, WindCheckConfig, WindChecker,
-                            wind_evidence_rate)
-from .stability import (StabilityConfig, StabilityMonitor, StabilityStatus, YawPredictor,
-                        true_wind_from_apparent, yaw_inputs_from_measurements)
+from .sensor_checks import (
+    GpsCheckConfig,
+    GpsChecker,
+    ImuCheckConfig,
+    ImuChecker,
+    SensorChecker,
+    SensorStatus,
+    WindCheckConfig,
+    WindChecker,
+    wind_evidence_rate,
+)
+from .stability import (
+    StabilityConfig,
+    StabilityMonitor,
+    StabilityStatus,
+    YawPredictor,
+    true_wind_from_apparent,
+    yaw_inputs_from_measurements,
+)
 
 SENSORS = ("gps", "imu", "wind")
 EVIDENCE = ("gps_vel", "water_speed")
@@ -84,8 +105,7 @@ class MonitorConfig:
         for s in self.sensors:
             if s not in SENSORS:
                 raise HealthError(f"unknown sensor {s!r} in sensors (known: {', '.join(SENSORS)})")
-        for name in ("evidence_max_age_s", "moving_speed_mps", "cog_evidence_speed_mps",
-                     "cog_smoothing_s"):
+        for name in ("evidence_max_age_s", "moving_speed_mps", "cog_evidence_speed_mps", "cog_smoothing_s"):
             require_positive(name, getattr(self, name))
 
 
@@ -132,8 +152,10 @@ class HealthReport:
     @property
     def unstable(self) -> bool:
         """The system stability flag: yaw-rate residual or steering limit cycle."""
-        return bool((self.stability is not None and self.stability.unstable)
-                    or (self.limit_cycle is not None and self.limit_cycle.active))
+        return bool(
+            (self.stability is not None and self.stability.unstable)
+            or (self.limit_cycle is not None and self.limit_cycle.active)
+        )
 
     @property
     def unstable_reason(self) -> str:
@@ -154,8 +176,12 @@ class HealthMonitor:
     """See the module docstring. ``predictor`` enables the stability residual (eq. 26-28);
     ``proc_state`` is the injectable /proc reader for dead-vs-hung."""
 
-    def __init__(self, config: MonitorConfig | None = None, predictor: YawPredictor | None = None,
-                 proc_state: ProcStateFn = read_proc_state) -> None:
+    def __init__(
+        self,
+        config: MonitorConfig | None = None,
+        predictor: YawPredictor | None = None,
+        proc_state: ProcStateFn = read_proc_state,
+    ) -> None:
         self.config = c = config or MonitorConfig()
         self.checkers: dict[str, SensorChecker] = {}
         if "gps" in c.sensors:
@@ -174,13 +200,13 @@ class HealthMonitor:
         self._events: list[HealthEvent] = []
         self._requests: list[RestartRequest] = []
         # latest evidence / inputs: (t, value...)
-        self.gps_vel = (math.nan, math.nan, math.nan)        # t, sog, cog
-        self.water_speed = (math.nan, math.nan)              # t, speed
+        self.gps_vel = (math.nan, math.nan, math.nan)  # t, sog, cog
+        self.water_speed = (math.nan, math.nan)  # t, speed
         self.imu = (math.nan, math.nan, math.nan, math.nan)  # t, heading, yaw rate, roll
-        self.wind = (math.nan, math.nan, math.nan)           # t, angle, speed
-        self.command = (math.nan, 0.0, 0.0, 0.0)             # t, left, right, sail
+        self.wind = (math.nan, math.nan, math.nan)  # t, angle, speed
+        self.command = (math.nan, 0.0, 0.0, 0.0)  # t, left, right, sail
         self.measured_sail = math.nan
-        self.cog_smooth = (math.nan, math.nan, math.nan)     # t, sin, cos (EWMA)
+        self.cog_smooth = (math.nan, math.nan, math.nan)  # t, sin, cos (EWMA)
         self.last_good_true_wind = (math.nan, math.nan, math.nan)
         self.last_good_sog = math.nan
 
@@ -224,8 +250,11 @@ class HealthMonitor:
             self.gps_vel = (t, sog, cog)
             if math.isfinite(sog) and math.isfinite(cog):
                 ts, s, c = self.cog_smooth
-                a = 1.0 if not math.isfinite(ts) else \
-                    1.0 - math.exp(-max(t - ts, 0.0) / self.config.cog_smoothing_s)
+                a = (
+                    1.0
+                    if not math.isfinite(ts)
+                    else 1.0 - math.exp(-max(t - ts, 0.0) / self.config.cog_smoothing_s)
+                )
                 s = math.sin(cog) if not math.isfinite(s) else s + a * (math.sin(cog) - s)
                 c = math.cos(cog) if not math.isfinite(c) else c + a * (math.cos(cog) - c)
                 self.cog_smooth = (t, s, c)
@@ -280,8 +309,7 @@ class HealthMonitor:
         c = self.config
         yaw_rate = float(value[1])
         rate = yaw_rate if math.isfinite(yaw_rate) and abs(yaw_rate) > c.yaw_rate_deadband_rad_s else 0.0
-        self._events += ch.update(t, value, evidence_rate=rate,
-                                  evidence_angle=self._cog_evidence(t))
+        self._events += ch.update(t, value, evidence_rate=rate, evidence_angle=self._cog_evidence(t))
         heading = float(value[0])
         if ch.level == Level.OK:
             self.dr.motion(t, heading, self._dr_speed(t))
@@ -299,12 +327,16 @@ class HealthMonitor:
         yaw = self.imu[2] if self._fresh(self.imu[0], t) and self._sensor_ok("imu") else math.nan
         rate = wind_evidence_rate(wcfg, speed, yaw, self._speed_evidence(t), c.moving_speed_mps)
         becalmed = isinstance(ch, WindChecker) and ch.becalmed
-        self._events += ch.update(t, value, evidence_rate=rate, exempt_invalid=becalmed,
-                                  zero_plausible=becalmed)
-        if ch.level == Level.OK and ch.last_accepted and self._sensor_ok("imu") \
-                and self._fresh(self.imu[0], t):
-            sog, cog = (self.gps_vel[1], self.gps_vel[2]) if self._fresh(self.gps_vel[0], t) \
-                else (0.0, 0.0)
+        self._events += ch.update(
+            t, value, evidence_rate=rate, exempt_invalid=becalmed, zero_plausible=becalmed
+        )
+        if (
+            ch.level == Level.OK
+            and ch.last_accepted
+            and self._sensor_ok("imu")
+            and self._fresh(self.imu[0], t)
+        ):
+            sog, cog = (self.gps_vel[1], self.gps_vel[2]) if self._fresh(self.gps_vel[0], t) else (0.0, 0.0)
             if not math.isfinite(cog):
                 sog, cog = 0.0, 0.0
             tws, twd = true_wind_from_apparent(self.imu[1], sog, cog, angle, speed)
@@ -324,17 +356,25 @@ class HealthMonitor:
     def _update_stability(self, t: float, heading: float, yaw_rate: float) -> None:
         if self.stability is None:
             return
-        usable = (self._sensor_ok("imu") and self._fresh(self.wind[0], t)
-                  and self._sensor_ok("wind") and math.isfinite(self.command[0]))
+        usable = (
+            self._sensor_ok("imu")
+            and self._fresh(self.wind[0], t)
+            and self._sensor_ok("wind")
+            and math.isfinite(self.command[0])
+        )
         if not usable:
             self.stability.reset()
             return
-        sog, cog = (self.gps_vel[1], self.gps_vel[2]) if (
-            self._fresh(self.gps_vel[0], t) and self._sensor_ok("gps")) else (math.nan, math.nan)
+        sog, cog = (
+            (self.gps_vel[1], self.gps_vel[2])
+            if (self._fresh(self.gps_vel[0], t) and self._sensor_ok("gps"))
+            else (math.nan, math.nan)
+        )
         left, right = self._rudder_inputs()
         sail = self.measured_sail if math.isfinite(self.measured_sail) else self.command[3]
-        inputs = yaw_inputs_from_measurements(heading, yaw_rate, sog, cog, self.wind[1],
-                                              self.wind[2], left, right, sail, self.imu[3])
+        inputs = yaw_inputs_from_measurements(
+            heading, yaw_rate, sog, cog, self.wind[1], self.wind[2], left, right, sail, self.imu[3]
+        )
         self._events += self.stability.update(t, inputs, yaw_rate)
 
     def _update_limit_cycle(self, t: float, yaw_rate: float) -> None:
@@ -345,11 +385,12 @@ class HealthMonitor:
         rudders = [u for u in self.command[1:3] if math.isfinite(u)]
         rudder = sum(rudders) / len(rudders) if rudders else math.nan
         if not (fresh and self._sensor_ok("imu")):
-            rudder = math.nan   # resets the window (and clears the flag)
+            rudder = math.nan  # resets the window (and clears the flag)
         self._events += self.limit_cycle.update(t, rudder, yaw_rate)
 
-    def feed_heartbeat(self, node: str, seq: int, t: float, pid: int | None = None,
-                       finished: bool = False) -> None:
+    def feed_heartbeat(
+        self, node: str, seq: int, t: float, pid: int | None = None, finished: bool = False
+    ) -> None:
         """A heartbeat from ``node`` (sequence number ``seq``, optional process id;
         ``finished``: the node ends on purpose)."""
         self._events += self.heartbeats.heartbeat(node, seq, t, pid, finished)
@@ -358,9 +399,15 @@ class HealthMonitor:
         """The controller's actuator command (rad)."""
         self.command = (t, float(rudder_left), float(rudder_right), float(sail))
 
-    def feed_actuator_state(self, t: float, rudder_left: float, rudder_right: float,
-                            sail: float, cmd_left: float = math.nan,
-                            cmd_right: float = math.nan) -> None:
+    def feed_actuator_state(
+        self,
+        t: float,
+        rudder_left: float,
+        rudder_right: float,
+        sail: float,
+        cmd_left: float = math.nan,
+        cmd_right: float = math.nan,
+    ) -> None:
         """Measured actuator angles (rad) and, if the servo reports them, the commands it
         follows; otherwise the last :meth:`feed_command` is used."""
         cl = cmd_left if math.isfinite(cmd_left) else self.command[1]
@@ -404,10 +451,14 @@ class HealthMonitor:
 
         sog = self.gps_vel[1] if self._fresh(self.gps_vel[0], t) and not faulted("gps") else math.nan
         rudders = self.rudders.status()
-        inputs = FailsafeInputs(gps_fault=faulted("gps"), imu_fault=faulted("imu"),
-                                wind_fault=faulted("wind"), sog_mps=sog,
-                                failed_nodes=tuple(self.heartbeats.failed_nodes()),
-                                blocked_rudders=len(rudders.blocked))
+        inputs = FailsafeInputs(
+            gps_fault=faulted("gps"),
+            imu_fault=faulted("imu"),
+            wind_fault=faulted("wind"),
+            sog_mps=sog,
+            failed_nodes=tuple(self.heartbeats.failed_nodes()),
+            blocked_rudders=len(rudders.blocked),
+        )
         decision, ev = self.policy.update(t, inputs)
         self._events += ev
         nodes = self.heartbeats.status()
@@ -418,7 +469,7 @@ class HealthMonitor:
         if inputs.gps_fault and self.frame is not None and math.isfinite(x):
             lat, lon = self.frame.to_geodetic(x, y)
         elif gps_good is not None:
-            lat, lon = gps_good[1][0], gps_good[1][1]   # no conversion needed: the fix
+            lat, lon = gps_good[1][0], gps_good[1][1]  # no conversion needed: the fix
         dr = DeadReckoningStatus(inputs.gps_fault, x, y, lat, lon, self.dr.since_fix_s(t))
         cog = self.gps_vel[2] if (self._fresh(self.gps_vel[0], t) and not faulted("gps")) else math.nan
 
@@ -434,12 +485,20 @@ class HealthMonitor:
             eff = Level.ERROR if lv == Level.STALE else lv
             worst = max(worst, eff)
         report = HealthReport(
-            t=t, level=Level(worst), sensors=sensors, nodes=nodes,
+            t=t,
+            level=Level(worst),
+            sensors=sensors,
+            nodes=nodes,
             stability=stability,
-            rudders=rudders, failsafe=decision, dead_reckoning=dr,
-            last_good_true_wind=self.last_good_true_wind, heading_from_cog=cog,
-            restart_requests=tuple(self._requests + requests), events=tuple(self._events),
-            limit_cycle=cycle)
+            rudders=rudders,
+            failsafe=decision,
+            dead_reckoning=dr,
+            last_good_true_wind=self.last_good_true_wind,
+            heading_from_cog=cog,
+            restart_requests=tuple(self._requests + requests),
+            events=tuple(self._events),
+            limit_cycle=cycle,
+        )
         self._events = []
         self._requests = []
         return report

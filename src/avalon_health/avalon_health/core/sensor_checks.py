@@ -33,6 +33,7 @@ Values: GPS ``(lat_deg, lon_deg[, horizontal_std_m])`` WGS84; IMU ``(heading_rad
 yaw_rate_rad_s)`` compass heading [0, 2pi), yaw rate + = to starboard; wind
 ``(angle_rad, speed_mps)`` apparent wind, angle it comes FROM relative to the bow (-pi, pi].
 """
+
 from __future__ import annotations
 
 import math
@@ -41,9 +42,16 @@ from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields
 
-
-from .common import (CheckResult, FaultKind, HealthError, HealthEvent, Latch, Level,
-                     require_non_negative, require_positive)
+from .common import (
+    CheckResult,
+    FaultKind,
+    HealthError,
+    HealthEvent,
+    Latch,
+    Level,
+    require_non_negative,
+    require_positive,
+)
 
 Value = tuple[float, ...]
 JumpRatio = Callable[[Value, Value, float], float]
@@ -63,6 +71,7 @@ def _wrap_pi(a: float) -> float:
 
 
 # --------------------------------------------------------------------------- configs
+
 
 @dataclass(frozen=True)
 class CheckWeights:
@@ -88,12 +97,12 @@ class SensorCheckConfig:
     (GPS: m; IMU: rad of heading; wind: m/s of the apparent-wind vector).
     """
 
-    expected_period_s: float | None = None   # None: learn from the stream
-    fallback_period_s: float = 1.0           # used until enough intervals are learnt
+    expected_period_s: float | None = None  # None: learn from the stream
+    fallback_period_s: float = 1.0  # used until enough intervals are learnt
     stale_periods: float = 2.5
     startup_grace_s: float = 5.0
     period_learn_n: int = 15
-    jump_baseline_s: float = 2.0             # older trusted samples also checked (random walk)
+    jump_baseline_s: float = 2.0  # older trusted samples also checked (random walk)
     freeze_window_s: float = 2.0
     freeze_min_samples: int = 3
     freeze_radius: float = 0.5
@@ -120,11 +129,20 @@ class SensorCheckConfig:
                 if not isinstance(v, int) or v < 1:
                     raise HealthError(f"{f.name} must be an integer >= 1, got {v!r}")
                 continue
-            if f.name in ("clear_s", "freeze_min_expected_change", "freeze_radius", "drift_rel",
-                          "freeze_angle_evidence_weight",
-                          "jump_baseline_s",
-                          "drift_bias_rad_s", "time_margin_s", "jump_margin_m", "jump_margin_frac",
-                          "fluctuation_rate_mps2", "calm_speed_mps"):
+            if f.name in (
+                "clear_s",
+                "freeze_min_expected_change",
+                "freeze_radius",
+                "drift_rel",
+                "freeze_angle_evidence_weight",
+                "jump_baseline_s",
+                "drift_bias_rad_s",
+                "time_margin_s",
+                "jump_margin_m",
+                "jump_margin_frac",
+                "fluctuation_rate_mps2",
+                "calm_speed_mps",
+            ):
                 require_non_negative(f.name, v)
                 continue
             require_positive(f.name, v)
@@ -140,12 +158,12 @@ class GpsCheckConfig(SensorCheckConfig):
     + jump_sigma_k * sqrt(std_a^2 + std_b^2), std the receiver-reported 1-sigma per fix
     or ``assumed_std_m`` when the fix carries none (set it from the receiver's spec)."""
 
-    max_speed_mps: float = 5.0        # AVALON tops ~3 m/s; + current and surfing
-    time_margin_s: float = 0.2        # fix timing jitter
+    max_speed_mps: float = 5.0  # AVALON tops ~3 m/s; + current and surfing
+    time_margin_s: float = 0.2  # fix timing jitter
     jump_margin_m: float = 3.0
     jump_sigma_k: float = 5.0
     assumed_std_m: float = 2.0
-    freeze_radius: float = 0.5        # below the 1.85 m quantum of 3-decimal NMEA minutes
+    freeze_radius: float = 0.5  # below the 1.85 m quantum of 3-decimal NMEA minutes
     freeze_min_expected_change: float = 3.0  # m the boat should have moved
     invalid_window_s: float = 5.0
 
@@ -160,13 +178,13 @@ class ImuCheckConfig(SensorCheckConfig):
     max_yaw_accel_rad_s2: float = 3.0
     rate_margin_rad_s: float = 0.15
     fallback_period_s: float = 0.1
-    freeze_radius: float = 0.02       # rad of heading
+    freeze_radius: float = 0.02  # rad of heading
     freeze_min_expected_change: float = 0.1  # rad the heading should have turned
     # COG turns count at 40 %: on a straight course leeway and current make the COG wander
     # by several degrees as the speed changes (an hour of gusty sailing showed 6 deg).
     freeze_angle_evidence_weight: float = 0.4
     freeze_min_samples: int = 5
-    identical_is_fault: bool = True   # a gyro always shows noise
+    identical_is_fault: bool = True  # a gyro always shows noise
     invalid_window_s: float = 1.0
     # drift: |heading change - integral of yaw rate| over drift_window_s must stay below
     # drift_margin_rad + drift_rel * |integral| (heel makes body yaw rate differ from the
@@ -185,13 +203,13 @@ class WindCheckConfig(SensorCheckConfig):
     max_yaw_rate_rad_s: float = 1.0
     max_gust_accel_mps2: float = 1.5
     jump_margin_mps: float = 1.5
-    jump_margin_frac: float = 0.3     # vane/cup noise grows with wind speed
+    jump_margin_frac: float = 0.3  # vane/cup noise grows with wind speed
     fallback_period_s: float = 0.25
-    freeze_radius: float = 0.05       # m/s of the vector: bitwise-identical-ish
+    freeze_radius: float = 0.05  # m/s of the vector: bitwise-identical-ish
     freeze_min_expected_change: float = 0.5
     identical_is_fault: bool = False  # anemometers read steady zeros in a calm
     invalid_window_s: float = 5.0
-    calm_speed_mps: float = 1.0       # below this the boat is becalmed: no wind evidence
+    calm_speed_mps: float = 1.0  # below this the boat is becalmed: no wind evidence
     # Expected vector change while moving, m/s per s: a slow backstop only. Real masthead
     # units damp and quantise (0.2 kn, 1 deg): signalk-plaka.log holds identical apparent
     # wind for up to 24 s at 6 kn, so 0.01 needs ~50 s of identical readings.
@@ -199,6 +217,7 @@ class WindCheckConfig(SensorCheckConfig):
 
 
 # --------------------------------------------------------------------- geometry helpers
+
 
 def gps_step_m(a: Value, b: Value) -> float:
     """Horizontal distance in metres between two (lat_deg, lon_deg, ...) values
@@ -218,8 +237,11 @@ def gps_jump_ratio(cfg: GpsCheckConfig) -> JumpRatio:
         return s if math.isfinite(s) and s > 0 else cfg.assumed_std_m
 
     def ratio(prev: Value, cur: Value, dt: float) -> float:
-        bound = (cfg.max_speed_mps * (dt + cfg.time_margin_s) + cfg.jump_margin_m
-                 + cfg.jump_sigma_k * math.hypot(std(prev), std(cur)))
+        bound = (
+            cfg.max_speed_mps * (dt + cfg.time_margin_s)
+            + cfg.jump_margin_m
+            + cfg.jump_sigma_k * math.hypot(std(prev), std(cur))
+        )
         return gps_step_m(prev, cur) / bound
 
     return ratio
@@ -231,8 +253,10 @@ def imu_jump_ratio(cfg: ImuCheckConfig) -> JumpRatio:
     def ratio(prev: Value, cur: Value, dt: float) -> float:
         dh = abs(_wrap_pi(cur[0] - prev[0]))
         dr = abs(cur[1] - prev[1])
-        return max(dh / (cfg.max_yaw_rate_rad_s * dt + cfg.heading_margin_rad),
-                   dr / (cfg.max_yaw_accel_rad_s2 * dt + cfg.rate_margin_rad_s))
+        return max(
+            dh / (cfg.max_yaw_rate_rad_s * dt + cfg.heading_margin_rad),
+            dr / (cfg.max_yaw_accel_rad_s2 * dt + cfg.rate_margin_rad_s),
+        )
 
     return ratio
 
@@ -260,14 +284,19 @@ def wind_jump_ratio(cfg: WindCheckConfig) -> JumpRatio:
     def ratio(prev: Value, cur: Value, dt: float) -> float:
         w = max(abs(prev[1]), abs(cur[1]))
         turn = min(cfg.max_yaw_rate_rad_s * dt, math.pi)
-        bound = (2.0 * w * math.sin(0.5 * turn) + cfg.max_gust_accel_mps2 * dt
-                 + cfg.jump_margin_mps + cfg.jump_margin_frac * w)
+        bound = (
+            2.0 * w * math.sin(0.5 * turn)
+            + cfg.max_gust_accel_mps2 * dt
+            + cfg.jump_margin_mps
+            + cfg.jump_margin_frac * w
+        )
         return wind_distance(prev, cur) / bound
 
     return ratio
 
 
 # ---------------------------------------------------------------------- single checks
+
 
 class ZeroCheck:
     """Zero output: every field exactly 0.0. Detected on the sample."""
@@ -293,8 +322,9 @@ class ZeroCheck:
 
     def result(self) -> CheckResult:
         """Current state."""
-        return CheckResult(self.kind, self.latch.active, self.latch.detected_at,
-                           1.0 if self.last_bad else 0.0, self.last_bad)
+        return CheckResult(
+            self.kind, self.latch.active, self.latch.detected_at, 1.0 if self.last_bad else 0.0, self.last_bad
+        )
 
 
 class JumpCheck:
@@ -311,8 +341,9 @@ class JumpCheck:
 
     kind = FaultKind.JUMP
 
-    def __init__(self, ratio_fn: JumpRatio, clear_samples: int = 3, clear_s: float = 1.0,
-                 baseline_s: float = 0.0) -> None:
+    def __init__(
+        self, ratio_fn: JumpRatio, clear_samples: int = 3, clear_s: float = 1.0, baseline_s: float = 0.0
+    ) -> None:
         self.ratio_fn = ratio_fn
         self.baseline_s = baseline_s
         self.latch = Latch(clear_samples, clear_s)
@@ -363,8 +394,9 @@ class JumpCheck:
 
     def result(self) -> CheckResult:
         """Current state."""
-        return CheckResult(self.kind, self.latch.active, self.latch.detected_at,
-                           self.last_ratio, self.last_bad)
+        return CheckResult(
+            self.kind, self.latch.active, self.latch.detected_at, self.last_ratio, self.last_bad
+        )
 
 
 class FreezeCheck:
@@ -381,9 +413,18 @@ class FreezeCheck:
 
     kind = FaultKind.FREEZE
 
-    def __init__(self, distance_fn: Distance, radius: float, window_s: float,
-                 min_samples: int, min_expected_change: float, identical_is_fault: bool,
-                 clear_samples: int = 3, clear_s: float = 1.0, angle_evidence_weight: float = 1.0) -> None:
+    def __init__(
+        self,
+        distance_fn: Distance,
+        radius: float,
+        window_s: float,
+        min_samples: int,
+        min_expected_change: float,
+        identical_is_fault: bool,
+        clear_samples: int = 3,
+        clear_s: float = 1.0,
+        angle_evidence_weight: float = 1.0,
+    ) -> None:
         # An angle evidence (GPS COG for the heading) wanders on a straight course as leeway
         # and the current's share change with boat speed; it counts at this weight.
         self.angle_evidence_weight = angle_evidence_weight
@@ -402,7 +443,7 @@ class FreezeCheck:
         self.angle0 = math.nan
         self.angle_change = 0.0
         self.prev_value: Value | None = None
-        self.ident_t0 = math.nan    # start of the current run of bitwise-repeated samples
+        self.ident_t0 = math.nan  # start of the current run of bitwise-repeated samples
         self.ident_n = 0
         self.last_bad = False
         self.last_residual = 0.0
@@ -419,8 +460,9 @@ class FreezeCheck:
         """Change the evidence says the value should have shown since the run start."""
         return abs(self.integrated) + self.angle_evidence_weight * self.angle_change
 
-    def update(self, t: float, value: Value, evidence_rate: float = 0.0,
-               evidence_angle: float = math.nan) -> CheckResult:
+    def update(
+        self, t: float, value: Value, evidence_rate: float = 0.0, evidence_angle: float = math.nan
+    ) -> CheckResult:
         """Evaluate one sample at ``t`` s with the evidence valid at that time."""
         if self.anchor_value is None or self.distance_fn(self.anchor_value, value) > self.radius:
             self._start_run(t, value, evidence_angle)
@@ -431,8 +473,7 @@ class FreezeCheck:
                 self.integrated += evidence_rate * max(t - self.prev_t, 0.0)
             if math.isfinite(evidence_angle):
                 if math.isfinite(self.angle0):
-                    self.angle_change = max(self.angle_change,
-                                            abs(_wrap_pi(evidence_angle - self.angle0)))
+                    self.angle_change = max(self.angle_change, abs(_wrap_pi(evidence_angle - self.angle0)))
                 else:
                     self.angle0 = evidence_angle
         if self.prev_value is not None and tuple(value) == tuple(self.prev_value):
@@ -442,13 +483,15 @@ class FreezeCheck:
         self.prev_value = value
         self.prev_t = t
         duration = t - self.anchor_t
-        evidence = (self.expected_change / self.min_expected_change
-                    if self.min_expected_change > 0 else math.inf)
+        evidence = (
+            self.expected_change / self.min_expected_change if self.min_expected_change > 0 else math.inf
+        )
         residual = min(duration / self.window_s, self.n / self.min_samples, evidence)
         if self.identical_is_fault and self.ident_n > 1:
             # bitwise repeats where a real sensor always shows noise need no evidence
-            residual = max(residual, min((t - self.ident_t0) / self.window_s,
-                                         self.ident_n / self.min_samples))
+            residual = max(
+                residual, min((t - self.ident_t0) / self.window_s, self.ident_n / self.min_samples)
+            )
         self.last_bad = residual >= 1.0
         self.last_residual = residual
         self.latch.update(t, self.last_bad)
@@ -456,10 +499,17 @@ class FreezeCheck:
 
     def result(self) -> CheckResult:
         """Current state (``info`` has the run's duration and expected change)."""
-        return CheckResult(self.kind, self.latch.active, self.latch.detected_at,
-                           self.last_residual, self.last_bad,
-                           {"freeze_run_s": (self.prev_t - self.anchor_t) if self.n else 0.0,
-                            "freeze_expected_change": self.expected_change})
+        return CheckResult(
+            self.kind,
+            self.latch.active,
+            self.latch.detected_at,
+            self.last_residual,
+            self.last_bad,
+            {
+                "freeze_run_s": (self.prev_t - self.anchor_t) if self.n else 0.0,
+                "freeze_expected_change": self.expected_change,
+            },
+        )
 
 
 class StaleCheck:
@@ -469,15 +519,20 @@ class StaleCheck:
 
     kind = FaultKind.STALE
 
-    def __init__(self, stale_periods: float = 2.5, expected_period_s: float | None = None,
-                 fallback_period_s: float = 1.0, startup_grace_s: float = 5.0,
-                 learn_n: int = 15) -> None:
+    def __init__(
+        self,
+        stale_periods: float = 2.5,
+        expected_period_s: float | None = None,
+        fallback_period_s: float = 1.0,
+        startup_grace_s: float = 5.0,
+        learn_n: int = 15,
+    ) -> None:
         self.stale_periods = stale_periods
         self.expected_period_s = expected_period_s
         self.fallback_period_s = fallback_period_s
         self.startup_grace_s = startup_grace_s
         self.intervals: deque[float] = deque(maxlen=learn_n)
-        self._period = math.nan   # cached median of the intervals
+        self._period = math.nan  # cached median of the intervals
         self.last_msg_t = math.nan
         self.start_t = math.nan
         self.latch = Latch(clear_samples=1, clear_s=0.0)
@@ -529,10 +584,15 @@ class StaleCheck:
 
     def result(self) -> CheckResult:
         """Current state (``info`` has the message age and period)."""
-        age = (self.start_t if not math.isfinite(self.last_msg_t) else self.last_msg_t)
-        return CheckResult(self.kind, self.latch.active, self.latch.detected_at,
-                           self.last_residual, self.last_bad,
-                           {"period_s": self.period_s, "last_msg_t": age})
+        age = self.start_t if not math.isfinite(self.last_msg_t) else self.last_msg_t
+        return CheckResult(
+            self.kind,
+            self.latch.active,
+            self.latch.detected_at,
+            self.last_residual,
+            self.last_bad,
+            {"period_s": self.period_s, "last_msg_t": age},
+        )
 
 
 class InvalidCheck:
@@ -562,8 +622,9 @@ class InvalidCheck:
 
     def result(self) -> CheckResult:
         """Current state."""
-        return CheckResult(self.kind, self.latch.active, self.latch.detected_at,
-                           self.last_residual, self.last_bad)
+        return CheckResult(
+            self.kind, self.latch.active, self.latch.detected_at, self.last_residual, self.last_bad
+        )
 
 
 class DriftCheck:
@@ -574,15 +635,22 @@ class DriftCheck:
 
     kind = FaultKind.DRIFT
 
-    def __init__(self, window_s: float, margin_rad: float, rel: float, bias_rad_s: float,
-                 clear_samples: int = 3, clear_s: float = 1.0) -> None:
+    def __init__(
+        self,
+        window_s: float,
+        margin_rad: float,
+        rel: float,
+        bias_rad_s: float,
+        clear_samples: int = 3,
+        clear_s: float = 1.0,
+    ) -> None:
         self.window_s = window_s
         self.margin_rad = margin_rad
         self.rel = rel
         self.bias_rad_s = bias_rad_s
         self.latch = Latch(clear_samples, clear_s)
         self.samples: deque[tuple[float, float, float]] = deque()  # t, heading, yaw rate
-        self.integral = 0.0          # integral of the yaw rate over the samples held
+        self.integral = 0.0  # integral of the yaw rate over the samples held
         self.last_bad = False
         self.last_residual = 0.0
 
@@ -617,11 +685,13 @@ class DriftCheck:
 
     def result(self) -> CheckResult:
         """Current state."""
-        return CheckResult(self.kind, self.latch.active, self.latch.detected_at,
-                           self.last_residual, self.last_bad)
+        return CheckResult(
+            self.kind, self.latch.active, self.latch.detected_at, self.last_residual, self.last_bad
+        )
 
 
 # ------------------------------------------------------------------- one sensor stream
+
 
 @dataclass(frozen=True)
 class SensorStatus:
@@ -656,28 +726,43 @@ class SensorChecker:
 
     field_names: tuple[str, ...] = ()
 
-    def __init__(self, name: str, config: SensorCheckConfig, jump_ratio: JumpRatio,
-                 distance: Distance, n_fields: Sequence[int]) -> None:
+    def __init__(
+        self,
+        name: str,
+        config: SensorCheckConfig,
+        jump_ratio: JumpRatio,
+        distance: Distance,
+        n_fields: Sequence[int],
+    ) -> None:
         self.name = name
         self.config = config
         self.n_fields = tuple(n_fields)
         c = config
         self.zero = ZeroCheck(c.clear_samples, c.clear_s)
         self.jump = JumpCheck(jump_ratio, c.clear_samples, c.clear_s, c.jump_baseline_s)
-        self.freeze = FreezeCheck(distance, c.freeze_radius, c.freeze_window_s,
-                                  c.freeze_min_samples, c.freeze_min_expected_change,
-                                  c.identical_is_fault, c.clear_samples, c.clear_s,
-                                  c.freeze_angle_evidence_weight)
-        self.stale = StaleCheck(c.stale_periods, c.expected_period_s, c.fallback_period_s,
-                                c.startup_grace_s, c.period_learn_n)
+        self.freeze = FreezeCheck(
+            distance,
+            c.freeze_radius,
+            c.freeze_window_s,
+            c.freeze_min_samples,
+            c.freeze_min_expected_change,
+            c.identical_is_fault,
+            c.clear_samples,
+            c.clear_s,
+            c.freeze_angle_evidence_weight,
+        )
+        self.stale = StaleCheck(
+            c.stale_periods, c.expected_period_s, c.fallback_period_s, c.startup_grace_s, c.period_learn_n
+        )
         self.invalid = InvalidCheck(c.invalid_window_s, c.clear_samples, c.clear_s)
         self.last_t = math.nan
         self.last_value: Value | None = None
         self.last_good: tuple[float, Value] | None = None
         self.last_accepted = False
 
-    def _checks(self) -> tuple[ZeroCheck | JumpCheck | FreezeCheck | StaleCheck | InvalidCheck
-                               | DriftCheck, ...]:
+    def _checks(
+        self,
+    ) -> tuple[ZeroCheck | JumpCheck | FreezeCheck | StaleCheck | InvalidCheck | DriftCheck, ...]:
         return (self.zero, self.jump, self.freeze, self.stale, self.invalid)
 
     def _snapshot(self) -> dict[FaultKind, bool]:
@@ -688,33 +773,48 @@ class SensorChecker:
         for c in self._checks():
             if c.latch.active != before[c.kind]:
                 to = "fault" if c.latch.active else "ok"
-                events.append(HealthEvent(t, f"{self.name}/{c.kind.value}",
-                                          "ok" if to == "fault" else "fault", to, why
-                                          or f"{c.kind.value} residual {c.result().residual:.3g}"))
+                events.append(
+                    HealthEvent(
+                        t,
+                        f"{self.name}/{c.kind.value}",
+                        "ok" if to == "fault" else "fault",
+                        to,
+                        why or f"{c.kind.value} residual {c.result().residual:.3g}",
+                    )
+                )
         return events
 
     def reset(self) -> None:
         """Forget the stream (time went backwards, e.g. a bag restarted)."""
-        SensorChecker.__init__(self, self.name, self.config, self.jump.ratio_fn,
-                               self.freeze.distance_fn, self.n_fields)
+        SensorChecker.__init__(
+            self, self.name, self.config, self.jump.ratio_fn, self.freeze.distance_fn, self.n_fields
+        )
 
-    def update(self, t: float, value: Sequence[float], evidence_rate: float = 0.0,
-               evidence_angle: float = math.nan, exempt_invalid: bool = False,
-               zero_plausible: bool = False) -> list[HealthEvent]:
+    def update(
+        self,
+        t: float,
+        value: Sequence[float],
+        evidence_rate: float = 0.0,
+        evidence_angle: float = math.nan,
+        exempt_invalid: bool = False,
+        zero_plausible: bool = False,
+    ) -> list[HealthEvent]:
         """Process one message at ``t`` s. ``evidence_rate``/``evidence_angle`` feed the
         freeze residual (:class:`FreezeCheck`); ``exempt_invalid`` suspends the invalid
         residual (NaN expected, e.g. becalmed); ``zero_plausible`` suspends the zero
         residual (all zeros are a real state, e.g. becalmed vane at 0)."""
         if len(value) not in self.n_fields:
-            raise HealthError(f"{self.name} value needs {' or '.join(map(str, self.n_fields))} "
-                              f"fields, got {len(value)}")
+            raise HealthError(
+                f"{self.name} value needs {' or '.join(map(str, self.n_fields))} fields, got {len(value)}"
+            )
         if not math.isfinite(t):
             raise HealthError(f"{self.name} message time must be finite, got {t!r}")
         v: Value = tuple(float(x) for x in value)
         pre: list[HealthEvent] = []
         if math.isfinite(self.last_t) and t < self.last_t:
-            pre.append(HealthEvent(t, self.name, "running", "reset",
-                                   f"time went back {self.last_t - t:.3g} s"))
+            pre.append(
+                HealthEvent(t, self.name, "running", "reset", f"time went back {self.last_t - t:.3g} s")
+            )
             self.reset()
         before = self._snapshot()
         self.last_t, self.last_value = t, v
@@ -722,7 +822,7 @@ class SensorChecker:
         self.invalid.update(t, v, exempt_invalid)
         self.last_accepted = False
         if any(math.isnan(x) for x in v):
-            return pre + self._events(t, before)   # no data: only the invalid residual sees it
+            return pre + self._events(t, before)  # no data: only the invalid residual sees it
         self.zero.update(t, v, zero_plausible)
         if self.zero.is_zero(v):
             return pre + self._events(t, before)
@@ -776,7 +876,7 @@ class SensorChecker:
         """Snapshot for reports and diagnostics."""
         values: dict[str, float] = {}
         if self.last_value is not None:
-            for name, x in zip(self.field_names, self.last_value):
+            for name, x in zip(self.field_names, self.last_value, strict=False):
                 values[name] = x
         values["jump_ratio"] = self.jump.result().residual
         fr = self.freeze.result()
@@ -787,8 +887,9 @@ class SensorChecker:
         values["last_msg_t"] = self.stale.last_msg_t
         values["R_s"] = self.residual
         detected = {c.kind.value: c.latch.detected_at for c in self._checks() if c.latch.active}
-        return SensorStatus(self.name, self.level, self.faults, self.residual, detected,
-                            values, self.last_good)
+        return SensorStatus(
+            self.name, self.level, self.faults, self.residual, detected, values, self.last_good
+        )
 
 
 class GpsChecker(SensorChecker):
@@ -811,23 +912,36 @@ class ImuChecker(SensorChecker):
     def __init__(self, config: ImuCheckConfig | None = None, name: str = "imu") -> None:
         cfg = config or ImuCheckConfig()
         super().__init__(name, cfg, imu_jump_ratio(cfg), imu_heading_distance, (2,))
-        self.drift = DriftCheck(cfg.drift_window_s, cfg.drift_margin_rad, cfg.drift_rel,
-                                cfg.drift_bias_rad_s, cfg.clear_samples, cfg.clear_s)
+        self.drift = DriftCheck(
+            cfg.drift_window_s,
+            cfg.drift_margin_rad,
+            cfg.drift_rel,
+            cfg.drift_bias_rad_s,
+            cfg.clear_samples,
+            cfg.clear_s,
+        )
 
     def reset(self) -> None:
         """Forget the stream (time went backwards)."""
         super().reset()
         cfg: ImuCheckConfig = self.config  # type: ignore[assignment]
-        self.drift = DriftCheck(cfg.drift_window_s, cfg.drift_margin_rad, cfg.drift_rel,
-                                cfg.drift_bias_rad_s, cfg.clear_samples, cfg.clear_s)
+        self.drift = DriftCheck(
+            cfg.drift_window_s,
+            cfg.drift_margin_rad,
+            cfg.drift_rel,
+            cfg.drift_bias_rad_s,
+            cfg.clear_samples,
+            cfg.clear_s,
+        )
 
-    def _checks(self) -> tuple[ZeroCheck | JumpCheck | FreezeCheck | StaleCheck | InvalidCheck
-                               | DriftCheck, ...]:
+    def _checks(
+        self,
+    ) -> tuple[ZeroCheck | JumpCheck | FreezeCheck | StaleCheck | InvalidCheck | DriftCheck, ...]:
         return (*super()._checks(), self.drift)
 
     def _update_extra(self, t: float, v: Value) -> None:
         if self.jump.last_bad:
-            self.drift.reset()    # a wild point is the jump residual's, not a drift
+            self.drift.reset()  # a wild point is the jump residual's, not a drift
         else:
             self.drift.update(t, v[0], v[1])
 
@@ -849,8 +963,13 @@ class WindChecker(SensorChecker):
         return self.last_good is not None and abs(self.last_good[1][1]) < cfg.calm_speed_mps
 
 
-def wind_evidence_rate(cfg: WindCheckConfig, wind_speed_mps: float, yaw_rate_rad_s: float,
-                       boat_speed_mps: float, moving_speed_mps: float = 0.5) -> float:
+def wind_evidence_rate(
+    cfg: WindCheckConfig,
+    wind_speed_mps: float,
+    yaw_rate_rad_s: float,
+    boat_speed_mps: float,
+    moving_speed_mps: float = 0.5,
+) -> float:
     """Expected rate of change of the apparent-wind vector, m/s per s.
 
     A turning boat rotates the apparent wind (W |r|); a boat moving at >= ``moving_speed_mps``

@@ -72,6 +72,7 @@ if it also has ``prepare(inputs) -> inputs`` that is applied once per sample (e.
 sway estimate), and ``predict_many(inputs, yaw_rates, t, dt)`` is used for the chains of
 one step. :func:`model_yaw_predictor` adapts the shared model.
 """
+
 from __future__ import annotations
 
 import math
@@ -125,8 +126,7 @@ class ModelYawPredictor:
     lazily so the rest of the health core works without it.
     """
 
-    def __init__(self, params: Any = None, sway: str = "model",
-                 max_sway_mps: float = 2.0) -> None:
+    def __init__(self, params: Any = None, sway: str = "model", max_sway_mps: float = 2.0) -> None:
         from scipy.optimize import brentq  # noqa: PLC0415 - only needed with the model
 
         from avalon_common.core import model as m  # noqa: PLC0415 - optional dependency
@@ -139,12 +139,16 @@ class ModelYawPredictor:
         self.params = params if params is not None else m.BoatParams()
         self.sway = sway
         self.max_sway_mps = max_sway_mps
-        self._last_sway = math.nan   # warm start of the drift root search, m/s
+        self._last_sway = math.nan  # warm start of the drift root search, m/s
 
     def _env_act(self, x: YawInputs) -> tuple[Any, Any]:
         m = self._m
-        env = m.Environment(true_wind_speed=x.true_wind_speed, true_wind_dir=x.true_wind_dir,
-                            current_speed=x.current_speed, current_dir=x.current_dir)
+        env = m.Environment(
+            true_wind_speed=x.true_wind_speed,
+            true_wind_dir=x.true_wind_dir,
+            current_speed=x.current_speed,
+            current_dir=x.current_dir,
+        )
         act = m.Actuators(rudder_left=x.rudder_left, rudder_right=x.rudder_right, sail=x.sail)
         return env, act
 
@@ -158,8 +162,7 @@ class ModelYawPredictor:
         params, deriv, state_cls = self.params, m.derivatives, m.BoatState
 
         def sway_accel(v: float) -> float:
-            return deriv(params, state_cls(0.0, 0.0, x.heading, x.u, v, x.yaw_rate, x.heel),
-                         env, act)[4]
+            return deriv(params, state_cls(0.0, 0.0, x.heading, x.u, v, x.yaw_rate, x.heel), env, act)[4]
 
         vmax = self.max_sway_mps
         centre = min(max(self._last_sway, -vmax), vmax) if math.isfinite(self._last_sway) else 0.0
@@ -186,15 +189,16 @@ class ModelYawPredictor:
         v = self.quasi_static_sway(x)
         return replace(x, v=v) if math.isfinite(v) else x
 
-    def predict_many(self, x: YawInputs, yaw_rates: Sequence[float], t: float,
-                     dt: float) -> list[float]:
+    def predict_many(self, x: YawInputs, yaw_rates: Sequence[float], t: float, dt: float) -> list[float]:
         """Eq. 26 from the inputs ``x`` with each of ``yaw_rates`` (rad/s) in place of
         ``x.yaw_rate``: the chained predictions of one step share everything else."""
         m = self._m
         env, act = self._env_act(x)
         params, predict, state_cls = self.params, m.predict_yaw_rate, m.BoatState
-        return [float(predict(params, state_cls(0.0, 0.0, x.heading, x.u, x.v, r, x.heel),
-                              env, act, t, dt)) for r in yaw_rates]
+        return [
+            float(predict(params, state_cls(0.0, 0.0, x.heading, x.u, x.v, r, x.heel), env, act, t, dt))
+            for r in yaw_rates
+        ]
 
     def __call__(self, x: YawInputs, t: float, dt: float) -> float:
         return self.predict_many(x, (x.yaw_rate,), t, dt)[0]
@@ -205,8 +209,9 @@ def model_yaw_predictor(params: Any = None, sway: str = "model") -> ModelYawPred
     return ModelYawPredictor(params, sway)
 
 
-def true_wind_from_apparent(heading: float, sog: float, cog: float, awa: float,
-                            aws: float) -> tuple[float, float]:
+def true_wind_from_apparent(
+    heading: float, sog: float, cog: float, awa: float, aws: float
+) -> tuple[float, float]:
     """True wind (speed m/s, compass direction it comes FROM, rad) over ground from the
     apparent wind (awa rad relative to the bow, + = from starboard; aws m/s), the heading
     and the velocity over ground (sog m/s, cog compass rad). NaN in -> NaN out."""
@@ -222,10 +227,18 @@ def true_wind_from_apparent(heading: float, sog: float, cog: float, awa: float,
     return speed, direction
 
 
-def yaw_inputs_from_measurements(heading: float, yaw_rate: float, sog: float, cog: float,
-                                 awa: float, aws: float, rudder_left: float,
-                                 rudder_right: float, sail: float,
-                                 heel: float = 0.0) -> YawInputs:
+def yaw_inputs_from_measurements(
+    heading: float,
+    yaw_rate: float,
+    sog: float,
+    cog: float,
+    awa: float,
+    aws: float,
+    rudder_left: float,
+    rudder_right: float,
+    sail: float,
+    heel: float = 0.0,
+) -> YawInputs:
     """Build :class:`YawInputs` from sensor values (units as in :class:`YawInputs`).
 
     With no current known, velocity over ground stands in for velocity through the water:
@@ -238,9 +251,18 @@ def yaw_inputs_from_measurements(heading: float, yaw_rate: float, sog: float, co
     else:
         u = v = 0.0
         tws, twd = true_wind_from_apparent(heading, 0.0, 0.0, awa, aws)
-    return YawInputs(heading=heading, u=u, v=v, yaw_rate=yaw_rate, true_wind_speed=tws,
-                     true_wind_dir=twd, rudder_left=rudder_left, rudder_right=rudder_right,
-                     sail=sail, heel=heel if math.isfinite(heel) else 0.0)
+    return YawInputs(
+        heading=heading,
+        u=u,
+        v=v,
+        yaw_rate=yaw_rate,
+        true_wind_speed=tws,
+        true_wind_dir=twd,
+        rudder_left=rudder_left,
+        rudder_right=rudder_right,
+        sail=sail,
+        heel=heel if math.isfinite(heel) else 0.0,
+    )
 
 
 @dataclass(frozen=True)
@@ -343,12 +365,15 @@ class StabilityMonitor:
                 # each chain continues from its own predicted yaw rate (k-step prediction)
                 self.chains.append([0.0, self.prev_inputs.yaw_rate])
                 if self._predict_many is not None:
-                    preds = self._predict_many(self.prev_inputs, [ch[1] for ch in self.chains],
-                                               self.prev_t, dt)
+                    preds = self._predict_many(
+                        self.prev_inputs, [ch[1] for ch in self.chains], self.prev_t, dt
+                    )
                 else:
-                    preds = [float(self.predictor(replace(self.prev_inputs, yaw_rate=ch[1]),
-                                                  self.prev_t, dt)) for ch in self.chains]
-                for chain, pred in zip(self.chains, preds):
+                    preds = [
+                        float(self.predictor(replace(self.prev_inputs, yaw_rate=ch[1]), self.prev_t, dt))
+                        for ch in self.chains
+                    ]
+                for chain, pred in zip(self.chains, preds, strict=False):
                     chain[1] = pred
                     chain[0] += 1
                 # chains advance together, so the oldest is the one that is complete
@@ -364,18 +389,26 @@ class StabilityMonitor:
         if math.isfinite(e_si):
             if not self.unstable and e_si > c.threshold_rad_s:
                 self.unstable, self.since = True, t
-                events.append(HealthEvent(t, "stability", "stable", "unstable",
-                                          f"e_SI {e_si:.3g} rad/s > {c.threshold_rad_s:.3g}"))
+                events.append(
+                    HealthEvent(
+                        t,
+                        "stability",
+                        "stable",
+                        "unstable",
+                        f"e_SI {e_si:.3g} rad/s > {c.threshold_rad_s:.3g}",
+                    )
+                )
             elif self.unstable and e_si < c.clear_ratio * c.threshold_rad_s:
                 self.unstable, self.since = False, math.nan
-                events.append(HealthEvent(t, "stability", "unstable", "stable",
-                                          f"e_SI {e_si:.3g} rad/s"))
+                events.append(HealthEvent(t, "stability", "unstable", "stable", f"e_SI {e_si:.3g} rad/s"))
         return events
 
     def _filled(self) -> bool:
         c = self.config
-        return (len(self.errors) >= c.min_samples
-                and self.errors[-1][0] - self.errors[0][0] >= c.min_fill * c.window_s - 1e-9)
+        return (
+            len(self.errors) >= c.min_samples
+            and self.errors[-1][0] - self.errors[0][0] >= c.min_fill * c.window_s - 1e-9
+        )
 
     @property
     def bias(self) -> float:
@@ -397,7 +430,18 @@ class StabilityMonitor:
     def status(self) -> StabilityStatus:
         """Snapshot."""
         e_si = self.e_si
-        reason = (f"yaw-rate residual e_SI {e_si:.3g} rad/s (threshold "
-                  f"{self.config.threshold_rad_s:.3g})") if self.unstable else ""
-        return StabilityStatus(self.unstable, e_si, self.bias, len(self.errors),
-                               self.last_prediction, self.since, self.mean_abs, reason=reason)
+        reason = (
+            (f"yaw-rate residual e_SI {e_si:.3g} rad/s (threshold {self.config.threshold_rad_s:.3g})")
+            if self.unstable
+            else ""
+        )
+        return StabilityStatus(
+            self.unstable,
+            e_si,
+            self.bias,
+            len(self.errors),
+            self.last_prediction,
+            self.since,
+            self.mean_abs,
+            reason=reason,
+        )

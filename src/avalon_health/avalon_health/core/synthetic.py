@@ -5,6 +5,7 @@ noisy GPS / IMU / apparent-wind samples derived from it, vectorised with numpy. 
 applied to a stream afterwards (:func:`inject`). A stream is a list of ``(t, value)`` with
 values as :class:`~.monitor.HealthMonitor` takes them.
 """
+
 from __future__ import annotations
 
 import math
@@ -36,10 +37,18 @@ class Track:
     sog: np.ndarray
 
 
-def make_track(duration_s: float, dt: float = 0.05, speed_mps: float = 2.5,
-               turn_amp_rad_s: float = 0.05, turn_period_s: float = 90.0,
-               heading0: float = 0.3, wave_yaw_amp_rad: float = 0.0,
-               wave_period_s: float = 4.0, moored: bool = False, seed: int = 0) -> Track:
+def make_track(
+    duration_s: float,
+    dt: float = 0.05,
+    speed_mps: float = 2.5,
+    turn_amp_rad_s: float = 0.05,
+    turn_period_s: float = 90.0,
+    heading0: float = 0.3,
+    wave_yaw_amp_rad: float = 0.0,
+    wave_period_s: float = 4.0,
+    moored: bool = False,
+    seed: int = 0,
+) -> Track:
     """A boat sailing with slowly varying yaw rate (sinusoid plus a small random part) and
     optional wave-induced yaw; ``moored`` swings slowly about an anchor point at zero speed."""
     rng = np.random.default_rng(seed)
@@ -51,7 +60,7 @@ def make_track(duration_s: float, dt: float = 0.05, speed_mps: float = 2.5,
         return Track(t, z, z.copy(), np.mod(heading, 2 * np.pi), yaw, z.copy())
     # smooth random yaw-rate component: low-pass filtered white noise
     k = max(1, int(10.0 / dt))
-    noise = np.convolve(rng.normal(0.0, 1.0, t.size + k), np.ones(k) / k, mode="same")[:t.size]
+    noise = np.convolve(rng.normal(0.0, 1.0, t.size + k), np.ones(k) / k, mode="same")[: t.size]
     yaw = turn_amp_rad_s * np.sin(2 * np.pi * t / turn_period_s) + 0.3 * turn_amp_rad_s * noise
     if wave_yaw_amp_rad > 0:
         w = 2 * np.pi / wave_period_s
@@ -76,10 +85,16 @@ def ned_to_latlon(x: np.ndarray, y: np.ndarray, origin: tuple[float, float]) -> 
     return lat, lon
 
 
-def gps_stream(track: Track, period_s: float = 1.0, sigma_m: float = 1.5,
-               corr_s: float = 0.0, quantum_min: float = 0.0,
-               origin: tuple[float, float] = (47.0, 8.4), report_std: bool = False,
-               seed: int = 1) -> Stream:
+def gps_stream(
+    track: Track,
+    period_s: float = 1.0,
+    sigma_m: float = 1.5,
+    corr_s: float = 0.0,
+    quantum_min: float = 0.0,
+    origin: tuple[float, float] = (47.0, 8.4),
+    report_std: bool = False,
+    seed: int = 1,
+) -> Stream:
     """GPS fixes ``(lat, lon[, std])``: noise sigma_m per axis, white (corr_s = 0) or AR(1)
     with correlation time corr_s; ``quantum_min`` > 0 rounds to NMEA minutes resolution
     (0.001 = 3 decimals)."""
@@ -101,31 +116,39 @@ def gps_stream(track: Track, period_s: float = 1.0, sigma_m: float = 1.5,
     return [(float(ts[i]), (float(lat[i]), float(lon[i]))) for i in range(n)]
 
 
-def gps_vel_stream(track: Track, period_s: float = 1.0, sigma_mps: float = 0.05,
-                   seed: int = 2) -> Stream:
+def gps_vel_stream(track: Track, period_s: float = 1.0, sigma_mps: float = 0.05, seed: int = 2) -> Stream:
     """GPS velocity ``(sog, cog)`` with noise on the NED components (m/s)."""
     rng = np.random.default_rng(seed)
     idx = _sample(track, period_s)
     vn = track.sog[idx] * np.cos(track.heading[idx]) + rng.normal(0, sigma_mps, idx.size)
     ve = track.sog[idx] * np.sin(track.heading[idx]) + rng.normal(0, sigma_mps, idx.size)
     sog, cog = np.hypot(vn, ve), np.mod(np.arctan2(ve, vn), 2 * np.pi)
-    return [(float(track.t[i]), (float(s), float(c))) for i, s, c in zip(idx, sog, cog)]
+    return [(float(track.t[i]), (float(s), float(c))) for i, s, c in zip(idx, sog, cog, strict=False)]
 
 
-def imu_stream(track: Track, period_s: float = 0.1, sigma_heading: float = 0.005,
-               sigma_rate: float = 0.01, seed: int = 3) -> Stream:
+def imu_stream(
+    track: Track, period_s: float = 0.1, sigma_heading: float = 0.005, sigma_rate: float = 0.01, seed: int = 3
+) -> Stream:
     """IMU samples ``(heading, yaw_rate)`` with white noise (rad, rad/s)."""
     rng = np.random.default_rng(seed)
     idx = _sample(track, period_s)
     h = np.mod(track.heading[idx] + rng.normal(0, sigma_heading, idx.size), 2 * np.pi)
     r = track.yaw_rate[idx] + rng.normal(0, sigma_rate, idx.size)
-    return [(float(track.t[i]), (float(a), float(b))) for i, a, b in zip(idx, h, r)]
+    return [(float(track.t[i]), (float(a), float(b))) for i, a, b in zip(idx, h, r, strict=False)]
 
 
-def wind_stream(track: Track, tws_mps: float = 6.0, twd_rad: float = 0.0,
-                period_s: float = 0.25, gust_sigma_mps: float = 0.8, gust_corr_s: float = 5.0,
-                shift_sigma_rad: float = 0.08, sigma_angle: float = 0.03,
-                sigma_speed: float = 0.15, seed: int = 4) -> Stream:
+def wind_stream(
+    track: Track,
+    tws_mps: float = 6.0,
+    twd_rad: float = 0.0,
+    period_s: float = 0.25,
+    gust_sigma_mps: float = 0.8,
+    gust_corr_s: float = 5.0,
+    shift_sigma_rad: float = 0.08,
+    sigma_angle: float = 0.03,
+    sigma_speed: float = 0.15,
+    seed: int = 4,
+) -> Stream:
     """Apparent wind ``(angle, speed)`` from a gusty, shifty true wind (AR(1) gusts and
     shifts) and the boat's velocity, plus vane/cup noise."""
     rng = np.random.default_rng(seed)
@@ -147,11 +170,12 @@ def wind_stream(track: Track, tws_mps: float = 6.0, twd_rad: float = 0.0,
     speed = np.hypot(rn, re) + rng.normal(0, sigma_speed, n)
     frm = np.arctan2(-re, -rn) - hd + rng.normal(0, sigma_angle, n)
     ang = np.mod(frm + np.pi, 2 * np.pi) - np.pi
-    return [(float(track.t[i]), (float(x), float(abs(s)))) for i, x, s in zip(idx, ang, speed)]
+    return [(float(track.t[i]), (float(x), float(abs(s)))) for i, x, s in zip(idx, ang, speed, strict=False)]
 
 
-def inject(stream: Stream, kind: str, t_start: float, t_end: float = math.inf,
-           offset: Sequence[float] | None = None) -> Stream:
+def inject(
+    stream: Stream, kind: str, t_start: float, t_end: float = math.inf, offset: Sequence[float] | None = None
+) -> Stream:
     """Apply a fault to the samples with ``t_start <= t < t_end``.
 
     kind: ``"zero"`` (all fields 0.0), ``"freeze"`` (repeat the last sample before
@@ -177,7 +201,7 @@ def inject(stream: Stream, kind: str, t_start: float, t_end: float = math.inf,
         elif kind == "jump":
             if offset is None:
                 raise HealthError("jump fault needs an offset")
-            out.append((t, tuple(a + b for a, b in zip(v, offset))))
+            out.append((t, tuple(a + b for a, b in zip(v, offset, strict=False))))
         # stale: drop
     return out
 
@@ -195,8 +219,12 @@ def ticks(t0: float, t1: float, period_s: float) -> Iterable[float]:
     return (t0 + i * period_s for i in range(n + 1))
 
 
-def drive(monitor: HealthMonitor, events: Sequence[tuple[float, str, tuple[float, ...]]],
-          tick_period_s: float = 0.1, t_end: float | None = None) -> list[HealthReport]:
+def drive(
+    monitor: HealthMonitor,
+    events: Sequence[tuple[float, str, tuple[float, ...]]],
+    tick_period_s: float = 0.1,
+    t_end: float | None = None,
+) -> list[HealthReport]:
     """Feed merged ``events`` into a :class:`~.monitor.HealthMonitor`, ticking every
     ``tick_period_s`` on the same clock (messages up to a tick's time first); returns the
     reports, one per tick."""

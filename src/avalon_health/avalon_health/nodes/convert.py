@@ -1,4 +1,5 @@
 """HealthReport (pure core) -> avalon_msgs/HealthStatus and diagnostic_msgs/DiagnosticArray."""
+
 from __future__ import annotations
 
 import math
@@ -14,16 +15,23 @@ from ..core.heartbeats import NodeState, NodeStatus
 from ..core.monitor import HealthReport
 from ..core.sensor_checks import SensorStatus
 
-FAILSAFE = {FailsafeMode.NORMAL: HealthStatus.FAILSAFE_NONE,
-            FailsafeMode.DEAD_RECKONING: HealthStatus.FAILSAFE_GPS_DEAD_RECKONING,
-            FailsafeMode.COG_HEADING: HealthStatus.FAILSAFE_IMU_COG_HEADING,
-            FailsafeMode.LAST_GOOD_WIND: HealthStatus.FAILSAFE_WIND_LAST_GOOD,
-            FailsafeMode.SAFE: HealthStatus.FAILSAFE_SAFE_SAIL}
+FAILSAFE = {
+    FailsafeMode.NORMAL: HealthStatus.FAILSAFE_NONE,
+    FailsafeMode.DEAD_RECKONING: HealthStatus.FAILSAFE_GPS_DEAD_RECKONING,
+    FailsafeMode.COG_HEADING: HealthStatus.FAILSAFE_IMU_COG_HEADING,
+    FailsafeMode.LAST_GOOD_WIND: HealthStatus.FAILSAFE_WIND_LAST_GOOD,
+    FailsafeMode.SAFE: HealthStatus.FAILSAFE_SAFE_SAIL,
+}
 
 # DRIFT (heading vs integrated yaw rate) is a random walk, reported like JUMP.
-FAULT_BITS = {FaultKind.JUMP: SensorHealth.FAULT_JUMP, FaultKind.DRIFT: SensorHealth.FAULT_JUMP,
-              FaultKind.FREEZE: SensorHealth.FAULT_FREEZE, FaultKind.ZERO: SensorHealth.FAULT_ZERO,
-              FaultKind.STALE: SensorHealth.FAULT_STALE, FaultKind.INVALID: SensorHealth.FAULT_INVALID}
+FAULT_BITS = {
+    FaultKind.JUMP: SensorHealth.FAULT_JUMP,
+    FaultKind.DRIFT: SensorHealth.FAULT_JUMP,
+    FaultKind.FREEZE: SensorHealth.FAULT_FREEZE,
+    FaultKind.ZERO: SensorHealth.FAULT_ZERO,
+    FaultKind.STALE: SensorHealth.FAULT_STALE,
+    FaultKind.INVALID: SensorHealth.FAULT_INVALID,
+}
 
 
 def fault_bits(faults: tuple[FaultKind, ...]) -> int:
@@ -38,18 +46,26 @@ def sensor_health(s: SensorStatus, t: float) -> SensorHealth:
     """One sensor's status -> avalon_msgs/SensorHealth (age, fault_since in s)."""
     last = s.values.get("last_msg_t", math.nan)
     since = min(s.detected_at.values()) if s.detected_at else math.nan
-    return SensorHealth(name=s.name, level=int(s.level), faults=fault_bits(s.faults),
-                        residual=float(s.residual),
-                        age=float(t - last) if math.isfinite(last) else math.nan,
-                        fault_since=float(since))
+    return SensorHealth(
+        name=s.name,
+        level=int(s.level),
+        faults=fault_bits(s.faults),
+        residual=float(s.residual),
+        age=float(t - last) if math.isfinite(last) else math.nan,
+        fault_since=float(since),
+    )
 
 
 def node_health(n: NodeStatus, t: float) -> NodeHealth:
     """One node's status -> avalon_msgs/NodeHealth."""
-    return NodeHealth(name=n.name, level=int(n.level), alive=n.state == NodeState.ALIVE,
-                      hung=n.state == NodeState.HUNG, restarts_requested=n.restarts_requested,
-                      heartbeat_age=float(t - n.last_heartbeat_t)
-                      if math.isfinite(n.last_heartbeat_t) else math.nan)
+    return NodeHealth(
+        name=n.name,
+        level=int(n.level),
+        alive=n.state == NodeState.ALIVE,
+        hung=n.state == NodeState.HUNG,
+        restarts_requested=n.restarts_requested,
+        heartbeat_age=float(t - n.last_heartbeat_t) if math.isfinite(n.last_heartbeat_t) else math.nan,
+    )
 
 
 def event_text(e: HealthEvent) -> str:
@@ -72,8 +88,9 @@ def report_to_status(r: HealthReport, stamp: Time, last_event: str) -> HealthSta
     msg.yaw_rate_residual = float(r.stability.e_si) if r.stability is not None else math.nan
     blocked = r.rudders.blocked
     msg.rudder_blocked = bool(blocked)
-    msg.blocked_rudder = (HealthStatus.RUDDER_RIGHT if blocked and blocked[0][0] == "right"
-                          else HealthStatus.RUDDER_LEFT)
+    msg.blocked_rudder = (
+        HealthStatus.RUDDER_RIGHT if blocked and blocked[0][0] == "right" else HealthStatus.RUDDER_LEFT
+    )
     msg.blocked_rudder_angle = float(blocked[0][1]) if blocked else math.nan
     dr = r.dead_reckoning
     msg.dead_reckoning_latitude = float(dr.lat) if dr.active else math.nan
@@ -99,58 +116,123 @@ def _kv(values: dict[str, object]) -> list[KeyValue]:
 
 def report_to_diagnostics(r: HealthReport, stamp: Time, prefix: str = "health") -> DiagnosticArray:
     """HealthReport -> diagnostic_msgs/DiagnosticArray: one status per sensor and per node,
-    plus stability, the steering limit cycle, rudders and the fail-safe mode (rqt_robot_monitor / aggregator)."""
+    plus stability, the steering limit cycle, rudders and the fail-safe mode (rqt_robot_monitor /
+    aggregator)."""
     arr = DiagnosticArray()
     arr.header.stamp = stamp
     for s in r.sensors.values():
         faults = ", ".join(f.value for f in s.faults) or "ok"
-        arr.status.append(DiagnosticStatus(
-            level=_level(s.level), name=f"{prefix}/sensor/{s.name}", hardware_id=s.name,
-            message=faults, values=_kv({**s.values, **{f"{k}_since": v for k, v in s.detected_at.items()}})))
+        arr.status.append(
+            DiagnosticStatus(
+                level=_level(s.level),
+                name=f"{prefix}/sensor/{s.name}",
+                hardware_id=s.name,
+                message=faults,
+                values=_kv({**s.values, **{f"{k}_since": v for k, v in s.detected_at.items()}}),
+            )
+        )
     for n in r.nodes.values():
-        arr.status.append(DiagnosticStatus(
-            level=_level(n.level), name=f"{prefix}/node/{n.name}", hardware_id=n.name,
-            message=n.state.value + (" (restart pending)" if n.restart_pending else ""),
-            values=_kv({"pid": n.pid if n.pid is not None else "", "proc_state": n.proc_state or "",
-                        "last_heartbeat_t": n.last_heartbeat_t, "last_seq": n.last_seq,
-                        "counter": n.counter, "restarts_requested": n.restarts_requested,
-                        "restarts_observed": n.restarts_observed, "failures": n.failures})))
+        arr.status.append(
+            DiagnosticStatus(
+                level=_level(n.level),
+                name=f"{prefix}/node/{n.name}",
+                hardware_id=n.name,
+                message=n.state.value + (" (restart pending)" if n.restart_pending else ""),
+                values=_kv(
+                    {
+                        "pid": n.pid if n.pid is not None else "",
+                        "proc_state": n.proc_state or "",
+                        "last_heartbeat_t": n.last_heartbeat_t,
+                        "last_seq": n.last_seq,
+                        "counter": n.counter,
+                        "restarts_requested": n.restarts_requested,
+                        "restarts_observed": n.restarts_observed,
+                        "failures": n.failures,
+                    }
+                ),
+            )
+        )
     unstable_text = f"unstable: {r.unstable_reason}" if r.unstable else "stable"
     if r.stability is not None:
         st = r.stability
-        arr.status.append(DiagnosticStatus(
-            level=_level(Level.WARN if r.unstable else Level.OK), name=f"{prefix}/stability",
-            message=unstable_text,
-            values=_kv({"e_si_rad_s": st.e_si, "bias_rad_s": st.bias,
-                        "mean_abs_rad_s": st.mean_abs, "n": st.n,
+        arr.status.append(
+            DiagnosticStatus(
+                level=_level(Level.WARN if r.unstable else Level.OK),
+                name=f"{prefix}/stability",
+                message=unstable_text,
+                values=_kv(
+                    {
+                        "e_si_rad_s": st.e_si,
+                        "bias_rad_s": st.bias,
+                        "mean_abs_rad_s": st.mean_abs,
+                        "n": st.n,
                         "last_prediction_rad_s": st.last_prediction,
                         "residual_unstable": st.unstable,
-                        "limit_cycle": bool(r.limit_cycle is not None and r.limit_cycle.active)})))
+                        "limit_cycle": bool(r.limit_cycle is not None and r.limit_cycle.active),
+                    }
+                ),
+            )
+        )
     if r.limit_cycle is not None:
         lc = r.limit_cycle
-        arr.status.append(DiagnosticStatus(
-            level=_level(Level.WARN if lc.active else Level.OK), name=f"{prefix}/limit_cycle",
-            message=lc.reason if lc.active else "no steering oscillation",
-            values=_kv({"since": lc.since, "rudder_half_cycles": lc.rudder_half_cycles,
+        arr.status.append(
+            DiagnosticStatus(
+                level=_level(Level.WARN if lc.active else Level.OK),
+                name=f"{prefix}/limit_cycle",
+                message=lc.reason if lc.active else "no steering oscillation",
+                values=_kv(
+                    {
+                        "since": lc.since,
+                        "rudder_half_cycles": lc.rudder_half_cycles,
                         "yaw_half_cycles": lc.yaw_half_cycles,
                         "rudder_amplitude_rad": lc.rudder_amplitude_rad,
                         "yaw_amplitude_rad_s": lc.yaw_amplitude_rad_s,
-                        "period_s": lc.period_s, "correlation": lc.correlation})))
+                        "period_s": lc.period_s,
+                        "correlation": lc.correlation,
+                    }
+                ),
+            )
+        )
     for rs in (r.rudders.left, r.rudders.right):
-        arr.status.append(DiagnosticStatus(
-            level=_level(Level.WARN if rs.blocked else Level.OK), name=f"{prefix}/rudder/{rs.side}",
-            message=f"blocked at {math.degrees(rs.angle):.1f} deg" if rs.blocked else "ok",
-            values=_kv({"angle_rad": rs.angle, "since": rs.since,
-                        "tracking_error_rad": rs.tracking_error, "expected_rad": rs.expected})))
+        arr.status.append(
+            DiagnosticStatus(
+                level=_level(Level.WARN if rs.blocked else Level.OK),
+                name=f"{prefix}/rudder/{rs.side}",
+                message=f"blocked at {math.degrees(rs.angle):.1f} deg" if rs.blocked else "ok",
+                values=_kv(
+                    {
+                        "angle_rad": rs.angle,
+                        "since": rs.since,
+                        "tracking_error_rad": rs.tracking_error,
+                        "expected_rad": rs.expected,
+                    }
+                ),
+            )
+        )
     fs = r.failsafe
-    arr.status.append(DiagnosticStatus(
-        level=_level(Level.OK if fs.mode == FailsafeMode.NORMAL
-                     else Level.ERROR if fs.mode == FailsafeMode.SAFE else Level.WARN),
-        name=f"{prefix}/failsafe", message=f"{fs.mode.value}: {fs.reason}",
-        values=_kv({"since": fs.since, "flags": ",".join(fs.flags),
-                    "position_source": fs.position_source, "heading_source": fs.heading_source,
+    arr.status.append(
+        DiagnosticStatus(
+            level=_level(
+                Level.OK
+                if fs.mode == FailsafeMode.NORMAL
+                else Level.ERROR
+                if fs.mode == FailsafeMode.SAFE
+                else Level.WARN
+            ),
+            name=f"{prefix}/failsafe",
+            message=f"{fs.mode.value}: {fs.reason}",
+            values=_kv(
+                {
+                    "since": fs.since,
+                    "flags": ",".join(fs.flags),
+                    "position_source": fs.position_source,
+                    "heading_source": fs.heading_source,
                     "wind_source": fs.wind_source,
                     "dead_reckoning_lat": r.dead_reckoning.lat,
                     "dead_reckoning_lon": r.dead_reckoning.lon,
-                    "dead_reckoning_since_fix_s": r.dead_reckoning.since_fix_s})))
+                    "dead_reckoning_since_fix_s": r.dead_reckoning.since_fix_s,
+                }
+            ),
+        )
+    )
     return arr

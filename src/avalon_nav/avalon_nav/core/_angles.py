@@ -3,6 +3,7 @@
 The scalar helpers are ``avalon_common.core.angles`` (the project-wide implementation);
 this module adds the array forms the vectorised avoidance uses. All angles in radians.
 """
+
 from __future__ import annotations
 
 import numpy as np

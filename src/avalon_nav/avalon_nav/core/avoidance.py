@@ -37,12 +37,13 @@ by the rules. The manoeuvre prefers a starboard turn in head-on and crossing sit
 clear on either side when overtaking (Rule 13). No new decision is taken while the boat is
 tacking or jibing (input flag): the previous decision is held (5.4).
 """
+
 from __future__ import annotations
 
 import enum
 import math
 from dataclasses import dataclass, field
-from typing import Dict, NamedTuple, Optional, Tuple
+from typing import NamedTuple
 
 import numpy as np
 
@@ -133,7 +134,7 @@ class AvoidanceDecision:
     held: bool = False
     horizon_s: float = math.nan
     threat_mmsi: int = 0
-    contacts: Tuple[ContactAssessment, ...] = ()
+    contacts: tuple[ContactAssessment, ...] = ()
     min_cpa_m: float = math.nan
 
 
@@ -157,7 +158,9 @@ def derive_horizon(params: AvoidanceParams, boat_speed_mps: float, contact_radiu
     if isinstance(contact_radius_m, (int, float)):
         if math.isfinite(params.horizon_s):
             return float(params.horizon_s)
-        t = params.horizon_factor * (base + (params.own_radius_m + params.safety_margin_m + contact_radius_m) / lateral)
+        t = params.horizon_factor * (
+            base + (params.own_radius_m + params.safety_margin_m + contact_radius_m) / lateral
+        )
         return min(max(t, params.horizon_min_s), params.horizon_max_s)
     r = np.asarray(contact_radius_m, dtype=float)
     if math.isfinite(params.horizon_s):
@@ -174,7 +177,7 @@ def cone_half_angle(distance_m: float, radius_m: float) -> float:
     return math.asin(radius_m / distance_m)
 
 
-def cpa_tcpa(rel_pos: np.ndarray, rel_vel: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+def cpa_tcpa(rel_pos: np.ndarray, rel_vel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """CPA distance (m) and TCPA (s) of contacts at ``rel_pos = p_B - p_A`` (..., 2) m with
     relative velocity ``rel_vel = v_A - v_B`` (..., 2) m/s (broadcast). TCPA < 0 means the
     closest point is past: the CPA is then the present distance. Zero relative velocity
@@ -262,7 +265,7 @@ def classify_situations(
     sec, aft = params.head_on_sector_rad, params.abaft_beam_rad
     if d.shape[0] <= 8:  # plain floats are faster than numpy for a handful of contacts
         out = []
-        for (dx, dy), (vx, vy) in zip(d.tolist(), vb.tolist()):
+        for (dx, dy), (vx, vy) in zip(d.tolist(), vb.tolist(), strict=False):
             if math.hypot(vx, vy) < params.stationary_speed_mps:
                 out.append(Situation.NONE)
                 continue
@@ -303,8 +306,9 @@ class _Geometry:
 
     __slots__ = ("dx", "dy", "vbx", "vby", "R", "dist", "vb_speed", "horizon")
 
-    def __init__(self, contacts: Optional[ContactArrays], ox: float, oy: float, base_radius: float,
-                 horizon) -> None:
+    def __init__(
+        self, contacts: ContactArrays | None, ox: float, oy: float, base_radius: float, horizon
+    ) -> None:
         if contacts is None:
             return
         self.dx = contacts.pos[:, 0] - ox
@@ -316,7 +320,7 @@ class _Geometry:
         self.vb_speed = np.hypot(self.vbx, self.vby)
         self.horizon = horizon
 
-    def subset(self, idx: np.ndarray) -> "_Geometry":
+    def subset(self, idx: np.ndarray) -> _Geometry:
         g = _Geometry(None, 0.0, 0.0, 0.0, None)
         for name in ("dx", "dy", "vbx", "vby", "R", "dist", "vb_speed", "horizon"):
             setattr(g, name, getattr(self, name)[idx])
@@ -348,15 +352,16 @@ class Avoidance:
 
     polar: PolarLike
     params: AvoidanceParams = field(default_factory=AvoidanceParams)
-    last: Optional[AvoidanceDecision] = None
+    last: AvoidanceDecision | None = None
     _hold_since: float = field(default=math.nan, repr=False)
 
     def __post_init__(self) -> None:
         self.polar = cached(self.polar)
 
-    _speed_cache: Dict[float, np.ndarray] = field(default_factory=dict, repr=False)
-    _cand_cache: Dict[Tuple[float, float], Tuple[np.ndarray, np.ndarray, np.ndarray]] = field(
-        default_factory=dict, repr=False)
+    _speed_cache: dict[float, np.ndarray] = field(default_factory=dict, repr=False)
+    _cand_cache: dict[tuple[float, float], tuple[np.ndarray, np.ndarray, np.ndarray]] = field(
+        default_factory=dict, repr=False
+    )
     _twa_grid: np.ndarray = field(default_factory=lambda: np.radians(np.arange(0.0, 180.5, 1.0)), repr=False)
 
     def _speed_table(self, tws: float) -> np.ndarray:
@@ -369,7 +374,7 @@ class Avoidance:
             self._speed_cache[key] = tab
         return tab
 
-    def candidate_velocities(self, twd: float, tws: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def candidate_velocities(self, twd: float, tws: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Sailable candidate headings (k,) rad, their polar speeds (k,) m/s and velocities
         (k, 2) NED m/s, for the true wind from ``twd`` rad at ``tws`` m/s."""
         key = (round(float(twd), 3), round(float(tws), 2))
@@ -389,14 +394,36 @@ class Avoidance:
         self._cand_cache[key] = out
         return out
 
-    def _hold(self, assessments: Tuple[ContactAssessment, ...], pref: float, horizon: float) -> AvoidanceDecision:
+    def _hold(
+        self, assessments: tuple[ContactAssessment, ...], pref: float, horizon: float
+    ) -> AvoidanceDecision:
         prev = self.last
         if prev is None or not prev.active:
-            return AvoidanceDecision(False, pref % TWO_PI, math.nan, math.nan, "manoeuvring: no new decision",
-                                     held=True, horizon_s=horizon, contacts=assessments)
-        reason = prev.reason if prev.reason.startswith("manoeuvring: ") else "manoeuvring: holding " + prev.reason
-        return AvoidanceDecision(True, prev.heading, prev.np_x, prev.np_y, reason,
-                                 prev.all_blocked, True, horizon, prev.threat_mmsi, assessments)
+            return AvoidanceDecision(
+                False,
+                pref % TWO_PI,
+                math.nan,
+                math.nan,
+                "manoeuvring: no new decision",
+                held=True,
+                horizon_s=horizon,
+                contacts=assessments,
+            )
+        reason = (
+            prev.reason if prev.reason.startswith("manoeuvring: ") else "manoeuvring: holding " + prev.reason
+        )
+        return AvoidanceDecision(
+            True,
+            prev.heading,
+            prev.np_x,
+            prev.np_y,
+            reason,
+            prev.all_blocked,
+            True,
+            horizon,
+            prev.threat_mmsi,
+            assessments,
+        )
 
     def pref_speed(self, preferred_heading: float, twd: float, tws: float, fallback_mps: float) -> float:
         """Polar speed (m/s) on the preferred heading, or ``fallback_mps`` without wind/way."""
@@ -411,8 +438,9 @@ class Avoidance:
             v = max(fallback_mps, self.params.min_speed_mps)
         return v
 
-    def _finish(self, dec: AvoidanceDecision, g: Optional["_Geometry"], twd: float, tws: float,
-                speed0: float) -> AvoidanceDecision:
+    def _finish(
+        self, dec: AvoidanceDecision, g: _Geometry | None, twd: float, tws: float, speed0: float
+    ) -> AvoidanceDecision:
         """Store ``dec`` as the last decision, with the smallest CPA on its heading."""
         if g is not None and g.dx.size:
             v = self.pref_speed(dec.heading, twd, tws, speed0)
@@ -426,8 +454,8 @@ class Avoidance:
 
     def decide(
         self,
-        own_pos: Tuple[float, float],
-        own_vel: Tuple[float, float],
+        own_pos: tuple[float, float],
+        own_vel: tuple[float, float],
         heading: float,
         preferred_heading: float,
         twd: float,
@@ -461,10 +489,17 @@ class Avoidance:
         horizon = derive_horizon(p, pref_speed)  # for a point contact (reported when there is none)
         vpx, vpy = pref_speed * math.cos(preferred_heading), pref_speed * math.sin(preferred_heading)
         was_active = self.last is not None and self.last.active
-        g: Optional[_Geometry] = None
+        g: _Geometry | None = None
         if n == 0:
-            dec = AvoidanceDecision(False, preferred_heading % TWO_PI, math.nan, math.nan, "no contacts",
-                                    held=maneuvering, horizon_s=horizon)
+            dec = AvoidanceDecision(
+                False,
+                preferred_heading % TWO_PI,
+                math.nan,
+                math.nan,
+                "no contacts",
+                held=maneuvering,
+                horizon_s=horizon,
+            )
             return self._finish(dec, g, twd, tws, speed0)
 
         horizons = np.asarray(derive_horizon(p, pref_speed, contacts.radius), dtype=float).reshape(-1)
@@ -487,24 +522,50 @@ class Avoidance:
         tcpa0 = tcpa_all[0]
         t0 = np.maximum(tcpa0, 0.0)
         cpa0 = np.hypot(g.dx - (v0x - g.vbx) * t0, g.dy - (v0y - g.vby) * t0)
-        threat = np.where(blk[0], 3, np.where(in_cc[0] | blk[1], 2, np.where((cpa0 < 2 * g.R) & (tcpa0 > 0), 1, 0)))
+        threat = np.where(
+            blk[0], 3, np.where(in_cc[0] | blk[1], 2, np.where((cpa0 < 2 * g.R) & (tcpa0 > 0), 1, 0))
+        )
         relevant = ((tcpa0 > 0.0) | pref_blocked) & (threat > 0)
         sits = [Situation.NONE] * n
         rel_idx = np.flatnonzero(relevant)
         if rel_idx.size:
             course = math.atan2(v0y, v0x) if speed0 > p.stationary_speed_mps else heading
-            for i, st in zip(rel_idx.tolist(), classify_situations(
-                    np.stack([g.dx[rel_idx], g.dy[rel_idx]], axis=1), contacts.vel[rel_idx], course, p)):
+            for i, st in zip(
+                rel_idx.tolist(),
+                classify_situations(
+                    np.stack([g.dx[rel_idx], g.dy[rel_idx]], axis=1), contacts.vel[rel_idx], course, p
+                ),
+                strict=False,
+            ):
                 sits[i] = st
-        assessments = tuple(map(
-            ContactAssessment, contacts.mmsi.tolist(), contacts.pos[:, 0].tolist(), contacts.pos[:, 1].tolist(),
-            g.vbx.tolist(), g.vby.tolist(), cpa0.tolist(), tcpa0.tolist(), threat.tolist(), sits, g.R.tolist()))
+        assessments = tuple(
+            map(
+                ContactAssessment,
+                contacts.mmsi.tolist(),
+                contacts.pos[:, 0].tolist(),
+                contacts.pos[:, 1].tolist(),
+                g.vbx.tolist(),
+                g.vby.tolist(),
+                cpa0.tolist(),
+                tcpa0.tolist(),
+                threat.tolist(),
+                sits,
+                g.R.tolist(),
+            )
+        )
         if maneuvering:
             dec = self._hold(assessments, preferred_heading, horizon)
             return self._finish(dec, g, twd, tws, speed0)
         if not pref_blocked.any():
-            dec = AvoidanceDecision(False, preferred_heading % TWO_PI, math.nan, math.nan, "clear",
-                                    horizon_s=horizon, contacts=assessments)
+            dec = AvoidanceDecision(
+                False,
+                preferred_heading % TWO_PI,
+                math.nan,
+                math.nan,
+                "clear",
+                horizon_s=horizon,
+                contacts=assessments,
+            )
             return self._finish(dec, g, twd, tws, speed0)
 
         # Most urgent threat: the earliest closest approach on the preferred course.
@@ -523,8 +584,18 @@ class Avoidance:
             kclear = np.hypot(g.dx - (kx - g.vbx) * kt, g.dy - (ky - g.vby) * kt) - g.R
             if bool(np.all(kclear >= (p.selection_margin - 1.0) * g.R)):
                 assert last is not None
-                dec = AvoidanceDecision(True, last.heading, ox + kx * t_s, oy + ky * t_s,
-                                        last.reason, False, False, horizon, a_star.mmsi, assessments)
+                dec = AvoidanceDecision(
+                    True,
+                    last.heading,
+                    ox + kx * t_s,
+                    oy + ky * t_s,
+                    last.reason,
+                    False,
+                    False,
+                    horizon,
+                    a_star.mmsi,
+                    assessments,
+                )
                 return self._finish(dec, g, twd, tws, speed0)
 
         tws_ok = math.isfinite(tws) and math.isfinite(twd)
@@ -540,9 +611,17 @@ class Avoidance:
         colreg = any(assessments[j].situation in _COLREG_STARBOARD for j in thr.tolist())
 
         if cand_h.size == 0:
-            dec = AvoidanceDecision(True, preferred_heading % TWO_PI, math.nan, math.nan,
-                                    "no sailable heading", True, horizon_s=horizon, threat_mmsi=a_star.mmsi,
-                                    contacts=assessments)
+            dec = AvoidanceDecision(
+                True,
+                preferred_heading % TWO_PI,
+                math.nan,
+                math.nan,
+                "no sailable heading",
+                True,
+                horizon_s=horizon,
+                threat_mmsi=a_star.mmsi,
+                contacts=assessments,
+            )
             return self._finish(dec, g, twd, tws, speed0)
 
         # Only contacts that could reach their enlarged disc within the horizon matter here.
@@ -564,8 +643,10 @@ class Avoidance:
             # Largest minimum clearance within the horizon over all relevant contacts.
             k = int(np.argmax(clear_min))
             h = float(cand_h[k])
-            reason = (f"all sailable headings blocked: max-CPA heading {math.degrees(h):.0f} deg "
-                      f"(clearance {clear_min[k]:.0f} m), threat {a_star.mmsi} ({a_star.situation.value})")
+            reason = (
+                f"all sailable headings blocked: max-CPA heading {math.degrees(h):.0f} deg "
+                f"(clearance {clear_min[k]:.0f} m), threat {a_star.mmsi} ({a_star.situation.value})"
+            )
         else:
             cost = np.abs(signed_diff_arr(cand_h, preferred_heading))
             if colreg:
@@ -598,13 +679,28 @@ class Avoidance:
                 roomy = free & (clear_min >= p.tight_fraction * best)
             k = int(np.argmin(np.where(roomy, cost, np.inf)))
             h = float(cand_h[k])
-            reason = (f"avoiding {a_star.mmsi} ({a_star.situation.value}){' (tight)' if tight else ''}: "
-                      f"cpa {a_star.cpa_m:.0f} m in {max(a_star.tcpa_s, 0.0):.0f} s, steer {math.degrees(h):.0f} deg")
-        dec = AvoidanceDecision(True, h, ox + float(cand_v[k, 0]) * t_s, oy + float(cand_v[k, 1]) * t_s,
-                                reason, all_blocked, False, horizon, a_star.mmsi, assessments)
+            reason = (
+                f"avoiding {a_star.mmsi} ({a_star.situation.value}){' (tight)' if tight else ''}: "
+                f"cpa {a_star.cpa_m:.0f} m in {max(a_star.tcpa_s, 0.0):.0f} s, "
+                f"steer {math.degrees(h):.0f} deg"
+            )
+        dec = AvoidanceDecision(
+            True,
+            h,
+            ox + float(cand_v[k, 0]) * t_s,
+            oy + float(cand_v[k, 1]) * t_s,
+            reason,
+            all_blocked,
+            False,
+            horizon,
+            a_star.mmsi,
+            assessments,
+        )
         return self._finish(dec, g, twd, tws, speed0)
 
-    def may_matter(self, own_pos: Tuple[float, float], contacts: ContactArrays, max_own_speed_mps: float) -> bool:
+    def may_matter(
+        self, own_pos: tuple[float, float], contacts: ContactArrays, max_own_speed_mps: float
+    ) -> bool:
         """False if no contact can come within its enlarged radius (times the clear margin)
         within its horizon whatever either side does at up to ``max_own_speed_mps`` and its
         present speed: a cheap pre-check a caller may use to skip decisions while inactive."""
@@ -612,7 +708,9 @@ class Avoidance:
             return False
         horizon_s = derive_horizon(self.params, max_own_speed_mps, contacts.radius)
         d = contacts.pos - np.asarray(own_pos, dtype=float)
-        R = (self.params.own_radius_m + self.params.safety_margin_m + contacts.radius) * self.params.clear_margin
+        R = (
+            self.params.own_radius_m + self.params.safety_margin_m + contacts.radius
+        ) * self.params.clear_margin
         gap = np.hypot(d[:, 0], d[:, 1]) - R
         closing = (max_own_speed_mps + np.hypot(contacts.vel[:, 0], contacts.vel[:, 1])) * horizon_s
         return bool(np.any(gap <= closing))

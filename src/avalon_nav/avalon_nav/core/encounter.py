@@ -12,11 +12,12 @@ sail on both tacks relative to the given wind. The data is reusable by the full 
 following the avoidance heading (contacts on straight lines) and returns the minimum
 distance to each contact; without avoidance the boat holds its route heading.
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -60,7 +61,7 @@ class Encounter:
     twa_rad: float
     twd: float
     tws: float
-    contacts: Tuple[ShipTrack, ...]
+    contacts: tuple[ShipTrack, ...]
     t_meet_s: float
     duration_s: float
 
@@ -72,7 +73,7 @@ class EncounterResult:
 
     index: int
     kind: str
-    min_dist_m: Tuple[float, ...]
+    min_dist_m: tuple[float, ...]
     min_clearance_m: float
     collided: bool
     decisions: int = 0
@@ -85,13 +86,13 @@ def safety_radius(params: AvoidanceParams, contact_radius_m: float) -> float:
     return params.own_radius_m + params.safety_margin_m + contact_radius_m
 
 
-def _points_of_sail(polar: PolarLike, tws: float) -> List[float]:
+def _points_of_sail(polar: PolarLike, tws: float) -> list[float]:
     up, _ = polar.best_upwind(tws)
     down, _ = polar.best_downwind(tws)
     return [up, math.radians(60), math.radians(90), math.radians(120), math.radians(150), down]
 
 
-def _contact_course(kind: str, own_heading: float, rng: np.random.Generator) -> Tuple[float, float]:
+def _contact_course(kind: str, own_heading: float, rng: np.random.Generator) -> tuple[float, float]:
     """(course rad, speed ratio) of a contact for an encounter kind."""
     if kind == "head-on":
         return own_heading + math.pi + rng.uniform(-math.radians(10), math.radians(10)), rng.uniform(0.5, 1.5)
@@ -115,7 +116,7 @@ def generate_encounters(
     params: AvoidanceParams = AvoidanceParams(),
     kinds: Sequence[str] = ALL_KINDS,
     start_clear_radii: float = 3.0,
-) -> List[Encounter]:
+) -> list[Encounter]:
     """``n`` seeded encounters cycling through ``kinds`` and the points of sail (close-hauled
     at the polar's best upwind angle, 60, 90, 120, 150 deg and the best downwind angle) on
     both tacks. Every contact would pass within 60 % of the safety radius of the boat's
@@ -123,7 +124,7 @@ def generate_encounters(
     ``start_clear_radii`` safety radii away from the boat."""
     rng = np.random.default_rng(seed)
     pos = _points_of_sail(polar, tws)
-    out: List[Encounter] = []
+    out: list[Encounter] = []
     for i in range(n):
         kind = kinds[i % len(kinds)]
         twa = pos[(i // len(kinds)) % len(pos)]
@@ -142,7 +143,9 @@ def generate_encounters(
         for j, sk in enumerate(sub):
             course, ratio = _contact_course(str(sk), h, rng)
             slow_closing = sk in ("overtaking", "being-overtaken")
-            t_meet = (t0 + rng.uniform(150.0, 300.0)) if slow_closing else t0 + rng.uniform(-40.0, 40.0) * (j > 0)
+            t_meet = (
+                (t0 + rng.uniform(150.0, 300.0)) if slow_closing else t0 + rng.uniform(-40.0, 40.0) * (j > 0)
+            )
             radius = float(rng.uniform(3.0, 60.0))
             vb = ratio * v * np.array([math.cos(course), math.sin(course)])
             rel = v * np.array([math.cos(h), math.sin(h)]) - vb
@@ -156,15 +159,24 @@ def generate_encounters(
                 if float(np.hypot(*start)) >= start_clear_radii * safety_radius(params, radius):
                     break
                 t_meet *= 1.25
-            ships.append(ShipTrack(200_000_000 + 10 * i + j, float(start[0]), float(start[1]), float(vb[0]),
-                                   float(vb[1]), radius, str(sk)))
+            ships.append(
+                ShipTrack(
+                    200_000_000 + 10 * i + j,
+                    float(start[0]),
+                    float(start[1]),
+                    float(vb[0]),
+                    float(vb[1]),
+                    radius,
+                    str(sk),
+                )
+            )
             t_meets.append(t_meet)
         t_end = max(t_meets) + 200.0
         out.append(Encounter(i, kind, h, v, twa, twd, tws, tuple(ships), float(min(t_meets)), float(t_end)))
     return out
 
 
-def straight_line_min_dist(enc: Encounter) -> Tuple[float, ...]:
+def straight_line_min_dist(enc: Encounter) -> tuple[float, ...]:
     """Minimum distance (m) to each contact within the encounter's duration if the boat holds
     its route heading at its polar speed (no avoidance; closed form)."""
     va = enc.own_speed * np.array([math.cos(enc.route_heading), math.sin(enc.route_heading)])
@@ -185,7 +197,7 @@ def simulate_encounter(
     with_avoidance: bool = True,
     dt: float = 1.0,
     decision_period_s: float = 2.0,
-    boat: Optional[KinematicBoat] = None,
+    boat: KinematicBoat | None = None,
     maneuver_tolerance_rad: float = math.radians(10.0),
 ) -> EncounterResult:
     """Fly one encounter; returns the minimum distance to each contact.
@@ -199,7 +211,7 @@ def simulate_encounter(
     radii = [safety_radius(params, s.radius_m) for s in enc.contacts]
     if not with_avoidance:
         md = straight_line_min_dist(enc)
-        clear = min(m - r for m, r in zip(md, radii))
+        clear = min(m - r for m, r in zip(md, radii, strict=False))
         return EncounterResult(enc.index, enc.kind, md, clear, clear < 0.0)
     b = boat if boat is not None else KinematicBoat()
     b.x, b.y, b.heading, b.speed = 0.0, 0.0, enc.route_heading, enc.own_speed
@@ -244,8 +256,11 @@ def simulate_encounter(
         else:
             # Exact minimum over the step: both move in straight lines within it.
             dr = rel - rel_prev
-            s_ = np.clip(-np.einsum("ij,ij->i", rel_prev, dr) / np.maximum(np.einsum("ij,ij->i", dr, dr), 1e-12),
-                         0.0, 1.0)
+            s_ = np.clip(
+                -np.einsum("ij,ij->i", rel_prev, dr) / np.maximum(np.einsum("ij,ij->i", dr, dr), 1e-12),
+                0.0,
+                1.0,
+            )
             seg = rel_prev + dr * s_[:, None]
             np.minimum(min_d, np.hypot(seg[:, 0], seg[:, 1]), out=min_d)
             dist = np.hypot(rel[:, 0], rel[:, 1])
@@ -256,7 +271,9 @@ def simulate_encounter(
             active = av.last is not None and av.last.active
             if not active:
                 bv = np.array(b.velocity)
-                diverging = np.all((rel @ bv - np.einsum("ij,ij->i", rel, vel)) < 0.0) and np.all(dist > 2 * radii_arr)
+                diverging = np.all((rel @ bv - np.einsum("ij,ij->i", rel, vel)) < 0.0) and np.all(
+                    dist > 2 * radii_arr
+                )
                 if diverging and t > enc.t_meet_s:
                     break  # every contact is behind us and opening: nothing more can happen
             # Equivalent shortcut while inactive: eq. 35 removes every contact whose enlarged
@@ -265,9 +282,19 @@ def simulate_encounter(
             closing = np.hypot(v_pref[0] - vel[:, 0], v_pref[1] - vel[:, 1]) * horizon
             if active or bool(np.any(gap <= closing)):
                 maneuvering = (tack_of(b.heading, enc.twd) != tack_of(cmd, enc.twd)) and abs(
-                    sdiff(cmd, b.heading)) > maneuver_tolerance_rad
-                dec = av.decide((b.x, b.y), b.velocity, b.heading, enc.route_heading, enc.twd, enc.tws,
-                                contact_arrays(mmsi, pos, vel, rad), maneuvering=maneuvering, now_s=t)
+                    sdiff(cmd, b.heading)
+                ) > maneuver_tolerance_rad
+                dec = av.decide(
+                    (b.x, b.y),
+                    b.velocity,
+                    b.heading,
+                    enc.route_heading,
+                    enc.twd,
+                    enc.tws,
+                    contact_arrays(mmsi, pos, vel, rad),
+                    maneuvering=maneuvering,
+                    now_s=t,
+                )
                 decisions += 1
                 blocked += int(dec.active and dec.all_blocked and not dec.held)
                 cmd = dec.heading if dec.active else enc.route_heading
@@ -276,8 +303,9 @@ def simulate_encounter(
                 cmd = enc.route_heading
         b.step(cmd, dt, enc.twd, enc.tws, polar)
     clear = float(np.min(min_d - np.array(radii)))
-    return EncounterResult(enc.index, enc.kind, tuple(float(m) for m in min_d), clear, clear < 0.0, decisions,
-                           blocked, max_dev)
+    return EncounterResult(
+        enc.index, enc.kind, tuple(float(m) for m in min_d), clear, clear < 0.0, decisions, blocked, max_dev
+    )
 
 
 @dataclass
@@ -290,8 +318,8 @@ class MonteCarloSummary:
     min_clearance_p01_m: float
     min_cpa_p01_m: float
     all_blocked_decisions: int
-    results: List[EncounterResult] = field(default_factory=list, repr=False)
-    results_without: List[EncounterResult] = field(default_factory=list, repr=False)
+    results: list[EncounterResult] = field(default_factory=list, repr=False)
+    results_without: list[EncounterResult] = field(default_factory=list, repr=False)
 
 
 def run_monte_carlo(

@@ -6,6 +6,7 @@ steerage way; speed relaxes towards the polar speed of the present true wind ang
 tack through the no-go zone costs speed, and a boat stopped head to wind slowly falls off.
 Local NED frame, metres, seconds, compass radians.
 """
+
 from __future__ import annotations
 
 import math
@@ -44,7 +45,8 @@ class KinematicBoat:
             # Stopped head to wind: the bow is pushed away from the wind (to port if the
             # wind is on the starboard bow), slowly.
             rate += -math.copysign(self.fall_off_rate_rad_s, rel if rel != 0.0 else 1.0) * (
-                1.0 - self.speed / self.steerage_speed_mps)
+                1.0 - self.speed / self.steerage_speed_mps
+            )
         self.heading = (self.heading + rate * dt) % (2.0 * math.pi)
         target = polar.speed(abs(sdiff(twd, self.heading)), tws)
         self.speed += (target - self.speed) * (1.0 - math.exp(-dt / self.speed_tau_s))

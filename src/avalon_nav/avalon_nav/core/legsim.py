@@ -5,11 +5,12 @@ The boat is abstracted as ``step(heading_cmd_rad, dt_s) -> Observation``: a kine
 ``avalon_sim``). The loop is the one the ROS graph runs: wind estimator -> skipper ->
 navigator -> heading command. Frames: local NED m, compass rad, true wind FROM.
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Dict, List, Sequence, Tuple
 
 import numpy as np
 
@@ -39,7 +40,9 @@ class Observation:
 StepFn = Callable[[float, float], Observation]
 
 
-def kinematic_step(boat: KinematicBoat, twd: float, tws: float, polar: PolarLike, t0: float = 0.0) -> Tuple[StepFn, Observation]:
+def kinematic_step(
+    boat: KinematicBoat, twd: float, tws: float, polar: PolarLike, t0: float = 0.0
+) -> tuple[StepFn, Observation]:
     """A step function over :class:`KinematicBoat` in a steady true wind, and the first
     observation. The apparent wind is computed from the true wind and the boat velocity."""
     state = {"t": t0}
@@ -72,10 +75,10 @@ class RouteResult:
     completed: bool
     tacks: int
     jibes: int
-    reached_at_s: List[float]
+    reached_at_s: list[float]
     max_turn_near_mark_rad: float
     track: np.ndarray = field(repr=False)
-    mode_steps: Dict[str, int] = field(default_factory=dict)
+    mode_steps: dict[str, int] = field(default_factory=dict)
 
     @property
     def orbited(self) -> bool:
@@ -95,19 +98,21 @@ def sail_route(
     orbit_radius_factor: float = 3.0,
 ) -> RouteResult:
     """Sail ``route`` (no hold, no loop expected) from ``obs`` until done or ``max_time_s``."""
-    route = LocalRoute(route.waypoints, loop=False, hold=False, hold_radius_m=route.hold_radius_m, name=route.name)
+    route = LocalRoute(
+        route.waypoints, loop=False, hold=False, hold_radius_m=route.hold_radius_m, name=route.name
+    )
     skipper = Skipper(polar)
     skipper.set_route(route, (obs.x, obs.y))
     nav = Navigator(polar, nav_params)
     wind = WindEstimator(window_s=wind_window_s)
     t_start = obs.t
     rows = []
-    reached: List[float] = []
+    reached: list[float] = []
     turn_near = 0.0
     max_turn = 0.0
     last_idx = 0
     prev_heading = obs.heading
-    modes: Dict[str, int] = {}
+    modes: dict[str, int] = {}
     while obs.t - t_start < max_time_s:
         wind.add(obs.t, obs.awa, obs.aws, obs.heading, obs.cog, obs.sog)
         est = wind.estimate(obs.t)
@@ -120,7 +125,9 @@ def sail_route(
         if st.state == SkipperState.DONE:
             break
         wp = skipper.current_waypoint()
-        cmd = nav.update(NavInput(obs.t, obs.x, obs.y, obs.heading, obs.sog, est.twd, est.tws, wp, cog=obs.cog))
+        cmd = nav.update(
+            NavInput(obs.t, obs.x, obs.y, obs.heading, obs.sog, est.twd, est.tws, wp, cog=obs.cog)
+        )
         rows.append((obs.t, obs.x, obs.y, obs.heading))
         modes[cmd.mode.value] = modes.get(cmd.mode.value, 0) + 1
         if wp is not None and math.hypot(wp.x - obs.x, wp.y - obs.y) < orbit_radius_factor * wp.radius_m:
@@ -129,7 +136,9 @@ def sail_route(
         obs = step(cmd.heading, dt)
     max_turn = max(max_turn, turn_near)
     done = skipper.state == SkipperState.DONE
-    return RouteResult(obs.t - t_start, done, nav.tacks, nav.jibes, reached, max_turn, np.asarray(rows), modes)
+    return RouteResult(
+        obs.t - t_start, done, nav.tacks, nav.jibes, reached, max_turn, np.asarray(rows), modes
+    )
 
 
 def upwind_leg_vmg(
@@ -142,7 +151,7 @@ def upwind_leg_vmg(
     radius_m: float = 10.0,
     nav_params: NavigatorParams = NavigatorParams(),
     dt: float = 1.0,
-) -> Tuple[float, RouteResult]:
+) -> tuple[float, RouteResult]:
     """Sail a leg of ``leg_m`` straight upwind (mark in the direction ``twd`` from the start)
     and return (achieved VMG / polar-optimal upwind VMG at ``tws``, the route result)."""
     mx = obs.x + leg_m * math.cos(twd)
@@ -156,7 +165,7 @@ def upwind_leg_vmg(
 
 
 def course_time_ratio(
-    marks: Sequence[Tuple[float, float]],
+    marks: Sequence[tuple[float, float]],
     step: StepFn,
     obs: Observation,
     polar: PolarLike,
@@ -165,15 +174,27 @@ def course_time_ratio(
     radius_m: float = 10.0,
     nav_params: NavigatorParams = NavigatorParams(),
     dt: float = 1.0,
-) -> Tuple[float, RouteResult]:
+) -> tuple[float, RouteResult]:
     """Sail the marks (NED m) from ``obs``; return (elapsed / polar-optimal estimate, result).
     The estimate is the sum over legs of :func:`~.sailing.course_time` (no manoeuvre losses)."""
     pts = [(obs.x, obs.y)] + list(marks)
-    ideal = sum(course_time(b[0] - a[0], b[1] - a[1], twd, tws, polar) for a, b in zip(pts[:-1], pts[1:]))
-    route = LocalRoute(tuple(LocalWaypoint(x, y, radius_m, f"m{i}") for i, (x, y) in enumerate(marks)), hold=False)
+    ideal = sum(
+        course_time(b[0] - a[0], b[1] - a[1], twd, tws, polar)
+        for a, b in zip(pts[:-1], pts[1:], strict=False)
+    )
+    route = LocalRoute(
+        tuple(LocalWaypoint(x, y, radius_m, f"m{i}") for i, (x, y) in enumerate(marks)), hold=False
+    )
     res = sail_route(route, step, obs, polar, nav_params, dt, max_time_s=10.0 * ideal)
     return (res.time_s / ideal if res.completed else math.inf), res
 
 
-__all__ = ["Observation", "StepFn", "kinematic_step", "RouteResult", "sail_route", "upwind_leg_vmg",
-           "course_time_ratio"]
+__all__ = [
+    "Observation",
+    "StepFn",
+    "kinematic_step",
+    "RouteResult",
+    "sail_route",
+    "upwind_leg_vmg",
+    "course_time_ratio",
+]

@@ -16,12 +16,14 @@ radii metres. Any problem raises :class:`MissionError` with a one-line message n
 The local conversion uses a geodesy frame with the ``avalon_common.core.geodesy.LocalFrame``
 signature (``to_ned(lat, lon) -> (x, y)`` metres, NED).
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping, Protocol, Tuple, Union
+from typing import Any, Protocol
 
 import yaml
 
@@ -38,11 +40,11 @@ class MissionError(ValueError):
 class FrameLike(Protocol):
     """Geodetic <-> local NED conversion (``avalon_common.core.geodesy.LocalFrame``)."""
 
-    def to_ned(self, lat: float, lon: float) -> Tuple[float, float]:
+    def to_ned(self, lat: float, lon: float) -> tuple[float, float]:
         """(x north, y east) metres of a WGS84 position in degrees."""
         ...
 
-    def to_geodetic(self, x: float, y: float) -> Tuple[float, float]:
+    def to_geodetic(self, x: float, y: float) -> tuple[float, float]:
         """(lat, lon) degrees of a local NED position in metres."""
         ...
 
@@ -71,13 +73,13 @@ class LocalWaypoint:
 class Mission:
     """A validated route. ``hold_radius_m`` is NaN when the last waypoint's radius applies."""
 
-    waypoints: Tuple[GeoWaypoint, ...]
+    waypoints: tuple[GeoWaypoint, ...]
     loop: bool = False
     hold: bool = True
     hold_radius_m: float = math.nan
     name: str = ""
 
-    def to_local(self, frame: FrameLike) -> "LocalRoute":
+    def to_local(self, frame: FrameLike) -> LocalRoute:
         """Convert every waypoint to the local NED frame of ``frame``."""
         wps = []
         for i, wp in enumerate(self.waypoints):
@@ -93,7 +95,7 @@ class Mission:
 class LocalRoute:
     """A route in the local NED frame, ready for the :class:`~avalon_nav.core.skipper.Skipper`."""
 
-    waypoints: Tuple[LocalWaypoint, ...]
+    waypoints: tuple[LocalWaypoint, ...]
     loop: bool = False
     hold: bool = True
     hold_radius_m: float = DEFAULT_RADIUS_M
@@ -179,7 +181,9 @@ def parse_mission(data: Any) -> Mission:
         label = f"waypoint {i} ({wp_name})"
         unknown = sorted(str(k) for k in raw if k not in _WP_KEYS)
         if unknown:
-            raise MissionError(f"{label}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(_WP_KEYS))})")
+            raise MissionError(
+                f"{label}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(_WP_KEYS))})"
+            )
         for key in ("lat", "lon"):
             if key not in raw or raw[key] is None:
                 raise MissionError(f"{label}: missing {key}")
@@ -194,7 +198,7 @@ def parse_mission(data: Any) -> Mission:
     return Mission(tuple(wps), loop=loop, hold=hold, hold_radius_m=hold_radius, name=name)
 
 
-def load_mission(source: Union[str, Path]) -> Mission:
+def load_mission(source: str | Path) -> Mission:
     """Read and validate a mission YAML file; :class:`MissionError` names any problem."""
     path = Path(source)
     try:
@@ -215,7 +219,7 @@ def load_mission(source: Union[str, Path]) -> Mission:
         raise MissionError(f"mission file {path.name}: {exc}") from None
 
 
-def mission_from_source(source: Union[str, Path, Mapping[str, Any], Mission]) -> Mission:
+def mission_from_source(source: str | Path | Mapping[str, Any] | Mission) -> Mission:
     """Accept a path, a mapping or an already parsed :class:`Mission`."""
     if isinstance(source, Mission):
         return source

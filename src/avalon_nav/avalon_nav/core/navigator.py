@@ -42,14 +42,23 @@ Behaviour (thesis 3.2 "Navigator", improved):
 * Baseline (ArduPilot-style, for side-by-side measurement): fixed 45 deg no-go angle as the
   beat angle, 10 m corridor, no downwind VMG tacking (:meth:`NavigatorParams.baseline`).
 """
+
 from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass, replace
-from typing import Optional, Tuple
+from dataclasses import dataclass
 
-from .sailing import PointOfSail, PolarLike, bearing_to, cached, heading_on_tack, point_of_sail, sdiff, tack_of
+from .sailing import (
+    PointOfSail,
+    PolarLike,
+    bearing_to,
+    cached,
+    heading_on_tack,
+    point_of_sail,
+    sdiff,
+    tack_of,
+)
 from .skipper import NavWaypoint
 
 
@@ -103,14 +112,16 @@ class NavigatorParams:
         if not self.xtrack_limit_m > 0.0:
             raise ValueError(f"navigator xtrack_limit_m must be > 0, got {self.xtrack_limit_m}")
         if not 0.0 <= self.xtrack_leg_fraction <= 1.0:
-            raise ValueError(f"navigator xtrack_leg_fraction must lie in [0, 1], got {self.xtrack_leg_fraction}")
+            raise ValueError(
+                f"navigator xtrack_leg_fraction must lie in [0, 1], got {self.xtrack_leg_fraction}"
+            )
         if not self.header_tack_rad > 0.0:
             raise ValueError(f"navigator header_tack_rad must be > 0, got {self.header_tack_rad}")
         if not self.wind_mean_tau_s > 0.0:
             raise ValueError(f"navigator wind_mean_tau_s must be > 0, got {self.wind_mean_tau_s}")
 
     @classmethod
-    def tuned(cls) -> "NavigatorParams":
+    def tuned(cls) -> NavigatorParams:
         """What the stack sails with: the corridor grows with the leg (15 % of its length,
         at least ``xtrack_limit_m``) and the boat tacks on headers of 8 deg or more. On the
         2 km upwind leg this gives 0.955-0.976 of the polar VMG over seeds 1-3, against
@@ -118,10 +129,16 @@ class NavigatorParams:
         return cls(xtrack_leg_fraction=0.15, header_tack_rad=math.radians(8.0))
 
     @classmethod
-    def baseline(cls, no_go_rad: float = math.radians(45.0), xtrack_limit_m: float = 10.0) -> "NavigatorParams":
+    def baseline(cls, no_go_rad: float = math.radians(45.0), xtrack_limit_m: float = 10.0) -> NavigatorParams:
         """ArduPilot-style baseline: fixed no-go/beat angle, narrow corridor, runs dead downwind."""
-        return cls(mode="baseline", baseline_no_go_rad=no_go_rad, xtrack_limit_m=xtrack_limit_m,
-                   downwind_vmg=False, header_tack_rad=math.inf, xtrack_leg_fraction=0.0)
+        return cls(
+            mode="baseline",
+            baseline_no_go_rad=no_go_rad,
+            xtrack_limit_m=xtrack_limit_m,
+            downwind_vmg=False,
+            header_tack_rad=math.inf,
+            xtrack_leg_fraction=0.0,
+        )
 
 
 @dataclass(frozen=True)
@@ -137,7 +154,7 @@ class NavInput:
     sog: float
     twd: float
     tws: float
-    waypoint: Optional[NavWaypoint]
+    waypoint: NavWaypoint | None
     cog: float = math.nan
     avoid_active: bool = False
     avoid_x: float = math.nan
@@ -166,7 +183,7 @@ class HeadingCommand:
     xtrack_m: float
 
 
-def cross_track(x: float, y: float, sx: float, sy: float, wx: float, wy: float) -> Tuple[float, float]:
+def cross_track(x: float, y: float, sx: float, sy: float, wx: float, wy: float) -> tuple[float, float]:
     """(signed cross-track error m, + = right of the leg; leg bearing rad) of (x, y) to the
     leg from (sx, sy) to (wx, wy); (0, bearing to the mark) for a degenerate leg."""
     lx, ly = wx - sx, wy - sy
@@ -177,8 +194,16 @@ def cross_track(x: float, y: float, sx: float, sy: float, wx: float, wy: float) 
     return ux * (y - sy) - uy * (x - sx), math.atan2(uy, ux) % (2.0 * math.pi)
 
 
-def route_heading(x: float, y: float, wp: NavWaypoint, twd: float, tws: float, tack: int, polar: PolarLike,
-                  params: NavigatorParams = NavigatorParams()) -> float:
+def route_heading(
+    x: float,
+    y: float,
+    wp: NavWaypoint,
+    twd: float,
+    tws: float,
+    tack: int,
+    polar: PolarLike,
+    params: NavigatorParams = NavigatorParams(),
+) -> float:
     """Heading (rad) the route alone asks for from (x, y), without any navigator state: the
     bearing to ``wp`` when sailable, else the beat/run VMG angle on ``tack``. The avoidance
     uses it as its preferred heading (what the boat would steer without avoidance)."""
@@ -199,7 +224,7 @@ class Navigator:
     def __init__(self, polar: PolarLike, params: NavigatorParams = NavigatorParams()) -> None:
         self.polar = cached(polar)
         self.params = params
-        self.tack: Optional[int] = None
+        self.tack: int | None = None
         self.twd_ref = math.nan
         self.twd_mean = math.nan  # slow mean of the filtered wind (shift reference), rad
         self._t_wind = math.nan
@@ -218,10 +243,10 @@ class Navigator:
         self.last_cmd = math.nan
         self.maneuver_log: list = []  # (t, "tack"/"jibe", reason) of the last 100 manoeuvres
         self._reason = ""
-        self._wp_key: Optional[Tuple[float, float, int]] = None
+        self._wp_key: tuple[float, float, int] | None = None
 
     # ---- angles -------------------------------------------------------------------------
-    def angles(self, tws: float) -> Tuple[float, float]:
+    def angles(self, tws: float) -> tuple[float, float]:
         """(beat angle, run angle) rad from the true wind: polar-optimal VMG angles, or the
         baseline's fixed no-go angle and pi (dead downwind)."""
         if self.params.mode == "baseline":
@@ -263,7 +288,10 @@ class Navigator:
         return sdiff(twd, self.twd_mean)
 
     def _update_wind_ref(self, twd: float) -> float:
-        if not math.isfinite(self.twd_ref) or abs(sdiff(twd, self.twd_ref)) > self.params.wind_shift_threshold_rad:
+        if (
+            not math.isfinite(self.twd_ref)
+            or abs(sdiff(twd, self.twd_ref)) > self.params.wind_shift_threshold_rad
+        ):
             self.twd_ref = twd
         return self.twd_ref
 
@@ -277,10 +305,23 @@ class Navigator:
         if wp is None or not (math.isfinite(twd) and math.isfinite(tws) and math.isfinite(inp.x)):
             hdg = inp.heading if math.isfinite(inp.heading) else 0.0
             self.maneuver = Maneuver.NONE
-            return HeadingCommand(hdg % (2 * math.pi), PointOfSail.BEAM_REACH if not math.isfinite(twd) else
-                                  point_of_sail(hdg, twd, self.polar.no_go_angle(tws), self.angles(tws)[0]),
-                                  Maneuver.NONE, inp.avoid_active, NavMode.IDLE, self.tack or 1, math.nan, math.nan,
-                                  hdg, False, self.tacks, self.jibes, math.nan)
+            return HeadingCommand(
+                hdg % (2 * math.pi),
+                PointOfSail.BEAM_REACH
+                if not math.isfinite(twd)
+                else point_of_sail(hdg, twd, self.polar.no_go_angle(tws), self.angles(tws)[0]),
+                Maneuver.NONE,
+                inp.avoid_active,
+                NavMode.IDLE,
+                self.tack or 1,
+                math.nan,
+                math.nan,
+                hdg,
+                False,
+                self.tacks,
+                self.jibes,
+                math.nan,
+            )
         if self.tack is None:
             self.tack = tack_of(inp.heading, twd) if math.isfinite(inp.heading) else 1
         key = (wp.x, wp.y, wp.index)
@@ -291,14 +332,18 @@ class Navigator:
         self._shift = self._update_wind_mean(t, twd)
         up, down = self.angles(tws)
         no_go = self.polar.no_go_angle(tws)
-        heading_now = inp.heading if math.isfinite(inp.heading) else (self.last_cmd if math.isfinite(self.last_cmd)
-                                                                       else 0.0)
+        heading_now = (
+            inp.heading
+            if math.isfinite(inp.heading)
+            else (self.last_cmd if math.isfinite(self.last_cmd) else 0.0)
+        )
 
         avoiding = bool(inp.avoid_active and math.isfinite(inp.avoid_x) and math.isfinite(inp.avoid_y))
         tx, ty = (inp.avoid_x, inp.avoid_y) if avoiding else (wp.x, wp.y)
         xte, leg_brg = cross_track(inp.x, inp.y, wp.leg_start_x, wp.leg_start_y, wp.x, wp.y)
-        self._xtrack_limit = max(p.xtrack_limit_m, p.xtrack_leg_fraction
-                                 * math.hypot(wp.x - wp.leg_start_x, wp.y - wp.leg_start_y))
+        self._xtrack_limit = max(
+            p.xtrack_limit_m, p.xtrack_leg_fraction * math.hypot(wp.x - wp.leg_start_x, wp.y - wp.leg_start_y)
+        )
 
         # --- in irons ------------------------------------------------------------------
         rel_bow = sdiff(twd, heading_now)  # wind relative to the bow, + = from starboard
@@ -321,8 +366,9 @@ class Navigator:
         elif not stalled:
             self.irons_since = math.nan
         if self.recovering:
-            done = (inp.sog >= min(p.recovery_speed_mps, 0.6 * self.polar.speed(p.recovery_reach_rad, tws))
-                    and abs(rel_bow) >= min(no_go, up))
+            done = inp.sog >= min(
+                p.recovery_speed_mps, 0.6 * self.polar.speed(p.recovery_reach_rad, tws)
+            ) and abs(rel_bow) >= min(no_go, up)
             if done or t - self.recovery_start > p.recovery_timeout_s:
                 self.recovering = False
                 self.irons_since = math.nan
@@ -332,9 +378,21 @@ class Navigator:
                 cmd = heading_on_tack(twd, p.recovery_reach_rad, self.recovery_tack)
                 self.maneuver = Maneuver.NONE
                 self.last_cmd = cmd
-                return HeadingCommand(cmd, point_of_sail(cmd, twd, no_go, up), Maneuver.NONE, avoiding,
-                                      NavMode.IRONS_RECOVERY, self.recovery_tack, tx, ty, cmd, True, self.tacks,
-                                      self.jibes, xte)
+                return HeadingCommand(
+                    cmd,
+                    point_of_sail(cmd, twd, no_go, up),
+                    Maneuver.NONE,
+                    avoiding,
+                    NavMode.IRONS_RECOVERY,
+                    self.recovery_tack,
+                    tx,
+                    ty,
+                    cmd,
+                    True,
+                    self.tacks,
+                    self.jibes,
+                    xte,
+                )
 
         # --- target selection and heading ------------------------------------------------
         dist = math.hypot(tx - inp.x, ty - inp.y)
@@ -343,8 +401,9 @@ class Navigator:
             mode, want_tack, cmd = self._hold(inp, wp, twd, up)
             self._reason = "hold"
         else:
-            mode, want_tack, cmd = self._course(inp, tx, ty, twd, twd_ref, up, down, xte, leg_brg,
-                                                corridor=not avoiding and not wp.hold)
+            mode, want_tack, cmd = self._course(
+                inp, tx, ty, twd, twd_ref, up, down, xte, leg_brg, corridor=not avoiding and not wp.hold
+            )
         if want_tack != self.tack:
             if self._can_maneuver(t, urgent=avoiding):
                 self.tack = want_tack
@@ -354,16 +413,43 @@ class Navigator:
                 mode = NavMode.BEAT if abs(sdiff(cmd, twd)) < math.pi / 2 else NavMode.RUN
         # Manoeuvre in progress until the heading is close to the command.
         if self.maneuver != Maneuver.NONE:
-            if abs(sdiff(heading_now, cmd)) < p.maneuver_tolerance_rad or t - self.maneuver_start > p.maneuver_timeout_s:
+            if (
+                abs(sdiff(heading_now, cmd)) < p.maneuver_tolerance_rad
+                or t - self.maneuver_start > p.maneuver_timeout_s
+            ):
                 self.maneuver = Maneuver.NONE
         self.last_cmd = cmd
         route_heading = cmd if not avoiding else self._route_heading(inp, wp, twd, up, down)
-        return HeadingCommand(cmd, point_of_sail(cmd, twd, no_go, up), self.maneuver, avoiding, mode,
-                              int(self.tack), tx, ty, route_heading, False, self.tacks, self.jibes, xte)
+        return HeadingCommand(
+            cmd,
+            point_of_sail(cmd, twd, no_go, up),
+            self.maneuver,
+            avoiding,
+            mode,
+            int(self.tack),
+            tx,
+            ty,
+            route_heading,
+            False,
+            self.tacks,
+            self.jibes,
+            xte,
+        )
 
     # ---- pieces -------------------------------------------------------------------------
-    def _course(self, inp: NavInput, tx: float, ty: float, twd: float, twd_ref: float, up: float, down: float,
-                xte: float, leg_brg: float, corridor: bool) -> Tuple[NavMode, int, float]:
+    def _course(
+        self,
+        inp: NavInput,
+        tx: float,
+        ty: float,
+        twd: float,
+        twd_ref: float,
+        up: float,
+        down: float,
+        xte: float,
+        leg_brg: float,
+        corridor: bool,
+    ) -> tuple[NavMode, int, float]:
         """(mode, wanted tack, heading) towards (tx, ty)."""
         assert self.tack is not None
         b = bearing_to(inp.x, inp.y, tx, ty)
@@ -404,14 +490,16 @@ class Navigator:
         r = sdiff(b, twd)
         if abs(r) < math.pi / 2:
             return heading_on_tack(twd, up, self.tack)
-        return heading_on_tack(twd, down if self.params.downwind_vmg else max(down, math.radians(150.0)), self.tack)
+        return heading_on_tack(
+            twd, down if self.params.downwind_vmg else max(down, math.radians(150.0)), self.tack
+        )
 
     def _route_heading(self, inp: NavInput, wp: NavWaypoint, twd: float, up: float, down: float) -> float:
         """Heading towards the skipper's waypoint without changing state (for avoidance)."""
         assert self.tack is not None
         return route_heading(inp.x, inp.y, wp, twd, inp.tws, self.tack, self.polar, self.params)
 
-    def _hold(self, inp: NavInput, wp: NavWaypoint, twd: float, up: float) -> Tuple[NavMode, int, float]:
+    def _hold(self, inp: NavInput, wp: NavWaypoint, twd: float, up: float) -> tuple[NavMode, int, float]:
         """Station keeping inside the hold radius: reach across the wind through the mark."""
         p = self.params
         ox, oy = wp.x - inp.x, wp.y - inp.y
@@ -428,4 +516,13 @@ class Navigator:
         return NavMode.HOLD, tack_of(cmd, twd), cmd
 
 
-__all__ = ["route_heading", "Navigator", "NavigatorParams", "NavInput", "HeadingCommand", "NavMode", "Maneuver", "cross_track"]
+__all__ = [
+    "route_heading",
+    "Navigator",
+    "NavigatorParams",
+    "NavInput",
+    "HeadingCommand",
+    "NavMode",
+    "Maneuver",
+    "cross_track",
+]

@@ -8,12 +8,13 @@ Tack sign convention used throughout the package: ``+1`` = starboard tack (wind 
 the starboard side, ``signed_diff(twd, heading) > 0``), ``-1`` = port tack. The heading that
 sails at true wind angle ``twa`` on tack ``s`` is ``twd - s * twa``.
 """
+
 from __future__ import annotations
 
 import enum
 import math
 from dataclasses import dataclass
-from typing import Protocol, Tuple, runtime_checkable
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -28,11 +29,11 @@ class PolarLike(Protocol):
         """Boat speed (m/s) at true wind angle ``twa`` (rad, [0, pi]) and true wind speed ``tws`` (m/s)."""
         ...
 
-    def best_upwind(self, tws: float) -> Tuple[float, float]:
+    def best_upwind(self, tws: float) -> tuple[float, float]:
         """(twa rad, vmg m/s > 0) of the best upwind VMG."""
         ...
 
-    def best_downwind(self, tws: float) -> Tuple[float, float]:
+    def best_downwind(self, tws: float) -> tuple[float, float]:
         """(twa rad, vmg m/s > 0) of the best downwind VMG."""
         ...
 
@@ -101,7 +102,7 @@ def bearing_to(x0: float, y0: float, x1: float, y1: float) -> float:
     return float(wrap_2pi(math.atan2(y1 - y0, x1 - x0)))
 
 
-def unit(heading: float) -> Tuple[float, float]:
+def unit(heading: float) -> tuple[float, float]:
     """NED unit vector (north, east) of a compass heading (rad)."""
     return math.cos(heading), math.sin(heading)
 
@@ -167,11 +168,11 @@ class PolarCache:
         """Boat speed (m/s) at ``twa`` rad and ``tws`` m/s (not cached)."""
         return self.polar.speed(twa, tws)
 
-    def best_upwind(self, tws: float) -> Tuple[float, float]:
+    def best_upwind(self, tws: float) -> tuple[float, float]:
         """Cached ``best_upwind``."""
         return self._get("best_upwind", tws)
 
-    def best_downwind(self, tws: float) -> Tuple[float, float]:
+    def best_downwind(self, tws: float) -> tuple[float, float]:
         """Cached ``best_downwind``."""
         return self._get("best_downwind", tws)
 
@@ -219,17 +220,17 @@ class AnalyticPolar:
             f = 1.0 - (1.0 - self.run_fraction) * min((a - math.pi / 2) / (math.pi / 2), 1.0) ** 1.5
         return self._vmax(tws) * f
 
-    def _best(self, tws: float, sign: float) -> Tuple[float, float]:
+    def _best(self, tws: float, sign: float) -> tuple[float, float]:
         grid = np.radians(np.arange(0.0, 180.01, 0.25))
         vmg = sign * self._vmax(tws) * self._f(grid) * np.cos(grid)
         i = int(np.argmax(vmg))
         return float(grid[i]), float(max(vmg[i], 0.0))
 
-    def best_upwind(self, tws: float) -> Tuple[float, float]:
+    def best_upwind(self, tws: float) -> tuple[float, float]:
         """(twa rad, vmg m/s) maximising upwind VMG."""
         return self._best(tws, 1.0)
 
-    def best_downwind(self, tws: float) -> Tuple[float, float]:
+    def best_downwind(self, tws: float) -> tuple[float, float]:
         """(twa rad, vmg m/s) maximising downwind VMG."""
         return self._best(tws, -1.0)
 

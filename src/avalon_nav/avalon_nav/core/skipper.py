@@ -8,13 +8,15 @@ or a gust that makes the boat miss the circle never makes it orbit the mark.
 After the last waypoint the skipper either starts over (loop), holds at the last waypoint
 (state ``holding``: the navigator station-keeps within the hold radius) or is ``done``.
 """
+
 from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Optional, Tuple, Union
+from typing import Any
 
 from .mission import FrameLike, LocalRoute, Mission, MissionError, mission_from_source
 from .sailing import PolarLike, bearing_to, cached, course_time
@@ -57,7 +59,7 @@ class SkipperStatus:
 
     state: SkipperState
     index: int
-    waypoint: Optional[NavWaypoint]
+    waypoint: NavWaypoint | None
     distance_m: float
     bearing_rad: float
     eta_s: float
@@ -70,7 +72,7 @@ class SkipperStatus:
 
 @dataclass
 class _Leg:
-    start: Tuple[float, float]
+    start: tuple[float, float]
 
 
 @dataclass
@@ -80,22 +82,22 @@ class Skipper:
     ``polar`` (optional) gives ETAs. All positions are local NED metres.
     """
 
-    polar: Optional[PolarLike] = None
-    route: Optional[LocalRoute] = None
+    polar: PolarLike | None = None
+    route: LocalRoute | None = None
     index: int = 0
     laps: int = 0
     state: SkipperState = SkipperState.IDLE
     last_reached_by: str = ""
     marks_reached: int = 0
-    _leg: Optional[_Leg] = field(default=None, repr=False)
-    _loop_override: Optional[bool] = field(default=None, repr=False)
+    _leg: _Leg | None = field(default=None, repr=False)
+    _loop_override: bool | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         if self.polar is not None:
             self.polar = cached(self.polar)
 
     # ---- route management -------------------------------------------------------------
-    def set_route(self, route: LocalRoute, position: Optional[Tuple[float, float]] = None) -> None:
+    def set_route(self, route: LocalRoute, position: tuple[float, float] | None = None) -> None:
         """Activate ``route`` from its first waypoint. The first leg starts at ``position``
         (NED m) or, if None, at the boat position of the next :meth:`update`."""
         if not isinstance(route, LocalRoute):
@@ -111,9 +113,9 @@ class Skipper:
 
     def load_mission(
         self,
-        source: Union[str, Path, Mapping[str, Any], Mission],
+        source: str | Path | Mapping[str, Any] | Mission,
         frame: FrameLike,
-        position: Optional[Tuple[float, float]] = None,
+        position: tuple[float, float] | None = None,
     ) -> LocalRoute:
         """Parse, convert and activate a mission (file path, mapping or :class:`Mission`).
 
@@ -148,7 +150,7 @@ class Skipper:
             self._leg = _Leg((last.x, last.y))
 
     # ---- per-fix update ---------------------------------------------------------------
-    def _target(self) -> Tuple[float, float, float]:
+    def _target(self) -> tuple[float, float, float]:
         assert self.route is not None
         wp = self.route.waypoints[self.index]
         return wp.x, wp.y, wp.radius_m
@@ -163,7 +165,7 @@ class Skipper:
             return False
         return (x - wx) * lx + (y - wy) * ly >= 0.0
 
-    def _activate_leg(self, start: Tuple[float, float], x: float, y: float) -> None:
+    def _activate_leg(self, start: tuple[float, float], x: float, y: float) -> None:
         """Start the leg to ``self.index`` from ``start``; if the boat is already beyond its
         passage line, measure the leg from the boat instead so the mark is not skipped."""
         self._leg = _Leg(start)
@@ -208,18 +210,21 @@ class Skipper:
             self.state = SkipperState.DONE
 
     # ---- outputs ----------------------------------------------------------------------
-    def current_waypoint(self) -> Optional[NavWaypoint]:
+    def current_waypoint(self) -> NavWaypoint | None:
         """The navigator's target, or None when idle or done."""
         if self.route is None or self.state in (SkipperState.IDLE, SkipperState.DONE):
             return None
         wp = self.route.waypoints[self.index]
         start = self._leg.start if self._leg is not None else (wp.x, wp.y)
         if self.state == SkipperState.HOLDING:
-            return NavWaypoint(wp.x, wp.y, self.route.hold_radius_m, wp.name, self.index, start[0], start[1], True)
+            return NavWaypoint(
+                wp.x, wp.y, self.route.hold_radius_m, wp.name, self.index, start[0], start[1], True
+            )
         return NavWaypoint(wp.x, wp.y, wp.radius_m, wp.name, self.index, start[0], start[1], False)
 
-    def status(self, x: float = math.nan, y: float = math.nan, twd: float = math.nan,
-               tws: float = math.nan) -> SkipperStatus:
+    def status(
+        self, x: float = math.nan, y: float = math.nan, twd: float = math.nan, tws: float = math.nan
+    ) -> SkipperStatus:
         """The status at boat position (x, y) NED m without advancing the route."""
         return self._status(x, y, twd, tws)
 
@@ -233,14 +238,36 @@ class Skipper:
         wp = self.current_waypoint()
         if wp is None or not (math.isfinite(x) and math.isfinite(y)):
             togo = 0.0 if self.state == SkipperState.DONE else math.nan
-            return SkipperStatus(self.state, self.index, wp, math.nan, math.nan, math.nan, math.nan, self.laps,
-                                 self.last_reached_by, togo, self.marks_reached)
+            return SkipperStatus(
+                self.state,
+                self.index,
+                wp,
+                math.nan,
+                math.nan,
+                math.nan,
+                math.nan,
+                self.laps,
+                self.last_reached_by,
+                togo,
+                self.marks_reached,
+            )
         dist = math.hypot(wp.x - x, wp.y - y)
         brg = bearing_to(x, y, wp.x, wp.y)
         if self.state == SkipperState.HOLDING:
             eta = 0.0 if dist <= wp.radius_m else self._eta(wp.x - x, wp.y - y, twd, tws)
-            return SkipperStatus(self.state, self.index, wp, dist, brg, eta, eta, self.laps, self.last_reached_by,
-                                 dist, self.marks_reached)
+            return SkipperStatus(
+                self.state,
+                self.index,
+                wp,
+                dist,
+                brg,
+                eta,
+                eta,
+                self.laps,
+                self.last_reached_by,
+                dist,
+                self.marks_reached,
+            )
         eta = self._eta(wp.x - x, wp.y - y, twd, tws)
         total = eta
         togo = dist
@@ -250,8 +277,19 @@ class Skipper:
             dx, dy = wps[i + 1].x - wps[i].x, wps[i + 1].y - wps[i].y
             total += self._eta(dx, dy, twd, tws)
             togo += math.hypot(dx, dy)
-        return SkipperStatus(self.state, self.index, wp, dist, brg, eta, total, self.laps, self.last_reached_by,
-                             togo, self.marks_reached)
+        return SkipperStatus(
+            self.state,
+            self.index,
+            wp,
+            dist,
+            brg,
+            eta,
+            total,
+            self.laps,
+            self.last_reached_by,
+            togo,
+            self.marks_reached,
+        )
 
 
 __all__ = ["Skipper", "SkipperState", "SkipperStatus", "NavWaypoint"]

@@ -25,11 +25,11 @@ Timeouts follow the ITU-R M.1371-5 reporting intervals (Class A table 1, Class B
 a contact is dropped after ``timeout_factor`` times its expected interval (at least
 ``min_timeout_s``), e.g. an anchored ship (3 min interval) after 9 min with the default 3x.
 """
+
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -98,7 +98,7 @@ class TrackerParams:
     jump_slack_m: float = 100.0  # GPS/antenna noise allowed on top of max_speed * dt
     own_echo_radius_m: float = 10.0
     max_range_m: float = 100_000.0
-    own_mmsi: Optional[int] = None
+    own_mmsi: int | None = None
     timeout_factor: float = 3.0
     min_timeout_s: float = 30.0
     default_radius_class_a_m: float = 40.0  # unknown size: assume a ship of ~80 m
@@ -131,7 +131,7 @@ class Contact:
     name: str = ""
     n_reports: int = 1
 
-    def position_at(self, t: float, max_dt_s: float = math.inf) -> Tuple[float, float]:
+    def position_at(self, t: float, max_dt_s: float = math.inf) -> tuple[float, float]:
         """Dead-reckoned NED position (m) at time ``t`` s, extrapolating at most ``max_dt_s``."""
         dt = min(max(t - self.t_last, 0.0), max_dt_s)
         return self.x + self.vx * dt, self.y + self.vy * dt
@@ -188,11 +188,11 @@ class ContactTracker:
 
     frame: FrameLike
     params: TrackerParams = field(default_factory=TrackerParams)
-    counters: Dict[str, int] = field(default_factory=lambda: {k: 0 for k in COUNTER_KEYS})
-    _contacts: Dict[int, Contact] = field(default_factory=dict, repr=False)
-    _static: Dict[int, Tuple[float, float, str]] = field(default_factory=dict, repr=False)
-    _pending: Dict[int, Tuple[float, float, float]] = field(default_factory=dict, repr=False)
-    _own: Optional[Tuple[float, float, float]] = field(default=None, repr=False)
+    counters: dict[str, int] = field(default_factory=lambda: {k: 0 for k in COUNTER_KEYS})
+    _contacts: dict[int, Contact] = field(default_factory=dict, repr=False)
+    _static: dict[int, tuple[float, float, str]] = field(default_factory=dict, repr=False)
+    _pending: dict[int, tuple[float, float, float]] = field(default_factory=dict, repr=False)
+    _own: tuple[float, float, float] | None = field(default=None, repr=False)
 
     # ---- inputs -----------------------------------------------------------------------
     def set_frame(self, frame: FrameLike) -> None:
@@ -257,7 +257,9 @@ class ContactTracker:
         if sog_known and (sog < 0.0 or sog / KNOT > SOG_MAX_KN + 1e-6):
             return self._count("sog_out_of_range")
         cog = float(r.cog) if math.isfinite(r.cog) and 0.0 <= r.cog < 2.0 * math.pi else math.nan
-        heading = float(r.heading) if math.isfinite(r.heading) and 0.0 <= r.heading < 2.0 * math.pi else math.nan
+        heading = (
+            float(r.heading) if math.isfinite(r.heading) and 0.0 <= r.heading < 2.0 * math.pi else math.nan
+        )
 
         x, y = self.frame.to_ned(lat, lon)
         if self._own is not None:
@@ -275,8 +277,13 @@ class ContactTracker:
                 return self._count("stale")
             if math.hypot(x - c.x, y - c.y) > p.max_speed_mps * dt + p.jump_slack_m:
                 pend = self._pending.get(r.mmsi)
-                if pend is not None and r.stamp >= pend[2] and (
-                    math.hypot(x - pend[0], y - pend[1]) <= p.max_speed_mps * (r.stamp - pend[2]) + p.jump_slack_m
+                if (
+                    pend is not None
+                    and r.stamp >= pend[2]
+                    and (
+                        math.hypot(x - pend[0], y - pend[1])
+                        <= p.max_speed_mps * (r.stamp - pend[2]) + p.jump_slack_m
+                    )
                 ):
                     # Two consistent reports against one old track: the old track was wrong.
                     self._count("track_reset")
@@ -306,10 +313,25 @@ class ContactTracker:
         static = self._static.get(r.mmsi, (math.nan, math.nan, ""))
         n = c.n_reports + 1 if c is not None else 1
         self._contacts[r.mmsi] = Contact(
-            mmsi=int(r.mmsi), x=float(x), y=float(y), vx=vx, vy=vy, t_last=float(r.stamp),
-            lat=lat, lon=lon, sog=sog if sog_known else math.nan, cog=cog, heading=heading,
-            nav_status=int(r.nav_status), msg_type=int(r.msg_type), class_b=class_b,
-            velocity_known=vknown, length=static[0], beam=static[1], name=static[2], n_reports=n,
+            mmsi=int(r.mmsi),
+            x=float(x),
+            y=float(y),
+            vx=vx,
+            vy=vy,
+            t_last=float(r.stamp),
+            lat=lat,
+            lon=lon,
+            sog=sog if sog_known else math.nan,
+            cog=cog,
+            heading=heading,
+            nav_status=int(r.nav_status),
+            msg_type=int(r.msg_type),
+            class_b=class_b,
+            velocity_known=vknown,
+            length=static[0],
+            beam=static[1],
+            name=static[2],
+            n_reports=n,
         )
         return self._count("accepted")
 
@@ -320,7 +342,7 @@ class ContactTracker:
         interval = expected_interval_s(c.nav_status, speed, c.class_b, c.msg_type)
         return max(self.params.min_timeout_s, self.params.timeout_factor * interval)
 
-    def prune(self, t: float) -> List[int]:
+    def prune(self, t: float) -> list[int]:
         """Drop contacts not heard for longer than their timeout at time ``t``; returns MMSIs."""
         gone = [m for m, c in self._contacts.items() if t - c.t_last > self.timeout_s(c)]
         for m in gone:
@@ -329,14 +351,14 @@ class ContactTracker:
             self.counters["dropped_timeout"] += 1
         return gone
 
-    def get(self, mmsi: int) -> Optional[Contact]:
+    def get(self, mmsi: int) -> Contact | None:
         """The stored contact (last report, not dead-reckoned) or None."""
         return self._contacts.get(mmsi)
 
     def __len__(self) -> int:
         return len(self._contacts)
 
-    def contacts(self, t: float) -> List[Contact]:
+    def contacts(self, t: float) -> list[Contact]:
         """Live contacts (pruned at ``t``), sorted by MMSI; use ``position_at(t)`` for DR."""
         self.prune(t)
         return [self._contacts[m] for m in sorted(self._contacts)]

@@ -7,12 +7,12 @@ no current; with current it is the ground wind). Instantaneous estimates are noi
 unaveraged wind makes tacking logic sail circles, so :class:`WindEstimator` averages them
 over a time window: circular mean for the direction, arithmetic mean for the speed.
 """
+
 from __future__ import annotations
 
 import math
 from collections import deque
 from dataclasses import dataclass, field
-from typing import Deque, Optional, Tuple
 
 import numpy as np
 
@@ -22,7 +22,7 @@ from ._angles import circular_mean, wrap_2pi
 _STATIONARY_SOG = 0.1
 
 
-def true_wind(awa: float, aws: float, heading: float, cog: float, sog: float) -> Tuple[float, float]:
+def true_wind(awa: float, aws: float, heading: float, cog: float, sog: float) -> tuple[float, float]:
     """Instantaneous true wind (direction FROM, compass rad [0, 2pi); speed m/s).
 
     ``awa`` rad relative to the bow (+ = from starboard), ``aws`` m/s, ``heading`` and
@@ -72,7 +72,7 @@ class WindEstimator:
     window_s: float = 20.0
     min_direction_speed_mps: float = 0.2
     rejected: int = 0
-    _samples: Deque[Tuple[float, float, float]] = field(default_factory=deque, repr=False)
+    _samples: deque[tuple[float, float, float]] = field(default_factory=deque, repr=False)
 
     def __post_init__(self) -> None:
         if not (self.window_s > 0.0 and math.isfinite(self.window_s)):
@@ -103,7 +103,7 @@ class WindEstimator:
         while self._samples and self._samples[0][0] < t - self.window_s:
             self._samples.popleft()
 
-    def estimate(self, t: Optional[float] = None) -> WindEstimate:
+    def estimate(self, t: float | None = None) -> WindEstimate:
         """Mean over the samples within ``window_s`` before ``t`` (default: the newest)."""
         if t is not None:
             self._prune(t)
@@ -114,7 +114,9 @@ class WindEstimator:
         dirs = arr[:, 1]
         usable = np.isfinite(dirs) & (speeds >= self.min_direction_speed_mps)
         twd = circular_mean(dirs[usable]) if np.any(usable) else math.nan
-        return WindEstimate(float(twd), float(np.mean(speeds)), len(arr), self.window_s, float(np.std(speeds)))
+        return WindEstimate(
+            float(twd), float(np.mean(speeds)), len(arr), self.window_s, float(np.std(speeds))
+        )
 
 
 __all__ = ["true_wind", "WindEstimate", "WindEstimator"]

@@ -15,11 +15,12 @@ decision is taken while the navigator reports a tack or jibe.
 
 Run: ``ros2 run avalon_nav avoidance --ros-args -p use_sim_time:=true``.
 """
+
 from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import Any, Optional
+from typing import Any
 
 from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import Imu, NavSatFix
@@ -65,8 +66,10 @@ class AvoidanceNode(AvalonNode):
         super().__init__("avoidance", **kwargs)
         d = self.declare
         self.rate_hz = d("rate_hz", 1.0, "decision rate, Hz", (0.1, 20.0))
-        self.frame = FrameKeeper(d("origin_latitude", NAN, "deg, map origin (NaN = from mission/route)"),
-                                 d("origin_longitude", NAN, "deg, map origin (NaN = from mission/route)"))
+        self.frame = FrameKeeper(
+            d("origin_latitude", NAN, "deg, map origin (NaN = from mission/route)"),
+            d("origin_longitude", NAN, "deg, map origin (NaN = from mission/route)"),
+        )
         own_mmsi = d("own_mmsi", 0, "our MMSI (0 = learn it from ais/own_ship)", (0, 999_999_999))
         boat = d("boat_params", "", "boat parameter YAML for the polar ('' = defaults)")
         ap = AvoidanceParams()
@@ -78,10 +81,10 @@ class AvoidanceNode(AvalonNode):
         tr_values = {name: d(name, float(getattr(tp, name)), desc, rng) for name, desc, rng in TRACK_PARAMS}
         self.avoidance = Avoidance(load_polar_param(boat), self._avoid_params(ap, av_values))
         self.tracker_params = replace(tp, **tr_values)
-        self.tracker: Optional[ContactTracker] = None
+        self.tracker: ContactTracker | None = None
         self.own = OwnShip()
-        self.waypoint: Optional[NavWaypoint] = None
-        self.heading_cmd: Optional[HeadingCommand] = None
+        self.waypoint: NavWaypoint | None = None
+        self.heading_cmd: HeadingCommand | None = None
         self.pub = self.create_publisher(AvoidanceStatus, "avoidance/status", COMMAND_DURABLE)
         self.create_subscription(AisReportMsg, "ais/report", self._on_ais, SENSOR)
         self.create_subscription(AisReportMsg, "ais/own_ship", self._on_own_ais, SENSOR)
@@ -90,9 +93,12 @@ class AvoidanceNode(AvalonNode):
         self.create_subscription(Imu, "imu/data", self._on_imu, SENSOR)
         self.create_subscription(Waypoint, "nav/waypoint", self._on_waypoint, LATCHED)
         self.inputs = declare_lockstep_inputs(self)
-        self.create_subscription(HeadingCommand, "nav/heading_cmd",
-                                 self.inputs.wrap("nav/heading_cmd", self._on_heading),
-                                 self.inputs.qos("nav/heading_cmd", COMMAND))
+        self.create_subscription(
+            HeadingCommand,
+            "nav/heading_cmd",
+            self.inputs.wrap("nav/heading_cmd", self._on_heading),
+            self.inputs.qos("nav/heading_cmd", COMMAND),
+        )
         self.create_subscription(Route, "mission/route", self._on_route, LATCHED)
         self.tick = PeriodicTick(self, self.rate_hz, self._tick, self.inputs)
         self.on_parameters(self._apply_parameters)
@@ -183,8 +189,11 @@ class AvoidanceNode(AvalonNode):
         # every tick publishes, also without a decision: the status says why, and a lockstep
         # simulator waiting for this node's tick (lockstep_topics) is answered
         if self.tracker is None or not self.own.has_fix:
-            self.pub.publish(idle_status("no route frame yet" if self.tracker is None else "no GPS fix yet",
-                                         conv.to_stamp(t)))
+            self.pub.publish(
+                idle_status(
+                    "no route frame yet" if self.tracker is None else "no GPS fix yet", conv.to_stamp(t)
+                )
+            )
             return
         x, y = self.frame.to_ned(self.own.lat, self.own.lon)
         self.tracker.set_own_position(x, y, t)
@@ -200,13 +209,28 @@ class AvoidanceNode(AvalonNode):
         preferred = heading
         if self.waypoint is not None and math.isfinite(twd) and math.isfinite(tws):
             preferred = route_heading(x, y, self.waypoint, twd, tws, tack, self.avoidance.polar)
-        maneuvering = hc is not None and hc.maneuver in (HeadingCommand.MANEUVER_TACK, HeadingCommand.MANEUVER_JIBE)
-        dec = self.avoidance.decide((x, y), self.own.velocity(), heading, preferred, twd, tws, arrays,
-                                    maneuvering=maneuvering, now_s=t)
+        maneuvering = hc is not None and hc.maneuver in (
+            HeadingCommand.MANEUVER_TACK,
+            HeadingCommand.MANEUVER_JIBE,
+        )
+        dec = self.avoidance.decide(
+            (x, y),
+            self.own.velocity(),
+            heading,
+            preferred,
+            twd,
+            tws,
+            arrays,
+            maneuvering=maneuvering,
+            now_s=t,
+        )
         np_ll = self.frame.to_geodetic(dec.np_x, dec.np_y)
         contacts = {c.mmsi: c for c in self.tracker.contacts(t)}
-        self.pub.publish(decision_to_msg(dec, contacts, t, (x, y), np_ll, implausible_count(self.tracker.counters),
-                                         conv.to_stamp(t)))
+        self.pub.publish(
+            decision_to_msg(
+                dec, contacts, t, (x, y), np_ll, implausible_count(self.tracker.counters), conv.to_stamp(t)
+            )
+        )
 
 
 def main(args: list[str] | None = None) -> None:

@@ -3,10 +3,12 @@
 Standard-message conversions (stamps, NavSatFix, TwistStamped ENU, Imu, Route) come from
 ``avalon_common.ros.conversions``; this module maps the navigation messages.
 """
+
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, Iterable, Optional
+from collections.abc import Iterable
+from typing import Any
 
 from avalon_msgs.msg import AisReport as AisReportMsg
 from avalon_msgs.msg import AvoidanceStatus, Contact, HeadingCommand, MissionStatus, Waypoint
@@ -16,12 +18,17 @@ from ..core.navigator import HeadingCommand as CoreHeading
 from ..core.navigator import Maneuver, NavMode
 from ..core.sailing import PointOfSail
 from ..core.skipper import NavWaypoint, SkipperState, SkipperStatus
-from ..core.tracker import AisReport, Contact as CoreContact
+from ..core.tracker import AisReport
+from ..core.tracker import Contact as CoreContact
 
 NAN = math.nan
 
-STATE = {SkipperState.IDLE: MissionStatus.STATE_IDLE, SkipperState.SAILING: MissionStatus.STATE_SAILING,
-         SkipperState.HOLDING: MissionStatus.STATE_HOLDING, SkipperState.DONE: MissionStatus.STATE_DONE}
+STATE = {
+    SkipperState.IDLE: MissionStatus.STATE_IDLE,
+    SkipperState.SAILING: MissionStatus.STATE_SAILING,
+    SkipperState.HOLDING: MissionStatus.STATE_HOLDING,
+    SkipperState.DONE: MissionStatus.STATE_DONE,
+}
 
 # The message has five points of sail: a close reach is reported as a beam reach.
 POINT_OF_SAIL = {
@@ -50,9 +57,18 @@ def finite_or_nan(v: float) -> float:
 
 def waypoint_to_msg(wp: NavWaypoint, lat: float, lon: float, stamp: Any) -> Waypoint:
     """Core waypoint (local NED) -> avalon_msgs/Waypoint (frame "map")."""
-    msg = Waypoint(name=wp.name, index=int(wp.index), latitude=float(lat), longitude=float(lon),
-                   x=float(wp.x), y=float(wp.y), radius=float(wp.radius_m),
-                   leg_start_x=float(wp.leg_start_x), leg_start_y=float(wp.leg_start_y), hold=bool(wp.hold))
+    msg = Waypoint(
+        name=wp.name,
+        index=int(wp.index),
+        latitude=float(lat),
+        longitude=float(lon),
+        x=float(wp.x),
+        y=float(wp.y),
+        radius=float(wp.radius_m),
+        leg_start_x=float(wp.leg_start_x),
+        leg_start_y=float(wp.leg_start_y),
+        hold=bool(wp.hold),
+    )
     msg.header.stamp = stamp
     msg.header.frame_id = "map"
     return msg
@@ -65,7 +81,9 @@ def msg_to_waypoint(msg: Waypoint) -> NavWaypoint:
     return NavWaypoint(msg.x, msg.y, msg.radius, msg.name, int(msg.index), sx, sy, bool(msg.hold))
 
 
-def status_to_msg(st: SkipperStatus, mission_name: str, count: int, message: str, stamp: Any) -> MissionStatus:
+def status_to_msg(
+    st: SkipperStatus, mission_name: str, count: int, message: str, stamp: Any
+) -> MissionStatus:
     """Core skipper status -> avalon_msgs/MissionStatus."""
     msg = MissionStatus()
     msg.header.stamp = stamp
@@ -124,13 +142,31 @@ def msg_to_ais(msg: AisReportMsg, stamp_s: float) -> AisReport:
         msg_type = 24 if msg.ais_class == AisReportMsg.CLASS_B else 5  # static-only content
     lat = msg.latitude if msg.has_position else NAN
     lon = msg.longitude if msg.has_position else NAN
-    return AisReport(mmsi=int(msg.mmsi), stamp=stamp_s, msg_type=msg_type, lat=lat, lon=lon, sog=msg.sog,
-                     cog=msg.cog, heading=msg.heading, nav_status=int(msg.nav_status), length=length, beam=beam,
-                     name=msg.name)
+    return AisReport(
+        mmsi=int(msg.mmsi),
+        stamp=stamp_s,
+        msg_type=msg_type,
+        lat=lat,
+        lon=lon,
+        sog=msg.sog,
+        cog=msg.cog,
+        heading=msg.heading,
+        nav_status=int(msg.nav_status),
+        length=length,
+        beam=beam,
+        name=msg.name,
+    )
 
 
-def decision_to_msg(dec: AvoidanceDecision, contacts: Dict[int, CoreContact], now_s: float,
-                    own_xy: tuple, np_latlon: tuple, dropped: int, stamp: Any) -> AvoidanceStatus:
+def decision_to_msg(
+    dec: AvoidanceDecision,
+    contacts: dict[int, CoreContact],
+    now_s: float,
+    own_xy: tuple,
+    np_latlon: tuple,
+    dropped: int,
+    stamp: Any,
+) -> AvoidanceStatus:
     """Core decision + tracked contacts -> avalon_msgs/AvoidanceStatus (frame "map")."""
     msg = AvoidanceStatus()
     msg.header.stamp = stamp
@@ -176,14 +212,22 @@ def idle_status(reason: str, stamp: Any) -> AvoidanceStatus:
     return msg
 
 
-def implausible_count(counters: Dict[str, int]) -> int:
+def implausible_count(counters: dict[str, int]) -> int:
     """Reports rejected by the tracker's plausibility filter (see core.tracker)."""
-    keys: Iterable[str] = ("bad_mmsi", "not_available", "out_of_range", "sog_out_of_range", "position_jump",
-                           "own_echo", "too_far", "stale")
+    keys: Iterable[str] = (
+        "bad_mmsi",
+        "not_available",
+        "out_of_range",
+        "sog_out_of_range",
+        "position_jump",
+        "own_echo",
+        "too_far",
+        "stale",
+    )
     return int(sum(counters.get(k, 0) for k in keys))
 
 
-def evasive_point(msg: Optional[AvoidanceStatus]) -> tuple:
+def evasive_point(msg: AvoidanceStatus | None) -> tuple:
     """(active, x, y) from an AvoidanceStatus (inactive if None or NP not finite)."""
     if msg is None or not msg.active or not (math.isfinite(msg.evasive_x) and math.isfinite(msg.evasive_y)):
         return False, NAN, NAN

@@ -19,11 +19,12 @@ fallback when the IMU is overdue.
 
 Run: ``ros2 run avalon_nav navigator --ros-args -p use_sim_time:=true``.
 """
+
 from __future__ import annotations
 
 import math
 from dataclasses import fields, replace
-from typing import Any, Optional
+from typing import Any
 
 from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import Imu, NavSatFix
@@ -47,7 +48,11 @@ NAN = math.nan
 PARAMS = (
     ("xtrack_limit_m", "corridor half width around the leg (minimum), m", (1.0, 5000.0)),
     ("xtrack_leg_fraction", "corridor half width as a fraction of the leg length (0 = fixed)", (0.0, 1.0)),
-    ("header_tack_rad", "tack when headed by more than this from the slow mean wind, rad (inf = never)", None),
+    (
+        "header_tack_rad",
+        "tack when headed by more than this from the slow mean wind, rad (inf = never)",
+        None,
+    ),
     ("baseline_no_go_rad", "baseline mode: fixed no-go/beat angle, rad", (0.3, 1.4)),
     ("min_maneuver_interval_s", "minimum time between tacks/jibes, s", (0.0, 600.0)),
     ("wind_shift_threshold_rad", "wind shift that changes tack decisions, rad", (0.0, 1.0)),
@@ -70,10 +75,13 @@ class NavigatorNode(AvalonNode):
         self.lockstep = d("lockstep", True, "compute tick t when imu/data stamped >= t arrives")
         mode = d("mode", "polar", "navigator: 'polar' (VMG-optimal) or 'baseline' (ArduPilot-style)")
         window = d("wind_window_s", 20.0, "true wind averaging window, s", (0.5, 600.0))
-        self.avoid_timeout_s = d("avoidance_timeout_s", 10.0,
-                                 "ignore an avoidance/status older than this, s", (0.5, 300.0))
-        self.frame = FrameKeeper(d("origin_latitude", NAN, "deg, map origin (NaN = from mission/route)"),
-                                 d("origin_longitude", NAN, "deg, map origin (NaN = from mission/route)"))
+        self.avoid_timeout_s = d(
+            "avoidance_timeout_s", 10.0, "ignore an avoidance/status older than this, s", (0.5, 300.0)
+        )
+        self.frame = FrameKeeper(
+            d("origin_latitude", NAN, "deg, map origin (NaN = from mission/route)"),
+            d("origin_longitude", NAN, "deg, map origin (NaN = from mission/route)"),
+        )
         boat = d("boat_params", "", "boat parameter YAML for the polar ('' = defaults)")
         base = NavigatorParams.baseline() if mode == "baseline" else NavigatorParams.tuned()
         values = {name: d(name, float(getattr(base, name)), desc, rng) for name, desc, rng in PARAMS}
@@ -84,29 +92,37 @@ class NavigatorNode(AvalonNode):
         self.navigator = Navigator(load_polar_param(boat), params)
         self.wind = WindEstimator(window_s=window)
         self.own = OwnShip()
-        self.waypoint: Optional[NavWaypoint] = None
-        self.avoid: Optional[AvoidanceStatus] = None
-        self.health: Optional[HealthStatus] = None
-        self.last_t: Optional[float] = None
+        self.waypoint: NavWaypoint | None = None
+        self.avoid: AvoidanceStatus | None = None
+        self.health: HealthStatus | None = None
+        self.last_t: float | None = None
         self._last_wind_t = -math.inf  # stamp of the newest wind sample taken, s
         self.pub = self.create_publisher(HeadingCommand, "nav/heading_cmd", COMMAND_DURABLE)
         self.create_subscription(Waypoint, "nav/waypoint", self._on_waypoint, LATCHED)
         self.inputs = declare_lockstep_inputs(self)
-        self.create_subscription(AvoidanceStatus, "avoidance/status",
-                                 self.inputs.wrap("avoidance/status", self._on_avoid),
-                                 self.inputs.qos("avoidance/status", COMMAND))
+        self.create_subscription(
+            AvoidanceStatus,
+            "avoidance/status",
+            self.inputs.wrap("avoidance/status", self._on_avoid),
+            self.inputs.qos("avoidance/status", COMMAND),
+        )
         self.create_subscription(Wind, "wind/apparent", self._on_wind, SENSOR)
         self.create_subscription(NavSatFix, "gps/fix", self._on_fix, SENSOR)
         self.create_subscription(TwistStamped, "gps/vel", self._on_vel, SENSOR)
         self.create_subscription(Imu, "imu/data", self._on_imu, SENSOR)
         self.create_subscription(Route, "mission/route", self._on_route, LATCHED)
-        self.create_subscription(HealthStatus, "health/status",
-                                 self.inputs.wrap("health/status", self._on_health),
-                                 self.inputs.qos("health/status", COMMAND))
+        self.create_subscription(
+            HealthStatus,
+            "health/status",
+            self.inputs.wrap("health/status", self._on_health),
+            self.inputs.qos("health/status", COMMAND),
+        )
         self.timer = self.create_timer(1.0 / self.rate_hz, self._on_timer)
         self.on_parameters(self._apply_parameters)
-        self.get_logger().info(f"navigator '{params.mode}' at {self.rate_hz:g} Hz, corridor "
-                               f"{params.xtrack_limit_m:g} m, wind window {window:g} s")
+        self.get_logger().info(
+            f"navigator '{params.mode}' at {self.rate_hz:g} Hz, corridor "
+            f"{params.xtrack_limit_m:g} m, wind window {window:g} s"
+        )
 
     # ------------------------------------------------------------------ parameters
     def _apply_parameters(self, changed: dict) -> None:
@@ -171,8 +187,9 @@ class NavigatorNode(AvalonNode):
         stamp = conv.from_stamp(msg.header.stamp)
         self.own.heading, self.own.t_imu = att.heading, stamp
         if self.lockstep:
-            self.inputs.schedule_tick(grid_time(stamp, self.rate_hz), self.last_t,
-                                      1.0 / self.rate_hz, self._compute)
+            self.inputs.schedule_tick(
+                grid_time(stamp, self.rate_hz), self.last_t, 1.0 / self.rate_hz, self._compute
+            )
 
     def _on_timer(self) -> None:
         t = self._now()
@@ -192,21 +209,39 @@ class NavigatorNode(AvalonNode):
         fs = self._failsafe()
         lat, lon = self.own.lat, self.own.lon
         h = self.health
-        if fs == HealthStatus.FAILSAFE_GPS_DEAD_RECKONING and h is not None and math.isfinite(
-                h.dead_reckoning_latitude):
+        if (
+            fs == HealthStatus.FAILSAFE_GPS_DEAD_RECKONING
+            and h is not None
+            and math.isfinite(h.dead_reckoning_latitude)
+        ):
             lat, lon = h.dead_reckoning_latitude, h.dead_reckoning_longitude
         est = self.wind.estimate(t)
         twd, tws = est.twd, est.tws
-        if fs == HealthStatus.FAILSAFE_WIND_LAST_GOOD and h is not None and math.isfinite(
-                h.last_good_true_wind_direction):
+        if (
+            fs == HealthStatus.FAILSAFE_WIND_LAST_GOOD
+            and h is not None
+            and math.isfinite(h.last_good_true_wind_direction)
+        ):
             twd, tws = h.last_good_true_wind_direction, h.last_good_true_wind_speed
         x, y = self.frame.to_ned(lat, lon)
         avoid = self.avoid
         if avoid is not None and t - conv.from_stamp(avoid.header.stamp) > self.avoid_timeout_s:
             avoid = None  # the avoidance went quiet: back to the route rather than an old NP
         active, ax, ay = evasive_point(avoid)
-        inp = NavInput(t, x, y, self._heading(), self.own.sog, twd, tws, self.waypoint, cog=self.own.cog,
-                       avoid_active=active, avoid_x=ax, avoid_y=ay)
+        inp = NavInput(
+            t,
+            x,
+            y,
+            self._heading(),
+            self.own.sog,
+            twd,
+            tws,
+            self.waypoint,
+            cog=self.own.cog,
+            avoid_active=active,
+            avoid_x=ax,
+            avoid_y=ay,
+        )
         cmd = self.navigator.update(inp)
         self.last_t = t
         self.pub.publish(heading_to_msg(cmd, twd, tws, fs, conv.to_stamp(t)))

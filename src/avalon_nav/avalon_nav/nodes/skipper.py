@@ -14,10 +14,11 @@ first mark). ``loop`` (run-time parameter) loops on request.
 
 Run: ``ros2 run avalon_nav skipper --ros-args -p mission_file:=mission.yaml``.
 """
+
 from __future__ import annotations
 
 import math
-from typing import Any, Optional
+from typing import Any
 
 from sensor_msgs.msg import NavSatFix
 
@@ -36,8 +37,15 @@ NAN = math.nan
 
 def route_msg_to_mapping(msg: Route) -> dict:
     """avalon_msgs/Route -> the mission mapping the core validates (geodetic marks)."""
-    wps = [{"name": w.name or f"wp{i}", "lat": float(w.latitude), "lon": float(w.longitude),
-            "radius_m": float(w.radius)} for i, w in enumerate(msg.waypoints)]
+    wps = [
+        {
+            "name": w.name or f"wp{i}",
+            "lat": float(w.latitude),
+            "lon": float(w.longitude),
+            "radius_m": float(w.radius),
+        }
+        for i, w in enumerate(msg.waypoints)
+    ]
     return {"name": msg.name, "loop": bool(msg.loop), "hold": bool(msg.hold_at_end), "waypoints": wps}
 
 
@@ -56,26 +64,31 @@ class SkipperNode(AvalonNode):
         super().__init__("skipper", **kwargs)
         d = self.declare
         mission_file = d("mission_file", "", "mission YAML loaded at start ('' = wait for mission/route)")
-        self.origin = (d("origin_latitude", NAN, "deg, map origin for a mission file (NaN = first mark)"),
-                       d("origin_longitude", NAN, "deg, map origin for a mission file (NaN = first mark)"))
+        self.origin = (
+            d("origin_latitude", NAN, "deg, map origin for a mission file (NaN = first mark)"),
+            d("origin_longitude", NAN, "deg, map origin for a mission file (NaN = first mark)"),
+        )
         self.loop = d("loop", False, "loop the route (run-time change = loop on request)")
         self.rate_hz = d("status_rate_hz", 1.0, "status/waypoint republish rate, Hz", (0.1, 20.0))
         boat = d("boat_params", "", "boat parameter YAML for the polar ('' = defaults)")
         self.skipper = Skipper(load_polar_param(boat))
-        self.frame: Optional[LocalFrame] = None
+        self.frame: LocalFrame | None = None
         self.mission_name = ""
         self.message = ""
         self.x = self.y = NAN
         self.twd = self.tws = NAN
-        self.last_wp_key: Optional[tuple] = None
+        self.last_wp_key: tuple | None = None
         self.wp_pub = self.create_publisher(Waypoint, "nav/waypoint", LATCHED)
         self.status_pub = self.create_publisher(MissionStatus, "mission/status", LATCHED)
         self.create_subscription(Route, "mission/route", self._on_route, LATCHED)
         self.create_subscription(NavSatFix, "gps/fix", self._on_fix, SENSOR)
         self.inputs = declare_lockstep_inputs(self)
-        self.create_subscription(HeadingCommand, "nav/heading_cmd",
-                                 self.inputs.wrap("nav/heading_cmd", self._on_heading),
-                                 self.inputs.qos("nav/heading_cmd", COMMAND))
+        self.create_subscription(
+            HeadingCommand,
+            "nav/heading_cmd",
+            self.inputs.wrap("nav/heading_cmd", self._on_heading),
+            self.inputs.qos("nav/heading_cmd", COMMAND),
+        )
         self.tick = PeriodicTick(self, self.rate_hz, lambda t: self._publish(t), self.inputs)
         self.on_parameters(self._apply_parameters)
         if mission_file:
@@ -108,8 +121,10 @@ class SkipperNode(AvalonNode):
         self.mission_name = mission.name
         self.message = ""
         self.last_wp_key = None
-        self.get_logger().info(f"route '{mission.name}': {len(mission.waypoints)} marks, "
-                               f"loop {mission.loop or self.loop}, hold {mission.hold}")
+        self.get_logger().info(
+            f"route '{mission.name}': {len(mission.waypoints)} marks, "
+            f"loop {mission.loop or self.loop}, hold {mission.hold}"
+        )
 
     def _on_route(self, msg: Route) -> None:
         try:

@@ -5,18 +5,18 @@ The map frame (local NED at the route origin, frame_id "map") is taken, in this 
 ``origin_longitude`` parameters, or reconstructed from a ``nav/waypoint`` (which carries
 both the mark's lat/lon and its map x/y). No ROS here: the nodes feed plain values.
 """
+
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional, Tuple
 
 from avalon_common.core.geodesy import LocalFrame
 
 NAN = math.nan
 
 
-def origin_from_mark(lat: float, lon: float, x: float, y: float) -> Tuple[float, float]:
+def origin_from_mark(lat: float, lon: float, x: float, y: float) -> tuple[float, float]:
     """Map origin (deg) of a mark at (lat, lon) deg with map coordinates (x, y) m: the point
     (-x, -y) from the mark in the mark's tangent plane (exact to ~1e-4 of the distance)."""
     return LocalFrame(lat, lon).to_geodetic(-x, -y)
@@ -26,9 +26,9 @@ class FrameKeeper:
     """The current map frame and where it came from ("route", "parameter", "waypoint")."""
 
     def __init__(self, origin_lat: float = NAN, origin_lon: float = NAN) -> None:
-        self.frame: Optional[LocalFrame] = None
+        self.frame: LocalFrame | None = None
         self.source = ""
-        self.origin: Tuple[float, float] = (NAN, NAN)
+        self.origin: tuple[float, float] = (NAN, NAN)
         if math.isfinite(origin_lat) and math.isfinite(origin_lon):
             self._set(origin_lat, origin_lon, "parameter")
 
@@ -56,13 +56,13 @@ class FrameKeeper:
             return False  # same map within a metre: keep it (no churn from rounding)
         return self._set(o[0], o[1], "waypoint")
 
-    def to_ned(self, lat: float, lon: float) -> Tuple[float, float]:
+    def to_ned(self, lat: float, lon: float) -> tuple[float, float]:
         """Map (x, y) m of a position, (NaN, NaN) without a frame or position."""
         if self.frame is None or not (math.isfinite(lat) and math.isfinite(lon)):
             return NAN, NAN
         return self.frame.to_ned(lat, lon)
 
-    def to_geodetic(self, x: float, y: float) -> Tuple[float, float]:
+    def to_geodetic(self, x: float, y: float) -> tuple[float, float]:
         """(lat, lon) deg of a map point, NaN without a frame."""
         if self.frame is None or not (math.isfinite(x) and math.isfinite(y)):
             return NAN, NAN
@@ -94,7 +94,7 @@ class OwnShip:
             return self.cog
         return self.heading
 
-    def velocity(self) -> Tuple[float, float]:
+    def velocity(self) -> tuple[float, float]:
         """NED velocity over ground (m/s) from COG/SOG (heading when COG is unknown)."""
         c = self.cog if math.isfinite(self.cog) else self.heading
         s = self.sog if math.isfinite(self.sog) else 0.0

@@ -3,6 +3,7 @@
 Each simulator component draws from its own stream keyed by its *name*, not by its position
 in a spawn list, so adding a sensor never changes the wind or the traffic of a given seed.
 """
+
 from __future__ import annotations
 
 import zlib

@@ -14,6 +14,7 @@ direction they travel TOWARDS) are constant. The model's ``Environment`` carries
 the force computation; :meth:`EnvironmentModel.wave_slope` gives the local sea-surface
 slope the IMU model uses for wave-induced roll and pitch.
 """
+
 from __future__ import annotations
 
 import math
@@ -28,7 +29,6 @@ from ._rng import NormalBuffer
 from .errors import EnvironmentConfigError
 
 G = 9.81  # m/s^2, as the model uses for the wave dispersion relation
-
 
 
 @dataclass(frozen=True)
@@ -113,10 +113,15 @@ class EnvironmentSnapshot:
         """The same values as an ``avalon_common.core.model.Environment``."""
         from avalon_common.core.model import Environment
 
-        return Environment(true_wind_speed=self.true_wind_speed, true_wind_dir=self.true_wind_dir,
-                           current_speed=self.current_speed, current_dir=self.current_dir,
-                           wave_height=self.wave_height, wave_period=self.wave_period,
-                           wave_dir=self.wave_dir)
+        return Environment(
+            true_wind_speed=self.true_wind_speed,
+            true_wind_dir=self.true_wind_dir,
+            current_speed=self.current_speed,
+            current_dir=self.current_dir,
+            wave_height=self.wave_height,
+            wave_period=self.wave_period,
+            wave_dir=self.wave_dir,
+        )
 
 
 def _check(cfg: EnvironmentConfig) -> None:
@@ -175,14 +180,15 @@ class EnvironmentModel:
         self._s1, self._d1 = self._ou_s.advance(self._zs.next()), self._ou_d.advance(self._zd.next())
         self._shifts = tuple(sorted(cfg.wind.shifts, key=lambda s: s.t_s))
         w = cfg.waves
-        self._wave_k = (4.0 * math.pi ** 2 / (G * w.period ** 2)) if w.period > 0.0 else 0.0
+        self._wave_k = (4.0 * math.pi**2 / (G * w.period**2)) if w.period > 0.0 else 0.0
         self._wave_w = (2.0 * math.pi / w.period) if w.period > 0.0 else 0.0
 
     def gusts(self, t: float) -> tuple[float, float]:
         """(speed offset m/s, direction offset rad) of the gust processes at ``t`` s."""
         if t < self._k * self._dt - 1e-9:
-            raise EnvironmentConfigError(f"environment queried at t={t} s, before its state at "
-                                    f"{self._k * self._dt} s")
+            raise EnvironmentConfigError(
+                f"environment queried at t={t} s, before its state at {self._k * self._dt} s"
+            )
         while t > (self._k + 1) * self._dt:
             self._k += 1
             self._s0, self._d0 = self._s1, self._d1
@@ -218,10 +224,17 @@ class EnvironmentModel:
         """An :class:`EnvironmentSnapshot` at ``t`` from a :meth:`wind_at` result."""
         c, wv = self.cfg.current, self.cfg.waves
         return EnvironmentSnapshot(
-            t=t, true_wind_speed=wind[0], true_wind_dir=wind[1],
-            current_speed=c.speed, current_dir=c.dir,
-            wave_height=wv.height, wave_period=wv.period, wave_dir=wv.dir,
-            gust_speed=wind[2], gust_dir=wind[3])
+            t=t,
+            true_wind_speed=wind[0],
+            true_wind_dir=wind[1],
+            current_speed=c.speed,
+            current_dir=c.dir,
+            wave_height=wv.height,
+            wave_period=wv.period,
+            wave_dir=wv.dir,
+            gust_speed=wind[2],
+            gust_dir=wind[3],
+        )
 
     def at(self, t: float) -> EnvironmentSnapshot:
         """The environment at time ``t`` s (see :class:`EnvironmentSnapshot`)."""

@@ -1,4 +1,5 @@
 """Exceptions of the simulator core; all derive from :class:`SimError` (a ValueError)."""
+
 from __future__ import annotations
 
 

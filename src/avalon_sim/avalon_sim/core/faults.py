@@ -34,6 +34,7 @@ actuator feedback shows the stuck angle while the command keeps moving.
 Every fault produces a ``FaultEvent`` when it starts and (unless permanent or node_kill)
 when it ends.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -48,8 +49,16 @@ from avalon_common.core.angles import wrap_2pi, wrap_pi
 
 from ._rng import NormalBuffer
 from .errors import FaultError
-from .samples import (ActuatorStateSample, AisSample, FaultEvent, GpsFix, GpsVel, ImuSample,
-                      SensorEvent, WindSample)
+from .samples import (
+    ActuatorStateSample,
+    AisSample,
+    FaultEvent,
+    GpsFix,
+    GpsVel,
+    ImuSample,
+    SensorEvent,
+    WindSample,
+)
 
 SENSOR_KINDS = ("freeze", "random_walk", "zero", "dropout")
 FAULT_KINDS = SENSOR_KINDS + ("rudder_blocked", "node_kill")
@@ -68,16 +77,28 @@ RUDDER_TARGETS = ("rudder_left", "rudder_right")
 _SIGNALS: dict[type, dict[str, float]] = {
     GpsFix: {"lat": 10.0, "lon": 10.0},  # metres, converted to degrees
     GpsVel: {"vel_north": 0.5, "vel_east": 0.5},
-    ImuSample: {"heading": 0.2, "roll": 0.2, "pitch": 0.2, "yaw_rate": 0.05, "accel_x": 0.5,
-                "accel_y": 0.5, "accel_z": 0.5},
+    ImuSample: {
+        "heading": 0.2,
+        "roll": 0.2,
+        "pitch": 0.2,
+        "yaw_rate": 0.05,
+        "accel_x": 0.5,
+        "accel_y": 0.5,
+        "accel_z": 0.5,
+    },
     WindSample: {"angle": 0.2, "speed": 1.0},
     ActuatorStateSample: {"rudder_left": 0.2, "rudder_right": 0.2, "sail": 0.2},
     AisSample: {},
 }
 _EARTH_R = 6378137.0
 _PARAMS: dict[str, tuple[str, ...]] = {
-    "freeze": ("fields",), "random_walk": ("fields", "scale", "step"), "zero": ("fields",),
-    "dropout": (), "rudder_blocked": ("angle",), "node_kill": ()}
+    "freeze": ("fields",),
+    "random_walk": ("fields", "scale", "step"),
+    "zero": ("fields",),
+    "dropout": (),
+    "rudder_blocked": ("angle",),
+    "node_kill": (),
+}
 
 
 @dataclass(frozen=True)
@@ -95,49 +116,68 @@ class FaultSpec:
 def validate_fault(spec: FaultSpec) -> FaultSpec:
     """Check ``spec``; returns it with params copied. Raises :class:`FaultError`."""
     if spec.kind not in FAULT_KINDS:
-        raise FaultError(f"unknown fault kind {spec.kind!r} (expected one of {', '.join(FAULT_KINDS)})",
-                         "kind")
+        raise FaultError(
+            f"unknown fault kind {spec.kind!r} (expected one of {', '.join(FAULT_KINDS)})", "kind"
+        )
     if spec.kind in SENSOR_KINDS:
         if spec.target not in SENSOR_TARGETS:
-            raise FaultError(f"fault {spec.kind}: unknown sensor target {spec.target!r} "
-                             f"(expected one of {', '.join(SENSOR_TARGETS)})", "target")
+            raise FaultError(
+                f"fault {spec.kind}: unknown sensor target {spec.target!r} "
+                f"(expected one of {', '.join(SENSOR_TARGETS)})",
+                "target",
+            )
         if spec.target == "ais" and spec.kind != "dropout":
             raise FaultError(f"fault {spec.kind}: target 'ais' only supports dropout", "target")
     elif spec.kind == "rudder_blocked":
         if spec.target not in RUDDER_TARGETS:
-            raise FaultError(f"fault rudder_blocked: target must be rudder_left or rudder_right, "
-                             f"got {spec.target!r}", "target")
+            raise FaultError(
+                f"fault rudder_blocked: target must be rudder_left or rudder_right, got {spec.target!r}",
+                "target",
+            )
     elif not (isinstance(spec.target, str) and spec.target):
         raise FaultError("fault node_kill: target must be a node name", "target")
-    if (isinstance(spec.start, bool) or not isinstance(spec.start, (int, float))
-            or not math.isfinite(spec.start) or spec.start < 0.0):
-        raise FaultError(f"fault {spec.kind}: start must be a finite time >= 0 s, got {spec.start!r}",
-                         "start")
-    if (isinstance(spec.duration, bool) or not isinstance(spec.duration, (int, float))
-            or not spec.duration > 0.0):
-        raise FaultError(f"fault {spec.kind}: duration must be > 0 s (inf = permanent), "
-                         f"got {spec.duration!r}", "duration")
+    if (
+        isinstance(spec.start, bool)
+        or not isinstance(spec.start, (int, float))
+        or not math.isfinite(spec.start)
+        or spec.start < 0.0
+    ):
+        raise FaultError(
+            f"fault {spec.kind}: start must be a finite time >= 0 s, got {spec.start!r}", "start"
+        )
+    if (
+        isinstance(spec.duration, bool)
+        or not isinstance(spec.duration, (int, float))
+        or not spec.duration > 0.0
+    ):
+        raise FaultError(
+            f"fault {spec.kind}: duration must be > 0 s (inf = permanent), got {spec.duration!r}", "duration"
+        )
     params = dict(spec.params or {})
     for k in params:
         if k not in _PARAMS[spec.kind]:
             allowed = ", ".join(_PARAMS[spec.kind]) or "none"
-            raise FaultError(f"fault {spec.kind}: unknown param {k!r} (allowed: {allowed})",
-                             f"params.{k}")
+            raise FaultError(f"fault {spec.kind}: unknown param {k!r} (allowed: {allowed})", f"params.{k}")
     if "fields" in params:
         fields = params["fields"]
         if isinstance(fields, str) or not isinstance(fields, Sequence):
-            raise FaultError(f"fault {spec.kind}: param fields must be a list of field names",
-                             "params.fields")
+            raise FaultError(
+                f"fault {spec.kind}: param fields must be a list of field names", "params.fields"
+            )
         known = set().union(*(_SIGNALS[c] for c in SENSOR_TARGETS[spec.target]))
         bad = [f for f in fields if f not in known]
         if bad:
-            raise FaultError(f"fault {spec.kind} on {spec.target}: unknown field {bad[0]!r} "
-                             f"(known: {', '.join(sorted(known))})", "params.fields")
+            raise FaultError(
+                f"fault {spec.kind} on {spec.target}: unknown field {bad[0]!r} "
+                f"(known: {', '.join(sorted(known))})",
+                "params.fields",
+            )
         params["fields"] = tuple(fields)
     for k in ("scale", "angle", "step"):
         if k in params and not (isinstance(params[k], (int, float)) and math.isfinite(params[k])):
-            raise FaultError(f"fault {spec.kind}: param {k} must be a finite number, got {params[k]!r}",
-                             f"params.{k}")
+            raise FaultError(
+                f"fault {spec.kind}: param {k} must be a finite number, got {params[k]!r}", f"params.{k}"
+            )
     return dataclasses.replace(spec, params=params)
 
 
@@ -172,8 +212,14 @@ class FaultManager:
         for s in specs:
             self.inject(s.kind, s.target, s.start, s.duration, s.params)
 
-    def inject(self, kind: str, target: str, start: float, duration: float = math.inf,
-               params: Mapping[str, Any] | None = None) -> int:
+    def inject(
+        self,
+        kind: str,
+        target: str,
+        start: float,
+        duration: float = math.inf,
+        params: Mapping[str, Any] | None = None,
+    ) -> int:
         """Add a fault (SI params, see module doc); returns its id. Raises FaultError."""
         spec = validate_fault(FaultSpec(kind, target, start, duration, dict(params or {})))
         fid = self._next_id
@@ -197,8 +243,7 @@ class FaultManager:
 
     def clear_target(self, target: str, t: float) -> list[int]:
         """End every fault on ``target`` ("" = all faults) at ``t`` s; returns their ids."""
-        ids = [f.fid for f in self._faults if (not target or f.spec.target == target)
-               and not f.ended]
+        ids = [f.fid for f in self._faults if (not target or f.spec.target == target) and not f.ended]
         for fid in ids:
             self.clear(fid, t)
         return ids
@@ -223,8 +268,9 @@ class FaultManager:
                 params = dict(f.spec.params)
                 if f.spec.kind == "rudder_blocked":
                     params["angle"] = f.angle
-                events.append(FaultEvent(t, f.fid, f.spec.kind, f.spec.target, "start",
-                                         tuple(sorted(params.items()))))
+                events.append(
+                    FaultEvent(t, f.fid, f.spec.kind, f.spec.target, "start", tuple(sorted(params.items())))
+                )
                 if f.spec.kind == "node_kill":
                     f.ended = True
             if f.started and not f.ended and not f.active(t):
@@ -235,8 +281,11 @@ class FaultManager:
 
     def blocked(self, t: float) -> dict[str, float]:
         """Rudders blocked at ``t`` s -> their pinned angle (rad)."""
-        return {f.spec.target: f.angle for f in self._faults
-                if f.spec.kind == "rudder_blocked" and f.started and f.active(t)}
+        return {
+            f.spec.target: f.angle
+            for f in self._faults
+            if f.spec.kind == "rudder_blocked" and f.started and f.active(t)
+        }
 
     @property
     def next_change(self) -> float:
@@ -294,8 +343,9 @@ def _replace(sample: Any, values: dict[str, float]) -> Any:
         if s.vel_north == 0.0 and s.vel_east == 0.0:
             s = dataclasses.replace(s, sog=0.0, cog=0.0)
         else:
-            s = dataclasses.replace(s, sog=math.hypot(s.vel_north, s.vel_east),
-                                    cog=wrap_2pi(math.atan2(s.vel_east, s.vel_north)))
+            s = dataclasses.replace(
+                s, sog=math.hypot(s.vel_north, s.vel_east), cog=wrap_2pi(math.atan2(s.vel_east, s.vel_north))
+            )
     return s
 
 

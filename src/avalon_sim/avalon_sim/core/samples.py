@@ -7,6 +7,7 @@ closed-loop runner hands the same records straight to the controller callback.
 Conventions (docs/contracts.md): SI units, radians; compass angles in [0, 2*pi) clockwise
 from north; relative angles in (-pi, pi], positive to starboard; unknown = NaN.
 """
+
 from __future__ import annotations
 
 import math
@@ -138,6 +139,7 @@ class FaultEvent:
     params: tuple[tuple[str, object], ...] = field(default_factory=tuple)
 
 
-SensorEvent = Union[GpsFix, GpsVel, ImuSample, WindSample, ActuatorStateSample, AisSample,
-                    FaultEvent]
+SensorEvent = Union[  # noqa: UP007 (a runtime alias)
+    GpsFix, GpsVel, ImuSample, WindSample, ActuatorStateSample, AisSample, FaultEvent
+]
 """Anything :meth:`Simulation.step` can return."""

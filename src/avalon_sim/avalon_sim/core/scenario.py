@@ -11,6 +11,7 @@ current and waves ``towards_deg``, compass degrees. Everything but ``origin`` an
 :class:`ScenarioError` with one line naming the key (unknown key, wrong type, bad value,
 missing required key).
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -27,22 +28,39 @@ import yaml
 
 from avalon_common.core.geodesy import GeodesyError, LocalFrame
 
-from .environment import (CurrentConfig, EnvironmentConfig, GustConfig, WaveConfig, WindConfig,
-                          WindShift)
+from .environment import CurrentConfig, EnvironmentConfig, GustConfig, WaveConfig, WindConfig, WindShift
 from .errors import FaultError, ScenarioError
 from .faults import FaultSpec, validate_fault
-from .sensors import (ActuatorSensorConfig, GpsConfig, ImuConfig, SensorsConfig, ServoConfig,
-                      ServosConfig, WindSensorConfig)
+from .sensors import (
+    ActuatorSensorConfig,
+    GpsConfig,
+    ImuConfig,
+    SensorsConfig,
+    ServoConfig,
+    ServosConfig,
+    WindSensorConfig,
+)
 from .traffic import KNOT, ShipChange, ShipSpec
 
-__all__ = ["Scenario", "SimSettings", "StartPose", "Waypoint", "Route", "TrafficConfig",
-           "ScenarioError", "load_scenario", "config_path", "INTEGRATORS"]
+__all__ = [
+    "Scenario",
+    "SimSettings",
+    "StartPose",
+    "Waypoint",
+    "Route",
+    "TrafficConfig",
+    "ScenarioError",
+    "load_scenario",
+    "config_path",
+    "INTEGRATORS",
+]
 
 INTEGRATORS = ("thesis", "rk4")
 _REQUIRED: Any = object()
 
 
 # ---------------------------------------------------------------------------- records
+
 
 @dataclass(frozen=True)
 class SimSettings:
@@ -100,9 +118,12 @@ class Route:
         and the ``mission/route`` conversions use)."""
         from avalon_common.core.route import RouteSpec, WaypointSpec
 
-        return RouteSpec(waypoints=tuple(WaypointSpec(w.lat, w.lon, w.radius_m, w.name)
-                                         for w in self.waypoints),
-                         name=self.name, loop=self.loop, origin=origin)
+        return RouteSpec(
+            waypoints=tuple(WaypointSpec(w.lat, w.lon, w.radius_m, w.name) for w in self.waypoints),
+            name=self.name,
+            loop=self.loop,
+            origin=origin,
+        )
 
 
 @dataclass(frozen=True)
@@ -148,6 +169,7 @@ class Scenario:
 
 # ---------------------------------------------------------------------------- reader
 
+
 def _type_name(v: Any) -> str:
     return "null" if v is None else type(v).__name__
 
@@ -186,8 +208,16 @@ class _Node:
         self.used.add(k)
         return self.d[k]
 
-    def number(self, k: str, default: Any = _REQUIRED, *, lo: float | None = None,
-               hi: float | None = None, lo_open: bool = False, allow_inf: bool = False) -> float:
+    def number(
+        self,
+        k: str,
+        default: Any = _REQUIRED,
+        *,
+        lo: float | None = None,
+        hi: float | None = None,
+        lo_open: bool = False,
+        allow_inf: bool = False,
+    ) -> float:
         v = self.raw(k, default)
         if v is default and k not in self.d:
             return v
@@ -202,8 +232,9 @@ class _Node:
             self.fail(k, f"must be <= {hi:g}, got {v:g}")
         return v
 
-    def integer(self, k: str, default: Any = _REQUIRED, *, lo: int | None = None,
-                hi: int | None = None) -> int:
+    def integer(
+        self, k: str, default: Any = _REQUIRED, *, lo: int | None = None, hi: int | None = None
+    ) -> int:
         v = self.raw(k, default)
         if v is default and k not in self.d:
             return v
@@ -287,6 +318,7 @@ def _any(n: _Node, k: str) -> float:
 
 # ---------------------------------------------------------------------------- sections
 
+
 def _position(n: _Node, frame: LocalFrame, required: bool = True) -> tuple[float, float] | None:
     """``x_m``/``y_m`` or ``lat_deg``/``lon_deg`` (not both) -> NED (x, y)."""
     has_xy = n.has("x_m") or n.has("y_m")
@@ -314,8 +346,13 @@ def _origin(top: _Node) -> tuple[float, float]:
 
 def _start(n: _Node, frame: LocalFrame) -> StartPose:
     xy = _position(n, frame, required=False) or (0.0, 0.0)
-    sp = StartPose(x=xy[0], y=xy[1], heading=n.angle("heading", 0.0) % (2 * math.pi),
-                   speed=n.speed("speed", 0.0, lo=0.0), sail=n.angle("sail", 0.0, lo=-180, hi=180))
+    sp = StartPose(
+        x=xy[0],
+        y=xy[1],
+        heading=n.angle("heading", 0.0) % (2 * math.pi),
+        speed=n.speed("speed", 0.0, lo=0.0),
+        sail=n.angle("sail", 0.0, lo=-180, hi=180),
+    )
     n.done()
     return sp
 
@@ -362,54 +399,91 @@ def _params_dict(params: Any) -> dict[str, Any]:
 def _environment(n: _Node) -> EnvironmentConfig:
     w = n.node("wind")
     g = w.node("gusts")
-    gusts = GustConfig(speed_std=g.speed("speed_std", 0.0, lo=0.0),
-                       speed_tau_s=g.number("speed_tau_s", 10.0, lo=0.0, lo_open=True),
-                       dir_std=g.angle("dir_std", 0.0, lo=0.0),
-                       dir_tau_s=g.number("dir_tau_s", 30.0, lo=0.0, lo_open=True))
+    gusts = GustConfig(
+        speed_std=g.speed("speed_std", 0.0, lo=0.0),
+        speed_tau_s=g.number("speed_tau_s", 10.0, lo=0.0, lo_open=True),
+        dir_std=g.angle("dir_std", 0.0, lo=0.0),
+        dir_tau_s=g.number("dir_tau_s", 30.0, lo=0.0, lo_open=True),
+    )
     g.done()
     shifts = []
     for s in w.nodes("shifts"):
-        shifts.append(WindShift(t_s=s.number("t_s", lo=0.0), speed_delta=s.speed("speed_delta", 0.0),
-                                dir_delta=s.angle("dir_delta", 0.0), ramp_s=s.number("ramp_s", 0.0, lo=0.0)))
+        shifts.append(
+            WindShift(
+                t_s=s.number("t_s", lo=0.0),
+                speed_delta=s.speed("speed_delta", 0.0),
+                dir_delta=s.angle("dir_delta", 0.0),
+                ramp_s=s.number("ramp_s", 0.0, lo=0.0),
+            )
+        )
         s.done()
-    wind = WindConfig(speed=w.speed("speed", 0.0, lo=0.0), dir=w.angle("from", 0.0) % (2 * math.pi),
-                      gusts=gusts, shifts=tuple(shifts))
+    wind = WindConfig(
+        speed=w.speed("speed", 0.0, lo=0.0),
+        dir=w.angle("from", 0.0) % (2 * math.pi),
+        gusts=gusts,
+        shifts=tuple(shifts),
+    )
     w.done()
     c = n.node("current")
     current = CurrentConfig(speed=c.speed("speed", 0.0, lo=0.0), dir=c.angle("towards", 0.0) % (2 * math.pi))
     c.done()
     v = n.node("waves")
-    waves = WaveConfig(height=v.number("height_m", 0.0, lo=0.0), period=v.number("period_s", 0.0, lo=0.0),
-                       dir=v.angle("towards", 0.0) % (2 * math.pi))
+    waves = WaveConfig(
+        height=v.number("height_m", 0.0, lo=0.0),
+        period=v.number("period_s", 0.0, lo=0.0),
+        dir=v.angle("towards", 0.0) % (2 * math.pi),
+    )
     v.done()
     grid = n.number("gust_grid_dt_s", 0.1, lo=0.0, lo_open=True)
     n.done()
     return EnvironmentConfig(wind=wind, current=current, waves=waves, grid_dt_s=grid)
 
 
-_GPS = [("fix_rate_hz", "fix_rate_hz", _pos), ("vel_rate_hz", "vel_rate_hz", _pos),
-        ("fix_phase_s", "fix_phase_s", _nn), ("vel_phase_s", "vel_phase_s", _nn),
-        ("pos_noise_m", "pos_noise_m", _nn), ("pos_bias_m", "pos_bias_m", _nn),
-        ("pos_bias_tau_s", "pos_bias_tau_s", _pos), ("vel_noise_mps", "vel_noise_mps", _nn)]
-_IMU = [("rate_hz", "rate_hz", _pos), ("phase_s", "phase_s", _nn),
-        ("heading_noise_deg", "heading_noise", _deg_nn), ("heading_bias_deg", "heading_bias", _deg),
-        ("roll_noise_deg", "roll_noise", _deg_nn), ("pitch_noise_deg", "pitch_noise", _deg_nn),
-        ("yaw_rate_noise_deg_s", "yaw_rate_noise", _deg_nn),
-        ("yaw_rate_bias_deg_s", "yaw_rate_bias", _deg),
-        ("accel_noise_mps2", "accel_noise", _nn), ("accel_bias_mps2", "accel_bias", _any)]
-_WIND = [("rate_hz", "rate_hz", _pos), ("phase_s", "phase_s", _nn),
-         ("angle_noise_deg", "angle_noise", _deg_nn), ("angle_bias_deg", "angle_bias", _deg),
-         ("speed_noise_mps", "speed_noise", _nn), ("speed_gain", "speed_gain", _nn)]
-_ACT = [("rate_hz", "rate_hz", _pos), ("phase_s", "phase_s", _nn),
-        ("angle_noise_deg", "angle_noise", _deg_nn)]
+_GPS = [
+    ("fix_rate_hz", "fix_rate_hz", _pos),
+    ("vel_rate_hz", "vel_rate_hz", _pos),
+    ("fix_phase_s", "fix_phase_s", _nn),
+    ("vel_phase_s", "vel_phase_s", _nn),
+    ("pos_noise_m", "pos_noise_m", _nn),
+    ("pos_bias_m", "pos_bias_m", _nn),
+    ("pos_bias_tau_s", "pos_bias_tau_s", _pos),
+    ("vel_noise_mps", "vel_noise_mps", _nn),
+]
+_IMU = [
+    ("rate_hz", "rate_hz", _pos),
+    ("phase_s", "phase_s", _nn),
+    ("heading_noise_deg", "heading_noise", _deg_nn),
+    ("heading_bias_deg", "heading_bias", _deg),
+    ("roll_noise_deg", "roll_noise", _deg_nn),
+    ("pitch_noise_deg", "pitch_noise", _deg_nn),
+    ("yaw_rate_noise_deg_s", "yaw_rate_noise", _deg_nn),
+    ("yaw_rate_bias_deg_s", "yaw_rate_bias", _deg),
+    ("accel_noise_mps2", "accel_noise", _nn),
+    ("accel_bias_mps2", "accel_bias", _any),
+]
+_WIND = [
+    ("rate_hz", "rate_hz", _pos),
+    ("phase_s", "phase_s", _nn),
+    ("angle_noise_deg", "angle_noise", _deg_nn),
+    ("angle_bias_deg", "angle_bias", _deg),
+    ("speed_noise_mps", "speed_noise", _nn),
+    ("speed_gain", "speed_gain", _nn),
+]
+_ACT = [
+    ("rate_hz", "rate_hz", _pos),
+    ("phase_s", "phase_s", _nn),
+    ("angle_noise_deg", "angle_noise", _deg_nn),
+]
 _SERVO = [("tau_s", "tau_s", _nn), ("rate_deg_s", "rate_max", _deg_nn), ("limit_deg", "limit", _deg_nn)]
 
 
 def _sensors(n: _Node) -> SensorsConfig:
-    cfg = SensorsConfig(gps=_fill(n.node("gps"), GpsConfig, _GPS),
-                        imu=_fill(n.node("imu"), ImuConfig, _IMU),
-                        wind=_fill(n.node("wind"), WindSensorConfig, _WIND),
-                        actuators=_fill(n.node("actuators"), ActuatorSensorConfig, _ACT))
+    cfg = SensorsConfig(
+        gps=_fill(n.node("gps"), GpsConfig, _GPS),
+        imu=_fill(n.node("imu"), ImuConfig, _IMU),
+        wind=_fill(n.node("wind"), WindSensorConfig, _WIND),
+        actuators=_fill(n.node("actuators"), ActuatorSensorConfig, _ACT),
+    )
     n.done()
     return cfg
 
@@ -437,13 +511,16 @@ def _ship(n: _Node, frame: LocalFrame) -> ShipSpec:
     changes = []
     for c in n.nodes("changes"):
         course_c = c.angle("course", None)
-        changes.append(ShipChange(
-            t_s=c.number("t_s", lo=0.0),
-            course=None if course_c is None else course_c % (2 * math.pi),
-            speed=c.speed("speed", None, lo=0.0) if (c.has("speed_kn") or c.has("speed_mps")) else None,
-            turn_rate=math.radians(c.number("turn_rate_deg_s", 2.0, lo=0.0, lo_open=True)),
-            accel=c.number("accel_mps2", 0.1, lo=0.0, lo_open=True),
-            nav_status=c.integer("nav_status", None, lo=0, hi=15) if c.has("nav_status") else None))
+        changes.append(
+            ShipChange(
+                t_s=c.number("t_s", lo=0.0),
+                course=None if course_c is None else course_c % (2 * math.pi),
+                speed=c.speed("speed", None, lo=0.0) if (c.has("speed_kn") or c.has("speed_mps")) else None,
+                turn_rate=math.radians(c.number("turn_rate_deg_s", 2.0, lo=0.0, lo_open=True)),
+                accel=c.number("accel_mps2", 0.1, lo=0.0, lo_open=True),
+                nav_status=c.integer("nav_status", None, lo=0, hi=15) if c.has("nav_status") else None,
+            )
+        )
         c.done()
     if n.has("start") and n.has("passes_through"):
         n.fail("passes_through", "give either start or passes_through, not both")
@@ -460,13 +537,20 @@ def _ship(n: _Node, frame: LocalFrame) -> ShipSpec:
             n.fail("start", "missing required key (or passes_through)")
         x0, y0 = _position(s, frame)  # type: ignore[misc]
         s.done()
-    spec = ShipSpec(mmsi=mmsi, name=n.string("name", ""), x0=x0, y0=y0, course=course, speed=speed,
-                    ais_class=n.string("class", "A", choices=("A", "B")),
-                    ship_type=n.integer("ship_type", 70, lo=0, hi=99),
-                    length_m=n.number("length_m", 100.0, lo=0.0, lo_open=True),
-                    beam_m=n.number("beam_m", 16.0, lo=0.0, lo_open=True),
-                    nav_status=n.integer("nav_status", 0, lo=0, hi=15),
-                    changes=tuple(changes))
+    spec = ShipSpec(
+        mmsi=mmsi,
+        name=n.string("name", ""),
+        x0=x0,
+        y0=y0,
+        course=course,
+        speed=speed,
+        ais_class=n.string("class", "A", choices=("A", "B")),
+        ship_type=n.integer("ship_type", 70, lo=0, hi=99),
+        length_m=n.number("length_m", 100.0, lo=0.0, lo_open=True),
+        beam_m=n.number("beam_m", 16.0, lo=0.0, lo_open=True),
+        nav_status=n.integer("nav_status", 0, lo=0, hi=15),
+        changes=tuple(changes),
+    )
     n.done()
     return spec
 
@@ -478,8 +562,11 @@ def _traffic(n: _Node, frame: LocalFrame) -> TrafficConfig:
         if s.mmsi in seen:
             n.fail(f"ships[{i}].mmsi", f"duplicate mmsi {s.mmsi}")
         seen.add(s.mmsi)
-    cfg = TrafficConfig(ships=ships, loss_probability=n.number("loss_probability", 0.0, lo=0.0, hi=1.0),
-                        tick_s=n.number("tick_s", 0.1, lo=0.0, lo_open=True))
+    cfg = TrafficConfig(
+        ships=ships,
+        loss_probability=n.number("loss_probability", 0.0, lo=0.0, hi=1.0),
+        tick_s=n.number("tick_s", 0.1, lo=0.0, lo_open=True),
+    )
     n.done()
     return cfg
 
@@ -509,7 +596,8 @@ def _faults(top: _Node) -> tuple[FaultSpec, ...]:
             out.append(validate_fault(FaultSpec(kind, target, start, duration, params)))
         except FaultError as e:
             key = {"start": "start_s", "duration": "duration_s", "params.angle": "params.angle_deg"}.get(
-                e.key or "", e.key)
+                e.key or "", e.key
+            )
             f.fail(key, str(e))
     return tuple(out)
 
@@ -520,9 +608,16 @@ def _route(n: _Node, frame: LocalFrame) -> Route:
     for w in n.nodes("waypoints", required=True):
         x, y = _position(w, frame)  # type: ignore[misc]
         lat, lon = frame.to_geodetic(x, y)
-        wps.append(Waypoint(lat=lat, lon=lon, x=x, y=y,
-                            radius_m=w.number("radius_m", radius, lo=0.0, lo_open=True),
-                            name=w.string("name", f"WP{len(wps) + 1}")))
+        wps.append(
+            Waypoint(
+                lat=lat,
+                lon=lon,
+                x=x,
+                y=y,
+                radius_m=w.number("radius_m", radius, lo=0.0, lo_open=True),
+                name=w.string("name", f"WP{len(wps) + 1}"),
+            )
+        )
         w.done()
     if not wps:
         n.fail("waypoints", "needs at least one waypoint")
@@ -536,12 +631,15 @@ def _route(n: _Node, frame: LocalFrame) -> Route:
 def _check_sim(s: SimSettings, src: str) -> None:
     def fail(k: str, msg: str) -> None:
         raise ScenarioError(f"{src}: sim.{k}: {msg}")
+
     if not (0.0 < s.physics_dt_s <= 0.05):
         fail("physics_dt_s", f"must be in (0, 0.05] s (physics at >= 20 Hz), got {s.physics_dt_s:g}")
     ratio = s.control_period_s / s.physics_dt_s
     if not (s.control_period_s > 0.0 and ratio >= 1.0 - 1e-9 and abs(ratio - round(ratio)) < 1e-6):
-        fail("control_period_s", f"must be a whole multiple of physics_dt_s={s.physics_dt_s:g}, "
-             f"got {s.control_period_s:g}")
+        fail(
+            "control_period_s",
+            f"must be a whole multiple of physics_dt_s={s.physics_dt_s:g}, got {s.control_period_s:g}",
+        )
     if s.integrator not in INTEGRATORS:
         fail("integrator", f"must be one of {', '.join(INTEGRATORS)}, got {s.integrator!r}")
     if not s.duration_s > 0.0:
@@ -562,24 +660,30 @@ def _check_imu_lockstep(imu: ImuConfig, sim: SimSettings, src: str) -> None:
         raise ScenarioError(
             f"{src}: sensors.imu.rate_hz: {imu.rate_hz:g} Hz does not fit the lockstep grid: the "
             f"IMU period must be a whole multiple of sim.physics_dt_s ({sim.physics_dt_s:g} s) and "
-            f"sim.control_period_s ({sim.control_period_s:g} s) a whole multiple of the IMU period")
+            f"sim.control_period_s ({sim.control_period_s:g} s) a whole multiple of the IMU period"
+        )
     if not math.isnan(imu.phase_s) and not _whole(imu.phase_s + period, period):
-        raise ScenarioError(f"{src}: sensors.imu.phase_s: must be a whole multiple of the IMU "
-                            f"period ({period:g} s) so a sample lands on every control period")
+        raise ScenarioError(
+            f"{src}: sensors.imu.phase_s: must be a whole multiple of the IMU "
+            f"period ({period:g} s) so a sample lands on every control period"
+        )
 
 
 def _sim(n: _Node) -> SimSettings:
-    s = SimSettings(physics_dt_s=n.number("physics_dt_s", 0.02),
-                    control_period_s=n.number("control_period_s", 0.1),
-                    integrator=n.string("integrator", "thesis"),
-                    seed=n.integer("seed", 0, lo=0),
-                    duration_s=n.number("duration_s", 600.0))
+    s = SimSettings(
+        physics_dt_s=n.number("physics_dt_s", 0.02),
+        control_period_s=n.number("control_period_s", 0.1),
+        integrator=n.string("integrator", "thesis"),
+        seed=n.integer("seed", 0, lo=0),
+        duration_s=n.number("duration_s", 600.0),
+    )
     n.done()
     _check_sim(s, n.src)
     return s
 
 
 # ---------------------------------------------------------------------------- entry points
+
 
 def load_scenario(source: str | os.PathLike[str] | Mapping[str, Any]) -> Scenario:
     """Load and validate a scenario from a YAML file path or a dict.
@@ -623,9 +727,22 @@ def load_scenario(source: str | os.PathLike[str] | Mapping[str, Any]) -> Scenari
         top.fail("route", "missing required key")
     route = _route(top.node("route"), frame)
     top.done()
-    return Scenario(name=name, description=description, origin_lat=lat0, origin_lon=lon0, boat=boat,
-                    start=start, environment=environment, sensors=sensors, servos=servos,
-                    traffic=traffic, faults=faults, route=route, sim=sim, source=src)
+    return Scenario(
+        name=name,
+        description=description,
+        origin_lat=lat0,
+        origin_lon=lon0,
+        boat=boat,
+        start=start,
+        environment=environment,
+        sensors=sensors,
+        servos=servos,
+        traffic=traffic,
+        faults=faults,
+        route=route,
+        sim=sim,
+        source=src,
+    )
 
 
 def config_path(name: str = "default") -> Path:

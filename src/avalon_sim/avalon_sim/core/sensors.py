@@ -12,6 +12,7 @@ limited to ``rate_max`` rad/s, within +-``limit`` rad.
 
 The sample records are defined in :mod:`avalon_sim.core.samples` and re-exported here.
 """
+
 from __future__ import annotations
 
 import math
@@ -24,14 +25,41 @@ from avalon_common.core.angles import wrap_2pi, wrap_pi
 
 from ._rng import NormalBuffer
 from .errors import SensorConfigError
-from .samples import (ActuatorCommand, ActuatorStateSample, AisSample, FaultEvent, GpsFix,
-                      GpsVel, ImuSample, SensorEvent, WindSample)
+from .samples import (
+    ActuatorCommand,
+    ActuatorStateSample,
+    AisSample,
+    FaultEvent,
+    GpsFix,
+    GpsVel,
+    ImuSample,
+    SensorEvent,
+    WindSample,
+)
 
 __all__ = [
-    "ActuatorCommand", "ActuatorStateSample", "AisSample", "FaultEvent", "GpsFix", "GpsVel",
-    "ImuSample", "SensorEvent", "WindSample", "GpsConfig", "ImuConfig", "WindSensorConfig",
-    "ActuatorSensorConfig", "SensorsConfig", "ServoConfig", "ServosConfig", "Servo",
-    "GpsFixSensor", "GpsVelSensor", "ImuSensor", "WindSensor", "ActuatorSensor",
+    "ActuatorCommand",
+    "ActuatorStateSample",
+    "AisSample",
+    "FaultEvent",
+    "GpsFix",
+    "GpsVel",
+    "ImuSample",
+    "SensorEvent",
+    "WindSample",
+    "GpsConfig",
+    "ImuConfig",
+    "WindSensorConfig",
+    "ActuatorSensorConfig",
+    "SensorsConfig",
+    "ServoConfig",
+    "ServosConfig",
+    "Servo",
+    "GpsFixSensor",
+    "GpsVelSensor",
+    "ImuSensor",
+    "WindSensor",
+    "ActuatorSensor",
 ]
 
 
@@ -42,6 +70,7 @@ class Geodetic(Protocol):
 
 
 # ---------------------------------------------------------------------------- configuration
+
 
 @dataclass(frozen=True)
 class GpsConfig:
@@ -123,8 +152,9 @@ class ServosConfig:
     """The two rudder servos share ``rudder``; the sail winch/rig motor is ``sail``."""
 
     rudder: ServoConfig = field(default_factory=ServoConfig)
-    sail: ServoConfig = field(default_factory=lambda: ServoConfig(
-        tau_s=0.3, rate_max=math.radians(20.0), limit=math.radians(90.0)))
+    sail: ServoConfig = field(
+        default_factory=lambda: ServoConfig(tau_s=0.3, rate_max=math.radians(20.0), limit=math.radians(90.0))
+    )
 
 
 def _check_rate(name: str, rate_hz: float) -> None:
@@ -139,6 +169,7 @@ def _check_nonneg(name: str, **values: float) -> None:
 
 
 # ---------------------------------------------------------------------------- scheduling
+
 
 class _Schedule:
     """Periodic sample times: first at ``phase`` (NaN = one period), then every period."""
@@ -165,12 +196,14 @@ class _Schedule:
 
 # ---------------------------------------------------------------------------- sensors
 
+
 class GpsFixSensor:
     """GPS position: truth NED (x, y) m -> noisy WGS84 fix through the local frame."""
 
     def __init__(self, cfg: GpsConfig, frame: Geodetic, rng: np.random.Generator) -> None:
-        _check_nonneg("gps", pos_noise_m=cfg.pos_noise_m, pos_bias_m=cfg.pos_bias_m,
-                      vel_noise_mps=cfg.vel_noise_mps)
+        _check_nonneg(
+            "gps", pos_noise_m=cfg.pos_noise_m, pos_bias_m=cfg.pos_bias_m, vel_noise_mps=cfg.vel_noise_mps
+        )
         if not cfg.pos_bias_tau_s > 0.0:
             raise SensorConfigError(f"gps.pos_bias_tau_s: must be > 0, got {cfg.pos_bias_tau_s!r}")
         self.cfg = cfg
@@ -189,8 +222,7 @@ class GpsFixSensor:
         self.bias_n = self._a * self.bias_n + self._b * z.next()
         self.bias_e = self._a * self.bias_e + self._b * z.next()
         n = self.cfg.pos_noise_m
-        lat, lon = self._frame.to_geodetic(x + self.bias_n + n * z.next(),
-                                           y + self.bias_e + n * z.next())
+        lat, lon = self._frame.to_geodetic(x + self.bias_n + n * z.next(), y + self.bias_e + n * z.next())
         return GpsFix(stamp=t, lat=lat, lon=lon, alt=0.0, horizontal_std_m=self._std, valid=True)
 
 
@@ -207,23 +239,38 @@ class GpsVelSensor:
         s = self.cfg.vel_noise_mps
         vn = vel_north + s * self._z.next()
         ve = vel_east + s * self._z.next()
-        return GpsVel(stamp=t, vel_north=vn, vel_east=ve, sog=math.hypot(vn, ve),
-                      cog=wrap_2pi(math.atan2(ve, vn)))
+        return GpsVel(
+            stamp=t, vel_north=vn, vel_east=ve, sog=math.hypot(vn, ve), cog=wrap_2pi(math.atan2(ve, vn))
+        )
 
 
 class ImuSensor:
     """IMU/AHRS: true attitude, yaw rate and specific force -> noisy, biased sample."""
 
     def __init__(self, cfg: ImuConfig, rng: np.random.Generator) -> None:
-        _check_nonneg("imu", heading_noise=cfg.heading_noise, roll_noise=cfg.roll_noise,
-                      pitch_noise=cfg.pitch_noise, yaw_rate_noise=cfg.yaw_rate_noise,
-                      accel_noise=cfg.accel_noise)
+        _check_nonneg(
+            "imu",
+            heading_noise=cfg.heading_noise,
+            roll_noise=cfg.roll_noise,
+            pitch_noise=cfg.pitch_noise,
+            yaw_rate_noise=cfg.yaw_rate_noise,
+            accel_noise=cfg.accel_noise,
+        )
         self.cfg = cfg
         self.schedule = _Schedule("imu", cfg.rate_hz, cfg.phase_s)
         self._z = NormalBuffer(rng)
 
-    def measure(self, t: float, heading: float, roll: float, pitch: float, yaw_rate: float,
-                fx: float, fy: float, fz: float) -> ImuSample:
+    def measure(
+        self,
+        t: float,
+        heading: float,
+        roll: float,
+        pitch: float,
+        yaw_rate: float,
+        fx: float,
+        fy: float,
+        fz: float,
+    ) -> ImuSample:
         """A sample at ``t``: heading compass rad, roll/pitch rad, yaw rate rad/s, specific
         force (fx, fy, fz) m/s^2 in body FRD."""
         c, z = self.cfg, self._z
@@ -235,15 +282,17 @@ class ImuSensor:
             yaw_rate=yaw_rate + c.yaw_rate_bias + c.yaw_rate_noise * z.next(),
             accel_x=fx + c.accel_bias + c.accel_noise * z.next(),
             accel_y=fy + c.accel_bias + c.accel_noise * z.next(),
-            accel_z=fz + c.accel_bias + c.accel_noise * z.next())
+            accel_z=fz + c.accel_bias + c.accel_noise * z.next(),
+        )
 
 
 class WindSensor:
     """Masthead apparent wind: true apparent (angle, speed) -> noisy, biased sample."""
 
     def __init__(self, cfg: WindSensorConfig, rng: np.random.Generator) -> None:
-        _check_nonneg("wind", angle_noise=cfg.angle_noise, speed_noise=cfg.speed_noise,
-                      speed_gain=cfg.speed_gain)
+        _check_nonneg(
+            "wind", angle_noise=cfg.angle_noise, speed_noise=cfg.speed_noise, speed_gain=cfg.speed_gain
+        )
         self.cfg = cfg
         self.schedule = _Schedule("wind", cfg.rate_hz, cfg.phase_s)
         self._z = NormalBuffer(rng)
@@ -253,8 +302,11 @@ class WindSensor:
         at ``speed`` m/s. The measured speed is clipped at 0."""
         c, z = self.cfg, self._z
         s = c.speed_gain * speed + c.speed_noise * z.next()
-        return WindSample(stamp=t, angle=wrap_pi(angle + c.angle_bias + c.angle_noise * z.next()),
-                          speed=s if s > 0.0 else 0.0)
+        return WindSample(
+            stamp=t,
+            angle=wrap_pi(angle + c.angle_bias + c.angle_noise * z.next()),
+            speed=s if s > 0.0 else 0.0,
+        )
 
 
 class ActuatorSensor:
@@ -266,18 +318,24 @@ class ActuatorSensor:
         self.schedule = _Schedule("actuators", cfg.rate_hz, cfg.phase_s)
         self._z = NormalBuffer(rng)
 
-    def measure(self, t: float, rudder_left: float, rudder_right: float, sail: float,
-                cmd: ActuatorCommand) -> ActuatorStateSample:
+    def measure(
+        self, t: float, rudder_left: float, rudder_right: float, sail: float, cmd: ActuatorCommand
+    ) -> ActuatorStateSample:
         """A sample at ``t`` of the actual angles (rad) plus the commands being followed."""
         n, z = self.cfg.angle_noise, self._z
         return ActuatorStateSample(
-            stamp=t, rudder_left=rudder_left + n * z.next(),
-            rudder_right=rudder_right + n * z.next(), sail=wrap_pi(sail + n * z.next()),
-            cmd_rudder_left=cmd.rudder_left, cmd_rudder_right=cmd.rudder_right,
-            cmd_sail=cmd.sail)
+            stamp=t,
+            rudder_left=rudder_left + n * z.next(),
+            rudder_right=rudder_right + n * z.next(),
+            sail=wrap_pi(sail + n * z.next()),
+            cmd_rudder_left=cmd.rudder_left,
+            cmd_rudder_right=cmd.rudder_right,
+            cmd_sail=cmd.sail,
+        )
 
 
 # ---------------------------------------------------------------------------- servos
+
 
 class Servo:
     """First-order lag with a slew-rate limit and travel limits.

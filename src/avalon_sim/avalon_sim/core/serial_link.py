@@ -22,6 +22,7 @@ What goes where (one pty per device, like the boat's USB-serial adapters):
 Times: sim time ``t`` (s) maps to UTC ``LinkConfig.start_utc + t`` for NMEA time fields
 and the AIS time-stamp second.
 """
+
 from __future__ import annotations
 
 import datetime
@@ -34,10 +35,17 @@ import tty
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from avalon_drivers.core.encode import (EncodeError, encode_ais_position, encode_ais_static,
-                                        encode_gga, encode_mwv, encode_rmc, encode_vnymr,
-                                        encode_vtg)
-from avalon_drivers.core.maestro import (DEFAULT_CALIBRATIONS, MaestroEmulator, ServoCalibration)
+from avalon_drivers.core.encode import (
+    EncodeError,
+    encode_ais_position,
+    encode_ais_static,
+    encode_gga,
+    encode_mwv,
+    encode_rmc,
+    encode_vnymr,
+    encode_vtg,
+)
+from avalon_drivers.core.maestro import DEFAULT_CALIBRATIONS, MaestroEmulator, ServoCalibration
 
 from .errors import SimError
 from .samples import ActuatorCommand, AisSample, GpsFix, GpsVel, ImuSample, WindSample
@@ -101,19 +109,27 @@ class LinkConfig:
 
 # --- sensor records -> lines -----------------------------------------------------------
 
+
 def gga_line(fix: GpsFix, cfg: LinkConfig) -> bytes:
     """``$GPGGA`` of a fix: quality 1 when valid (0 otherwise), HDOP from the accuracy."""
     tod, _ = cfg.utc(fix.stamp)
     hdop = fix.horizontal_std_m / cfg.uere_m if math.isfinite(fix.horizontal_std_m) else math.nan
-    return encode_gga(fix.lat, fix.lon, fix.alt, tod, fix_quality=1 if fix.valid else 0,
-                      num_sats=cfg.num_sats, hdop=hdop, talker=cfg.gps_talker)
+    return encode_gga(
+        fix.lat,
+        fix.lon,
+        fix.alt,
+        tod,
+        fix_quality=1 if fix.valid else 0,
+        num_sats=cfg.num_sats,
+        hdop=hdop,
+        talker=cfg.gps_talker,
+    )
 
 
 def rmc_line(fix: GpsFix, vel: GpsVel, cfg: LinkConfig) -> bytes:
     """``$GPRMC`` of a fix and the velocity of the same epoch."""
     tod, date = cfg.utc(fix.stamp)
-    return encode_rmc(fix.lat, fix.lon, vel.sog, vel.cog, tod, date, valid=fix.valid,
-                      talker=cfg.gps_talker)
+    return encode_rmc(fix.lat, fix.lon, vel.sog, vel.cog, tod, date, valid=fix.valid, talker=cfg.gps_talker)
 
 
 def vtg_line(vel: GpsVel, cfg: LinkConfig) -> bytes:
@@ -126,25 +142,31 @@ def mwv_line(wind: WindSample, cfg: LinkConfig) -> bytes:
     return encode_mwv(wind.angle, wind.speed, reference="R", unit="N", talker=cfg.wind_talker)
 
 
-def body_field(heading: float, pitch: float, roll: float,
-               field_ned: tuple[float, float, float]) -> tuple[float, float, float]:
+def body_field(
+    heading: float, pitch: float, roll: float, field_ned: tuple[float, float, float]
+) -> tuple[float, float, float]:
     """A NED vector seen in the body frame FRD (yaw-pitch-roll, compass heading)."""
     cy, sy = math.cos(heading), math.sin(heading)
     cp, sp = math.cos(pitch), math.sin(pitch)
     cr, sr = math.cos(roll), math.sin(roll)
     n, e, d = field_ned
-    x1, y1 = cy * n + sy * e, -sy * n + cy * e          # yaw
-    x2, z2 = cp * x1 - sp * d, sp * x1 + cp * d         # pitch
-    y3, z3 = cr * y1 + sr * z2, -sr * y1 + cr * z2      # roll
+    x1, y1 = cy * n + sy * e, -sy * n + cy * e  # yaw
+    x2, z2 = cp * x1 - sp * d, sp * x1 + cp * d  # pitch
+    y3, z3 = cr * y1 + sr * z2, -sr * y1 + cr * z2  # roll
     return x2, y3, z3
 
 
-def vnymr_line(imu: ImuSample, cfg: LinkConfig, roll_rate: float = 0.0,
-               pitch_rate: float = 0.0) -> bytes:
+def vnymr_line(imu: ImuSample, cfg: LinkConfig, roll_rate: float = 0.0, pitch_rate: float = 0.0) -> bytes:
     """``$VNYMR`` of an IMU sample (gyro FRD: roll rate, pitch rate, yaw rate)."""
     mag = body_field(imu.heading, imu.pitch, imu.roll, cfg.mag_field_ned_gauss)
-    return encode_vnymr(imu.heading, imu.pitch, imu.roll, mag,
-                        (imu.accel_x, imu.accel_y, imu.accel_z), (roll_rate, pitch_rate, imu.yaw_rate))
+    return encode_vnymr(
+        imu.heading,
+        imu.pitch,
+        imu.roll,
+        mag,
+        (imu.accel_x, imu.accel_y, imu.accel_z),
+        (roll_rate, pitch_rate, imu.yaw_rate),
+    )
 
 
 def ais_lines(report: AisSample, cfg: LinkConfig, channel: str = "A", seq_id: int = 0) -> list[bytes]:
@@ -153,15 +175,34 @@ def ais_lines(report: AisSample, cfg: LinkConfig, channel: str = "A", seq_id: in
     antenna is taken amidships (half the length to bow and stern, half the beam a side)."""
     if report.msg_type in (1, 18):
         second = int(cfg.utc(report.stamp)[0]) % 60
-        return encode_ais_position(report.mmsi, report.lat, report.lon, report.sog, report.cog,
-                                   report.heading, report.rot,
-                                   nav_status=report.nav_status if 0 <= report.nav_status <= 15 else 15,
-                                   msg_type=report.msg_type, second=second, channel=channel)
+        return encode_ais_position(
+            report.mmsi,
+            report.lat,
+            report.lon,
+            report.sog,
+            report.cog,
+            report.heading,
+            report.rot,
+            nav_status=report.nav_status if 0 <= report.nav_status <= 15 else 15,
+            msg_type=report.msg_type,
+            second=second,
+            channel=channel,
+        )
     if report.msg_type in (5, 24):
         half_l, half_b = report.length_m / 2.0, report.beam_m / 2.0
-        lines = encode_ais_static(report.mmsi, report.name, "", max(0, report.ship_type),
-                                  half_l, half_l, half_b, half_b, msg_type=report.msg_type,
-                                  channel=channel, seq_id=seq_id)
+        lines = encode_ais_static(
+            report.mmsi,
+            report.name,
+            "",
+            max(0, report.ship_type),
+            half_l,
+            half_l,
+            half_b,
+            half_b,
+            msg_type=report.msg_type,
+            channel=channel,
+            seq_id=seq_id,
+        )
         if report.msg_type == 24 and report.part in (0, 1):
             return [lines[report.part]]
         return lines
@@ -200,12 +241,14 @@ class GpsEpochs:
 
 # --- Maestro ---------------------------------------------------------------------------
 
+
 @dataclass
 class MaestroLink:
     """The emulated Maestro of the servo driver, in actuator angles.
 
     `feed` answers the driver's bytes. `command()` is the servo command the targets stand
-    for (home targets at first; a channel switched off, target 0, keeps its last angle). With ``feedback="sim"``, `set_angles` makes the positions the
+    for (home targets at first; a channel switched off, target 0, keeps its last angle).
+    With ``feedback="sim"``, `set_angles` makes the positions the
     simulated servo angles (the driver then reads what the simulated servos do, a blocked
     rudder included); with ``"maestro"`` the emulator slews at ``rate_us_per_s`` (as it
     does in ``"sim"`` mode until the first simulated angles came) and `advance` must be
@@ -222,8 +265,9 @@ class MaestroLink:
 
     def __post_init__(self) -> None:
         if self.feedback not in FEEDBACK_MODES:
-            raise SerialLinkError(f"position_feedback must be one of {', '.join(FEEDBACK_MODES)}, "
-                                  f"got {self.feedback!r}")
+            raise SerialLinkError(
+                f"position_feedback must be one of {', '.join(FEEDBACK_MODES)}, got {self.feedback!r}"
+            )
         missing = [n for n in ACTUATORS if n not in self.calibrations]
         if missing:
             raise SerialLinkError(f"calibration missing for {', '.join(missing)}")
@@ -250,15 +294,17 @@ class MaestroLink:
         if self.feedback != "sim":
             return
         self._sim_seen = True
-        for name, angle in zip(ACTUATORS, (rudder_left, rudder_right, sail)):
+        for name, angle in zip(ACTUATORS, (rudder_left, rudder_right, sail), strict=False):
             if math.isfinite(angle):
                 cal = self.calibrations[name]
                 self.emulator.set_position_us(cal.channel, cal.angle_to_us(angle))
 
     def angles(self) -> dict[str, float]:
         """The angles the emulated positions stand for, rad."""
-        return {n: self.calibrations[n].us_to_angle(self.emulator.position_us(self.calibrations[n].channel))
-                for n in ACTUATORS}
+        return {
+            n: self.calibrations[n].us_to_angle(self.emulator.position_us(self.calibrations[n].channel))
+            for n in ACTUATORS
+        }
 
     def command(self) -> ActuatorCommand:
         """The command the current targets stand for, rad. The emulator starts with every
@@ -275,16 +321,17 @@ class MaestroLink:
 
 # --- ptys -------------------------------------------------------------------------------
 
+
 @dataclass
 class PtyStats:
     """Traffic through one pty."""
 
-    bytes_out: int = 0       # written for the driver
-    lines_out: int = 0       # sentences (or Maestro replies) written
-    bytes_in: int = 0        # read from the driver
-    unheard_lines: int = 0   # not written: no driver had the port open
-    dropped_bytes: int = 0   # not written: the pty buffer was full (driver not reading)
-    connects: int = 0        # times a driver opened the port
+    bytes_out: int = 0  # written for the driver
+    lines_out: int = 0  # sentences (or Maestro replies) written
+    bytes_in: int = 0  # read from the driver
+    unheard_lines: int = 0  # not written: no driver had the port open
+    dropped_bytes: int = 0  # not written: the pty buffer was full (driver not reading)
+    connects: int = 0  # times a driver opened the port
 
 
 class Pty:
@@ -412,6 +459,22 @@ class Pty:
             self.master = -1
 
 
-__all__ = ["ACTUATORS", "EncodeError", "FEEDBACK_MODES", "GpsEpochs", "LinkConfig", "MaestroLink",
-           "Pty", "PtyStats", "SerialLinkError", "ais_lines", "body_field", "gga_line",
-           "mwv_line", "parse_utc", "rmc_line", "vnymr_line", "vtg_line"]
+__all__ = [
+    "ACTUATORS",
+    "EncodeError",
+    "FEEDBACK_MODES",
+    "GpsEpochs",
+    "LinkConfig",
+    "MaestroLink",
+    "Pty",
+    "PtyStats",
+    "SerialLinkError",
+    "ais_lines",
+    "body_field",
+    "gga_line",
+    "mwv_line",
+    "parse_utc",
+    "rmc_line",
+    "vnymr_line",
+    "vtg_line",
+]

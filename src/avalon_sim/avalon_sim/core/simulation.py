@@ -22,6 +22,7 @@ name) (:func:`avalon_sim.core._rng.stream`), time is an integer tick count times
 nothing depends on the wall clock. Same scenario + seed + command sequence -> identical
 output, bit for bit.
 """
+
 from __future__ import annotations
 
 import math
@@ -42,7 +43,7 @@ from .errors import FaultError, SimError
 from .faults import FaultManager
 from .samples import ActuatorCommand, FaultEvent, ImuSample, SensorEvent
 from .scenario import Scenario, load_scenario
-from .sensors import (ActuatorSensor, GpsFixSensor, GpsVelSensor, ImuSensor, Servo, WindSensor)
+from .sensors import ActuatorSensor, GpsFixSensor, GpsVelSensor, ImuSensor, Servo, WindSensor
 from .traffic import ShipTruth, Traffic
 
 __all__ = ["Simulation", "Truth", "Trajectory", "run_closed_loop", "Controller"]
@@ -93,8 +94,9 @@ class Simulation:
     time order. :attr:`truth` is the ground truth now.
     """
 
-    def __init__(self, scenario: Scenario | str | os.PathLike[str] | Mapping[str, Any],
-                 seed: int | None = None) -> None:
+    def __init__(
+        self, scenario: Scenario | str | os.PathLike[str] | Mapping[str, Any], seed: int | None = None
+    ) -> None:
         sc = _as_scenario(scenario)
         self.scenario = sc
         self.seed = sc.sim.seed if seed is None else int(seed)
@@ -120,8 +122,13 @@ class Simulation:
         self._imu = ImuSensor(sc.sensors.imu, stream(seed_, "imu"))
         self._wind_sensor = WindSensor(sc.sensors.wind, stream(seed_, "wind"))
         self._act = ActuatorSensor(sc.sensors.actuators, stream(seed_, "actuators"))
-        self.traffic = Traffic(sc.traffic.ships, self.frame, stream(seed_, "traffic"),
-                               sc.traffic.loss_probability, sc.traffic.tick_s)
+        self.traffic = Traffic(
+            sc.traffic.ships,
+            self.frame,
+            stream(seed_, "traffic"),
+            sc.traffic.loss_probability,
+            sc.traffic.tick_s,
+        )
         self.faults = FaultManager(sc.faults, stream(seed_, "faults"))
         self._k = 0
         self._pending: list[SensorEvent] = []  # fault events not yet returned by step()
@@ -172,20 +179,35 @@ class Simulation:
             lat, lon = self.frame.to_geodetic(st.x, st.y)
             forces = model.compute_forces(self.params, st, self._env, act, t)
             self._truth = Truth(
-                t=t, state=st, lat=lat, lon=lon, vel_north=self._vn, vel_east=self._ve,
-                sog=math.hypot(self._vn, self._ve), cog=wrap_2pi(math.atan2(self._ve, self._vn)),
-                actuators=act, command=self._cmd,
-                environment=self.environment.snapshot(t, self._wind), forces=forces,
+                t=t,
+                state=st,
+                lat=lat,
+                lon=lon,
+                vel_north=self._vn,
+                vel_east=self._ve,
+                sog=math.hypot(self._vn, self._ve),
+                cog=wrap_2pi(math.atan2(self._ve, self._vn)),
+                actuators=act,
+                command=self._cmd,
+                environment=self.environment.snapshot(t, self._wind),
+                forces=forces,
                 blocked=tuple(sorted(self.faults.blocked(t).items())),
                 active_faults=tuple((fid, f.kind, f.target) for fid, f in self.faults.active(t)),
-                ships=self.traffic.truth())
+                ships=self.traffic.truth(),
+            )
             self._truth_k = self._k
         return self._truth
 
     # ------------------------------------------------------------------ faults
 
-    def inject_fault(self, kind: str, target: str, start: float | None = None,
-                     duration: float = math.inf, params: Mapping[str, Any] | None = None) -> int:
+    def inject_fault(
+        self,
+        kind: str,
+        target: str,
+        start: float | None = None,
+        duration: float = math.inf,
+        params: Mapping[str, Any] | None = None,
+    ) -> int:
         """Schedule a fault at run time (what ``sim/inject_fault`` calls); ``start`` is the
         absolute sim time s (None = now, taking effect from the next step), ``duration`` s
         (inf = permanent), ``params`` in SI (see :mod:`avalon_sim.core.faults`). Returns
@@ -214,8 +236,9 @@ class Simulation:
         :meth:`step`) and pin blocked rudders at once, so samples stamped at or after a
         fault's start show it."""
         t = self.t
-        self._pending.extend(self.faults.update(t, {"rudder_left": self._servo_l.angle,
-                                                    "rudder_right": self._servo_r.angle}))
+        self._pending.extend(
+            self.faults.update(t, {"rudder_left": self._servo_l.angle, "rudder_right": self._servo_r.angle})
+        )
         self._blocked = self.faults.blocked(t)
         if "rudder_left" in self._blocked:
             self._servo_l.hold(self._blocked["rudder_left"])
@@ -235,10 +258,16 @@ class Simulation:
         out: list[SensorEvent] = self._pending
         self._pending = []
         blocked = self._blocked
-        sl = self._servo_l.hold(blocked["rudder_left"]) if "rudder_left" in blocked \
+        sl = (
+            self._servo_l.hold(blocked["rudder_left"])
+            if "rudder_left" in blocked
             else self._servo_l.update(cmd.rudder_left, dt)
-        sr = self._servo_r.hold(blocked["rudder_right"]) if "rudder_right" in blocked \
+        )
+        sr = (
+            self._servo_r.hold(blocked["rudder_right"])
+            if "rudder_right" in blocked
             else self._servo_r.update(cmd.rudder_right, dt)
+        )
         ss = self._servo_s.update(cmd.sail, dt)
         s0 = self._state
         s1 = model.step(self.params, s0, self._env, Actuators(sl, sr, ss), t0, dt, self.method)
@@ -296,8 +325,9 @@ class Simulation:
             if r is not None:
                 out.append(r)
         if self._act.schedule.due(t):
-            r = apply(self._act.measure(t, self._servo_l.angle, self._servo_r.angle,
-                                        self._servo_s.angle, self._cmd))
+            r = apply(
+                self._act.measure(t, self._servo_l.angle, self._servo_r.angle, self._servo_s.angle, self._cmd)
+            )
             if r is not None:
                 out.append(r)
         ais = self.traffic.advance_to(t)
@@ -317,15 +347,17 @@ class Simulation:
         includes gravity resolved in the tilted body frame."""
         gn, ge = self.environment.wave_slope(s.x, s.y, t)
         cps, sps = math.cos(s.heading), math.sin(s.heading)
-        pitch = math.atan(gn * cps + ge * sps)       # surface rising ahead -> bow up
+        pitch = math.atan(gn * cps + ge * sps)  # surface rising ahead -> bow up
         roll = s.heel - math.atan(-gn * sps + ge * cps)  # rising to starboard -> stbd up
         g = self.params.gravity
         cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-        return self._imu.measure(t, s.heading, roll, pitch, s.yaw_rate,
-                                 self._fx + g * sp, self._fy - g * sr * cp, -g * cr * cp)
+        return self._imu.measure(
+            t, s.heading, roll, pitch, s.yaw_rate, self._fx + g * sp, self._fy - g * sr * cp, -g * cr * cp
+        )
 
 
 # ---------------------------------------------------------------------------- closed loop
+
 
 @dataclass
 class Trajectory:
@@ -346,9 +378,26 @@ class Trajectory:
     samples: list[SensorEvent] | None = None
     seed: int = 0
 
-    COLUMNS = ("t", "x", "y", "heading", "u", "v", "yaw_rate", "heel", "sog", "cog", "tws", "twd",
-               "rudder_left", "rudder_right", "sail", "cmd_rudder_left", "cmd_rudder_right",
-               "cmd_sail")
+    COLUMNS = (
+        "t",
+        "x",
+        "y",
+        "heading",
+        "u",
+        "v",
+        "yaw_rate",
+        "heel",
+        "sog",
+        "cog",
+        "tws",
+        "twd",
+        "rudder_left",
+        "rudder_right",
+        "sail",
+        "cmd_rudder_left",
+        "cmd_rudder_right",
+        "cmd_sail",
+    )
 
     def __getattr__(self, name: str) -> np.ndarray:
         arrays = self.__dict__.get("arrays", {})
@@ -362,7 +411,8 @@ class Trajectory:
     def identical(self, other: Trajectory) -> bool:
         """True when every array is bit-identical to ``other``'s."""
         return self.arrays.keys() == other.arrays.keys() and all(
-            np.array_equal(self.arrays[k], other.arrays[k], equal_nan=True) for k in self.arrays)
+            np.array_equal(self.arrays[k], other.arrays[k], equal_nan=True) for k in self.arrays
+        )
 
 
 def _coerce(cmd: Any, last: ActuatorCommand) -> ActuatorCommand:
@@ -373,14 +423,20 @@ def _coerce(cmd: Any, last: ActuatorCommand) -> ActuatorCommand:
     try:
         return ActuatorCommand(float(cmd.rudder_left), float(cmd.rudder_right), float(cmd.sail))
     except (AttributeError, TypeError, ValueError):
-        raise SimError(f"controller must return an ActuatorCommand (or None), got {type(cmd).__name__}") from None
+        raise SimError(
+            f"controller must return an ActuatorCommand (or None), got {type(cmd).__name__}"
+        ) from None
 
 
-def run_closed_loop(scenario: Scenario | str | os.PathLike[str] | Mapping[str, Any],
-                    controller: Controller, seed: int | None = None,
-                    duration_s: float | None = None, control_period_s: float | None = None,
-                    initial_command: ActuatorCommand | None = None,
-                    keep_samples: bool = False) -> Trajectory:
+def run_closed_loop(
+    scenario: Scenario | str | os.PathLike[str] | Mapping[str, Any],
+    controller: Controller,
+    seed: int | None = None,
+    duration_s: float | None = None,
+    control_period_s: float | None = None,
+    initial_command: ActuatorCommand | None = None,
+    keep_samples: bool = False,
+) -> Trajectory:
     """Run ``scenario`` without ROS with ``controller(t, records) -> ActuatorCommand``.
 
     The loop is exactly the lockstep protocol of the ROS simulator node: the simulation
@@ -422,9 +478,25 @@ def run_closed_loop(scenario: Scenario | str | os.PathLike[str] | Mapping[str, A
 def _record(cols: dict[str, np.ndarray], i: int, sim: Simulation, cmd: ActuatorCommand) -> None:
     s = sim._state
     wind = sim._wind
-    row = (sim.t, s.x, s.y, s.heading, s.u, s.v, s.yaw_rate, s.heel,
-           math.hypot(sim._vn, sim._ve), wrap_2pi(math.atan2(sim._ve, sim._vn)),
-           wind[0], wind[1], sim._servo_l.angle, sim._servo_r.angle,
-           sim._servo_s.angle, cmd.rudder_left, cmd.rudder_right, cmd.sail)
-    for c, v in zip(Trajectory.COLUMNS, row):
+    row = (
+        sim.t,
+        s.x,
+        s.y,
+        s.heading,
+        s.u,
+        s.v,
+        s.yaw_rate,
+        s.heel,
+        math.hypot(sim._vn, sim._ve),
+        wrap_2pi(math.atan2(sim._ve, sim._vn)),
+        wind[0],
+        wind[1],
+        sim._servo_l.angle,
+        sim._servo_r.angle,
+        sim._servo_s.angle,
+        cmd.rudder_left,
+        cmd.rudder_right,
+        cmd.sail,
+    )
+    for c, v in zip(Trajectory.COLUMNS, row, strict=False):
         cols[c][i] = v

@@ -26,6 +26,7 @@ seeded random phase within their interval. Each message is independently lost wi
 ``loss_probability``. Values are quantised to the AIS resolutions (position 1/10000 min,
 SOG 0.1 kn, COG 0.1 deg, heading 1 deg).
 """
+
 from __future__ import annotations
 
 import math
@@ -132,9 +133,23 @@ def _check_ship(s: ShipSpec) -> None:
 class _Ship:
     """Mutable kinematic state of one ship plus its reporting schedule."""
 
-    __slots__ = ("spec", "x", "y", "course", "speed", "rot", "nav_status", "target_course",
-                 "target_speed", "turn_rate", "accel", "changes", "last_pos", "next_static",
-                 "first_pos")
+    __slots__ = (
+        "spec",
+        "x",
+        "y",
+        "course",
+        "speed",
+        "rot",
+        "nav_status",
+        "target_course",
+        "target_speed",
+        "turn_rate",
+        "accel",
+        "changes",
+        "last_pos",
+        "next_static",
+        "first_pos",
+    )
 
     def __init__(self, spec: ShipSpec, rng: np.random.Generator) -> None:
         self.spec = spec
@@ -146,8 +161,11 @@ class _Ship:
         self.turn_rate, self.accel = math.radians(2.0), 0.1
         self.changes = sorted(spec.changes, key=lambda c: c.t_s)
         # random phases so several ships do not report in lock-step
-        interval = (class_a_interval(self.speed, False, self.nav_status) if spec.ais_class == "A"
-                    else class_b_interval(self.speed))
+        interval = (
+            class_a_interval(self.speed, False, self.nav_status)
+            if spec.ais_class == "A"
+            else class_b_interval(self.speed)
+        )
         self.first_pos = float(rng.uniform(0.0, interval))
         self.last_pos = -math.inf
         self.next_static = float(rng.uniform(0.0, STATIC_INTERVAL_S))
@@ -193,9 +211,14 @@ def _q(value: float, resolution: float) -> float:
 class Traffic:
     """All scenario ships; :meth:`advance_to` returns the AIS messages produced."""
 
-    def __init__(self, ships: tuple[ShipSpec, ...] | list[ShipSpec], frame: Geodetic,
-                 rng: np.random.Generator, loss_probability: float = 0.0,
-                 tick_s: float = 0.1) -> None:
+    def __init__(
+        self,
+        ships: tuple[ShipSpec, ...] | list[ShipSpec],
+        frame: Geodetic,
+        rng: np.random.Generator,
+        loss_probability: float = 0.0,
+        tick_s: float = 0.1,
+    ) -> None:
         if not (0.0 <= loss_probability <= 1.0):
             raise TrafficError(f"loss_probability must be in [0, 1], got {loss_probability!r}")
         if not tick_s > 0.0:
@@ -209,8 +232,9 @@ class Traffic:
         self._loss = loss_probability
         self._tick = tick_s
         self._k = 0  # ticks integrated so far; ship time = k * tick
-        phase_rng, self._loss_rng = (np.random.Generator(np.random.PCG64(r))
-                                     for r in rng.integers(2**63, size=2))
+        phase_rng, self._loss_rng = (
+            np.random.Generator(np.random.PCG64(r)) for r in rng.integers(2**63, size=2)
+        )
         self._ships = [_Ship(s, phase_rng) for s in ships]
         self.sent = 0  # messages generated (before loss)
         self.lost = 0
@@ -222,8 +246,9 @@ class Traffic:
 
     def truth(self) -> tuple[ShipTruth, ...]:
         """True state of every ship at :attr:`t`."""
-        return tuple(ShipTruth(s.spec.mmsi, s.x, s.y, s.course, s.speed, s.rot, s.nav_status)
-                     for s in self._ships)
+        return tuple(
+            ShipTruth(s.spec.mmsi, s.x, s.y, s.course, s.speed, s.rot, s.nav_status) for s in self._ships
+        )
 
     def advance_to(self, t: float) -> list[AisSample]:
         """Integrate the ships up to time ``t`` s (whole ticks) and return the AIS messages
@@ -247,8 +272,7 @@ class Traffic:
 
     def _report(self, ship: _Ship, t: float, out: list[AisSample]) -> None:
         spec = ship.spec
-        due_t = ship.first_pos if ship.last_pos == -math.inf else (
-            ship.last_pos + ship.position_interval())
+        due_t = ship.first_pos if ship.last_pos == -math.inf else (ship.last_pos + ship.position_interval())
         if t + 1e-9 >= due_t:
             # keep the nominal slot time so tick quantisation does not stretch intervals;
             # a slot already missed (the interval just shrank) restarts from now
@@ -256,20 +280,47 @@ class Traffic:
             lat, lon = self._frame.to_geodetic(ship.x, ship.y)
             res = 1.0 / 600000.0
             cog = wrap_2pi(_q(ship.course, math.radians(0.1)))
-            self._emit(AisSample(
-                stamp=t, msg_type=1 if spec.ais_class == "A" else 18, mmsi=spec.mmsi,
-                ais_class=spec.ais_class, lat=_q(lat, res), lon=_q(lon, res),
-                sog=_q(ship.speed / KNOT, 0.1) * KNOT, cog=cog,
-                heading=wrap_2pi(_q(ship.course, math.radians(1.0))),
-                rot=ship.rot if spec.ais_class == "A" else math.nan,
-                nav_status=ship.nav_status if spec.ais_class == "A" else -1), out)
+            self._emit(
+                AisSample(
+                    stamp=t,
+                    msg_type=1 if spec.ais_class == "A" else 18,
+                    mmsi=spec.mmsi,
+                    ais_class=spec.ais_class,
+                    lat=_q(lat, res),
+                    lon=_q(lon, res),
+                    sog=_q(ship.speed / KNOT, 0.1) * KNOT,
+                    cog=cog,
+                    heading=wrap_2pi(_q(ship.course, math.radians(1.0))),
+                    rot=ship.rot if spec.ais_class == "A" else math.nan,
+                    nav_status=ship.nav_status if spec.ais_class == "A" else -1,
+                ),
+                out,
+            )
         if t + 1e-9 >= ship.next_static:
             ship.next_static += STATIC_INTERVAL_S
             common = dict(stamp=t, mmsi=spec.mmsi, ais_class=spec.ais_class)
             if spec.ais_class == "A":
-                self._emit(AisSample(msg_type=5, name=spec.name, ship_type=spec.ship_type,
-                                     length_m=spec.length_m, beam_m=spec.beam_m, **common), out)
+                self._emit(
+                    AisSample(
+                        msg_type=5,
+                        name=spec.name,
+                        ship_type=spec.ship_type,
+                        length_m=spec.length_m,
+                        beam_m=spec.beam_m,
+                        **common,
+                    ),
+                    out,
+                )
             else:
                 self._emit(AisSample(msg_type=24, part=0, name=spec.name, **common), out)
-                self._emit(AisSample(msg_type=24, part=1, ship_type=spec.ship_type,
-                                     length_m=spec.length_m, beam_m=spec.beam_m, **common), out)
+                self._emit(
+                    AisSample(
+                        msg_type=24,
+                        part=1,
+                        ship_type=spec.ship_type,
+                        length_m=spec.length_m,
+                        beam_m=spec.beam_m,
+                        **common,
+                    ),
+                    out,
+                )

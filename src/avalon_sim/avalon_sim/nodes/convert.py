@@ -3,6 +3,7 @@
 Standard-message frame conversions (ENU IMU orientation, ENU twist, NavSatFix) go through
 avalon_common.ros.conversions; this module only maps the simulator's own records.
 """
+
 from __future__ import annotations
 
 import math
@@ -16,8 +17,15 @@ from avalon_common.ros import conversions as conv
 from avalon_msgs.msg import ActuatorCommand as ActuatorCommandMsg
 from avalon_msgs.msg import ActuatorState, AisReport, SimTruth, Wind
 from avalon_msgs.srv import InjectFault
-from avalon_sim.core.samples import (ActuatorCommand, ActuatorStateSample, AisSample, GpsFix,
-                                     GpsVel, ImuSample, WindSample)
+from avalon_sim.core.samples import (
+    ActuatorCommand,
+    ActuatorStateSample,
+    AisSample,
+    GpsFix,
+    GpsVel,
+    ImuSample,
+    WindSample,
+)
 from avalon_sim.core.sensors import SensorsConfig
 from avalon_sim.core.simulation import Truth
 
@@ -35,10 +43,15 @@ KIND_NAMES = {
 
 def gps_fix(s: GpsFix, cfg: SensorsConfig) -> NavSatFix:
     """GpsFix -> sensor_msgs/NavSatFix (per-axis variance from the reported accuracy)."""
-    var = s.horizontal_std_m ** 2 if math.isfinite(s.horizontal_std_m) else 0.0
-    return conv.latlon_to_navsatfix(s.lat, s.lon, conv.to_stamp(s.stamp), alt=s.alt,
-                                    status=NavSatStatus.STATUS_FIX if s.valid else NavSatStatus.STATUS_NO_FIX,
-                                    horizontal_var=var)
+    var = s.horizontal_std_m**2 if math.isfinite(s.horizontal_std_m) else 0.0
+    return conv.latlon_to_navsatfix(
+        s.lat,
+        s.lon,
+        conv.to_stamp(s.stamp),
+        alt=s.alt,
+        status=NavSatStatus.STATUS_FIX if s.valid else NavSatStatus.STATUS_NO_FIX,
+        horizontal_var=var,
+    )
 
 
 def gps_vel(s: GpsVel) -> TwistStamped:
@@ -49,11 +62,22 @@ def gps_vel(s: GpsVel) -> TwistStamped:
 def imu(s: ImuSample, cfg: SensorsConfig) -> Imu:
     """ImuSample -> sensor_msgs/Imu (ENU orientation, FLU rates and specific force)."""
     c = cfg.imu
-    att = Attitude(heading=s.heading, roll=s.roll, pitch=s.pitch, yaw_rate=s.yaw_rate,
-                   accel_x=s.accel_x, accel_y=s.accel_y, accel_z=s.accel_z)
-    return conv.attitude_to_imu(att, conv.to_stamp(s.stamp),
-                                orientation_var=max(c.heading_noise, c.roll_noise, c.pitch_noise) ** 2,
-                                gyro_var=c.yaw_rate_noise ** 2, accel_var=c.accel_noise ** 2)
+    att = Attitude(
+        heading=s.heading,
+        roll=s.roll,
+        pitch=s.pitch,
+        yaw_rate=s.yaw_rate,
+        accel_x=s.accel_x,
+        accel_y=s.accel_y,
+        accel_z=s.accel_z,
+    )
+    return conv.attitude_to_imu(
+        att,
+        conv.to_stamp(s.stamp),
+        orientation_var=max(c.heading_noise, c.roll_noise, c.pitch_noise) ** 2,
+        gyro_var=c.yaw_rate_noise**2,
+        accel_var=c.accel_noise**2,
+    )
 
 
 def wind(s: WindSample) -> Wind:
@@ -117,9 +141,11 @@ def sim_truth(tr: Truth, step: int, lockstep_timeouts: int, rtf: float) -> SimTr
     msg.rudder_left, msg.rudder_right, msg.sail = a.rudder_left, a.rudder_right, a.sail
     f = tr.forces
     msg.force_sail, msg.force_rudder_left, msg.force_rudder_right = (
-        list(f.sail), list(f.rudder_left), list(f.rudder_right))
-    msg.force_damping, msg.force_current, msg.force_wind = (
-        list(f.damping), list(f.current), list(f.wind))
+        list(f.sail),
+        list(f.rudder_left),
+        list(f.rudder_right),
+    )
+    msg.force_damping, msg.force_current, msg.force_wind = (list(f.damping), list(f.current), list(f.wind))
     msg.force_waves, msg.force_total = list(f.waves), list(f.total)
     e = tr.environment
     msg.true_wind_speed, msg.true_wind_direction = e.true_wind_speed, e.true_wind_dir

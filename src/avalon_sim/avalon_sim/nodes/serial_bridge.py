@@ -26,6 +26,7 @@ messages received per input topic. Wall-clocked, so they come before sim time ru
 
 Run: ``ros2 run avalon_sim serial_bridge --ros-args -p link_dir:=/tmp/avalon-hil``.
 """
+
 from __future__ import annotations
 
 import math
@@ -46,23 +47,39 @@ from avalon_drivers.core.maestro import DEFAULT_CALIBRATIONS, MaestroError, Serv
 from avalon_msgs.msg import ActuatorCommand as ActuatorCommandMsg
 from avalon_msgs.msg import ActuatorState, AisReport, Wind
 from avalon_sim.core.samples import ActuatorCommand, AisSample, GpsFix, GpsVel, ImuSample, WindSample
-from avalon_sim.core.serial_link import (ACTUATORS, EncodeError, GpsEpochs, LinkConfig, MaestroLink,
-                                         Pty, SerialLinkError, ais_lines, mwv_line, parse_utc,
-                                         vnymr_line)
+from avalon_sim.core.serial_link import (
+    ACTUATORS,
+    EncodeError,
+    GpsEpochs,
+    LinkConfig,
+    MaestroLink,
+    Pty,
+    SerialLinkError,
+    ais_lines,
+    mwv_line,
+    parse_utc,
+    vnymr_line,
+)
 
 DEVICES = ("gps", "imu", "ais", "maestro")
 
 
 # --- messages -> simulator records (the inverse of avalon_sim.nodes.convert) -----------
 
+
 def fix_record(msg: NavSatFix) -> GpsFix:
     """NavSatFix -> GpsFix (accuracy from the covariance when known, else NaN)."""
-    known = (msg.position_covariance_type != NavSatFix.COVARIANCE_TYPE_UNKNOWN
-             and msg.position_covariance[0] > 0.0)
-    return GpsFix(conv.from_stamp(msg.header.stamp), msg.latitude, msg.longitude,
-                  msg.altitude if math.isfinite(msg.altitude) else 0.0,
-                  math.sqrt(msg.position_covariance[0]) if known else math.nan,
-                  msg.status.status >= NavSatStatus.STATUS_FIX)
+    known = (
+        msg.position_covariance_type != NavSatFix.COVARIANCE_TYPE_UNKNOWN and msg.position_covariance[0] > 0.0
+    )
+    return GpsFix(
+        conv.from_stamp(msg.header.stamp),
+        msg.latitude,
+        msg.longitude,
+        msg.altitude if math.isfinite(msg.altitude) else 0.0,
+        math.sqrt(msg.position_covariance[0]) if known else math.nan,
+        msg.status.status >= NavSatStatus.STATUS_FIX,
+    )
 
 
 def vel_record(msg: TwistStamped) -> GpsVel:
@@ -75,8 +92,16 @@ def vel_record(msg: TwistStamped) -> GpsVel:
 def imu_record(msg: Imu) -> tuple[ImuSample, float, float]:
     """Imu (ENU/FLU) -> (ImuSample, roll rate, pitch rate) in the thesis convention."""
     a = conv.imu_to_attitude(msg)
-    s = ImuSample(conv.from_stamp(msg.header.stamp), a.heading, a.roll, a.pitch, a.yaw_rate,
-                  a.accel_x, a.accel_y, a.accel_z)
+    s = ImuSample(
+        conv.from_stamp(msg.header.stamp),
+        a.heading,
+        a.roll,
+        a.pitch,
+        a.yaw_rate,
+        a.accel_x,
+        a.accel_y,
+        a.accel_z,
+    )
     return s, a.roll_rate, a.pitch_rate
 
 
@@ -88,12 +113,24 @@ def ais_record(msg: AisReport) -> AisSample:
         part = 1 if (math.isfinite(msg.length) or msg.ship_type > 0) else 0
     length = msg.length if math.isfinite(msg.length) else msg.dim_to_bow + msg.dim_to_stern
     beam = msg.beam if math.isfinite(msg.beam) else msg.dim_to_port + msg.dim_to_starboard
-    return AisSample(stamp=conv.from_stamp(msg.header.stamp), msg_type=msg.msg_type, mmsi=msg.mmsi,
-                     ais_class="A" if msg.ais_class == AisReport.CLASS_A else "B",
-                     lat=msg.latitude, lon=msg.longitude, sog=msg.sog, cog=msg.cog,
-                     heading=msg.heading, rot=msg.rot, nav_status=msg.nav_status, name=msg.name,
-                     ship_type=msg.ship_type,
-                     length_m=length, beam_m=beam, part=part)
+    return AisSample(
+        stamp=conv.from_stamp(msg.header.stamp),
+        msg_type=msg.msg_type,
+        mmsi=msg.mmsi,
+        ais_class="A" if msg.ais_class == AisReport.CLASS_A else "B",
+        lat=msg.latitude,
+        lon=msg.longitude,
+        sog=msg.sog,
+        cog=msg.cog,
+        heading=msg.heading,
+        rot=msg.rot,
+        nav_status=msg.nav_status,
+        name=msg.name,
+        ship_type=msg.ship_type,
+        length_m=length,
+        beam_m=beam,
+        part=part,
+    )
 
 
 class SerialBridge(AvalonNode):
@@ -103,17 +140,22 @@ class SerialBridge(AvalonNode):
         super().__init__("serial_bridge")
         d = self.declare
         link_dir = d("link_dir", "/tmp/avalon-hil", "folder of the pty links <link_dir>/<device>; '' = none")
-        devices = list(d("devices", list(DEVICES), f"devices to emulate, of {', '.join(DEVICES)}",
-                         read_only=True))
+        devices = list(
+            d("devices", list(DEVICES), f"devices to emulate, of {', '.join(DEVICES)}", read_only=True)
+        )
         bad = [x for x in devices if x not in DEVICES]
         if bad:
             raise ValueError(f"parameter devices: unknown device {bad[0]!r} (allowed: {', '.join(DEVICES)})")
         start_utc = d("start_utc", "2024-06-01T12:00:00Z", "UTC date-time at sim time 0 (ISO 8601)")
         uere_m = d("uere_m", 3.0, "GGA HDOP = accuracy / uere_m (keep equal to gps_driver's)", (0.01, 100.0))
-        feedback = d("position_feedback", "sim",
-                     "Maestro positions: 'sim' (the simulated servo angles) or 'maestro' (emulator slew)")
-        rate = d("maestro_rate_us_per_s", 2000.0, "emulator slew rate when it moves on its own, us/s",
-                 (1.0, 1e6))
+        feedback = d(
+            "position_feedback",
+            "sim",
+            "Maestro positions: 'sim' (the simulated servo angles) or 'maestro' (emulator slew)",
+        )
+        rate = d(
+            "maestro_rate_us_per_s", 2000.0, "emulator slew rate when it moves on its own, us/s", (1.0, 1e6)
+        )
         self._diag_period = d("diagnostics_period_s", 1.0, "diagnostics period, wall s", (0.1, 60.0))
         calibrations = {name: self._declare_calibration(name) for name in ACTUATORS}
         try:
@@ -172,13 +214,16 @@ class SerialBridge(AvalonNode):
         try:
             return ServoCalibration(
                 channel=self.declare(f"{name}.channel", c.channel, f"{name}: Maestro channel", (0, 23)),
-                center_us=self.declare(f"{name}.center_us", c.center_us, f"{name}: pulse at 0 rad, us",
-                                       us_range),
-                us_per_rad=self.declare(f"{name}.us_per_rad", c.us_per_rad, f"{name}: us per rad",
-                                        (1.0, 10000.0)),
+                center_us=self.declare(
+                    f"{name}.center_us", c.center_us, f"{name}: pulse at 0 rad, us", us_range
+                ),
+                us_per_rad=self.declare(
+                    f"{name}.us_per_rad", c.us_per_rad, f"{name}: us per rad", (1.0, 10000.0)
+                ),
                 min_us=self.declare(f"{name}.min_us", c.min_us, f"{name}: lowest pulse, us", us_range),
                 max_us=self.declare(f"{name}.max_us", c.max_us, f"{name}: highest pulse, us", us_range),
-                reversed=self.declare(f"{name}.reversed", c.reversed, f"{name}: angle sign reversed"))
+                reversed=self.declare(f"{name}.reversed", c.reversed, f"{name}: angle sign reversed"),
+            )
         except MaestroError as exc:
             raise ValueError(f"{name}: {exc}") from None
 
@@ -305,30 +350,52 @@ class SerialBridge(AvalonNode):
             # the Maestro thread polls its own pty; elsewhere poll now
             connected = pty.was_connected if dev == "maestro" else pty.connected
             values: dict[str, Any] = {
-                "path": pty.path, "device": pty.device, "connected": connected,
-                "connects": s.connects, "lines_out": s.lines_out, "bytes_out": s.bytes_out,
-                "bytes_in": s.bytes_in, "unheard_lines": s.unheard_lines,
-                "dropped_bytes": s.dropped_bytes, "lines_per_s": round(self._rates.get(dev, 0.0), 2)}
+                "path": pty.path,
+                "device": pty.device,
+                "connected": connected,
+                "connects": s.connects,
+                "lines_out": s.lines_out,
+                "bytes_out": s.bytes_out,
+                "bytes_in": s.bytes_in,
+                "unheard_lines": s.unheard_lines,
+                "dropped_bytes": s.dropped_bytes,
+                "lines_per_s": round(self._rates.get(dev, 0.0), 2),
+            }
             if dev == "maestro":
                 with self._lock:
                     angles = self.maestro.angles()
-                values.update(replies=self.maestro.replies, commands_published=self.commands_published,
-                              **{f"position_{n}": round(a, 4) for n, a in angles.items()})
+                values.update(
+                    replies=self.maestro.replies,
+                    commands_published=self.commands_published,
+                    **{f"position_{n}": round(a, 4) for n, a in angles.items()},
+                )
             if not connected:
                 level, text = DiagnosticStatus.WARN, "no driver on the port"
             elif not s.lines_out:
                 level, text = DiagnosticStatus.WARN, "driver connected, nothing sent yet"
             else:
                 level, text = DiagnosticStatus.OK, "flowing"
-            msg.status.append(DiagnosticStatus(
-                level=level, name=f"{self.get_fully_qualified_name()}/{dev}", message=text,
-                hardware_id=pty.device, values=[KeyValue(key=k, value=str(v)) for k, v in values.items()]))
+            msg.status.append(
+                DiagnosticStatus(
+                    level=level,
+                    name=f"{self.get_fully_qualified_name()}/{dev}",
+                    message=text,
+                    hardware_id=pty.device,
+                    values=[KeyValue(key=k, value=str(v)) for k, v in values.items()],
+                )
+            )
         received = {f"received_{k}": v for k, v in self.received.items()}
-        msg.status.append(DiagnosticStatus(
-            level=DiagnosticStatus.OK if not self.encode_errors else DiagnosticStatus.WARN,
-            name=self.get_fully_qualified_name(), message=f"{self.encode_errors} encode errors",
-            values=[KeyValue(key=k, value=str(v)) for k, v in
-                    {**received, "encode_errors": self.encode_errors}.items()]))
+        msg.status.append(
+            DiagnosticStatus(
+                level=DiagnosticStatus.OK if not self.encode_errors else DiagnosticStatus.WARN,
+                name=self.get_fully_qualified_name(),
+                message=f"{self.encode_errors} encode errors",
+                values=[
+                    KeyValue(key=k, value=str(v))
+                    for k, v in {**received, "encode_errors": self.encode_errors}.items()
+                ],
+            )
+        )
         self.diag_pub.publish(msg)
 
     # ------------------------------------------------------------------ shutdown

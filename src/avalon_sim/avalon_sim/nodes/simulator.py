@@ -21,12 +21,14 @@ Modes (parameter ``mode``, changeable at run time):
   running every P sim seconds and has answered when its newest stamp is > t_k - P (so a
   1 Hz node is waited for once a second, also when a restart put it off the grid).
   It starts ``lockstep_start_settle_s`` after every endpoint of the lockstep topics and the
-  sensors has matched (or after ``lockstep_start_timeout_s``); the first period runs on the initial command, exactly as
+  sensors has matched (or after ``lockstep_start_timeout_s``); the first period runs on the initial
+  command, exactly as
   :func:`avalon_sim.core.run_closed_loop` does, so a lockstep run with a controller that is a
   function of the published records gives the same trajectory as the closed loop.
 
 This node must not use sim time itself (it makes it): its timers run on the steady clock.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -52,9 +54,20 @@ from avalon_common.ros.qos import CLOCK, COMMAND, LATCHED, SENSOR
 from avalon_msgs.msg import ActuatorCommand as ActuatorCommandMsg
 from avalon_msgs.msg import ActuatorState, AisReport, Heartbeat, Route, SimTruth, Wind
 from avalon_msgs.srv import InjectFault
-from avalon_sim.core import (ActuatorCommand, ActuatorStateSample, AisSample, FaultEvent, GpsFix,
-                             GpsVel, ImuSample, SimError, Simulation, WindSample, config_path,
-                             load_scenario)
+from avalon_sim.core import (
+    ActuatorCommand,
+    ActuatorStateSample,
+    AisSample,
+    FaultEvent,
+    GpsFix,
+    GpsVel,
+    ImuSample,
+    SimError,
+    Simulation,
+    WindSample,
+    config_path,
+    load_scenario,
+)
 
 from . import convert
 
@@ -75,37 +88,56 @@ class SimulatorNode(AvalonNode):
 
     def __init__(self) -> None:
         super().__init__("simulator")
-        scenario = self.declare("scenario", "default", "scenario YAML path or shipped name (config/<name>.yaml)")
+        scenario = self.declare(
+            "scenario", "default", "scenario YAML path or shipped name (config/<name>.yaml)"
+        )
         seed = self.declare("seed", -1, "random seed; -1 = the scenario's", (-1, 2**31 - 1))
         self.mode = self.declare("mode", "realtime", "realtime | time_factor | lockstep")
-        self.time_factor = self.declare("time_factor", 1.0, "sim s per wall s in time_factor mode",
-                                        (0.01, 100000.0))
-        entries = list(self.declare(
-            "lockstep_topics", [ACTUATORS_TOPIC],
-            "topics that must answer each period in lockstep; 'topic@P' for a node running every P s",
-            read_only=True))
+        self.time_factor = self.declare(
+            "time_factor", 1.0, "sim s per wall s in time_factor mode", (0.01, 100000.0)
+        )
+        entries = list(
+            self.declare(
+                "lockstep_topics",
+                [ACTUATORS_TOPIC],
+                "topics that must answer each period in lockstep; 'topic@P' for a node running every P s",
+                read_only=True,
+            )
+        )
         # topic -> answer period in sim s (None = every control period)
         try:
-            self.lockstep_periods: dict[str, float | None] = dict(
-                parse_lockstep_entry(e) for e in entries)
+            self.lockstep_periods: dict[str, float | None] = dict(parse_lockstep_entry(e) for e in entries)
         except ValueError as exc:
             raise ValueError(f"parameter lockstep_topics: {exc}") from None
         self.lockstep_topics: list[str] = list(self.lockstep_periods)
-        self.lockstep_timeout_s = self.declare("lockstep_timeout_s", 1.0,
-                                               "wall s to wait for the lockstep topics", (0.001, 3600.0))
-        self.start_timeout_s = self.declare("lockstep_start_timeout_s", 10.0,
-                                            "wall s to wait for lockstep participants at start", (0.0, 3600.0))
+        self.lockstep_timeout_s = self.declare(
+            "lockstep_timeout_s", 1.0, "wall s to wait for the lockstep topics", (0.001, 3600.0)
+        )
+        self.start_timeout_s = self.declare(
+            "lockstep_start_timeout_s",
+            10.0,
+            "wall s to wait for lockstep participants at start",
+            (0.0, 3600.0),
+        )
         # this side sees an endpoint matched before the other side does; a best-effort sample
         # sent in between (the first actuator state, say) is lost on one run and not another
-        self.start_settle_s = self.declare("lockstep_start_settle_s", 0.5,
-                                           "wall s to keep publishing /clock 0 after every "
-                                           "participant has matched, before the first period "
-                                           "(the remote ends finish matching)", (0.0, 60.0))
+        self.start_settle_s = self.declare(
+            "lockstep_start_settle_s",
+            0.5,
+            "wall s to keep publishing /clock 0 after every "
+            "participant has matched, before the first period "
+            "(the remote ends finish matching)",
+            (0.0, 60.0),
+        )
         duration = self.declare("duration_s", 0.0, "sim s to run; 0 = the scenario's duration", (0.0, 1e8))
         self.exit_at_end = self.declare("exit_at_end", False, "shut the node down when the run ends")
-        self.max_burst = self.declare("max_burst_periods", 50,
-                                      "paced modes: most periods one late callback catches up; "
-                                      "beyond that the pace re-anchors (the run goes slower)", (1, 1000))
+        self.max_burst = self.declare(
+            "max_burst_periods",
+            50,
+            "paced modes: most periods one late callback catches up; "
+            "beyond that the pace re-anchors (the run goes slower)",
+            (1, 1000),
+        )
         publish_route = self.declare("publish_route", True, "publish the scenario route on mission/route")
         if self.mode not in MODES:
             raise ValueError(f"parameter mode: must be one of {', '.join(MODES)}, got {self.mode!r}")
@@ -149,7 +181,10 @@ class SimulatorNode(AvalonNode):
             self.pub_route.publish(conv.route_to_msg(spec, conv.to_stamp(0.0)))
 
         self._lockstep_subs: dict[str, Any] = {
-            ACTUATORS_TOPIC: self.create_subscription(ActuatorCommandMsg, ACTUATORS_TOPIC, self._on_command, COMMAND)}
+            ACTUATORS_TOPIC: self.create_subscription(
+                ActuatorCommandMsg, ACTUATORS_TOPIC, self._on_command, COMMAND
+            )
+        }
         self.create_subscription(Heartbeat, "heartbeat", self._on_heartbeat, COMMAND)
         self._pending_topics = [t for t in self.lockstep_topics if t != ACTUATORS_TOPIC]
         self.create_service(InjectFault, "sim/inject_fault", self._on_inject)
@@ -160,7 +195,8 @@ class SimulatorNode(AvalonNode):
         self.get_logger().info(
             f"simulator: scenario {sc.name!r} ({sc.source}), seed {self.sim.seed}, mode {self.mode}, "
             f"physics {1.0 / sc.sim.physics_dt_s:g} Hz, control {1.0 / self.sim.control_period:g} Hz, "
-            f"{self.duration_s:g} s")
+            f"{self.duration_s:g} s"
+        )
 
     # ------------------------------------------------------------------ parameters / timing
 
@@ -197,8 +233,7 @@ class SimulatorNode(AvalonNode):
             self._advance()
 
     def _answered_topic(self, topic: str) -> bool:
-        return lockstep_answered(self._last_stamp.get(topic), self.sim.t,
-                                 self.lockstep_periods[topic])
+        return lockstep_answered(self._last_stamp.get(topic), self.sim.t, self.lockstep_periods[topic])
 
     def _answered(self) -> bool:
         return all(self._answered_topic(tp) for tp in self.lockstep_topics)
@@ -219,7 +254,8 @@ class SimulatorNode(AvalonNode):
             pkg, _, name = types[full][0].split("/")
             msg_type = getattr(importlib.import_module(f"{pkg}.msg"), name)
             self._lockstep_subs[topic] = self.create_subscription(
-                msg_type, topic, lambda m, tp=topic: self._on_lockstep_input(tp, m), COMMAND)
+                msg_type, topic, lambda m, tp=topic: self._on_lockstep_input(tp, m), COMMAND
+            )
             self._pending_topics.remove(topic)
 
     def _on_tick(self) -> None:
@@ -249,8 +285,10 @@ class SimulatorNode(AvalonNode):
             if waited >= self.lockstep_timeout_s:
                 self.lockstep_timeouts += 1
                 missing = [tp for tp in self.lockstep_topics if not self._answered_topic(tp)]
-                self.get_logger().warn(f"lockstep timeout #{self.lockstep_timeouts} at t={self.sim.t:.2f} s "
-                                       f"waiting for {', '.join(missing)}")
+                self.get_logger().warn(
+                    f"lockstep timeout #{self.lockstep_timeouts} at t={self.sim.t:.2f} s "
+                    f"waiting for {', '.join(missing)}"
+                )
                 self._advance()
             return
         # paced modes: advance the periods due by now, at most a burst per callback
@@ -260,7 +298,9 @@ class SimulatorNode(AvalonNode):
             self._rt_base = (now, self.sim.t)
         due = self._rt_base[1] + (now - self._rt_base[0]) * factor
         burst = 0
-        while self.sim.t + 0.5 * self.sim.control_period <= due and not self.finished and burst < self.max_burst:
+        while (
+            self.sim.t + 0.5 * self.sim.control_period <= due and not self.finished and burst < self.max_burst
+        ):
             self._advance()
             burst += 1
         if burst == self.max_burst:  # cannot keep up: re-anchor instead of bursting forever
@@ -285,8 +325,9 @@ class SimulatorNode(AvalonNode):
         if self.periods != 1 or self._first_resends >= 3 or not self._first_records:
             return False
         self._first_resends += 1
-        self.get_logger().info(f"lockstep: first period not answered; sending it again "
-                               f"(try {self._first_resends} of 3)")
+        self.get_logger().info(
+            f"lockstep: first period not answered; sending it again (try {self._first_resends} of 3)"
+        )
         self._resend_period()
         self._last_advance_wall = now
         return True
@@ -330,8 +371,9 @@ class SimulatorNode(AvalonNode):
         w0, s0 = self._rtf_window[0]
         if now > w0:
             self._rtf = (t - s0) / (now - w0)
-        self.pub_truth.publish(convert.sim_truth(self.sim.truth, self.sim.ticks,
-                                                 self.lockstep_timeouts, self._rtf))
+        self.pub_truth.publish(
+            convert.sim_truth(self.sim.truth, self.sim.ticks, self.lockstep_timeouts, self._rtf)
+        )
         self._publish_clock(t)
         if t >= self.duration_s - 1e-9:
             self._finish()
@@ -359,8 +401,10 @@ class SimulatorNode(AvalonNode):
 
     def _finish(self) -> None:
         self.finished = True
-        self.get_logger().info(f"run complete at t={self.sim.t:.2f} s: {self.periods} periods, "
-                               f"{self.lockstep_timeouts} lockstep timeouts")
+        self.get_logger().info(
+            f"run complete at t={self.sim.t:.2f} s: {self.periods} periods, "
+            f"{self.lockstep_timeouts} lockstep timeouts"
+        )
         if self.exit_at_end:
             # the acks below can take seconds (Fast DDS solicits them with its periodic
             # heartbeat), so say first that the silence is the end of the run, not a crash
@@ -374,8 +418,10 @@ class SimulatorNode(AvalonNode):
 
     def _on_fault_event(self, ev: FaultEvent) -> None:
         params = ", ".join(f"{k}={v}" for k, v in ev.params)
-        self.get_logger().warn(f"fault #{ev.fault_id} {ev.kind} on {ev.target} {ev.phase} at "
-                               f"t={ev.stamp:.2f} s{(' (' + params + ')') if params else ''}")
+        self.get_logger().warn(
+            f"fault #{ev.fault_id} {ev.kind} on {ev.target} {ev.phase} at "
+            f"t={ev.stamp:.2f} s{(' (' + params + ')') if params else ''}"
+        )
         if ev.kind == "node_kill" and ev.phase == "start":
             self._kill(ev.target)
 
@@ -383,8 +429,11 @@ class SimulatorNode(AvalonNode):
         """SIGKILL the process of node ``target`` (a name or fully qualified name), found from
         its heartbeat's pid. The launcher is expected to notice and restart it."""
         me = self.get_fully_qualified_name()
-        matches = {name: pid for name, pid in self._pids.items()
-                   if name == target or name.rsplit("/", 1)[-1] == target.rsplit("/", 1)[-1]}
+        matches = {
+            name: pid
+            for name, pid in self._pids.items()
+            if name == target or name.rsplit("/", 1)[-1] == target.rsplit("/", 1)[-1]
+        }
         if not matches:
             self.get_logger().error(f"node_kill: no heartbeat seen from a node named {target!r}")
             return
@@ -426,8 +475,10 @@ class SimulatorNode(AvalonNode):
             return resp
         resp.success, resp.fault_id = True, fid
         when = "now" if start is None else f"at t={start:g} s"
-        resp.message = (f"fault #{fid}: {kind} on {req.target} {when}, "
-                        f"{'until cleared' if math.isinf(duration) else f'for {duration:g} s'}")
+        resp.message = (
+            f"fault #{fid}: {kind} on {req.target} {when}, "
+            f"{'until cleared' if math.isinf(duration) else f'for {duration:g} s'}"
+        )
         self.get_logger().info(resp.message)
         return resp
 

@@ -5,6 +5,7 @@ first true or GPS position), so the track, the marks, AIS contacts and the evasi
 waypoint line up. Times are seconds since the first message, taken from ``header.stamp``
 (sim time in a simulation) and from the bag timestamp where a stamp is zero.
 """
+
 from __future__ import annotations
 
 import math
@@ -206,16 +207,34 @@ def _build(bag: Path, raw: dict[str, list[tuple[float, Any]]]) -> CourseData:
             return math.nan, math.nan
         return frame.to_ned(lat, lon)
 
-    d = CourseData(bag=bag, origin=origin, duration_s=duration,
-                   topics_present={k for k, v in raw.items() if v})
+    d = CourseData(
+        bag=bag, origin=origin, duration_s=duration, topics_present={k for k, v in raw.items() if v}
+    )
 
     rows: list[tuple[float, dict[str, float]]] = []
     for t, m in raw["sim/truth"]:
         x, y = local(m.latitude, m.longitude)
-        rows.append((t, dict(x=x, y=y, heading=m.heading, yaw_rate=m.yaw_rate, u=m.u, sog=m.sog, cog=m.cog,
-                             rudder_left=m.rudder_left, rudder_right=m.rudder_right, sail=m.sail,
-                             tws=m.true_wind_speed, twd=m.true_wind_direction, aws=m.apparent_wind_speed,
-                             awa=m.apparent_wind_angle)))
+        rows.append(
+            (
+                t,
+                dict(
+                    x=x,
+                    y=y,
+                    heading=m.heading,
+                    yaw_rate=m.yaw_rate,
+                    u=m.u,
+                    sog=m.sog,
+                    cog=m.cog,
+                    rudder_left=m.rudder_left,
+                    rudder_right=m.rudder_right,
+                    sail=m.sail,
+                    tws=m.true_wind_speed,
+                    twd=m.true_wind_direction,
+                    aws=m.apparent_wind_speed,
+                    awa=m.apparent_wind_angle,
+                ),
+            )
+        )
     d.truth = _series(rows, t0)
 
     rows = []
@@ -224,17 +243,53 @@ def _build(bag: Path, raw: dict[str, list[tuple[float, Any]]]) -> CourseData:
         rows.append((t, dict(x=x, y=y, lat=m.latitude, lon=m.longitude)))
     d.fix = _series(rows, t0)
 
-    d.heading_cmd = _series([(t, dict(heading=m.heading, tws=m.true_wind_speed, twd=m.true_wind_direction,
-                                      avoidance_active=float(m.avoidance_active)))
-                             for t, m in raw["nav/heading_cmd"]], t0)
-    d.status = _series([(t, dict(heading=m.heading, desired_heading=m.desired_heading, yaw_rate=m.yaw_rate,
-                                 desired_yaw_rate=m.desired_yaw_rate, rudder_left=m.rudder_left,
-                                 rudder_right=m.rudder_right, sail=m.sail))
-                        for t, m in raw["control/status"]], t0)
-    d.actuators_cmd = _series([(t, dict(rudder_left=m.rudder_left, rudder_right=m.rudder_right, sail=m.sail))
-                               for t, m in raw["control/actuators"]], t0)
-    d.actuators_state = _series([(t, dict(rudder_left=m.rudder_left, rudder_right=m.rudder_right, sail=m.sail))
-                                 for t, m in raw["actuators/state"]], t0)
+    d.heading_cmd = _series(
+        [
+            (
+                t,
+                dict(
+                    heading=m.heading,
+                    tws=m.true_wind_speed,
+                    twd=m.true_wind_direction,
+                    avoidance_active=float(m.avoidance_active),
+                ),
+            )
+            for t, m in raw["nav/heading_cmd"]
+        ],
+        t0,
+    )
+    d.status = _series(
+        [
+            (
+                t,
+                dict(
+                    heading=m.heading,
+                    desired_heading=m.desired_heading,
+                    yaw_rate=m.yaw_rate,
+                    desired_yaw_rate=m.desired_yaw_rate,
+                    rudder_left=m.rudder_left,
+                    rudder_right=m.rudder_right,
+                    sail=m.sail,
+                ),
+            )
+            for t, m in raw["control/status"]
+        ],
+        t0,
+    )
+    d.actuators_cmd = _series(
+        [
+            (t, dict(rudder_left=m.rudder_left, rudder_right=m.rudder_right, sail=m.sail))
+            for t, m in raw["control/actuators"]
+        ],
+        t0,
+    )
+    d.actuators_state = _series(
+        [
+            (t, dict(rudder_left=m.rudder_left, rudder_right=m.rudder_right, sail=m.sail))
+            for t, m in raw["actuators/state"]
+        ],
+        t0,
+    )
 
     rows = []
     for t, m in raw["avoidance/status"]:
@@ -242,9 +297,21 @@ def _build(bag: Path, raw: dict[str, list[tuple[float, Any]]]) -> CourseData:
         rows.append((t, dict(active=float(m.active), evasive_x=x, evasive_y=y, min_cpa=m.min_cpa)))
     d.avoidance = _series(rows, t0)
 
-    d.waypoint = _series([(t, dict(index=float(m.index), x=local(m.latitude, m.longitude)[0],
-                                   y=local(m.latitude, m.longitude)[1], radius=m.radius))
-                          for t, m in raw["nav/waypoint"]], t0)
+    d.waypoint = _series(
+        [
+            (
+                t,
+                dict(
+                    index=float(m.index),
+                    x=local(m.latitude, m.longitude)[0],
+                    y=local(m.latitude, m.longitude)[1],
+                    radius=m.radius,
+                ),
+            )
+            for t, m in raw["nav/waypoint"]
+        ],
+        t0,
+    )
 
     ais_rows: dict[int, list[tuple[float, dict[str, float]]]] = {}
     for t, m in raw["ais/report"]:
@@ -268,7 +335,10 @@ def _build(bag: Path, raw: dict[str, list[tuple[float, Any]]]) -> CourseData:
         rows.append((t, dict(level=float(m.level), failsafe=float(m.failsafe))))
         key = (m.level, m.failsafe, m.last_event)
         if last is not None and key != last:
-            text = m.last_event or f"{LEVELS.get(m.level, m.level)}, fail-safe {FAILSAFES.get(m.failsafe, m.failsafe)}"
+            text = (
+                m.last_event
+                or f"{LEVELS.get(m.level, m.level)}, fail-safe {FAILSAFES.get(m.failsafe, m.failsafe)}"
+            )
             d.health_events.append(HealthEvent(t - t0, int(m.level), text))
         last = key
     d.health = _series(rows, t0)
@@ -283,7 +353,9 @@ def _build(bag: Path, raw: dict[str, list[tuple[float, Any]]]) -> CourseData:
     return d
 
 
-def closest_approach(own: Series, other: Series) -> tuple[float, float, tuple[float, float], tuple[float, float]] | None:
+def closest_approach(
+    own: Series, other: Series
+) -> tuple[float, float, tuple[float, float], tuple[float, float]] | None:
     """(t, distance m, own xy, other xy) of the smallest distance, with ``other`` linearly
     interpolated at our sample times inside its time span; None without overlap."""
     ok = np.isfinite(other["x"]) & np.isfinite(other["y"])
@@ -297,6 +369,9 @@ def closest_approach(own: Series, other: Series) -> tuple[float, float, tuple[fl
     cx, cy = np.interp(t, ot, ox), np.interp(t, ot, oy)
     dist = np.hypot(own["x"][inside] - cx, own["y"][inside] - cy)
     i = int(np.argmin(dist))
-    return float(t[i]), float(dist[i]), (float(own["x"][inside][i]), float(own["y"][inside][i])), \
-        (float(cx[i]), float(cy[i]))
-
+    return (
+        float(t[i]),
+        float(dist[i]),
+        (float(own["x"][inside][i]), float(own["y"][inside][i])),
+        (float(cx[i]), float(cy[i])),
+    )

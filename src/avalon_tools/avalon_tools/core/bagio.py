@@ -16,6 +16,7 @@ Layout is standard rosbag2 (metadata version 9, as ROS 2 Jazzy writes it):
 
 Reading for playback and plots goes through rosbags' Reader/AnyReader (:func:`open_reader`).
 """
+
 from __future__ import annotations
 
 import os
@@ -54,6 +55,7 @@ class BagError(Exception):
 
 # --- QoS ---------------------------------------------------------------------------------------
 
+
 def qos_time(ns: int) -> QosTime:
     """A rosbags QosTime from nanoseconds (infinite and 0 stay what they are)."""
     ns = int(min(max(ns, 0), INFINITE_NS))
@@ -65,18 +67,30 @@ def qos_time_ns(t: QosTime) -> int:
     return min(INFINITE_NS, int(t.sec) * 1_000_000_000 + int(t.nsec))
 
 
-def make_qos(reliability: str = "reliable", durability: str = "volatile", depth: int = 10,
-             history: str = "keep_last") -> Qos:
+def make_qos(
+    reliability: str = "reliable", durability: str = "volatile", depth: int = 10, history: str = "keep_last"
+) -> Qos:
     """A rosbags Qos from policy names (as in ros2cli: reliable/best_effort, volatile/transient_local)."""
-    return Qos(QosHistory[history.upper()], depth, QosReliability[reliability.upper()],
-               QosDurability[durability.upper()], qos_time(INFINITE_NS), qos_time(INFINITE_NS),
-               QosLiveliness.AUTOMATIC, qos_time(INFINITE_NS), False)
+    return Qos(
+        QosHistory[history.upper()],
+        depth,
+        QosReliability[reliability.upper()],
+        QosDurability[durability.upper()],
+        qos_time(INFINITE_NS),
+        qos_time(INFINITE_NS),
+        QosLiveliness.AUTOMATIC,
+        qos_time(INFINITE_NS),
+        False,
+    )
 
 
 def qos_yaml(profiles: Sequence[Qos]) -> str:
     """offered_qos_profiles as the YAML string rosbag2 stores in MCAP channels and SQLite topics."""
-    return yaml.safe_dump(dump_qos_v9(list(profiles)), sort_keys=False, default_flow_style=False).strip() \
-        if profiles else ""
+    return (
+        yaml.safe_dump(dump_qos_v9(list(profiles)), sort_keys=False, default_flow_style=False).strip()
+        if profiles
+        else ""
+    )
 
 
 def adapt_qos(offered: Sequence[Qos], depth: int = 10) -> Qos:
@@ -89,10 +103,13 @@ def adapt_qos(offered: Sequence[Qos], depth: int = 10) -> Qos:
         return make_qos("reliable", "volatile", depth)
     reliable = all(q.reliability == QosReliability.RELIABLE for q in offered)
     latched = all(q.durability == QosDurability.TRANSIENT_LOCAL for q in offered)
-    return make_qos("reliable" if reliable else "best_effort", "transient_local" if latched else "volatile", depth)
+    return make_qos(
+        "reliable" if reliable else "best_effort", "transient_local" if latched else "volatile", depth
+    )
 
 
 # --- metadata ----------------------------------------------------------------------------------
+
 
 @dataclass
 class TopicStats:
@@ -110,9 +127,9 @@ class TopicStats:
 class FileStats:
     """One storage file of a bag."""
 
-    path: str          # relative to the bag directory
+    path: str  # relative to the bag directory
     start_ns: int = 0
-    end_ns: int = 0    # timestamp of the last message
+    end_ns: int = 0  # timestamp of the last message
     count: int = 0
 
     def add(self, timestamp_ns: int) -> None:
@@ -140,26 +157,42 @@ def build_metadata(storage: str, files: Sequence[FileStats], topics: Sequence[To
     used = [f for f in files if f.count]
     start = min((f.start_ns for f in used), default=0)
     end = max((f.end_ns for f in used), default=0)
-    return {"rosbag2_bagfile_information": {
-        "version": METADATA_VERSION,
-        "storage_identifier": storage,
-        "duration": {"nanoseconds": max(0, end - start)},
-        "starting_time": {"nanoseconds_since_epoch": start},
-        "message_count": sum(f.count for f in files),
-        "topics_with_message_count": [
-            {"topic_metadata": {"name": t.name, "type": t.msgtype, "serialization_format": t.serialization_format,
-                                "offered_qos_profiles": dump_qos_v9(t.qos), "type_description_hash": t.rihs01},
-             "message_count": t.count}
-            for t in topics],
-        "compression_format": "",
-        "compression_mode": "",
-        "relative_file_paths": [f.path for f in files],
-        "files": [{"path": f.path, "starting_time": {"nanoseconds_since_epoch": f.start_ns},
-                   "duration": {"nanoseconds": max(0, f.end_ns - f.start_ns)}, "message_count": f.count}
-                  for f in files],
-        "custom_data": None,
-        "ros_distro": ROS_DISTRO,
-    }}
+    return {
+        "rosbag2_bagfile_information": {
+            "version": METADATA_VERSION,
+            "storage_identifier": storage,
+            "duration": {"nanoseconds": max(0, end - start)},
+            "starting_time": {"nanoseconds_since_epoch": start},
+            "message_count": sum(f.count for f in files),
+            "topics_with_message_count": [
+                {
+                    "topic_metadata": {
+                        "name": t.name,
+                        "type": t.msgtype,
+                        "serialization_format": t.serialization_format,
+                        "offered_qos_profiles": dump_qos_v9(t.qos),
+                        "type_description_hash": t.rihs01,
+                    },
+                    "message_count": t.count,
+                }
+                for t in topics
+            ],
+            "compression_format": "",
+            "compression_mode": "",
+            "relative_file_paths": [f.path for f in files],
+            "files": [
+                {
+                    "path": f.path,
+                    "starting_time": {"nanoseconds_since_epoch": f.start_ns},
+                    "duration": {"nanoseconds": max(0, f.end_ns - f.start_ns)},
+                    "message_count": f.count,
+                }
+                for f in files
+            ],
+            "custom_data": None,
+            "ros_distro": ROS_DISTRO,
+        }
+    }
 
 
 def write_metadata(bag: Path, metadata: dict[str, Any]) -> None:
@@ -171,12 +204,15 @@ def write_metadata(bag: Path, metadata: dict[str, Any]) -> None:
 
 # --- storage files -----------------------------------------------------------------------------
 
+
 class _McapFile:
     """One MCAP file (lean writer); ``flush`` closes the chunk and flushes the file."""
 
     def __init__(self, path: Path, chunk_size: int, compression: str, background_io: bool = False) -> None:
         self.path = path
-        self._w = McapStream(path, chunk_size=chunk_size, compression=compression, background_io=background_io)
+        self._w = McapStream(
+            path, chunk_size=chunk_size, compression=compression, background_io=background_io
+        )
         self._schemas: dict[str, int] = {}
         self._seq: dict[int, int] = {}
 
@@ -186,8 +222,13 @@ class _McapFile:
             sid = len(self._schemas) + 1
             self._w.add_schema(sid, typedef.msgtype, "ros2msg", typedef.msgdef.encode())
             self._schemas[typedef.msgtype] = sid
-        self._w.add_channel(topic_id, sid, topic.name, "cdr",
-                            {"offered_qos_profiles": qos_yaml(topic.qos), "topic_type_hash": typedef.rihs01})
+        self._w.add_channel(
+            topic_id,
+            sid,
+            topic.name,
+            "cdr",
+            {"offered_qos_profiles": qos_yaml(topic.qos), "topic_type_hash": typedef.rihs01},
+        )
         self._seq[topic_id] = 0
 
     def write(self, topic_id: int, timestamp_ns: int, data: bytes) -> None:
@@ -204,8 +245,10 @@ class _McapFile:
         self._w.flush()
 
     def close(self, metadata: dict[str, Any]) -> None:
-        self._w.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(
-            metadata["rosbag2_bagfile_information"], sort_keys=False)})
+        self._w.add_metadata(
+            "rosbag2",
+            {"serialized_metadata": yaml.safe_dump(metadata["rosbag2_bagfile_information"], sort_keys=False)},
+        )
         self._w.close()
 
 
@@ -239,16 +282,22 @@ class _SqliteFile:
 
     def add_topic(self, topic_id: int, topic: TopicStats, typedef: TypeDefinition) -> None:
         if typedef.msgtype not in self._types:
-            self._db.execute("INSERT INTO message_definitions (topic_type, encoding, encoded_message_definition, "
-                             "type_description_hash) VALUES (?, ?, ?, ?)",
-                             (typedef.msgtype, "ros2msg", typedef.msgdef, typedef.rihs01))
+            self._db.execute(
+                "INSERT INTO message_definitions (topic_type, encoding, encoded_message_definition, "
+                "type_description_hash) VALUES (?, ?, ?, ?)",
+                (typedef.msgtype, "ros2msg", typedef.msgdef, typedef.rihs01),
+            )
             self._types.add(typedef.msgtype)
-        self._db.execute("INSERT INTO topics VALUES (?, ?, ?, ?, ?, ?)",
-                         (topic_id, topic.name, topic.msgtype, "cdr", qos_yaml(topic.qos), typedef.rihs01))
+        self._db.execute(
+            "INSERT INTO topics VALUES (?, ?, ?, ?, ?, ?)",
+            (topic_id, topic.name, topic.msgtype, "cdr", qos_yaml(topic.qos), typedef.rihs01),
+        )
 
     def write(self, topic_id: int, timestamp_ns: int, data: bytes) -> None:
-        self._db.execute("INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?)",
-                         (topic_id, timestamp_ns, data))
+        self._db.execute(
+            "INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?)",
+            (topic_id, timestamp_ns, data),
+        )
         self._bytes += len(data) + 24
 
     def write_many(self, items: Sequence[tuple[int, int, bytes]]) -> None:
@@ -262,8 +311,10 @@ class _SqliteFile:
         self._db.commit()
 
     def close(self, metadata: dict[str, Any]) -> None:
-        self._db.execute("INSERT INTO metadata (metadata_version, metadata) VALUES (?, ?)",
-                         (METADATA_VERSION, yaml.safe_dump(metadata["rosbag2_bagfile_information"], sort_keys=False)))
+        self._db.execute(
+            "INSERT INTO metadata (metadata_version, metadata) VALUES (?, ?)",
+            (METADATA_VERSION, yaml.safe_dump(metadata["rosbag2_bagfile_information"], sort_keys=False)),
+        )
         self._db.commit()
         self._db.execute("PRAGMA wal_checkpoint(TRUNCATE)")
         self._db.execute("PRAGMA journal_mode=DELETE")
@@ -271,6 +322,7 @@ class _SqliteFile:
 
 
 # --- writer ------------------------------------------------------------------------------------
+
 
 class BagWriter:
     """Writes one rosbag2 bag directory; thread-compatible (callers serialise access).
@@ -282,9 +334,16 @@ class BagWriter:
     on the disk; :meth:`close` (and a split) waits until the file is complete.
     """
 
-    def __init__(self, path: str | os.PathLike[str], storage: str = "mcap", max_bag_size: int = 0,
-                 max_bag_duration_s: float = 0.0, chunk_size: int = 768 * 1024,
-                 compression: str = "none", background_io: bool = False) -> None:
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        storage: str = "mcap",
+        max_bag_size: int = 0,
+        max_bag_duration_s: float = 0.0,
+        chunk_size: int = 768 * 1024,
+        compression: str = "none",
+        background_io: bool = False,
+    ) -> None:
         self.path = Path(path)
         if storage not in STORAGES:
             raise BagError(f"unknown storage '{storage}' (choose from: {', '.join(STORAGES)})")
@@ -316,10 +375,13 @@ class BagWriter:
     def _open_file(self) -> None:
         name = self._file_name(len(self.files))
         path = self.path / name
-        self._file = _McapFile(path, self._chunk_size, self._compression, self._background_io) \
-            if self.storage == "mcap" else _SqliteFile(path)
+        self._file = (
+            _McapFile(path, self._chunk_size, self._compression, self._background_io)
+            if self.storage == "mcap"
+            else _SqliteFile(path)
+        )
         self.files.append(FileStats(name))
-        for i, (topic, typedef) in enumerate(zip(self.topics, self._typedefs)):
+        for i, (topic, typedef) in enumerate(zip(self.topics, self._typedefs, strict=False)):
             self._file.add_topic(i + 1, topic, typedef)
         self._file.flush()
         write_metadata(self.path, self.metadata())
@@ -345,8 +407,10 @@ class BagWriter:
         if f is None:
             raise BagError(f"bag '{self.path}' is closed")
         cur = self.files[-1]
-        if cur.count and ((self.max_bag_size and f.size() >= self.max_bag_size) or
-                          (self.max_bag_duration_ns and timestamp_ns - cur.start_ns >= self.max_bag_duration_ns)):
+        if cur.count and (
+            (self.max_bag_size and f.size() >= self.max_bag_size)
+            or (self.max_bag_duration_ns and timestamp_ns - cur.start_ns >= self.max_bag_duration_ns)
+        ):
             self._split()
             f = self._file
             cur = self.files[-1]
@@ -400,6 +464,7 @@ class BagWriter:
 
 # --- reading metadata, info ---------------------------------------------------------------------
 
+
 @dataclass
 class BagInfo:
     """What ``ros2 bag info`` shows."""
@@ -418,9 +483,11 @@ class BagInfo:
 
 def _storage_files(bag: Path) -> list[Path]:
     """The .mcap/.db3 files of a bag directory, in split order."""
+
     def key(p: Path) -> tuple[int, str]:
         m = re.search(r"_(\d+)$", p.stem)
         return (int(m.group(1)) if m else -1, p.name)
+
     return sorted((p for p in bag.iterdir() if p.suffix in (".mcap", ".db3") and p.is_file()), key=key)
 
 
@@ -481,24 +548,45 @@ def read_info(path: str | os.PathLike[str]) -> BagInfo:
     try:
         raw = yaml.safe_load((bag / "metadata.yaml").read_text())
         m = raw["rosbag2_bagfile_information"]
-        topics = [TopicStats(name=t["topic_metadata"]["name"], msgtype=t["topic_metadata"]["type"],
-                             qos=parse_qos(t["topic_metadata"].get("offered_qos_profiles") or []),
-                             rihs01=t["topic_metadata"].get("type_description_hash", ""),
-                             count=int(t["message_count"]),
-                             serialization_format=t["topic_metadata"].get("serialization_format", "cdr"))
-                  for t in m.get("topics_with_message_count") or []]
-        files = [FileStats(path=f["path"], start_ns=int(f["starting_time"]["nanoseconds_since_epoch"]),
-                           end_ns=int(f["starting_time"]["nanoseconds_since_epoch"]) + int(f["duration"]["nanoseconds"]),
-                           count=int(f["message_count"])) for f in m.get("files") or []]
+        topics = [
+            TopicStats(
+                name=t["topic_metadata"]["name"],
+                msgtype=t["topic_metadata"]["type"],
+                qos=parse_qos(t["topic_metadata"].get("offered_qos_profiles") or []),
+                rihs01=t["topic_metadata"].get("type_description_hash", ""),
+                count=int(t["message_count"]),
+                serialization_format=t["topic_metadata"].get("serialization_format", "cdr"),
+            )
+            for t in m.get("topics_with_message_count") or []
+        ]
+        files = [
+            FileStats(
+                path=f["path"],
+                start_ns=int(f["starting_time"]["nanoseconds_since_epoch"]),
+                end_ns=int(f["starting_time"]["nanoseconds_since_epoch"]) + int(f["duration"]["nanoseconds"]),
+                count=int(f["message_count"]),
+            )
+            for f in m.get("files") or []
+        ]
         if not files:
             files = [FileStats(path=p) for p in m.get("relative_file_paths") or []]
         size = sum((bag / f.path).stat().st_size for f in files if (bag / f.path).exists())
-        return BagInfo(path=bag, storage=str(m["storage_identifier"]), files=files, topics=topics,
-                       start_ns=int(m["starting_time"]["nanoseconds_since_epoch"]),
-                       duration_ns=int(m["duration"]["nanoseconds"]), message_count=int(m["message_count"]),
-                       ros_distro=str(m.get("ros_distro") or ""), version=int(m.get("version", 0)), size_bytes=size)
+        return BagInfo(
+            path=bag,
+            storage=str(m["storage_identifier"]),
+            files=files,
+            topics=topics,
+            start_ns=int(m["starting_time"]["nanoseconds_since_epoch"]),
+            duration_ns=int(m["duration"]["nanoseconds"]),
+            message_count=int(m["message_count"]),
+            ros_distro=str(m.get("ros_distro") or ""),
+            version=int(m.get("version", 0)),
+            size_bytes=size,
+        )
     except (yaml.YAMLError, KeyError, TypeError, ValueError) as exc:
-        raise BagError(f"'{bag}/metadata.yaml' is not rosbag2 metadata ({type(exc).__name__}: {exc})") from None
+        raise BagError(
+            f"'{bag}/metadata.yaml' is not rosbag2 metadata ({type(exc).__name__}: {exc})"
+        ) from None
 
 
 def _human_size(n: float) -> str:
@@ -523,35 +611,41 @@ def format_info(info: BagInfo) -> str:
     if not info.files:
         lines.append("Files:             ")
     sec, nsec = divmod(info.duration_ns, 1_000_000_000)
-    lines += [f"Bag size:          {_human_size(info.size_bytes)}",
-              f"Storage id:        {info.storage}",
-              f"ROS Distro:        {info.ros_distro or 'unknown'}",
-              f"Duration:          {sec}.{nsec:09d}s",
-              f"Start:             {_stamp(info.start_ns)}" if info.message_count else "Start:             ",
-              f"End:               {_stamp(info.start_ns + info.duration_ns)}" if info.message_count
-              else "End:               ",
-              f"Messages:          {info.message_count}"]
+    lines += [
+        f"Bag size:          {_human_size(info.size_bytes)}",
+        f"Storage id:        {info.storage}",
+        f"ROS Distro:        {info.ros_distro or 'unknown'}",
+        f"Duration:          {sec}.{nsec:09d}s",
+        f"Start:             {_stamp(info.start_ns)}" if info.message_count else "Start:             ",
+        f"End:               {_stamp(info.start_ns + info.duration_ns)}"
+        if info.message_count
+        else "End:               ",
+        f"Messages:          {info.message_count}",
+    ]
     if not info.topics:
         lines.append("Topic information: ")
     width = max((len(t.name) for t in info.topics), default=0)
     for i, t in enumerate(info.topics):
         head = "Topic information: " if i == 0 else pad
-        lines.append(f"{head}Topic: {t.name:<{width}} | Type: {t.msgtype} | Count: {t.count} | "
-                     f"Serialization Format: {t.serialization_format}")
+        lines.append(
+            f"{head}Topic: {t.name:<{width}} | Type: {t.msgtype} | Count: {t.count} | "
+            f"Serialization Format: {t.serialization_format}"
+        )
     lines += ["Service:           0", "Service information: "]
     return "\n".join(lines)
 
 
 # --- repair ------------------------------------------------------------------------------------
 
+
 @dataclass
 class RepairReport:
     """What :func:`repair_bag` did."""
 
-    rewritten: list[str]         # files whose index/footer was rebuilt
-    messages: int                # messages in the repaired bag
-    dropped_bytes: int           # trailing bytes of unfinished records that were cut off
-    last_message_ns: int         # timestamp of the last message kept
+    rewritten: list[str]  # files whose index/footer was rebuilt
+    messages: int  # messages in the repaired bag
+    dropped_bytes: int  # trailing bytes of unfinished records that were cut off
+    last_message_ns: int  # timestamp of the last message kept
 
 
 def _salvage_mcap(path: Path) -> tuple[Path, int]:
@@ -596,24 +690,35 @@ def _mcap_stats(path: Path, bag: Path) -> tuple[FileStats, list[TopicStats]]:
     if summary is None or summary.statistics is None:
         raise BagError(f"'{path}' has no MCAP summary even after repair")
     st = summary.statistics
-    fs = FileStats(path=str(path.relative_to(bag)), start_ns=st.message_start_time, end_ns=st.message_end_time,
-                   count=st.message_count)
+    fs = FileStats(
+        path=str(path.relative_to(bag)),
+        start_ns=st.message_start_time,
+        end_ns=st.message_end_time,
+        count=st.message_count,
+    )
     topics = []
     for cid, ch in summary.channels.items():
         schema = summary.schemas.get(ch.schema_id)
-        topics.append(TopicStats(name=ch.topic, msgtype=schema.name if schema else "",
-                                 qos=parse_qos(ch.metadata.get("offered_qos_profiles", "") or []),
-                                 rihs01=ch.metadata.get("topic_type_hash", ""),
-                                 count=st.channel_message_counts.get(cid, 0),
-                                 serialization_format=ch.message_encoding))
+        topics.append(
+            TopicStats(
+                name=ch.topic,
+                msgtype=schema.name if schema else "",
+                qos=parse_qos(ch.metadata.get("offered_qos_profiles", "") or []),
+                rihs01=ch.metadata.get("topic_type_hash", ""),
+                count=st.channel_message_counts.get(cid, 0),
+                serialization_format=ch.message_encoding,
+            )
+        )
     return fs, topics
 
 
 def _sqlite_stats(path: Path, bag: Path) -> tuple[FileStats, list[TopicStats]]:
     db = sqlite3.connect(str(path))  # opening rolls back a torn transaction / replays the WAL
     try:
-        rows = db.execute("SELECT id, name, type, serialization_format, offered_qos_profiles, "
-                          "type_description_hash FROM topics").fetchall()
+        rows = db.execute(
+            "SELECT id, name, type, serialization_format, offered_qos_profiles, "
+            "type_description_hash FROM topics"
+        ).fetchall()
         counts = dict(db.execute("SELECT topic_id, count(*) FROM messages GROUP BY topic_id").fetchall())
         lo, hi, n = db.execute("SELECT min(timestamp), max(timestamp), count(*) FROM messages").fetchone()
         db.execute("PRAGMA wal_checkpoint(TRUNCATE)")
@@ -621,8 +726,17 @@ def _sqlite_stats(path: Path, bag: Path) -> tuple[FileStats, list[TopicStats]]:
         raise BagError(f"'{path}' is not a rosbag2 SQLite file: {exc}") from None
     finally:
         db.close()
-    topics = [TopicStats(name=r[1], msgtype=r[2], serialization_format=r[3], qos=parse_qos(r[4] or []),
-                         rihs01=r[5], count=counts.get(r[0], 0)) for r in rows]
+    topics = [
+        TopicStats(
+            name=r[1],
+            msgtype=r[2],
+            serialization_format=r[3],
+            qos=parse_qos(r[4] or []),
+            rihs01=r[5],
+            count=counts.get(r[0], 0),
+        )
+        for r in rows
+    ]
     return FileStats(path=str(path.relative_to(bag)), start_ns=lo or 0, end_ns=hi or 0, count=n), topics
 
 
@@ -671,16 +785,22 @@ def repair_bag(path: str | os.PathLike[str]) -> RepairReport:
         if p.suffix == ".db3" and p.name in rewritten:  # mark it closed, as a clean close would
             db = sqlite3.connect(str(p))
             try:
-                db.execute("INSERT INTO metadata (metadata_version, metadata) VALUES (?, ?)",
-                           (METADATA_VERSION, yaml.safe_dump(meta["rosbag2_bagfile_information"], sort_keys=False)))
+                db.execute(
+                    "INSERT INTO metadata (metadata_version, metadata) VALUES (?, ?)",
+                    (METADATA_VERSION, yaml.safe_dump(meta["rosbag2_bagfile_information"], sort_keys=False)),
+                )
                 db.commit()
                 db.execute("PRAGMA journal_mode=DELETE")
             finally:
                 db.close()
     write_metadata(bag, meta)
     last = max((f.end_ns for f in all_files if f.count), default=0)
-    return RepairReport(rewritten=rewritten, messages=sum(f.count for f in all_files), dropped_bytes=dropped,
-                        last_message_ns=last)
+    return RepairReport(
+        rewritten=rewritten,
+        messages=sum(f.count for f in all_files),
+        dropped_bytes=dropped,
+        last_message_ns=last,
+    )
 
 
 class FlushedCounter:
@@ -695,7 +815,7 @@ class FlushedCounter:
 
     def __init__(self, path: str | os.PathLike[str]) -> None:
         self.bag = Path(path)
-        self._state: dict[Path, tuple[int, bool]] = {}     # file -> (next record offset, complete)
+        self._state: dict[Path, tuple[int, bool]] = {}  # file -> (next record offset, complete)
         self._channels: dict[tuple[Path, int], str] = {}
         self._mcap_counts: dict[str, int] = {}
 
@@ -719,8 +839,10 @@ class FlushedCounter:
         try:
             db = sqlite3.connect(f"file:{p}?mode=ro", uri=True)
             try:
-                rows = db.execute("SELECT t.name, count(m.id) FROM topics t LEFT JOIN messages m "
-                                  "ON m.topic_id = t.id GROUP BY t.id").fetchall()
+                rows = db.execute(
+                    "SELECT t.name, count(m.id) FROM topics t LEFT JOIN messages m "
+                    "ON m.topic_id = t.id GROUP BY t.id"
+                ).fetchall()
             finally:
                 db.close()
         except sqlite3.Error:
@@ -738,22 +860,22 @@ class FlushedCounter:
             if body + length > end:
                 break
             if op == 0x04:  # channel: id u16, schema id u16, topic string
-                cid, = unpack("<H", buf, body)
+                (cid,) = unpack("<H", buf, body)
                 (n,) = unpack("<I", buf, body + 4)
-                topic = bytes(buf[body + 8:body + 8 + n]).decode()
+                topic = bytes(buf[body + 8 : body + 8 + n]).decode()
                 self._channels[(p, cid)] = topic
                 self._mcap_counts.setdefault(topic, 0)
             elif op == 0x05:  # message: channel id u16 first
-                cid, = unpack("<H", buf, body)
+                (cid,) = unpack("<H", buf, body)
                 topic = self._channels.get((p, cid))
                 if topic is not None:
                     self._mcap_counts[topic] += 1
             elif op == 0x06 and top:  # chunk: times, sizes, crc, compression, records
                 (clen,) = unpack("<I", buf, body + 28)
-                comp = bytes(buf[body + 32:body + 32 + clen]).decode()
+                comp = bytes(buf[body + 32 : body + 32 + clen]).decode()
                 rec_off = body + 32 + clen
                 (rlen,) = unpack("<Q", buf, rec_off)
-                data = buf[rec_off + 8:rec_off + 8 + rlen]
+                data = buf[rec_off + 8 : rec_off + 8 + rlen]
                 if comp:
                     (usize,) = unpack("<Q", buf, body + 16)
                     data = memoryview(_decompress(comp, bytes(data), usize))
@@ -785,9 +907,11 @@ class FlushedCounter:
 def _decompress(kind: str, data: bytes, size: int) -> bytes:
     if kind == "zstd":
         import zstandard
+
         return zstandard.ZstdDecompressor().decompress(data, max_output_size=size)
     if kind == "lz4":
         import lz4.frame
+
         return lz4.frame.decompress(data)
     raise BagError(f"unknown MCAP chunk compression '{kind}'")
 
@@ -799,13 +923,16 @@ def flushed_counts(path: str | os.PathLike[str]) -> dict[str, int]:
 
 # --- reading ------------------------------------------------------------------------------------
 
+
 def open_reader(path: str | os.PathLike[str]) -> Reader:
     """An open rosbags Reader; BagError for a missing, foreign or unfinished bag."""
     bag = check_bag_dir(path)
     broken = unfinished_files(bag)
     if broken:
-        raise BagError(f"bag '{bag}' was not closed cleanly ({broken[0].name} is unfinished); "
-                       f"run `avalon bag repair {bag}`")
+        raise BagError(
+            f"bag '{bag}' was not closed cleanly ({broken[0].name} is unfinished); "
+            f"run `avalon bag repair {bag}`"
+        )
     reader = Reader(bag)
     try:
         reader.open()
@@ -814,8 +941,9 @@ def open_reader(path: str | os.PathLike[str]) -> Reader:
     return reader
 
 
-def iter_raw(path: str | os.PathLike[str], topics: Sequence[str] | None = None,
-             start_ns: int | None = None) -> Iterator[tuple[str, str, int, bytes]]:
+def iter_raw(
+    path: str | os.PathLike[str], topics: Sequence[str] | None = None, start_ns: int | None = None
+) -> Iterator[tuple[str, str, int, bytes]]:
     """(topic, msgtype, timestamp ns, CDR bytes) of a bag in time order, optionally filtered."""
     reader = open_reader(path)
     try:
@@ -826,4 +954,3 @@ def iter_raw(path: str | os.PathLike[str], topics: Sequence[str] | None = None,
             yield conn.topic, conn.msgtype, ts, data
     finally:
         reader.close()
-

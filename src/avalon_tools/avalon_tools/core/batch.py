@@ -7,11 +7,13 @@ Per control period (the lockstep protocol): absorb the period's sensor records, 
 health monitor, update the skipper with the (possibly dead-reckoned) position, run
 avoidance on the tracked AIS contacts, plan the heading, and compute the sailor's command.
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Any, Iterable
+from typing import Any
 
 from avalon_common.core.angles import wrap_2pi
 from avalon_common.core.model import BoatParams
@@ -22,13 +24,20 @@ from avalon_health.core.monitor import HealthMonitor, MonitorConfig
 from avalon_health.core.stability import model_yaw_predictor
 from avalon_nav.core.avoidance import Avoidance, AvoidanceParams
 from avalon_nav.core.mission import GeoWaypoint, Mission
-from avalon_nav.core.navigator import Maneuver, NavigatorParams, NavInput, Navigator
+from avalon_nav.core.navigator import Maneuver, Navigator, NavigatorParams, NavInput
 from avalon_nav.core.skipper import Skipper, SkipperState
 from avalon_nav.core.tracker import AisReport, ContactTracker
 from avalon_nav.core.wind import WindEstimator
 from avalon_sim.core.samples import ActuatorCommand as SimCommand
-from avalon_sim.core.samples import (ActuatorStateSample, AisSample, FaultEvent, GpsFix, GpsVel,
-                                     ImuSample, WindSample)
+from avalon_sim.core.samples import (
+    ActuatorStateSample,
+    AisSample,
+    FaultEvent,
+    GpsFix,
+    GpsVel,
+    ImuSample,
+    WindSample,
+)
 from avalon_sim.core.scenario import Scenario
 
 NAN = math.nan
@@ -39,7 +48,7 @@ class StackEvent:
     """Something a person at the helm wants to see: time s, kind, text."""
 
     t: float
-    kind: str   # mark | tack | jibe | avoidance | fault_injected | fault_detected | fault_cleared | failsafe
+    kind: str  # mark | tack | jibe | avoidance | fault_injected | fault_detected | fault_cleared | failsafe
     text: str
 
 
@@ -59,8 +68,9 @@ class StackOptions:
 class StackController:
     """Callable ``(t, records) -> ActuatorCommand`` running the full stack's cores."""
 
-    def __init__(self, scenario: Scenario, options: StackOptions | None = None,
-                 polar: Polar | None = None) -> None:
+    def __init__(
+        self, scenario: Scenario, options: StackOptions | None = None, polar: Polar | None = None
+    ) -> None:
         self.scenario = scenario
         self.options = opts = options or StackOptions()
         params: BoatParams = scenario.boat
@@ -69,8 +79,12 @@ class StackController:
         self.skipper = Skipper(polar=self.polar)
         route = scenario.route
         if route.waypoints:
-            mission = Mission(tuple(GeoWaypoint(w.lat, w.lon, w.radius_m, w.name) for w in route.waypoints),
-                              loop=route.loop, hold=True, name=route.name)
+            mission = Mission(
+                tuple(GeoWaypoint(w.lat, w.lon, w.radius_m, w.name) for w in route.waypoints),
+                loop=route.loop,
+                hold=True,
+                name=route.name,
+            )
             self.skipper.set_route(mission.to_local(self.frame), (scenario.start.x, scenario.start.y))
         self.navigator = Navigator(self.polar, opts.navigator)
         self.wind = WindEstimator()
@@ -78,8 +92,13 @@ class StackController:
         self.avoidance = Avoidance(self.polar, opts.avoidance_params)
         self.sailor = Sailor(params, opts.sailor)
         self.latch = InputLatch()
-        self.monitor = HealthMonitor(opts.health_config or MonitorConfig(expected_nodes=()),
-                                     predictor=model_yaw_predictor(params)) if opts.health else None
+        self.monitor = (
+            HealthMonitor(
+                opts.health_config or MonitorConfig(expected_nodes=()), predictor=model_yaw_predictor(params)
+            )
+            if opts.health
+            else None
+        )
         self.events: list[StackEvent] = []
         self.last_status: Any = None
         self.last_heading_cmd: Any = None
@@ -126,13 +145,26 @@ class StackController:
             elif isinstance(r, ActuatorStateSample):
                 self.latch.on_actuators(r.rudder_left, r.rudder_right, r.sail)
                 if mon:
-                    mon.feed_actuator_state(r.stamp, r.rudder_left, r.rudder_right, r.sail,
-                                            r.cmd_rudder_left, r.cmd_rudder_right)
+                    mon.feed_actuator_state(
+                        r.stamp, r.rudder_left, r.rudder_right, r.sail, r.cmd_rudder_left, r.cmd_rudder_right
+                    )
             elif isinstance(r, AisSample):
-                self.tracker.update(AisReport(mmsi=r.mmsi, stamp=r.stamp, msg_type=r.msg_type, lat=r.lat,
-                                              lon=r.lon, sog=r.sog, cog=r.cog, heading=r.heading,
-                                              nav_status=r.nav_status if r.nav_status >= 0 else 15,
-                                              length=r.length_m, beam=r.beam_m, name=r.name))
+                self.tracker.update(
+                    AisReport(
+                        mmsi=r.mmsi,
+                        stamp=r.stamp,
+                        msg_type=r.msg_type,
+                        lat=r.lat,
+                        lon=r.lon,
+                        sog=r.sog,
+                        cog=r.cog,
+                        heading=r.heading,
+                        nav_status=r.nav_status if r.nav_status >= 0 else 15,
+                        length=r.length_m,
+                        beam=r.beam_m,
+                        name=r.name,
+                    )
+                )
             elif isinstance(r, FaultEvent):
                 if r.phase == "start":
                     self.fault_inject_times.setdefault(r.target, r.stamp)
@@ -150,7 +182,9 @@ class StackController:
         for name, kinds in alarms.items():
             if name not in self._alarms:
                 self.fault_detect_times.setdefault(name, t)
-                self.events.append(StackEvent(t, "fault_detected", f"{name}: {', '.join(k.value for k in kinds)}"))
+                self.events.append(
+                    StackEvent(t, "fault_detected", f"{name}: {', '.join(k.value for k in kinds)}")
+                )
         for name in self._alarms:
             if name not in alarms:
                 self.events.append(StackEvent(t, "fault_cleared", f"{name} healthy again"))
@@ -164,7 +198,9 @@ class StackController:
         self._unstable = unstable
         mode = rep.failsafe.mode.value
         if mode != self._failsafe:
-            self.events.append(StackEvent(t, "failsafe", f"{self._failsafe} -> {mode}: {rep.failsafe.reason}"))
+            self.events.append(
+                StackEvent(t, "failsafe", f"{self._failsafe} -> {mode}: {rep.failsafe.reason}")
+            )
             self._failsafe = mode
         self.latch.on_failsafe(rep.failsafe.rudder_centred, rep.failsafe.heading_source == "cog")
         blocked = {side: angle for side, angle, _since in rep.rudders.blocked}
@@ -172,7 +208,9 @@ class StackController:
             if side not in self._blocked:
                 name = f"rudder_{side}"
                 self.fault_detect_times.setdefault(name, t)
-                self.events.append(StackEvent(t, "fault_detected", f"{name} blocked at {math.degrees(angle):.1f} deg"))
+                self.events.append(
+                    StackEvent(t, "fault_detected", f"{name} blocked at {math.degrees(angle):.1f} deg")
+                )
         self._blocked = blocked
         self.latch.on_blocked(blocked)
 
@@ -195,7 +233,11 @@ class StackController:
         prev_marks = self.skipper.marks_reached
         status = self.skipper.update(x, y, twd, tws)
         if status.marks_reached > prev_marks:
-            self.events.append(StackEvent(t, "mark", f"mark {status.marks_reached}/{len(self.scenario.route.waypoints)} reached"))
+            self.events.append(
+                StackEvent(
+                    t, "mark", f"mark {status.marks_reached}/{len(self.scenario.route.waypoints)} reached"
+                )
+            )
         self.last_status = status
         heading = self.latch.heading
         vel = (self.latch.vel_north, self.latch.vel_east)
@@ -205,16 +247,39 @@ class StackController:
             contacts = self.tracker.arrays(t)
             route_heading = prev.route_heading if prev is not None else heading
             maneuvering = prev is not None and prev.maneuver in (Maneuver.TACK, Maneuver.JIBE)
-            decision = self.avoidance.decide((x, y), vel if all(map(math.isfinite, vel)) else (0.0, 0.0), heading,
-                                             route_heading, twd, tws, contacts, maneuvering=maneuvering, now_s=t)
+            decision = self.avoidance.decide(
+                (x, y),
+                vel if all(map(math.isfinite, vel)) else (0.0, 0.0),
+                heading,
+                route_heading,
+                twd,
+                tws,
+                contacts,
+                maneuvering=maneuvering,
+                now_s=t,
+            )
             if decision.active != self._avoid_active:
-                self.events.append(StackEvent(t, "avoidance", ("ON: " if decision.active else "off: ") + decision.reason))
+                self.events.append(
+                    StackEvent(t, "avoidance", ("ON: " if decision.active else "off: ") + decision.reason)
+                )
                 self._avoid_active = decision.active
         self.last_decision = decision
-        cmd = self.navigator.update(NavInput(
-            t=t, x=x, y=y, heading=heading, sog=self.sog, twd=twd, tws=tws, waypoint=status.waypoint, cog=self.cog,
-            avoid_active=bool(decision and decision.active),
-            avoid_x=decision.np_x if decision else NAN, avoid_y=decision.np_y if decision else NAN))
+        cmd = self.navigator.update(
+            NavInput(
+                t=t,
+                x=x,
+                y=y,
+                heading=heading,
+                sog=self.sog,
+                twd=twd,
+                tws=tws,
+                waypoint=status.waypoint,
+                cog=self.cog,
+                avoid_active=bool(decision and decision.active),
+                avoid_x=decision.np_x if decision else NAN,
+                avoid_y=decision.np_y if decision else NAN,
+            )
+        )
         if cmd.tacks > self._tacks:
             self.events.append(StackEvent(t, "tack", f"tack {cmd.tacks}"))
         if cmd.jibes > self._jibes:

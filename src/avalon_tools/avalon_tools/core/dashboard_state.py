@@ -6,6 +6,7 @@ generic :func:`avalon_tools.core.echo.message_to_ordereddict` and calls
 (NaN/inf become null). Positions are in one local NED frame: the route's origin, else the
 first position seen; the track is kept in WGS84 and re-projected when the origin changes.
 """
+
 from __future__ import annotations
 
 import math
@@ -41,8 +42,14 @@ LEVELS = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
 FAILSAFES = {0: "none", 1: "GPS dead reckoning", 2: "IMU: COG heading", 3: "wind: last good", 4: "safe sail"}
 MISSION_STATES = {0: "idle", 1: "sailing", 2: "holding", 3: "done"}
 THREATS = {0: "none", 1: "low", 2: "medium", 3: "high"}
-SITUATIONS = {0: "none", 1: "head-on", 2: "crossing, give way", 3: "crossing, stand on", 4: "overtaking",
-              5: "overtaken"}
+SITUATIONS = {
+    0: "none",
+    1: "head-on",
+    2: "crossing, give way",
+    3: "crossing, stand on",
+    4: "overtaking",
+    5: "overtaken",
+}
 POINTS_OF_SAIL = {0: "in irons", 1: "close hauled", 2: "beam reach", 3: "broad reach", 4: "running"}
 CONTACT_TIMEOUT_S = 600.0
 
@@ -61,8 +68,13 @@ def _valid_latlon(lat: Any, lon: Any) -> bool:
 class DashboardState:
     """Thread-safe aggregate of the latest messages; ``clock()`` is wall seconds (ages)."""
 
-    def __init__(self, track_points: int = 3000, track_spacing_m: float = 2.0,
-                 clock: Callable[[], float] = time.monotonic, polar: Any = None) -> None:
+    def __init__(
+        self,
+        track_points: int = 3000,
+        track_spacing_m: float = 2.0,
+        clock: Callable[[], float] = time.monotonic,
+        polar: Any = None,
+    ) -> None:
         self._lock = threading.Lock()
         self._clock = clock
         self.polar = polar
@@ -83,7 +95,9 @@ class DashboardState:
         self._origin = (lat, lon)
         self._origin_from_route = from_route
         self._frame = LocalFrame(lat, lon)
-        self._track_xy = deque((self._frame.to_ned(a, b) for a, b in self._track_ll), maxlen=self._track_xy.maxlen)
+        self._track_xy = deque(
+            (self._frame.to_ned(a, b) for a, b in self._track_ll), maxlen=self._track_xy.maxlen
+        )
 
     def _xy(self, lat: Any, lon: Any) -> tuple[float | None, float | None]:
         if self._frame is None or not _valid_latlon(lat, lon):
@@ -168,9 +182,12 @@ class DashboardState:
             boat["x"], boat["y"] = self._xy(src["latitude"], src["longitude"])
         heading = truth.get("heading") if truth is not None else (status.get("heading") if status else None)
         boat["heading"] = _num(heading)
-        boat["desired_heading"] = _num(status.get("desired_heading")) if status else (
-            _num(hcmd.get("heading")) if hcmd else None)
-        boat["yaw_rate"] = _num(truth.get("yaw_rate")) if truth else (_num(status.get("yaw_rate")) if status else None)
+        boat["desired_heading"] = (
+            _num(status.get("desired_heading")) if status else (_num(hcmd.get("heading")) if hcmd else None)
+        )
+        boat["yaw_rate"] = (
+            _num(truth.get("yaw_rate")) if truth else (_num(status.get("yaw_rate")) if status else None)
+        )
         boat["heel"] = _num(truth.get("heel")) if truth else None
         meas = act if act is not None else truth
         for k in ("rudder_left", "rudder_right", "sail"):
@@ -189,35 +206,68 @@ class DashboardState:
 
         true_wind: dict[str, Any] = {"speed": None, "direction": None, "source": None}
         if truth is not None:
-            true_wind = {"speed": _num(truth.get("true_wind_speed")),
-                         "direction": _num(truth.get("true_wind_direction")), "source": "truth"}
+            true_wind = {
+                "speed": _num(truth.get("true_wind_speed")),
+                "direction": _num(truth.get("true_wind_direction")),
+                "source": "truth",
+            }
         elif hcmd is not None:
-            true_wind = {"speed": _num(hcmd.get("true_wind_speed")),
-                         "direction": _num(hcmd.get("true_wind_direction")), "source": "navigator estimate"}
+            true_wind = {
+                "speed": _num(hcmd.get("true_wind_speed")),
+                "direction": _num(hcmd.get("true_wind_direction")),
+                "source": "navigator estimate",
+            }
         apparent: dict[str, Any] = {"speed": None, "angle": None, "source": None}
         if wind is not None and wind.get("reference", 0) == 0:
-            apparent = {"speed": _num(wind.get("speed")), "angle": _num(wind.get("angle")), "source": "anemometer"}
+            apparent = {
+                "speed": _num(wind.get("speed")),
+                "angle": _num(wind.get("angle")),
+                "source": "anemometer",
+            }
         elif truth is not None:
-            apparent = {"speed": _num(truth.get("apparent_wind_speed")),
-                        "angle": _num(truth.get("apparent_wind_angle")), "source": "truth"}
-        if self.polar is not None and boat["heading"] is not None and true_wind["direction"] is not None \
-                and true_wind["speed"] is not None:
+            apparent = {
+                "speed": _num(truth.get("apparent_wind_speed")),
+                "angle": _num(truth.get("apparent_wind_angle")),
+                "source": "truth",
+            }
+        if (
+            self.polar is not None
+            and boat["heading"] is not None
+            and true_wind["direction"] is not None
+            and true_wind["speed"] is not None
+        ):
             twa = abs((true_wind["direction"] - boat["heading"] + math.pi) % (2 * math.pi) - math.pi)
             speed["polar"] = _num(self.polar.speed(twa, true_wind["speed"]))
 
-        current = {"speed": _num(truth.get("current_speed")), "direction": _num(truth.get("current_direction"))} \
-            if truth else {"speed": None, "direction": None}
-        waves = {"height": _num(truth.get("wave_height")), "period": _num(truth.get("wave_period")),
-                 "direction": _num(truth.get("wave_direction"))} if truth else \
-            {"height": None, "period": None, "direction": None}
+        current = (
+            {"speed": _num(truth.get("current_speed")), "direction": _num(truth.get("current_direction"))}
+            if truth
+            else {"speed": None, "direction": None}
+        )
+        waves = (
+            {
+                "height": _num(truth.get("wave_height")),
+                "period": _num(truth.get("wave_period")),
+                "direction": _num(truth.get("wave_direction")),
+            }
+            if truth
+            else {"height": None, "period": None, "direction": None}
+        )
 
         route = self._msg("mission/route")
         wp_msg = self._msg("nav/waypoint")
         waypoints = []
         for w in (route.get("waypoints") or []) if route else []:
             x, y = self._xy(w.get("latitude"), w.get("longitude"))
-            waypoints.append({"name": w.get("name", ""), "x": x, "y": y, "radius": _num(w.get("radius")),
-                              "hold": bool(w.get("hold"))})
+            waypoints.append(
+                {
+                    "name": w.get("name", ""),
+                    "x": x,
+                    "y": y,
+                    "radius": _num(w.get("radius")),
+                    "hold": bool(w.get("hold")),
+                }
+            )
         current_wp = int(wp_msg["index"]) if wp_msg is not None and "index" in wp_msg else None
 
         av = self._msg("avoidance/status")
@@ -233,54 +283,110 @@ class DashboardState:
                 continue
             x, y = self._xy(rep.get("latitude"), rep.get("longitude"))
             c = av_contacts.get(mmsi, {})
-            contacts.append({"mmsi": mmsi, "name": self._names.get(mmsi, ""), "x": x, "y": y,
-                             "cog": _num(rep.get("cog")), "sog": _num(rep.get("sog")),
-                             "cpa": _num(c.get("cpa")), "tcpa": _num(c.get("tcpa")),
-                             "distance": _num(c.get("distance")), "bearing": _num(c.get("bearing")),
-                             "threat": THREATS.get(c.get("threat"), None) if c else None,
-                             "situation": SITUATIONS.get(c.get("situation"), None) if c else None,
-                             "age": now - t})
+            contacts.append(
+                {
+                    "mmsi": mmsi,
+                    "name": self._names.get(mmsi, ""),
+                    "x": x,
+                    "y": y,
+                    "cog": _num(rep.get("cog")),
+                    "sog": _num(rep.get("sog")),
+                    "cpa": _num(c.get("cpa")),
+                    "tcpa": _num(c.get("tcpa")),
+                    "distance": _num(c.get("distance")),
+                    "bearing": _num(c.get("bearing")),
+                    "threat": THREATS.get(c.get("threat"), None) if c else None,
+                    "situation": SITUATIONS.get(c.get("situation"), None) if c else None,
+                    "age": now - t,
+                }
+            )
         for mmsi, c in av_contacts.items():  # tracked but no AIS position here (e.g. a replay)
             if mmsi not in self._ais:
-                contacts.append({"mmsi": mmsi, "name": c.get("name", ""), "x": None, "y": None, "cog": None,
-                                 "sog": None, "cpa": _num(c.get("cpa")), "tcpa": _num(c.get("tcpa")),
-                                 "distance": _num(c.get("distance")), "bearing": _num(c.get("bearing")),
-                                 "threat": THREATS.get(c.get("threat")), "situation": SITUATIONS.get(c.get("situation")),
-                                 "age": None})
+                contacts.append(
+                    {
+                        "mmsi": mmsi,
+                        "name": c.get("name", ""),
+                        "x": None,
+                        "y": None,
+                        "cog": None,
+                        "sog": None,
+                        "cpa": _num(c.get("cpa")),
+                        "tcpa": _num(c.get("tcpa")),
+                        "distance": _num(c.get("distance")),
+                        "bearing": _num(c.get("bearing")),
+                        "threat": THREATS.get(c.get("threat")),
+                        "situation": SITUATIONS.get(c.get("situation")),
+                        "age": None,
+                    }
+                )
 
         hs = self._msg("health/status")
         health = None
         if hs is not None:
-            health = {"level": LEVELS.get(hs.get("level"), str(hs.get("level"))),
-                      "failsafe": FAILSAFES.get(hs.get("failsafe"), str(hs.get("failsafe"))),
-                      "unstable": bool(hs.get("unstable")), "rudder_blocked": bool(hs.get("rudder_blocked")),
-                      "last_event": hs.get("last_event", ""),
-                      "sensors": [{"name": s.get("name", ""), "level": LEVELS.get(s.get("level"), "?"),
-                                   "faults": int(s.get("faults", 0)), "age": _num(s.get("age"))}
-                                  for s in hs.get("sensors") or []],
-                      "nodes": [{"name": n.get("name", ""), "level": LEVELS.get(n.get("level"), "?"),
-                                 "alive": bool(n.get("alive")), "hung": bool(n.get("hung"))}
-                                for n in hs.get("nodes") or []]}
+            health = {
+                "level": LEVELS.get(hs.get("level"), str(hs.get("level"))),
+                "failsafe": FAILSAFES.get(hs.get("failsafe"), str(hs.get("failsafe"))),
+                "unstable": bool(hs.get("unstable")),
+                "rudder_blocked": bool(hs.get("rudder_blocked")),
+                "last_event": hs.get("last_event", ""),
+                "sensors": [
+                    {
+                        "name": s.get("name", ""),
+                        "level": LEVELS.get(s.get("level"), "?"),
+                        "faults": int(s.get("faults", 0)),
+                        "age": _num(s.get("age")),
+                    }
+                    for s in hs.get("sensors") or []
+                ],
+                "nodes": [
+                    {
+                        "name": n.get("name", ""),
+                        "level": LEVELS.get(n.get("level"), "?"),
+                        "alive": bool(n.get("alive")),
+                        "hung": bool(n.get("hung")),
+                    }
+                    for n in hs.get("nodes") or []
+                ],
+            }
 
         ms = self._msg("mission/status")
         mission = None
         if ms is not None:
-            mission = {"state": MISSION_STATES.get(ms.get("state"), str(ms.get("state"))),
-                       "name": ms.get("mission_name", ""), "waypoint_index": ms.get("waypoint_index"),
-                       "waypoint_count": ms.get("waypoint_count"), "waypoint_name": ms.get("waypoint_name", ""),
-                       "distance": _num(ms.get("distance")), "bearing": _num(ms.get("bearing")),
-                       "eta": _num(ms.get("eta")), "distance_to_go": _num(ms.get("distance_to_go")),
-                       "marks_reached": ms.get("marks_reached"), "message": ms.get("message", "")}
+            mission = {
+                "state": MISSION_STATES.get(ms.get("state"), str(ms.get("state"))),
+                "name": ms.get("mission_name", ""),
+                "waypoint_index": ms.get("waypoint_index"),
+                "waypoint_count": ms.get("waypoint_count"),
+                "waypoint_name": ms.get("waypoint_name", ""),
+                "distance": _num(ms.get("distance")),
+                "bearing": _num(ms.get("bearing")),
+                "eta": _num(ms.get("eta")),
+                "distance_to_go": _num(ms.get("distance_to_go")),
+                "marks_reached": ms.get("marks_reached"),
+                "message": ms.get("message", ""),
+            }
         elif route is not None:
-            mission = {"state": "route received", "name": route.get("name", ""), "waypoint_index": current_wp,
-                       "waypoint_count": len(waypoints), "waypoint_name": "", "distance": None, "bearing": None,
-                       "eta": None, "distance_to_go": None, "marks_reached": None, "message": ""}
+            mission = {
+                "state": "route received",
+                "name": route.get("name", ""),
+                "waypoint_index": current_wp,
+                "waypoint_count": len(waypoints),
+                "waypoint_name": "",
+                "distance": None,
+                "bearing": None,
+                "eta": None,
+                "distance_to_go": None,
+                "marks_reached": None,
+                "message": "",
+            }
 
         nav = None
         if hcmd is not None:
-            nav = {"heading": _num(hcmd.get("heading")),
-                   "point_of_sail": POINTS_OF_SAIL.get(hcmd.get("point_of_sail"), None),
-                   "avoidance_active": bool(hcmd.get("avoidance_active"))}
+            nav = {
+                "heading": _num(hcmd.get("heading")),
+                "point_of_sail": POINTS_OF_SAIL.get(hcmd.get("point_of_sail"), None),
+                "avoidance_active": bool(hcmd.get("avoidance_active")),
+            }
         stamp = None
         if truth is not None:
             st = truth.get("header", {}).get("stamp", {})
@@ -289,13 +395,27 @@ class DashboardState:
             "version": self.version,
             "sim_time": stamp,
             "origin": list(self._origin) if self._origin else None,
-            "boat": boat, "speed": speed, "true_wind": true_wind, "apparent_wind": apparent,
-            "current": current, "waves": waves,
+            "boat": boat,
+            "speed": speed,
+            "true_wind": true_wind,
+            "apparent_wind": apparent,
+            "current": current,
+            "waves": waves,
             "track": [[round(x, 2), round(y, 2)] for x, y in self._track_xy],
-            "waypoints": waypoints, "current_waypoint": current_wp, "evasive": evasive,
-            "avoidance": {"active": bool(av.get("active")), "reason": av.get("reason", ""),
-                          "min_cpa": _num(av.get("min_cpa"))} if av else None,
-            "contacts": contacts, "health": health, "mission": mission, "nav": nav,
+            "waypoints": waypoints,
+            "current_waypoint": current_wp,
+            "evasive": evasive,
+            "avoidance": {
+                "active": bool(av.get("active")),
+                "reason": av.get("reason", ""),
+                "min_cpa": _num(av.get("min_cpa")),
+            }
+            if av
+            else None,
+            "contacts": contacts,
+            "health": health,
+            "mission": mission,
+            "nav": nav,
             "ages": {k: round(now - t, 2) for k, (t, _) in self._last.items()},
             "counts": dict(self._counts),
         }

@@ -5,6 +5,7 @@ rosbags' message dataclasses, so no type has a hand-written printer. Output matc
 `ros2 topic echo`: a YAML mapping per message in field order, ``---`` after each;
 ``--csv`` flattens every value in field order.
 """
+
 from __future__ import annotations
 
 import array
@@ -27,7 +28,8 @@ class MessageFieldError(ValueError):
 def is_message(obj: Any) -> bool:
     """True for ROS 2 Python messages and rosbags message dataclasses."""
     return hasattr(type(obj), "get_fields_and_field_types") or (
-        dataclasses.is_dataclass(obj) and not isinstance(obj, type) and hasattr(obj, "__msgtype__"))
+        dataclasses.is_dataclass(obj) and not isinstance(obj, type) and hasattr(obj, "__msgtype__")
+    )
 
 
 def field_names(msg: Any) -> list[str]:
@@ -63,14 +65,22 @@ class _Dumper(yaml.SafeDumper):
     pass
 
 
-_Dumper.add_representer(OrderedDict, lambda d, data: d.represent_mapping("tag:yaml.org,2002:map", data.items()))
+_Dumper.add_representer(
+    OrderedDict, lambda d, data: d.represent_mapping("tag:yaml.org,2002:map", data.items())
+)
 
 
 def to_yaml(value: Any, flow_style: bool = False) -> str:
     """YAML text of a message, a field value or a plain value (``ros2 topic echo`` layout)."""
     data = _convert(value, None) if not isinstance(value, OrderedDict) else value
-    return yaml.dump(data, Dumper=_Dumper, allow_unicode=True, width=sys.maxsize, sort_keys=False,
-                     default_flow_style=flow_style)
+    return yaml.dump(
+        data,
+        Dumper=_Dumper,
+        allow_unicode=True,
+        width=sys.maxsize,
+        sort_keys=False,
+        default_flow_style=flow_style,
+    )
 
 
 def message_to_yaml(msg: Any, truncate_length: int | None = None, flow_style: bool = False) -> str:
@@ -127,7 +137,9 @@ def get_field(msg: Any, path: str) -> Any:
         if part.isdigit() and (isinstance(value, (list, tuple, array.array)) or hasattr(value, "tolist")):
             idx = int(part)
             if idx >= len(value):
-                raise MessageFieldError(f"field '{'.'.join(walked)}' has {len(value)} elements, no index {idx}")
+                raise MessageFieldError(
+                    f"field '{'.'.join(walked)}' has {len(value)} elements, no index {idx}"
+                )
             value = value[idx]
         elif is_message(value) and part in field_names(value):
             value = getattr(value, part)
@@ -140,6 +152,7 @@ def get_field(msg: Any, path: str) -> Any:
 
 
 # --- filling messages (topic pub, YAML -> message) -------------------------------------------
+
 
 def import_message_class(type_name: str) -> type:
     """The Python class of 'pkg/msg/Type' (or 'pkg/Type'), via importlib."""
@@ -159,10 +172,32 @@ def import_message_class(type_name: str) -> type:
     return cls
 
 
-_INT_TYPES = {"byte", "octet", "char", "int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64"}
-_INT_RANGES = {"byte": (0, 255), "octet": (0, 255), "char": (0, 255), "uint8": (0, 2**8 - 1), "int8": (-2**7, 2**7 - 1),
-               "uint16": (0, 2**16 - 1), "int16": (-2**15, 2**15 - 1), "uint32": (0, 2**32 - 1),
-               "int32": (-2**31, 2**31 - 1), "uint64": (0, 2**64 - 1), "int64": (-2**63, 2**63 - 1)}
+_INT_TYPES = {
+    "byte",
+    "octet",
+    "char",
+    "int8",
+    "uint8",
+    "int16",
+    "uint16",
+    "int32",
+    "uint32",
+    "int64",
+    "uint64",
+}
+_INT_RANGES = {
+    "byte": (0, 255),
+    "octet": (0, 255),
+    "char": (0, 255),
+    "uint8": (0, 2**8 - 1),
+    "int8": (-(2**7), 2**7 - 1),
+    "uint16": (0, 2**16 - 1),
+    "int16": (-(2**15), 2**15 - 1),
+    "uint32": (0, 2**32 - 1),
+    "int32": (-(2**31), 2**31 - 1),
+    "uint64": (0, 2**64 - 1),
+    "int64": (-(2**63), 2**63 - 1),
+}
 _FLOAT_TYPES = {"float", "double", "long double", "float32", "float64"}
 
 
@@ -180,7 +215,14 @@ def _base_type(type_str: str) -> tuple[str, bool]:
 def _coerce(base: str, value: Any, where: str) -> Any:
     if base in _FLOAT_TYPES:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            if isinstance(value, str) and value.strip().lower() in ("nan", ".nan", "inf", "-inf", ".inf", "-.inf"):
+            if isinstance(value, str) and value.strip().lower() in (
+                "nan",
+                ".nan",
+                "inf",
+                "-inf",
+                ".inf",
+                "-.inf",
+            ):
                 return float(value.strip().lower().replace(".", ""))
             raise MessageFieldError(f"field '{where}': expected a number, got {value!r}")
         return float(value)
@@ -204,8 +246,13 @@ def _coerce(base: str, value: Any, where: str) -> Any:
     return value
 
 
-def set_message_fields(msg: Any, values: Mapping[str, Any] | None, now_ns: Callable[[], int] | None = None,
-                       resolve: Callable[[str], type] = import_message_class, _path: str = "") -> Any:
+def set_message_fields(
+    msg: Any,
+    values: Mapping[str, Any] | None,
+    now_ns: Callable[[], int] | None = None,
+    resolve: Callable[[str], type] = import_message_class,
+    _path: str = "",
+) -> Any:
     """Fill ``msg`` from a mapping (parsed YAML), recursively, checking names and types.
 
     ``now`` for a builtin_interfaces/Time and ``auto`` for a std_msgs/Header stamp it with
@@ -219,7 +266,9 @@ def set_message_fields(msg: Any, values: Mapping[str, Any] | None, now_ns: Calla
     for key, value in values.items():
         where = f"{_path}{key}"
         if key not in types:
-            raise MessageFieldError(f"{type(msg).__name__} has no field '{where}' (fields: {', '.join(types)})")
+            raise MessageFieldError(
+                f"{type(msg).__name__} has no field '{where}' (fields: {', '.join(types)})"
+            )
         base, is_seq = _base_type(types[key])
         try:
             if "/" in base:  # nested message(s)
@@ -227,12 +276,21 @@ def set_message_fields(msg: Any, values: Mapping[str, Any] | None, now_ns: Calla
                     if not isinstance(value, (list, tuple)):
                         raise MessageFieldError(f"field '{where}': expected a list, got {value!r}")
                     cls = resolve(base)
-                    setattr(msg, key, [set_message_fields(cls(), v, now_ns, resolve, f"{where}[{i}].")
-                                       for i, v in enumerate(value)])
+                    setattr(
+                        msg,
+                        key,
+                        [
+                            set_message_fields(cls(), v, now_ns, resolve, f"{where}[{i}].")
+                            for i, v in enumerate(value)
+                        ],
+                    )
                 else:
                     current = getattr(msg, key)
-                    if value in ("now", "auto") and now_ns is not None and base in (
-                            "builtin_interfaces/Time", "std_msgs/Header"):
+                    if (
+                        value in ("now", "auto")
+                        and now_ns is not None
+                        and base in ("builtin_interfaces/Time", "std_msgs/Header")
+                    ):
                         t = now_ns()
                         stamp = current if base == "builtin_interfaces/Time" else current.stamp
                         stamp.sec, stamp.nanosec = t // 1_000_000_000, t % 1_000_000_000

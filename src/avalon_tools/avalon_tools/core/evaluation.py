@@ -5,6 +5,7 @@ Each function builds a scenario from :func:`base_scenario`, runs
 returns plain numbers; `avalon evaluate` prints them as one table and the benchmarks in
 ``bench/eval_bench.py`` register them under their fixed names.
 """
+
 from __future__ import annotations
 
 import copy
@@ -30,8 +31,11 @@ BASE: dict[str, Any] = {
     "start": {"x_m": 0.0, "y_m": 0.0, "heading_deg": 0.0, "speed_kn": 1.0, "sail_deg": 60.0},
     "boat": {},
     "environment": {
-        "wind": {"speed_kn": 12.0, "from_deg": 270.0,
-                 "gusts": {"speed_std_kn": 1.5, "speed_tau_s": 8.0, "dir_std_deg": 5.0, "dir_tau_s": 40.0}},
+        "wind": {
+            "speed_kn": 12.0,
+            "from_deg": 270.0,
+            "gusts": {"speed_std_kn": 1.5, "speed_tau_s": 8.0, "dir_std_deg": 5.0, "dir_tau_s": 40.0},
+        },
         "current": {"speed_kn": 0.0, "towards_deg": 180.0},
         "waves": {"height_m": 0.5, "period_s": 3.5, "towards_deg": 90.0},
     },
@@ -60,14 +64,19 @@ class RunResult:
     extra: dict[str, float] = field(default_factory=dict)
 
 
-def run(scenario: Scenario | dict[str, Any], options: StackOptions | None = None, seed: int | None = None,
-        duration_s: float | None = None, stop_when_done: bool = True) -> RunResult:
+def run(
+    scenario: Scenario | dict[str, Any],
+    options: StackOptions | None = None,
+    seed: int | None = None,
+    duration_s: float | None = None,
+    stop_when_done: bool = True,
+) -> RunResult:
     """Run the stack on ``scenario``; with ``stop_when_done`` the run ends at the last mark."""
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     stack = StackController(sc, options)
     done_at = [math.nan]
 
-    class _Done(Exception):
+    class _DoneError(Exception):
         pass
 
     def controller(t: float, records: list) -> Any:
@@ -75,17 +84,19 @@ def run(scenario: Scenario | dict[str, Any], options: StackOptions | None = None
         if stack.completed and math.isnan(done_at[0]):
             done_at[0] = t
             if stop_when_done:
-                raise _Done
+                raise _DoneError
         return cmd
 
     try:
         traj = run_closed_loop(sc, controller, seed=seed, duration_s=duration_s)
-    except _Done:
+    except _DoneError:
         traj = None  # type: ignore[assignment]
     return RunResult(sc, stack, traj, stack.completed, done_at[0])
 
 
-def leg_estimate(polar: Polar, tws: float, twd: float, start: tuple[float, float], end: tuple[float, float]) -> float:
+def leg_estimate(
+    polar: Polar, tws: float, twd: float, start: tuple[float, float], end: tuple[float, float]
+) -> float:
     """Polar-optimal time (s) for one leg: beat or run at the best VMG when the direct course
     is outside the sailable range, else the polar speed on the direct course."""
     dx, dy = end[0] - start[0], end[1] - start[1]
@@ -108,15 +119,21 @@ def course_estimate(sc: Scenario, polar: Polar) -> float:
     env = sc.environment.wind
     tws, twd = env.speed, env.dir
     pts = [(sc.start.x, sc.start.y)] + [sc.frame.to_ned(w.lat, w.lon) for w in sc.route.waypoints]
-    return sum(leg_estimate(polar, tws, twd, a, b) for a, b in zip(pts, pts[1:]))
+    return sum(leg_estimate(polar, tws, twd, a, b) for a, b in zip(pts, pts[1:], strict=False))
 
 
-def upwind_leg(seed: int = 1, length_m: float = 2000.0, baseline: bool = False,
-               tws_kn: float = 12.0) -> dict[str, float]:
+def upwind_leg(
+    seed: int = 1, length_m: float = 2000.0, baseline: bool = False, tws_kn: float = 12.0
+) -> dict[str, float]:
     """Beat to a mark ``length_m`` dead upwind. VMG ratio = achieved VMG / polar best VMG."""
-    data = base_scenario(route={"name": "upwind", "radius_m": 15.0,
-                                "waypoints": [{"name": "W", "x_m": 0.0, "y_m": -length_m}]},
-                         sim={**BASE["sim"], "seed": seed, "duration_s": 8.0 * length_m})
+    data = base_scenario(
+        route={
+            "name": "upwind",
+            "radius_m": 15.0,
+            "waypoints": [{"name": "W", "x_m": 0.0, "y_m": -length_m}],
+        },
+        sim={**BASE["sim"], "seed": seed, "duration_s": 8.0 * length_m},
+    )
     data["environment"]["wind"]["speed_kn"] = tws_kn
     sc = load_scenario(data)
     nav = NavigatorParams.baseline() if baseline else NavigatorParams.tuned()
@@ -125,8 +142,14 @@ def upwind_leg(seed: int = 1, length_m: float = 2000.0, baseline: bool = False,
     best = polar.best_upwind(tws_kn * KNOT)[1]
     t = res.t_complete
     vmg = (length_m - res.scenario.route.waypoints[0].radius_m) / t if math.isfinite(t) else 0.0
-    return {"completed": float(res.completed), "time_s": t, "vmg_mps": vmg, "polar_vmg_mps": best,
-            "ratio": vmg / best, "tacks": float(res.stack.tacks)}
+    return {
+        "completed": float(res.completed),
+        "time_s": t,
+        "vmg_mps": vmg,
+        "polar_vmg_mps": best,
+        "ratio": vmg / best,
+        "tacks": float(res.stack.tacks),
+    }
 
 
 def course_time(seed: int = 1) -> dict[str, float]:
@@ -138,8 +161,13 @@ def course_time(seed: int = 1) -> dict[str, float]:
     sc = load_scenario(data)
     res = run(sc, StackOptions())
     est = course_estimate(sc, res.stack.polar)
-    return {"completed": float(res.completed), "time_s": res.t_complete, "estimate_s": est,
-            "ratio": res.t_complete / est, "tacks": float(res.stack.tacks)}
+    return {
+        "completed": float(res.completed),
+        "time_s": res.t_complete,
+        "estimate_s": est,
+        "ratio": res.t_complete / est,
+        "tacks": float(res.stack.tacks),
+    }
 
 
 def load_scenario_dict(name: str) -> dict[str, Any]:
@@ -147,6 +175,7 @@ def load_scenario_dict(name: str) -> dict[str, Any]:
     import yaml
 
     from avalon_sim.core.scenario import config_path
+
     return yaml.safe_load(config_path(name).read_text())
 
 
@@ -159,30 +188,45 @@ def nominal_false_alarms(duration_s: float = 3600.0, seed: int = 7) -> dict[str,
     data["sim"] = {**data["sim"], "seed": seed, "duration_s": duration_s}
     res = run(load_scenario(data), StackOptions(), stop_when_done=False)
     alarms = [e for e in res.stack.events if e.kind == "fault_detected"]
-    return {"false_alarms": float(len(alarms)), "sim_s": duration_s,
-            "marks": float(res.stack.last_status.marks_reached if res.stack.last_status else 0)}
+    return {
+        "false_alarms": float(len(alarms)),
+        "sim_s": duration_s,
+        "marks": float(res.stack.last_status.marks_reached if res.stack.last_status else 0),
+    }
 
 
-def blocked_rudder_course(seed: int = 3, angle_deg: float = 10.0, t_block_s: float = 300.0) -> dict[str, float]:
+def blocked_rudder_course(
+    seed: int = 3, angle_deg: float = 10.0, t_block_s: float = 300.0
+) -> dict[str, float]:
     """The 4-mark course with the right rudder blocked at ``angle_deg`` from ``t_block_s``."""
     data = load_scenario_dict("default")
     data["traffic"] = {"ships": []}
-    data["faults"] = [{"kind": "rudder_blocked", "target": "rudder_right", "start_s": t_block_s,
-                       "params": {"angle_deg": angle_deg}}]
+    data["faults"] = [
+        {
+            "kind": "rudder_blocked",
+            "target": "rudder_right",
+            "start_s": t_block_s,
+            "params": {"angle_deg": angle_deg},
+        }
+    ]
     data["sim"] = {**data["sim"], "seed": seed, "duration_s": 2400.0}
     res = run(load_scenario(data), StackOptions())
     det = res.stack.fault_detect_times.get("rudder_right")
     rep = res.stack.last_health
-    return {"completed": float(res.completed), "time_s": res.t_complete,
-            "detect_delay_s": (det - t_block_s) if det is not None else math.nan,
-            "estimated_angle_deg": math.degrees(rep.rudders.right.angle) if rep is not None else math.nan}
+    return {
+        "completed": float(res.completed),
+        "time_s": res.t_complete,
+        "detect_delay_s": (det - t_block_s) if det is not None else math.nan,
+        "estimated_angle_deg": math.degrees(rep.rudders.right.angle) if rep is not None else math.nan,
+    }
 
 
 def fault_delay(kind: str, target: str, seed: int = 5, t_fault_s: float = 120.0, **params: Any) -> float:
     """Seconds from injecting ``kind`` on ``target`` to the health monitor's alarm (NaN: missed)."""
-    data = base_scenario(faults=[{"kind": kind, "target": target, "start_s": t_fault_s, "duration_s": 60.0,
-                                  **params}],
-                         sim={**BASE["sim"], "seed": seed, "duration_s": t_fault_s + 40.0})
+    data = base_scenario(
+        faults=[{"kind": kind, "target": target, "start_s": t_fault_s, "duration_s": 60.0, **params}],
+        sim={**BASE["sim"], "seed": seed, "duration_s": t_fault_s + 40.0},
+    )
     res = run(load_scenario(data), StackOptions(), stop_when_done=False)
     det = res.stack.fault_detect_times.get(target)
     return (det - t_fault_s) if det is not None and det >= t_fault_s else math.nan
@@ -193,10 +237,15 @@ def encounter_suite(n: int = 500, seed: int = 11, tws_kn: float = 12.0) -> dict[
     on this boat's polar: collisions with and without avoidance, 1st-percentile min CPA."""
     from avalon_common.core.model import load_params
     from avalon_nav.core.encounter import run_monte_carlo
+
     s = run_monte_carlo(n, seed, load_polar(load_params()), tws=tws_kn * KNOT)
-    return {"encounters": float(s.encounters), "collisions": float(s.collisions),
-            "collisions_without_avoidance": float(s.collisions_without), "min_cpa_p01_m": s.min_cpa_p01_m,
-            "all_blocked": float(s.all_blocked_decisions)}
+    return {
+        "encounters": float(s.encounters),
+        "collisions": float(s.collisions),
+        "collisions_without_avoidance": float(s.collisions_without),
+        "min_cpa_p01_m": s.min_cpa_p01_m,
+        "all_blocked": float(s.all_blocked_decisions),
+    }
 
 
 def summarize(values: list[float]) -> tuple[float, float]:

@@ -13,6 +13,7 @@ and validation use the `mcap` library and rosbags.
 :meth:`McapStream.flush` closes the current chunk and flushes the file, so a killed
 writer leaves only whole chunks behind (plus at most one torn record).
 """
+
 from __future__ import annotations
 
 import queue
@@ -26,9 +27,15 @@ from typing import BinaryIO
 MAGIC = b"\x89MCAP0\r\n"
 _OP_HEADER, _OP_FOOTER, _OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE = 0x01, 0x02, 0x03, 0x04, 0x05
 _OP_CHUNK, _OP_MESSAGE_INDEX, _OP_CHUNK_INDEX = 0x06, 0x07, 0x08
-_OP_STATISTICS, _OP_METADATA, _OP_METADATA_INDEX, _OP_SUMMARY_OFFSET, _OP_DATA_END = 0x0B, 0x0C, 0x0D, 0x0E, 0x0F
+_OP_STATISTICS, _OP_METADATA, _OP_METADATA_INDEX, _OP_SUMMARY_OFFSET, _OP_DATA_END = (
+    0x0B,
+    0x0C,
+    0x0D,
+    0x0E,
+    0x0F,
+)
 
-_MSG_HEAD = struct.Struct("<BQHIQQ")   # opcode, record length, channel id, sequence, log time, publish time
+_MSG_HEAD = struct.Struct("<BQHIQQ")  # opcode, record length, channel id, sequence, log time, publish time
 _U16, _U32, _U64 = struct.Struct("<H"), struct.Struct("<I"), struct.Struct("<Q")
 
 
@@ -103,8 +110,14 @@ class McapStream:
     disk; :meth:`close` waits until everything is written.
     """
 
-    def __init__(self, path: Path, chunk_size: int = 768 * 1024, compression: str = "",
-                 library: str = "avalon_tools", background_io: bool = False) -> None:
+    def __init__(
+        self,
+        path: Path,
+        chunk_size: int = 768 * 1024,
+        compression: str = "",
+        library: str = "avalon_tools",
+        background_io: bool = False,
+    ) -> None:
         if compression not in ("", "zstd", "lz4"):
             raise ValueError(f"unknown MCAP compression '{compression}' (none, zstd, lz4)")
         f: BinaryIO = open(path, "xb")
@@ -117,7 +130,7 @@ class McapStream:
         self._schemas: dict[int, bytes] = {}
         self._channels: dict[int, bytes] = {}
         self._chunk = bytearray()
-        self._index: dict[int, list[int]] = {}      # channel -> [log_time, offset, log_time, offset, ...]
+        self._index: dict[int, list[int]] = {}  # channel -> [log_time, offset, log_time, offset, ...]
         self._c_start = 2**64 - 1
         self._c_end = 0
         self._chunk_indexes: list[bytes] = []
@@ -129,14 +142,23 @@ class McapStream:
 
     # --- definitions ---------------------------------------------------------------------------
     def add_schema(self, schema_id: int, name: str, encoding: str, data: bytes) -> None:
-        rec = _record(_OP_SCHEMA, _U16.pack(schema_id) + _s(name) + _s(encoding) + _U32.pack(len(data)) + data)
+        rec = _record(
+            _OP_SCHEMA, _U16.pack(schema_id) + _s(name) + _s(encoding) + _U32.pack(len(data)) + data
+        )
         self._schemas[schema_id] = rec
         self._chunk += rec
 
-    def add_channel(self, channel_id: int, schema_id: int, topic: str, message_encoding: str,
-                    metadata: Mapping[str, str]) -> None:
-        rec = _record(_OP_CHANNEL, _U16.pack(channel_id) + _U16.pack(schema_id) + _s(topic) + _s(message_encoding)
-                      + _map_ss(metadata))
+    def add_channel(
+        self, channel_id: int, schema_id: int, topic: str, message_encoding: str, metadata: Mapping[str, str]
+    ) -> None:
+        rec = _record(
+            _OP_CHANNEL,
+            _U16.pack(channel_id)
+            + _U16.pack(schema_id)
+            + _s(topic)
+            + _s(message_encoding)
+            + _map_ss(metadata),
+        )
         self._channels[channel_id] = rec
         self._counts.setdefault(channel_id, 0)
         self._index.setdefault(channel_id, [])
@@ -149,7 +171,9 @@ class McapStream:
         idx = self._index[channel_id]
         idx.append(log_time)
         idx.append(len(chunk))
-        chunk += _MSG_HEAD.pack(_OP_MESSAGE, 22 + len(data), channel_id, sequence & 0xFFFFFFFF, log_time, log_time)
+        chunk += _MSG_HEAD.pack(
+            _OP_MESSAGE, 22 + len(data), channel_id, sequence & 0xFFFFFFFF, log_time, log_time
+        )
         chunk += data
         self._counts[channel_id] += 1
         if log_time < self._c_start:
@@ -195,15 +219,24 @@ class McapStream:
         records = bytes(self._chunk)
         if self.compression == "zstd":
             import zstandard
+
             payload = zstandard.ZstdCompressor().compress(records)
         elif self.compression == "lz4":
             import lz4.frame
+
             payload = lz4.frame.compress(records)
         else:
             payload = records
         start, end = (self._c_start, self._c_end) if self._c_end else (0, 0)
-        body = (_U64.pack(start) + _U64.pack(end) + _U64.pack(len(records)) + _U32.pack(zlib.crc32(records))
-                + _s(self.compression) + _U64.pack(len(payload)) + payload)
+        body = (
+            _U64.pack(start)
+            + _U64.pack(end)
+            + _U64.pack(len(records))
+            + _U32.pack(zlib.crc32(records))
+            + _s(self.compression)
+            + _U64.pack(len(payload))
+            + payload
+        )
         chunk_start = self._pos
         chunk_rec = _record(_OP_CHUNK, body)
         out = [chunk_rec]
@@ -218,10 +251,23 @@ class McapStream:
             offsets += _U16.pack(cid) + _U64.pack(pos)
             out.append(rec)
             pos += len(rec)
-        self._chunk_indexes.append(_record(_OP_CHUNK_INDEX, (
-            _U64.pack(start) + _U64.pack(end) + _U64.pack(chunk_start) + _U64.pack(len(chunk_rec))
-            + _U32.pack(len(offsets)) + bytes(offsets) + _U64.pack(pos - index_start) + _s(self.compression)
-            + _U64.pack(len(payload)) + _U64.pack(len(records)))))
+        self._chunk_indexes.append(
+            _record(
+                _OP_CHUNK_INDEX,
+                (
+                    _U64.pack(start)
+                    + _U64.pack(end)
+                    + _U64.pack(chunk_start)
+                    + _U64.pack(len(chunk_rec))
+                    + _U32.pack(len(offsets))
+                    + bytes(offsets)
+                    + _U64.pack(pos - index_start)
+                    + _s(self.compression)
+                    + _U64.pack(len(payload))
+                    + _U64.pack(len(records))
+                ),
+            )
+        )
         self._f.write(b"".join(out))
         self._pos = pos
         if self._c_end:
@@ -262,20 +308,47 @@ class McapStream:
             f.write(blob)
             groups.append((op, pos, len(blob)))
             pos += len(blob)
+
         group(_OP_SCHEMA, list(self._schemas.values()))
         group(_OP_CHANNEL, list(self._channels.values()))
         group(_OP_CHUNK_INDEX, self._chunk_indexes)
-        group(_OP_METADATA_INDEX, [_record(_OP_METADATA_INDEX, _U64.pack(o) + _U64.pack(n) + _s(name))
-                                   for o, n, name in self._metadata])
+        group(
+            _OP_METADATA_INDEX,
+            [
+                _record(_OP_METADATA_INDEX, _U64.pack(o) + _U64.pack(n) + _s(name))
+                for o, n, name in self._metadata
+            ],
+        )
         counts = b"".join(_U16.pack(c) + _U64.pack(n) for c, n in sorted(self._counts.items()))
         total = sum(self._counts.values())
-        group(_OP_STATISTICS, [_record(_OP_STATISTICS, (
-            _U64.pack(total) + _U16.pack(len(self._schemas)) + _U32.pack(len(self._channels)) + _U32.pack(0)
-            + _U32.pack(len(self._metadata)) + _U32.pack(len(self._chunk_indexes))
-            + _U64.pack(self._start if total else 0) + _U64.pack(self._end if total else 0)
-            + _U32.pack(len(counts)) + counts))])
+        group(
+            _OP_STATISTICS,
+            [
+                _record(
+                    _OP_STATISTICS,
+                    (
+                        _U64.pack(total)
+                        + _U16.pack(len(self._schemas))
+                        + _U32.pack(len(self._channels))
+                        + _U32.pack(0)
+                        + _U32.pack(len(self._metadata))
+                        + _U32.pack(len(self._chunk_indexes))
+                        + _U64.pack(self._start if total else 0)
+                        + _U64.pack(self._end if total else 0)
+                        + _U32.pack(len(counts))
+                        + counts
+                    ),
+                )
+            ],
+        )
         offsets_start = pos
-        f.write(b"".join(_record(_OP_SUMMARY_OFFSET, bytes([op]) + _U64.pack(start) + _U64.pack(length))
-                         for op, start, length in groups))
-        f.write(_record(_OP_FOOTER, _U64.pack(summary_start) + _U64.pack(offsets_start) + _U32.pack(0)) + MAGIC)
+        f.write(
+            b"".join(
+                _record(_OP_SUMMARY_OFFSET, bytes([op]) + _U64.pack(start) + _U64.pack(length))
+                for op, start, length in groups
+            )
+        )
+        f.write(
+            _record(_OP_FOOTER, _U64.pack(summary_start) + _U64.pack(offsets_start) + _U32.pack(0)) + MAGIC
+        )
         f.close()

@@ -7,6 +7,7 @@ against desired, rudders and sail (measured and commanded), speed against the po
 speed for the true wind, and the health level; health events are vertical marks on every
 time panel. A panel whose topics are missing says "no data".
 """
+
 from __future__ import annotations
 
 import math
@@ -73,8 +74,16 @@ def _plot_heading(ax: Any, s: Series, key: str, centre: float, **kw: Any) -> Non
 
 
 def _no_data(ax: Any, what: str) -> None:
-    ax.text(0.5, 0.5, f"no data ({what})", transform=ax.transAxes, ha="center", va="center",
-            color="0.4", fontsize=10)
+    ax.text(
+        0.5,
+        0.5,
+        f"no data ({what})",
+        transform=ax.transAxes,
+        ha="center",
+        va="center",
+        color="0.4",
+        fontsize=10,
+    )
 
 
 def _mark_events(axes: list[Any], data: CourseData) -> None:
@@ -90,8 +99,10 @@ def _wind_estimate(data: CourseData) -> tuple[float, float] | None:
             d, v = s[d_key], s[v_key]
             ok = np.isfinite(d) & np.isfinite(v)
             if ok.any():
-                return (float(np.arctan2(np.mean(np.sin(d[ok])), np.mean(np.cos(d[ok]))) % (2 * math.pi)),
-                        float(np.mean(v[ok])))
+                return (
+                    float(np.arctan2(np.mean(np.sin(d[ok])), np.mean(np.cos(d[ok]))) % (2 * math.pi)),
+                    float(np.mean(v[ok])),
+                )
     return None
 
 
@@ -118,12 +129,16 @@ def _draw_track(ax: Any, data: CourseData, polar: Any) -> bool:
             continue
         ax.add_patch(Circle((m.y, m.x), m.radius, fill=False, color="tab:red", lw=1.2))
         ax.plot(m.y, m.x, "+", color="tab:red", ms=8, label="waypoints" if i == 0 else None)
-        ax.annotate(m.name or f"wp{i}", (m.y, m.x), textcoords="offset points", xytext=(6, 6), color="tab:red")
+        ax.annotate(
+            m.name or f"wp{i}", (m.y, m.x), textcoords="offset points", xytext=(6, 6), color="tab:red"
+        )
         xs.append(np.array([m.x]))
         ys.append(np.array([m.y]))
         drawn = True
     if len(data.marks) > 1:
-        ax.plot([m.y for m in data.marks], [m.x for m in data.marks], "--", color="tab:red", lw=0.7, alpha=0.6)
+        ax.plot(
+            [m.y for m in data.marks], [m.x for m in data.marks], "--", color="tab:red", lw=0.7, alpha=0.6
+        )
     for mmsi, s in data.ais.items():
         ok = np.isfinite(s["x"])
         if not ok.any():
@@ -131,8 +146,14 @@ def _draw_track(ax: Any, data: CourseData, polar: Any) -> bool:
         name = data.ais_names.get(mmsi) or str(mmsi)
         ax.plot(s["y"][ok], s["x"][ok], "-", color="tab:purple", lw=1.0, alpha=0.8)
         ax.plot(s["y"][ok][-1], s["x"][ok][-1], ">", color="tab:purple", ms=5)
-        ax.annotate(name, (s["y"][ok][-1], s["x"][ok][-1]), textcoords="offset points", xytext=(4, -10),
-                    color="tab:purple", fontsize=8)
+        ax.annotate(
+            name,
+            (s["y"][ok][-1], s["x"][ok][-1]),
+            textcoords="offset points",
+            xytext=(4, -10),
+            color="tab:purple",
+            fontsize=8,
+        )
         xs.append(s["x"][ok])
         ys.append(s["y"][ok])
         drawn = True
@@ -140,14 +161,27 @@ def _draw_track(ax: Any, data: CourseData, polar: Any) -> bool:
         (ox, oy), (cx, cy) = c.own_xy, c.contact_xy
         ax.plot([oy, cy], [ox, cx], "-", color="tab:orange", lw=1.2)
         ax.plot([oy, cy], [ox, cx], "x", color="tab:orange", ms=8, label="CPA" if i == 0 else None)
-        ax.annotate(f"CPA {c.distance:.0f} m @ {c.t:.0f} s", ((oy + cy) / 2, (ox + cx) / 2),
-                    textcoords="offset points", xytext=(6, 0), color="tab:orange", fontsize=8)
+        ax.annotate(
+            f"CPA {c.distance:.0f} m @ {c.t:.0f} s",
+            ((oy + cy) / 2, (ox + cx) / 2),
+            textcoords="offset points",
+            xytext=(6, 0),
+            color="tab:orange",
+            fontsize=8,
+        )
     if data.avoidance is not None:
         a = data.avoidance
         on = (a["active"] > 0.5) & np.isfinite(a["evasive_x"])
         if on.any():
-            ax.plot(a["evasive_y"][on], a["evasive_x"][on], "X", color="tab:olive", ms=6, alpha=0.7,
-                    label="evasive waypoint")
+            ax.plot(
+                a["evasive_y"][on],
+                a["evasive_x"][on],
+                "X",
+                color="tab:olive",
+                ms=6,
+                alpha=0.7,
+                label="evasive waypoint",
+            )
     wind = _wind_estimate(data)
     if xs:
         allx, ally = np.concatenate(xs), np.concatenate(ys)
@@ -158,8 +192,11 @@ def _draw_track(ax: Any, data: CourseData, polar: Any) -> bool:
         twd, tws = wind
         beat = polar.best_upwind(tws)[0]
         run = polar.best_downwind(tws)[0]
-        start = (float(own["x"][np.isfinite(own["x"])][0]), float(own["y"][np.isfinite(own["x"])][0])) \
-            if own is not None and np.isfinite(own["x"]).any() else None
+        start = (
+            (float(own["x"][np.isfinite(own["x"])][0]), float(own["y"][np.isfinite(own["x"])][0]))
+            if own is not None and np.isfinite(own["x"]).any()
+            else None
+        )
         labelled = False
         for i, m in enumerate(data.marks):
             prev = (data.marks[i - 1].x, data.marks[i - 1].y) if i > 0 else start
@@ -168,15 +205,21 @@ def _draw_track(ax: Any, data: CourseData, polar: Any) -> bool:
             leg = math.atan2(m.y - prev[1], m.x - prev[0])
             off = abs((leg - twd + math.pi) % (2 * math.pi) - math.pi)  # 0 = mark dead upwind
             if off < beat:
-                headings = (twd + beat, twd - beat)    # beat: close-hauled on either tack
+                headings = (twd + beat, twd - beat)  # beat: close-hauled on either tack
             elif off > run:
-                headings = (twd + run, twd - run)      # run: broad reach on either gybe
+                headings = (twd + run, twd - run)  # run: broad reach on either gybe
             else:
-                continue                               # the mark is fetchable directly
+                continue  # the mark is fetchable directly
             for h in headings:
                 # the line a boat on heading h sails along to fetch the mark
-                ax.plot([m.y, m.y - 0.6 * span * math.sin(h)], [m.x, m.x - 0.6 * span * math.cos(h)],
-                        color="0.45", lw=0.8, ls="-.", label=None if labelled else "laylines")
+                ax.plot(
+                    [m.y, m.y - 0.6 * span * math.sin(h)],
+                    [m.x, m.x - 0.6 * span * math.cos(h)],
+                    color="0.45",
+                    lw=0.8,
+                    ls="-.",
+                    label=None if labelled else "laylines",
+                )
                 labelled = True
     if wind is not None and own is not None and np.isfinite(own["x"]).any():
         ok = np.where(np.isfinite(own["x"]))[0]
@@ -186,9 +229,18 @@ def _draw_track(ax: Any, data: CourseData, polar: Any) -> bool:
         else:
             d, v = np.full(len(idx), wind[0]), np.full(len(idx), wind[1])
         to = d + math.pi  # arrows point where the wind blows to
-        ax.quiver(own["y"][idx], own["x"][idx], np.sin(to) * v, np.cos(to) * v, color="tab:green",
-                  angles="xy", scale_units="xy", scale=max(float(np.nanmax(v)), 0.1) / (0.06 * span),
-                  width=0.004, label=f"true wind (mean {wind[1]:.1f} m/s)")
+        ax.quiver(
+            own["y"][idx],
+            own["x"][idx],
+            np.sin(to) * v,
+            np.cos(to) * v,
+            color="tab:green",
+            angles="xy",
+            scale_units="xy",
+            scale=max(float(np.nanmax(v)), 0.1) / (0.06 * span),
+            width=0.004,
+            label=f"true wind (mean {wind[1]:.1f} m/s)",
+        )
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, alpha=0.3)
     if drawn:
@@ -206,15 +258,31 @@ def _draw_heading(ax: Any, data: CourseData) -> bool:
     c = _heading_centre(*parts)
     if data.status is not None:
         _plot_heading(ax, data.status, "heading", c, color="tab:blue", lw=1.0, label="heading (sailor)")
-        _plot_heading(ax, data.status, "desired_heading", c, color="tab:red", lw=1.0, ls="--",
-                      label="desired heading (after leeway)")
+        _plot_heading(
+            ax,
+            data.status,
+            "desired_heading",
+            c,
+            color="tab:red",
+            lw=1.0,
+            ls="--",
+            label="desired heading (after leeway)",
+        )
         drawn = True
     elif data.truth is not None:
         _plot_heading(ax, data.truth, "heading", c, color="tab:blue", lw=1.0, label="heading (truth)")
         drawn = True
     if data.heading_cmd is not None:
-        _plot_heading(ax, data.heading_cmd, "heading", c, color="tab:orange", lw=0.8, alpha=0.8,
-                      label="heading command (navigator)")
+        _plot_heading(
+            ax,
+            data.heading_cmd,
+            "heading",
+            c,
+            color="tab:orange",
+            lw=0.8,
+            alpha=0.8,
+            label="heading command (navigator)",
+        )
         drawn = True
     if drawn:
         lo = math.degrees(c) - 180.0
@@ -232,13 +300,27 @@ def _draw_yaw(ax: Any, data: CourseData) -> bool:
     ax.set_title("Yaw rate")
     ax.set_ylabel("deg/s")
     if data.status is not None:
-        ax.plot(data.status.t, np.degrees(data.status["yaw_rate"]), color="tab:blue", lw=1.0, label="yaw rate")
-        ax.plot(data.status.t, np.degrees(data.status["desired_yaw_rate"]), color="tab:red", lw=1.0, ls="--",
-                label="desired yaw rate")
+        ax.plot(
+            data.status.t, np.degrees(data.status["yaw_rate"]), color="tab:blue", lw=1.0, label="yaw rate"
+        )
+        ax.plot(
+            data.status.t,
+            np.degrees(data.status["desired_yaw_rate"]),
+            color="tab:red",
+            lw=1.0,
+            ls="--",
+            label="desired yaw rate",
+        )
         ax.legend(loc="upper right", fontsize=7)
         return True
     if data.truth is not None:
-        ax.plot(data.truth.t, np.degrees(data.truth["yaw_rate"]), color="tab:blue", lw=1.0, label="yaw rate (truth)")
+        ax.plot(
+            data.truth.t,
+            np.degrees(data.truth["yaw_rate"]),
+            color="tab:blue",
+            lw=1.0,
+            label="yaw rate (truth)",
+        )
         ax.legend(loc="upper right", fontsize=7)
         return True
     _no_data(ax, "control/status")
@@ -252,14 +334,22 @@ def _draw_actuators(ax: Any, data: CourseData) -> bool:
     src = data.actuators_state if data.actuators_state is not None else data.truth
     if src is not None:
         what = "measured" if src is data.actuators_state else "truth"
-        ax.plot(src.t, np.degrees(src["rudder_left"]), color="tab:blue", lw=1.0, label=f"rudder left ({what})")
-        ax.plot(src.t, np.degrees(src["rudder_right"]), color="tab:cyan", lw=1.0, label=f"rudder right ({what})")
+        ax.plot(
+            src.t, np.degrees(src["rudder_left"]), color="tab:blue", lw=1.0, label=f"rudder left ({what})"
+        )
+        ax.plot(
+            src.t, np.degrees(src["rudder_right"]), color="tab:cyan", lw=1.0, label=f"rudder right ({what})"
+        )
         ax.plot(src.t, np.degrees(src["sail"]), color="tab:green", lw=1.0, label=f"sail ({what})")
         drawn = True
     if data.actuators_cmd is not None:
         c = data.actuators_cmd
-        ax.plot(c.t, np.degrees(c["rudder_left"]), color="tab:blue", lw=0.8, ls="--", label="rudder left (cmd)")
-        ax.plot(c.t, np.degrees(c["rudder_right"]), color="tab:cyan", lw=0.8, ls="--", label="rudder right (cmd)")
+        ax.plot(
+            c.t, np.degrees(c["rudder_left"]), color="tab:blue", lw=0.8, ls="--", label="rudder left (cmd)"
+        )
+        ax.plot(
+            c.t, np.degrees(c["rudder_right"]), color="tab:cyan", lw=0.8, ls="--", label="rudder right (cmd)"
+        )
         ax.plot(c.t, np.degrees(c["sail"]), color="tab:green", lw=0.8, ls="--", label="sail (cmd)")
         drawn = True
     if drawn:
@@ -280,7 +370,7 @@ def _draw_speed(ax: Any, data: CourseData, polar: Any) -> bool:
     ax.plot(t.t, t["sog"], color="tab:cyan", lw=0.8, alpha=0.8, label="speed over ground")
     if polar is not None:
         twa = np.abs((t["twd"] - t["heading"] + math.pi) % (2 * math.pi) - math.pi)
-        target = np.array([polar.speed(a, w) for a, w in zip(twa, t["tws"])])
+        target = np.array([polar.speed(a, w) for a, w in zip(twa, t["tws"], strict=False)])
         ax.plot(t.t, target, color="tab:red", lw=1.0, ls="--", label="polar speed (true wind)")
     else:
         ax.text(0.01, 0.9, "polar not available", transform=ax.transAxes, fontsize=8, color="0.4")
@@ -301,7 +391,9 @@ def _draw_health(ax: Any, data: CourseData) -> bool:
     ax.set_yticklabels([LEVELS[k] for k in LEVELS])
     ax.set_ylim(-0.3, 4.3)
     for ev in data.health_events[:30]:
-        ax.annotate(ev.text[:40], (ev.t, 3.6), rotation=0, fontsize=6, color=_LEVEL_COLOURS.get(ev.level, "k"))
+        ax.annotate(
+            ev.text[:40], (ev.t, 3.6), rotation=0, fontsize=6, color=_LEVEL_COLOURS.get(ev.level, "k")
+        )
     ax.legend(loc="upper right", fontsize=7)
     return True
 

@@ -19,6 +19,7 @@ nodes:
     respawn: true             # restart when it dies
 ```
 """
+
 from __future__ import annotations
 
 import os
@@ -31,8 +32,19 @@ import yaml
 from .resolve import ResolveError, resolve_executable
 
 TOP_KEYS = {"domain_id", "env", "use_sim_time", "restart", "shutdown", "nodes", "description", "record"}
-NODE_KEYS = {"name", "package", "executable", "namespace", "params_file", "parameters", "remap", "env",
-             "args", "respawn", "use_sim_time"}
+NODE_KEYS = {
+    "name",
+    "package",
+    "executable",
+    "namespace",
+    "params_file",
+    "parameters",
+    "remap",
+    "env",
+    "args",
+    "respawn",
+    "use_sim_time",
+}
 RESTART_KEYS = {"max_restarts", "backoff_initial_s", "backoff_max_s", "stable_after_s"}
 SHUTDOWN_KEYS = {"sigint_timeout_s", "sigterm_timeout_s"}
 
@@ -92,7 +104,10 @@ class NodeSpec:
         """Command line, ros2-run style: exe [args] --ros-args -r __node:=... --params-file ..."""
         argv = [str(self.executable_path), *self.args, "--ros-args", "-r", f"__node:={self.name}"]
         if self.namespace:
-            argv += ["-r", f"__ns:={self.namespace if self.namespace.startswith('/') else '/' + self.namespace}"]
+            argv += [
+                "-r",
+                f"__ns:={self.namespace if self.namespace.startswith('/') else '/' + self.namespace}",
+            ]
         for f in self.params_files:
             argv += ["--params-file", str(f)]
         if inline_params_file is not None:
@@ -171,8 +186,12 @@ def parse_profile(data: Any, path: Path) -> Profile:
     env = {str(k): str(v) for k, v in _mapping(f"{path}: env", data.get("env")).items()}
     restart_raw = _mapping(f"{path}: restart", data.get("restart"))
     _check_keys(f"{path}: restart", restart_raw, RESTART_KEYS)
-    restart = RestartPolicy(**{k: _num(f"{path}: restart.{k}", v, int if k == "max_restarts" else float)
-                               for k, v in restart_raw.items()})
+    restart = RestartPolicy(
+        **{
+            k: _num(f"{path}: restart.{k}", v, int if k == "max_restarts" else float)
+            for k, v in restart_raw.items()
+        }
+    )
     shut_raw = _mapping(f"{path}: shutdown", data.get("shutdown"))
     _check_keys(f"{path}: shutdown", shut_raw, SHUTDOWN_KEYS)
     shutdown = ShutdownPolicy(**{k: _num(f"{path}: shutdown.{k}", v) for k, v in shut_raw.items()})
@@ -219,13 +238,28 @@ def parse_profile(data: Any, path: Path) -> Profile:
         if not isinstance(args, list):
             raise ProfileError(f"{where}: args must be a list")
         sim_time = raw.get("use_sim_time", default_sim_time)
-        nodes.append(NodeSpec(
-            name=name, package=raw["package"], executable=raw["executable"], executable_path=exe,
-            namespace=str(raw.get("namespace") or ""), params_files=tuple(params_files),
-            parameters=dict(_mapping(f"{where}: parameters", raw.get("parameters"))),
-            remap={str(k): str(v) for k, v in _mapping(f"{where}: remap", raw.get("remap")).items()},
-            env={str(k): str(v) for k, v in _mapping(f"{where}: env", raw.get("env")).items()},
-            args=tuple(os.path.expandvars(str(a)) for a in args), respawn=bool(raw.get("respawn", True)),
-            use_sim_time=None if sim_time is None else bool(sim_time)))
-    return Profile(path=path, nodes=tuple(nodes), domain_id=domain, env=env, restart=restart,
-                   shutdown=shutdown, description=str(data.get("description", "")))
+        nodes.append(
+            NodeSpec(
+                name=name,
+                package=raw["package"],
+                executable=raw["executable"],
+                executable_path=exe,
+                namespace=str(raw.get("namespace") or ""),
+                params_files=tuple(params_files),
+                parameters=dict(_mapping(f"{where}: parameters", raw.get("parameters"))),
+                remap={str(k): str(v) for k, v in _mapping(f"{where}: remap", raw.get("remap")).items()},
+                env={str(k): str(v) for k, v in _mapping(f"{where}: env", raw.get("env")).items()},
+                args=tuple(os.path.expandvars(str(a)) for a in args),
+                respawn=bool(raw.get("respawn", True)),
+                use_sim_time=None if sim_time is None else bool(sim_time),
+            )
+        )
+    return Profile(
+        path=path,
+        nodes=tuple(nodes),
+        domain_id=domain,
+        env=env,
+        restart=restart,
+        shutdown=shutdown,
+        description=str(data.get("description", "")),
+    )

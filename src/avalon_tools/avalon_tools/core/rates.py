@@ -1,4 +1,5 @@
 """Message rate statistics over a sliding window (what `ros2 topic hz` prints). Pure Python."""
+
 from __future__ import annotations
 
 import math
@@ -18,8 +19,11 @@ class RateStats:
 
     def format(self) -> str:
         """Two lines laid out like ``ros2 topic hz``."""
-        return (f"average rate: {self.rate_hz:.3f}\n"
-                f"\tmin: {self.min_s:.3f}s max: {self.max_s:.3f}s std dev: {self.std_s:.5f}s window: {self.window}")
+        return (
+            f"average rate: {self.rate_hz:.3f}\n"
+            f"\tmin: {self.min_s:.3f}s max: {self.max_s:.3f}s std dev: {self.std_s:.5f}s "
+            f"window: {self.window}"
+        )
 
 
 class RateMeter:
@@ -42,8 +46,13 @@ class RateMeter:
         if n < 2:
             return None
         times = list(self._times)
-        periods = [b - a for a, b in zip(times, times[1:])]
+        periods = [b - a for a, b in zip(times, times[1:], strict=False)]
         mean = (times[-1] - times[0]) / (n - 1)
         var = sum((p - mean) ** 2 for p in periods) / len(periods)
-        return RateStats(rate_hz=1.0 / mean if mean > 0 else math.inf, min_s=min(periods), max_s=max(periods),
-                         std_s=math.sqrt(var), window=n)
+        return RateStats(
+            rate_hz=1.0 / mean if mean > 0 else math.inf,
+            min_s=min(periods),
+            max_s=max(periods),
+            std_s=math.sqrt(var),
+            window=n,
+        )

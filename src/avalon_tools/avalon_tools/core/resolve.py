@@ -1,4 +1,5 @@
 """Find executables the way `ros2 run` does: ament index -> <prefix>/lib/<pkg>/<exe>."""
+
 from __future__ import annotations
 
 import os

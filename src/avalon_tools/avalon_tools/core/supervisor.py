@@ -4,6 +4,7 @@ Pure Python (subprocess + threads), no rclpy: the launcher node wraps it and ser
 `launcher/restart_node`. Every child runs in its own process group (so we can signal it and
 anything it spawned) and dies with the launcher even on SIGKILL (PR_SET_PDEATHSIG).
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -13,9 +14,10 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Callable
+from typing import IO
 
 import yaml
 
@@ -32,6 +34,7 @@ def _die_with_parent(parent_pid: int) -> Callable[[], None]:
             pass
         if os.getppid() != parent_pid:  # the launcher died before prctl took effect
             os._exit(1)
+
     return preexec
 
 
@@ -41,7 +44,7 @@ def _is_stopped(pid: int) -> bool:
         stat = Path(f"/proc/{pid}/stat").read_text()
     except OSError:
         return False
-    return stat[stat.rindex(")") + 2:][:1] in ("T", "t")
+    return stat[stat.rindex(")") + 2 :][:1] in ("T", "t")
 
 
 @dataclass
@@ -50,7 +53,7 @@ class ManagedNode:
 
     spec: NodeSpec
     proc: subprocess.Popen | None = None
-    state: str = "new"          # new | running | backoff | stopping | stopped | failed
+    state: str = "new"  # new | running | backoff | stopping | stopped | failed
     restarts: int = 0
     consecutive_failures: int = 0
     started_at: float = 0.0
@@ -62,8 +65,14 @@ class ManagedNode:
 class Supervisor:
     """Starts, watches, restarts and stops the nodes of a profile."""
 
-    def __init__(self, profile: Profile, run_dir: Path, console: IO[str] | None = None,
-                 base_env: dict[str, str] | None = None, clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(
+        self,
+        profile: Profile,
+        run_dir: Path,
+        console: IO[str] | None = None,
+        base_env: dict[str, str] | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
         self.profile = profile
         self.run_dir = run_dir
         self.run_dir.mkdir(parents=True, exist_ok=True)
@@ -113,8 +122,15 @@ class Supervisor:
         spec = node.spec
         argv = spec.argv(self._inline_params(spec))
         env = {**self.env, **spec.env}
-        proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                env=env, start_new_session=True, preexec_fn=_die_with_parent(os.getpid()))
+        proc = subprocess.Popen(
+            argv,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
+            env=env,
+            start_new_session=True,
+            preexec_fn=_die_with_parent(os.getpid()),
+        )
         node.proc = proc
         node.pids.append(proc.pid)
         node.state = "running"
@@ -146,15 +162,20 @@ class Supervisor:
                     node.consecutive_failures += 1
                     if node.consecutive_failures > self.profile.restart.max_restarts:
                         node.state = "failed"
-                        self.say(f"ERROR: {node.spec.name} died {node.consecutive_failures} times in a row "
-                                 f"(last exit code {code}); giving up (max_restarts="
-                                 f"{self.profile.restart.max_restarts})")
+                        self.say(
+                            f"ERROR: {node.spec.name} died {node.consecutive_failures} times in a row "
+                            f"(last exit code {code}); giving up (max_restarts="
+                            f"{self.profile.restart.max_restarts})"
+                        )
                         continue
                     delay = self.profile.restart.delay(node.consecutive_failures)
                     node.state = "backoff"
                     node.next_start_at = now + delay
-                    self.say(f"{node.spec.name} died (exit code {code}) after {uptime:.1f} s; "
-                             f"restart {node.consecutive_failures}/{self.profile.restart.max_restarts} in {delay:.1f} s")
+                    self.say(
+                        f"{node.spec.name} died (exit code {code}) after {uptime:.1f} s; "
+                        f"restart {node.consecutive_failures}/{self.profile.restart.max_restarts} "
+                        f"in {delay:.1f} s"
+                    )
                 elif node.state == "backoff" and now >= node.next_start_at:
                     node.restarts += 1
                     self._spawn(node)
@@ -191,8 +212,11 @@ class Supervisor:
     def _stop_one(self, node: ManagedNode) -> None:
         pol = self.profile.shutdown
         node.state = "stopping"
-        for sig, timeout in ((signal.SIGINT, pol.sigint_timeout_s), (signal.SIGTERM, pol.sigterm_timeout_s),
-                             (signal.SIGKILL, 2.0)):
+        for sig, timeout in (
+            (signal.SIGINT, pol.sigint_timeout_s),
+            (signal.SIGTERM, pol.sigterm_timeout_s),
+            (signal.SIGKILL, 2.0),
+        ):
             if node.proc is None or node.proc.poll() is not None:
                 break
             self._signal(node, sig)
@@ -207,7 +231,9 @@ class Supervisor:
     def stop_all(self) -> None:
         """Stop every node in reverse order: SIGINT, then SIGTERM, then SIGKILL after timeouts."""
         with self._lock:
-            running = [n for n in reversed(list(self.nodes.values())) if n.proc is not None and n.proc.poll() is None]
+            running = [
+                n for n in reversed(list(self.nodes.values())) if n.proc is not None and n.proc.poll() is None
+            ]
             for node in running:
                 self._signal(node, signal.SIGINT)
             pol = self.profile.shutdown
@@ -229,5 +255,7 @@ class Supervisor:
     def status(self) -> dict[str, dict]:
         """Per node: state, pid, restarts."""
         with self._lock:
-            return {n.spec.name: {"state": n.state, "pid": n.proc.pid if n.proc else None, "restarts": n.restarts}
-                    for n in self.nodes.values()}
+            return {
+                n.spec.name: {"state": n.state, "pid": n.proc.pid if n.proc else None, "restarts": n.restarts}
+                for n in self.nodes.values()
+            }

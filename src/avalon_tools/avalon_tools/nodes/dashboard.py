@@ -10,6 +10,7 @@ It listens on 127.0.0.1 unless told otherwise. Loopback clients need no login; a
 client must present the access token (``?token=...`` once, then a cookie), which is
 printed at start when the server listens beyond loopback.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -35,19 +36,31 @@ from ..core.dashboard_state import LATCHED_TOPICS, TOPICS, DashboardState
 from ..core.echo import import_message_class, message_to_ordereddict
 
 WEB_DIR = Path(__file__).resolve().parents[1] / "web"
-_BEST_EFFORT = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.BEST_EFFORT,
-                          durability=DurabilityPolicy.VOLATILE)
-_LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+_BEST_EFFORT = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    reliability=ReliabilityPolicy.BEST_EFFORT,
+    durability=DurabilityPolicy.VOLATILE,
+)
+_LATCHED = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
 
 
 def add_dashboard_arguments(p: argparse.ArgumentParser) -> None:
     """Options of `avalon dashboard` and the ``dashboard`` node."""
-    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
+    p.add_argument(
+        "--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)"
+    )
     p.add_argument("--port", type=int, default=8080, help="TCP port (default 8080; 0 = any free port)")
     p.add_argument("--namespace", default="", help="namespace of the boat's topics (default: root)")
     p.add_argument("--token", default=None, help="access token for non-loopback clients (default: random)")
-    p.add_argument("--push-rate", type=float, default=5.0, metavar="HZ", help="updates per second (default 5)")
+    p.add_argument(
+        "--push-rate", type=float, default=5.0, metavar="HZ", help="updates per second (default 5)"
+    )
 
 
 class DashboardNode(Node):
@@ -61,8 +74,9 @@ class DashboardNode(Node):
             cls = import_message_class(type_name)
             name = f"/{prefix}/{topic}" if prefix else topic
             qos = _LATCHED if topic in LATCHED_TOPICS else _BEST_EFFORT
-            self.create_subscription(cls, name, lambda msg, _t=topic: self.state.update(_t, message_to_ordereddict(msg)),
-                                     qos)
+            self.create_subscription(
+                cls, name, lambda msg, _t=topic: self.state.update(_t, message_to_ordereddict(msg)), qos
+            )
 
 
 def _is_loopback(remote: str | None) -> bool:
@@ -82,8 +96,11 @@ def build_app(state: DashboardState, token: str, push_rate_hz: float = 5.0, web_
     async def auth(request: web.Request, handler: Any) -> web.StreamResponse:
         if _is_loopback(request.remote):
             return await handler(request)
-        given = request.query.get("token") or request.cookies.get("avalon_token") or \
-            request.headers.get("Authorization", "").removeprefix("Bearer ").strip()
+        given = (
+            request.query.get("token")
+            or request.cookies.get("avalon_token")
+            or request.headers.get("Authorization", "").removeprefix("Bearer ").strip()
+        )
         if not given or not secrets.compare_digest(given, token):
             return web.Response(status=401, text="avalon dashboard: access token required (?token=...)\n")
         response = await handler(request)
@@ -98,8 +115,13 @@ def build_app(state: DashboardState, token: str, push_rate_hz: float = 5.0, web_
         return web.json_response(state.snapshot(), dumps=lambda o: json.dumps(o, allow_nan=False))
 
     async def events(request: web.Request) -> web.StreamResponse:
-        resp = web.StreamResponse(headers={"Content-Type": "text/event-stream", "Cache-Control": "no-cache",
-                                           "X-Accel-Buffering": "no"})
+        resp = web.StreamResponse(
+            headers={
+                "Content-Type": "text/event-stream",
+                "Cache-Control": "no-cache",
+                "X-Accel-Buffering": "no",
+            }
+        )
         await resp.prepare(request)
         last = -1
         period = 1.0 / max(0.5, push_rate_hz)
@@ -127,7 +149,9 @@ def build_app(state: DashboardState, token: str, push_rate_hz: float = 5.0, web_
     app.router.add_get("/events", events)
     for name in ("app.js", "style.css"):
         path = web_dir / name
-        app.router.add_get(f"/{name}", lambda request, _p=path: web.FileResponse(_p, headers={"Cache-Control": "no-cache"}))
+        app.router.add_get(
+            f"/{name}", lambda request, _p=path: web.FileResponse(_p, headers={"Cache-Control": "no-cache"})
+        )
     return app
 
 
@@ -136,14 +160,17 @@ def _load_polar_later(state: DashboardState) -> None:
         try:
             from avalon_common.core.model import load_params
             from avalon_common.core.polar import load_polar
+
             state.polar = load_polar(load_params())
         except Exception:  # noqa: BLE001 - the polar speed is optional on the page
             pass
+
     threading.Thread(target=work, name="polar", daemon=True).start()
 
 
 async def _serve(app: Any, host: str, port: int, stop: asyncio.Event, announce: Any) -> None:
     from aiohttp import web
+
     runner = web.AppRunner(app, handle_signals=False, access_log=None)
     await runner.setup()
     site = web.TCPSite(runner, host, port, shutdown_timeout=1.0)
@@ -169,7 +196,9 @@ def run_dashboard(args: argparse.Namespace, ros_args: Sequence[str] | None = Non
     state = DashboardState()
     _load_polar_later(state)
     ctx = rclpy.Context()
-    rclpy.init(args=list(ros_args) if ros_args else [], context=ctx, signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(
+        args=list(ros_args) if ros_args else [], context=ctx, signal_handler_options=SignalHandlerOptions.NO
+    )
     node = DashboardNode(state, args.namespace, context=ctx)
     executor = SingleThreadedExecutor(context=ctx)
     executor.add_node(node)
@@ -190,13 +219,18 @@ def run_dashboard(args: argparse.Namespace, ros_args: Sequence[str] | None = Non
         host = f"[{args.host}]" if ":" in args.host else args.host
         print(f"Dashboard on http://{host}:{port}/", flush=True)
         if not loopback:
-            print(f"Listening beyond loopback: other machines need http://{host}:{port}/?token={token}", flush=True)
+            print(
+                f"Listening beyond loopback: other machines need http://{host}:{port}/?token={token}",
+                flush=True,
+            )
 
     for sig in (signal.SIGINT, signal.SIGTERM):
         loop.add_signal_handler(sig, stop.set)
     code = 0
     try:
-        loop.run_until_complete(_serve(build_app(state, token, args.push_rate), args.host, args.port, stop, announce))
+        loop.run_until_complete(
+            _serve(build_app(state, token, args.push_rate), args.host, args.port, stop, announce)
+        )
     except OSError as exc:
         print(f"dashboard: error: {exc}", file=sys.stderr)
         code = 2
@@ -218,7 +252,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Console script ``dashboard`` (e.g. started by the sim profile)."""
     argv = list(sys.argv if argv is None else argv)
     cli = remove_ros_args(argv)[1:]
-    ros_args = argv[argv.index("--ros-args"):] if "--ros-args" in argv else None
+    ros_args = argv[argv.index("--ros-args") :] if "--ros-args" in argv else None
     parser = argparse.ArgumentParser(prog="dashboard", description="serve the live web dashboard")
     add_dashboard_arguments(parser)
     return run_dashboard(parser.parse_args(cli), ros_args)

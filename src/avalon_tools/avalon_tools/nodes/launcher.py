@@ -1,4 +1,5 @@
 """The launcher process: supervises a profile's nodes and serves `launcher/restart_node`."""
+
 from __future__ import annotations
 
 import signal
@@ -17,8 +18,15 @@ from ..core.profile import Profile
 from ..core.supervisor import Supervisor
 
 
-def run_launcher(profile: Profile, run_dir: Path, duration_s: float | None = None,
-                 on_started=None, should_stop=None, extra_node=None, console=None) -> int:
+def run_launcher(
+    profile: Profile,
+    run_dir: Path,
+    duration_s: float | None = None,
+    on_started=None,
+    should_stop=None,
+    extra_node=None,
+    console=None,
+) -> int:
     """Run until SIGINT/SIGTERM (or ``duration_s`` wall seconds, or ``should_stop(supervisor)``).
 
     ``extra_node(context)`` may build one more rclpy node (e.g. a progress monitor) that the
@@ -34,6 +42,7 @@ def run_launcher(profile: Profile, run_dir: Path, duration_s: float | None = Non
     sup = Supervisor(profile, run_dir, console=console)
     if profile.domain_id is not None:
         import os
+
         os.environ["ROS_DOMAIN_ID"] = str(profile.domain_id)
     ctx = rclpy.Context()
     rclpy.init(context=ctx, signal_handler_options=SignalHandlerOptions.NO)
@@ -83,4 +92,5 @@ def run_launcher(profile: Profile, run_dir: Path, duration_s: float | None = Non
 def main() -> None:
     """Console entry: `launcher PROFILE.yaml [--duration S]` (same as `avalon launch`)."""
     from ..verbs.launch import main_argv
+
     raise SystemExit(main_argv(sys.argv[1:]))

@@ -8,6 +8,7 @@ the publishing loop never waits on the disk. At the end it prints how late the p
 calls were (p50/p99/max). ``--clock`` publishes ``/clock`` with the bag time at a fixed rate
 (and skips a recorded ``/clock``), so a stack with ``use_sim_time`` follows the bag.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -42,11 +43,11 @@ class PlayOptions:
     bag: Path
     rate: float = 1.0
     loop: bool = False
-    topics: list[str] = field(default_factory=list)     # absolute names; empty = all
+    topics: list[str] = field(default_factory=list)  # absolute names; empty = all
     remap: dict[str, str] = field(default_factory=dict)  # absolute -> absolute
-    clock_hz: float = 0.0                                # 0 = no /clock
+    clock_hz: float = 0.0  # 0 = no /clock
     start_offset_s: float = 0.0
-    playback_duration_s: float = 0.0                     # 0 = to the end
+    playback_duration_s: float = 0.0  # 0 = to the end
     wait_for_subscribers_s: float = 0.0
     delay_s: float = 0.0
     quiet: bool = False
@@ -59,16 +60,38 @@ def add_play_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("-l", "--loop", action="store_true", help="start again at the end")
     p.add_argument("--topics", nargs="+", default=[], metavar="TOPIC", help="play only these topics")
     p.add_argument("-m", "--remap", nargs="+", default=[], metavar="FROM:=TO", help="rename topics, a:=b")
-    p.add_argument("--clock", nargs="?", type=float, const=40.0, default=0.0, metavar="HZ",
-                   help="publish /clock with the bag time at HZ (default 40 Hz when given)")
+    p.add_argument(
+        "--clock",
+        nargs="?",
+        type=float,
+        const=40.0,
+        default=0.0,
+        metavar="HZ",
+        help="publish /clock with the bag time at HZ (default 40 Hz when given)",
+    )
     p.add_argument("--start-offset", type=float, default=0.0, metavar="S", help="skip the first S seconds")
-    p.add_argument("--playback-duration", type=float, default=0.0, metavar="S",
-                   help="play only S seconds of the bag (default: to the end)")
-    p.add_argument("--wait-for-subscribers", type=float, default=0.0, metavar="S",
-                   help="before playing, wait up to S s until every topic has a subscriber")
-    p.add_argument("--delay", type=float, default=0.0, metavar="S",
-                   help="wait S s before playing (after --wait-for-subscribers), e.g. so best-effort "
-                        "subscribers have matched the player's publishers")
+    p.add_argument(
+        "--playback-duration",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="play only S seconds of the bag (default: to the end)",
+    )
+    p.add_argument(
+        "--wait-for-subscribers",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="before playing, wait up to S s until every topic has a subscriber",
+    )
+    p.add_argument(
+        "--delay",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="wait S s before playing (after --wait-for-subscribers), e.g. so best-effort "
+        "subscribers have matched the player's publishers",
+    )
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
 
 
@@ -93,10 +116,19 @@ def options_from_args(args: argparse.Namespace) -> PlayOptions:
     bag = Path(os.path.expandvars(str(args.bag)))  # profiles pass e.g. $AVALON_BAG unexpanded
     if "$" in str(bag):
         raise CliError(f"bag path '{bag}' names an unset environment variable")
-    return PlayOptions(bag=bag, rate=args.rate, loop=args.loop, topics=[absolute(t) for t in args.topics],
-                       remap=remap, clock_hz=args.clock, start_offset_s=args.start_offset,
-                       playback_duration_s=args.playback_duration,
-                       wait_for_subscribers_s=args.wait_for_subscribers, delay_s=args.delay, quiet=args.quiet)
+    return PlayOptions(
+        bag=bag,
+        rate=args.rate,
+        loop=args.loop,
+        topics=[absolute(t) for t in args.topics],
+        remap=remap,
+        clock_hz=args.clock,
+        start_offset_s=args.start_offset,
+        playback_duration_s=args.playback_duration,
+        wait_for_subscribers_s=args.wait_for_subscribers,
+        delay_s=args.delay,
+        quiet=args.quiet,
+    )
 
 
 SPIN_S = 0.0003  # the last 0.3 ms before a message is due are busy-waited (sleep overshoots ~0.1 ms)
@@ -119,8 +151,15 @@ class _Prefetch:
     is raised in the consumer.
     """
 
-    def __init__(self, reader: Any, connections: Sequence[Any], start_ns: int, stop_ns: int | None,
-                 batch: int = 256, depth: int = 64) -> None:
+    def __init__(
+        self,
+        reader: Any,
+        connections: Sequence[Any],
+        start_ns: int,
+        stop_ns: int | None,
+        batch: int = 256,
+        depth: int = 64,
+    ) -> None:
         self._q: queue.Queue[Any] = queue.Queue(maxsize=depth)
         self._stop = threading.Event()
         self._args = (reader, list(connections), start_ns, stop_ns, batch)
@@ -182,6 +221,7 @@ def timing_summary(errors_s: Sequence[float]) -> str:
 
     def q(p: float) -> float:
         return e[min(len(e) - 1, int(round(p * (len(e) - 1))))] * 1e3
+
     return f"p50 {q(0.5):.2f} ms, p99 {q(0.99):.2f} ms, max {e[-1] * 1e3:.2f} ms"
 
 
@@ -200,8 +240,11 @@ class Player:
         missing = [t for t in opts.topics if t not in known]
         if missing:
             raise CliError(f"bag '{opts.bag}' has no topic '{missing[0]}' (has: {', '.join(sorted(known))})")
-        self.connections = [c for c in conns if (not opts.topics or c.topic in opts.topics)
-                            and not (opts.clock_hz and c.topic == "/clock")]
+        self.connections = [
+            c
+            for c in conns
+            if (not opts.topics or c.topic in opts.topics) and not (opts.clock_hz and c.topic == "/clock")
+        ]
         self.publishers: dict[int, Any] = {}
         by_topic: dict[str, list] = {}
         for c in self.connections:
@@ -221,7 +264,9 @@ class Player:
         self.clock_pub = None
         if opts.clock_hz:
             from rosgraph_msgs.msg import Clock as ClockMsg
+
             from avalon_common.ros.qos import CLOCK
+
             self._clock_cls = ClockMsg
             self.clock_pub = node.create_publisher(ClockMsg, "/clock", CLOCK)
         self.published = 0
@@ -261,7 +306,9 @@ class Player:
         clock_period = 1.0 / self.opts.clock_hz if self.opts.clock_hz else 0.0
         next_clock = 0.0
         n = 0
-        stop_ns = start_ns + int(self.opts.playback_duration_s * 1e9) if self.opts.playback_duration_s else None
+        stop_ns = (
+            start_ns + int(self.opts.playback_duration_s * 1e9) if self.opts.playback_duration_s else None
+        )
         publishers = self.publishers
         errors = self.timing_errors_s
         clock = time.perf_counter
@@ -300,7 +347,9 @@ class Player:
 
     def play(self) -> int:
         """Play (looping if asked) until done or interrupted; returns messages published."""
-        if self.opts.wait_for_subscribers_s > 0 and not self.wait_for_subscribers(self.opts.wait_for_subscribers_s):
+        if self.opts.wait_for_subscribers_s > 0 and not self.wait_for_subscribers(
+            self.opts.wait_for_subscribers_s
+        ):
             self._say("warning: not every topic has a subscriber; playing anyway")
         if self.opts.delay_s > 0:
             time.sleep(self.opts.delay_s)
@@ -321,7 +370,9 @@ def _interrupt(signum: int, frame: Any) -> None:
 def run_player(opts: PlayOptions, ros_args: Sequence[str] | None = None, node_name: str = "player") -> int:
     """Play a bag in this process; Ctrl-C/SIGTERM stops it."""
     ctx = rclpy.Context()
-    rclpy.init(args=list(ros_args) if ros_args else [], context=ctx, signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(
+        args=list(ros_args) if ros_args else [], context=ctx, signal_handler_options=SignalHandlerOptions.NO
+    )
     old_term = signal.signal(signal.SIGTERM, _interrupt)
     node = rclpy.create_node(node_name, context=ctx, start_parameter_services=False)
     # the prefetch thread parses chunks holding the GIL: let the publishing loop have it
@@ -341,8 +392,10 @@ def run_player(opts: PlayOptions, ros_args: Sequence[str] | None = None, node_na
         signal.signal(signal.SIGTERM, old_term)
         if player is not None:
             player.close()
-            player._say(f"Published {player.published} messages; timing error at publish: "
-                        f"{timing_summary(player.timing_errors_s)}")
+            player._say(
+                f"Published {player.published} messages; timing error at publish: "
+                f"{timing_summary(player.timing_errors_s)}"
+            )
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
     return 0
@@ -352,7 +405,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Console script ``player``: same options as `avalon bag play` (plus --ros-args)."""
     argv = list(sys.argv if argv is None else argv)
     cli = remove_ros_args(argv)[1:]
-    ros_args = argv[argv.index("--ros-args"):] if "--ros-args" in argv else None
+    ros_args = argv[argv.index("--ros-args") :] if "--ros-args" in argv else None
     parser = argparse.ArgumentParser(prog="player", description="play a rosbag2 bag")
     add_play_arguments(parser)
     try:

@@ -4,6 +4,7 @@ Subscribes to sim/truth, mission/status, health/status, avoidance/status and nav
 prints a progress line every ``every_s`` sim seconds and events as they happen (mark, tack,
 avoidance, fault detected/cleared); collects what the final summary needs.
 """
+
 from __future__ import annotations
 
 import math
@@ -17,15 +18,29 @@ from rclpy.node import Node
 
 from avalon_common.ros.conversions import from_stamp
 from avalon_common.ros.qos import COMMAND, LATCHED
-from avalon_msgs.msg import (AvoidanceStatus, HeadingCommand, HealthStatus, MissionStatus, SensorHealth,
-                             SimTruth)
+from avalon_msgs.msg import (
+    AvoidanceStatus,
+    HeadingCommand,
+    HealthStatus,
+    MissionStatus,
+    SensorHealth,
+    SimTruth,
+)
 
 KNOT = 1852.0 / 3600.0
-FAULT_NAMES = {SensorHealth.FAULT_JUMP: "jump", SensorHealth.FAULT_FREEZE: "freeze",
-               SensorHealth.FAULT_ZERO: "zero", SensorHealth.FAULT_STALE: "stale",
-               SensorHealth.FAULT_INVALID: "invalid"}
-STATE_NAMES = {MissionStatus.STATE_IDLE: "idle", MissionStatus.STATE_SAILING: "sailing",
-               MissionStatus.STATE_HOLDING: "holding", MissionStatus.STATE_DONE: "done"}
+FAULT_NAMES = {
+    SensorHealth.FAULT_JUMP: "jump",
+    SensorHealth.FAULT_FREEZE: "freeze",
+    SensorHealth.FAULT_ZERO: "zero",
+    SensorHealth.FAULT_STALE: "stale",
+    SensorHealth.FAULT_INVALID: "invalid",
+}
+STATE_NAMES = {
+    MissionStatus.STATE_IDLE: "idle",
+    MissionStatus.STATE_SAILING: "sailing",
+    MissionStatus.STATE_HOLDING: "holding",
+    MissionStatus.STATE_DONE: "done",
+}
 
 
 def fault_text(bits: int) -> str:
@@ -45,7 +60,7 @@ class RunSummary:
     marks: int = 0
     mark_count: int = 0
     min_dist_m: dict[int, float] = field(default_factory=dict)
-    detected: dict[str, float] = field(default_factory=dict)   # sensor -> first detection (sim s)
+    detected: dict[str, float] = field(default_factory=dict)  # sensor -> first detection (sim s)
     events: list[tuple[float, str, str]] = field(default_factory=list)
     lockstep_timeouts: int = 0
     truth_count: int = 0
@@ -91,17 +106,29 @@ class ProgressMonitor(Node):
         self._last_xy = (msg.x, msg.y)
         self._speed = math.hypot(msg.u, msg.v)
         self._rtf = msg.real_time_factor
-        for mmsi, x, y in zip(msg.ship_mmsi, msg.ship_x, msg.ship_y):
+        for mmsi, x, y in zip(msg.ship_mmsi, msg.ship_x, msg.ship_y, strict=False):
             d = math.hypot(x - msg.x, y - msg.y)
             s.min_dist_m[int(mmsi)] = min(d, s.min_dist_m.get(int(mmsi), math.inf))
         if t - self._last_print >= self.every_s:
             self._last_print = t
             st = self._status
-            mark = f"mark {min(st.waypoint_index + 1, st.waypoint_count)}/{st.waypoint_count}" if st else "mark -/-"
-            dtg = f"{st.distance_to_go:6.0f} m to go" if st and math.isfinite(st.distance_to_go) else "   ? m to go"
+            mark = (
+                f"mark {min(st.waypoint_index + 1, st.waypoint_count)}/{st.waypoint_count}"
+                if st
+                else "mark -/-"
+            )
+            dtg = (
+                f"{st.distance_to_go:6.0f} m to go"
+                if st and math.isfinite(st.distance_to_go)
+                else "   ? m to go"
+            )
             rtf = f"x{self._rtf:.1f}" if math.isfinite(self._rtf) else "x?"
-            print(f"[{clock(t)} {rtf:>6s}] {mark}  {dtg}  {self._speed / KNOT:4.1f} kn  "
-                  f"wall {time.monotonic() - self._wall0:5.1f} s", file=self.out, flush=True)
+            print(
+                f"[{clock(t)} {rtf:>6s}] {mark}  {dtg}  {self._speed / KNOT:4.1f} kn  "
+                f"wall {time.monotonic() - self._wall0:5.1f} s",
+                file=self.out,
+                flush=True,
+            )
 
     def _on_mission(self, msg: MissionStatus) -> None:
         t = from_stamp(msg.header.stamp)
@@ -110,8 +137,12 @@ class ProgressMonitor(Node):
         if msg.marks_reached > s.marks:
             s.marks = msg.marks_reached
             self.event(t, "mark", f"mark {msg.marks_reached}/{msg.waypoint_count} reached")
-        if msg.state in (MissionStatus.STATE_HOLDING, MissionStatus.STATE_DONE) and not s.completed \
-                and msg.waypoint_count > 0 and msg.marks_reached >= msg.waypoint_count:
+        if (
+            msg.state in (MissionStatus.STATE_HOLDING, MissionStatus.STATE_DONE)
+            and not s.completed
+            and msg.waypoint_count > 0
+            and msg.marks_reached >= msg.waypoint_count
+        ):
             s.completed = True
             s.t_complete = t
             self.event(t, "mission", f"completed ({STATE_NAMES[msg.state]})")
@@ -132,7 +163,9 @@ class ProgressMonitor(Node):
     def _on_avoid(self, msg: AvoidanceStatus) -> None:
         if msg.active != self._avoid:
             self._avoid = msg.active
-            self.event(from_stamp(msg.header.stamp), "avoidance", ("ON: " if msg.active else "off: ") + msg.reason)
+            self.event(
+                from_stamp(msg.header.stamp), "avoidance", ("ON: " if msg.active else "off: ") + msg.reason
+            )
 
     def _on_heading(self, msg: HeadingCommand) -> None:
         if msg.maneuver != self._maneuver:

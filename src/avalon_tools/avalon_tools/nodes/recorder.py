@@ -8,6 +8,7 @@ batches (see :class:`Recorder`), stamped with their reception time (system time,
 so topics that appear later are recorded too. The bag is flushed every ``--flush-period``
 (0.5 s), so a ``kill -9`` loses < 1 s.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -36,15 +37,16 @@ from ..core.bagio import STORAGES, BagError, BagWriter
 from ..core.errors import CliError
 from .rosio import absolute, matched_qos, message_class, offered_qos
 
+
 @dataclass
 class RecordOptions:
     """What to record and where."""
 
     output: Path
-    topics: list[str] = field(default_factory=list)   # absolute names; empty with all_topics
+    topics: list[str] = field(default_factory=list)  # absolute names; empty with all_topics
     all_topics: bool = False
-    exclude: str | None = None                         # regex on the absolute name
-    regex: str | None = None                           # record every topic matching this (like -a)
+    exclude: str | None = None  # regex on the absolute name
+    regex: str | None = None  # record every topic matching this (like -a)
     storage: str = "mcap"
     max_bag_size: int = 0
     max_bag_duration_s: float = 0.0
@@ -52,7 +54,7 @@ class RecordOptions:
     use_sim_time: bool = False
     flush_period_s: float = 0.5
     discovery_period_s: float = 0.2
-    batch_period_s: float = 0.02                       # nap after a wake that took messages
+    batch_period_s: float = 0.02  # nap after a wake that took messages
     depth: int = 10000
     quiet: bool = False
 
@@ -60,24 +62,57 @@ class RecordOptions:
 def add_record_arguments(p: argparse.ArgumentParser) -> None:
     """The options of `avalon bag record` / the recorder node (ros2 bag record names)."""
     p.add_argument("topics", nargs="*", metavar="TOPIC", help="topics to record")
-    p.add_argument("-a", "--all", action="store_true", help="record every topic, including ones that appear later")
-    p.add_argument("-o", "--output", type=Path, default=None,
-                   help="bag directory to create (default rosbag2_YYYY_MM_DD-HH_MM_SS)")
+    p.add_argument(
+        "-a", "--all", action="store_true", help="record every topic, including ones that appear later"
+    )
+    p.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=None,
+        help="bag directory to create (default rosbag2_YYYY_MM_DD-HH_MM_SS)",
+    )
     p.add_argument("-s", "--storage", choices=STORAGES, default="mcap", help="storage format (default mcap)")
-    p.add_argument("-e", "--regex", default=None, metavar="REGEX",
-                   help="record every topic matching this regex, including ones that appear later")
+    p.add_argument(
+        "-e",
+        "--regex",
+        default=None,
+        metavar="REGEX",
+        help="record every topic matching this regex, including ones that appear later",
+    )
     p.add_argument("-x", "--exclude", default=None, metavar="REGEX", help="skip topics matching this regex")
-    p.add_argument("-b", "--max-bag-size", type=int, default=0, metavar="BYTES",
-                   help="split the bag when a file reaches this size (0 = never)")
-    p.add_argument("-d", "--max-bag-duration", type=float, default=0.0, metavar="S",
-                   help="split the bag every S seconds (0 = never)")
+    p.add_argument(
+        "-b",
+        "--max-bag-size",
+        type=int,
+        default=0,
+        metavar="BYTES",
+        help="split the bag when a file reaches this size (0 = never)",
+    )
+    p.add_argument(
+        "-d",
+        "--max-bag-duration",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="split the bag every S seconds (0 = never)",
+    )
     p.add_argument("--include-hidden-topics", action="store_true", help="also record hidden topics (_name)")
     p.add_argument("--use-sim-time", action="store_true", help="stamp messages with /clock time")
-    p.add_argument("--flush-period", type=float, default=0.5, metavar="S",
-                   help="write buffered data to disk at least this often (default 0.5 s)")
-    p.add_argument("--depth", type=int, default=10000,
-                   help="subscription queue depth: how many messages per topic may wait to be taken (default "
-                        "10000; Fast DDS itself keeps at most 5000 unread samples per subscription)")
+    p.add_argument(
+        "--flush-period",
+        type=float,
+        default=0.5,
+        metavar="S",
+        help="write buffered data to disk at least this often (default 0.5 s)",
+    )
+    p.add_argument(
+        "--depth",
+        type=int,
+        default=10000,
+        help="subscription queue depth: how many messages per topic may wait to be taken (default "
+        "10000; Fast DDS itself keeps at most 5000 unread samples per subscription)",
+    )
     p.add_argument("-q", "--quiet", action="store_true", help="do not print subscriptions")
 
 
@@ -100,11 +135,21 @@ def options_from_args(args: argparse.Namespace) -> RecordOptions:
     out = args.output or Path(time.strftime("rosbag2_%Y_%m_%d-%H_%M_%S"))
     if out.exists():
         raise CliError(f"output '{out}' exists already, not overwriting")
-    return RecordOptions(output=out, topics=[absolute(t) for t in args.topics], all_topics=args.all,
-                         exclude=args.exclude, regex=args.regex, storage=args.storage, max_bag_size=args.max_bag_size,
-                         max_bag_duration_s=args.max_bag_duration, include_hidden=args.include_hidden_topics,
-                         use_sim_time=args.use_sim_time, flush_period_s=args.flush_period, depth=args.depth,
-                         quiet=args.quiet)
+    return RecordOptions(
+        output=out,
+        topics=[absolute(t) for t in args.topics],
+        all_topics=args.all,
+        exclude=args.exclude,
+        regex=args.regex,
+        storage=args.storage,
+        max_bag_size=args.max_bag_size,
+        max_bag_duration_s=args.max_bag_duration,
+        include_hidden=args.include_hidden_topics,
+        use_sim_time=args.use_sim_time,
+        flush_period_s=args.flush_period,
+        depth=args.depth,
+        quiet=args.quiet,
+    )
 
 
 def _hidden(topic: str) -> bool:
@@ -115,13 +160,15 @@ def _hidden(topic: str) -> bool:
 class LoopStats:
     """How the recording loop kept up (printed at the end; a loss points at one of these)."""
 
-    max_batch: int = 0           # most messages taken in one wake
-    max_flush_s: float = 0.0     # longest flush (disk write of the open chunk)
-    max_away_s: float = 0.0      # longest time not taking after a busy wake (writing, flushing, nap)
+    max_batch: int = 0  # most messages taken in one wake
+    max_flush_s: float = 0.0  # longest flush (disk write of the open chunk)
+    max_away_s: float = 0.0  # longest time not taking after a busy wake (writing, flushing, nap)
 
     def text(self) -> str:
-        return (f"largest batch {self.max_batch}, longest flush {self.max_flush_s * 1e3:.1f} ms, "
-                f"longest pause in taking {self.max_away_s * 1e3:.1f} ms")
+        return (
+            f"largest batch {self.max_batch}, longest flush {self.max_flush_s * 1e3:.1f} ms, "
+            f"longest pause in taking {self.max_away_s * 1e3:.1f} ms"
+        )
 
 
 @dataclass
@@ -129,11 +176,11 @@ class _Recorded:
     """One subscription of the recorder: a recorded topic and/or the /clock that stamps."""
 
     topic: str
-    topic_id: int          # 0: not recorded (the /clock subscription that only stamps)
+    topic_id: int  # 0: not recorded (the /clock subscription that only stamps)
     sub: Any
     cls: type
     take: Callable[[type, bool], Any]
-    clock: bool = False    # its messages are /clock times for stamping (sim time)
+    clock: bool = False  # its messages are /clock times for stamping (sim time)
 
 
 _CLOCK_LE, _CLOCK_BE = struct.Struct("<iI"), struct.Struct(">iI")
@@ -161,8 +208,9 @@ class Recorder:
     default), so busy topics are drained in batches instead of one wake per message.
     """
 
-    def __init__(self, node: Node, writer: BagWriter, opts: RecordOptions,
-                 registry: TypeRegistry | None = None) -> None:
+    def __init__(
+        self, node: Node, writer: BagWriter, opts: RecordOptions, registry: TypeRegistry | None = None
+    ) -> None:
         self.node = node
         self.writer = writer
         self.opts = opts
@@ -172,15 +220,15 @@ class Recorder:
         self._skipped: set[str] = set()
         self._exclude = re.compile(opts.exclude) if opts.exclude else None
         self._regex = re.compile(opts.regex) if opts.regex else None
-        self._recorded: dict[int, _Recorded] = {}        # subscription handle pointer -> what it is
+        self._recorded: dict[int, _Recorded] = {}  # subscription handle pointer -> what it is
         self._wait_set: Any = None
         self._handles: list[Any] = []
-        self._n_subs = -1                                # subscriptions when the wait set was built
+        self._n_subs = -1  # subscriptions when the wait set was built
         # (reception ns, sim ns) of recent /clock messages, to stamp by reception time
         self._clock_rx: list[int] = []
         self._clock_sim: list[int] = []
         self._clock_only: _Recorded | None = None
-        self._taken_at: float | None = None   # when the last wake that took messages finished taking
+        self._taken_at: float | None = None  # when the last wake that took messages finished taking
         self.stats = LoopStats()
         self.sim_time = opts.use_sim_time or bool(node.get_parameter("use_sim_time").value)
         if self.sim_time:
@@ -189,7 +237,10 @@ class Recorder:
                 # second, deserializing one that nothing here spins
                 node.set_parameters([Parameter("use_sim_time", value=False)])
             from rosgraph_msgs.msg import Clock
-            qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)  # matches any /clock publisher
+
+            qos = QoSProfile(
+                depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT
+            )  # matches any /clock publisher
             sub = node.create_subscription(Clock, "/clock", _never_called, qos, raw=True)
             self._clock_only = _Recorded("/clock", 0, sub, Clock, sub.handle.take_message, clock=True)
             self._recorded[sub.handle.pointer] = self._clock_only
@@ -221,8 +272,9 @@ class Recorder:
         expected = str(infos[0].topic_type_hash) if infos else ""
         try:
             cls = message_class(msgtype)
-            typedef = self.registry.definition(msgtype, expected if expected.startswith("RIHS01_") else None,
-                                               cls=cls)
+            typedef = self.registry.definition(
+                msgtype, expected if expected.startswith("RIHS01_") else None, cls=cls
+            )
         except (TypeDefinitionError, CliError) as exc:
             self._skipped.add(topic)
             self._warn(f"not recording {topic}: {exc}")
@@ -234,8 +286,9 @@ class Recorder:
         sub = self.node.create_subscription(cls, topic, _never_called, qos, raw=True)
         self.subscriptions[topic] = sub
         clock = self._clock_only is not None and topic == "/clock" and msgtype == "rosgraph_msgs/msg/Clock"
-        self._recorded[sub.handle.pointer] = _Recorded(topic, topic_id, sub, cls, sub.handle.take_message,
-                                                       clock=clock)
+        self._recorded[sub.handle.pointer] = _Recorded(
+            topic, topic_id, sub, cls, sub.handle.take_message, clock=clock
+        )
         if clock and self._clock_only is not None:  # the recorded /clock stamps from now on
             del self._recorded[self._clock_only.sub.handle.pointer]
             self.node.destroy_subscription(self._clock_only.sub)
@@ -374,23 +427,32 @@ def _never_called(_data: bytes) -> None:
     raise AssertionError("recorded subscriptions are taken by Recorder.spin_once, not by an executor")
 
 
-def run_recorder(opts: RecordOptions, ros_args: Sequence[str] | None = None,
-                 node_name: str = "recorder") -> int:
+def run_recorder(
+    opts: RecordOptions, ros_args: Sequence[str] | None = None, node_name: str = "recorder"
+) -> int:
     """Record until Ctrl-C/SIGTERM, then close the bag cleanly and print a summary."""
     try:
         # the take loop must not wait on the disk: a blocked write stops taking, and a reader
         # queue that fills up drops messages
-        writer = BagWriter(opts.output, storage=opts.storage, max_bag_size=opts.max_bag_size,
-                           max_bag_duration_s=opts.max_bag_duration_s, background_io=True)
+        writer = BagWriter(
+            opts.output,
+            storage=opts.storage,
+            max_bag_size=opts.max_bag_size,
+            max_bag_duration_s=opts.max_bag_duration_s,
+            background_io=True,
+        )
     except BagError as exc:
         raise CliError(str(exc)) from None
     ctx = rclpy.Context()
-    rclpy.init(args=list(ros_args) if ros_args else [], context=ctx,
-               signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(
+        args=list(ros_args) if ros_args else [], context=ctx, signal_handler_options=SignalHandlerOptions.NO
+    )
     # Ctrl-C / SIGTERM only set a flag; the loop looks at it at least every 0.2 s
     stop: list[int] = []
-    old = {sig: signal.signal(sig, lambda signum, frame: stop.append(signum))
-           for sig in (signal.SIGINT, signal.SIGTERM)}
+    old = {
+        sig: signal.signal(sig, lambda signum, frame: stop.append(signum))
+        for sig in (signal.SIGINT, signal.SIGTERM)
+    }
     node = rclpy.create_node(node_name, context=ctx, start_parameter_services=False)
     rec = Recorder(node, writer, opts)
     if not opts.quiet:
@@ -418,8 +480,11 @@ def run_recorder(opts: RecordOptions, ros_args: Sequence[str] | None = None,
     if code:
         return code
     if not opts.quiet:
-        print(f"Recorded {writer.message_count} messages on {len(rec.subscriptions)} topics to '{opts.output}' "
-              f"({rec.stats.text()})", flush=True)
+        print(
+            f"Recorded {writer.message_count} messages on {len(rec.subscriptions)} topics to '{opts.output}' "
+            f"({rec.stats.text()})",
+            flush=True,
+        )
     return 0
 
 
@@ -427,7 +492,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Console script ``recorder``: same options as `avalon bag record` (plus --ros-args)."""
     argv = list(sys.argv if argv is None else argv)
     cli = remove_ros_args(argv)[1:]
-    ros_args = argv[argv.index("--ros-args"):] if "--ros-args" in argv else []
+    ros_args = argv[argv.index("--ros-args") :] if "--ros-args" in argv else []
     parser = argparse.ArgumentParser(prog="recorder", description="record topics into a rosbag2 bag")
     add_record_arguments(parser)
     args = parser.parse_args(cli)

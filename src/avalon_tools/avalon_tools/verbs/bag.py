@@ -1,4 +1,5 @@
 """`avalon bag record|play|info|repair`: rosbag2 bags without the ros2 CLI (like `ros2 bag`)."""
+
 from __future__ import annotations
 
 import argparse
@@ -13,26 +14,45 @@ from ..core.profile import NodeSpec, Profile
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from ..nodes.player import add_play_arguments
     from ..nodes.recorder import add_record_arguments
+
     sub = parser.add_subparsers(dest="bag_verb", metavar="VERB", required=True)
-    add_record_arguments(sub.add_parser("record", help="record topics into a bag",
-                                        description="record topics into a bag (MCAP by default)"))
-    add_play_arguments(sub.add_parser("play", help="play a bag with its recorded timing",
-                                      description="play a bag with its recorded timing"))
-    p = sub.add_parser("info", help="print a bag's summary, like ros2 bag info",
-                       description="print a bag's summary, like ros2 bag info")
+    add_record_arguments(
+        sub.add_parser(
+            "record",
+            help="record topics into a bag",
+            description="record topics into a bag (MCAP by default)",
+        )
+    )
+    add_play_arguments(
+        sub.add_parser(
+            "play",
+            help="play a bag with its recorded timing",
+            description="play a bag with its recorded timing",
+        )
+    )
+    p = sub.add_parser(
+        "info",
+        help="print a bag's summary, like ros2 bag info",
+        description="print a bag's summary, like ros2 bag info",
+    )
     p.add_argument("bag", type=Path, help="bag directory")
-    p = sub.add_parser("repair", help="rebuild the index and metadata a killed recorder left",
-                       description="rebuild unfinished MCAP files and metadata.yaml after a crash")
+    p = sub.add_parser(
+        "repair",
+        help="rebuild the index and metadata a killed recorder left",
+        description="rebuild unfinished MCAP files and metadata.yaml after a crash",
+    )
     p.add_argument("bag", type=Path, help="bag directory")
 
 
 def main(args: argparse.Namespace) -> int:
     if args.bag_verb == "record":
         from ..nodes.recorder import options_from_args, run_recorder
+
         return run_recorder(options_from_args(args))
     if args.bag_verb == "play":
         from ..nodes.player import options_from_args as play_options
         from ..nodes.player import run_player
+
         return run_player(play_options(args))
     if args.bag_verb == "info":
         try:
@@ -42,8 +62,10 @@ def main(args: argparse.Namespace) -> int:
             raise CliError(str(exc)) from None
         print(format_info(info))
         if broken:
-            print(f"warning: {broken[0].name} is unfinished (recorder killed?); "
-                  f"run `avalon bag repair {info.path}`")
+            print(
+                f"warning: {broken[0].name} is unfinished (recorder killed?); "
+                f"run `avalon bag repair {info.path}`"
+            )
         return 0
     if args.bag_verb == "repair":
         try:
@@ -66,6 +88,7 @@ def with_recorder(profile: Profile, output: Path) -> Profile:
     bag directory.
     """
     from ..core.resolve import ResolveError, resolve_executable
+
     output = Path(output).resolve()
     if output.exists():
         raise CliError(f"record output '{output}' exists already, not overwriting")
@@ -76,7 +99,13 @@ def with_recorder(profile: Profile, output: Path) -> Profile:
     except ResolveError as exc:
         raise CliError(f"cannot record: {exc}") from None
     sim_time = any(n.use_sim_time for n in profile.nodes)
-    node = NodeSpec(name="recorder", package="avalon_tools", executable="recorder", executable_path=exe,
-                    args=("-a", "-o", str(output), *(("--use-sim-time",) if sim_time else ())),
-                    respawn=False, use_sim_time=sim_time)
+    node = NodeSpec(
+        name="recorder",
+        package="avalon_tools",
+        executable="recorder",
+        executable_path=exe,
+        args=("-a", "-o", str(output), *(("--use-sim-time",) if sim_time else ())),
+        respawn=False,
+        use_sim_time=sim_time,
+    )
     return dataclasses.replace(profile, nodes=(node, *profile.nodes))

@@ -1,4 +1,5 @@
 """`avalon bench [NAME...] [--json FILE] [--list]`: run the registered benchmarks (bench/*_bench.py)."""
+
 from __future__ import annotations
 
 import argparse
@@ -14,9 +15,16 @@ from ..core.errors import CliError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("names", nargs="*", help="benchmark names or prefixes (default: all), e.g. sim. control.")
-    parser.add_argument("--json", type=Path, default=None, metavar="FILE",
-                        help='write [{"name", "value", "unit", "goal"}] to FILE')
+    parser.add_argument(
+        "names", nargs="*", help="benchmark names or prefixes (default: all), e.g. sim. control."
+    )
+    parser.add_argument(
+        "--json",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help='write [{"name", "value", "unit", "goal"}] to FILE',
+    )
     parser.add_argument("--list", action="store_true", help="list benchmarks with their goals, run nothing")
 
 
@@ -25,6 +33,7 @@ def _registry():
     if str(root) not in sys.path:
         sys.path.insert(0, str(root))
     from bench.registry import discover
+
     return discover()
 
 
@@ -47,8 +56,10 @@ def main(args: argparse.Namespace) -> int:
             traceback.print_exc()
             value = math.nan
         results.append({"name": b.name, "value": value, "unit": b.unit, "goal": b.goal})
-        print(f"{b.name:40s} {value:12.4g} {b.unit:10s} {b.goal or '-'}   ({time.monotonic() - t0:.1f} s)",
-              flush=True)
+        print(
+            f"{b.name:40s} {value:12.4g} {b.unit:10s} {b.goal or '-'}   ({time.monotonic() - t0:.1f} s)",
+            flush=True,
+        )
     if args.json is not None:
         args.json.write_text(json.dumps(results, indent=2) + "\n")
         print(f"wrote {args.json}")

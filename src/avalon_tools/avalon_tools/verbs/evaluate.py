@@ -1,4 +1,5 @@
 """`avalon evaluate [--quick]`: the seeded suites (missions, encounters, faults) in one table."""
+
 from __future__ import annotations
 
 import argparse
@@ -16,6 +17,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def suites(quick: bool) -> list[tuple[str, str, callable]]:
     """(suite, metric, function returning a dict) in the order they print."""
     from ..core import evaluation as ev
+
     leg = 800.0 if quick else 2000.0
     return [
         ("mission", "upwind leg (polar navigator)", lambda: ev.upwind_leg(length_m=leg)),
@@ -27,8 +29,11 @@ def suites(quick: bool) -> list[tuple[str, str, callable]]:
         ("faults", "GPS freeze", lambda: {"delay_s": ev.fault_delay("freeze", "gps")}),
         ("faults", "IMU freeze", lambda: {"delay_s": ev.fault_delay("freeze", "imu")}),
         ("faults", "blocked rudder +10 deg, course", ev.blocked_rudder_course),
-        ("faults", "nominal run, false alarms",
-         lambda: ev.nominal_false_alarms(duration_s=900.0 if quick else 3600.0)),
+        (
+            "faults",
+            "nominal run, false alarms",
+            lambda: ev.nominal_false_alarms(duration_s=900.0 if quick else 3600.0),
+        ),
     ]
 
 

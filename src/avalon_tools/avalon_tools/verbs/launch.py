@@ -1,4 +1,5 @@
 """`avalon launch PROFILE [--duration S] [--run-dir DIR]`: start a profile, one process per node."""
+
 from __future__ import annotations
 
 import argparse
@@ -16,8 +17,11 @@ def profile_path(name_or_path: str) -> Path:
     if p.exists() or p.suffix in (".yaml", ".yml"):
         return p
     from ..core.resolve import ResolveError, package_prefix
+
     try:
-        bundled = package_prefix("avalon_tools") / "share" / "avalon_tools" / "profiles" / f"{name_or_path}.yaml"
+        bundled = (
+            package_prefix("avalon_tools") / "share" / "avalon_tools" / "profiles" / f"{name_or_path}.yaml"
+        )
     except ResolveError:
         return p
     return bundled
@@ -30,11 +34,23 @@ def default_run_dir(profile: Path) -> Path:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("profile", help="profile YAML, or a bundled profile name: sim, hil, boat, replay")
-    parser.add_argument("--duration", type=float, default=None, metavar="S",
-                        help="stop after S wall seconds (default: until Ctrl-C)")
-    parser.add_argument("--run-dir", type=Path, default=None, help="where logs go (default runs/<time>-<profile>)")
-    parser.add_argument("--record", type=Path, default=None, metavar="DIR",
-                        help="record every topic of the run into a bag at DIR")
+    parser.add_argument(
+        "--duration",
+        type=float,
+        default=None,
+        metavar="S",
+        help="stop after S wall seconds (default: until Ctrl-C)",
+    )
+    parser.add_argument(
+        "--run-dir", type=Path, default=None, help="where logs go (default runs/<time>-<profile>)"
+    )
+    parser.add_argument(
+        "--record",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="record every topic of the run into a bag at DIR",
+    )
 
 
 def main(args: argparse.Namespace) -> int:
@@ -46,8 +62,10 @@ def main(args: argparse.Namespace) -> int:
     run_dir = args.run_dir or default_run_dir(path)
     if args.record is not None:
         from . import bag
+
         profile = bag.with_recorder(profile, args.record)
     from ..nodes.launcher import run_launcher
+
     return run_launcher(profile, run_dir, duration_s=args.duration)
 
 
@@ -58,5 +76,6 @@ def main_argv(argv: list[str]) -> int:
         return main(parser.parse_args(argv))
     except CliError as exc:
         import sys
+
         print(f"launcher: error: {exc}", file=sys.stderr)
         return 2

@@ -1,4 +1,5 @@
 """`avalon run PKG EXE [args...]`: exec an installed node exactly like `ros2 run`."""
+
 from __future__ import annotations
 
 import argparse
@@ -12,8 +13,9 @@ from ..core.resolve import ResolveError, executables, resolve_executable
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("package", help="package name, e.g. avalon_sim")
     parser.add_argument("executable", help="executable name, e.g. simulator")
-    parser.add_argument("args", nargs=argparse.REMAINDER,
-                        help="passed through, e.g. --ros-args -p x:=1 --params-file f.yaml")
+    parser.add_argument(
+        "args", nargs=argparse.REMAINDER, help="passed through, e.g. --ros-args -p x:=1 --params-file f.yaml"
+    )
 
 
 def run_passthrough(argv: Sequence[str]) -> int:

@@ -5,6 +5,7 @@ simulator in accelerated lockstep, records a bag into runs/<timestamp>/, prints 
 and events, plots the run and prints a summary. Exit 0 only when the mission completed
 with no collision.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -21,25 +22,44 @@ COLLISION_MARGIN_M = 3.0  # our own half-length (~2 m) plus a little
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--scenario", default="default",
-                        help="scenario YAML, or a shipped name (default: the embedded 4-mark mission)")
+    parser.add_argument(
+        "--scenario",
+        default="default",
+        help="scenario YAML, or a shipped name (default: the embedded 4-mark mission)",
+    )
     mode = parser.add_mutually_exclusive_group()
     mode.add_argument("--realtime", action="store_true", help="run in real time instead of lockstep")
-    mode.add_argument("--time-factor", type=float, default=None, metavar="F",
-                      help="run at F times real time instead of lockstep")
+    mode.add_argument(
+        "--time-factor",
+        type=float,
+        default=None,
+        metavar="F",
+        help="run at F times real time instead of lockstep",
+    )
     parser.add_argument("--no-record", action="store_true", help="do not record a bag (and so no plot)")
     parser.add_argument("--dashboard", action="store_true", help="also serve the live dashboard on :8080")
-    parser.add_argument("--duration", type=float, default=None, metavar="S",
-                        help="sim seconds to run at most (default: the scenario's)")
+    parser.add_argument(
+        "--duration",
+        type=float,
+        default=None,
+        metavar="S",
+        help="sim seconds to run at most (default: the scenario's)",
+    )
     parser.add_argument("--seed", type=int, default=None, help="random seed (default: the scenario's)")
     parser.add_argument("--run-dir", type=Path, default=None, help="output folder (default runs/<timestamp>)")
-    parser.add_argument("--wall-timeout", type=float, default=900.0, metavar="S",
-                        help="give up after S wall seconds (default 900)")
+    parser.add_argument(
+        "--wall-timeout",
+        type=float,
+        default=900.0,
+        metavar="S",
+        help="give up after S wall seconds (default 900)",
+    )
 
 
 def _scenario(name: str):
     from avalon_sim.core.errors import ScenarioError
     from avalon_sim.core.scenario import config_path, load_scenario
+
     try:
         path = Path(name) if Path(name).exists() or name.endswith((".yaml", ".yml")) else config_path(name)
         return path, load_scenario(path)
@@ -49,6 +69,7 @@ def _scenario(name: str):
 
 def build_profile(args: argparse.Namespace, scenario_path: Path, run_dir: Path):
     from .launch import profile_path
+
     try:
         profile = load_profile(profile_path("sim"))
     except ProfileError as exc:
@@ -68,16 +89,26 @@ def build_profile(args: argparse.Namespace, scenario_path: Path, run_dir: Path):
         nodes.append(n)
     if args.dashboard:
         from ..core.resolve import ResolveError, resolve_executable
+
         try:
             exe = resolve_executable("avalon_tools", "dashboard")
         except ResolveError as exc:
             raise CliError(str(exc)) from None
         from ..core.profile import NodeSpec
-        nodes.append(NodeSpec(name="dashboard", package="avalon_tools", executable="dashboard",
-                              executable_path=exe, use_sim_time=True))
+
+        nodes.append(
+            NodeSpec(
+                name="dashboard",
+                package="avalon_tools",
+                executable="dashboard",
+                executable_path=exe,
+                use_sim_time=True,
+            )
+        )
     profile = dataclasses.replace(profile, nodes=tuple(nodes))
     if not args.no_record:
         from . import bag
+
         profile = bag.with_recorder(profile, run_dir / "bag")
     return profile
 
@@ -95,19 +126,24 @@ def main(args: argparse.Namespace) -> int:
     run_dir.mkdir(parents=True, exist_ok=True)
     profile = build_profile(args, scenario_path, run_dir)
     estimate = course_estimate(sc, load_polar(sc.boat)) if sc.route.waypoints else math.nan
-    print(f"avalon sim: scenario '{sc.name}' ({scenario_path}), {len(sc.route.waypoints)} marks, "
-          f"{len(sc.traffic.ships)} AIS ships, {len(sc.faults)} fault(s); run folder {run_dir}", flush=True)
+    print(
+        f"avalon sim: scenario '{sc.name}' ({scenario_path}), {len(sc.route.waypoints)} marks, "
+        f"{len(sc.traffic.ships)} AIS ships, {len(sc.faults)} fault(s); run folder {run_dir}",
+        flush=True,
+    )
     monitors: list[ProgressMonitor] = []
     logfile = open(run_dir / "progress.txt", "w", buffering=1)
 
     class Tee:
         def write(self, s: str) -> None:
             import sys
+
             sys.stdout.write(s)
             logfile.write(s)
 
         def flush(self) -> None:
             import sys
+
             sys.stdout.flush()
 
     def make_monitor(ctx):
@@ -121,14 +157,19 @@ def main(args: argparse.Namespace) -> int:
         sim_nodes = [n for n in sup.nodes.values() if n.spec.executable == "simulator"]
         sim_gone = any(n.state in ("stopped", "failed") for n in sim_nodes)
         gave_up = any(n.state == "failed" for n in sup.nodes.values())  # the launcher said why
-        return (monitors and monitors[0].finished) or sim_gone or gave_up or \
-            time.monotonic() - wall0 > args.wall_timeout
+        return (
+            (monitors and monitors[0].finished)
+            or sim_gone
+            or gave_up
+            or time.monotonic() - wall0 > args.wall_timeout
+        )
 
     # node output goes to the run folder; the console shows progress and events only
     launcher_out = open(run_dir / "launcher-console.log", "w", buffering=1)
     try:
-        code = run_launcher(profile, run_dir / "logs", should_stop=should_stop, extra_node=make_monitor,
-                            console=launcher_out)
+        code = run_launcher(
+            profile, run_dir / "logs", should_stop=should_stop, extra_node=make_monitor, console=launcher_out
+        )
     finally:
         launcher_out.close()
     wall = time.monotonic() - wall0
@@ -140,27 +181,40 @@ def main(args: argparse.Namespace) -> int:
         try:
             from ..core.bagdata import read_course
             from ..core.plotting import plot_course
+
             plot_path = run_dir / "course.png"
-            plot_course(read_course(run_dir / "bag"), plot_path, load_polar(sc.boat), title=f"avalon sim: {sc.name}")
+            plot_course(
+                read_course(run_dir / "bag"), plot_path, load_polar(sc.boat), title=f"avalon sim: {sc.name}"
+            )
         except Exception as exc:  # the summary must still print
             print(f"warning: plot failed: {exc}")
             plot_path = None
     ship_len = {sh.mmsi: sh.length_m for sh in sc.traffic.ships}
-    collisions = [m for m, d in s.min_dist_m.items()
-                  if d < 0.5 * (ship_len.get(m) or 0.0) + COLLISION_MARGIN_M]
+    collisions = [
+        m for m, d in s.min_dist_m.items() if d < 0.5 * (ship_len.get(m) or 0.0) + COLLISION_MARGIN_M
+    ]
     print("\n=== summary ===")
-    print(f"mission      : {'COMPLETED' if s.completed else 'NOT completed'} ({s.marks}/{s.mark_count} marks)")
+    print(
+        f"mission      : {'COMPLETED' if s.completed else 'NOT completed'} ({s.marks}/{s.mark_count} marks)"
+    )
     t_run = s.t_complete if s.completed else s.t_last
-    print(f"sim time     : {clock(t_run)} ({t_run:.0f} s); polar-optimal estimate {estimate:.0f} s"
-          + (f" (ratio {t_run / estimate:.2f})" if math.isfinite(estimate) and estimate > 0 else ""))
-    print(f"wall time    : {wall:.0f} s (x{t_run / wall:.1f} real time); lockstep timeouts {s.lockstep_timeouts}")
+    print(
+        f"sim time     : {clock(t_run)} ({t_run:.0f} s); polar-optimal estimate {estimate:.0f} s"
+        + (f" (ratio {t_run / estimate:.2f})" if math.isfinite(estimate) and estimate > 0 else "")
+    )
+    print(
+        f"wall time    : {wall:.0f} s (x{t_run / wall:.1f} real time); "
+        f"lockstep timeouts {s.lockstep_timeouts}"
+    )
     print(f"sailed       : {s.distance_m:.0f} m, {s.tacks} tacks, {s.jibes} jibes")
     for mmsi, d in sorted(s.min_dist_m.items()):
         name = next((sh.name for sh in sc.traffic.ships if sh.mmsi == mmsi), "")
         print(f"min distance : {mmsi} {name}: {d:.0f} m" + ("  COLLISION" if mmsi in collisions else ""))
     for f in sc.faults:
         det = s.detected.get(f.target)
-        delay = f"detected after {det - f.start:.1f} s" if det is not None and det >= f.start else "NOT detected"
+        delay = (
+            f"detected after {det - f.start:.1f} s" if det is not None and det >= f.start else "NOT detected"
+        )
         print(f"fault        : {f.kind} on {f.target} at {f.start:.0f} s: {delay}")
     print(f"bag          : {run_dir / 'bag' if not args.no_record else '(not recorded)'}")
     print(f"plot         : {plot_path or '(none)'}")

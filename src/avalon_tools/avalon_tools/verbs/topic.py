@@ -1,4 +1,5 @@
 """`avalon topic list|echo|hz|pub`: like `ros2 topic`, for every message type (generic printer)."""
+
 from __future__ import annotations
 
 import argparse
@@ -6,8 +7,17 @@ import sys
 import time
 from typing import Any
 
-from ..core.echo import (MessageFieldError, csv_header, get_field, is_message, message_to_csv,
-                         message_to_yaml, parse_yaml_values, set_message_fields, to_yaml)
+from ..core.echo import (
+    MessageFieldError,
+    csv_header,
+    get_field,
+    is_message,
+    message_to_csv,
+    message_to_yaml,
+    parse_yaml_values,
+    set_message_fields,
+    to_yaml,
+)
 from ..core.errors import CliError
 from ..core.rates import RateMeter
 
@@ -16,10 +26,18 @@ QOS_DURABILITY = ("volatile", "transient_local")
 
 
 def _add_qos(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--qos-reliability", choices=QOS_RELIABILITY, default=None,
-                   help="override the reliability matched to the publishers")
-    p.add_argument("--qos-durability", choices=QOS_DURABILITY, default=None,
-                   help="override the durability matched to the publishers")
+    p.add_argument(
+        "--qos-reliability",
+        choices=QOS_RELIABILITY,
+        default=None,
+        help="override the reliability matched to the publishers",
+    )
+    p.add_argument(
+        "--qos-durability",
+        choices=QOS_DURABILITY,
+        default=None,
+        help="override the durability matched to the publishers",
+    )
     p.add_argument("--qos-depth", type=int, default=10, help="queue depth (default 10)")
 
 
@@ -29,7 +47,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     p.add_argument("-t", "--show-types", action="store_true", help="also print each topic's type")
     p.add_argument("--spin-time", type=float, default=1.0, metavar="S", help="discovery time (default 1 s)")
 
-    p = sub.add_parser("echo", help="print messages as YAML", description="print the messages of a topic as YAML")
+    p = sub.add_parser(
+        "echo", help="print messages as YAML", description="print the messages of a topic as YAML"
+    )
     p.add_argument("topic", help="topic name, e.g. nav/heading_cmd")
     p.add_argument("type", nargs="?", default=None, help="message type (default: from the graph)")
     p.add_argument("--once", action="store_true", help="print one message and exit")
@@ -38,29 +58,50 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--csv", action="store_true", help="one comma-separated line per message")
     p.add_argument("--csv-header", action="store_true", help="with --csv, print the column names first")
     p.add_argument("--flow-style", action="store_true", help="YAML flow style")
-    p.add_argument("--truncate-length", type=int, default=None, metavar="N", help="cut arrays/strings longer than N")
-    p.add_argument("--timeout", type=float, default=5.0, metavar="S",
-                   help="give up if no publisher appears within S s (default 5)")
+    p.add_argument(
+        "--truncate-length", type=int, default=None, metavar="N", help="cut arrays/strings longer than N"
+    )
+    p.add_argument(
+        "--timeout",
+        type=float,
+        default=5.0,
+        metavar="S",
+        help="give up if no publisher appears within S s (default 5)",
+    )
     _add_qos(p)
 
     p = sub.add_parser("hz", help="print the publishing rate", description="print the rate of a topic")
     p.add_argument("topic", help="topic name")
     p.add_argument("--window", "-w", type=int, default=10000, help="messages in the window (default 10000)")
-    p.add_argument("--duration", type=float, default=0.0, metavar="S", help="exit after S seconds (default: never)")
-    p.add_argument("--timeout", type=float, default=5.0, metavar="S", help="wait S s for a publisher (default 5)")
+    p.add_argument(
+        "--duration", type=float, default=0.0, metavar="S", help="exit after S seconds (default: never)"
+    )
+    p.add_argument(
+        "--timeout", type=float, default=5.0, metavar="S", help="wait S s for a publisher (default 5)"
+    )
     _add_qos(p)
 
     p = sub.add_parser("pub", help="publish a message", description="publish a message given as YAML")
     p.add_argument("topic", help="topic name")
     p.add_argument("type", help="message type, e.g. avalon_msgs/msg/HeadingCommand")
-    p.add_argument("values", nargs="?", default="{}", help="YAML mapping of field values (default all defaults)")
+    p.add_argument(
+        "values", nargs="?", default="{}", help="YAML mapping of field values (default all defaults)"
+    )
     g = p.add_mutually_exclusive_group()
     g.add_argument("-1", "--once", action="store_true", help="publish one message and exit")
     g.add_argument("-t", "--times", type=int, default=0, metavar="N", help="publish N messages and exit")
     p.add_argument("-r", "--rate", type=float, default=1.0, help="publishing rate in Hz (default 1)")
-    p.add_argument("-w", "--wait-matching-subscriptions", type=int, default=None, metavar="N",
-                   help="wait for N subscribers before publishing (default 1 with --once/--times, else 0)")
-    p.add_argument("--timeout", type=float, default=10.0, metavar="S", help="how long to wait for subscribers")
+    p.add_argument(
+        "-w",
+        "--wait-matching-subscriptions",
+        type=int,
+        default=None,
+        metavar="N",
+        help="wait for N subscribers before publishing (default 1 with --once/--times, else 0)",
+    )
+    p.add_argument(
+        "--timeout", type=float, default=10.0, metavar="S", help="how long to wait for subscribers"
+    )
     p.add_argument("--qos-reliability", choices=QOS_RELIABILITY, default="reliable")
     p.add_argument("--qos-durability", choices=QOS_DURABILITY, default="volatile")
     p.add_argument("--qos-depth", type=int, default=10)
@@ -72,6 +113,7 @@ def main(args: argparse.Namespace) -> int:
 
 def _list(args: argparse.Namespace) -> int:
     from ..nodes.rosio import cli_node, discover
+
     with cli_node("_avalon_topic_list") as (node, ex):
         # like `ros2 topic list --spin-time`: listen that long, then until the graph settles
         topics = discover(node, ex, settle_s=0.5, min_s=args.spin_time, max_s=args.spin_time + 5.0)
@@ -104,11 +146,13 @@ def _printer(args: argparse.Namespace) -> Any:
             text = f"{value}\n"
         sys.stdout.write(text + "---\n")
         sys.stdout.flush()
+
     return show
 
 
 def _echo(args: argparse.Namespace) -> int:
     from ..nodes.rosio import absolute, cli_node, matched_qos, message_class, wait_for_topic
+
     topic = absolute(args.topic)
     limit = 1 if args.once else max(0, args.count)
     with cli_node("_avalon_topic_echo") as (node, ex):
@@ -141,6 +185,7 @@ def _echo(args: argparse.Namespace) -> int:
 
 def _hz(args: argparse.Namespace) -> int:
     from ..nodes.rosio import absolute, cli_node, matched_qos, message_class, wait_for_topic
+
     topic = absolute(args.topic)
     try:
         meter = RateMeter(args.window)
@@ -165,6 +210,7 @@ def _pub(args: argparse.Namespace) -> int:
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
     from ..nodes.rosio import absolute, cli_node, message_class
+
     topic = absolute(args.topic)
     cls = message_class(args.type)
     if not args.rate > 0:
@@ -174,20 +220,30 @@ def _pub(args: argparse.Namespace) -> int:
         set_message_fields(cls(), values, now_ns=time.time_ns)  # validate before touching the graph
     except MessageFieldError as exc:
         raise CliError(str(exc)) from None
-    qos = QoSProfile(depth=max(1, args.qos_depth),
-                     reliability=ReliabilityPolicy.RELIABLE if args.qos_reliability == "reliable"
-                     else ReliabilityPolicy.BEST_EFFORT,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL if args.qos_durability == "transient_local"
-                     else DurabilityPolicy.VOLATILE)
+    qos = QoSProfile(
+        depth=max(1, args.qos_depth),
+        reliability=ReliabilityPolicy.RELIABLE
+        if args.qos_reliability == "reliable"
+        else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL
+        if args.qos_durability == "transient_local"
+        else DurabilityPolicy.VOLATILE,
+    )
     times = 1 if args.once else args.times
-    wait_n = args.wait_matching_subscriptions if args.wait_matching_subscriptions is not None else (1 if times else 0)
+    wait_n = (
+        args.wait_matching_subscriptions
+        if args.wait_matching_subscriptions is not None
+        else (1 if times else 0)
+    )
     with cli_node("_avalon_topic_pub") as (node, ex):
         pub = node.create_publisher(cls, topic, qos)
         deadline = time.monotonic() + args.timeout
         while pub.get_subscription_count() < wait_n:
             if time.monotonic() > deadline:
-                raise CliError(f"no subscriber on '{topic}' within {args.timeout:g} s "
-                               f"(wanted {wait_n}; use -w 0 to publish anyway)")
+                raise CliError(
+                    f"no subscriber on '{topic}' within {args.timeout:g} s "
+                    f"(wanted {wait_n}; use -w 0 to publish anyway)"
+                )
             ex.spin_once(timeout_sec=0.05)
         sent = 0
         next_t = time.monotonic()
@@ -201,5 +257,6 @@ def _pub(args: argparse.Namespace) -> int:
                 ex.spin_once(timeout_sec=max(0.0, min(0.05, next_t - time.monotonic())))
         if qos.reliability == ReliabilityPolicy.RELIABLE:
             from rclpy.duration import Duration
+
             pub.wait_for_all_acked(Duration(seconds=2.0))
     return 0
