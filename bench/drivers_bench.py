@@ -60,7 +60,7 @@ from pathlib import Path
 from bench.registry import benchmark
 
 _ROOT = Path(__file__).resolve().parents[1]
-_DATA = _ROOT.parent / "shared" / "data"
+_DATA = _ROOT / "tests" / "data"
 for _pkg in ("avalon_common", "avalon_drivers"):
     if str(_ROOT / "src" / _pkg) not in sys.path:
         sys.path.insert(0, str(_ROOT / "src" / _pkg))

@@ -16,6 +16,5 @@ for pkg in sorted((ROOT / "src").iterdir()):
 os.environ.setdefault("ROS_DOMAIN_ID", str(100 + os.getpid() % 100))
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
-SHARED_DATA = ROOT.parent / "shared" / "data"
 if str(ROOT / "tests") not in sys.path:
     sys.path.insert(0, str(ROOT / "tests"))  # shared helpers: rosutil

@@ -18,8 +18,8 @@ from avalon_drivers.core.ais import (
     split_own_ship,
 )
 from avalon_drivers.core.framing import LineFramer, read_chunks
+from datafiles import DATA
 
-DATA = Path(__file__).resolve().parents[3].parent / "shared" / "data"
 AIS_FILES = sorted(p for p in (DATA / "ais").iterdir() if p.suffix != ".md")
 KN = 1852.0 / 3600.0
 D2R = math.pi / 180.0

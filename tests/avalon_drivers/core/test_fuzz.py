@@ -17,8 +17,8 @@ from avalon_drivers.core.framing import Counters, LineFramer, read_chunks
 from avalon_drivers.core.fuzz import fuzz_inputs, mutate
 from avalon_drivers.core.imu import ImuParser, euler_to_quat
 from avalon_drivers.core.nmea import NmeaParser, sentence_type
+from datafiles import DATA
 
-DATA = Path(__file__).resolve().parents[3].parent / "shared" / "data"
 N_MUTATED = 100_000
 N_MUTATED_SHORT = 30_000
 

@@ -27,8 +27,8 @@ from avalon_drivers.core.nmea import (
     WaterSpeed,
     Wind,
 )
+from datafiles import DATA
 
-DATA = Path(__file__).resolve().parents[3].parent / "shared" / "data"
 NMEA_FILES = sorted((DATA / "nmea").glob("*.log"))
 KN = 1852.0 / 3600.0
 D2R = math.pi / 180.0

@@ -6,7 +6,6 @@ from __future__ import annotations
 import math
 import random
 import re
-from pathlib import Path
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
@@ -30,9 +29,9 @@ from avalon_drivers.nodes.cdr import (
 )
 from avalon_drivers.nodes.convert import AIS_REPORT_FIELDS, ais_to_msg, ais_values, stamp_parts
 from avalon_msgs.msg import AisReport, Wind
+from datafiles import DATA
 from rosutil import ros_node, spin_until
 
-DATA = Path(__file__).resolve().parents[3].parent / "shared" / "data"
 _RANGES = {
     "byte": (0, 255),
     "uint8": (0, 255),

@@ -23,9 +23,9 @@ from avalon_drivers.core.encode import encode_gga, encode_vnymr
 from avalon_drivers.core.maestro import DEFAULT_CALIBRATIONS, MaestroEmulator
 from avalon_drivers.core.nmea import Fix, NmeaDecoder
 from avalon_msgs.msg import ActuatorCommand, ActuatorState, AisReport, Wind
+from datafiles import DATA
 from rosutil import ROOT, Processes, ros_node, spin_until
 
-DATA = Path(__file__).resolve().parents[3].parent / "shared" / "data"
 # Exact counts need a lossless transport: the drivers run with publisher_qos:=reliable
 # (reliable, deep history) and the listeners subscribe reliable with a deep queue too.
 DEEP = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=20000, reliability=ReliabilityPolicy.RELIABLE)

@@ -10,15 +10,15 @@ thresholds must still catch faults injected into the real data.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import pytest
 from pynmeagps import NMEAReader
 
 from avalon_health.core.common import FaultKind, Level
 from avalon_health.core.monitor import HealthMonitor, MonitorConfig
+from datafiles import DATA
 
-LOG = Path(__file__).resolve().parents[3].parent / "shared" / "data" / "nmea" / "signalk-plaka.log"
+LOG = DATA / "nmea" / "signalk-plaka.log"
 KN = 1852.0 / 3600.0
 WANTED = ("GLL", "VTG", "VHW", "MWV", "ZDA")
 

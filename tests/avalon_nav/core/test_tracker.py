@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from avalon_nav.core.tracker import KNOT, AisReport, ContactTracker, TrackerParams, expected_interval_s
+from datafiles import DATA
 
 LAT0, LON0 = 47.0, 8.0
 M_PER_DEG = 111_320.0
@@ -194,13 +195,7 @@ def _reports_from_log(path: Path):
 
 
 def test_real_ais_log(make_frame):
-    path = (
-        Path(__file__).resolve().parents[3].parent
-        / "shared"
-        / "data"
-        / "ais"
-        / "signalk-nais300-merrimac.log"
-    )
+    path = DATA / "ais" / "signalk-nais300-merrimac.log"
     reps = _reports_from_log(path)
     frame = make_frame(53.15, 5.40)
     tr = ContactTracker(frame)
