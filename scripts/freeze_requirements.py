@@ -13,7 +13,9 @@ from pathlib import Path
 HEADER = """# Every Python dependency of Avalon, pinned: scripts/setup installs exactly this file.
 # Top level: ros-jazzy-rclpy[fastrtps], ros-jazzy-common-interfaces, the ament/rosidl wheels that
 # building avalon_msgs needs, colcon, numpy, scipy, rosbags, pyserial, pyais, pynmeagps,
-# matplotlib, pytest. Regenerate with: .venv/bin/python scripts/freeze_requirements.py
+# matplotlib, pytest; ruff and mypy (the hygiene gate); eccodes, cfgrib, xarray, global-land-mask and
+# weatherrouting (GRIB weather and routing); dask and distributed, pyarrow (campaigns); foxglove-sdk and
+# websockets (Foxglove). Regenerate with: .venv/bin/python scripts/freeze_requirements.py
 """
 
 
