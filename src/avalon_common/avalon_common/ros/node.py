@@ -37,7 +37,7 @@ from avalon_msgs.msg import Heartbeat
 from ..core.lockstep import GridTicker, InputGate
 from .qos import CLOCK, COMMAND, COMMAND_DURABLE
 
-HEARTBEAT_PERIOD_S = 0.5  # 2 Hz, DESIGN.md
+HEARTBEAT_PERIOD_S = 0.5  # every node heartbeats at 2 Hz (docs/architecture.md)
 
 
 def declare(

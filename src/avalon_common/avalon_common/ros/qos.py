@@ -1,4 +1,5 @@
-"""The three QoS profiles of DESIGN.md, so publishers and subscribers always match."""
+"""The five QoS profiles of the graph (sensor, command, command_durable, latched, clock), so
+publishers and subscribers always match."""
 
 from __future__ import annotations
 
