@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+
 from datafiles import DATA
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -107,7 +108,6 @@ def imported(pkg: str) -> set[str]:
     return {m for m in mods if m not in sys.stdlib_module_names and m != pkg}
 
 
-
 def key_of(module: str) -> str:
     if module in ROSDEP_KEY_OF_IMPORT:
         return ROSDEP_KEY_OF_IMPORT[module]
@@ -119,7 +119,9 @@ def key_of(module: str) -> str:
 @pytest.mark.parametrize("pkg", PACKAGES)
 def test_every_dependency_is_a_rosdep_key_or_a_jazzy_package(pkg: str) -> None:
     keys, _ = declared(pkg)
-    unknown = sorted(k for k in keys if k not in rosdep_keys() and k not in jazzy_packages() and k not in PACKAGES)
+    unknown = sorted(
+        k for k in keys if k not in rosdep_keys() and k not in jazzy_packages() and k not in PACKAGES
+    )
     assert not unknown, f"{pkg}/package.xml: not a rosdep key nor a Jazzy package: {unknown}"
 
 

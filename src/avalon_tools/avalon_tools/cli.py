@@ -17,7 +17,17 @@ from avalon_tools.core.errors import CliError
 VERBS: dict[str, tuple[str, str]] = {
     "run": ("avalon_tools.verbs.run", "run one node executable, like `ros2 run`"),
     "launch": ("avalon_tools.verbs.launch", "start a launch profile: one process per node, restarts"),
-    "topic": ("avalon_tools.verbs.topic", "list, echo, hz, pub topics, like `ros2 topic`"),
+    "topic": ("avalon_tools.verbs.topic", "list, info, echo, hz, pub topics, like `ros2 topic`"),
+    "node": ("avalon_tools.verbs.node", "list nodes and show their interfaces, like `ros2 node`"),
+    "param": (
+        "avalon_tools.verbs.param",
+        "list, get, set, describe, dump, load parameters, like `ros2 param`",
+    ),
+    "service": (
+        "avalon_tools.verbs.service",
+        "list services, show their type, call one, like `ros2 service`",
+    ),
+    "interface": ("avalon_tools.verbs.interface", "list and show message and service types"),
     "bag": ("avalon_tools.verbs.bag", "record, play, info, repair rosbag2 bags"),
     "mission": ("avalon_tools.verbs.mission", "send a mission file to the skipper"),
     "sim": ("avalon_tools.verbs.sim", "sail the default mission in the simulator and report"),

@@ -245,6 +245,10 @@ def declare_lockstep_inputs(node: Node) -> LockstepInputs:
     try:
         entries = list(node.get_parameter("lockstep_inputs").value or [])
     except ParameterUninitializedException:
+        # rclpy cannot declare an empty string array with its type; an unset parameter makes
+        # every GetParameters request that names it fail (`param get` and `param dump`), so it
+        # is set to an empty array of strings.
+        node.set_parameters([Parameter("lockstep_inputs", Parameter.Type.STRING_ARRAY, [])])
         entries = []
     timeout = declare(
         node,

@@ -80,7 +80,15 @@ def add_record_arguments(p: argparse.ArgumentParser) -> None:
         metavar="REGEX",
         help="record every topic matching this regex, including ones that appear later",
     )
-    p.add_argument("-x", "--exclude", default=None, metavar="REGEX", help="skip topics matching this regex")
+    p.add_argument(
+        "-x",
+        "--exclude-regex",
+        "--exclude",
+        dest="exclude",
+        default=None,
+        metavar="REGEX",
+        help="skip topics matching this regex (Jazzy's --exclude-regex; -x and --exclude are aliases)",
+    )
     p.add_argument(
         "-b",
         "--max-bag-size",
@@ -122,7 +130,7 @@ def options_from_args(args: argparse.Namespace) -> RecordOptions:
         raise CliError("give only one of -a, -e REGEX or a list of topics")
     if not args.all and not args.topics and not args.regex:
         raise CliError("nothing to record: give -a, -e REGEX or at least one TOPIC")
-    for opt, value in (("--exclude", args.exclude), ("--regex", args.regex)):
+    for opt, value in (("--exclude-regex", args.exclude), ("--regex", args.regex)):
         if value:
             try:
                 re.compile(value)

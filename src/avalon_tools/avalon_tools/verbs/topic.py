@@ -70,6 +70,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     _add_qos(p)
 
+    p = sub.add_parser(
+        "info", help="print a topic's type and endpoints", description="type, publishers, subscriptions"
+    )
+    p.add_argument("topic", help="topic name")
+    p.add_argument("-v", "--verbose", action="store_true", help="each endpoint's node, GID and QoS")
+    p.add_argument("--spin-time", type=float, default=1.0, metavar="S", help="discovery time (default 1 s)")
+
     p = sub.add_parser("hz", help="print the publishing rate", description="print the rate of a topic")
     p.add_argument("topic", help="topic name")
     p.add_argument("--window", "-w", type=int, default=10000, help="messages in the window (default 10000)")
@@ -108,7 +115,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    return {"list": _list, "echo": _echo, "hz": _hz, "pub": _pub}[args.topic_verb](args)
+    return {"list": _list, "info": _info, "echo": _echo, "hz": _hz, "pub": _pub}[args.topic_verb](args)
+
+
+def _info(args: argparse.Namespace) -> int:
+    from ..core.ros_text import format_topic_info
+    from ..nodes.graphio import endpoints
+    from ..nodes.rosio import absolute, cli_node, discover
+
+    topic = absolute(args.topic)
+    with cli_node("_avalon_topic_info") as (node, ex):
+        topics = discover(node, ex, settle_s=0.5, min_s=args.spin_time, max_s=args.spin_time + 5.0)
+        if topic not in topics:
+            raise CliError(f"unknown topic '{topic}'")
+        pubs = [e for e in endpoints(node, topic, publishers=True) if not e.node_name.startswith("_avalon")]
+        subs = [e for e in endpoints(node, topic, publishers=False) if not e.node_name.startswith("_avalon")]
+        print(format_topic_info(", ".join(topics[topic]), pubs, subs, args.verbose))
+    return 0
 
 
 def _list(args: argparse.Namespace) -> int:
