@@ -12,6 +12,7 @@ CONSOLE_SCRIPTS: list[str] = [
     "recorder = avalon_tools.nodes.recorder:main",
     "player = avalon_tools.nodes.player:main",
     "dashboard = avalon_tools.nodes.dashboard:main",
+    "foxglove_bridge = avalon_tools.nodes.foxglove_bridge:main",
 ]
 
 setup(

@@ -33,6 +33,7 @@ VERBS: dict[str, tuple[str, str]] = {
     "sim": ("avalon_tools.verbs.sim", "sail the default mission in the simulator and report"),
     "plot": ("avalon_tools.verbs.plot", "plot a recorded bag, or the boat's polar"),
     "dashboard": ("avalon_tools.verbs.dashboard", "serve the live web dashboard"),
+    "foxglove": ("avalon_tools.verbs.foxglove", "serve the live graph to Foxglove (WebSocket, port 8765)"),
     "maneuver": ("avalon_tools.verbs.maneuver", "spiral and zig-zag maneuver tests"),
     "evaluate": ("avalon_tools.verbs.evaluate", "run the seeded evaluation suites"),
     "bench": ("avalon_tools.verbs.bench", "run the registered benchmarks"),
