@@ -4,7 +4,9 @@ The ros-jazzy-* wheels were built in a manylinux container, and their exported C
 targets (e.g. std_msgs::std_msgs__rosidl_generator_py) name that builder's Python include
 dir `/opt/python/cpXY-cpXY/include/pythonX.Y` and its numpy include dir. CMake refuses
 imported targets with non-existent include paths, so building avalon_msgs fails until they
-are rewritten to this venv's paths. Idempotent: a second run finds nothing to change.
+are rewritten to the paths of the prefix the wheels were installed into (a venv, or a
+`pip install --prefix` folder) and of this interpreter. Idempotent: a second run finds nothing
+to change.
 """
 
 from __future__ import annotations
@@ -19,8 +21,8 @@ import numpy
 BUILDER = re.compile(r"/opt/python/cp\d+-cp\d+[a-z]*(/[^;\"\s)]*)?")
 
 
-def replacement(match: re.Match[str]) -> str:
-    """Map one builder path to the matching path of this interpreter."""
+def replacement(match: re.Match[str], prefix: str) -> str:
+    """Map one builder path to the matching path under ``prefix`` with this interpreter."""
     rest = match.group(1) or ""
     if "numpy" in rest:
         return numpy.get_include()
@@ -28,10 +30,10 @@ def replacement(match: re.Match[str]) -> str:
         return sysconfig.get_paths()["include"]
     if rest.startswith("/lib/python") and "site-packages" in rest:
         tail = rest.split("site-packages", 1)[1]
-        return sysconfig.get_paths()["purelib"] + tail
+        return sysconfig.get_paths(vars={"base": prefix, "platbase": prefix})["purelib"] + tail
     if rest.startswith("/bin/python"):
         return sys.executable
-    return sys.prefix + rest
+    return prefix + rest
 
 
 def main(prefix: str) -> int:
@@ -40,7 +42,7 @@ def main(prefix: str) -> int:
         text = path.read_text(errors="surrogateescape")
         if "/opt/python/" not in text:
             continue
-        new = BUILDER.sub(replacement, text)
+        new = BUILDER.sub(lambda m: replacement(m, prefix), text)
         if new != text:
             path.write_text(new, errors="surrogateescape")
             changed += 1
