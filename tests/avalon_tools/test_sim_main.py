@@ -14,16 +14,18 @@ from rosutil import ROOT
 AVALON = str(ROOT / "scripts" / "avalon")
 
 
-def _run_sim(args: list[str], timeout_s: float, what: str = "avalon sim did not finish"):
-    """Run `avalon sim ARGS` in its own session; (returncode, output). Killed, with the output
-    in the assertion, if it runs past ``timeout_s``."""
-    p = subprocess.Popen(
+def _start_sim(args: list[str], env: dict[str, str] | None = None) -> subprocess.Popen:
+    return subprocess.Popen(
         [AVALON, "sim", *args],
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,
         start_new_session=True,
+        env=env,
     )
+
+
+def _finish(p: subprocess.Popen, timeout_s: float, what: str) -> tuple[int, str]:
     try:
         out, _ = p.communicate(timeout=timeout_s)
     except subprocess.TimeoutExpired as err:
@@ -31,6 +33,12 @@ def _run_sim(args: list[str], timeout_s: float, what: str = "avalon sim did not 
         out, _ = p.communicate()
         raise AssertionError(f"{what}:\n" + out[-3000:]) from err
     return p.returncode, out
+
+
+def _run_sim(args: list[str], timeout_s: float, what: str = "avalon sim did not finish"):
+    """Run `avalon sim ARGS` in its own session; (returncode, output). Killed, with the output
+    in the assertion, if it runs past ``timeout_s``."""
+    return _finish(_start_sim(args), timeout_s, what)
 
 
 def test_sim_short_default_scenario_end_to_end(tmp_path):
@@ -94,21 +102,20 @@ def test_sim_ending_at_its_duration_stops_the_run_and_is_not_restarted(tmp_path)
     assert sim_log.count("run complete at t=30.00 s") == 1 and sim_log.count("simulator: scenario") == 1
 
 
-def _run_and_read(run_dir, duration_s):
-    _code, out = _run_sim(
-        [
-            "--scenario",
-            "default_short",
-            "--duration",
-            str(duration_s),
-            "--run-dir",
-            str(run_dir),
-            "--wall-timeout",
-            "200",
-        ],
-        260,
-    )
-    assert "lockstep timeouts 0" in out, out[-3000:]
+def _sim_args(run_dir, duration_s) -> list[str]:
+    return [
+        "--scenario",
+        "default_short",
+        "--duration",
+        str(duration_s),
+        "--run-dir",
+        str(run_dir),
+        "--wall-timeout",
+        "200",
+    ]
+
+
+def _read_series(run_dir) -> dict[str, dict[float, tuple]]:
     series: dict[str, dict[float, tuple]] = {
         "/control/actuators": {},
         "/nav/heading_cmd": {},
@@ -129,16 +136,46 @@ def _run_and_read(run_dir, duration_s):
     return series
 
 
-def test_two_lockstep_runs_of_the_whole_graph_are_identical(tmp_path):
-    """Deterministic lockstep: the same scenario and seed through six processes gives the
-    same commands and the same trajectory, bit for bit, in every period (the bag's first
-    and last second are left out: the recorder starts and stops around the run)."""
-    a = _run_and_read(tmp_path / "a", 40)
-    b = _run_and_read(tmp_path / "b", 40)
+def _run_and_read(run_dir, duration_s):
+    _code, out = _run_sim(_sim_args(run_dir, duration_s), 260)
+    assert "lockstep timeouts 0" in out, out[-3000:]
+    return _read_series(run_dir)
+
+
+def _run_together_and_read(run_dirs, duration_s):
+    """Several `avalon sim` runs started at once, as a user would in two terminals (no
+    ROS_DOMAIN_ID set): each must pick a domain of its own."""
+    env = {k: v for k, v in os.environ.items() if k != "ROS_DOMAIN_ID"}
+    procs = [_start_sim(_sim_args(d, duration_s), env) for d in run_dirs]
+    outs = [_finish(p, 300, "a concurrent avalon sim did not finish")[1] for p in procs]
+    domains = set()
+    for out in outs:
+        assert "lockstep timeouts 0" in out, out[-3000:]
+        assert "(a free domain)" in out, out[:2000]
+        domains.add(out.split("ROS domain ", 1)[1].split()[0])
+    assert len(domains) == len(run_dirs), f"runs shared a domain: {outs[0][:500]}"
+    return [_read_series(d) for d in run_dirs]
+
+
+def _assert_same(a, b, what: str) -> None:
     for topic in a:
         common = sorted(s for s in set(a[topic]) & set(b[topic]) if 1.0 <= s <= 39.0)
         # under load a run's recorder can join a topic a few seconds late (CI: 4.2 s), so
         # most, not all, periods are in both bags; every one that is must be equal
         assert len(common) >= 0.8 * (38 / (0.2 if topic == "/nav/heading_cmd" else 0.1)), topic
         diff = [s for s in common if a[topic][s] != b[topic][s]]
-        assert not diff, f"{topic} differs first at t={diff[0]}: {a[topic][diff[0]]} vs {b[topic][diff[0]]}"
+        assert not diff, (
+            f"{what}: {topic} differs first at t={diff[0]}: {a[topic][diff[0]]} vs {b[topic][diff[0]]}"
+        )
+
+
+def test_lockstep_runs_are_identical_alone_and_side_by_side(tmp_path):
+    """Deterministic lockstep: the same scenario and seed through six processes gives the
+    same commands and the same trajectory, bit for bit, in every period (the bag's first
+    and last second are left out: the recorder starts and stops around the run). Two runs
+    started at once each take a private DDS domain, so neither hears the other: both give
+    exactly what the run alone gave (in one domain, each would get the other's sensors)."""
+    alone = _run_and_read(tmp_path / "alone", 40)
+    b, c = _run_together_and_read([tmp_path / "b", tmp_path / "c"], 40)
+    _assert_same(alone, b, "first of two side-by-side runs vs the run alone")
+    _assert_same(alone, c, "second of two side-by-side runs vs the run alone")

@@ -417,6 +417,7 @@ def spin_node(
     finally:
         for sig, handler in old.items():
             signal.signal(sig, handler)
+        code = code or int(getattr(node, "exit_code", 0) or 0)  # a node that stopped itself on purpose
         if executor is not None:
             executor.shutdown()
         if node is not None:

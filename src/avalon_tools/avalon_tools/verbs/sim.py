@@ -46,6 +46,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="sim seconds to run at most (default: the scenario's)",
     )
     parser.add_argument("--seed", type=int, default=None, help="random seed (default: the scenario's)")
+    parser.add_argument(
+        "--domain",
+        type=int,
+        default=None,
+        metavar="N",
+        help="ROS domain of the run (default: ROS_DOMAIN_ID if set, else a free one, so runs never meet)",
+    )
     parser.add_argument("--run-dir", type=Path, default=None, help="output folder (default runs/<timestamp>)")
     parser.add_argument(
         "--wall-timeout",
@@ -65,6 +72,18 @@ def _scenario(name: str):
         return path, load_scenario(path)
     except (ScenarioError, OSError) as exc:
         raise CliError(str(exc)) from None
+
+
+def private_domain(requested: int | None) -> tuple[int, str]:
+    """Put this run (and every node it starts) in its own DDS domain; (domain, why it was chosen)."""
+    from avalon_common.core.domain import DomainError, run_domain
+
+    try:
+        domain, why = run_domain(requested, dict(os.environ))
+    except DomainError as exc:
+        raise CliError(str(exc)) from None
+    os.environ["ROS_DOMAIN_ID"] = str(domain)
+    return domain, why
 
 
 def build_profile(args: argparse.Namespace, scenario_path: Path, run_dir: Path):
@@ -121,6 +140,7 @@ def main(args: argparse.Namespace) -> int:
     from ..nodes.progress import ProgressMonitor, clock
 
     scenario_path, sc = _scenario(args.scenario)
+    domain, why = private_domain(args.domain)
     root = Path(os.environ.get("AVALON_ROOT", "."))
     run_dir = (args.run_dir or root / "runs" / time.strftime("%Y%m%d-%H%M%S")).resolve()
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -129,6 +149,11 @@ def main(args: argparse.Namespace) -> int:
     print(
         f"avalon sim: scenario '{sc.name}' ({scenario_path}), {len(sc.route.waypoints)} marks, "
         f"{len(sc.traffic.ships)} AIS ships, {len(sc.faults)} fault(s); run folder {run_dir}",
+        flush=True,
+    )
+    print(
+        f"avalon sim: ROS domain {domain} ({why}); watch it with "
+        f"ROS_DOMAIN_ID={domain} scripts/avalon topic echo health/status",
         flush=True,
     )
     monitors: list[ProgressMonitor] = []
