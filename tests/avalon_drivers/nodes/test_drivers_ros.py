@@ -96,7 +96,8 @@ def _valid_values(path: Path) -> tuple[list, list]:
             and isinstance(msg.speed, float)
         ):
             factor = {"N": KN, "K": 1 / 3.6, "M": 1.0}[msg.speedu]
-            winds.append(_key(math.remainder(math.radians(msg.angle), 2 * math.pi), msg.speed * factor))
+            key = _key(math.remainder(math.radians(msg.angle), 2 * math.pi), msg.speed * factor)
+            winds.append((msg.reference, key))
     return fixes, winds
 
 
@@ -106,9 +107,10 @@ def _key(a: float, b: float) -> tuple[float, float]:
 
 
 def test_gps_replay_plaka_counts_fixes_and_winds(procs) -> None:
-    """The whole plaka log through the node: it publishes exactly one gps/fix per valid GLL
-    and one wind/apparent per valid MWV (its own counters, in diagnostics), and what the
-    listener receives is that stream, in order.
+    """The whole plaka log through the node: it publishes exactly one gps/fix per valid GLL,
+    one wind/apparent per valid apparent MWV (reference R) and one wind/true per valid true
+    MWV (reference T) (its own counters, in diagnostics), and what the listener receives is
+    that stream, in order: a topic named apparent carries apparent wind only.
 
     The replay runs ~5000 messages/s to the default SENSOR (best effort) publishers; on a
     loaded machine the DDS transport to a Python listener may drop some of them, so the
@@ -117,12 +119,15 @@ def test_gps_replay_plaka_counts_fixes_and_winds(procs) -> None:
     checked over ptys below, with reliable publishers.
     """
     path = DATA / "nmea" / "signalk-plaka.log"
-    want_fix, want_wind = _valid_values(path)
-    n_gll, n_mwv = len(want_fix), len(want_wind)
+    want_fix, want_both = _valid_values(path)
+    want_wind = [k for ref, k in want_both if ref == "R"]
+    want_true = [k for ref, k in want_both if ref == "T"]
+    n_gll, n_mwv, n_true = len(want_fix), len(want_wind), len(want_true)
     with ros_node("plaka_listener") as (node, ex):
-        fixes, winds, diags = [], [], []
+        fixes, winds, trues, diags = [], [], [], []
         node.create_subscription(NavSatFix, "gps/fix", fixes.append, LIVE)
         node.create_subscription(Wind, "wind/apparent", winds.append, LIVE)
+        node.create_subscription(Wind, "wind/true", trues.append, LIVE)
         node.create_subscription(DiagnosticArray, "diagnostics", diags.append, COMMAND)
         _run_node(
             procs,
@@ -134,17 +139,20 @@ def test_gps_replay_plaka_counts_fixes_and_winds(procs) -> None:
         )
         done = lambda: any(_diag_values(d).get("replay_done") == "True" for d in diags)  # noqa: E731
         assert spin_until(ex, done, 30.0), "replay did not finish"
-        spin_until(ex, lambda: len(fixes) >= n_gll and len(winds) >= n_mwv, 2.0)
+        spin_until(ex, lambda: len(fixes) >= n_gll and len(winds) >= n_mwv and len(trues) >= n_true, 2.0)
         final = [_diag_values(d) for d in diags if _diag_values(d).get("replay_done") == "True"][-1]
-    assert n_gll > 7000 and n_mwv > 7000
+    assert n_gll > 7000 and n_mwv > 3500 and n_true > 3500
     assert int(final["published_fix"]) == n_gll
     assert int(final["published_wind"]) == n_mwv
+    assert int(final["published_wind_true"]) == n_true
     assert int(final["published_vel"]) > 7000
     assert int(final["errors"]) == 0 and final["comment_lines"] == "0"
     assert _is_subsequence([_key(m.latitude, m.longitude) for m in fixes], want_fix)
     assert _is_subsequence([_key(m.angle, m.speed) for m in winds], want_wind)
-    assert len(fixes) > n_gll // 2 and len(winds) > n_mwv // 2
-    assert {w.reference for w in winds} == {Wind.REFERENCE_APPARENT, Wind.REFERENCE_TRUE}
+    assert _is_subsequence([_key(m.angle, m.speed) for m in trues], want_true)
+    assert len(fixes) > n_gll // 2 and len(winds) > n_mwv // 2 and len(trues) > n_true // 2
+    assert {w.reference for w in winds} == {Wind.REFERENCE_APPARENT}
+    assert {w.reference for w in trues} == {Wind.REFERENCE_TRUE}
 
 
 def _is_subsequence(got: list, want: list) -> bool:

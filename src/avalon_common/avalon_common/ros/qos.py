@@ -1,5 +1,8 @@
-"""The five QoS profiles of the graph (sensor, command, command_durable, latched, clock), so
-publishers and subscribers always match."""
+"""The six QoS profiles of the graph (sensor, command, command_durable, events, latched, clock),
+so publishers and subscribers always match.
+
+The rule: a high-rate sample stream is SENSOR (best effort: a late sample is worth less than the
+next one); a command, status or event is reliable (COMMAND, EVENTS)."""
 
 from __future__ import annotations
 
@@ -30,6 +33,15 @@ COMMAND_DURABLE = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
+#: Event streams (AIS reports): each message is one ship's update and a lost one is a ship the
+#: tracker does not see, so reliable, with a history deep enough for a burst (a VHF channel
+#: carries at most ~75 reports/s; 1000 is over 10 s of them).
+EVENTS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1000,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
 #: Routes and mission status: reliable, transient local, depth 1 (late joiners get the last one).
 LATCHED = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
@@ -49,6 +61,7 @@ PROFILES = {
     "sensor": SENSOR,
     "command": COMMAND,
     "command_durable": COMMAND_DURABLE,
+    "events": EVENTS,
     "latched": LATCHED,
     "clock": CLOCK,
 }

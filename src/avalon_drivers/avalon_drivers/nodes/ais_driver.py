@@ -21,6 +21,7 @@ Run: ``ros2 run avalon_drivers ais_driver --ros-args -p port:=/dev/ttyUSB2 -p ba
 from __future__ import annotations
 
 from avalon_common.ros.node import spin_node
+from avalon_common.ros.qos import EVENTS, SENSOR
 from avalon_msgs.msg import AisReport as AisReportMsg
 
 from ..core.ais import AisCounters, AisParser, AisReport
@@ -82,11 +83,13 @@ class AisDriver(LineDriverNode):
         self.parser = AisParser(counters, timeout_s=timeout_s)
         probes = [ais_values(r, 1_700_000_000, 123_456_789) for r in _PROBES]
         probes.append(ais_values(_PROBES[0], 0, 0, ""))
+        # reports are events: reliable whatever publisher_qos says about sample streams
+        events = EVENTS if self.sensor_qos is SENSOR else self.sensor_qos
         self.report_pub = FastPublisher(
-            self, AisReportMsg, "ais/report", self.sensor_qos, AIS_REPORT_FIELDS, probes, enabled=fast
+            self, AisReportMsg, "ais/report", events, AIS_REPORT_FIELDS, probes, enabled=fast
         )
         self.own_pub = FastPublisher(
-            self, AisReportMsg, "ais/own_ship", self.sensor_qos, AIS_REPORT_FIELDS, probes, enabled=fast
+            self, AisReportMsg, "ais/own_ship", events, AIS_REPORT_FIELDS, probes, enabled=fast
         )
         if fast and not self.report_pub.fast:
             self.get_logger().warning(f"fast publishing off: {self.report_pub.reason}")

@@ -5,8 +5,9 @@ Publishes (all SENSOR QoS, stamped with the node clock at reception):
   sentence with the same UTC time as the last published fix is skipped when
   ``one_fix_per_epoch``);
 - ``gps/vel`` geometry_msgs/TwistStamped (ENU, over ground) from VTG and RMC;
-- ``wind/apparent`` avalon_msgs/Wind from every valid MWV; ``reference`` tells apparent
-  (MWV R) from true (MWV T) wind;
+- ``wind/apparent`` avalon_msgs/Wind from every valid MWV with reference R (apparent wind);
+- ``wind/true`` avalon_msgs/Wind, reference TRUE, from MWV with reference T: the instrument's
+  own true wind (still bow-relative);
 - ``gps/heading`` sensor_msgs/Imu, heading only (HDT, HDG, THS), when present;
 - ``gps/water_speed`` geometry_msgs/TwistStamped, body frame, linear.x = speed through
   water (VHW);
@@ -48,6 +49,7 @@ class GpsDriver(LineDriverNode):
         self.fix_pub = self.create_publisher(NavSatFix, "gps/fix", self.sensor_qos)
         self.vel_pub = self.create_publisher(TwistStamped, "gps/vel", self.sensor_qos)
         self.wind_pub = self.create_publisher(WindMsg, "wind/apparent", self.sensor_qos)
+        self.true_wind_pub = self.create_publisher(WindMsg, "wind/true", self.sensor_qos)
         self.heading_pub = self.create_publisher(Imu, "gps/heading", self.sensor_qos)
         self.water_pub = self.create_publisher(TwistStamped, "gps/water_speed", self.sensor_qos)
         self._last_fix_time = math.nan
@@ -55,6 +57,7 @@ class GpsDriver(LineDriverNode):
             "fix": 0,
             "vel": 0,
             "wind": 0,
+            "wind_true": 0,
             "heading": 0,
             "water_speed": 0,
             "fix_skipped_same_epoch": 0,
@@ -80,6 +83,9 @@ class GpsDriver(LineDriverNode):
             elif isinstance(sample, Velocity):
                 self.vel_pub.publish(cog_sog_to_twist(sample.cog_rad, sample.sog_mps, stamp))
                 self.published["vel"] += 1
+            elif isinstance(sample, Wind) and sample.reference == "T":
+                self.true_wind_pub.publish(wind_to_msg(sample, stamp))
+                self.published["wind_true"] += 1
             elif isinstance(sample, Wind):
                 self.wind_pub.publish(wind_to_msg(sample, stamp))
                 self.published["wind"] += 1

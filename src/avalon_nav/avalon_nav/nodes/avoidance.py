@@ -27,7 +27,7 @@ from sensor_msgs.msg import Imu, NavSatFix
 
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.node import AvalonNode, PeriodicTick, declare_lockstep_inputs, spin_node
-from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE, LATCHED, SENSOR
+from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE, EVENTS, LATCHED, SENSOR
 from avalon_msgs.msg import AisReport as AisReportMsg
 from avalon_msgs.msg import AvoidanceStatus, HeadingCommand, Route, Waypoint
 
@@ -86,8 +86,8 @@ class AvoidanceNode(AvalonNode):
         self.waypoint: NavWaypoint | None = None
         self.heading_cmd: HeadingCommand | None = None
         self.pub = self.create_publisher(AvoidanceStatus, "avoidance/status", COMMAND_DURABLE)
-        self.create_subscription(AisReportMsg, "ais/report", self._on_ais, SENSOR)
-        self.create_subscription(AisReportMsg, "ais/own_ship", self._on_own_ais, SENSOR)
+        self.create_subscription(AisReportMsg, "ais/report", self._on_ais, EVENTS)
+        self.create_subscription(AisReportMsg, "ais/own_ship", self._on_own_ais, EVENTS)
         self.create_subscription(NavSatFix, "gps/fix", self._on_fix, SENSOR)
         self.create_subscription(TwistStamped, "gps/vel", self._on_vel, SENSOR)
         self.create_subscription(Imu, "imu/data", self._on_imu, SENSOR)

@@ -50,7 +50,7 @@ from sensor_msgs.msg import Imu, NavSatFix
 from avalon_common.core.lockstep import lockstep_answered, parse_lockstep_entry
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.node import AvalonNode, spin_node
-from avalon_common.ros.qos import CLOCK, COMMAND, LATCHED, SENSOR
+from avalon_common.ros.qos import CLOCK, COMMAND, EVENTS, LATCHED, SENSOR
 from avalon_msgs.msg import ActuatorCommand as ActuatorCommandMsg
 from avalon_msgs.msg import ActuatorState, AisReport, Heartbeat, Route, SimTruth, Wind
 from avalon_msgs.srv import InjectFault
@@ -176,7 +176,7 @@ class SimulatorNode(AvalonNode):
         self.pub_imu = self.create_publisher(Imu, "imu/data", SENSOR)
         self.pub_wind = self.create_publisher(Wind, "wind/apparent", SENSOR)
         self.pub_act = self.create_publisher(ActuatorState, "actuators/state", SENSOR)
-        self.pub_ais = self.create_publisher(AisReport, "ais/report", SENSOR)
+        self.pub_ais = self.create_publisher(AisReport, "ais/report", EVENTS)
         self.pub_truth = self.create_publisher(SimTruth, "sim/truth", COMMAND)
         self.pub_clock = self.create_publisher(ClockMsg, "/clock", CLOCK)
         if publish_route:
