@@ -80,7 +80,12 @@ class ModelError(ValueError):
 
 
 class ModelParamsError(ModelError):
-    """Bad boat parameters: the message names the offending key."""
+    """Bad boat parameters: the message names the offending key; ``key`` is that parameter's
+    name when one parameter is at fault (None for a bad file or mapping)."""
+
+    def __init__(self, message: str, key: str | None = None) -> None:
+        super().__init__(message)
+        self.key = key
 
 
 Triple = tuple[float, float, float]
@@ -152,10 +157,14 @@ class BoatParams:
             val = getattr(self, f.name)
             if f.name == "heel_rudder_area":
                 if not isinstance(val, bool):
-                    raise ModelParamsError(f"boat parameter '{f.name}' must be true/false, got {val!r}")
+                    raise ModelParamsError(
+                        f"boat parameter '{f.name}' must be true/false, got {val!r}", f.name
+                    )
                 continue
             if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
-                raise ModelParamsError(f"boat parameter '{f.name}' must be a finite number, got {val!r}")
+                raise ModelParamsError(
+                    f"boat parameter '{f.name}' must be a finite number, got {val!r}", f.name
+                )
             object.__setattr__(self, f.name, float(val))
         for name in (
             "length_m",
@@ -180,7 +189,9 @@ class BoatParams:
             "rudder_cl_slope",
         ):
             if getattr(self, name) <= 0.0:
-                raise ModelParamsError(f"boat parameter '{name}' must be > 0, got {getattr(self, name)!r}")
+                raise ModelParamsError(
+                    f"boat parameter '{name}' must be > 0, got {getattr(self, name)!r}", name
+                )
         for name in (
             "damp_surge",
             "damp_sway",
@@ -205,13 +216,17 @@ class BoatParams:
             "damp_surge_wave",
         ):
             if getattr(self, name) < 0.0:
-                raise ModelParamsError(f"boat parameter '{name}' must be >= 0, got {getattr(self, name)!r}")
+                raise ModelParamsError(
+                    f"boat parameter '{name}' must be >= 0, got {getattr(self, name)!r}", name
+                )
         if self.rudder_x_m >= 0.0:
-            raise ModelParamsError(f"boat parameter 'rudder_x_m' must be < 0 (aft), got {self.rudder_x_m!r}")
+            raise ModelParamsError(
+                f"boat parameter 'rudder_x_m' must be < 0 (aft), got {self.rudder_x_m!r}", "rudder_x_m"
+            )
         if self.rudder_limit_rad > math.pi / 2:
-            raise ModelParamsError("boat parameter 'rudder_limit_rad' must be <= pi/2")
+            raise ModelParamsError("boat parameter 'rudder_limit_rad' must be <= pi/2", "rudder_limit_rad")
         if self.sail_limit_rad > math.pi:
-            raise ModelParamsError("boat parameter 'sail_limit_rad' must be <= pi")
+            raise ModelParamsError("boat parameter 'sail_limit_rad' must be <= pi", "sail_limit_rad")
         object.__setattr__(self, "_k", self._pack())
 
     def _pack(self) -> tuple:
@@ -298,7 +313,7 @@ class BoatParams:
         known = {f.name for f in fields(cls)}
         for key in d:
             if key not in known:
-                raise ModelParamsError(f"unknown boat parameter '{key}'")
+                raise ModelParamsError(f"unknown boat parameter '{key}'", key)
         return cls(**dict(d))
 
     def digest(self) -> str:
