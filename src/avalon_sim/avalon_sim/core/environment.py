@@ -19,11 +19,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
 from avalon_common.core.angles import wrap_2pi
+from avalon_common.core.model import Environment
 
 from ._rng import NormalBuffer
 from .errors import EnvironmentConfigError
@@ -109,10 +109,8 @@ class EnvironmentSnapshot:
     gust_speed: float
     gust_dir: float
 
-    def to_model(self) -> Any:
+    def to_model(self) -> Environment:
         """The same values as an ``avalon_common.core.model.Environment``."""
-        from avalon_common.core.model import Environment
-
         return Environment(
             true_wind_speed=self.true_wind_speed,
             true_wind_dir=self.true_wind_dir,
@@ -240,10 +238,8 @@ class EnvironmentModel:
         """The environment at time ``t`` s (see :class:`EnvironmentSnapshot`)."""
         return self.snapshot(t, self.wind_at(t))
 
-    def model_environment(self, wind: tuple[float, float, float, float]) -> Any:
+    def model_environment(self, wind: tuple[float, float, float, float]) -> Environment:
         """An ``avalon_common.core.model.Environment`` for a :meth:`wind_at` result."""
-        from avalon_common.core.model import Environment
-
         c, wv = self.cfg.current, self.cfg.waves
         return Environment(wind[0], wind[1], c.speed, c.dir, wv.height, wv.period, wv.dir)
 

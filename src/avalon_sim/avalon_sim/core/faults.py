@@ -41,7 +41,7 @@ import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -306,14 +306,13 @@ class FaultManager:
         """The sample as the faulted sensor emits it at ``sample.stamp`` (None = dropped)."""
         t = sample.stamp
         cls = type(sample)
-        out: SensorEvent | None = sample
+        out: SensorEvent = sample
         for f in self._faults:
             k = f.spec.kind
             if k not in SENSOR_KINDS or cls not in SENSOR_TARGETS[f.spec.target] or not f.active(t):
                 continue
             if k == "dropout":
-                out = None
-                break
+                return None
             fields = f.spec.params.get("fields") or tuple(_SIGNALS[cls])
             fields = [n for n in fields if n in _SIGNALS[cls]]
             if k == "zero":
@@ -332,13 +331,16 @@ class FaultManager:
                     sd = float(step) if step is not None else scale * _SIGNALS[cls][n]
                     off[n] += sd * self._z.next()
                 out = _offset(out, off)
-        if out is not None:
-            self._last[cls] = out
+        self._last[cls] = out
         return out
 
 
-def _replace(sample: Any, values: dict[str, float]) -> Any:
-    s = dataclasses.replace(sample, **values)
+_Event = TypeVar("_Event", bound=SensorEvent)
+
+
+def _replace(sample: _Event, values: dict[str, float]) -> _Event:
+    # the field names come from the fault spec at run time; mypy checks replace() per field
+    s = dataclasses.replace(sample, **values)  # type: ignore[arg-type]
     if isinstance(s, GpsVel) and ("vel_north" in values or "vel_east" in values):
         if s.vel_north == 0.0 and s.vel_east == 0.0:
             s = dataclasses.replace(s, sog=0.0, cog=0.0)
@@ -349,7 +351,7 @@ def _replace(sample: Any, values: dict[str, float]) -> Any:
     return s
 
 
-def _offset(sample: Any, off: dict[str, float]) -> Any:
+def _offset(sample: SensorEvent, off: dict[str, float]) -> SensorEvent:
     vals: dict[str, float] = {}
     if isinstance(sample, GpsFix):
         lat = sample.lat + math.degrees(off.get("lat", 0.0) / _EARTH_R)

@@ -17,7 +17,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-import re
 import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -26,7 +25,9 @@ from typing import Any
 
 import yaml
 
+from avalon_common.core import model
 from avalon_common.core.geodesy import GeodesyError, LocalFrame
+from avalon_common.core.route import RouteSpec, WaypointSpec
 
 from .environment import CurrentConfig, EnvironmentConfig, GustConfig, WaveConfig, WindConfig, WindShift
 from .errors import FaultError, ScenarioError
@@ -113,11 +114,9 @@ class Route:
     name: str = ""
     loop: bool = False
 
-    def to_spec(self, origin: tuple[float, float] | None = None) -> Any:
+    def to_spec(self, origin: tuple[float, float] | None = None) -> RouteSpec:
         """The same route as an ``avalon_common.core.route.RouteSpec`` (what the skipper
         and the ``mission/route`` conversions use)."""
-        from avalon_common.core.route import RouteSpec, WaypointSpec
-
         return RouteSpec(
             waypoints=tuple(WaypointSpec(w.lat, w.lon, w.radius_m, w.name) for w in self.waypoints),
             name=self.name,
@@ -137,12 +136,12 @@ class TrafficConfig:
 
 @dataclass(frozen=True)
 class Scenario:
-    """A complete, validated scenario. ``boat`` is an ``avalon_common.core.model.BoatParams``."""
+    """A complete, validated scenario."""
 
     name: str
     origin_lat: float
     origin_lon: float
-    boat: Any
+    boat: model.BoatParams
     description: str = ""
     start: StartPose = field(default_factory=StartPose)
     environment: EnvironmentConfig = field(default_factory=EnvironmentConfig)
@@ -357,9 +356,7 @@ def _start(n: _Node, frame: LocalFrame) -> StartPose:
     return sp
 
 
-def _boat(n: _Node) -> Any:
-    from avalon_common.core import model
-
+def _boat(n: _Node) -> model.BoatParams:
     src_dir = Path(n.src).parent if n.src != "<dict>" else Path.cwd()
     pfile = n.string("params_file", "")
     ov = n.node("overrides")
@@ -379,21 +376,14 @@ def _boat(n: _Node) -> Any:
             base = model.BoatParams()
         if not overrides:
             return base
-        return model.BoatParams.from_dict({**_params_dict(base), **overrides})
+        return model.BoatParams.from_dict({**base.to_dict(), **overrides})
     except model.ModelParamsError as e:
         msg = str(e).splitlines()[0]
-        bad = re.search(r"'(\w+)'", msg)
-        if bad and bad.group(1) in overrides:
-            where = n.key(f"overrides.{bad.group(1)}")
+        if e.key is not None and e.key in overrides:
+            where = n.key(f"overrides.{e.key}")
         else:
             where = n.key("params_file" if pfile else "overrides")
         raise ScenarioError(f"{n.src}: {where}: {msg}") from None
-
-
-def _params_dict(params: Any) -> dict[str, Any]:
-    if hasattr(params, "to_dict"):
-        return dict(params.to_dict())
-    return {f.name: getattr(params, f.name) for f in dataclasses.fields(params)}
 
 
 def _environment(n: _Node) -> EnvironmentConfig:
@@ -494,7 +484,7 @@ def _servo(n: _Node, base: ServoConfig) -> ServoConfig:
     return dataclasses.replace(base, **kwargs)
 
 
-def _servos(n: _Node, boat: Any) -> ServosConfig:
+def _servos(n: _Node, boat: model.BoatParams) -> ServosConfig:
     """Servo settings; travel limits default to the boat's rudder and sail limits."""
     d = ServosConfig()
     rudder0 = dataclasses.replace(d.rudder, limit=float(getattr(boat, "rudder_limit_rad", d.rudder.limit)))
@@ -604,7 +594,7 @@ def _faults(top: _Node) -> tuple[FaultSpec, ...]:
 
 def _route(n: _Node, frame: LocalFrame) -> Route:
     radius = n.number("radius_m", 10.0, lo=0.0, lo_open=True)
-    wps = []
+    wps: list[Waypoint] = []
     for w in n.nodes("waypoints", required=True):
         x, y = _position(w, frame)  # type: ignore[misc]
         lat, lon = frame.to_geodetic(x, y)

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TypedDict
 
 import numpy as np
 
@@ -46,6 +47,14 @@ NAV_UNDER_WAY_ENGINE = 0
 NAV_AT_ANCHOR = 1
 NAV_MOORED = 5
 NAV_UNDER_WAY_SAILING = 8
+
+
+class _AisHeader(TypedDict):
+    """The fields every AIS report of one ship shares."""
+
+    stamp: float
+    mmsi: int
+    ais_class: str
 
 
 @dataclass(frozen=True)
@@ -298,7 +307,7 @@ class Traffic:
             )
         if t + 1e-9 >= ship.next_static:
             ship.next_static += STATIC_INTERVAL_S
-            common = dict(stamp=t, mmsi=spec.mmsi, ais_class=spec.ais_class)
+            common = _AisHeader(stamp=t, mmsi=spec.mmsi, ais_class=spec.ais_class)
             if spec.ais_class == "A":
                 self._emit(
                     AisSample(
