@@ -1,83 +1,24 @@
-"""CdrPacker (rosbags' serializer) against the middleware's own, on the drivers' message
-types; FastPublisher's start-up check and its fallback to ordinary messages."""
+"""FastPublisher's start-up check and its fallback to ordinary messages; `same_wire`; the AIS
+conversion's leaf values against its ordinary message."""
 
 from __future__ import annotations
 
 import math
-import random
 import re
 
+import numpy as np
 import pytest
-from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import TwistStamped
 from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
-from sensor_msgs.msg import Imu, NavSatFix
 
-from avalon_common.core.typestore import class_type_name
 from avalon_common.ros.conversions import to_stamp
 from avalon_drivers.core.ais import AisDecoder
-from avalon_drivers.nodes.cdr import (
-    CdrError,
-    CdrPacker,
-    FastPublisher,
-    default_store,
-    leaf_fields,
-    msg_from_values,
-    msg_values,
-    same_wire,
-)
+from avalon_drivers.core.cdr import CdrPacker, msg_from_values, msg_values
+from avalon_drivers.nodes.cdr import FastPublisher, same_wire
 from avalon_drivers.nodes.convert import AIS_REPORT_FIELDS, ais_to_msg, ais_values, stamp_parts
 from avalon_msgs.msg import AisReport, Wind
 from datafiles import DATA
 from rosutil import ros_node, spin_until
-
-_RANGES = {
-    "byte": (0, 255),
-    "uint8": (0, 255),
-    "int8": (-128, 127),
-    "uint16": (0, 65535),
-    "int16": (-32768, 32767),
-    "uint32": (0, 2**32 - 1),
-    "int32": (-(2**31), 2**31 - 1),
-    "uint64": (0, 2**64 - 1),
-    "int64": (-(2**63), 2**63 - 1),
-}
-
-
-def _random_values(msg_cls: type, rng: random.Random) -> tuple:
-    """Random leaf values of every kind, strings of random length (so alignment after them
-    varies), NaN/inf sometimes."""
-    out = []
-    for _, typ in leaf_fields(default_store(msg_cls), class_type_name(msg_cls)):
-        if typ == "bool":
-            out.append(rng.random() < 0.5)
-        elif typ in _RANGES:
-            out.append(rng.randint(*_RANGES[typ]))
-        elif typ == "string":
-            out.append("".join(rng.choice("abcÅé xyz0123") for _ in range(rng.randint(0, 13))))
-        elif typ == "float32":
-            out.append(float(rng.choice([math.nan, math.inf, 0.0, 0.5, -2.25])))  # exact in float32
-        else:
-            out.append(rng.choice([math.nan, -math.inf, rng.uniform(-1e6, 1e6)]))
-    return tuple(out)
-
-
-def _same(a: tuple, b: tuple) -> bool:
-    return len(a) == len(b) and all(x == y or (x != x and y != y) for x, y in zip(a, b, strict=False))
-
-
-@pytest.mark.parametrize("msg_cls", [AisReport, NavSatFix, Imu, TwistStamped, Wind])
-def test_packer_matches_serialize_message(msg_cls: type) -> None:
-    packer = CdrPacker(msg_cls)
-    rng = random.Random(7)
-    for _ in range(200):
-        values = _random_values(msg_cls, rng)
-        packed = packer.pack(values)
-        reference = serialize_message(msg_from_values(msg_cls, packer.fields, values))
-        assert len(packed) == len(reference) and packed[:4] == reference[:4]
-        assert _same(msg_values(deserialize_message(packed, msg_cls), packer.fields), values)
-        assert same_wire(packed, reference, msg_cls, packer.fields)
 
 
 def test_same_wire_sees_a_changed_value_or_length() -> None:
@@ -94,33 +35,6 @@ def test_same_wire_sees_a_changed_value_or_length() -> None:
     )
 
 
-def test_fields_follow_the_message_definition() -> None:
-    assert CdrPacker(AisReport).fields == AIS_REPORT_FIELDS
-    fields = CdrPacker(NavSatFix).fields
-    assert fields[:5] == (
-        "header.stamp.sec",
-        "header.stamp.nanosec",
-        "header.frame_id",
-        "status.status",
-        "status.service",
-    )
-    assert fields[8:17] == tuple(f"position_covariance[{i}]" for i in range(9))
-
-
-def test_bad_types_and_values_raise_cdr_error() -> None:
-    with pytest.raises(CdrError, match="not supported"):
-        CdrPacker(DiagnosticArray)  # a sequence of messages
-    packer = CdrPacker(Wind)
-    with pytest.raises(CdrError, match="7 values for 8 fields"):
-        packer.pack((1, 2, "x", 0, 0.5, 3.0, 0.0))
-    with pytest.raises(CdrError, match="does not fit"):
-        packer.pack((1, 2, "x", 300, 0.5, 3.0, 0.0, 0.0))  # uint8 reference
-    with pytest.raises(CdrError, match="does not fit"):
-        packer.pack((1, 2, None, 0, 0.5, 3.0, 0.0, 0.0))
-    with pytest.raises(CdrError, match="does not fit"):
-        packer.pack((1, 2, "x", 0, "0.5", 3.0, 0.0, 0.0))
-
-
 def test_ais_values_are_the_message_of_ais_to_msg() -> None:
     """Every report of the real captures: the packed bytes decode to the message the
     ordinary conversion builds (NaN for not available included)."""
@@ -135,11 +49,13 @@ def test_ais_values_are_the_message_of_ais_to_msg() -> None:
         assert (sec, nanosec) == (to_stamp(t_s).sec, to_stamp(t_s).nanosec)
         decoded = deserialize_message(packer.pack(ais_values(r, sec, nanosec)), AisReport)
         expected = ais_to_msg(r, to_stamp(t_s))
-        assert _same(msg_values(decoded, AIS_REPORT_FIELDS), msg_values(expected, AIS_REPORT_FIELDS))
+        np.testing.assert_equal(
+            msg_values(decoded, AIS_REPORT_FIELDS), msg_values(expected, AIS_REPORT_FIELDS)
+        )
         assert decoded.mmsi == r.mmsi and decoded.name == r.name and decoded.callsign == r.callsign
         assert decoded.msg_type == r.msg_type and decoded.own_ship == r.own_ship
         assert decoded.ais_class == (AisReport.CLASS_A if r.ais_class == "A" else AisReport.CLASS_B)
-        assert _same(
+        np.testing.assert_equal(
             (decoded.latitude, decoded.longitude, decoded.sog, decoded.cog, decoded.heading, decoded.length),
             (r.lat_deg, r.lon_deg, r.sog_mps, r.cog_rad, r.heading_rad, r.length_m),
         )
@@ -210,4 +126,4 @@ def test_fast_publisher_checks_then_falls_back(case: str, reason: str) -> None:
         assert pub.fast == (case == "fast") and re.search(reason, pub.reason), pub.reason
         swap = case == "wrong_order"  # the caller gives the values in its field order
         received = _published(pub, node, ex, [v[:3] + (v[4], v[3]) + v[5:] if swap else v for v in values])
-    assert len(received) == len(values) and all(_same(r, v) for r, v in zip(received, values, strict=False))
+    np.testing.assert_equal(received, values)

@@ -9,7 +9,7 @@ release of that package is installed), the installed ``.msg`` wins, so the defin
 bag is always the one the publisher used.
 
 Recording and reading bags (avalon_tools) and serialising messages with rosbags in the
-drivers (``avalon_drivers.nodes.cdr``) share these stores.
+drivers (``avalon_drivers.core.cdr``) share these stores.
 """
 
 from __future__ import annotations

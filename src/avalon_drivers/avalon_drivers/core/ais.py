@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from pyais.constants import TurnRate
-from pyais.messages import AISSentence, NMEASentenceFactory
+from pyais.messages import ANY_MESSAGE, AISSentence, NMEASentenceFactory
 
 from avalon_common.core.angles import wrap_2pi
 
@@ -114,42 +114,42 @@ def split_own_ship(reports: list[AisReport]) -> tuple[list[AisReport], list[AisR
 # --- field conversions (pyais values -> SI / NaN) -------------------------------------
 
 
-def ais_lat(value: Any) -> float:
+def ais_lat(value: object) -> float:
     """Latitude deg; NaN for 91 (not available), out of range or missing."""
     if not isinstance(value, (int, float)) or not -90.0 <= value <= 90.0:
         return _NAN
     return float(value)
 
 
-def ais_lon(value: Any) -> float:
+def ais_lon(value: object) -> float:
     """Longitude deg; NaN for 181 (not available), out of range or missing."""
     if not isinstance(value, (int, float)) or not -180.0 <= value <= 180.0:
         return _NAN
     return float(value)
 
 
-def ais_sog(value: Any) -> float:
+def ais_sog(value: object) -> float:
     """Speed over ground m/s from knots; NaN for 102.3 (not available) or missing."""
     if not isinstance(value, (int, float)) or not 0.0 <= value < 102.25:
         return _NAN
     return float(value) * KNOT_MPS
 
 
-def ais_cog(value: Any) -> float:
+def ais_cog(value: object) -> float:
     """Course over ground, compass rad, from degrees; NaN for 360 (not available)."""
     if not isinstance(value, (int, float)) or not 0.0 <= value < 360.0:
         return _NAN
     return wrap_2pi(float(value) * _DEG)
 
 
-def ais_heading(value: Any) -> float:
+def ais_heading(value: object) -> float:
     """True heading, compass rad, from integer degrees; NaN for 511 (not available)."""
     if not isinstance(value, (int, float)) or not 0 <= value <= 359:
         return _NAN
     return wrap_2pi(float(value) * _DEG)
 
 
-def ais_rot(value: Any) -> float:
+def ais_rot(value: object) -> float:
     """Rate of turn rad/s (+ starboard) from pyais deg/min; NaN if not available or no TI."""
     if isinstance(value, TurnRate) or not isinstance(value, (int, float)):
         return _NAN
@@ -158,14 +158,14 @@ def ais_rot(value: Any) -> float:
     return float(value) * _DEG / 60.0
 
 
-def ais_text(value: Any) -> str:
+def ais_text(value: object) -> str:
     """AIS 6-bit text without the '@' padding and blanks."""
     if not isinstance(value, str):
         return ""
     return value.replace("@", " ").strip()
 
 
-def _f(msg: Any, name: str) -> Any:
+def _f(msg: ANY_MESSAGE, name: str) -> Any:
     """Field of a pyais message, None when absent (truncated or unexpected class)."""
     return getattr(msg, name, None)
 
@@ -177,7 +177,7 @@ def _int(value: Any, default: int) -> int:
         return default
 
 
-def _dims(msg: Any) -> dict[str, float]:
+def _dims(msg: ANY_MESSAGE) -> dict[str, float]:
     """Dimension fields of types 5/19/24B; a zero pair means not available."""
     bow, stern = getattr(msg, "to_bow", None), getattr(msg, "to_stern", None)
     port, stbd = getattr(msg, "to_port", None), getattr(msg, "to_starboard", None)
@@ -203,7 +203,9 @@ def _class_type(cls: type) -> int:
     return number
 
 
-def report_from_message(msg: Any, own_ship: bool, channel: str, t_s: float = _NAN) -> AisReport | None:
+def report_from_message(
+    msg: ANY_MESSAGE, own_ship: bool, channel: str, t_s: float = _NAN
+) -> AisReport | None:
     """Build an `AisReport` from a decoded pyais message; None for unsupported types.
 
     Raises ValueError for a message truncated before its MMSI. Fields a truncated payload

@@ -38,7 +38,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any, Union
 
-from pynmeagps import NMEAReader
+from pynmeagps import NMEAMessage, NMEAReader
 from pynmeagps.nmeatypes_core import VALNONE
 
 from avalon_common.core.angles import wrap_2pi, wrap_pi
@@ -179,7 +179,7 @@ class PitchRoll:
 NmeaSample = Union[Fix, Velocity, Wind, Heading, WaterSpeed, RateOfTurn, PitchRoll]  # noqa: UP007 (a runtime alias)
 
 
-def num(value: Any) -> float:
+def num(value: object) -> float:
     """A pynmeagps field as float; NaN for empty strings, non-numbers and non-finite values."""
     if isinstance(value, bool):
         return _NAN
@@ -189,25 +189,25 @@ def num(value: Any) -> float:
     return _NAN
 
 
-def seconds_of_day(value: Any) -> float:
+def seconds_of_day(value: object) -> float:
     """A pynmeagps time field (datetime.time) as seconds since midnight; NaN otherwise."""
     if isinstance(value, datetime.time):
         return value.hour * 3600.0 + value.minute * 60.0 + value.second + value.microsecond * 1e-6
     return _NAN
 
 
-def _get(msg: Any, name: str) -> Any:
+def _get(msg: NMEAMessage, name: str) -> Any:
     """Field ``name`` of a pynmeagps message; "" (empty) when a short sentence lacks it."""
     return getattr(msg, name, "")
 
 
-def _int_or(value: Any, default: int) -> int:
+def _int_or(value: object, default: int) -> int:
     if isinstance(value, int) and not isinstance(value, bool):
         return value
     return default
 
 
-def _lat_lon(msg: Any) -> tuple[float, float] | None:
+def _lat_lon(msg: NMEAMessage) -> tuple[float, float] | None:
     lat = num(_get(msg, "lat"))
     lon = num(_get(msg, "lon"))
     if math.isnan(lat) or math.isnan(lon) or abs(lat) > 90.0 or abs(lon) > 180.0:
@@ -215,7 +215,7 @@ def _lat_lon(msg: Any) -> tuple[float, float] | None:
     return lat, lon
 
 
-def _mode_ok(mode: Any) -> bool:
+def _mode_ok(mode: object) -> bool:
     """A GLL/RMC/VTG mode indicator is fine when absent or anything but N (not valid)."""
     return not (isinstance(mode, str) and mode[:1] == "N")
 
@@ -247,7 +247,7 @@ class NmeaParser:
         unknown = self.types - self.TYPES
         if unknown:
             raise ValueError(f"NmeaParser cannot decode sentence types {sorted(unknown)}")
-        self._handlers: dict[str, Callable[[Any, str, str], list[NmeaSample]]] = {
+        self._handlers: dict[str, Callable[[NMEAMessage, str, str], list[NmeaSample]]] = {
             "GGA": self._gga,
             "GLL": self._gll,
             "GNS": self._gns,
@@ -287,14 +287,14 @@ class NmeaParser:
         return samples
 
     # --- positions -------------------------------------------------------------------
-    def _gga(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
+    def _gga(self, msg: NMEAMessage, talker: str, kind: str) -> list[NmeaSample]:
         quality = _int_or(_get(msg, "quality"), 0)
         pos = _lat_lon(msg)
         if quality <= 0 or pos is None:
             return []
         return [_full_fix(msg, talker, kind, pos, quality)]
 
-    def _gll(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
+    def _gll(self, msg: NMEAMessage, talker: str, kind: str) -> list[NmeaSample]:
         pos = _lat_lon(msg)
         mode = _get(msg, "posMode")
         if _get(msg, "status") != "A" or not _mode_ok(mode) or pos is None:
@@ -306,7 +306,7 @@ class NmeaParser:
             )
         ]
 
-    def _gns(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
+    def _gns(self, msg: NMEAMessage, talker: str, kind: str) -> list[NmeaSample]:
         pos = _lat_lon(msg)
         modes = _get(msg, "posMode")
         good = [c for c in modes if c not in "NV"] if isinstance(modes, str) else []
@@ -315,7 +315,7 @@ class NmeaParser:
         quality = max(MODE_TO_QUALITY.get(c, 1) for c in good)
         return [_full_fix(msg, talker, kind, pos, quality)]
 
-    def _rmc(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
+    def _rmc(self, msg: NMEAMessage, talker: str, kind: str) -> list[NmeaSample]:
         mode = _get(msg, "posMode")
         if _get(msg, "status") != "A" or not _mode_ok(mode):
             return []
@@ -333,7 +333,7 @@ class NmeaParser:
         return out
 
     # --- motion ----------------------------------------------------------------------
-    def _vtg(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
+    def _vtg(self, msg: NMEAMessage, talker: str, kind: str) -> list[NmeaSample]:
         if not _mode_ok(_get(msg, "posMode")):
             return []
         sog = num(_get(msg, "sogn")) * KNOT_MPS
@@ -343,7 +343,7 @@ class NmeaParser:
             return []
         return [Velocity(talker, kind, _compass(_get(msg, "cogt")), sog)]
 
-    def _vhw(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
+    def _vhw(self, msg: NMEAMessage, talker: str, kind: str) -> list[NmeaSample]:
         speed = num(_get(msg, "spdN")) * KNOT_MPS
         if math.isnan(speed):
             speed = num(_get(msg, "spdK")) * KMH_MPS
@@ -351,14 +351,14 @@ class NmeaParser:
             return []
         return [WaterSpeed(talker, kind, speed, _compass(_get(msg, "hdgT")), _compass(_get(msg, "hdgM")))]
 
-    def _rot(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
+    def _rot(self, msg: NMEAMessage, talker: str, kind: str) -> list[NmeaSample]:
         rate = num(_get(msg, "rot"))
         if _get(msg, "valid") != "A" or math.isnan(rate):
             return []
         return [RateOfTurn(talker, kind, rate * _DEG / 60.0)]
 
     # --- wind ------------------------------------------------------------------------
-    def _mwv(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
+    def _mwv(self, msg: NMEAMessage, talker: str, kind: str) -> list[NmeaSample]:
         angle = num(_get(msg, "angle"))
         speed = num(_get(msg, "speed"))
         unit = _get(msg, "speedu")
@@ -376,19 +376,19 @@ class NmeaParser:
         return [Wind(talker, kind, wrap_pi(angle * _DEG), speed * factor, reference)]
 
     # --- heading and attitude ----------------------------------------------------------
-    def _hdt(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
+    def _hdt(self, msg: NMEAMessage, talker: str, kind: str) -> list[NmeaSample]:
         heading = num(_get(msg, "headingT"))
         if math.isnan(heading):
             return []
         return [Heading(talker, kind, wrap_2pi(heading * _DEG), "T")]
 
-    def _hdm(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
+    def _hdm(self, msg: NMEAMessage, talker: str, kind: str) -> list[NmeaSample]:
         heading = num(_get(msg, "headingM"))
         if math.isnan(heading):
             return []
         return [Heading(talker, kind, wrap_2pi(heading * _DEG), "M")]
 
-    def _hdg(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
+    def _hdg(self, msg: NMEAMessage, talker: str, kind: str) -> list[NmeaSample]:
         heading = num(_get(msg, "headingM"))
         if math.isnan(heading):
             return []
@@ -402,13 +402,13 @@ class NmeaParser:
             reference = "T"
         return [Heading(talker, kind, wrap_2pi(heading * _DEG), reference)]
 
-    def _ths(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
+    def _ths(self, msg: NMEAMessage, talker: str, kind: str) -> list[NmeaSample]:
         heading = num(_get(msg, "headt"))
         if math.isnan(heading) or _get(msg, "mi") == "V":
             return []
         return [Heading(talker, kind, wrap_2pi(heading * _DEG), "T")]
 
-    def _xdr(self, msg: Any, talker: str, kind: str) -> list[NmeaSample]:
+    def _xdr(self, msg: NMEAMessage, talker: str, kind: str) -> list[NmeaSample]:
         pitch = roll = _NAN
         index = 1
         while hasattr(msg, f"tdrtype_{index:02d}"):
@@ -431,7 +431,7 @@ class NmeaParser:
         return [PitchRoll(talker, kind, pitch, roll)]
 
 
-def _full_fix(msg: Any, talker: str, kind: str, pos: tuple[float, float], quality: int) -> Fix:
+def _full_fix(msg: NMEAMessage, talker: str, kind: str, pos: tuple[float, float], quality: int) -> Fix:
     """Fix with the GGA/GNS extras: altitude, geoid separation, HDOP, satellites."""
     return Fix(
         talker,

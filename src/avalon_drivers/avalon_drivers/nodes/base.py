@@ -14,7 +14,7 @@ from avalon_common.ros.qos import COMMAND, SENSOR
 
 from ..core.backoff import Backoff
 from ..core.framing import Counters, LineFramer
-from .port import ChunkWorker, PortReader, is_replay
+from ..core.port import ChunkWorker, PortReader, is_replay
 
 
 class LineDriverNode(AvalonNode):

@@ -14,9 +14,9 @@ from avalon_msgs.msg import AisReport as AisReportMsg
 from avalon_msgs.msg import Wind as WindMsg
 
 from ..core.ais import AisReport
+from ..core.cdr import msg_from_values
 from ..core.imu import ImuSample
 from ..core.nmea import Fix, WaterSpeed, Wind
-from .cdr import msg_from_values
 
 #: Variance used for an attitude angle the sensor did not give (orientation must hold a
 #: number): large enough that no consumer trusts it.

@@ -38,7 +38,7 @@ from ..core.maestro import (
     encode_get_position,
     encode_set_target,
 )
-from .port import PortLike, open_port
+from ..core.port import PortLike, open_port
 
 ACTUATORS = ("rudder_left", "rudder_right", "sail")
 

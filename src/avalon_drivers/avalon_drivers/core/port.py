@@ -1,13 +1,13 @@
 """Port layer of the drivers: pyserial URLs, file replay, a reader thread with reconnect.
 
-No rclpy here, so it is testable on its own. `open_port(url)` accepts everything
+`open_port(url)` accepts everything
 ``serial.serial_for_url`` does (``/dev/ttyUSB0``, ``socket://host:port``, ``rfc2217://``,
 ``loop://``) plus ``file://PATH`` for replaying a log at ``replay_rate_hz`` lines per second
 (0 = as fast as the reader takes them).
 
 `PortReader` owns the port in a background thread: it reads chunks and hands them to a
 callback, and when the port fails (device unplugged, socket or pty closed) it closes it
-and reopens with `core.backoff.Backoff`, reporting each transition through ``on_status``.
+and reopens with `backoff.Backoff`, reporting each transition through ``on_status``.
 
 `ChunkWorker` decouples reading from decoding: the reader's callback only queues the chunk
 (with its reception time) and a second thread decodes whole batches. A busy port (a pty
@@ -27,7 +27,7 @@ from typing import Any, Protocol
 
 import serial
 
-from ..core.backoff import Backoff
+from .backoff import Backoff
 
 FILE_SCHEME = "file://"
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from avalon_drivers.core.backoff import Backoff
-from avalon_drivers.nodes.port import ChunkWorker, PortReader, ReplayPort, is_replay, open_port
+from avalon_drivers.core.port import ChunkWorker, PortReader, ReplayPort, is_replay, open_port
 from rosutil import wait_until
 
 
