@@ -333,14 +333,14 @@ def _build(bag: Path, raw: dict[str, list[tuple[float, Any]]]) -> CourseData:
     last: tuple[int, int, str] | None = None
     for t, m in raw["health/status"]:
         rows.append((t, dict(level=float(m.level), failsafe=float(m.failsafe))))
-        key = (m.level, m.failsafe, m.last_event)
-        if last is not None and key != last:
+        state = (m.level, m.failsafe, m.last_event)
+        if last is not None and state != last:
             text = (
                 m.last_event
                 or f"{LEVELS.get(m.level, m.level)}, fail-safe {FAILSAFES.get(m.failsafe, m.failsafe)}"
             )
             d.health_events.append(HealthEvent(t - t0, int(m.level), text))
-        last = key
+        last = state
     d.health = _series(rows, t0)
 
     own = d.truth if d.truth is not None else d.fix

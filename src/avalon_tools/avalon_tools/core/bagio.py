@@ -33,6 +33,7 @@ from typing import Any
 import yaml
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
+from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import Reader, ReaderError
@@ -650,20 +651,19 @@ class RepairReport:
 
 def _salvage_mcap(path: Path) -> tuple[Path, int]:
     """Rewrite an unfinished MCAP from its complete records; returns (tmp path, bytes dropped)."""
-    schemas: dict[int, Any] = {}
-    channels: dict[int, Any] = {}
-    messages: list[Any] = []
+    schemas: dict[int, Schema] = {}
+    channels: dict[int, Channel] = {}
+    messages: list[Message] = []
     good_end = 0
     with open(path, "rb") as f:
         reader = StreamReader(f, emit_chunks=False, validate_crcs=True)
         try:
             for rec in reader.records:
-                kind = type(rec).__name__
-                if kind == "Schema":
+                if isinstance(rec, Schema):
                     schemas[rec.id] = rec
-                elif kind == "Channel":
+                elif isinstance(rec, Channel):
                     channels[rec.id] = rec
-                elif kind == "Message":
+                elif isinstance(rec, Message):
                     messages.append(rec)
                 good_end = f.tell()
         except (McapError, EOFError, ValueError, OSError, IndexError, struct.error):
@@ -867,9 +867,9 @@ class FlushedCounter:
                 self._mcap_counts.setdefault(topic, 0)
             elif op == 0x05:  # message: channel id u16 first
                 (cid,) = unpack("<H", buf, body)
-                topic = self._channels.get((p, cid))
-                if topic is not None:
-                    self._mcap_counts[topic] += 1
+                known = self._channels.get((p, cid))
+                if known is not None:
+                    self._mcap_counts[known] += 1
             elif op == 0x06 and top:  # chunk: times, sizes, crc, compression, records
                 (clen,) = unpack("<I", buf, body + 28)
                 comp = bytes(buf[body + 32 : body + 32 + clen]).decode()

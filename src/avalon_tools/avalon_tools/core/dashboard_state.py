@@ -14,9 +14,12 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable, Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from avalon_common.core.geodesy import LocalFrame
+
+if TYPE_CHECKING:
+    from avalon_common.core.polar import Polar
 
 #: topics (relative) the dashboard listens to, with their types
 TOPICS: dict[str, str] = {
@@ -38,9 +41,16 @@ TOPICS: dict[str, str] = {
 #: topics published latched (reliable, transient local): subscribe so to get the last one
 LATCHED_TOPICS = {"mission/route", "mission/status"}
 
-LEVELS = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
-FAILSAFES = {0: "none", 1: "GPS dead reckoning", 2: "IMU: COG heading", 3: "wind: last good", 4: "safe sail"}
-MISSION_STATES = {0: "idle", 1: "sailing", 2: "holding", 3: "done"}
+# Labels keyed by a message field as received (any JSON value; unknown ones are not found).
+LEVELS: dict[object, str] = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
+FAILSAFES: dict[object, str] = {
+    0: "none",
+    1: "GPS dead reckoning",
+    2: "IMU: COG heading",
+    3: "wind: last good",
+    4: "safe sail",
+}
+MISSION_STATES: dict[object, str] = {0: "idle", 1: "sailing", 2: "holding", 3: "done"}
 THREATS = {0: "none", 1: "low", 2: "medium", 3: "high"}
 SITUATIONS = {
     0: "none",
@@ -50,11 +60,17 @@ SITUATIONS = {
     4: "overtaking",
     5: "overtaken",
 }
-POINTS_OF_SAIL = {0: "in irons", 1: "close hauled", 2: "beam reach", 3: "broad reach", 4: "running"}
+POINTS_OF_SAIL: dict[object, str] = {
+    0: "in irons",
+    1: "close hauled",
+    2: "beam reach",
+    3: "broad reach",
+    4: "running",
+}
 CONTACT_TIMEOUT_S = 600.0
 
 
-def _num(v: Any) -> float | None:
+def _num(v: object) -> float | None:
     """JSON-safe float: NaN/inf/non-numbers -> None."""
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         return None
@@ -73,7 +89,7 @@ class DashboardState:
         track_points: int = 3000,
         track_spacing_m: float = 2.0,
         clock: Callable[[], float] = time.monotonic,
-        polar: Any = None,
+        polar: Polar | None = None,
     ) -> None:
         self._lock = threading.Lock()
         self._clock = clock
@@ -116,10 +132,10 @@ class DashboardState:
             self._last[key] = (now, msg)
             self._counts[key] = self._counts.get(key, 0) + 1
             if key == "mission/route":
-                lat, lon = msg.get("origin_latitude"), msg.get("origin_longitude")
+                lat, lon = msg.get("origin_latitude", math.nan), msg.get("origin_longitude", math.nan)
                 wps = msg.get("waypoints") or []
                 if not _valid_latlon(lat, lon) and wps:
-                    lat, lon = wps[0].get("latitude"), wps[0].get("longitude")
+                    lat, lon = wps[0].get("latitude", math.nan), wps[0].get("longitude", math.nan)
                 if _valid_latlon(lat, lon):
                     self._set_origin(float(lat), float(lon), True)
             elif key in ("sim/truth", "gps/fix"):

@@ -58,7 +58,7 @@ class RunResult:
 
     scenario: Scenario
     stack: StackController
-    trajectory: Trajectory
+    trajectory: Trajectory | None  # None when the run stopped at completion
     completed: bool
     t_complete: float
     extra: dict[str, float] = field(default_factory=dict)
@@ -90,7 +90,7 @@ def run(
     try:
         traj = run_closed_loop(sc, controller, seed=seed, duration_s=duration_s)
     except _DoneError:
-        traj = None  # type: ignore[assignment]
+        traj = None
     return RunResult(sc, stack, traj, stack.completed, done_at[0])
 
 

@@ -22,7 +22,7 @@ import threading
 import zlib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import BinaryIO
+from typing import BinaryIO, cast
 
 MAGIC = b"\x89MCAP0\r\n"
 _OP_HEADER, _OP_FOOTER, _OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE = 0x01, 0x02, 0x03, 0x04, 0x05
@@ -80,7 +80,7 @@ class _BackgroundFile:
                 if item is self._FLUSH:
                     self._f.flush()
                 else:
-                    self._f.write(item)  # type: ignore[arg-type]
+                    self._f.write(cast(bytes, item))  # every other item is bytes
             except BaseException as exc:  # noqa: BLE001 - handed to the writer's thread
                 self._error = exc
 

@@ -13,16 +13,21 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
+from matplotlib.projections.polar import PolarAxes  # noqa: E402
 
 from .bagdata import LEVELS, CourseData, Series  # noqa: E402
+
+if TYPE_CHECKING:
+    from avalon_common.core.polar import Polar
 
 FORMATS = (".png", ".svg", ".pdf")
 PANELS = ("track", "heading", "yaw_rate", "actuators", "speed", "health")
@@ -67,13 +72,13 @@ def _deg_wrapped(a: np.ndarray, centre: float) -> tuple[np.ndarray, np.ndarray]:
     return np.insert(d, jumps + 1, np.nan), jumps
 
 
-def _plot_heading(ax: Any, s: Series, key: str, centre: float, **kw: Any) -> None:
+def _plot_heading(ax: Axes, s: Series, key: str, centre: float, **kw: Any) -> None:
     y, jumps = _deg_wrapped(s[key], centre)
     t = np.insert(s.t.astype(float), jumps + 1, np.nan)
     ax.plot(t, y, **kw)
 
 
-def _no_data(ax: Any, what: str) -> None:
+def _no_data(ax: Axes, what: str) -> None:
     ax.text(
         0.5,
         0.5,
@@ -86,7 +91,7 @@ def _no_data(ax: Any, what: str) -> None:
     )
 
 
-def _mark_events(axes: list[Any], data: CourseData) -> None:
+def _mark_events(axes: list[Axes], data: CourseData) -> None:
     for ev in data.health_events:
         for ax in axes:
             ax.axvline(ev.t, color=_LEVEL_COLOURS.get(ev.level, "k"), lw=0.9, ls=":", alpha=0.9)
@@ -106,7 +111,7 @@ def _wind_estimate(data: CourseData) -> tuple[float, float] | None:
     return None
 
 
-def _draw_track(ax: Any, data: CourseData, polar: Any) -> bool:
+def _draw_track(ax: Axes, data: CourseData, polar: Polar | None) -> bool:
     ax.set_title("Track (local NED frame)")
     ax.set_xlabel("east [m]")
     ax.set_ylabel("north [m]")
@@ -250,7 +255,7 @@ def _draw_track(ax: Any, data: CourseData, polar: Any) -> bool:
     return drawn
 
 
-def _draw_heading(ax: Any, data: CourseData) -> bool:
+def _draw_heading(ax: Axes, data: CourseData) -> bool:
     ax.set_title("Heading")
     ax.set_ylabel("deg")
     drawn = False
@@ -296,7 +301,7 @@ def _draw_heading(ax: Any, data: CourseData) -> bool:
     return drawn
 
 
-def _draw_yaw(ax: Any, data: CourseData) -> bool:
+def _draw_yaw(ax: Axes, data: CourseData) -> bool:
     ax.set_title("Yaw rate")
     ax.set_ylabel("deg/s")
     if data.status is not None:
@@ -327,7 +332,7 @@ def _draw_yaw(ax: Any, data: CourseData) -> bool:
     return False
 
 
-def _draw_actuators(ax: Any, data: CourseData) -> bool:
+def _draw_actuators(ax: Axes, data: CourseData) -> bool:
     ax.set_title("Rudders and sail")
     ax.set_ylabel("deg")
     drawn = False
@@ -359,7 +364,7 @@ def _draw_actuators(ax: Any, data: CourseData) -> bool:
     return drawn
 
 
-def _draw_speed(ax: Any, data: CourseData, polar: Any) -> bool:
+def _draw_speed(ax: Axes, data: CourseData, polar: Polar | None) -> bool:
     ax.set_title("Speed against the polar")
     ax.set_ylabel("m/s")
     t = data.truth
@@ -378,7 +383,7 @@ def _draw_speed(ax: Any, data: CourseData, polar: Any) -> bool:
     return True
 
 
-def _draw_health(ax: Any, data: CourseData) -> bool:
+def _draw_health(ax: Axes, data: CourseData) -> bool:
     ax.set_title("Health")
     ax.set_xlabel("time [s]")
     if data.health is None:
@@ -398,7 +403,9 @@ def _draw_health(ax: Any, data: CourseData) -> bool:
     return True
 
 
-def plot_course(data: CourseData, out: str | Path, polar: Any = None, title: str | None = None) -> PlotReport:
+def plot_course(
+    data: CourseData, out: str | Path, polar: Polar | None = None, title: str | None = None
+) -> PlotReport:
     """Draw the course figure of ``data`` into ``out`` (format from the extension)."""
     out = check_output(Path(out))
     fig = plt.figure(figsize=(17, 11), constrained_layout=True)
@@ -428,12 +435,15 @@ def plot_course(data: CourseData, out: str | Path, polar: Any = None, title: str
     return report
 
 
-def plot_polar(polar: Any, out: str | Path, tws_list: tuple[float, ...] = (2, 4, 6, 8, 10, 12)) -> PlotReport:
+def plot_polar(
+    polar: Polar, out: str | Path, tws_list: tuple[float, ...] = (2, 4, 6, 8, 10, 12)
+) -> PlotReport:
     """The boat's polar diagram: speed against true wind angle for several wind speeds,
     with the best upwind and downwind VMG angles marked."""
     out = check_output(Path(out))
     fig = plt.figure(figsize=(8, 9), constrained_layout=True)
     ax = fig.add_subplot(111, projection="polar")
+    assert isinstance(ax, PolarAxes)
     ax.set_theta_zero_location("N")
     ax.set_theta_direction(-1)
     ax.set_thetamin(0)
