@@ -79,9 +79,12 @@ import math
 from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING
 
 from .common import HealthError, HealthEvent, require_positive
+
+if TYPE_CHECKING:
+    from avalon_common.core.model import Actuators, BoatParams, Environment
 
 
 @dataclass(frozen=True)
@@ -126,7 +129,9 @@ class ModelYawPredictor:
     lazily so the rest of the health core works without it.
     """
 
-    def __init__(self, params: Any = None, sway: str = "model", max_sway_mps: float = 2.0) -> None:
+    def __init__(
+        self, params: BoatParams | None = None, sway: str = "model", max_sway_mps: float = 2.0
+    ) -> None:
         from scipy.optimize import brentq  # noqa: PLC0415 - only needed with the model
 
         from avalon_common.core import model as m  # noqa: PLC0415 - optional dependency
@@ -141,7 +146,7 @@ class ModelYawPredictor:
         self.max_sway_mps = max_sway_mps
         self._last_sway = math.nan  # warm start of the drift root search, m/s
 
-    def _env_act(self, x: YawInputs) -> tuple[Any, Any]:
+    def _env_act(self, x: YawInputs) -> tuple[Environment, Actuators]:
         m = self._m
         env = m.Environment(
             true_wind_speed=x.true_wind_speed,
@@ -204,7 +209,7 @@ class ModelYawPredictor:
         return self.predict_many(x, (x.yaw_rate,), t, dt)[0]
 
 
-def model_yaw_predictor(params: Any = None, sway: str = "model") -> ModelYawPredictor:
+def model_yaw_predictor(params: BoatParams | None = None, sway: str = "model") -> ModelYawPredictor:
     """The shared model as the stability residual's predictor (see :class:`ModelYawPredictor`)."""
     return ModelYawPredictor(params, sway)
 
