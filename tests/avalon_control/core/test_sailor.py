@@ -27,6 +27,7 @@ from avalon_control.core.sailor import (
     true_wind_from_apparent,
     with_param,
 )
+from avalon_sim.core.samples import ActuatorStateSample, AisSample, GpsVel, ImuSample, WindSample
 
 D = math.radians
 
@@ -190,39 +191,17 @@ def test_time_handling_and_bad_input() -> None:
         sailor.update(2.0, SailorInputs(0.0, math.nan, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0))
 
 
-class _Imu:
-    def __init__(self, stamp, heading, roll, yaw_rate):
-        self.stamp, self.heading, self.roll, self.pitch = stamp, heading, roll, 0.0
-        self.yaw_rate = yaw_rate
-
-
-class _Wind:
-    def __init__(self, stamp, angle, speed):
-        self.stamp, self.angle, self.speed = stamp, angle, speed
-
-
-class _Vel:
-    def __init__(self, stamp, vn, ve):
-        self.stamp, self.vel_north, self.vel_east = stamp, vn, ve
-        self.sog, self.cog = math.hypot(vn, ve), 0.0
-
-
-class _Act:
-    def __init__(self, stamp, left, right, s):
-        self.stamp, self.rudder_left, self.rudder_right, self.sail = stamp, left, right, s
-        self.cmd_rudder_left = self.cmd_rudder_right = self.cmd_sail = 0.0
-
-
 def test_input_latch_assembles_newest_values() -> None:
     latch = InputLatch()
     assert not latch.ready
     latch.feed(
         [
-            _Imu(0.0, 1.0, 0.1, 0.02),
-            _Wind(0.0, -1.0, 5.0),
-            _Vel(0.0, 1.0, 2.0),
-            _Act(0.0, 0.1, 0.2, 0.3),
-            _Imu(0.05, 1.1, 0.12, 0.03),
+            ImuSample(0.0, 1.0, 0.1, 0.0, 0.02, 0.0, 0.0, -9.81),
+            WindSample(0.0, -1.0, 5.0),
+            GpsVel(0.0, 1.0, 2.0, math.hypot(1.0, 2.0), 0.0),
+            ActuatorStateSample(0.0, 0.1, 0.2, 0.3, 0.0, 0.0, 0.0),
+            ImuSample(0.05, 1.1, 0.12, 0.0, 0.03, 0.0, 0.0, -9.81),
+            AisSample(0.05, 1, 123456789, "A", lat=1.0, lon=2.0, sog=3.0, heading=0.5),
             object(),
         ]
     )

@@ -1,8 +1,8 @@
 """Latest-value latch that turns a stream of sensor readings into :class:`SailorInputs`.
 
 The sailor node calls the ``on_*`` methods from its subscriptions; the simulator's
-closed-loop runner hands records (duck-typed: IMU, wind, GPS velocity, actuator state and
-fault events, recognised by their attributes) to :meth:`InputLatch.feed`. Either way
+closed-loop runner hands its records (``avalon_sim.core.samples``: IMU, wind, GPS velocity
+and actuator state are used, the others ignored) to :meth:`InputLatch.feed`. Either way
 :meth:`InputLatch.inputs` assembles the newest values; anything never received is NaN.
 """
 
@@ -10,11 +10,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from typing import Any
+from typing import TYPE_CHECKING
 
 from avalon_common.core.angles import wrap_2pi, wrap_pi
 
 from .sailor import SailorInputs
+
+if TYPE_CHECKING:
+    from avalon_sim.core.samples import SensorEvent
 
 NAN = math.nan
 
@@ -85,16 +88,19 @@ class InputLatch:
         """Blocked rudders {"left"|"right": stuck angle rad} (empty = none blocked)."""
         self.blocked = dict(blocked)
 
-    def feed(self, records: Iterable[Any]) -> None:
-        """Absorb simulator records in order (unknown record types are ignored)."""
+    def feed(self, records: Iterable[SensorEvent]) -> None:
+        """Absorb simulator records in order (GPS fixes, AIS and fault events are ignored)."""
+        # Only closed-loop runs with the simulator feed records: its package is needed then.
+        from avalon_sim.core.samples import ActuatorStateSample, GpsVel, ImuSample, WindSample
+
         for r in records:
-            if hasattr(r, "yaw_rate") and hasattr(r, "roll"):
-                self.on_imu(r.heading, r.yaw_rate, r.roll, getattr(r, "stamp", NAN))
-            elif hasattr(r, "angle") and hasattr(r, "speed") and not hasattr(r, "mmsi"):
+            if isinstance(r, ImuSample):
+                self.on_imu(r.heading, r.yaw_rate, r.roll, r.stamp)
+            elif isinstance(r, WindSample):
                 self.on_wind(r.angle, r.speed)
-            elif hasattr(r, "vel_north") and hasattr(r, "vel_east"):
-                self.on_gps_vel(r.vel_north, r.vel_east, getattr(r, "stamp", NAN))
-            elif hasattr(r, "cmd_rudder_left"):
+            elif isinstance(r, GpsVel):
+                self.on_gps_vel(r.vel_north, r.vel_east, r.stamp)
+            elif isinstance(r, ActuatorStateSample):
                 self.on_actuators(r.rudder_left, r.rudder_right, r.sail)
 
     def inputs(self) -> SailorInputs:

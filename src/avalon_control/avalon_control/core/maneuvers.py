@@ -33,8 +33,10 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from types import ModuleType
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from avalon_common.core.angles import wrap_2pi, wrap_pi
 from avalon_common.core.model import (
@@ -229,7 +231,7 @@ def make_sailor(controller: str, setup: WorldSetup, config: SailorConfig | None 
     return sailor
 
 
-def loop_area(x: Sequence[float], y_down: Sequence[float], y_up: Sequence[float]) -> float:
+def loop_area(x: ArrayLike, y_down: ArrayLike, y_up: ArrayLike) -> float:
     """Area enclosed by a hysteresis loop given as two branches over a common x grid:
     ``|integral of (y_down - y_up) dx|`` (trapezoid), i.e. the shoelace area of the closed
     curve down-branch-then-up-branch. Units: x unit times y unit; 0 for a single-valued
@@ -429,9 +431,9 @@ class ZigzagResult:
 
 
 def yaw_rate_overshoot(
-    t: Sequence[float],
-    desired: Sequence[float],
-    actual: Sequence[float],
+    t: ArrayLike,
+    desired: ArrayLike,
+    actual: ArrayLike,
     switch_times: Sequence[float],
     min_peak: float = 0.5 * DEG,
 ) -> np.ndarray:
@@ -519,7 +521,7 @@ def zigzag_test(
 # --------------------------------------------------------------------------------------
 
 
-def _pyplot():
+def _pyplot() -> ModuleType:
     import matplotlib
 
     matplotlib.use("Agg")

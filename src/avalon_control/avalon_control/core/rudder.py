@@ -34,6 +34,7 @@ Angles in rad, moments in N·m, rates in rad/s, speeds in m/s.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -261,7 +262,9 @@ def invert_rudder_torque(
     )
 
 
-def _trusted_bracket(f, lo: float, hi: float, centre: float, n_interior: int) -> tuple[float, float] | None:
+def _trusted_bracket(
+    f: Callable[[float], float], lo: float, hi: float, centre: float, n_interior: int
+) -> tuple[float, float] | None:
     """A sub-interval of [lo, hi] where f changes sign and rises monotonically, or None.
 
     f is sampled at the ends and ``n_interior`` interior points. If the samples rise
@@ -303,7 +306,7 @@ def _trusted_bracket(f, lo: float, hi: float, centre: float, n_interior: int) ->
 
 
 def _minimise_abs(
-    f,
+    f: Callable[[float], float],
     lo: float,
     hi: float,
     centre: float,
@@ -770,11 +773,11 @@ class RudderController:
         # only acts after the servos move, so PID 2 regulates the yaw rate it will meet
         r_meas = inp.yaw_rate
         if cfg.yaw_rate_prediction:
-            meas = {"left": inp.rudder_left_measured, "right": inp.rudder_right_measured}
-            meas.update(blocked)
-            if not any(math.isnan(a) for a in meas.values()):
+            measured = {"left": inp.rudder_left_measured, "right": inp.rudder_right_measured}
+            measured.update(blocked)
+            if not any(math.isnan(a) for a in measured.values()):
                 n_now = moment_without_rudders(self.params, state, inp.env, sail, t) + sum(
-                    rudder_moment(self.params, state, inp.env, a, side, t) for side, a in meas.items()
+                    rudder_moment(self.params, state, inp.env, a, side, t) for side, a in measured.items()
                 )
                 r_meas = inp.yaw_rate + n_now / self.params.inertia_z_kgm2 * dt
         torque = self.yaw_rate_pid.update(r_des, r_meas, dt, feedforward=ff, downstream_saturation=sat_prev)

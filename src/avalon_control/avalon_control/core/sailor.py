@@ -21,8 +21,8 @@ from avalon_common.core.model import Actuators, BoatParams, Environment
 
 from .errors import ControlConfigError, ControlError
 from .observer import VelocityObserver
-from .rudder import DEG, RUDDER_MODES, RudderConfig, RudderController, RudderInputs
-from .sail import SailConfig, SailController
+from .rudder import DEG, RUDDER_MODES, RudderConfig, RudderController, RudderDecision, RudderInputs
+from .sail import SailConfig, SailController, SailDecision
 
 # --------------------------------------------------------------------------------------
 # Configuration and its flat parameter view
@@ -648,7 +648,7 @@ class Sailor:
         self.last_status: ControllerStatus | None = None
         self.last_command: ActuatorCommand | None = None
         # (t, inputs, rudder decision, sail decision) of the last step, for status()
-        self._step: tuple[float, SailorInputs, Any, Any, Environment, str] | None = None
+        self._step: tuple[float, SailorInputs, RudderDecision, SailDecision, Environment, str] | None = None
 
     # -- configuration -----------------------------------------------------------------
     def set_config(self, config: SailorConfig) -> None:
