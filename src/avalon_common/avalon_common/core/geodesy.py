@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar
 
 # WGS84 ellipsoid
 WGS84_A = 6378137.0
@@ -59,6 +60,13 @@ class LocalFrame:
     ``to_ned(lat, lon) -> (x_north_m, y_east_m)``; ``to_geodetic(x, y) -> (lat, lon)``.
     """
 
+    if TYPE_CHECKING:
+        # Set by __post_init__ (attributes, not dataclass fields): NED rows in ECEF, origin in ECEF.
+        _r: ClassVar[
+            tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]]
+        ]
+        _o: ClassVar[tuple[float, float, float]]
+
     origin_lat: float
     origin_lon: float
 
@@ -75,20 +83,20 @@ class LocalFrame:
         _check_latlon(lat_deg, lon_deg)
         p = geodetic_to_ecef(lat_deg, lon_deg, h_m)
         d = (p[0] - self._o[0], p[1] - self._o[1], p[2] - self._o[2])
-        rn, re, _ = self._r  # type: ignore[attr-defined]
+        rn, re, _ = self._r
         return (rn[0] * d[0] + rn[1] * d[1] + rn[2] * d[2], re[0] * d[0] + re[1] * d[1] + re[2] * d[2])
 
     def to_geodetic(self, x_north_m: float, y_east_m: float) -> tuple[float, float]:
         """Local (north, east) metres to geodetic degrees on the ellipsoid (height 0)."""
-        rn, re, rd = self._r  # type: ignore[attr-defined]
+        rn, re, rd = self._r
         # Start from the sphere's drop below the tangent plane, then correct the down
         # offset by the residual ellipsoidal height until the point lies on the ellipsoid.
         down = (x_north_m**2 + y_east_m**2) / (2.0 * WGS84_A)
         lat = lon = 0.0
         for _ in range(8):
-            ex = self._o[0] + rn[0] * x_north_m + re[0] * y_east_m + rd[0] * down  # type: ignore[attr-defined]
-            ey = self._o[1] + rn[1] * x_north_m + re[1] * y_east_m + rd[1] * down  # type: ignore[attr-defined]
-            ez = self._o[2] + rn[2] * x_north_m + re[2] * y_east_m + rd[2] * down  # type: ignore[attr-defined]
+            ex = self._o[0] + rn[0] * x_north_m + re[0] * y_east_m + rd[0] * down
+            ey = self._o[1] + rn[1] * x_north_m + re[1] * y_east_m + rd[1] * down
+            ez = self._o[2] + rn[2] * x_north_m + re[2] * y_east_m + rd[2] * down
             lat, lon, h = ecef_to_geodetic(ex, ey, ez)
             # moving along the plane's down axis changes height by about -cos(angle) * step
             up_lat, up_lon = math.radians(lat), math.radians(lon)

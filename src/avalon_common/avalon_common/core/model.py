@@ -59,7 +59,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from avalon_common.core.angles import wrap_2pi, wrap_pi
 from avalon_common.core.coefficients import FoilCoefficients, foil_lift_drag
@@ -98,6 +98,10 @@ class BoatParams:
     Geometry is relative to the body-frame reference point (the centre of the vessel, where
     the thesis puts the origin; x forward, y starboard).
     """
+
+    if TYPE_CHECKING:
+        # Hot-path constants packed by __post_init__ (an attribute, not a dataclass field).
+        _k: ClassVar[tuple[Any, ...]]
 
     # Hull and mass
     length_m: float = 3.95  # L, hull length (hull windage, waves)
@@ -388,6 +392,10 @@ class Environment:
     wave_dir: rad compass, direction the waves travel TOWARDS.
     """
 
+    if TYPE_CHECKING:
+        # Hot-path constants packed by __post_init__ (an attribute, not a dataclass field).
+        _k: ClassVar[tuple[Any, ...]]
+
     true_wind_speed: float
     true_wind_dir: float
     current_speed: float = 0.0
@@ -675,7 +683,7 @@ def apparent_wind(state: BoatState, env: Environment) -> tuple[float, float]:
     The angle is the direction the apparent wind comes FROM relative to the bow,
     (-pi, pi], + = from starboard. Uses the boat's velocity over ground (current included).
     """
-    wn, we, cn_, ce_ = env._k[:4]  # type: ignore[attr-defined]
+    wn, we, cn_, ce_ = env._k[:4]
     cps = _cos(state.heading)
     sps = _sin(state.heading)
     uc = cn_ * cps + ce_ * sps
@@ -698,7 +706,7 @@ def compute_forces(
         state.x,
         state.y,
         state.heading,
-        state.u,  # type: ignore[attr-defined]
+        state.u,
         state.v,
         state.yaw_rate,
         state.heel,
@@ -708,7 +716,8 @@ def compute_forces(
         t,
         True,
     )
-    return Forces(*res[:11], state.heel, *res[11:])
+    # mypy cannot see the fixed lengths of the slices of the packed result
+    return Forces(*res[:11], state.heel, *res[11:])  # type: ignore[call-arg]
 
 
 def _side_sign(side: str) -> float:
@@ -730,9 +739,9 @@ def _area_factor(k: tuple, heel: float, sign: float) -> float:
 
 def rudder_forces(params: BoatParams, state: BoatState, rudder_angle: float, side: str) -> Triple:
     """(X, Y, N) of one rudder ("left"|"right") at ``rudder_angle`` rad, eq. 7-9 and 39."""
-    k = params._k  # type: ignore[attr-defined]
+    k = params._k
     sign = _side_sign(side)
-    fx, fy, n, _, _ = _rudder(
+    fx, fy, n, _, _ = _rudder(  # type: ignore[call-arg]  # k[15:21] is six constants
         k[12],
         k[13],
         sign * k[14],
@@ -774,7 +783,7 @@ class RudderMomentCurve:
     def __init__(
         self, params: BoatParams, state: BoatState, sides: tuple[str, ...] = ("left", "right")
     ) -> None:
-        k = params._k  # type: ignore[attr-defined]
+        k = params._k
         kq, rx = k[12], k[13]
         self._foil = tuple(k[15:21])
         terms = []
@@ -824,7 +833,7 @@ def moment_without_rudders(
         state.y,
         state.heading,
         state.u,
-        state.v,  # type: ignore[attr-defined]
+        state.v,
         state.yaw_rate,
         state.heel,
         0.0,
@@ -848,7 +857,7 @@ def derivatives(
         state.y,
         state.heading,
         state.u,
-        state.v,  # type: ignore[attr-defined]
+        state.v,
         state.yaw_rate,
         state.heel,
         act.rudder_left,
@@ -907,8 +916,8 @@ def step(
     """
     if not dt > 0.0:  # also catches NaN
         raise ModelError(f"time step dt must be > 0 s, got {dt!r}")
-    k = params._k  # type: ignore[attr-defined]
-    e = env._k  # type: ignore[attr-defined]
+    k = params._k
+    e = env._k
     x, y, psi, u, v, r, heel = (state.x, state.y, state.heading, state.u, state.v, state.yaw_rate, state.heel)
     dl, dr, sl = act.rudder_left, act.rudder_right, act.sail
     if method == "thesis":
@@ -996,7 +1005,7 @@ def predict_yaw_rate(
         state.y,
         state.heading,
         state.u,
-        state.v,  # type: ignore[attr-defined]
+        state.v,
         state.yaw_rate,
         state.heel,
         act.rudder_left,

@@ -75,8 +75,8 @@ def steady_state(
 
     ``guess`` = (u, v, rudder, heel) starts the root finder (warm start).
     """
-    k = params._k  # type: ignore[attr-defined]
-    e = Environment(tws, twa_heading)._k  # type: ignore[attr-defined]
+    k = params._k
+    e = Environment(tws, twa_heading)._k
     scale = 1.0 / max(1.0, 0.5 * params.rho_air * params.sail_area_m2 * tws * tws)
 
     def resid(z: np.ndarray) -> list[float]:
