@@ -43,9 +43,10 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import Literal, NamedTuple, overload
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._angles import TWO_PI, signed_diff_arr
 from .sailing import PolarLike, cached, sdiff
@@ -141,7 +142,21 @@ class AvoidanceDecision:
 # ---------------------------------------------------------------------------------------
 # Geometry (pure functions, vectorised; public for tests and reuse)
 # ---------------------------------------------------------------------------------------
-def derive_horizon(params: AvoidanceParams, boat_speed_mps: float, contact_radius_m=0.0):
+@overload
+def derive_horizon(
+    params: AvoidanceParams, boat_speed_mps: float, contact_radius_m: float = 0.0
+) -> float: ...
+
+
+@overload
+def derive_horizon(
+    params: AvoidanceParams, boat_speed_mps: float, contact_radius_m: np.ndarray
+) -> np.ndarray: ...
+
+
+def derive_horizon(
+    params: AvoidanceParams, boat_speed_mps: float, contact_radius_m: float | np.ndarray = 0.0
+) -> float | np.ndarray:
     """Time horizon T_h (s) from the dynamics, per contact: time to turn half a circle at
     the maximum turn rate, plus the speed time constant, plus the time to move one enlarged
     radius (own + margin + contact) sideways at ``lateral_speed_fraction`` of the boat speed,
@@ -165,8 +180,8 @@ def derive_horizon(params: AvoidanceParams, boat_speed_mps: float, contact_radiu
     r = np.asarray(contact_radius_m, dtype=float)
     if math.isfinite(params.horizon_s):
         return np.full(r.shape, float(params.horizon_s))
-    t = params.horizon_factor * (base + (params.own_radius_m + params.safety_margin_m + r) / lateral)
-    return np.minimum(np.maximum(t, params.horizon_min_s), params.horizon_max_s)
+    ts = params.horizon_factor * (base + (params.own_radius_m + params.safety_margin_m + r) / lateral)
+    return np.minimum(np.maximum(ts, params.horizon_min_s), params.horizon_max_s)
 
 
 def cone_half_angle(distance_m: float, radius_m: float) -> float:
@@ -214,7 +229,7 @@ def velocity_obstacle_mask(
     rel_pos: np.ndarray,
     contact_vel: np.ndarray,
     radius: np.ndarray,
-    horizon_s=math.inf,
+    horizon_s: float | np.ndarray = math.inf,
 ) -> np.ndarray:
     """Per candidate own velocity (m, 2) and contact (n): True if ``v_A`` is in
     ``VO \\ VO_h`` (eq. 32 and 35) -- a collision within ``horizon_s``. Shape (m, n).
@@ -263,6 +278,8 @@ def classify_situations(
     d = np.asarray(rel_pos, dtype=float).reshape(-1, 2)
     vb = np.asarray(contact_vel, dtype=float).reshape(-1, 2)
     sec, aft = params.head_on_sector_rad, params.abaft_beam_rad
+    beta: float | np.ndarray  # bearings off the bows: floats per contact, or arrays
+    beta_b: float | np.ndarray
     if d.shape[0] <= 8:  # plain floats are faster than numpy for a handful of contacts
         out = []
         for (dx, dy), (vx, vy) in zip(d.tolist(), vb.tolist(), strict=False):
@@ -305,9 +322,22 @@ class _Geometry:
     """Contacts relative to the boat, split into components for fast broadcasting."""
 
     __slots__ = ("dx", "dy", "vbx", "vby", "R", "dist", "vb_speed", "horizon")
+    dx: np.ndarray
+    dy: np.ndarray
+    vbx: np.ndarray
+    vby: np.ndarray
+    R: np.ndarray
+    dist: np.ndarray
+    vb_speed: np.ndarray
+    horizon: np.ndarray
 
     def __init__(
-        self, contacts: ContactArrays | None, ox: float, oy: float, base_radius: float, horizon
+        self,
+        contacts: ContactArrays | None,
+        ox: float,
+        oy: float,
+        base_radius: float,
+        horizon: np.ndarray,
     ) -> None:
         if contacts is None:
             return
@@ -321,12 +351,28 @@ class _Geometry:
         self.horizon = horizon
 
     def subset(self, idx: np.ndarray) -> _Geometry:
-        g = _Geometry(None, 0.0, 0.0, 0.0, None)
+        g = _Geometry(None, 0.0, 0.0, 0.0, self.horizon)
         for name in ("dx", "dy", "vbx", "vby", "R", "dist", "vb_speed", "horizon"):
             setattr(g, name, getattr(self, name)[idx])
         return g
 
-    def blocked(self, vx: np.ndarray, vy: np.ndarray, radius_scale, with_cone: bool = False):
+    @overload
+    def blocked(
+        self, vx: np.ndarray, vy: np.ndarray, radius_scale: float | np.ndarray, with_cone: Literal[True]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
+
+    @overload
+    def blocked(
+        self,
+        vx: np.ndarray,
+        vy: np.ndarray,
+        radius_scale: float | np.ndarray,
+        with_cone: Literal[False] = False,
+    ) -> tuple[np.ndarray, None, np.ndarray, np.ndarray]: ...
+
+    def blocked(
+        self, vx: np.ndarray, vy: np.ndarray, radius_scale: float | np.ndarray, with_cone: bool = False
+    ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]:
         """(blocked (k, n), in_cc (k, n) or None, d.w (k, n), |w|^2 (k, n)) for own
         velocities (vx, vy) (k,): the same tests as :func:`velocity_obstacle_mask`.
         ``radius_scale`` scales R, a float or one factor per velocity (k,)."""
@@ -511,8 +557,8 @@ class Avoidance:
         # evasive velocity already chosen (to commit to it).
         last = self.last
         commit = was_active and last is not None and not last.all_blocked and not maneuvering
-        ks = self.pref_speed(last.heading, twd, tws, speed0) if commit else 0.0
-        kh = last.heading if commit else 0.0
+        ks = self.pref_speed(last.heading, twd, tws, speed0) if commit and last is not None else 0.0
+        kh = last.heading if commit and last is not None else 0.0
         rows_x = np.array([v0x, vpx, vpx, ks * math.cos(kh)])
         rows_y = np.array([v0y, vpy, vpy, ks * math.sin(kh)])
         scales = np.array([1.0, 1.0, p.clear_margin if was_active else 1.0, 1.0])
@@ -716,7 +762,7 @@ class Avoidance:
         return bool(np.any(gap <= closing))
 
 
-def contact_arrays(mmsi, pos, vel, radius) -> ContactArrays:
+def contact_arrays(mmsi: ArrayLike, pos: ArrayLike, vel: ArrayLike, radius: ArrayLike) -> ContactArrays:
     """Build :class:`ContactArrays` from array-likes (mmsi (n,), pos/vel (n, 2), radius (n,))."""
     return ContactArrays(
         np.asarray(mmsi, dtype=np.int64).reshape(-1),

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -329,7 +330,7 @@ def run_monte_carlo(
     params: AvoidanceParams = AvoidanceParams(),
     twd: float = 0.0,
     tws: float = 6.0,
-    **sim_kwargs,
+    **sim_kwargs: Any,
 ) -> MonteCarloSummary:
     """Generate ``n`` encounters and fly each with and without avoidance.
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -149,12 +149,12 @@ class PolarCache:
         self.polar = polar
         self.resolution = resolution_mps
         self.max_entries = max_entries
-        self._cache: dict = {}
+        self._cache: dict[tuple[str, int], Any] = {}  # a tuple or a float, by method
 
-    def _key(self, name: str, tws: float):
+    def _key(self, name: str, tws: float) -> tuple[str, int]:
         return name, round(float(tws) / self.resolution)
 
-    def _get(self, name: str, tws: float):
+    def _get(self, name: str, tws: float) -> Any:
         key = self._key(name, tws)
         hit = self._cache.get(key)
         if hit is None:
