@@ -15,13 +15,14 @@ missing required key).
 from __future__ import annotations
 
 import dataclasses
+import enum
 import math
 import os
 import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn, TypeVar
 
 import yaml
 
@@ -57,7 +58,16 @@ __all__ = [
 ]
 
 INTEGRATORS = ("thesis", "rk4")
-_REQUIRED: Any = object()
+
+
+class _Required(enum.Enum):
+    """The default of a reader that has none: the key must be present."""
+
+    TOKEN = 0
+
+
+_REQUIRED = _Required.TOKEN
+_D = TypeVar("_D")  # a reader's default when the key is absent (e.g. None)
 
 
 # ---------------------------------------------------------------------------- records
@@ -169,14 +179,14 @@ class Scenario:
 # ---------------------------------------------------------------------------- reader
 
 
-def _type_name(v: Any) -> str:
+def _type_name(v: object) -> str:
     return "null" if v is None else type(v).__name__
 
 
 class _Node:
     """A mapping being read; records which keys were consumed to reject unknown ones."""
 
-    def __init__(self, data: Any, path: str, src: str) -> None:
+    def __init__(self, data: object, path: str, src: str) -> None:
         self.src, self.path = src, path
         if data is None:
             data = {}
@@ -193,13 +203,13 @@ class _Node:
             return self.path or "<top level>"
         return f"{self.path}.{k}" if self.path else k
 
-    def fail(self, k: str | None, msg: str) -> None:
+    def fail(self, k: str | None, msg: str) -> NoReturn:
         raise ScenarioError(f"{self.src}: {self.key(k)}: {msg}")
 
     def has(self, k: str) -> bool:
         return k in self.d
 
-    def raw(self, k: str, default: Any = _REQUIRED) -> Any:
+    def raw(self, k: str, default: object = _REQUIRED) -> Any:
         if k not in self.d:
             if default is _REQUIRED:
                 self.fail(k, "missing required key")
@@ -210,16 +220,16 @@ class _Node:
     def number(
         self,
         k: str,
-        default: Any = _REQUIRED,
+        default: _D | _Required = _REQUIRED,
         *,
         lo: float | None = None,
         hi: float | None = None,
         lo_open: bool = False,
         allow_inf: bool = False,
-    ) -> float:
+    ) -> float | _D:
+        if k not in self.d and not isinstance(default, _Required):
+            return default
         v = self.raw(k, default)
-        if v is default and k not in self.d:
-            return v
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             self.fail(k, f"expected a number, got {_type_name(v)} {v!r}")
         v = float(v)
@@ -232,35 +242,37 @@ class _Node:
         return v
 
     def integer(
-        self, k: str, default: Any = _REQUIRED, *, lo: int | None = None, hi: int | None = None
-    ) -> int:
+        self, k: str, default: _D | _Required = _REQUIRED, *, lo: int | None = None, hi: int | None = None
+    ) -> int | _D:
+        if k not in self.d and not isinstance(default, _Required):
+            return default
         v = self.raw(k, default)
-        if v is default and k not in self.d:
-            return v
         if isinstance(v, bool) or not isinstance(v, int):
             self.fail(k, f"expected an integer, got {_type_name(v)} {v!r}")
         if (lo is not None and v < lo) or (hi is not None and v > hi):
             self.fail(k, f"must be in [{lo}, {hi}], got {v}")
         return int(v)
 
-    def string(self, k: str, default: Any = _REQUIRED, choices: tuple[str, ...] | None = None) -> str:
+    def string(
+        self, k: str, default: _D | _Required = _REQUIRED, choices: tuple[str, ...] | None = None
+    ) -> str | _D:
+        if k not in self.d and not isinstance(default, _Required):
+            return default
         v = self.raw(k, default)
-        if v is default and k not in self.d:
-            return v
         if not isinstance(v, str):
             self.fail(k, f"expected a string, got {_type_name(v)} {v!r}")
         if choices is not None and v not in choices:
             self.fail(k, f"must be one of {', '.join(choices)}, got {v!r}")
         return v
 
-    def angle(self, base: str, default: Any = _REQUIRED, **kw: Any) -> Any:
+    def angle(self, base: str, default: _D | _Required = _REQUIRED, **kw: Any) -> float | _D:
         """``<base>_deg`` -> radians (``default``, in radians, when absent)."""
         k = f"{base}_deg"
         if not self.has(k) and default is not _REQUIRED:
             return default
         return math.radians(self.number(k, **kw))
 
-    def speed(self, base: str, default: Any = _REQUIRED, **kw: Any) -> float:
+    def speed(self, base: str, default: _D | _Required = _REQUIRED, **kw: Any) -> float | _D:
         """``<base>_kn`` or ``<base>_mps`` -> m/s (exactly one of them)."""
         kn, mps = f"{base}_kn", f"{base}_mps"
         if self.has(kn) and self.has(mps):
@@ -288,7 +300,10 @@ class _Node:
                 self.fail(k, "unknown key")
 
 
-def _fill(n: _Node, cls: type, table: list[tuple[str, str, Callable[..., float]]]) -> Any:
+_T = TypeVar("_T")
+
+
+def _fill(n: _Node, cls: type[_T], table: list[tuple[str, str, Callable[..., float]]]) -> _T:
     """Build dataclass ``cls`` from ``table`` rows (yaml key, field, reader(n, key))."""
     kwargs = {fname: read(n, ykey) for ykey, fname, read in table if n.has(ykey)}
     n.done()
