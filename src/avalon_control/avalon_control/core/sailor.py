@@ -13,8 +13,9 @@ and :meth:`Sailor.set_param` changes one at run time with immediate effect.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, is_dataclass, replace
-from typing import Any
+from typing import Any, Union
 
 from avalon_common.core.angles import wrap_2pi
 from avalon_common.core.model import Actuators, BoatParams, Environment
@@ -51,6 +52,10 @@ class SailorConfig:
             raise ControlConfigError("control_period_s must lie in [0.001, 2] s")
         if not 0.0 <= self.velocity_filter_s <= 60.0:
             raise ControlConfigError("velocity_filter_s must lie in [0, 60] s")
+
+
+#: A flat parameter's value as reported (arrays as lists) and as accepted.
+ParamValue = Union[bool, int, float, str, list[float], tuple[float, ...]]  # noqa: UP007 (a runtime alias)
 
 
 @dataclass(frozen=True)
@@ -424,7 +429,7 @@ def _set_path(obj: Any, path: str, value: Any) -> Any:
     return replace(obj, **{head: _set_path(getattr(obj, head), rest, value)})
 
 
-def _coerce(spec: ParamSpec, value: Any) -> Any:
+def _coerce(spec: ParamSpec, value: Any) -> ParamValue:
     """Check type and range of one parameter value; returns the value as the config holds it."""
     name = spec.name
     if spec.kind == "bool":
@@ -458,16 +463,16 @@ def _coerce(spec: ParamSpec, value: Any) -> Any:
     return value
 
 
-def config_to_params(cfg: SailorConfig) -> dict[str, Any]:
+def config_to_params(cfg: SailorConfig) -> dict[str, ParamValue]:
     """Flat {name: value} of every parameter in :data:`PARAM_SPECS` (tuples as lists)."""
-    out: dict[str, Any] = {}
+    out: dict[str, ParamValue] = {}
     for spec in PARAM_SPECS:
         v = _get_path(cfg, spec.path)
         out[spec.name] = list(v) if isinstance(v, tuple) else v
     return out
 
 
-def with_param(cfg: SailorConfig, name: str, value: Any) -> SailorConfig:
+def with_param(cfg: SailorConfig, name: str, value: ParamValue) -> SailorConfig:
     """A copy of ``cfg`` with one flat parameter changed (range- and consistency-checked).
 
     Raises ControlConfigError naming the parameter for unknown names or bad values.
@@ -478,7 +483,7 @@ def with_param(cfg: SailorConfig, name: str, value: Any) -> SailorConfig:
     return _set_path(cfg, spec.path, _coerce(spec, value))
 
 
-def config_from_params(params: dict[str, Any], base: SailorConfig | None = None) -> SailorConfig:
+def config_from_params(params: Mapping[str, ParamValue], base: SailorConfig | None = None) -> SailorConfig:
     """SailorConfig from a flat mapping (e.g. a ROS parameter YAML); missing keys keep
     ``base`` (default config). Paired array parameters are applied together."""
     cfg = base or SailorConfig()
@@ -486,10 +491,11 @@ def config_from_params(params: dict[str, Any], base: SailorConfig | None = None)
     # the two halves of the sail table must change together to stay the same length
     table = {k: pending.pop(k) for k in ("sail.alpha_table_awa", "sail.alpha_table_alpha") if k in pending}
     if table:
-        new_sail = replace(
-            cfg.sail,
-            **{_SPEC_BY_NAME[k].path.split(".")[-1]: _coerce(_SPEC_BY_NAME[k], v) for k, v in table.items()},
-        )
+        changes = {
+            _SPEC_BY_NAME[k].path.split(".")[-1]: _coerce(_SPEC_BY_NAME[k], v) for k, v in table.items()
+        }
+        # the field names come from the specs at run time; mypy checks replace() per field
+        new_sail = replace(cfg.sail, **changes)  # type: ignore[arg-type]
         cfg = replace(cfg, sail=new_sail)
     for name, value in pending.items():
         cfg = with_param(cfg, name, value)
@@ -657,7 +663,7 @@ class Sailor:
         self.rudder.set_config(config.rudder)
         self.sail.set_config(config.sail)
 
-    def set_param(self, name: str, value: Any) -> None:
+    def set_param(self, name: str, value: ParamValue) -> None:
         """Change one flat parameter (see :data:`PARAM_SPECS`); effective next update.
 
         Raises ControlConfigError (naming the parameter) and leaves the config unchanged
@@ -665,7 +671,7 @@ class Sailor:
         """
         self.set_config(with_param(self.config, name, value))
 
-    def get_param(self, name: str) -> Any:
+    def get_param(self, name: str) -> ParamValue:
         """Current value of one flat parameter."""
         spec = _SPEC_BY_NAME.get(name)
         if spec is None:
