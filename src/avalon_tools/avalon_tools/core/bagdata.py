@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys.store import Typestore
 
 from avalon_common.core.geodesy import LocalFrame
 from avalon_common.core.typestore import TypeRegistry, deserialize_lenient
@@ -167,7 +168,7 @@ def read_course(path: str | os.PathLike[str], registry: TypeRegistry | None = No
     return _build(bag, _times(raw))
 
 
-def _default_store() -> Any:
+def _default_store() -> Typestore:
     try:
         return TypeRegistry().jazzy
     except Exception:  # noqa: BLE001 - no avalon_msgs installed: types come from the bag itself
