@@ -113,7 +113,7 @@ class LocalRoute:
             raise MissionError(f"route: hold_radius_m must be > 0, got {self.hold_radius_m}")
 
 
-def _number(value: Any, what: str) -> float:
+def _number(value: object, what: str) -> float:
     # bool is an int subclass in Python; "lat: yes" must not become 1.0.
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise MissionError(f"{what} must be a number, got {value!r}")
@@ -123,20 +123,20 @@ def _number(value: Any, what: str) -> float:
     return v
 
 
-def _radius(value: Any, what: str) -> float:
+def _radius(value: object, what: str) -> float:
     r = _number(value, what)
     if r <= 0.0:
         raise MissionError(f"{what} must be > 0, got {value!r}")
     return r
 
 
-def _bool(value: Any, what: str) -> bool:
+def _bool(value: object, what: str) -> bool:
     if not isinstance(value, bool):
         raise MissionError(f"{what} must be true or false, got {value!r}")
     return value
 
 
-def parse_mission(data: Any) -> Mission:
+def parse_mission(data: object) -> Mission:
     """Validate a mission given as a mapping (parsed YAML, or built from a Route message).
 
     Raises :class:`MissionError` for: a non-mapping document, unknown keys, a missing or
