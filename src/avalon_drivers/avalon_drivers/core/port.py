@@ -23,7 +23,7 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Protocol
 
 import serial
 
@@ -157,7 +157,7 @@ class PortStatus:
     replay_done: bool = False
     last_data_monotonic_s: float = field(default=-1.0)
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, str | int | bool]:
         """Key/values for diagnostics."""
         return {
             "url": self.url,
@@ -372,7 +372,7 @@ class ChunkWorker(threading.Thread):
             self.batches += 1
             self._room.set()
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, int]:
         """Key/values for diagnostics."""
         return {
             "queue_bytes": self.queued_bytes,
