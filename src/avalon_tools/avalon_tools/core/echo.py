@@ -25,7 +25,7 @@ class MessageFieldError(ValueError):
     """A field path or a value does not fit the message; the message names the field."""
 
 
-def is_message(obj: Any) -> bool:
+def is_message(obj: object) -> bool:
     """True for ROS 2 Python messages and rosbags message dataclasses."""
     return hasattr(type(obj), "get_fields_and_field_types") or (
         dataclasses.is_dataclass(obj) and not isinstance(obj, type) and hasattr(obj, "__msgtype__")
@@ -56,7 +56,7 @@ def _convert(value: Any, truncate_length: int | None) -> Any:
     return value
 
 
-def message_to_ordereddict(msg: Any, truncate_length: int | None = None) -> OrderedDict:
+def message_to_ordereddict(msg: object, truncate_length: int | None = None) -> OrderedDict:
     """Every field of ``msg`` (recursively) as an OrderedDict of plain Python values."""
     return OrderedDict((name, _convert(getattr(msg, name), truncate_length)) for name in field_names(msg))
 
@@ -70,7 +70,7 @@ _Dumper.add_representer(
 )
 
 
-def to_yaml(value: Any, flow_style: bool = False) -> str:
+def to_yaml(value: object, flow_style: bool = False) -> str:
     """YAML text of a message, a field value or a plain value (``ros2 topic echo`` layout)."""
     data = _convert(value, None) if not isinstance(value, OrderedDict) else value
     return yaml.dump(
@@ -83,7 +83,7 @@ def to_yaml(value: Any, flow_style: bool = False) -> str:
     )
 
 
-def message_to_yaml(msg: Any, truncate_length: int | None = None, flow_style: bool = False) -> str:
+def message_to_yaml(msg: object, truncate_length: int | None = None, flow_style: bool = False) -> str:
     """YAML text of every field of ``msg``."""
     return to_yaml(message_to_ordereddict(msg, truncate_length), flow_style)
 
@@ -101,7 +101,7 @@ def flatten(value: Any) -> Iterator[Any]:
         yield value
 
 
-def _csv_value(v: Any) -> str:
+def _csv_value(v: object) -> str:
     if isinstance(v, bool):
         return str(v)
     if isinstance(v, float) and math.isnan(v):
@@ -109,7 +109,7 @@ def _csv_value(v: Any) -> str:
     return str(v)
 
 
-def message_to_csv(msg: Any) -> str:
+def message_to_csv(msg: object) -> str:
     """One CSV line: every leaf value of ``msg`` in field order (like ``ros2 topic echo --csv``)."""
     return ",".join(_csv_value(v) for v in flatten(msg))
 
