@@ -59,7 +59,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from avalon_common.core.angles import wrap_2pi, wrap_pi
 from avalon_common.core.coefficients import FoilCoefficients, foil_lift_drag
@@ -80,7 +80,12 @@ class ModelError(ValueError):
 
 
 class ModelParamsError(ModelError):
-    """Bad boat parameters: the message names the offending key."""
+    """Bad boat parameters: the message names the offending key; ``key`` is that parameter's
+    name when one parameter is at fault (None for a bad file or mapping)."""
+
+    def __init__(self, message: str, key: str | None = None) -> None:
+        super().__init__(message)
+        self.key = key
 
 
 Triple = tuple[float, float, float]
@@ -93,6 +98,10 @@ class BoatParams:
     Geometry is relative to the body-frame reference point (the centre of the vessel, where
     the thesis puts the origin; x forward, y starboard).
     """
+
+    if TYPE_CHECKING:
+        # Hot-path constants packed by __post_init__ (an attribute, not a dataclass field).
+        _k: ClassVar[tuple[Any, ...]]
 
     # Hull and mass
     length_m: float = 3.95  # L, hull length (hull windage, waves)
@@ -152,10 +161,14 @@ class BoatParams:
             val = getattr(self, f.name)
             if f.name == "heel_rudder_area":
                 if not isinstance(val, bool):
-                    raise ModelParamsError(f"boat parameter '{f.name}' must be true/false, got {val!r}")
+                    raise ModelParamsError(
+                        f"boat parameter '{f.name}' must be true/false, got {val!r}", f.name
+                    )
                 continue
             if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
-                raise ModelParamsError(f"boat parameter '{f.name}' must be a finite number, got {val!r}")
+                raise ModelParamsError(
+                    f"boat parameter '{f.name}' must be a finite number, got {val!r}", f.name
+                )
             object.__setattr__(self, f.name, float(val))
         for name in (
             "length_m",
@@ -180,7 +193,9 @@ class BoatParams:
             "rudder_cl_slope",
         ):
             if getattr(self, name) <= 0.0:
-                raise ModelParamsError(f"boat parameter '{name}' must be > 0, got {getattr(self, name)!r}")
+                raise ModelParamsError(
+                    f"boat parameter '{name}' must be > 0, got {getattr(self, name)!r}", name
+                )
         for name in (
             "damp_surge",
             "damp_sway",
@@ -205,13 +220,17 @@ class BoatParams:
             "damp_surge_wave",
         ):
             if getattr(self, name) < 0.0:
-                raise ModelParamsError(f"boat parameter '{name}' must be >= 0, got {getattr(self, name)!r}")
+                raise ModelParamsError(
+                    f"boat parameter '{name}' must be >= 0, got {getattr(self, name)!r}", name
+                )
         if self.rudder_x_m >= 0.0:
-            raise ModelParamsError(f"boat parameter 'rudder_x_m' must be < 0 (aft), got {self.rudder_x_m!r}")
+            raise ModelParamsError(
+                f"boat parameter 'rudder_x_m' must be < 0 (aft), got {self.rudder_x_m!r}", "rudder_x_m"
+            )
         if self.rudder_limit_rad > math.pi / 2:
-            raise ModelParamsError("boat parameter 'rudder_limit_rad' must be <= pi/2")
+            raise ModelParamsError("boat parameter 'rudder_limit_rad' must be <= pi/2", "rudder_limit_rad")
         if self.sail_limit_rad > math.pi:
-            raise ModelParamsError("boat parameter 'sail_limit_rad' must be <= pi")
+            raise ModelParamsError("boat parameter 'sail_limit_rad' must be <= pi", "sail_limit_rad")
         object.__setattr__(self, "_k", self._pack())
 
     def _pack(self) -> tuple:
@@ -298,7 +317,7 @@ class BoatParams:
         known = {f.name for f in fields(cls)}
         for key in d:
             if key not in known:
-                raise ModelParamsError(f"unknown boat parameter '{key}'")
+                raise ModelParamsError(f"unknown boat parameter '{key}'", key)
         return cls(**dict(d))
 
     def digest(self) -> str:
@@ -372,6 +391,10 @@ class Environment:
     wave_height: m crest to trough; wave_period: s (0 = no waves);
     wave_dir: rad compass, direction the waves travel TOWARDS.
     """
+
+    if TYPE_CHECKING:
+        # Hot-path constants packed by __post_init__ (an attribute, not a dataclass field).
+        _k: ClassVar[tuple[Any, ...]]
 
     true_wind_speed: float
     true_wind_dir: float
@@ -660,7 +683,7 @@ def apparent_wind(state: BoatState, env: Environment) -> tuple[float, float]:
     The angle is the direction the apparent wind comes FROM relative to the bow,
     (-pi, pi], + = from starboard. Uses the boat's velocity over ground (current included).
     """
-    wn, we, cn_, ce_ = env._k[:4]  # type: ignore[attr-defined]
+    wn, we, cn_, ce_ = env._k[:4]
     cps = _cos(state.heading)
     sps = _sin(state.heading)
     uc = cn_ * cps + ce_ * sps
@@ -683,7 +706,7 @@ def compute_forces(
         state.x,
         state.y,
         state.heading,
-        state.u,  # type: ignore[attr-defined]
+        state.u,
         state.v,
         state.yaw_rate,
         state.heel,
@@ -693,7 +716,8 @@ def compute_forces(
         t,
         True,
     )
-    return Forces(*res[:11], state.heel, *res[11:])
+    # mypy cannot see the fixed lengths of the slices of the packed result
+    return Forces(*res[:11], state.heel, *res[11:])  # type: ignore[call-arg]
 
 
 def _side_sign(side: str) -> float:
@@ -715,9 +739,9 @@ def _area_factor(k: tuple, heel: float, sign: float) -> float:
 
 def rudder_forces(params: BoatParams, state: BoatState, rudder_angle: float, side: str) -> Triple:
     """(X, Y, N) of one rudder ("left"|"right") at ``rudder_angle`` rad, eq. 7-9 and 39."""
-    k = params._k  # type: ignore[attr-defined]
+    k = params._k
     sign = _side_sign(side)
-    fx, fy, n, _, _ = _rudder(
+    fx, fy, n, _, _ = _rudder(  # type: ignore[call-arg]  # k[15:21] is six constants
         k[12],
         k[13],
         sign * k[14],
@@ -759,7 +783,7 @@ class RudderMomentCurve:
     def __init__(
         self, params: BoatParams, state: BoatState, sides: tuple[str, ...] = ("left", "right")
     ) -> None:
-        k = params._k  # type: ignore[attr-defined]
+        k = params._k
         kq, rx = k[12], k[13]
         self._foil = tuple(k[15:21])
         terms = []
@@ -809,7 +833,7 @@ def moment_without_rudders(
         state.y,
         state.heading,
         state.u,
-        state.v,  # type: ignore[attr-defined]
+        state.v,
         state.yaw_rate,
         state.heel,
         0.0,
@@ -833,7 +857,7 @@ def derivatives(
         state.y,
         state.heading,
         state.u,
-        state.v,  # type: ignore[attr-defined]
+        state.v,
         state.yaw_rate,
         state.heel,
         act.rudder_left,
@@ -892,8 +916,8 @@ def step(
     """
     if not dt > 0.0:  # also catches NaN
         raise ModelError(f"time step dt must be > 0 s, got {dt!r}")
-    k = params._k  # type: ignore[attr-defined]
-    e = env._k  # type: ignore[attr-defined]
+    k = params._k
+    e = env._k
     x, y, psi, u, v, r, heel = (state.x, state.y, state.heading, state.u, state.v, state.yaw_rate, state.heel)
     dl, dr, sl = act.rudder_left, act.rudder_right, act.sail
     if method == "thesis":
@@ -981,7 +1005,7 @@ def predict_yaw_rate(
         state.y,
         state.heading,
         state.u,
-        state.v,  # type: ignore[attr-defined]
+        state.v,
         state.yaw_rate,
         state.heel,
         act.rudder_left,

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys.store import Typestore
 
 from avalon_common.core.geodesy import LocalFrame
 from avalon_common.core.typestore import TypeRegistry, deserialize_lenient
@@ -167,7 +168,7 @@ def read_course(path: str | os.PathLike[str], registry: TypeRegistry | None = No
     return _build(bag, _times(raw))
 
 
-def _default_store() -> Any:
+def _default_store() -> Typestore:
     try:
         return TypeRegistry().jazzy
     except Exception:  # noqa: BLE001 - no avalon_msgs installed: types come from the bag itself
@@ -333,14 +334,14 @@ def _build(bag: Path, raw: dict[str, list[tuple[float, Any]]]) -> CourseData:
     last: tuple[int, int, str] | None = None
     for t, m in raw["health/status"]:
         rows.append((t, dict(level=float(m.level), failsafe=float(m.failsafe))))
-        key = (m.level, m.failsafe, m.last_event)
-        if last is not None and key != last:
+        state = (m.level, m.failsafe, m.last_event)
+        if last is not None and state != last:
             text = (
                 m.last_event
                 or f"{LEVELS.get(m.level, m.level)}, fail-safe {FAILSAFES.get(m.failsafe, m.failsafe)}"
             )
             d.health_events.append(HealthEvent(t - t0, int(m.level), text))
-        last = key
+        last = state
     d.health = _series(rows, t0)
 
     own = d.truth if d.truth is not None else d.fix

@@ -1,13 +1,13 @@
 """Port layer of the drivers: pyserial URLs, file replay, a reader thread with reconnect.
 
-No rclpy here, so it is testable on its own. `open_port(url)` accepts everything
+`open_port(url)` accepts everything
 ``serial.serial_for_url`` does (``/dev/ttyUSB0``, ``socket://host:port``, ``rfc2217://``,
 ``loop://``) plus ``file://PATH`` for replaying a log at ``replay_rate_hz`` lines per second
 (0 = as fast as the reader takes them).
 
 `PortReader` owns the port in a background thread: it reads chunks and hands them to a
 callback, and when the port fails (device unplugged, socket or pty closed) it closes it
-and reopens with `core.backoff.Backoff`, reporting each transition through ``on_status``.
+and reopens with `backoff.Backoff`, reporting each transition through ``on_status``.
 
 `ChunkWorker` decouples reading from decoding: the reader's callback only queues the chunk
 (with its reception time) and a second thread decodes whole batches. A busy port (a pty
@@ -23,11 +23,11 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Protocol
 
 import serial
 
-from ..core.backoff import Backoff
+from .backoff import Backoff
 
 FILE_SCHEME = "file://"
 
@@ -157,7 +157,7 @@ class PortStatus:
     replay_done: bool = False
     last_data_monotonic_s: float = field(default=-1.0)
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, str | int | bool]:
         """Key/values for diagnostics."""
         return {
             "url": self.url,
@@ -372,7 +372,7 @@ class ChunkWorker(threading.Thread):
             self.batches += 1
             self._room.set()
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, int]:
         """Key/values for diagnostics."""
         return {
             "queue_bytes": self.queued_bytes,
