@@ -12,6 +12,8 @@
   <exec_depend>avalon_msgs</exec_depend>
   <exec_depend>avalon_nav</exec_depend>
   <exec_depend>avalon_sim</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-aiohttp</exec_depend>
@@ -19,6 +21,7 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- pip: foxglove-sdk==0.30.3 (no rosdep key) -->
   <!-- pip: lz4==4.4.5 (no rosdep key) -->
   <!-- pip: mcap==1.6.0 (no rosdep key) -->
   <!-- pip: zstandard==0.26.0 (no rosdep key) -->
