@@ -99,13 +99,14 @@ def system_ros(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return prefix
 
 
+@pytest.mark.timeout(1200)  # two pip installs and a colcon build; about 4 min on a quiet machine
 def test_setup_in_a_fresh_clone_uses_the_sourced_ros(system_ros: Path, tmp_path: Path) -> None:
     clone = tmp_path / "avalon"
     subprocess.run(["git", "clone", "-q", "--no-hardlinks", str(ROOT), str(clone)], check=True, timeout=120)
     env = sourced_ros_env(system_ros)
     env["ROS_DOMAIN_ID"] = str(150 + os.getpid() % 80)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    run([str(clone / "scripts" / "setup")], env, clone, 560, tmp_path / "setup.log")
+    run([str(clone / "scripts" / "setup")], env, clone, 900, tmp_path / "setup.log")
     setup_log = (tmp_path / "setup.log").read_text()
     assert "using the sourced ROS 2 Jazzy" in setup_log and "ready (system ROS)" in setup_log, setup_log
 
