@@ -14,7 +14,7 @@ from avalon_common.core.frames import Attitude
 from avalon_common.core.geodesy import LocalFrame
 from avalon_common.core.route import RouteSpec, WaypointSpec
 from avalon_common.ros import conversions as conv
-from avalon_common.ros.qos import COMMAND, LATCHED, SENSOR
+from avalon_common.ros.qos import COMMAND, EVENTS, LATCHED, SENSOR
 from avalon_msgs.msg import (
     AisReport,
     AvoidanceStatus,
@@ -194,7 +194,7 @@ def test_avoidance_node_head_on_starboard_turn_and_filter(procs, tmp_path: Path)
             "fix": node.create_publisher(NavSatFix, "gps/fix", SENSOR),
             "vel": node.create_publisher(TwistStamped, "gps/vel", SENSOR),
             "imu": node.create_publisher(Imu, "imu/data", SENSOR),
-            "ais": node.create_publisher(AisReport, "ais/report", SENSOR),
+            "ais": node.create_publisher(AisReport, "ais/report", EVENTS),  # the topic's contract
             "hc": node.create_publisher(HeadingCommand, "nav/heading_cmd", COMMAND),
         }
         wpub = node.create_publisher(Waypoint, "nav/waypoint", LATCHED)
