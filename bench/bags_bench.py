@@ -36,12 +36,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from bench import ROOT
 from bench.registry import benchmark
-
-ROOT = Path(__file__).resolve().parents[1]
-for _p in (ROOT / "src" / "avalon_tools", ROOT / "src" / "avalon_common"):
-    if str(_p) not in sys.path:
-        sys.path.insert(0, str(_p))
 
 RATES = (2000, 5000, 8000, 12000, 16000, 20000, 25000)
 BATCH_PERIOD_S = 0.005

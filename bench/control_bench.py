@@ -27,16 +27,10 @@ import math
 import statistics
 import sys
 import time
-from pathlib import Path
 from typing import Any
 
+from bench import ROOT
 from bench.registry import benchmark
-
-_ROOT = Path(__file__).resolve().parents[1]
-for _pkg in ("avalon_common", "avalon_control", "avalon_sim"):
-    _p = str(_ROOT / "src" / _pkg)
-    if _p not in sys.path:
-        sys.path.insert(0, _p)
 
 RMS_SEEDS = (1, 2, 3)
 LOOP_SEEDS = (0, 1, 2, 3)
@@ -133,7 +127,7 @@ def latency_p99_ms(ticks: int = 400, warmup: int = 20) -> float:
     """imu/data publish -> control/actuators arrival through DDS, two processes, p99."""
     lat = _latency_run(
         [
-            str(_ROOT / "scripts" / "avalon"),
+            str(ROOT / "scripts" / "avalon"),
             "run",
             "avalon_control",
             "sailor",
@@ -192,7 +186,7 @@ def _latency_run(cmd: list[str], ticks: int, warmup: int, name: str = "sailor") 
         stderr=subprocess.DEVNULL,
         start_new_session=True,
         env=env,
-        cwd=str(_ROOT),
+        cwd=str(ROOT),
     )
     ctx = rclpy.Context()
     rclpy.init(context=ctx)

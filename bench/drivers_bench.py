@@ -57,13 +57,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from bench import ROOT
 from bench.registry import benchmark
 
-_ROOT = Path(__file__).resolve().parents[1]
-_DATA = _ROOT / "tests" / "data"
-for _pkg in ("avalon_common", "avalon_drivers"):
-    if str(_ROOT / "src" / _pkg) not in sys.path:
-        sys.path.insert(0, str(_ROOT / "src" / _pkg))
+_DATA = ROOT / "tests" / "data"
 
 _CHUNK = 1024  # bytes per feed, like a serial read of a busy port
 
@@ -317,15 +314,6 @@ class _Listener:
         self.rclpy.try_shutdown(context=self.ctx)
 
 
-def _wait(cond: Callable[[], bool], timeout_s: float, poll_s: float = 0.02) -> bool:
-    end = time.monotonic() + timeout_s
-    while not cond():
-        if time.monotonic() > end:
-            return False
-        time.sleep(poll_s)
-    return True
-
-
 def _quiesce(listener: _Listener, quiet_s: float = 0.5, timeout_s: float = 30.0) -> None:
     """Wait until no message arrived for ``quiet_s`` (the driver's backlog is out)."""
     end = time.monotonic() + timeout_s
@@ -444,6 +432,8 @@ def _offer(
     master: int, cycle: _Cycle, start: int, rate: float, window_s: float, listener: _Listener, driver_pid: int
 ) -> StepResult:
     """Emit ``rate`` sentences/s for ``window_s`` from sentence index ``start``."""
+    from rosutil import wait_until  # imports rclpy: only the ROS benchmarks need it
+
     offered = int(rate * window_s)
     cpu0, own0 = _cpu_s(driver_pid), time.process_time()
     base = dict(listener.counts)
@@ -476,7 +466,7 @@ def _offer(
     t_end = time.monotonic()
     expected = line.expected
     got = lambda: {t: listener.counts[t] - base[t] for t in base}  # noqa: E731
-    _wait(lambda: all(got()[t] >= expected[t] for t in expected), _DRAIN_S, 0.01)
+    wait_until(lambda: all(got()[t] >= expected[t] for t in expected), _DRAIN_S, 0.01)
     drain = time.monotonic() - t_end
     time.sleep(0.2)  # anything extra (duplicates) would show now
     overrun = line.overrun + sum(end - first for first, end in line.runs)  # never left the FIFO
@@ -494,6 +484,8 @@ def e2e_lossless_rate(
 ) -> tuple[float, list[StepResult]]:
     """Highest offered rate (sentences/s) of ``rates`` that ``kind`` ('ais' or 'nmea') carried
     from a pty to its topics without loss; and every step's result. See module docstring."""
+    from rosutil import wait_until
+
     window = float(window_s if window_s is not None else os.environ.get(WINDOW_ENV, "10"))
     if reliable is None:
         reliable = os.environ.get(QOS_ENV, "reliable") != "sensor"
@@ -530,7 +522,7 @@ def e2e_lossless_rate(
     os.set_blocking(master, False)
     log = tempfile.NamedTemporaryFile(prefix=f"drivers-bench-{kind}-", suffix=".log", delete=False)
     argv = [
-        str(_ROOT / "install" / "avalon_drivers" / "lib" / "avalon_drivers" / exe),
+        str(ROOT / "install" / "avalon_drivers" / "lib" / "avalon_drivers" / exe),
         "--ros-args",
         "-r",
         f"__ns:={namespace}",
@@ -551,7 +543,7 @@ def e2e_lossless_rate(
     say = (lambda m: print(m, file=sys.stderr, flush=True)) if verbose else (lambda m: None)
     try:
         listener = _Listener(domain_id, namespace, topics, reliable)
-        if not _wait(listener.matched, 30.0, 0.05):
+        if not wait_until(listener.matched, 30.0, 0.05):
             raise RuntimeError(f"{exe} did not appear on the graph within 30 s (log: {log.name})")
         # Warm up: a sentence that yields a message, until one arrives (port open, data path live).
         first = next(i for i, per in enumerate(outputs) if per)

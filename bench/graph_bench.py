@@ -11,9 +11,8 @@ from pathlib import Path
 
 import yaml
 
+from bench import ROOT
 from bench.registry import benchmark
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def _lockstep_rtf(

@@ -29,12 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from bench import ROOT
 from bench.registry import benchmark
-
-_ROOT = Path(__file__).resolve().parents[1]
-for _pkg in ("avalon_common", "avalon_health"):
-    if str(_ROOT / "src" / _pkg) not in sys.path:
-        sys.path.insert(0, str(_ROOT / "src" / _pkg))
 
 TICK_S = 0.1
 N_ONSETS = 10
@@ -229,7 +225,7 @@ def restart_trials(
         )
         env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
         launcher = subprocess.Popen(
-            [str(_ROOT / "scripts" / "avalon"), "launch", str(profile), "--run-dir", str(Path(tmp) / "run")],
+            [str(ROOT / "scripts" / "avalon"), "launch", str(profile), "--run-dir", str(Path(tmp) / "run")],
             env=env,
             stdout=subprocess.DEVNULL,
             stderr=subprocess.STDOUT,
@@ -424,9 +420,6 @@ def limit_cycle_run(
     detection delay after the switch (s, NaN: missed), whether the flag was up before
     the switch, the fraction of ticks flagged after the first detection, and whether
     ``report.unstable`` (what the batch stack counts) followed the flag."""
-    for _pkg in ("avalon_control", "avalon_nav", "avalon_sim", "avalon_tools"):
-        if str(_ROOT / "src" / _pkg) not in sys.path:
-            sys.path.insert(0, str(_ROOT / "src" / _pkg))
     from avalon_control.core.sailor import SailorConfig, with_param
     from avalon_sim.core.scenario import load_scenario
     from avalon_sim.core.simulation import run_closed_loop

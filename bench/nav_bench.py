@@ -10,18 +10,11 @@ from __future__ import annotations
 import functools
 import math
 import statistics
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
 from bench.registry import benchmark
-
-_SRC = Path(__file__).resolve().parents[1] / "src"
-for _pkg in ("avalon_common", "avalon_nav"):
-    if str(_SRC / _pkg) not in sys.path:
-        sys.path.insert(0, str(_SRC / _pkg))
 
 MC_ENCOUNTERS = 600
 MC_SEED = 20240601

@@ -5,15 +5,9 @@ from __future__ import annotations
 
 import math
 import statistics
-import sys
 import time
-from pathlib import Path
 
 from bench.registry import benchmark
-
-_SRC = Path(__file__).resolve().parents[1] / "src" / "avalon_common"
-if str(_SRC) not in sys.path:
-    sys.path.insert(0, str(_SRC))
 
 
 def _median_step_us(method: str, repeats: int = 15, n: int = 2000) -> float:

@@ -4,16 +4,9 @@
 from __future__ import annotations
 
 import statistics
-import sys
 import time
-from pathlib import Path
 
 from bench.registry import benchmark
-
-_ROOT = Path(__file__).resolve().parents[1]
-for _pkg in ("avalon_common", "avalon_sim"):
-    if str(_ROOT / "src" / _pkg) not in sys.path:
-        sys.path.insert(0, str(_ROOT / "src" / _pkg))
 
 
 def _closed_loop_rtf(sim_s: float = 120.0, repeats: int = 3) -> float:

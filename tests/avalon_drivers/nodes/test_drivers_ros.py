@@ -35,15 +35,6 @@ LIVE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=Reliab
 
 
 @pytest.fixture
-def procs():
-    p = Processes()
-    try:
-        yield p
-    finally:
-        p.close()
-
-
-@pytest.fixture
 def pty_pair():
     """(master fd, slave path) of a raw pty; the test writes device output to the master."""
     master, slave = os.openpty()

@@ -8,12 +8,11 @@ import math
 from pathlib import Path
 
 import numpy as np
-import pytest
 import yaml
 
 from avalon_common.ros.qos import COMMAND, LATCHED
 from avalon_msgs.msg import AvoidanceStatus, Contact, MissionStatus, SimTruth
-from rosutil import Processes, ros_node, spin_until
+from rosutil import ros_node, spin_until
 
 KNOT = 1852.0 / 3600.0
 SHIP = {"x": 160.0, "y": 0.0, "t": 65.0, "course_deg": 270.0, "speed_kn": 8.0, "length": 60.0, "beam": 10.0}
@@ -67,15 +66,6 @@ def ship_at(t: np.ndarray) -> np.ndarray:
         [SHIP["x"] + v * math.cos(c) * (t - SHIP["t"]), SHIP["y"] + v * math.sin(c) * (t - SHIP["t"])],
         axis=-1,
     )
-
-
-@pytest.fixture
-def procs():
-    p = Processes()
-    try:
-        yield p
-    finally:
-        p.close()
 
 
 def test_crossing_ship_avoided_and_route_resumed(procs, tmp_path: Path):

@@ -25,19 +25,10 @@ from avalon_msgs.msg import (
     Waypoint,
     Wind,
 )
-from rosutil import Processes, ros_node, spin_until
+from rosutil import ros_node, spin_until
 
 LAT0, LON0 = 46.5, -4.0
 FRAME = LocalFrame(LAT0, LON0)
-
-
-@pytest.fixture
-def procs():
-    p = Processes()
-    try:
-        yield p
-    finally:
-        p.close()
 
 
 def fix_msg(node, x: float, y: float) -> NavSatFix:

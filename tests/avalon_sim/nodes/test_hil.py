@@ -26,7 +26,7 @@ from rclpy.parameter import Parameter
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.qos import COMMAND, LATCHED, SENSOR
 from avalon_msgs.msg import ActuatorCommand, ActuatorState, Heartbeat, MissionStatus, SimTruth
-from rosutil import ROOT, Processes, ros_node, spin_until, wait_until
+from rosutil import ROOT, ros_node, spin_until, wait_until
 
 PROFILE = ROOT / "src" / "avalon_tools" / "profiles" / "hil.yaml"
 LINK_DIR = "/tmp/avalon-hil"
@@ -83,12 +83,8 @@ SCENARIO = {
 
 
 @pytest.fixture
-def procs():
-    p = Processes()
-    try:
-        yield p
-    finally:
-        p.close(timeout_s=25.0)
+def procs_close_timeout_s() -> float:
+    return 25.0  # the HIL stack needs longer to stop than one node
 
 
 def private_profile(tmp_path: Path) -> tuple[Path, float]:

@@ -30,18 +30,9 @@ from avalon_sim.core.sensors import SensorsConfig
 from avalon_sim.core.serial_link import GpsEpochs, LinkConfig
 from avalon_sim.nodes import convert as sim_convert
 from avalon_sim.nodes.serial_bridge import ais_record, fix_record, imu_record, vel_record
-from rosutil import Processes, ros_node, spin_until, wait_until
+from rosutil import ros_node, spin_until, wait_until
 
 ACT = ("rudder_left", "rudder_right", "sail")
-
-
-@pytest.fixture
-def procs():
-    p = Processes()
-    try:
-        yield p
-    finally:
-        p.close()
 
 
 def test_messages_convert_back_to_the_simulator_records() -> None:

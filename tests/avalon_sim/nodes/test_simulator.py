@@ -81,15 +81,6 @@ def in_window(msgs: list[Any], lo: float, hi: float) -> list[Any]:
     return [m for m in msgs if lo - 1e-6 <= conv.from_stamp(m.header.stamp) < hi - 1e-6]
 
 
-@pytest.fixture
-def procs():
-    p = Processes()
-    try:
-        yield p
-    finally:
-        p.close()
-
-
 def faulted_scenario(tmp_path: Path) -> Path:
     d = yaml.safe_load(config_path("short").read_text())
     d["traffic"]["ships"].append(
