@@ -28,6 +28,10 @@ VERBS: dict[str, tuple[str, str]] = {
     "bench": ("avalon_tools.verbs.bench", "run the registered benchmarks"),
 }
 
+# Verbs that hand everything after them over untouched: `run` to the node after PKG EXE (like
+# ros2 run), `bench` to `python -m bench`. Their module has `run_passthrough(argv) -> int`.
+PASSTHROUGH = ("run", "bench")
+
 
 def available_verbs() -> dict[str, tuple[str, str]]:
     """Verbs whose module exists in this checkout."""
@@ -52,14 +56,11 @@ def build_parser(verb: str | None) -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     verb = next((a for a in argv if not a.startswith("-")), None)
-    if verb == "run":
-        # `run` passes everything after PKG EXE through untouched (like ros2 run)
-        from avalon_tools.verbs import run as run_verb
-
+    if verb in PASSTHROUGH:
         try:
-            return run_verb.run_passthrough(argv[argv.index("run") + 1 :])
+            return int(importlib.import_module(VERBS[verb][0]).run_passthrough(argv[argv.index(verb) + 1 :]))
         except CliError as exc:
-            print(f"avalon run: error: {exc}", file=sys.stderr)
+            print(f"avalon {verb}: error: {exc}", file=sys.stderr)
             return 2
     parser = build_parser(verb)
     args = parser.parse_args(argv)
