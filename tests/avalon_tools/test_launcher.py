@@ -237,3 +237,35 @@ def test_avalon_run_matches_installed_script(tmp_path):
             p.wait(10)
         outs.append(line.strip())
     assert outs[0] == outs[1] == "params: x=1.0 label=hi"
+
+
+def test_profile_operations_recorder_first_and_refusals(tmp_path):
+    from avalon_tools.core.profile import ProfileError, load_profile, profile_path, with_recorder
+
+    assert (
+        profile_path("sim")
+        == ROOT / "install" / "avalon_tools" / "share" / "avalon_tools" / "profiles" / "sim.yaml"
+    )
+    assert profile_path(str(tmp_path / "mine.yaml")) == tmp_path / "mine.yaml"  # a path stays a path
+    sim = load_profile(profile_path("sim"))
+    rec = with_recorder(sim, tmp_path / "bag")
+    assert [n.name for n in rec.nodes] == ["recorder", *(n.name for n in sim.nodes)]
+    assert rec.nodes[0].args == ("-a", "-o", str(tmp_path / "bag"), "--use-sim-time")
+    assert rec.nodes[0].use_sim_time and not rec.nodes[0].respawn
+    with pytest.raises(ProfileError, match="already has a node named 'recorder'"):
+        with_recorder(rec, tmp_path / "bag2")
+    (tmp_path / "taken").mkdir()
+    with pytest.raises(ProfileError, match="exists already"):
+        with_recorder(sim, tmp_path / "taken")
+
+
+def test_launcher_script_parses_its_own_arguments(tmp_path):
+    exe = ROOT / "install" / "avalon_tools" / "lib" / "avalon_tools" / "launcher"
+    path = write_profile(tmp_path, [{"name": "a", "package": "nopkg", "executable": "x"}])
+    res = subprocess.run([str(exe), str(path)], capture_output=True, text=True, timeout=60)
+    assert res.returncode == 2
+    assert res.stderr.strip().splitlines() == [
+        f"launcher: error: {path}: node 'a': package 'nopkg' not found (is the workspace built and sourced?)"
+    ]
+    res = subprocess.run([str(exe), "--help"], capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0 and "--record DIR" in res.stdout

@@ -22,14 +22,16 @@ nodes:
 
 from __future__ import annotations
 
+import dataclasses
 import os
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from .resolve import ResolveError, resolve_executable
+from .resolve import ResolveError, package_prefix, resolve_executable
 
 TOP_KEYS = {"domain_id", "env", "use_sim_time", "restart", "shutdown", "nodes", "description", "record"}
 NODE_KEYS = {
@@ -263,3 +265,58 @@ def parse_profile(data: Any, path: Path) -> Profile:
         shutdown=shutdown,
         description=str(data.get("description", "")),
     )
+
+
+# --- operations on profiles ------------------------------------------------------------------
+
+
+def profile_path(name_or_path: str) -> Path:
+    """A path, or the name of a bundled profile (sim, hil, boat, replay)."""
+    p = Path(name_or_path)
+    if p.exists() or p.suffix in (".yaml", ".yml"):
+        return p
+    try:
+        bundled = (
+            package_prefix("avalon_tools") / "share" / "avalon_tools" / "profiles" / f"{name_or_path}.yaml"
+        )
+    except ResolveError:
+        return p
+    return bundled
+
+
+def default_run_dir(profile: Path) -> Path:
+    """``runs/<local time>-<profile name>`` in the workspace (``AVALON_ROOT``, else the current folder)."""
+    root = Path(os.environ.get("AVALON_ROOT", "."))
+    return root / "runs" / f"{time.strftime('%Y%m%d-%H%M%S')}-{profile.stem}"
+
+
+def with_recorder(profile: Profile, output: Path) -> Profile:
+    """``profile`` plus a recorder node that records every topic (-a) into bag ``output``.
+
+    The recorder comes first, so it is up before the nodes whose topics it records. When
+    the profile runs on sim time, messages are stamped with /clock time (like ``ros2 bag
+    record --use-sim-time``), so bag time, header stamps and a replayed /clock agree;
+    otherwise with system time. It is not respawned: a restarted recorder would need a new
+    bag directory. ProfileError when ``output`` exists, the profile has a node named
+    'recorder' already, or the recorder is not installed.
+    """
+    output = Path(output).resolve()
+    if output.exists():
+        raise ProfileError(f"record output '{output}' exists already, not overwriting")
+    if any(n.name == "recorder" for n in profile.nodes):
+        raise ProfileError(f"{profile.path}: the profile already has a node named 'recorder'")
+    try:
+        exe = resolve_executable("avalon_tools", "recorder")
+    except ResolveError as exc:
+        raise ProfileError(f"cannot record: {exc}") from None
+    sim_time = any(n.use_sim_time for n in profile.nodes)
+    node = NodeSpec(
+        name="recorder",
+        package="avalon_tools",
+        executable="recorder",
+        executable_path=exe,
+        args=("-a", "-o", str(output), *(("--use-sim-time",) if sim_time else ())),
+        respawn=False,
+        use_sim_time=sim_time,
+    )
+    return dataclasses.replace(profile, nodes=(node, *profile.nodes))

@@ -1,7 +1,12 @@
-"""The launcher process: supervises a profile's nodes and serves `launcher/restart_node`."""
+"""The launcher process: supervises a profile's nodes and serves `launcher/restart_node`.
+
+``launcher PROFILE [--duration S] [--run-dir DIR] [--record DIR]`` (console script) and
+``avalon launch`` take the same arguments (:func:`add_launch_arguments`) and run :func:`launch`.
+"""
 
 from __future__ import annotations
 
+import argparse
 import signal
 import sys
 import threading
@@ -14,7 +19,7 @@ from rclpy.signals import SignalHandlerOptions
 from avalon_common.ros.node import make_executor
 from avalon_msgs.srv import RestartNode
 
-from ..core.profile import Profile
+from ..core.profile import Profile, ProfileError, default_run_dir, load_profile, profile_path, with_recorder
 from ..core.supervisor import Supervisor
 
 
@@ -89,8 +94,49 @@ def run_launcher(
     return code
 
 
-def main() -> None:
-    """Console entry: `launcher PROFILE.yaml [--duration S]` (same as `avalon launch`)."""
-    from ..verbs.launch import main_argv
+def add_launch_arguments(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``launcher`` and ``avalon launch``."""
+    parser.add_argument("profile", help="profile YAML, or a bundled profile name: sim, hil, boat, replay")
+    parser.add_argument(
+        "--duration",
+        type=float,
+        default=None,
+        metavar="S",
+        help="stop after S wall seconds (default: until Ctrl-C)",
+    )
+    parser.add_argument(
+        "--run-dir", type=Path, default=None, help="where logs go (default runs/<time>-<profile>)"
+    )
+    parser.add_argument(
+        "--record",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="record every topic of the run into a bag at DIR",
+    )
 
-    raise SystemExit(main_argv(sys.argv[1:]))
+
+def launch(args: argparse.Namespace) -> int:
+    """Load the profile of ``args`` (see :func:`add_launch_arguments`), add the recorder when
+    asked, and run it; ProfileError names a bad profile or record output."""
+    path = profile_path(args.profile)
+    profile = load_profile(path)
+    run_dir = args.run_dir or default_run_dir(path)
+    if args.record is not None:
+        profile = with_recorder(profile, args.record)
+    return run_launcher(profile, run_dir, duration_s=args.duration)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console entry: `launcher PROFILE.yaml [--duration S]` (same as `avalon launch`)."""
+    parser = argparse.ArgumentParser(
+        prog="launcher", description="start a launch profile, one process per node"
+    )
+    add_launch_arguments(parser)
+    args = parser.parse_args(argv)
+    try:
+        code = launch(args)
+    except ProfileError as exc:
+        print(f"launcher: error: {exc}", file=sys.stderr)
+        code = 2
+    raise SystemExit(code)

@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 from pathlib import Path
 
 from ..core.bagio import BagError, format_info, read_info, repair_bag, unfinished_files
 from ..core.errors import CliError
-from ..core.profile import NodeSpec, Profile
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -76,36 +74,3 @@ def main(args: argparse.Namespace) -> int:
         print(f"Repaired '{args.bag}': rebuilt {what}; metadata.yaml rewritten; {report.messages} messages")
         return 0
     raise CliError(f"unknown bag verb '{args.bag_verb}'")
-
-
-def with_recorder(profile: Profile, output: Path) -> Profile:
-    """``profile`` plus a recorder node that records every topic (-a) into bag ``output``.
-
-    The recorder comes first, so it is up before the nodes whose topics it records. When
-    the profile runs on sim time, messages are stamped with /clock time (like ``ros2 bag
-    record --use-sim-time``), so bag time, header stamps and a replayed /clock agree;
-    otherwise with system time. It is not respawned: a restarted recorder would need a new
-    bag directory.
-    """
-    from ..core.resolve import ResolveError, resolve_executable
-
-    output = Path(output).resolve()
-    if output.exists():
-        raise CliError(f"record output '{output}' exists already, not overwriting")
-    if any(n.name == "recorder" for n in profile.nodes):
-        raise CliError(f"{profile.path}: the profile already has a node named 'recorder'")
-    try:
-        exe = resolve_executable("avalon_tools", "recorder")
-    except ResolveError as exc:
-        raise CliError(f"cannot record: {exc}") from None
-    sim_time = any(n.use_sim_time for n in profile.nodes)
-    node = NodeSpec(
-        name="recorder",
-        package="avalon_tools",
-        executable="recorder",
-        executable_path=exe,
-        args=("-a", "-o", str(output), *(("--use-sim-time",) if sim_time else ())),
-        respawn=False,
-        use_sim_time=sim_time,
-    )
-    return dataclasses.replace(profile, nodes=(node, *profile.nodes))

@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 
 from ..core.errors import CliError
-from ..core.profile import ProfileError, load_profile
+from ..core.profile import ProfileError, load_profile, profile_path, with_recorder
 
 COLLISION_MARGIN_M = 3.0  # our own half-length (~2 m) plus a little
 
@@ -68,8 +68,6 @@ def _scenario(name: str):
 
 
 def build_profile(args: argparse.Namespace, scenario_path: Path, run_dir: Path):
-    from .launch import profile_path
-
     try:
         profile = load_profile(profile_path("sim"))
     except ProfileError as exc:
@@ -107,9 +105,10 @@ def build_profile(args: argparse.Namespace, scenario_path: Path, run_dir: Path):
         )
     profile = dataclasses.replace(profile, nodes=tuple(nodes))
     if not args.no_record:
-        from . import bag
-
-        profile = bag.with_recorder(profile, run_dir / "bag")
+        try:
+            profile = with_recorder(profile, run_dir / "bag")
+        except ProfileError as exc:
+            raise CliError(str(exc)) from None
     return profile
 
 
