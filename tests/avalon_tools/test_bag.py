@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.highlevel import AnyReader
 from rosbags.interfaces import QosDurability, QosReliability
 from rosbags.rosbag2 import Reader
@@ -31,6 +31,7 @@ from avalon_tools.core.bagio import (
     open_reader,
     read_info,
     repair_bag,
+    unfinished_files,
 )
 from rosutil import Processes, ros_node, spin_until, wait_until
 
@@ -108,6 +109,31 @@ def test_duration_split(tmp_path: Path) -> None:
     _write_bag(bag, "mcap", n=300, max_bag_duration_s=1.0)  # 3 s of data
     info = read_info(bag)
     assert len(info.files) == 3 and sum(f.count for f in info.files) == info.message_count
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_writer_as_context_manager_closes_the_bag_also_on_error(tmp_path: Path, storage: str) -> None:
+    from std_msgs.msg import UInt64
+
+    with BagWriter(tmp_path / "ok", storage=storage) as w:
+        a = w.add_topic("/a", _defn(UInt64))
+        for i in range(5):
+            w.write(a, 1_000 + i, serialize_message(UInt64(data=i)))
+    with pytest.raises(BagError, match="is closed"):
+        w.write(a, 2_000, serialize_message(UInt64(data=9)))  # the block's end closed it
+    with pytest.raises(RuntimeError, match="stop"), BagWriter(tmp_path / "raised", storage=storage) as w:
+        a = w.add_topic("/a", _defn(UInt64))
+        w.write(a, 1_000, serialize_message(UInt64(data=7)))
+        raise RuntimeError("stop")
+    for name, want in (("ok", [0, 1, 2, 3, 4]), ("raised", [7])):
+        assert unfinished_files(tmp_path / name) == []  # closed: footer / metadata row written
+        assert read_info(tmp_path / name).message_count == len(want)
+        reader = open_reader(tmp_path / name)
+        try:
+            got = [deserialize_message(d, UInt64).data for _, _, d in reader.messages()]
+        finally:
+            reader.close()
+        assert got == want
 
 
 def test_truncated_mcap_is_repaired(tmp_path: Path) -> None:

@@ -12,7 +12,7 @@ from rosbags.rosbag2 import Reader
 
 from avalon_common.core.typestore import TypeRegistry, class_type_name
 from avalon_tools.core.bagio import BagWriter, FlushedCounter, make_qos, read_info
-from avalon_tools.core.mcapwrite import McapStream
+from avalon_tools.core.bagio.mcapwrite import McapStream
 
 
 @pytest.mark.parametrize("compression,background", [("", False), ("zstd", False), ("lz4", False), ("", True)])

@@ -22,18 +22,14 @@ import threading
 import zlib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import BinaryIO
+from typing import BinaryIO, cast
+
+from mcap.opcode import Opcode
 
 MAGIC = b"\x89MCAP0\r\n"
-_OP_HEADER, _OP_FOOTER, _OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE = 0x01, 0x02, 0x03, 0x04, 0x05
-_OP_CHUNK, _OP_MESSAGE_INDEX, _OP_CHUNK_INDEX = 0x06, 0x07, 0x08
-_OP_STATISTICS, _OP_METADATA, _OP_METADATA_INDEX, _OP_SUMMARY_OFFSET, _OP_DATA_END = (
-    0x0B,
-    0x0C,
-    0x0D,
-    0x0E,
-    0x0F,
-)
+# Opcodes are the `mcap` library's (the specification's names); the message opcode as a plain
+# int too, for the one pack per message.
+_OP_MESSAGE = Opcode.MESSAGE.value
 
 _MSG_HEAD = struct.Struct("<BQHIQQ")  # opcode, record length, channel id, sequence, log time, publish time
 _U16, _U32, _U64 = struct.Struct("<H"), struct.Struct("<I"), struct.Struct("<Q")
@@ -80,7 +76,7 @@ class _BackgroundFile:
                 if item is self._FLUSH:
                     self._f.flush()
                 else:
-                    self._f.write(item)  # type: ignore[arg-type]
+                    self._f.write(cast(bytes, item))
             except BaseException as exc:  # noqa: BLE001 - handed to the writer's thread
                 self._error = exc
 
@@ -121,7 +117,7 @@ class McapStream:
         if compression not in ("", "zstd", "lz4"):
             raise ValueError(f"unknown MCAP compression '{compression}' (none, zstd, lz4)")
         f: BinaryIO = open(path, "xb")
-        head = MAGIC + _record(_OP_HEADER, _s("ros2") + _s(library))
+        head = MAGIC + _record(Opcode.HEADER, _s("ros2") + _s(library))
         f.write(head)
         self._f: BinaryIO | _BackgroundFile = _BackgroundFile(f) if background_io else f
         self._pos = len(head)
@@ -143,7 +139,7 @@ class McapStream:
     # --- definitions ---------------------------------------------------------------------------
     def add_schema(self, schema_id: int, name: str, encoding: str, data: bytes) -> None:
         rec = _record(
-            _OP_SCHEMA, _U16.pack(schema_id) + _s(name) + _s(encoding) + _U32.pack(len(data)) + data
+            Opcode.SCHEMA, _U16.pack(schema_id) + _s(name) + _s(encoding) + _U32.pack(len(data)) + data
         )
         self._schemas[schema_id] = rec
         self._chunk += rec
@@ -152,7 +148,7 @@ class McapStream:
         self, channel_id: int, schema_id: int, topic: str, message_encoding: str, metadata: Mapping[str, str]
     ) -> None:
         rec = _record(
-            _OP_CHANNEL,
+            Opcode.CHANNEL,
             _U16.pack(channel_id)
             + _U16.pack(schema_id)
             + _s(topic)
@@ -238,7 +234,7 @@ class McapStream:
             + payload
         )
         chunk_start = self._pos
-        chunk_rec = _record(_OP_CHUNK, body)
+        chunk_rec = _record(Opcode.CHUNK, body)
         out = [chunk_rec]
         pos = chunk_start + len(chunk_rec)
         index_start = pos
@@ -247,13 +243,13 @@ class McapStream:
             if not entries:
                 continue
             pairs = struct.pack(f"<{len(entries)}Q", *entries)
-            rec = _record(_OP_MESSAGE_INDEX, _U16.pack(cid) + _U32.pack(len(pairs)) + pairs)
+            rec = _record(Opcode.MESSAGE_INDEX, _U16.pack(cid) + _U32.pack(len(pairs)) + pairs)
             offsets += _U16.pack(cid) + _U64.pack(pos)
             out.append(rec)
             pos += len(rec)
         self._chunk_indexes.append(
             _record(
-                _OP_CHUNK_INDEX,
+                Opcode.CHUNK_INDEX,
                 (
                     _U64.pack(start)
                     + _U64.pack(end)
@@ -286,7 +282,7 @@ class McapStream:
     def add_metadata(self, name: str, values: Mapping[str, str]) -> None:
         """A metadata record in the data section (rosbag2 stores its metadata like this)."""
         self._close_chunk(force=True)
-        rec = _record(_OP_METADATA, _s(name) + _map_ss(values))
+        rec = _record(Opcode.METADATA, _s(name) + _map_ss(values))
         self._metadata.append((self._pos, len(rec), name))
         self._f.write(rec)
         self._pos += len(rec)
@@ -295,7 +291,7 @@ class McapStream:
         """Write the last chunk, the summary and the footer, then close the file."""
         self._close_chunk(force=True)
         f = self._f
-        f.write(_record(_OP_DATA_END, _U32.pack(0)))
+        f.write(_record(Opcode.DATA_END, _U32.pack(0)))
         pos = self._pos + 9 + 4
         summary_start = pos
         groups: list[tuple[int, int, int]] = []
@@ -309,23 +305,23 @@ class McapStream:
             groups.append((op, pos, len(blob)))
             pos += len(blob)
 
-        group(_OP_SCHEMA, list(self._schemas.values()))
-        group(_OP_CHANNEL, list(self._channels.values()))
-        group(_OP_CHUNK_INDEX, self._chunk_indexes)
+        group(Opcode.SCHEMA, list(self._schemas.values()))
+        group(Opcode.CHANNEL, list(self._channels.values()))
+        group(Opcode.CHUNK_INDEX, self._chunk_indexes)
         group(
-            _OP_METADATA_INDEX,
+            Opcode.METADATA_INDEX,
             [
-                _record(_OP_METADATA_INDEX, _U64.pack(o) + _U64.pack(n) + _s(name))
+                _record(Opcode.METADATA_INDEX, _U64.pack(o) + _U64.pack(n) + _s(name))
                 for o, n, name in self._metadata
             ],
         )
         counts = b"".join(_U16.pack(c) + _U64.pack(n) for c, n in sorted(self._counts.items()))
         total = sum(self._counts.values())
         group(
-            _OP_STATISTICS,
+            Opcode.STATISTICS,
             [
                 _record(
-                    _OP_STATISTICS,
+                    Opcode.STATISTICS,
                     (
                         _U64.pack(total)
                         + _U16.pack(len(self._schemas))
@@ -344,11 +340,11 @@ class McapStream:
         offsets_start = pos
         f.write(
             b"".join(
-                _record(_OP_SUMMARY_OFFSET, bytes([op]) + _U64.pack(start) + _U64.pack(length))
+                _record(Opcode.SUMMARY_OFFSET, bytes([op]) + _U64.pack(start) + _U64.pack(length))
                 for op, start, length in groups
             )
         )
         f.write(
-            _record(_OP_FOOTER, _U64.pack(summary_start) + _U64.pack(offsets_start) + _U32.pack(0)) + MAGIC
+            _record(Opcode.FOOTER, _U64.pack(summary_start) + _U64.pack(offsets_start) + _U32.pack(0)) + MAGIC
         )
         f.close()
