@@ -8,8 +8,10 @@ waypoint line up. Times are seconds since the first message, taken from ``header
 
 from __future__ import annotations
 
+import functools
 import math
 import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -182,67 +184,95 @@ def _match(topic: str) -> str | None:
     return None
 
 
-def _build(bag: Path, raw: dict[str, list[tuple[float, Any]]]) -> CourseData:
+Rows = dict[str, list[tuple[float, Any]]]  # topic key -> (t s, message) in time order
+ToLocal = Callable[[float, float], tuple[float, float]]  # (lat, lon) deg -> (x north, y east) m
+
+
+def _build(bag: Path, raw: Rows) -> CourseData:
     times = [t for rows in raw.values() for t, _ in rows]
     t0 = min(times) if times else 0.0
     duration = (max(times) - t0) if times else 0.0
-
-    origin: tuple[float, float] | None = None
-    if raw["mission/route"]:
-        r = raw["mission/route"][-1][1]
-        if _finite(r.origin_latitude, r.origin_longitude):
-            origin = (r.origin_latitude, r.origin_longitude)
-        elif r.waypoints:
-            origin = (r.waypoints[0].latitude, r.waypoints[0].longitude)
-    for key, lat_f, lon_f in (("sim/truth", "latitude", "longitude"), ("gps/fix", "latitude", "longitude")):
-        if origin is None:
-            for _, m in raw[key]:
-                if _finite(getattr(m, lat_f), getattr(m, lon_f)):
-                    origin = (getattr(m, lat_f), getattr(m, lon_f))
-                    break
-    frame = LocalFrame(*origin) if origin is not None else None
-
-    def local(lat: float, lon: float) -> tuple[float, float]:
-        if frame is None or not _finite(lat, lon) or not (-90 <= lat <= 90 and -180 <= lon <= 180):
-            return math.nan, math.nan
-        return frame.to_ned(lat, lon)
-
+    origin = _origin(raw)
+    local = functools.partial(_to_local, LocalFrame(*origin) if origin is not None else None)
     d = CourseData(
         bag=bag, origin=origin, duration_s=duration, topics_present={k for k, v in raw.items() if v}
     )
+    d.truth = _series([(t, _truth_row(m, local)) for t, m in raw["sim/truth"]], t0)
+    d.fix = _series([(t, _fix_row(m, local)) for t, m in raw["gps/fix"]], t0)
+    _add_commands(d, raw, t0)
+    d.avoidance = _series([(t, _avoidance_row(m, local)) for t, m in raw["avoidance/status"]], t0)
+    d.waypoint = _series([(t, _waypoint_row(m, local)) for t, m in raw["nav/waypoint"]], t0)
+    _add_ais(d, raw, t0, local)
+    if raw["mission/route"]:
+        r = raw["mission/route"][-1][1]
+        for w in r.waypoints:
+            x, y = local(w.latitude, w.longitude)
+            d.marks.append(Mark(w.name, x, y, w.radius))
+    _add_health(d, raw, t0)
+    _add_cpas(d)
+    return d
 
-    rows: list[tuple[float, dict[str, float]]] = []
-    for t, m in raw["sim/truth"]:
-        x, y = local(m.latitude, m.longitude)
-        rows.append(
-            (
-                t,
-                dict(
-                    x=x,
-                    y=y,
-                    heading=m.heading,
-                    yaw_rate=m.yaw_rate,
-                    u=m.u,
-                    sog=m.sog,
-                    cog=m.cog,
-                    rudder_left=m.rudder_left,
-                    rudder_right=m.rudder_right,
-                    sail=m.sail,
-                    tws=m.true_wind_speed,
-                    twd=m.true_wind_direction,
-                    aws=m.apparent_wind_speed,
-                    awa=m.apparent_wind_angle,
-                ),
-            )
-        )
-    d.truth = _series(rows, t0)
 
-    rows = []
-    for t, m in raw["gps/fix"]:
-        x, y = local(m.latitude, m.longitude)
-        rows.append((t, dict(x=x, y=y, lat=m.latitude, lon=m.longitude)))
-    d.fix = _series(rows, t0)
+def _origin(raw: Rows) -> tuple[float, float] | None:
+    """The local frame's origin (deg): the route's origin or first mark, else the first valid
+    true position, else the first valid GPS fix."""
+    if raw["mission/route"]:
+        r = raw["mission/route"][-1][1]
+        if _finite(r.origin_latitude, r.origin_longitude):
+            return (r.origin_latitude, r.origin_longitude)
+        if r.waypoints:
+            return (r.waypoints[0].latitude, r.waypoints[0].longitude)
+    for key in ("sim/truth", "gps/fix"):
+        for _, m in raw[key]:
+            if _finite(m.latitude, m.longitude):
+                return (m.latitude, m.longitude)
+    return None
 
+
+def _to_local(frame: LocalFrame | None, lat: float, lon: float) -> tuple[float, float]:
+    """(x north, y east) m of a WGS84 position; NaN without a frame or for an invalid position."""
+    if frame is None or not _finite(lat, lon) or not (-90 <= lat <= 90 and -180 <= lon <= 180):
+        return math.nan, math.nan
+    return frame.to_ned(lat, lon)
+
+
+def _truth_row(m: Any, local: ToLocal) -> dict[str, float]:
+    x, y = local(m.latitude, m.longitude)
+    return dict(
+        x=x,
+        y=y,
+        heading=m.heading,
+        yaw_rate=m.yaw_rate,
+        u=m.u,
+        sog=m.sog,
+        cog=m.cog,
+        rudder_left=m.rudder_left,
+        rudder_right=m.rudder_right,
+        sail=m.sail,
+        tws=m.true_wind_speed,
+        twd=m.true_wind_direction,
+        aws=m.apparent_wind_speed,
+        awa=m.apparent_wind_angle,
+    )
+
+
+def _fix_row(m: Any, local: ToLocal) -> dict[str, float]:
+    x, y = local(m.latitude, m.longitude)
+    return dict(x=x, y=y, lat=m.latitude, lon=m.longitude)
+
+
+def _avoidance_row(m: Any, local: ToLocal) -> dict[str, float]:
+    x, y = local(m.evasive_latitude, m.evasive_longitude)
+    return dict(active=float(m.active), evasive_x=x, evasive_y=y, min_cpa=m.min_cpa)
+
+
+def _waypoint_row(m: Any, local: ToLocal) -> dict[str, float]:
+    x, y = local(m.latitude, m.longitude)
+    return dict(index=float(m.index), x=x, y=y, radius=m.radius)
+
+
+def _add_commands(d: CourseData, raw: Rows, t0: float) -> None:
+    """Heading commands, controller status, actuator commands and measured actuators."""
     d.heading_cmd = _series(
         [
             (
@@ -291,28 +321,9 @@ def _build(bag: Path, raw: dict[str, list[tuple[float, Any]]]) -> CourseData:
         t0,
     )
 
-    rows = []
-    for t, m in raw["avoidance/status"]:
-        x, y = local(m.evasive_latitude, m.evasive_longitude)
-        rows.append((t, dict(active=float(m.active), evasive_x=x, evasive_y=y, min_cpa=m.min_cpa)))
-    d.avoidance = _series(rows, t0)
 
-    d.waypoint = _series(
-        [
-            (
-                t,
-                dict(
-                    index=float(m.index),
-                    x=local(m.latitude, m.longitude)[0],
-                    y=local(m.latitude, m.longitude)[1],
-                    radius=m.radius,
-                ),
-            )
-            for t, m in raw["nav/waypoint"]
-        ],
-        t0,
-    )
-
+def _add_ais(d: CourseData, raw: Rows, t0: float, local: ToLocal) -> None:
+    """Contact names, and one track per MMSI of the reports with a position (not our own)."""
     ais_rows: dict[int, list[tuple[float, dict[str, float]]]] = {}
     for t, m in raw["ais/report"]:
         if m.name:
@@ -323,12 +334,9 @@ def _build(bag: Path, raw: dict[str, list[tuple[float, Any]]]) -> CourseData:
         ais_rows.setdefault(m.mmsi, []).append((t, dict(x=x, y=y, sog=m.sog, cog=m.cog)))
     d.ais = {k: s for k, v in ais_rows.items() if (s := _series(v, t0)) is not None}
 
-    if raw["mission/route"]:
-        r = raw["mission/route"][-1][1]
-        for w in r.waypoints:
-            x, y = local(w.latitude, w.longitude)
-            d.marks.append(Mark(w.name, x, y, w.radius))
 
+def _add_health(d: CourseData, raw: Rows, t0: float) -> None:
+    """Health level and fail-safe over time, and an event at every change of them or of the text."""
     rows = []
     last: tuple[int, int, str] | None = None
     for t, m in raw["health/status"]:
@@ -343,6 +351,9 @@ def _build(bag: Path, raw: dict[str, list[tuple[float, Any]]]) -> CourseData:
         last = key
     d.health = _series(rows, t0)
 
+
+def _add_cpas(d: CourseData) -> None:
+    """The closest approach to every AIS contact, along the true track (else the GPS track)."""
     own = d.truth if d.truth is not None else d.fix
     if own is not None and len(own) > 1:
         for mmsi, s in d.ais.items():
@@ -350,7 +361,6 @@ def _build(bag: Path, raw: dict[str, list[tuple[float, Any]]]) -> CourseData:
             if cpa is not None:
                 t, dist, oxy, cxy = cpa
                 d.cpas.append(ContactCpa(mmsi, d.ais_names.get(mmsi, ""), t, dist, oxy, cxy))
-    return d
 
 
 def closest_approach(

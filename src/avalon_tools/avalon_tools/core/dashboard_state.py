@@ -167,14 +167,57 @@ class DashboardState:
 
     def _snapshot(self, now: float) -> dict[str, Any]:
         truth = self._msg("sim/truth")
-        fix = self._msg("gps/fix")
         status = self._msg("control/status")
+        hcmd = self._msg("nav/heading_cmd")
+        boat = self._boat(now, truth, status, hcmd)
+        speed = _speed(truth, self._msg("gps/vel"))
+        true_wind = _true_wind(truth, hcmd)
+        speed["polar"] = self._polar_speed(boat["heading"], true_wind)
+        route = self._msg("mission/route")
+        waypoints = self._waypoints(route)
+        wp_msg = self._msg("nav/waypoint")
+        current_wp = int(wp_msg["index"]) if wp_msg is not None and "index" in wp_msg else None
+        av = self._msg("avoidance/status")
+        return {
+            "version": self.version,
+            "sim_time": _sim_time(truth),
+            "origin": list(self._origin) if self._origin else None,
+            "boat": boat,
+            "speed": speed,
+            "true_wind": true_wind,
+            "apparent_wind": _apparent_wind(self._msg("wind/apparent"), truth),
+            "current": _current(truth),
+            "waves": _waves(truth),
+            "track": [[round(x, 2), round(y, 2)] for x, y in self._track_xy],
+            "waypoints": waypoints,
+            "current_waypoint": current_wp,
+            "evasive": self._evasive(av),
+            "avoidance": {
+                "active": bool(av.get("active")),
+                "reason": av.get("reason", ""),
+                "min_cpa": _num(av.get("min_cpa")),
+            }
+            if av
+            else None,
+            "contacts": self._contacts(now, av),
+            "health": _health(self._msg("health/status")),
+            "mission": _mission(self._msg("mission/status"), route, current_wp, len(waypoints)),
+            "nav": _nav(hcmd),
+            "ages": {k: round(now - t, 2) for k, (t, _) in self._last.items()},
+            "counts": dict(self._counts),
+        }
+
+    def _boat(
+        self,
+        now: float,
+        truth: Mapping[str, Any] | None,
+        status: Mapping[str, Any] | None,
+        hcmd: Mapping[str, Any] | None,
+    ) -> dict[str, Any]:
+        """Position (the truth while fresh, else the GPS fix), heading, rates, actuators."""
+        fix = self._msg("gps/fix")
         act = self._msg("actuators/state")
         cmd = self._msg("control/actuators")
-        hcmd = self._msg("nav/heading_cmd")
-        wind = self._msg("wind/apparent")
-        vel = self._msg("gps/vel")
-
         boat: dict[str, Any] = {"x": None, "y": None, "latitude": None, "longitude": None}
         src = truth if truth is not None and self._fresh("sim/truth", now, 5.0) else fix
         if src is not None and _valid_latlon(src.get("latitude"), src.get("longitude")):
@@ -193,69 +236,22 @@ class DashboardState:
         for k in ("rudder_left", "rudder_right", "sail"):
             boat[k] = _num(meas.get(k)) if meas is not None else None
             boat[k + "_cmd"] = _num(cmd.get(k)) if cmd is not None else None
+        return boat
 
-        speed: dict[str, Any] = {"sog": None, "stw": None, "cog": None, "polar": None}
-        if truth is not None:
-            speed.update(sog=_num(truth.get("sog")), stw=_num(truth.get("u")), cog=_num(truth.get("cog")))
-        elif vel is not None:
-            lin = vel.get("twist", {}).get("linear", {})
-            e, n = _num(lin.get("x")), _num(lin.get("y"))  # ENU
-            if e is not None and n is not None:
-                speed["sog"] = math.hypot(e, n)
-                speed["cog"] = math.atan2(e, n) % (2 * math.pi)
-
-        true_wind: dict[str, Any] = {"speed": None, "direction": None, "source": None}
-        if truth is not None:
-            true_wind = {
-                "speed": _num(truth.get("true_wind_speed")),
-                "direction": _num(truth.get("true_wind_direction")),
-                "source": "truth",
-            }
-        elif hcmd is not None:
-            true_wind = {
-                "speed": _num(hcmd.get("true_wind_speed")),
-                "direction": _num(hcmd.get("true_wind_direction")),
-                "source": "navigator estimate",
-            }
-        apparent: dict[str, Any] = {"speed": None, "angle": None, "source": None}
-        if wind is not None and wind.get("reference", 0) == 0:
-            apparent = {
-                "speed": _num(wind.get("speed")),
-                "angle": _num(wind.get("angle")),
-                "source": "anemometer",
-            }
-        elif truth is not None:
-            apparent = {
-                "speed": _num(truth.get("apparent_wind_speed")),
-                "angle": _num(truth.get("apparent_wind_angle")),
-                "source": "truth",
-            }
+    def _polar_speed(self, heading: float | None, true_wind: Mapping[str, Any]) -> float | None:
+        """The polar's boat speed (m/s) at the true wind angle of ``heading``; None without inputs."""
         if (
-            self.polar is not None
-            and boat["heading"] is not None
-            and true_wind["direction"] is not None
-            and true_wind["speed"] is not None
+            self.polar is None
+            or heading is None
+            or true_wind["direction"] is None
+            or true_wind["speed"] is None
         ):
-            twa = abs((true_wind["direction"] - boat["heading"] + math.pi) % (2 * math.pi) - math.pi)
-            speed["polar"] = _num(self.polar.speed(twa, true_wind["speed"]))
+            return None
+        twa = abs((true_wind["direction"] - heading + math.pi) % (2 * math.pi) - math.pi)
+        return _num(self.polar.speed(twa, true_wind["speed"]))
 
-        current = (
-            {"speed": _num(truth.get("current_speed")), "direction": _num(truth.get("current_direction"))}
-            if truth
-            else {"speed": None, "direction": None}
-        )
-        waves = (
-            {
-                "height": _num(truth.get("wave_height")),
-                "period": _num(truth.get("wave_period")),
-                "direction": _num(truth.get("wave_direction")),
-            }
-            if truth
-            else {"height": None, "period": None, "direction": None}
-        )
-
-        route = self._msg("mission/route")
-        wp_msg = self._msg("nav/waypoint")
+    def _waypoints(self, route: Mapping[str, Any] | None) -> list[dict[str, Any]]:
+        """The route's marks in the local frame."""
         waypoints = []
         for w in (route.get("waypoints") or []) if route else []:
             x, y = self._xy(w.get("latitude"), w.get("longitude"))
@@ -268,14 +264,18 @@ class DashboardState:
                     "hold": bool(w.get("hold")),
                 }
             )
-        current_wp = int(wp_msg["index"]) if wp_msg is not None and "index" in wp_msg else None
+        return waypoints
 
-        av = self._msg("avoidance/status")
-        evasive = None
-        if av is not None and av.get("active"):
-            ex, ey = self._xy(av.get("evasive_latitude"), av.get("evasive_longitude"))
-            if ex is not None:
-                evasive = {"x": ex, "y": ey}
+    def _evasive(self, av: Mapping[str, Any] | None) -> dict[str, float] | None:
+        """The evasive waypoint in the local frame while avoidance is active."""
+        if av is None or not av.get("active"):
+            return None
+        ex, ey = self._xy(av.get("evasive_latitude"), av.get("evasive_longitude"))
+        return {"x": ex, "y": ey} if ex is not None else None
+
+    def _contacts(self, now: float, av: Mapping[str, Any] | None) -> list[dict[str, Any]]:
+        """AIS contacts seen within ``CONTACT_TIMEOUT_S`` with the avoidance's view of each, then
+        those the avoidance tracks without an AIS position here (e.g. a replay)."""
         av_contacts = {int(c.get("mmsi", 0)): c for c in (av.get("contacts") or [])} if av else {}
         contacts = []
         for mmsi, (t, rep) in sorted(self._ais.items()):
@@ -300,7 +300,7 @@ class DashboardState:
                     "age": now - t,
                 }
             )
-        for mmsi, c in av_contacts.items():  # tracked but no AIS position here (e.g. a replay)
+        for mmsi, c in av_contacts.items():
             if mmsi not in self._ais:
                 contacts.append(
                     {
@@ -319,103 +319,158 @@ class DashboardState:
                         "age": None,
                     }
                 )
+        return contacts
 
-        hs = self._msg("health/status")
-        health = None
-        if hs is not None:
-            health = {
-                "level": LEVELS.get(hs.get("level"), str(hs.get("level"))),
-                "failsafe": FAILSAFES.get(hs.get("failsafe"), str(hs.get("failsafe"))),
-                "unstable": bool(hs.get("unstable")),
-                "rudder_blocked": bool(hs.get("rudder_blocked")),
-                "last_event": hs.get("last_event", ""),
-                "sensors": [
-                    {
-                        "name": s.get("name", ""),
-                        "level": LEVELS.get(s.get("level"), "?"),
-                        "faults": int(s.get("faults", 0)),
-                        "age": _num(s.get("age")),
-                    }
-                    for s in hs.get("sensors") or []
-                ],
-                "nodes": [
-                    {
-                        "name": n.get("name", ""),
-                        "level": LEVELS.get(n.get("level"), "?"),
-                        "alive": bool(n.get("alive")),
-                        "hung": bool(n.get("hung")),
-                    }
-                    for n in hs.get("nodes") or []
-                ],
-            }
 
-        ms = self._msg("mission/status")
-        mission = None
-        if ms is not None:
-            mission = {
-                "state": MISSION_STATES.get(ms.get("state"), str(ms.get("state"))),
-                "name": ms.get("mission_name", ""),
-                "waypoint_index": ms.get("waypoint_index"),
-                "waypoint_count": ms.get("waypoint_count"),
-                "waypoint_name": ms.get("waypoint_name", ""),
-                "distance": _num(ms.get("distance")),
-                "bearing": _num(ms.get("bearing")),
-                "eta": _num(ms.get("eta")),
-                "distance_to_go": _num(ms.get("distance_to_go")),
-                "marks_reached": ms.get("marks_reached"),
-                "message": ms.get("message", ""),
-            }
-        elif route is not None:
-            mission = {
-                "state": "route received",
-                "name": route.get("name", ""),
-                "waypoint_index": current_wp,
-                "waypoint_count": len(waypoints),
-                "waypoint_name": "",
-                "distance": None,
-                "bearing": None,
-                "eta": None,
-                "distance_to_go": None,
-                "marks_reached": None,
-                "message": "",
-            }
+# --- snapshot parts that need only the messages --------------------------------------------
 
-        nav = None
-        if hcmd is not None:
-            nav = {
-                "heading": _num(hcmd.get("heading")),
-                "point_of_sail": POINTS_OF_SAIL.get(hcmd.get("point_of_sail"), None),
-                "avoidance_active": bool(hcmd.get("avoidance_active")),
-            }
-        stamp = None
-        if truth is not None:
-            st = truth.get("header", {}).get("stamp", {})
-            stamp = _num(st.get("sec", 0) + st.get("nanosec", 0) * 1e-9)
+
+def _speed(truth: Mapping[str, Any] | None, vel: Mapping[str, Any] | None) -> dict[str, Any]:
+    """SOG, STW, COG (m/s, rad) from the truth, else SOG and COG from the GPS velocity (ENU)."""
+    speed: dict[str, Any] = {"sog": None, "stw": None, "cog": None, "polar": None}
+    if truth is not None:
+        speed.update(sog=_num(truth.get("sog")), stw=_num(truth.get("u")), cog=_num(truth.get("cog")))
+    elif vel is not None:
+        lin = vel.get("twist", {}).get("linear", {})
+        e, n = _num(lin.get("x")), _num(lin.get("y"))  # ENU
+        if e is not None and n is not None:
+            speed["sog"] = math.hypot(e, n)
+            speed["cog"] = math.atan2(e, n) % (2 * math.pi)
+    return speed
+
+
+def _true_wind(truth: Mapping[str, Any] | None, hcmd: Mapping[str, Any] | None) -> dict[str, Any]:
+    """True wind from the truth, else the navigator's estimate in its heading command."""
+    if truth is not None:
         return {
-            "version": self.version,
-            "sim_time": stamp,
-            "origin": list(self._origin) if self._origin else None,
-            "boat": boat,
-            "speed": speed,
-            "true_wind": true_wind,
-            "apparent_wind": apparent,
-            "current": current,
-            "waves": waves,
-            "track": [[round(x, 2), round(y, 2)] for x, y in self._track_xy],
-            "waypoints": waypoints,
-            "current_waypoint": current_wp,
-            "evasive": evasive,
-            "avoidance": {
-                "active": bool(av.get("active")),
-                "reason": av.get("reason", ""),
-                "min_cpa": _num(av.get("min_cpa")),
-            }
-            if av
-            else None,
-            "contacts": contacts,
-            "health": health,
-            "mission": mission,
-            "nav": nav,
-            "ages": {k: round(now - t, 2) for k, (t, _) in self._last.items()},
-            "counts": dict(self._counts),
+            "speed": _num(truth.get("true_wind_speed")),
+            "direction": _num(truth.get("true_wind_direction")),
+            "source": "truth",
         }
+    if hcmd is not None:
+        return {
+            "speed": _num(hcmd.get("true_wind_speed")),
+            "direction": _num(hcmd.get("true_wind_direction")),
+            "source": "navigator estimate",
+        }
+    return {"speed": None, "direction": None, "source": None}
+
+
+def _apparent_wind(wind: Mapping[str, Any] | None, truth: Mapping[str, Any] | None) -> dict[str, Any]:
+    """Apparent wind from the anemometer (reference 0), else from the truth."""
+    if wind is not None and wind.get("reference", 0) == 0:
+        return {
+            "speed": _num(wind.get("speed")),
+            "angle": _num(wind.get("angle")),
+            "source": "anemometer",
+        }
+    if truth is not None:
+        return {
+            "speed": _num(truth.get("apparent_wind_speed")),
+            "angle": _num(truth.get("apparent_wind_angle")),
+            "source": "truth",
+        }
+    return {"speed": None, "angle": None, "source": None}
+
+
+def _current(truth: Mapping[str, Any] | None) -> dict[str, float | None]:
+    if not truth:
+        return {"speed": None, "direction": None}
+    return {"speed": _num(truth.get("current_speed")), "direction": _num(truth.get("current_direction"))}
+
+
+def _waves(truth: Mapping[str, Any] | None) -> dict[str, float | None]:
+    if not truth:
+        return {"height": None, "period": None, "direction": None}
+    return {
+        "height": _num(truth.get("wave_height")),
+        "period": _num(truth.get("wave_period")),
+        "direction": _num(truth.get("wave_direction")),
+    }
+
+
+def _health(hs: Mapping[str, Any] | None) -> dict[str, Any] | None:
+    """The health monitor's status: level, failsafe, flags, every sensor and node."""
+    if hs is None:
+        return None
+    return {
+        "level": LEVELS.get(hs.get("level"), str(hs.get("level"))),
+        "failsafe": FAILSAFES.get(hs.get("failsafe"), str(hs.get("failsafe"))),
+        "unstable": bool(hs.get("unstable")),
+        "rudder_blocked": bool(hs.get("rudder_blocked")),
+        "last_event": hs.get("last_event", ""),
+        "sensors": [
+            {
+                "name": s.get("name", ""),
+                "level": LEVELS.get(s.get("level"), "?"),
+                "faults": int(s.get("faults", 0)),
+                "age": _num(s.get("age")),
+            }
+            for s in hs.get("sensors") or []
+        ],
+        "nodes": [
+            {
+                "name": n.get("name", ""),
+                "level": LEVELS.get(n.get("level"), "?"),
+                "alive": bool(n.get("alive")),
+                "hung": bool(n.get("hung")),
+            }
+            for n in hs.get("nodes") or []
+        ],
+    }
+
+
+def _mission(
+    ms: Mapping[str, Any] | None,
+    route: Mapping[str, Any] | None,
+    current_wp: int | None,
+    n_waypoints: int,
+) -> dict[str, Any] | None:
+    """The skipper's mission status; before the first one, what the route alone tells."""
+    if ms is not None:
+        return {
+            "state": MISSION_STATES.get(ms.get("state"), str(ms.get("state"))),
+            "name": ms.get("mission_name", ""),
+            "waypoint_index": ms.get("waypoint_index"),
+            "waypoint_count": ms.get("waypoint_count"),
+            "waypoint_name": ms.get("waypoint_name", ""),
+            "distance": _num(ms.get("distance")),
+            "bearing": _num(ms.get("bearing")),
+            "eta": _num(ms.get("eta")),
+            "distance_to_go": _num(ms.get("distance_to_go")),
+            "marks_reached": ms.get("marks_reached"),
+            "message": ms.get("message", ""),
+        }
+    if route is not None:
+        return {
+            "state": "route received",
+            "name": route.get("name", ""),
+            "waypoint_index": current_wp,
+            "waypoint_count": n_waypoints,
+            "waypoint_name": "",
+            "distance": None,
+            "bearing": None,
+            "eta": None,
+            "distance_to_go": None,
+            "marks_reached": None,
+            "message": "",
+        }
+    return None
+
+
+def _nav(hcmd: Mapping[str, Any] | None) -> dict[str, Any] | None:
+    if hcmd is None:
+        return None
+    return {
+        "heading": _num(hcmd.get("heading")),
+        "point_of_sail": POINTS_OF_SAIL.get(hcmd.get("point_of_sail"), None),
+        "avoidance_active": bool(hcmd.get("avoidance_active")),
+    }
+
+
+def _sim_time(truth: Mapping[str, Any] | None) -> float | None:
+    """The truth's header stamp (s), the simulation time."""
+    if truth is None:
+        return None
+    st = truth.get("header", {}).get("stamp", {})
+    return _num(st.get("sec", 0) + st.get("nanosec", 0) * 1e-9)

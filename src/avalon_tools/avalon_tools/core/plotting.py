@@ -111,19 +111,50 @@ def _draw_track(ax: Any, data: CourseData, polar: Any) -> bool:
     ax.set_xlabel("east [m]")
     ax.set_ylabel("north [m]")
     own = data.truth if data.truth is not None else data.fix
-    drawn = False
-    xs: list[np.ndarray] = []
-    ys: list[np.ndarray] = []
-    if own is not None and np.isfinite(own["x"]).any():
-        label = "track (truth)" if own is data.truth else "track (GPS)"
-        ax.plot(own["y"], own["x"], color="tab:blue", lw=1.4, label=label)
-        ok = np.isfinite(own["x"])
-        ax.plot(own["y"][ok][0], own["x"][ok][0], "o", color="tab:blue", ms=6)
-        xs.append(own["x"][ok])
-        ys.append(own["y"][ok])
-        drawn = True
+    if own is not None and not np.isfinite(own["x"]).any():
+        own = None  # nothing to draw of it
+    # every drawn position (north, east arrays), for the plot's span
+    extent: list[tuple[np.ndarray, np.ndarray]] = []
+    if own is not None:
+        _track_own(ax, data, own, extent)
     if data.truth is not None and data.fix is not None and np.isfinite(data.fix["x"]).any():
         ax.plot(data.fix["y"], data.fix["x"], ".", color="tab:cyan", ms=2, alpha=0.6, label="GPS fixes")
+    _track_marks(ax, data, extent)
+    _track_contacts(ax, data, extent)
+    _track_cpas(ax, data)
+    _track_evasive(ax, data)
+    wind = _wind_estimate(data)
+    if extent:
+        allx = np.concatenate([x for x, _ in extent])
+        ally = np.concatenate([y for _, y in extent])
+        span = max(float(np.ptp(allx)), float(np.ptp(ally)), 50.0)
+    else:
+        span = 100.0
+    if wind is not None and polar is not None:
+        _track_laylines(ax, data, own, wind, span, polar)
+    if wind is not None and own is not None:
+        _track_wind_arrows(ax, data, own, wind, span)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, alpha=0.3)
+    drawn = bool(extent)
+    if drawn:
+        ax.legend(loc="best", fontsize=8)
+    else:
+        _no_data(ax, "sim/truth, gps/fix, mission/route")
+    return drawn
+
+
+def _track_own(ax: Any, data: CourseData, own: Series, extent: list[tuple[np.ndarray, np.ndarray]]) -> None:
+    """Our track (truth, else GPS) with a dot at its start."""
+    label = "track (truth)" if own is data.truth else "track (GPS)"
+    ax.plot(own["y"], own["x"], color="tab:blue", lw=1.4, label=label)
+    ok = np.isfinite(own["x"])
+    ax.plot(own["y"][ok][0], own["x"][ok][0], "o", color="tab:blue", ms=6)
+    extent.append((own["x"][ok], own["y"][ok]))
+
+
+def _track_marks(ax: Any, data: CourseData, extent: list[tuple[np.ndarray, np.ndarray]]) -> None:
+    """The route's marks with their radius and name, joined in order."""
     for i, m in enumerate(data.marks):
         if not math.isfinite(m.x):
             continue
@@ -132,13 +163,15 @@ def _draw_track(ax: Any, data: CourseData, polar: Any) -> bool:
         ax.annotate(
             m.name or f"wp{i}", (m.y, m.x), textcoords="offset points", xytext=(6, 6), color="tab:red"
         )
-        xs.append(np.array([m.x]))
-        ys.append(np.array([m.y]))
-        drawn = True
+        extent.append((np.array([m.x]), np.array([m.y])))
     if len(data.marks) > 1:
         ax.plot(
             [m.y for m in data.marks], [m.x for m in data.marks], "--", color="tab:red", lw=0.7, alpha=0.6
         )
+
+
+def _track_contacts(ax: Any, data: CourseData, extent: list[tuple[np.ndarray, np.ndarray]]) -> None:
+    """Each AIS contact's track, an arrow head at its last position and its name."""
     for mmsi, s in data.ais.items():
         ok = np.isfinite(s["x"])
         if not ok.any():
@@ -154,9 +187,11 @@ def _draw_track(ax: Any, data: CourseData, polar: Any) -> bool:
             color="tab:purple",
             fontsize=8,
         )
-        xs.append(s["x"][ok])
-        ys.append(s["y"][ok])
-        drawn = True
+        extent.append((s["x"][ok], s["y"][ok]))
+
+
+def _track_cpas(ax: Any, data: CourseData) -> None:
+    """A line between us and each contact at the closest approach, labelled with distance and time."""
     for i, c in enumerate(data.cpas):
         (ox, oy), (cx, cy) = c.own_xy, c.contact_xy
         ax.plot([oy, cy], [ox, cx], "-", color="tab:orange", lw=1.2)
@@ -169,85 +204,88 @@ def _draw_track(ax: Any, data: CourseData, polar: Any) -> bool:
             color="tab:orange",
             fontsize=8,
         )
-    if data.avoidance is not None:
-        a = data.avoidance
-        on = (a["active"] > 0.5) & np.isfinite(a["evasive_x"])
-        if on.any():
-            ax.plot(
-                a["evasive_y"][on],
-                a["evasive_x"][on],
-                "X",
-                color="tab:olive",
-                ms=6,
-                alpha=0.7,
-                label="evasive waypoint",
-            )
-    wind = _wind_estimate(data)
-    if xs:
-        allx, ally = np.concatenate(xs), np.concatenate(ys)
-        span = max(float(np.ptp(allx)), float(np.ptp(ally)), 50.0)
-    else:
-        span = 100.0
-    if wind is not None and polar is not None:
-        twd, tws = wind
-        beat = polar.best_upwind(tws)[0]
-        run = polar.best_downwind(tws)[0]
-        start = (
-            (float(own["x"][np.isfinite(own["x"])][0]), float(own["y"][np.isfinite(own["x"])][0]))
-            if own is not None and np.isfinite(own["x"]).any()
-            else None
+
+
+def _track_evasive(ax: Any, data: CourseData) -> None:
+    """The avoidance's evasive waypoints while it was active."""
+    if data.avoidance is None:
+        return
+    a = data.avoidance
+    on = (a["active"] > 0.5) & np.isfinite(a["evasive_x"])
+    if on.any():
+        ax.plot(
+            a["evasive_y"][on],
+            a["evasive_x"][on],
+            "X",
+            color="tab:olive",
+            ms=6,
+            alpha=0.7,
+            label="evasive waypoint",
         )
-        labelled = False
-        for i, m in enumerate(data.marks):
-            prev = (data.marks[i - 1].x, data.marks[i - 1].y) if i > 0 else start
-            if not math.isfinite(m.x) or prev is None or math.hypot(m.x - prev[0], m.y - prev[1]) < m.radius:
-                continue
-            leg = math.atan2(m.y - prev[1], m.x - prev[0])
-            off = abs((leg - twd + math.pi) % (2 * math.pi) - math.pi)  # 0 = mark dead upwind
-            if off < beat:
-                headings = (twd + beat, twd - beat)  # beat: close-hauled on either tack
-            elif off > run:
-                headings = (twd + run, twd - run)  # run: broad reach on either gybe
-            else:
-                continue  # the mark is fetchable directly
-            for h in headings:
-                # the line a boat on heading h sails along to fetch the mark
-                ax.plot(
-                    [m.y, m.y - 0.6 * span * math.sin(h)],
-                    [m.x, m.x - 0.6 * span * math.cos(h)],
-                    color="0.45",
-                    lw=0.8,
-                    ls="-.",
-                    label=None if labelled else "laylines",
-                )
-                labelled = True
-    if wind is not None and own is not None and np.isfinite(own["x"]).any():
-        ok = np.where(np.isfinite(own["x"]))[0]
-        idx = ok[np.linspace(0, len(ok) - 1, min(12, len(ok))).astype(int)]
-        if data.truth is not None and own is data.truth:
-            d, v = own["twd"][idx], own["tws"][idx]
+
+
+def _track_laylines(
+    ax: Any, data: CourseData, own: Series | None, wind: tuple[float, float], span: float, polar: Any
+) -> None:
+    """Laylines of every mark that is not fetchable from the previous one (or our start): the
+    polar's best beating or running headings on either tack, drawn back from the mark."""
+    twd, tws = wind
+    beat = polar.best_upwind(tws)[0]
+    run = polar.best_downwind(tws)[0]
+    start = (
+        (float(own["x"][np.isfinite(own["x"])][0]), float(own["y"][np.isfinite(own["x"])][0]))
+        if own is not None
+        else None
+    )
+    labelled = False
+    for i, m in enumerate(data.marks):
+        prev = (data.marks[i - 1].x, data.marks[i - 1].y) if i > 0 else start
+        if not math.isfinite(m.x) or prev is None or math.hypot(m.x - prev[0], m.y - prev[1]) < m.radius:
+            continue
+        leg = math.atan2(m.y - prev[1], m.x - prev[0])
+        off = abs((leg - twd + math.pi) % (2 * math.pi) - math.pi)  # 0 = mark dead upwind
+        if off < beat:
+            headings = (twd + beat, twd - beat)  # beat: close-hauled on either tack
+        elif off > run:
+            headings = (twd + run, twd - run)  # run: broad reach on either gybe
         else:
-            d, v = np.full(len(idx), wind[0]), np.full(len(idx), wind[1])
-        to = d + math.pi  # arrows point where the wind blows to
-        ax.quiver(
-            own["y"][idx],
-            own["x"][idx],
-            np.sin(to) * v,
-            np.cos(to) * v,
-            color="tab:green",
-            angles="xy",
-            scale_units="xy",
-            scale=max(float(np.nanmax(v)), 0.1) / (0.06 * span),
-            width=0.004,
-            label=f"true wind (mean {wind[1]:.1f} m/s)",
-        )
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.grid(True, alpha=0.3)
-    if drawn:
-        ax.legend(loc="best", fontsize=8)
+            continue  # the mark is fetchable directly
+        for h in headings:
+            # the line a boat on heading h sails along to fetch the mark
+            ax.plot(
+                [m.y, m.y - 0.6 * span * math.sin(h)],
+                [m.x, m.x - 0.6 * span * math.cos(h)],
+                color="0.45",
+                lw=0.8,
+                ls="-.",
+                label=None if labelled else "laylines",
+            )
+            labelled = True
+
+
+def _track_wind_arrows(
+    ax: Any, data: CourseData, own: Series, wind: tuple[float, float], span: float
+) -> None:
+    """Up to 12 true-wind arrows along our track (the truth's wind, else the mean estimate)."""
+    ok = np.where(np.isfinite(own["x"]))[0]
+    idx = ok[np.linspace(0, len(ok) - 1, min(12, len(ok))).astype(int)]
+    if data.truth is not None and own is data.truth:
+        d, v = own["twd"][idx], own["tws"][idx]
     else:
-        _no_data(ax, "sim/truth, gps/fix, mission/route")
-    return drawn
+        d, v = np.full(len(idx), wind[0]), np.full(len(idx), wind[1])
+    to = d + math.pi  # arrows point where the wind blows to
+    ax.quiver(
+        own["y"][idx],
+        own["x"][idx],
+        np.sin(to) * v,
+        np.cos(to) * v,
+        color="tab:green",
+        angles="xy",
+        scale_units="xy",
+        scale=max(float(np.nanmax(v)), 0.1) / (0.06 * span),
+        width=0.004,
+        label=f"true wind (mean {wind[1]:.1f} m/s)",
+    )
 
 
 def _draw_heading(ax: Any, data: CourseData) -> bool:

@@ -116,8 +116,6 @@ def main(args: argparse.Namespace) -> int:
     from avalon_common.core.polar import load_polar
 
     from ..core.evaluation import course_estimate
-    from ..nodes.launcher import run_launcher
-    from ..nodes.progress import ProgressMonitor, clock
 
     scenario_path, sc = _scenario(args.scenario)
     root = Path(os.environ.get("AVALON_ROOT", "."))
@@ -130,6 +128,20 @@ def main(args: argparse.Namespace) -> int:
         f"{len(sc.traffic.ships)} AIS ships, {len(sc.faults)} fault(s); run folder {run_dir}",
         flush=True,
     )
+    code, s, wall = _run(profile, run_dir, args.wall_timeout)
+    plot_path = _plot(run_dir, sc) if not args.no_record and (run_dir / "bag").exists() else None
+    collisions = _print_summary(s, sc, estimate, wall, run_dir, args.no_record, plot_path)
+    ok = s.completed and not collisions
+    return 0 if ok and code == 0 else 1
+
+
+def _run(profile, run_dir: Path, wall_timeout_s: float):
+    """Run the profile under the launcher with a progress monitor (printed and written to
+    progress.txt) until the course is finished, the simulator stops, a node gives up or
+    ``wall_timeout_s`` passes. Returns (launcher exit code, run summary, wall seconds)."""
+    from ..nodes.launcher import run_launcher
+    from ..nodes.progress import ProgressMonitor
+
     monitors: list[ProgressMonitor] = []
     logfile = open(run_dir / "progress.txt", "w", buffering=1)
 
@@ -160,7 +172,7 @@ def main(args: argparse.Namespace) -> int:
             (monitors and monitors[0].finished)
             or sim_gone
             or gave_up
-            or time.monotonic() - wall0 > args.wall_timeout
+            or time.monotonic() - wall0 > wall_timeout_s
         )
 
     # node output goes to the run folder; the console shows progress and events only
@@ -175,19 +187,34 @@ def main(args: argparse.Namespace) -> int:
     s = monitors[0].summary if monitors else None
     if s is None:
         raise CliError("the launcher did not start")
-    plot_path = None
-    if not args.no_record and (run_dir / "bag").exists():
-        try:
-            from ..core.bagdata import read_course
-            from ..core.plotting import plot_course
+    return code, s, wall
 
-            plot_path = run_dir / "course.png"
-            plot_course(
-                read_course(run_dir / "bag"), plot_path, load_polar(sc.boat), title=f"avalon sim: {sc.name}"
-            )
-        except Exception as exc:  # the summary must still print
-            print(f"warning: plot failed: {exc}")
-            plot_path = None
+
+def _plot(run_dir: Path, sc) -> Path | None:
+    """The course plot of the recorded bag as run_dir/course.png; None (and a warning) if it fails."""
+    from avalon_common.core.polar import load_polar
+
+    try:
+        from ..core.bagdata import read_course
+        from ..core.plotting import plot_course
+
+        plot_path = run_dir / "course.png"
+        plot_course(
+            read_course(run_dir / "bag"), plot_path, load_polar(sc.boat), title=f"avalon sim: {sc.name}"
+        )
+    except Exception as exc:  # the summary must still print
+        print(f"warning: plot failed: {exc}")
+        return None
+    return plot_path
+
+
+def _print_summary(
+    s, sc, estimate: float, wall: float, run_dir: Path, no_record: bool, plot_path: Path | None
+) -> list[int]:
+    """Print the run's summary; returns the MMSIs of the ships we came closer to than their
+    half length plus ``COLLISION_MARGIN_M``."""
+    from ..nodes.progress import clock
+
     ship_len = {sh.mmsi: sh.length_m for sh in sc.traffic.ships}
     collisions = [
         m for m, d in s.min_dist_m.items() if d < 0.5 * (ship_len.get(m) or 0.0) + COLLISION_MARGIN_M
@@ -215,8 +242,7 @@ def main(args: argparse.Namespace) -> int:
             f"detected after {det - f.start:.1f} s" if det is not None and det >= f.start else "NOT detected"
         )
         print(f"fault        : {f.kind} on {f.target} at {f.start:.0f} s: {delay}")
-    print(f"bag          : {run_dir / 'bag' if not args.no_record else '(not recorded)'}")
+    print(f"bag          : {run_dir / 'bag' if not no_record else '(not recorded)'}")
     print(f"plot         : {plot_path or '(none)'}")
     print(f"logs         : {run_dir / 'logs'}")
-    ok = s.completed and not collisions
-    return 0 if ok and code == 0 else 1
+    return collisions
