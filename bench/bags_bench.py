@@ -20,10 +20,20 @@ Run: `scripts/avalon bench` or `python -m bench.bags_bench` from the repo root.
   that difference (the constant start offset and latency); the value is the 99th
   percentile of |error| in ms, median over 3 plays. The player's own publish-time error is
   printed too.
+* ``bags.mcap_write_us_per_msg`` / ``bags.mcap_lib_write_us_per_msg`` /
+  ``bags.mcap_lib_write_ratio``: the recorder's MCAP writer (``McapStream``) against the
+  `mcap` library's ``Writer`` on the same messages in the same run: ``MCAP_MSGS`` messages
+  (a 100 Hz counter, a 10 Hz counter and 400-byte arrays at 1 kHz, as in the playback bag)
+  into an uncompressed file with 768 KiB chunks, from open to close (chunks, indexes,
+  summary, footer included); CPU µs per message (this process's time, so the load of a
+  shared machine counts less than in wall time), median of ``MCAP_REPEATS`` rounds that
+  run the two writers alternately; the ratio is the library's time over ours. Measured
+  once for the three rows.
 """
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import re
@@ -360,6 +370,123 @@ def play_timing_error_p99_ms(repeats: int = 3) -> float:
             file=sys.stderr,
         )
     return statistics.median(p99s)
+
+
+# --- MCAP writer cost -------------------------------------------------------------------------------
+
+MCAP_MSGS = 22_000
+MCAP_REPEATS = 7
+MCAP_CHUNK = 768 * 1024
+
+
+def _mcap_messages() -> tuple[list[tuple[str, str, bytes]], list[tuple[int, int, bytes]]]:
+    """(topic, type, ros2msg definition) per channel 1..3, and (channel, log time ns, CDR) messages:
+    the playback bag's mix (counter at 100 Hz and 10 Hz, 400-byte arrays at 1 kHz)."""
+    from rclpy.serialization import serialize_message
+    from std_msgs.msg import UInt8MultiArray, UInt64
+
+    from avalon_common.core.typestore import TypeRegistry, class_type_name
+
+    reg = TypeRegistry()
+    defs = [reg.definition(class_type_name(c), cls=c) for c in (UInt64, UInt64, UInt8MultiArray)]
+    channels = [
+        (t, d.msgtype, d.msgdef) for t, d in zip(("/pb/fast", "/pb/slow", "/pb/bulk"), defs, strict=True)
+    ]
+    payload = serialize_message(UInt8MultiArray(data=bytes(BULK_BYTES)))
+    t0 = 1_800_000_000 * 10**9
+    msgs: list[tuple[int, int, bytes]] = []
+    i = 0
+    while len(msgs) < MCAP_MSGS:
+        msgs.append((1, t0 + i * 10_000_000, serialize_message(UInt64(data=i))))
+        if i % 10 == 0:
+            msgs.append((2, t0 + i * 10_000_000 + 1, serialize_message(UInt64(data=i))))
+        msgs += [(3, t0 + i * 10_000_000 + 2 + k * 1_000_000, payload) for k in range(10)]
+        i += 1
+    return channels, msgs[:MCAP_MSGS]
+
+
+def _write_ours(
+    path: Path, channels: list[tuple[str, str, bytes]], msgs: list[tuple[int, int, bytes]]
+) -> float:
+    from avalon_tools.core.bagio.mcapwrite import McapStream
+
+    t0 = time.process_time()
+    w = McapStream(path, chunk_size=MCAP_CHUNK)
+    for cid, (topic, msgtype, msgdef) in enumerate(channels, 1):
+        w.add_schema(cid, msgtype, "ros2msg", msgdef.encode())
+        w.add_channel(cid, cid, topic, "cdr", {})
+    seq = dict.fromkeys(range(1, len(channels) + 1), 0)
+    for cid, ts, data in msgs:
+        seq[cid] += 1
+        w.write(cid, ts, data, seq[cid])
+    w.close()
+    return time.process_time() - t0
+
+
+def _write_lib(
+    path: Path, channels: list[tuple[str, str, bytes]], msgs: list[tuple[int, int, bytes]]
+) -> float:
+    from mcap.writer import CompressionType, Writer
+
+    t0 = time.process_time()
+    with open(path, "wb") as f:
+        w = Writer(f, chunk_size=MCAP_CHUNK, compression=CompressionType.NONE)
+        w.start(profile="ros2", library="bench")
+        ids = {}
+        for cid, (topic, msgtype, msgdef) in enumerate(channels, 1):
+            sid = w.register_schema(msgtype, "ros2msg", msgdef.encode())
+            ids[cid] = w.register_channel(topic, "cdr", sid, {})
+        seq = dict.fromkeys(ids, 0)
+        for cid, ts, data in msgs:
+            seq[cid] += 1
+            w.add_message(ids[cid], ts, data, ts, seq[cid])
+        w.finish()
+    return time.process_time() - t0
+
+
+@functools.cache
+def mcap_write_cost() -> dict[str, float]:
+    """CPU µs per message of our writer and of the mcap library's (medians), and lib / ours; both
+    files are read back with the mcap library and must hold every message."""
+    from mcap.reader import make_reader
+
+    channels, msgs = _mcap_messages()
+    ours: list[float] = []
+    lib: list[float] = []
+    with tempfile.TemporaryDirectory(prefix="avalon-mcap-bench-") as tmp:
+        for r in range(MCAP_REPEATS):
+            a, b = Path(tmp) / f"ours{r}.mcap", Path(tmp) / f"lib{r}.mcap"
+            ours.append(_write_ours(a, channels, msgs))
+            lib.append(_write_lib(b, channels, msgs))
+            for p in (a, b):
+                with open(p, "rb") as f:
+                    stats = make_reader(f).get_summary().statistics
+                if stats.message_count != len(msgs):
+                    raise RuntimeError(f"{p.name} holds {stats.message_count} of {len(msgs)} messages")
+                p.unlink()
+    us_ours = statistics.median(ours) / len(msgs) * 1e6
+    us_lib = statistics.median(lib) / len(msgs) * 1e6
+    print(
+        f"  MCAP write: ours {us_ours:.2f} µs/msg, mcap library {us_lib:.2f} µs/msg "
+        f"({us_lib / us_ours:.1f}x); {len(msgs)} msgs x {MCAP_REPEATS}; load {os.getloadavg()[0]:.1f}",
+        file=sys.stderr,
+    )
+    return {"ours": us_ours, "lib": us_lib, "ratio": us_lib / us_ours}
+
+
+@benchmark("bags.mcap_write_us_per_msg", unit="us", goal="(the recorder's writer)")
+def mcap_write_us_per_msg() -> float:
+    return mcap_write_cost()["ours"]
+
+
+@benchmark("bags.mcap_lib_write_us_per_msg", unit="us", goal="(peer: the mcap library's Writer)")
+def mcap_lib_write_us_per_msg() -> float:
+    return mcap_write_cost()["lib"]
+
+
+@benchmark("bags.mcap_lib_write_ratio", unit="ratio", goal="(library / ours, same run)")
+def mcap_lib_write_ratio() -> float:
+    return mcap_write_cost()["ratio"]
 
 
 @benchmark("bags.record_msgs_per_s_lossless", unit="msg/s", goal=">= 5000")

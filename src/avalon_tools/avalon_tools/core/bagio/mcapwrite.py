@@ -1,14 +1,15 @@
 """A lean MCAP writer for the recorder's hot path (pure Python, stdlib + optional zstd/lz4).
 
-The `mcap` library's Writer costs about 35 us per message in Python (a record object, a
-record builder and index objects per message), a third of what rclpy can deliver to the
-recorder. This writer appends each message record to the current chunk with one
-``struct.pack`` and keeps the message index as flat integer lists, about 3 us per
-message, and writes exactly the records the MCAP specification
-(https://mcap.dev/spec) defines: header; chunks (schemas, channels, messages) each
-followed by its message indexes; then data end, a summary (schemas, channels, chunk
-indexes, metadata index, statistics), summary offsets and the footer. Reading, repair
-and validation use the `mcap` library and rosbags.
+The `mcap` library's Writer builds a record object, a record builder and index objects per
+message. This writer appends each message record to the current chunk with one
+``struct.pack`` and keeps the message index as flat integer lists, and writes exactly the
+records the MCAP specification (https://mcap.dev/spec) defines: header; chunks (schemas,
+channels, messages) each followed by its message indexes; then data end, a summary
+(schemas, channels, chunk indexes, metadata index, statistics), summary offsets and the
+footer. What that saves per message is measured against the library's Writer on the same
+messages by the benchmarks ``bags.mcap_write_us_per_msg``, ``bags.mcap_lib_write_us_per_msg``
+and ``bags.mcap_lib_write_ratio`` (bench/bags_bench.py). Reading, repair and validation use
+the `mcap` library and rosbags.
 
 :meth:`McapStream.flush` closes the current chunk and flushes the file, so a killed
 writer leaves only whole chunks behind (plus at most one torn record).
