@@ -1,14 +1,15 @@
 """A lean MCAP writer for the recorder's hot path (pure Python, stdlib + optional zstd/lz4).
 
-The `mcap` library's Writer costs about 35 us per message in Python (a record object, a
-record builder and index objects per message), a third of what rclpy can deliver to the
-recorder. This writer appends each message record to the current chunk with one
-``struct.pack`` and keeps the message index as flat integer lists, about 3 us per
-message, and writes exactly the records the MCAP specification
-(https://mcap.dev/spec) defines: header; chunks (schemas, channels, messages) each
-followed by its message indexes; then data end, a summary (schemas, channels, chunk
-indexes, metadata index, statistics), summary offsets and the footer. Reading, repair
-and validation use the `mcap` library and rosbags.
+The `mcap` library's Writer builds a record object, a record builder and index objects per
+message. This writer appends each message record to the current chunk with one
+``struct.pack`` and keeps the message index as flat integer lists, and writes exactly the
+records the MCAP specification (https://mcap.dev/spec) defines: header; chunks (schemas,
+channels, messages) each followed by its message indexes; then data end, a summary
+(schemas, channels, chunk indexes, metadata index, statistics), summary offsets and the
+footer. What that saves per message is measured against the library's Writer on the same
+messages by the benchmarks ``bags.mcap_write_us_per_msg``, ``bags.mcap_lib_write_us_per_msg``
+and ``bags.mcap_lib_write_ratio`` (bench/bags_bench.py). Reading, repair and validation use
+the `mcap` library and rosbags.
 
 :meth:`McapStream.flush` closes the current chunk and flushes the file, so a killed
 writer leaves only whole chunks behind (plus at most one torn record).
@@ -24,16 +25,12 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import BinaryIO, cast
 
+from mcap.opcode import Opcode
+
 MAGIC = b"\x89MCAP0\r\n"
-_OP_HEADER, _OP_FOOTER, _OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE = 0x01, 0x02, 0x03, 0x04, 0x05
-_OP_CHUNK, _OP_MESSAGE_INDEX, _OP_CHUNK_INDEX = 0x06, 0x07, 0x08
-_OP_STATISTICS, _OP_METADATA, _OP_METADATA_INDEX, _OP_SUMMARY_OFFSET, _OP_DATA_END = (
-    0x0B,
-    0x0C,
-    0x0D,
-    0x0E,
-    0x0F,
-)
+# Opcodes are the `mcap` library's (the specification's names); the message opcode as a plain
+# int too, for the one pack per message.
+_OP_MESSAGE = Opcode.MESSAGE.value
 
 _MSG_HEAD = struct.Struct("<BQHIQQ")  # opcode, record length, channel id, sequence, log time, publish time
 _U16, _U32, _U64 = struct.Struct("<H"), struct.Struct("<I"), struct.Struct("<Q")
@@ -121,7 +118,7 @@ class McapStream:
         if compression not in ("", "zstd", "lz4"):
             raise ValueError(f"unknown MCAP compression '{compression}' (none, zstd, lz4)")
         f: BinaryIO = open(path, "xb")
-        head = MAGIC + _record(_OP_HEADER, _s("ros2") + _s(library))
+        head = MAGIC + _record(Opcode.HEADER, _s("ros2") + _s(library))
         f.write(head)
         self._f: BinaryIO | _BackgroundFile = _BackgroundFile(f) if background_io else f
         self._pos = len(head)
@@ -143,7 +140,7 @@ class McapStream:
     # --- definitions ---------------------------------------------------------------------------
     def add_schema(self, schema_id: int, name: str, encoding: str, data: bytes) -> None:
         rec = _record(
-            _OP_SCHEMA, _U16.pack(schema_id) + _s(name) + _s(encoding) + _U32.pack(len(data)) + data
+            Opcode.SCHEMA, _U16.pack(schema_id) + _s(name) + _s(encoding) + _U32.pack(len(data)) + data
         )
         self._schemas[schema_id] = rec
         self._chunk += rec
@@ -152,7 +149,7 @@ class McapStream:
         self, channel_id: int, schema_id: int, topic: str, message_encoding: str, metadata: Mapping[str, str]
     ) -> None:
         rec = _record(
-            _OP_CHANNEL,
+            Opcode.CHANNEL,
             _U16.pack(channel_id)
             + _U16.pack(schema_id)
             + _s(topic)
@@ -238,7 +235,7 @@ class McapStream:
             + payload
         )
         chunk_start = self._pos
-        chunk_rec = _record(_OP_CHUNK, body)
+        chunk_rec = _record(Opcode.CHUNK, body)
         out = [chunk_rec]
         pos = chunk_start + len(chunk_rec)
         index_start = pos
@@ -247,13 +244,13 @@ class McapStream:
             if not entries:
                 continue
             pairs = struct.pack(f"<{len(entries)}Q", *entries)
-            rec = _record(_OP_MESSAGE_INDEX, _U16.pack(cid) + _U32.pack(len(pairs)) + pairs)
+            rec = _record(Opcode.MESSAGE_INDEX, _U16.pack(cid) + _U32.pack(len(pairs)) + pairs)
             offsets += _U16.pack(cid) + _U64.pack(pos)
             out.append(rec)
             pos += len(rec)
         self._chunk_indexes.append(
             _record(
-                _OP_CHUNK_INDEX,
+                Opcode.CHUNK_INDEX,
                 (
                     _U64.pack(start)
                     + _U64.pack(end)
@@ -286,7 +283,7 @@ class McapStream:
     def add_metadata(self, name: str, values: Mapping[str, str]) -> None:
         """A metadata record in the data section (rosbag2 stores its metadata like this)."""
         self._close_chunk(force=True)
-        rec = _record(_OP_METADATA, _s(name) + _map_ss(values))
+        rec = _record(Opcode.METADATA, _s(name) + _map_ss(values))
         self._metadata.append((self._pos, len(rec), name))
         self._f.write(rec)
         self._pos += len(rec)
@@ -295,7 +292,7 @@ class McapStream:
         """Write the last chunk, the summary and the footer, then close the file."""
         self._close_chunk(force=True)
         f = self._f
-        f.write(_record(_OP_DATA_END, _U32.pack(0)))
+        f.write(_record(Opcode.DATA_END, _U32.pack(0)))
         pos = self._pos + 9 + 4
         summary_start = pos
         groups: list[tuple[int, int, int]] = []
@@ -309,23 +306,23 @@ class McapStream:
             groups.append((op, pos, len(blob)))
             pos += len(blob)
 
-        group(_OP_SCHEMA, list(self._schemas.values()))
-        group(_OP_CHANNEL, list(self._channels.values()))
-        group(_OP_CHUNK_INDEX, self._chunk_indexes)
+        group(Opcode.SCHEMA, list(self._schemas.values()))
+        group(Opcode.CHANNEL, list(self._channels.values()))
+        group(Opcode.CHUNK_INDEX, self._chunk_indexes)
         group(
-            _OP_METADATA_INDEX,
+            Opcode.METADATA_INDEX,
             [
-                _record(_OP_METADATA_INDEX, _U64.pack(o) + _U64.pack(n) + _s(name))
+                _record(Opcode.METADATA_INDEX, _U64.pack(o) + _U64.pack(n) + _s(name))
                 for o, n, name in self._metadata
             ],
         )
         counts = b"".join(_U16.pack(c) + _U64.pack(n) for c, n in sorted(self._counts.items()))
         total = sum(self._counts.values())
         group(
-            _OP_STATISTICS,
+            Opcode.STATISTICS,
             [
                 _record(
-                    _OP_STATISTICS,
+                    Opcode.STATISTICS,
                     (
                         _U64.pack(total)
                         + _U16.pack(len(self._schemas))
@@ -344,11 +341,11 @@ class McapStream:
         offsets_start = pos
         f.write(
             b"".join(
-                _record(_OP_SUMMARY_OFFSET, bytes([op]) + _U64.pack(start) + _U64.pack(length))
+                _record(Opcode.SUMMARY_OFFSET, bytes([op]) + _U64.pack(start) + _U64.pack(length))
                 for op, start, length in groups
             )
         )
         f.write(
-            _record(_OP_FOOTER, _U64.pack(summary_start) + _U64.pack(offsets_start) + _U32.pack(0)) + MAGIC
+            _record(Opcode.FOOTER, _U64.pack(summary_start) + _U64.pack(offsets_start) + _U32.pack(0)) + MAGIC
         )
         f.close()
