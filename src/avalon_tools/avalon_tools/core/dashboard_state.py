@@ -287,7 +287,7 @@ class DashboardState:
         if av is None or not av.get("active"):
             return None
         ex, ey = self._xy(av.get("evasive_latitude"), av.get("evasive_longitude"))
-        return {"x": ex, "y": ey} if ex is not None else None
+        return {"x": ex, "y": ey} if ex is not None and ey is not None else None
 
     def _contacts(self, now: float, av: Mapping[str, Any] | None) -> list[dict[str, Any]]:
         """AIS contacts seen within ``CONTACT_TIMEOUT_S`` with the avoidance's view of each, then
