@@ -3,7 +3,15 @@ import math
 import numpy as np
 import pytest
 
-from avalon_common.core.angles import circular_mean, signed_diff, wrap_2pi, wrap_pi, wrap_pi_array
+from avalon_common.core.angles import (
+    circular_mean,
+    signed_diff,
+    signed_diff_array,
+    wrap_2pi,
+    wrap_2pi_array,
+    wrap_pi,
+    wrap_pi_array,
+)
 
 
 @pytest.mark.parametrize(
@@ -36,6 +44,23 @@ def test_wrap_pi(a, expected):
 def test_wrap_pi_array_matches_scalar():
     xs = np.linspace(-20, 20, 2001)
     np.testing.assert_allclose(wrap_pi_array(xs), [wrap_pi(x) for x in xs], atol=1e-12)
+
+
+def test_wrap_pi_returns_in_range_angles_unchanged():
+    xs = [1e-300, -1e-12, 0.1, -0.2, 1.0, math.pi, -math.pi + 1e-9]
+    assert [wrap_pi(x) for x in xs] == xs
+    assert [signed_diff(x, 0.0) for x in xs] == xs
+
+
+def test_array_forms_match_scalars_and_keep_their_ranges():
+    xs = np.concatenate([np.linspace(-20, 20, 2001), [-1e-18, 1e-18, -math.pi, math.pi, 2 * math.pi]])
+    w2 = wrap_2pi_array(xs)
+    assert np.all((w2 >= 0.0) & (w2 < 2 * math.pi))
+    np.testing.assert_allclose(w2, [wrap_2pi(x) for x in xs], atol=1e-12)
+    wp = wrap_pi_array(xs)
+    assert np.all((wp > -math.pi) & (wp <= math.pi))
+    d = signed_diff_array(xs, 0.5)
+    np.testing.assert_allclose(d, [signed_diff(x, 0.5) for x in xs], atol=1e-12)
 
 
 def test_signed_diff_across_north():

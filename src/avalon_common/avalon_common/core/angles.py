@@ -10,6 +10,7 @@ import math
 from collections.abc import Iterable, Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 TWO_PI = 2.0 * math.pi
 
@@ -24,19 +25,23 @@ def wrap_2pi(angle: float) -> float:
 
 
 def wrap_pi(angle: float) -> float:
-    """Wrap an angle in radians to the relative range (-pi, pi]."""
-    wrapped = math.fmod(angle + math.pi, TWO_PI)
-    if wrapped <= 0.0:
-        wrapped += TWO_PI
-    return wrapped - math.pi
+    """Wrap an angle in radians to the relative range (-pi, pi].
+
+    ``math.remainder`` is exact, so an angle already in range comes back unchanged (a
+    shift by pi and back would round small angles).
+    """
+    wrapped = math.remainder(angle, TWO_PI)
+    return math.pi if wrapped <= -math.pi else wrapped
 
 
 def signed_diff(a: float, b: float) -> float:
     """Shortest signed rotation from ``b`` to ``a`` in radians, (-pi, pi].
 
-    Positive means ``a`` lies clockwise (to starboard) of ``b``.
+    Positive means ``a`` lies clockwise (to starboard) of ``b``. Inlined :func:`wrap_pi`:
+    the navigation and avoidance loops call this many times per period.
     """
-    return wrap_pi(a - b)
+    wrapped = math.remainder(a - b, TWO_PI)
+    return math.pi if wrapped <= -math.pi else wrapped
 
 
 def circular_mean(
@@ -61,8 +66,20 @@ def circular_mean(
     return wrap_2pi(math.atan2(s, c))
 
 
-def wrap_pi_array(angles: np.ndarray) -> np.ndarray:
-    """Vectorised :func:`wrap_pi` for numpy arrays, (-pi, pi]."""
-    wrapped = np.mod(np.asarray(angles, dtype=float) + np.pi, TWO_PI)
-    wrapped = np.where(wrapped <= 0.0, wrapped + TWO_PI, wrapped)
-    return wrapped - np.pi
+def wrap_2pi_array(angles: npt.ArrayLike) -> np.ndarray:
+    """Vectorised :func:`wrap_2pi` for numpy arrays (and anything array-like), [0, 2*pi) rad."""
+    wrapped = np.mod(np.asarray(angles, dtype=float), TWO_PI)
+    # np.mod of a tiny negative rounds up to exactly 2*pi
+    return np.where(wrapped >= TWO_PI, 0.0, wrapped)
+
+
+def wrap_pi_array(angles: npt.ArrayLike) -> np.ndarray:
+    """Vectorised :func:`wrap_pi` for numpy arrays (and anything array-like), (-pi, pi] rad."""
+    wrapped = np.pi - np.mod(np.pi - np.asarray(angles, dtype=float), TWO_PI)
+    # np.mod of a tiny negative rounds up to 2*pi: the result would be -pi
+    return np.where(wrapped <= -np.pi, np.pi, wrapped)
+
+
+def signed_diff_array(a: npt.ArrayLike, b: npt.ArrayLike) -> np.ndarray:
+    """Vectorised :func:`signed_diff`: ``a - b`` wrapped to (-pi, pi] rad, broadcasting."""
+    return wrap_pi_array(np.asarray(a, dtype=float) - np.asarray(b, dtype=float))

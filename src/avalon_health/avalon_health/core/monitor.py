@@ -36,6 +36,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+from avalon_common.core.angles import wrap_2pi
 from avalon_common.core.geodesy import LocalFrame
 
 from .blocked_rudder import BlockedRudderConfig, BlockedRudderDetector, BlockedRudderStatus
@@ -233,7 +234,7 @@ class HealthMonitor:
             return math.nan
         if not self.gps_vel[1] >= self.config.cog_evidence_speed_mps:
             return math.nan
-        return math.atan2(s, c) % (2.0 * math.pi)
+        return wrap_2pi(math.atan2(s, c))
 
     def _dr_speed(self, t: float) -> float:
         if self._fresh(self.water_speed[0], t) and math.isfinite(self.water_speed[1]):

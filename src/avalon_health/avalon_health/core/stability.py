@@ -81,6 +81,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
+from avalon_common.core.angles import wrap_2pi
+
 from .common import HealthError, HealthEvent, require_positive
 
 
@@ -223,7 +225,7 @@ def true_wind_from_apparent(
     speed = math.hypot(air_n, air_e)
     if not math.isfinite(speed):
         return math.nan, math.nan
-    direction = math.atan2(-air_e, -air_n) % (2.0 * math.pi)
+    direction = wrap_2pi(math.atan2(-air_e, -air_n))
     return speed, direction
 
 

@@ -15,6 +15,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from avalon_common.core.angles import wrap_2pi_array, wrap_pi_array
+
 from .common import HealthError
 
 if TYPE_CHECKING:
@@ -57,7 +59,7 @@ def make_track(
         heading = heading0 + 0.2 * np.sin(2 * np.pi * t / 120.0)
         yaw = 0.2 * 2 * np.pi / 120.0 * np.cos(2 * np.pi * t / 120.0)
         z = np.zeros_like(t)
-        return Track(t, z, z.copy(), np.mod(heading, 2 * np.pi), yaw, z.copy())
+        return Track(t, z, z.copy(), wrap_2pi_array(heading), yaw, z.copy())
     # smooth random yaw-rate component: low-pass filtered white noise
     k = max(1, int(10.0 / dt))
     noise = np.convolve(rng.normal(0.0, 1.0, t.size + k), np.ones(k) / k, mode="same")[: t.size]
@@ -69,7 +71,7 @@ def make_track(
     sog = np.full_like(t, speed_mps)
     x = np.concatenate([[0.0], np.cumsum(sog[:-1] * np.cos(heading[:-1]) * dt)])
     y = np.concatenate([[0.0], np.cumsum(sog[:-1] * np.sin(heading[:-1]) * dt)])
-    return Track(t, x, y, np.mod(heading, 2 * np.pi), yaw, sog)
+    return Track(t, x, y, wrap_2pi_array(heading), yaw, sog)
 
 
 def _sample(track: Track, period_s: float, phase_s: float = 0.0) -> np.ndarray:
@@ -122,7 +124,7 @@ def gps_vel_stream(track: Track, period_s: float = 1.0, sigma_mps: float = 0.05,
     idx = _sample(track, period_s)
     vn = track.sog[idx] * np.cos(track.heading[idx]) + rng.normal(0, sigma_mps, idx.size)
     ve = track.sog[idx] * np.sin(track.heading[idx]) + rng.normal(0, sigma_mps, idx.size)
-    sog, cog = np.hypot(vn, ve), np.mod(np.arctan2(ve, vn), 2 * np.pi)
+    sog, cog = np.hypot(vn, ve), wrap_2pi_array(np.arctan2(ve, vn))
     return [(float(track.t[i]), (float(s), float(c))) for i, s, c in zip(idx, sog, cog, strict=False)]
 
 
@@ -132,7 +134,7 @@ def imu_stream(
     """IMU samples ``(heading, yaw_rate)`` with white noise (rad, rad/s)."""
     rng = np.random.default_rng(seed)
     idx = _sample(track, period_s)
-    h = np.mod(track.heading[idx] + rng.normal(0, sigma_heading, idx.size), 2 * np.pi)
+    h = wrap_2pi_array(track.heading[idx] + rng.normal(0, sigma_heading, idx.size))
     r = track.yaw_rate[idx] + rng.normal(0, sigma_rate, idx.size)
     return [(float(track.t[i]), (float(a), float(b))) for i, a, b in zip(idx, h, r, strict=False)]
 
@@ -169,7 +171,7 @@ def wind_stream(
     re = ae - track.sog[idx] * np.sin(hd)
     speed = np.hypot(rn, re) + rng.normal(0, sigma_speed, n)
     frm = np.arctan2(-re, -rn) - hd + rng.normal(0, sigma_angle, n)
-    ang = np.mod(frm + np.pi, 2 * np.pi) - np.pi
+    ang = wrap_pi_array(frm)
     return [(float(track.t[i]), (float(x), float(abs(s)))) for i, x, s in zip(idx, ang, speed, strict=False)]
 
 

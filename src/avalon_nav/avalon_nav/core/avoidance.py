@@ -47,8 +47,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._angles import TWO_PI, signed_diff_arr
-from .sailing import PolarLike, cached, sdiff
+from avalon_common.core.angles import TWO_PI, signed_diff, signed_diff_array, wrap_2pi
+
+from .sailing import PolarLike, cached
 from .tracker import ContactArrays
 
 
@@ -271,9 +272,9 @@ def classify_situations(
                 continue
             brg = math.atan2(dy, dx)
             crs = math.atan2(vy, vx)
-            beta = sdiff(brg, own_course)
-            beta_b = sdiff(brg + math.pi, crs)
-            if abs(sdiff(crs, own_course + math.pi)) < sec and abs(beta) < sec:
+            beta = signed_diff(brg, own_course)
+            beta_b = signed_diff(brg + math.pi, crs)
+            if abs(signed_diff(crs, own_course + math.pi)) < sec and abs(beta) < sec:
                 out.append(Situation.HEAD_ON)
             elif abs(beta_b) > aft and abs(beta) < math.pi / 2:
                 out.append(Situation.OVERTAKING)
@@ -284,9 +285,9 @@ def classify_situations(
         return out
     brg_ab = np.arctan2(d[:, 1], d[:, 0])  # bearing from us to the contact
     course_b = np.arctan2(vb[:, 1], vb[:, 0])
-    beta = signed_diff_arr(brg_ab, own_course)  # contact's bearing from our bow
-    beta_b = signed_diff_arr(brg_ab + math.pi, course_b)  # our bearing from its bow
-    recip = np.abs(signed_diff_arr(course_b, own_course + math.pi))
+    beta = signed_diff_array(brg_ab, own_course)  # contact's bearing from our bow
+    beta_b = signed_diff_array(brg_ab + math.pi, course_b)  # our bearing from its bow
+    recip = np.abs(signed_diff_array(course_b, own_course + math.pi))
     code = np.where(beta > 0.0, 2, 3)
     code = np.where((np.abs(beta) > aft) & (np.abs(beta_b) < math.pi / 2), 5, code)
     code = np.where((np.abs(beta_b) > aft) & (np.abs(beta) < math.pi / 2), 4, code)
@@ -386,7 +387,7 @@ class Avoidance:
         p = self.params
         m = max(int(round(TWO_PI / p.heading_step_rad)), 8)
         headings = np.arange(m) * (TWO_PI / m)
-        twa = np.abs(signed_diff_arr(twd, headings))
+        twa = np.abs(signed_diff_array(twd, headings))
         speeds = np.interp(twa, self._twa_grid, self._speed_table(tws))
         ok = (twa >= self.polar.no_go_angle(tws) + p.no_go_margin_rad) & (speeds >= p.min_speed_mps)
         h, s = headings[ok], speeds[ok]
@@ -401,7 +402,7 @@ class Avoidance:
         if prev is None or not prev.active:
             return AvoidanceDecision(
                 False,
-                pref % TWO_PI,
+                wrap_2pi(pref),
                 math.nan,
                 math.nan,
                 "manoeuvring: no new decision",
@@ -430,7 +431,7 @@ class Avoidance:
         v = math.nan
         if math.isfinite(tws) and math.isfinite(twd):
             tab = self._speed_table(tws)
-            x = math.degrees(abs(sdiff(twd, preferred_heading)))  # the table is on a 1 deg grid
+            x = math.degrees(abs(signed_diff(twd, preferred_heading)))  # the table is on a 1 deg grid
             i = min(int(x), len(tab) - 2)
             f = x - i
             v = float(tab[i] * (1.0 - f) + tab[i + 1] * f)
@@ -493,7 +494,7 @@ class Avoidance:
         if n == 0:
             dec = AvoidanceDecision(
                 False,
-                preferred_heading % TWO_PI,
+                wrap_2pi(preferred_heading),
                 math.nan,
                 math.nan,
                 "no contacts",
@@ -559,7 +560,7 @@ class Avoidance:
         if not pref_blocked.any():
             dec = AvoidanceDecision(
                 False,
-                preferred_heading % TWO_PI,
+                wrap_2pi(preferred_heading),
                 math.nan,
                 math.nan,
                 "clear",
@@ -613,7 +614,7 @@ class Avoidance:
         if cand_h.size == 0:
             dec = AvoidanceDecision(
                 True,
-                preferred_heading % TWO_PI,
+                wrap_2pi(preferred_heading),
                 math.nan,
                 math.nan,
                 "no sailable heading",
@@ -648,9 +649,9 @@ class Avoidance:
                 f"(clearance {clear_min[k]:.0f} m), threat {a_star.mmsi} ({a_star.situation.value})"
             )
         else:
-            cost = np.abs(signed_diff_arr(cand_h, preferred_heading))
+            cost = np.abs(signed_diff_array(cand_h, preferred_heading))
             if colreg:
-                cost = cost + p.w_port_turn * (signed_diff_arr(cand_h, heading) < -1e-6)
+                cost = cost + p.w_port_turn * (signed_diff_array(cand_h, heading) < -1e-6)
             # Prefer the rear semicircle of every moving threat (fig. 36): penalise a CPA on
             # the contact's front side, in proportion to how far forward it is.
             moving = thr[g.vb_speed[thr] >= p.stationary_speed_mps]
@@ -664,12 +665,12 @@ class Avoidance:
                 ahead = (rx * (vxj / sp) + ry * (vyj / sp)) / np.maximum(np.hypot(rx, ry), 1e-9)
                 cost = cost + p.w_ahead * np.clip(ahead, 0.0, 1.0).max(axis=1)
             if tws_ok:
-                cur_tack = 1.0 if sdiff(twd, heading) >= 0.0 else -1.0
-                cand_tack = np.where(signed_diff_arr(twd, cand_h) >= 0.0, 1.0, -1.0)
+                cur_tack = 1.0 if signed_diff(twd, heading) >= 0.0 else -1.0
+                cand_tack = np.where(signed_diff_array(twd, cand_h) >= 0.0, 1.0, -1.0)
                 cost = cost + p.w_maneuver * (cand_tack != cur_tack)
                 cost = cost + p.w_slow * (1.0 - cand_s / max(vmax, 1e-9))
             if was_active and self.last is not None and not self.last.all_blocked:
-                cost = cost + p.w_change * np.abs(signed_diff_arr(cand_h, self.last.heading))
+                cost = cost + p.w_change * np.abs(signed_diff_array(cand_h, self.last.heading))
             # Tier 1: keep R * selection_margin (room for the boat's lag). Tier 2 (tight):
             # free candidates close to the best clearance available.
             roomy = free & (clearance >= (p.selection_margin - 1.0) * gs.R).all(axis=1)

@@ -21,9 +21,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from avalon_common.core.angles import signed_diff
+
 from .avoidance import Avoidance, AvoidanceParams, contact_arrays, derive_horizon
 from .kinematic import KinematicBoat
-from .sailing import PolarLike, cached, heading_on_tack, sdiff, tack_of
+from .sailing import PolarLike, cached, heading_on_tack, tack_of
 
 SINGLE_KINDS = ("head-on", "crossing-port", "crossing-starboard", "overtaking", "being-overtaken")
 ALL_KINDS = SINGLE_KINDS + ("two-ship", "three-ship")
@@ -282,7 +284,7 @@ def simulate_encounter(
             closing = np.hypot(v_pref[0] - vel[:, 0], v_pref[1] - vel[:, 1]) * horizon
             if active or bool(np.any(gap <= closing)):
                 maneuvering = (tack_of(b.heading, enc.twd) != tack_of(cmd, enc.twd)) and abs(
-                    sdiff(cmd, b.heading)
+                    signed_diff(cmd, b.heading)
                 ) > maneuver_tolerance_rad
                 dec = av.decide(
                     (b.x, b.y),
@@ -298,7 +300,7 @@ def simulate_encounter(
                 decisions += 1
                 blocked += int(dec.active and dec.all_blocked and not dec.held)
                 cmd = dec.heading if dec.active else enc.route_heading
-                max_dev = max(max_dev, abs(sdiff(cmd, enc.route_heading)))
+                max_dev = max(max_dev, abs(signed_diff(cmd, enc.route_heading)))
             else:
                 cmd = enc.route_heading
         b.step(cmd, dt, enc.twd, enc.tws, polar)

@@ -12,7 +12,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .sailing import PolarLike, sdiff
+from avalon_common.core.angles import signed_diff, wrap_2pi
+
+from .sailing import PolarLike
 
 
 @dataclass
@@ -38,17 +40,17 @@ class KinematicBoat:
         """Advance ``dt`` s steering for ``heading_cmd`` (rad) in the true wind ``twd``/``tws``."""
         frac = min(1.0, max(self.speed / self.steerage_speed_mps, self.min_turn_fraction))
         rate_max = self.max_turn_rate_rad_s * frac
-        err = sdiff(heading_cmd, self.heading) if math.isfinite(heading_cmd) else 0.0
+        err = signed_diff(heading_cmd, self.heading) if math.isfinite(heading_cmd) else 0.0
         rate = max(-rate_max, min(rate_max, err / self.heading_tau_s))
-        rel = sdiff(twd, self.heading)  # wind from starboard > 0
+        rel = signed_diff(twd, self.heading)  # wind from starboard > 0
         if abs(rel) < polar.no_go_angle(tws) and self.speed < self.steerage_speed_mps:
             # Stopped head to wind: the bow is pushed away from the wind (to port if the
             # wind is on the starboard bow), slowly.
             rate += -math.copysign(self.fall_off_rate_rad_s, rel if rel != 0.0 else 1.0) * (
                 1.0 - self.speed / self.steerage_speed_mps
             )
-        self.heading = (self.heading + rate * dt) % (2.0 * math.pi)
-        target = polar.speed(abs(sdiff(twd, self.heading)), tws)
+        self.heading = wrap_2pi(self.heading + rate * dt)
+        target = polar.speed(abs(signed_diff(twd, self.heading)), tws)
         self.speed += (target - self.speed) * (1.0 - math.exp(-dt / self.speed_tau_s))
         self.x += self.speed * math.cos(self.heading) * dt
         self.y += self.speed * math.sin(self.heading) * dt

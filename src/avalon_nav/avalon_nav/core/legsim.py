@@ -14,10 +14,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from avalon_common.core.angles import signed_diff
+
 from .kinematic import KinematicBoat
 from .mission import LocalRoute, LocalWaypoint
 from .navigator import Navigator, NavigatorParams, NavInput
-from .sailing import PolarLike, cached, course_time, sdiff
+from .sailing import PolarLike, cached, course_time
 from .skipper import Skipper, SkipperState
 from .wind import WindEstimator
 
@@ -53,7 +55,7 @@ def kinematic_step(
         wx, wy = -tws * math.cos(twd), -tws * math.sin(twd)  # true wind air velocity (towards)
         ax, ay = wx - vx, wy - vy  # apparent air velocity over the boat
         aws = math.hypot(ax, ay)
-        awa = sdiff(math.atan2(-ay, -ax), boat.heading) if aws > 1e-9 else 0.0
+        awa = signed_diff(math.atan2(-ay, -ax), boat.heading) if aws > 1e-9 else 0.0
         return Observation(state["t"], boat.x, boat.y, boat.heading, boat.heading, boat.speed, awa, aws)
 
     def step(heading_cmd: float, dt: float) -> Observation:
@@ -131,7 +133,7 @@ def sail_route(
         rows.append((obs.t, obs.x, obs.y, obs.heading))
         modes[cmd.mode.value] = modes.get(cmd.mode.value, 0) + 1
         if wp is not None and math.hypot(wp.x - obs.x, wp.y - obs.y) < orbit_radius_factor * wp.radius_m:
-            turn_near += abs(sdiff(obs.heading, prev_heading))
+            turn_near += abs(signed_diff(obs.heading, prev_heading))
         prev_heading = obs.heading
         obs = step(cmd.heading, dt)
     max_turn = max(max_turn, turn_near)

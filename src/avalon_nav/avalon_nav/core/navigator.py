@@ -49,6 +49,8 @@ import enum
 import math
 from dataclasses import dataclass
 
+from avalon_common.core.angles import signed_diff, wrap_2pi
+
 from .sailing import (
     PointOfSail,
     PolarLike,
@@ -56,7 +58,6 @@ from .sailing import (
     cached,
     heading_on_tack,
     point_of_sail,
-    sdiff,
     tack_of,
 )
 from .skipper import NavWaypoint
@@ -191,7 +192,7 @@ def cross_track(x: float, y: float, sx: float, sy: float, wx: float, wy: float) 
     if norm < 1e-6:
         return 0.0, bearing_to(x, y, wx, wy)
     ux, uy = lx / norm, ly / norm
-    return ux * (y - sy) - uy * (x - sx), math.atan2(uy, ux) % (2.0 * math.pi)
+    return ux * (y - sy) - uy * (x - sx), wrap_2pi(math.atan2(uy, ux))
 
 
 def route_heading(
@@ -210,7 +211,7 @@ def route_heading(
     up = params.baseline_no_go_rad if params.mode == "baseline" else polar.best_upwind(tws)[0]
     down = polar.best_downwind(tws)[0] if params.downwind_vmg else math.pi
     b = bearing_to(x, y, wp.x, wp.y)
-    r = sdiff(b, twd)
+    r = signed_diff(b, twd)
     if abs(r) < up:
         return heading_on_tack(twd, up, tack)
     if abs(r) > down:
@@ -261,8 +262,8 @@ class Navigator:
         return urgent or t - self.last_maneuver_t >= self.params.min_maneuver_interval_s
 
     def _start_maneuver(self, t: float, heading_now: float, cmd: float, twd: float) -> None:
-        rel0 = abs(sdiff(heading_now, twd))
-        rel1 = abs(sdiff(cmd, twd))
+        rel0 = abs(signed_diff(heading_now, twd))
+        rel1 = abs(signed_diff(cmd, twd))
         kind = Maneuver.TACK if rel0 + rel1 <= math.pi else Maneuver.JIBE
         self.maneuver = kind
         self.maneuver_start = t
@@ -281,16 +282,16 @@ class Navigator:
             if not math.isfinite(self.twd_mean):
                 self.twd_mean = twd
             self._t_wind = t if math.isfinite(t) else self._t_wind
-            return sdiff(twd, self.twd_mean)
+            return signed_diff(twd, self.twd_mean)
         k = min(1.0, (t - self._t_wind) / self.params.wind_mean_tau_s)
         self._t_wind = t
-        self.twd_mean = (self.twd_mean + k * sdiff(twd, self.twd_mean)) % (2.0 * math.pi)
-        return sdiff(twd, self.twd_mean)
+        self.twd_mean = wrap_2pi(self.twd_mean + k * signed_diff(twd, self.twd_mean))
+        return signed_diff(twd, self.twd_mean)
 
     def _update_wind_ref(self, twd: float) -> float:
         if (
             not math.isfinite(self.twd_ref)
-            or abs(sdiff(twd, self.twd_ref)) > self.params.wind_shift_threshold_rad
+            or abs(signed_diff(twd, self.twd_ref)) > self.params.wind_shift_threshold_rad
         ):
             self.twd_ref = twd
         return self.twd_ref
@@ -306,7 +307,7 @@ class Navigator:
             hdg = inp.heading if math.isfinite(inp.heading) else 0.0
             self.maneuver = Maneuver.NONE
             return HeadingCommand(
-                hdg % (2 * math.pi),
+                wrap_2pi(hdg),
                 PointOfSail.BEAM_REACH
                 if not math.isfinite(twd)
                 else point_of_sail(hdg, twd, self.polar.no_go_angle(tws), self.angles(tws)[0]),
@@ -346,7 +347,7 @@ class Navigator:
         )
 
         # --- in irons ------------------------------------------------------------------
-        rel_bow = sdiff(twd, heading_now)  # wind relative to the bow, + = from starboard
+        rel_bow = signed_diff(twd, heading_now)  # wind relative to the bow, + = from starboard
         # Slow compared with what the boat makes close-hauled in this wind (light air is not
         # "in irons"), and the bow inside the no-go zone.
         slow = min(p.irons_speed_mps, 0.5 * self.polar.speed(up, tws))
@@ -361,7 +362,7 @@ class Navigator:
                 if abs(rel_bow) > math.radians(2.0):
                     self.recovery_tack = 1 if rel_bow > 0 else -1  # fall off the way the bow points
                 else:
-                    r = sdiff(bearing_to(inp.x, inp.y, tx, ty), twd)
+                    r = signed_diff(bearing_to(inp.x, inp.y, tx, ty), twd)
                     self.recovery_tack = -1 if r > 0 else 1  # towards the target's side
         elif not stalled:
             self.irons_since = math.nan
@@ -410,11 +411,11 @@ class Navigator:
                 self._start_maneuver(t, heading_now, cmd, twd)
             else:
                 cmd = self._stay_on_tack(inp, tx, ty, twd, up, down)
-                mode = NavMode.BEAT if abs(sdiff(cmd, twd)) < math.pi / 2 else NavMode.RUN
+                mode = NavMode.BEAT if abs(signed_diff(cmd, twd)) < math.pi / 2 else NavMode.RUN
         # Manoeuvre in progress until the heading is close to the command.
         if self.maneuver != Maneuver.NONE:
             if (
-                abs(sdiff(heading_now, cmd)) < p.maneuver_tolerance_rad
+                abs(signed_diff(heading_now, cmd)) < p.maneuver_tolerance_rad
                 or t - self.maneuver_start > p.maneuver_timeout_s
             ):
                 self.maneuver = Maneuver.NONE
@@ -453,8 +454,8 @@ class Navigator:
         """(mode, wanted tack, heading) towards (tx, ty)."""
         assert self.tack is not None
         b = bearing_to(inp.x, inp.y, tx, ty)
-        r_ref = sdiff(b, twd_ref)  # target direction relative to the wind (decisions)
-        r = sdiff(b, twd)
+        r_ref = signed_diff(b, twd_ref)  # target direction relative to the wind (decisions)
+        r = signed_diff(b, twd)
         if up <= abs(r_ref) <= down:
             want = 1 if r_ref < 0 else -1  # the target lies on this tack's side
             # Steer the bearing unless the actual wind put it inside the VMG angles.
@@ -487,7 +488,7 @@ class Navigator:
         """Heading on the current tack while a manoeuvre must wait (overstanding briefly)."""
         assert self.tack is not None
         b = bearing_to(inp.x, inp.y, tx, ty)
-        r = sdiff(b, twd)
+        r = signed_diff(b, twd)
         if abs(r) < math.pi / 2:
             return heading_on_tack(twd, up, self.tack)
         return heading_on_tack(
@@ -512,7 +513,7 @@ class Navigator:
             self.hold_dir = -self.hold_dir  # the mark is well behind: turn back
         theta = p.hold_reach_rad - p.hold_gain_rad * along / wp.radius_m
         theta = min(max(theta, up + math.radians(5.0)), math.radians(150.0))
-        cmd = (twd + self.hold_dir * theta) % (2 * math.pi)
+        cmd = wrap_2pi(twd + self.hold_dir * theta)
         return NavMode.HOLD, tack_of(cmd, twd), cmd
 
 

@@ -18,7 +18,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from ._angles import wrap_2pi
+from avalon_common.core.angles import signed_diff, wrap_2pi
 
 
 @runtime_checkable
@@ -53,15 +53,9 @@ class PointOfSail(str, enum.Enum):
     RUNNING = "running"
 
 
-def sdiff(a: float, b: float) -> float:
-    """Scalar ``signed_diff``: a - b wrapped to (-pi, pi] rad (fast path for hot loops)."""
-    r = math.remainder(a - b, 2.0 * math.pi)
-    return math.pi if r <= -math.pi else r
-
-
 def true_wind_angle(heading: float, twd: float) -> float:
     """Where the true wind comes from relative to the bow, rad (-pi, pi], + = from starboard."""
-    return sdiff(twd, heading)
+    return signed_diff(twd, heading)
 
 
 def tack_of(heading: float, twd: float) -> int:

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._angles import circular_mean, wrap_2pi
+from avalon_common.core.angles import circular_mean, wrap_2pi
 
 # Below this ground speed a missing COG is harmless: the boat is (nearly) not moving.
 _STATIONARY_SOG = 0.1

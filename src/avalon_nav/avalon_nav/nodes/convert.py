@@ -10,6 +10,7 @@ import math
 from collections.abc import Iterable
 from typing import Any
 
+from avalon_common.core.angles import wrap_2pi
 from avalon_msgs.msg import AisReport as AisReportMsg
 from avalon_msgs.msg import AvoidanceStatus, Contact, HeadingCommand, MissionStatus, Waypoint
 
@@ -105,7 +106,7 @@ def heading_to_msg(cmd: CoreHeading, twd: float, tws: float, failsafe: int, stam
     """Core heading command -> avalon_msgs/HeadingCommand (with the filtered true wind)."""
     msg = HeadingCommand()
     msg.header.stamp = stamp
-    msg.heading = float(cmd.heading % (2 * math.pi))
+    msg.heading = float(wrap_2pi(cmd.heading))
     msg.point_of_sail = POINT_OF_SAIL[cmd.point_of_sail]
     if cmd.maneuver == Maneuver.TACK:
         msg.maneuver = HeadingCommand.MANEUVER_TACK
@@ -190,7 +191,7 @@ def decision_to_msg(
         c.x, c.y, c.vx, c.vy = float(a.x), float(a.y), float(a.vx), float(a.vy)
         c.radius = float(a.radius_m)
         c.distance = math.hypot(a.x - ox, a.y - oy)
-        c.bearing = math.atan2(a.y - oy, a.x - ox) % (2 * math.pi)
+        c.bearing = wrap_2pi(math.atan2(a.y - oy, a.x - ox))
         c.cpa = float(a.cpa_m)
         c.tcpa = float(a.tcpa_s)
         c.threat = int(a.threat)

@@ -26,6 +26,7 @@ from typing import Any
 
 import yaml
 
+from avalon_common.core.angles import wrap_2pi
 from avalon_common.core.geodesy import GeodesyError, LocalFrame
 
 from .environment import CurrentConfig, EnvironmentConfig, GustConfig, WaveConfig, WindConfig, WindShift
@@ -349,7 +350,7 @@ def _start(n: _Node, frame: LocalFrame) -> StartPose:
     sp = StartPose(
         x=xy[0],
         y=xy[1],
-        heading=n.angle("heading", 0.0) % (2 * math.pi),
+        heading=wrap_2pi(n.angle("heading", 0.0)),
         speed=n.speed("speed", 0.0, lo=0.0),
         sail=n.angle("sail", 0.0, lo=-180, hi=180),
     )
@@ -419,19 +420,19 @@ def _environment(n: _Node) -> EnvironmentConfig:
         s.done()
     wind = WindConfig(
         speed=w.speed("speed", 0.0, lo=0.0),
-        dir=w.angle("from", 0.0) % (2 * math.pi),
+        dir=wrap_2pi(w.angle("from", 0.0)),
         gusts=gusts,
         shifts=tuple(shifts),
     )
     w.done()
     c = n.node("current")
-    current = CurrentConfig(speed=c.speed("speed", 0.0, lo=0.0), dir=c.angle("towards", 0.0) % (2 * math.pi))
+    current = CurrentConfig(speed=c.speed("speed", 0.0, lo=0.0), dir=wrap_2pi(c.angle("towards", 0.0)))
     c.done()
     v = n.node("waves")
     waves = WaveConfig(
         height=v.number("height_m", 0.0, lo=0.0),
         period=v.number("period_s", 0.0, lo=0.0),
-        dir=v.angle("towards", 0.0) % (2 * math.pi),
+        dir=wrap_2pi(v.angle("towards", 0.0)),
     )
     v.done()
     grid = n.number("gust_grid_dt_s", 0.1, lo=0.0, lo_open=True)
@@ -506,7 +507,7 @@ def _servos(n: _Node, boat: Any) -> ServosConfig:
 
 def _ship(n: _Node, frame: LocalFrame) -> ShipSpec:
     mmsi = n.integer("mmsi", lo=1, hi=999_999_999)
-    course = n.angle("course") % (2 * math.pi)
+    course = wrap_2pi(n.angle("course"))
     speed = n.speed("speed", lo=0.0)
     changes = []
     for c in n.nodes("changes"):
@@ -514,7 +515,7 @@ def _ship(n: _Node, frame: LocalFrame) -> ShipSpec:
         changes.append(
             ShipChange(
                 t_s=c.number("t_s", lo=0.0),
-                course=None if course_c is None else course_c % (2 * math.pi),
+                course=None if course_c is None else wrap_2pi(course_c),
                 speed=c.speed("speed", None, lo=0.0) if (c.has("speed_kn") or c.has("speed_mps")) else None,
                 turn_rate=math.radians(c.number("turn_rate_deg_s", 2.0, lo=0.0, lo_open=True)),
                 accel=c.number("accel_mps2", 0.1, lo=0.0, lo_open=True),
