@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from geographiclib.geodesic import Geodesic
 
-from avalon_common.core.geodesy import GeodesyError, LocalFrame
+from avalon_common.core.geodesy import WGS84, GeodesyError, LocalFrame, metres_per_radian
 
 ORIGINS = [(47.37, 8.54), (60.1, 24.9), (-33.9, 151.2), (0.0, -30.0), (78.2, 15.6)]
 
@@ -49,3 +49,18 @@ def test_bad_coordinates_raise_named_errors():
         LocalFrame(91.0, 0.0)
     with pytest.raises(GeodesyError, match="longitude"):
         LocalFrame(0.0, 0.0).to_ned(0.0, float("nan"))
+
+
+@pytest.mark.parametrize("lat0", [0.0, 46.5, -70.0])
+def test_metres_per_radian_matches_the_local_frame_for_small_offsets(lat0: float) -> None:
+    frame = LocalFrame(lat0, 10.0)
+    north_m_per_rad, east_m_per_rad = metres_per_radian(lat0)
+    lat, lon = frame.to_geodetic(50.0, 0.0)
+    assert math.radians(lat - lat0) * north_m_per_rad == pytest.approx(50.0, abs=1e-3)
+    lat, lon = frame.to_geodetic(0.0, 50.0)
+    assert math.radians(lon - 10.0) * east_m_per_rad == pytest.approx(50.0, abs=1e-3)
+
+
+def test_wgs84_mean_radius_is_the_iugg_value() -> None:
+    assert WGS84.mean_radius_m == pytest.approx(6371008.8, abs=0.05)
+    assert WGS84.b_m == pytest.approx(6356752.314, abs=1e-3)

@@ -13,10 +13,36 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-# WGS84 ellipsoid
-WGS84_A = 6378137.0
-WGS84_F = 1.0 / 298.257223563
-WGS84_E2 = WGS84_F * (2.0 - WGS84_F)
+
+@dataclass(frozen=True)
+class Ellipsoid:
+    """An Earth ellipsoid: semi-major axis ``a_m`` (m) and flattening ``f``."""
+
+    a_m: float
+    f: float
+
+    @property
+    def e2(self) -> float:
+        """First eccentricity squared."""
+        return self.f * (2.0 - self.f)
+
+    @property
+    def b_m(self) -> float:
+        """Semi-minor (polar) axis, m."""
+        return self.a_m * (1.0 - self.f)
+
+    @property
+    def mean_radius_m(self) -> float:
+        """Mean radius (2a + b) / 3, m: the radius of a sphere standing in for the ellipsoid."""
+        return (2.0 * self.a_m + self.b_m) / 3.0
+
+
+#: The project's Earth model: every conversion between degrees and metres uses it.
+WGS84 = Ellipsoid(a_m=6378137.0, f=1.0 / 298.257223563)
+
+# the hot paths read plain floats
+_A = WGS84.a_m
+_E2 = WGS84.e2
 
 
 class GeodesyError(ValueError):
@@ -34,22 +60,33 @@ def geodetic_to_ecef(lat_deg: float, lon_deg: float, h_m: float = 0.0) -> tuple[
     """WGS84 latitude/longitude (deg) and ellipsoidal height (m) to ECEF metres."""
     lat, lon = math.radians(lat_deg), math.radians(lon_deg)
     sl, cl = math.sin(lat), math.cos(lat)
-    n = WGS84_A / math.sqrt(1.0 - WGS84_E2 * sl * sl)
-    return ((n + h_m) * cl * math.cos(lon), (n + h_m) * cl * math.sin(lon), (n * (1.0 - WGS84_E2) + h_m) * sl)
+    n = _A / math.sqrt(1.0 - _E2 * sl * sl)
+    return ((n + h_m) * cl * math.cos(lon), (n + h_m) * cl * math.sin(lon), (n * (1.0 - _E2) + h_m) * sl)
 
 
 def ecef_to_geodetic(x: float, y: float, z: float) -> tuple[float, float, float]:
     """ECEF metres to WGS84 latitude/longitude (deg) and height (m) (Bowring + refinement)."""
     lon = math.atan2(y, x)
     p = math.hypot(x, y)
-    lat = math.atan2(z, p * (1.0 - WGS84_E2))
+    lat = math.atan2(z, p * (1.0 - _E2))
     h = 0.0
     for _ in range(6):
         sl = math.sin(lat)
-        n = WGS84_A / math.sqrt(1.0 - WGS84_E2 * sl * sl)
-        h = p / math.cos(lat) - n if abs(lat) < math.radians(89.0) else z / sl - n * (1.0 - WGS84_E2)
-        lat = math.atan2(z, p * (1.0 - WGS84_E2 * n / (n + h)))
+        n = _A / math.sqrt(1.0 - _E2 * sl * sl)
+        h = p / math.cos(lat) - n if abs(lat) < math.radians(89.0) else z / sl - n * (1.0 - _E2)
+        lat = math.atan2(z, p * (1.0 - _E2 * n / (n + h)))
     return math.degrees(lat), math.degrees(lon), h
+
+
+def metres_per_radian(lat_deg: float) -> tuple[float, float]:
+    """(north, east) metres per radian of latitude and of longitude at ``lat_deg`` on WGS84.
+
+    The meridional radius of curvature and the prime-vertical one times cos(lat): small
+    offsets (metres) become degree offsets by dividing by these, as the local frame does.
+    """
+    sl = math.sin(math.radians(lat_deg))
+    w2 = 1.0 - _E2 * sl * sl
+    return _A * (1.0 - _E2) / (w2 * math.sqrt(w2)), _A / math.sqrt(w2) * math.cos(math.radians(lat_deg))
 
 
 @dataclass(frozen=True)
@@ -83,7 +120,7 @@ class LocalFrame:
         rn, re, rd = self._r  # type: ignore[attr-defined]
         # Start from the sphere's drop below the tangent plane, then correct the down
         # offset by the residual ellipsoidal height until the point lies on the ellipsoid.
-        down = (x_north_m**2 + y_east_m**2) / (2.0 * WGS84_A)
+        down = (x_north_m**2 + y_east_m**2) / (2.0 * _A)
         lat = lon = 0.0
         for _ in range(8):
             ex = self._o[0] + rn[0] * x_north_m + re[0] * y_east_m + rd[0] * down  # type: ignore[attr-defined]

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from avalon_common.core.angles import wrap_2pi_array, wrap_pi_array
+from avalon_common.core.geodesy import metres_per_radian
 
 from .common import HealthError
 
@@ -23,7 +24,6 @@ if TYPE_CHECKING:
     from .monitor import HealthMonitor, HealthReport
 
 Stream = list[tuple[float, tuple[float, ...]]]
-EARTH_RADIUS_M = 6371008.8
 
 
 @dataclass(frozen=True)
@@ -80,10 +80,11 @@ def _sample(track: Track, period_s: float, phase_s: float = 0.0) -> np.ndarray:
 
 
 def ned_to_latlon(x: np.ndarray, y: np.ndarray, origin: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
-    """Small-area inverse of the equirectangular projection at ``origin`` (deg)."""
+    """Small-area inverse of the equirectangular projection at ``origin`` (deg), WGS84 radii there."""
     lat0, lon0 = origin
-    lat = lat0 + np.degrees(x / EARTH_RADIUS_M)
-    lon = lon0 + np.degrees(y / (EARTH_RADIUS_M * math.cos(math.radians(lat0))))
+    north_m_per_rad, east_m_per_rad = metres_per_radian(lat0)
+    lat = lat0 + np.degrees(x / north_m_per_rad)
+    lon = lon0 + np.degrees(y / east_m_per_rad)
     return lat, lon
 
 

@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 
 from avalon_common.core.angles import wrap_2pi, wrap_pi
+from avalon_common.core.geodesy import WGS84, metres_per_radian
 
 from ._rng import NormalBuffer
 from .errors import FaultError
@@ -90,7 +91,6 @@ _SIGNALS: dict[type, dict[str, float]] = {
     ActuatorStateSample: {"rudder_left": 0.2, "rudder_right": 0.2, "sail": 0.2},
     AisSample: {},
 }
-_EARTH_R = 6378137.0
 _PARAMS: dict[str, tuple[str, ...]] = {
     "freeze": ("fields",),
     "random_walk": ("fields", "scale", "step"),
@@ -352,9 +352,9 @@ def _replace(sample: Any, values: dict[str, float]) -> Any:
 def _offset(sample: Any, off: dict[str, float]) -> Any:
     vals: dict[str, float] = {}
     if isinstance(sample, GpsFix):
-        lat = sample.lat + math.degrees(off.get("lat", 0.0) / _EARTH_R)
-        coslat = max(math.cos(math.radians(sample.lat)), 1e-6)
-        lon = sample.lon + math.degrees(off.get("lon", 0.0) / (_EARTH_R * coslat))
+        north_m_per_rad, east_m_per_rad = metres_per_radian(sample.lat)
+        lat = sample.lat + math.degrees(off.get("lat", 0.0) / north_m_per_rad)
+        lon = sample.lon + math.degrees(off.get("lon", 0.0) / max(east_m_per_rad, 1e-6 * WGS84.a_m))
         vals = {"lat": max(-90.0, min(90.0, lat)), "lon": (lon + 180.0) % 360.0 - 180.0}
     else:
         for n, d in off.items():
