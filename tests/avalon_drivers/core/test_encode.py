@@ -10,6 +10,7 @@ import pyais
 import pytest
 from pynmeagps import NMEAReader
 
+from avalon_common.core.frames import quaternion_from_rpy
 from avalon_drivers.core.ais import AisParser
 from avalon_drivers.core.encode import (
     EncodeError,
@@ -24,7 +25,7 @@ from avalon_drivers.core.encode import (
     encode_vtg,
 )
 from avalon_drivers.core.framing import LineFramer
-from avalon_drivers.core.imu import ImuParser, euler_to_quat
+from avalon_drivers.core.imu import ImuParser
 from avalon_drivers.core.nmea import Fix, NmeaParser, Velocity
 
 KN = 1852.0 / 3600.0
@@ -118,7 +119,7 @@ def test_vnymr_and_vnqmr_round_trip() -> None:
         assert s.mag_gauss == pytest.approx(mag, abs=0.000051)
         assert s.accel_mps2 == pytest.approx(acc, abs=0.00051)
         assert s.gyro_rad_s == pytest.approx(gyr, abs=0.00000051)
-        q = euler_to_quat(yaw, pitch, roll)
+        q = quaternion_from_rpy(roll, pitch, yaw)
         (line,) = framer.feed(encode_vnqmr(q, mag, acc, gyr))
         (s,) = parser.parse(line)
         assert _angle_err(s.heading_rad, yaw) < 1e-5 and s.pitch_rad == pytest.approx(pitch, abs=1e-5)

@@ -11,11 +11,12 @@ import math
 import random
 from pathlib import Path
 
+from avalon_common.core.frames import quaternion_from_rpy
 from avalon_drivers.core.ais import AisParser
 from avalon_drivers.core.encode import encode_hdt, encode_vnqmr, encode_vnymr
 from avalon_drivers.core.framing import Counters, LineFramer, read_chunks
 from avalon_drivers.core.fuzz import fuzz_inputs, mutate
-from avalon_drivers.core.imu import ImuParser, euler_to_quat
+from avalon_drivers.core.imu import ImuParser
 from avalon_drivers.core.nmea import NmeaParser, sentence_type
 from datafiles import DATA
 
@@ -57,7 +58,7 @@ def _imu_corpus() -> list[bytes]:
         yaw, pitch, roll = rng.uniform(0, 6.28), rng.uniform(-1, 1), rng.uniform(-1, 1)
         vec = tuple(rng.uniform(-9, 9) for _ in range(3))
         lines.append(encode_vnymr(yaw, pitch, roll, vec, vec, vec).rstrip())
-        lines.append(encode_vnqmr(euler_to_quat(yaw, pitch, roll), vec, vec, vec).rstrip())
+        lines.append(encode_vnqmr(quaternion_from_rpy(roll, pitch, yaw), vec, vec, vec).rstrip())
         lines.append(encode_hdt(yaw).rstrip())
     return lines
 

@@ -7,11 +7,11 @@ import random
 
 import pytest
 
+from avalon_common.core.frames import quaternion_from_rpy
 from avalon_drivers.core.framing import LineFramer, add_checksum
 from avalon_drivers.core.imu import (
     ImuDecoder,
     ImuParser,
-    euler_to_quat,
     parse_vectornav,
     quat_to_euler,
 )
@@ -46,7 +46,7 @@ def test_vnqmr_quaternion_to_euler_consistent() -> None:
     assert framed == [QMR]  # a real-manual line: its XOR checksum is valid
     (s,) = ImuParser().parse(QMR)
     assert s.quat_xyzw == (0.021375, -0.049923, 0.797361, -0.601055)
-    q = euler_to_quat(s.heading_rad, s.pitch_rad, s.roll_rad)
+    q = quaternion_from_rpy(s.roll_rad, s.pitch_rad, s.heading_rad)
     # Same rotation up to the quaternion sign.
     dot = sum(a * b for a, b in zip(q, s.quat_xyzw, strict=False)) / math.sqrt(
         sum(v * v for v in s.quat_xyzw)
@@ -61,7 +61,7 @@ def test_euler_quaternion_round_trip_random() -> None:
         yaw = rng.uniform(0, 2 * math.pi)
         pitch = rng.uniform(-1.5, 1.5)
         roll = rng.uniform(-3.1, 3.1)
-        y2, p2, r2 = quat_to_euler(*euler_to_quat(yaw, pitch, roll))
+        y2, p2, r2 = quat_to_euler(*quaternion_from_rpy(roll, pitch, yaw))
         assert abs(math.remainder(y2 - yaw, 2 * math.pi)) < 1e-9
         assert p2 == pytest.approx(pitch, abs=1e-9)
         assert abs(math.remainder(r2 - roll, 2 * math.pi)) < 1e-9
@@ -69,9 +69,9 @@ def test_euler_quaternion_round_trip_random() -> None:
 
 def test_known_attitudes() -> None:
     # 90 deg heading: east. Bow-up pitch and starboard-down roll keep their signs.
-    yaw, pitch, roll = quat_to_euler(*euler_to_quat(math.pi / 2, 0.2, 0.3))
+    yaw, pitch, roll = quat_to_euler(*quaternion_from_rpy(0.3, 0.2, math.pi / 2))
     assert (yaw, pitch, roll) == pytest.approx((math.pi / 2, 0.2, 0.3))
-    x, y, z, w = euler_to_quat(math.pi / 2, 0.0, 0.0)
+    x, y, z, w = quaternion_from_rpy(0.0, 0.0, math.pi / 2)
     assert (x, y, z, w) == pytest.approx((0.0, 0.0, math.sqrt(0.5), math.sqrt(0.5)))
 
 

@@ -29,8 +29,12 @@ class Attitude:
     accel_z: float = 0.0  # down
 
 
-def quaternion_from_enu_rpy(roll: float, pitch: float, yaw: float) -> tuple[float, float, float, float]:
-    """(x, y, z, w) of R = Rz(yaw) Ry(pitch) Rx(roll), FLU body in ENU."""
+def quaternion_from_rpy(roll: float, pitch: float, yaw: float) -> tuple[float, float, float, float]:
+    """Quaternion (x, y, z, w) of R = Rz(yaw) Ry(pitch) Rx(roll) (3-2-1 Euler angles, rad).
+
+    The formula holds in any right-handed pair of frames: FLU body in ENU (REP-103) as
+    well as FRD body in NED (the IMU's convention).
+    """
     cr, sr = math.cos(roll / 2), math.sin(roll / 2)
     cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
     cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
@@ -42,10 +46,16 @@ def quaternion_from_enu_rpy(roll: float, pitch: float, yaw: float) -> tuple[floa
     )
 
 
-def enu_rpy_from_quaternion(x: float, y: float, z: float, w: float) -> tuple[float, float, float]:
-    """Inverse of :func:`quaternion_from_enu_rpy` (normalises the quaternion first)."""
+def rpy_from_quaternion(
+    x: float, y: float, z: float, w: float, min_norm: float = 0.0
+) -> tuple[float, float, float]:
+    """(roll, pitch, yaw) rad, inverse of :func:`quaternion_from_rpy`.
+
+    Normalises the quaternion first; raises ValueError when its norm is not above ``min_norm``.
+    Roll and yaw in (-pi, pi], pitch in [-pi/2, pi/2].
+    """
     n = math.sqrt(x * x + y * y + z * z + w * w)
-    if not n > 0.0:
+    if not n > min_norm:
         raise ValueError("zero-length orientation quaternion")
     x, y, z, w = x / n, y / n, z / n, w / n
     roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))

@@ -18,9 +18,9 @@ from ..core.frames import (
     Attitude,
     cog_sog_to_velocity,
     compass_to_enu_yaw,
-    enu_rpy_from_quaternion,
     enu_yaw_to_compass,
-    quaternion_from_enu_rpy,
+    quaternion_from_rpy,
+    rpy_from_quaternion,
     velocity_to_cog_sog,
 )
 from ..core.geodesy import LocalFrame
@@ -61,7 +61,7 @@ def attitude_to_imu(
     msg = Imu()
     msg.header.stamp = stamp
     msg.header.frame_id = frame_id
-    qx, qy, qz, qw = quaternion_from_enu_rpy(att.roll, -att.pitch, compass_to_enu_yaw(att.heading))
+    qx, qy, qz, qw = quaternion_from_rpy(att.roll, -att.pitch, compass_to_enu_yaw(att.heading))
     msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = qx, qy, qz, qw
     msg.angular_velocity.x = att.roll_rate
     msg.angular_velocity.y = -att.pitch_rate
@@ -81,7 +81,7 @@ def attitude_to_imu(
 def imu_to_attitude(msg: Imu) -> Attitude:
     """sensor_msgs/Imu (ENU/FLU) -> thesis-convention Attitude."""
     o = msg.orientation
-    roll, pitch_flu, yaw = enu_rpy_from_quaternion(o.x, o.y, o.z, o.w)
+    roll, pitch_flu, yaw = rpy_from_quaternion(o.x, o.y, o.z, o.w)
     return Attitude(
         heading=enu_yaw_to_compass(yaw),
         roll=roll,

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from avalon_common.core.angles import wrap_2pi, wrap_pi
+from avalon_common.core.frames import rpy_from_quaternion
 
 from .framing import Counters, LineFramer
 from .nmea import Heading, NmeaParser, PitchRoll, RateOfTurn
@@ -69,30 +70,10 @@ def quat_to_euler(qx: float, qy: float, qz: float, qw: float) -> tuple[float, fl
     """(yaw, pitch, roll) in rad, 3-2-1 order, of a body-in-NED quaternion (scalar last).
 
     The quaternion is normalised first; yaw is returned in [0, 2pi), pitch in
-    [-pi/2, pi/2], roll in (-pi, pi].
+    [-pi/2, pi/2], roll in (-pi, pi]. Its inverse is ``frames.quaternion_from_rpy``.
     """
-    norm = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
-    if not norm > 1e-9:
-        raise ValueError("zero quaternion")
-    qx, qy, qz, qw = qx / norm, qy / norm, qz / norm, qw / norm
-    yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-    sin_pitch = max(-1.0, min(1.0, 2.0 * (qw * qy - qz * qx)))
-    pitch = math.asin(sin_pitch)
-    roll = math.atan2(2.0 * (qw * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy))
+    roll, pitch, yaw = rpy_from_quaternion(qx, qy, qz, qw, min_norm=1e-9)
     return wrap_2pi(yaw), pitch, wrap_pi(roll)
-
-
-def euler_to_quat(yaw: float, pitch: float, roll: float) -> tuple[float, float, float, float]:
-    """Body-in-NED quaternion (x, y, z, w) of 3-2-1 Euler angles in rad (inverse of above)."""
-    cy, sy = math.cos(yaw / 2.0), math.sin(yaw / 2.0)
-    cp, sp = math.cos(pitch / 2.0), math.sin(pitch / 2.0)
-    cr, sr = math.cos(roll / 2.0), math.sin(roll / 2.0)
-    return (
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-        cr * cp * cy + sr * sp * sy,
-    )
 
 
 def parse_vectornav(sentence: bytes, t_s: float = _NAN) -> ImuSample | None:
