@@ -7,10 +7,14 @@ import math
 import pytest
 
 from avalon_drivers.core.maestro import (
+    ACTUATORS,
+    CALIBRATION_PARAMS,
+    DEFAULT_CALIBRATIONS,
     ERROR_SERIAL_PROTOCOL,
     MaestroEmulator,
     MaestroError,
     ServoCalibration,
+    declare_calibration,
     decode_position,
     encode_get_errors,
     encode_get_position,
@@ -148,3 +152,26 @@ def test_emulator_moving_state_and_go_home() -> None:
     assert emu.feed(bytes([0x93])) == b"\x00"
     emu.feed(bytes([0xA2]))
     assert emu.target_us(0) == 1500
+
+
+def test_declare_calibration_declares_every_field_with_defaults_and_ranges() -> None:
+    declared: dict[str, tuple] = {}
+
+    def declare(name: str, default, description: str, value_range):
+        declared[name] = (default, description, value_range)
+        return 3 if name == "sail.channel" else default
+
+    cal = declare_calibration("sail", declare)
+    assert list(declared) == [f"sail.{p.field}" for p in CALIBRATION_PARAMS]
+    assert declared["sail.channel"] == (2, "sail: Maestro channel", (0, 23))
+    assert declared["sail.reversed"][2] is None
+    assert cal == ServoCalibration(channel=3, center_us=1500.0, us_per_rad=1000.0 / math.pi)
+    assert set(ACTUATORS) == set(DEFAULT_CALIBRATIONS)
+
+
+def test_declare_calibration_names_the_actuator_of_a_bad_value() -> None:
+    def declare(name: str, default, description: str, value_range):
+        return 2500.0 if name == "rudder_left.center_us" else default
+
+    with pytest.raises(MaestroError, match="rudder_left: center_us 2500.0 outside"):
+        declare_calibration("rudder_left", declare)

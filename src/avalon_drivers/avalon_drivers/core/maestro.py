@@ -23,6 +23,7 @@ puts it behind a pty for hardware-in-the-loop and calls `advance` with its own t
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 CMD_SET_TARGET = 0x84
@@ -192,6 +193,62 @@ DEFAULT_CALIBRATIONS: dict[str, ServoCalibration] = {
     "rudder_right": ServoCalibration(channel=1, center_us=1500.0, us_per_rad=900.0),
     "sail": ServoCalibration(channel=2, center_us=1500.0, us_per_rad=1000.0 / math.pi),
 }
+#: The actuators, in the order of the ActuatorCommand/ActuatorState fields.
+ACTUATORS: tuple[str, ...] = tuple(DEFAULT_CALIBRATIONS)
+
+ParamValue = int | float | bool
+#: ``declare(name, default, description, value_range)`` -> the value in force (a node's
+#: parameter declaration, or anything else that supplies values).
+Declare = Callable[[str, ParamValue, str, tuple[float, float] | None], ParamValue]
+
+
+@dataclass(frozen=True)
+class CalibrationParam:
+    """One calibration parameter ``<actuator>.<field>``: its ServoCalibration field, a
+    description (unit included) and its allowed range (None for the bool)."""
+
+    field: str
+    description: str
+    value_range: tuple[float, float] | None
+
+
+_PULSE_RANGE_US = (100.0, 4000.0)
+#: The calibration parameters of each actuator, as the servo driver and the simulator's
+#: emulated Maestro both declare them.
+CALIBRATION_PARAMS: tuple[CalibrationParam, ...] = (
+    CalibrationParam("channel", "Maestro channel", (0, MAX_CHANNEL)),
+    CalibrationParam("center_us", "pulse at 0 rad, us", _PULSE_RANGE_US),
+    CalibrationParam("us_per_rad", "us per rad", (1.0, 10000.0)),
+    CalibrationParam("min_us", "lowest pulse, us", _PULSE_RANGE_US),
+    CalibrationParam("max_us", "highest pulse, us", _PULSE_RANGE_US),
+    CalibrationParam("reversed", "angle sign reversed", None),
+)
+
+
+def declare_calibration(name: str, declare: Declare) -> ServoCalibration:
+    """``name``'s calibration from the parameters of :data:`CALIBRATION_PARAMS`, declared
+    through ``declare`` with the defaults of :data:`DEFAULT_CALIBRATIONS`.
+
+    Raises MaestroError naming the actuator for an inconsistent calibration.
+    """
+    default = DEFAULT_CALIBRATIONS[name]
+    v = {
+        p.field: declare(
+            f"{name}.{p.field}", getattr(default, p.field), f"{name}: {p.description}", p.value_range
+        )
+        for p in CALIBRATION_PARAMS
+    }
+    try:
+        return ServoCalibration(
+            channel=int(v["channel"]),
+            center_us=float(v["center_us"]),
+            us_per_rad=float(v["us_per_rad"]),
+            min_us=float(v["min_us"]),
+            max_us=float(v["max_us"]),
+            reversed=bool(v["reversed"]),
+        )
+    except MaestroError as exc:
+        raise MaestroError(f"{name}: {exc}") from None
 
 
 @dataclass

@@ -8,9 +8,9 @@ safe position instead: rudders centred, sail eased to ``sail_eased_rad`` on the 
 boom was; ``failsafe_active`` is then true.
 
 Calibration per actuator (``rudder_left.*``, ``rudder_right.*``, ``sail.*``): ``channel``,
-``center_us``, ``us_per_rad``, ``min_us``, ``max_us``, ``reversed`` (defaults:
-`core.maestro.DEFAULT_CALIBRATIONS`). The port reconnects with back-off; while it is down
-the measured angles are NaN.
+``center_us``, ``us_per_rad``, ``min_us``, ``max_us``, ``reversed`` (declared from
+`core.maestro.CALIBRATION_PARAMS`, defaults `core.maestro.DEFAULT_CALIBRATIONS`). The port
+reconnects with back-off; while it is down the measured angles are NaN.
 
 Run: ``ros2 run avalon_drivers servo_driver --ros-args -p port:=/dev/ttyACM0``.
 """
@@ -31,16 +31,14 @@ from avalon_msgs.msg import ActuatorCommand, ActuatorState
 from ..core.backoff import Backoff
 from ..core.command_timeout import CommandTimeout, ServoCommand
 from ..core.maestro import (
-    DEFAULT_CALIBRATIONS,
-    MaestroError,
+    ACTUATORS,
     ServoCalibration,
+    declare_calibration,
     decode_position,
     encode_get_position,
     encode_set_target,
 )
 from .port import PortLike, open_port
-
-ACTUATORS = ("rudder_left", "rudder_right", "sail")
 
 
 class ServoDriver(AvalonNode):
@@ -70,7 +68,9 @@ class ServoDriver(AvalonNode):
             "sail_eased_rad", 1.2, "boom angle of the safe position (magnitude), rad", (0.0, math.pi)
         )
         self.timeout = CommandTimeout(timeout_s, eased)
-        self.cal: dict[str, ServoCalibration] = {name: self._declare_calibration(name) for name in ACTUATORS}
+        self.cal: dict[str, ServoCalibration] = {
+            name: declare_calibration(name, self.declare) for name in ACTUATORS
+        }
         channels = [c.channel for c in self.cal.values()]
         if len(set(channels)) != len(channels):
             raise ValueError(f"actuator channels must differ, got {channels}")
@@ -90,25 +90,6 @@ class ServoDriver(AvalonNode):
         self.create_subscription(ActuatorCommand, "control/actuators", self._on_command, COMMAND)
         self.create_timer(1.0 / rate_hz, self._tick)
         self.create_timer(1.0, self._publish_diagnostics)
-
-    def _declare_calibration(self, name: str) -> ServoCalibration:
-        d = DEFAULT_CALIBRATIONS[name]
-        us_range = (100.0, 4000.0)
-        try:
-            return ServoCalibration(
-                channel=self.declare(f"{name}.channel", d.channel, f"{name}: Maestro channel", (0, 23)),
-                center_us=self.declare(
-                    f"{name}.center_us", d.center_us, f"{name}: pulse at 0 rad, us", us_range
-                ),
-                us_per_rad=self.declare(
-                    f"{name}.us_per_rad", d.us_per_rad, f"{name}: us per rad", (1.0, 10000.0)
-                ),
-                min_us=self.declare(f"{name}.min_us", d.min_us, f"{name}: lowest pulse, us", us_range),
-                max_us=self.declare(f"{name}.max_us", d.max_us, f"{name}: highest pulse, us", us_range),
-                reversed=self.declare(f"{name}.reversed", d.reversed, f"{name}: angle sign reversed"),
-            )
-        except MaestroError as exc:
-            raise ValueError(f"{name}: {exc}") from None
 
     def _apply(self, changed: dict[str, Any]) -> None:
         if "command_timeout_s" in changed:

@@ -45,13 +45,11 @@ from avalon_drivers.core.encode import (
     encode_vnymr,
     encode_vtg,
 )
-from avalon_drivers.core.maestro import DEFAULT_CALIBRATIONS, MaestroEmulator, ServoCalibration
+from avalon_drivers.core.maestro import ACTUATORS, DEFAULT_CALIBRATIONS, MaestroEmulator, ServoCalibration
 
 from .errors import SimError
 from .samples import ActuatorCommand, AisSample, GpsFix, GpsVel, ImuSample, WindSample
 
-#: Actuators in Maestro order, as the servo driver names them.
-ACTUATORS = ("rudder_left", "rudder_right", "sail")
 FEEDBACK_MODES = ("sim", "maestro")
 
 

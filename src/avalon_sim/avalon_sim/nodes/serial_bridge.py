@@ -43,7 +43,7 @@ from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.node import AvalonNode, spin_node
 from avalon_common.ros.qos import COMMAND, SENSOR
-from avalon_drivers.core.maestro import DEFAULT_CALIBRATIONS, MaestroError, ServoCalibration
+from avalon_drivers.core.maestro import declare_calibration
 from avalon_msgs.msg import ActuatorCommand as ActuatorCommandMsg
 from avalon_msgs.msg import ActuatorState, AisReport, Wind
 from avalon_sim.core.samples import ActuatorCommand, AisSample, GpsFix, GpsVel, ImuSample, WindSample
@@ -157,7 +157,7 @@ class SerialBridge(AvalonNode):
             "maestro_rate_us_per_s", 2000.0, "emulator slew rate when it moves on its own, us/s", (1.0, 1e6)
         )
         self._diag_period = d("diagnostics_period_s", 1.0, "diagnostics period, wall s", (0.1, 60.0))
-        calibrations = {name: self._declare_calibration(name) for name in ACTUATORS}
+        calibrations = {name: declare_calibration(name, self.declare) for name in ACTUATORS}
         try:
             self.cfg = LinkConfig(start_utc=parse_utc(start_utc), uere_m=uere_m)
             self.maestro = MaestroLink(calibrations, feedback=feedback, rate_us_per_s=rate)
@@ -206,26 +206,6 @@ class SerialBridge(AvalonNode):
         if "maestro" in self.ptys:
             self._thread = threading.Thread(target=self._maestro_loop, name="maestro", daemon=True)
             self._thread.start()
-
-    def _declare_calibration(self, name: str) -> ServoCalibration:
-        """The servo driver's calibration parameters, same names and defaults."""
-        c = DEFAULT_CALIBRATIONS[name]
-        us_range = (100.0, 4000.0)
-        try:
-            return ServoCalibration(
-                channel=self.declare(f"{name}.channel", c.channel, f"{name}: Maestro channel", (0, 23)),
-                center_us=self.declare(
-                    f"{name}.center_us", c.center_us, f"{name}: pulse at 0 rad, us", us_range
-                ),
-                us_per_rad=self.declare(
-                    f"{name}.us_per_rad", c.us_per_rad, f"{name}: us per rad", (1.0, 10000.0)
-                ),
-                min_us=self.declare(f"{name}.min_us", c.min_us, f"{name}: lowest pulse, us", us_range),
-                max_us=self.declare(f"{name}.max_us", c.max_us, f"{name}: highest pulse, us", us_range),
-                reversed=self.declare(f"{name}.reversed", c.reversed, f"{name}: angle sign reversed"),
-            )
-        except MaestroError as exc:
-            raise ValueError(f"{name}: {exc}") from None
 
     # ------------------------------------------------------------------ sensors -> ptys
     def _write(self, dev: str, data: bytes, lines: int) -> None:
