@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -346,6 +346,48 @@ class _Geometry:
         return blk, (in_cc if with_cone else None), dw, ww
 
 
+@dataclass(frozen=True, slots=True)
+class _Context:
+    """The boat's side of one decision: position (NED m), velocity over ground (m/s) and its
+    speed, present and preferred heading (rad), true wind, the polar speed and velocity on
+    the preferred heading, the point-contact horizon (s), and whether the previous evasive
+    heading (at ``commit_speed`` m/s on ``commit_heading`` rad) is a commitment to test."""
+
+    ox: float
+    oy: float
+    v0x: float
+    v0y: float
+    speed0: float
+    heading: float
+    preferred_heading: float
+    twd: float
+    tws: float
+    pref_speed: float
+    horizon: float
+    vpx: float
+    vpy: float
+    was_active: bool
+    commit: bool
+    commit_speed: float
+    commit_heading: float
+
+
+@dataclass(frozen=True, slots=True)
+class _Assessment:
+    """The contacts' side: geometry, the largest horizon (s), per-contact assessments,
+    which contacts block the preferred velocity (with the clear margin) and the committed
+    one, TCPA (s) per row and contact, and the rows' velocities (m/s)."""
+
+    g: _Geometry
+    horizon: float
+    assessments: tuple[ContactAssessment, ...]
+    pref_blocked: np.ndarray
+    committed_blocked: np.ndarray
+    tcpa: np.ndarray
+    rows_x: np.ndarray
+    rows_y: np.ndarray
+
+
 @dataclass
 class Avoidance:
     """Stateful avoidance decision maker (keeps the previous decision for hysteresis and for
@@ -448,8 +490,7 @@ class Avoidance:
             wx = v * math.cos(dec.heading) - g.vbx
             wy = v * math.sin(dec.heading) - g.vby
             t = np.maximum((wx * g.dx + wy * g.dy) / np.maximum(wx * wx + wy * wy, 1e-12), 0.0)
-            # Built frozen; filling in this one derived field avoids a second construction.
-            object.__setattr__(dec, "min_cpa_m", float(np.min(np.hypot(g.dx - wx * t, g.dy - wy * t))))
+            dec = replace(dec, min_cpa_m=float(np.min(np.hypot(g.dx - wx * t, g.dy - wy * t))))
         self.last = dec
         return dec
 
@@ -473,25 +514,14 @@ class Avoidance:
         ``tws`` m/s; ``contacts`` dead-reckoned to now; ``maneuvering`` True while tacking or
         jibing (the previous decision is held, for at most ``max_hold_s`` if the time ``now_s``
         s is given: a tack that stalls must not freeze the avoidance).
+
+        Steps: the hold timer; no contacts -> inactive; assess every contact; then hold
+        (manoeuvring), stay inactive (preferred course clear), keep the committed evasive
+        heading, or select a new one among the sailable candidates.
         """
-        p = self.params
-        if maneuvering and math.isfinite(now_s):
-            if math.isnan(self._hold_since):
-                self._hold_since = now_s
-            if now_s - self._hold_since > p.max_hold_s:
-                maneuvering = False
-        elif not maneuvering:
-            self._hold_since = math.nan
-        ox, oy = float(own_pos[0]), float(own_pos[1])
-        v0x, v0y = float(own_vel[0]), float(own_vel[1])
-        speed0 = math.hypot(v0x, v0y)
-        n = len(contacts)
-        pref_speed = self.pref_speed(preferred_heading, twd, tws, speed0)
-        horizon = derive_horizon(p, pref_speed)  # for a point contact (reported when there is none)
-        vpx, vpy = pref_speed * math.cos(preferred_heading), pref_speed * math.sin(preferred_heading)
-        was_active = self.last is not None and self.last.active
-        g: _Geometry | None = None
-        if n == 0:
+        maneuvering = self._hold_timer(maneuvering, now_s)
+        ctx = self._context(own_pos, own_vel, heading, preferred_heading, twd, tws, maneuvering)
+        if len(contacts) == 0:
             dec = AvoidanceDecision(
                 False,
                 wrap_2pi(preferred_heading),
@@ -499,30 +529,99 @@ class Avoidance:
                 math.nan,
                 "no contacts",
                 held=maneuvering,
-                horizon_s=horizon,
+                horizon_s=ctx.horizon,
             )
-            return self._finish(dec, g, twd, tws, speed0)
+            return self._finish(dec, None, twd, tws, ctx.speed0)
+        a = self._assess(ctx, contacts)
+        if maneuvering:
+            dec = self._hold(a.assessments, preferred_heading, a.horizon)
+        elif not a.pref_blocked.any():
+            dec = AvoidanceDecision(
+                False,
+                wrap_2pi(preferred_heading),
+                math.nan,
+                math.nan,
+                "clear",
+                horizon_s=a.horizon,
+                contacts=a.assessments,
+            )
+        else:
+            dec = self._keep_commitment(ctx, a) or self._select(ctx, a)
+        return self._finish(dec, a.g, twd, tws, ctx.speed0)
 
-        horizons = np.asarray(derive_horizon(p, pref_speed, contacts.radius), dtype=float).reshape(-1)
-        horizon = float(horizons.max())
-        g = _Geometry(contacts, ox, oy, p.own_radius_m + p.safety_margin_m, horizons)
-        # --- per-contact assessment on the present and the preferred velocity ------------
-        # Rows: present velocity, preferred velocity, preferred with the clear margin (while
-        # active: hysteresis, the route must clear a larger radius to end avoidance), and the
-        # evasive velocity already chosen (to commit to it).
+    def _hold_timer(self, maneuvering: bool, now_s: float) -> bool:
+        """``maneuvering``, cleared once the hold has lasted ``max_hold_s``."""
+        if maneuvering and math.isfinite(now_s):
+            if math.isnan(self._hold_since):
+                self._hold_since = now_s
+            if now_s - self._hold_since > self.params.max_hold_s:
+                maneuvering = False
+        elif not maneuvering:
+            self._hold_since = math.nan
+        return maneuvering
+
+    def _context(
+        self,
+        own_pos: tuple[float, float],
+        own_vel: tuple[float, float],
+        heading: float,
+        preferred_heading: float,
+        twd: float,
+        tws: float,
+        maneuvering: bool,
+    ) -> _Context:
+        """The boat's side of the decision: its state, the preferred velocity, the commitment."""
+        p = self.params
+        v0x, v0y = float(own_vel[0]), float(own_vel[1])
+        speed0 = math.hypot(v0x, v0y)
+        pref_speed = self.pref_speed(preferred_heading, twd, tws, speed0)
         last = self.last
+        was_active = last is not None and last.active
         commit = was_active and last is not None and not last.all_blocked and not maneuvering
-        ks = self.pref_speed(last.heading, twd, tws, speed0) if commit else 0.0
-        kh = last.heading if commit else 0.0
-        rows_x = np.array([v0x, vpx, vpx, ks * math.cos(kh)])
-        rows_y = np.array([v0y, vpy, vpy, ks * math.sin(kh)])
-        scales = np.array([1.0, 1.0, p.clear_margin if was_active else 1.0, 1.0])
+        return _Context(
+            ox=float(own_pos[0]),
+            oy=float(own_pos[1]),
+            v0x=v0x,
+            v0y=v0y,
+            speed0=speed0,
+            heading=heading,
+            preferred_heading=preferred_heading,
+            twd=twd,
+            tws=tws,
+            pref_speed=pref_speed,
+            horizon=derive_horizon(p, pref_speed),  # for a point contact (reported when there is none)
+            vpx=pref_speed * math.cos(preferred_heading),
+            vpy=pref_speed * math.sin(preferred_heading),
+            was_active=was_active,
+            commit=commit,
+            commit_speed=self.pref_speed(last.heading, twd, tws, speed0)
+            if commit and last is not None
+            else 0.0,
+            commit_heading=last.heading if commit and last is not None else 0.0,
+        )
+
+    def _assess(self, ctx: _Context, contacts: ContactArrays) -> _Assessment:
+        """Per-contact assessment on the present and the preferred velocity.
+
+        Rows: present velocity, preferred velocity, preferred with the clear margin (while
+        active: hysteresis, the route must clear a larger radius to end avoidance), and the
+        evasive velocity already chosen (to commit to it).
+        """
+        p = self.params
+        n = len(contacts)
+        horizons = np.asarray(derive_horizon(p, ctx.pref_speed, contacts.radius), dtype=float).reshape(-1)
+        g = _Geometry(contacts, ctx.ox, ctx.oy, p.own_radius_m + p.safety_margin_m, horizons)
+        ks, kh = ctx.commit_speed, ctx.commit_heading
+        rows_x = np.array([ctx.v0x, ctx.vpx, ctx.vpx, ks * math.cos(kh)])
+        rows_y = np.array([ctx.v0y, ctx.vpy, ctx.vpy, ks * math.sin(kh)])
+        scales = np.array([1.0, 1.0, p.clear_margin if ctx.was_active else 1.0, 1.0])
         blk, in_cc, dw, ww = g.blocked(rows_x, rows_y, scales, with_cone=True)
+        assert in_cc is not None
         pref_blocked = blk[2]
         tcpa_all = np.where(ww > 1e-12, dw / np.maximum(ww, 1e-12), 0.0)
         tcpa0 = tcpa_all[0]
         t0 = np.maximum(tcpa0, 0.0)
-        cpa0 = np.hypot(g.dx - (v0x - g.vbx) * t0, g.dy - (v0y - g.vby) * t0)
+        cpa0 = np.hypot(g.dx - (ctx.v0x - g.vbx) * t0, g.dy - (ctx.v0y - g.vby) * t0)
         threat = np.where(
             blk[0], 3, np.where(in_cc[0] | blk[1], 2, np.where((cpa0 < 2 * g.R) & (tcpa0 > 0), 1, 0))
         )
@@ -530,7 +629,7 @@ class Avoidance:
         sits = [Situation.NONE] * n
         rel_idx = np.flatnonzero(relevant)
         if rel_idx.size:
-            course = math.atan2(v0y, v0x) if speed0 > p.stationary_speed_mps else heading
+            course = math.atan2(ctx.v0y, ctx.v0x) if ctx.speed0 > p.stationary_speed_mps else ctx.heading
             for i, st in zip(
                 rel_idx.tolist(),
                 classify_situations(
@@ -554,81 +653,80 @@ class Avoidance:
                 g.R.tolist(),
             )
         )
-        if maneuvering:
-            dec = self._hold(assessments, preferred_heading, horizon)
-            return self._finish(dec, g, twd, tws, speed0)
-        if not pref_blocked.any():
-            dec = AvoidanceDecision(
-                False,
-                wrap_2pi(preferred_heading),
-                math.nan,
-                math.nan,
-                "clear",
-                horizon_s=horizon,
-                contacts=assessments,
-            )
-            return self._finish(dec, g, twd, tws, speed0)
+        return _Assessment(
+            g, float(horizons.max()), assessments, pref_blocked, blk[3], tcpa_all, rows_x, rows_y
+        )
 
-        # Most urgent threat: the earliest closest approach on the preferred course.
-        thr = np.flatnonzero(pref_blocked)
-        urgency = np.where(tcpa_all[1, thr] > 0, tcpa_all[1, thr], np.inf)
+    def _threat(self, a: _Assessment) -> tuple[np.ndarray, ContactAssessment, float]:
+        """(indices blocking the preferred course, the most urgent of them -- the earliest
+        closest approach on the preferred course --, the time s to place NP at)."""
+        p = self.params
+        thr = np.flatnonzero(a.pref_blocked)
+        urgency = np.where(a.tcpa[1, thr] > 0, a.tcpa[1, thr], np.inf)
         j_star = int(thr[int(np.argmin(urgency))])
         t_s = float(urgency.min()) if np.isfinite(urgency.min()) else 0.0
-        t_s = min(max(t_s, p.np_min_time_s), p.np_max_time_s)
-        a_star = assessments[j_star]
+        return thr, a.assessments[j_star], min(max(t_s, p.np_min_time_s), p.np_max_time_s)
 
-        # Commit to an evasive heading while it keeps its margin (Rule 8: one substantial,
-        # readily apparent alteration rather than a succession of small ones).
-        if commit and not blk[3].any():
-            kx, ky = float(rows_x[3]), float(rows_y[3])
-            kt = np.minimum(np.maximum(tcpa_all[3], 0.0), g.horizon)
-            kclear = np.hypot(g.dx - (kx - g.vbx) * kt, g.dy - (ky - g.vby) * kt) - g.R
-            if bool(np.all(kclear >= (p.selection_margin - 1.0) * g.R)):
-                assert last is not None
-                dec = AvoidanceDecision(
-                    True,
-                    last.heading,
-                    ox + kx * t_s,
-                    oy + ky * t_s,
-                    last.reason,
-                    False,
-                    False,
-                    horizon,
-                    a_star.mmsi,
-                    assessments,
-                )
-                return self._finish(dec, g, twd, tws, speed0)
+    def _keep_commitment(self, ctx: _Context, a: _Assessment) -> AvoidanceDecision | None:
+        """The evasive heading already chosen, while it keeps its margin (Rule 8: one
+        substantial, readily apparent alteration rather than a succession of small ones);
+        None when there is none to keep."""
+        last = self.last
+        if not ctx.commit or last is None or a.committed_blocked.any():
+            return None
+        p, g = self.params, a.g
+        kx, ky = float(a.rows_x[3]), float(a.rows_y[3])
+        kt = np.minimum(np.maximum(a.tcpa[3], 0.0), g.horizon)
+        kclear = np.hypot(g.dx - (kx - g.vbx) * kt, g.dy - (ky - g.vby) * kt) - g.R
+        if not bool(np.all(kclear >= (p.selection_margin - 1.0) * g.R)):
+            return None
+        _, a_star, t_s = self._threat(a)
+        return AvoidanceDecision(
+            True,
+            last.heading,
+            ctx.ox + kx * t_s,
+            ctx.oy + ky * t_s,
+            last.reason,
+            False,
+            False,
+            a.horizon,
+            a_star.mmsi,
+            a.assessments,
+        )
 
-        tws_ok = math.isfinite(tws) and math.isfinite(twd)
-        if tws_ok:
-            cand_h, cand_s, cand_v = self.candidate_velocities(twd, tws)
-        else:
-            # Without wind we cannot know what is sailable: every heading at present speed.
-            m = max(int(round(TWO_PI / p.heading_step_rad)), 8)
-            cand_h = np.arange(m) * (TWO_PI / m)
-            cand_s = np.full(m, max(speed0, p.min_speed_mps))
-            cand_v = np.stack([cand_s * np.cos(cand_h), cand_s * np.sin(cand_h)], axis=1)
+    def _candidates(self, ctx: _Context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Candidate headings, speeds and velocities: the sailable ones, or without wind
+        (we cannot know what is sailable) every heading at the present speed."""
+        if math.isfinite(ctx.tws) and math.isfinite(ctx.twd):
+            return self.candidate_velocities(ctx.twd, ctx.tws)
+        p = self.params
+        m = max(int(round(TWO_PI / p.heading_step_rad)), 8)
+        cand_h = np.arange(m) * (TWO_PI / m)
+        cand_s = np.full(m, max(ctx.speed0, p.min_speed_mps))
+        return cand_h, cand_s, np.stack([cand_s * np.cos(cand_h), cand_s * np.sin(cand_h)], axis=1)
 
-        colreg = any(assessments[j].situation in _COLREG_STARBOARD for j in thr.tolist())
-
+    def _select(self, ctx: _Context, a: _Assessment) -> AvoidanceDecision:
+        """A new evasive heading: the cheapest free candidate with room, else the one with
+        the largest clearance when every candidate is blocked."""
+        p, g = self.params, a.g
+        thr, a_star, t_s = self._threat(a)
+        cand_h, cand_s, cand_v = self._candidates(ctx)
         if cand_h.size == 0:
-            dec = AvoidanceDecision(
+            return AvoidanceDecision(
                 True,
-                wrap_2pi(preferred_heading),
+                wrap_2pi(ctx.preferred_heading),
                 math.nan,
                 math.nan,
                 "no sailable heading",
                 True,
-                horizon_s=horizon,
+                horizon_s=a.horizon,
                 threat_mmsi=a_star.mmsi,
-                contacts=assessments,
+                contacts=a.assessments,
             )
-            return self._finish(dec, g, twd, tws, speed0)
-
         # Only contacts that could reach their enlarged disc within the horizon matter here.
         vmax = float(cand_s.max())
         reach = g.dist - g.R * p.selection_margin <= (vmax + g.vb_speed) * g.horizon
-        gs = g.subset(np.flatnonzero(reach | pref_blocked))
+        gs = g.subset(np.flatnonzero(reach | a.pref_blocked))
         cvx, cvy = cand_v[:, 0], cand_v[:, 1]
         blocked_k, _, dw, ww = gs.blocked(cvx, cvy, 1.0)
         free = ~blocked_k.any(axis=1)
@@ -649,28 +747,8 @@ class Avoidance:
                 f"(clearance {clear_min[k]:.0f} m), threat {a_star.mmsi} ({a_star.situation.value})"
             )
         else:
-            cost = np.abs(signed_diff_array(cand_h, preferred_heading))
-            if colreg:
-                cost = cost + p.w_port_turn * (signed_diff_array(cand_h, heading) < -1e-6)
-            # Prefer the rear semicircle of every moving threat (fig. 36): penalise a CPA on
-            # the contact's front side, in proportion to how far forward it is.
-            moving = thr[g.vb_speed[thr] >= p.stationary_speed_mps]
-            if moving.size:
-                dxj, dyj, vxj, vyj = g.dx[moving], g.dy[moving], g.vbx[moving], g.vby[moving]
-                mx = cvx[:, None] - vxj
-                my = cvy[:, None] - vyj
-                tt = np.maximum((mx * dxj + my * dyj) / np.maximum(mx * mx + my * my, 1e-12), 0.0)
-                rx, ry = mx * tt - dxj, my * tt - dyj  # A relative to B at the CPA
-                sp = g.vb_speed[moving]
-                ahead = (rx * (vxj / sp) + ry * (vyj / sp)) / np.maximum(np.hypot(rx, ry), 1e-9)
-                cost = cost + p.w_ahead * np.clip(ahead, 0.0, 1.0).max(axis=1)
-            if tws_ok:
-                cur_tack = 1.0 if signed_diff(twd, heading) >= 0.0 else -1.0
-                cand_tack = np.where(signed_diff_array(twd, cand_h) >= 0.0, 1.0, -1.0)
-                cost = cost + p.w_maneuver * (cand_tack != cur_tack)
-                cost = cost + p.w_slow * (1.0 - cand_s / max(vmax, 1e-9))
-            if was_active and self.last is not None and not self.last.all_blocked:
-                cost = cost + p.w_change * np.abs(signed_diff_array(cand_h, self.last.heading))
+            colreg = any(a.assessments[j].situation in _COLREG_STARBOARD for j in thr.tolist())
+            cost = self._cost(ctx, g, thr, cand_h, cand_s, cand_v, colreg)
             # Tier 1: keep R * selection_margin (room for the boat's lag). Tier 2 (tight):
             # free candidates close to the best clearance available.
             roomy = free & (clearance >= (p.selection_margin - 1.0) * gs.R).all(axis=1)
@@ -685,19 +763,59 @@ class Avoidance:
                 f"cpa {a_star.cpa_m:.0f} m in {max(a_star.tcpa_s, 0.0):.0f} s, "
                 f"steer {math.degrees(h):.0f} deg"
             )
-        dec = AvoidanceDecision(
+        return AvoidanceDecision(
             True,
             h,
-            ox + float(cand_v[k, 0]) * t_s,
-            oy + float(cand_v[k, 1]) * t_s,
+            ctx.ox + float(cand_v[k, 0]) * t_s,
+            ctx.oy + float(cand_v[k, 1]) * t_s,
             reason,
             all_blocked,
             False,
-            horizon,
+            a.horizon,
             a_star.mmsi,
-            assessments,
+            a.assessments,
         )
-        return self._finish(dec, g, twd, tws, speed0)
+
+    def _cost(
+        self,
+        ctx: _Context,
+        g: _Geometry,
+        thr: np.ndarray,
+        cand_h: np.ndarray,
+        cand_s: np.ndarray,
+        cand_v: np.ndarray,
+        colreg: bool,
+    ) -> np.ndarray:
+        """Cost per candidate heading: turn from the preferred heading, a port turn in a
+        COLREG starboard situation, a CPA ahead of a moving threat, a tack or jibe, lost
+        speed, and a change of an evasive heading already chosen."""
+        p = self.params
+        heading, twd = ctx.heading, ctx.twd
+        cvx, cvy = cand_v[:, 0], cand_v[:, 1]
+        cost = np.abs(signed_diff_array(cand_h, ctx.preferred_heading))
+        if colreg:
+            cost = cost + p.w_port_turn * (signed_diff_array(cand_h, heading) < -1e-6)
+        # Prefer the rear semicircle of every moving threat (fig. 36): penalise a CPA on
+        # the contact's front side, in proportion to how far forward it is.
+        moving = thr[g.vb_speed[thr] >= p.stationary_speed_mps]
+        if moving.size:
+            dxj, dyj, vxj, vyj = g.dx[moving], g.dy[moving], g.vbx[moving], g.vby[moving]
+            mx = cvx[:, None] - vxj
+            my = cvy[:, None] - vyj
+            tt = np.maximum((mx * dxj + my * dyj) / np.maximum(mx * mx + my * my, 1e-12), 0.0)
+            rx, ry = mx * tt - dxj, my * tt - dyj  # A relative to B at the CPA
+            sp = g.vb_speed[moving]
+            ahead = (rx * (vxj / sp) + ry * (vyj / sp)) / np.maximum(np.hypot(rx, ry), 1e-9)
+            cost = cost + p.w_ahead * np.clip(ahead, 0.0, 1.0).max(axis=1)
+        if math.isfinite(ctx.tws) and math.isfinite(twd):
+            vmax = float(cand_s.max())
+            cur_tack = 1.0 if signed_diff(twd, heading) >= 0.0 else -1.0
+            cand_tack = np.where(signed_diff_array(twd, cand_h) >= 0.0, 1.0, -1.0)
+            cost = cost + p.w_maneuver * (cand_tack != cur_tack)
+            cost = cost + p.w_slow * (1.0 - cand_s / max(vmax, 1e-9))
+        if ctx.was_active and self.last is not None and not self.last.all_blocked:
+            cost = cost + p.w_change * np.abs(signed_diff_array(cand_h, self.last.heading))
+        return cost
 
     def may_matter(
         self, own_pos: tuple[float, float], contacts: ContactArrays, max_own_speed_mps: float
