@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import replace
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -45,14 +44,11 @@ from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE, SENSOR
 from avalon_msgs.msg import ActuatorCommand, ActuatorState, HealthStatus, Heartbeat, Wind
 from avalon_msgs.srv import RestartNode
 
-from ..core.blocked_rudder import BlockedRudderConfig
 from ..core.common import HealthError
-from ..core.failsafe import FailsafeConfig
-from ..core.heartbeats import HeartbeatConfig, RestartRequest
-from ..core.limit_cycle import LimitCycleConfig
-from ..core.monitor import SENSORS, HealthMonitor, MonitorConfig
-from ..core.sensor_checks import GpsCheckConfig, ImuCheckConfig, WindCheckConfig
-from ..core.stability import StabilityConfig, YawPredictor, model_yaw_predictor
+from ..core.heartbeats import RestartRequest
+from ..core.monitor import SENSORS, HealthMonitor
+from ..core.params import PARAM_SPECS, monitor_config
+from ..core.stability import YawPredictor, model_yaw_predictor
 from .convert import event_text, report_to_diagnostics, report_to_status
 
 
@@ -61,193 +57,18 @@ class HealthMonitorNode(AvalonNode):
 
     def __init__(self) -> None:
         super().__init__("health_monitor")
-        d = self.declare
-        rate = d("rate_hz", 10.0, "monitor tick rate, Hz (heartbeat counters count ticks)", (0.5, 100.0))
         sensors = self._string_list("sensors", list(SENSORS), "monitored sensor streams (gps, imu, wind)")
         expected = self._string_list("expected_nodes", [], "nodes reported STALE if never heard")
         critical = self._string_list(
             "critical_nodes", [], "nodes whose loss forces the safe mode; empty = all"
         )
-        hb_timeout = d(
-            "heartbeat_timeout_s",
-            1.0,
-            "silence after which a node is not running, s (2 missed 2 Hz beats)",
-            (0.1, 60.0),
-        )
-        hb = HeartbeatConfig.for_timeout(
-            hb_timeout,
-            1.0 / rate,
-            restart_enabled=d("restart_enabled", True, "ask the launcher to restart dead nodes"),
-            restart_grace_s=d(
-                "restart_grace_s", 5.0, "wait for a heartbeat after a restart request, s", (0.1, 600.0)
-            ),
-            backoff_initial_s=d(
-                "restart_backoff_s", 1.0, "first back-off after a failed restart, s", (0.01, 600.0)
-            ),
-            backoff_max_s=d("restart_backoff_max_s", 30.0, "largest back-off, s", (0.01, 3600.0)),
-            max_failures=d("max_restart_failures", 3, "failures before escalating to ERROR", (1, 1000)),
-            stable_s=d(
-                "restart_stable_s", 30.0, "alive this long after a restart = recovered, s", (0.0, 3600.0)
-            ),
-        )
-        gps = GpsCheckConfig(
-            max_speed_mps=d("gps_max_speed_mps", 5.0, "fastest the boat can move, m/s", (0.1, 100.0)),
-            assumed_std_m=d(
-                "gps_assumed_std_m", 2.0, "fix 1-sigma when NavSatFix carries no covariance, m", (0.01, 100.0)
-            ),
-            identical_is_fault=d(
-                "gps_identical_is_fault", False, "bitwise repeated fixes are a freeze (receiver always noisy)"
-            ),
-        )
-        imu = ImuCheckConfig(
-            max_yaw_rate_rad_s=d("imu_max_yaw_rate_rad_s", 1.0, "fastest yaw, rad/s", (0.01, 20.0)),
-            identical_is_fault=d(
-                "imu_identical_is_fault",
-                True,
-                "bitwise repeated IMU samples are a freeze (gyro always noisy)",
-            ),
-        )
-        wind = WindCheckConfig(
-            identical_is_fault=d(
-                "wind_identical_is_fault",
-                False,
-                "bitwise repeated wind samples are a freeze (false for real, damped instruments)",
-            )
-        )
-        freeze_window = d("freeze_window_s", 2.0, "freeze window, s", (0.1, 600.0))
-        stale_periods = d("stale_periods", 2.5, "stale after this many expected periods", (1.0, 100.0))
-        gps, imu, wind = (
-            replace(c, freeze_window_s=freeze_window, stale_periods=stale_periods) for c in (gps, imu, wind)
-        )
-        sdef = StabilityConfig()
-        stab_kw = dict(
-            threshold_rad_s=d(
-                "stability_threshold_rad_s",
-                sdef.threshold_rad_s,
-                "e_SI threshold, rad/s (nominal 0.6 m sea: max 0.056 over 3 h)",
-                (1e-4, 10.0),
-            ),
-            window_s=d("stability_window_s", sdef.window_s, "e_SI window, s", (0.1, 600.0)),
-            statistic=d(
-                "stability_statistic",
-                sdef.statistic,
-                "e_SI over the window: bias = |mean error| (wave yaw averages out), "
-                "mean_abs = mean |error| (eq. 28 as printed)",
-            ),
-            horizon_steps=d(
-                "stability_horizon_steps",
-                sdef.horizon_steps,
-                "eq. 26 chained over this many IMU steps (1 = one step)",
-                (1, 1000),
-            ),
-        )
-        ldef = LimitCycleConfig()
-        cycle_kw = dict(
-            enabled=d(
-                "limit_cycle_enabled",
-                ldef.enabled,
-                "flag a steering limit cycle (rudder feeding a yaw oscillation) as unstable",
-            ),
-            window_s=d(
-                "limit_cycle_window_s",
-                ldef.window_s,
-                "limit-cycle window, s (holds min_half_cycles of the slowest cycle)",
-                (1.0, 600.0),
-            ),
-            rudder_amplitude_rad=d(
-                "limit_cycle_rudder_amplitude_rad",
-                ldef.rudder_amplitude_rad,
-                "a large rudder swing reaches this far from its slow mean, rad (the kp 8 cycle: 0.52)",
-                (0.01, 1.6),
-            ),
-            yaw_amplitude_rad_s=d(
-                "limit_cycle_yaw_amplitude_rad_s",
-                ldef.yaw_amplitude_rad_s,
-                "a large yaw-rate swing reaches this far from its slow mean, rad/s",
-                (0.01, 5.0),
-            ),
-            min_half_cycles=d(
-                "limit_cycle_min_half_cycles",
-                ldef.min_half_cycles,
-                "large rudder and yaw half-cycles in the window to flag",
-                (2, 1000),
-            ),
-            clear_half_cycles=d(
-                "limit_cycle_clear_half_cycles",
-                ldef.clear_half_cycles,
-                "clear at this many large half-cycles or fewer (hysteresis)",
-                (0, 999),
-            ),
-            max_half_period_s=d(
-                "limit_cycle_max_half_period_s",
-                ldef.max_half_period_s,
-                "longest half-cycle counted as oscillation, s",
-                (0.1, 600.0),
-            ),
-            period_ratio_max=d(
-                "limit_cycle_period_ratio_max",
-                ldef.period_ratio_max,
-                "rudder and yaw-rate half-periods agree within this ratio",
-                (1.0, 10.0),
-            ),
-            min_correlation=d(
-                "limit_cycle_min_correlation",
-                ldef.min_correlation,
-                "rudder-yaw rate correlation to flag (> 0: the rudder feeds the "
-                "oscillation; a stable controller in waves is < 0)",
-                (-1.0, 1.0),
-            ),
-            clear_correlation=d(
-                "limit_cycle_clear_correlation",
-                ldef.clear_correlation,
-                "clear below this correlation (hysteresis)",
-                (-1.0, 1.0),
-            ),
-            highpass_s=d(
-                "limit_cycle_highpass_s",
-                ldef.highpass_s,
-                "high-pass time constant before the correlation (removes turns), s",
-                (0.1, 600.0),
-            ),
-        )
-        sway = d(
-            "stability_sway",
-            "model",
-            "sway velocity for eq. 26: model = quasi-static drift of the boat model "
-            "(immune to current and compass bias), gps = from course/speed over ground",
-        )
-        rudder = BlockedRudderConfig(
-            tolerance_rad=d("rudder_tolerance_rad", 0.05, "tracking error tolerance, rad", (0.001, 1.0)),
-            window_s=d("rudder_window_s", 1.0, "error must persist this long, s", (0.05, 60.0)),
-            servo_rate_rad_s=d(
-                "servo_rate_rad_s", 1.0, "servo slew rate of the reference, rad/s", (0.01, 100.0)
-            ),
-            max_angle_rad=d("rudder_max_angle_rad", 0.52, "rudder end stop, rad", (0.01, 1.6)),
-        )
-        fs = FailsafeConfig(
-            critical_nodes=tuple(critical) or None,
-            min_dwell_s=d(
-                "failsafe_dwell_s", 3.0, "wait before stepping down to a milder mode, s", (0.0, 600.0)
-            ),
-        )
-        use_model = d("use_model", True, "yaw-rate residual with the shared boat model")
-        params_path = d("boat_params", "", "boat parameter YAML ('' = defaults)")
+        values = {s.name: self.declare(s.name, s.default, s.description, s.value_range) for s in PARAM_SPECS}
+        rate = float(values["rate_hz"])
         try:
-            stab = StabilityConfig(**stab_kw)
-            cycle = LimitCycleConfig(**cycle_kw)
-            config = MonitorConfig(
-                sensors=tuple(sensors),
-                gps=gps,
-                imu=imu,
-                wind=wind,
-                heartbeat=hb,
-                expected_nodes=tuple(expected),
-                stability=stab,
-                limit_cycle=cycle,
-                rudder=rudder,
-                failsafe=fs,
+            config = monitor_config(values, sensors, expected, critical)
+            predictor = self._predictor(
+                bool(values["use_model"]), str(values["boat_params"]), str(values["stability_sway"])
             )
-            predictor = self._predictor(use_model, params_path, sway)
         except HealthError as exc:
             raise ValueError(str(exc)) from None
         self.monitor = HealthMonitor(config, predictor)
@@ -288,9 +109,9 @@ class HealthMonitorNode(AvalonNode):
             )
         self.get_logger().info(
             f"monitoring {', '.join(sensors) or 'no sensors'}; heartbeat "
-            f"timeout {hb.initial_count} ticks at {rate:g} Hz; "
+            f"timeout {config.heartbeat.initial_count} ticks at {rate:g} Hz; "
             f"stability {'on' if predictor else 'off'}; limit cycle "
-            f"{'on' if cycle.enabled else 'off'}"
+            f"{'on' if config.limit_cycle.enabled else 'off'}"
         )
 
     # ------------------------------------------------------------------ setup helpers

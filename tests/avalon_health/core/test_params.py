@@ -1,0 +1,80 @@
+"""The health monitor's parameter table and the config it builds."""
+
+from __future__ import annotations
+
+import pytest
+
+from avalon_health.core.blocked_rudder import BlockedRudderConfig
+from avalon_health.core.common import HealthError
+from avalon_health.core.failsafe import FailsafeConfig
+from avalon_health.core.heartbeats import HeartbeatConfig
+from avalon_health.core.limit_cycle import LimitCycleConfig
+from avalon_health.core.monitor import SENSORS, MonitorConfig
+from avalon_health.core.params import PARAM_SPECS, monitor_config
+from avalon_health.core.sensor_checks import GpsCheckConfig, ImuCheckConfig, WindCheckConfig
+from avalon_health.core.stability import StabilityConfig
+
+DEFAULTS = {s.name: s.default for s in PARAM_SPECS}
+# read by the node for the yaw predictor, not part of MonitorConfig
+PREDICTOR = {"use_model", "boat_params", "stability_sway"}
+
+
+def test_names_are_unique_and_ranges_hold_the_defaults() -> None:
+    assert len(DEFAULTS) == len(PARAM_SPECS)
+    for s in PARAM_SPECS:
+        if s.value_range is not None:
+            assert not isinstance(s.default, (bool, str))
+            assert s.value_range[0] <= s.default <= s.value_range[1], s.name
+
+
+def test_defaults_build_the_documented_configuration() -> None:
+    window = {"freeze_window_s": 2.0, "stale_periods": 2.5}
+    expected = MonitorConfig(
+        sensors=SENSORS,
+        gps=GpsCheckConfig(max_speed_mps=5.0, assumed_std_m=2.0, identical_is_fault=False, **window),
+        imu=ImuCheckConfig(max_yaw_rate_rad_s=1.0, identical_is_fault=True, **window),
+        wind=WindCheckConfig(identical_is_fault=False, **window),
+        heartbeat=HeartbeatConfig.for_timeout(
+            1.0,
+            0.1,
+            restart_enabled=True,
+            restart_grace_s=5.0,
+            backoff_initial_s=1.0,
+            backoff_max_s=30.0,
+            max_failures=3,
+            stable_s=30.0,
+        ),
+        expected_nodes=(),
+        stability=StabilityConfig(),
+        limit_cycle=LimitCycleConfig(),
+        rudder=BlockedRudderConfig(
+            tolerance_rad=0.05, window_s=1.0, servo_rate_rad_s=1.0, max_angle_rad=0.52
+        ),
+        failsafe=FailsafeConfig(critical_nodes=None, min_dwell_s=3.0),
+    )
+    assert monitor_config(DEFAULTS, SENSORS) == expected
+
+
+@pytest.mark.parametrize("spec", [s for s in PARAM_SPECS if s.name not in PREDICTOR], ids=lambda s: s.name)
+def test_every_parameter_reaches_the_config(spec) -> None:
+    base = monitor_config(DEFAULTS, SENSORS)
+    if isinstance(spec.default, bool):
+        value: object = not spec.default
+    elif isinstance(spec.default, str):
+        value = "mean_abs" if spec.default != "mean_abs" else "bias"
+    else:
+        lo, hi = spec.value_range
+        value = type(spec.default)(hi if spec.default != hi else lo)
+    try:
+        changed = monitor_config({**DEFAULTS, spec.name: value}, SENSORS)
+    except HealthError:
+        return  # the value was read and checked against the others
+    assert changed != base
+
+
+def test_lists_and_errors() -> None:
+    cfg = monitor_config(DEFAULTS, ["gps"], ["sailor"], ["sailor"])
+    assert cfg.sensors == ("gps",) and cfg.expected_nodes == ("sailor",)
+    assert cfg.failsafe.critical_nodes == ("sailor",)
+    with pytest.raises(HealthError):
+        monitor_config({**DEFAULTS, "stability_statistic": "median"}, SENSORS)
