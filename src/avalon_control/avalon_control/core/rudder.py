@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
@@ -579,6 +580,15 @@ class RudderDecision:
     solver_residual: float = math.nan  # N m, model moment at rudder_target minus desired
 
 
+class _HeadingTarget(NamedTuple):
+    """The heading to steer (compass rad, leeway-corrected), the leeway correction and the
+    heading error (rad, (-pi, pi])."""
+
+    heading: float
+    leeway: float
+    error: float
+
+
 class RudderController:
     """Both rudder controllers behind one interface, switchable by ``config.mode``.
 
@@ -663,16 +673,30 @@ class RudderController:
     def update(self, inp: RudderInputs, dt: float, t: float = 0.0) -> RudderDecision:
         """One control step of ``dt`` seconds at time ``t``; see the module docstring.
 
+        The heading target (with leeway) is common to both controllers; ``config.mode``
+        then picks the strategy: :meth:`_heading_pid_step` (the old heading-error PID) or
+        :meth:`_cascade_step` (yaw-rate cascade and model inversion).
+
         Raises ControlError for dt <= 0 or a NaN heading / yaw rate.
         """
         if not dt > 0.0:
             raise ControlError(f"rudder dt must be > 0, got {dt}")
         if math.isnan(inp.heading) or math.isnan(inp.yaw_rate):
             raise ControlError("rudder controller needs heading and yaw_rate (got NaN)")
-        cfg = self.config
-        lim = min(cfg.limit_rad, self.params.rudder_limit_rad)
+        target = self._heading_target(inp, dt)
+        blocked = {s: a for s, a in inp.blocked.items() if s in SIDES and not math.isnan(a)}
+        working = [s for s in SIDES if s not in blocked]
+        if self.config.mode == "heading_pid":
+            dec = self._heading_pid_step(inp, target, blocked, working, dt)
+        else:
+            dec = self._cascade_step(inp, target, blocked, working, dt, t)
+        self.last = dec
+        return dec
 
-        # desired heading: hold the current one when nothing is commanded
+    def _heading_target(self, inp: RudderInputs, dt: float) -> _HeadingTarget:
+        """The heading to steer (the command, or the present heading held while nothing is
+        commanded) corrected by the filtered leeway (eq. 17-18), and its error, rad."""
+        cfg = self.config
         if math.isnan(inp.heading_cmd):
             if self._hold_heading is None:
                 self._hold_heading = inp.heading
@@ -696,66 +720,63 @@ class RudderController:
             self._leeway = raw_leeway
         leeway = self._leeway if cfg.leeway_enabled else 0.0
         heading_opt = wrap_2pi(heading_cmd + leeway)
-        heading_error = wrap_pi(heading_opt - inp.heading)
+        return _HeadingTarget(heading_opt, leeway, wrap_pi(heading_opt - inp.heading))
 
-        blocked = {s: a for s, a in inp.blocked.items() if s in SIDES and not math.isnan(a)}
-        working = [s for s in SIDES if s not in blocked]
+    def _commands(
+        self, angle: float, blocked: dict[str, float], working: list[str], dt: float
+    ) -> dict[str, float]:
+        """Rate-limited commands: ``angle`` for the working rudders, the stuck angle for a
+        blocked one (so its command follows where it is)."""
+        cmds = {s: self._rate_limit(s, angle, dt) for s in working}
+        for s, a in blocked.items():
+            cmds[s] = self._rate_limit(s, a, dt)
+        return cmds
 
-        if cfg.mode == "heading_pid":
-            target = self.old_pid.update(heading_opt, inp.heading, dt, measurement_rate=inp.yaw_rate)
-            cmds = {s: self._rate_limit(s, target, dt) for s in working}
-            for s, a in blocked.items():
-                cmds[s] = self._rate_limit(s, a, dt)
-            sat = 0
-            if working and abs(cmds[working[0]] - target) > 1e-12:
-                sat = 1 if target > cmds[working[0]] else -1
-            dec = RudderDecision(
-                cmds["left"],
-                cmds["right"],
-                heading_opt,
-                leeway,
-                heading_error,
-                math.nan,
-                math.nan,
-                math.nan,
-                "none",
-                0,
-                0,
-                target,
-                sat,
-            )
-            self.last = dec
-            return dec
+    def _heading_pid_step(
+        self,
+        inp: RudderInputs,
+        target: _HeadingTarget,
+        blocked: dict[str, float],
+        working: list[str],
+        dt: float,
+    ) -> RudderDecision:
+        """The old controller (ch. 3.2): one PID from heading error straight to rudder angle."""
+        angle = self.old_pid.update(target.heading, inp.heading, dt, measurement_rate=inp.yaw_rate)
+        cmds = self._commands(angle, blocked, working, dt)
+        sat = 0
+        if working and abs(cmds[working[0]] - angle) > 1e-12:
+            sat = 1 if angle > cmds[working[0]] else -1
+        return RudderDecision(
+            cmds["left"],
+            cmds["right"],
+            target.heading,
+            target.leeway,
+            target.error,
+            math.nan,
+            math.nan,
+            math.nan,
+            "none",
+            0,
+            0,
+            angle,
+            sat,
+        )
 
-        # anti-windup: stop both integrators in the direction the rudders cannot follow,
-        # whether limited (previous step's torque shortfall) or still travelling (servo
-        # lag/slew: feedback behind the last command)
-        sat_prev = self.last.saturation if self.last is not None else 0
-        if sat_prev == 0 and self.last is not None:
-            lag = 0.0
-            for side, meas in (("left", inp.rudder_left_measured), ("right", inp.rudder_right_measured)):
-                if side in working and not math.isnan(meas):
-                    prev_cmd = self.last.rudder_left if side == "left" else self.last.rudder_right
-                    lag += prev_cmd - meas
-            if abs(lag) > cfg.servo_lag_tolerance_rad * max(1, len(working)):
-                sat_prev = 1 if lag > 0.0 else -1
-        if math.isnan(inp.yaw_rate_cmd):
-            r_raw = self.heading_pid.update(
-                heading_opt, inp.heading, dt, measurement_rate=inp.yaw_rate, downstream_saturation=sat_prev
-            )
-        else:
-            r_raw = min(max(inp.yaw_rate_cmd, -cfg.yaw_rate_max_rps), cfg.yaw_rate_max_rps)
-        # slew-limit the desired yaw rate (starting from the measured one after a reset)
-        r_prev = self._r_des if self._r_des is not None else inp.yaw_rate
-        max_step = cfg.yaw_accel_max_rps2 * dt
-        r_des = min(max(r_raw, r_prev - max_step), r_prev + max_step)
-        r_des = min(max(r_des, -cfg.yaw_rate_max_rps), cfg.yaw_rate_max_rps)
-        # feed-forward of the planned yaw acceleration (I_z * d r*/dt): a yaw-rate ramp
-        # then needs no integral action, which would overshoot at the ramp's end
-        ff = 0.0
-        if cfg.yaw_accel_feedforward and self._r_des is not None:
-            ff = self.params.inertia_z_kgm2 * (r_des - self._r_des) / dt
-        self._r_des = r_des
+    def _cascade_step(
+        self,
+        inp: RudderInputs,
+        target: _HeadingTarget,
+        blocked: dict[str, float],
+        working: list[str],
+        dt: float,
+        t: float,
+    ) -> RudderDecision:
+        """The new controller (ch. 4.3, fig. 25): PID 1 heading -> desired yaw rate, PID 2
+        yaw rate -> desired torque, the model inversion torque -> rudder angle."""
+        cfg = self.config
+        lim = min(cfg.limit_rad, self.params.rudder_limit_rad)
+        sat_prev = self._downstream_saturation(inp, working)
+        r_des, ff = self._desired_yaw_rate(inp, target.heading, dt, sat_prev)
         state = BoatState(
             0.0,
             0.0,
@@ -766,17 +787,7 @@ class RudderController:
             0.0 if math.isnan(inp.heel) else inp.heel,
         )
         sail = 0.0 if math.isnan(inp.sail) else inp.sail
-        # one-period yaw-rate prediction (eq. 26 with the measured rudders): the new command
-        # only acts after the servos move, so PID 2 regulates the yaw rate it will meet
-        r_meas = inp.yaw_rate
-        if cfg.yaw_rate_prediction:
-            meas = {"left": inp.rudder_left_measured, "right": inp.rudder_right_measured}
-            meas.update(blocked)
-            if not any(math.isnan(a) for a in meas.values()):
-                n_now = moment_without_rudders(self.params, state, inp.env, sail, t) + sum(
-                    rudder_moment(self.params, state, inp.env, a, side, t) for side, a in meas.items()
-                )
-                r_meas = inp.yaw_rate + n_now / self.params.inertia_z_kgm2 * dt
+        r_meas = self._predicted_yaw_rate(inp, state, sail, blocked, dt, t)
         torque = self.yaw_rate_pid.update(r_des, r_meas, dt, feedforward=ff, downstream_saturation=sat_prev)
         inv = invert_rudder_torque(
             self.params,
@@ -789,11 +800,7 @@ class RudderController:
             blocked=blocked,
             settings=cfg.inversion,
         )
-        cmds = {}
-        for s in working:
-            cmds[s] = self._rate_limit(s, inv.angle, dt)
-        for s, a in blocked.items():
-            cmds[s] = self._rate_limit(s, a, dt)
+        cmds = self._commands(inv.angle, blocked, working, dt)
         # torque the commanded (limited, rate-limited) rudders really give
         if working:
             achieved = inv.moment_without_rudders + sum(
@@ -804,12 +811,12 @@ class RudderController:
         residual = torque - achieved
         tol = 1e-6 * max(1.0, abs(torque)) + 1e-3
         sat = 0 if abs(residual) <= tol else (1 if residual > 0.0 else -1)
-        dec = RudderDecision(
+        return RudderDecision(
             cmds["left"],
             cmds["right"],
-            heading_opt,
-            leeway,
-            heading_error,
+            target.heading,
+            target.leeway,
+            target.error,
             r_des,
             torque,
             achieved,
@@ -820,5 +827,67 @@ class RudderController:
             sat,
             inv.torque_achieved - inv.torque_cmd,
         )
-        self.last = dec
-        return dec
+
+    def _downstream_saturation(self, inp: RudderInputs, working: list[str]) -> int:
+        """Anti-windup direction (+1/-1, 0 = none): both integrators stop in the direction
+        the rudders cannot follow, whether limited (previous step's torque shortfall) or
+        still travelling (servo lag/slew: feedback behind the last command)."""
+        last = self.last
+        sat_prev = last.saturation if last is not None else 0
+        if sat_prev == 0 and last is not None:
+            lag = 0.0
+            for side, meas in (("left", inp.rudder_left_measured), ("right", inp.rudder_right_measured)):
+                if side in working and not math.isnan(meas):
+                    prev_cmd = last.rudder_left if side == "left" else last.rudder_right
+                    lag += prev_cmd - meas
+            if abs(lag) > self.config.servo_lag_tolerance_rad * max(1, len(working)):
+                sat_prev = 1 if lag > 0.0 else -1
+        return sat_prev
+
+    def _desired_yaw_rate(
+        self, inp: RudderInputs, heading_opt: float, dt: float, sat_prev: int
+    ) -> tuple[float, float]:
+        """(desired yaw rate rad/s, yaw-acceleration feed-forward N m): PID 1's output or
+        the commanded yaw rate, clamped and slew-limited (from the measured rate after a
+        reset)."""
+        cfg = self.config
+        if math.isnan(inp.yaw_rate_cmd):
+            r_raw = self.heading_pid.update(
+                heading_opt, inp.heading, dt, measurement_rate=inp.yaw_rate, downstream_saturation=sat_prev
+            )
+        else:
+            r_raw = min(max(inp.yaw_rate_cmd, -cfg.yaw_rate_max_rps), cfg.yaw_rate_max_rps)
+        r_prev = self._r_des if self._r_des is not None else inp.yaw_rate
+        max_step = cfg.yaw_accel_max_rps2 * dt
+        r_des = min(max(r_raw, r_prev - max_step), r_prev + max_step)
+        r_des = min(max(r_des, -cfg.yaw_rate_max_rps), cfg.yaw_rate_max_rps)
+        # feed-forward of the planned yaw acceleration (I_z * d r*/dt): a yaw-rate ramp
+        # then needs no integral action, which would overshoot at the ramp's end
+        ff = 0.0
+        if cfg.yaw_accel_feedforward and self._r_des is not None:
+            ff = self.params.inertia_z_kgm2 * (r_des - self._r_des) / dt
+        self._r_des = r_des
+        return r_des, ff
+
+    def _predicted_yaw_rate(
+        self,
+        inp: RudderInputs,
+        state: BoatState,
+        sail: float,
+        blocked: dict[str, float],
+        dt: float,
+        t: float,
+    ) -> float:
+        """The yaw rate PID 2 regulates, rad/s: the measured one, or its one-period
+        prediction (eq. 26 with the measured rudders) -- the new command only acts after
+        the servos move."""
+        if not self.config.yaw_rate_prediction:
+            return inp.yaw_rate
+        meas = {"left": inp.rudder_left_measured, "right": inp.rudder_right_measured}
+        meas.update(blocked)
+        if any(math.isnan(a) for a in meas.values()):
+            return inp.yaw_rate
+        n_now = moment_without_rudders(self.params, state, inp.env, sail, t) + sum(
+            rudder_moment(self.params, state, inp.env, a, side, t) for side, a in meas.items()
+        )
+        return inp.yaw_rate + n_now / self.params.inertia_z_kgm2 * dt
