@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from avalon_nav.core.tracker import KNOT, AisReport, ContactTracker, TrackerParams, expected_interval_s
+from avalon_common.core.ais import AisReport
+from avalon_nav.core.tracker import KNOT, ContactTracker, TrackerParams, expected_interval_s
 from datafiles import DATA
 
 LAT0, LON0 = 47.0, 8.0
@@ -20,7 +21,8 @@ def pos(frame, x: float, y: float):
 
 def report(frame, mmsi=211000001, t=0.0, x=1000.0, y=0.0, sog=5.0, cog=0.0, **kw) -> AisReport:
     lat, lon = pos(frame, x, y)
-    return AisReport(mmsi=mmsi, stamp=t, lat=lat, lon=lon, sog=sog, cog=cog, **kw)
+    kw.setdefault("msg_type", 1)
+    return AisReport(mmsi=mmsi, stamp=t, lat_deg=lat, lon_deg=lon, sog_mps=sog, cog_rad=cog, **kw)
 
 
 def test_accept_and_dead_reckon(frame):
@@ -51,7 +53,9 @@ def test_static_data_merged_before_and_after_position(frame):
     tr = ContactTracker(frame)
     assert (
         tr.update(
-            AisReport(mmsi=211000002, stamp=0.0, msg_type=5, length=80.0, beam=12.0, name="NORDIC STAR@@@")
+            AisReport(
+                mmsi=211000002, stamp=0.0, msg_type=5, length_m=80.0, beam_m=12.0, name="NORDIC STAR@@@"
+            )
         )
         == "static_merged"
     )
@@ -63,7 +67,7 @@ def test_static_data_merged_before_and_after_position(frame):
     tr.update(report(frame, mmsi=211000003, t=2.0, msg_type=18))
     assert tr.get(211000003).radius_m(tr.params) == tr.params.default_radius_class_b_m
     tr.update(AisReport(mmsi=211000003, stamp=3.0, msg_type=24, name="SEA JAY"))
-    tr.update(AisReport(mmsi=211000003, stamp=4.0, msg_type=24, length=9.0, beam=3.0))
+    tr.update(AisReport(mmsi=211000003, stamp=4.0, msg_type=24, length_m=9.0, beam_m=3.0))
     c = tr.get(211000003)
     assert (c.name, c.length, c.beam) == ("SEA JAY", 9.0, 3.0)
 
@@ -93,13 +97,13 @@ def test_timeout_depends_on_status_and_speed(frame):
 @pytest.mark.parametrize(
     "kw, reason",
     [
-        (dict(lat=math.nan), "not_available"),
-        (dict(lat=91.0), "not_available"),
-        (dict(lon=181.0), "not_available"),
-        (dict(lat=-95.0), "out_of_range"),
-        (dict(lon=200.0), "out_of_range"),
-        (dict(sog=150.0 * KNOT), "sog_out_of_range"),
-        (dict(sog=-1.0), "sog_out_of_range"),
+        (dict(lat_deg=math.nan), "not_available"),
+        (dict(lat_deg=91.0), "not_available"),
+        (dict(lon_deg=181.0), "not_available"),
+        (dict(lat_deg=-95.0), "out_of_range"),
+        (dict(lon_deg=200.0), "out_of_range"),
+        (dict(sog_mps=150.0 * KNOT), "sog_out_of_range"),
+        (dict(sog_mps=-1.0), "sog_out_of_range"),
         (dict(mmsi=0), "bad_mmsi"),
         (dict(mmsi=1_000_000_000), "bad_mmsi"),
         (dict(msg_type=8), "unknown_type"),
@@ -107,7 +111,7 @@ def test_timeout_depends_on_status_and_speed(frame):
 )
 def test_plausibility_filter_rejects_and_counts(frame, kw, reason):
     tr = ContactTracker(frame)
-    base = dict(mmsi=211000001, stamp=0.0, lat=47.01, lon=8.0, sog=3.0, cog=0.0)
+    base = dict(mmsi=211000001, msg_type=1, stamp=0.0, lat_deg=47.01, lon_deg=8.0, sog_mps=3.0, cog_rad=0.0)
     base.update(kw)
     assert tr.update(AisReport(**base)) == reason
     assert tr.counters[reason] == 1 and tr.counters["accepted"] == 0 and len(tr) == 0
@@ -180,14 +184,14 @@ def _reports_from_log(path: Path):
                 mmsi=int(d["mmsi"]),
                 stamp=t,
                 msg_type=mt,
-                lat=float(d["lat"]) if d.get("lat") is not None else math.nan,
-                lon=float(d["lon"]) if d.get("lon") is not None else math.nan,
-                sog=float(sog) * KNOT if sog is not None else math.nan,
-                cog=math.radians(float(cog)) if cog is not None else math.nan,
-                heading=math.radians(float(hdg)) if hdg is not None else math.nan,
+                lat_deg=float(d["lat"]) if d.get("lat") is not None else math.nan,
+                lon_deg=float(d["lon"]) if d.get("lon") is not None else math.nan,
+                sog_mps=float(sog) * KNOT if sog is not None else math.nan,
+                cog_rad=math.radians(float(cog)) if cog is not None else math.nan,
+                heading_rad=math.radians(float(hdg)) if hdg is not None else math.nan,
                 nav_status=int(st) if st is not None else 15,
-                length=length,
-                beam=beam,
+                length_m=length,
+                beam_m=beam,
                 name=str(d.get("shipname") or ""),
             )
         )
@@ -201,7 +205,7 @@ def test_real_ais_log(make_frame):
     tr = ContactTracker(frame)
     tr.set_own_position(0.0, 0.0, 0.0)
     outcomes = [tr.update(r) for r in reps]
-    n_na = sum(1 for r in reps if r.msg_type in (1, 2, 3, 18) and (r.lat == 91.0 or r.lon == 181.0))
+    n_na = sum(1 for r in reps if r.msg_type in (1, 2, 3, 18) and (r.lat_deg == 91.0 or r.lon_deg == 181.0))
     n_other = sum(1 for r in reps if r.msg_type not in (1, 2, 3, 4, 5, 9, 18, 19, 21, 24, 27))
     n_static = sum(1 for r in reps if r.msg_type == 5)
     assert n_na > 0 and n_other > 0 and n_static > 0  # the log really has these cases

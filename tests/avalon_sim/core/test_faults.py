@@ -15,7 +15,7 @@ from avalon_sim.core.faults import FaultManager, FaultSpec
 from avalon_sim.core.samples import (
     ActuatorCommand,
     ActuatorStateSample,
-    AisSample,
+    AisReport,
     FaultEvent,
     GpsFix,
     GpsVel,
@@ -138,8 +138,8 @@ def test_ais_dropout(scenario_dict) -> None:
         traffic={"ships": [ship]},
     )
     recs = _run(d, 30.0)
-    assert _of(recs, AisSample, hi=10.0) and _of(recs, AisSample, 20.0)
-    assert not _of(recs, AisSample, 10.0, 20.0)
+    assert _of(recs, AisReport, hi=10.0) and _of(recs, AisReport, 20.0)
+    assert not _of(recs, AisReport, 10.0, 20.0)
 
 
 def test_blocked_rudder_stays_at_its_angle(scenario_dict) -> None:

@@ -195,7 +195,7 @@ def test_default_mission_runs_deterministically_for_a_while() -> None:
     a = run_closed_loop(sc, heading_keeper(0.0), duration_s=30.0)
     b = run_closed_loop(sc, heading_keeper(0.0), duration_s=30.0)
     assert a.identical(b) and a.seed == sc.sim.seed
-    assert a.counts.get("AisSample", 0) >= 2
+    assert a.counts.get("AisReport", 0) >= 2
 
 
 def test_bad_seed_raises(scenario_dict) -> None:

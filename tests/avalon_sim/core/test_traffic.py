@@ -10,7 +10,7 @@ import pytest
 from avalon_common.core.geodesy import LocalFrame
 from avalon_sim.core._rng import stream
 from avalon_sim.core.errors import TrafficError
-from avalon_sim.core.samples import AisSample
+from avalon_sim.core.samples import AisReport
 from avalon_sim.core.scenario import load_scenario
 from avalon_sim.core.traffic import (
     KNOT,
@@ -27,9 +27,9 @@ FRAME = LocalFrame(46.5, -4.0)
 
 def _run(
     ships: list[ShipSpec], t_end: float, seed: int = 1, loss: float = 0.0
-) -> tuple[Traffic, list[AisSample]]:
+) -> tuple[Traffic, list[AisReport]]:
     tr = Traffic(ships, FRAME, stream(seed, "traffic"), loss_probability=loss)
-    out: list[AisSample] = []
+    out: list[AisReport] = []
     for t in np.arange(1.0, t_end + 1e-9, 1.0):
         out.extend(tr.advance_to(float(t)))
     return tr, out
@@ -48,7 +48,7 @@ def _ship(mmsi: int, kn: float, cls: str = "A", **kw: object) -> ShipSpec:
     )  # type: ignore[arg-type]
 
 
-def _intervals(msgs: list[AisSample], mmsi: int, types: tuple[int, ...]) -> np.ndarray:
+def _intervals(msgs: list[AisReport], mmsi: int, types: tuple[int, ...]) -> np.ndarray:
     return np.diff([m.stamp for m in msgs if m.mmsi == mmsi and m.msg_type in types])
 
 
@@ -78,7 +78,7 @@ def test_class_a_turning_reports_faster_and_at_once() -> None:
     first_in_turn = st[st >= 100.0][0]
     # the shorter interval applies at once: no waiting out the rest of the 10 s slot
     assert first_in_turn <= max(100.0, st[st < 100.0][-1] + 10.0 / 3.0) + 0.1 + 1e-9
-    rots = [m.rot for m in msgs if m.msg_type == 1 and 110 < m.stamp < 270]
+    rots = [m.rot_rad_s for m in msgs if m.msg_type == 1 and 110 < m.stamp < 270]
     assert rots and all(r == pytest.approx(math.radians(0.5)) for r in rots)
 
 
@@ -103,7 +103,7 @@ def test_class_b_every_30_s_and_static_every_6_min() -> None:
     assert len(part_a) == len(part_b) >= 4
     assert np.diff([m.stamp for m in part_a]) == pytest.approx([360.0] * (len(part_a) - 1))
     assert part_a[0].name == "S201000005" and part_b[0].ship_type == 36 and part_b[0].beam_m == 3.5
-    assert math.isnan(part_a[0].lat)
+    assert math.isnan(part_a[0].lat_deg)
     assert class_b_interval(1.0 * KNOT) == 180.0 and class_a_interval(15 * KNOT, True, 0) == 2.0
 
 
@@ -125,14 +125,14 @@ def test_ship_kinematics_position_and_quantisation() -> None:
     assert truth.y == pytest.approx(-200.0 + 500.0 * math.sin(math.radians(30)), abs=1e-6)
     pos = [m for m in msgs if m.msg_type == 1]
     last = pos[-1]
-    x, y = FRAME.to_ned(last.lat, last.lon)
+    x, y = FRAME.to_ned(last.lat_deg, last.lon_deg)
     t = last.stamp
     assert x == pytest.approx(100.0 + 5.0 * t * math.cos(math.radians(30)), abs=0.3)
     assert y == pytest.approx(-200.0 + 5.0 * t * math.sin(math.radians(30)), abs=0.3)
-    assert round(last.sog / KNOT, 1) == pytest.approx(last.sog / KNOT, abs=1e-9)  # 0.1 kn
-    assert last.sog == pytest.approx(5.0, abs=0.05 * KNOT + 1e-9)
-    assert last.cog == pytest.approx(math.radians(30), abs=math.radians(0.05) + 1e-12)
-    assert last.heading == pytest.approx(math.radians(30))
+    assert round(last.sog_mps / KNOT, 1) == pytest.approx(last.sog_mps / KNOT, abs=1e-9)  # 0.1 kn
+    assert last.sog_mps == pytest.approx(5.0, abs=0.05 * KNOT + 1e-9)
+    assert last.cog_rad == pytest.approx(math.radians(30), abs=math.radians(0.05) + 1e-12)
+    assert last.heading_rad == pytest.approx(math.radians(30))
 
 
 def test_speed_and_course_changes_at_given_times() -> None:

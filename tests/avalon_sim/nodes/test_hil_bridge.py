@@ -14,6 +14,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import Imu, NavSatFix
 
+from avalon_common.core.ais import AisReport
 from avalon_common.core.frames import Attitude
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.qos import COMMAND, SENSOR
@@ -24,8 +25,9 @@ from avalon_drivers.core.maestro import (
     encode_get_position,
     encode_set_target,
 )
-from avalon_msgs.msg import ActuatorCommand, ActuatorState, AisReport, Wind
-from avalon_sim.core.samples import AisSample, GpsFix, GpsVel
+from avalon_msgs.msg import ActuatorCommand, ActuatorState, Wind
+from avalon_msgs.msg import AisReport as AisReportMsg
+from avalon_sim.core.samples import GpsFix, GpsVel
 from avalon_sim.core.sensors import SensorsConfig
 from avalon_sim.core.serial_link import GpsEpochs, LinkConfig
 from avalon_sim.nodes import convert as sim_convert
@@ -78,32 +80,31 @@ def test_messages_convert_back_to_the_simulator_records() -> None:
     assert (sample.yaw_rate, roll_rate, pitch_rate) == pytest.approx((-0.1, 0.02, 0.01))
     assert (sample.accel_x, sample.accel_y, sample.accel_z) == pytest.approx((0.3, -0.1, -9.7))
     # AIS: the simulator's two type 24 parts are told apart by what they carry
-    common = dict(stamp=0.0, mmsi=227000002, ais_class="B")
-    a = ais_record(sim_convert.ais_report(AisSample(msg_type=24, part=0, name="DINGHY", **common)))
+    common = dict(stamp=0.0, mmsi=227000002)
+    a = ais_record(sim_convert.ais_report(AisReport(msg_type=24, part=0, name="DINGHY", **common)))
     b = ais_record(
         sim_convert.ais_report(
-            AisSample(msg_type=24, part=1, ship_type=36, length_m=6.0, beam_m=2.0, **common)
+            AisReport(msg_type=24, part=1, ship_type=36, length_m=6.0, beam_m=2.0, **common)
         )
     )
     assert (a.part, a.name, b.part, b.ship_type, b.length_m, b.beam_m) == (0, "DINGHY", 1, 36, 6.0, 2.0)
     pos = ais_record(
         sim_convert.ais_report(
-            AisSample(
+            AisReport(
                 msg_type=1,
                 mmsi=1,
-                ais_class="A",
-                lat=46.5,
-                lon=-4.0,
-                sog=5.0,
-                cog=1.0,
-                heading=1.0,
-                rot=0.0,
+                lat_deg=46.5,
+                lon_deg=-4.0,
+                sog_mps=5.0,
+                cog_rad=1.0,
+                heading_rad=1.0,
+                rot_rad_s=0.0,
                 nav_status=0,
                 stamp=2.0,
             )
         )
     )
-    assert (pos.msg_type, pos.ais_class, pos.lat, pos.sog, pos.nav_status) == (1, "A", 46.5, 5.0, 0)
+    assert (pos.msg_type, pos.ais_class, pos.lat_deg, pos.sog_mps, pos.nav_status) == (1, "A", 46.5, 5.0, 0)
 
 
 def _read_lines(port: serial.Serial, prefix: bytes, n: int, spin) -> list[bytes]:
@@ -144,7 +145,7 @@ def test_bridge_writes_protocol_and_emulates_the_maestro(procs, tmp_path: Path) 
                 "vel": node.create_publisher(TwistStamped, "sim/gps/vel", SENSOR),
                 "wind": node.create_publisher(Wind, "sim/wind/apparent", SENSOR),
                 "imu": node.create_publisher(Imu, "sim/imu/data", SENSOR),
-                "ais": node.create_publisher(AisReport, "sim/ais/report", SENSOR),
+                "ais": node.create_publisher(AisReportMsg, "sim/ais/report", SENSOR),
                 "act": node.create_publisher(ActuatorState, "sim/actuators/state", SENSOR),
             }
             commands: list[ActuatorCommand] = []
@@ -199,17 +200,16 @@ def test_bridge_writes_protocol_and_emulates_the_maestro(procs, tmp_path: Path) 
             assert back.yaw_rate_rad_s == pytest.approx(0.05, abs=1e-6)
 
             ais = sim_convert.ais_report(
-                AisSample(
+                AisReport(
                     stamp=1.0,
                     msg_type=1,
                     mmsi=227000001,
-                    ais_class="A",
-                    lat=46.51,
-                    lon=-4.02,
-                    sog=5.0,
-                    cog=1.5,
-                    heading=1.5,
-                    rot=0.0,
+                    lat_deg=46.51,
+                    lon_deg=-4.02,
+                    sog_mps=5.0,
+                    cog_rad=1.5,
+                    heading_rad=1.5,
+                    rot_rad_s=0.0,
                     nav_status=0,
                 )
             )

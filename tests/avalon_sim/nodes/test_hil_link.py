@@ -23,7 +23,7 @@ from avalon_drivers.core.maestro import (
     encode_set_target,
 )
 from avalon_drivers.core.nmea import Fix, NmeaParser, Velocity, Wind
-from avalon_sim.core.samples import ActuatorCommand, AisSample, GpsFix, GpsVel, ImuSample, WindSample
+from avalon_sim.core.samples import ActuatorCommand, AisReport, GpsFix, GpsVel, ImuSample, WindSample
 from avalon_sim.core.serial_link import (
     GpsEpochs,
     LinkConfig,
@@ -157,17 +157,16 @@ def test_body_field_rotations() -> None:
 
 
 def test_ais_position_and_static_decode_to_the_record() -> None:
-    pos = AisSample(
+    pos = AisReport(
         stamp=61.2,
         msg_type=1,
         mmsi=227000001,
-        ais_class="A",
-        lat=46.51,
-        lon=-4.02,
-        sog=10.0 * KN,
-        cog=math.radians(90.0),
-        heading=math.radians(91.0),
-        rot=math.radians(3.0) / 60.0,
+        lat_deg=46.51,
+        lon_deg=-4.02,
+        sog_mps=10.0 * KN,
+        cog_rad=math.radians(90.0),
+        heading_rad=math.radians(91.0),
+        rot_rad_s=math.radians(3.0) / 60.0,
         nav_status=0,
     )
     (line,) = ais_lines(pos, CFG)
@@ -178,25 +177,23 @@ def test_ais_position_and_static_decode_to_the_record() -> None:
     assert (m["speed"], m["course"], m["heading"]) == (pytest.approx(10.0), pytest.approx(90.0), 91)
     assert m["second"] == 1  # 12:01:01.2
 
-    b = AisSample(
+    b = AisReport(
         stamp=5.0,
         msg_type=18,
         mmsi=227000002,
-        ais_class="B",
-        lat=46.5,
-        lon=-4.0,
-        sog=4.0 * KN,
-        cog=math.radians(180.0),
-        heading=math.nan,
+        lat_deg=46.5,
+        lon_deg=-4.0,
+        sog_mps=4.0 * KN,
+        cog_rad=math.radians(180.0),
+        heading_rad=math.nan,
     )
     m = pyais.decode(ais_lines(b, CFG, channel="B")[0].strip()).asdict()
     assert (m["msg_type"], m["mmsi"], m["heading"]) == (18, 227000002, 511)  # 511 = n/a
 
-    static = AisSample(
+    static = AisReport(
         stamp=0.0,
         msg_type=5,
         mmsi=227000001,
-        ais_class="A",
         name="TEST SHIP",
         ship_type=70,
         length_m=80.0,
@@ -208,16 +205,21 @@ def test_ais_position_and_static_decode_to_the_record() -> None:
     assert (m["msg_type"], m["shipname"], m["ship_type"]) == (5, "TEST SHIP", 70)
     assert (m["to_bow"], m["to_stern"], m["to_port"], m["to_starboard"]) == (40, 40, 6, 6)
 
-    part_a = AisSample(stamp=0.0, msg_type=24, mmsi=227000002, ais_class="B", name="DINGHY", part=0)
-    part_b = AisSample(
-        stamp=0.0, msg_type=24, mmsi=227000002, ais_class="B", ship_type=36, length_m=6.0, beam_m=2.0, part=1
-    )
+    part_a = AisReport(stamp=0.0, msg_type=24, mmsi=227000002, name="DINGHY", part=0)
+    part_b = AisReport(stamp=0.0, msg_type=24, mmsi=227000002, ship_type=36, length_m=6.0, beam_m=2.0, part=1)
     (la,), (lb,) = ais_lines(part_a, CFG), ais_lines(part_b, CFG)
     ma, mb = pyais.decode(la.strip()).asdict(), pyais.decode(lb.strip()).asdict()
     assert (ma["partno"], ma["shipname"]) == (0, "DINGHY")
     assert (mb["partno"], mb["ship_type"], mb["to_bow"], mb["to_port"]) == (1, 36, 3, 1)
     with pytest.raises(SerialLinkError, match="type 19"):
-        ais_lines(AisSample(stamp=0.0, msg_type=19, mmsi=1, ais_class="B"), CFG)
+        ais_lines(
+            AisReport(
+                stamp=0.0,
+                msg_type=19,
+                mmsi=1,
+            ),
+            CFG,
+        )
 
 
 def _targets(angles: dict[str, float], cal: dict[str, ServoCalibration] = DEFAULT_CALIBRATIONS) -> bytes:

@@ -30,6 +30,7 @@ from typing import Any
 from pyais.constants import TurnRate
 from pyais.messages import AISSentence, NMEASentenceFactory
 
+from avalon_common.core.ais import NAV_STATUS_UNDEFINED, AisReport, ais_class_of
 from avalon_common.core.angles import wrap_2pi
 
 from .framing import Counters, LineFramer
@@ -38,10 +39,8 @@ KNOT_MPS = 1852.0 / 3600.0
 _NAN = math.nan
 _DEG = math.pi / 180.0
 #: Message types decoded into reports; their AIS class.
-REPORT_TYPES: dict[int, str] = {1: "A", 2: "A", 3: "A", 5: "A", 18: "B", 19: "B", 24: "B"}
+REPORT_TYPES: dict[int, str] = {t: ais_class_of(t) for t in (1, 2, 3, 5, 18, 19, 24)}
 _CLASS_TYPE = re.compile(r"MessageType(\d+)")
-#: ITU "not defined" navigation status, used when a message carries none.
-NAV_STATUS_UNDEFINED = 15
 
 
 @dataclass
@@ -60,48 +59,6 @@ class AisCounters(Counters):
     fragments_dropped: int = 0
     own_ship: int = 0
     other_types: dict[int, int] = field(default_factory=dict)
-
-
-@dataclass(frozen=True, slots=True)
-class AisReport:
-    """One decoded AIS position or static report.
-
-    Units: degrees WGS84 for lat/lon, m/s, compass rad [0, 2pi) for course and heading,
-    rad/s (+ = turning to starboard) for rate of turn, metres for dimensions (from the
-    GNSS antenna to bow/stern/port/starboard). ``length_m`` = bow + stern, ``beam_m`` =
-    port + starboard. ``part`` is the type 24 part number (0 = A name, 1 = B), else -1.
-    ``position_accuracy``: True = high (DGNSS, < 10 m), from position reports.
-    """
-
-    mmsi: int
-    msg_type: int
-    ais_class: str
-    own_ship: bool
-    channel: str
-    lat_deg: float = _NAN
-    lon_deg: float = _NAN
-    sog_mps: float = _NAN
-    cog_rad: float = _NAN
-    heading_rad: float = _NAN
-    rot_rad_s: float = _NAN
-    nav_status: int = NAV_STATUS_UNDEFINED
-    name: str = ""
-    callsign: str = ""
-    ship_type: int = 0
-    dim_to_bow_m: float = _NAN
-    dim_to_stern_m: float = _NAN
-    dim_to_port_m: float = _NAN
-    dim_to_starboard_m: float = _NAN
-    length_m: float = _NAN
-    beam_m: float = _NAN
-    part: int = -1
-    position_accuracy: bool = False
-    t_s: float = _NAN
-
-    @property
-    def has_position(self) -> bool:
-        """True when latitude and longitude are both available."""
-        return not (math.isnan(self.lat_deg) or math.isnan(self.lon_deg))
 
 
 def split_own_ship(reports: list[AisReport]) -> tuple[list[AisReport], list[AisReport]]:
@@ -210,8 +167,7 @@ def report_from_message(msg: Any, own_ship: bool, channel: str, t_s: float = _NA
     lacks (pyais gives None) become NaN / defaults.
     """
     msg_type = _int(getattr(msg, "msg_type", None), -1)
-    ais_class = REPORT_TYPES.get(msg_type)
-    if ais_class is None:
+    if msg_type not in REPORT_TYPES:
         return None
     if _class_type(type(msg)) != msg_type:
         # pyais picks the class from the first fragment: a corrupt group can disagree.
@@ -226,7 +182,6 @@ def report_from_message(msg: Any, own_ship: bool, channel: str, t_s: float = _NA
         return AisReport(
             mmsi=mmsi,
             msg_type=msg_type,
-            ais_class=ais_class,
             own_ship=own_ship,
             channel=channel,
             lat_deg=ais_lat(g(msg, "lat", None)),
@@ -239,15 +194,14 @@ def report_from_message(msg: Any, own_ship: bool, channel: str, t_s: float = _NA
                 _int(g(msg, "status", None), NAV_STATUS_UNDEFINED) if class_a else NAV_STATUS_UNDEFINED
             ),
             position_accuracy=bool(g(msg, "accuracy", None)),
-            t_s=t_s,
+            stamp=t_s,
         )
     common: dict[str, Any] = dict(
         mmsi=_f(msg, "mmsi"),
         msg_type=msg_type,
-        ais_class=ais_class,
         own_ship=own_ship,
         channel=channel,
-        t_s=t_s,
+        stamp=t_s,
     )
     if msg_type in (1, 2, 3, 18, 19):
         common.update(

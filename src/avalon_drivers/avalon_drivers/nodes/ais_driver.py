@@ -33,7 +33,6 @@ _PROBES = (
     AisReport(
         mmsi=244123456,
         msg_type=1,
-        ais_class="A",
         own_ship=False,
         channel="A",
         lat_deg=52.1,
@@ -47,7 +46,6 @@ _PROBES = (
     AisReport(
         mmsi=9,
         msg_type=24,
-        ais_class="B",
         own_ship=True,
         channel="B",
         name="ÅSA VIKING",

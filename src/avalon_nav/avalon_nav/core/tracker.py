@@ -1,6 +1,6 @@
 """AIS contact tracker: plausibility filter, static-data merge, dead reckoning, timeouts.
 
-Input is a plain :class:`AisReport` (one decoded AIS position or static message, SI units);
+Input is `avalon_common.core.ais.AisReport` (one decoded AIS position or static message, SI);
 the ROS node converts ``avalon_msgs/AisReport`` into it. Positions are converted to the
 local NED frame with a geodesy frame (``avalon_common.core.geodesy.LocalFrame`` signature).
 
@@ -33,6 +33,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from avalon_common.core.ais import CLASS_B_TYPES, AisReport
+
 from .mission import FrameLike
 
 KNOT = 1852.0 / 3600.0  # m/s
@@ -41,12 +43,10 @@ SOG_MAX_KN = 102.2
 
 POSITION_TYPES = frozenset({1, 2, 3, 4, 9, 18, 19, 21, 27})
 STATIC_TYPES = frozenset({5, 24})
-CLASS_B_TYPES = frozenset({18, 19, 24})
 
 NAV_AT_ANCHOR = 1
 NAV_MOORED = 5
 NAV_AGROUND = 6
-NAV_NOT_DEFINED = 15
 
 COUNTER_KEYS = (
     "received",
@@ -65,29 +65,6 @@ COUNTER_KEYS = (
     "unknown_type",
     "dropped_timeout",
 )
-
-
-@dataclass
-class AisReport:
-    """One decoded AIS message in SI units. Unknown = NaN (numbers) / "" (name).
-
-    ``lat``/``lon`` WGS84 deg; ``sog`` m/s; ``cog``/``heading`` compass rad; ``nav_status``
-    the AIS navigational status code (15 = not defined); ``msg_type`` the AIS message type;
-    ``length``/``beam`` m (types 5, 19, 24B); ``stamp`` reception time, s.
-    """
-
-    mmsi: int
-    stamp: float
-    msg_type: int = 1
-    lat: float = math.nan
-    lon: float = math.nan
-    sog: float = math.nan
-    cog: float = math.nan
-    heading: float = math.nan
-    nav_status: int = NAV_NOT_DEFINED
-    length: float = math.nan
-    beam: float = math.nan
-    name: str = ""
 
 
 @dataclass
@@ -215,8 +192,8 @@ class ContactTracker:
         return key
 
     def _merge_static(self, r: AisReport) -> bool:
-        length = r.length if math.isfinite(r.length) and r.length > 0.0 else math.nan
-        beam = r.beam if math.isfinite(r.beam) and r.beam > 0.0 else math.nan
+        length = r.length_m if math.isfinite(r.length_m) and r.length_m > 0.0 else math.nan
+        beam = r.beam_m if math.isfinite(r.beam_m) and r.beam_m > 0.0 else math.nan
         name = r.name.strip().rstrip("@").strip() if r.name else ""
         if math.isnan(length) and math.isnan(beam) and not name:
             return False
@@ -247,18 +224,20 @@ class ContactTracker:
         if r.msg_type not in POSITION_TYPES:
             return self._count("unknown_type")
 
-        lat, lon = float(r.lat), float(r.lon)
+        lat, lon = float(r.lat_deg), float(r.lon_deg)
         if not (math.isfinite(lat) and math.isfinite(lon)) or lat == 91.0 or lon == 181.0:
             return self._count("not_available")
         if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0):
             return self._count("out_of_range")
-        sog = float(r.sog)
+        sog = float(r.sog_mps)
         sog_known = math.isfinite(sog) and abs(sog / KNOT - SOG_NOT_AVAILABLE_KN) > 0.05
         if sog_known and (sog < 0.0 or sog / KNOT > SOG_MAX_KN + 1e-6):
             return self._count("sog_out_of_range")
-        cog = float(r.cog) if math.isfinite(r.cog) and 0.0 <= r.cog < 2.0 * math.pi else math.nan
+        cog = float(r.cog_rad) if math.isfinite(r.cog_rad) and 0.0 <= r.cog_rad < 2.0 * math.pi else math.nan
         heading = (
-            float(r.heading) if math.isfinite(r.heading) and 0.0 <= r.heading < 2.0 * math.pi else math.nan
+            float(r.heading_rad)
+            if math.isfinite(r.heading_rad) and 0.0 <= r.heading_rad < 2.0 * math.pi
+            else math.nan
         )
 
         x, y = self.frame.to_ned(lat, lon)

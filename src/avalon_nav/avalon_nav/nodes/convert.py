@@ -10,6 +10,7 @@ import math
 from collections.abc import Iterable
 from typing import Any
 
+from avalon_common.core.ais import AisReport
 from avalon_common.core.angles import wrap_2pi
 from avalon_msgs.msg import AisReport as AisReportMsg
 from avalon_msgs.msg import AvoidanceStatus, Contact, HeadingCommand, MissionStatus, Waypoint
@@ -19,7 +20,6 @@ from ..core.navigator import HeadingCommand as CoreHeading
 from ..core.navigator import Maneuver, NavMode
 from ..core.sailing import PointOfSail
 from ..core.skipper import NavWaypoint, SkipperState, SkipperStatus
-from ..core.tracker import AisReport
 from ..core.tracker import Contact as CoreContact
 
 NAN = math.nan
@@ -147,14 +147,14 @@ def msg_to_ais(msg: AisReportMsg, stamp_s: float) -> AisReport:
         mmsi=int(msg.mmsi),
         stamp=stamp_s,
         msg_type=msg_type,
-        lat=lat,
-        lon=lon,
-        sog=msg.sog,
-        cog=msg.cog,
-        heading=msg.heading,
+        lat_deg=lat,
+        lon_deg=lon,
+        sog_mps=msg.sog,
+        cog_rad=msg.cog,
+        heading_rad=msg.heading,
         nav_status=int(msg.nav_status),
-        length=length,
-        beam=beam,
+        length_m=length,
+        beam_m=beam,
         name=msg.name,
     )
 

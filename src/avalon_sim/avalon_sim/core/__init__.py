@@ -8,7 +8,7 @@ from .errors import FaultError, ScenarioError, SimError
 from .samples import (
     ActuatorCommand,
     ActuatorStateSample,
-    AisSample,
+    AisReport,
     FaultEvent,
     GpsFix,
     GpsVel,
@@ -22,7 +22,7 @@ from .simulation import Simulation, Trajectory, Truth, run_closed_loop
 __all__ = [
     "ActuatorCommand",
     "ActuatorStateSample",
-    "AisSample",
+    "AisReport",
     "FaultError",
     "FaultEvent",
     "GpsFix",

@@ -52,7 +52,7 @@ from ._rng import NormalBuffer
 from .errors import FaultError
 from .samples import (
     ActuatorStateSample,
-    AisSample,
+    AisReport,
     FaultEvent,
     GpsFix,
     GpsVel,
@@ -70,7 +70,7 @@ SENSOR_TARGETS: dict[str, tuple[type, ...]] = {
     "imu": (ImuSample,),
     "wind": (WindSample,),
     "actuators": (ActuatorStateSample,),
-    "ais": (AisSample,),
+    "ais": (AisReport,),
 }
 RUDDER_TARGETS = ("rudder_left", "rudder_right")
 
@@ -89,7 +89,7 @@ _SIGNALS: dict[type, dict[str, float]] = {
     },
     WindSample: {"angle": 0.2, "speed": 1.0},
     ActuatorStateSample: {"rudder_left": 0.2, "rudder_right": 0.2, "sail": 0.2},
-    AisSample: {},
+    AisReport: {},
 }
 _PARAMS: dict[str, tuple[str, ...]] = {
     "freeze": ("fields",),

@@ -14,6 +14,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Union
 
+from avalon_common.core.ais import AisReport
+
 NAN = math.nan
 
 
@@ -94,35 +96,6 @@ class ActuatorStateSample:
 
 
 @dataclass(frozen=True)
-class AisSample:
-    """One decoded AIS message as a receiver would deliver it (ITU-R M.1371).
-
-    ``msg_type`` 1 (class A position), 5 (class A static/voyage), 18 (class B position) or
-    24 (class B static, ``part`` 0 = part A with the name, 1 = part B with type and size).
-    Position reports fill lat/lon (deg), sog (m/s), cog/heading (compass rad), rot (rad/s,
-    + = to starboard; NaN for class B), nav_status; static reports fill name, ship_type,
-    length_m, beam_m. Fields a message does not carry are NaN / empty / -1.
-    """
-
-    stamp: float
-    msg_type: int
-    mmsi: int
-    ais_class: str
-    lat: float = NAN
-    lon: float = NAN
-    sog: float = NAN
-    cog: float = NAN
-    heading: float = NAN
-    rot: float = NAN
-    nav_status: int = -1
-    name: str = ""
-    ship_type: int = -1
-    length_m: float = NAN
-    beam_m: float = NAN
-    part: int = -1
-
-
-@dataclass(frozen=True)
 class FaultEvent:
     """A fault starting (``phase`` = "start") or ending ("end") at ``stamp``.
 
@@ -140,6 +113,6 @@ class FaultEvent:
 
 
 SensorEvent = Union[  # noqa: UP007 (a runtime alias)
-    GpsFix, GpsVel, ImuSample, WindSample, ActuatorStateSample, AisSample, FaultEvent
+    GpsFix, GpsVel, ImuSample, WindSample, ActuatorStateSample, AisReport, FaultEvent
 ]
 """Anything :meth:`Simulation.step` can return."""

@@ -28,7 +28,7 @@ from .errors import SensorConfigError
 from .samples import (
     ActuatorCommand,
     ActuatorStateSample,
-    AisSample,
+    AisReport,
     FaultEvent,
     GpsFix,
     GpsVel,
@@ -40,7 +40,7 @@ from .samples import (
 __all__ = [
     "ActuatorCommand",
     "ActuatorStateSample",
-    "AisSample",
+    "AisReport",
     "FaultEvent",
     "GpsFix",
     "GpsVel",

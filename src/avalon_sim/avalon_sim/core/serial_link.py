@@ -35,6 +35,7 @@ import tty
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from avalon_common.core.ais import AisReport
 from avalon_drivers.core.encode import (
     EncodeError,
     encode_ais_position,
@@ -48,7 +49,7 @@ from avalon_drivers.core.encode import (
 from avalon_drivers.core.maestro import ACTUATORS, DEFAULT_CALIBRATIONS, MaestroEmulator, ServoCalibration
 
 from .errors import SimError
-from .samples import ActuatorCommand, AisSample, GpsFix, GpsVel, ImuSample, WindSample
+from .samples import ActuatorCommand, GpsFix, GpsVel, ImuSample, WindSample
 
 FEEDBACK_MODES = ("sim", "maestro")
 
@@ -167,7 +168,7 @@ def vnymr_line(imu: ImuSample, cfg: LinkConfig, roll_rate: float = 0.0, pitch_ra
     )
 
 
-def ais_lines(report: AisSample, cfg: LinkConfig, channel: str = "A", seq_id: int = 0) -> list[bytes]:
+def ais_lines(report: AisReport, cfg: LinkConfig, channel: str = "A", seq_id: int = 0) -> list[bytes]:
     """``!AIVDM`` lines of one AIS record: type 1/18 position, 5 static (two sentences,
     ``seq_id``), 24 static (``part`` 0 = part A, 1 = part B, -1 = both). Dimensions: the
     antenna is taken amidships (half the length to bow and stern, half the beam a side)."""
@@ -175,12 +176,12 @@ def ais_lines(report: AisSample, cfg: LinkConfig, channel: str = "A", seq_id: in
         second = int(cfg.utc(report.stamp)[0]) % 60
         return encode_ais_position(
             report.mmsi,
-            report.lat,
-            report.lon,
-            report.sog,
-            report.cog,
-            report.heading,
-            report.rot,
+            report.lat_deg,
+            report.lon_deg,
+            report.sog_mps,
+            report.cog_rad,
+            report.heading_rad,
+            report.rot_rad_s,
             nav_status=report.nav_status if 0 <= report.nav_status <= 15 else 15,
             msg_type=report.msg_type,
             second=second,

@@ -34,10 +34,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from avalon_common.core.ais import NAV_STATUS_UNDEFINED, AisReport
 from avalon_common.core.angles import signed_diff, wrap_2pi
 
 from .errors import TrafficError
-from .samples import AisSample
 from .sensors import Geodetic
 
 KNOT = 1852.0 / 3600.0  # m/s
@@ -250,10 +250,10 @@ class Traffic:
             ShipTruth(s.spec.mmsi, s.x, s.y, s.course, s.speed, s.rot, s.nav_status) for s in self._ships
         )
 
-    def advance_to(self, t: float) -> list[AisSample]:
+    def advance_to(self, t: float) -> list[AisReport]:
         """Integrate the ships up to time ``t`` s (whole ticks) and return the AIS messages
         due on the way, stamped at their tick times, lost ones removed."""
-        out: list[AisSample] = []
+        out: list[AisReport] = []
         while (self._k + 1) * self._tick <= t + 1e-9:
             t0 = self._k * self._tick
             self._k += 1
@@ -263,14 +263,14 @@ class Traffic:
                 self._report(ship, t1, out)
         return out
 
-    def _emit(self, sample: AisSample, out: list[AisSample]) -> None:
+    def _emit(self, sample: AisReport, out: list[AisReport]) -> None:
         self.sent += 1
         if self._loss > 0.0 and self._loss_rng.random() < self._loss:
             self.lost += 1
             return
         out.append(sample)
 
-    def _report(self, ship: _Ship, t: float, out: list[AisSample]) -> None:
+    def _report(self, ship: _Ship, t: float, out: list[AisReport]) -> None:
         spec = ship.spec
         due_t = ship.first_pos if ship.last_pos == -math.inf else (ship.last_pos + ship.position_interval())
         if t + 1e-9 >= due_t:
@@ -281,27 +281,26 @@ class Traffic:
             res = 1.0 / 600000.0
             cog = wrap_2pi(_q(ship.course, math.radians(0.1)))
             self._emit(
-                AisSample(
+                AisReport(
                     stamp=t,
                     msg_type=1 if spec.ais_class == "A" else 18,
                     mmsi=spec.mmsi,
-                    ais_class=spec.ais_class,
-                    lat=_q(lat, res),
-                    lon=_q(lon, res),
-                    sog=_q(ship.speed / KNOT, 0.1) * KNOT,
-                    cog=cog,
-                    heading=wrap_2pi(_q(ship.course, math.radians(1.0))),
-                    rot=ship.rot if spec.ais_class == "A" else math.nan,
-                    nav_status=ship.nav_status if spec.ais_class == "A" else -1,
+                    lat_deg=_q(lat, res),
+                    lon_deg=_q(lon, res),
+                    sog_mps=_q(ship.speed / KNOT, 0.1) * KNOT,
+                    cog_rad=cog,
+                    heading_rad=wrap_2pi(_q(ship.course, math.radians(1.0))),
+                    rot_rad_s=ship.rot if spec.ais_class == "A" else math.nan,
+                    nav_status=ship.nav_status if spec.ais_class == "A" else NAV_STATUS_UNDEFINED,
                 ),
                 out,
             )
         if t + 1e-9 >= ship.next_static:
             ship.next_static += STATIC_INTERVAL_S
-            common = dict(stamp=t, mmsi=spec.mmsi, ais_class=spec.ais_class)
+            common = dict(stamp=t, mmsi=spec.mmsi)
             if spec.ais_class == "A":
                 self._emit(
-                    AisSample(
+                    AisReport(
                         msg_type=5,
                         name=spec.name,
                         ship_type=spec.ship_type,
@@ -312,9 +311,9 @@ class Traffic:
                     out,
                 )
             else:
-                self._emit(AisSample(msg_type=24, part=0, name=spec.name, **common), out)
+                self._emit(AisReport(msg_type=24, part=0, name=spec.name, **common), out)
                 self._emit(
-                    AisSample(
+                    AisReport(
                         msg_type=24,
                         part=1,
                         ship_type=spec.ship_type,

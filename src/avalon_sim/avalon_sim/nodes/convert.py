@@ -12,15 +12,16 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
 
+from avalon_common.core.ais import AisReport
 from avalon_common.core.frames import Attitude
 from avalon_common.ros import conversions as conv
 from avalon_msgs.msg import ActuatorCommand as ActuatorCommandMsg
-from avalon_msgs.msg import ActuatorState, AisReport, SimTruth, Wind
+from avalon_msgs.msg import ActuatorState, SimTruth, Wind
+from avalon_msgs.msg import AisReport as AisReportMsg
 from avalon_msgs.srv import InjectFault
 from avalon_sim.core.samples import (
     ActuatorCommand,
     ActuatorStateSample,
-    AisSample,
     GpsFix,
     GpsVel,
     ImuSample,
@@ -103,19 +104,19 @@ def actuator_state(s: ActuatorStateSample) -> ActuatorState:
     return msg
 
 
-def ais_report(s: AisSample) -> AisReport:
-    """AisSample -> avalon_msgs/AisReport (antenna assumed amidships)."""
-    msg = AisReport()
+def ais_report(s: AisReport) -> AisReportMsg:
+    """Core AisReport -> avalon_msgs/AisReport (antenna assumed amidships)."""
+    msg = AisReportMsg()
     msg.header.stamp = conv.to_stamp(s.stamp)
     msg.header.frame_id = "earth"
     msg.mmsi = s.mmsi
     msg.msg_type = s.msg_type
-    msg.ais_class = AisReport.CLASS_A if s.ais_class == "A" else AisReport.CLASS_B
+    msg.ais_class = AisReportMsg.CLASS_A if s.ais_class == "A" else AisReportMsg.CLASS_B
     msg.own_ship = False
     msg.has_position = s.msg_type in (1, 2, 3, 18, 19)
-    msg.latitude, msg.longitude = s.lat, s.lon
-    msg.sog, msg.cog, msg.heading, msg.rot = s.sog, s.cog, s.heading, s.rot
-    msg.nav_status = s.nav_status if 0 <= s.nav_status <= 15 else AisReport.NAV_NOT_DEFINED
+    msg.latitude, msg.longitude = s.lat_deg, s.lon_deg
+    msg.sog, msg.cog, msg.heading, msg.rot = s.sog_mps, s.cog_rad, s.heading_rad, s.rot_rad_s
+    msg.nav_status = s.nav_status if 0 <= s.nav_status <= 15 else AisReportMsg.NAV_NOT_DEFINED
     msg.position_accuracy = msg.has_position
     msg.name = s.name
     msg.callsign = ""

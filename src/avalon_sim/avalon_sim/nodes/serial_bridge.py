@@ -40,13 +40,15 @@ from geometry_msgs.msg import TwistStamped
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
 
+from avalon_common.core.ais import AisReport
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.node import AvalonNode, spin_node
 from avalon_common.ros.qos import COMMAND, SENSOR
 from avalon_drivers.core.maestro import declare_calibration
 from avalon_msgs.msg import ActuatorCommand as ActuatorCommandMsg
-from avalon_msgs.msg import ActuatorState, AisReport, Wind
-from avalon_sim.core.samples import ActuatorCommand, AisSample, GpsFix, GpsVel, ImuSample, WindSample
+from avalon_msgs.msg import ActuatorState, Wind
+from avalon_msgs.msg import AisReport as AisReportMsg
+from avalon_sim.core.samples import ActuatorCommand, GpsFix, GpsVel, ImuSample, WindSample
 from avalon_sim.core.serial_link import (
     ACTUATORS,
     EncodeError,
@@ -105,25 +107,24 @@ def imu_record(msg: Imu) -> tuple[ImuSample, float, float]:
     return s, a.roll_rate, a.pitch_rate
 
 
-def ais_record(msg: AisReport) -> AisSample:
-    """AisReport -> AisSample. A type 24 message with a size or ship type is part B, else
+def ais_record(msg: AisReportMsg) -> AisReport:
+    """avalon_msgs/AisReport -> core AisReport. A type 24 message with a size or ship type is part B, else
     part A (the simulator sends the name in part A, type and size in part B)."""
     part = -1
     if msg.msg_type == 24:
         part = 1 if (math.isfinite(msg.length) or msg.ship_type > 0) else 0
     length = msg.length if math.isfinite(msg.length) else msg.dim_to_bow + msg.dim_to_stern
     beam = msg.beam if math.isfinite(msg.beam) else msg.dim_to_port + msg.dim_to_starboard
-    return AisSample(
+    return AisReport(
         stamp=conv.from_stamp(msg.header.stamp),
         msg_type=msg.msg_type,
         mmsi=msg.mmsi,
-        ais_class="A" if msg.ais_class == AisReport.CLASS_A else "B",
-        lat=msg.latitude,
-        lon=msg.longitude,
-        sog=msg.sog,
-        cog=msg.cog,
-        heading=msg.heading,
-        rot=msg.rot,
+        lat_deg=msg.latitude,
+        lon_deg=msg.longitude,
+        sog_mps=msg.sog,
+        cog_rad=msg.cog,
+        heading_rad=msg.heading,
+        rot_rad_s=msg.rot,
         nav_status=msg.nav_status,
         name=msg.name,
         ship_type=msg.ship_type,
@@ -196,7 +197,7 @@ class SerialBridge(AvalonNode):
         if "imu" in self.ptys:
             self.create_subscription(Imu, "sim/imu/data", self._on_imu, SENSOR)
         if "ais" in self.ptys:
-            self.create_subscription(AisReport, "sim/ais/report", self._on_ais, SENSOR)
+            self.create_subscription(AisReportMsg, "sim/ais/report", self._on_ais, SENSOR)
         if "maestro" in self.ptys:
             self.create_subscription(ActuatorState, "sim/actuators/state", self._on_actuators, SENSOR)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -256,7 +257,7 @@ class SerialBridge(AvalonNode):
             return
         self._write("imu", data, 1)
 
-    def _on_ais(self, msg: AisReport) -> None:
+    def _on_ais(self, msg: AisReportMsg) -> None:
         self.received["ais"] += 1
         if msg.own_ship:
             return

@@ -47,17 +47,18 @@ from rclpy.duration import Duration
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, NavSatFix
 
+from avalon_common.core.ais import AisReport
 from avalon_common.core.lockstep import lockstep_answered, parse_lockstep_entry
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.node import AvalonNode, spin_node
 from avalon_common.ros.qos import CLOCK, COMMAND, LATCHED, SENSOR
 from avalon_msgs.msg import ActuatorCommand as ActuatorCommandMsg
-from avalon_msgs.msg import ActuatorState, AisReport, Heartbeat, Route, SimTruth, Wind
+from avalon_msgs.msg import ActuatorState, Heartbeat, Route, SimTruth, Wind
+from avalon_msgs.msg import AisReport as AisReportMsg
 from avalon_msgs.srv import InjectFault
 from avalon_sim.core import (
     ActuatorCommand,
     ActuatorStateSample,
-    AisSample,
     FaultEvent,
     GpsFix,
     GpsVel,
@@ -170,7 +171,7 @@ class SimulatorNode(AvalonNode):
         self.pub_imu = self.create_publisher(Imu, "imu/data", SENSOR)
         self.pub_wind = self.create_publisher(Wind, "wind/apparent", SENSOR)
         self.pub_act = self.create_publisher(ActuatorState, "actuators/state", SENSOR)
-        self.pub_ais = self.create_publisher(AisReport, "ais/report", SENSOR)
+        self.pub_ais = self.create_publisher(AisReportMsg, "ais/report", SENSOR)
         self.pub_truth = self.create_publisher(SimTruth, "sim/truth", COMMAND)
         self.pub_clock = self.create_publisher(ClockMsg, "/clock", CLOCK)
         if publish_route:
@@ -389,7 +390,7 @@ class SimulatorNode(AvalonNode):
             self.pub_wind.publish(convert.wind(r))
         elif isinstance(r, ActuatorStateSample):
             self.pub_act.publish(convert.actuator_state(r))
-        elif isinstance(r, AisSample):
+        elif isinstance(r, AisReport):
             self.pub_ais.publish(convert.ais_report(r))
         elif isinstance(r, FaultEvent):
             self._on_fault_event(r)

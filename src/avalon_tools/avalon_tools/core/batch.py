@@ -15,6 +15,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
+from avalon_common.core.ais import AisReport
 from avalon_common.core.angles import wrap_2pi
 from avalon_common.core.model import BoatParams
 from avalon_common.core.polar import Polar, load_polar
@@ -26,12 +27,11 @@ from avalon_nav.core.avoidance import Avoidance, AvoidanceParams
 from avalon_nav.core.mission import GeoWaypoint, Mission
 from avalon_nav.core.navigator import Maneuver, Navigator, NavigatorParams, NavInput
 from avalon_nav.core.skipper import Skipper, SkipperState
-from avalon_nav.core.tracker import AisReport, ContactTracker
+from avalon_nav.core.tracker import ContactTracker
 from avalon_nav.core.wind import WindEstimator
 from avalon_sim.core.samples import ActuatorCommand as SimCommand
 from avalon_sim.core.samples import (
     ActuatorStateSample,
-    AisSample,
     FaultEvent,
     GpsFix,
     GpsVel,
@@ -148,23 +148,8 @@ class StackController:
                     mon.feed_actuator_state(
                         r.stamp, r.rudder_left, r.rudder_right, r.sail, r.cmd_rudder_left, r.cmd_rudder_right
                     )
-            elif isinstance(r, AisSample):
-                self.tracker.update(
-                    AisReport(
-                        mmsi=r.mmsi,
-                        stamp=r.stamp,
-                        msg_type=r.msg_type,
-                        lat=r.lat,
-                        lon=r.lon,
-                        sog=r.sog,
-                        cog=r.cog,
-                        heading=r.heading,
-                        nav_status=r.nav_status if r.nav_status >= 0 else 15,
-                        length=r.length_m,
-                        beam=r.beam_m,
-                        name=r.name,
-                    )
-                )
+            elif isinstance(r, AisReport):
+                self.tracker.update(r)  # the simulator's record is the tracker's
             elif isinstance(r, FaultEvent):
                 if r.phase == "start":
                     self.fault_inject_times.setdefault(r.target, r.stamp)
