@@ -298,31 +298,17 @@ class Navigator:
 
     # ---- main ---------------------------------------------------------------------------
     def update(self, inp: NavInput) -> HeadingCommand:
-        """Plan the heading for one step; see the module docstring for the rules."""
+        """Plan the heading for one step; see the module docstring for the rules.
+
+        Steps: idle without waypoint, wind or position; wind references; the target (the
+        avoidance's NP or the waypoint) and the leg geometry; in-irons detection and
+        recovery; then the course to the target, with tack/jibe decisions.
+        """
         p = self.params
-        t = inp.t
         twd, tws = inp.twd, inp.tws
         wp = inp.waypoint
         if wp is None or not (math.isfinite(twd) and math.isfinite(tws) and math.isfinite(inp.x)):
-            hdg = inp.heading if math.isfinite(inp.heading) else 0.0
-            self.maneuver = Maneuver.NONE
-            return HeadingCommand(
-                wrap_2pi(hdg),
-                PointOfSail.BEAM_REACH
-                if not math.isfinite(twd)
-                else point_of_sail(hdg, twd, self.polar.no_go_angle(tws), self.angles(tws)[0]),
-                Maneuver.NONE,
-                inp.avoid_active,
-                NavMode.IDLE,
-                self.tack or 1,
-                math.nan,
-                math.nan,
-                hdg,
-                False,
-                self.tacks,
-                self.jibes,
-                math.nan,
-            )
+            return self._idle(inp)
         if self.tack is None:
             self.tack = tack_of(inp.heading, twd) if math.isfinite(inp.heading) else 1
         key = (wp.x, wp.y, wp.index)
@@ -330,23 +316,87 @@ class Navigator:
             self._wp_key = key
             self.hold_dir = 0
         twd_ref = self._update_wind_ref(twd)
-        self._shift = self._update_wind_mean(t, twd)
+        self._shift = self._update_wind_mean(inp.t, twd)
         up, down = self.angles(tws)
-        no_go = self.polar.no_go_angle(tws)
         heading_now = (
             inp.heading
             if math.isfinite(inp.heading)
             else (self.last_cmd if math.isfinite(self.last_cmd) else 0.0)
         )
-
         avoiding = bool(inp.avoid_active and math.isfinite(inp.avoid_x) and math.isfinite(inp.avoid_y))
         tx, ty = (inp.avoid_x, inp.avoid_y) if avoiding else (wp.x, wp.y)
         xte, leg_brg = cross_track(inp.x, inp.y, wp.leg_start_x, wp.leg_start_y, wp.x, wp.y)
         self._xtrack_limit = max(
             p.xtrack_limit_m, p.xtrack_leg_fraction * math.hypot(wp.x - wp.leg_start_x, wp.y - wp.leg_start_y)
         )
+        recovery = self._in_irons(inp, heading_now, up, tx, ty)
+        if recovery is not None:
+            cmd = recovery
+            self.maneuver = Maneuver.NONE
+            self.last_cmd = cmd
+            return HeadingCommand(
+                cmd,
+                point_of_sail(cmd, twd, self.polar.no_go_angle(tws), up),
+                Maneuver.NONE,
+                avoiding,
+                NavMode.IRONS_RECOVERY,
+                self.recovery_tack,
+                tx,
+                ty,
+                cmd,
+                True,
+                self.tacks,
+                self.jibes,
+                xte,
+            )
+        mode, cmd = self._steer(inp, wp, heading_now, avoiding, tx, ty, twd_ref, up, down, xte, leg_brg)
+        self.last_cmd = cmd
+        route_heading = cmd if not avoiding else self._route_heading(inp, wp, twd, up, down)
+        return HeadingCommand(
+            cmd,
+            point_of_sail(cmd, twd, self.polar.no_go_angle(tws), up),
+            self.maneuver,
+            avoiding,
+            mode,
+            int(self.tack),
+            tx,
+            ty,
+            route_heading,
+            False,
+            self.tacks,
+            self.jibes,
+            xte,
+        )
 
-        # --- in irons ------------------------------------------------------------------
+    def _idle(self, inp: NavInput) -> HeadingCommand:
+        """No waypoint, wind or position: keep the present heading, no manoeuvre."""
+        twd, tws = inp.twd, inp.tws
+        hdg = inp.heading if math.isfinite(inp.heading) else 0.0
+        self.maneuver = Maneuver.NONE
+        return HeadingCommand(
+            wrap_2pi(hdg),
+            PointOfSail.BEAM_REACH
+            if not math.isfinite(twd)
+            else point_of_sail(hdg, twd, self.polar.no_go_angle(tws), self.angles(tws)[0]),
+            Maneuver.NONE,
+            inp.avoid_active,
+            NavMode.IDLE,
+            self.tack or 1,
+            math.nan,
+            math.nan,
+            hdg,
+            False,
+            self.tacks,
+            self.jibes,
+            math.nan,
+        )
+
+    def _in_irons(self, inp: NavInput, heading_now: float, up: float, tx: float, ty: float) -> float | None:
+        """In-irons detection and recovery: the heading (rad) that falls off on the recovery
+        tack while recovering, else None (also once the recovery has ended)."""
+        p = self.params
+        t, twd, tws = inp.t, inp.twd, inp.tws
+        no_go = self.polar.no_go_angle(tws)
         rel_bow = signed_diff(twd, heading_now)  # wind relative to the bow, + = from starboard
         # Slow compared with what the boat makes close-hauled in this wind (light air is not
         # "in irons"), and the bow inside the no-go zone.
@@ -366,36 +416,38 @@ class Navigator:
                     self.recovery_tack = -1 if r > 0 else 1  # towards the target's side
         elif not stalled:
             self.irons_since = math.nan
-        if self.recovering:
-            done = inp.sog >= min(
-                p.recovery_speed_mps, 0.6 * self.polar.speed(p.recovery_reach_rad, tws)
-            ) and abs(rel_bow) >= min(no_go, up)
-            if done or t - self.recovery_start > p.recovery_timeout_s:
-                self.recovering = False
-                self.irons_since = math.nan
-                self.tack = self.recovery_tack
-                self.last_maneuver_t = t
-            else:
-                cmd = heading_on_tack(twd, p.recovery_reach_rad, self.recovery_tack)
-                self.maneuver = Maneuver.NONE
-                self.last_cmd = cmd
-                return HeadingCommand(
-                    cmd,
-                    point_of_sail(cmd, twd, no_go, up),
-                    Maneuver.NONE,
-                    avoiding,
-                    NavMode.IRONS_RECOVERY,
-                    self.recovery_tack,
-                    tx,
-                    ty,
-                    cmd,
-                    True,
-                    self.tacks,
-                    self.jibes,
-                    xte,
-                )
+        if not self.recovering:
+            return None
+        done = inp.sog >= min(
+            p.recovery_speed_mps, 0.6 * self.polar.speed(p.recovery_reach_rad, tws)
+        ) and abs(rel_bow) >= min(no_go, up)
+        if done or t - self.recovery_start > p.recovery_timeout_s:
+            self.recovering = False
+            self.irons_since = math.nan
+            self.tack = self.recovery_tack
+            self.last_maneuver_t = t
+            return None
+        return heading_on_tack(twd, p.recovery_reach_rad, self.recovery_tack)
 
-        # --- target selection and heading ------------------------------------------------
+    def _steer(
+        self,
+        inp: NavInput,
+        wp: NavWaypoint,
+        heading_now: float,
+        avoiding: bool,
+        tx: float,
+        ty: float,
+        twd_ref: float,
+        up: float,
+        down: float,
+        xte: float,
+        leg_brg: float,
+    ) -> tuple[NavMode, float]:
+        """(mode, heading command rad) towards the target: hold at a hold mark, else the
+        course (laylines/corridor); a tack or jibe when allowed, else stay on this tack; the
+        manoeuvre ends once the heading is close to the command."""
+        p = self.params
+        t, twd = inp.t, inp.twd
         dist = math.hypot(tx - inp.x, ty - inp.y)
         self._reason = "avoidance" if avoiding else "layline"
         if wp.hold and not avoiding and dist <= wp.radius_m:
@@ -412,30 +464,13 @@ class Navigator:
             else:
                 cmd = self._stay_on_tack(inp, tx, ty, twd, up, down)
                 mode = NavMode.BEAT if abs(signed_diff(cmd, twd)) < math.pi / 2 else NavMode.RUN
-        # Manoeuvre in progress until the heading is close to the command.
         if self.maneuver != Maneuver.NONE:
             if (
                 abs(signed_diff(heading_now, cmd)) < p.maneuver_tolerance_rad
                 or t - self.maneuver_start > p.maneuver_timeout_s
             ):
                 self.maneuver = Maneuver.NONE
-        self.last_cmd = cmd
-        route_heading = cmd if not avoiding else self._route_heading(inp, wp, twd, up, down)
-        return HeadingCommand(
-            cmd,
-            point_of_sail(cmd, twd, no_go, up),
-            self.maneuver,
-            avoiding,
-            mode,
-            int(self.tack),
-            tx,
-            ty,
-            route_heading,
-            False,
-            self.tacks,
-            self.jibes,
-            xte,
-        )
+        return mode, cmd
 
     # ---- pieces -------------------------------------------------------------------------
     def _course(
