@@ -211,7 +211,12 @@ class ContactTracker:
 
     def update(self, r: AisReport) -> str:
         """Apply one report; returns ``"accepted"``, ``"static_merged"`` or the counter name
-        of the reason it was rejected."""
+        of the reason it was rejected.
+
+        Steps: MMSI and own-echo checks, the static data merge, the plausibility of the
+        position and speed, range and jump checks against the last track, then the
+        velocity (reported, or from the track) and the new contact state.
+        """
         self.counters["received"] += 1
         p = self.params
         if not (isinstance(r.mmsi, (int, np.integer)) and 0 < int(r.mmsi) <= 999_999_999):
@@ -223,23 +228,10 @@ class ContactTracker:
             return self._count("static_merged") if has_static else self._count("not_available")
         if r.msg_type not in POSITION_TYPES:
             return self._count("unknown_type")
-
-        lat, lon = float(r.lat_deg), float(r.lon_deg)
-        if not (math.isfinite(lat) and math.isfinite(lon)) or lat == 91.0 or lon == 181.0:
-            return self._count("not_available")
-        if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0):
-            return self._count("out_of_range")
-        sog = float(r.sog_mps)
-        sog_known = math.isfinite(sog) and abs(sog / KNOT - SOG_NOT_AVAILABLE_KN) > 0.05
-        if sog_known and (sog < 0.0 or sog / KNOT > SOG_MAX_KN + 1e-6):
-            return self._count("sog_out_of_range")
-        cog = float(r.cog_rad) if math.isfinite(r.cog_rad) and 0.0 <= r.cog_rad < 2.0 * math.pi else math.nan
-        heading = (
-            float(r.heading_rad)
-            if math.isfinite(r.heading_rad) and 0.0 <= r.heading_rad < 2.0 * math.pi
-            else math.nan
-        )
-
+        fields = self._plausible(r)
+        if isinstance(fields, str):
+            return self._count(fields)
+        lat, lon, sog, sog_known, cog, heading = fields
         x, y = self.frame.to_ned(lat, lon)
         if self._own is not None:
             rng = math.hypot(x - self._own[0], y - self._own[1])
@@ -247,50 +239,16 @@ class ContactTracker:
                 return self._count("own_echo")
             if rng > p.max_range_m:
                 return self._count("too_far")
-
-        class_b = r.msg_type in CLASS_B_TYPES
         c = self._contacts.get(r.mmsi)
         if c is not None:
-            dt = r.stamp - c.t_last
-            if dt < 0.0:
-                return self._count("stale")
-            if math.hypot(x - c.x, y - c.y) > p.max_speed_mps * dt + p.jump_slack_m:
-                pend = self._pending.get(r.mmsi)
-                if (
-                    pend is not None
-                    and r.stamp >= pend[2]
-                    and (
-                        math.hypot(x - pend[0], y - pend[1])
-                        <= p.max_speed_mps * (r.stamp - pend[2]) + p.jump_slack_m
-                    )
-                ):
-                    # Two consistent reports against one old track: the old track was wrong.
-                    self._count("track_reset")
-                    del self._contacts[r.mmsi]
-                    c = None
-                else:
-                    self._pending[r.mmsi] = (x, y, r.stamp)
-                    return self._count("position_jump")
+            verdict = self._check_jump(r, c, x, y)
+            if verdict == "reset":
+                c = None
+            elif verdict is not None:
+                return self._count(verdict)
         self._pending.pop(r.mmsi, None)
-
-        course = cog if math.isfinite(cog) else heading
-        if sog_known and (math.isfinite(course) or sog < 0.05):
-            vx = sog * math.cos(course) if sog >= 0.05 else 0.0
-            vy = sog * math.sin(course) if sog >= 0.05 else 0.0
-            vknown = True
-        else:
-            if not sog_known:
-                self._count("sog_not_available")
-            vx = vy = 0.0
-            vknown = False
-            if c is not None and r.stamp - c.t_last >= p.track_velocity_min_dt_s:
-                dt = r.stamp - c.t_last
-                vx, vy = (x - c.x) / dt, (y - c.y) / dt
-                vknown = True
-            elif c is not None:
-                vx, vy, vknown = c.vx, c.vy, c.velocity_known
+        vx, vy, vknown = self._velocity(c, x, y, r.stamp, sog, sog_known, cog, heading)
         static = self._static.get(r.mmsi, (math.nan, math.nan, ""))
-        n = c.n_reports + 1 if c is not None else 1
         self._contacts[r.mmsi] = Contact(
             mmsi=int(r.mmsi),
             x=float(x),
@@ -305,14 +263,86 @@ class ContactTracker:
             heading=heading,
             nav_status=int(r.nav_status),
             msg_type=int(r.msg_type),
-            class_b=class_b,
+            class_b=r.msg_type in CLASS_B_TYPES,
             velocity_known=vknown,
             length=static[0],
             beam=static[1],
             name=static[2],
-            n_reports=n,
+            n_reports=c.n_reports + 1 if c is not None else 1,
         )
         return self._count("accepted")
+
+    def _plausible(self, r: AisReport) -> tuple[float, float, float, bool, float, float] | str:
+        """(lat deg, lon deg, sog m/s, sog known, cog rad, heading rad) of a position report,
+        course and heading NaN when out of range; or the counter name of the rejection."""
+        lat, lon = float(r.lat_deg), float(r.lon_deg)
+        if not (math.isfinite(lat) and math.isfinite(lon)) or lat == 91.0 or lon == 181.0:
+            return "not_available"
+        if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0):
+            return "out_of_range"
+        sog = float(r.sog_mps)
+        sog_known = math.isfinite(sog) and abs(sog / KNOT - SOG_NOT_AVAILABLE_KN) > 0.05
+        if sog_known and (sog < 0.0 or sog / KNOT > SOG_MAX_KN + 1e-6):
+            return "sog_out_of_range"
+        cog = float(r.cog_rad) if math.isfinite(r.cog_rad) and 0.0 <= r.cog_rad < 2.0 * math.pi else math.nan
+        heading = (
+            float(r.heading_rad)
+            if math.isfinite(r.heading_rad) and 0.0 <= r.heading_rad < 2.0 * math.pi
+            else math.nan
+        )
+        return lat, lon, sog, sog_known, cog, heading
+
+    def _check_jump(self, r: AisReport, c: Contact, x: float, y: float) -> str | None:
+        """None when the report continues ``c``'s track; ``"reset"`` when it and a pending
+        report agree against the old track (which was wrong); else the rejection counter."""
+        p = self.params
+        dt = r.stamp - c.t_last
+        if dt < 0.0:
+            return "stale"
+        if math.hypot(x - c.x, y - c.y) <= p.max_speed_mps * dt + p.jump_slack_m:
+            return None
+        pend = self._pending.get(r.mmsi)
+        if (
+            pend is not None
+            and r.stamp >= pend[2]
+            and (
+                math.hypot(x - pend[0], y - pend[1]) <= p.max_speed_mps * (r.stamp - pend[2]) + p.jump_slack_m
+            )
+        ):
+            # Two consistent reports against one old track: the old track was wrong.
+            self._count("track_reset")
+            del self._contacts[r.mmsi]
+            return "reset"
+        self._pending[r.mmsi] = (x, y, r.stamp)
+        return "position_jump"
+
+    def _velocity(
+        self,
+        c: Contact | None,
+        x: float,
+        y: float,
+        stamp: float,
+        sog: float,
+        sog_known: bool,
+        cog: float,
+        heading: float,
+    ) -> tuple[float, float, bool]:
+        """(vx, vy) NED m/s and whether it is known: from SOG and course (COG, else heading),
+        else from the track since the last report, else the contact's last velocity."""
+        p = self.params
+        course = cog if math.isfinite(cog) else heading
+        if sog_known and (math.isfinite(course) or sog < 0.05):
+            vx = sog * math.cos(course) if sog >= 0.05 else 0.0
+            vy = sog * math.sin(course) if sog >= 0.05 else 0.0
+            return vx, vy, True
+        if not sog_known:
+            self._count("sog_not_available")
+        if c is not None and stamp - c.t_last >= p.track_velocity_min_dt_s:
+            dt = stamp - c.t_last
+            return (x - c.x) / dt, (y - c.y) / dt, True
+        if c is not None:
+            return c.vx, c.vy, c.velocity_known
+        return 0.0, 0.0, False
 
     # ---- queries ----------------------------------------------------------------------
     def timeout_s(self, c: Contact) -> float:
