@@ -153,44 +153,21 @@ def invert_rudder_torque(
         blocked: {side: stuck angle rad} for blocked rudders (eq. 29).
         settings: search settings.
 
+    Steps: n(s) with the blocked rudders' moments; a trusted bracketed root at speed
+    (eq. 23-24); else the angle minimising the residual.
+
     Raises ControlError for NaN inputs or bad limits.
     """
-    if math.isnan(torque_cmd) or math.isnan(sail):
-        raise ControlError("rudder inversion: torque_cmd or sail is NaN")
-    lim_lo, lim_hi = limits if limits is not None else (-params.rudder_limit_rad, params.rudder_limit_rad)
-    if not lim_lo < lim_hi:
-        raise ControlError(f"rudder inversion: limits {lim_lo}..{lim_hi} are empty")
-    blocked = dict(blocked or {})
-    for side, ang in blocked.items():
-        if side not in SIDES:
-            raise ControlError(f"rudder inversion: unknown blocked rudder {side!r}")
-        if math.isnan(ang):
-            raise ControlError(f"rudder inversion: blocked {side} rudder angle is NaN")
-    working = tuple(s for s in SIDES if s not in blocked)
-
+    lim_lo, lim_hi, blocked, working = _inversion_inputs(params, sail, torque_cmd, limits, blocked)
     n_free = moment_without_rudders(params, state, env, sail, t)
     n_const = n_free + sum(rudder_moment(params, state, env, ang, side, t) for side, ang in blocked.items())
     if not working:
         return InversionResult(
             math.nan, "blocked", 0, 0, torque_cmd, n_const, n_const, math.nan, (lim_lo, lim_hi), ()
         )
-
     target = torque_cmd - n_const
-    calls = 0
-    cache: dict[float, float] = {}
     # the flow at the rudders does not depend on their angle: freeze it once per step
-    moment = RudderMomentCurve(params, state, working)
-
-    def f(a: float) -> float:
-        nonlocal calls
-        hit = cache.get(a)
-        if hit is not None:
-            return hit
-        calls += 1
-        val = moment(a) - target
-        cache[a] = val
-        return val
-
+    f = _Residual(RudderMomentCurve(params, state, working), target)
     water = [rudder_water_angle(params, state, s) for s in working]
     centre = sum(water) / len(water)
     centre_c = min(max(centre, lim_lo), lim_hi)
@@ -198,68 +175,98 @@ def invert_rudder_torque(
     speed = math.hypot(
         state.u - state.yaw_rate * params.rudder_y_m, state.v + state.yaw_rate * params.rudder_x_m
     )
-
-    def achieved(a: float) -> float:
-        return f(a) + torque_cmd
-
     if speed >= settings.low_speed_mps:
-        half = settings.bracket_halfwidth_rad
-        while True:
-            lo = max(lim_lo, centre - half)
-            hi = min(lim_hi, centre + half)
-            if hi - lo > 1e-12:
-                found = _trusted_bracket(f, lo, hi, centre_c, settings.monotone_samples)
-                if found is not None:
-                    a0, b0 = found
-                    fa, fb = f(a0), f(b0)
-                    if fa == 0.0 or fb == 0.0:
-                        root = a0 if fa == 0.0 else b0
-                        return InversionResult(
-                            root,
-                            "root",
-                            0,
-                            calls,
-                            torque_cmd,
-                            achieved(root),
-                            n_const,
-                            centre,
-                            (lo, hi),
-                            working,
-                        )
-                    root, info = brentq(
-                        f, a0, b0, xtol=settings.xtol_rad, maxiter=100, full_output=True, disp=False
-                    )
-                    if info.converged:
-                        return InversionResult(
-                            float(root),
-                            "root",
-                            int(info.iterations),
-                            calls,
-                            torque_cmd,
-                            achieved(float(root)),
-                            n_const,
-                            centre,
-                            (lo, hi),
-                            working,
-                        )
-            if lo <= lim_lo and hi >= lim_hi:
-                break
-            half *= settings.widen_factor
-
-    angle, nit = _minimise_abs(f, lim_lo, lim_hi, centre_c, target, settings, cache)
+        found = _bracketed_root(f, centre, centre_c, lim_lo, lim_hi, settings)
+        if found is not None:
+            root, nit, lo, hi = found
+            calls = f.calls
+            return InversionResult(
+                root, "root", nit, calls, torque_cmd, f(root) + torque_cmd, n_const, centre, (lo, hi), working
+            )
+    angle, nit = _minimise_abs(f, lim_lo, lim_hi, centre_c, target, settings, f.cache)
     at_limit = abs(angle - lim_lo) < 1e-9 or abs(angle - lim_hi) < 1e-9
+    calls = f.calls
     return InversionResult(
         angle,
         "saturated" if at_limit else "minimum",
         nit,
         calls,
         torque_cmd,
-        achieved(angle),
+        f(angle) + torque_cmd,
         n_const,
         centre,
         (lim_lo, lim_hi),
         working,
     )
+
+
+def _inversion_inputs(
+    params: BoatParams,
+    sail: float,
+    torque_cmd: float,
+    limits: tuple[float, float] | None,
+    blocked: dict[str, float] | None,
+) -> tuple[float, float, dict[str, float], tuple[str, ...]]:
+    """(lowest, highest angle rad, blocked rudders, working rudders), checked."""
+    if math.isnan(torque_cmd) or math.isnan(sail):
+        raise ControlError("rudder inversion: torque_cmd or sail is NaN")
+    lim_lo, lim_hi = limits if limits is not None else (-params.rudder_limit_rad, params.rudder_limit_rad)
+    if not lim_lo < lim_hi:
+        raise ControlError(f"rudder inversion: limits {lim_lo}..{lim_hi} are empty")
+    stuck = dict(blocked or {})
+    for side, ang in stuck.items():
+        if side not in SIDES:
+            raise ControlError(f"rudder inversion: unknown blocked rudder {side!r}")
+        if math.isnan(ang):
+            raise ControlError(f"rudder inversion: blocked {side} rudder angle is NaN")
+    return lim_lo, lim_hi, stuck, tuple(s for s in SIDES if s not in stuck)
+
+
+class _Residual:
+    """f(a) = the working rudders' moment at angle ``a`` minus ``target`` (N·m), cached
+    per angle; ``calls`` counts the model evaluations."""
+
+    def __init__(self, moment: RudderMomentCurve, target: float) -> None:
+        self.moment = moment
+        self.target = target
+        self.calls = 0
+        self.cache: dict[float, float] = {}
+
+    def __call__(self, a: float) -> float:
+        hit = self.cache.get(a)
+        if hit is not None:
+            return hit
+        self.calls += 1
+        val = self.moment(a) - self.target
+        self.cache[a] = val
+        return val
+
+
+def _bracketed_root(
+    f: _Residual, centre: float, centre_c: float, lim_lo: float, lim_hi: float, settings: InversionSettings
+) -> tuple[float, int, float, float] | None:
+    """(root rad, brentq iterations, bracket lo, hi) from a bracket about the water angle
+    ``centre`` that widens to the limits until a trusted sign change is found; None if
+    there is none."""
+    half = settings.bracket_halfwidth_rad
+    while True:
+        lo = max(lim_lo, centre - half)
+        hi = min(lim_hi, centre + half)
+        if hi - lo > 1e-12:
+            found = _trusted_bracket(f, lo, hi, centre_c, settings.monotone_samples)
+            if found is not None:
+                a0, b0 = found
+                fa, fb = f(a0), f(b0)
+                if fa == 0.0 or fb == 0.0:
+                    return (a0 if fa == 0.0 else b0), 0, lo, hi
+                root, info = brentq(
+                    f, a0, b0, xtol=settings.xtol_rad, maxiter=100, full_output=True, disp=False
+                )
+                if info.converged:
+                    return float(root), int(info.iterations), lo, hi
+        if lo <= lim_lo and hi >= lim_hi:
+            return None
+        half *= settings.widen_factor
 
 
 def _trusted_bracket(f, lo: float, hi: float, centre: float, n_interior: int) -> tuple[float, float] | None:
