@@ -9,11 +9,14 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
 from avalon_msgs.msg import HealthStatus, NodeHealth, SensorHealth
 
+from ..core.blocked_rudder import RudderStatus
 from ..core.common import FaultKind, HealthEvent, Level
 from ..core.failsafe import FailsafeMode
 from ..core.heartbeats import NodeState, NodeStatus
+from ..core.limit_cycle import LimitCycleStatus
 from ..core.monitor import HealthReport
 from ..core.sensor_checks import SensorStatus
+from ..core.stability import StabilityStatus
 
 FAILSAFE = {
     FailsafeMode.NORMAL: HealthStatus.FAILSAFE_NONE,
@@ -120,119 +123,126 @@ def report_to_diagnostics(r: HealthReport, stamp: Time, prefix: str = "health") 
     aggregator)."""
     arr = DiagnosticArray()
     arr.header.stamp = stamp
-    for s in r.sensors.values():
-        faults = ", ".join(f.value for f in s.faults) or "ok"
-        arr.status.append(
-            DiagnosticStatus(
-                level=_level(s.level),
-                name=f"{prefix}/sensor/{s.name}",
-                hardware_id=s.name,
-                message=faults,
-                values=_kv({**s.values, **{f"{k}_since": v for k, v in s.detected_at.items()}}),
-            )
-        )
-    for n in r.nodes.values():
-        arr.status.append(
-            DiagnosticStatus(
-                level=_level(n.level),
-                name=f"{prefix}/node/{n.name}",
-                hardware_id=n.name,
-                message=n.state.value + (" (restart pending)" if n.restart_pending else ""),
-                values=_kv(
-                    {
-                        "pid": n.pid if n.pid is not None else "",
-                        "proc_state": n.proc_state or "",
-                        "last_heartbeat_t": n.last_heartbeat_t,
-                        "last_seq": n.last_seq,
-                        "counter": n.counter,
-                        "restarts_requested": n.restarts_requested,
-                        "restarts_observed": n.restarts_observed,
-                        "failures": n.failures,
-                    }
-                ),
-            )
-        )
-    unstable_text = f"unstable: {r.unstable_reason}" if r.unstable else "stable"
+    arr.status.extend(_sensor_status(s, prefix) for s in r.sensors.values())
+    arr.status.extend(_node_status(n, prefix) for n in r.nodes.values())
     if r.stability is not None:
-        st = r.stability
-        arr.status.append(
-            DiagnosticStatus(
-                level=_level(Level.WARN if r.unstable else Level.OK),
-                name=f"{prefix}/stability",
-                message=unstable_text,
-                values=_kv(
-                    {
-                        "e_si_rad_s": st.e_si,
-                        "bias_rad_s": st.bias,
-                        "mean_abs_rad_s": st.mean_abs,
-                        "n": st.n,
-                        "last_prediction_rad_s": st.last_prediction,
-                        "residual_unstable": st.unstable,
-                        "limit_cycle": bool(r.limit_cycle is not None and r.limit_cycle.active),
-                    }
-                ),
-            )
-        )
+        arr.status.append(_stability_status(r, r.stability, prefix))
     if r.limit_cycle is not None:
-        lc = r.limit_cycle
-        arr.status.append(
-            DiagnosticStatus(
-                level=_level(Level.WARN if lc.active else Level.OK),
-                name=f"{prefix}/limit_cycle",
-                message=lc.reason if lc.active else "no steering oscillation",
-                values=_kv(
-                    {
-                        "since": lc.since,
-                        "rudder_half_cycles": lc.rudder_half_cycles,
-                        "yaw_half_cycles": lc.yaw_half_cycles,
-                        "rudder_amplitude_rad": lc.rudder_amplitude_rad,
-                        "yaw_amplitude_rad_s": lc.yaw_amplitude_rad_s,
-                        "period_s": lc.period_s,
-                        "correlation": lc.correlation,
-                    }
-                ),
-            )
-        )
-    for rs in (r.rudders.left, r.rudders.right):
-        arr.status.append(
-            DiagnosticStatus(
-                level=_level(Level.WARN if rs.blocked else Level.OK),
-                name=f"{prefix}/rudder/{rs.side}",
-                message=f"blocked at {math.degrees(rs.angle):.1f} deg" if rs.blocked else "ok",
-                values=_kv(
-                    {
-                        "angle_rad": rs.angle,
-                        "since": rs.since,
-                        "tracking_error_rad": rs.tracking_error,
-                        "expected_rad": rs.expected,
-                    }
-                ),
-            )
-        )
-    fs = r.failsafe
-    arr.status.append(
-        DiagnosticStatus(
-            level=_level(
-                Level.OK
-                if fs.mode == FailsafeMode.NORMAL
-                else Level.ERROR
-                if fs.mode == FailsafeMode.SAFE
-                else Level.WARN
-            ),
-            name=f"{prefix}/failsafe",
-            message=f"{fs.mode.value}: {fs.reason}",
-            values=_kv(
-                {
-                    "since": fs.since,
-                    "flags": ",".join(fs.flags),
-                    "position_source": fs.position_source,
-                    "heading_source": fs.heading_source,
-                    "wind_source": fs.wind_source,
-                    "dead_reckoning_lat": r.dead_reckoning.lat,
-                    "dead_reckoning_lon": r.dead_reckoning.lon,
-                    "dead_reckoning_since_fix_s": r.dead_reckoning.since_fix_s,
-                }
-            ),
-        )
-    )
+        arr.status.append(_limit_cycle_status(r.limit_cycle, prefix))
+    arr.status.extend(_rudder_status(rs, prefix) for rs in (r.rudders.left, r.rudders.right))
+    arr.status.append(_failsafe_status(r, prefix))
     return arr
+
+
+def _sensor_status(s: SensorStatus, prefix: str) -> DiagnosticStatus:
+    faults = ", ".join(f.value for f in s.faults) or "ok"
+    return DiagnosticStatus(
+        level=_level(s.level),
+        name=f"{prefix}/sensor/{s.name}",
+        hardware_id=s.name,
+        message=faults,
+        values=_kv({**s.values, **{f"{k}_since": v for k, v in s.detected_at.items()}}),
+    )
+
+
+def _node_status(n: NodeStatus, prefix: str) -> DiagnosticStatus:
+    return DiagnosticStatus(
+        level=_level(n.level),
+        name=f"{prefix}/node/{n.name}",
+        hardware_id=n.name,
+        message=n.state.value + (" (restart pending)" if n.restart_pending else ""),
+        values=_kv(
+            {
+                "pid": n.pid if n.pid is not None else "",
+                "proc_state": n.proc_state or "",
+                "last_heartbeat_t": n.last_heartbeat_t,
+                "last_seq": n.last_seq,
+                "counter": n.counter,
+                "restarts_requested": n.restarts_requested,
+                "restarts_observed": n.restarts_observed,
+                "failures": n.failures,
+            }
+        ),
+    )
+
+
+def _stability_status(r: HealthReport, st: StabilityStatus, prefix: str) -> DiagnosticStatus:
+    return DiagnosticStatus(
+        level=_level(Level.WARN if r.unstable else Level.OK),
+        name=f"{prefix}/stability",
+        message=f"unstable: {r.unstable_reason}" if r.unstable else "stable",
+        values=_kv(
+            {
+                "e_si_rad_s": st.e_si,
+                "bias_rad_s": st.bias,
+                "mean_abs_rad_s": st.mean_abs,
+                "n": st.n,
+                "last_prediction_rad_s": st.last_prediction,
+                "residual_unstable": st.unstable,
+                "limit_cycle": bool(r.limit_cycle is not None and r.limit_cycle.active),
+            }
+        ),
+    )
+
+
+def _limit_cycle_status(lc: LimitCycleStatus, prefix: str) -> DiagnosticStatus:
+    return DiagnosticStatus(
+        level=_level(Level.WARN if lc.active else Level.OK),
+        name=f"{prefix}/limit_cycle",
+        message=lc.reason if lc.active else "no steering oscillation",
+        values=_kv(
+            {
+                "since": lc.since,
+                "rudder_half_cycles": lc.rudder_half_cycles,
+                "yaw_half_cycles": lc.yaw_half_cycles,
+                "rudder_amplitude_rad": lc.rudder_amplitude_rad,
+                "yaw_amplitude_rad_s": lc.yaw_amplitude_rad_s,
+                "period_s": lc.period_s,
+                "correlation": lc.correlation,
+            }
+        ),
+    )
+
+
+def _rudder_status(rs: RudderStatus, prefix: str) -> DiagnosticStatus:
+    return DiagnosticStatus(
+        level=_level(Level.WARN if rs.blocked else Level.OK),
+        name=f"{prefix}/rudder/{rs.side}",
+        message=f"blocked at {math.degrees(rs.angle):.1f} deg" if rs.blocked else "ok",
+        values=_kv(
+            {
+                "angle_rad": rs.angle,
+                "since": rs.since,
+                "tracking_error_rad": rs.tracking_error,
+                "expected_rad": rs.expected,
+            }
+        ),
+    )
+
+
+def _failsafe_status(r: HealthReport, prefix: str) -> DiagnosticStatus:
+    fs = r.failsafe
+    level = (
+        Level.OK
+        if fs.mode == FailsafeMode.NORMAL
+        else Level.ERROR
+        if fs.mode == FailsafeMode.SAFE
+        else Level.WARN
+    )
+    return DiagnosticStatus(
+        level=_level(level),
+        name=f"{prefix}/failsafe",
+        message=f"{fs.mode.value}: {fs.reason}",
+        values=_kv(
+            {
+                "since": fs.since,
+                "flags": ",".join(fs.flags),
+                "position_source": fs.position_source,
+                "heading_source": fs.heading_source,
+                "wind_source": fs.wind_source,
+                "dead_reckoning_lat": r.dead_reckoning.lat,
+                "dead_reckoning_lon": r.dead_reckoning.lon,
+                "dead_reckoning_since_fix_s": r.dead_reckoning.since_fix_s,
+            }
+        ),
+    )
