@@ -230,59 +230,22 @@ def simulate_encounter(
     pref_speed = av.pref_speed(enc.route_heading, enc.twd, enc.tws, enc.own_speed)
     horizon = derive_horizon(params, pref_speed, rad)
     v_pref = pref_speed * np.array([math.cos(enc.route_heading), math.sin(enc.route_heading)])
-    # Fast-forward the opening stretch where nothing can need a decision yet: the boat sails
-    # its route at its polar speed, and no gap can shrink faster than the relative speed.
-    w = np.hypot(v_pref[0] - vel[:, 0], v_pref[1] - vel[:, 1])
-    gap0 = np.hypot(p0[:, 0], p0[:, 1]) - radii_arr * params.clear_margin - w * horizon
-    t_ff = float(np.min(np.maximum(gap0, 0.0) / np.maximum(w, 1e-9)))
-    k0 = int(min(t_ff, enc.duration_s) // (dt * every)) * every
-    t0 = k0 * dt
-    if k0 and abs(b.speed - pref_speed) < 1e-9:
-        b.x, b.y = float(v_pref[0] * t0), float(v_pref[1] * t0)
-        d = p0
-        ww = np.maximum(np.einsum("ij,ij->i", vel - v_pref, vel - v_pref), 1e-12)
-        ts = np.clip(-np.einsum("ij,ij->i", d, vel - v_pref) / ww, 0.0, t0)
-        min_d = np.hypot(*(d + (vel - v_pref) * ts[:, None]).T)
-    else:
-        k0, t0 = 0, 0.0
-        min_d = np.full(len(enc.contacts), np.inf)
+    k0, min_d = _fast_forward(enc, b, params, p0, vel, radii_arr, v_pref, pref_speed, horizon, dt, every)
     steps = int(math.ceil(enc.duration_s / dt))
     rel_prev = None
     for k in range(k0, steps + 1):
         t = k * dt
         pos = p0 + vel * t
         rel = pos - (b.x, b.y)
-        if rel_prev is None:
-            dist = np.hypot(rel[:, 0], rel[:, 1])
-            np.minimum(min_d, dist, out=min_d)
-        else:
-            # Exact minimum over the step: both move in straight lines within it.
-            dr = rel - rel_prev
-            s_ = np.clip(
-                -np.einsum("ij,ij->i", rel_prev, dr) / np.maximum(np.einsum("ij,ij->i", dr, dr), 1e-12),
-                0.0,
-                1.0,
-            )
-            seg = rel_prev + dr * s_[:, None]
-            np.minimum(min_d, np.hypot(seg[:, 0], seg[:, 1]), out=min_d)
-            dist = np.hypot(rel[:, 0], rel[:, 1])
+        dist = _fold_min_distance(rel, rel_prev, min_d)
         rel_prev = rel
         if k == steps:
             break
         if (k - k0) % every == 0:
-            active = av.last is not None and av.last.active
-            if not active:
-                bv = np.array(b.velocity)
-                diverging = np.all((rel @ bv - np.einsum("ij,ij->i", rel, vel)) < 0.0) and np.all(
-                    dist > 2 * radii_arr
-                )
-                if diverging and t > enc.t_meet_s:
-                    break  # every contact is behind us and opening: nothing more can happen
-            # Equivalent shortcut while inactive: eq. 35 removes every contact whose enlarged
-            # disc is farther than |v_pref - v_B| * T_h, so the decision would be "clear".
-            gap = dist - radii_arr
-            closing = np.hypot(v_pref[0] - vel[:, 0], v_pref[1] - vel[:, 1]) * horizon
-            if active or bool(np.any(gap <= closing)):
+            due = _decision_due(av, b, enc, rel, dist, vel, radii_arr, v_pref, horizon, t)
+            if due is None:
+                break  # every contact is behind us and opening: nothing more can happen
+            if due:
                 maneuvering = (tack_of(b.heading, enc.twd) != tack_of(cmd, enc.twd)) and abs(
                     signed_diff(cmd, b.heading)
                 ) > maneuver_tolerance_rad
@@ -308,6 +271,83 @@ def simulate_encounter(
     return EncounterResult(
         enc.index, enc.kind, tuple(float(m) for m in min_d), clear, clear < 0.0, decisions, blocked, max_dev
     )
+
+
+def _fast_forward(
+    enc: Encounter,
+    b: KinematicBoat,
+    params: AvoidanceParams,
+    p0: np.ndarray,
+    vel: np.ndarray,
+    radii: np.ndarray,
+    v_pref: np.ndarray,
+    pref_speed: float,
+    horizon: np.ndarray,
+    dt: float,
+    every: int,
+) -> tuple[int, np.ndarray]:
+    """Skip the opening stretch where nothing can need a decision yet: the boat sails its
+    route at its polar speed, and no gap can shrink faster than the relative speed.
+
+    Moves ``b`` and returns (steps of ``dt`` skipped, a multiple of ``every``; minimum
+    distance so far per contact m); (0, inf) when the boat does not start at its polar speed.
+    """
+    w = np.hypot(v_pref[0] - vel[:, 0], v_pref[1] - vel[:, 1])
+    gap0 = np.hypot(p0[:, 0], p0[:, 1]) - radii * params.clear_margin - w * horizon
+    t_ff = float(np.min(np.maximum(gap0, 0.0) / np.maximum(w, 1e-9)))
+    k0 = int(min(t_ff, enc.duration_s) // (dt * every)) * every
+    if not (k0 and abs(b.speed - pref_speed) < 1e-9):
+        return 0, np.full(len(enc.contacts), np.inf)
+    t0 = k0 * dt
+    b.x, b.y = float(v_pref[0] * t0), float(v_pref[1] * t0)
+    ww = np.maximum(np.einsum("ij,ij->i", vel - v_pref, vel - v_pref), 1e-12)
+    ts = np.clip(-np.einsum("ij,ij->i", p0, vel - v_pref) / ww, 0.0, t0)
+    return k0, np.hypot(*(p0 + (vel - v_pref) * ts[:, None]).T)
+
+
+def _fold_min_distance(rel: np.ndarray, rel_prev: np.ndarray | None, min_d: np.ndarray) -> np.ndarray:
+    """Distances (n,) m to the contacts at relative positions ``rel``; folds the exact
+    minimum over the step (both move in straight lines within it) into ``min_d``."""
+    dist = np.hypot(rel[:, 0], rel[:, 1])
+    if rel_prev is None:
+        np.minimum(min_d, dist, out=min_d)
+        return dist
+    dr = rel - rel_prev
+    s_ = np.clip(
+        -np.einsum("ij,ij->i", rel_prev, dr) / np.maximum(np.einsum("ij,ij->i", dr, dr), 1e-12),
+        0.0,
+        1.0,
+    )
+    seg = rel_prev + dr * s_[:, None]
+    np.minimum(min_d, np.hypot(seg[:, 0], seg[:, 1]), out=min_d)
+    return dist
+
+
+def _decision_due(
+    av: Avoidance,
+    b: KinematicBoat,
+    enc: Encounter,
+    rel: np.ndarray,
+    dist: np.ndarray,
+    vel: np.ndarray,
+    radii: np.ndarray,
+    v_pref: np.ndarray,
+    horizon: np.ndarray,
+    t: float,
+) -> bool | None:
+    """True when the avoidance must decide; False when it would answer "clear"; None when
+    the encounter is over (every contact behind and opening, after the meeting time)."""
+    active = av.last is not None and av.last.active
+    if not active:
+        bv = np.array(b.velocity)
+        diverging = np.all((rel @ bv - np.einsum("ij,ij->i", rel, vel)) < 0.0) and np.all(dist > 2 * radii)
+        if diverging and t > enc.t_meet_s:
+            return None
+    # Equivalent shortcut while inactive: eq. 35 removes every contact whose enlarged
+    # disc is farther than |v_pref - v_B| * T_h, so the decision would be "clear".
+    gap = dist - radii
+    closing = np.hypot(v_pref[0] - vel[:, 0], v_pref[1] - vel[:, 1]) * horizon
+    return active or bool(np.any(gap <= closing))
 
 
 @dataclass
