@@ -63,6 +63,7 @@ from avalon_sim.core import (
     GpsFix,
     GpsVel,
     ImuSample,
+    Scenario,
     SimError,
     Simulation,
     WindSample,
@@ -89,6 +90,39 @@ class SimulatorNode(AvalonNode):
 
     def __init__(self) -> None:
         super().__init__("simulator")
+        scenario, seed, duration, publish_route = self._declare_parameters()
+        sc = load_scenario(_resolve_scenario(scenario))  # ScenarioError is a ValueError
+        self.sim = Simulation(sc, None if seed < 0 else seed)
+        self.scenario = sc
+        self.duration_s = duration if duration > 0.0 else sc.sim.duration_s
+        self.cmd = ActuatorCommand(0.0, 0.0, sc.start.sail)  # as run_closed_loop
+        self.lockstep_timeouts = 0
+        self.periods = 0
+        self.finished = False
+        self._started = False
+        self._start_wall = time.monotonic()
+        self._ready_since: float | None = None
+        self._last_advance_wall = self._start_wall
+        self._rt_base: tuple[float, float] | None = None  # (wall, sim) origin for paced modes
+        self._rtf_window: deque[tuple[float, float]] = deque()
+        self._rtf = 0.0
+        self._last_stamp: dict[str, float] = {}
+        self._first_records: list[Any] = []
+        self._resent_this_period = False
+        self._first_resends = 0
+        self._pids: dict[str, int] = {}
+        self._cfg = sc.sensors
+        self._create_interfaces(sc, publish_route)
+        self._publish_clock(0.0)
+        self.get_logger().info(
+            f"simulator: scenario {sc.name!r} ({sc.source}), seed {self.sim.seed}, mode {self.mode}, "
+            f"physics {1.0 / sc.sim.physics_dt_s:g} Hz, control {1.0 / self.sim.control_period:g} Hz, "
+            f"{self.duration_s:g} s"
+        )
+
+    def _declare_parameters(self) -> tuple[str, int, float, bool]:
+        """Declare the parameters; keep the run-time ones on ``self`` and return (scenario,
+        seed, duration_s, publish_route)."""
         scenario = self.declare(
             "scenario", "default", "scenario YAML path or shipped name (config/<name>.yaml)"
         )
@@ -143,29 +177,10 @@ class SimulatorNode(AvalonNode):
         if self.mode not in MODES:
             raise ValueError(f"parameter mode: must be one of {', '.join(MODES)}, got {self.mode!r}")
         self.on_parameters(self._on_params)
+        return scenario, seed, duration, publish_route
 
-        sc = load_scenario(_resolve_scenario(scenario))  # ScenarioError is a ValueError
-        self.sim = Simulation(sc, None if seed < 0 else seed)
-        self.scenario = sc
-        self.duration_s = duration if duration > 0.0 else sc.sim.duration_s
-        self.cmd = ActuatorCommand(0.0, 0.0, sc.start.sail)  # as run_closed_loop
-        self.lockstep_timeouts = 0
-        self.periods = 0
-        self.finished = False
-        self._started = False
-        self._start_wall = time.monotonic()
-        self._ready_since: float | None = None
-        self._last_advance_wall = self._start_wall
-        self._rt_base: tuple[float, float] | None = None  # (wall, sim) origin for paced modes
-        self._rtf_window: deque[tuple[float, float]] = deque()
-        self._rtf = 0.0
-        self._last_stamp: dict[str, float] = {}
-        self._first_records: list[Any] = []
-        self._resent_this_period = False
-        self._first_resends = 0
-        self._pids: dict[str, int] = {}
-        self._cfg = sc.sensors
-
+    def _create_interfaces(self, sc: Scenario, publish_route: bool) -> None:
+        """Publishers (and the latched route), subscriptions, the fault service, the timer."""
         self.pub_fix = self.create_publisher(NavSatFix, "gps/fix", SENSOR)
         self.pub_vel = self.create_publisher(TwistStamped, "gps/vel", SENSOR)
         self.pub_imu = self.create_publisher(Imu, "imu/data", SENSOR)
@@ -192,12 +207,6 @@ class SimulatorNode(AvalonNode):
 
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._tick_timer = self.create_timer(self._tick_period(), self._on_tick, clock=self._steady)
-        self._publish_clock(0.0)
-        self.get_logger().info(
-            f"simulator: scenario {sc.name!r} ({sc.source}), seed {self.sim.seed}, mode {self.mode}, "
-            f"physics {1.0 / sc.sim.physics_dt_s:g} Hz, control {1.0 / self.sim.control_period:g} Hz, "
-            f"{self.duration_s:g} s"
-        )
 
     # ------------------------------------------------------------------ parameters / timing
 
