@@ -486,6 +486,48 @@ def _rudder(
     return fx, fy, rx * fy - ry * fx, delta - wa, wa
 
 
+def _wave_forces(
+    kk: float,
+    wh: float,
+    om: float,
+    cwd: float,
+    swd: float,
+    wdir: float,
+    length: float,
+    beam: float,
+    draft: float,
+    rho_g: float,
+    x: float,
+    y: float,
+    psi: float,
+    t: float,
+) -> tuple[float, float, float]:
+    """Regular waves (eq. 11-12), the thesis's Froude-Krylov forces (X, Y, N) at the boat's
+    position (m) and heading (rad) at time ``t`` s: wave number ``kk``, height ``wh``, angular
+    frequency ``om``, travel direction ``wdir`` (its cos/sin ``cwd``/``swd``)."""
+    chi = wdir - psi
+    b = 0.5 * kk * length * _cos(chi)
+    c = 0.5 * kk * beam * _sin(chi)
+    phase = kk * (x * cwd + y * swd) - om * t
+    slope = -0.5 * kk * wh * _sin(phase)
+    xi = 0.5 * wh * _cos(phase)
+    a = rho_g * (1.0 - _exp(-kk * draft)) / (kk * kk)
+    sb = _sin(b)
+    sc = _sin(c)
+    if -1e-4 < b < 1e-4:
+        sb_b, gb = 1.0 - b * b / 6.0, -b / 3.0
+    else:
+        sb_b, gb = sb / b, (b * _cos(b) - sb) / (b * b)
+    if -1e-4 < c < 1e-4:
+        sc_c, gc = 1.0 - c * c / 6.0, -c / 3.0
+    else:
+        sc_c, gc = sc / c, (c * _cos(c) - sc) / (c * c)
+    xwv = 2.0 * a * beam * sb * sc_c * slope
+    ywv = -2.0 * a * length * sb_b * sc * slope
+    nwv = a * kk * (beam * beam * sb * gc + length * length * sc * gb) * xi
+    return xwv, ywv, nwv
+
+
 def _eval(
     k: tuple,
     e: tuple,
@@ -505,48 +547,13 @@ def _eval(
     """Forces at one state. Returns (X_hydro, Y_hydro, N_tot, heel_target, uc, vc) where the
     hydro sums exclude the current terms (so u_dot = X/m + v r exactly), or the whole
     breakdown when ``full``."""
+    # fmt: off
     (
-        m,
-        iz,
-        ksail,
-        mast_x,
-        ce_d,
-        ce_h,
-        s_sl,
-        s_st,
-        s_w,
-        s_cd0,
-        s_ki,
-        s_cdf,
-        krud,
-        rx,
-        ry,
-        r_sl,
-        r_st,
-        r_w,
-        r_cd0,
-        r_ki,
-        r_cdf,
-        inv_bmax,
-        du,
-        dv,
-        dyaw,
-        du1,
-        dv1,
-        dyaw1,
-        kwind,
-        length,
-        cx,
-        cy,
-        cn,
-        inv_wgm,
-        _tau,
-        rho_g,
-        beam,
-        draft,
-        hull_speed,
-        dwave,
+        m, iz, ksail, mast_x, ce_d, ce_h, s_sl, s_st, s_w, s_cd0, s_ki, s_cdf, krud, rx, ry,
+        r_sl, r_st, r_w, r_cd0, r_ki, r_cdf, inv_bmax, du, dv, dyaw, du1, dv1, dyaw1, kwind,
+        length, cx, cy, cn, inv_wgm, _tau, rho_g, beam, draft, hull_speed, dwave,
     ) = k
+    # fmt: on
     wn, we, cn_, ce_, has_waves, wh, kk, om, cwd, swd, wdir = e
     cps = _cos(psi)
     sps = _sin(psi)
@@ -597,29 +604,11 @@ def _eval(
     yw = -qw * cy * sa
     nw = -2.0 * qw * length * cn * sa * ca
     # Regular waves (eq. 11-12), Froude-Krylov forces of the thesis.
-    if has_waves:
-        chi = wdir - psi
-        b = 0.5 * kk * length * _cos(chi)
-        c = 0.5 * kk * beam * _sin(chi)
-        phase = kk * (x * cwd + y * swd) - om * t
-        slope = -0.5 * kk * wh * _sin(phase)
-        xi = 0.5 * wh * _cos(phase)
-        a = rho_g * (1.0 - _exp(-kk * draft)) / (kk * kk)
-        sb = _sin(b)
-        sc = _sin(c)
-        if -1e-4 < b < 1e-4:
-            sb_b, gb = 1.0 - b * b / 6.0, -b / 3.0
-        else:
-            sb_b, gb = sb / b, (b * _cos(b) - sb) / (b * b)
-        if -1e-4 < c < 1e-4:
-            sc_c, gc = 1.0 - c * c / 6.0, -c / 3.0
-        else:
-            sc_c, gc = sc / c, (c * _cos(c) - sc) / (c * c)
-        xwv = 2.0 * a * beam * sb * sc_c * slope
-        ywv = -2.0 * a * length * sb_b * sc * slope
-        nwv = a * kk * (beam * beam * sb * gc + length * length * sc * gb) * xi
-    else:
-        xwv = ywv = nwv = 0.0
+    xwv, ywv, nwv = (
+        _wave_forces(kk, wh, om, cwd, swd, wdir, length, beam, draft, rho_g, x, y, psi, t)
+        if has_waves
+        else (0.0, 0.0, 0.0)
+    )
     # Quasi-static heel: heeling moment of the sail against the righting moment.
     hm = ys * ce_h * inv_wgm  # Y_sail < 0 (to port) heels to port (heel < 0)
     heel_t = _asin(1.0 if hm > 1.0 else (-1.0 if hm < -1.0 else hm))
