@@ -36,6 +36,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
@@ -153,44 +154,21 @@ def invert_rudder_torque(
         blocked: {side: stuck angle rad} for blocked rudders (eq. 29).
         settings: search settings.
 
+    Steps: n(s) with the blocked rudders' moments; a trusted bracketed root at speed
+    (eq. 23-24); else the angle minimising the residual.
+
     Raises ControlError for NaN inputs or bad limits.
     """
-    if math.isnan(torque_cmd) or math.isnan(sail):
-        raise ControlError("rudder inversion: torque_cmd or sail is NaN")
-    lim_lo, lim_hi = limits if limits is not None else (-params.rudder_limit_rad, params.rudder_limit_rad)
-    if not lim_lo < lim_hi:
-        raise ControlError(f"rudder inversion: limits {lim_lo}..{lim_hi} are empty")
-    blocked = dict(blocked or {})
-    for side, ang in blocked.items():
-        if side not in SIDES:
-            raise ControlError(f"rudder inversion: unknown blocked rudder {side!r}")
-        if math.isnan(ang):
-            raise ControlError(f"rudder inversion: blocked {side} rudder angle is NaN")
-    working = tuple(s for s in SIDES if s not in blocked)
-
+    lim_lo, lim_hi, blocked, working = _inversion_inputs(params, sail, torque_cmd, limits, blocked)
     n_free = moment_without_rudders(params, state, env, sail, t)
     n_const = n_free + sum(rudder_moment(params, state, env, ang, side, t) for side, ang in blocked.items())
     if not working:
         return InversionResult(
             math.nan, "blocked", 0, 0, torque_cmd, n_const, n_const, math.nan, (lim_lo, lim_hi), ()
         )
-
     target = torque_cmd - n_const
-    calls = 0
-    cache: dict[float, float] = {}
     # the flow at the rudders does not depend on their angle: freeze it once per step
-    moment = RudderMomentCurve(params, state, working)
-
-    def f(a: float) -> float:
-        nonlocal calls
-        hit = cache.get(a)
-        if hit is not None:
-            return hit
-        calls += 1
-        val = moment(a) - target
-        cache[a] = val
-        return val
-
+    f = _Residual(RudderMomentCurve(params, state, working), target)
     water = [rudder_water_angle(params, state, s) for s in working]
     centre = sum(water) / len(water)
     centre_c = min(max(centre, lim_lo), lim_hi)
@@ -198,68 +176,98 @@ def invert_rudder_torque(
     speed = math.hypot(
         state.u - state.yaw_rate * params.rudder_y_m, state.v + state.yaw_rate * params.rudder_x_m
     )
-
-    def achieved(a: float) -> float:
-        return f(a) + torque_cmd
-
     if speed >= settings.low_speed_mps:
-        half = settings.bracket_halfwidth_rad
-        while True:
-            lo = max(lim_lo, centre - half)
-            hi = min(lim_hi, centre + half)
-            if hi - lo > 1e-12:
-                found = _trusted_bracket(f, lo, hi, centre_c, settings.monotone_samples)
-                if found is not None:
-                    a0, b0 = found
-                    fa, fb = f(a0), f(b0)
-                    if fa == 0.0 or fb == 0.0:
-                        root = a0 if fa == 0.0 else b0
-                        return InversionResult(
-                            root,
-                            "root",
-                            0,
-                            calls,
-                            torque_cmd,
-                            achieved(root),
-                            n_const,
-                            centre,
-                            (lo, hi),
-                            working,
-                        )
-                    root, info = brentq(
-                        f, a0, b0, xtol=settings.xtol_rad, maxiter=100, full_output=True, disp=False
-                    )
-                    if info.converged:
-                        return InversionResult(
-                            float(root),
-                            "root",
-                            int(info.iterations),
-                            calls,
-                            torque_cmd,
-                            achieved(float(root)),
-                            n_const,
-                            centre,
-                            (lo, hi),
-                            working,
-                        )
-            if lo <= lim_lo and hi >= lim_hi:
-                break
-            half *= settings.widen_factor
-
-    angle, nit = _minimise_abs(f, lim_lo, lim_hi, centre_c, target, settings, cache)
+        found = _bracketed_root(f, centre, centre_c, lim_lo, lim_hi, settings)
+        if found is not None:
+            root, nit, lo, hi = found
+            calls = f.calls
+            return InversionResult(
+                root, "root", nit, calls, torque_cmd, f(root) + torque_cmd, n_const, centre, (lo, hi), working
+            )
+    angle, nit = _minimise_abs(f, lim_lo, lim_hi, centre_c, target, settings, f.cache)
     at_limit = abs(angle - lim_lo) < 1e-9 or abs(angle - lim_hi) < 1e-9
+    calls = f.calls
     return InversionResult(
         angle,
         "saturated" if at_limit else "minimum",
         nit,
         calls,
         torque_cmd,
-        achieved(angle),
+        f(angle) + torque_cmd,
         n_const,
         centre,
         (lim_lo, lim_hi),
         working,
     )
+
+
+def _inversion_inputs(
+    params: BoatParams,
+    sail: float,
+    torque_cmd: float,
+    limits: tuple[float, float] | None,
+    blocked: dict[str, float] | None,
+) -> tuple[float, float, dict[str, float], tuple[str, ...]]:
+    """(lowest, highest angle rad, blocked rudders, working rudders), checked."""
+    if math.isnan(torque_cmd) or math.isnan(sail):
+        raise ControlError("rudder inversion: torque_cmd or sail is NaN")
+    lim_lo, lim_hi = limits if limits is not None else (-params.rudder_limit_rad, params.rudder_limit_rad)
+    if not lim_lo < lim_hi:
+        raise ControlError(f"rudder inversion: limits {lim_lo}..{lim_hi} are empty")
+    stuck = dict(blocked or {})
+    for side, ang in stuck.items():
+        if side not in SIDES:
+            raise ControlError(f"rudder inversion: unknown blocked rudder {side!r}")
+        if math.isnan(ang):
+            raise ControlError(f"rudder inversion: blocked {side} rudder angle is NaN")
+    return lim_lo, lim_hi, stuck, tuple(s for s in SIDES if s not in stuck)
+
+
+class _Residual:
+    """f(a) = the working rudders' moment at angle ``a`` minus ``target`` (N·m), cached
+    per angle; ``calls`` counts the model evaluations."""
+
+    def __init__(self, moment: RudderMomentCurve, target: float) -> None:
+        self.moment = moment
+        self.target = target
+        self.calls = 0
+        self.cache: dict[float, float] = {}
+
+    def __call__(self, a: float) -> float:
+        hit = self.cache.get(a)
+        if hit is not None:
+            return hit
+        self.calls += 1
+        val = self.moment(a) - self.target
+        self.cache[a] = val
+        return val
+
+
+def _bracketed_root(
+    f: _Residual, centre: float, centre_c: float, lim_lo: float, lim_hi: float, settings: InversionSettings
+) -> tuple[float, int, float, float] | None:
+    """(root rad, brentq iterations, bracket lo, hi) from a bracket about the water angle
+    ``centre`` that widens to the limits until a trusted sign change is found; None if
+    there is none."""
+    half = settings.bracket_halfwidth_rad
+    while True:
+        lo = max(lim_lo, centre - half)
+        hi = min(lim_hi, centre + half)
+        if hi - lo > 1e-12:
+            found = _trusted_bracket(f, lo, hi, centre_c, settings.monotone_samples)
+            if found is not None:
+                a0, b0 = found
+                fa, fb = f(a0), f(b0)
+                if fa == 0.0 or fb == 0.0:
+                    return (a0 if fa == 0.0 else b0), 0, lo, hi
+                root, info = brentq(
+                    f, a0, b0, xtol=settings.xtol_rad, maxiter=100, full_output=True, disp=False
+                )
+                if info.converged:
+                    return float(root), int(info.iterations), lo, hi
+        if lo <= lim_lo and hi >= lim_hi:
+            return None
+        half *= settings.widen_factor
 
 
 def _trusted_bracket(
@@ -582,6 +590,15 @@ class RudderDecision:
     solver_residual: float = math.nan  # N m, model moment at rudder_target minus desired
 
 
+class _HeadingTarget(NamedTuple):
+    """The heading to steer (compass rad, leeway-corrected), the leeway correction and the
+    heading error (rad, (-pi, pi])."""
+
+    heading: float
+    leeway: float
+    error: float
+
+
 class RudderController:
     """Both rudder controllers behind one interface, switchable by ``config.mode``.
 
@@ -666,16 +683,30 @@ class RudderController:
     def update(self, inp: RudderInputs, dt: float, t: float = 0.0) -> RudderDecision:
         """One control step of ``dt`` seconds at time ``t``; see the module docstring.
 
+        The heading target (with leeway) is common to both controllers; ``config.mode``
+        then picks the strategy: :meth:`_heading_pid_step` (the old heading-error PID) or
+        :meth:`_cascade_step` (yaw-rate cascade and model inversion).
+
         Raises ControlError for dt <= 0 or a NaN heading / yaw rate.
         """
         if not dt > 0.0:
             raise ControlError(f"rudder dt must be > 0, got {dt}")
         if math.isnan(inp.heading) or math.isnan(inp.yaw_rate):
             raise ControlError("rudder controller needs heading and yaw_rate (got NaN)")
-        cfg = self.config
-        lim = min(cfg.limit_rad, self.params.rudder_limit_rad)
+        target = self._heading_target(inp, dt)
+        blocked = {s: a for s, a in inp.blocked.items() if s in SIDES and not math.isnan(a)}
+        working = [s for s in SIDES if s not in blocked]
+        if self.config.mode == "heading_pid":
+            dec = self._heading_pid_step(inp, target, blocked, working, dt)
+        else:
+            dec = self._cascade_step(inp, target, blocked, working, dt, t)
+        self.last = dec
+        return dec
 
-        # desired heading: hold the current one when nothing is commanded
+    def _heading_target(self, inp: RudderInputs, dt: float) -> _HeadingTarget:
+        """The heading to steer (the command, or the present heading held while nothing is
+        commanded) corrected by the filtered leeway (eq. 17-18), and its error, rad."""
+        cfg = self.config
         if math.isnan(inp.heading_cmd):
             if self._hold_heading is None:
                 self._hold_heading = inp.heading
@@ -699,66 +730,63 @@ class RudderController:
             self._leeway = raw_leeway
         leeway = self._leeway if cfg.leeway_enabled else 0.0
         heading_opt = wrap_2pi(heading_cmd + leeway)
-        heading_error = wrap_pi(heading_opt - inp.heading)
+        return _HeadingTarget(heading_opt, leeway, wrap_pi(heading_opt - inp.heading))
 
-        blocked = {s: a for s, a in inp.blocked.items() if s in SIDES and not math.isnan(a)}
-        working = [s for s in SIDES if s not in blocked]
+    def _commands(
+        self, angle: float, blocked: dict[str, float], working: list[str], dt: float
+    ) -> dict[str, float]:
+        """Rate-limited commands: ``angle`` for the working rudders, the stuck angle for a
+        blocked one (so its command follows where it is)."""
+        cmds = {s: self._rate_limit(s, angle, dt) for s in working}
+        for s, a in blocked.items():
+            cmds[s] = self._rate_limit(s, a, dt)
+        return cmds
 
-        if cfg.mode == "heading_pid":
-            target = self.old_pid.update(heading_opt, inp.heading, dt, measurement_rate=inp.yaw_rate)
-            cmds = {s: self._rate_limit(s, target, dt) for s in working}
-            for s, a in blocked.items():
-                cmds[s] = self._rate_limit(s, a, dt)
-            sat = 0
-            if working and abs(cmds[working[0]] - target) > 1e-12:
-                sat = 1 if target > cmds[working[0]] else -1
-            dec = RudderDecision(
-                cmds["left"],
-                cmds["right"],
-                heading_opt,
-                leeway,
-                heading_error,
-                math.nan,
-                math.nan,
-                math.nan,
-                "none",
-                0,
-                0,
-                target,
-                sat,
-            )
-            self.last = dec
-            return dec
+    def _heading_pid_step(
+        self,
+        inp: RudderInputs,
+        target: _HeadingTarget,
+        blocked: dict[str, float],
+        working: list[str],
+        dt: float,
+    ) -> RudderDecision:
+        """The old controller (ch. 3.2): one PID from heading error straight to rudder angle."""
+        angle = self.old_pid.update(target.heading, inp.heading, dt, measurement_rate=inp.yaw_rate)
+        cmds = self._commands(angle, blocked, working, dt)
+        sat = 0
+        if working and abs(cmds[working[0]] - angle) > 1e-12:
+            sat = 1 if angle > cmds[working[0]] else -1
+        return RudderDecision(
+            cmds["left"],
+            cmds["right"],
+            target.heading,
+            target.leeway,
+            target.error,
+            math.nan,
+            math.nan,
+            math.nan,
+            "none",
+            0,
+            0,
+            angle,
+            sat,
+        )
 
-        # anti-windup: stop both integrators in the direction the rudders cannot follow,
-        # whether limited (previous step's torque shortfall) or still travelling (servo
-        # lag/slew: feedback behind the last command)
-        sat_prev = self.last.saturation if self.last is not None else 0
-        if sat_prev == 0 and self.last is not None:
-            lag = 0.0
-            for side, meas in (("left", inp.rudder_left_measured), ("right", inp.rudder_right_measured)):
-                if side in working and not math.isnan(meas):
-                    prev_cmd = self.last.rudder_left if side == "left" else self.last.rudder_right
-                    lag += prev_cmd - meas
-            if abs(lag) > cfg.servo_lag_tolerance_rad * max(1, len(working)):
-                sat_prev = 1 if lag > 0.0 else -1
-        if math.isnan(inp.yaw_rate_cmd):
-            r_raw = self.heading_pid.update(
-                heading_opt, inp.heading, dt, measurement_rate=inp.yaw_rate, downstream_saturation=sat_prev
-            )
-        else:
-            r_raw = min(max(inp.yaw_rate_cmd, -cfg.yaw_rate_max_rps), cfg.yaw_rate_max_rps)
-        # slew-limit the desired yaw rate (starting from the measured one after a reset)
-        r_prev = self._r_des if self._r_des is not None else inp.yaw_rate
-        max_step = cfg.yaw_accel_max_rps2 * dt
-        r_des = min(max(r_raw, r_prev - max_step), r_prev + max_step)
-        r_des = min(max(r_des, -cfg.yaw_rate_max_rps), cfg.yaw_rate_max_rps)
-        # feed-forward of the planned yaw acceleration (I_z * d r*/dt): a yaw-rate ramp
-        # then needs no integral action, which would overshoot at the ramp's end
-        ff = 0.0
-        if cfg.yaw_accel_feedforward and self._r_des is not None:
-            ff = self.params.inertia_z_kgm2 * (r_des - self._r_des) / dt
-        self._r_des = r_des
+    def _cascade_step(
+        self,
+        inp: RudderInputs,
+        target: _HeadingTarget,
+        blocked: dict[str, float],
+        working: list[str],
+        dt: float,
+        t: float,
+    ) -> RudderDecision:
+        """The new controller (ch. 4.3, fig. 25): PID 1 heading -> desired yaw rate, PID 2
+        yaw rate -> desired torque, the model inversion torque -> rudder angle."""
+        cfg = self.config
+        lim = min(cfg.limit_rad, self.params.rudder_limit_rad)
+        sat_prev = self._downstream_saturation(inp, working)
+        r_des, ff = self._desired_yaw_rate(inp, target.heading, dt, sat_prev)
         state = BoatState(
             0.0,
             0.0,
@@ -769,17 +797,7 @@ class RudderController:
             0.0 if math.isnan(inp.heel) else inp.heel,
         )
         sail = 0.0 if math.isnan(inp.sail) else inp.sail
-        # one-period yaw-rate prediction (eq. 26 with the measured rudders): the new command
-        # only acts after the servos move, so PID 2 regulates the yaw rate it will meet
-        r_meas = inp.yaw_rate
-        if cfg.yaw_rate_prediction:
-            measured = {"left": inp.rudder_left_measured, "right": inp.rudder_right_measured}
-            measured.update(blocked)
-            if not any(math.isnan(a) for a in measured.values()):
-                n_now = moment_without_rudders(self.params, state, inp.env, sail, t) + sum(
-                    rudder_moment(self.params, state, inp.env, a, side, t) for side, a in measured.items()
-                )
-                r_meas = inp.yaw_rate + n_now / self.params.inertia_z_kgm2 * dt
+        r_meas = self._predicted_yaw_rate(inp, state, sail, blocked, dt, t)
         torque = self.yaw_rate_pid.update(r_des, r_meas, dt, feedforward=ff, downstream_saturation=sat_prev)
         inv = invert_rudder_torque(
             self.params,
@@ -792,11 +810,7 @@ class RudderController:
             blocked=blocked,
             settings=cfg.inversion,
         )
-        cmds = {}
-        for s in working:
-            cmds[s] = self._rate_limit(s, inv.angle, dt)
-        for s, a in blocked.items():
-            cmds[s] = self._rate_limit(s, a, dt)
+        cmds = self._commands(inv.angle, blocked, working, dt)
         # torque the commanded (limited, rate-limited) rudders really give
         if working:
             achieved = inv.moment_without_rudders + sum(
@@ -807,12 +821,12 @@ class RudderController:
         residual = torque - achieved
         tol = 1e-6 * max(1.0, abs(torque)) + 1e-3
         sat = 0 if abs(residual) <= tol else (1 if residual > 0.0 else -1)
-        dec = RudderDecision(
+        return RudderDecision(
             cmds["left"],
             cmds["right"],
-            heading_opt,
-            leeway,
-            heading_error,
+            target.heading,
+            target.leeway,
+            target.error,
             r_des,
             torque,
             achieved,
@@ -823,5 +837,67 @@ class RudderController:
             sat,
             inv.torque_achieved - inv.torque_cmd,
         )
-        self.last = dec
-        return dec
+
+    def _downstream_saturation(self, inp: RudderInputs, working: list[str]) -> int:
+        """Anti-windup direction (+1/-1, 0 = none): both integrators stop in the direction
+        the rudders cannot follow, whether limited (previous step's torque shortfall) or
+        still travelling (servo lag/slew: feedback behind the last command)."""
+        last = self.last
+        sat_prev = last.saturation if last is not None else 0
+        if sat_prev == 0 and last is not None:
+            lag = 0.0
+            for side, meas in (("left", inp.rudder_left_measured), ("right", inp.rudder_right_measured)):
+                if side in working and not math.isnan(meas):
+                    prev_cmd = last.rudder_left if side == "left" else last.rudder_right
+                    lag += prev_cmd - meas
+            if abs(lag) > self.config.servo_lag_tolerance_rad * max(1, len(working)):
+                sat_prev = 1 if lag > 0.0 else -1
+        return sat_prev
+
+    def _desired_yaw_rate(
+        self, inp: RudderInputs, heading_opt: float, dt: float, sat_prev: int
+    ) -> tuple[float, float]:
+        """(desired yaw rate rad/s, yaw-acceleration feed-forward N m): PID 1's output or
+        the commanded yaw rate, clamped and slew-limited (from the measured rate after a
+        reset)."""
+        cfg = self.config
+        if math.isnan(inp.yaw_rate_cmd):
+            r_raw = self.heading_pid.update(
+                heading_opt, inp.heading, dt, measurement_rate=inp.yaw_rate, downstream_saturation=sat_prev
+            )
+        else:
+            r_raw = min(max(inp.yaw_rate_cmd, -cfg.yaw_rate_max_rps), cfg.yaw_rate_max_rps)
+        r_prev = self._r_des if self._r_des is not None else inp.yaw_rate
+        max_step = cfg.yaw_accel_max_rps2 * dt
+        r_des = min(max(r_raw, r_prev - max_step), r_prev + max_step)
+        r_des = min(max(r_des, -cfg.yaw_rate_max_rps), cfg.yaw_rate_max_rps)
+        # feed-forward of the planned yaw acceleration (I_z * d r*/dt): a yaw-rate ramp
+        # then needs no integral action, which would overshoot at the ramp's end
+        ff = 0.0
+        if cfg.yaw_accel_feedforward and self._r_des is not None:
+            ff = self.params.inertia_z_kgm2 * (r_des - self._r_des) / dt
+        self._r_des = r_des
+        return r_des, ff
+
+    def _predicted_yaw_rate(
+        self,
+        inp: RudderInputs,
+        state: BoatState,
+        sail: float,
+        blocked: dict[str, float],
+        dt: float,
+        t: float,
+    ) -> float:
+        """The yaw rate PID 2 regulates, rad/s: the measured one, or its one-period
+        prediction (eq. 26 with the measured rudders) -- the new command only acts after
+        the servos move."""
+        if not self.config.yaw_rate_prediction:
+            return inp.yaw_rate
+        meas = {"left": inp.rudder_left_measured, "right": inp.rudder_right_measured}
+        meas.update(blocked)
+        if any(math.isnan(a) for a in meas.values()):
+            return inp.yaw_rate
+        n_now = moment_without_rudders(self.params, state, inp.env, sail, t) + sum(
+            rudder_moment(self.params, state, inp.env, a, side, t) for side, a in meas.items()
+        )
+        return inp.yaw_rate + n_now / self.params.inertia_z_kgm2 * dt

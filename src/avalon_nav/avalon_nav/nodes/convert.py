@@ -10,6 +10,8 @@ import math
 from collections.abc import Iterable
 from typing import Any
 
+from avalon_common.core.ais import AisReport
+from avalon_common.core.angles import wrap_2pi
 from avalon_msgs.msg import AisReport as AisReportMsg
 from avalon_msgs.msg import AvoidanceStatus, Contact, HeadingCommand, MissionStatus, Waypoint
 
@@ -18,7 +20,6 @@ from ..core.navigator import HeadingCommand as CoreHeading
 from ..core.navigator import Maneuver, NavMode
 from ..core.sailing import PointOfSail
 from ..core.skipper import NavWaypoint, SkipperState, SkipperStatus
-from ..core.tracker import AisReport
 from ..core.tracker import Contact as CoreContact
 
 NAN = math.nan
@@ -105,7 +106,7 @@ def heading_to_msg(cmd: CoreHeading, twd: float, tws: float, failsafe: int, stam
     """Core heading command -> avalon_msgs/HeadingCommand (with the filtered true wind)."""
     msg = HeadingCommand()
     msg.header.stamp = stamp
-    msg.heading = float(cmd.heading % (2 * math.pi))
+    msg.heading = float(wrap_2pi(cmd.heading))
     msg.point_of_sail = POINT_OF_SAIL[cmd.point_of_sail]
     if cmd.maneuver == Maneuver.TACK:
         msg.maneuver = HeadingCommand.MANEUVER_TACK
@@ -146,14 +147,14 @@ def msg_to_ais(msg: AisReportMsg, stamp_s: float) -> AisReport:
         mmsi=int(msg.mmsi),
         stamp=stamp_s,
         msg_type=msg_type,
-        lat=lat,
-        lon=lon,
-        sog=msg.sog,
-        cog=msg.cog,
-        heading=msg.heading,
+        lat_deg=lat,
+        lon_deg=lon,
+        sog_mps=msg.sog,
+        cog_rad=msg.cog,
+        heading_rad=msg.heading,
         nav_status=int(msg.nav_status),
-        length=length,
-        beam=beam,
+        length_m=length,
+        beam_m=beam,
         name=msg.name,
     )
 
@@ -190,7 +191,7 @@ def decision_to_msg(
         c.x, c.y, c.vx, c.vy = float(a.x), float(a.y), float(a.vx), float(a.vy)
         c.radius = float(a.radius_m)
         c.distance = math.hypot(a.x - ox, a.y - oy)
-        c.bearing = math.atan2(a.y - oy, a.x - ox) % (2 * math.pi)
+        c.bearing = wrap_2pi(math.atan2(a.y - oy, a.x - ox))
         c.cpa = float(a.cpa_m)
         c.tcpa = float(a.tcpa_s)
         c.threat = int(a.threat)

@@ -46,12 +46,13 @@ from typing import Any, TypeVar
 import numpy as np
 
 from avalon_common.core.angles import wrap_2pi, wrap_pi
+from avalon_common.core.geodesy import WGS84, metres_per_radian
 
 from ._rng import NormalBuffer
 from .errors import FaultError
 from .samples import (
     ActuatorStateSample,
-    AisSample,
+    AisReport,
     FaultEvent,
     GpsFix,
     GpsVel,
@@ -69,7 +70,7 @@ SENSOR_TARGETS: dict[str, tuple[type, ...]] = {
     "imu": (ImuSample,),
     "wind": (WindSample,),
     "actuators": (ActuatorStateSample,),
-    "ais": (AisSample,),
+    "ais": (AisReport,),
 }
 RUDDER_TARGETS = ("rudder_left", "rudder_right")
 
@@ -88,9 +89,8 @@ _SIGNALS: dict[type, dict[str, float]] = {
     },
     WindSample: {"angle": 0.2, "speed": 1.0},
     ActuatorStateSample: {"rudder_left": 0.2, "rudder_right": 0.2, "sail": 0.2},
-    AisSample: {},
+    AisReport: {},
 }
-_EARTH_R = 6378137.0
 _PARAMS: dict[str, tuple[str, ...]] = {
     "freeze": ("fields",),
     "random_walk": ("fields", "scale", "step"),
@@ -354,9 +354,9 @@ def _replace(sample: _Event, values: dict[str, float]) -> _Event:
 def _offset(sample: SensorEvent, off: dict[str, float]) -> SensorEvent:
     vals: dict[str, float] = {}
     if isinstance(sample, GpsFix):
-        lat = sample.lat + math.degrees(off.get("lat", 0.0) / _EARTH_R)
-        coslat = max(math.cos(math.radians(sample.lat)), 1e-6)
-        lon = sample.lon + math.degrees(off.get("lon", 0.0) / (_EARTH_R * coslat))
+        north_m_per_rad, east_m_per_rad = metres_per_radian(sample.lat)
+        lat = sample.lat + math.degrees(off.get("lat", 0.0) / north_m_per_rad)
+        lon = sample.lon + math.degrees(off.get("lon", 0.0) / max(east_m_per_rad, 1e-6 * WGS84.a_m))
         vals = {"lat": max(-90.0, min(90.0, lat)), "lon": (lon + 180.0) % 360.0 - 180.0}
     else:
         for n, d in off.items():

@@ -40,13 +40,15 @@ from geometry_msgs.msg import TwistStamped
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
 
+from avalon_common.core.ais import AisReport
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.node import AvalonNode, spin_node
 from avalon_common.ros.qos import COMMAND, SENSOR
-from avalon_drivers.core.maestro import DEFAULT_CALIBRATIONS, MaestroError, ServoCalibration
+from avalon_drivers.core.maestro import declare_calibration
 from avalon_msgs.msg import ActuatorCommand as ActuatorCommandMsg
-from avalon_msgs.msg import ActuatorState, AisReport, Wind
-from avalon_sim.core.samples import ActuatorCommand, AisSample, GpsFix, GpsVel, ImuSample, WindSample
+from avalon_msgs.msg import ActuatorState, Wind
+from avalon_msgs.msg import AisReport as AisReportMsg
+from avalon_sim.core.samples import ActuatorCommand, GpsFix, GpsVel, ImuSample, WindSample
 from avalon_sim.core.serial_link import (
     ACTUATORS,
     EncodeError,
@@ -105,25 +107,24 @@ def imu_record(msg: Imu) -> tuple[ImuSample, float, float]:
     return s, a.roll_rate, a.pitch_rate
 
 
-def ais_record(msg: AisReport) -> AisSample:
-    """AisReport -> AisSample. A type 24 message with a size or ship type is part B, else
+def ais_record(msg: AisReportMsg) -> AisReport:
+    """avalon_msgs/AisReport -> core AisReport. A type 24 message with a size or ship type is part B, else
     part A (the simulator sends the name in part A, type and size in part B)."""
     part = -1
     if msg.msg_type == 24:
         part = 1 if (math.isfinite(msg.length) or msg.ship_type > 0) else 0
     length = msg.length if math.isfinite(msg.length) else msg.dim_to_bow + msg.dim_to_stern
     beam = msg.beam if math.isfinite(msg.beam) else msg.dim_to_port + msg.dim_to_starboard
-    return AisSample(
+    return AisReport(
         stamp=conv.from_stamp(msg.header.stamp),
         msg_type=msg.msg_type,
         mmsi=msg.mmsi,
-        ais_class="A" if msg.ais_class == AisReport.CLASS_A else "B",
-        lat=msg.latitude,
-        lon=msg.longitude,
-        sog=msg.sog,
-        cog=msg.cog,
-        heading=msg.heading,
-        rot=msg.rot,
+        lat_deg=msg.latitude,
+        lon_deg=msg.longitude,
+        sog_mps=msg.sog,
+        cog_rad=msg.cog,
+        heading_rad=msg.heading,
+        rot_rad_s=msg.rot,
         nav_status=msg.nav_status,
         name=msg.name,
         ship_type=msg.ship_type,
@@ -157,7 +158,7 @@ class SerialBridge(AvalonNode):
             "maestro_rate_us_per_s", 2000.0, "emulator slew rate when it moves on its own, us/s", (1.0, 1e6)
         )
         self._diag_period = d("diagnostics_period_s", 1.0, "diagnostics period, wall s", (0.1, 60.0))
-        calibrations = {name: self._declare_calibration(name) for name in ACTUATORS}
+        calibrations = {name: declare_calibration(name, self.declare) for name in ACTUATORS}
         try:
             self.cfg = LinkConfig(start_utc=parse_utc(start_utc), uere_m=uere_m)
             self.maestro = MaestroLink(calibrations, feedback=feedback, rate_us_per_s=rate)
@@ -196,7 +197,7 @@ class SerialBridge(AvalonNode):
         if "imu" in self.ptys:
             self.create_subscription(Imu, "sim/imu/data", self._on_imu, SENSOR)
         if "ais" in self.ptys:
-            self.create_subscription(AisReport, "sim/ais/report", self._on_ais, SENSOR)
+            self.create_subscription(AisReportMsg, "sim/ais/report", self._on_ais, SENSOR)
         if "maestro" in self.ptys:
             self.create_subscription(ActuatorState, "sim/actuators/state", self._on_actuators, SENSOR)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -206,26 +207,6 @@ class SerialBridge(AvalonNode):
         if "maestro" in self.ptys:
             self._thread = threading.Thread(target=self._maestro_loop, name="maestro", daemon=True)
             self._thread.start()
-
-    def _declare_calibration(self, name: str) -> ServoCalibration:
-        """The servo driver's calibration parameters, same names and defaults."""
-        c = DEFAULT_CALIBRATIONS[name]
-        us_range = (100.0, 4000.0)
-        try:
-            return ServoCalibration(
-                channel=self.declare(f"{name}.channel", c.channel, f"{name}: Maestro channel", (0, 23)),
-                center_us=self.declare(
-                    f"{name}.center_us", c.center_us, f"{name}: pulse at 0 rad, us", us_range
-                ),
-                us_per_rad=self.declare(
-                    f"{name}.us_per_rad", c.us_per_rad, f"{name}: us per rad", (1.0, 10000.0)
-                ),
-                min_us=self.declare(f"{name}.min_us", c.min_us, f"{name}: lowest pulse, us", us_range),
-                max_us=self.declare(f"{name}.max_us", c.max_us, f"{name}: highest pulse, us", us_range),
-                reversed=self.declare(f"{name}.reversed", c.reversed, f"{name}: angle sign reversed"),
-            )
-        except MaestroError as exc:
-            raise ValueError(f"{name}: {exc}") from None
 
     # ------------------------------------------------------------------ sensors -> ptys
     def _write(self, dev: str, data: bytes, lines: int) -> None:
@@ -276,7 +257,7 @@ class SerialBridge(AvalonNode):
             return
         self._write("imu", data, 1)
 
-    def _on_ais(self, msg: AisReport) -> None:
+    def _on_ais(self, msg: AisReportMsg) -> None:
         self.received["ais"] += 1
         if msg.own_ship:
             return
