@@ -1,7 +1,7 @@
 """Navigation benchmarks: avoidance decision cost and the encounter Monte Carlo.
 
-The Monte Carlo runs the pure cores with a kinematic boat (avalon_nav.core.encounter) until
-the lead wires the full simulator; the nav.upwind_vmg_ratio family will be registered there
+The Monte Carlo runs the pure cores with a kinematic boat (avalon_nav.core.encounter); the
+nav.upwind_vmg_ratio family sails the full simulator through ``avalon_tools.core.evaluation``
 (``avalon_nav.core.legsim.upwind_leg_vmg`` takes any step function).
 """
 

@@ -105,7 +105,7 @@ def test_kill9_restarts_within_3s_and_other_node_keeps_beating(launcher, tmp_pat
         back = spin_until(ex, lambda: beats.pid("/alpha") not in (None, old_pid), 10.0)
         t_back = time.monotonic()
         assert back, "alpha never came back"
-        # issue 2: back within 3 s (measured ~1 s: immediate first restart, start-up,
+        # back within 3 s (measured ~1 s: immediate first restart, start-up,
         # and a heartbeat as soon as our subscription matches)
         assert t_back - t_kill <= 3.0, f"alpha back after {t_back - t_kill:.2f} s"
         print(f"alpha back after {t_back - t_kill:.2f} s")

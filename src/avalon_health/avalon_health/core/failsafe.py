@@ -1,4 +1,4 @@
-"""Fail-safe policy (issue 6) and the dead-reckoning helper it relies on.
+"""Fail-safe policy (thesis 4.4) and the dead reckoning it relies on.
 
 The policy is a table, evaluated top to bottom; the first matching row wins:
 

@@ -1,5 +1,5 @@
 """health_monitor: sensor faults, dead/hung nodes, yaw-rate stability, steering limit
-cycle, blocked rudder, fail-safe mode (issue 6). A thin shell around
+cycle, blocked rudder, fail-safe mode (thesis 4.4). A thin shell around
 avalon_health.core.monitor.HealthMonitor.
 
 Subscribes: ``gps/fix`` (NavSatFix), ``gps/vel`` (TwistStamped ENU), ``gps/water_speed``

@@ -1,8 +1,8 @@
 """Closed-loop route sailing with the navigation cores and any boat step function.
 
 The boat is abstracted as ``step(heading_cmd_rad, dt_s) -> Observation``: a kinematic boat
-(:func:`kinematic_step`) for quick checks here, or the full simulator later (the lead wires
-``avalon_sim``). The loop is the one the ROS graph runs: wind estimator -> skipper ->
+(:func:`kinematic_step`) for quick checks here, or the full simulator (``avalon_sim``, as
+``avalon_tools.core.evaluation`` does). The loop is the one the ROS graph runs: wind estimator -> skipper ->
 navigator -> heading command. Frames: local NED m, compass rad, true wind FROM.
 """
 

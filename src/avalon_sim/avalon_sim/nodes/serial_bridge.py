@@ -1,4 +1,4 @@
-"""serial_bridge: the simulator's serial mode for hardware-in-the-loop (issue 7).
+"""serial_bridge: the simulator's serial mode for hardware-in-the-loop.
 
 Creates one pty per emulated device and links it as ``<link_dir>/<device>`` (e.g.
 /tmp/avalon-hil/gps -> /dev/pts/7), so the real drivers' ``port`` parameters can point at
