@@ -4,7 +4,7 @@ Used by the simulator (integration), the rudder controller (inversion of
 :func:`rudder_moment` / :func:`moment_without_rudders`, eq. 19-24) and the health monitor
 (:func:`predict_yaw_rate`, eq. 26).
 
-Frames and signs (see docs/contracts.md): NED local frame, compass heading clockwise from
+Frames and signs (docs/architecture.md, "Conventions"): NED local frame, compass heading clockwise from
 north; body frame x forward (surge u), y to starboard (sway v), yaw moment N > 0 turns the
 bow to starboard. u and v are velocities RELATIVE TO THE WATER; the position moves over
 ground with the current added. Heel > 0 = starboard side down.

@@ -23,7 +23,7 @@ from avalon_common.core.angles import signed_diff, wrap_2pi
 
 @runtime_checkable
 class PolarLike(Protocol):
-    """What the navigation core needs of ``avalon_common.core.polar.Polar`` (see contracts.md)."""
+    """What the navigation core needs of ``avalon_common.core.polar.Polar``."""
 
     def speed(self, twa: float, tws: float) -> float:
         """Boat speed (m/s) at true wind angle ``twa`` (rad, [0, pi]) and true wind speed ``tws`` (m/s)."""

@@ -4,7 +4,7 @@ Every record carries ``stamp``, the simulation time in seconds at which it was p
 The ROS simulator node converts each record type to its message on one topic; the
 closed-loop runner hands the same records straight to the controller callback.
 
-Conventions (docs/contracts.md): SI units, radians; compass angles in [0, 2*pi) clockwise
+Conventions (docs/architecture.md): SI units, radians; compass angles in [0, 2*pi) clockwise
 from north; relative angles in (-pi, pi], positive to starboard; unknown = NaN.
 """
 
