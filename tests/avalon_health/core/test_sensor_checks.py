@@ -261,6 +261,41 @@ def test_imu_still_heading_with_noisy_rate_is_no_freeze():
         assert ch.level == Level.OK
 
 
+def smoothed_course(t, course0, course1, tau_s=8.0):
+    """A course smoothed with time constant ``tau_s`` (the monitor's COG evidence), ``t`` s
+    after the real course stepped from ``course0`` to ``course1`` (rad)."""
+    return course1 + (course0 - course1) * math.exp(-t / tau_s)
+
+
+def test_imu_steady_heading_with_the_smoothed_course_catching_up_is_no_freeze():
+    # just after a turn onto 1.6 rad the heading holds while the smoothed course is still
+    # 0.9 rad behind and turns 0.4 rad onto it in 5 s: that confirms the heading
+    ch = ImuChecker()
+    for k in range(60):
+        t = 0.1 * k
+        heading = 1.6 + 0.003 * math.sin(1.7 * k)  # compass noise, never bitwise equal
+        ch.update(t, (heading, 0.001 * math.cos(k)), evidence_angle=smoothed_course(t + 4.0, 0.7, 1.6))
+        assert FaultKind.FREEZE not in ch.faults, (t, ch.status().values)
+
+
+@pytest.mark.parametrize("direction", [1.0, -1.0])
+def test_imu_frozen_heading_with_the_course_running_away_is_a_freeze(direction):
+    # the heading (noisy, not bitwise frozen) and yaw rate hold while the course over ground
+    # leaves the heading at 0.15 rad/s, to either side and from a lagging start on that side
+    ch = ImuChecker()
+    t_freeze = math.nan
+    for k in range(60):
+        t = 0.1 * k
+        heading = 1.6 + 0.003 * math.sin(1.7 * k)
+        course = 1.6 + direction * (0.1 + 0.15 * t)
+        ch.update(t, (heading, 0.001 * math.cos(k)), evidence_angle=course)
+        if FaultKind.FREEZE in ch.faults:
+            t_freeze = t
+            break
+    # 0.25 rad away (0.1 rad of course change at the 0.4 weight) takes 1.7 s; 2 s window
+    assert 2.0 <= t_freeze <= 2.2
+
+
 # ------------------------------------------------------------------ wind
 
 

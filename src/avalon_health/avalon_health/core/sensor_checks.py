@@ -42,6 +42,8 @@ from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields
 
+from avalon_common.core.angles import signed_diff, wrap_pi
+
 from .common import (
     CheckResult,
     FaultKind,
@@ -58,16 +60,10 @@ JumpRatio = Callable[[Value, Value, float], float]
 """(trusted previous value, new value, dt s) -> step / allowed step (> 1 = jump)."""
 Distance = Callable[[Value, Value], float]
 """(anchor value, value) -> distance in the sensor's freeze units."""
+ValueAngle = Callable[[Value], float]
+"""value -> the angle (rad) an angle evidence is compared with, e.g. the IMU heading."""
 
 EARTH_RADIUS_M = 6371008.8  # mean radius; plenty for step-size thresholds
-
-
-def _wrap_pi(a: float) -> float:
-    """Wrap radians to (-pi, pi]."""
-    w = math.fmod(a + math.pi, 2.0 * math.pi)
-    if w <= 0.0:
-        w += 2.0 * math.pi
-    return w - math.pi
 
 
 # --------------------------------------------------------------------------- configs
@@ -223,7 +219,7 @@ def gps_step_m(a: Value, b: Value) -> float:
     """Horizontal distance in metres between two (lat_deg, lon_deg, ...) values
     (equirectangular; fine for the short steps between fixes)."""
     lat_a, lat_b = math.radians(a[0]), math.radians(b[0])
-    dlon = _wrap_pi(math.radians(b[1] - a[1]))
+    dlon = wrap_pi(math.radians(b[1] - a[1]))
     dn = (lat_b - lat_a) * EARTH_RADIUS_M
     de = dlon * EARTH_RADIUS_M * math.cos(0.5 * (lat_a + lat_b))
     return math.hypot(dn, de)
@@ -251,7 +247,7 @@ def imu_jump_ratio(cfg: ImuCheckConfig) -> JumpRatio:
     """Jump residual for IMU samples: the larger of the heading and yaw-rate step ratios."""
 
     def ratio(prev: Value, cur: Value, dt: float) -> float:
-        dh = abs(_wrap_pi(cur[0] - prev[0]))
+        dh = abs(signed_diff(cur[0], prev[0]))
         dr = abs(cur[1] - prev[1])
         return max(
             dh / (cfg.max_yaw_rate_rad_s * dt + cfg.heading_margin_rad),
@@ -261,9 +257,14 @@ def imu_jump_ratio(cfg: ImuCheckConfig) -> JumpRatio:
     return ratio
 
 
+def imu_heading(v: Value) -> float:
+    """Heading of an IMU value, compass rad: what its course-over-ground evidence is compared with."""
+    return v[0]
+
+
 def imu_heading_distance(a: Value, b: Value) -> float:
     """|heading difference| in rad, the IMU's freeze distance."""
-    return abs(_wrap_pi(b[0] - a[0]))
+    return abs(signed_diff(b[0], a[0]))
 
 
 def wind_vector(v: Value) -> tuple[float, float]:
@@ -409,6 +410,15 @@ class FreezeCheck:
     sign over the run, the magnitude counts; e.g. speed through water for GPS, the
     reported yaw rate for the IMU heading) and/or ``evidence_angle`` (rad, e.g. GPS course
     over ground for the IMU heading; its largest change since the run start counts).
+
+    With ``value_angle`` (the IMU heading of a value) an evidence angle counts only as far
+    as it moves *away* from the run's value: the largest growth of |evidence - value angle|
+    over its size at the run start. A course converging onto a steady heading is what a
+    working compass shows after a turn - the smoothed course over ground lags the turn by
+    its smoothing time and keeps turning onto the new heading for many seconds (counted as
+    a turn, it raised a false IMU freeze right after the jibe of an avoidance manoeuvre),
+    and leeway shrinks as the boat picks up speed. A frozen heading on a turning boat
+    instead sees the course run away from it.
     """
 
     kind = FaultKind.FREEZE
@@ -424,7 +434,9 @@ class FreezeCheck:
         clear_samples: int = 3,
         clear_s: float = 1.0,
         angle_evidence_weight: float = 1.0,
+        value_angle: ValueAngle | None = None,
     ) -> None:
+        self.value_angle = value_angle
         # An angle evidence (GPS COG for the heading) wanders on a straight course as leeway
         # and the current's share change with boat speed; it counts at this weight.
         self.angle_evidence_weight = angle_evidence_weight
@@ -441,6 +453,7 @@ class FreezeCheck:
         self.prev_t = math.nan
         self.integrated = 0.0
         self.angle0 = math.nan
+        self.offset0 = math.nan  # |evidence angle - value angle| at the evidence's first sample
         self.angle_change = 0.0
         self.prev_value: Value | None = None
         self.ident_t0 = math.nan  # start of the current run of bitwise-repeated samples
@@ -452,8 +465,19 @@ class FreezeCheck:
         self.anchor_t, self.anchor_value = t, value
         self.n = 1
         self.integrated = 0.0
-        self.angle0 = evidence_angle
         self.angle_change = 0.0
+        self._start_angle(evidence_angle)
+
+    def _start_angle(self, evidence_angle: float) -> None:
+        self.angle0 = evidence_angle
+        if self.value_angle is not None and self.anchor_value is not None:
+            self.offset0 = abs(signed_diff(evidence_angle, self.value_angle(self.anchor_value)))
+
+    def _angle_turn(self, evidence_angle: float) -> float:
+        """How far the evidence angle turned since the run start, rad (see the class doc)."""
+        if self.value_angle is None or self.anchor_value is None:
+            return abs(signed_diff(evidence_angle, self.angle0))
+        return abs(signed_diff(evidence_angle, self.value_angle(self.anchor_value))) - self.offset0
 
     @property
     def expected_change(self) -> float:
@@ -473,9 +497,9 @@ class FreezeCheck:
                 self.integrated += evidence_rate * max(t - self.prev_t, 0.0)
             if math.isfinite(evidence_angle):
                 if math.isfinite(self.angle0):
-                    self.angle_change = max(self.angle_change, abs(_wrap_pi(evidence_angle - self.angle0)))
+                    self.angle_change = max(self.angle_change, self._angle_turn(evidence_angle))
                 else:
-                    self.angle0 = evidence_angle
+                    self._start_angle(evidence_angle)
         if self.prev_value is not None and tuple(value) == tuple(self.prev_value):
             self.ident_n += 1
         else:
@@ -674,7 +698,7 @@ class DriftCheck:
             self.integral -= 0.5 * (r0 + ra) * (ta - t0)
         span = t - self.samples[0][0]
         if span >= 0.9 * self.window_s:
-            dh = _wrap_pi(heading - self.samples[0][1])
+            dh = signed_diff(heading, self.samples[0][1])
             allowed = self.margin_rad + self.rel * abs(self.integral) + self.bias_rad_s * span
             self.last_residual = abs(dh - self.integral) / allowed
         else:
@@ -733,6 +757,7 @@ class SensorChecker:
         jump_ratio: JumpRatio,
         distance: Distance,
         n_fields: Sequence[int],
+        value_angle: ValueAngle | None = None,
     ) -> None:
         self.name = name
         self.config = config
@@ -750,6 +775,7 @@ class SensorChecker:
             c.clear_samples,
             c.clear_s,
             c.freeze_angle_evidence_weight,
+            value_angle,
         )
         self.stale = StaleCheck(
             c.stale_periods, c.expected_period_s, c.fallback_period_s, c.startup_grace_s, c.period_learn_n
@@ -787,7 +813,13 @@ class SensorChecker:
     def reset(self) -> None:
         """Forget the stream (time went backwards, e.g. a bag restarted)."""
         SensorChecker.__init__(
-            self, self.name, self.config, self.jump.ratio_fn, self.freeze.distance_fn, self.n_fields
+            self,
+            self.name,
+            self.config,
+            self.jump.ratio_fn,
+            self.freeze.distance_fn,
+            self.n_fields,
+            self.freeze.value_angle,
         )
 
     def update(
@@ -905,13 +937,14 @@ class GpsChecker(SensorChecker):
 
 class ImuChecker(SensorChecker):
     """IMU stream: value ``(heading_rad, yaw_rate_rad_s)``; freeze evidence = expected turn
-    rate (rad/s, e.g. the reported yaw rate itself) and/or GPS course over ground (rad)."""
+    rate (rad/s, e.g. the reported yaw rate itself) and/or GPS course over ground (rad),
+    which counts only as far as it moves away from the heading (see :class:`FreezeCheck`)."""
 
     field_names = ("heading_rad", "yaw_rate_rad_s")
 
     def __init__(self, config: ImuCheckConfig | None = None, name: str = "imu") -> None:
         cfg = config or ImuCheckConfig()
-        super().__init__(name, cfg, imu_jump_ratio(cfg), imu_heading_distance, (2,))
+        super().__init__(name, cfg, imu_jump_ratio(cfg), imu_heading_distance, (2,), imu_heading)
         self.drift = DriftCheck(
             cfg.drift_window_s,
             cfg.drift_margin_rad,
