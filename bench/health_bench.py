@@ -13,6 +13,8 @@ separate processes; the node is SIGSTOPped or SIGKILLed and only the monitor's
 blocked-rudder course are in bench/eval_bench.py (avalon_tools.core.evaluation).
 ``health.limit_cycle_delay_s`` runs the whole stack in the batch simulator
 (avalon_tools.core.batch) with the old heading PID switched to kp 8 mid-run.
+``health.false_alarms_encounters`` counts the flags the whole batch stack raises while it
+manoeuvres around traffic: 200 seeded encounters (:func:`encounter_scenarios`), no fault.
 
 Run: `.venv/bin/python -m bench.health_bench` from the repo root (`... restart` for the ROS
 trials only, printed one by one), or `scripts/avalon bench`. The ROS part needs
@@ -477,6 +479,184 @@ def limit_cycle_delay_s() -> float:
     return worst
 
 
+# ---------------------------------------------------------------------------------------
+# False alarms while manoeuvring: seeded encounters of the full stack (batch stack)
+# ---------------------------------------------------------------------------------------
+
+ENCOUNTER_RUNS = 200  # every kind on every point of sail and tack (7 x 6 x 2) at least twice
+ENCOUNTER_SEED = 20
+ENCOUNTER_LEAD_S = 40.0  # a contact reaches its closest point this long after the start ...
+ENCOUNTER_LEAD_RADII = 1.0  # ... or after closing one safety radius, whichever is later ...
+ENCOUNTER_LEAD_MAX_S = 120.0  # ... but no later (a slow overtaker may start inside its radius)
+ENCOUNTER_STAGGER_S = 15.0  # between the closest points of a two- or three-ship encounter
+ENCOUNTER_SETTLE_S = 20.0  # run on after the last closest point until avoidance is off this long
+ENCOUNTER_MAX_TAIL_S = 60.0  # ... but at most this long after it
+
+
+def _stack_paths() -> None:
+    for pkg in ("avalon_control", "avalon_nav", "avalon_sim", "avalon_tools"):
+        if str(_ROOT / "src" / pkg) not in sys.path:
+            sys.path.insert(0, str(_ROOT / "src" / pkg))
+
+
+def encounter_scenarios(n: int = ENCOUNTER_RUNS, seed: int = ENCOUNTER_SEED) -> list[dict]:
+    """``n`` scenario mappings, one per encounter of avalon_nav.core.encounter (head-on,
+    crossing from port and from starboard, overtaking, being overtaken, two and three
+    ships; contact/boat speed 0.5-1.5, so the boat is both the slower and the faster; the
+    route on every point of sail on both tacks) in the evaluation's 12 kn westerly with
+    gusts and waves (height, direction and seed vary per run), no fault. Each contact is
+    re-timed along its straight line (miss distance and geometry kept) to reach its
+    closest point ``ENCOUNTER_LEAD_S`` after the start (later for slowly closing ones,
+    :data:`ENCOUNTER_LEAD_RADII`, up to :data:`ENCOUNTER_LEAD_MAX_S`), staggered by
+    :data:`ENCOUNTER_STAGGER_S`: the avoidance acts at once and the run needs no long
+    approach. The route is one mark far
+    ahead on the route heading. ``sim.duration_s`` is the longest run allowed; the extra
+    key ``encounter`` holds the kind and the last closest-point time (s)."""
+    _stack_paths()
+    from avalon_common.core.angles import signed_diff
+    from avalon_common.core.model import load_params
+    from avalon_common.core.polar import load_polar
+    from avalon_nav.core.avoidance import AvoidanceParams
+    from avalon_nav.core.encounter import generate_encounters, safety_radius
+    from avalon_tools.core.evaluation import BASE, KNOT, base_scenario
+
+    wind = BASE["environment"]["wind"]
+    twd, tws = math.radians(wind["from_deg"]), wind["speed_kn"] * KNOT
+    params = AvoidanceParams()
+    rng = np.random.default_rng(seed)
+    out = []
+    for enc in generate_encounters(n, seed, load_polar(load_params()), twd, tws, params):
+        h, v = enc.route_heading, enc.own_speed
+        own = v * np.array([math.cos(h), math.sin(h)])
+        ships, meets = [], []
+        for j, c in enumerate(enc.contacts):
+            w = own - np.array([c.vx, c.vy])  # closing velocity: contact - boat moves by -w
+            ww = max(float(w @ w), 1e-9)
+            start = np.array([c.x0, c.y0])
+            t_cpa = float(start @ w) / ww
+            closing_s = ENCOUNTER_LEAD_RADII * safety_radius(params, c.radius_m) / math.sqrt(ww)
+            lead = min(ENCOUNTER_LEAD_MAX_S, max(ENCOUNTER_LEAD_S, closing_s))
+            t_meet = lead + ENCOUNTER_STAGGER_S * j
+            x0, y0 = start + w * (t_meet - t_cpa)
+            length = 2.0 * c.radius_m
+            ships.append(
+                {
+                    "mmsi": c.mmsi,
+                    "name": f"CONTACT {j + 1}",
+                    "class": "A",
+                    "ship_type": 70,
+                    "length_m": length,
+                    "beam_m": max(2.0, length / 5.0),
+                    "course_deg": math.degrees(math.atan2(c.vy, c.vx)) % 360.0,
+                    "speed_mps": math.hypot(c.vx, c.vy),
+                    "start": {"x_m": float(x0), "y_m": float(y0)},
+                }
+            )
+            meets.append(t_meet)
+        t_last = max(meets)
+        duration = t_last + ENCOUNTER_MAX_TAIL_S
+        ahead = v * duration + 500.0
+        tack = 1.0 if signed_diff(twd, h) > 0.0 else -1.0  # wind over starboard: boom to port
+        env = {
+            **BASE["environment"],
+            "waves": {
+                "height_m": float(rng.uniform(0.2, 0.8)),
+                "period_s": float(rng.uniform(2.5, 4.5)),
+                "towards_deg": float(rng.uniform(0.0, 360.0)),
+            },
+        }
+        data = base_scenario(
+            name=f"encounter-{enc.index}-{enc.kind}",
+            start={
+                "x_m": 0.0,
+                "y_m": 0.0,
+                "heading_deg": math.degrees(h),
+                "speed_mps": v,
+                "sail_deg": -60.0 * tack,
+            },
+            environment=env,
+            traffic={"ships": ships},
+            route={
+                "name": "through",
+                "radius_m": 15.0,
+                "waypoints": [{"name": "AHEAD", "x_m": ahead * math.cos(h), "y_m": ahead * math.sin(h)}],
+            },
+            sim={**BASE["sim"], "seed": seed * 1000 + enc.index, "duration_s": duration},
+        )
+        data["encounter"] = {"kind": enc.kind, "t_last_meet_s": t_last}
+        out.append(data)
+    return out
+
+
+def encounter_run(data: dict) -> dict[str, float | str]:
+    """Sail one :func:`encounter_scenarios` mapping with the full batch stack until the last
+    contact is ENCOUNTER_SETTLE_S past its closest point with the avoidance off for as long
+    (or ``sim.duration_s``). Returns the kind, the flags raised (every ``fault_detected``
+    event: sensor faults, stability, blocked rudder), what raised them and the sim seconds
+    sailed."""
+    _stack_paths()
+    from avalon_sim.core.scenario import load_scenario
+    from avalon_sim.core.simulation import run_closed_loop
+    from avalon_tools.core.batch import StackController
+
+    meta = data["encounter"]
+    sc = load_scenario({k: v for k, v in data.items() if k != "encounter"})
+    stack = StackController(sc)
+    t_settle = meta["t_last_meet_s"] + ENCOUNTER_SETTLE_S
+    state = {"t": 0.0, "avoid_off_since": 0.0}
+
+    class _SettledError(Exception):
+        pass
+
+    def controller(t, records):  # type: ignore[no-untyped-def]
+        cmd = stack(t, records)
+        state["t"] = t
+        d = stack.last_decision
+        if d is not None and d.active:
+            state["avoid_off_since"] = math.inf
+        elif not math.isfinite(state["avoid_off_since"]):
+            state["avoid_off_since"] = t
+        if t >= t_settle and t - state["avoid_off_since"] >= ENCOUNTER_SETTLE_S:
+            raise _SettledError
+        return cmd
+
+    try:
+        run_closed_loop(sc, controller)
+    except _SettledError:
+        pass
+    flags = [e for e in stack.events if e.kind == "fault_detected"]
+    return {
+        "kind": meta["kind"],
+        "flags": float(len(flags)),
+        "what": "; ".join(f"{e.t:.1f} s {e.text}" for e in flags),
+        "sim_s": state["t"],
+    }
+
+
+def encounter_false_alarms(
+    n: int = ENCOUNTER_RUNS, seed: int = ENCOUNTER_SEED, processes: int = 2
+) -> list[dict[str, float | str]]:
+    """:func:`encounter_run` over :func:`encounter_scenarios`, on ``processes`` worker
+    processes (each run is independent and seeded, so the result does not depend on it)."""
+    import multiprocessing
+
+    scenarios = encounter_scenarios(n, seed)
+    if processes <= 1:
+        return [encounter_run(d) for d in scenarios]
+    with multiprocessing.get_context("fork").Pool(processes) as pool:
+        return pool.map(encounter_run, scenarios, chunksize=1)
+
+
+@benchmark("health.false_alarms_encounters", unit="count", goal="0")
+def false_alarms_encounters() -> float:
+    """Every flag raised (sensor fault, stability, blocked rudder) over 200 seeded
+    encounters of the full batch stack (1-3 ships, head-on, crossing from port and
+    starboard, overtaking, being overtaken, boat slower and faster, every point of sail,
+    gusts and waves, no fault), each sailed until the avoidance has been off for 20 s after
+    the last closest point (at most 60 s after it); 2 worker processes."""
+    return float(sum(r["flags"] for r in encounter_false_alarms()))
+
+
 if __name__ == "__main__":
     if sys.argv[1:] == ["restart"]:  # only the end-to-end ROS trials, each printed
         for r in _e2e():
@@ -492,6 +672,7 @@ if __name__ == "__main__":
         ("health.monitor_tick_us", monitor_tick_us),
         ("health.stability_update_us", stability_update_us),
         ("health.limit_cycle_delay_s", limit_cycle_delay_s),
+        ("health.false_alarms_encounters", false_alarms_encounters),
         ("health.delay_dead_node_s", delay_dead_node_s),
         ("health.restart_s", restart_s),
     ):
