@@ -49,3 +49,23 @@ def test_bad_coordinates_raise_named_errors():
         LocalFrame(91.0, 0.0)
     with pytest.raises(GeodesyError, match="longitude"):
         LocalFrame(0.0, 0.0).to_ned(0.0, float("nan"))
+
+
+def test_great_circle_on_the_mean_sphere_within_half_a_percent_of_wgs84():
+    from avalon_common.core.geodesy import gc_bearing, gc_destination, gc_distance_m
+
+    rng = np.random.default_rng(5)
+    lat1, lon1 = rng.uniform(-70, 70, 200), rng.uniform(-180, 180, 200)
+    lat2, lon2 = rng.uniform(-70, 70, 200), rng.uniform(-180, 180, 200)
+    d = gc_distance_m(lat1, lon1, lat2, lon2)
+    for k in range(0, 200, 20):
+        g = Geodesic.WGS84.Inverse(lat1[k], lon1[k], lat2[k], lon2[k])
+        assert d[k] == pytest.approx(g["s12"], rel=5e-3)
+    # destination inverts distance and bearing
+    b = gc_bearing(lat1, lon1, lat2, lon2)
+    la, lo = gc_destination(lat1, lon1, b, d)
+    np.testing.assert_allclose(la, lat2, atol=1e-7)
+    np.testing.assert_allclose(np.mod(lo - lon2 + 180, 360) - 180, 0.0, atol=1e-7)
+    # due east along the equator: bearing pi/2, 1 deg of longitude = R1 * pi / 180
+    assert float(gc_bearing(0.0, 0.0, 0.0, 1.0)) == pytest.approx(math.pi / 2)
+    assert float(gc_distance_m(0.0, 0.0, 0.0, 1.0)) == pytest.approx(6371008.77 * math.pi / 180, rel=1e-6)

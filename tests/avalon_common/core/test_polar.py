@@ -131,3 +131,12 @@ def test_corrupt_cache_and_bad_grids_raise(tmp_path):
         polar_cache_path(P, tmp_path, tws_grid=(5.0, 3.0))
     with pytest.raises(PolarError, match="twa_grid"):
         polar_cache_path(P, tmp_path, twa_grid=np.array([0.0, 4.0]))
+
+
+def test_speed_array_equals_scalar_speed(polar):
+    rng = np.random.default_rng(11)
+    twa = rng.uniform(-2 * math.pi, 2 * math.pi, 2000)
+    tws = rng.uniform(-1.0, 30.0, 2000)  # below 0, inside and beyond the grid
+    want = np.array([polar.speed(a, w) for a, w in zip(twa, tws, strict=True)])
+    np.testing.assert_allclose(polar.speed_array(twa, tws), want, atol=1e-12)
+    assert np.isnan(polar.speed_array(np.array([np.nan]), np.array([5.0]))[0])

@@ -13,6 +13,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
+Array = np.ndarray
+ArrayLike = float | np.ndarray
+
 # WGS84 ellipsoid
 WGS84_A = 6378137.0
 WGS84_F = 1.0 / 298.257223563
@@ -100,3 +105,45 @@ class LocalFrame:
         if lon > 180.0:
             lon -= 360.0
         return lat, lon
+
+
+# --- great circles on the WGS84 mean sphere (vectorised) ----------------------------------------
+# Ocean-passage legs (routing, isochrones) use a sphere of the ellipsoid's mean radius
+# R1 = (2a + b) / 3: distances then differ from the WGS84 geodesic by at most ~0.5 %, far below
+# a forecast's error, and every operation is a closed-form numpy expression over arrays.
+WGS84_B = WGS84_A * (1.0 - WGS84_F)
+EARTH_MEAN_RADIUS_M = (2.0 * WGS84_A + WGS84_B) / 3.0
+
+
+def gc_distance_m(
+    lat1_deg: ArrayLike, lon1_deg: ArrayLike, lat2_deg: ArrayLike, lon2_deg: ArrayLike
+) -> Array:
+    """Great-circle distance (m) on the mean sphere between points in degrees (haversine)."""
+    p1, p2 = np.radians(lat1_deg), np.radians(lat2_deg)
+    dp, dl = p2 - p1, np.radians(np.asarray(lon2_deg, dtype=float) - lon1_deg)
+    h = np.sin(0.5 * dp) ** 2 + np.cos(p1) * np.cos(p2) * np.sin(0.5 * dl) ** 2
+    return 2.0 * EARTH_MEAN_RADIUS_M * np.arcsin(np.sqrt(np.clip(h, 0.0, 1.0)))
+
+
+def gc_bearing(lat1_deg: ArrayLike, lon1_deg: ArrayLike, lat2_deg: ArrayLike, lon2_deg: ArrayLike) -> Array:
+    """Initial great-circle bearing (compass rad in [0, 2pi)) from point 1 to point 2 (degrees)."""
+    p1, p2 = np.radians(lat1_deg), np.radians(lat2_deg)
+    dl = np.radians(np.asarray(lon2_deg, dtype=float) - lon1_deg)
+    y = np.sin(dl) * np.cos(p2)
+    x = np.cos(p1) * np.sin(p2) - np.sin(p1) * np.cos(p2) * np.cos(dl)
+    return np.mod(np.arctan2(y, x), 2.0 * math.pi)
+
+
+def gc_destination(
+    lat_deg: ArrayLike, lon_deg: ArrayLike, bearing_rad: ArrayLike, dist_m: ArrayLike
+) -> tuple[Array, Array]:
+    """Point (lat, lon degrees, lon in [-180, 180)) reached from (lat, lon) along the great
+    circle of initial compass bearing ``bearing_rad`` after ``dist_m`` metres on the mean sphere."""
+    p1, l1 = np.radians(lat_deg), np.radians(lon_deg)
+    d = np.asarray(dist_m, dtype=float) / EARTH_MEAN_RADIUS_M
+    b = np.asarray(bearing_rad, dtype=float)
+    sp1, cp1, sd, cd = np.sin(p1), np.cos(p1), np.sin(d), np.cos(d)
+    sp2 = np.clip(sp1 * cd + cp1 * sd * np.cos(b), -1.0, 1.0)
+    p2 = np.arcsin(sp2)
+    l2 = l1 + np.arctan2(np.sin(b) * sd * cp1, cd - sp1 * sp2)
+    return np.degrees(p2), np.mod(np.degrees(l2) + 180.0, 360.0) - 180.0

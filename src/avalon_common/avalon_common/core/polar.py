@@ -213,6 +213,25 @@ class Polar:
         s1 = r1[ia] + fa * (r1[ia + 1] - r1[ia])
         return s0 + fw * (s1 - s0)
 
+    def speed_array(self, twa: np.ndarray, tws: np.ndarray) -> np.ndarray:
+        """:meth:`speed` over arrays (broadcast) of true wind angles (rad) and speeds (m/s):
+        the same bilinear interpolation, folding and limits, in numpy (for routing)."""
+        a = np.abs(np.mod(np.asarray(twa, dtype=float) + math.pi, 2.0 * math.pi) - math.pi)
+        w = np.asarray(tws, dtype=float)
+        a, w = np.broadcast_arrays(a, w)
+        ga = self.twa_grid
+        gw = np.concatenate([[0.0], self.tws_grid])
+        rows = np.vstack([np.zeros(len(ga)), self.speeds])
+        ia = np.clip(np.searchsorted(ga, a, side="right") - 1, 0, len(ga) - 2)
+        fa = np.clip((a - ga[ia]) / (ga[ia + 1] - ga[ia]), 0.0, 1.0)
+        wc = np.clip(w, 0.0, gw[-1])
+        iw = np.clip(np.searchsorted(gw, wc, side="right") - 1, 0, len(gw) - 2)
+        fw = np.clip((wc - gw[iw]) / (gw[iw + 1] - gw[iw]), 0.0, 1.0)
+        s0 = rows[iw, ia] + fa * (rows[iw, ia + 1] - rows[iw, ia])
+        s1 = rows[iw + 1, ia] + fa * (rows[iw + 1, ia + 1] - rows[iw + 1, ia])
+        out = s0 + fw * (s1 - s0)
+        return np.where(np.isfinite(a) & np.isfinite(w), out, np.nan)
+
     def speeds_at(self, tws: float, twa: np.ndarray) -> np.ndarray:
         """Vectorised :meth:`speed` over an array of true wind angles (rad)."""
         return np.array([self.speed(float(a), tws) for a in np.ravel(twa)]).reshape(np.shape(twa))

@@ -94,6 +94,11 @@ class WeatherField(ABC):
         shape = np.broadcast(np.asarray(lat_deg), np.asarray(lon_deg), np.asarray(t_s)).shape
         return np.full(shape, np.nan)
 
+    def covers(self, lat_deg: ArrayLike, lon_deg: ArrayLike) -> Array:
+        """True where the field can be evaluated (inside its area, away from a pole)."""
+        lat, lon, _ = _broadcast(lat_deg, lon_deg, 0.0)
+        return np.isfinite(lat) & np.isfinite(lon) & (np.abs(lat) < 90.0)
+
     def describe(self) -> str:
         """One line saying what the field is."""
         return type(self).__name__
@@ -288,6 +293,21 @@ class Grid:
             and bool(np.allclose(np.mod(self.lon_deg - other.lon_deg + 180.0, 360.0) - 180.0, 0.0, atol=1e-6))
         )
 
+    def covers(self, lat: Array, lon: Array) -> Array:
+        """True where :meth:`weights` succeeds (inside the grid, not in a polar cell)."""
+        lat, lon = np.broadcast_arrays(np.asarray(lat, dtype=float), np.asarray(lon, dtype=float))
+        lo_lat, hi_lat = float(self.lat_deg[0]), float(self.lat_deg[-1])
+        if lo_lat <= -90.0 + 1e-9:
+            lo_lat = float(self.lat_deg[1])
+        if hi_lat >= 90.0 - 1e-9:
+            hi_lat = float(self.lat_deg[-2])
+        ok = (lat >= lo_lat - 1e-9) & (lat <= hi_lat + 1e-9)
+        if not self.global_lon:
+            fj = np.mod(lon - self.lon_deg[0], 360.0) / self.dlon
+            n = len(self.lon_deg)
+            ok &= (fj <= n - 1 + 1e-9) | (fj >= 360.0 / self.dlon - 1e-9)
+        return ok
+
     def weights(self, lat: Array, lon: Array) -> tuple[Array, Array, Array, Array, Array, Array]:
         """Bilinear cell indices and fractions: (i_lat0, i_lat1, f_lat, j_lon0, j_lon1, f_lon).
         Raises :class:`WeatherError` for any point outside the grid or in a polar cell."""
@@ -402,6 +422,13 @@ class GriddedField(WeatherField):
     @property
     def persisted(self) -> bool:
         return self.persist and len(self.wind_u.times_s) == 1
+
+    def covers(self, lat_deg: ArrayLike, lon_deg: ArrayLike) -> Array:
+        ok = self.wind_u.grid.covers(np.asarray(lat_deg, dtype=float), np.asarray(lon_deg, dtype=float))
+        for s in (self.current_u, self.waves):
+            if s is not None:
+                ok = ok & s.grid.covers(np.asarray(lat_deg, dtype=float), np.asarray(lon_deg, dtype=float))
+        return ok
 
     def _time_weights(self, series: GridSeries, t: Array) -> tuple[Array, Array, Array]:
         ts = series.times_s
