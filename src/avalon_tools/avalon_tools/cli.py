@@ -26,6 +26,7 @@ VERBS: dict[str, tuple[str, str]] = {
     "maneuver": ("avalon_tools.verbs.maneuver", "spiral and zig-zag maneuver tests"),
     "evaluate": ("avalon_tools.verbs.evaluate", "run the seeded evaluation suites"),
     "bench": ("avalon_tools.verbs.bench", "run the registered benchmarks"),
+    "route": ("avalon_tools.verbs.route", "weather-route a passage over GRIB forecasts, with a chart"),
 }
 
 

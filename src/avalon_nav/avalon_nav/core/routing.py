@@ -138,6 +138,7 @@ class _Front:
     sog: np.ndarray
     tws: np.ndarray
     twd: np.ndarray
+    edge: np.ndarray | None = None  # True on the outer edge (the isochrone proper)
 
 
 class _NoGo:
@@ -248,9 +249,17 @@ class Router:
         progress = gc_distance_m(f.lat[parent], f.lon[parent], dest[0], dest[1]) - gc_distance_m(
             lat, lon, dest[0], dest[1]
         )
-        sel = self._prune(lat, lon, start, dest, progress, leg)
+        sel, edge = self._prune(lat, lon, start, dest, progress, leg)
         return _Front(
-            lat[sel], lon[sel], side[sel], parent[sel], self._headings[hj[sel]], sog[sel], tw1[sel], td1[sel]
+            lat[sel],
+            lon[sel],
+            side[sel],
+            parent[sel],
+            self._headings[hj[sel]],
+            sog[sel],
+            tw1[sel],
+            td1[sel],
+            edge,
         )
 
     def _prune(
@@ -261,9 +270,9 @@ class Router:
         dest: tuple[float, float],
         progress_m: np.ndarray,
         leg_m: np.ndarray,
-    ) -> np.ndarray:
-        """Indices kept in each sector (by bearing from the start): the candidate farthest
-        from the start (the isochrone's outer edge) and, among the candidates whose leg
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(indices, on-the-edge flags) kept in each sector (by bearing from the start): the
+        candidate farthest from the start (the isochrone's outer edge) and, among the candidates whose leg
         brought them closer to the destination by a tenth of its length or more
         (``progress_m`` >= 0.1 ``leg_m``), the one nearest the destination. The second
         matters behind land or a no-sail area, where the reachable set is not star-shaped
@@ -281,7 +290,8 @@ class Router:
             first[1:] = sector[order][1:] != sector[order][:-1]
             first &= np.isfinite(key[order])
             keep.append(order[first])
-        return np.unique(np.concatenate(keep))
+        sel = np.unique(np.concatenate(keep))
+        return sel, np.isin(sel, keep[0])
 
     def _arrival(
         self, f: _Front, t: float, dest: tuple[float, float]
@@ -379,7 +389,9 @@ class Router:
                 raise RoutingError(
                     f"{name} {la:.4f}, {lo:.4f} is on land or within {self.land.clearance_m:.0f} m of it"
                 )
-        if not (self.field.t_start_s <= t0_s <= self.field.t_end_s):
+        if self.field.t_start_s == self.field.t_end_s:
+            raise RoutingError("the forecast is valid at a single time; hold it constant with persist")
+        if not (self.field.t_start_s <= t0_s < self.field.t_end_s):
             raise RoutingError("the start time is outside the forecast")
 
     def _build(
@@ -405,7 +417,12 @@ class Router:
                 )
             )
             i = int(f.parent[i])
-        isos = tuple(np.column_stack([f.lat, f.lon]) for f in fronts[1:])
+        isos = tuple(
+            np.column_stack([f.lat[f.edge], f.lon[f.edge]])
+            if f.edge is not None
+            else np.column_stack([f.lat, f.lon])
+            for f in fronts[1:]
+        )
         return Route(tuple(pts[::-1]), t_arr - t0_s, t0_s, self.opt.step_s, isos)
 
 

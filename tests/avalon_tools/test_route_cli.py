@@ -1,0 +1,65 @@
+"""`avalon route` on the real GFS forecast: a route round the Cotentin that keeps off land."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from avalon_nav.core.landmask import LandMask
+from avalon_tools import cli
+from datafiles import DATA
+
+GFS = DATA / "grib" / "gfs-2011-01-10-t12z-120h-10m-wind-2p5deg.grib2"
+# from the Baie de Seine to the west coast of the Cotentin: the direct line crosses it
+ARGS = ["route", "--grib", str(GFS), "--from", "49.55,-1.10", "--to", "49.45,-1.95"]
+START = ["--start", "2011-01-15T12:00Z"]
+
+
+def test_route_on_real_gfs_keeps_off_land(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    chart = tmp_path / "route.png"
+    assert cli.main([*ARGS, *START, "--persist", "--json", "-o", str(chart)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    wps = out["waypoints"]
+    assert wps[0]["lat_deg"] == 49.55 and wps[-1]["lon_deg"] == -1.95
+    assert out["eta_s"] == wps[-1]["eta_s"] > 0.0
+    assert all(b["eta_s"] > a["eta_s"] for a, b in zip(wps, wps[1:], strict=False))
+    la = np.array([w["lat_deg"] for w in wps])
+    lo = np.array([w["lon_deg"] for w in wps])
+    assert la.max() > 49.70  # round Cap de la Hague (49.72 N), not across the peninsula
+    # every leg, sampled every 1/50, at least the clearance (500 m) from land
+    land = LandMask.for_box(49.0, 50.2, -2.6, -0.5)
+    f = np.linspace(0.0, 1.0, 51)[None, :]
+    d = land.distance(la[:-1, None] + f * np.diff(la)[:, None], lo[:-1, None] + f * np.diff(lo)[:, None])
+    assert d.min() > 500.0
+    assert chart.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_route_text_says_persisted(capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main([*ARGS, *START, "--persist", "--no-land", "--step-min", "30"]) == 0
+    text = capsys.readouterr().out
+    assert "held constant in time (persist)" in text
+    assert "ETA 2011-01-15T" in text and "land ignored" in text
+
+
+def test_route_errors_are_one_line(capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main([*ARGS, *START]) == 2  # a single step without --persist
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("avalon route: error:") and "persist" in err and "\n" not in err
+    on_land = [
+        "route",
+        "--grib",
+        str(GFS),
+        "--from",
+        "49.40,-1.40",
+        "--to",
+        "49.45,-1.95",
+        *START,
+        "--persist",
+    ]
+    assert cli.main(on_land) == 2
+    assert "on land" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        cli.main(["route", "--grib", str(GFS), "--from", "north", "--to", "1,2", *START])
