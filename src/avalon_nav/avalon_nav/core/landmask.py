@@ -172,16 +172,25 @@ class LandMask:
         return (d <= 0.0) | (d <= self.clearance_m)
 
     def legs_clear(
-        self, lat1: np.ndarray, lon1: np.ndarray, lat2: np.ndarray, lon2: np.ndarray
+        self,
+        lat1: np.ndarray,
+        lon1: np.ndarray,
+        lat2: np.ndarray,
+        lon2: np.ndarray,
+        length_m: np.ndarray | None = None,
     ) -> np.ndarray:
-        """For each leg (degrees), True when no point of it is within ``clearance_m`` of land."""
+        """For each leg (degrees), True when no point of it is within ``clearance_m`` of land.
+        ``length_m``: the legs' lengths when the caller knows them (else computed)."""
         lat1, lon1, lat2, lon2 = np.broadcast_arrays(
             *(np.asarray(a, dtype=float) for a in (lat1, lon1, lat2, lon2))
         )
         d0, d1 = self.distance(lat1, lon1), self.distance(lat2, lon2)
         c = self.clearance_m
         ok = (d0 > c) & (d1 > c)
-        length = gc_distance_m(lat1, lon1, lat2, lon2)
+        if length_m is None:
+            length = gc_distance_m(lat1, lon1, lat2, lon2)
+        else:
+            length = np.broadcast_to(np.asarray(length_m, dtype=float), lat1.shape)
         # The raster distance is constant over a cell and changes by at most a cell diagonal
         # between neighbours; samples a cell's short side apart pass within the cell or a
         # neighbour of every point of the leg, so d > c + diagonal at every sample (and the

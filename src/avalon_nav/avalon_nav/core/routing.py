@@ -240,16 +240,15 @@ class Router:
         cand = (lat, lon, parent, hj, side, (dist / dt)[pi, hj], tw[pi, 0], td[pi, 0])
         cand = tuple(a[keep] for a in cand)
         if self.land is not None and len(cand[0]):
-            clear = self.land.legs_clear(f.lat[cand[2]], f.lon[cand[2]], cand[0], cand[1])
+            p = cand[2]
+            clear = self.land.legs_clear(f.lat[p], f.lon[p], cand[0], cand[1], length_m=cand[5] * dt)
             cand = tuple(a[clear] for a in cand)
         if len(cand[0]) == 0:
             return None
         lat, lon, parent, hj, side, sog, tw1, td1 = cand
-        leg = sog * dt
-        progress = gc_distance_m(f.lat[parent], f.lon[parent], dest[0], dest[1]) - gc_distance_m(
-            lat, lon, dest[0], dest[1]
-        )
-        sel, edge = self._prune(lat, lon, start, dest, progress, leg)
+        to_dest = gc_distance_m(lat, lon, dest[0], dest[1])
+        progress = gc_distance_m(f.lat, f.lon, dest[0], dest[1])[parent] - to_dest
+        sel, edge = self._prune(lat, lon, start, to_dest, progress, sog * dt)
         return _Front(
             lat[sel],
             lon[sel],
@@ -267,7 +266,7 @@ class Router:
         lat: np.ndarray,
         lon: np.ndarray,
         start: tuple[float, float],
-        dest: tuple[float, float],
+        to_dest: np.ndarray,
         progress_m: np.ndarray,
         leg_m: np.ndarray,
     ) -> tuple[np.ndarray, np.ndarray]:
@@ -280,18 +279,24 @@ class Router:
         keeps points stuck against the obstacle from holding those sectors."""
         b = gc_bearing(start[0], start[1], lat, lon)
         d = gc_distance_m(start[0], start[1], lat, lon)
-        to_dest = gc_distance_m(lat, lon, dest[0], dest[1])
-        sector = np.floor(np.degrees(b) / self.opt.sector_deg).astype(np.int64)
+        sector = np.floor(np.degrees(b) / self.opt.sector_deg)
         keep = []
-        closer = np.where(progress_m >= 0.1 * leg_m, to_dest, np.inf)
-        for key in (-d, closer):
-            order = np.lexsort((key, sector))
+        # one float sort per criterion: sector * 1e8 m + key (every key is < 4e7 m)
+        for key, valid in ((-d, None), (to_dest, progress_m >= 0.1 * leg_m)):
+            combined = sector * 1e8 + key
+            if valid is not None:
+                combined = np.where(valid, combined, np.inf)
+            order = np.argsort(combined, kind="stable")
+            so = sector[order]
             first = np.ones(len(order), dtype=bool)
-            first[1:] = sector[order][1:] != sector[order][:-1]
-            first &= np.isfinite(key[order])
+            first[1:] = so[1:] != so[:-1]
+            first &= np.isfinite(combined[order])
             keep.append(order[first])
-        sel = np.unique(np.concatenate(keep))
-        return sel, np.isin(sel, keep[0])
+        flag = np.zeros(len(lat), dtype=np.int8)
+        flag[keep[1]] = 1
+        flag[keep[0]] = 2
+        sel = np.flatnonzero(flag)
+        return sel, flag[sel] == 2
 
     def _arrival(
         self, f: _Front, t: float, dest: tuple[float, float]

@@ -1,0 +1,212 @@
+"""Weather-routing benchmarks (avalon_nav.core.routing) and the side-by-side against the
+pure-Python ``weatherrouting`` library (dakk/libweatherrouting, pinned in requirements.txt).
+
+Run: `scripts/avalon bench route.` from the repo root.
+
+The field: an analytic moving low (``MovingLowField``: 15 m/s vortex over a 12 m/s
+southerly background, with a front) and a uniform 1 m/s eastward current, sampled on a
+0.25 deg grid (lat 25..55 N, lon 70..30 W) every hour for 5 days, written to GRIB 2
+through eccodes and read back with ``read_grib`` — the router reads what a real forecast
+would give it. The current makes 1,000 NM in 5 days possible for this small boat.
+
+Times are CPU seconds of this process (``time.process_time``; numpy runs these on one
+core), so a loaded shared machine does not inflate them; wall times are printed beside.
+
+* ``route.compute_s_1000nm``: one route of about 1,040 NM (38 N 62 W to 38 N 40 W; hourly
+  isochrones, 5 deg headings, 1 deg sectors, the real land mask of the box), median of 3.
+* ``route.eta_vs_reference`` and ``route.speedup_vs_reference``: the same polar (the
+  model's, written in the library's polar format, knots), the same GRIB field (the library
+  asks our field for wind through its ``Grib`` interface), the same start and destination
+  (about 250 NM, 38 N 62 W to 40 N 57 W), hourly steps, and wind only (the library has no
+  current), no land. Values: Avalon's ETA / the library's, and the library's compute time /
+  Avalon's (Avalon: median of 3; the library: one run).
+
+How the methods differ: both expand every isochrone point along headings every 5 deg and
+prune in 1 deg sectors seen from the start. ``weatherrouting``'s LinearBestIsoRouter drops
+every candidate that is not closer to the destination than its parent and keeps, per
+sector, the one nearest the destination; it declares arrival at the first whole step
+where a point is within ``min_increase`` (10 NM) and one hour's run of the destination,
+so its ETA is a whole number of steps and its route ends up to 10 NM short. Avalon keeps
+per sector the farthest candidate from the start (the isochrone's edge) and the nearest
+to the destination among those that progressed; it applies the polar's no-go zone,
+tack/gybe penalties (0 here, as the library has none), and finishes with an exact direct
+leg inside the step. Avalon is vectorised numpy over (points x headings); the library
+runs per point in Python with ``latlon3`` objects.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime as dt
+import math
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from bench.registry import benchmark
+
+_SRC = Path(__file__).resolve().parents[1] / "src"
+for _pkg in ("avalon_common", "avalon_nav"):
+    if str(_SRC / _pkg) not in sys.path:
+        sys.path.insert(0, str(_SRC / _pkg))
+
+T0 = 1_704_067_200.0  # 2024-01-01 00:00 UTC
+START_1000 = (38.0, -62.0)
+DEST_1000 = (38.0, -40.0)
+START_REF = (38.0, -62.0)
+DEST_REF = (40.0, -57.0)
+_CACHE: dict[str, object] = {}
+
+
+def _polar():  # type: ignore[no-untyped-def]
+    from avalon_common.core.model import BoatParams
+    from avalon_common.core.polar import load_polar
+
+    return load_polar(BoatParams())
+
+
+def _field():  # type: ignore[no-untyped-def]
+    """The 5-day hourly 0.25 deg field, through a GRIB 2 file (built once per process)."""
+    if "field" not in _CACHE:
+        from avalon_common.core.weather import MovingLowField, read_grib, write_grib
+
+        low = MovingLowField(
+            lat0_deg=44.0,
+            lon0_deg=-62.0,
+            t0_s=T0,
+            move_east_mps=7.0,
+            move_north_mps=1.0,
+            vmax_mps=15.0,
+            rmax_m=250e3,
+            bg_u=0.0,
+            bg_v=12.0,
+            current_u=1.0,
+        )
+        lat = np.arange(25.0, 55.0 + 1e-9, 0.25)
+        lon = np.arange(-70.0, -30.0 + 1e-9, 0.25)
+        times = T0 + 3600.0 * np.arange(0, 121)
+        tmp = Path(tempfile.mkdtemp(prefix="avalon-route-bench-"))
+        t = time.perf_counter()
+        path = write_grib(tmp / "low-5d-0p25-hourly.grib2", low, lat, lon, times, edition=2)
+        fld = read_grib([path])
+        print(
+            f"  field: {len(lat)}x{len(lon)} x {len(times)} steps, "
+            f"{path.stat().st_size / 1e6:.0f} MB GRIB 2, "
+            f"written and read in {time.perf_counter() - t:.1f} s"
+        )
+        _CACHE["field"], _CACHE["grib"] = fld, path
+    return _CACHE["field"]
+
+
+@benchmark("route.compute_s_1000nm", unit="s", goal="<= 5")
+def compute_s_1000nm() -> float:
+    """One ~1,040 NM route over the 5-day hourly 0.25 deg field, median of 3 runs."""
+    from avalon_common.core.geodesy import gc_distance_m
+    from avalon_nav.core.landmask import LandMask
+    from avalon_nav.core.routing import RouteOptions, compute_route, land_box
+
+    polar, fld = _polar(), _field()
+    land = LandMask.for_box(*land_box(START_1000, DEST_1000), clearance_m=1000.0)
+    opts = RouteOptions(step_s=3600.0)
+    times, walls = [], []
+    route = None
+    for _ in range(3):
+        t, w = time.process_time(), time.perf_counter()
+        route = compute_route(polar, fld, START_1000, DEST_1000, T0, opts, land)
+        times.append(time.process_time() - t)
+        walls.append(time.perf_counter() - w)
+    assert route is not None
+    d = float(gc_distance_m(*START_1000, *DEST_1000)) / 1852.0
+    print(
+        f"  direct {d:.0f} NM, route {route.distance_m / 1852.0:.0f} NM, ETA {route.eta_s / 3600.0:.1f} h, "
+        f"{len(route.isochrones)} isochrones; CPU {', '.join(f'{x:.2f}' for x in times)} s, "
+        f"wall {', '.join(f'{x:.2f}' for x in walls)} s"
+    )
+    return statistics.median(times)
+
+
+def _reference_polar_file(polar, path: Path) -> Path:  # type: ignore[no-untyped-def]
+    """The polar in weatherrouting's format: TWS (kn) across, TWA (deg) down, speed (kn)."""
+    kn = 3600.0 / 1852.0
+    lines = ["TWA\\TWS\t" + "\t".join(f"{w * kn:.2f}" for w in polar.tws_grid)]
+    for j, a in enumerate(polar.twa_grid):
+        lines.append(
+            f"{math.degrees(a):.0f}\t"
+            + "\t".join(f"{polar.speeds[i, j] * kn:.4f}" for i in range(len(polar.tws_grid)))
+        )
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def _compare() -> dict[str, float]:
+    """Run Avalon and the reference on the same problem once per process."""
+    if "compare" in _CACHE:
+        return _CACHE["compare"]  # type: ignore[return-value]
+    import weatherrouting  # type: ignore[import-untyped]
+    from weatherrouting.grib import Grib  # type: ignore[import-untyped]
+    from weatherrouting.routers.linearbestisorouter import LinearBestIsoRouter  # type: ignore[import-untyped]
+
+    from avalon_common.core.weather import speed_dir_from
+    from avalon_nav.core.routing import RouteOptions, compute_route
+
+    polar = _polar()
+    fld = dataclasses.replace(_field(), current_u=None, current_v=None)  # wind only, as the library
+
+    class FieldGrib(Grib):  # type: ignore[misc]
+        def get_wind_at(self, t: dt.datetime, lat: float, lon: float):  # type: ignore[no-untyped-def]
+            ts = t.replace(tzinfo=dt.timezone.utc).timestamp()
+            if not (fld.t_start_s <= ts <= fld.t_end_s) or not bool(fld.covers(lat, lon)):
+                return None
+            s, d = speed_dir_from(*fld.wind(lat, lon, ts))
+            return (math.degrees(float(d)), float(s))
+
+    tmp = Path(tempfile.mkdtemp(prefix="avalon-route-ref-"))
+    ref_polar = weatherrouting.Polar(str(_reference_polar_file(polar, tmp / "avalon.pol")))
+    start_dt = dt.datetime.fromtimestamp(T0, tz=dt.timezone.utc).replace(tzinfo=None)
+    t, w = time.process_time(), time.perf_counter()
+    routing = weatherrouting.Routing(
+        LinearBestIsoRouter, ref_polar, [START_REF, DEST_REF], FieldGrib(), start_dt, START_REF
+    )
+    res = None
+    while not routing.end:
+        res = routing.step()
+    ref_s, ref_wall = time.process_time() - t, time.perf_counter() - w
+    assert res is not None
+    ref_eta = (res.time - start_dt).total_seconds()
+    ours = []
+    route = None
+    opts = RouteOptions(step_s=3600.0, tack_penalty_s=0.0, gybe_penalty_s=0.0)
+    for _ in range(3):
+        t = time.process_time()
+        route = compute_route(polar, fld, START_REF, DEST_REF, T0, opts)
+        ours.append(time.process_time() - t)
+    assert route is not None
+    ours_s = statistics.median(ours)
+    print(
+        f"  reference: ETA {ref_eta / 3600.0:.1f} h in {ref_s:.1f} s CPU ({ref_wall:.1f} s wall, "
+        f"{len(res.path)} points); avalon: ETA {route.eta_s / 3600.0:.2f} h in {ours_s:.3f} s CPU"
+    )
+    out = {"eta_ratio": route.eta_s / ref_eta, "speedup": ref_s / ours_s}
+    _CACHE["compare"] = out
+    return out
+
+
+@benchmark("route.eta_vs_reference", unit="ratio", goal="<= 1.0")
+def eta_vs_reference() -> float:
+    """Avalon's ETA / weatherrouting's on the same ~250 NM problem."""
+    return _compare()["eta_ratio"]
+
+
+@benchmark("route.speedup_vs_reference", unit="x", goal=">= 10")
+def speedup_vs_reference() -> float:
+    """weatherrouting's compute time / Avalon's on the same ~250 NM problem."""
+    return _compare()["speedup"]
+
+
+if __name__ == "__main__":
+    for fn in (compute_s_1000nm, eta_vs_reference, speedup_vs_reference):
+        print(fn.__name__, fn())
