@@ -83,13 +83,29 @@ class WaveConfig:
 
 
 @dataclass(frozen=True)
+class FieldSource:
+    """A weather field (``avalon_common.core.weather.WeatherField``: GRIB or analytic) as
+    the mean wind or current, sampled at the boat's position at POSIX time
+    ``start_time_s`` + sim time, at most every ``update_s`` of sim time (a forecast
+    changes over hours and kilometres; between updates the value is held)."""
+
+    field: Any
+    start_time_s: float
+    update_s: float = 1.0
+
+
+@dataclass(frozen=True)
 class EnvironmentConfig:
-    """Everything the environment needs; ``grid_dt_s`` is the gust process time step."""
+    """Everything the environment needs; ``grid_dt_s`` is the gust process time step.
+    ``wind_field`` / ``current_field``: a weather field replaces the constant mean wind /
+    current (gusts, shifts and waves stay on top)."""
 
     wind: WindConfig = field(default_factory=WindConfig)
     current: CurrentConfig = field(default_factory=CurrentConfig)
     waves: WaveConfig = field(default_factory=WaveConfig)
     grid_dt_s: float = 0.1
+    wind_field: FieldSource | None = None
+    current_field: FieldSource | None = None
 
 
 @dataclass(frozen=True)
@@ -182,6 +198,40 @@ class EnvironmentModel:
         w = cfg.waves
         self._wave_k = (4.0 * math.pi**2 / (G * w.period**2)) if w.period > 0.0 else 0.0
         self._wave_w = (2.0 * math.pi / w.period) if w.period > 0.0 else 0.0
+        self._init_fields()
+
+    # --- weather fields (wind and current at the boat's position and time) ---------------
+
+    def _init_fields(self) -> None:
+        self.has_field = self.cfg.wind_field is not None or self.cfg.current_field is not None
+        self._lat = self._lon = math.nan
+        self._next_field_t = -math.inf
+        self._field_wind = (self.cfg.wind.speed, self.cfg.wind.dir)
+        self._field_current = (self.cfg.current.speed, self.cfg.current.dir)
+
+    def needs_position(self, t: float) -> bool:
+        """True when a weather field will be sampled at ``t``: call :meth:`set_position` first."""
+        return self.has_field and t >= self._next_field_t
+
+    def set_position(self, lat_deg: float, lon_deg: float) -> None:
+        """The boat's WGS84 position (degrees), where the weather fields are sampled."""
+        self._lat, self._lon = float(lat_deg), float(lon_deg)
+
+    def _update_fields(self, t: float) -> None:
+        from avalon_common.core.weather import speed_dir_from, speed_dir_towards
+
+        if math.isnan(self._lat):
+            raise EnvironmentConfigError("a weather field needs the boat's position (set_position)")
+        wf, cf = self.cfg.wind_field, self.cfg.current_field
+        for src in (wf, cf):
+            if src is not None:
+                self._next_field_t = t + src.update_s
+        if wf is not None:
+            s, d = speed_dir_from(*wf.field.wind(self._lat, self._lon, wf.start_time_s + t))
+            self._field_wind = (float(s), float(d))
+        if cf is not None:
+            s, d = speed_dir_towards(*cf.field.current(self._lat, self._lon, cf.start_time_s + t))
+            self._field_current = (float(s), float(d))
 
     def gusts(self, t: float) -> tuple[float, float]:
         """(speed offset m/s, direction offset rad) of the gust processes at ``t`` s."""
@@ -216,19 +266,21 @@ class EnvironmentModel:
         ds = dd = 0.0
         if self._shifts and t >= self._shifts[0].t_s:
             ds, dd = self.shift(t)
-        w = self.cfg.wind
-        speed = w.speed + ds + gs
-        return (speed if speed > 0.0 else 0.0), wrap_2pi(w.dir + dd + gd), gs, gd
+        if self.has_field and t >= self._next_field_t:
+            self._update_fields(t)
+        mean_speed, mean_dir = self._field_wind
+        speed = mean_speed + ds + gs
+        return (speed if speed > 0.0 else 0.0), wrap_2pi(mean_dir + dd + gd), gs, gd
 
     def snapshot(self, t: float, wind: tuple[float, float, float, float]) -> EnvironmentSnapshot:
         """An :class:`EnvironmentSnapshot` at ``t`` from a :meth:`wind_at` result."""
-        c, wv = self.cfg.current, self.cfg.waves
+        (c_speed, c_dir), wv = self._field_current, self.cfg.waves
         return EnvironmentSnapshot(
             t=t,
             true_wind_speed=wind[0],
             true_wind_dir=wind[1],
-            current_speed=c.speed,
-            current_dir=c.dir,
+            current_speed=c_speed,
+            current_dir=c_dir,
             wave_height=wv.height,
             wave_period=wv.period,
             wave_dir=wv.dir,
@@ -244,13 +296,13 @@ class EnvironmentModel:
         """An ``avalon_common.core.model.Environment`` for a :meth:`wind_at` result."""
         from avalon_common.core.model import Environment
 
-        c, wv = self.cfg.current, self.cfg.waves
-        return Environment(wind[0], wind[1], c.speed, c.dir, wv.height, wv.period, wv.dir)
+        (c_speed, c_dir), wv = self._field_current, self.cfg.waves
+        return Environment(wind[0], wind[1], c_speed, c_dir, wv.height, wv.period, wv.dir)
 
     def current_ned(self) -> tuple[float, float]:
-        """Current velocity over ground, (north, east) m/s."""
-        c = self.cfg.current
-        return c.speed * math.cos(c.dir), c.speed * math.sin(c.dir)
+        """Current velocity over ground, (north, east) m/s (a field's: at the last sample)."""
+        c_speed, c_dir = self._field_current
+        return c_speed * math.cos(c_dir), c_speed * math.sin(c_dir)
 
     def wave_elevation(self, x: float, y: float, t: float) -> float:
         """Sea surface height above mean level (m, up) at NED (x, y) m, time t s (eq. 11)."""

@@ -28,7 +28,15 @@ import yaml
 
 from avalon_common.core.geodesy import GeodesyError, LocalFrame
 
-from .environment import CurrentConfig, EnvironmentConfig, GustConfig, WaveConfig, WindConfig, WindShift
+from .environment import (
+    CurrentConfig,
+    EnvironmentConfig,
+    FieldSource,
+    GustConfig,
+    WaveConfig,
+    WindConfig,
+    WindShift,
+)
 from .errors import FaultError, ScenarioError
 from .faults import FaultSpec, validate_fault
 from .sensors import (
@@ -396,8 +404,82 @@ def _params_dict(params: Any) -> dict[str, Any]:
     return {f.name: getattr(params, f.name) for f in dataclasses.fields(params)}
 
 
+def _iso_time(n: _Node, k: str) -> float | None:
+    """An ISO 8601 time (UTC if no zone) as POSIX seconds; None when absent."""
+    from datetime import datetime, timezone
+
+    text = n.string(k, "")
+    if not text:
+        return None
+    try:
+        t = datetime.fromisoformat(text)
+    except ValueError:
+        n.fail(k, f"expected an ISO 8601 time, got {text!r}")
+    return (t if t.tzinfo is not None else t.replace(tzinfo=timezone.utc)).timestamp()
+
+
+_FIELD_KEYS = ("grib", "persist", "level_hpa", "analytic")
+
+
+def _weather_field(n: _Node, start_time: float | None, what: str) -> FieldSource | None:
+    """``grib: FILE | [FILE...]`` (+ ``persist``, ``level_hpa``) or ``analytic: {type:
+    uniform | moving_low, ...}`` in a wind/current section; None when neither is given."""
+    if not (n.has("grib") or n.has("analytic")):
+        return None
+    from avalon_common.core import weather
+
+    if n.has("grib") and n.has("analytic"):
+        n.fail("grib", "give either grib or analytic, not both")
+    if n.has("grib"):
+        files = n.raw("grib")
+        files = [files] if isinstance(files, str) else files
+        if not isinstance(files, list) or not files or not all(isinstance(f, str) for f in files):
+            n.fail("grib", "expected a file name or a list of file names")
+        src_dir = Path(n.src).parent if n.src != "<dict>" else Path.cwd()
+        paths = [p if p.is_absolute() else src_dir / p for p in map(Path, files)]
+        persist = n.raw("persist", False)
+        if not isinstance(persist, bool):
+            n.fail("persist", f"expected true or false, got {persist!r}")
+        level = n.number("level_hpa", None, lo=0.0, lo_open=True) if n.has("level_hpa") else None
+        try:
+            fld: Any = weather.read_grib(paths, persist=persist, level_hpa=level)
+        except weather.WeatherError as e:
+            n.fail("grib", str(e))
+        if what == "current" and not fld.has_current:
+            n.fail("grib", "the GRIB files have no surface current")
+    else:
+        a = n.node("analytic")
+        kind = a.string("type", choices=("uniform", "moving_low"))
+        cls = weather.UniformField if kind == "uniform" else weather.MovingLowField
+        names = {f.name for f in dataclasses.fields(cls)} - {"t0_s"}
+        kwargs = {k: a.number(k) for k in list(a.d) if k in names}
+        a.done()
+        if kind == "moving_low":
+            kwargs["t0_s"] = start_time if start_time is not None else 0.0
+        fld = cls(**kwargs)
+    t0 = start_time if start_time is not None else fld.t_start_s
+    if not math.isfinite(t0):
+        t0 = 0.0
+    if not (fld.t_start_s <= t0 <= fld.t_end_s):
+        n.fail("grib", f"the start time is outside the forecast ({fld.describe()})")
+    return FieldSource(fld, t0)
+
+
 def _environment(n: _Node) -> EnvironmentConfig:
+    start_time = _iso_time(n, "start_time")
+    wind_field = _weather_field(n.node("wind"), start_time, "wind") if n.has("wind") else None
+    current_field = _weather_field(n.node("current"), start_time, "current") if n.has("current") else None
+    cfg = _environment_constant(n, wind_field is not None, current_field is not None)
+    return dataclasses.replace(cfg, wind_field=wind_field, current_field=current_field)
+
+
+def _environment_constant(n: _Node, wind_from_field: bool, current_from_field: bool) -> EnvironmentConfig:
     w = n.node("wind")
+    if wind_from_field:
+        for k in ("speed_kn", "speed_mps", "from_deg"):
+            if w.has(k):
+                w.fail(k, "the wind comes from the weather field (grib/analytic); remove this")
+        w.used.update(k for k in _FIELD_KEYS if w.has(k))
     g = w.node("gusts")
     gusts = GustConfig(
         speed_std=g.speed("speed_std", 0.0, lo=0.0),
@@ -425,6 +507,11 @@ def _environment(n: _Node) -> EnvironmentConfig:
     )
     w.done()
     c = n.node("current")
+    if current_from_field:
+        for k in ("speed_kn", "speed_mps", "towards_deg"):
+            if c.has(k):
+                c.fail(k, "the current comes from the weather field (grib/analytic); remove this")
+        c.used.update(k for k in _FIELD_KEYS if c.has(k))
     current = CurrentConfig(speed=c.speed("speed", 0.0, lo=0.0), dir=c.angle("towards", 0.0) % (2 * math.pi))
     c.done()
     v = n.node("waves")

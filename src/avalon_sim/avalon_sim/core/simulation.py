@@ -134,6 +134,8 @@ class Simulation:
         self._pending: list[SensorEvent] = []  # fault events not yet returned by step()
         self._blocked: dict[str, float] = {}
         self._update_faults()
+        if self.environment.has_field:  # wind/current from a weather field at the boat
+            self.environment.set_position(*self.frame.to_geodetic(s.x, s.y))
         self._wind = self.environment.wind_at(0.0)
         self._env = self.environment.model_environment(self._wind)
         # kinematics derived from the last step (initial: at rest in the body frame)
@@ -279,8 +281,11 @@ class Simulation:
         # specific force, body frame: d(V)/dt in the rotating frame (current is uniform)
         self._fx = (s1.u - s0.u) / dt - s1.v * s1.yaw_rate
         self._fy = (s1.v - s0.v) / dt + s1.u * s1.yaw_rate
+        if self.environment.needs_position(t1):
+            self.environment.set_position(*self.frame.to_geodetic(s1.x, s1.y))
         wind = self.environment.wind_at(t1)
-        if wind[0] != self._wind[0] or wind[1] != self._wind[1]:  # constant wind: reuse
+        # constant wind (and no field current that may change): reuse the model environment
+        if wind[0] != self._wind[0] or wind[1] != self._wind[1] or self.environment.has_field:
             self._env = self.environment.model_environment(wind)
         self._wind = wind
         if t1 + 1e-9 >= faults.next_change:
