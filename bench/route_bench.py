@@ -210,3 +210,71 @@ def speedup_vs_reference() -> float:
 if __name__ == "__main__":
     for fn in (compute_s_1000nm, eta_vs_reference, speedup_vs_reference):
         print(fn.__name__, fn())
+
+
+# --- land: a campaign of random coastal passages -------------------------------------------------
+
+LAND_BOX = (47.0, 50.5, -6.0, -1.0)  # Brittany, the Channel Islands and the Cotentin: coast everywhere
+LAND_PAIRS = 50
+LAND_SEED = 20240117
+CLEARANCE_M = 500.0
+
+
+def _coastal_pairs(
+    land, rng: np.random.Generator, n: int
+) -> list[tuple[tuple[float, float], tuple[float, float]]]:  # type: ignore[no-untyped-def]
+    """``n`` (start, destination) pairs of sea points 1-10 km off the coast, 10-40 NM apart."""
+    from avalon_common.core.geodesy import gc_distance_m
+
+    lat = rng.uniform(LAND_BOX[0] + 0.2, LAND_BOX[1] - 0.2, 200_000)
+    lon = rng.uniform(LAND_BOX[2] + 0.2, LAND_BOX[3] - 0.2, 200_000)
+    d = land.distance(lat, lon)
+    sel = (d > 1000.0) & (d < 10_000.0)
+    pts = np.column_stack([lat[sel], lon[sel]])
+    pairs = []
+    i = 0
+    while len(pairs) < n and i + 1 < len(pts):
+        a, b = pts[i], pts[i + 1]
+        i += 2
+        if 10.0 * 1852.0 <= float(gc_distance_m(a[0], a[1], b[0], b[1])) <= 40.0 * 1852.0:
+            pairs.append(((float(a[0]), float(a[1])), (float(b[0]), float(b[1]))))
+    return pairs
+
+
+@benchmark("route.land_violations", unit="legs", goal="= 0")
+def land_violations() -> float:
+    """Legs that come within the clearance (500 m) of land, checked every 1/100 of each leg,
+    over 50 seeded random coastal passages (1-10 km off the coast, 10-40 NM apart) routed on
+    the real GFS forecast (tests/data, persisted) with the GLOBE land mask."""
+    from avalon_common.core.weather import read_grib
+    from avalon_nav.core.landmask import LandMask
+    from avalon_nav.core.routing import RouteOptions, RoutingError, compute_route
+
+    root = Path(__file__).resolve().parents[1]
+    fld = read_grib(
+        [root / "tests" / "data" / "grib" / "gfs-2011-01-10-t12z-120h-10m-wind-2p5deg.grib2"], persist=True
+    )
+    t0 = float(fld.wind_u.times_s[0])
+    land = LandMask.for_box(*LAND_BOX, clearance_m=CLEARANCE_M)
+    pairs = _coastal_pairs(land, np.random.default_rng(LAND_SEED), LAND_PAIRS)
+    polar = _polar()
+    opts = RouteOptions(step_s=600.0, max_steps=400)
+    violations = failed = legs = 0
+    f = np.linspace(0.0, 1.0, 101)[None, :]
+    t = time.process_time()
+    for start, dest in pairs:
+        try:
+            r = compute_route(polar, fld, start, dest, t0, opts, land)
+        except RoutingError:
+            failed += 1  # e.g. a destination in a closed bay: no route, no violation
+            continue
+        la = np.array([w.lat_deg for w in r.waypoints])
+        lo = np.array([w.lon_deg for w in r.waypoints])
+        d = land.distance(la[:-1, None] + f * np.diff(la)[:, None], lo[:-1, None] + f * np.diff(lo)[:, None])
+        violations += int(np.sum(np.any(d <= CLEARANCE_M, axis=1)))
+        legs += len(la) - 1
+    print(
+        f"  {len(pairs)} passages: {len(pairs) - failed} routed ({legs} legs), {failed} without a route; "
+        f"{time.process_time() - t:.0f} s CPU"
+    )
+    return float(violations)
