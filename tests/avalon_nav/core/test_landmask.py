@@ -49,3 +49,15 @@ def test_bad_boxes_refused() -> None:
         LandMask.for_box(80.0, 89.5, 0.0, 10.0)
     with pytest.raises(LandMaskError):
         LandMask.for_box(10.0, 5.0, 0.0, 10.0)
+
+
+def test_a_leg_close_along_the_coast_outside_the_clearance_is_clear() -> None:
+    land = np.zeros((50, 50), dtype=bool)
+    land[:, :10] = True
+    m = LandMask.from_land(land, 0.0, 0.0, 0.01, clearance_m=300.0)
+    # one cell off the coast (raster distance about 0.35 km): clear of a 300 m clearance, a
+    # leg along it is clear too (within a cell diagonal of the clearance, decided cell by cell)
+    assert 300.0 < float(m.distance(0.2, 0.105)) < 1000.0
+    assert m.legs_clear(np.array([0.05]), np.array([0.105]), np.array([0.45]), np.array([0.107]))[0]
+    m2 = LandMask.from_land(land, 0.0, 0.0, 0.01, clearance_m=400.0)
+    assert not m2.legs_clear(np.array([0.05]), np.array([0.105]), np.array([0.45]), np.array([0.107]))[0]

@@ -14,11 +14,12 @@ once, memory-mapped, so a routing box reads only the rows it covers (millisecond
 A :class:`LandMask` covers a box: ``distance_m`` is the distance from each cell to the
 nearest land cell (0 on land), computed with the cell size at the box's latitude farthest
 from the equator (the smallest east-west spacing: distances come out short, never long) and
-less half a cell diagonal. A leg is clear when no point of it comes within ``clearance_m``
+less half a cell diagonal. A leg is clear when no cell it passes through is within ``clearance_m``
 of land: with endpoint distances d0, d1 and length L, every point of the leg is at least
-(d0 + d1 - L) / 2 from land, so most legs are decided without sampling; the others are
-sampled every cell with a margin of one cell diagonal, so that a leg clipping the corner
-of a cell between two samples is never passed. Points outside the box count as blocked.
+(d0 + d1 - L) / 2 from land, so most legs are decided without looking further (with a
+margin of a cell diagonal); the others are cut where they cross grid lines and every piece
+is looked up, so a leg clipping the corner of a cell is never passed. Points outside the
+box count as blocked.
 """
 
 from __future__ import annotations
@@ -191,24 +192,44 @@ class LandMask:
             length = gc_distance_m(lat1, lon1, lat2, lon2)
         else:
             length = np.broadcast_to(np.asarray(length_m, dtype=float), lat1.shape)
-        # The raster distance is constant over a cell and changes by at most a cell diagonal
-        # between neighbours; samples a cell's short side apart pass within the cell or a
-        # neighbour of every point of the leg, so d > c + diagonal at every sample (and the
-        # endpoint bound with the same margin) means d > c all along, whatever the spacing.
+        # Fast path: every point of the leg is at least (d0 + d1 - L) / 2 from land; the
+        # raster distance may undershoot the true one by up to a cell diagonal, hence the margin.
         dy = math.radians(self.cell_deg) * EARTH_MEAN_RADIUS_M
         lat_far = min(89.0, float(np.max(np.abs(np.concatenate([lat1.ravel(), lat2.ravel()])), initial=0.0)))
-        dx = dy * math.cos(math.radians(lat_far))
-        margin = math.hypot(dx, dy)
+        margin = math.hypot(dy * math.cos(math.radians(lat_far)), dy)
         unsure = ok & ~(0.5 * (d0 + d1 - length) > c + margin)
         if np.any(unsure):
             idx = np.flatnonzero(unsure)
-            n = int(min(20000, max(2, math.ceil(float(length[idx].max()) / min(dx, dy)) + 1)))
-            f = np.linspace(0.0, 1.0, n)[None, :]
-            # linear in lat/lon: a leg is at most a few tens of km, where the great circle
-            # and the straight line in degrees differ by metres
-            dl = np.mod(lon2[idx] - lon1[idx] + 180.0, 360.0) - 180.0
-            la = lat1[idx, None] + f * (lat2[idx] - lat1[idx])[:, None]
-            lo = lon1[idx, None] + f * dl[:, None]
-            d = self.distance(la, lo)
-            ok[idx] = np.all(d > c + margin, axis=1)
+            ok[idx] = self._cells_clear(lat1[idx], lon1[idx], lat2[idx], lon2[idx])
         return ok
+
+    def _cells_clear(
+        self, lat1: np.ndarray, lon1: np.ndarray, lat2: np.ndarray, lon2: np.ndarray
+    ) -> np.ndarray:
+        """Exact test on the raster: the distance of EVERY cell the straight leg (in degrees;
+        a leg is a few tens of km at most, where it and the great circle differ by metres)
+        passes through exceeds the clearance. The leg's parameters where it crosses grid
+        lines split it into pieces that each lie in one cell; the midpoint of each piece is
+        looked up, so no cell is skipped, however little of it the leg clips."""
+        dl = np.mod(lon2 - lon1 + 180.0, 360.0) - 180.0
+        gi0, gi1 = (lat1 - self.lat0_deg) / self.cell_deg, (lat2 - self.lat0_deg) / self.cell_deg
+        gj0 = np.mod(lon1 - self.lon0_deg, 360.0) / self.cell_deg
+        gj1 = gj0 + dl / self.cell_deg
+        ts = [np.zeros((len(lat1), 1)), np.ones((len(lat1), 1))]
+        for g0, g1 in ((gi0, gi1), (gj0, gj1)):
+            lo, hi = np.minimum(g0, g1), np.maximum(g0, g1)
+            first = np.floor(lo) + 1.0
+            count = np.maximum(np.floor(hi) - first + 1.0, 0.0)
+            m = int(count.max()) if len(count) else 0
+            if m == 0:
+                continue
+            lines = first[:, None] + np.arange(m)[None, :]
+            span = np.where(g1 != g0, g1 - g0, 1.0)
+            t = (lines - g0[:, None]) / span[:, None]
+            ts.append(np.where(np.arange(m)[None, :] < count[:, None], t, 1.0))
+        t = np.sort(np.clip(np.concatenate(ts, axis=1), 0.0, 1.0), axis=1)
+        mid = 0.5 * (t[:, 1:] + t[:, :-1])
+        la = lat1[:, None] + mid * (lat2 - lat1)[:, None]
+        lo = lon1[:, None] + mid * dl[:, None]
+        d = self.distance(la, lo)
+        return np.all(d > self.clearance_m, axis=1)
