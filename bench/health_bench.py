@@ -486,12 +486,6 @@ ENCOUNTER_SETTLE_S = 20.0  # run on after the last closest point until avoidance
 ENCOUNTER_MAX_TAIL_S = 60.0  # ... but at most this long after it
 
 
-def _stack_paths() -> None:
-    for pkg in ("avalon_control", "avalon_nav", "avalon_sim", "avalon_tools"):
-        if str(_ROOT / "src" / pkg) not in sys.path:
-            sys.path.insert(0, str(_ROOT / "src" / pkg))
-
-
 def encounter_scenarios(n: int = ENCOUNTER_RUNS, seed: int = ENCOUNTER_SEED) -> list[dict]:
     """``n`` scenario mappings, one per encounter of avalon_nav.core.encounter (head-on,
     crossing from port and from starboard, overtaking, being overtaken, two and three
@@ -505,7 +499,6 @@ def encounter_scenarios(n: int = ENCOUNTER_RUNS, seed: int = ENCOUNTER_SEED) -> 
     approach. The route is one mark far
     ahead on the route heading. ``sim.duration_s`` is the longest run allowed; the extra
     key ``encounter`` holds the kind and the last closest-point time (s)."""
-    _stack_paths()
     from avalon_common.core.angles import signed_diff
     from avalon_common.core.model import load_params
     from avalon_common.core.polar import load_polar
@@ -587,7 +580,6 @@ def encounter_run(data: dict) -> dict[str, float | str]:
     (or ``sim.duration_s``). Returns the kind, the flags raised (every ``fault_detected``
     event: sensor faults, stability, blocked rudder), what raised them and the sim seconds
     sailed."""
-    _stack_paths()
     from avalon_sim.core.scenario import load_scenario
     from avalon_sim.core.simulation import run_closed_loop
     from avalon_tools.core.batch import StackController

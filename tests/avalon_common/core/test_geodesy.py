@@ -64,3 +64,23 @@ def test_metres_per_radian_matches_the_local_frame_for_small_offsets(lat0: float
 def test_wgs84_mean_radius_is_the_iugg_value() -> None:
     assert WGS84.mean_radius_m == pytest.approx(6371008.8, abs=0.05)
     assert WGS84.b_m == pytest.approx(6356752.314, abs=1e-3)
+
+
+def test_great_circle_on_the_mean_sphere_within_half_a_percent_of_wgs84():
+    from avalon_common.core.geodesy import gc_bearing, gc_destination, gc_distance_m
+
+    rng = np.random.default_rng(5)
+    lat1, lon1 = rng.uniform(-70, 70, 200), rng.uniform(-180, 180, 200)
+    lat2, lon2 = rng.uniform(-70, 70, 200), rng.uniform(-180, 180, 200)
+    d = gc_distance_m(lat1, lon1, lat2, lon2)
+    for k in range(0, 200, 20):
+        g = Geodesic.WGS84.Inverse(lat1[k], lon1[k], lat2[k], lon2[k])
+        assert d[k] == pytest.approx(g["s12"], rel=5e-3)
+    # destination inverts distance and bearing
+    b = gc_bearing(lat1, lon1, lat2, lon2)
+    la, lo = gc_destination(lat1, lon1, b, d)
+    np.testing.assert_allclose(la, lat2, atol=1e-7)
+    np.testing.assert_allclose(np.mod(lo - lon2 + 180, 360) - 180, 0.0, atol=1e-7)
+    # due east along the equator: bearing pi/2, 1 deg of longitude = R1 * pi / 180
+    assert float(gc_bearing(0.0, 0.0, 0.0, 1.0)) == pytest.approx(math.pi / 2)
+    assert float(gc_distance_m(0.0, 0.0, 0.0, 1.0)) == pytest.approx(6371008.77 * math.pi / 180, rel=1e-6)

@@ -27,7 +27,7 @@ from avalon_control.core.sailor import (
     true_wind_from_apparent,
     with_param,
 )
-from avalon_sim.core.samples import ActuatorStateSample, AisSample, GpsVel, ImuSample, WindSample
+from avalon_sim.core.samples import ActuatorStateSample, AisReport, GpsVel, ImuSample, WindSample
 
 D = math.radians
 
@@ -201,7 +201,7 @@ def test_input_latch_assembles_newest_values() -> None:
             GpsVel(0.0, 1.0, 2.0, math.hypot(1.0, 2.0), 0.0),
             ActuatorStateSample(0.0, 0.1, 0.2, 0.3, 0.0, 0.0, 0.0),
             ImuSample(0.05, 1.1, 0.12, 0.0, 0.03, 0.0, 0.0, -9.81),
-            AisSample(0.05, 1, 123456789, "A", lat=1.0, lon=2.0, sog=3.0, heading=0.5),
+            AisReport(mmsi=123456789, msg_type=1, stamp=0.05, lat_deg=1.0, lon_deg=2.0, sog_mps=3.0),
             object(),
         ]
     )
