@@ -22,6 +22,7 @@ VERBS: dict[str, tuple[str, str]] = {
     "mission": ("avalon_tools.verbs.mission", "send a mission file to the skipper"),
     "sim": ("avalon_tools.verbs.sim", "sail the default mission in the simulator and report"),
     "plot": ("avalon_tools.verbs.plot", "plot a recorded bag, or the boat's polar"),
+    "polar": ("avalon_tools.verbs.polar", "a measured polar from a real log (NMEA or bag), motoring refused"),
     "dashboard": ("avalon_tools.verbs.dashboard", "serve the live web dashboard"),
     "maneuver": ("avalon_tools.verbs.maneuver", "spiral and zig-zag maneuver tests"),
     "evaluate": ("avalon_tools.verbs.evaluate", "run the seeded evaluation suites"),
