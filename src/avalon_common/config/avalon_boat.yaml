@@ -46,6 +46,7 @@ damp_sway_lin: 50.0         # N s/m
 damp_yaw_lin: 20.0          # N m s
 hull_speed_ms: 3.0          # above it: extra -damp_surge_wave (u - hull_speed)^2
 damp_surge_wave: 300.0      # N s^2/m^2
+thrust_n: 0.0               # engine thrust along the bow (0: a sailing boat; the motoring test rig sets it)
 
 # Hull windage: c_X = -cx cos(g), c_Y = -cy sin(g), c_N = -cn sin(2 g), g = relative wind angle
 wind_cx: 0.03

@@ -25,7 +25,9 @@ Force model (all in the body frame, each an (X, Y, N) triple):
 * damping (eq. 10): ``-(d |v| + d_lin) v`` in surge, sway and yaw (hull and keel; the keel's
   large sway coefficient keeps the drift small). The tiny linear terms only matter at rest.
   An extra ``-d_wave (u - u_hull)^2`` above ``hull_speed_ms`` stands for wave-making
-  resistance, so the speed saturates in strong wind instead of growing with it;
+  resistance, so the speed saturates in strong wind instead of growing with it. An optional
+  constant engine thrust ``thrust_n`` (default 0) pushes along the body x axis and is
+  booked with the surge damping term;
 * current: the thesis's X/Y terms ``X_c = -m v_c r``, ``Y_c = m u_c r`` (u_c, v_c = body
   components of the current, flowing towards). With eq. 13 written with the Coriolis term on
   the velocity over ground, ``m (u_dot - (v + v_c) r) = X_tot``, these make the motion
@@ -135,6 +137,8 @@ class BoatParams:
     # Wave-making resistance beyond hull speed: -damp_surge_wave (u - hull_speed_ms)^2
     hull_speed_ms: float = 3.0
     damp_surge_wave: float = 300.0  # N s^2/m^2
+    # Engine: constant forward thrust along the body x axis (0 = a sailing boat)
+    thrust_n: float = 0.0
     # Hull windage coefficient amplitudes (c_X, c_Y, c_N curves)
     wind_cx: float = 0.03
     wind_cy: float = 0.08
@@ -203,6 +207,7 @@ class BoatParams:
             "rudder_y_m",
             "hull_speed_ms",
             "damp_surge_wave",
+            "thrust_n",
         ):
             if getattr(self, name) < 0.0:
                 raise ModelParamsError(f"boat parameter '{name}' must be >= 0, got {getattr(self, name)!r}")
@@ -257,6 +262,7 @@ class BoatParams:
             self.hull_draft_m,
             self.hull_speed_ms,
             self.damp_surge_wave,
+            self.thrust_n,
         )
 
     @property
@@ -546,6 +552,7 @@ def _eval(
         draft,
         hull_speed,
         dwave,
+        thrust,
     ) = k
     wn, we, cn_, ce_, has_waves, wh, kk, om, cwd, swd, wdir = e
     cps = _cos(psi)
@@ -589,6 +596,7 @@ def _eval(
     xd = -(du * (u if u >= 0.0 else -u) + du1) * u
     if u > hull_speed:
         xd -= dwave * (u - hull_speed) * (u - hull_speed)
+    xd += thrust  # an engine pushes against the surge damping (0 for a sailing boat)
     yd = -(dv * (v if v >= 0.0 else -v) + dv1) * v
     nd = -(dyaw * (r if r >= 0.0 else -r) + dyaw1) * r
     # Hull windage.

@@ -361,7 +361,7 @@ class MotoringRule:
     wind_margin_kn: float = 1.0
     stretch_s: float = 600.0
     stretch_min_segments: int = 4
-    same_speed_kn: float = 0.2
+    same_speed_kn: float = 0.3
     tws_ratio: float = 1.5
     engine_neighbours: int = 2
     hull_speed_wind_ratio: float = 2.0
