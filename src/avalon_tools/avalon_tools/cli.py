@@ -23,6 +23,7 @@ VERBS: dict[str, tuple[str, str]] = {
     "sim": ("avalon_tools.verbs.sim", "sail the default mission in the simulator and report"),
     "plot": ("avalon_tools.verbs.plot", "plot a recorded bag, or the boat's polar"),
     "polar": ("avalon_tools.verbs.polar", "a measured polar from a real log (NMEA or bag), motoring refused"),
+    "sysid": ("avalon_tools.verbs.sysid", "fit the boat model to a recorded run (boat_params YAML + report)"),
     "dashboard": ("avalon_tools.verbs.dashboard", "serve the live web dashboard"),
     "maneuver": ("avalon_tools.verbs.maneuver", "spiral and zig-zag maneuver tests"),
     "evaluate": ("avalon_tools.verbs.evaluate", "run the seeded evaluation suites"),
