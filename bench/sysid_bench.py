@@ -4,6 +4,7 @@ and system identification. Run: `scripts/avalon bench polar.from_log_error_kn` (
 
 from __future__ import annotations
 
+import functools
 import shutil
 import tempfile
 from pathlib import Path
@@ -75,6 +76,94 @@ def from_log_error_kn() -> float:
     return r["sail_error_kn"] if r["motor_cells"] == 0 else float("nan")
 
 
+N_BOATS = 10
+
+
+@functools.lru_cache(maxsize=1)
+def sysid_round_trip(n_boats: int = N_BOATS) -> dict[str, float]:
+    """Ten seeded boats, each free parameter perturbed by +-20-40 % from the defaults, sail
+    the excitation run in the simulator (sensor noise, 1 kn gusts; no waves: the fit has no
+    wave model); the bag goes through `avalon sysid`'s fit from the default parameters.
+    Medians over the boats of: the parameter error (% over the identifiable parameters),
+    held-out yaw-rate prediction RMS fitted / default, and the sailor's heading-tracking RMS
+    with the identified / default and true / default parameters."""
+    import numpy as np
+
+    from avalon_common.core.model import load_params
+    from avalon_common.core.polar import load_polar
+    from avalon_tools.core.boatlog import read_boat_log
+    from avalon_tools.core.simruns import excitation_run, heading_tracking_rms
+    from avalon_tools.core.sysid import DEFAULT_FREE, fit, perturbed, prepare
+    from avalon_tools.simbag import write_sim_bag
+
+    p0 = load_params()
+    polar = load_polar(p0)
+    tmp = Path(tempfile.mkdtemp(prefix="avalon-sysid-bench-"))
+    errs: list[float] = []
+    yaw, head_fit, head_true, n_ident = [], [], [], []
+    try:
+        for k in range(n_boats):
+            true = perturbed(p0, DEFAULT_FREE, seed=100 + k)
+            bag = tmp / f"boat{k}"
+            write_sim_bag(
+                bag, excitation_run(true, polar, 5.0, gust_std=1.0 * KNOT, wave_height_m=0.0, seed=k)
+            )
+            res = fit(prepare(read_boat_log(bag)), p0)
+            for name, value, ok in zip(res.names, res.value, res.identifiable, strict=False):
+                if ok:
+                    errs.append(100.0 * abs(value / getattr(true, name) - 1.0))
+            n_ident.append(float(res.identifiable.sum()))
+            yaw.append(res.after.yaw_rate_rms / res.before.yaw_rate_rms)
+            h_def = heading_tracking_rms(true, p0, seed=k)
+            head_fit.append(heading_tracking_rms(true, res.params, seed=k) / h_def)
+            head_true.append(heading_tracking_rms(true, true, seed=k) / h_def)
+            pct = [
+                round(100 * (v / getattr(true, n) - 1), 1) for n, v in zip(res.names, res.value, strict=False)
+            ]
+            print(
+                f"boat {k}: param errors {pct} %, yaw ratio {yaw[-1]:.2f}, "
+                f"heading ratio fitted {head_fit[-1]:.3f} true {head_true[-1]:.3f}",
+                flush=True,
+            )
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return {
+        "param_error_pct": float(np.median(errs)) if errs else float("nan"),
+        "param_error_p90_pct": float(np.percentile(errs, 90)) if errs else float("nan"),
+        "identifiable_per_boat": float(np.median(n_ident)),
+        "yaw_rate_pred_rms_ratio": float(np.median(yaw)),
+        "heading_rms_ratio": float(np.median(head_fit)),
+        "heading_rms_ratio_true": float(np.median(head_true)),
+    }
+
+
+@benchmark("sysid.param_error_pct", unit="%", goal="<= 5")
+def param_error_pct() -> float:
+    """Median |fitted / true - 1| over the identifiable parameters of ten perturbed boats."""
+    return sysid_round_trip()["param_error_pct"]
+
+
+@benchmark("sysid.yaw_rate_pred_rms_ratio", unit="ratio", goal="<= 0.3")
+def yaw_rate_pred_rms_ratio() -> float:
+    """Held-out yaw-rate prediction RMS, fitted / default parameters (median of ten boats)."""
+    return sysid_round_trip()["yaw_rate_pred_rms_ratio"]
+
+
+@benchmark("sysid.heading_rms_ratio", unit="ratio", goal="< 1 (true-parameter figure printed beside)")
+def heading_rms_ratio() -> float:
+    """Sailor heading-tracking RMS on the perturbed boat, identified / default parameters
+    (median of ten boats); the true / default figure is printed."""
+    r = sysid_round_trip()
+    print(f"sysid.heading_rms_ratio with the true parameters: {r['heading_rms_ratio_true']:.3f}")
+    return r["heading_rms_ratio"]
+
+
 if __name__ == "__main__":
-    for k, v in polar_round_trip().items():
-        print(f"{k} {v:.3f}")
+    import sys
+
+    if "polar" in sys.argv[1:]:
+        for k, v in polar_round_trip().items():
+            print(f"{k} {v:.3f}")
+    else:
+        for k, v in sysid_round_trip().items():
+            print(f"{k} {v:.3f}")

@@ -273,10 +273,62 @@ def excitation_run(
     gust_std: float = 0.5,
     wave_height_m: float = 0.2,
     seed: int = 0,
+    physics_dt_s: float = 0.02,
 ) -> list[SensorEvent]:
     """The excitation run sailed by ``params`` in ``tws`` m/s from north with gusts and
     waves; returns the records."""
-    sc = base_scenario(params, tws, 0.0, gust_std=gust_std, wave_height_m=wave_height_m, seed=seed)
+    sc = base_scenario(
+        params, tws, 0.0, gust_std=gust_std, wave_height_m=wave_height_m, seed=seed, physics_dt_s=physics_dt_s
+    )
     twa0 = plan.twa_deg[0] * _DEG
     sim = Simulation(_start(sc, wrap_2pi(-twa0), polar.speed(twa0, tws), _polar_sail(polar, tws, twa0)))
     return run(sim, excitation_helm(plan, polar, tws, 0.0), plan.duration_s())
+
+
+# ---------------------------------------------------------------------------- heading tracking
+
+
+def heading_tracking_rms(
+    boat: BoatParams,
+    sailor_params: BoatParams,
+    tws: float = 5.0,
+    headings_deg: Sequence[float] = (90.0, 60.0, 120.0, 80.0, 140.0, 100.0),
+    hold_s: float = 30.0,
+    gust_std: float = 0.5,
+    seed: int = 0,
+) -> float:
+    """RMS heading error (rad) of the project's sailor (``avalon_control.core.sailor``,
+    model-based rudder inversion with ``sailor_params``) steering ``boat`` in the simulator
+    through heading steps (deg, wind from north, ``hold_s`` each), with sensor noise and
+    gusts. Same seed, same gusts and noise whatever ``sailor_params``."""
+    from avalon_control.core.inputs import InputLatch
+    from avalon_control.core.sailor import Sailor
+    from avalon_sim.core.samples import ActuatorStateSample, GpsVel, ImuSample, WindSample
+
+    sc = base_scenario(boat, tws, 0.0, gust_std=gust_std, seed=seed)
+    sc = _start(sc, headings_deg[0] * _DEG, 2.0, -0.6)
+    sim = Simulation(sc)
+    sailor = Sailor(sailor_params)
+    latch = InputLatch()
+    errors: list[float] = []
+    cmd = ActuatorCommand(0.0, 0.0, -0.6)
+    n = int(round(hold_s * len(headings_deg) / sim.control_period))
+    for _ in range(n):
+        records = sim.step_control_period(cmd)
+        t = sim.t
+        for r in records:
+            if isinstance(r, ImuSample):
+                latch.on_imu(r.heading, r.yaw_rate, r.roll, r.stamp)
+            elif isinstance(r, WindSample):
+                latch.on_wind(r.angle, r.speed)
+            elif isinstance(r, GpsVel):
+                latch.on_gps_vel(r.vel_north, r.vel_east, r.stamp)
+            elif isinstance(r, ActuatorStateSample):
+                latch.on_actuators(r.rudder_left, r.rudder_right, r.sail)
+        target = headings_deg[min(int(t // hold_s), len(headings_deg) - 1)] * _DEG
+        latch.on_heading_cmd(target)
+        act, _ = sailor.update(t, latch.inputs())
+        cmd = ActuatorCommand(act.rudder_left, act.rudder_right, act.sail)
+        errors.append(wrap_pi(target - sim.state.heading))
+    e = np.array(errors)
+    return float(np.sqrt(np.mean(e * e)))

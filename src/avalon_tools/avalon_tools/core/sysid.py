@@ -208,14 +208,22 @@ def _start_state(g: Grid, i: int, k: int = 2) -> BoatState:
     )
 
 
+#: Model steps per grid step (the prediction integrates at dt / SUBSTEPS). Measured on the
+#: simulator round trip: 2 substeps fit no better than 1 at the 0.1 s grid, at twice the cost.
+SUBSTEPS = 1
+
+
 def simulate_segment(params: BoatParams, g: Grid, i0: int, i1: int, dt: float) -> np.ndarray:
     """Predicted (heading, yaw rate, u, v) at grid indices i0..i1-1, shape (n, 4)."""
+    h = dt / SUBSTEPS
     st = _start_state(g, i0)
     out = np.empty((i1 - i0, 4))
     out[0] = st.heading, st.yaw_rate, st.u, st.v
     rl, rr, sl, envs, t = g.rudder_left, g.rudder_right, g.sail, g.envs, g.t
     for j, i in enumerate(range(i0, i1 - 1), start=1):
-        st = step(params, st, envs[i], Actuators(rl[i], rr[i], sl[i]), t[i], dt)
+        act = Actuators(rl[i], rr[i], sl[i])
+        for k in range(SUBSTEPS):
+            st = step(params, st, envs[i], act, t[i] + k * h, h)
         if not (abs(st.u) < 50.0 and abs(st.yaw_rate) < 10.0):  # diverged: stop predicting
             out[j:] = np.nan
             break

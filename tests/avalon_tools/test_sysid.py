@@ -1,0 +1,111 @@
+"""System identification round trip on a short simulated excitation run: a boat with a
+weaker rudder and more hull drag than the defaults, recorded into a bag, fitted back."""
+
+from __future__ import annotations
+
+import dataclasses
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from avalon_common.core.model import load_params
+from avalon_common.core.polar import load_polar
+from avalon_tools.core.boatlog import read_boat_log
+from avalon_tools.core.simruns import ExcitationPlan, excitation_run
+from avalon_tools.core.sysid import SysidError, fit, perturbed, prepare
+from avalon_tools.simbag import write_sim_bag
+
+FREE = ["rudder_cl_slope", "damp_surge"]
+PLAN = ExcitationPlan(twa_deg=(90.0,), sail_fractions=(1.0,))
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    p0 = load_params()
+    true = dataclasses.replace(p0, rudder_cl_slope=0.7 * p0.rudder_cl_slope, damp_surge=1.3 * p0.damp_surge)
+    bag = tmp_path_factory.mktemp("sysid") / "excite"
+    write_sim_bag(
+        bag,
+        excitation_run(
+            true, load_polar(p0), 5.0, PLAN, gust_std=0.3, wave_height_m=0.0, seed=3, physics_dt_s=0.05
+        ),
+    )
+    return p0, true, bag
+
+
+def test_fit_recovers_the_boat_and_predicts_better(run):
+    p0, true, bag = run
+    res = fit(prepare(read_boat_log(bag)), p0, FREE)
+    for name, value in zip(res.names, res.value, strict=True):
+        assert value == pytest.approx(getattr(true, name), rel=0.1), name
+    assert res.identifiable.all()
+    assert np.all(res.std_err > 0) and res.corr.shape == (2, 2)
+    assert res.after.yaw_rate_rms < 0.6 * res.before.yaw_rate_rms
+
+
+def test_cli_writes_boat_params_and_report(run, tmp_path):
+    _, true, bag = run
+    out = tmp_path / "boat.yaml"
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "avalon_tools.cli",
+            "sysid",
+            str(bag),
+            "--free",
+            *FREE,
+            "-o",
+            str(out),
+            "--report",
+            str(tmp_path / "rep"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 0, r.stderr
+    fitted = load_params(out)  # a valid boat_params file
+    assert fitted.rudder_cl_slope == pytest.approx(true.rudder_cl_slope, rel=0.1)
+    assert fitted.mass_kg == true.mass_kg  # what was not fitted keeps the start value
+    for name in ("signals.png", "residuals.png", "report.md"):
+        assert (tmp_path / "rep" / name).stat().st_size > 0
+    assert "held-out yaw-rate RMS" in r.stdout
+
+
+def test_cli_names_a_bad_free_parameter(run, tmp_path):
+    _, _, bag = run
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "avalon_tools.cli",
+            "sysid",
+            str(bag),
+            "--free",
+            "mast_colour",
+            "-o",
+            str(tmp_path / "b.yaml"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert r.returncode == 2 and "mast_colour" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_perturbed_boats_are_seeded_and_within_the_range():
+    p0 = load_params()
+    a, b = perturbed(p0, FREE, 5), perturbed(p0, FREE, 5)
+    assert a == b
+    for name in FREE:
+        f = abs(getattr(a, name) / getattr(p0, name) - 1.0)
+        assert 0.2 <= f <= 0.4
+
+
+def test_fit_refuses_an_unknown_parameter(run):
+    p0, _, bag = run
+    with pytest.raises(SysidError, match="mass_colour"):
+        fit(prepare(read_boat_log(bag)), p0, ["mass_colour"])
