@@ -128,8 +128,13 @@ def _smooth(y: np.ndarray, n: int) -> np.ndarray:
     return np.convolve(pad, k, mode="valid")
 
 
-def prepare(log: BoatLog, dt: float = 0.1, wind_smooth_s: float = 2.0) -> Grid:
-    """Resample the log's topics onto one grid of step ``dt`` s (see :class:`Grid`)."""
+def prepare(log: BoatLog, dt: float = 0.1, wind_smooth_s: float = 2.0, rate_smooth_s: float = 0.0) -> Grid:
+    """Resample the log's topics onto one grid of step ``dt`` s (see :class:`Grid`).
+
+    The true wind is averaged over ``wind_smooth_s`` (the vane's noise is not the wind's);
+    yaw rate, surge and sway optionally over a centred ``rate_smooth_s`` window (0 = raw; on
+    the simulator round trip 0.5 s fitted no better: the floor of the held-out error there is
+    the gusts' unmeasured structure, not the sensor noise)."""
     if log.imu is None or log.vel is None or log.wind is None:
         raise SysidError(f"bag '{log.bag}' needs imu/data, gps/vel and wind/apparent")
     act = log.act if log.act is not None and np.isfinite(log.act["rudder_left"]).any() else log.cmd
@@ -157,12 +162,13 @@ def prepare(log: BoatLog, dt: float = 0.1, wind_smooth_s: float = 2.0) -> Grid:
     gn, ge = _interp(t, w.t[good], wn), _interp(t, w.t[good], we)
     tws = np.hypot(gn, ge)
     twd = np.mod(np.arctan2(-ge, -gn), 2 * math.pi)
+    n_r = max(1, int(round(rate_smooth_s / dt)))
     g = Grid(
         t=t - t[0],
         heading=hdg,
-        yaw_rate=_interp(t, log.imu.t, log.imu["yaw_rate"]),
-        u=vn * c + ve * s,
-        v=-vn * s + ve * c,
+        yaw_rate=_smooth(_interp(t, log.imu.t, log.imu["yaw_rate"]), n_r),
+        u=_smooth(vn * c + ve * s, n_r),
+        v=_smooth(-vn * s + ve * c, n_r),
         heel=_interp(t, log.imu.t, log.imu["roll"]),
         rudder_left=_interp(t, act.t, act["rudder_left"]),
         rudder_right=_interp(t, act.t, act["rudder_right"]),
