@@ -95,7 +95,8 @@ class Weights:
 class Grid:
     """The log on a uniform time grid (s): measured outputs (heading rad, yaw rate rad/s,
     u, v m/s body frame through the water assuming no current, heel rad), inputs (rudders and
-    sail rad, true wind speed m/s and direction compass rad from) and a validity mask."""
+    sail rad at the middle of each step, true wind speed m/s and direction compass rad from)
+    and a validity mask."""
 
     t: np.ndarray
     heading: np.ndarray
@@ -170,9 +171,12 @@ def prepare(log: BoatLog, dt: float = 0.1, wind_smooth_s: float = 2.0, rate_smoo
         u=_smooth(vn * c + ve * s, n_r),
         v=_smooth(-vn * s + ve * c, n_r),
         heel=_interp(t, log.imu.t, log.imu["roll"]),
-        rudder_left=_interp(t, act.t, act["rudder_left"]),
-        rudder_right=_interp(t, act.t, act["rudder_right"]),
-        sail=_interp(t, act.t, act["sail"]),
+        # inputs at the middle of each step: their mean over the step under linear
+        # interpolation (taken at the step's start they lag by dt/2, and the fit then
+        # biased the yaw damping by about +10 % on the simulator round trip)
+        rudder_left=_interp(t + 0.5 * dt, act.t, act["rudder_left"]),
+        rudder_right=_interp(t + 0.5 * dt, act.t, act["rudder_right"]),
+        sail=_interp(t + 0.5 * dt, act.t, act["sail"]),
         tws=tws,
         twd=twd,
         ok=np.zeros(len(t), dtype=bool),
