@@ -32,6 +32,8 @@ VERBS: dict[str, tuple[str, str]] = {
     "mission": ("avalon_tools.verbs.mission", "send a mission file to the skipper"),
     "sim": ("avalon_tools.verbs.sim", "sail the default mission in the simulator and report"),
     "plot": ("avalon_tools.verbs.plot", "plot a recorded bag, or the boat's polar"),
+    "polar": ("avalon_tools.verbs.polar", "a measured polar from a real log (NMEA or bag), motoring refused"),
+    "sysid": ("avalon_tools.verbs.sysid", "fit the boat model to a recorded run (boat_params YAML + report)"),
     "dashboard": ("avalon_tools.verbs.dashboard", "serve the live web dashboard"),
     "foxglove": ("avalon_tools.verbs.foxglove", "serve the live graph to Foxglove (WebSocket, port 8765)"),
     "maneuver": ("avalon_tools.verbs.maneuver", "spiral and zig-zag maneuver tests"),
