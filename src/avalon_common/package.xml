@@ -18,6 +18,8 @@
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- pip: cfgrib==0.9.15.1 (no rosdep key) -->
+  <!-- pip: eccodes==2.50.0 (no rosdep key) -->
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

@@ -8,18 +8,22 @@
   <license>Apache-2.0</license>
   <exec_depend>avalon_common</exec_depend>
   <exec_depend>avalon_control</exec_depend>
+  <exec_depend>avalon_drivers</exec_depend>
   <exec_depend>avalon_health</exec_depend>
   <exec_depend>avalon_msgs</exec_depend>
   <exec_depend>avalon_nav</exec_depend>
   <exec_depend>avalon_sim</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>python3-aiohttp</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <!-- pip: foxglove-sdk==0.30.3 (no rosdep key) -->
   <!-- pip: lz4==4.4.5 (no rosdep key) -->
