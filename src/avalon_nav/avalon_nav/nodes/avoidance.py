@@ -32,12 +32,17 @@ from avalon_msgs.msg import AisReport as AisReportMsg
 from avalon_msgs.msg import AvoidanceStatus, HeadingCommand, Route, Waypoint
 
 from ..core.avoidance import Avoidance, AvoidanceParams
-from ..core.navigator import route_heading
-from ..core.skipper import NavWaypoint
+from ..core.inputs import AvoidanceLatch, FrameKeeper, avoidance_step
 from ..core.tracker import ContactTracker, TrackerParams
-from .convert import decision_to_msg, idle_status, implausible_count, msg_to_ais, msg_to_waypoint
+from .convert import (
+    decision_to_msg,
+    idle_status,
+    implausible_count,
+    msg_to_ais,
+    msg_to_command,
+    msg_to_waypoint,
+)
 from .skipper import load_polar_param
-from .state import FrameKeeper, OwnShip
 
 NAN = math.nan
 
@@ -82,9 +87,8 @@ class AvoidanceNode(AvalonNode):
         self.avoidance = Avoidance(load_polar_param(boat), self._avoid_params(ap, av_values))
         self.tracker_params = replace(tp, **tr_values)
         self.tracker: ContactTracker | None = None
-        self.own = OwnShip()
-        self.waypoint: NavWaypoint | None = None
-        self.heading_cmd: HeadingCommand | None = None
+        self.latch = AvoidanceLatch(self.frame)
+        self.own = self.latch.own
         self.pub = self.create_publisher(AvoidanceStatus, "avoidance/status", COMMAND_DURABLE)
         self.create_subscription(AisReportMsg, "ais/report", self._on_ais, SENSOR)
         self.create_subscription(AisReportMsg, "ais/own_ship", self._on_own_ais, SENSOR)
@@ -150,10 +154,10 @@ class AvoidanceNode(AvalonNode):
     def _on_waypoint(self, msg: Waypoint) -> None:
         if self.frame.from_waypoint(msg.latitude, msg.longitude, msg.x, msg.y):
             self._ensure_tracker()
-        self.waypoint = msg_to_waypoint(msg)
+        self.latch.waypoint = msg_to_waypoint(msg)
 
     def _on_heading(self, msg: HeadingCommand) -> None:
-        self.heading_cmd = msg
+        self.latch.command = msg_to_command(msg)
 
     def _on_fix(self, msg: NavSatFix) -> None:
         ll = conv.navsatfix_to_latlon(msg)
@@ -188,47 +192,22 @@ class AvoidanceNode(AvalonNode):
     def _tick(self, t: float) -> None:
         # every tick publishes, also without a decision: the status says why, and a lockstep
         # simulator waiting for this node's tick (lockstep_topics) is answered
-        if self.tracker is None or not self.own.has_fix:
-            self.pub.publish(
-                idle_status(
-                    "no route frame yet" if self.tracker is None else "no GPS fix yet", conv.to_stamp(t)
-                )
-            )
+        step = avoidance_step(self.latch, self.tracker, self.avoidance, t)
+        dec = step.decision
+        if dec is None or self.tracker is None:
+            self.pub.publish(idle_status(step.idle, conv.to_stamp(t)))
             return
-        x, y = self.frame.to_ned(self.own.lat, self.own.lon)
-        self.tracker.set_own_position(x, y, t)
-        arrays = self.tracker.arrays(t)
-        hc = self.heading_cmd
-        twd = hc.true_wind_direction if hc is not None else NAN
-        tws = hc.true_wind_speed if hc is not None else NAN
-        heading = self.own.heading if math.isfinite(self.own.heading) else self.own.course()
-        if not math.isfinite(heading):
-            self.pub.publish(idle_status("no heading yet", conv.to_stamp(t)))
-            return
-        tack = int(hc.tack) if hc is not None and hc.tack != 0 else 1
-        preferred = heading
-        if self.waypoint is not None and math.isfinite(twd) and math.isfinite(tws):
-            preferred = route_heading(x, y, self.waypoint, twd, tws, tack, self.avoidance.polar)
-        maneuvering = hc is not None and hc.maneuver in (
-            HeadingCommand.MANEUVER_TACK,
-            HeadingCommand.MANEUVER_JIBE,
-        )
-        dec = self.avoidance.decide(
-            (x, y),
-            self.own.velocity(),
-            heading,
-            preferred,
-            twd,
-            tws,
-            arrays,
-            maneuvering=maneuvering,
-            now_s=t,
-        )
         np_ll = self.frame.to_geodetic(dec.np_x, dec.np_y)
         contacts = {c.mmsi: c for c in self.tracker.contacts(t)}
         self.pub.publish(
             decision_to_msg(
-                dec, contacts, t, (x, y), np_ll, implausible_count(self.tracker.counters), conv.to_stamp(t)
+                dec,
+                contacts,
+                t,
+                (step.x, step.y),
+                np_ll,
+                implausible_count(self.tracker.counters),
+                conv.to_stamp(t),
             )
         )
 

@@ -11,9 +11,19 @@ from collections.abc import Iterable
 from typing import Any
 
 from avalon_msgs.msg import AisReport as AisReportMsg
-from avalon_msgs.msg import AvoidanceStatus, Contact, HeadingCommand, MissionStatus, Waypoint
+from avalon_msgs.msg import AvoidanceStatus, Contact, HeadingCommand, HealthStatus, MissionStatus, Waypoint
 
 from ..core.avoidance import AvoidanceDecision, Situation
+from ..core.inputs import (
+    FAILSAFE_COG_HEADING,
+    FAILSAFE_DEAD_RECKONING,
+    FAILSAFE_LAST_GOOD_WIND,
+    FAILSAFE_NONE,
+    FAILSAFE_SAFE,
+    AvoidInputs,
+    CommandInputs,
+    HealthInputs,
+)
 from ..core.navigator import HeadingCommand as CoreHeading
 from ..core.navigator import Maneuver, NavMode
 from ..core.sailing import PointOfSail
@@ -232,3 +242,40 @@ def evasive_point(msg: AvoidanceStatus | None) -> tuple:
     if msg is None or not msg.active or not (math.isfinite(msg.evasive_x) and math.isfinite(msg.evasive_y)):
         return False, NAN, NAN
     return True, float(msg.evasive_x), float(msg.evasive_y)
+
+
+def msg_to_avoid(msg: AvoidanceStatus, stamp: float) -> AvoidInputs:
+    """AvoidanceStatus (received at header ``stamp`` s) -> the navigator latch's input."""
+    active, x, y = evasive_point(msg)
+    return AvoidInputs(stamp, active, x, y)
+
+
+HEALTH_FAILSAFE = {
+    HealthStatus.FAILSAFE_NONE: FAILSAFE_NONE,
+    HealthStatus.FAILSAFE_GPS_DEAD_RECKONING: FAILSAFE_DEAD_RECKONING,
+    HealthStatus.FAILSAFE_IMU_COG_HEADING: FAILSAFE_COG_HEADING,
+    HealthStatus.FAILSAFE_WIND_LAST_GOOD: FAILSAFE_LAST_GOOD_WIND,
+    HealthStatus.FAILSAFE_SAFE_SAIL: FAILSAFE_SAFE,
+}
+FAILSAFE_CODE = {v: k for k, v in HEALTH_FAILSAFE.items()}
+
+
+def msg_to_health(msg: HealthStatus) -> HealthInputs:
+    """HealthStatus -> the navigation latches' fail-safe inputs."""
+    return HealthInputs(
+        HEALTH_FAILSAFE.get(int(msg.failsafe), FAILSAFE_NONE),
+        float(msg.dead_reckoning_latitude),
+        float(msg.dead_reckoning_longitude),
+        float(msg.last_good_true_wind_direction),
+        float(msg.last_good_true_wind_speed),
+    )
+
+
+def msg_to_command(msg: HeadingCommand) -> CommandInputs:
+    """HeadingCommand -> what avoidance and skipper take from it."""
+    return CommandInputs(
+        float(msg.true_wind_direction),
+        float(msg.true_wind_speed),
+        int(msg.tack),
+        msg.maneuver in (HeadingCommand.MANEUVER_TACK, HeadingCommand.MANEUVER_JIBE),
+    )

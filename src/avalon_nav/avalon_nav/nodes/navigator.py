@@ -35,12 +35,11 @@ from avalon_common.ros.node import AvalonNode, declare_lockstep_inputs, spin_nod
 from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE, LATCHED, SENSOR
 from avalon_msgs.msg import AvoidanceStatus, HeadingCommand, HealthStatus, Route, Waypoint, Wind
 
-from ..core.navigator import Navigator, NavigatorParams, NavInput
-from ..core.skipper import NavWaypoint
+from ..core.inputs import FrameKeeper, NavigatorLatch, navigator_step
+from ..core.navigator import Navigator, NavigatorParams
 from ..core.wind import WindEstimator
-from .convert import evasive_point, heading_to_msg, msg_to_waypoint
+from .convert import FAILSAFE_CODE, heading_to_msg, msg_to_avoid, msg_to_health, msg_to_waypoint
 from .skipper import load_polar_param
-from .state import FrameKeeper, OwnShip
 
 NAN = math.nan
 
@@ -75,7 +74,7 @@ class NavigatorNode(AvalonNode):
         self.lockstep = d("lockstep", True, "compute tick t when imu/data stamped >= t arrives")
         mode = d("mode", "polar", "navigator: 'polar' (VMG-optimal) or 'baseline' (ArduPilot-style)")
         window = d("wind_window_s", 20.0, "true wind averaging window, s", (0.5, 600.0))
-        self.avoid_timeout_s = d(
+        avoid_timeout_s = d(
             "avoidance_timeout_s", 10.0, "ignore an avoidance/status older than this, s", (0.5, 300.0)
         )
         self.frame = FrameKeeper(
@@ -91,12 +90,8 @@ class NavigatorNode(AvalonNode):
             raise ValueError(f"navigator parameters: {exc}") from None
         self.navigator = Navigator(load_polar_param(boat), params)
         self.wind = WindEstimator(window_s=window)
-        self.own = OwnShip()
-        self.waypoint: NavWaypoint | None = None
-        self.avoid: AvoidanceStatus | None = None
-        self.health: HealthStatus | None = None
+        self.latch = NavigatorLatch(self.frame, avoid_timeout_s)
         self.last_t: float | None = None
-        self._last_wind_t = -math.inf  # stamp of the newest wind sample taken, s
         self.pub = self.create_publisher(HeadingCommand, "nav/heading_cmd", COMMAND_DURABLE)
         self.create_subscription(Waypoint, "nav/waypoint", self._on_waypoint, LATCHED)
         self.inputs = declare_lockstep_inputs(self)
@@ -133,7 +128,7 @@ class NavigatorNode(AvalonNode):
         if "wind_window_s" in changed:
             self.wind.window_s = float(changed["wind_window_s"])
         if "avoidance_timeout_s" in changed:
-            self.avoid_timeout_s = float(changed["avoidance_timeout_s"])
+            self.latch.avoid_timeout_s = float(changed["avoidance_timeout_s"])
         if "lockstep" in changed:
             self.lockstep = bool(changed["lockstep"])
         if "rate_hz" in changed and float(changed["rate_hz"]) != self.rate_hz:
@@ -154,38 +149,33 @@ class NavigatorNode(AvalonNode):
 
     def _on_waypoint(self, msg: Waypoint) -> None:
         self.frame.from_waypoint(msg.latitude, msg.longitude, msg.x, msg.y)
-        self.waypoint = msg_to_waypoint(msg)
+        self.latch.waypoint = msg_to_waypoint(msg)
 
     def _on_avoid(self, msg: AvoidanceStatus) -> None:
-        self.avoid = msg
+        self.latch.avoid = msg_to_avoid(msg, conv.from_stamp(msg.header.stamp))
 
     def _on_health(self, msg: HealthStatus) -> None:
-        self.health = msg
+        self.latch.health = msg_to_health(msg)
 
     def _on_fix(self, msg: NavSatFix) -> None:
         ll = conv.navsatfix_to_latlon(msg)
         if ll is not None:
-            self.own.lat, self.own.lon = ll
-            self.own.t_fix = conv.from_stamp(msg.header.stamp)
+            self.latch.on_fix(ll[0], ll[1], conv.from_stamp(msg.header.stamp))
 
     def _on_vel(self, msg: TwistStamped) -> None:
-        self.own.cog, self.own.sog = conv.twist_to_cog_sog(msg)
-        self.own.t_vel = conv.from_stamp(msg.header.stamp)
+        self.latch.on_vel(*conv.twist_to_cog_sog(msg), conv.from_stamp(msg.header.stamp))
 
     def _on_wind(self, msg: Wind) -> None:
         t = conv.from_stamp(msg.header.stamp)
-        if t <= self._last_wind_t:  # a duplicate (e.g. a re-sent lockstep period) adds nothing
-            return
-        self._last_wind_t = t
         if msg.reference == Wind.REFERENCE_TRUE:
-            self.wind.add_true(t, msg.true_direction, msg.true_speed)
+            self.latch.on_true_wind(self.wind, t, msg.true_direction, msg.true_speed)
         else:
-            self.wind.add(t, msg.angle, msg.speed, self._heading(), self.own.cog, self.own.sog)
+            self.latch.on_wind(self.wind, t, msg.angle, msg.speed)
 
     def _on_imu(self, msg: Imu) -> None:
         att = conv.imu_to_attitude(msg)
         stamp = conv.from_stamp(msg.header.stamp)
-        self.own.heading, self.own.t_imu = att.heading, stamp
+        self.latch.on_imu(att.heading, stamp)
         if self.lockstep:
             self.inputs.schedule_tick(
                 grid_time(stamp, self.rate_hz), self.last_t, 1.0 / self.rate_hz, self._compute
@@ -197,53 +187,10 @@ class NavigatorNode(AvalonNode):
             self._compute(t)
 
     # ------------------------------------------------------------------ tick
-    def _failsafe(self) -> int:
-        return int(self.health.failsafe) if self.health is not None else HealthStatus.FAILSAFE_NONE
-
-    def _heading(self) -> float:
-        if self._failsafe() == HealthStatus.FAILSAFE_IMU_COG_HEADING and math.isfinite(self.own.cog):
-            return self.own.cog
-        return self.own.heading
-
     def _compute(self, t: float) -> None:
-        fs = self._failsafe()
-        lat, lon = self.own.lat, self.own.lon
-        h = self.health
-        if (
-            fs == HealthStatus.FAILSAFE_GPS_DEAD_RECKONING
-            and h is not None
-            and math.isfinite(h.dead_reckoning_latitude)
-        ):
-            lat, lon = h.dead_reckoning_latitude, h.dead_reckoning_longitude
-        est = self.wind.estimate(t)
-        twd, tws = est.twd, est.tws
-        if (
-            fs == HealthStatus.FAILSAFE_WIND_LAST_GOOD
-            and h is not None
-            and math.isfinite(h.last_good_true_wind_direction)
-        ):
-            twd, tws = h.last_good_true_wind_direction, h.last_good_true_wind_speed
-        x, y = self.frame.to_ned(lat, lon)
-        avoid = self.avoid
-        if avoid is not None and t - conv.from_stamp(avoid.header.stamp) > self.avoid_timeout_s:
-            avoid = None  # the avoidance went quiet: back to the route rather than an old NP
-        active, ax, ay = evasive_point(avoid)
-        inp = NavInput(
-            t,
-            x,
-            y,
-            self._heading(),
-            self.own.sog,
-            twd,
-            tws,
-            self.waypoint,
-            cog=self.own.cog,
-            avoid_active=active,
-            avoid_x=ax,
-            avoid_y=ay,
-        )
-        cmd = self.navigator.update(inp)
+        cmd, twd, tws = navigator_step(self.latch, self.navigator, self.wind, t)
         self.last_t = t
+        fs = FAILSAFE_CODE[self.latch.health.mode]
         self.pub.publish(heading_to_msg(cmd, twd, tws, fs, conv.to_stamp(t)))
 
 
