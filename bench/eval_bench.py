@@ -70,3 +70,43 @@ def health_sim_delay_jump_s() -> float:
 def health_sim_delay_freeze_s() -> float:
     """GPS freeze injected in the simulator while sailing."""
     return _ev().fault_delay("freeze", "gps")
+
+
+@benchmark("eval.batch_rtf", unit="x real time", goal=">= 500")
+def batch_rtf() -> float:
+    """The whole batch stack (health, skipper, navigator, avoidance, sailor, simulator) on the
+    default mission: sim seconds per wall second, median of 3 runs."""
+    import statistics
+    import time
+
+    from avalon_sim.core.scenario import config_path, load_scenario
+
+    sc = load_scenario(config_path("default"))
+    rates = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        res = _ev().run(sc, stop_when_done=True)
+        wall = time.perf_counter() - t0
+        sim_s = float(res.trajectory.arrays["t"][-1])
+        rates.append(sim_s / wall)
+    return statistics.median(rates)
+
+
+@benchmark("eval.batch_graph_max_abs_diff", unit="m | rad | m/s", goal="0")
+def batch_graph_max_abs_diff() -> float:
+    """The default mission sailed by `avalon sim` (the ROS graph in lockstep) and by the batch
+    stack: the largest difference of any sim/truth state field over every period."""
+    import subprocess
+    import tempfile
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run(
+            [str(root / "scripts" / "avalon"), "sim", "--scenario", "default", "--run-dir", tmp],
+            check=False,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.STDOUT,
+            timeout=1800,
+        )
+        return _ev().batch_against_graph("default", Path(tmp) / "bag").max_abs

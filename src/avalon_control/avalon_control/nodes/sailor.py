@@ -198,7 +198,10 @@ class SailorNode(AvalonNode):
         # no control step for a while (no IMU): free reference cycles anyway
         self.gc.collect_if_idle(1.0)
         t = self.get_clock().now().nanoseconds * 1e-9
-        if not self.lockstep or self.latch.cog_heading:
+        # also in the COG fail-safe: a faulty IMU that still sends samples still triggers the
+        # ticks (a second, ungated step per period would make runs differ); one that went
+        # silent leaves the ticks to this fallback
+        if not self.lockstep:
             self._compute(t)
             return
         # fallback: the trigger (IMU) for this tick is more than half a period late

@@ -436,6 +436,7 @@ def run_closed_loop(
     control_period_s: float | None = None,
     initial_command: ActuatorCommand | None = None,
     keep_samples: bool = False,
+    until: Callable[[], bool] | None = None,
 ) -> Trajectory:
     """Run ``scenario`` without ROS with ``controller(t, records) -> ActuatorCommand``.
 
@@ -445,7 +446,8 @@ def run_closed_loop(
     end time ``t``, and the returned command (None = keep the last one) applies over the
     next period. The first period uses ``initial_command`` (default: rudders 0, sail at
     the scenario's start angle). ``duration_s`` / ``control_period_s`` / ``seed`` default
-    to the scenario's. Returns a :class:`Trajectory`.
+    to the scenario's. ``until`` (called after each period) ends the run early when it
+    returns True. Returns a :class:`Trajectory` (up to the last period run).
     """
     sc = _as_scenario(scenario)
     if control_period_s is not None:
@@ -472,6 +474,9 @@ def run_closed_loop(
             kept.extend(records)
         cmd = _coerce(controller(sim.t, records), cmd)
         _record(cols, i, sim, cmd)
+        if until is not None and until():
+            cols = {c: v[: i + 1] for c, v in cols.items()}
+            break
     return Trajectory(arrays=cols, counts=counts, events=events, samples=kept, seed=sim.seed)
 
 

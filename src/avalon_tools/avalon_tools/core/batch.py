@@ -85,6 +85,7 @@ class StackOptions:
     avoidance_params: AvoidanceParams = field(default_factory=AvoidanceParams)
     sailor: SailorConfig = field(default_factory=SailorConfig)
     health_config: MonitorConfig | None = None
+    solver_stats: bool = False  # count the sailor's rudder solver cases (builds its status each step)
 
 
 # the `sim` profile's rates (Hz, the nodes' defaults where it sets none) and lockstep_inputs
@@ -239,6 +240,9 @@ class StackController:
         self._skip_xy = (NAN, NAN)
         self.fault_detect_times: dict[str, float] = {}
         self.fault_inject_times: dict[str, float] = {}
+        self.avoidance_decisions = 0  # avoidance ticks with an evasive decision
+        self.solver_cases: dict[str, int] = {}  # sailor steps per rudder solver case
+        self.solver_iterations = 0
 
     # --- the sensor records, as every node's subscriptions take them ---------------------
     def _absorb(self, records: Iterable[Any]) -> None:
@@ -370,6 +374,7 @@ class StackController:
             out = AvoidInputs(
                 wire_time(tick), active, dec.np_x if active else NAN, dec.np_y if active else NAN
             )
+            self.avoidance_decisions += int(bool(dec.active))
             if dec.active != self._avoid_active:
                 text = ("ON: " if dec.active else "off: ") + dec.reason
                 self.events.append(StackEvent(tick, "avoidance", text))
@@ -420,6 +425,10 @@ class StackController:
             return None
         self._sail_tick.last = tick
         act = self.sailor.command(tick, self.latch.inputs())
+        if self.options.solver_stats:
+            st = self.sailor.status()
+            self.solver_cases[st.solver_case] = self.solver_cases.get(st.solver_case, 0) + 1
+            self.solver_iterations += st.solver_iterations
         if self.monitor is not None:
             self.monitor.feed_command(wire_time(tick), act.rudder_left, act.rudder_right, act.sail)
         return SimCommand(act.rudder_left, act.rudder_right, act.sail)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -71,26 +72,22 @@ def run(
     duration_s: float | None = None,
     stop_when_done: bool = True,
 ) -> RunResult:
-    """Run the stack on ``scenario``; with ``stop_when_done`` the run ends at the last mark."""
+    """Run the stack on ``scenario``; with ``stop_when_done`` the run ends at the last mark
+    (the trajectory then ends there too)."""
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     stack = StackController(sc, options)
     done_at = [math.nan]
-
-    class _DoneError(Exception):
-        pass
 
     def controller(t: float, records: list) -> Any:
         cmd = stack(t, records)
         if stack.completed and math.isnan(done_at[0]):
             done_at[0] = t
-            if stop_when_done:
-                raise _DoneError
         return cmd
 
-    try:
-        traj = run_closed_loop(sc, controller, seed=seed, duration_s=duration_s)
-    except _DoneError:
-        traj = None  # type: ignore[assignment]
+    def done() -> bool:
+        return stop_when_done and stack.completed
+
+    traj = run_closed_loop(sc, controller, seed=seed, duration_s=duration_s, until=done)
     return RunResult(sc, stack, traj, stack.completed, done_at[0])
 
 
@@ -253,3 +250,92 @@ def summarize(values: list[float]) -> tuple[float, float]:
     arr = np.asarray(values, dtype=float)
     arr = arr[np.isfinite(arr)]
     return (float(np.median(arr)), float(np.max(arr))) if arr.size else (math.nan, math.nan)
+
+
+# --------------------------------------------------------------------------------------
+# batch stack against the ROS graph
+# --------------------------------------------------------------------------------------
+
+# the boat state both record each period: SimTruth field -> Trajectory column
+TRUTH_FIELDS = {
+    "x": "x",
+    "y": "y",
+    "heading": "heading",
+    "u": "u",
+    "v": "v",
+    "yaw_rate": "yaw_rate",
+    "heel": "heel",
+    "rudder_left": "rudder_left",
+    "rudder_right": "rudder_right",
+    "sail": "sail",
+}
+
+
+def read_truth(bag: str | Path) -> dict[str, np.ndarray]:
+    """The ``sim/truth`` sequence of a bag recorded by ``avalon sim``: ``t`` s (the header
+    stamp) and the :data:`TRUTH_FIELDS`, one row per control period, in stamp order (a
+    period the simulator re-sent is kept once)."""
+    from rosbags.highlevel import AnyReader
+
+    from avalon_common.core.typestore import TypeRegistry, deserialize_lenient
+
+    rows: dict[float, tuple[float, ...]] = {}
+    with AnyReader([Path(bag)], default_typestore=TypeRegistry().jazzy) as reader:
+        conns = [c for c in reader.connections if c.topic.endswith("sim/truth")]
+        for conn, _ts, data in reader.messages(connections=conns):
+            m = deserialize_lenient(reader.typestore, data, conn.msgtype)
+            t = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+            rows[round(t, 6)] = (t, *(float(getattr(m, f)) for f in TRUTH_FIELDS))
+    ordered = [rows[k] for k in sorted(rows)]
+    arr = np.array(ordered, dtype=float).reshape(-1, 1 + len(TRUTH_FIELDS))
+    return {"t": arr[:, 0], **{f: arr[:, i + 1] for i, f in enumerate(TRUTH_FIELDS)}}
+
+
+@dataclass
+class GraphDiff:
+    """Batch run against a graph run, period by period: ``periods`` compared (those both
+    hold), ``max_abs`` the largest absolute difference of any state field (m, rad, m/s),
+    ``field`` and ``t_first`` s: the field and first time of any difference, ``per_field``
+    the largest difference of each field."""
+
+    periods: int
+    max_abs: float
+    field: str
+    t_first: float
+    per_field: dict[str, float]
+
+
+def compare_truth(truth: dict[str, np.ndarray], traj: Trajectory) -> GraphDiff:
+    """Compare a graph's ``sim/truth`` (:func:`read_truth`) with a batch trajectory at the
+    periods both hold (matched by time to 1 us)."""
+    tb = np.round(np.asarray(traj.arrays["t"]), 6)
+    tg = np.round(truth["t"], 6)
+    common, ib, ig = np.intersect1d(tb, tg, return_indices=True)
+    per: dict[str, float] = {}
+    first = math.inf
+    for f, col in TRUTH_FIELDS.items():
+        a = np.asarray(traj.arrays[col])[ib]
+        b = truth[f][ig]
+        d = np.abs(a - b)
+        if f == "heading":
+            d = np.abs(np.angle(np.exp(1j * (a - b))))
+        d = np.where(np.isnan(a) & np.isnan(b), 0.0, d)
+        per[f] = float(np.nanmax(d)) if d.size else math.nan
+        nz = np.flatnonzero(d != 0.0)
+        if nz.size:
+            first = min(first, float(common[nz[0]]))
+    worst = max(per, key=lambda k: per[k]) if per else ""
+    return GraphDiff(int(common.size), per.get(worst, math.nan), worst, first, per)
+
+
+def batch_against_graph(scenario: str | Path, bag: str | Path, duration_s: float | None = None) -> GraphDiff:
+    """Run the batch stack on ``scenario`` (a shipped name or YAML) for as long as the graph
+    ran and compare with the ``sim/truth`` of ``bag``."""
+    from avalon_sim.core.scenario import config_path
+
+    path = Path(scenario) if Path(scenario).exists() else config_path(str(scenario))
+    sc = load_scenario(path)
+    truth = read_truth(bag)
+    dur = float(truth["t"][-1]) if duration_s is None else duration_s
+    res = run(sc, duration_s=dur, stop_when_done=False)
+    return compare_truth(truth, res.trajectory)
