@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import minimize_scalar, root
 
-from avalon_common.core.angles import wrap_pi
+from avalon_common.core.angles import wrap_pi, wrap_pi_array
 from avalon_common.core.model import BoatParams, Environment, _eval
 
 DEFAULT_TWS_GRID = (1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 12.0, 14.0, 17.0, 20.0)
@@ -214,8 +214,31 @@ class Polar:
         return s0 + fw * (s1 - s0)
 
     def speeds_at(self, tws: float, twa: np.ndarray) -> np.ndarray:
-        """Vectorised :meth:`speed` over an array of true wind angles (rad)."""
-        return np.array([self.speed(float(a), tws) for a in np.ravel(twa)]).reshape(np.shape(twa))
+        """Vectorised :meth:`speed` over an array of true wind angles (rad): the same
+        operations in the same order, so every element equals :meth:`speed` bit for bit
+        (the best-VMG searches call it with ~400 angles; the scalar loop was 30 % of a
+        batch run)."""
+        shape = np.shape(twa)
+        a = np.abs(wrap_pi_array(np.ravel(np.asarray(twa, dtype=float))))
+        w = float(tws)
+        if not math.isfinite(w):
+            return np.full(shape, math.nan)
+        if w <= 0.0:
+            return np.where(np.isfinite(a), 0.0, math.nan).reshape(shape)
+        ga, gw, rows = self._twa, self._tws, self._rows  # type: ignore[attr-defined]
+        g = np.asarray(ga)
+        ia = np.clip(np.searchsorted(g, a, side="right") - 1, 0, len(ga) - 2)
+        fa = np.clip((a - g[ia]) / (g[ia + 1] - g[ia]), 0.0, 1.0)
+        if w >= gw[-1]:
+            iw, fw = len(gw) - 2, 1.0
+        else:
+            iw = bisect.bisect_right(gw, w) - 1
+            fw = (w - gw[iw]) / (gw[iw + 1] - gw[iw])
+        r0, r1 = np.asarray(rows[iw]), np.asarray(rows[iw + 1])
+        s0 = r0[ia] + fa * (r0[ia + 1] - r0[ia])
+        s1 = r1[ia] + fa * (r1[ia + 1] - r1[ia])
+        out = s0 + fw * (s1 - s0)
+        return np.where(np.isfinite(a), out, math.nan).reshape(shape)
 
     def _best_vmg(self, tws: float, lo: float, hi: float, sign: float) -> tuple[float, float]:
         angles = np.linspace(lo, hi, int(round(math.degrees(hi - lo) * 4)) + 1)
