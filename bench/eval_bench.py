@@ -110,3 +110,69 @@ def batch_graph_max_abs_diff() -> float:
             timeout=1800,
         )
         return _ev().batch_against_graph("default", Path(tmp) / "bag").max_abs
+
+
+BENCH_CAMPAIGN = {
+    "name": "bench",
+    "seed": 11,
+    "families": [
+        {
+            "name": "short_legs",
+            "runs": 16,
+            "params": {
+                "leg_m": 60.0,
+                "twa_deg": {"uniform": [50, 130]},
+                "wind_kn": {"uniform": [6, 20]},
+                "waves_m": {"uniform": [0, 1.5]},
+                "ships": {"integers": [0, 2]},
+                "fault": {"choice": ["none", "gps_freeze", "imu_freeze", "rudder_blocked"]},
+                "fault_time_s": {"uniform": [5, 15]},
+                "max_duration_s": 90.0,
+            },
+        }
+    ],
+}
+
+
+@functools.cache
+def _campaign_rates() -> tuple[float, float]:
+    """Runs per minute of the same 16-run campaign on a LocalCluster of 1 and of 2 workers,
+    from the first finished run to the last (cluster start-up left out)."""
+    import tempfile
+    import time
+
+    from avalon_tools.campaign_runner import run_campaign
+    from avalon_tools.core.campaign import parse_campaign
+
+    rates = []
+    for workers in (1, 2):
+        stamps: list[float] = []
+        with tempfile.TemporaryDirectory() as tmp:
+            run_campaign(
+                parse_campaign(BENCH_CAMPAIGN),
+                tmp,
+                workers=workers,
+                progress=None,
+                on_row=lambda _r, s=stamps: s.append(time.monotonic()),
+            )
+        rates.append(60.0 * (len(stamps) - 1) / (stamps[-1] - stamps[0]))
+    return rates[0], rates[1]
+
+
+@benchmark("eval.campaign_runs_per_min_1w", unit="runs/min", goal="(reference)")
+def campaign_runs_per_min_1w() -> float:
+    """16 short runs (60 m legs, ships, faults) on a LocalCluster of 1 worker process."""
+    return _campaign_rates()[0]
+
+
+@benchmark("eval.campaign_runs_per_min_2w", unit="runs/min", goal="(2 x the 1-worker rate)")
+def campaign_runs_per_min_2w() -> float:
+    """The same campaign on 2 worker processes."""
+    return _campaign_rates()[1]
+
+
+@benchmark("eval.campaign_scaling_2w", unit="ratio", goal=">= 1.8")
+def campaign_scaling_2w() -> float:
+    """Runs per minute on 2 workers / on 1 worker, same campaign, same bench run."""
+    one, two = _campaign_rates()
+    return two / one

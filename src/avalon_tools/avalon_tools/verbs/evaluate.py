@@ -1,4 +1,11 @@
-"""`avalon evaluate [--quick]`: the seeded suites (missions, encounters, faults) in one table."""
+"""`avalon evaluate [--quick]`: the seeded suites (missions, encounters, faults) in one table.
+
+`avalon evaluate --campaign FILE|NAME [--workers N | --scheduler tcp://host:8786] [--out DIR]`
+runs a campaign (avalon_tools.core.campaign) on Dask distributed: a progress line, the
+results table (DIR/results.parquet, one row per run; a rerun skips the runs already there),
+the summary printed and written with its plots (DIR/summary.md, DIR/summary.png). NAME is
+a campaign shipped in src/avalon_tools/campaigns/ (``quick``, ``robustness``).
+"""
 
 from __future__ import annotations
 
@@ -12,6 +19,29 @@ from pathlib import Path
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quick", action="store_true", help="shorter runs and fewer encounters (for CI)")
     parser.add_argument("--json", type=Path, default=None, metavar="FILE", help="also write the rows as JSON")
+    parser.add_argument(
+        "--campaign", default=None, metavar="FILE", help="run a campaign YAML (or a shipped name) instead"
+    )
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="campaign: local worker processes (default: cores)",
+    )
+    parser.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDR",
+        help="campaign: an existing Dask scheduler, tcp://host:8786",
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="campaign: results folder (default runs/campaign-NAME)",
+    )
 
 
 def suites(quick: bool) -> list[tuple[str, str, callable]]:
@@ -41,7 +71,49 @@ def _fmt(v: float) -> str:
     return "nan" if not math.isfinite(v) else (f"{v:.0f}" if abs(v) >= 100 else f"{v:.3g}")
 
 
+def campaign_path(name: str) -> Path:
+    """A campaign file: a path, or the name of one shipped in src/avalon_tools/campaigns/."""
+    p = Path(name)
+    if p.exists() or name.endswith((".yaml", ".yml")):
+        return p
+    return Path(__file__).resolve().parents[2] / "campaigns" / f"{name}.yaml"
+
+
+def run_campaign_verb(args: argparse.Namespace) -> int:
+    import os
+
+    from ..campaign_runner import run_campaign, write_summary
+    from ..core.campaign import load_campaign
+    from ..core.errors import CliError
+
+    if args.workers is not None and args.workers < 1:
+        raise CliError(f"--workers must be >= 1, got {args.workers}")
+    if args.scheduler and not args.scheduler.startswith(("tcp://", "tls://", "inproc://", "ucx://")):
+        raise CliError(f"--scheduler must be an address like tcp://host:8786, got {args.scheduler!r}")
+    path = campaign_path(args.campaign)
+    camp = load_campaign(path)
+    out = args.out or Path(os.environ.get("AVALON_ROOT", ".")) / "runs" / f"campaign-{camp.name}"
+    where = args.scheduler or f"LocalCluster, {args.workers or os.cpu_count()} worker processes"
+    print(f"avalon evaluate: campaign '{camp.name}' ({path}) on {where}; results in {out}", flush=True)
+    try:
+        rep = run_campaign(camp, out, workers=args.workers, scheduler=args.scheduler)
+    except OSError as exc:
+        raise CliError(f"cannot reach the Dask scheduler {args.scheduler}: {exc}") from None
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: the finished runs are in {out}; the same command resumes", flush=True)
+        return 130
+    print(
+        f"{rep.total} runs: {rep.skipped} already done, {rep.ran} run now ({rep.failed} raised) "
+        f"in {rep.wall_s:.0f} s; table {rep.results}"
+    )
+    print(write_summary(rep.rows, out))
+    print(f"summary: {out / 'summary.md'}, plots: {out / 'summary.png'}")
+    return 0
+
+
 def main(args: argparse.Namespace) -> int:
+    if args.campaign:
+        return run_campaign_verb(args)
     rows = []
     print(f"{'suite':11s} {'case':34s} result")
     for suite, case, fn in suites(args.quick):

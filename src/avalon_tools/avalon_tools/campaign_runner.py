@@ -1,0 +1,245 @@
+"""Run a campaign (:mod:`avalon_tools.core.campaign`) on Dask distributed and keep its table.
+
+The runs go to a ``distributed`` cluster: a ``LocalCluster`` of ``workers`` single-threaded
+processes by default, or an existing scheduler (``tcp://host:8786``). Every finished row is
+appended at once to ``results.parts/`` (one small Parquet file per flush), so a killed
+campaign loses only the runs in flight; ``results.parquet`` is the merged table, sorted by
+run id. A rerun skips every run already in the table. A worker killed mid-run
+(``kill -9``) makes the scheduler hand its runs to another worker; a run that raises is a
+row with its ``error``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TextIO
+
+from .core.campaign import COLUMNS, Campaign, RunSpec, expand, format_summary, run_one, summarize
+
+RESULTS = "results.parquet"
+PARTS = "results.parts"
+
+
+@dataclass
+class CampaignReport:
+    """What a campaign call did: runs in the campaign, skipped (already in the table), run
+    now, failed (raised), wall seconds, the table's path and all its rows."""
+
+    total: int
+    skipped: int
+    ran: int
+    failed: int
+    wall_s: float
+    results: Path
+    rows: list[dict[str, Any]]
+
+
+def read_rows(out_dir: Path) -> list[dict[str, Any]]:
+    """Every row recorded so far (merged table and parts), one per run id."""
+    import pyarrow.parquet as pq
+
+    rows: dict[str, dict[str, Any]] = {}
+    files = [out_dir / RESULTS] if (out_dir / RESULTS).is_file() else []
+    files += sorted((out_dir / PARTS).glob("*.parquet")) if (out_dir / PARTS).is_dir() else []
+    for f in files:
+        try:
+            table = pq.read_table(f)
+        except Exception:  # noqa: BLE001 - a part cut short by a kill: its runs are simply redone
+            continue
+        for r in table.to_pylist():
+            rows[r["run_id"]] = r
+    return [rows[k] for k in sorted(rows)]
+
+
+def _write(path: Path, rows: Sequence[dict[str, Any]]) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    names = list(COLUMNS) + sorted({k for r in rows for k in r} - set(COLUMNS))
+    table = pa.Table.from_pylist([{k: r.get(k) for k in names} for r in rows])
+    tmp = path.with_suffix(".tmp")
+    pq.write_table(table, tmp)
+    os.replace(tmp, path)  # never a half-written table under the real name
+
+
+class Progress:
+    """One status line: runs done of total, failures, rate and ETA."""
+
+    def __init__(self, total: int, out: TextIO | None) -> None:
+        self.total, self.out = total, out
+        self.done = self.failed = 0
+        self.t0 = time.monotonic()
+        self._shown = -math.inf
+
+    def update(self, failed: bool, force: bool = False) -> None:
+        self.done += 1
+        self.failed += int(failed)
+        now = time.monotonic()
+        if self.out is None or (now - self._shown < 0.5 and not force and self.done < self.total):
+            return
+        self._shown = now
+        el = now - self.t0
+        eta = el / self.done * (self.total - self.done) if self.done else math.nan
+        width = 30
+        fill = int(width * self.done / max(1, self.total))
+        self.out.write(
+            f"\r[{'#' * fill}{'.' * (width - fill)}] {self.done}/{self.total} runs, "
+            f"{self.failed} failed, {60.0 * self.done / max(el, 1e-9):.1f}/min, ETA {_hms(eta)}   "
+        )
+        if self.done >= self.total:
+            self.out.write("\n")
+        self.out.flush()
+
+
+def _hms(s: float) -> str:
+    if not math.isfinite(s):
+        return "?"
+    s = int(round(s))
+    return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}"
+
+
+def _client(workers: int | None, scheduler: str | None) -> Any:
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler, timeout="30s")
+    n = workers or os.cpu_count() or 1
+    # processes, one thread each: a run is pure Python (the GIL would serialise threads)
+    cluster = LocalCluster(
+        n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=40
+    )
+    return Client(cluster)
+
+
+def run_campaign(
+    campaign: Campaign,
+    out_dir: str | Path,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: TextIO | None = sys.stderr,
+    flush_every: int = 8,
+    on_row: Callable[[dict[str, Any]], None] | None = None,
+) -> CampaignReport:
+    """Run every run of ``campaign`` not yet in ``out_dir``'s table; returns the report."""
+    from distributed import as_completed
+
+    out = Path(out_dir)
+    (out / PARTS).mkdir(parents=True, exist_ok=True)
+    specs = expand(campaign)
+    have = {r["run_id"] for r in read_rows(out)}
+    todo: list[RunSpec] = [s for s in specs if s.run_id not in have]
+    t0 = time.monotonic()
+    bar = Progress(len(todo), progress)
+    failed = 0
+    if todo:
+        client = _client(workers, scheduler)
+        try:
+            # a task of a worker that dies is rescheduled by the scheduler (allowed-failures);
+            # retries cover a run lost with a worker more than once
+            keys = [f"run-{campaign.name}-{s.run_id}" for s in todo]
+            by_key = dict(zip(keys, todo, strict=True))
+            futures = client.map(run_one, todo, key=keys, retries=3)
+            buf: list[dict[str, Any]] = []
+            part = len(list((out / PARTS).glob("*.parquet")))
+            try:
+                for fut in as_completed(futures):
+                    spec = by_key[fut.key]
+                    try:
+                        row = fut.result()
+                    except Exception as exc:  # noqa: BLE001 - lost with its workers too often
+                        row = _lost(spec, exc)
+                    failed += int(bool(row["error"]))
+                    buf.append(row)
+                    if on_row is not None:
+                        on_row(row)
+                    bar.update(bool(row["error"]))
+                    if len(buf) >= flush_every:
+                        _write(out / PARTS / f"part-{part:05d}.parquet", buf)
+                        part, buf = part + 1, []
+                    fut.release()
+            finally:  # also on Ctrl-C: what finished is kept, a rerun does the rest
+                if buf:
+                    _write(out / PARTS / f"part-{part:05d}.parquet", buf)
+                client.cancel(futures)
+        finally:
+            cluster = getattr(client, "cluster", None)
+            client.close()
+            if cluster is not None and not scheduler:
+                cluster.close()
+    rows = read_rows(out)
+    _write(out / RESULTS, rows)
+    for f in (out / PARTS).glob("*.parquet"):
+        f.unlink()
+    return CampaignReport(
+        len(specs), len(specs) - len(todo), len(todo), failed, time.monotonic() - t0, out / RESULTS, rows
+    )
+
+
+def _lost(spec: RunSpec, exc: BaseException) -> dict[str, Any]:
+    row = {c: math.nan for c in COLUMNS}
+    row.update(run_id=spec.run_id, family=spec.family, seed=spec.seed)
+    row.update({f"encounter_ship{k}": "" for k in range(5)}, fault_kind="", fault_target="")
+    row.update({f"p_{k}": v for k, v in spec.params.items()})
+    row["error"] = f"{type(exc).__name__}: {exc}".splitlines()[0][:300]
+    return row
+
+
+def write_summary(rows: Sequence[dict[str, Any]], out_dir: str | Path) -> str:
+    """Write ``summary.md`` and ``summary.png`` (completion and time ratio against wind speed
+    and sea state, CPA per encounter type, detection delay per fault) next to the table;
+    returns the Markdown table."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    out = Path(out_dir)
+    text = format_summary(summarize(rows))
+    (out / "summary.md").write_text(text + "\n")
+    ok = [r for r in rows if not r.get("error")]
+    fig, ax = plt.subplots(2, 3, figsize=(15, 8))
+    for col, (key, label, edges) in enumerate(
+        (
+            ("p_wind_kn", "true wind, kn", np.arange(4, 27, 3)),
+            ("p_waves_m", "wave height, m", np.arange(0, 2.75, 0.5)),
+        )
+    ):
+        v = np.array([float(r[key]) for r in ok])
+        done = np.array([bool(r["completed"]) for r in ok])
+        ratio = np.array([float(r["time_ratio"]) for r in ok])
+        idx = np.digitize(v, edges)
+        mids = [(edges[i - 1] + edges[i]) / 2 for i in range(1, len(edges))]
+        rate = [done[idx == i].mean() if (idx == i).any() else np.nan for i in range(1, len(edges))]
+        ax[0][col].plot(mids, rate, "o-")
+        ax[0][col].set(xlabel=label, ylabel="completed", ylim=(0, 1.05))
+        ax[1][col].scatter(v, ratio, s=6)
+        ax[1][col].set(xlabel=label, ylabel="time / polar estimate")
+    encs: dict[str, list[float]] = {}
+    for r in ok:
+        for k in range(5):
+            e = r.get(f"encounter_ship{k}")
+            if e:
+                encs.setdefault(e, []).append(float(r[f"cpa_ship{k}_m"]))
+    if encs:
+        ax[0][2].boxplot(list(encs.values()), tick_labels=list(encs))
+        ax[0][2].set(ylabel="min CPA, m", yscale="log")
+        ax[0][2].tick_params(axis="x", rotation=20)
+    delays: dict[str, list[float]] = {}
+    for r in ok:
+        if r["fault_kind"] and math.isfinite(float(r["detect_delay_s"])):
+            delays.setdefault(f"{r['fault_kind']} {r['fault_target']}", []).append(float(r["detect_delay_s"]))
+    if delays:
+        ax[1][2].boxplot(list(delays.values()), tick_labels=list(delays))
+        ax[1][2].set(ylabel="detection delay, s")
+        ax[1][2].tick_params(axis="x", rotation=20)
+    fig.tight_layout()
+    fig.savefig(out / "summary.png", dpi=90)
+    plt.close(fig)
+    return text

@@ -1,0 +1,548 @@
+"""Campaigns: scenario families x parameter grids or distributions x seeds, run by the batch
+stack, one result row per run.
+
+A campaign file (YAML)::
+
+    name: robustness
+    seed: 2026                      # campaign seed: every draw depends on it and the run only
+    families:
+      - name: legs
+        runs: 100                   # runs per grid point (each its own draw and sim seed)
+        grid: {twa_deg: [0, 90, 180]}   # optional: the cartesian product of these lists
+        params:                     # a value, or {uniform: [lo, hi]}, {integers: [lo, hi]},
+          wind_kn: {uniform: [4, 25]}   # {choice: [a, b, ...]}
+          waves_m: {uniform: [0, 2.5]}
+          ships: {integers: [0, 5]}
+          fault: {choice: [none, gps_freeze, imu_freeze, rudder_blocked]}
+
+A run's parameters and its simulator seed come from ``numpy.random.default_rng`` seeded
+with (campaign seed, family index, grid index, run index) only, so a result never depends
+on the worker or the order. Parameters (:data:`PARAMS`, defaults in brackets) build a
+scenario from :data:`avalon_tools.core.evaluation.BASE`: one leg of ``leg_m`` at ``twa_deg``
+from the wind (0 = dead upwind), out and back with ``return``; ships cross that leg with a
+random COLREG geometry (head-on, crossing from either side, overtaking) at a random point
+and time; one fault of a kind in :data:`FAULTS` at ``fault_time_s``.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import CliError
+
+KNOT = 1852.0 / 3600.0
+OWN_HALF_LENGTH_M = 2.0  # our hull half length: a ship closer than this plus its own half length hits us
+MAX_SHIPS = 5
+
+Value = float | int | str | bool
+
+# parameter -> default (the type of the default is the type of the parameter)
+PARAMS: dict[str, Value] = {
+    "wind_kn": 12.0,  # true wind speed
+    "wind_from_deg": 270.0,
+    "gust_kn": 1.5,  # gust speed standard deviation (direction std 5 deg per 1.5 kn)
+    "waves_m": 0.5,  # wave height; period 2.5 s + 1.2 s per metre
+    "wave_towards_deg": 90.0,
+    "current_kn": 0.0,
+    "current_towards_deg": 180.0,
+    "leg_m": 400.0,
+    "twa_deg": 90.0,  # the leg's bearing from the wind direction (0 = dead upwind)
+    "return": False,  # out and back
+    "ships": 0,
+    "fault": "none",
+    "fault_time_s": 60.0,
+    "mass_scale": 1.0,  # boat parameter perturbations
+    "sail_area_scale": 1.0,
+    "rudder_area_scale": 1.0,
+    "damping_scale": 1.0,
+    "duration_factor": 3.0,  # the run ends at this times the polar estimate + 120 s
+    "max_duration_s": 3600.0,  # ... or at this, whichever comes first
+}
+
+# fault name -> (kind, target, duration s); rudder_blocked: a random side and angle
+FAULTS: dict[str, tuple[str, str, float]] = {
+    "gps_freeze": ("freeze", "gps", 20.0),
+    "gps_zero": ("zero", "gps", 20.0),
+    "gps_random_walk": ("random_walk", "gps", 20.0),
+    "gps_dropout": ("dropout", "gps", 20.0),
+    "imu_freeze": ("freeze", "imu", 20.0),
+    "imu_random_walk": ("random_walk", "imu", 20.0),
+    "wind_freeze": ("freeze", "wind", 30.0),
+    "wind_zero": ("zero", "wind", 30.0),
+    "rudder_blocked": ("rudder_blocked", "rudder", math.inf),
+}
+ENCOUNTERS = ("head_on", "crossing_starboard", "crossing_port", "overtaking")
+
+
+class CampaignError(CliError):
+    """A campaign file that cannot be run (one line naming the problem)."""
+
+
+@dataclass(frozen=True)
+class Family:
+    """One scenario family: ``runs`` per grid point, its grid and its parameter specs."""
+
+    name: str
+    runs: int
+    grid: dict[str, list[Value]]
+    params: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """A parsed campaign file."""
+
+    name: str
+    seed: int
+    families: tuple[Family, ...]
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run: its id (``family/grid/run``), family, simulator seed and parameters."""
+
+    run_id: str
+    family: str
+    seed: int
+    params: dict[str, Value] = field(default_factory=dict)
+
+
+# --------------------------------------------------------------------------------------
+# campaign file -> runs
+# --------------------------------------------------------------------------------------
+
+
+def _check_spec(where: str, name: str, spec: Any) -> None:
+    if name not in PARAMS:
+        raise CampaignError(f"{where}: unknown parameter {name!r} (known: {', '.join(PARAMS)})")
+    if isinstance(spec, Mapping):
+        if len(spec) != 1 or next(iter(spec)) not in ("uniform", "integers", "choice"):
+            raise CampaignError(f"{where}.{name}: expected a value or one of uniform/integers/choice")
+        kind, arg = next(iter(spec.items()))
+        if not isinstance(arg, list) or not arg or (kind != "choice" and len(arg) != 2):
+            raise CampaignError(f"{where}.{name}.{kind}: expected a list ([lo, hi] for {kind})")
+        if kind == "choice" and name == "fault":
+            for f in arg:
+                if f != "none" and f not in FAULTS:
+                    raise CampaignError(
+                        f"{where}.fault: unknown fault {f!r} (known: none, {', '.join(FAULTS)})"
+                    )
+    elif name == "fault" and spec != "none" and spec not in FAULTS:
+        raise CampaignError(f"{where}.fault: unknown fault {spec!r}")
+
+
+def parse_campaign(data: Any, source: str = "<campaign>") -> Campaign:
+    """Validate a campaign mapping (see the module docstring); CampaignError names the problem."""
+    if not isinstance(data, Mapping):
+        raise CampaignError(f"{source}: expected a mapping with 'families'")
+    fams = data.get("families")
+    if not isinstance(fams, list) or not fams:
+        raise CampaignError(f"{source}: 'families' must be a non-empty list")
+    families = []
+    for i, f in enumerate(fams):
+        where = f"{source}: families[{i}]"
+        if not isinstance(f, Mapping) or not isinstance(f.get("name"), str):
+            raise CampaignError(f"{where}: expected a mapping with a 'name'")
+        runs = f.get("runs", 1)
+        if not isinstance(runs, int) or runs < 1:
+            raise CampaignError(f"{where}.runs: expected an integer >= 1, got {runs!r}")
+        grid = dict(f.get("grid") or {})
+        for k, v in grid.items():
+            _check_spec(where + ".grid", k, 0.0 if k != "fault" else "none")
+            if not isinstance(v, list) or not v:
+                raise CampaignError(f"{where}.grid.{k}: expected a non-empty list")
+        params = dict(f.get("params") or {})
+        for k, v in params.items():
+            _check_spec(where + ".params", k, v)
+        families.append(Family(f["name"], runs, grid, params))
+    seed = data.get("seed", 0)
+    if not isinstance(seed, int) or seed < 0:
+        raise CampaignError(f"{source}: seed must be an integer >= 0")
+    return Campaign(str(data.get("name", Path(source).stem)), seed, tuple(families))
+
+
+def load_campaign(path: str | Path) -> Campaign:
+    """Read and validate a campaign YAML file."""
+    import yaml
+
+    p = Path(path)
+    try:
+        data = yaml.safe_load(p.read_text())
+    except OSError as exc:
+        raise CampaignError(f"cannot read campaign {p}: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        raise CampaignError(f"campaign {p} is not valid YAML: {str(exc).splitlines()[0]}") from None
+    return parse_campaign(data, str(p))
+
+
+def _draw(rng: np.random.Generator, name: str, spec: Any) -> Value:
+    default = PARAMS[name]
+    if not isinstance(spec, Mapping):
+        return type(default)(spec)
+    kind, arg = next(iter(spec.items()))
+    if kind == "uniform":
+        return float(rng.uniform(float(arg[0]), float(arg[1])))
+    if kind == "integers":
+        return int(rng.integers(int(arg[0]), int(arg[1]) + 1))
+    return type(default)(arg[int(rng.integers(len(arg)))])
+
+
+def expand(c: Campaign) -> list[RunSpec]:
+    """Every run of the campaign, in a fixed order, with its drawn parameters and seed."""
+    out = []
+    for fi, fam in enumerate(c.families):
+        keys = sorted(fam.grid)
+        points = list(itertools.product(*(fam.grid[k] for k in keys))) if keys else [()]
+        for gi, point in enumerate(points):
+            for ri in range(fam.runs):
+                rng = np.random.default_rng([c.seed, fi, gi, ri])
+                seed = int(rng.integers(1, 2**31 - 1))
+                params: dict[str, Value] = dict(PARAMS)
+                for k in sorted(fam.params):
+                    params[k] = _draw(rng, k, fam.params[k])
+                for k, v in zip(keys, point, strict=True):
+                    params[k] = type(PARAMS[k])(v)
+                out.append(RunSpec(f"{fam.name}/{gi:03d}/{ri:05d}", fam.name, seed, params))
+    return out
+
+
+# --------------------------------------------------------------------------------------
+# run -> scenario
+# --------------------------------------------------------------------------------------
+
+
+def _ship(rng: np.random.Generator, k: int, enc: str, leg: tuple[float, float], bearing: float, t_leg: float):
+    """A ship meeting us on the first leg (end ``leg`` m, ``bearing`` rad) in geometry ``enc``."""
+    frac = float(rng.uniform(0.25, 0.75))
+    px, py = leg[0] * frac, leg[1] * frac
+    if enc == "head_on":
+        course, speed_kn = bearing + math.pi + math.radians(rng.uniform(-8.0, 8.0)), rng.uniform(6.0, 14.0)
+    elif enc == "crossing_starboard":  # from our starboard side, heading to port
+        course, speed_kn = bearing - math.radians(rng.uniform(60.0, 120.0)), rng.uniform(6.0, 14.0)
+    elif enc == "crossing_port":
+        course, speed_kn = bearing + math.radians(rng.uniform(60.0, 120.0)), rng.uniform(6.0, 14.0)
+    else:  # overtaking: from astern, faster than any sailing speed
+        course, speed_kn = bearing + math.radians(rng.uniform(-10.0, 10.0)), rng.uniform(12.0, 18.0)
+    length = float(rng.uniform(20.0, 150.0))
+    return {
+        "mmsi": 200_000_001 + k,
+        "name": f"SHIP {k}",
+        "class": "A",
+        "ship_type": 70,
+        "length_m": length,
+        "beam_m": length / 7.0,
+        "course_deg": math.degrees(course) % 360.0,
+        "speed_kn": float(speed_kn),
+        "passes_through": {"x_m": px, "y_m": py, "t_s": float(frac * t_leg)},
+    }
+
+
+def build_scenario(spec: RunSpec) -> tuple[dict[str, Any], list[str]]:
+    """The scenario mapping of a run and the encounter type of each ship."""
+    from avalon_common.core.model import BoatParams, load_params
+    from avalon_common.core.polar import load_polar
+
+    from .evaluation import leg_estimate
+
+    p = spec.params
+    rng = np.random.default_rng([spec.seed, 1])  # geometry and fault details: the run's own seed
+    wind_from = math.radians(float(p["wind_from_deg"]))
+    bearing = wind_from + math.radians(float(p["twa_deg"]))
+    leg_m = float(p["leg_m"])
+    end = (leg_m * math.cos(bearing), leg_m * math.sin(bearing))
+    wps = [{"name": "M1", "x_m": end[0], "y_m": end[1]}]
+    if p["return"]:
+        wps.append({"name": "M2", "x_m": 0.0, "y_m": 0.0})
+    gust = float(p["gust_kn"])
+    waves = float(p["waves_m"])
+    boat = load_params() if Path(_default_boat()).is_file() else BoatParams()
+    overrides = {
+        "mass_kg": boat.mass_kg * float(p["mass_scale"]),
+        "inertia_z_kgm2": boat.inertia_z_kgm2 * float(p["mass_scale"]),
+        "sail_area_m2": boat.sail_area_m2 * float(p["sail_area_scale"]),
+        "rudder_area_m2": boat.rudder_area_m2 * float(p["rudder_area_scale"]),
+        "damp_surge": boat.damp_surge * float(p["damping_scale"]),
+        "damp_sway": boat.damp_sway * float(p["damping_scale"]),
+        "damp_yaw": boat.damp_yaw * float(p["damping_scale"]),
+    }
+    polar = load_polar(boat)
+    tws = float(p["wind_kn"]) * KNOT
+    t_leg = leg_estimate(polar, tws, wind_from, (0.0, 0.0), end)
+    estimate = t_leg * (2.0 if p["return"] else 1.0)
+    ships, encounters = [], []
+    for k in range(min(int(p["ships"]), MAX_SHIPS)):
+        enc = ENCOUNTERS[int(rng.integers(len(ENCOUNTERS)))]
+        ships.append(_ship(rng, k, enc, end, bearing, t_leg))
+        encounters.append(enc)
+    faults = []
+    if p["fault"] != "none":
+        kind, target, dur = FAULTS[str(p["fault"])]
+        f: dict[str, Any] = {"kind": kind, "target": target, "start_s": float(p["fault_time_s"])}
+        if kind == "rudder_blocked":
+            f["target"] = "rudder_right" if rng.integers(2) else "rudder_left"
+            f["params"] = {"angle_deg": float(rng.choice([-1.0, 1.0]) * rng.uniform(4.0, 15.0))}
+        if math.isfinite(dur):
+            f["duration_s"] = dur
+        faults.append(f)
+    duration = min(float(p["duration_factor"]) * estimate + 120.0, float(p["max_duration_s"]))
+    data = {
+        "name": spec.run_id,
+        "origin": {"lat_deg": 46.5, "lon_deg": -4.0},
+        "start": {"x_m": 0.0, "y_m": 0.0, "heading_deg": math.degrees(bearing) % 360.0, "speed_kn": 1.0},
+        "boat": {"overrides": overrides},
+        "environment": {
+            "wind": {
+                "speed_kn": float(p["wind_kn"]),
+                "from_deg": float(p["wind_from_deg"]),
+                "gusts": {
+                    "speed_std_kn": gust,
+                    "speed_tau_s": 8.0,
+                    "dir_std_deg": 5.0 * gust / 1.5,
+                    "dir_tau_s": 40.0,
+                },
+            },
+            "current": {"speed_kn": float(p["current_kn"]), "towards_deg": float(p["current_towards_deg"])},
+            "waves": {
+                "height_m": waves,
+                "period_s": 2.5 + 1.2 * waves,
+                "towards_deg": float(p["wave_towards_deg"]),
+            },
+        },
+        "traffic": {"ships": ships},
+        "faults": faults,
+        "route": {"name": spec.family, "radius_m": 15.0, "waypoints": wps},
+        "sim": {"physics_dt_s": 0.02, "control_period_s": 0.1, "seed": spec.seed, "duration_s": duration},
+    }
+    return data, encounters
+
+
+def _default_boat() -> str:
+    from avalon_common.core.model import default_params_path
+
+    return str(default_params_path())
+
+
+# --------------------------------------------------------------------------------------
+# one run -> one row
+# --------------------------------------------------------------------------------------
+
+# result columns besides the parameters (p_<name>), in table order
+COLUMNS = (
+    "run_id",
+    "family",
+    "seed",
+    "completed",
+    "time_s",
+    "estimate_s",
+    "time_ratio",
+    "tacks",
+    "jibes",
+    "ships",
+    *(f"cpa_ship{k}_m" for k in range(MAX_SHIPS)),
+    *(f"encounter_ship{k}" for k in range(MAX_SHIPS)),
+    "min_cpa_m",
+    "collisions",
+    "fault_kind",
+    "fault_target",
+    "fault_start_s",
+    "detect_delay_s",
+    "false_alarms",
+    "periods",
+    "sim_s",
+    "avoidance_decisions",
+    "solver_steps",
+    "solver_saturated",
+    "solver_iterations_mean",
+    "wall_s",
+    "error",
+)
+# columns that depend on the machine, not on the run (left out when tables are compared)
+TIMING_COLUMNS = ("wall_s",)
+
+
+def _ship_track(ship: Mapping[str, Any], t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """NED track (m) at times ``t`` of a scenario ship given by ``passes_through`` (straight)."""
+    course = math.radians(float(ship["course_deg"]))
+    v = float(ship["speed_kn"]) * KNOT
+    pt = ship["passes_through"]
+    dt = t - float(pt["t_s"])
+    return float(pt["x_m"]) + v * math.cos(course) * dt, float(pt["y_m"]) + v * math.sin(course) * dt
+
+
+def run_one(spec: RunSpec) -> dict[str, Any]:
+    """Run one campaign run with the batch stack; the result row (``error`` set and the
+    outcome columns NaN if the run raised)."""
+    t0 = time.perf_counter()
+    row: dict[str, Any] = {c: math.nan for c in COLUMNS}
+    row.update(run_id=spec.run_id, family=spec.family, seed=spec.seed, error="")
+    for k in range(MAX_SHIPS):
+        row[f"encounter_ship{k}"] = ""
+    row.update(fault_kind="", fault_target="")
+    row.update({f"p_{k}": v for k, v in spec.params.items()})
+    try:
+        _fill(row, spec)
+    except Exception as exc:  # noqa: BLE001 - a run that raises is a result, the campaign goes on
+        row["error"] = f"{type(exc).__name__}: {exc}".splitlines()[0][:300]
+    row["wall_s"] = time.perf_counter() - t0
+    return row
+
+
+def _fill(row: dict[str, Any], spec: RunSpec) -> None:
+    from avalon_sim.core.scenario import load_scenario
+
+    from .batch import StackOptions
+    from .evaluation import course_estimate, run
+
+    data, encounters = build_scenario(spec)
+    sc = load_scenario(data)
+    res = run(sc, StackOptions(solver_stats=True), stop_when_done=True)
+    stack, traj = res.stack, res.trajectory
+    arr = traj.arrays
+    est = course_estimate(sc, stack.polar)
+    t_done = res.t_complete
+    row.update(
+        completed=bool(res.completed),
+        time_s=t_done,
+        estimate_s=est,
+        time_ratio=t_done / est if math.isfinite(t_done) and est > 0 else math.nan,
+        tacks=stack.tacks,
+        jibes=stack.jibes,
+        ships=len(encounters),
+        periods=len(arr["t"]) - 1,
+        sim_s=float(arr["t"][-1]),
+        avoidance_decisions=stack.avoidance_decisions,
+        solver_steps=sum(stack.solver_cases.values()),
+        solver_saturated=stack.solver_cases.get("saturated", 0),
+        solver_iterations_mean=stack.solver_iterations / max(1, sum(stack.solver_cases.values())),
+    )
+    t, x, y = arr["t"], arr["x"], arr["y"]  # the run ends at the last mark
+    collisions = 0
+    cpas = []
+    for k, (ship, enc) in enumerate(zip(data["traffic"]["ships"], encounters, strict=True)):
+        sx, sy = _ship_track(ship, t)
+        d = np.hypot(x - sx, y - sy)
+        cpa = float(d.min()) if d.size else math.nan
+        row[f"cpa_ship{k}_m"] = cpa
+        row[f"encounter_ship{k}"] = enc
+        cpas.append(cpa)
+        collisions += int(cpa < OWN_HALF_LENGTH_M + float(ship["length_m"]) / 2.0)
+    row["min_cpa_m"] = min(cpas) if cpas else math.nan
+    row["collisions"] = collisions
+    _fill_faults(row, data, stack)
+
+
+def _fill_faults(row: dict[str, Any], data: Mapping[str, Any], stack: Any) -> None:
+    faults = data["faults"]
+    target = faults[0]["target"] if faults else ""
+    start = float(faults[0]["start_s"]) if faults else math.inf
+    if faults:
+        row.update(fault_kind=faults[0]["kind"], fault_target=target, fault_start_s=start)
+        det = stack.fault_detect_times.get(target)
+        if det is None:
+            # a later alarm on the same sensor (first detection came before the fault)
+            det = next(
+                (
+                    e.t
+                    for e in stack.events
+                    if e.kind == "fault_detected" and e.text.startswith(target) and e.t >= start
+                ),
+                None,
+            )
+        row["detect_delay_s"] = det - start if det is not None and det >= start else math.nan
+    # a false alarm: an alarm on anything but the faulty part, or on it before the fault
+    false = 0
+    for e in stack.events:
+        if e.kind != "fault_detected":
+            continue
+        name = e.text.split(":")[0].split(" ")[0]
+        if name != target or e.t < start:
+            false += 1
+    row["false_alarms"] = false
+
+
+# --------------------------------------------------------------------------------------
+# summary
+# --------------------------------------------------------------------------------------
+
+WIND_BANDS_KN = (4.0, 8.0, 14.0, 20.0, 25.0001)
+WAVE_BANDS_M = (0.0, 0.5, 1.5, 2.5001)
+
+
+def _band(v: float, edges: Sequence[float], unit: str) -> str:
+    for lo, hi in itertools.pairwise(edges):
+        if lo <= v < hi:
+            return f"{lo:g}-{round(hi):g} {unit}"
+    return f"other {unit}"
+
+
+def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """The robustness table: per condition (all; wind band; wave band; fault kind; ships)
+    the runs, failures (raised), completion rate, median time ratio, collisions, runs with
+    ships, fault detection rate and median delay, false alarms per run."""
+    ok = [r for r in rows if not r.get("error")]
+    groups: dict[str, list[Mapping[str, Any]]] = {"all": ok}
+    for r in ok:
+        groups.setdefault("wind " + _band(float(r["p_wind_kn"]), WIND_BANDS_KN, "kn"), []).append(r)
+    for r in ok:
+        groups.setdefault("waves " + _band(float(r["p_waves_m"]), WAVE_BANDS_M, "m"), []).append(r)
+    for r in ok:
+        groups.setdefault(f"fault {r['p_fault']}", []).append(r)
+    for r in ok:
+        groups.setdefault(f"ships {int(r['ships'])}", []).append(r)
+    out = []
+    for name, rs in groups.items():
+        if not rs:
+            continue
+        faulty = [r for r in rs if r["fault_kind"]]
+        delays = [float(r["detect_delay_s"]) for r in faulty if math.isfinite(float(r["detect_delay_s"]))]
+        ratios = [float(r["time_ratio"]) for r in rs if math.isfinite(float(r["time_ratio"]))]
+        out.append(
+            {
+                "condition": name,
+                "runs": len(rs),
+                "completed": float(np.mean([bool(r["completed"]) for r in rs])),
+                "time_ratio_median": float(np.median(ratios)) if ratios else math.nan,
+                "collisions": int(sum(int(r["collisions"]) for r in rs)),
+                "runs_with_ships": sum(1 for r in rs if int(r["ships"]) > 0),
+                "faults": len(faulty),
+                "detected": len(delays) / len(faulty) if faulty else math.nan,
+                "delay_median_s": float(np.median(delays)) if delays else math.nan,
+                "false_alarms_per_run": float(np.mean([int(r["false_alarms"]) for r in rs])),
+            }
+        )
+    out.insert(1, {"condition": "raised", "runs": len(rows) - len(ok)})
+    return out
+
+
+def format_summary(table: Sequence[Mapping[str, Any]]) -> str:
+    """The summary as a Markdown table."""
+    cols = (
+        "condition",
+        "runs",
+        "completed",
+        "time_ratio_median",
+        "collisions",
+        "runs_with_ships",
+        "faults",
+        "detected",
+        "delay_median_s",
+        "false_alarms_per_run",
+    )
+
+    def fmt(v: Any) -> str:
+        if isinstance(v, float):
+            return "" if math.isnan(v) else f"{v:.3g}"
+        return str(v)
+
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for r in table:
+        lines.append("| " + " | ".join(fmt(r.get(c, "")) for c in cols) + " |")
+    return "\n".join(lines)
