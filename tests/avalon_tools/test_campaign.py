@@ -120,3 +120,10 @@ def test_summary_counts_by_condition():
     assert table["wind 20-25 kn"]["detected"] == 1.0 and table["wind 20-25 kn"]["delay_median_s"] == 2.0
     assert table["fault none"]["false_alarms_per_run"] == 1.0
     assert "| all | 2 |" in cp.format_summary(cp.summarize(rows))
+
+
+def test_the_shipped_campaigns_are_valid():
+    from avalon_tools.verbs.evaluate import campaign_path
+
+    sizes = {n: len(cp.expand(cp.load_campaign(campaign_path(n)))) for n in ("quick", "robustness", "suites")}
+    assert sizes == {"quick": 20, "robustness": 1000, "suites": 19}

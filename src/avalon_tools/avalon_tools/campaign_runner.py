@@ -20,6 +20,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
+import numpy as np
+
 from .core.campaign import COLUMNS, Campaign, RunSpec, expand, format_summary, run_one, summarize
 
 RESULTS = "results.parquet"
@@ -134,6 +136,10 @@ def run_campaign(
     specs = expand(campaign)
     have = {r["run_id"] for r in read_rows(out)}
     todo: list[RunSpec] = [s for s in specs if s.run_id not in have]
+    # submitted in a seeded shuffled order: a campaign stopped early has a fair sample of
+    # every family and grid point (a row does not depend on the order)
+    order = np.random.default_rng([campaign.seed, 7]).permutation(len(todo))
+    todo = [todo[i] for i in order]
     t0 = time.monotonic()
     bar = Progress(len(todo), progress)
     failed = 0
