@@ -85,6 +85,7 @@ class StackOptions:
     avoidance_params: AvoidanceParams = field(default_factory=AvoidanceParams)
     sailor: SailorConfig = field(default_factory=SailorConfig)
     health_config: MonitorConfig | None = None
+    model: BoatParams | None = None  # the boat the stack believes in (None: the scenario's)
     solver_stats: bool = False  # count the sailor's rudder solver cases (builds its status each step)
 
 
@@ -174,7 +175,9 @@ class StackController:
     ) -> None:
         self.scenario = scenario
         self.options = opts = options or StackOptions()
-        params: BoatParams = scenario.boat
+        # the model the stack plans and steers with: the scenario's boat, or the nominal boat
+        # when a campaign perturbs the simulated one (model error, as on the water)
+        params: BoatParams = opts.model if opts.model is not None else scenario.boat
         self.frame = scenario.frame
         self.polar = polar if polar is not None else load_polar(params)
         # skipper node

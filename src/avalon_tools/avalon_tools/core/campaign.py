@@ -26,6 +26,7 @@ and time; one fault of a kind in :data:`FAULTS` at ``fault_time_s``.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 import time
@@ -247,7 +248,6 @@ def _ship(rng: np.random.Generator, k: int, enc: str, leg: tuple[float, float], 
 
 def build_scenario(spec: RunSpec) -> tuple[dict[str, Any], list[str]]:
     """The scenario mapping of a run and the encounter type of each ship."""
-    from avalon_common.core.model import BoatParams, load_params
     from avalon_common.core.polar import load_polar
 
     from .evaluation import leg_estimate
@@ -263,7 +263,7 @@ def build_scenario(spec: RunSpec) -> tuple[dict[str, Any], list[str]]:
         wps.append({"name": "M2", "x_m": 0.0, "y_m": 0.0})
     gust = float(p["gust_kn"])
     waves = float(p["waves_m"])
-    boat = load_params() if Path(_default_boat()).is_file() else BoatParams()
+    boat = _nominal_boat()
     overrides = {
         "mass_kg": boat.mass_kg * float(p["mass_scale"]),
         "inertia_z_kgm2": boat.inertia_z_kgm2 * float(p["mass_scale"]),
@@ -324,10 +324,12 @@ def build_scenario(spec: RunSpec) -> tuple[dict[str, Any], list[str]]:
     return data, encounters
 
 
-def _default_boat() -> str:
-    from avalon_common.core.model import default_params_path
+@functools.cache
+def _nominal_boat() -> Any:
+    """The packaged boat parameters (BoatParams defaults without the file)."""
+    from avalon_common.core.model import BoatParams, default_params_path, load_params
 
-    return str(default_params_path())
+    return load_params() if default_params_path().is_file() else BoatParams()
 
 
 # --------------------------------------------------------------------------------------
@@ -403,7 +405,8 @@ def _fill(row: dict[str, Any], spec: RunSpec) -> None:
 
     data, encounters = build_scenario(spec)
     sc = load_scenario(data)
-    res = run(sc, StackOptions(solver_stats=True), stop_when_done=True)
+    # the stack keeps the nominal boat: the perturbations are the model error it must cope with
+    res = run(sc, StackOptions(model=_nominal_boat(), solver_stats=True), stop_when_done=True)
     stack, traj = res.stack, res.trajectory
     arr = traj.arrays
     est = course_estimate(sc, stack.polar)
