@@ -147,11 +147,8 @@ def sailor_health(rep: HealthReport) -> tuple[dict[str, float], bool, bool]:
     return out, mode == "safe", mode == "cog_heading"
 
 
-def wire_waypoint(st: SkipperStatus) -> NavWaypoint | None:
+def wire_waypoint(wp: NavWaypoint) -> NavWaypoint:
     """The skipper's waypoint as ``msg_to_waypoint`` rebuilds it from nav/waypoint."""
-    wp = st.waypoint
-    if wp is None:
-        return None
     sx = wp.leg_start_x if math.isfinite(wp.leg_start_x) else wp.x
     sy = wp.leg_start_y if math.isfinite(wp.leg_start_y) else wp.y
     return NavWaypoint(wp.x, wp.y, wp.radius_m, wp.name, int(wp.index), sx, sy, bool(wp.hold))
@@ -227,7 +224,6 @@ class StackController:
         self._clock: float | None = None  # the previous period's time (the lockstep barrier)
         # what the evaluation reads
         self.events: list[StackEvent] = []
-        self.last_status: SkipperStatus | None = None
         self.last_heading_cmd: HeadingCommand | None = None
         self.last_decision: AvoidanceDecision | None = None
         self.last_health: HealthReport | None = None
@@ -351,14 +347,16 @@ class StackController:
             return
         for _topic, _stamp, cmd in self._skip_gate.release(self._clock):
             self._skip_wind = (cmd.twd, cmd.tws)
-        x, y = self._skip_xy
-        st = self.skipper.status(x, y, *self._skip_wind)
-        self.last_status = st
-        self._waypoint = wire_waypoint(st)
-        if st.marks_reached > self._marks:
+        # the node publishes its status too; only the waypoint (none when done: the last one
+        # stays latched) reaches the other nodes, so the ETA is left to last_status
+        wp = self.skipper.current_waypoint()
+        if wp is not None:
+            self._waypoint = wire_waypoint(wp)
+        marks = self.skipper.marks_reached
+        if marks > self._marks:
             n = len(self.scenario.route.waypoints)
-            self.events.append(StackEvent(clock, "mark", f"mark {st.marks_reached}/{n} reached"))
-            self._marks = st.marks_reached
+            self.events.append(StackEvent(clock, "mark", f"mark {marks}/{n} reached"))
+            self._marks = marks
 
     def _avoidance(self, clock: float) -> None:
         tick = self._avoid_tick.due(clock)
@@ -491,10 +489,17 @@ class StackController:
         return cmd  # None: the simulator keeps the last command
 
     @property
+    def last_status(self) -> SkipperStatus:
+        """The skipper's status at its last fix (with its ETA)."""
+        return self.skipper.status(*self._skip_xy, *self._skip_wind)
+
+    @property
     def completed(self) -> bool:
         """All marks of the route reached (holding or done)."""
-        st = self.last_status
-        return st is not None and st.state in (SkipperState.HOLDING, SkipperState.DONE)
+        return self.skipper.route is not None and self.skipper.state in (
+            SkipperState.HOLDING,
+            SkipperState.DONE,
+        )
 
     @property
     def tacks(self) -> int:
