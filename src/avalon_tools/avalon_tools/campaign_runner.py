@@ -31,7 +31,8 @@ PARTS = "results.parts"
 @dataclass
 class CampaignReport:
     """What a campaign call did: runs in the campaign, skipped (already in the table), run
-    now, failed (raised), wall seconds, the table's path and all its rows."""
+    now, failed (raised, or lost), wall seconds, the table's path, all its rows, and the runs
+    lost with their workers too often (not in the table: the next call runs them)."""
 
     total: int
     skipped: int
@@ -40,6 +41,7 @@ class CampaignReport:
     wall_s: float
     results: Path
     rows: list[dict[str, Any]]
+    lost: list[str]
 
 
 def read_rows(out_dir: Path) -> list[dict[str, Any]]:
@@ -143,6 +145,7 @@ def run_campaign(
     t0 = time.monotonic()
     bar = Progress(len(todo), progress)
     failed = 0
+    lost: list[str] = []
     if todo:
         client = _client(workers, scheduler)
         try:
@@ -159,7 +162,12 @@ def run_campaign(
                     try:
                         row = fut.result()
                     except Exception as exc:  # noqa: BLE001 - lost with its workers too often
-                        row = _lost(spec, exc)
+                        # not the run's fault (its workers kept dying): not recorded, so the
+                        # next call runs it again
+                        lost.append(f"{spec.run_id}: {type(exc).__name__}: {exc}".splitlines()[0])
+                        failed += 1
+                        bar.update(True)
+                        continue
                     failed += int(bool(row["error"]))
                     buf.append(row)
                     if on_row is not None:
@@ -183,17 +191,15 @@ def run_campaign(
     for f in (out / PARTS).glob("*.parquet"):
         f.unlink()
     return CampaignReport(
-        len(specs), len(specs) - len(todo), len(todo), failed, time.monotonic() - t0, out / RESULTS, rows
+        len(specs),
+        len(specs) - len(todo),
+        len(todo),
+        failed,
+        time.monotonic() - t0,
+        out / RESULTS,
+        rows,
+        lost,
     )
-
-
-def _lost(spec: RunSpec, exc: BaseException) -> dict[str, Any]:
-    row = {c: math.nan for c in COLUMNS}
-    row.update(run_id=spec.run_id, family=spec.family, seed=spec.seed)
-    row.update({f"encounter_ship{k}": "" for k in range(5)}, fault_kind="", fault_target="")
-    row.update({f"p_{k}": v for k, v in spec.params.items()})
-    row["error"] = f"{type(exc).__name__}: {exc}".splitlines()[0][:300]
-    return row
 
 
 def write_summary(rows: Sequence[dict[str, Any]], out_dir: str | Path) -> str:

@@ -482,7 +482,7 @@ WAVE_BANDS_M = (0.0, 0.5, 1.5, 2.5001)
 def _band(v: float, edges: Sequence[float], unit: str) -> str:
     for lo, hi in itertools.pairwise(edges):
         if lo <= v < hi:
-            return f"{lo:g}-{round(hi):g} {unit}"
+            return f"{lo:g}-{round(hi, 2):g} {unit}"
     return f"other {unit}"
 
 

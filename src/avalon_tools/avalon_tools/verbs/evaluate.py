@@ -106,6 +106,8 @@ def run_campaign_verb(args: argparse.Namespace) -> int:
         f"{rep.total} runs: {rep.skipped} already done, {rep.ran} run now ({rep.failed} raised) "
         f"in {rep.wall_s:.0f} s; table {rep.results}"
     )
+    for line in rep.lost:
+        print(f"lost with its workers (not recorded, run again to retry): {line}")
     print(write_summary(rep.rows, out))
     print(f"summary: {out / 'summary.md'}, plots: {out / 'summary.png'}")
     return 0
