@@ -25,9 +25,11 @@
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- pip: distributed==2026.8.0 (no rosdep key) -->
   <!-- pip: foxglove-sdk==0.30.3 (no rosdep key) -->
   <!-- pip: lz4==4.4.5 (no rosdep key) -->
   <!-- pip: mcap==1.6.0 (no rosdep key) -->
+  <!-- pip: pyarrow==26.0.1 (no rosdep key) -->
   <!-- pip: zstandard==0.26.0 (no rosdep key) -->
   <test_depend>python3-pytest</test_depend>
   <export>
