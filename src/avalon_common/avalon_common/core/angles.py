@@ -74,10 +74,18 @@ def wrap_2pi_array(angles: npt.ArrayLike) -> np.ndarray:
 
 
 def wrap_pi_array(angles: npt.ArrayLike) -> np.ndarray:
-    """Vectorised :func:`wrap_pi` for numpy arrays (and anything array-like), (-pi, pi] rad."""
-    wrapped = np.pi - np.mod(np.pi - np.asarray(angles, dtype=float), TWO_PI)
-    # np.mod of a tiny negative rounds up to 2*pi: the result would be -pi
-    return np.where(wrapped <= -np.pi, np.pi, wrapped)
+    """Vectorised :func:`wrap_pi` for numpy arrays (and anything array-like), (-pi, pi] rad.
+
+    Equal to :func:`wrap_pi` element by element, bit for bit: angles already in range come
+    back unchanged and the others go through ``math.remainder`` (numpy has no exact IEEE
+    remainder; ``pi - mod(pi - a, 2 pi)`` rounds in the last bit, so a vectorised search and
+    its scalar check would disagree).
+    """
+    a = np.array(angles, dtype=float)
+    outside = ~((a > -math.pi) & (a <= math.pi))  # NaN too: wrap_pi gives NaN back
+    if outside.any():
+        a[outside] = [wrap_pi(float(v)) for v in a[outside]]
+    return a
 
 
 def signed_diff_array(a: npt.ArrayLike, b: npt.ArrayLike) -> np.ndarray:

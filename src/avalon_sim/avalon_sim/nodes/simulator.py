@@ -85,11 +85,6 @@ def _resolve_scenario(value: str) -> Path:
     return config_path(value)
 
 
-#: Wall seconds after start during which the simulator looks for another publisher of its
-#: topics (in lockstep it also looks until the first period).
-FOREIGN_CHECK_S = 2.0
-
-
 class SimulatorNode(AvalonNode):
     """The simulator (see module docstring)."""
 
@@ -117,7 +112,6 @@ class SimulatorNode(AvalonNode):
         self._first_resends = 0
         self._pids: dict[str, int] = {}
         self._cfg = sc.sensors
-        self.exit_code = 0  # the process's exit status (spin_node returns it)
         self._create_interfaces(sc, publish_route)
         self._publish_clock(0.0)
         self.get_logger().info(
@@ -278,11 +272,6 @@ class SimulatorNode(AvalonNode):
         if self.finished:
             return
         now = time.monotonic()
-        if now - self._start_wall < FOREIGN_CHECK_S or not self._started:
-            other = self._foreign_publisher()
-            if other:
-                self._refuse(other)
-                return
         if self.mode == "lockstep":
             self._subscribe_pending_topics()
             if not self._started:
@@ -352,28 +341,6 @@ class SimulatorNode(AvalonNode):
         self._resend_period()
         self._last_advance_wall = now
         return True
-
-    def _foreign_publisher(self) -> str:
-        """'node on topic' of a publisher of /clock or a simulated sensor that is not this node
-        ('' if none): another simulator or the boat's drivers in the same DDS domain."""
-        me = (self.get_name(), self.get_namespace())
-        for pub in (self.pub_clock, self.pub_imu, self.pub_fix, self.pub_vel, self.pub_wind, self.pub_act):
-            for info in self.get_publishers_info_by_topic(pub.topic_name):
-                if (info.node_name, info.node_namespace) != me:
-                    ns = info.node_namespace.rstrip("/")
-                    return f"{ns}/{info.node_name} on {pub.topic_name}"
-        return ""
-
-    def _refuse(self, other: str) -> None:
-        """Stop before the first period: a second source of sensors or time would mix with ours."""
-        domain = os.environ.get("ROS_DOMAIN_ID", "0")
-        self.get_logger().error(
-            f"refusing to start: {other} already publishes in ROS domain {domain}; "
-            "give this simulation a domain of its own (ROS_DOMAIN_ID, or avalon sim --domain)"
-        )
-        self.finished = True
-        self.exit_code = 2
-        self.context.try_shutdown()
 
     def _participants_ready(self) -> bool:
         """Every lockstep publisher and every sensor subscriber known to the graph is matched.
