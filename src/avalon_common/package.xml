@@ -16,6 +16,9 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>xarray-pip</exec_depend>
+  <exec_depend>cfgrib-pip</exec_depend>
+  <exec_depend>eccodes-pip</exec_depend>
   <exec_depend>rosbags-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
