@@ -23,7 +23,11 @@ the measured states instead is cheaper and, with the sensors' noise levels, accu
 Uncertainty: the covariance ``s^2 (J^T J)^-1`` at the solution (J the Jacobian of the
 weighted residuals, s^2 the residual variance) gives a standard error per parameter and the
 correlation matrix. A parameter is flagged unidentifiable when its relative standard error
-exceeds ``max_rel_se`` or it correlates with another beyond ``max_corr``.
+exceeds ``max_rel_se`` or it correlates with another beyond ``max_corr``. These standard
+errors assume independent residuals; residuals correlated in time (gusts, the sensor
+timing) make them optimistic: on the simulator round trip the rudder lift slope comes out
+2-7 % low and the yaw damping 2-12 % off, far beyond the quoted errors of a few tenths of
+a per cent.
 
 Validation: every ``holdout_every``-th segment is kept out of the fit; the yaw-rate and
 speed prediction errors on those segments are reported for the start and fitted parameters.

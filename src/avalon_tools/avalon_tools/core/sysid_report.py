@@ -98,7 +98,9 @@ def report_text(res: FitResult) -> str:
         res.table(),
         "",
         "Not identifiable = relative standard error above 10 % or correlation above 0.98 with "
-        "another parameter: such a value is only as good as the start.",
+        "another parameter: such a value is only as good as the start. The standard errors "
+        "assume independent residuals and are optimistic when the residuals are correlated in "
+        "time (gusts): the simulator round trip shows biases of a few per cent.",
         "",
         "## Correlation",
         "",
