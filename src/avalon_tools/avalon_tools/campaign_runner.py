@@ -116,7 +116,7 @@ def _client(workers: int | None, scheduler: str | None) -> Any:
     n = workers or os.cpu_count() or 1
     # processes, one thread each: a run is pure Python (the GIL would serialise threads)
     cluster = LocalCluster(
-        n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=40
+        n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=40
     )
     return Client(cluster)
 
