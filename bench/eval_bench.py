@@ -120,14 +120,14 @@ BENCH_CAMPAIGN = {
             "name": "short_legs",
             "runs": 16,
             "params": {
-                "leg_m": 60.0,
+                "leg_m": 150.0,
                 "twa_deg": {"uniform": [50, 130]},
                 "wind_kn": {"uniform": [6, 20]},
                 "waves_m": {"uniform": [0, 1.5]},
                 "ships": {"integers": [0, 2]},
                 "fault": {"choice": ["none", "gps_freeze", "imu_freeze", "rudder_blocked"]},
                 "fault_time_s": {"uniform": [5, 15]},
-                "max_duration_s": 90.0,
+                "max_duration_s": 150.0,
             },
         }
     ],
@@ -161,7 +161,7 @@ def _campaign_rates() -> tuple[float, float]:
 
 @benchmark("eval.campaign_runs_per_min_1w", unit="runs/min", goal="(reference)")
 def campaign_runs_per_min_1w() -> float:
-    """16 short runs (60 m legs, ships, faults) on a LocalCluster of 1 worker process."""
+    """16 runs (150 m legs, ships, faults, ~3 CPU s each) on a LocalCluster of 1 worker process."""
     return _campaign_rates()[0]
 
 
