@@ -52,12 +52,13 @@ def _streams(seed: int):
 
 def _delay(sensor: str, kind: str, onset: float, seed: int) -> float:
     """Seconds from ``onset`` until a report shows ``kind`` on ``sensor``."""
+    from avalon_common.core.geodesy import WGS84
     from avalon_health.core import synthetic as syn
     from avalon_health.core.common import FaultKind
     from avalon_health.core.monitor import HealthMonitor
 
     s = _streams(seed)
-    offsets = {"gps": (math.degrees(80.0 / 6371008.8), 0.0), "imu": (0.8, 0.0), "wind": (1.5, 0.0)}
+    offsets = {"gps": (math.degrees(80.0 / WGS84.mean_radius_m), 0.0), "imu": (0.8, 0.0), "wind": (1.5, 0.0)}
     if kind == "jump":
         # one wild sample: the first one at or after the onset
         t_first = next(t for t, _ in s[sensor] if t >= onset)

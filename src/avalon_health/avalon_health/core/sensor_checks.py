@@ -43,6 +43,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields
 
 from avalon_common.core.angles import signed_diff, wrap_pi
+from avalon_common.core.geodesy import WGS84
 
 from .common import (
     CheckResult,
@@ -63,7 +64,7 @@ Distance = Callable[[Value, Value], float]
 ValueAngle = Callable[[Value], float]
 """value -> the angle (rad) an angle evidence is compared with, e.g. the IMU heading."""
 
-EARTH_RADIUS_M = 6371008.8  # mean radius; plenty for step-size thresholds
+EARTH_RADIUS_M = WGS84.mean_radius_m  # the mean sphere: plenty for step-size thresholds
 
 
 # --------------------------------------------------------------------------- configs
