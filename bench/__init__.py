@@ -1,6 +1,6 @@
 """Avalon's benchmarks: ``python -m bench [NAME...]`` from the workspace (``scripts/avalon bench`` runs it).
 
-Importing the package puts every source package (``src/<pkg>``) and the test helpers
+Importing the package puts every source package (``src/<pkg>``) and the test utilities
 (``tests/``: rosutil, datafiles) on ``sys.path`` once for every bench module, so a module
 also runs on its own (``python -m bench.nav_bench``) from a checkout.
 """

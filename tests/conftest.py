@@ -24,7 +24,7 @@ os.environ.setdefault("ROS_DOMAIN_ID", str(100 + os.getpid() % 100))
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
 if str(ROOT / "tests") not in sys.path:
-    sys.path.insert(0, str(ROOT / "tests"))  # shared helpers: rosutil
+    sys.path.insert(0, str(ROOT / "tests"))  # shared test modules: rosutil, datafiles
 
 
 @pytest.fixture

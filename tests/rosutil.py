@@ -1,4 +1,4 @@
-"""Helpers for tests that talk ROS: private context, waiting on conditions, node processes.
+"""For tests that talk ROS: private context, waiting on conditions, node processes.
 
 Every wait has a timeout; every started process is killed (whole process group) at teardown.
 """

@@ -3,7 +3,7 @@
 <package format="3">
   <name>avalon_common</name>
   <version>0.1.0</version>
-  <description>Shared pure helpers: angles, geodesy, the boat model, polar, QoS, heartbeat, message conversions.</description>
+  <description>Shared pure code: angles, geodesy, the boat model, polar, QoS, heartbeat, message conversions.</description>
   <maintainer email="dev@avalon.invalid">Avalon developers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>avalon_msgs</exec_depend>

@@ -25,7 +25,7 @@ setup(
     maintainer="Avalon developers",
     maintainer_email="dev@avalon.invalid",
     description=(
-        "Shared pure helpers: angles, geodesy, the boat model, polar, QoS, heartbeat, message conversions."
+        "Shared pure code: angles, geodesy, the boat model, polar, QoS, heartbeat, message conversions."
     ),
     license="Apache-2.0",
     entry_points={"console_scripts": CONSOLE_SCRIPTS},

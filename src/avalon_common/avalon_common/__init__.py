@@ -1,1 +1,1 @@
-"""Shared pure helpers: angles, geodesy, the boat model, polar, QoS, heartbeat, message conversions."""
+"""Shared pure code: angles, geodesy, the boat model, polar, QoS, heartbeat, message conversions."""

@@ -1,4 +1,4 @@
-"""Parameter descriptors and the heartbeat helper, in-process with a private domain."""
+"""Parameter descriptors and the heartbeat, in-process with a private domain."""
 
 import os
 import time

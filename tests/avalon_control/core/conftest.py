@@ -1,4 +1,4 @@
-"""Closed-loop helper: the Sailor driving the simulator core (lockstep, no ROS)."""
+"""Closed-loop fixture: the Sailor driving the simulator core (lockstep, no ROS)."""
 
 from __future__ import annotations
 
@@ -73,7 +73,7 @@ def run_sailor(
 
 @pytest.fixture
 def closed_loop():
-    """(scenario, run_sailor) helpers."""
+    """(scenario, run_sailor)."""
     return scenario, run_sailor
 
 

@@ -1,4 +1,4 @@
-"""Angle helpers. Radians everywhere.
+"""Angle wrapping and differences. Radians everywhere.
 
 Compass angles (heading, course, bearing) live in [0, 2*pi); relative angles
 (apparent wind, rudder, sail, differences) live in (-pi, pi].

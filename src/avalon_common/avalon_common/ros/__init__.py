@@ -1,1 +1,1 @@
-"""ROS-facing helpers of avalon_common (these import rclpy and messages; core/ does not)."""
+"""The ROS-facing part of avalon_common (these import rclpy and messages; core/ does not)."""

@@ -320,7 +320,7 @@ class PeriodicTick:
 
 
 class AvalonNode(Node):
-    """A Node with a heartbeat and helpers for declared, live-updatable parameters."""
+    """A Node with a heartbeat and declared, live-updatable parameters."""
 
     def __init__(self, name: str, **kwargs: Any) -> None:
         super().__init__(name, **kwargs)

@@ -291,7 +291,7 @@ class LineFramer:
 
 
 def read_chunks(path: str, chunk_size: int = 4096) -> Iterator[bytes]:
-    """Yield the bytes of the file at ``path`` in chunks of ``chunk_size`` (replay helper)."""
+    """Yield the bytes of the file at ``path`` in chunks of ``chunk_size`` (for replay)."""
     with open(path, "rb") as fh:
         while True:
             chunk = fh.read(chunk_size)

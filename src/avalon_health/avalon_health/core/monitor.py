@@ -211,7 +211,7 @@ class HealthMonitor:
         self.last_good_true_wind = (math.nan, math.nan, math.nan)
         self.last_good_sog = math.nan
 
-    # ------------------------------------------------------------------ helpers
+    # ------------------------------------------------------------------ internals
     def _fresh(self, t_sample: float, t: float) -> bool:
         return math.isfinite(t_sample) and 0.0 <= t - t_sample <= self.config.evidence_max_age_s
 

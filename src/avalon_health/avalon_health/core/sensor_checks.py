@@ -213,7 +213,7 @@ class WindCheckConfig(SensorCheckConfig):
     fluctuation_rate_mps2: float = 0.01
 
 
-# --------------------------------------------------------------------- geometry helpers
+# --------------------------------------------------------------------- geometry
 
 
 def gps_step_m(a: Value, b: Value) -> float:

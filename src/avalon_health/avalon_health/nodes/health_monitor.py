@@ -114,7 +114,7 @@ class HealthMonitorNode(AvalonNode):
             f"{'on' if config.limit_cycle.enabled else 'off'}"
         )
 
-    # ------------------------------------------------------------------ setup helpers
+    # ------------------------------------------------------------------ setup steps
     def _string_list(self, name: str, default: list[str], description: str) -> list[str]:
         """A string-array parameter; an empty default needs the type declared explicitly."""
         desc = ParameterDescriptor(name=name, description=description)

@@ -257,7 +257,7 @@ class Navigator:
         down = self.polar.best_downwind(tws)[0] if self.params.downwind_vmg else math.pi
         return up, down
 
-    # ---- helpers ------------------------------------------------------------------------
+    # ---- internals ----------------------------------------------------------------------
     def _can_maneuver(self, t: float, urgent: bool) -> bool:
         return urgent or t - self.last_maneuver_t >= self.params.min_maneuver_interval_s
 
