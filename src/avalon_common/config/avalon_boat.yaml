@@ -57,6 +57,13 @@ wind_cn: 0.01
 metacentric_height_m: 0.7   # GM, righting moment m g GM sin(heel)
 heel_tau_s: 1.0
 
+# Rudder servos: the power model of avalon_common.core.servo_power (the dynamics do not use
+# these). Servo torque = rudder force * hinge arm (the centre of pressure aft of the stock);
+# electrical power = idle + |torque * rudder rate| / efficiency (no regeneration).
+servo_hinge_arm_m: 0.02     # m, centre of pressure aft of the rudder stock (negative: ahead)
+servo_gear_efficiency: 0.5  # motor and gearbox, mechanical over electrical power, (0, 1]
+servo_idle_w: 0.3           # W, one servo at rest (electronics, holding current)
+
 # Media
 rho_air: 1.23
 rho_water: 1025.0

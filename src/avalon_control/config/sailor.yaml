@@ -60,3 +60,29 @@ sailor:
     sail.pos_boundaries_rad: [0.5235987755982988, 1.0471975511965976, 1.9198621771937625, 2.6179938779914944]
     sail.pos_hysteresis_rad: 0.08726646259971647
     sail.tack_hysteresis_rad: 0.08726646259971647
+    # wave filter (avalon_control.core.wave_filter) and rudder shaping (core.shaping)
+    wave_filter.mode: kalman
+    wave_filter.lf_accel_std_rps2: 0.003
+    wave_filter.bias_std_rps2: 0.002
+    wave_filter.wave_yaw_rate_std_rps: 0.08726646259971647
+    wave_filter.wave_damping: 0.1
+    wave_filter.heading_noise_rad: 0.008726646259971648
+    wave_filter.yaw_rate_noise_rps: 0.005235987755982988
+    wave_filter.omega_initial_rps: 1.5
+    wave_filter.omega_min_rps: 0.3
+    wave_filter.omega_max_rps: 4.0
+    wave_filter.omega_filter_s: 20.0
+    wave_filter.omega_hysteresis_rps: 0.010471975511965976
+    shaping.enabled: true
+    response: 5.0
+    shaping.deadband_max_rad: 0.017453292519943295
+    shaping.energy_budget_wh_per_day: 10.0
+    shaping.peak_factor_min: 2.0
+    shaping.peak_factor_max: 10.0
+    shaping.passthrough_min: 0.0
+    shaping.passthrough_max: 1.0
+    shaping.sea_rate_lo_rps: 0.12217304763960307
+    shaping.sea_rate_hi_rps: 0.17453292519943295
+    shaping.bandwidth_scale_min: 0.5
+    shaping.bandwidth_scale_max: 2.0
+    shaping.hinge_moment_floor_nm: 0.5

@@ -155,6 +155,10 @@ class BoatParams:
     # Heel
     metacentric_height_m: float = 0.7  # GM, righting moment m g GM sin(heel)
     heel_tau_s: float = 1.0  # 0 = quasi-static heel
+    # Rudder servos (avalon_common.core.servo_power; the dynamics do not use them)
+    servo_hinge_arm_m: float = 0.02  # centre of pressure aft of the rudder stock (- = ahead)
+    servo_gear_efficiency: float = 0.5  # motor + gearbox, mechanical / electrical power
+    servo_idle_w: float = 0.3  # electrical draw of one servo at rest (electronics, holding)
     # Media
     rho_air: float = 1.23
     rho_water: float = 1025.0
@@ -234,6 +238,12 @@ class BoatParams:
             )
         if self.rudder_limit_rad > math.pi / 2:
             raise ModelParamsError("boat parameter 'rudder_limit_rad' must be <= pi/2", "rudder_limit_rad")
+        if not 0.0 < self.servo_gear_efficiency <= 1.0:
+            raise ModelParamsError(
+                "boat parameter 'servo_gear_efficiency' must lie in (0, 1]", "servo_gear_efficiency"
+            )
+        if self.servo_idle_w < 0.0:
+            raise ModelParamsError("boat parameter 'servo_idle_w' must be >= 0", "servo_idle_w")
         if self.sail_limit_rad > math.pi:
             raise ModelParamsError("boat parameter 'sail_limit_rad' must be <= pi", "sail_limit_rad")
         object.__setattr__(self, "_k", self._pack())
@@ -327,8 +337,10 @@ class BoatParams:
         return cls(**dict(d))
 
     def digest(self) -> str:
-        """Stable hex hash of all parameters and the model version (cache key)."""
-        blob = json.dumps({"model_version": MODEL_VERSION, **self.to_dict()}, sort_keys=True)
+        """Stable hex hash of the parameters the dynamics use and the model version (cache
+        key; the servo power model's ``servo_*`` parameters change no polar)."""
+        dyn = {k: v for k, v in self.to_dict().items() if not k.startswith("servo_")}
+        blob = json.dumps({"model_version": MODEL_VERSION, **dyn}, sort_keys=True)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 

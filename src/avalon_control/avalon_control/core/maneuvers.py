@@ -49,7 +49,7 @@ from avalon_common.core.model import (
 )
 
 from .errors import ControlError
-from .sailor import Sailor, SailorConfig, SailorInputs
+from .sailor import Sailor, SailorConfig, SailorInputs, thesis_config
 
 DEG = math.pi / 180.0
 
@@ -221,10 +221,12 @@ class World:
 
 def make_sailor(controller: str, setup: WorldSetup, config: SailorConfig | None = None) -> Sailor:
     """A Sailor for ``controller`` "new" (yaw-rate cascade) or "old" (heading PID) that uses
-    the world's boat parameters (leeway correction off: the maneuvers measure steering)."""
+    the world's boat parameters (leeway correction off: the maneuvers measure steering).
+    Without ``config`` the controllers run as in the thesis's trials (figs. 20, 27): on the
+    IMU signals, no wave filter, no rudder shaping (:func:`thesis_config`)."""
     if controller not in ("new", "old"):
         raise ControlError(f"controller must be 'new' or 'old', got {controller!r}")
-    sailor = Sailor(setup.boat, config or SailorConfig())
+    sailor = Sailor(setup.boat, config or thesis_config())
     sailor.set_param("rudder_mode", "yaw_rate_cascade" if controller == "new" else "heading_pid")
     sailor.set_param("leeway.enabled", False)
     sailor.set_param("control_period_s", setup.control_period_s)

@@ -51,9 +51,11 @@ from avalon_common.core.model import (
     rudder_moment,
     rudder_water_angle,
 )
+from avalon_common.core.servo_power import hinge_moment
 
 from .errors import ControlConfigError, ControlError
 from .pid import Pid, PidGains
+from .shaping import ShapingConfig, budget_rate_limit, response_curve, shape_step
 
 DEG = math.pi / 180.0
 KNOT = 1852.0 / 3600.0
@@ -471,6 +473,10 @@ class RudderConfig:
         leeway_filter_s: low-pass time constant of the leeway correction, s (0 = none).
         heel_rudder_area: evaluate the model with the heel-dependent rudder area (eq. 39);
             sets the model's own ``heel_rudder_area`` flag, the one the simulator uses.
+        shaping: rudder command shaping (deadband, energy-budget rate limit, response;
+            :mod:`shaping`). While it is on, the yaw-acceleration feed-forward acts only
+            while the desired yaw rate is slew-limited (a planned ramp), not on every
+            change of a noisy desired rate.
     """
 
     mode: str = "yaw_rate_cascade"
@@ -491,6 +497,7 @@ class RudderConfig:
     leeway_min_speed_mps: float = 0.3
     leeway_filter_s: float = 5.0
     heel_rudder_area: bool = True
+    shaping: ShapingConfig = field(default_factory=ShapingConfig)
 
     def __post_init__(self) -> None:
         if self.mode not in RUDDER_MODES:
@@ -590,6 +597,12 @@ class RudderDecision:
     solver_residual: float = math.nan  # N m, model moment at rudder_target minus desired
 
 
+def _body_state(inp: RudderInputs) -> BoatState:
+    """The model state the rudder step evaluates (position 0, heel 0 when unknown)."""
+    heel = 0.0 if math.isnan(inp.heel) else inp.heel
+    return BoatState(0.0, 0.0, inp.heading, inp.surge, inp.sway, inp.yaw_rate, heel)
+
+
 class _HeadingTarget(NamedTuple):
     """The heading to steer (compass rad, leeway-corrected), the leeway correction and the
     heading error (rad, (-pi, pi])."""
@@ -653,13 +666,17 @@ class RudderController:
         self._r_des = None
         self.last = None
 
-    def _rate_limit(self, side: str, target: float, dt: float) -> float:
+    def _rate_limit(
+        self, side: str, target: float, dt: float, deadband: float = 0.0, rate_rps: float = math.inf
+    ) -> float:
+        """The command sent to one servo, rad: ``target`` within the travel limits, held
+        within ``deadband`` of the last command, slewed at most min(``rate_rps``, the servo
+        limit)."""
         cfg = self.config
         lim = min(cfg.limit_rad, self.params.rudder_limit_rad)
         target = min(max(target, -lim), lim)
         prev = self._prev.get(side, target)
-        step = cfg.rate_max_rps * dt
-        out = min(max(target, prev - step), prev + step)
+        out = shape_step(target, prev, deadband, min(cfg.rate_max_rps, rate_rps), dt)
         # the travel limit wins over the slew limit (e.g. right after the limit was reduced)
         out = min(max(out, -lim), lim)
         self._prev[side] = out
@@ -733,14 +750,29 @@ class RudderController:
         return _HeadingTarget(heading_opt, leeway, wrap_pi(heading_opt - inp.heading))
 
     def _commands(
-        self, angle: float, blocked: dict[str, float], working: list[str], dt: float
-    ) -> dict[str, float]:
-        """Rate-limited commands: ``angle`` for the working rudders, the stuck angle for a
-        blocked one (so its command follows where it is)."""
-        cmds = {s: self._rate_limit(s, angle, dt) for s in working}
+        self, angle: float, blocked: dict[str, float], working: list[str], dt: float, state: BoatState
+    ) -> tuple[dict[str, float], dict[str, float]]:
+        """(commands, commands without the deadband), rad: ``angle`` for the working rudders,
+        shaped (:mod:`shaping`) when that is on, and rate-limited; the stuck angle for a
+        blocked one (so its command follows where it is). The anti-windup looks at the
+        second: a rudder resting in the deadband is not a saturated one."""
+        sh = self.config.shaping
+        unheld: dict[str, float] = {}
+        cmds: dict[str, float] = {}
+        for s in working:
+            if not sh.enabled:
+                cmds[s] = unheld[s] = self._rate_limit(s, angle, dt)
+                continue
+            prev = self._prev.get(s, angle)
+            moment = hinge_moment(self.params, state, prev, s)
+            rate = budget_rate_limit(sh, moment, self.params.servo_gear_efficiency, len(working))
+            lim = min(self.config.limit_rad, self.params.rudder_limit_rad)
+            target = min(max(angle, -lim), lim)
+            unheld[s] = shape_step(target, prev, 0.0, min(self.config.rate_max_rps, rate), dt)
+            cmds[s] = self._rate_limit(s, angle, dt, response_curve(sh).deadband_rad, rate)
         for s, a in blocked.items():
-            cmds[s] = self._rate_limit(s, a, dt)
-        return cmds
+            cmds[s] = unheld[s] = self._rate_limit(s, a, dt)
+        return cmds, unheld
 
     def _heading_pid_step(
         self,
@@ -752,10 +784,10 @@ class RudderController:
     ) -> RudderDecision:
         """The old controller (ch. 3.2): one PID from heading error straight to rudder angle."""
         angle = self.old_pid.update(target.heading, inp.heading, dt, measurement_rate=inp.yaw_rate)
-        cmds = self._commands(angle, blocked, working, dt)
+        cmds, unheld = self._commands(angle, blocked, working, dt, _body_state(inp))
         sat = 0
-        if working and abs(cmds[working[0]] - angle) > 1e-12:
-            sat = 1 if angle > cmds[working[0]] else -1
+        if working and abs(unheld[working[0]] - angle) > 1e-12:
+            sat = 1 if angle > unheld[working[0]] else -1
         return RudderDecision(
             cmds["left"],
             cmds["right"],
@@ -787,15 +819,7 @@ class RudderController:
         lim = min(cfg.limit_rad, self.params.rudder_limit_rad)
         sat_prev = self._downstream_saturation(inp, working)
         r_des, ff = self._desired_yaw_rate(inp, target.heading, dt, sat_prev)
-        state = BoatState(
-            0.0,
-            0.0,
-            inp.heading,
-            inp.surge,
-            inp.sway,
-            inp.yaw_rate,
-            0.0 if math.isnan(inp.heel) else inp.heel,
-        )
+        state = _body_state(inp)
         sail = 0.0 if math.isnan(inp.sail) else inp.sail
         r_meas = self._predicted_yaw_rate(inp, state, sail, blocked, dt, t)
         torque = self.yaw_rate_pid.update(r_des, r_meas, dt, feedforward=ff, downstream_saturation=sat_prev)
@@ -810,11 +834,12 @@ class RudderController:
             blocked=blocked,
             settings=cfg.inversion,
         )
-        cmds = self._commands(inv.angle, blocked, working, dt)
-        # torque the commanded (limited, rate-limited) rudders really give
+        cmds, unheld = self._commands(inv.angle, blocked, working, dt, state)
+        # torque the commanded (limited, rate-limited) rudders really give, a rudder resting
+        # in the deadband taken where it would have gone (that is no saturation)
         if working:
             achieved = inv.moment_without_rudders + sum(
-                rudder_moment(self.params, state, inp.env, cmds[s], s, t) for s in working
+                rudder_moment(self.params, state, inp.env, unheld[s], s, t) for s in working
             )
         else:
             achieved = inv.torque_achieved
@@ -870,11 +895,15 @@ class RudderController:
         r_prev = self._r_des if self._r_des is not None else inp.yaw_rate
         max_step = cfg.yaw_accel_max_rps2 * dt
         r_des = min(max(r_raw, r_prev - max_step), r_prev + max_step)
+        ramping = r_des != r_raw
         r_des = min(max(r_des, -cfg.yaw_rate_max_rps), cfg.yaw_rate_max_rps)
         # feed-forward of the planned yaw acceleration (I_z * d r*/dt): a yaw-rate ramp
-        # then needs no integral action, which would overshoot at the ramp's end
+        # then needs no integral action, which would overshoot at the ramp's end. With the
+        # shaping on only a ramp is fed forward: differencing every step's desired rate
+        # would turn its noise into torque steps of I_z / dt times it.
         ff = 0.0
-        if cfg.yaw_accel_feedforward and self._r_des is not None:
+        planned = ramping or not cfg.shaping.enabled
+        if cfg.yaw_accel_feedforward and self._r_des is not None and planned:
             ff = self.params.inertia_z_kgm2 * (r_des - self._r_des) / dt
         self._r_des = r_des
         return r_des, ff

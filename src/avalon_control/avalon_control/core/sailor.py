@@ -18,12 +18,14 @@ from dataclasses import dataclass, field, fields, is_dataclass, replace
 from typing import Any, Union
 
 from avalon_common.core.angles import wrap_2pi
-from avalon_common.core.model import Actuators, BoatParams, Environment
+from avalon_common.core.model import Actuators, BoatParams, BoatState, Environment, derivatives
 
 from .errors import ControlConfigError, ControlError
 from .observer import VelocityObserver
 from .rudder import DEG, RUDDER_MODES, RudderConfig, RudderController, RudderDecision, RudderInputs
 from .sail import SailConfig, SailController, SailDecision
+from .shaping import RESPONSE_MAX, RESPONSE_MIN, response_curve, sea_factor
+from .wave_filter import WAVE_FILTER_MODES, WaveEstimate, WaveFilter, WaveFilterConfig
 
 # --------------------------------------------------------------------------------------
 # Configuration and its flat parameter view
@@ -40,12 +42,15 @@ class SailorConfig:
             inversion uses, s (0 = raw GPS); see :mod:`observer`.
         rudder: rudder controller parameters.
         sail: sail trim parameters.
+        wave_filter: the wave filter between the IMU and the rudder controller
+            (:mod:`wave_filter`); "off" hands the IMU heading and yaw rate straight on.
     """
 
     control_period_s: float = 0.1
     velocity_filter_s: float = 1.0
     rudder: RudderConfig = field(default_factory=RudderConfig)
     sail: SailConfig = field(default_factory=SailConfig)
+    wave_filter: WaveFilterConfig = field(default_factory=WaveFilterConfig)
 
     def __post_init__(self) -> None:
         if not 0.001 <= self.control_period_s <= 2.0:
@@ -139,6 +144,100 @@ def _pid_specs(
             0.01,
             100.0,
             f"{what} back-calculation time constant, s",
+        ),
+    ]
+
+
+def _wave_filter_specs() -> list[ParamSpec]:
+    def f(name: str, lo: float, hi: float, text: str) -> ParamSpec:
+        return ParamSpec(f"wave_filter.{name}", f"wave_filter.{name}", "float", lo, hi, text)
+
+    return [
+        ParamSpec(
+            "wave_filter.mode",
+            "wave_filter.mode",
+            "str",
+            description="wave filter between the IMU and the rudder loops: off (steer the IMU "
+            "heading and yaw rate) or kalman (steer the low-frequency estimate)",
+            choices=WAVE_FILTER_MODES,
+        ),
+        f(
+            "lf_accel_std_rps2",
+            1e-5,
+            10.0,
+            "process noise of the low-frequency yaw acceleration, rad/s^2 per sqrt(s) (its bandwidth)",
+        ),
+        f("bias_std_rps2", 1e-6, 1.0, "random walk of the yaw-acceleration bias, rad/s^2 per sqrt(s)"),
+        f("wave_yaw_rate_std_rps", 1e-4, 2.0, "expected standard deviation of the wave yaw rate, rad/s"),
+        f("wave_damping", 0.01, 0.99, "relative damping of the 2nd-order wave model"),
+        f("heading_noise_rad", 1e-4, 0.5, "IMU heading noise (standard deviation), rad"),
+        f("yaw_rate_noise_rps", 1e-5, 0.5, "IMU yaw-rate noise (standard deviation), rad/s"),
+        f("omega_initial_rps", 0.05, 20.0, "wave encounter frequency before the first estimate, rad/s"),
+        f("omega_min_rps", 0.05, 20.0, "lowest wave encounter frequency accepted, rad/s"),
+        f("omega_max_rps", 0.05, 20.0, "highest wave encounter frequency accepted, rad/s"),
+        f("omega_filter_s", 0.1, 600.0, "time constant of the encounter-frequency estimate, s"),
+        f(
+            "omega_hysteresis_rps",
+            0.0,
+            1.0,
+            "the wave yaw rate must swing past +-this for a zero crossing (frequency estimate), rad/s",
+        ),
+    ]
+
+
+def _shaping_specs() -> list[ParamSpec]:
+    def f(name: str, lo: float, hi: float, text: str) -> ParamSpec:
+        return ParamSpec(f"shaping.{name}", f"rudder.shaping.{name}", "float", lo, hi, text)
+
+    return [
+        ParamSpec(
+            "shaping.enabled",
+            "rudder.shaping.enabled",
+            "bool",
+            description="shape the rudder command: deadband, energy-budget rate limit, response",
+        ),
+        ParamSpec(
+            "response",
+            "rudder.shaping.response",
+            "float",
+            RESPONSE_MIN,
+            RESPONSE_MAX,
+            "autopilot response, 1 (calm: least rudder effort) .. 9 (tight: most accurate); sets "
+            "the deadband, the rate-limit factor and the wave filter's bandwidth (docs: the tuning "
+            "section of the README)",
+        ),
+        f("deadband_max_rad", 0.0, 0.2, "deadband on the rudder change at response 1 (0 at 9), rad"),
+        f(
+            "energy_budget_wh_per_day",
+            0.01,
+            1e4,
+            "steering work above the servos' idle draw afforded, all servos, Wh per day",
+        ),
+        f("peak_factor_min", 0.01, 1e3, "rate limit over the budget's mean rudder speed at response 1"),
+        f("peak_factor_max", 0.01, 1e3, "rate limit over the budget's mean rudder speed at response 9"),
+        f(
+            "passthrough_min",
+            0.0,
+            1.0,
+            "share of the estimated wave motion the rudder loops see at response 1 (0 = low-frequency "
+            "motion only)",
+        ),
+        f(
+            "passthrough_max",
+            0.0,
+            1.0,
+            "share of the estimated wave motion the rudder loops see at response 9 (1 = all of it, "
+            "sensor noise removed)",
+        ),
+        f("sea_rate_lo_rps", 1e-4, 2.0, "wave yaw-rate RMS where the wave passthrough starts to fall, rad/s"),
+        f("sea_rate_hi_rps", 1e-4, 2.0, "wave yaw-rate RMS where the wave passthrough reaches 0, rad/s"),
+        f("bandwidth_scale_min", 0.01, 100.0, "factor on the wave filter's LF bandwidth at response 1"),
+        f("bandwidth_scale_max", 0.01, 100.0, "factor on the wave filter's LF bandwidth at response 9"),
+        f(
+            "hinge_moment_floor_nm",
+            1e-3,
+            1e3,
+            "least hinge moment the energy-budget rate limit assumes, N m",
         ),
     ]
 
@@ -410,6 +509,8 @@ PARAM_SPECS: tuple[ParamSpec, ...] = tuple(
             0.7,
             "tack hysteresis margin around 0 and pi, rad",
         ),
+        *_wave_filter_specs(),
+        *_shaping_specs(),
     ]
 )
 
@@ -502,6 +603,12 @@ def config_from_params(params: Mapping[str, ParamValue], base: SailorConfig | No
     return cfg
 
 
+def thesis_config(base: SailorConfig | None = None) -> SailorConfig:
+    """``base`` (default config) with the wave filter and the rudder shaping off: the
+    controllers as the thesis runs them (ch. 3.2 PID, ch. 4.3 cascade on the IMU signals)."""
+    return config_from_params({"wave_filter.mode": "off", "shaping.enabled": False}, base)
+
+
 def _check_specs_cover_config() -> None:
     """Every scalar leaf of SailorConfig (except fixed internals) has a ParamSpec."""
     covered = {s.path for s in PARAM_SPECS}
@@ -592,6 +699,10 @@ class ControllerStatus:
     evaluations of the torque function (sampling included); solver_residual: model moment
     at the inverted angle minus the desired torque, N·m (torque_achieved is the moment at
     the command actually sent, after the rudder slew limit).
+    heading_lf, yaw_rate_lf: the wave filter's low-frequency heading (compass rad) and yaw
+    rate (rad/s) the rudder loops steered by; wave_frequency: its encounter-frequency
+    estimate, rad/s (all NaN with the wave filter off). heading and yaw_rate_measured stay
+    the IMU's.
     """
 
     stamp: float
@@ -620,6 +731,9 @@ class ControllerStatus:
     true_wind_speed: float
     true_wind_dir: float
     blocked_rudder: str
+    heading_lf: float = math.nan
+    yaw_rate_lf: float = math.nan
+    wave_frequency: float = math.nan
 
 
 def true_wind_from_apparent(
@@ -651,17 +765,24 @@ class Sailor:
         self._last_t: float | None = None
         self._env = Environment(0.0, 0.0)
         self.observer = VelocityObserver(self.config.velocity_filter_s)
+        self.wave_filter = WaveFilter(self.config.wave_filter)
         self.last_status: ControllerStatus | None = None
         self.last_command: ActuatorCommand | None = None
         # (t, inputs, rudder decision, sail decision) of the last step, for status()
-        self._step: tuple[float, SailorInputs, RudderDecision, SailDecision, Environment, str] | None = None
+        self._step: (
+            tuple[float, SailorInputs, RudderDecision, SailDecision, Environment, str, WaveEstimate | None]
+            | None
+        ) = None
 
     # -- configuration -----------------------------------------------------------------
     def set_config(self, config: SailorConfig) -> None:
         """Apply a whole new configuration at once (controller state kept)."""
+        if config.wave_filter.mode != self.config.wave_filter.mode:
+            self.wave_filter.reset()
         self.config = config
         self.rudder.set_config(config.rudder)
         self.sail.set_config(config.sail)
+        self.wave_filter.set_config(config.wave_filter)
 
     def set_param(self, name: str, value: ParamValue) -> None:
         """Change one flat parameter (see :data:`PARAM_SPECS`); effective next update.
@@ -685,6 +806,7 @@ class Sailor:
         self.sail.reset()
         self._last_t = None
         self.observer.reset()
+        self.wave_filter.reset()
 
     # -- control step ------------------------------------------------------------------
     def update(self, t: float, inp: SailorInputs) -> tuple[ActuatorCommand, ControllerStatus]:
@@ -755,6 +877,9 @@ class Sailor:
             Actuators(rl, rr, sl),
             t,
         )
+        act = Actuators(rl, rr, sl)
+        wave = self._wave_estimate(dt, inp, surge, sway, act, t)
+        heading_ctl, rate_ctl = (h, inp.yaw_rate) if wave is None else wave.steered(self._passthrough(wave))
 
         sd = self.sail.update(
             inp.apparent_wind_angle,
@@ -766,13 +891,13 @@ class Sailor:
         )
         sail_now = inp.sail_measured if not math.isnan(inp.sail_measured) else sd.command
         if inp.safe_mode:
-            rd = self.rudder.safe(h, dt)
+            rd = self.rudder.safe(heading_ctl, dt)
         else:
             rd = self.rudder.update(
                 RudderInputs(
                     heading_cmd=inp.heading_cmd,
-                    heading=h,
-                    yaw_rate=inp.yaw_rate,
+                    heading=heading_ctl,
+                    yaw_rate=rate_ctl,
                     heel=inp.heel,
                     surge=surge,
                     sway=sway,
@@ -789,8 +914,33 @@ class Sailor:
         cmd = ActuatorCommand(rd.rudder_left, rd.rudder_right, sd.command)
         self.last_command = cmd
         self.last_status = None
-        self._step = (t, inp, rd, sd, self._env, self.config.rudder.mode)
+        self._step = (t, inp, rd, sd, self._env, self.config.rudder.mode, wave)
         return cmd
+
+    def _passthrough(self, wave: WaveEstimate) -> float:
+        """Share of the estimated wave motion the rudder loops see: the response curve's
+        times the sea factor with the shaping on, none (LF motion only) with it off."""
+        shaping = self.config.rudder.shaping
+        if not shaping.enabled:
+            return 0.0
+        return response_curve(shaping).wave_passthrough * sea_factor(shaping, wave.wave_yaw_rate_rms)
+
+    def _wave_estimate(
+        self, dt: float, inp: SailorInputs, surge: float, sway: float, act: Actuators, t: float
+    ) -> WaveEstimate | None:
+        """The wave filter's LF estimate for this step (None when it is off). Its model input
+        is the shared model's yaw acceleration at the previous LF estimate with the measured
+        actuators and the estimated wind."""
+        if self.config.wave_filter.mode == "off":
+            return None
+        last = self.wave_filter.last
+        heading, rate = (inp.heading, inp.yaw_rate) if last is None else (last.heading, last.yaw_rate)
+        heel = 0.0 if math.isnan(inp.heel) else inp.heel
+        state = BoatState(0.0, 0.0, heading, surge, sway, rate, heel)
+        shaping = self.config.rudder.shaping
+        self.wave_filter.bandwidth_scale = response_curve(shaping).bandwidth_scale if shaping.enabled else 1.0
+        accel = derivatives(self.rudder.params, state, self._env, act, t)[5]
+        return self.wave_filter.update(dt, inp.heading, inp.yaw_rate, accel)
 
     def status(self) -> ControllerStatus:
         """The tuning record of the last :meth:`command` step (built once, then cached).
@@ -801,7 +951,7 @@ class Sailor:
             return self.last_status
         if self._step is None:
             raise ControlError("sailor status asked for before the first control step")
-        t, inp, rd, sd, env, mode = self._step
+        t, inp, rd, sd, env, mode, wave = self._step
         blocked_names = ",".join(sorted(s for s, a in inp.blocked.items() if not math.isnan(a)))
         status = ControllerStatus(
             stamp=t,
@@ -830,6 +980,9 @@ class Sailor:
             true_wind_speed=env.true_wind_speed,
             true_wind_dir=env.true_wind_dir,
             blocked_rudder=blocked_names,
+            heading_lf=math.nan if wave is None else wave.heading,
+            yaw_rate_lf=math.nan if wave is None else wave.yaw_rate,
+            wave_frequency=math.nan if wave is None else wave.omega_e,
         )
         self.last_status = status
         return status
@@ -845,6 +998,7 @@ __all__ = [
     "SailorInputs",
     "config_from_params",
     "config_to_params",
+    "thesis_config",
     "true_wind_from_apparent",
     "with_param",
     "DEG",
