@@ -2,7 +2,8 @@
 from the repo root.
 
 * control.heading_rms_deg / control.heading_rms_deg_old: heading-hold RMS error (deg) of the
-  new cascade and the old heading PID in the simulator core (lockstep, no ROS), 0.5 m
+  default controller (cascade, wave filter, shaped rudder) and the old heading PID (on the
+  IMU signals, as in the thesis) in the simulator core (lockstep, no ROS), 0.5 m
   waves, gusts, default sensor noise, seeds 1-3, 60 s each (first 10 s skipped), mean of
   the three RMS values. Leeway correction off: this measures steering only.
 * control.loop_area_ratio: reverse-spiral hysteresis-loop area of the new controller over
@@ -14,6 +15,21 @@ from the repo root.
   ``imu/data`` publish to the arrival of the ``control/actuators`` message stamped t_k,
   99th percentile over 400 ticks (after 20 warm-up ticks). Ticks follow each other at
   once, as in a lockstep run. Needs the built workspace (``scripts/avalon bench`` sources it).
+* control.rudder_travel_deg_per_min / control.rudder_energy_wh_per_day (and their ``_cascade``
+  and ``_old`` rows, control.effort_heading_rms_deg, control.effort_heading_lf_rms_deg): one
+  set of runs, three controllers side by side: the old heading PID, the thesis cascade on the
+  IMU (wave filter and shaping off) and the default (wave filter, shaped rudder). Runs: a
+  10-minute heading hold on a close reach (60 deg TWA) and on a broad reach (135 deg TWA),
+  each in 0.6 m and in 1.5 m waves (3.5 s, travelling downwind) with gusts, leeway
+  correction off, seed 1; and the default mission (`default` scenario without traffic and
+  faults, the batch stack, to its finish). Travel: the left rudder's simulated angle, sum of
+  |change| per minute after the first 10 s; energy: both servos through
+  :mod:`avalon_common.core.servo_power` (boat YAML parameters) as Wh/day; heading RMS: the
+  true heading against the command (the mission: against the sailor's corrected command,
+  without the 20 s after each command change of more than 10 deg); "LF": the same after a
+  10 s centred moving average (the wave-frequency yaw taken out). Each row is the worst
+  (travel, heading) or the mean (energy) of the five runs; ``python -m bench.control_bench
+  effort`` prints the whole table. About 3 CPU min.
 * control.latency_floor_p99_ms: the same harness with a null node in place of the sailor
   (bench/echo_node.py: same subscriptions, QoS and executor, answers each IMU sample at
   once): what DDS, rclpy and the machine cost before the sailor does any work. On these
@@ -59,10 +75,11 @@ def heading_rms(mode: str, seed: int, duration_s: float = 60.0) -> float:
     import numpy as np
 
     from avalon_control.core.inputs import InputLatch
-    from avalon_control.core.sailor import Sailor
+    from avalon_control.core.sailor import Sailor, thesis_config
     from avalon_sim.core.simulation import run_closed_loop
 
-    sailor = Sailor()
+    # the old PID as the thesis ran it (on the IMU signals); the cascade as configured by default
+    sailor = Sailor(config=thesis_config() if mode == "heading_pid" else None)
     sailor.set_param("rudder_mode", mode)
     sailor.set_param("leeway.enabled", False)
     latch = InputLatch()
@@ -244,6 +261,233 @@ def _latency_run(cmd: list[str], ticks: int, warmup: int, name: str = "sailor") 
             os.killpg(proc.pid, signal.SIGKILL)
     return lat
 
+
+# --- rudder effort: three controllers side by side ------------------------------------------
+
+EFFORT_CONTROLLERS = ("old", "cascade", "new")
+EFFORT_SEAS = (
+    ("close reach", 330.0, 0.6),
+    ("close reach", 330.0, 1.5),
+    ("broad reach", 135.0, 0.6),
+    ("broad reach", 135.0, 1.5),
+)
+EFFORT_DURATION_S = 600.0
+_EFFORT: dict[str, list[dict[str, Any]]] = {}
+
+
+def effort_config(controller: str) -> Any:
+    """SailorConfig of ``controller``: "old" heading PID and "cascade" as in the thesis (no
+    wave filter, no shaping), "new" the default."""
+    from avalon_control.core.sailor import SailorConfig, config_from_params, thesis_config
+
+    if controller == "new":
+        return SailorConfig()
+    if controller == "cascade":
+        return thesis_config()
+    return config_from_params({"rudder_mode": "heading_pid"}, thesis_config())
+
+
+def _effort_scenario(heading_deg: float, waves_m: float) -> dict[str, Any]:
+    return {
+        "name": "control-effort",
+        "origin": {"lat_deg": 46.5, "lon_deg": -4.0},
+        "start": {
+            "heading_deg": heading_deg,
+            "speed_kn": 4.0,
+            "sail_deg": 45.0 if heading_deg > 180 else -45.0,
+        },
+        "environment": {
+            "wind": {
+                "speed_kn": 12.0,
+                "from_deg": 270.0,
+                "gusts": {"speed_std_kn": 1.5, "speed_tau_s": 8.0, "dir_std_deg": 5.0, "dir_tau_s": 30.0},
+            },
+            "waves": {"height_m": waves_m, "period_s": 3.5, "towards_deg": 90.0},
+        },
+        "route": {"waypoints": [{"x_m": 1000.0, "y_m": 0.0}]},
+        "sim": {"physics_dt_s": 0.02, "control_period_s": 0.1, "seed": 1, "duration_s": EFFORT_DURATION_S},
+    }
+
+
+def _effort_figures(traj: Any, cmd: Any, keep: Any, params: Any) -> dict[str, float]:
+    """Travel (deg/min), energy (Wh/day), heading RMS and LF heading RMS (deg) of one run;
+    ``cmd`` the heading steered (compass rad per period), ``keep`` the periods counted."""
+    import numpy as np
+
+    from avalon_common.core.servo_power import energy_wh_per_day, steering_power_w
+
+    t = traj.t
+    late = t >= 10.0
+    rudder = np.degrees(traj.rudder_left[late])
+    minutes = (t[late][-1] - t[late][0]) / 60.0
+    power = steering_power_w(
+        params,
+        t[late],
+        traj.u[late],
+        traj.v[late],
+        traj.yaw_rate[late],
+        traj.heel[late],
+        {"left": traj.rudder_left[late], "right": traj.rudder_right[late]},
+    )
+    err = np.degrees(np.angle(np.exp(1j * (traj.heading - cmd))))
+    lf = np.convolve(err, np.ones(100) / 100.0, mode="same")
+    ok = keep & late
+    ok[-50:] = False  # the moving average's edge
+    return {
+        "travel": float(np.sum(np.abs(np.diff(rudder))) / minutes),
+        "energy": energy_wh_per_day(t[late], power),
+        "rms": float(np.sqrt(np.mean(err[ok] ** 2))),
+        "lf_rms": float(np.sqrt(np.mean(lf[ok] ** 2))),
+    }
+
+
+def _effort_hold(controller: str, heading_deg: float, waves_m: float) -> dict[str, float]:
+    import numpy as np
+
+    from avalon_common.core.model import BoatParams
+    from avalon_control.core.inputs import InputLatch
+    from avalon_control.core.sailor import Sailor
+    from avalon_sim.core.simulation import run_closed_loop
+
+    sailor = Sailor(config=effort_config(controller))
+    sailor.set_param("leeway.enabled", False)
+    latch = InputLatch()
+    latch.on_heading_cmd(math.radians(heading_deg))
+
+    def ctl(t: float, records: list[Any]) -> Any:
+        latch.feed(records)
+        return sailor.command(t, latch.inputs()) if latch.ready else None
+
+    traj = run_closed_loop(_effort_scenario(heading_deg, waves_m), ctl, seed=1)
+    n = len(traj.t)
+    return _effort_figures(traj, np.full(n, math.radians(heading_deg)), np.ones(n, bool), BoatParams())
+
+
+def _effort_mission(controller: str) -> dict[str, float]:
+    """The default mission (no traffic, no faults) sailed by the batch stack to its finish."""
+    import numpy as np
+
+    from avalon_sim.core.scenario import load_scenario
+    from avalon_sim.core.simulation import run_closed_loop
+    from avalon_tools.core.batch import StackController, StackOptions
+    from avalon_tools.core.evaluation import load_scenario_dict
+
+    data = load_scenario_dict("default")
+    data["traffic"] = {"ships": []}
+    data["faults"] = []
+    sc = load_scenario(data)
+    stack = StackController(sc, StackOptions(sailor=effort_config(controller)))
+    steered = [math.nan]
+
+    def ctl(t: float, records: list[Any]) -> Any:
+        cmd = stack(t, records)
+        last = stack.sailor.rudder.last
+        steered.append(last.heading_cmd_corrected if last is not None else math.nan)
+        return cmd
+
+    traj = run_closed_loop(sc, ctl, until=lambda: stack.completed)
+    cmd = np.array(steered[: len(traj.t)])
+    cmd = np.where(np.isnan(cmd), traj.heading, cmd)
+    # the 20 s after each change of the steered heading by more than 10 deg in 1 s are a manoeuvre
+    jump = np.abs(np.angle(np.exp(1j * (cmd[10:] - cmd[:-10])))) > math.radians(10.0)
+    keep = np.ones(len(cmd), bool)
+    for i in np.flatnonzero(jump):
+        keep[i : i + 10 + 200] = False
+    out = _effort_figures(traj, cmd, keep, sc.boat)
+    out["completed"] = float(stack.completed)
+    out["time_s"] = float(traj.t[-1])
+    return out
+
+
+def effort_runs() -> dict[str, list[dict[str, Any]]]:
+    """{controller: [one row per run]} for the three controllers (computed once per process)."""
+    if not _EFFORT:
+        for c in EFFORT_CONTROLLERS:
+            rows = []
+            for point, hdg, waves in EFFORT_SEAS:
+                rows.append({"run": f"{point}, {waves:g} m", **_effort_hold(c, hdg, waves)})
+            rows.append({"run": "default mission", **_effort_mission(c)})
+            _EFFORT[c] = rows
+    return _EFFORT
+
+
+def effort_table() -> str:
+    """The three controllers' runs as a markdown table."""
+    names = {"old": "old heading PID", "cascade": "thesis cascade (IMU)", "new": "wave filter + shaping"}
+    lines = [
+        "| run | controller | rudder travel °/min | energy Wh/day | heading RMS ° | LF heading RMS ° |",
+        "| --- | --- | ---: | ---: | ---: | ---: |",
+    ]
+    runs = effort_runs()
+    for i in range(len(runs["new"])):
+        for c in EFFORT_CONTROLLERS:
+            r = runs[c][i]
+            lines.append(
+                f"| {r['run']} | {names[c]} | {r['travel']:.0f} | {r['energy']:.1f} | {r['rms']:.2f} | "
+                f"{r['lf_rms']:.2f} |"
+            )
+    return "\n".join(lines)
+
+
+def _worst(controller: str, key: str) -> float:
+    return max(r[key] for r in effort_runs()[controller])
+
+
+def _mean(controller: str, key: str) -> float:
+    return statistics.fmean(r[key] for r in effort_runs()[controller])
+
+
+@benchmark("control.rudder_travel_deg_per_min", unit="deg/min", goal="<= 300")
+def rudder_travel() -> float:
+    """Default controller: worst rudder travel of the five effort runs."""
+    return _worst("new", "travel")
+
+
+@benchmark("control.rudder_travel_deg_per_min_cascade", unit="deg/min", goal="(thesis cascade, same runs)")
+def rudder_travel_cascade() -> float:
+    return _worst("cascade", "travel")
+
+
+@benchmark("control.rudder_travel_deg_per_min_old", unit="deg/min", goal="(old heading PID, same runs)")
+def rudder_travel_old() -> float:
+    return _worst("old", "travel")
+
+
+@benchmark("control.rudder_travel_ratio", unit="ratio", goal="< 1 (default / thesis cascade, mean)")
+def rudder_travel_ratio() -> float:
+    return _mean("new", "travel") / _mean("cascade", "travel")
+
+
+@benchmark("control.rudder_energy_wh_per_day", unit="Wh/day", goal="(reported; mean of the runs)")
+def rudder_energy() -> float:
+    return _mean("new", "energy")
+
+
+@benchmark("control.rudder_energy_wh_per_day_cascade", unit="Wh/day", goal="(thesis cascade)")
+def rudder_energy_cascade() -> float:
+    return _mean("cascade", "energy")
+
+
+@benchmark("control.rudder_energy_wh_per_day_old", unit="Wh/day", goal="(old heading PID)")
+def rudder_energy_old() -> float:
+    return _mean("old", "energy")
+
+
+@benchmark("control.effort_heading_rms_deg", unit="deg", goal="<= 2 (worst of the effort runs)")
+def effort_heading_rms() -> float:
+    return _worst("new", "rms")
+
+
+@benchmark("control.effort_heading_lf_rms_deg", unit="deg", goal="<= 2 (worst, wave yaw averaged out)")
+def effort_heading_lf_rms() -> float:
+    return _worst("new", "lf_rms")
+
+
+if __name__ == "__main__" and sys.argv[1:] == ["effort"]:
+    t0 = time.perf_counter()
+    print(effort_table())
+    print(f"({time.perf_counter() - t0:.0f} s)")
+    raise SystemExit(0)
 
 if __name__ == "__main__":
     for name, fn in (

@@ -28,3 +28,6 @@ float64 apparent_wind_angle           # rad, (-pi, pi], + = from starboard
 float64 leeway_correction             # rad, added to the desired heading (eq. 17); 0 when off
 uint8 point_of_sail                   # avalon_msgs/HeadingCommand POINT_OF_SAIL_*
 bool blocked_rudder_compensation      # true: one rudder is blocked and its torque is held constant (eq. 29)
+float64 heading_lf                    # rad, [0, 2pi) compass, the wave filter's low-frequency heading the loops steer; NaN when the filter is off
+float64 yaw_rate_lf                   # rad/s, the wave filter's low-frequency yaw rate; NaN when the filter is off
+float64 wave_frequency                # rad/s, the wave filter's encounter-frequency estimate; NaN when the filter is off

@@ -97,6 +97,8 @@ def test_sailor_steers_and_applies_parameters_at_once(sailor_process):
         assert s.desired_yaw_rate > 0.0 and s.desired_torque > 0.0
         assert cmds[-1].rudder_left > 0.0  # turn to starboard towards 30 deg
         assert s.desired_heading == pytest.approx(math.radians(30.0) + s.leeway_correction)
+        # the wave filter's low-frequency estimate the loops steered by, for plots
+        assert math.isfinite(s.heading_lf) and math.isfinite(s.yaw_rate_lf) and s.wave_frequency > 0.0
 
         params = AsyncParameterClient(node, "sailor")
         assert params.wait_for_services(10.0)

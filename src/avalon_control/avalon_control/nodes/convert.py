@@ -69,6 +69,9 @@ def status_to_msg(s: CoreStatus, stamp: Time) -> ControllerStatus:
     msg.leeway_correction = float(s.leeway_correction)
     msg.point_of_sail = POINT_OF_SAIL.get(s.point_of_sail, HeadingCommand.POINT_OF_SAIL_CLOSE_HAULED)
     msg.blocked_rudder_compensation = bool(s.blocked_rudder)
+    msg.heading_lf = float(s.heading_lf)
+    msg.yaw_rate_lf = float(s.yaw_rate_lf)
+    msg.wave_frequency = float(s.wave_frequency)
     return msg
 
 
