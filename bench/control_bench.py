@@ -29,7 +29,8 @@ from the repo root.
   without the 20 s after each command change of more than 10 deg); "LF": the same after a
   10 s centred moving average (the wave-frequency yaw taken out). Each row is the worst
   (travel, heading) or the mean (energy) of the five runs; ``python -m bench.control_bench
-  effort`` prints the whole table. About 3 CPU min.
+  effort`` prints the whole table (about 3 CPU min), ``python -m bench.control_bench
+  response`` the default controller's 0.6 m holds at responses 1, 3, 5, 7, 9.
 * control.latency_floor_p99_ms: the same harness with a null node in place of the sailor
   (bench/echo_node.py: same subscriptions, QoS and executor, answers each IMU sample at
   once): what DDS, rclpy and the machine cost before the sailor does any work. On these
@@ -330,18 +331,22 @@ def _effort_figures(traj: Any, cmd: Any, keep: Any, params: Any) -> dict[str, fl
         {"left": traj.rudder_left[late], "right": traj.rudder_right[late]},
     )
     err = np.degrees(np.angle(np.exp(1j * (traj.heading - cmd))))
-    lf = np.convolve(err, np.ones(100) / 100.0, mode="same")
+    lf = np.convolve(err, np.ones(101) / 101.0, mode="same")
     ok = keep & late
-    ok[-50:] = False  # the moving average's edge
+    # the moving average counts only where its whole window is kept (and not at the ends)
+    window_ok = np.convolve((~ok).astype(float), np.ones(101), mode="same") == 0.0
+    window_ok[:50] = window_ok[-50:] = False
     return {
         "travel": float(np.sum(np.abs(np.diff(rudder))) / minutes),
         "energy": energy_wh_per_day(t[late], power),
         "rms": float(np.sqrt(np.mean(err[ok] ** 2))),
-        "lf_rms": float(np.sqrt(np.mean(lf[ok] ** 2))),
+        "lf_rms": float(np.sqrt(np.mean(lf[window_ok] ** 2))),
     }
 
 
-def _effort_hold(controller: str, heading_deg: float, waves_m: float) -> dict[str, float]:
+def _effort_hold(
+    controller: str, heading_deg: float, waves_m: float, response: float | None = None
+) -> dict[str, float]:
     import numpy as np
 
     from avalon_common.core.model import BoatParams
@@ -351,6 +356,8 @@ def _effort_hold(controller: str, heading_deg: float, waves_m: float) -> dict[st
 
     sailor = Sailor(config=effort_config(controller))
     sailor.set_param("leeway.enabled", False)
+    if response is not None:
+        sailor.set_param("response", response)
     latch = InputLatch()
     latch.on_heading_cmd(math.radians(heading_deg))
 
@@ -426,6 +433,27 @@ def effort_table() -> str:
                 f"| {r['run']} | {names[c]} | {r['travel']:.0f} | {r['energy']:.1f} | {r['rms']:.2f} | "
                 f"{r['lf_rms']:.2f} |"
             )
+    for c in EFFORT_CONTROLLERS:
+        m = runs[c][-1]
+        lines.append(f"\ndefault mission, {names[c]}: completed {m['completed']:.0f}, {m['time_s']:.0f} s")
+    return "\n".join(lines)
+
+
+def response_table(responses: tuple[float, ...] = (1.0, 3.0, 5.0, 7.0, 9.0)) -> str:
+    """The default controller's 10-minute 0.6 m holds at each ``response`` (markdown)."""
+    lines = [
+        "| response | run | rudder travel °/min | energy Wh/day | heading RMS ° | LF heading RMS ° |",
+        "| ---: | --- | ---: | ---: | ---: | ---: |",
+    ]
+    for resp in responses:
+        for point, hdg, waves in EFFORT_SEAS:
+            if waves != 0.6:
+                continue
+            r = _effort_hold("new", hdg, waves, resp)
+            lines.append(
+                f"| {resp:g} | {point}, {waves:g} m | {r['travel']:.0f} | {r['energy']:.1f} | "
+                f"{r['rms']:.2f} | {r['lf_rms']:.2f} |"
+            )
     return "\n".join(lines)
 
 
@@ -483,9 +511,9 @@ def effort_heading_lf_rms() -> float:
     return _worst("new", "lf_rms")
 
 
-if __name__ == "__main__" and sys.argv[1:] == ["effort"]:
+if __name__ == "__main__" and sys.argv[1:2] in (["effort"], ["response"]):
     t0 = time.perf_counter()
-    print(effort_table())
+    print(effort_table() if sys.argv[1] == "effort" else response_table())
     print(f"({time.perf_counter() - t0:.0f} s)")
     raise SystemExit(0)
 

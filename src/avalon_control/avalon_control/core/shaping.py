@@ -37,6 +37,7 @@ Angles rad, rates rad/s, moments N·m, energy Wh, power W.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -115,6 +116,7 @@ class ResponseCurve:
     bandwidth_scale: float
 
 
+@functools.lru_cache(maxsize=64)
 def response_curve(cfg: ShapingConfig) -> ResponseCurve:
     """The documented curve (module docstring) at ``cfg.response``."""
     s = (cfg.response - RESPONSE_MIN) / (RESPONSE_MAX - RESPONSE_MIN)

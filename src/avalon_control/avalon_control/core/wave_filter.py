@@ -175,9 +175,6 @@ class EncounterFrequency:
         return self.omega
 
 
-_H = np.array([[1.0, 0.0, 0.0, 1.0, 0.0], [0.0, 1.0, 0.0, 0.0, 1.0]])
-
-
 class WaveFilter:
     """Kalman wave filter (module docstring); ``update`` once per control step."""
 
@@ -259,23 +256,40 @@ class WaveFilter:
         f[0, 2] = 0.5 * dt * dt
         f[1, 2] = dt
         f[3:5, 3:5] = wave_transition(omega, cfg.wave_damping, dt)
-        u = np.array([0.5 * dt * dt * accel, dt * accel, 0.0, 0.0, 0.0])
-        self._x = f @ x + u
-        kw2 = 4.0 * cfg.wave_damping * omega * cfg.wave_yaw_rate_std_rps**2
+        x = f @ x
+        x[0] += 0.5 * dt * dt * accel
+        x[1] += dt * accel
+        self._x = x
         lf_std = cfg.lf_accel_std_rps2 * self.bandwidth_scale
-        q = np.diag([0.0, lf_std**2 * dt, cfg.bias_std_rps2**2 * dt, 0.0, kw2 * dt])
-        self._p = f @ self._p @ f.T + q
+        kw2 = 4.0 * cfg.wave_damping * omega * cfg.wave_yaw_rate_std_rps**2
+        p = f @ self._p @ f.T
+        p[1, 1] += lf_std * lf_std * dt
+        p[2, 2] += cfg.bias_std_rps2 * cfg.bias_std_rps2 * dt
+        p[4, 4] += kw2 * dt
+        self._p = p
 
     def _correct(self, heading: float, yaw_rate: float) -> None:
+        # H = [[1, 0, 0, 1, 0], [0, 1, 0, 0, 1]]: P H^T is two column sums and the
+        # innovation covariance a 2x2 inverted in closed form (numpy's solve costs more here
+        # than the whole update)
         cfg = self.config
         x = self._x
         assert x is not None
-        innov = np.array([wrap_pi(heading - x[0] - x[3]), yaw_rate - x[1] - x[4]])
         p = self._p
-        s = _H @ p @ _H.T + np.diag([cfg.heading_noise_rad**2, cfg.yaw_rate_noise_rps**2])
-        k = np.linalg.solve(s, _H @ p).T
-        x = x + k @ innov
+        c1 = p[:, 0] + p[:, 3]
+        c2 = p[:, 1] + p[:, 4]
+        s11 = float(c1[0] + c1[3]) + cfg.heading_noise_rad**2
+        s12 = float(c2[0] + c2[3])
+        s21 = float(c1[1] + c1[4])
+        s22 = float(c2[1] + c2[4]) + cfg.yaw_rate_noise_rps**2
+        det = s11 * s22 - s12 * s21
+        i11, i12, i21, i22 = s22 / det, -s12 / det, -s21 / det, s11 / det
+        k1 = c1 * i11 + c2 * i21
+        k2 = c1 * i12 + c2 * i22
+        e1 = wrap_pi(heading - float(x[0]) - float(x[3]))
+        e2 = yaw_rate - float(x[1]) - float(x[4])
+        x = x + k1 * e1 + k2 * e2
         x[0] = wrap_2pi(float(x[0]))
         self._x = x
-        p = p - k @ _H @ p
+        p = p - np.outer(k1, c1) - np.outer(k2, c2)
         self._p = 0.5 * (p + p.T)
