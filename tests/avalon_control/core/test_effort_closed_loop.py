@@ -48,6 +48,6 @@ def test_response_trades_rudder_travel_for_heading_accuracy(closed_loop) -> None
 
 def test_wave_filter_switches_off_and_on_live(closed_loop) -> None:
     s = Sailor()
-    s.set_param("wave_filter.mode", "off")
+    s.set_param("wave_filter.mode", "none")
     _, _, log = _run(closed_loop, s)
     assert all(math.isnan(x.heading_lf) for x in log)

@@ -43,7 +43,7 @@ class SailorConfig:
         rudder: rudder controller parameters.
         sail: sail trim parameters.
         wave_filter: the wave filter between the IMU and the rudder controller
-            (:mod:`wave_filter`); "off" hands the IMU heading and yaw rate straight on.
+            (:mod:`wave_filter`); "none" hands the IMU heading and yaw rate straight on.
     """
 
     control_period_s: float = 0.1
@@ -157,7 +157,7 @@ def _wave_filter_specs() -> list[ParamSpec]:
             "wave_filter.mode",
             "wave_filter.mode",
             "str",
-            description="wave filter between the IMU and the rudder loops: off (steer the IMU "
+            description="wave filter between the IMU and the rudder loops: none (steer the IMU "
             "heading and yaw rate) or kalman (steer the low-frequency estimate)",
             choices=WAVE_FILTER_MODES,
         ),
@@ -606,7 +606,7 @@ def config_from_params(params: Mapping[str, ParamValue], base: SailorConfig | No
 def thesis_config(base: SailorConfig | None = None) -> SailorConfig:
     """``base`` (default config) with the wave filter and the rudder shaping off: the
     controllers as the thesis runs them (ch. 3.2 PID, ch. 4.3 cascade on the IMU signals)."""
-    return config_from_params({"wave_filter.mode": "off", "shaping.enabled": False}, base)
+    return config_from_params({"wave_filter.mode": "none", "shaping.enabled": False}, base)
 
 
 def _check_specs_cover_config() -> None:
@@ -931,7 +931,7 @@ class Sailor:
         """The wave filter's LF estimate for this step (None when it is off). Its model input
         is the shared model's yaw acceleration at the previous LF estimate with the measured
         actuators and the estimated wind."""
-        if self.config.wave_filter.mode == "off":
+        if self.config.wave_filter.mode == "none":
             return None
         last = self.wave_filter.last
         heading, rate = (inp.heading, inp.yaw_rate) if last is None else (last.heading, last.yaw_rate)

@@ -41,7 +41,7 @@ from avalon_common.core.angles import wrap_2pi, wrap_pi
 from .errors import ControlConfigError
 
 DEG = math.pi / 180.0
-WAVE_FILTER_MODES = ("off", "kalman")
+WAVE_FILTER_MODES = ("none", "kalman")
 
 
 @dataclass(frozen=True)
@@ -49,7 +49,7 @@ class WaveFilterConfig:
     """Wave filter settings (rad, rad/s, rad/s^2, s).
 
     Attributes:
-        mode: "off" (the controller sees the IMU) or "kalman".
+        mode: "none" (the controller sees the IMU) or "kalman" (not "off": YAML reads that as false).
         lf_accel_std_rps2: process noise of the LF yaw acceleration, rad/s^2 per sqrt(s):
             the LF bandwidth (larger = the LF estimate follows the IMU faster).
         bias_std_rps2: random-walk intensity of the yaw-acceleration bias, rad/s^2 per sqrt(s).
