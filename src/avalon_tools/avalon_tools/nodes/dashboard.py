@@ -28,26 +28,15 @@ from typing import Any
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
+
+from avalon_common.ros import qos
 
 from ..core.dashboard_state import LATCHED_TOPICS, TOPICS, DashboardState
 from ..core.echo import import_message_class, message_to_ordereddict
 
 WEB_DIR = Path(__file__).resolve().parents[1] / "web"
-_BEST_EFFORT = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST,
-    depth=10,
-    reliability=ReliabilityPolicy.BEST_EFFORT,
-    durability=DurabilityPolicy.VOLATILE,
-)
-_LATCHED = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST,
-    depth=1,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
-)
 
 
 def add_dashboard_arguments(p: argparse.ArgumentParser) -> None:
@@ -73,9 +62,10 @@ class DashboardNode(Node):
         for topic, type_name in TOPICS.items():
             cls = import_message_class(type_name)
             name = f"/{prefix}/{topic}" if prefix else topic
-            qos = _LATCHED if topic in LATCHED_TOPICS else _BEST_EFFORT
+            # a best-effort reader matches every writer; latched topics need the durable reader
+            profile = qos.LATCHED if topic in LATCHED_TOPICS else qos.SENSOR
             self.create_subscription(
-                cls, name, lambda msg, _t=topic: self.state.update(_t, message_to_ordereddict(msg)), qos
+                cls, name, lambda msg, _t=topic: self.state.update(_t, message_to_ordereddict(msg)), profile
             )
 
 
