@@ -71,6 +71,7 @@ def system_ros(tmp_path_factory: pytest.TempPathFactory) -> Path:
         "install",
         "--disable-pip-version-check",
         "-q",
+        "--no-compile",  # an emulated install needs no byte-compiled ROS modules
         "--prefix",
         str(prefix),
     ]
@@ -106,6 +107,7 @@ def test_setup_in_a_fresh_clone_uses_the_sourced_ros(system_ros: Path, tmp_path:
     env = sourced_ros_env(system_ros)
     env["ROS_DOMAIN_ID"] = str(150 + os.getpid() % 80)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env["PIP_COMPILE"] = "0"  # pip's --no-compile (PIP_NO_COMPILE=1 would mean compile): no .pyc needed
     run([str(clone / "scripts" / "setup")], env, clone, 900, tmp_path / "setup.log")
     setup_log = (tmp_path / "setup.log").read_text()
     assert "using the sourced ROS 2 Jazzy" in setup_log and "ready (system ROS)" in setup_log, setup_log

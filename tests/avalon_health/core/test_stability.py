@@ -4,6 +4,7 @@ shared boat model (quasi-static sway, a blocked rudder in closed loop)."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -147,7 +148,8 @@ def test_e_si_statistics_over_the_window():
 
 def test_e_si_is_undefined_until_the_window_is_half_full():
     mon = StabilityMonitor(
-        lambda x, t, dt: x.yaw_rate + 0.1, StabilityConfig(window_s=10.0, min_samples=5, horizon_steps=1)
+        lambda x, t, dt: x.yaw_rate + 0.1,
+        StabilityConfig(window_s=10.0, min_samples=5, horizon_steps=1, hold_s=0.0),
     )
     for k in range(40):  # 3.9 s of errors < 5 s
         mon.update(k * DT, inputs(0.0, 0.0), 0.0)
@@ -155,6 +157,60 @@ def test_e_si_is_undefined_until_the_window_is_half_full():
     for k in range(40, 60):
         mon.update(k * DT, inputs(0.0, 0.0), 0.0)
     assert mon.e_si == pytest.approx(0.1) and mon.unstable
+
+
+def test_the_flag_waits_for_e_si_to_stay_above_the_threshold_for_the_hold():
+    # the predictor is 0.1 rad/s too high for 2.5 s (a hard manoeuvre), later for good
+    def predictor(x: YawInputs, t: float, dt: float) -> float:
+        return x.yaw_rate + (0.1 if 20.0 <= t < 22.5 or t >= 40.0 else 0.0)
+
+    cfg = StabilityConfig(window_s=1.0, min_samples=5, horizon_steps=1, hold_s=3.0)
+    mon = StabilityMonitor(predictor, cfg)
+    events = [e for k in range(600) for e in mon.update(k * DT, inputs(0.0, 0.0), 0.0)]
+    ups = [e.t for e in events if e.to_state == "unstable"]
+    # the first excursion is shorter than the hold; the second raises it 3 s after e_SI rose
+    assert len(ups) == 1 and 40.0 + cfg.hold_s <= ups[0] <= 40.0 + cfg.hold_s + cfg.window_s + DT, ups
+    no_hold = StabilityMonitor(predictor, replace(cfg, hold_s=0.0))
+    early = [
+        e.t
+        for k in range(600)
+        for e in no_hold.update(k * DT, inputs(0.0, 0.0), 0.0)
+        if e.to_state == "unstable"
+    ]
+    assert early and 20.0 < early[0] < 23.0  # without the hold the manoeuvre is a fault
+
+
+class SurfingPredictor:
+    """The linear test boat that also gives the model's surge acceleration: ``accel`` m/s^2
+    while the boat (in truth) holds its speed; its yaw prediction is 0.1 rad/s too high."""
+
+    def __init__(self, accel: float) -> None:
+        self.accel = accel
+
+    def __call__(self, x: YawInputs, t: float, dt: float) -> float:
+        return x.yaw_rate + 0.1
+
+    def surge_acceleration(self, x: YawInputs) -> float:
+        return self.accel
+
+
+def test_a_boat_driven_by_a_force_the_model_does_not_know_holds_the_flag():
+    # surf riding: the model brakes the boat at 2.4 m/s^2, the speed does not change
+    cfg = StabilityConfig(window_s=2.0, min_samples=5, horizon_steps=1)
+    surfing = StabilityMonitor(SurfingPredictor(-2.4), cfg)
+    sailing = StabilityMonitor(SurfingPredictor(0.0), cfg)
+    for k in range(100):
+        surfing.update(k * DT, inputs(0.0, 0.0), 0.0)
+        sailing.update(k * DT, inputs(0.0, 0.0), 0.0)
+    st = surfing.status()
+    assert st.surge_residual == pytest.approx(2.4) and st.driven and not st.unstable
+    assert st.e_si == pytest.approx(0.1)  # the residual itself is still reported
+    assert sailing.unstable and not sailing.status().driven
+    # a blocked rudder's extra drag: the boat slower than the model, never gated
+    drag = StabilityMonitor(SurfingPredictor(0.3), cfg)
+    for k in range(100):
+        drag.update(k * DT, inputs(0.0, 0.0), 0.0)
+    assert drag.status().surge_residual == pytest.approx(-0.3) and drag.unstable
 
 
 def test_gap_in_the_imu_resets_the_window():
@@ -185,6 +241,10 @@ def test_config_validation():
         StabilityConfig(horizon_steps=0)
     with pytest.raises(HealthError, match="statistic"):
         StabilityConfig(statistic="median")
+    with pytest.raises(HealthError, match="surge_gate_mps2"):
+        StabilityConfig(surge_gate_mps2=0.0)
+    with pytest.raises(HealthError, match="hold_s"):
+        StabilityConfig(hold_s=-1.0)
     with pytest.raises(HealthError, match="min_fill"):
         StabilityConfig(min_fill=2.0)
     with pytest.raises(HealthError, match="sway source"):

@@ -59,10 +59,10 @@ def run(data: dict, monitor_params: BoatParams | None = None, shadow: StabilityM
 
 
 def test_nominal_waves_and_gusts_never_raise_the_flag_where_the_old_residual_did():
-    # the old residual: sway from GPS, mean |error| (eq. 28 as printed), 5 s, 0.05 rad/s
+    # the old residual: sway from GPS, mean |error| (eq. 28 as printed), 5 s, 0.05 rad/s, no hold
     old = StabilityMonitor(
         model_yaw_predictor(sway="gps"),
-        StabilityConfig(window_s=5.0, threshold_rad_s=0.05, statistic="mean_abs"),
+        StabilityConfig(window_s=5.0, threshold_rad_s=0.05, statistic="mean_abs", hold_s=0.0),
     )
     t, flags, esi, old_flags = run(mission(270.0, seed=11), shadow=old)  # leg 1, M1 at 222 s, the beat
     assert not flags.any(), f"flag up at {t[flags][:3]}"
@@ -80,7 +80,8 @@ def test_rudder_blocked_without_feedback_raises_the_flag_within_seconds():
     t, flags, esi, _ = run(mission(60.0, seed=3, faults=faults))
     assert not flags[t < 40.0].any()
     first = t[flags][0]
-    assert first < 40.0 + 12.0, first  # one window (10 s) at most, + 1 s chain
+    # one window (10 s) at most, + 1 s chain, + the hold
+    assert first < 40.0 + 11.0 + StabilityConfig().hold_s, first
     assert flags[t > first].all()
 
 

@@ -75,6 +75,19 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
     ),
     ParamSpec("stability_window_s", _S.window_s, "e_SI window, s", (0.1, 600.0)),
     ParamSpec(
+        "stability_surge_gate_mps2",
+        _S.surge_gate_mps2,
+        "the flag is held while the measured surge acceleration exceeds the model's by this "
+        "much (surf riding), m/s^2",
+        (1e-3, 100.0),
+    ),
+    ParamSpec(
+        "stability_hold_s",
+        _S.hold_s,
+        "e_SI must stay above the threshold this long before the flag goes up, s",
+        (0.0, 600.0),
+    ),
+    ParamSpec(
         "stability_statistic",
         _S.statistic,
         "e_SI over the window: bias = |mean error| (wave yaw averages out), "
@@ -221,6 +234,8 @@ def _stability(v: Mapping[str, ParamValue]) -> StabilityConfig:
     return StabilityConfig(
         threshold_rad_s=_float(v, "stability_threshold_rad_s"),
         window_s=_float(v, "stability_window_s"),
+        hold_s=_float(v, "stability_hold_s"),
+        surge_gate_mps2=_float(v, "stability_surge_gate_mps2"),
         statistic=str(v["stability_statistic"]),
         horizon_steps=_int(v, "stability_horizon_steps"),
     )

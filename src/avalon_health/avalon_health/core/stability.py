@@ -21,8 +21,26 @@ mean of e averages it out over a window of a few wave periods, while what the re
 for (a rudder that does not act as commanded, a model that no longer fits the boat) gives
 a persistent error of one sign (measured distributions below).
 
-Above ``threshold_rad_s`` the stability flag goes up; it clears below
-``clear_ratio * threshold_rad_s``.
+The stability flag goes up once e_SI has stayed above ``threshold_rad_s`` for ``hold_s``
+and clears below ``clear_ratio * threshold_rad_s``. The hold is what tells a fault from a
+hard manoeuvre in a steep sea: there the model misses the wave yaw moment and the
+non-steady sway of the turn, and the window mean crossed 0.09 for 0.3-1.4 s at a time in
+the encounter runs (``health.false_alarms_encounters``: 0.090-0.097 rad/s, 5 of 200 runs);
+a rudder that does not act as commanded keeps e_SI up for as long as it lasts (the +10 deg
+blocked rudder below: above 0.09 from 4.9 s after the failure, and for good).
+
+The flag is also held while the boat is driven by a force the model does not know, which
+the yaw residual cannot tell from a fault: surf riding. In a following sea whose waves
+travel at the boat's speed (0.75 m / 2.55 s waves: 4.0 m/s) the boat stays on one slope of
+a wave for tens of seconds, 20-40 % above the speed its sail can hold; the wave's push and
+yaw moment are then steady, not periodic, and e_SI rose to 0.11 rad/s for good in one of
+the 200 encounter runs. The monitor sees it in the surge: over the window the speed (from
+GPS) changes by the integral of the model's du/dt plus whatever the model misses. Sailing,
+that difference (``surge_residual``) stayed within -0.3..+0.35 m/s^2 (the default mission,
+200 encounters); surf riding it is +1.6..+2.5 m/s^2 (the model's wave-making drag brakes
+a boat that does not slow). Above ``surge_gate_mps2`` (1.0) the boat is ``driven`` and the
+flag does not go up. A blocked rudder adds drag the model does not know, so its surge
+residual is negative (-0.05..+0.03 m/s^2 below) and the gate never hides it.
 
 The sway velocity through the water v matters: the keel's side force makes the yaw
 moment very sensitive to it (1 deg of drift angle at 2.5 m/s is ~0.04 m/s). v from GPS
@@ -83,7 +101,7 @@ from typing import TYPE_CHECKING
 
 from avalon_common.core.angles import wrap_2pi
 
-from .common import HealthError, HealthEvent, require_positive
+from .common import HealthError, HealthEvent, require_non_negative, require_positive
 
 if TYPE_CHECKING:
     from avalon_common.core.model import Actuators, BoatParams, Environment
@@ -196,6 +214,14 @@ class ModelYawPredictor:
         v = self.quasi_static_sway(x)
         return replace(x, v=v) if math.isfinite(v) else x
 
+    def surge_acceleration(self, x: YawInputs) -> float:
+        """The model's surge acceleration du/dt (m/s^2) at the inputs ``x``: what the sail,
+        rudders and hull do to the speed, without the waves the model does not know."""
+        m = self._m
+        env, act = self._env_act(x)
+        state = m.BoatState(0.0, 0.0, x.heading, x.u, x.v, x.yaw_rate, x.heel)
+        return float(m.derivatives(self.params, state, env, act)[3])
+
     def predict_many(self, x: YawInputs, yaw_rates: Sequence[float], t: float, dt: float) -> list[float]:
         """Eq. 26 from the inputs ``x`` with each of ``yaw_rates`` (rad/s) in place of
         ``x.yaw_rate``: the chained predictions of one step share everything else."""
@@ -287,6 +313,14 @@ class StabilityConfig:
     min_samples: int = 10
     min_fill: float = 0.5
     max_dt_s: float = 1.0
+    # e_SI must stay above the threshold this long before the flag goes up (see the module
+    # docstring): 3 s is over twice the longest excursion of a manoeuvre in the encounter
+    # runs and adds 3 s to a blocked rudder's detection.
+    hold_s: float = 3.0
+    # The flag is held while the boat is driven by a force the model does not know: the
+    # window's measured surge acceleration above the model's by more than this, m/s^2 (see
+    # the module docstring: at most +0.35 in sailing, +1.6 to +2.5 surf riding a wave).
+    surge_gate_mps2: float = 1.0
     # Eq. 26 chained over this many IMU steps (1 = the thesis's one-step prediction). One
     # step at 10 Hz moves N/I_z dt so little that a +10 deg blocked rudder stays within
     # the noise (e_SI 0.007 -> 0.022 rad/s with the shared model); 10 steps (1 s) lift it
@@ -297,6 +331,8 @@ class StabilityConfig:
         require_positive("window_s", self.window_s)
         require_positive("threshold_rad_s", self.threshold_rad_s)
         require_positive("max_dt_s", self.max_dt_s)
+        require_positive("surge_gate_mps2", self.surge_gate_mps2)
+        require_non_negative("hold_s", self.hold_s)
         if self.statistic not in STATISTICS:
             raise HealthError(f"statistic must be one of {', '.join(STATISTICS)}, got {self.statistic!r}")
         if not 0.0 < self.clear_ratio <= 1.0:
@@ -315,7 +351,9 @@ class StabilityStatus:
     is filled enough); ``bias`` the signed mean error (measured - predicted) and
     ``mean_abs`` the mean |error| (eq. 28 as printed), rad/s; ``n`` samples in the window;
     ``last_prediction`` rad/s; ``since`` s when the flag went up (NaN when down);
-    ``reason`` one line while it is up ("" otherwise). The system's flag, residual or
+    ``reason`` one line while it is up ("" otherwise); ``surge_residual`` m/s^2 the
+    window's measured minus modelled surge acceleration and ``driven`` whether it is above
+    the gate (the flag is held, see the module docstring). The system's flag, residual or
     steering limit cycle, is :attr:`~avalon_health.core.monitor.HealthReport.unstable`."""
 
     unstable: bool
@@ -326,6 +364,8 @@ class StabilityStatus:
     since: float
     mean_abs: float = math.nan
     reason: str = ""
+    surge_residual: float = math.nan
+    driven: bool = False
 
 
 class StabilityMonitor:
@@ -336,14 +376,20 @@ class StabilityMonitor:
         # optional extras of a predictor (ModelYawPredictor has both)
         self._prepare: Callable[[YawInputs], YawInputs] | None = getattr(predictor, "prepare", None)
         self._predict_many: Callable[..., list[float]] | None = getattr(predictor, "predict_many", None)
+        self._surge_acceleration: Callable[[YawInputs], float] | None = getattr(
+            predictor, "surge_acceleration", None
+        )
         self.config = config or StabilityConfig()
         self.prev_t = math.nan
         self.prev_inputs: YawInputs | None = None
         # open chained predictions: [steps done, predicted yaw rate]
         self.chains: deque[list[float]] = deque()
         self.errors: deque[tuple[float, float]] = deque()
+        # (t s, surge u m/s, the model's du/dt m/s^2) over the window, for the surge gate
+        self.surge: deque[tuple[float, float, float]] = deque()
         self.unstable = False
         self.since = math.nan
+        self.above_since = math.nan  # s, when e_SI last rose above the threshold (NaN: below)
         self.last_prediction = math.nan
 
     def reset(self) -> None:
@@ -352,6 +398,8 @@ class StabilityMonitor:
         self.prev_inputs = None
         self.chains.clear()
         self.errors.clear()
+        self.surge.clear()
+        self.above_since = math.nan
 
     def update(self, t: float, inputs: YawInputs, measured_yaw_rate: float) -> list[HealthEvent]:
         """Step k+1 at ``t`` s: compare the prediction made at step k with the IMU's
@@ -391,24 +439,57 @@ class StabilityMonitor:
                         self.errors.append((t, measured_yaw_rate - pred))
         while self.errors and self.errors[0][0] < t - c.window_s:
             self.errors.popleft()
+        self._update_surge(t, inputs)
         self.prev_t, self.prev_inputs = t, inputs
-        e_si = self.e_si
-        if math.isfinite(e_si):
-            if not self.unstable and e_si > c.threshold_rad_s:
-                self.unstable, self.since = True, t
-                events.append(
-                    HealthEvent(
-                        t,
-                        "stability",
-                        "stable",
-                        "unstable",
-                        f"e_SI {e_si:.3g} rad/s > {c.threshold_rad_s:.3g}",
-                    )
-                )
-            elif self.unstable and e_si < c.clear_ratio * c.threshold_rad_s:
-                self.unstable, self.since = False, math.nan
-                events.append(HealthEvent(t, "stability", "unstable", "stable", f"e_SI {e_si:.3g} rad/s"))
-        return events
+        return self._update_flag(t, self.e_si)
+
+    def _update_surge(self, t: float, inputs: YawInputs) -> None:
+        if self._surge_acceleration is None or not math.isfinite(inputs.u):
+            return
+        accel = self._surge_acceleration(inputs)
+        if math.isfinite(accel):
+            self.surge.append((t, inputs.u, accel))
+        while self.surge and self.surge[0][0] < t - self.config.window_s:
+            self.surge.popleft()
+
+    @property
+    def surge_residual(self) -> float:
+        """Measured minus modelled surge acceleration over the window, m/s^2: the speed's
+        change over the window against the mean of the model's du/dt (NaN until the window
+        is filled enough, or without a model)."""
+        c = self.config
+        if len(self.surge) < c.min_samples:
+            return math.nan
+        (t0, u0, _), (t1, u1, _) = self.surge[0], self.surge[-1]
+        if t1 - t0 < c.min_fill * c.window_s - 1e-9:
+            return math.nan
+        modelled = sum(a for _, _, a in self.surge) / len(self.surge)
+        return (u1 - u0) / (t1 - t0) - modelled
+
+    @property
+    def driven(self) -> bool:
+        """Whether a force the model does not know drives the boat (see the module docstring)."""
+        return self.surge_residual > self.config.surge_gate_mps2
+
+    def _update_flag(self, t: float, e_si: float) -> list[HealthEvent]:
+        """Raise the flag after e_SI has been above the threshold for ``hold_s`` with the
+        boat not :attr:`driven`; clear it below ``clear_ratio`` of the threshold."""
+        c = self.config
+        if not math.isfinite(e_si):
+            return []
+        above = e_si > c.threshold_rad_s and not self.driven
+        if not above:
+            self.above_since = math.nan
+        elif not math.isfinite(self.above_since):
+            self.above_since = t
+        if not self.unstable and above and t - self.above_since >= c.hold_s - 1e-9:
+            self.unstable, self.since = True, t
+            text = f"e_SI {e_si:.3g} rad/s > {c.threshold_rad_s:.3g} for {t - self.above_since:.1f} s"
+            return [HealthEvent(t, "stability", "stable", "unstable", text)]
+        if self.unstable and e_si < c.clear_ratio * c.threshold_rad_s:
+            self.unstable, self.since = False, math.nan
+            return [HealthEvent(t, "stability", "unstable", "stable", f"e_SI {e_si:.3g} rad/s")]
+        return []
 
     def _filled(self) -> bool:
         c = self.config
@@ -451,4 +532,6 @@ class StabilityMonitor:
             self.since,
             self.mean_abs,
             reason=reason,
+            surge_residual=self.surge_residual,
+            driven=self.driven,
         )
