@@ -387,6 +387,8 @@ class StabilityMonitor:
         self.errors: deque[tuple[float, float]] = deque()
         # (t s, surge u m/s, the model's du/dt m/s^2) over the window, for the surge gate
         self.surge: deque[tuple[float, float, float]] = deque()
+        # running sums over the two windows (each update would otherwise re-add ~100 samples)
+        self._sum_error = self._sum_abs_error = self._sum_accel = 0.0
         self.unstable = False
         self.since = math.nan
         self.above_since = math.nan  # s, when e_SI last rose above the threshold (NaN: below)
@@ -399,6 +401,7 @@ class StabilityMonitor:
         self.chains.clear()
         self.errors.clear()
         self.surge.clear()
+        self._sum_error = self._sum_abs_error = self._sum_accel = 0.0
         self.above_since = math.nan
 
     def update(self, t: float, inputs: YawInputs, measured_yaw_rate: float) -> list[HealthEvent]:
@@ -436,12 +439,21 @@ class StabilityMonitor:
                     _, pred = self.chains.popleft()
                     self.last_prediction = pred
                     if math.isfinite(pred):
-                        self.errors.append((t, measured_yaw_rate - pred))
+                        self._add_error(t, measured_yaw_rate - pred)
         while self.errors and self.errors[0][0] < t - c.window_s:
-            self.errors.popleft()
+            _, old = self.errors.popleft()
+            self._sum_error -= old
+            self._sum_abs_error -= abs(old)
+        if not self.errors:
+            self._sum_error = self._sum_abs_error = 0.0
         self._update_surge(t, inputs)
         self.prev_t, self.prev_inputs = t, inputs
         return self._update_flag(t, self.e_si)
+
+    def _add_error(self, t: float, error: float) -> None:
+        self.errors.append((t, error))
+        self._sum_error += error
+        self._sum_abs_error += abs(error)
 
     def _update_surge(self, t: float, inputs: YawInputs) -> None:
         if self._surge_acceleration is None or not math.isfinite(inputs.u):
@@ -449,8 +461,11 @@ class StabilityMonitor:
         accel = self._surge_acceleration(inputs)
         if math.isfinite(accel):
             self.surge.append((t, inputs.u, accel))
+            self._sum_accel += accel
         while self.surge and self.surge[0][0] < t - self.config.window_s:
-            self.surge.popleft()
+            self._sum_accel -= self.surge.popleft()[2]
+        if not self.surge:
+            self._sum_accel = 0.0
 
     @property
     def surge_residual(self) -> float:
@@ -463,7 +478,7 @@ class StabilityMonitor:
         (t0, u0, _), (t1, u1, _) = self.surge[0], self.surge[-1]
         if t1 - t0 < c.min_fill * c.window_s - 1e-9:
             return math.nan
-        modelled = sum(a for _, _, a in self.surge) / len(self.surge)
+        modelled = self._sum_accel / len(self.surge)
         return (u1 - u0) / (t1 - t0) - modelled
 
     @property
@@ -501,12 +516,12 @@ class StabilityMonitor:
     @property
     def bias(self) -> float:
         """Signed mean error (measured - predicted) over the window, rad/s (NaN if empty)."""
-        return sum(e for _, e in self.errors) / len(self.errors) if self.errors else math.nan
+        return self._sum_error / len(self.errors) if self.errors else math.nan
 
     @property
     def mean_abs(self) -> float:
         """Eq. 28 as printed: mean |prediction - measurement| over the window, rad/s."""
-        return sum(abs(e) for _, e in self.errors) / len(self.errors) if self.errors else math.nan
+        return self._sum_abs_error / len(self.errors) if self.errors else math.nan
 
     @property
     def e_si(self) -> float:
