@@ -193,6 +193,10 @@ def test_restart_service_and_give_up_after_max_restarts(launcher, tmp_path):
         ),
         ("nodes: [{name: a, package: avalon_common, executable: dummy_node}\n  bad: [", "bad YAML"),
         (
+            "network: wifi\nnodes: [{name: a, package: avalon_common, executable: dummy_node}]",
+            "network: expected one of localhost, subnet, got 'wifi'",
+        ),
+        (
             "nodes: [{name: a, package: avalon_common, executable: dummy_node},"
             " {name: a, package: avalon_common, executable: dummy_node}]",
             "duplicate node name 'a'",
@@ -269,3 +273,25 @@ def test_launcher_script_parses_its_own_arguments(tmp_path):
     ]
     res = subprocess.run([str(exe), "--help"], capture_output=True, text=True, timeout=60)
     assert res.returncode == 0 and "--record DIR" in res.stdout
+
+
+def test_network_option_sets_the_discovery_range_of_the_nodes(tmp_path):
+    import dataclasses
+
+    from avalon_tools.core.profile import load_profile
+    from avalon_tools.core.supervisor import Supervisor
+
+    nodes = [{"name": "a", "package": "avalon_common", "executable": "dummy_node"}]
+    plain = load_profile(write_profile(tmp_path, nodes))
+    assert plain.network is None
+    env = Supervisor(plain, tmp_path / "run1", base_env={}).env
+    assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"  # the default stays on this host
+    subnet = load_profile(write_profile(tmp_path, nodes, network="subnet"))
+    assert subnet.network == "subnet"
+    env = Supervisor(subnet, tmp_path / "run2", base_env={"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}).env
+    assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SUBNET"
+    # `avalon launch --network localhost` overrides a profile's subnet
+    local = dataclasses.replace(subnet, network="localhost")
+    assert (
+        Supervisor(local, tmp_path / "run3", base_env={}).env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+    )

@@ -60,7 +60,9 @@ def _run_node(procs: Processes, exe: str, *params: str) -> None:
 
 
 def _diag_values(msg: DiagnosticArray) -> dict[str, str]:
-    return {kv.key: kv.value for kv in msg.status[0].values}
+    """The key/values of the driver's ``<node>: serial`` status (empty when there is none)."""
+    serial = [s for s in msg.status if s.name.endswith(": serial")]
+    return {kv.key: kv.value for kv in serial[0].values} if serial else {}
 
 
 KN = 1852.0 / 3600.0
@@ -119,7 +121,7 @@ def test_gps_replay_plaka_counts_fixes_and_winds(procs) -> None:
         node.create_subscription(NavSatFix, "gps/fix", fixes.append, LIVE)
         node.create_subscription(Wind, "wind/apparent", winds.append, LIVE)
         node.create_subscription(Wind, "wind/true", trues.append, LIVE)
-        node.create_subscription(DiagnosticArray, "diagnostics", diags.append, COMMAND)
+        node.create_subscription(DiagnosticArray, "/diagnostics", diags.append, COMMAND)
         _run_node(
             procs,
             "gps_driver",
@@ -176,7 +178,7 @@ def test_gps_over_pty_with_binary_noise(procs, pty_pair) -> None:
     with ros_node("pty_listener") as (node, ex):
         fixes, diags = [], []
         node.create_subscription(NavSatFix, "gps/fix", fixes.append, DEEP)
-        node.create_subscription(DiagnosticArray, "diagnostics", diags.append, COMMAND)
+        node.create_subscription(DiagnosticArray, "/diagnostics", diags.append, COMMAND)
         _run_node(
             procs, "gps_driver", f"port:={slave}", "baudrate:=115200", "diagnostics_period_s:=0.2", *RELIABLE
         )
@@ -199,7 +201,7 @@ def test_ais_over_pty_contacts_and_own_ship_apart(procs, pty_pair) -> None:
         reports, owns, diags = [], [], []
         node.create_subscription(AisReport, "ais/report", reports.append, DEEP)
         node.create_subscription(AisReport, "ais/own_ship", owns.append, DEEP)
-        node.create_subscription(DiagnosticArray, "diagnostics", diags.append, COMMAND)
+        node.create_subscription(DiagnosticArray, "/diagnostics", diags.append, COMMAND)
         _run_node(procs, "ais_driver", f"port:={slave}", "diagnostics_period_s:=0.2", *RELIABLE)
         assert spin_until(ex, lambda: any(_diag_values(d).get("connected") == "True" for d in diags), 15.0)
         threading.Thread(target=_write_slowly, args=(master, data), daemon=True).start()
@@ -246,7 +248,7 @@ def test_ais_burst_over_pty_loses_nothing(procs, pty_pair, fast: str) -> None:
         # this driver's diagnostics only (by its port), whatever else shares the domain
         node.create_subscription(
             DiagnosticArray,
-            "diagnostics",
+            "/diagnostics",
             lambda m: diags.append(m) if m.status[0].hardware_id == slave else None,
             COMMAND,
         )
@@ -286,7 +288,7 @@ def test_imu_over_pty_vectornav(procs, pty_pair) -> None:
     with ros_node("imu_listener") as (node, ex):
         got, diags = [], []
         node.create_subscription(Imu, "imu/data", got.append, DEEP)
-        node.create_subscription(DiagnosticArray, "diagnostics", diags.append, COMMAND)
+        node.create_subscription(DiagnosticArray, "/diagnostics", diags.append, COMMAND)
         _run_node(
             procs,
             "imu_driver",

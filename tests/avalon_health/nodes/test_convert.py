@@ -33,8 +33,8 @@ def test_limit_cycle_reaches_the_status_message_and_diagnostics():
     rep = _run(oscillate=True)
     msg = report_to_status(rep, Time(sec=40), "")
     assert msg.unstable and msg.limit_cycle
-    diag = report_to_diagnostics(rep, Time(sec=40))
-    lc = next(s for s in diag.status if s.name == "health/limit_cycle")
+    diag = report_to_diagnostics(rep)
+    lc = next(s for s in diag if s.name == "limit cycle")
     assert "limit cycle" in lc.message and lc.level == b"\x01"  # WARN
     calm = report_to_status(_run(oscillate=False), Time(sec=40), "")
     assert not calm.unstable and not calm.limit_cycle

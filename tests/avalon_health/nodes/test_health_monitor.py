@@ -51,7 +51,7 @@ def test_stale_gps_and_silent_node_are_reported_and_restart_is_requested(monitor
         diags: list[DiagnosticArray] = []
         restarts: list[str] = []
         node.create_subscription(HealthStatus, "health/status", statuses.append, COMMAND)
-        node.create_subscription(DiagnosticArray, "diagnostics", diags.append, COMMAND)
+        node.create_subscription(DiagnosticArray, "/diagnostics", diags.append, COMMAND)
 
         def on_restart(req, resp):
             restarts.append(req.node_name)
@@ -122,11 +122,6 @@ def test_stale_gps_and_silent_node_are_reported_and_restart_is_requested(monitor
         assert fake(last()).restarts_requested >= 1
         assert fake(last()).level == HealthStatus.LEVEL_ERROR
 
-        # diagnostics carry one status per sensor and per node
-        assert spin_until(
-            ex,
-            lambda: any(
-                {s.name for s in d.status} >= {"health/sensor/gps", "health/node/fake_driver"} for d in diags
-            ),
-            5.0,
-        )
+        # diagnostics (about 1 Hz) carry one task per sensor and per node, diagnostic_updater style
+        want = {"health_monitor: gps", "health_monitor: node fake_driver"}
+        assert spin_until(ex, lambda: any({s.name for s in d.status} >= want for d in diags), 5.0)

@@ -32,6 +32,13 @@ PROFILE = ROOT / "src" / "avalon_tools" / "profiles" / "hil.yaml"
 LINK_DIR = "/tmp/avalon-hil"
 DEVICES = ("gps", "imu", "ais", "maestro")
 DRIVERS = ("gps_driver", "imu_driver", "ais_driver", "servo_driver")
+# each driver's diagnostics task for its port
+DRIVER_TASKS = {
+    "gps_driver": "serial",
+    "imu_driver": "serial",
+    "ais_driver": "serial",
+    "servo_driver": "maestro",
+}
 MARKS = ((50.0, 0.0), (100.0, 15.0))  # x north, y east, m: two reaches in a westerly
 RADIUS_M = 10.0
 
@@ -139,15 +146,16 @@ def test_hil_profile_sails_a_short_course(procs, tmp_path: Path) -> None:
         def on_diag(msg: DiagnosticArray) -> None:
             for s in msg.status:
                 diags[s.name] = diag_values(s)
-                dev = s.name.rsplit("/", 1)[-1]
+                dev = s.name.split(": ", 1)[-1]
                 if (
-                    s.name.startswith("/serial_bridge/")
+                    s.name.startswith("serial_bridge: ")
+                    and dev in DEVICES
                     and truth
                     and truth[-1].real_time_factor > 0.5 * factor
                 ):
                     rates[dev].append(float(diags[s.name]["lines_per_s"]))
 
-        node.create_subscription(DiagnosticArray, "diagnostics", on_diag, COMMAND)
+        node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, COMMAND)
 
         # 1. every node up, every driver on its pty (the bridge's diagnostics are wall-clocked)
         def ready() -> bool:
@@ -164,7 +172,7 @@ def test_hil_profile_sails_a_short_course(procs, tmp_path: Path) -> None:
             }
             return (
                 want <= names
-                and all(diags.get(f"/serial_bridge/{d}", {}).get("connected") == "True" for d in DEVICES)
+                and all(diags.get(f"serial_bridge: {d}", {}).get("connected") == "True" for d in DEVICES)
                 and node.count_publishers("nav/heading_cmd") > 0
                 and node.count_publishers("control/actuators") > 0
                 and node.count_subscribers("sim/servo_command") > 0
@@ -198,7 +206,9 @@ def test_hil_profile_sails_a_short_course(procs, tmp_path: Path) -> None:
             f"course not completed: last status {status[-1] if status else None}, "
             f"sim t={conv.from_stamp(truth[-1].header.stamp) if truth else 'none'}"
         )
-        assert spin_until(ex, lambda: all(f"/{d}" in diags for d in DRIVERS), 10.0), "no driver diagnostics"
+        assert spin_until(ex, lambda: all(f"{d}: {DRIVER_TASKS[d]}" in diags for d in DRIVERS), 10.0), (
+            "no driver diagnostics"
+        )
         publishers = [i.node_name for i in node.get_publishers_info_by_topic("actuators/state")]
 
     # the boat really went round: the true track passes each mark within its radius + GPS error
@@ -206,7 +216,7 @@ def test_hil_profile_sails_a_short_course(procs, tmp_path: Path) -> None:
         closest = min(math.hypot(t.x - mx, t.y - my) for t in truth)
         assert closest <= RADIUS_M + 5.0, f"mark ({mx}, {my}) missed by {closest:.1f} m"
     # data really flowed through the ptys and the drivers
-    gps, imu, ais, servo = (diags[f"/{d}"] for d in DRIVERS)
+    gps, imu, ais, servo = (diags[f"{d}: {DRIVER_TASKS[d]}"] for d in DRIVERS)
     assert (
         int(gps["published_fix"]) > 50 and int(gps["published_vel"]) > 50 and int(gps["published_wind"]) > 20
     )
@@ -214,7 +224,7 @@ def test_hil_profile_sails_a_short_course(procs, tmp_path: Path) -> None:
     for d in (gps, imu, ais):
         assert d["bad_checksum"] == "0" and d["errors"] == "0" and d["connected"] == "True"
     assert int(servo["commands"]) > 100 and servo["connected"] == "True"
-    bridge = {d: diags[f"/serial_bridge/{d}"] for d in DEVICES}
+    bridge = {d: diags[f"serial_bridge: {d}"] for d in DEVICES}
     assert int(bridge["maestro"]["replies"]) > 100 and int(bridge["maestro"]["commands_published"]) > 100
     assert len(servo_cmds) > 100
     # actuators/state is the servo driver's, from the Maestro's position feedback: it moves,

@@ -17,7 +17,7 @@ from sensor_msgs.msg import Imu, NavSatFix
 from avalon_common.core.ais import AisReport
 from avalon_common.core.frames import Attitude
 from avalon_common.ros import conversions as conv
-from avalon_common.ros.qos import COMMAND, SENSOR
+from avalon_common.ros.qos import COMMAND, EVENTS, SENSOR
 from avalon_drivers.core.imu import parse_vectornav
 from avalon_drivers.core.maestro import (
     DEFAULT_CALIBRATIONS,
@@ -136,7 +136,7 @@ def test_bridge_writes_protocol_and_emulates_the_maestro(procs, tmp_path: Path) 
                 "vel": node.create_publisher(TwistStamped, "sim/gps/vel", SENSOR),
                 "wind": node.create_publisher(Wind, "sim/wind/apparent", SENSOR),
                 "imu": node.create_publisher(Imu, "sim/imu/data", SENSOR),
-                "ais": node.create_publisher(AisReportMsg, "sim/ais/report", SENSOR),
+                "ais": node.create_publisher(AisReportMsg, "sim/ais/report", EVENTS),
                 "act": node.create_publisher(ActuatorState, "sim/actuators/state", SENSOR),
             }
             commands: list[ActuatorCommand] = []
@@ -147,13 +147,13 @@ def test_bridge_writes_protocol_and_emulates_the_maestro(procs, tmp_path: Path) 
                 for s in msg.status:
                     diags[s.name] = {kv.key: kv.value for kv in s.values}
 
-            node.create_subscription(DiagnosticArray, "diagnostics", on_diag, COMMAND)
+            node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, COMMAND)
 
             def spin(cond, timeout_s: float = 15.0) -> None:
                 assert spin_until(ex, cond, timeout_s), "timed out"
 
             spin(lambda: all(p.get_subscription_count() > 0 for p in pubs.values()))
-            spin(lambda: all(diags.get(f"/serial_bridge/{n}", {}).get("connected") == "True" for n in names))
+            spin(lambda: all(diags.get(f"serial_bridge: {n}", {}).get("connected") == "True" for n in names))
 
             # GPS epoch: the exact sentences of the same records
             fix = GpsFix(stamp=61.2, lat=46.5123456, lon=-4.0123456, alt=1.5, horizontal_std_m=2.4)
@@ -244,12 +244,12 @@ def test_bridge_writes_protocol_and_emulates_the_maestro(procs, tmp_path: Path) 
             n_cmds = len(commands)
             spin(
                 lambda: (
-                    int(diags["/serial_bridge/maestro"]["commands_published"]) >= n_cmds
-                    and int(diags["/serial_bridge/maestro"]["replies"]) >= 1
-                    and int(diags["/serial_bridge/gps"]["lines_out"]) >= 4
+                    int(diags["serial_bridge: maestro"]["commands_published"]) >= n_cmds
+                    and int(diags["serial_bridge: maestro"]["replies"]) >= 1
+                    and int(diags["serial_bridge: gps"]["lines_out"]) >= 4
                 )
             )
-            assert diags["/serial_bridge"]["encode_errors"] == "0"
+            assert diags["serial_bridge: encoder"]["encode_errors"] == "0"
     finally:
         for p in ports.values():
             p.close()

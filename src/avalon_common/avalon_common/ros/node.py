@@ -35,6 +35,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from avalon_msgs.msg import Heartbeat
 
 from ..core.lockstep import GridTicker, InputGate
+from .diagnostics import DiagnosticUpdater
 from .qos import CLOCK, COMMAND, COMMAND_DURABLE
 
 HEARTBEAT_PERIOD_S = 0.5  # every node heartbeats at 2 Hz (docs/architecture.md)
@@ -320,11 +321,13 @@ class PeriodicTick:
 
 
 class AvalonNode(Node):
-    """A Node with a heartbeat and declared, live-updatable parameters."""
+    """A Node with a heartbeat, diagnostics (``/diagnostics`` at 1 Hz: the ``inputs`` task and
+    whatever the node adds to ``self.diagnostics``) and declared, live-updatable parameters."""
 
     def __init__(self, name: str, **kwargs: Any) -> None:
         super().__init__(name, **kwargs)
         self.heartbeat = Heartbeater(self)
+        self.diagnostics = DiagnosticUpdater(self)
         self._param_listeners: list[Callable[[dict[str, Any]], None]] = []
         self.add_on_set_parameters_callback(self._on_set_parameters)
 

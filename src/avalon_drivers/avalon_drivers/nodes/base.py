@@ -5,12 +5,13 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from avalon_common.ros.conversions import from_stamp
+from avalon_common.ros.diagnostics import status
 from avalon_common.ros.node import AvalonNode
-from avalon_common.ros.qos import COMMAND, SENSOR
+from avalon_common.ros.qos import SENSOR
 
 from ..core.backoff import Backoff
 from ..core.framing import Counters, LineFramer
@@ -18,7 +19,8 @@ from ..core.port import ChunkWorker, PortReader, is_replay
 
 
 class LineDriverNode(AvalonNode):
-    """Base node: declares the port parameters, runs a `PortReader`, publishes diagnostics.
+    """Base node: declares the port parameters, runs a `PortReader`, reports the port in the
+    ``<node>: serial`` diagnostics task (hardware_id = the port URL).
 
     Two threads besides the executor: the `PortReader` only reads the port and queues each
     chunk with its reception time; a `ChunkWorker` frames and decodes the queued chunks in
@@ -103,8 +105,9 @@ class LineDriverNode(AvalonNode):
             counters=self.counters,
         )
         self._last_output_monotonic = -1.0
-        self._diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", COMMAND)
-        self.create_timer(self._diag_period, self._publish_diagnostics)
+        self.diagnostics.hardware_id = self.port_url
+        self.diagnostics.set_period(self._diag_period)
+        self.diagnostics.add(self._serial_status)
         self._clock = self.get_clock()
         # A replay file can wait for the decoder (lossless); a live port cannot be paused.
         self._block_when_full = is_replay(self.port_url)
@@ -157,35 +160,27 @@ class LineDriverNode(AvalonNode):
     def _on_status(self, message: str) -> None:
         self.get_logger().info(message)
 
-    def _publish_diagnostics(self) -> None:
-        status = self.reader.status
+    def _serial_status(self) -> DiagnosticStatus:
+        """The ``serial`` task: port state, reader/decoder counters and the driver's own."""
+        status_ = self.reader.status
         # A replay is finished once the decoder has also handled everything read.
-        replay_done = status.replay_done and self.worker.queued_bytes == 0
+        replay_done = status_.replay_done and self.worker.queued_bytes == 0
         level, message = DiagnosticStatus.OK, "receiving"
         age = time.monotonic() - self._last_output_monotonic if self._last_output_monotonic >= 0 else None
-        if not status.connected:
-            level, message = DiagnosticStatus.ERROR, f"disconnected: {status.last_error or 'not opened yet'}"
+        if not status_.connected:
+            level, message = DiagnosticStatus.ERROR, f"disconnected: {status_.last_error or 'not opened yet'}"
         elif replay_done:
             level, message = DiagnosticStatus.OK, "replay finished"
         elif age is None or age > self._stale_s:
             level, message = DiagnosticStatus.WARN, "connected, no valid data"
         values = {
-            **status.as_dict(),
+            **status_.as_dict(),
             **self.worker.as_dict(),
             **self.counters.as_dict(),
             **self.extra_diagnostics(),
         }
         values["replay_done"] = replay_done
-        diag = DiagnosticStatus(
-            level=level,
-            name=self.get_fully_qualified_name(),
-            message=message,
-            hardware_id=self.port_url,
-            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()],
-        )
-        msg = DiagnosticArray(status=[diag])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self._diag_pub.publish(msg)
+        return status("serial", level, message, values)
 
     def destroy_node(self) -> None:
         """Stop the reader and decoder threads before the node goes."""

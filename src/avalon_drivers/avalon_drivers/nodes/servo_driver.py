@@ -21,9 +21,10 @@ import math
 import time
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticStatus
 
 from avalon_common.ros.conversions import from_stamp, to_stamp
+from avalon_common.ros.diagnostics import status
 from avalon_common.ros.node import AvalonNode, spin_node
 from avalon_common.ros.qos import COMMAND, SENSOR
 from avalon_msgs.msg import ActuatorCommand, ActuatorState
@@ -86,10 +87,10 @@ class ServoDriver(AvalonNode):
             "last_error": "",
         }
         self.state_pub = self.create_publisher(ActuatorState, "actuators/state", SENSOR)
-        self.diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", COMMAND)
         self.create_subscription(ActuatorCommand, "control/actuators", self._on_command, COMMAND)
         self.create_timer(1.0 / rate_hz, self._tick)
-        self.create_timer(1.0, self._publish_diagnostics)
+        self.diagnostics.hardware_id = self.port_url
+        self.diagnostics.add(self._maestro_status)
 
     def _apply(self, changed: dict[str, Any]) -> None:
         if "command_timeout_s" in changed:
@@ -182,7 +183,8 @@ class ServoDriver(AvalonNode):
         msg.failsafe_active = failsafe
         self.state_pub.publish(msg)
 
-    def _publish_diagnostics(self) -> None:
+    def _maestro_status(self) -> DiagnosticStatus:
+        """The ``maestro`` diagnostics task: port, command timeout, counters."""
         now = self._now_s()
         if not self.stats["connected"]:
             level, message = DiagnosticStatus.ERROR, f"disconnected: {self.stats['last_error']}"
@@ -190,17 +192,9 @@ class ServoDriver(AvalonNode):
             level, message = DiagnosticStatus.WARN, "no command: safe position"
         else:
             level, message = DiagnosticStatus.OK, "commanding"
-        values = {**self.stats, "failsafe_active": self.timeout.timed_out(now)}
-        diag = DiagnosticStatus(
-            level=level,
-            name=self.get_fully_qualified_name(),
-            message=message,
-            hardware_id=self.port_url,
-            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()],
+        return status(
+            "maestro", level, message, {**self.stats, "failsafe_active": self.timeout.timed_out(now)}
         )
-        msg = DiagnosticArray(status=[diag])
-        msg.header.stamp = to_stamp(now)
-        self.diag_pub.publish(msg)
 
     def destroy_node(self) -> None:
         """Close the port."""

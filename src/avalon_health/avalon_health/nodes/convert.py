@@ -1,11 +1,11 @@
-"""HealthReport (pure core) -> avalon_msgs/HealthStatus and diagnostic_msgs/DiagnosticArray."""
+"""HealthReport (pure core) -> avalon_msgs/HealthStatus and diagnostic_msgs/DiagnosticStatus tasks."""
 
 from __future__ import annotations
 
 import math
 
 from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 
 from avalon_msgs.msg import HealthStatus, NodeHealth, SensorHealth
 
@@ -85,7 +85,7 @@ def report_to_status(r: HealthReport, stamp: Time, last_event: str) -> HealthSta
     msg.sensors = [sensor_health(s, r.t) for s in r.sensors.values()]
     msg.nodes = [node_health(n, r.t) for n in r.nodes.values()]
     # the residual's flag or a steering limit cycle (no field of its own in HealthStatus:
-    # the diagnostics' health/stability and health/limit_cycle entries say which)
+    # the diagnostics' stability and limit cycle tasks say which)
     msg.unstable = r.unstable
     msg.limit_cycle = r.limit_cycle is not None and r.limit_cycle.active
     msg.yaw_rate_residual = float(r.stability.e_si) if r.stability is not None else math.nan
@@ -117,38 +117,37 @@ def _kv(values: dict[str, object]) -> list[KeyValue]:
     return out
 
 
-def report_to_diagnostics(r: HealthReport, stamp: Time, prefix: str = "health") -> DiagnosticArray:
-    """HealthReport -> diagnostic_msgs/DiagnosticArray: one status per sensor and per node,
-    plus stability, the steering limit cycle, rudders and the fail-safe mode (rqt_robot_monitor /
-    aggregator)."""
-    arr = DiagnosticArray()
-    arr.header.stamp = stamp
-    arr.status.extend(_sensor_status(s, prefix) for s in r.sensors.values())
-    arr.status.extend(_node_status(n, prefix) for n in r.nodes.values())
+def report_to_diagnostics(r: HealthReport) -> list[DiagnosticStatus]:
+    """HealthReport -> diagnostics tasks (``name`` = the task; the node's diagnostic updater
+    makes it ``health_monitor: <task>``): one per sensor (``gps``, hardware_id = the sensor)
+    and per node (``node <name>``, hardware_id = the node), ``stability``, ``limit cycle``,
+    ``rudder left|right`` and ``failsafe`` (rqt_robot_monitor / aggregator)."""
+    out: list[DiagnosticStatus] = [_sensor_status(s) for s in r.sensors.values()]
+    out.extend(_node_status(n) for n in r.nodes.values())
     if r.stability is not None:
-        arr.status.append(_stability_status(r, r.stability, prefix))
+        out.append(_stability_status(r, r.stability))
     if r.limit_cycle is not None:
-        arr.status.append(_limit_cycle_status(r.limit_cycle, prefix))
-    arr.status.extend(_rudder_status(rs, prefix) for rs in (r.rudders.left, r.rudders.right))
-    arr.status.append(_failsafe_status(r, prefix))
-    return arr
+        out.append(_limit_cycle_status(r.limit_cycle))
+    out.extend(_rudder_status(rs) for rs in (r.rudders.left, r.rudders.right))
+    out.append(_failsafe_status(r))
+    return out
 
 
-def _sensor_status(s: SensorStatus, prefix: str) -> DiagnosticStatus:
+def _sensor_status(s: SensorStatus) -> DiagnosticStatus:
     faults = ", ".join(f.value for f in s.faults) or "ok"
     return DiagnosticStatus(
         level=_level(s.level),
-        name=f"{prefix}/sensor/{s.name}",
+        name=s.name,
         hardware_id=s.name,
         message=faults,
         values=_kv({**s.values, **{f"{k}_since": v for k, v in s.detected_at.items()}}),
     )
 
 
-def _node_status(n: NodeStatus, prefix: str) -> DiagnosticStatus:
+def _node_status(n: NodeStatus) -> DiagnosticStatus:
     return DiagnosticStatus(
         level=_level(n.level),
-        name=f"{prefix}/node/{n.name}",
+        name=f"node {n.name}",
         hardware_id=n.name,
         message=n.state.value + (" (restart pending)" if n.restart_pending else ""),
         values=_kv(
@@ -166,10 +165,10 @@ def _node_status(n: NodeStatus, prefix: str) -> DiagnosticStatus:
     )
 
 
-def _stability_status(r: HealthReport, st: StabilityStatus, prefix: str) -> DiagnosticStatus:
+def _stability_status(r: HealthReport, st: StabilityStatus) -> DiagnosticStatus:
     return DiagnosticStatus(
         level=_level(Level.WARN if r.unstable else Level.OK),
-        name=f"{prefix}/stability",
+        name="stability",
         message=f"unstable: {r.unstable_reason}" if r.unstable else "stable",
         values=_kv(
             {
@@ -185,10 +184,10 @@ def _stability_status(r: HealthReport, st: StabilityStatus, prefix: str) -> Diag
     )
 
 
-def _limit_cycle_status(lc: LimitCycleStatus, prefix: str) -> DiagnosticStatus:
+def _limit_cycle_status(lc: LimitCycleStatus) -> DiagnosticStatus:
     return DiagnosticStatus(
         level=_level(Level.WARN if lc.active else Level.OK),
-        name=f"{prefix}/limit_cycle",
+        name="limit cycle",
         message=lc.reason if lc.active else "no steering oscillation",
         values=_kv(
             {
@@ -204,10 +203,10 @@ def _limit_cycle_status(lc: LimitCycleStatus, prefix: str) -> DiagnosticStatus:
     )
 
 
-def _rudder_status(rs: RudderStatus, prefix: str) -> DiagnosticStatus:
+def _rudder_status(rs: RudderStatus) -> DiagnosticStatus:
     return DiagnosticStatus(
         level=_level(Level.WARN if rs.blocked else Level.OK),
-        name=f"{prefix}/rudder/{rs.side}",
+        name=f"rudder {rs.side}",
         message=f"blocked at {math.degrees(rs.angle):.1f} deg" if rs.blocked else "ok",
         values=_kv(
             {
@@ -220,7 +219,7 @@ def _rudder_status(rs: RudderStatus, prefix: str) -> DiagnosticStatus:
     )
 
 
-def _failsafe_status(r: HealthReport, prefix: str) -> DiagnosticStatus:
+def _failsafe_status(r: HealthReport) -> DiagnosticStatus:
     fs = r.failsafe
     level = (
         Level.OK
@@ -231,7 +230,7 @@ def _failsafe_status(r: HealthReport, prefix: str) -> DiagnosticStatus:
     )
     return DiagnosticStatus(
         level=_level(level),
-        name=f"{prefix}/failsafe",
+        name="failsafe",
         message=f"{fs.mode.value}: {fs.reason}",
         values=_kv(
             {

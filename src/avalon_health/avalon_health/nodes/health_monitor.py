@@ -6,8 +6,10 @@ Subscribes: ``gps/fix`` (NavSatFix), ``gps/vel`` (TwistStamped ENU), ``gps/water
 (TwistStamped, body x = speed through water), ``imu/data`` (Imu), ``wind/apparent``
 (avalon_msgs/Wind; only REFERENCE_APPARENT), ``heartbeat`` (avalon_msgs/Heartbeat),
 ``control/actuators`` (ActuatorCommand), ``actuators/state`` (ActuatorState).
-Publishes at ``rate_hz``: ``health/status`` (avalon_msgs/HealthStatus) and ``diagnostics``
-(diagnostic_msgs/DiagnosticArray, one status per sensor and node). Calls
+Publishes at ``rate_hz``: ``health/status`` (avalon_msgs/HealthStatus); the newest report goes
+to ``/diagnostics`` once a second (``health_monitor: gps``, ``health_monitor: node sailor``,
+``health_monitor: failsafe``...: one task per sensor and node, stability, limit cycle,
+rudders, fail-safe). Calls
 ``launcher/restart_node`` for a dead or hung node (with back-off; escalates to the safe
 mode after ``max_restart_failures``). Every transition is logged.
 
@@ -24,7 +26,7 @@ import math
 import time
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import TwistStamped
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
@@ -46,7 +48,7 @@ from avalon_msgs.srv import RestartNode
 
 from ..core.common import HealthError
 from ..core.heartbeats import RestartRequest
-from ..core.monitor import SENSORS, HealthMonitor
+from ..core.monitor import SENSORS, HealthMonitor, HealthReport
 from ..core.params import PARAM_SPECS, monitor_config
 from ..core.stability import YawPredictor, model_yaw_predictor
 from .convert import event_text, report_to_diagnostics, report_to_status
@@ -76,7 +78,8 @@ class HealthMonitorNode(AvalonNode):
         self.last_event = ""
         self.restart_client = self.create_client(RestartNode, "launcher/restart_node")
         self.status_pub = self.create_publisher(HealthStatus, "health/status", COMMAND_DURABLE)
-        self.diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", COMMAND)
+        self._report: HealthReport | None = None
+        self.diagnostics.add(self._diagnostics)
         # Best effort like the publishers, but a deep queue: in an accelerated simulation a
         # busy monitor must fall behind, not drop samples and call the sensor stale.
         sensor_qos = QoSProfile(
@@ -236,7 +239,13 @@ class HealthMonitorNode(AvalonNode):
         # tick's health/status (lockstep_topics) sees it as done for the current period.
         stamp = to_stamp(now)
         self.status_pub.publish(report_to_status(report, stamp, self.last_event))
-        self.diag_pub.publish(report_to_diagnostics(report, stamp))
+        self._report = report
+
+    def _diagnostics(self) -> list[DiagnosticStatus]:
+        """The newest report's diagnostics tasks (one STALE status before the first tick)."""
+        if self._report is None:
+            return [DiagnosticStatus(level=DiagnosticStatus.STALE, name="monitor", message="no tick yet")]
+        return report_to_diagnostics(self._report)
 
     def _hb_now(self) -> float:
         """Time for heartbeats and restarts: steady wall time under sim time, else ROS time."""

@@ -19,9 +19,10 @@ The ``hil`` profile remaps the simulator's sensor outputs into the ``sim/`` pref
 command input to ``sim/servo_command``, so the drivers own the real topic names and the
 chain sim -> pty -> driver -> stack -> servo driver -> pty -> sim is closed.
 
-Publishes ``diagnostics`` every ``diagnostics_period_s`` wall seconds: per device whether a
-driver has the port open (``connected``), lines and bytes written, bytes read, lines
-nobody heard (no driver on the port), bytes dropped (pty buffer full), lines/s; and the
+Diagnostics (``/diagnostics`` every ``diagnostics_period_s`` wall seconds): one task per device,
+``serial_bridge: gps`` etc. with hardware_id = its pty device, saying whether a driver has the
+port open (``connected``), lines and bytes written, bytes read, lines nobody heard (no driver
+on the port), bytes dropped (pty buffer full), lines/s; and ``serial_bridge: encoder`` with the
 messages received per input topic. Wall-clocked, so they come before sim time runs.
 
 Run: ``ros2 run avalon_sim serial_bridge --ros-args -p link_dir:=/tmp/avalon-hil``.
@@ -35,15 +36,16 @@ import time
 from pathlib import Path
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import TwistStamped
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
 
 from avalon_common.core.ais import AisReport
 from avalon_common.ros import conversions as conv
+from avalon_common.ros.diagnostics import status
 from avalon_common.ros.node import AvalonNode, spin_node
-from avalon_common.ros.qos import COMMAND, SENSOR
+from avalon_common.ros.qos import COMMAND, EVENTS, SENSOR
 from avalon_drivers.core.maestro import declare_calibration
 from avalon_msgs.msg import ActuatorCommand as ActuatorCommandMsg
 from avalon_msgs.msg import ActuatorState, Wind
@@ -189,7 +191,6 @@ class SerialBridge(AvalonNode):
         self._rates: dict[str, float] = {}
 
         self.cmd_pub = self.create_publisher(ActuatorCommandMsg, "sim/servo_command", COMMAND)
-        self.diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", COMMAND)
         if "gps" in self.ptys:
             self.create_subscription(NavSatFix, "sim/gps/fix", self._on_fix, SENSOR)
             self.create_subscription(TwistStamped, "sim/gps/vel", self._on_vel, SENSOR)
@@ -197,11 +198,13 @@ class SerialBridge(AvalonNode):
         if "imu" in self.ptys:
             self.create_subscription(Imu, "sim/imu/data", self._on_imu, SENSOR)
         if "ais" in self.ptys:
-            self.create_subscription(AisReportMsg, "sim/ais/report", self._on_ais, SENSOR)
+            # an event stream like ais/report: a lost report is a ship the drivers never see
+            self.create_subscription(AisReportMsg, "sim/ais/report", self._on_ais, EVENTS)
         if "maestro" in self.ptys:
             self.create_subscription(ActuatorState, "sim/actuators/state", self._on_actuators, SENSOR)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(self._diag_period, self._publish_diagnostics, clock=self._steady)
+        self.diagnostics.set_period(self._diag_period)
+        self.diagnostics.add(self._device_statuses)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         if "maestro" in self.ptys:
@@ -317,15 +320,15 @@ class SerialBridge(AvalonNode):
     def _line_counts(self) -> dict[str, int]:
         return {dev: p.stats.lines_out for dev, p in self.ptys.items()}
 
-    def _publish_diagnostics(self) -> None:
+    def _device_statuses(self) -> list[DiagnosticStatus]:
+        """The diagnostics tasks: one per device (hardware_id = its pty) and ``encoder``."""
         now = time.monotonic()
         t0, counts0 = self._rate_base
         counts = self._line_counts()
         if now > t0:
             self._rates = {dev: (counts[dev] - counts0.get(dev, 0)) / (now - t0) for dev in counts}
         self._rate_base = (now, counts)
-        msg = DiagnosticArray()
-        msg.header.stamp = self.get_clock().now().to_msg()
+        out = []
         for dev, pty in self.ptys.items():
             s = pty.stats
             # the Maestro thread polls its own pty; elsewhere poll now
@@ -356,28 +359,17 @@ class SerialBridge(AvalonNode):
                 level, text = DiagnosticStatus.WARN, "driver connected, nothing sent yet"
             else:
                 level, text = DiagnosticStatus.OK, "flowing"
-            msg.status.append(
-                DiagnosticStatus(
-                    level=level,
-                    name=f"{self.get_fully_qualified_name()}/{dev}",
-                    message=text,
-                    hardware_id=pty.device,
-                    values=[KeyValue(key=k, value=str(v)) for k, v in values.items()],
-                )
-            )
+            out.append(status(dev, level, text, values, hardware_id=str(pty.device)))
         received = {f"received_{k}": v for k, v in self.received.items()}
-        msg.status.append(
-            DiagnosticStatus(
-                level=DiagnosticStatus.OK if not self.encode_errors else DiagnosticStatus.WARN,
-                name=self.get_fully_qualified_name(),
-                message=f"{self.encode_errors} encode errors",
-                values=[
-                    KeyValue(key=k, value=str(v))
-                    for k, v in {**received, "encode_errors": self.encode_errors}.items()
-                ],
+        out.append(
+            status(
+                "encoder",
+                DiagnosticStatus.OK if not self.encode_errors else DiagnosticStatus.WARN,
+                f"{self.encode_errors} encode errors",
+                {**received, "encode_errors": self.encode_errors},
             )
         )
-        self.diag_pub.publish(msg)
+        return out
 
     # ------------------------------------------------------------------ shutdown
     def _close_ptys(self) -> None:

@@ -2,6 +2,9 @@
 
 ```yaml
 domain_id: 42                 # optional; else ROS_DOMAIN_ID from the environment
+network: subnet               # optional: DDS discovery of the nodes, localhost | subnet
+                              # (ROS_AUTOMATIC_DISCOVERY_RANGE); unset = the environment's,
+                              # LOCALHOST when that says nothing
 env: {KEY: value}             # for every node
 use_sim_time: true            # default for every node
 restart: {max_restarts: 5, backoff_initial_s: 0.5, backoff_max_s: 8.0, stable_after_s: 30.0}
@@ -33,7 +36,17 @@ import yaml
 
 from .resolve import ResolveError, package_prefix, resolve_executable
 
-TOP_KEYS = {"domain_id", "env", "use_sim_time", "restart", "shutdown", "nodes", "description", "record"}
+TOP_KEYS = {
+    "domain_id",
+    "network",
+    "env",
+    "use_sim_time",
+    "restart",
+    "shutdown",
+    "nodes",
+    "description",
+    "record",
+}
 NODE_KEYS = {
     "name",
     "package",
@@ -49,6 +62,16 @@ NODE_KEYS = {
 }
 RESTART_KEYS = {"max_restarts", "backoff_initial_s", "backoff_max_s", "stable_after_s"}
 SHUTDOWN_KEYS = {"sigint_timeout_s", "sigterm_timeout_s"}
+#: profile ``network`` -> ROS_AUTOMATIC_DISCOVERY_RANGE: ``subnet`` for a boat seen from shore
+DISCOVERY_RANGES = {"localhost": "LOCALHOST", "subnet": "SUBNET"}
+
+
+def discovery_range(network: str, where: str = "network") -> str:
+    """ROS_AUTOMATIC_DISCOVERY_RANGE for a profile's ``network`` (localhost | subnet);
+    ProfileError naming ``where`` for anything else."""
+    if network not in DISCOVERY_RANGES:
+        raise ProfileError(f"{where}: expected one of {', '.join(DISCOVERY_RANGES)}, got {network!r}")
+    return DISCOVERY_RANGES[network]
 
 
 class ProfileError(ValueError):
@@ -133,6 +156,7 @@ class Profile:
     path: Path
     nodes: tuple[NodeSpec, ...]
     domain_id: int | None = None
+    network: str | None = None  # localhost | subnet; None = the environment's discovery range
     env: dict[str, str] = field(default_factory=dict)
     restart: RestartPolicy = RestartPolicy()
     shutdown: ShutdownPolicy = ShutdownPolicy()
@@ -202,6 +226,10 @@ def parse_profile(data: Any, path: Path) -> Profile:
         domain = _num(f"{path}: domain_id", domain, int)
         if domain > 232:
             raise ProfileError(f"{path}: domain_id {domain} is outside 0..232")
+    network = data.get("network")
+    if network is not None:
+        discovery_range(str(network), f"{path}: network")
+        network = str(network)
     default_sim_time = data.get("use_sim_time")
     nodes_raw = data.get("nodes")
     if not isinstance(nodes_raw, list) or not nodes_raw:
@@ -260,6 +288,7 @@ def parse_profile(data: Any, path: Path) -> Profile:
         path=path,
         nodes=tuple(nodes),
         domain_id=domain,
+        network=network,
         env=env,
         restart=restart,
         shutdown=shutdown,

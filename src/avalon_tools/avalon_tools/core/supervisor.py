@@ -21,7 +21,7 @@ from typing import IO
 
 import yaml
 
-from .profile import NodeSpec, Profile
+from .profile import NodeSpec, Profile, discovery_range
 
 _PR_SET_PDEATHSIG = 1
 
@@ -83,6 +83,8 @@ class Supervisor:
         self.nodes = {spec.name: ManagedNode(spec) for spec in profile.nodes}
         env = dict(os.environ if base_env is None else base_env)
         env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        if profile.network is not None:
+            env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = discovery_range(profile.network)
         if profile.domain_id is not None:
             env["ROS_DOMAIN_ID"] = str(profile.domain_id)
         env.update(profile.env)

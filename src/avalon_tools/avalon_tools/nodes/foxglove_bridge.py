@@ -137,6 +137,8 @@ class FoxgloveBridge(AvalonNode):
 
     def __init__(self, cli: argparse.Namespace | None = None) -> None:
         super().__init__("foxglove_bridge")
+        # it forwards every topic whoever publishes it: many publishers are normal here
+        self.diagnostics.check_inputs = False
         host = self.declare("host", "127.0.0.1", "address the WebSocket server listens on", read_only=True)
         port = self.declare("port", 8765, "WebSocket port (0 = any free port)", (0, 65535), read_only=True)
         period = self.declare(

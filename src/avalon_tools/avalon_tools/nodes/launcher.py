@@ -1,12 +1,15 @@
 """The launcher process: supervises a profile's nodes and serves `launcher/restart_node`.
 
-``launcher PROFILE [--duration S] [--run-dir DIR] [--record DIR]`` (console script) and
+``launcher PROFILE [--duration S] [--run-dir DIR] [--record DIR] [--network localhost|subnet]``
+(console script) and
 ``avalon launch`` take the same arguments (:func:`add_launch_arguments`) and run :func:`launch`.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import os
 import signal
 import sys
 import threading
@@ -19,7 +22,16 @@ from rclpy.signals import SignalHandlerOptions
 from avalon_common.ros.node import make_executor
 from avalon_msgs.srv import RestartNode
 
-from ..core.profile import Profile, ProfileError, default_run_dir, load_profile, profile_path, with_recorder
+from ..core.profile import (
+    DISCOVERY_RANGES,
+    Profile,
+    ProfileError,
+    default_run_dir,
+    discovery_range,
+    load_profile,
+    profile_path,
+    with_recorder,
+)
 from ..core.supervisor import Supervisor
 
 
@@ -46,9 +58,9 @@ def run_launcher(
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     sup = Supervisor(profile, run_dir, console=console)
     if profile.domain_id is not None:
-        import os
-
         os.environ["ROS_DOMAIN_ID"] = str(profile.domain_id)
+    if profile.network is not None:  # the launcher's restart service is seen where its nodes are
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = discovery_range(profile.network)
     ctx = rclpy.Context()
     rclpy.init(context=ctx, signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node("launcher", context=ctx)
@@ -114,6 +126,13 @@ def add_launch_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="DIR",
         help="record every topic of the run into a bag at DIR",
     )
+    parser.add_argument(
+        "--network",
+        choices=sorted(DISCOVERY_RANGES),
+        default=None,
+        help="DDS discovery of the nodes: localhost (default) or subnet, for a boat watched "
+        "from shore (sets ROS_AUTOMATIC_DISCOVERY_RANGE; overrides the profile's 'network')",
+    )
 
 
 def launch(args: argparse.Namespace) -> int:
@@ -124,6 +143,8 @@ def launch(args: argparse.Namespace) -> int:
     run_dir = args.run_dir or default_run_dir(path)
     if args.record is not None:
         profile = with_recorder(profile, args.record)
+    if getattr(args, "network", None) is not None:
+        profile = dataclasses.replace(profile, network=args.network)
     return run_launcher(profile, run_dir, duration_s=args.duration)
 
 
