@@ -26,6 +26,11 @@ Modes (parameter ``mode``, changeable at run time):
   :func:`avalon_sim.core.run_closed_loop` does, so a lockstep run with a controller that is a
   function of the published records gives the same trajectory as the closed loop.
 
+It refuses to start (one error line naming the other publisher, exit status 2) when its
+domain already has another publisher of /clock or of one of its sensor topics: another
+simulation or the boat's drivers. Before it publishes anything it watches the graph for
+``FOREIGN_CHECK_S`` wall seconds (in lockstep until its first period).
+
 This node must not use sim time itself (it makes it): its timers run on the steady clock.
 """
 
@@ -85,6 +90,13 @@ def _resolve_scenario(value: str) -> Path:
     return config_path(value)
 
 
+#: Wall seconds the simulator watches the graph for another publisher of its topics before it
+#: publishes anything. Discovery is not instant: inside this process a /clock publisher that
+#: was already running appeared in the graph 0.25-1.1 s after the node was built (load 8 on
+#: 2 cores), so a check at construction sees nothing.
+FOREIGN_CHECK_S = 2.0
+
+
 class SimulatorNode(AvalonNode):
     """The simulator (see module docstring)."""
 
@@ -112,8 +124,13 @@ class SimulatorNode(AvalonNode):
         self._first_resends = 0
         self._pids: dict[str, int] = {}
         self._cfg = sc.sensors
+        self.exit_code = 0  # the process's exit status (spin_node returns it)
+        self._alone_since = time.monotonic()
+        self._alone = False  # True once the graph showed no other publisher for FOREIGN_CHECK_S
+        self._last_foreign_check = -math.inf
+        self._unknown_since: float | None = None
+        self._route_msg: Route | None = None
         self._create_interfaces(sc, publish_route)
-        self._publish_clock(0.0)
         self.get_logger().info(
             f"simulator: scenario {sc.name!r} ({sc.source}), seed {self.sim.seed}, mode {self.mode}, "
             f"physics {1.0 / sc.sim.physics_dt_s:g} Hz, control {1.0 / self.sim.control_period:g} Hz, "
@@ -194,7 +211,7 @@ class SimulatorNode(AvalonNode):
             spec = sc.route.to_spec((sc.origin_lat, sc.origin_lon))
             if not spec.name:
                 spec = dataclasses.replace(spec, name=sc.name)
-            self.pub_route.publish(conv.route_to_msg(spec, conv.to_stamp(0.0)))
+            self._route_msg = conv.route_to_msg(spec, conv.to_stamp(0.0))  # sent once alone
 
         self._lockstep_subs: dict[str, Any] = {
             ACTUATORS_TOPIC: self.create_subscription(
@@ -272,6 +289,15 @@ class SimulatorNode(AvalonNode):
         if self.finished:
             return
         now = time.monotonic()
+        if not (self._alone and self._started) and self._refused(now):
+            return
+        if not self._alone:
+            if now - self._alone_since < FOREIGN_CHECK_S:
+                return  # nothing published until the domain looked free for a while
+            self._alone = True
+            if self._route_msg is not None:
+                self.pub_route.publish(self._route_msg)
+            self._publish_clock(self.sim.t)
         if self.mode == "lockstep":
             self._subscribe_pending_topics()
             if not self._started:
@@ -341,6 +367,63 @@ class SimulatorNode(AvalonNode):
         self._resend_period()
         self._last_advance_wall = now
         return True
+
+    def _refused(self, now: float) -> bool:
+        """Look (every 0.1 s) for another publisher of /clock or our sensor topics; on one,
+        refuse to start and return True. A publisher whose node is not known yet (its
+        endpoint is discovered before its node's name) holds the start until it is, for at
+        most FOREIGN_CHECK_S, and then counts as it is."""
+        if now - self._last_foreign_check < 0.1:
+            return self._unknown_since is not None
+        self._last_foreign_check = now
+        other, known = self._foreign_publisher()
+        if not other:
+            self._unknown_since = None
+            return False
+        if not known:
+            if self._unknown_since is None:
+                self._unknown_since = now
+            if now - self._unknown_since < FOREIGN_CHECK_S:
+                return True
+        domain = os.environ.get("ROS_DOMAIN_ID", "0")
+        self.get_logger().error(
+            f"refusing to start: {other} in ROS domain {domain}; give this simulation a domain "
+            "of its own (ROS_DOMAIN_ID, or avalon sim --domain)"
+        )
+        self.finished = True
+        self.exit_code = 2
+        self.context.try_shutdown()
+        return True
+
+    def _foreign_publisher(self) -> tuple[str, bool]:
+        """('/node already publishes /topic', node known) for a publisher of /clock or a
+        simulated sensor that is not this node's (('', True) if none): another simulator or
+        the boat's drivers. Counted by endpoint, so a second process with this node's name
+        is seen too; a known name is preferred."""
+        me = (self.get_name(), self.get_namespace())
+        pubs = (
+            self.pub_clock,
+            self.pub_imu,
+            self.pub_fix,
+            self.pub_vel,
+            self.pub_wind,
+            self.pub_act,
+            self.pub_ais,
+        )
+        found: list[tuple[str, bool]] = []
+        for pub in pubs:
+            infos = self.get_publishers_info_by_topic(pub.topic_name)
+            if len(infos) < 2:
+                continue
+            # drop one endpoint of ours; any left over is someone else's
+            mine = next((i for i in infos if (i.node_name, i.node_namespace) == me), None)
+            for i in infos:
+                if i is not mine:
+                    known = not i.node_name.startswith("_NODE_NAME_UNKNOWN")
+                    who = f"{i.node_namespace.rstrip('/')}/{i.node_name}" if known else "a node not known yet"
+                    found.append((f"{who} already publishes {pub.topic_name}", known))
+        found.sort(key=lambda f: not f[1])
+        return found[0] if found else ("", True)
 
     def _participants_ready(self) -> bool:
         """Every lockstep publisher and every sensor subscriber known to the graph is matched.
