@@ -38,7 +38,6 @@ from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import TwistStamped
-from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
 
 from avalon_common.core.ais import AisReport
@@ -202,7 +201,6 @@ class SerialBridge(AvalonNode):
             self.create_subscription(AisReportMsg, "sim/ais/report", self._on_ais, EVENTS)
         if "maestro" in self.ptys:
             self.create_subscription(ActuatorState, "sim/actuators/state", self._on_actuators, SENSOR)
-        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.diagnostics.set_period(self._diag_period)
         self.diagnostics.add(self._device_statuses)
         self._stop = threading.Event()
