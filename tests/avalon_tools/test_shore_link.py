@@ -27,7 +27,10 @@ BOAT_IP, SHORE_IP = "10.99.0.1/24", "10.99.0.2/24"
 
 def ip(*args: str) -> None:
     """Run ``ip ARGS``; fail the test with ip's own words when it cannot."""
-    res = subprocess.run(["ip", *args], capture_output=True, text=True, timeout=20)
+    try:
+        res = subprocess.run(["ip", *args], capture_output=True, text=True, timeout=20)
+    except FileNotFoundError:
+        pytest.fail("cannot build the network namespaces: no 'ip' command (iproute2)")
     if res.returncode != 0:
         pytest.fail(f"cannot build the network namespaces: ip {' '.join(args)}: {res.stderr.strip()}")
 
