@@ -169,7 +169,13 @@ def _stability_status(r: HealthReport, st: StabilityStatus) -> DiagnosticStatus:
     return DiagnosticStatus(
         level=_level(Level.WARN if r.unstable else Level.OK),
         name="stability",
-        message=f"unstable: {r.unstable_reason}" if r.unstable else "stable",
+        message=(
+            f"unstable: {r.unstable_reason}"
+            if r.unstable
+            else "stable (residual held: surf riding)"
+            if st.driven
+            else "stable"
+        ),
         values=_kv(
             {
                 "e_si_rad_s": st.e_si,
@@ -178,6 +184,8 @@ def _stability_status(r: HealthReport, st: StabilityStatus) -> DiagnosticStatus:
                 "n": st.n,
                 "last_prediction_rad_s": st.last_prediction,
                 "residual_unstable": st.unstable,
+                "surge_residual_mps2": st.surge_residual,
+                "driven": st.driven,
                 "limit_cycle": bool(r.limit_cycle is not None and r.limit_cycle.active),
             }
         ),
