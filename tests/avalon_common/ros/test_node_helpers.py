@@ -31,7 +31,7 @@ def spin_until(executor, cond, timeout_s=5.0):
 def test_declare_range_enforced_and_live_update(ros):
     node = AvalonNode("param_test", context=ros)
     seen = {}
-    node.on_parameters(seen.update)
+    node.on_parameters(seen.update, ["gain"])
     assert node.declare("gain", 1.5, "a gain", (0.0, 10.0)) == 1.5
     desc = node.describe_parameter("gain")
     assert desc.description == "a gain"
@@ -41,6 +41,52 @@ def test_declare_range_enforced_and_live_update(ros):
     bad = node.set_parameters([Parameter("gain", value=11.0)])[0]
     assert not bad.successful
     assert node.get_parameter("gain").value == 3.0
+    as_int = node.set_parameters([Parameter("gain", value=4)])[0]  # `param set /n gain 4`
+    assert as_int.successful and node.get_parameter("gain").value == 4.0 and seen == {"gain": 4.0}
+    node.destroy_node()
+
+
+def test_read_only_and_unhandled_parameters_are_refused_with_the_reason(ros):
+    node = AvalonNode("refusal_test", context=ros)
+    node.declare("port", "/dev/ttyUSB0", "serial port", read_only="the port is opened at start-up")
+    node.declare("orphan", 1.0, "a value nothing applies")
+    desc = node.describe_parameter("port")
+    assert desc.read_only and desc.description == "serial port (read-only: the port is opened at start-up)"
+    assert node.unhandled_parameters() == ["orphan"]
+    port = node.set_parameters([Parameter("port", value="/dev/ttyUSB1")])[0]
+    assert not port.successful
+    assert port.reason == "parameter port is read-only: the port is opened at start-up"
+    orphan = node.set_parameters([Parameter("orphan", value=2.0)])[0]
+    assert not orphan.successful and "no run-time handler" in orphan.reason
+    sim_time = node.set_parameters([Parameter("use_sim_time", value=True)])[0]
+    assert not sim_time.successful and "read-only" in sim_time.reason
+    assert node.get_parameter("port").value == "/dev/ttyUSB0" and node.get_parameter("orphan").value == 1.0
+
+    def refuse(changed):
+        raise ValueError(f"orphan {changed['orphan']} does not fit")
+
+    node.on_parameters(refuse, ["orphan"])
+    assert node.unhandled_parameters() == []
+    refused = node.set_parameters([Parameter("orphan", value=2.0)])[0]
+    assert not refused.successful and refused.reason == "orphan 2.0 does not fit"
+    node.destroy_node()
+
+
+def test_an_integer_override_of_a_float_parameter_is_taken_as_a_float(ros):
+    node = AvalonNode(
+        "override_test",
+        context=ros,
+        parameter_overrides=[Parameter("gain", value=3), Parameter("words", value=["a"])],
+    )
+    assert node.declare("gain", 1.5, "a gain", (0.0, 10.0)) == 3.0
+    desc = node.describe_parameter("gain")
+    assert desc.type == Parameter.Type.DOUBLE.value and not desc.dynamic_typing
+    assert desc.floating_point_range[0].to_value == 10.0
+    assert node.get_parameter("gain").type_ == Parameter.Type.DOUBLE
+    with pytest.raises(ValueError, match="out of range|gain"):
+        AvalonNode("override_test2", context=ros, parameter_overrides=[Parameter("gain", value=30)]).declare(
+            "gain", 1.5, "a gain", (0.0, 10.0)
+        )
     node.destroy_node()
 
 

@@ -3,6 +3,7 @@ dead reckoning, restart requests, and no false alarms for moored / becalmed boat
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -255,3 +256,34 @@ def test_bad_input_raises():
         mon.feed("gps_vel", 0.0, (1.0,))
     with pytest.raises(HealthError, match="unknown sensor"):
         MonitorConfig(sensors=("gps", "lidar"))
+
+
+def test_reconfigure_keeps_the_node_table_and_applies_new_limits():
+    cfg = MonitorConfig(sensors=(), heartbeat=HeartbeatConfig(max_failures=2, restart_grace_s=2.0))
+    mon = HealthMonitor(cfg, proc_state=lambda pid: None)
+    for k in range(50):  # sailor beats for 5 s, then falls silent
+        if k % 5 == 0:
+            mon.feed_heartbeat("sailor", k // 5, 0.1 * k, pid=4242)
+        mon.tick(0.1 * k)
+    # a longer timeout (counter of 100 ticks = 10 s) applies to the silence already running
+    longer = dataclasses.replace(cfg, heartbeat=dataclasses.replace(cfg.heartbeat, initial_count=100))
+    mon.reconfigure(longer, None)
+    requests = []
+    for k in range(50, 120):
+        requests += mon.tick(0.1 * k).restart_requests
+    assert requests == [] and "sailor" in mon.tick(12.0).nodes
+    with pytest.raises(HealthError, match="sensors"):
+        mon.reconfigure(dataclasses.replace(longer, sensors=("gps",)), None)
+
+
+def test_reconfigure_restarts_only_the_changed_sensor_checks(sailing):
+    events = merge(**streams(sailing))
+    mon = HealthMonitor()
+    drive(mon, [e for e in events if e[0] < events[0][0] + 20.0], 0.1)
+    imu_last = mon.checkers["imu"].last_t
+    assert math.isfinite(imu_last) and math.isfinite(mon.checkers["gps"].last_t)
+    new = dataclasses.replace(mon.config, gps=dataclasses.replace(mon.config.gps, max_speed_mps=9.0))
+    mon.reconfigure(new, None)
+    assert mon.checkers["gps"].config.max_speed_mps == 9.0 and mon.config is new
+    assert math.isnan(mon.checkers["gps"].last_t)  # its checks start again under the new limit
+    assert mon.checkers["imu"].last_t == imu_last  # untouched

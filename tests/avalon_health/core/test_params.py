@@ -4,15 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from avalon_health.core.blocked_rudder import BlockedRudderConfig
 from avalon_health.core.common import HealthError
-from avalon_health.core.failsafe import FailsafeConfig
-from avalon_health.core.heartbeats import HeartbeatConfig
-from avalon_health.core.limit_cycle import LimitCycleConfig
 from avalon_health.core.monitor import SENSORS, MonitorConfig
 from avalon_health.core.params import PARAM_SPECS, monitor_config
-from avalon_health.core.sensor_checks import GpsCheckConfig, ImuCheckConfig, WindCheckConfig
-from avalon_health.core.stability import StabilityConfig
 
 DEFAULTS = {s.name: s.default for s in PARAM_SPECS}
 # read by the node for the yaw predictor, not part of MonitorConfig
@@ -27,32 +21,9 @@ def test_names_are_unique_and_ranges_hold_the_defaults() -> None:
             assert s.value_range[0] <= s.default <= s.value_range[1], s.name
 
 
-def test_defaults_build_the_documented_configuration() -> None:
-    window = {"freeze_window_s": 2.0, "stale_periods": 2.5}
-    expected = MonitorConfig(
-        sensors=SENSORS,
-        gps=GpsCheckConfig(max_speed_mps=5.0, assumed_std_m=2.0, identical_is_fault=False, **window),
-        imu=ImuCheckConfig(max_yaw_rate_rad_s=1.0, identical_is_fault=True, **window),
-        wind=WindCheckConfig(identical_is_fault=False, **window),
-        heartbeat=HeartbeatConfig.for_timeout(
-            1.0,
-            0.1,
-            restart_enabled=True,
-            restart_grace_s=5.0,
-            backoff_initial_s=1.0,
-            backoff_max_s=30.0,
-            max_failures=3,
-            stable_s=30.0,
-        ),
-        expected_nodes=(),
-        stability=StabilityConfig(),
-        limit_cycle=LimitCycleConfig(),
-        rudder=BlockedRudderConfig(
-            tolerance_rad=0.05, window_s=1.0, servo_rate_rad_s=1.0, max_angle_rad=0.52
-        ),
-        failsafe=FailsafeConfig(critical_nodes=None, min_dwell_s=3.0),
-    )
-    assert monitor_config(DEFAULTS, SENSORS) == expected
+def test_defaults_are_the_cores() -> None:
+    # the table names the configuration classes' defaults: they build the default config
+    assert monitor_config(DEFAULTS, SENSORS) == MonitorConfig()
 
 
 @pytest.mark.parametrize("spec", [s for s in PARAM_SPECS if s.name not in PREDICTOR], ids=lambda s: s.name)

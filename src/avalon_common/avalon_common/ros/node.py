@@ -7,7 +7,7 @@ import os
 import signal
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any, TypeVar
 
 import rclpy
@@ -16,6 +16,7 @@ from rcl_interfaces.msg import (
     IntegerRange,
     ParameterDescriptor,
     ParameterType,
+    ParameterValue,
     SetParametersResult,
 )
 from rclpy.clock import Clock, ClockType
@@ -40,6 +41,26 @@ from .qos import CLOCK, COMMAND, COMMAND_DURABLE
 HEARTBEAT_PERIOD_S = 0.5  # every node heartbeats at 2 Hz (docs/architecture.md)
 
 
+#: Parameters rclpy declares on every node itself.
+RCLPY_PARAMETERS = frozenset({"use_sim_time", "start_type_description_service"})
+#: Why use_sim_time cannot change on a running Avalon node.
+USE_SIM_TIME_FIXED = (
+    "the node's timers and tick sources (wall timer or /clock) are chosen at start-up; "
+    "give use_sim_time with --ros-args -p use_sim_time:=true"
+)
+#: How a read-only parameter's description gives its reason: "... (read-only: reason)".
+READ_ONLY_MARK = " (read-only: "
+#: Read-only reasons several nodes share.
+BOAT_PARAMS_FIXED = "the boat model is loaded at start-up"
+ORIGIN_FIXED = "the map origin is fixed at start-up (NaN: taken from mission/route)"
+
+
+def read_only_reason(description: str) -> str:
+    """The reason a read-only parameter gives (the description's "(read-only: ...)" part)."""
+    i = description.rfind(READ_ONLY_MARK)
+    return description[i + len(READ_ONLY_MARK) : -1] if i >= 0 and description.endswith(")") else ""
+
+
 def declare(
     node: Node,
     name: str,
@@ -47,13 +68,18 @@ def declare(
     description: str,
     value_range: tuple[float, float] | None = None,
     step: float = 0.0,
-    read_only: bool = False,
+    read_only: bool | str = False,
 ) -> Any:
     """Declare a parameter with a descriptor (description, and range for numbers); return its value.
 
-    ``value_range`` is (min, max) inclusive; for ints an IntegerRange is used.
+    ``value_range`` is (min, max) inclusive; for ints an IntegerRange is used. ``read_only``
+    as a string is the reason the value cannot change on a running node: it is appended to
+    the description as "(read-only: reason)" and a set is refused with it. A float
+    parameter also takes an integer override (``-p gain:=1``), as a float.
     """
-    desc = ParameterDescriptor(name=name, description=description, read_only=read_only)
+    if isinstance(read_only, str) and read_only:
+        description = f"{description}{READ_ONLY_MARK}{read_only})"
+    desc = ParameterDescriptor(name=name, description=description, read_only=bool(read_only))
     if value_range is not None:
         lo, hi = value_range
         if isinstance(default, bool):
@@ -64,16 +90,26 @@ def declare(
             desc.floating_point_range = [
                 FloatingPointRange(from_value=float(lo), to_value=float(hi), step=float(step))
             ]
-    if isinstance(default, float):
-        # `-p gain:=1` arrives as INTEGER; a float parameter should accept it (ROS 2 won't).
-        overrides = getattr(node, "_parameter_overrides", {})
-        given = overrides.get(name)
-        if given is not None and given.type_ == Parameter.Type.INTEGER:
-            overrides[name] = Parameter(name, Parameter.Type.DOUBLE, float(given.value))
     try:
+        if isinstance(default, float):
+            return _declare_float(node, name, default, desc)
         return node.declare_parameter(name, default, desc).value
     except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
         raise ValueError(f"parameter {name}: {exc}") from None
+
+
+def _declare_float(node: Node, name: str, default: float, desc: ParameterDescriptor) -> float:
+    """`-p gain:=1` arrives as INTEGER, which a DOUBLE parameter refuses. Declared first with
+    dynamic typing (so the override is taken whatever its type), then given its real
+    descriptor with the value as a float (rclpy's public set_descriptor)."""
+    loose = ParameterDescriptor(name=name, description=desc.description, dynamic_typing=True)
+    value = node.declare_parameter(name, default, loose).value
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        node.undeclare_parameter(name)
+        raise ValueError(f"parameter {name}: expected a number, got {value!r}")
+    desc.type = ParameterType.PARAMETER_DOUBLE
+    as_float = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=float(value))
+    return float(node.set_descriptor(name, desc, as_float).double_value)
 
 
 class Heartbeater:
@@ -141,6 +177,11 @@ class LockstepInputs:
             # polls for the timeout only while a tick waits
             self._timer = node.create_timer(0.02, self._check, clock=Clock(clock_type=ClockType.STEADY_TIME))
             self._timer.cancel()
+
+    def apply_parameters(self, changed: dict[str, Any]) -> None:
+        """Apply ``lockstep_input_timeout_s`` at run time."""
+        if "lockstep_input_timeout_s" in changed:
+            self.timeout_s = float(changed["lockstep_input_timeout_s"])
 
     @property
     def active(self) -> bool:
@@ -228,28 +269,55 @@ class LockstepInputs:
         fn(t)
 
 
+def declare_string_list(
+    node: Node, name: str, default: Sequence[str], description: str, read_only: str = ""
+) -> list[str]:
+    """Declare a string-array parameter and return its non-empty entries.
+
+    rclpy cannot declare an empty string array with its type, and a parameter left unset
+    makes every GetParameters request that names it fail (`param get`, `param dump`): an
+    empty one is therefore set to an empty array of strings (rclpy's own set, before it may
+    become read-only). ``read_only``: the reason it cannot change on a running node.
+    """
+    if read_only:
+        description = f"{description}{READ_ONLY_MARK}{read_only})"
+    kind = ParameterType.PARAMETER_STRING_ARRAY
+    desc = ParameterDescriptor(name=name, type=kind, description=description)
+    if default:
+        node.declare_parameter(name, list(default), desc)
+    else:
+        node.declare_parameter(name, Parameter.Type.STRING_ARRAY, desc)
+    try:
+        entries = list(node.get_parameter(name).value or [])
+    except ParameterUninitializedException:
+        Node.set_parameters(node, [Parameter(name, Parameter.Type.STRING_ARRAY, [])])
+        entries = []
+    if read_only:
+        node.set_descriptor(
+            name, ParameterDescriptor(name=name, type=kind, description=description, read_only=True)
+        )
+    return [e for e in entries if e.strip()]
+
+
+LOCKSTEP_INPUTS_FIXED = "the gated subscriptions are made at start-up"
+
+
 def declare_lockstep_inputs(node: Node) -> LockstepInputs:
-    """Declare ``lockstep_inputs`` (string array, unset = none gated) and
-    ``lockstep_input_timeout_s`` on ``node`` and return its :class:`LockstepInputs`.
+    """Declare ``lockstep_inputs`` (string array, unset = none gated; read-only) and
+    ``lockstep_input_timeout_s`` (applied at run time on an :class:`AvalonNode`) on ``node``
+    and return its :class:`LockstepInputs`.
 
     ValueError (one line) for a bad entry.
     """
-    desc = ParameterDescriptor(
-        name="lockstep_inputs",
-        type=ParameterType.PARAMETER_STRING_ARRAY,
-        description="inputs from other lockstep nodes a tick at t_k takes only up to t_k-1, "
+    entries = declare_string_list(
+        node,
+        "lockstep_inputs",
+        [],
+        "inputs from other lockstep nodes a tick at t_k takes only up to t_k-1, "
         "waiting for them ('topic' = every period, 'topic@P' = a node ticking "
         "every P s); unset = none (not in a lockstep simulation)",
+        read_only=LOCKSTEP_INPUTS_FIXED,
     )
-    node.declare_parameter("lockstep_inputs", Parameter.Type.STRING_ARRAY, desc)
-    try:
-        entries = list(node.get_parameter("lockstep_inputs").value or [])
-    except ParameterUninitializedException:
-        # rclpy cannot declare an empty string array with its type; an unset parameter makes
-        # every GetParameters request that names it fail (`param get` and `param dump`), so it
-        # is set to an empty array of strings.
-        node.set_parameters([Parameter("lockstep_inputs", Parameter.Type.STRING_ARRAY, [])])
-        entries = []
     timeout = declare(
         node,
         "lockstep_input_timeout_s",
@@ -258,9 +326,12 @@ def declare_lockstep_inputs(node: Node) -> LockstepInputs:
         (0.01, 10.0),
     )
     try:
-        return LockstepInputs(node, [e for e in entries if e.strip()], timeout)
+        inputs = LockstepInputs(node, entries, timeout)
     except ValueError as exc:
         raise ValueError(f"parameter lockstep_inputs: {exc}") from None
+    if isinstance(node, AvalonNode):
+        node.on_parameters(inputs.apply_parameters, ["lockstep_input_timeout_s"])
+    return inputs
 
 
 class PeriodicTick:
@@ -320,12 +391,21 @@ class PeriodicTick:
 
 
 class AvalonNode(Node):
-    """A Node with a heartbeat and declared, live-updatable parameters."""
+    """A Node with a heartbeat and declared parameters that mean what they say.
+
+    Every parameter is either applied at run time by a listener that names it
+    (:meth:`on_parameters`), which checks the new values (through the node's core) and
+    raises ValueError with the reason to refuse them, or declared read-only with the reason
+    (:func:`declare`), which a set is refused with. A set of a parameter no listener names
+    is refused too (no silent success). An INTEGER value for a DOUBLE parameter is taken as
+    the float (``param set /sailor kp 3``).
+    """
 
     def __init__(self, name: str, **kwargs: Any) -> None:
         super().__init__(name, **kwargs)
         self.heartbeat = Heartbeater(self)
-        self._param_listeners: list[Callable[[dict[str, Any]], None]] = []
+        self._param_listeners: list[tuple[frozenset[str], Callable[[dict[str, Any]], None]]] = []
+        self.add_pre_set_parameters_callback(self._coerce_ints)
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
     def declare(
@@ -335,19 +415,75 @@ class AvalonNode(Node):
         description: str,
         value_range: tuple[float, float] | None = None,
         step: float = 0.0,
-        read_only: bool = False,
+        read_only: bool | str = False,
     ) -> Any:
         """See :func:`declare`."""
         return declare(self, name, default, description, value_range, step, read_only)
 
-    def on_parameters(self, listener: Callable[[dict[str, Any]], None]) -> None:
-        """Call ``listener({name: value})`` after parameters change at run time."""
-        self._param_listeners.append(listener)
+    def on_parameters(self, listener: Callable[[dict[str, Any]], None], names: Iterable[str]) -> None:
+        """Call ``listener({name: value})`` before parameters among ``names`` change at run time
+        (all changed values of one set, so it can check them together); a ValueError or
+        TypeError it raises refuses the whole set with its message."""
+        self._param_listeners.append((frozenset(names), listener))
+
+    def live_parameters(self) -> frozenset[str]:
+        """Names some listener applies at run time."""
+        return frozenset().union(*(names for names, _ in self._param_listeners))
+
+    def unhandled_parameters(self) -> list[str]:
+        """Declared parameters that are neither read-only nor applied by a listener (should be none)."""
+        live = self.live_parameters()
+        return sorted(
+            n
+            for n in self.list_parameters([], 0).names
+            if n not in live and n not in RCLPY_PARAMETERS and not self.describe_parameter(n).read_only
+        )
+
+    def set_parameters_atomically(self, parameter_list: list[Parameter]) -> SetParametersResult:
+        """rclpy's, after refusing read-only (with the reason), rclpy's own and unhandled parameters."""
+        reason = self._refusal(parameter_list)
+        if reason:
+            return SetParametersResult(successful=False, reason=reason)
+        return super().set_parameters_atomically(parameter_list)
+
+    def set_parameters(self, parameter_list: list[Parameter]) -> list[SetParametersResult]:
+        """One :meth:`set_parameters_atomically` per parameter, as rclpy does."""
+        return [self.set_parameters_atomically([p]) for p in parameter_list]
+
+    def _refusal(self, params: list[Parameter]) -> str:
+        live = self.live_parameters()
+        for p in params:
+            if not self.has_parameter(p.name):
+                continue  # rclpy raises ParameterNotDeclaredException
+            if p.name == "use_sim_time":
+                return f"parameter use_sim_time is read-only: {USE_SIM_TIME_FIXED}"
+            desc = self.describe_parameter(p.name)
+            if desc.read_only:
+                why = read_only_reason(desc.description) or desc.description or "fixed at start-up"
+                return f"parameter {p.name} is read-only: {why}"
+            if p.name not in live and p.name not in RCLPY_PARAMETERS:
+                return f"parameter {p.name} has no run-time handler in {self.get_name()}"
+        return ""
+
+    def _coerce_ints(self, params: list[Parameter]) -> list[Parameter]:
+        out = []
+        for p in params:
+            if (
+                p.type_ == Parameter.Type.INTEGER
+                and self.has_parameter(p.name)
+                and self.describe_parameter(p.name).type == ParameterType.PARAMETER_DOUBLE
+            ):
+                p = Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+            out.append(p)
+        return out
 
     def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
-        # Ranges are enforced by rclpy from the descriptors; here we only forward values.
+        # Ranges and types are enforced by rclpy from the descriptors; the listeners check
+        # the values against each other (the core) and apply them.
         changed = {p.name: p.value for p in params}
-        for listener in self._param_listeners:
+        for names, listener in self._param_listeners:
+            if names.isdisjoint(changed):
+                continue
             try:
                 listener(changed)
             except (ValueError, TypeError) as exc:

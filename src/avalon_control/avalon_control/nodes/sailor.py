@@ -40,7 +40,7 @@ from sensor_msgs.msg import Imu
 from avalon_common.core.gc_control import DeferredGc
 from avalon_common.core.lockstep import grid_time
 from avalon_common.ros.conversions import from_stamp, imu_to_attitude, to_stamp, twist_to_ned_velocity
-from avalon_common.ros.node import AvalonNode, declare_lockstep_inputs, spin_node
+from avalon_common.ros.node import BOAT_PARAMS_FIXED, AvalonNode, declare_lockstep_inputs, spin_node
 from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE, SENSOR
 from avalon_msgs.msg import (
     ActuatorCommand,
@@ -80,7 +80,12 @@ class SailorNode(AvalonNode):
             "instead of whenever allocations cross its threshold (keeps its "
             "pauses, up to ~1 ms, off the imu/data -> control/actuators path)",
         )
-        boat = d("boat_params", "", "boat parameter YAML for the model inversion ('' = defaults)")
+        boat = d(
+            "boat_params",
+            "",
+            "boat parameter YAML for the model inversion ('' = defaults)",
+            read_only=BOAT_PARAMS_FIXED,
+        )
         from avalon_common.core.model import BoatParams, load_params
 
         params = load_params(boat) if boat else BoatParams()
@@ -127,7 +132,15 @@ class SailorNode(AvalonNode):
             self.inputs.qos("health/status", COMMAND),
         )
         self.timer = self.create_timer(1.0 / self.rate_hz, self._on_timer)
-        self.on_parameters(self._apply_parameters)
+        self.on_parameters(
+            self._apply_parameters,
+            [
+                "rate_hz",
+                "lockstep",
+                "gc_after_tick",
+                *(s.name for s in PARAM_SPECS if s.name not in NODE_SKIPS),
+            ],
+        )
         self.gc = DeferredGc()
         if gc_after_tick:
             self.gc.start()

@@ -20,6 +20,8 @@ Run: ``ros2 run avalon_drivers ais_driver --ros-args -p port:=/dev/ttyUSB2 -p ba
 
 from __future__ import annotations
 
+from typing import Any
+
 from avalon_common.ros.node import spin_node
 from avalon_common.ros.qos import EVENTS, SENSOR
 from avalon_msgs.msg import AisReport as AisReportMsg
@@ -77,8 +79,10 @@ class AisDriver(LineDriverNode):
             True,
             "publish reports as CDR serialised by rosbags (verified at start-up) instead "
             "of building rclpy messages",
+            read_only="the publishing path is chosen and checked at start-up",
         )
         self.parser = AisParser(counters, timeout_s=timeout_s)
+        self.on_parameters(self._apply, ["multipart_timeout_s"])
         probes = [ais_values(r, 1_700_000_000, 123_456_789) for r in _PROBES]
         probes.append(ais_values(_PROBES[0], 0, 0, ""))
         # reports are events: reliable whatever publisher_qos says about sample streams
@@ -93,6 +97,10 @@ class AisDriver(LineDriverNode):
             self.get_logger().warning(f"fast publishing off: {self.report_pub.reason}")
         self.published = {"report": 0, "own_ship": 0}
         self.start()
+
+    def _apply(self, changed: dict[str, Any]) -> None:
+        if "multipart_timeout_s" in changed:
+            self.parser.timeout_s = float(changed["multipart_timeout_s"])
 
     def handle_sentence(self, sentence: bytes, t_s: float) -> int:
         """Decode one sentence and publish a completed report, if any."""

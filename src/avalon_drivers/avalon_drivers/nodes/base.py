@@ -16,6 +16,18 @@ from ..core.backoff import Backoff
 from ..core.framing import Counters, LineFramer
 from ..core.port import ChunkWorker, PortReader, is_replay
 
+PORT_FIXED = "the port is opened at start-up"
+REPLAY_FIXED = "the replay is paced as the file is opened, at start-up"
+PUBLISHERS_FIXED = "the publishers are created with their QoS at start-up"
+#: What every line driver applies at run time (the other port parameters are read-only).
+LINE_DRIVER_LIVE = (
+    "accept_missing_checksum",
+    "max_line_len",
+    "max_queue_bytes",
+    "reconnect_max_s",
+    "stale_after_s",
+)
+
 
 class LineDriverNode(AvalonNode):
     """Base node: declares the port parameters, runs a `PortReader`, publishes diagnostics.
@@ -43,17 +55,27 @@ class LineDriverNode(AvalonNode):
             default_port,
             "pyserial URL (/dev/ttyUSB0, socket://host:port, rfc2217://, "
             "loop://) or file://PATH to replay a log",
+            read_only=PORT_FIXED,
         )
-        baudrate = self.declare("baudrate", default_baudrate, "serial baud rate", (50, 4_000_000))
+        baudrate = self.declare(
+            "baudrate", default_baudrate, "serial baud rate", (50, 4_000_000), read_only=PORT_FIXED
+        )
         replay_rate = self.declare(
-            "replay_rate_hz", 0.0, "file:// replay: lines per second, 0 = as fast as possible", (0.0, 1e7)
+            "replay_rate_hz",
+            0.0,
+            "file:// replay: lines per second, 0 = as fast as possible",
+            (0.0, 1e7),
+            read_only=REPLAY_FIXED,
         )
-        replay_loop = self.declare("replay_loop", False, "file:// replay: start again at the end")
+        replay_loop = self.declare(
+            "replay_loop", False, "file:// replay: start again at the end", read_only=REPLAY_FIXED
+        )
         replay_delay = self.declare(
             "replay_start_delay_s",
             0.0,
             "file:// replay: wait this long before the first line, s",
             (0.0, 3600.0),
+            read_only=REPLAY_FIXED,
         )
         accept_missing = self.declare(
             "accept_missing_checksum", False, "accept sentences without *HH (counted in missing_checksum)"
@@ -65,15 +87,26 @@ class LineDriverNode(AvalonNode):
             "reconnect_max_s", 1.0, "longest wait between reconnect attempts, s", (0.05, 60.0)
         )
         self._diag_period = self.declare(
-            "diagnostics_period_s", 1.0, "diagnostics publishing period, s", (0.1, 60.0)
+            "diagnostics_period_s",
+            1.0,
+            "diagnostics publishing period, s",
+            (0.1, 60.0),
+            read_only="the diagnostics timer is created at start-up",
         )
         qos_name = self.declare(
             "publisher_qos",
             "sensor",
             "'sensor' (best effort, keep last 5: live data) or 'reliable' "
             "(reliable, keep last publisher_depth: lossless replays)",
+            read_only=PUBLISHERS_FIXED,
         )
-        depth = self.declare("publisher_depth", 1000, "history depth of 'reliable' publishers", (1, 100000))
+        depth = self.declare(
+            "publisher_depth",
+            1000,
+            "history depth of 'reliable' publishers",
+            (1, 100000),
+            read_only=PUBLISHERS_FIXED,
+        )
         max_queue = self.declare(
             "max_queue_bytes",
             4_000_000,
@@ -122,6 +155,21 @@ class LineDriverNode(AvalonNode):
             read_size=16384,
             backoff=Backoff(initial_s=min(0.1, backoff_max), max_s=backoff_max),
         )
+        self.on_parameters(self._apply_port_parameters, LINE_DRIVER_LIVE)
+
+    def _apply_port_parameters(self, changed: dict[str, Any]) -> None:
+        """The framer's, decoder queue's, reconnect and staleness settings, at once."""
+        if "accept_missing_checksum" in changed:
+            self.framer.accept_missing_checksum = bool(changed["accept_missing_checksum"])
+        if "max_line_len" in changed:
+            self.framer.max_line_len = int(changed["max_line_len"])
+        if "max_queue_bytes" in changed:
+            self.worker.max_bytes = int(changed["max_queue_bytes"])
+        if "reconnect_max_s" in changed:
+            max_s = float(changed["reconnect_max_s"])
+            self.reader.backoff = Backoff(initial_s=min(0.1, max_s), max_s=max_s)
+        if "stale_after_s" in changed:
+            self._stale_s = float(changed["stale_after_s"])
 
     def start(self) -> None:
         """Start decoding and reading (call at the end of the subclass constructor)."""

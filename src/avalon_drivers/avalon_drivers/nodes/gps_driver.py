@@ -19,6 +19,7 @@ Run: ``ros2 run avalon_drivers gps_driver --ros-args -p port:=socket://localhost
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import Imu, NavSatFix
@@ -45,6 +46,7 @@ class GpsDriver(LineDriverNode):
             "one_fix_per_epoch", True, "skip a fix with the same UTC time as the last one"
         )
         self.frame_id = self.declare("frame_id", "gps", "frame_id of gps/fix")
+        self.on_parameters(self._apply, ["uere_m", "heading_variance", "one_fix_per_epoch", "frame_id"])
         self.parser = NmeaParser(self.counters)
         self.fix_pub = self.create_publisher(NavSatFix, "gps/fix", self.sensor_qos)
         self.vel_pub = self.create_publisher(TwistStamped, "gps/vel", self.sensor_qos)
@@ -63,6 +65,13 @@ class GpsDriver(LineDriverNode):
             "fix_skipped_same_epoch": 0,
         }
         self.start()
+
+    def _apply(self, changed: dict[str, Any]) -> None:
+        # read by the decoder thread per sentence; one attribute each, replaced whole
+        self.uere_m = float(changed.get("uere_m", self.uere_m))
+        self.heading_var = float(changed.get("heading_variance", self.heading_var))
+        self.one_fix_per_epoch = bool(changed.get("one_fix_per_epoch", self.one_fix_per_epoch))
+        self.frame_id = str(changed.get("frame_id", self.frame_id))
 
     def handle_sentence(self, sentence: bytes, t_s: float) -> int:
         """Decode one sentence and publish its samples."""

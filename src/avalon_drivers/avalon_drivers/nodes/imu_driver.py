@@ -10,6 +10,8 @@ Run: ``ros2 run avalon_drivers imu_driver --ros-args -p port:=/dev/ttyUSB1 -p ba
 
 from __future__ import annotations
 
+from typing import Any
+
 from sensor_msgs.msg import Imu
 
 from avalon_common.ros.conversions import to_stamp
@@ -40,9 +42,31 @@ class ImuDriver(LineDriverNode):
         )
         self.frame_id = self.declare("frame_id", "base_link", "frame_id of imu/data")
         self.parser = ImuParser(self.counters, max_age_s=max_age, accept_magnetic=magnetic)
+        self.on_parameters(
+            self._apply,
+            [
+                "orientation_variance",
+                "gyro_variance",
+                "accel_variance",
+                "nmea_max_age_s",
+                "accept_magnetic",
+                "frame_id",
+            ],
+        )
         self.pub = self.create_publisher(Imu, "imu/data", self.sensor_qos)
         self.published = 0
         self.start()
+
+    def _apply(self, changed: dict[str, Any]) -> None:
+        # read by the decoder thread per sentence; one attribute each, replaced whole
+        self.orientation_var = float(changed.get("orientation_variance", self.orientation_var))
+        self.gyro_var = float(changed.get("gyro_variance", self.gyro_var))
+        self.accel_var = float(changed.get("accel_variance", self.accel_var))
+        self.frame_id = str(changed.get("frame_id", self.frame_id))
+        if "nmea_max_age_s" in changed:
+            self.parser.nmea.max_age_s = float(changed["nmea_max_age_s"])
+        if "accept_magnetic" in changed:
+            self.parser.nmea.accept_magnetic = bool(changed["accept_magnetic"])
 
     def handle_sentence(self, sentence: bytes, t_s: float) -> int:
         """Decode one sentence and publish its samples."""

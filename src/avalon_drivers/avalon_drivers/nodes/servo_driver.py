@@ -17,6 +17,7 @@ Run: ``ros2 run avalon_drivers servo_driver --ros-args -p port:=/dev/ttyACM0``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from typing import Any
@@ -32,6 +33,8 @@ from ..core.backoff import Backoff
 from ..core.command_timeout import CommandTimeout, ServoCommand
 from ..core.maestro import (
     ACTUATORS,
+    CALIBRATION_PARAMS,
+    MaestroError,
     ServoCalibration,
     declare_calibration,
     decode_position,
@@ -46,12 +49,19 @@ class ServoDriver(AvalonNode):
 
     def __init__(self) -> None:
         super().__init__("servo_driver")
-        self.port_url = self.declare("port", "/dev/ttyACM0", "pyserial URL of the Maestro command port")
+        fixed = "the port is opened at start-up"
+        self.port_url = self.declare(
+            "port", "/dev/ttyACM0", "pyserial URL of the Maestro command port", read_only=fixed
+        )
         self.baudrate = self.declare(
-            "baudrate", 115200, "serial baud rate (ignored on USB)", (300, 4_000_000)
+            "baudrate", 115200, "serial baud rate (ignored on USB)", (300, 4_000_000), read_only=fixed
         )
         device = self.declare(
-            "device_number", -1, "Pololu protocol device number, -1 = compact protocol", (-1, 127)
+            "device_number",
+            -1,
+            "Pololu protocol device number, -1 = compact protocol",
+            (-1, 127),
+            read_only="the protocol is chosen with the port, at start-up",
         )
         self.device: int | None = None if device < 0 else device
         rate_hz = self.declare("rate_hz", 20.0, "command/feedback loop rate, Hz", (1.0, 200.0))
@@ -74,7 +84,17 @@ class ServoDriver(AvalonNode):
         channels = [c.channel for c in self.cal.values()]
         if len(set(channels)) != len(channels):
             raise ValueError(f"actuator channels must differ, got {channels}")
-        self.on_parameters(self._apply)
+        self.on_parameters(
+            self._apply,
+            [
+                "rate_hz",
+                "read_timeout_s",
+                "reconnect_max_s",
+                "command_timeout_s",
+                "sail_eased_rad",
+                *(f"{name}.{p.field}" for name in ACTUATORS for p in CALIBRATION_PARAMS),
+            ],
+        )
         self.backoff = Backoff(initial_s=min(0.1, reconnect_max), max_s=reconnect_max)
         self.port: PortLike | None = None
         self.stats: dict[str, Any] = {
@@ -88,10 +108,33 @@ class ServoDriver(AvalonNode):
         self.state_pub = self.create_publisher(ActuatorState, "actuators/state", SENSOR)
         self.diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", COMMAND)
         self.create_subscription(ActuatorCommand, "control/actuators", self._on_command, COMMAND)
-        self.create_timer(1.0 / rate_hz, self._tick)
+        self.rate_hz = rate_hz
+        self.tick_timer = self.create_timer(1.0 / rate_hz, self._tick)
         self.create_timer(1.0, self._publish_diagnostics)
 
     def _apply(self, changed: dict[str, Any]) -> None:
+        """Check a calibration change in the core (channels apart, pulse limits), then apply."""
+        cal = dict(self.cal)
+        for name in ACTUATORS:
+            fields = {k.split(".", 1)[1]: v for k, v in changed.items() if k.startswith(f"{name}.")}
+            if fields:
+                try:
+                    cal[name] = dataclasses.replace(cal[name], **fields)
+                except MaestroError as exc:
+                    raise ValueError(f"{name}: {exc}") from None
+        channels = [c.channel for c in cal.values()]
+        if len(set(channels)) != len(channels):
+            raise ValueError(f"actuator channels must differ, got {channels}")
+        self.cal = cal
+        if "read_timeout_s" in changed:
+            self.read_timeout_s = float(changed["read_timeout_s"])
+        if "reconnect_max_s" in changed:
+            max_s = float(changed["reconnect_max_s"])
+            self.backoff = Backoff(initial_s=min(0.1, max_s), max_s=max_s)
+        if "rate_hz" in changed and float(changed["rate_hz"]) != self.rate_hz:
+            self.rate_hz = float(changed["rate_hz"])
+            self.destroy_timer(self.tick_timer)
+            self.tick_timer = self.create_timer(1.0 / self.rate_hz, self._tick)
         if "command_timeout_s" in changed:
             self.timeout.timeout_s = float(changed["command_timeout_s"])
         if "sail_eased_rad" in changed:

@@ -190,6 +190,15 @@ class HeartbeatMonitor:
         for name in expected:
             self.nodes[name] = _Node(name, self.config.initial_count)
 
+    def set_config(self, config: HeartbeatConfig) -> None:
+        """New limits at run time: an alive node's running countdown moves by the change of
+        ``initial_count`` (a longer timeout extends the silence it tolerates now)."""
+        shift = config.initial_count - self.config.initial_count
+        for n in self.nodes.values():
+            if n.state == NodeState.ALIVE:
+                n.counter = max(1, n.counter + shift) if n.counter > 0 else 0
+        self.config = config
+
     # ------------------------------------------------------------------ inputs
     def heartbeat(
         self, node: str, seq: int, t: float, pid: int | None = None, finished: bool = False

@@ -56,6 +56,7 @@ from .sensor_checks import (
     GpsChecker,
     ImuCheckConfig,
     ImuChecker,
+    SensorCheckConfig,
     SensorChecker,
     SensorStatus,
     WindCheckConfig,
@@ -210,6 +211,44 @@ class HealthMonitor:
         self.cog_smooth = (math.nan, math.nan, math.nan)  # t, sin, cos (EWMA)
         self.last_good_true_wind = (math.nan, math.nan, math.nan)
         self.last_good_sog = math.nan
+
+    def reconfigure(self, config: MonitorConfig, predictor: YawPredictor | None) -> None:
+        """Apply a new configuration at run time (a parameter change), keeping what was learnt.
+
+        Heartbeat counters (their countdowns moved by the change), rudder trackers, the fail-safe mode and the latest inputs carry
+        on under the new limits. A sensor whose check configuration changed restarts its
+        checks (its thresholds are built into them), as do the yaw-rate window when the
+        stability settings or the predictor changed and the limit-cycle detector when its
+        settings changed: each then judges afresh from the next samples. ``config.sensors``
+        and ``config.expected_nodes`` must be the running ones (fixed at start-up);
+        HealthError otherwise.
+        """
+        old = self.config
+        if config.sensors != old.sensors:
+            raise HealthError(f"sensors are fixed at start-up ({', '.join(old.sensors)})")
+        if config.expected_nodes != old.expected_nodes:
+            raise HealthError("expected_nodes are fixed at start-up")
+        for name, checker in self.checkers.items():
+            new_check: SensorCheckConfig = getattr(config, name)
+            if new_check != checker.config:
+                checker.config = new_check
+                checker.reset()
+        self.heartbeats.set_config(config.heartbeat)
+        if predictor is None:
+            self.stability = None
+        elif (
+            self.stability is None
+            or self.stability.predictor is not predictor
+            or config.stability != old.stability
+        ):
+            self.stability = StabilityMonitor(predictor, config.stability)
+        if config.limit_cycle != old.limit_cycle:
+            self.limit_cycle = LimitCycleDetector(config.limit_cycle)
+        for tracker in (self.rudders.left, self.rudders.right):
+            tracker.config = config.rudder
+        self.rudders.config = config.rudder
+        self.policy.config = config.failsafe
+        self.config = config
 
     # ------------------------------------------------------------------ internals
     def _fresh(self, t_sample: float, t: float) -> bool:

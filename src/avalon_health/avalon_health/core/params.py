@@ -1,6 +1,10 @@
 """The health monitor's parameters: one table (name, default, description, range) that the
 ROS node declares, and the builder that turns their values into a :class:`MonitorConfig`.
 
+The defaults are those of the core's configuration classes (the table names them, it does
+not retype them), so the defaults build ``MonitorConfig()``. Every parameter applies at run
+time (:meth:`~.monitor.HealthMonitor.reconfigure`).
+
 The string-list parameters (``sensors``, ``expected_nodes``, ``critical_nodes``) are not in
 the table: they are arrays, passed to :func:`monitor_config` as sequences.
 """
@@ -32,40 +36,69 @@ class ParamSpec:
     value_range: tuple[float, float] | None = None
 
 
+# the defaults are the core's: one place each
 _S = StabilityConfig()
 _L = LimitCycleConfig()
+_H = HeartbeatConfig()
+_G = GpsCheckConfig()
+_I = ImuCheckConfig()
+_W = WindCheckConfig()
+_R = BlockedRudderConfig()
+_F = FailsafeConfig()
+#: The heartbeat timeout the default counter gives at the default tick rate, s.
+_DEFAULT_RATE_HZ = 10.0
+_HEARTBEAT_TIMEOUT_S = _H.initial_count / _DEFAULT_RATE_HZ
 
 #: Every scalar parameter of the health monitor node, in declaration order.
 PARAM_SPECS: tuple[ParamSpec, ...] = (
-    ParamSpec("rate_hz", 10.0, "monitor tick rate, Hz (heartbeat counters count ticks)", (0.5, 100.0)),
+    ParamSpec(
+        "rate_hz", _DEFAULT_RATE_HZ, "monitor tick rate, Hz (heartbeat counters count ticks)", (0.5, 100.0)
+    ),
     # heartbeats and restarts
     ParamSpec(
         "heartbeat_timeout_s",
-        1.0,
+        _HEARTBEAT_TIMEOUT_S,
         "silence after which a node is not running, s (2 missed 2 Hz beats)",
         (0.1, 60.0),
     ),
-    ParamSpec("restart_enabled", True, "ask the launcher to restart dead nodes"),
-    ParamSpec("restart_grace_s", 5.0, "wait for a heartbeat after a restart request, s", (0.1, 600.0)),
-    ParamSpec("restart_backoff_s", 1.0, "first back-off after a failed restart, s", (0.01, 600.0)),
-    ParamSpec("restart_backoff_max_s", 30.0, "largest back-off, s", (0.01, 3600.0)),
-    ParamSpec("max_restart_failures", 3, "failures before escalating to ERROR", (1, 1000)),
-    ParamSpec("restart_stable_s", 30.0, "alive this long after a restart = recovered, s", (0.0, 3600.0)),
-    # sensor checks
-    ParamSpec("gps_max_speed_mps", 5.0, "fastest the boat can move, m/s", (0.1, 100.0)),
-    ParamSpec("gps_assumed_std_m", 2.0, "fix 1-sigma when NavSatFix carries no covariance, m", (0.01, 100.0)),
-    ParamSpec("gps_identical_is_fault", False, "bitwise repeated fixes are a freeze (receiver always noisy)"),
-    ParamSpec("imu_max_yaw_rate_rad_s", 1.0, "fastest yaw, rad/s", (0.01, 20.0)),
+    ParamSpec("restart_enabled", _H.restart_enabled, "ask the launcher to restart dead nodes"),
     ParamSpec(
-        "imu_identical_is_fault", True, "bitwise repeated IMU samples are a freeze (gyro always noisy)"
+        "restart_grace_s", _H.restart_grace_s, "wait for a heartbeat after a restart request, s", (0.1, 600.0)
+    ),
+    ParamSpec(
+        "restart_backoff_s", _H.backoff_initial_s, "first back-off after a failed restart, s", (0.01, 600.0)
+    ),
+    ParamSpec("restart_backoff_max_s", _H.backoff_max_s, "largest back-off, s", (0.01, 3600.0)),
+    ParamSpec("max_restart_failures", _H.max_failures, "failures before escalating to ERROR", (1, 1000)),
+    ParamSpec(
+        "restart_stable_s", _H.stable_s, "alive this long after a restart = recovered, s", (0.0, 3600.0)
+    ),
+    # sensor checks
+    ParamSpec("gps_max_speed_mps", _G.max_speed_mps, "fastest the boat can move, m/s", (0.1, 100.0)),
+    ParamSpec(
+        "gps_assumed_std_m",
+        _G.assumed_std_m,
+        "fix 1-sigma when NavSatFix carries no covariance, m",
+        (0.01, 100.0),
+    ),
+    ParamSpec(
+        "gps_identical_is_fault",
+        _G.identical_is_fault,
+        "bitwise repeated fixes are a freeze (receiver always noisy)",
+    ),
+    ParamSpec("imu_max_yaw_rate_rad_s", _I.max_yaw_rate_rad_s, "fastest yaw, rad/s", (0.01, 20.0)),
+    ParamSpec(
+        "imu_identical_is_fault",
+        _I.identical_is_fault,
+        "bitwise repeated IMU samples are a freeze (gyro always noisy)",
     ),
     ParamSpec(
         "wind_identical_is_fault",
-        False,
+        _W.identical_is_fault,
         "bitwise repeated wind samples are a freeze (false for real, damped instruments)",
     ),
-    ParamSpec("freeze_window_s", 2.0, "freeze window, s", (0.1, 600.0)),
-    ParamSpec("stale_periods", 2.5, "stale after this many expected periods", (1.0, 100.0)),
+    ParamSpec("freeze_window_s", _G.freeze_window_s, "freeze window, s", (0.1, 600.0)),
+    ParamSpec("stale_periods", _G.stale_periods, "stale after this many expected periods", (1.0, 100.0)),
     # yaw-rate stability (eq. 26-28)
     ParamSpec(
         "stability_threshold_rad_s",
@@ -160,12 +193,16 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
         "(immune to current and compass bias), gps = from course/speed over ground",
     ),
     # blocked rudder
-    ParamSpec("rudder_tolerance_rad", 0.05, "tracking error tolerance, rad", (0.001, 1.0)),
-    ParamSpec("rudder_window_s", 1.0, "error must persist this long, s", (0.05, 60.0)),
-    ParamSpec("servo_rate_rad_s", 1.0, "servo slew rate of the reference, rad/s", (0.01, 100.0)),
-    ParamSpec("rudder_max_angle_rad", 0.52, "rudder end stop, rad", (0.01, 1.6)),
+    ParamSpec("rudder_tolerance_rad", _R.tolerance_rad, "tracking error tolerance, rad", (0.001, 1.0)),
+    ParamSpec("rudder_window_s", _R.window_s, "error must persist this long, s", (0.05, 60.0)),
+    ParamSpec(
+        "servo_rate_rad_s", _R.servo_rate_rad_s, "servo slew rate of the reference, rad/s", (0.01, 100.0)
+    ),
+    ParamSpec("rudder_max_angle_rad", _R.max_angle_rad, "rudder end stop, rad", (0.01, 1.6)),
     # fail-safe and the boat model
-    ParamSpec("failsafe_dwell_s", 3.0, "wait before stepping down to a milder mode, s", (0.0, 600.0)),
+    ParamSpec(
+        "failsafe_dwell_s", _F.min_dwell_s, "wait before stepping down to a milder mode, s", (0.0, 600.0)
+    ),
     ParamSpec("use_model", True, "yaw-rate residual with the shared boat model"),
     ParamSpec("boat_params", "", "boat parameter YAML ('' = defaults)"),
 )

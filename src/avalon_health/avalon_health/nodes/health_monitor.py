@@ -26,9 +26,7 @@ from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
-from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import Imu, NavSatFix
 
@@ -39,7 +37,13 @@ from avalon_common.ros.conversions import (
     to_stamp,
     twist_to_cog_sog,
 )
-from avalon_common.ros.node import AvalonNode, PeriodicTick, declare_lockstep_inputs, spin_node
+from avalon_common.ros.node import (
+    AvalonNode,
+    PeriodicTick,
+    declare_lockstep_inputs,
+    declare_string_list,
+    spin_node,
+)
 from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE, SENSOR
 from avalon_msgs.msg import ActuatorCommand, ActuatorState, HealthStatus, Heartbeat, Wind
 from avalon_msgs.srv import RestartNode
@@ -57,13 +61,24 @@ class HealthMonitorNode(AvalonNode):
 
     def __init__(self) -> None:
         super().__init__("health_monitor")
-        sensors = self._string_list("sensors", list(SENSORS), "monitored sensor streams (gps, imu, wind)")
-        expected = self._string_list("expected_nodes", [], "nodes reported STALE if never heard")
+        sensors = self._string_list(
+            "sensors",
+            list(SENSORS),
+            "monitored sensor streams (gps, imu, wind)",
+            read_only="the sensor checkers are made at start-up",
+        )
+        expected = self._string_list(
+            "expected_nodes",
+            [],
+            "nodes reported STALE if never heard",
+            read_only="the node table starts with them; a node heard later is tracked anyway",
+        )
         critical = self._string_list(
             "critical_nodes", [], "nodes whose loss forces the safe mode; empty = all"
         )
         values = {s.name: self.declare(s.name, s.default, s.description, s.value_range) for s in PARAM_SPECS}
         rate = float(values["rate_hz"])
+        self._lists = (sensors, expected, critical)
         try:
             config = monitor_config(values, sensors, expected, critical)
             predictor = self._predictor(
@@ -72,6 +87,9 @@ class HealthMonitorNode(AvalonNode):
         except HealthError as exc:
             raise ValueError(str(exc)) from None
         self.monitor = HealthMonitor(config, predictor)
+        self.predictor = predictor
+        self.rate_hz = rate
+        self.on_parameters(self._apply_parameters, [*(s.name for s in PARAM_SPECS), "critical_nodes"])
         self.own_name = self.get_name()
         self.last_event = ""
         self.restart_client = self.create_client(RestartNode, "launcher/restart_node")
@@ -103,8 +121,9 @@ class HealthMonitorNode(AvalonNode):
         self.tick = PeriodicTick(self, rate, self._tick, self.inputs)
         # Under sim time, node liveness is judged on the steady clock (see tick_heartbeats).
         self._sim_time = bool(self.get_parameter("use_sim_time").value)
+        self._hb_timer = None
         if self._sim_time:
-            self.create_timer(
+            self._hb_timer = self.create_timer(
                 1.0 / rate, self._tick_heartbeats, clock=Clock(clock_type=ClockType.STEADY_TIME)
             )
         self.get_logger().info(
@@ -114,15 +133,40 @@ class HealthMonitorNode(AvalonNode):
             f"{'on' if config.limit_cycle.enabled else 'off'}"
         )
 
+    # ------------------------------------------------------------------ parameters
+    def _apply_parameters(self, changed: dict[str, Any]) -> None:
+        """Build the whole configuration from the parameters with the changes (the core
+        checks it: HealthError = refused with the reason), then apply it at once."""
+        values = {s.name: changed.get(s.name, self.get_parameter(s.name).value) for s in PARAM_SPECS}
+        sensors, expected, critical = self._lists
+        if "critical_nodes" in changed:
+            critical = [v for v in (changed["critical_nodes"] or []) if v]
+        predictor = self.predictor
+        try:
+            config = monitor_config(values, sensors, expected, critical)
+            if {"use_model", "boat_params", "stability_sway"} & set(changed):
+                predictor = self._predictor(
+                    bool(values["use_model"]), str(values["boat_params"]), str(values["stability_sway"])
+                )
+            self.monitor.reconfigure(config, predictor)
+        except (HealthError, OSError) as exc:
+            raise ValueError(str(exc)) from None
+        self.predictor = predictor
+        self._lists = (sensors, expected, critical)
+        rate = float(values["rate_hz"])
+        if rate != self.rate_hz:
+            self.rate_hz = rate
+            self.tick.set_rate(rate)
+            if self._hb_timer is not None:
+                self.destroy_timer(self._hb_timer)
+                self._hb_timer = self.create_timer(
+                    1.0 / rate, self._tick_heartbeats, clock=Clock(clock_type=ClockType.STEADY_TIME)
+                )
+        self.get_logger().info(f"parameters applied: {', '.join(sorted(changed))}")
+
     # ------------------------------------------------------------------ setup steps
-    def _string_list(self, name: str, default: list[str], description: str) -> list[str]:
-        """A string-array parameter; an empty default needs the type declared explicitly."""
-        desc = ParameterDescriptor(name=name, description=description)
-        if default:
-            value = self.declare_parameter(name, default, desc).value
-        else:
-            value = self.declare_parameter(name, Parameter.Type.STRING_ARRAY, desc).value
-        return [v for v in (value or []) if v]
+    def _string_list(self, name: str, default: list[str], description: str, read_only: str = "") -> list[str]:
+        return declare_string_list(self, name, default, description, read_only)
 
     def _predictor(self, use_model: bool, params_path: str, sway: str) -> YawPredictor | None:
         if not use_model:

@@ -26,7 +26,14 @@ from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import Imu, NavSatFix
 
 from avalon_common.ros import conversions as conv
-from avalon_common.ros.node import AvalonNode, PeriodicTick, declare_lockstep_inputs, spin_node
+from avalon_common.ros.node import (
+    BOAT_PARAMS_FIXED,
+    ORIGIN_FIXED,
+    AvalonNode,
+    PeriodicTick,
+    declare_lockstep_inputs,
+    spin_node,
+)
 from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE, EVENTS, LATCHED, SENSOR
 from avalon_msgs.msg import AisReport as AisReportMsg
 from avalon_msgs.msg import AvoidanceStatus, HeadingCommand, Route, Waypoint
@@ -72,11 +79,16 @@ class AvoidanceNode(AvalonNode):
         d = self.declare
         self.rate_hz = d("rate_hz", 1.0, "decision rate, Hz", (0.1, 20.0))
         self.frame = FrameKeeper(
-            d("origin_latitude", NAN, "deg, map origin (NaN = from mission/route)"),
-            d("origin_longitude", NAN, "deg, map origin (NaN = from mission/route)"),
+            d("origin_latitude", NAN, "deg, map origin (NaN = from mission/route)", read_only=ORIGIN_FIXED),
+            d("origin_longitude", NAN, "deg, map origin (NaN = from mission/route)", read_only=ORIGIN_FIXED),
         )
         own_mmsi = d("own_mmsi", 0, "our MMSI (0 = learn it from ais/own_ship)", (0, 999_999_999))
-        boat = d("boat_params", "", "boat parameter YAML for the polar ('' = defaults)")
+        boat = d(
+            "boat_params",
+            "",
+            "boat parameter YAML for the polar ('' = defaults)",
+            read_only=BOAT_PARAMS_FIXED,
+        )
         ap = AvoidanceParams()
         av_values = {}
         for name, desc, rng in AVOID_PARAMS:
@@ -105,7 +117,15 @@ class AvoidanceNode(AvalonNode):
         )
         self.create_subscription(Route, "mission/route", self._on_route, LATCHED)
         self.tick = PeriodicTick(self, self.rate_hz, self._tick, self.inputs)
-        self.on_parameters(self._apply_parameters)
+        self.on_parameters(
+            self._apply_parameters,
+            [
+                "rate_hz",
+                "own_mmsi",
+                *(name for name, _, _ in AVOID_PARAMS),
+                *(name for name, _, _ in TRACK_PARAMS),
+            ],
+        )
         self._ensure_tracker()
 
     # ------------------------------------------------------------------ parameters

@@ -31,7 +31,13 @@ from sensor_msgs.msg import Imu, NavSatFix
 
 from avalon_common.core.lockstep import grid_time
 from avalon_common.ros import conversions as conv
-from avalon_common.ros.node import AvalonNode, declare_lockstep_inputs, spin_node
+from avalon_common.ros.node import (
+    BOAT_PARAMS_FIXED,
+    ORIGIN_FIXED,
+    AvalonNode,
+    declare_lockstep_inputs,
+    spin_node,
+)
 from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE, LATCHED, SENSOR
 from avalon_msgs.msg import AvoidanceStatus, HeadingCommand, HealthStatus, Route, Waypoint, Wind
 
@@ -72,16 +78,26 @@ class NavigatorNode(AvalonNode):
         d = self.declare
         self.rate_hz = d("rate_hz", 5.0, "heading command rate, Hz", (0.5, 50.0))
         self.lockstep = d("lockstep", True, "compute tick t when imu/data stamped >= t arrives")
-        mode = d("mode", "polar", "navigator: 'polar' (VMG-optimal) or 'baseline' (ArduPilot-style)")
+        mode = d(
+            "mode",
+            "polar",
+            "navigator: 'polar' (VMG-optimal) or 'baseline' (ArduPilot-style)",
+            read_only="it picks the default gains at start-up; the gains themselves change live",
+        )
         window = d("wind_window_s", 20.0, "true wind averaging window, s", (0.5, 600.0))
         avoid_timeout_s = d(
             "avoidance_timeout_s", 10.0, "ignore an avoidance/status older than this, s", (0.5, 300.0)
         )
         self.frame = FrameKeeper(
-            d("origin_latitude", NAN, "deg, map origin (NaN = from mission/route)"),
-            d("origin_longitude", NAN, "deg, map origin (NaN = from mission/route)"),
+            d("origin_latitude", NAN, "deg, map origin (NaN = from mission/route)", read_only=ORIGIN_FIXED),
+            d("origin_longitude", NAN, "deg, map origin (NaN = from mission/route)", read_only=ORIGIN_FIXED),
         )
-        boat = d("boat_params", "", "boat parameter YAML for the polar ('' = defaults)")
+        boat = d(
+            "boat_params",
+            "",
+            "boat parameter YAML for the polar ('' = defaults)",
+            read_only=BOAT_PARAMS_FIXED,
+        )
         base = NavigatorParams.baseline() if mode == "baseline" else NavigatorParams.tuned()
         values = {name: d(name, float(getattr(base, name)), desc, rng) for name, desc, rng in PARAMS}
         try:
@@ -113,7 +129,10 @@ class NavigatorNode(AvalonNode):
             self.inputs.qos("health/status", COMMAND),
         )
         self.timer = self.create_timer(1.0 / self.rate_hz, self._on_timer)
-        self.on_parameters(self._apply_parameters)
+        self.on_parameters(
+            self._apply_parameters,
+            ["rate_hz", "lockstep", "wind_window_s", "avoidance_timeout_s", *(name for name, _, _ in PARAMS)],
+        )
         self.get_logger().info(
             f"navigator '{params.mode}' at {self.rate_hz:g} Hz, corridor "
             f"{params.xtrack_limit_m:g} m, wind window {window:g} s"

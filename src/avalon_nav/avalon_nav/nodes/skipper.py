@@ -24,7 +24,13 @@ from sensor_msgs.msg import NavSatFix
 
 from avalon_common.core.geodesy import LocalFrame
 from avalon_common.ros import conversions as conv
-from avalon_common.ros.node import AvalonNode, PeriodicTick, declare_lockstep_inputs, spin_node
+from avalon_common.ros.node import (
+    BOAT_PARAMS_FIXED,
+    AvalonNode,
+    PeriodicTick,
+    declare_lockstep_inputs,
+    spin_node,
+)
 from avalon_common.ros.qos import COMMAND, LATCHED, SENSOR
 from avalon_msgs.msg import HeadingCommand, MissionStatus, Route, Waypoint
 
@@ -63,14 +69,35 @@ class SkipperNode(AvalonNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("skipper", **kwargs)
         d = self.declare
-        mission_file = d("mission_file", "", "mission YAML loaded at start ('' = wait for mission/route)")
+        mission_file = d(
+            "mission_file",
+            "",
+            "mission YAML loaded at start ('' = wait for mission/route)",
+            read_only="read once at start-up; a new mission goes on mission/route (avalon mission load)",
+        )
+        origin_fixed = "the map origin of the start-up mission file"
         self.origin = (
-            d("origin_latitude", NAN, "deg, map origin for a mission file (NaN = first mark)"),
-            d("origin_longitude", NAN, "deg, map origin for a mission file (NaN = first mark)"),
+            d(
+                "origin_latitude",
+                NAN,
+                "deg, map origin for a mission file (NaN = first mark)",
+                read_only=origin_fixed,
+            ),
+            d(
+                "origin_longitude",
+                NAN,
+                "deg, map origin for a mission file (NaN = first mark)",
+                read_only=origin_fixed,
+            ),
         )
         self.loop = d("loop", False, "loop the route (run-time change = loop on request)")
         self.rate_hz = d("status_rate_hz", 1.0, "status/waypoint republish rate, Hz", (0.1, 20.0))
-        boat = d("boat_params", "", "boat parameter YAML for the polar ('' = defaults)")
+        boat = d(
+            "boat_params",
+            "",
+            "boat parameter YAML for the polar ('' = defaults)",
+            read_only=BOAT_PARAMS_FIXED,
+        )
         self.skipper = Skipper(load_polar_param(boat))
         self.frame: LocalFrame | None = None
         self.mission_name = ""
@@ -90,7 +117,7 @@ class SkipperNode(AvalonNode):
             self.inputs.qos("nav/heading_cmd", COMMAND),
         )
         self.tick = PeriodicTick(self, self.rate_hz, lambda t: self._publish(t), self.inputs)
-        self.on_parameters(self._apply_parameters)
+        self.on_parameters(self._apply_parameters, ["loop", "status_rate_hz"])
         if mission_file:
             try:
                 mission = load_mission(mission_file)
@@ -108,6 +135,9 @@ class SkipperNode(AvalonNode):
             self.loop = bool(changed["loop"])
             self.skipper.set_loop(self.loop)
             self._publish()
+        if "status_rate_hz" in changed and float(changed["status_rate_hz"]) != self.rate_hz:
+            self.rate_hz = float(changed["status_rate_hz"])
+            self.tick.set_rate(self.rate_hz)
 
     def _activate(self, mission: Any, frame: LocalFrame) -> None:
         pos = (self.x, self.y) if math.isfinite(self.x) else None

@@ -85,6 +85,19 @@ def _resolve_scenario(value: str) -> Path:
     return config_path(value)
 
 
+#: Parameters the simulator applies at run time (the others are read-only).
+LIVE_PARAMETERS = (
+    "mode",
+    "time_factor",
+    "max_burst_periods",
+    "lockstep_timeout_s",
+    "lockstep_start_timeout_s",
+    "lockstep_start_settle_s",
+    "exit_at_end",
+    "duration_s",
+)
+
+
 class SimulatorNode(AvalonNode):
     """The simulator (see module docstring)."""
 
@@ -94,6 +107,7 @@ class SimulatorNode(AvalonNode):
         sc = load_scenario(_resolve_scenario(scenario))  # ScenarioError is a ValueError
         self.sim = Simulation(sc, None if seed < 0 else seed)
         self.scenario = sc
+        self.sim_config_duration_s = sc.sim.duration_s
         self.duration_s = duration if duration > 0.0 else sc.sim.duration_s
         self.cmd = ActuatorCommand(0.0, 0.0, sc.start.sail)  # as run_closed_loop
         self.lockstep_timeouts = 0
@@ -124,9 +138,18 @@ class SimulatorNode(AvalonNode):
         """Declare the parameters; keep the run-time ones on ``self`` and return (scenario,
         seed, duration_s, publish_route)."""
         scenario = self.declare(
-            "scenario", "default", "scenario YAML path or shipped name (config/<name>.yaml)"
+            "scenario",
+            "default",
+            "scenario YAML path or shipped name (config/<name>.yaml)",
+            read_only="the scenario is loaded at start-up; another scenario is another run",
         )
-        seed = self.declare("seed", -1, "random seed; -1 = the scenario's", (-1, 2**31 - 1))
+        seed = self.declare(
+            "seed",
+            -1,
+            "random seed; -1 = the scenario's",
+            (-1, 2**31 - 1),
+            read_only="the run's random streams are seeded at start-up",
+        )
         self.mode = self.declare("mode", "realtime", "realtime | time_factor | lockstep")
         self.time_factor = self.declare(
             "time_factor", 1.0, "sim s per wall s in time_factor mode", (0.01, 100000.0)
@@ -136,7 +159,7 @@ class SimulatorNode(AvalonNode):
                 "lockstep_topics",
                 [ACTUATORS_TOPIC],
                 "topics that must answer each period in lockstep; 'topic@P' for a node running every P s",
-                read_only=True,
+                read_only="the lockstep subscriptions are made at start-up",
             )
         )
         # topic -> answer period in sim s (None = every control period)
@@ -173,10 +196,15 @@ class SimulatorNode(AvalonNode):
             "beyond that the pace re-anchors (the run goes slower)",
             (1, 1000),
         )
-        publish_route = self.declare("publish_route", True, "publish the scenario route on mission/route")
+        publish_route = self.declare(
+            "publish_route",
+            True,
+            "publish the scenario route on mission/route",
+            read_only="the route is latched once, at start-up",
+        )
         if self.mode not in MODES:
             raise ValueError(f"parameter mode: must be one of {', '.join(MODES)}, got {self.mode!r}")
-        self.on_parameters(self._on_params)
+        self.on_parameters(self._on_params, LIVE_PARAMETERS)
         return scenario, seed, duration, publish_route
 
     def _create_interfaces(self, sc: Scenario, publish_route: bool) -> None:
@@ -224,6 +252,19 @@ class SimulatorNode(AvalonNode):
         self.time_factor = changed.get("time_factor", self.time_factor)
         self.max_burst = changed.get("max_burst_periods", self.max_burst)
         self.lockstep_timeout_s = changed.get("lockstep_timeout_s", self.lockstep_timeout_s)
+        self.start_timeout_s = changed.get("lockstep_start_timeout_s", self.start_timeout_s)
+        self.start_settle_s = changed.get("lockstep_start_settle_s", self.start_settle_s)
+        self.exit_at_end = changed.get("exit_at_end", self.exit_at_end)
+        if "duration_s" in changed:
+            duration = float(changed["duration_s"])
+            self.duration_s = duration if duration > 0.0 else self.sim_config_duration_s
+        if set(changed) <= {
+            "lockstep_start_timeout_s",
+            "lockstep_start_settle_s",
+            "exit_at_end",
+            "duration_s",
+        }:
+            return
         self._rt_base = None  # re-anchor the pacing at the new rate
         self._last_advance_wall = time.monotonic()
         self._tick_timer.cancel()
