@@ -215,13 +215,13 @@ class HealthMonitor:
     def reconfigure(self, config: MonitorConfig, predictor: YawPredictor | None) -> None:
         """Apply a new configuration at run time (a parameter change), keeping what was learnt.
 
-        Heartbeat counters (their countdowns moved by the change), rudder trackers, the fail-safe mode and the latest inputs carry
-        on under the new limits. A sensor whose check configuration changed restarts its
-        checks (its thresholds are built into them), as do the yaw-rate window when the
-        stability settings or the predictor changed and the limit-cycle detector when its
-        settings changed: each then judges afresh from the next samples. ``config.sensors``
-        and ``config.expected_nodes`` must be the running ones (fixed at start-up);
-        HealthError otherwise.
+        Heartbeat counters (their countdowns moved by the change), rudder trackers, the
+        fail-safe mode and the latest inputs carry on under the new limits. A sensor whose
+        check configuration changed restarts its checks (its thresholds are built into
+        them), as do the yaw-rate window when the stability settings or the predictor
+        changed and the limit-cycle detector when its settings changed: each then judges
+        afresh from the next samples. ``config.sensors`` and ``config.expected_nodes`` must
+        be the running ones (fixed at start-up); HealthError otherwise.
         """
         old = self.config
         if config.sensors != old.sensors:
