@@ -1,11 +1,13 @@
 # Sailor parameters (ROS 2 parameter YAML) = the core defaults of
 # avalon_control.core.sailor.SailorConfig. Units in the names; angles in rad.
 # Use: ros2 run avalon_control sailor --ros-args --params-file <this file>
-sailor:
+# ("/**" applies under any namespace and node name; a test checks the file against the node)
+/**:
   ros__parameters:
     rate_hz: 10.0            # control rate, Hz (control_period_s follows it)
     lockstep: true           # tick t waits for imu/data stamped >= t
     gc_after_tick: true      # Python GC right after each step, not inside the IMU callback
+    lockstep_input_timeout_s: 1.0  # wall s a tick waits for its lockstep inputs (lockstep_inputs: set by the sim profile)
     boat_params: ""          # boat parameter YAML for the inversion ('' = defaults)
     velocity_filter_s: 1.0
     rudder_mode: yaw_rate_cascade

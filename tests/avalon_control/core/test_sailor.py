@@ -258,8 +258,8 @@ def test_packaged_parameter_file_matches_the_core_defaults() -> None:
     import yaml
 
     path = Path(__file__).resolve().parents[3] / "src" / "avalon_control" / "config" / "sailor.yaml"
-    params = yaml.safe_load(path.read_text())["sailor"]["ros__parameters"]
-    node_only = {"rate_hz", "lockstep", "gc_after_tick", "boat_params"}
+    params = yaml.safe_load(path.read_text())["/**"]["ros__parameters"]
+    node_only = {"rate_hz", "lockstep", "gc_after_tick", "boat_params", "lockstep_input_timeout_s"}
     flat = {k: v for k, v in params.items() if k not in node_only}
     cfg = config_from_params(flat)
     defaults = config_to_params(SailorConfig())

@@ -52,7 +52,7 @@ USE_SIM_TIME_FIXED = (
 READ_ONLY_MARK = " (read-only: "
 #: Read-only reasons several nodes share.
 BOAT_PARAMS_FIXED = "the boat model is loaded at start-up"
-ORIGIN_FIXED = "the map origin is fixed at start-up (NaN: taken from mission/route)"
+ORIGIN_FIXED = "the map origin is fixed at start-up"
 
 
 def read_only_reason(description: str) -> str:
@@ -390,6 +390,17 @@ class PeriodicTick:
                 self._callback(tick)
 
 
+_ARRAY_TYPES = frozenset(
+    {
+        Parameter.Type.BYTE_ARRAY,
+        Parameter.Type.BOOL_ARRAY,
+        Parameter.Type.INTEGER_ARRAY,
+        Parameter.Type.DOUBLE_ARRAY,
+        Parameter.Type.STRING_ARRAY,
+    }
+)
+
+
 class AvalonNode(Node):
     """A Node with a heartbeat and declared parameters that mean what they say.
 
@@ -398,14 +409,15 @@ class AvalonNode(Node):
     raises ValueError with the reason to refuse them, or declared read-only with the reason
     (:func:`declare`), which a set is refused with. A set of a parameter no listener names
     is refused too (no silent success). An INTEGER value for a DOUBLE parameter is taken as
-    the float (``param set /sailor kp 3``).
+    the float (``param set /sailor kp 3``), an empty array as an empty array of the
+    parameter's type.
     """
 
     def __init__(self, name: str, **kwargs: Any) -> None:
         super().__init__(name, **kwargs)
         self.heartbeat = Heartbeater(self)
         self._param_listeners: list[tuple[frozenset[str], Callable[[dict[str, Any]], None]]] = []
-        self.add_pre_set_parameters_callback(self._coerce_ints)
+        self.add_pre_set_parameters_callback(self._coerce)
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
     def declare(
@@ -465,15 +477,21 @@ class AvalonNode(Node):
                 return f"parameter {p.name} has no run-time handler in {self.get_name()}"
         return ""
 
-    def _coerce_ints(self, params: list[Parameter]) -> list[Parameter]:
+    def _coerce(self, params: list[Parameter]) -> list[Parameter]:
+        """Values a user types that rclpy would refuse for their type: an integer for a
+        double (``kp 3``), integers for a double array, and an empty array (which carries
+        no element type: ``critical_nodes []``) for any array parameter."""
         out = []
         for p in params:
-            if (
-                p.type_ == Parameter.Type.INTEGER
-                and self.has_parameter(p.name)
-                and self.describe_parameter(p.name).type == ParameterType.PARAMETER_DOUBLE
-            ):
+            declared = (
+                Parameter.Type(self.describe_parameter(p.name).type) if self.has_parameter(p.name) else None
+            )
+            if declared is Parameter.Type.DOUBLE and p.type_ == Parameter.Type.INTEGER:
                 p = Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+            elif declared is Parameter.Type.DOUBLE_ARRAY and p.type_ == Parameter.Type.INTEGER_ARRAY:
+                p = Parameter(p.name, Parameter.Type.DOUBLE_ARRAY, [float(v) for v in p.value])
+            elif declared in _ARRAY_TYPES and p.type_ in _ARRAY_TYPES and len(p.value) == 0:
+                p = Parameter(p.name, declared, [])
             out.append(p)
         return out
 
@@ -488,6 +506,9 @@ class AvalonNode(Node):
                 listener(changed)
             except (ValueError, TypeError) as exc:
                 return SetParametersResult(successful=False, reason=str(exc))
+            except Exception as exc:  # noqa: BLE001 - a failed apply must not end the node
+                self.get_logger().error(f"applying {', '.join(sorted(changed))} failed: {exc!r}")
+                return SetParametersResult(successful=False, reason=f"{type(exc).__name__}: {exc}")
         return SetParametersResult(successful=True)
 
 

@@ -15,12 +15,13 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from .blocked_rudder import BlockedRudderConfig
+from .common import HealthError
 from .failsafe import FailsafeConfig
 from .heartbeats import HeartbeatConfig
 from .limit_cycle import LimitCycleConfig
 from .monitor import MonitorConfig
 from .sensor_checks import GpsCheckConfig, ImuCheckConfig, WindCheckConfig
-from .stability import StabilityConfig
+from .stability import SWAY_SOURCES, StabilityConfig
 
 ParamValue = bool | int | float | str
 
@@ -299,6 +300,9 @@ def monitor_config(
 
     Raises HealthError for an inconsistent configuration.
     """
+    sway = str(values["stability_sway"])
+    if sway not in SWAY_SOURCES:  # checked even while the model is off: it may be turned on
+        raise HealthError(f"stability_sway must be one of {', '.join(SWAY_SOURCES)}, got {sway!r}")
     gps, imu, wind = _sensor_checks(values)
     return MonitorConfig(
         sensors=tuple(sensors),

@@ -169,12 +169,11 @@ class HealthMonitorNode(AvalonNode):
         return declare_string_list(self, name, default, description, read_only)
 
     def _predictor(self, use_model: bool, params_path: str, sway: str) -> YawPredictor | None:
-        if not use_model:
-            return None
+        """The yaw predictor, None without the model; a boat_params file is read (checked) either way."""
         from avalon_common.core import model
 
         params = model.load_params(params_path) if params_path else model.BoatParams()
-        return model_yaw_predictor(params, sway)
+        return model_yaw_predictor(params, sway) if use_model else None
 
     def _t(self, stamp: Any) -> float:
         t = from_stamp(stamp)
