@@ -123,21 +123,26 @@ def test_installed_parameter_files_load_under_a_namespace(procs: Processes, tmp_
 # ---------------------------------------------------------------------- the walk
 
 
-class MaestroStub(threading.Thread):
-    """The far end of the servo driver's pty: reads its commands and answers every
-    get-position (0x90) with 1500 us, so its loop runs as on the boat."""
+class PtyPeer(threading.Thread):
+    """The far end of a driver's pty: reads what the driver writes (so it never blocks)
+    and answers as a Maestro would (the drivers' own emulator; sensor drivers send nothing)."""
 
     def __init__(self, fd: int) -> None:
         super().__init__(daemon=True)
         self.fd = fd
 
     def run(self) -> None:
+        from avalon_drivers.core.maestro import MaestroEmulator
+
+        emu = MaestroEmulator()
         while True:
             try:
                 data = os.read(self.fd, 4096)
             except OSError:
                 return
-            os.write(self.fd, b"\x70\x2e" * data.count(b"\x90"))  # 6000 quarter-us
+            reply = emu.feed(data)
+            if reply:
+                os.write(self.fd, reply)
 
 
 @pytest.fixture(scope="module")
@@ -148,7 +153,7 @@ def walk_nodes(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
         master, slave = os.openpty()
         masters.append(master)
         ports[exe] = os.ttyname(slave)
-    drain = [MaestroStub(m) for m in masters]  # every pty is read, so no writer ever blocks
+    drain = [PtyPeer(m) for m in masters]
     for t in drain:
         t.start()
     sections = {f"{NS}/{exe}": {"ros__parameters": {"port": port}} for exe, port in ports.items()}
