@@ -336,3 +336,28 @@ def test_a_live_servo_parameter_changes_the_output(walk_nodes) -> None:
             ), f"sail_target never {eased}: {[s.sail_target for s in states[-3:]]}"
         ((_n, ok, _r),) = client.set({"sail_eased_rad": 1.2})
         assert ok
+
+
+def test_a_live_health_parameter_changes_its_output(walk_nodes) -> None:
+    import itertools
+    import statistics
+
+    from avalon_common.ros.conversions import from_stamp
+    from avalon_common.ros.qos import COMMAND
+    from avalon_msgs.msg import HealthStatus
+    from avalon_tools.nodes.graphio import ParameterClient
+
+    stamps: list[float] = []
+    with ros_node("health_behaviour") as (node, ex):
+        node.create_subscription(
+            HealthStatus, f"{NS}/health/status", lambda m: stamps.append(from_stamp(m.header.stamp)), COMMAND
+        )
+        client = ParameterClient(node, ex, f"{NS}/health_monitor", 60.0)
+        assert spin_until(ex, lambda: len(stamps) >= 3, 10.0)
+        for rate_hz in (2.0, 10.0):
+            assert client.set({"rate_hz": rate_hz})[0][1]
+            spin_until(ex, lambda: False, 0.3)  # a tick of the old period may still come
+            stamps.clear()
+            assert spin_until(ex, lambda: len(stamps) >= 5, 10.0)
+            period = statistics.median(b - a for a, b in itertools.pairwise(stamps))
+            assert period == pytest.approx(1.0 / rate_hz, rel=0.2), stamps  # the tick follows the rate
