@@ -43,6 +43,10 @@ REPORT_TYPES: dict[int, str] = {t: ais_class_of(t) for t in (1, 2, 3, 5, 18, 19,
 _CLASS_TYPE = re.compile(r"MessageType(\d+)")
 
 
+#: An incomplete multipart message is dropped after this long, s (the driver's default).
+DEFAULT_MULTIPART_TIMEOUT_S = 2.0
+
+
 @dataclass
 class AisCounters(Counters):
     """`Counters` plus AIS specifics.
@@ -251,7 +255,10 @@ class AisParser:
     """
 
     def __init__(
-        self, counters: AisCounters | None = None, timeout_s: float = 2.0, max_groups: int = 64
+        self,
+        counters: AisCounters | None = None,
+        timeout_s: float = DEFAULT_MULTIPART_TIMEOUT_S,
+        max_groups: int = 64,
     ) -> None:
         if not timeout_s > 0.0:
             raise ValueError(f"AIS multipart timeout_s must be > 0, got {timeout_s}")
@@ -336,7 +343,10 @@ class AisDecoder:
     """Framer + `AisParser` for raw bytes, sharing one `AisCounters`."""
 
     def __init__(
-        self, counters: AisCounters | None = None, timeout_s: float = 2.0, **framer_kwargs: Any
+        self,
+        counters: AisCounters | None = None,
+        timeout_s: float = DEFAULT_MULTIPART_TIMEOUT_S,
+        **framer_kwargs: Any,
     ) -> None:
         self.counters = counters if counters is not None else AisCounters()
         self.framer = LineFramer(counters=self.counters, **framer_kwargs)

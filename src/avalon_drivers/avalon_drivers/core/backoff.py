@@ -16,6 +16,10 @@ class BackoffError(ValueError):
     """Invalid back-off configuration."""
 
 
+#: Longest wait between reconnects by default, s (a replugged device is back within ~1 s).
+DEFAULT_MAX_S = 1.0
+
+
 class Backoff:
     """Delay after the n-th consecutive failure: ``min(max_s, initial_s * factor**(n-1))``.
 
@@ -26,7 +30,7 @@ class Backoff:
             replugged device is back within about a second.
     """
 
-    def __init__(self, initial_s: float = 0.1, factor: float = 2.0, max_s: float = 1.0) -> None:
+    def __init__(self, initial_s: float = 0.1, factor: float = 2.0, max_s: float = DEFAULT_MAX_S) -> None:
         if not initial_s > 0.0:
             raise BackoffError(f"initial_s must be > 0, got {initial_s}")
         if not factor >= 1.0:

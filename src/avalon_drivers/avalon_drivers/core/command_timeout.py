@@ -12,6 +12,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+#: The servo driver's defaults: no command for this long -> safe position, s; its boom angle, rad.
+DEFAULT_TIMEOUT_S = 1.0
+DEFAULT_SAIL_EASED_RAD = 1.2
+
 
 class CommandTimeoutError(ValueError):
     """Invalid command-timeout configuration."""
@@ -34,7 +38,9 @@ class CommandTimeout:
         sail_eased_rad: boom angle magnitude of the safe position, rad, in [0, pi].
     """
 
-    def __init__(self, timeout_s: float = 1.0, sail_eased_rad: float = 1.2) -> None:
+    def __init__(
+        self, timeout_s: float = DEFAULT_TIMEOUT_S, sail_eased_rad: float = DEFAULT_SAIL_EASED_RAD
+    ) -> None:
         if not timeout_s > 0.0:
             raise CommandTimeoutError(f"timeout_s must be > 0, got {timeout_s}")
         if not 0.0 <= sail_eased_rad <= math.pi:

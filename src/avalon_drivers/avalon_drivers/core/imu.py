@@ -37,6 +37,10 @@ _DEG = math.pi / 180.0
 _NAN3 = (_NAN, _NAN, _NAN)
 
 
+#: NMEA attitude: pitch/roll/ROT older than this are unknown, s (the driver's default).
+DEFAULT_MAX_AGE_S = 1.0
+
+
 @dataclass(frozen=True, slots=True)
 class ImuSample:
     """One attitude / inertial sample (see module docstring for frames and signs).
@@ -132,7 +136,10 @@ class NmeaAttitude:
     TYPES = frozenset({"HDT", "THS", "HDG", "HDM", "ROT", "XDR"})
 
     def __init__(
-        self, counters: Counters | None = None, max_age_s: float = 1.0, accept_magnetic: bool = False
+        self,
+        counters: Counters | None = None,
+        max_age_s: float = DEFAULT_MAX_AGE_S,
+        accept_magnetic: bool = False,
     ) -> None:
         self.counters = counters if counters is not None else Counters()
         self.parser = NmeaParser(self.counters, types=self.TYPES)
@@ -179,7 +186,10 @@ class ImuParser:
     """
 
     def __init__(
-        self, counters: Counters | None = None, max_age_s: float = 1.0, accept_magnetic: bool = False
+        self,
+        counters: Counters | None = None,
+        max_age_s: float = DEFAULT_MAX_AGE_S,
+        accept_magnetic: bool = False,
     ) -> None:
         self.counters = counters if counters is not None else Counters()
         self.nmea = NmeaAttitude(self.counters, max_age_s, accept_magnetic)
@@ -208,7 +218,7 @@ class ImuDecoder:
     def __init__(
         self,
         counters: Counters | None = None,
-        max_age_s: float = 1.0,
+        max_age_s: float = DEFAULT_MAX_AGE_S,
         accept_magnetic: bool = False,
         **framer_kwargs: Any,
     ) -> None:

@@ -26,7 +26,7 @@ from avalon_common.ros.node import spin_node
 from avalon_common.ros.qos import EVENTS, SENSOR
 from avalon_msgs.msg import AisReport as AisReportMsg
 
-from ..core.ais import AisCounters, AisParser, AisReport
+from ..core.ais import DEFAULT_MULTIPART_TIMEOUT_S, AisCounters, AisParser, AisReport
 from .base import LineDriverNode
 from .cdr import FastPublisher
 from .convert import AIS_REPORT_FIELDS, ais_values, stamp_parts
@@ -72,7 +72,10 @@ class AisDriver(LineDriverNode):
         counters = AisCounters()
         super().__init__("ais_driver", "/dev/ttyUSB2", 38400, counters=counters)
         timeout_s = self.declare(
-            "multipart_timeout_s", 2.0, "drop an incomplete multipart message after this long, s", (0.1, 60.0)
+            "multipart_timeout_s",
+            DEFAULT_MULTIPART_TIMEOUT_S,
+            "drop an incomplete multipart message after this long, s",
+            (0.1, 60.0),
         )
         fast = self.declare(
             "fast_publish",

@@ -12,8 +12,8 @@ from avalon_common.ros.conversions import from_stamp
 from avalon_common.ros.node import AvalonNode
 from avalon_common.ros.qos import COMMAND, SENSOR
 
-from ..core.backoff import Backoff
-from ..core.framing import Counters, LineFramer
+from ..core.backoff import DEFAULT_MAX_S, Backoff
+from ..core.framing import DEFAULT_MAX_LINE_LEN, Counters, LineFramer
 from ..core.port import ChunkWorker, PortReader, is_replay
 
 PORT_FIXED = "the port is opened at start-up"
@@ -81,10 +81,13 @@ class LineDriverNode(AvalonNode):
             "accept_missing_checksum", False, "accept sentences without *HH (counted in missing_checksum)"
         )
         max_line = self.declare(
-            "max_line_len", 256, "longest sentence in bytes; longer ones are dropped", (16, 65536)
+            "max_line_len",
+            DEFAULT_MAX_LINE_LEN,
+            "longest sentence in bytes; longer ones are dropped",
+            (16, 65536),
         )
         backoff_max = self.declare(
-            "reconnect_max_s", 1.0, "longest wait between reconnect attempts, s", (0.05, 60.0)
+            "reconnect_max_s", DEFAULT_MAX_S, "longest wait between reconnect attempts, s", (0.05, 60.0)
         )
         self._diag_period = self.declare(
             "diagnostics_period_s",

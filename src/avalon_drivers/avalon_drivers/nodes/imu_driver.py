@@ -17,7 +17,7 @@ from sensor_msgs.msg import Imu
 from avalon_common.ros.conversions import to_stamp
 from avalon_common.ros.node import spin_node
 
-from ..core.imu import ImuParser
+from ..core.imu import DEFAULT_MAX_AGE_S, ImuParser
 from .base import LineDriverNode
 from .convert import imu_sample_to_msg
 
@@ -35,7 +35,10 @@ class ImuDriver(LineDriverNode):
             "accel_variance", 0.01, "acceleration variance, (m/s^2)^2", (0.0, 100.0)
         )
         max_age = self.declare(
-            "nmea_max_age_s", 1.0, "NMEA attitude: pitch/roll/ROT older than this are unknown, s", (0.0, 60.0)
+            "nmea_max_age_s",
+            DEFAULT_MAX_AGE_S,
+            "NMEA attitude: pitch/roll/ROT older than this are unknown, s",
+            (0.0, 60.0),
         )
         magnetic = self.declare(
             "accept_magnetic", False, "NMEA attitude: also use magnetic headings (HDM, HDG without variation)"

@@ -29,8 +29,8 @@ from avalon_common.ros.node import AvalonNode, spin_node
 from avalon_common.ros.qos import COMMAND, SENSOR
 from avalon_msgs.msg import ActuatorCommand, ActuatorState
 
-from ..core.backoff import Backoff
-from ..core.command_timeout import CommandTimeout, ServoCommand
+from ..core.backoff import DEFAULT_MAX_S, Backoff
+from ..core.command_timeout import DEFAULT_SAIL_EASED_RAD, DEFAULT_TIMEOUT_S, CommandTimeout, ServoCommand
 from ..core.maestro import (
     ACTUATORS,
     CALIBRATION_PARAMS,
@@ -69,13 +69,19 @@ class ServoDriver(AvalonNode):
             "read_timeout_s", 0.05, "wait for position replies, s", (0.001, 1.0)
         )
         reconnect_max = self.declare(
-            "reconnect_max_s", 1.0, "longest wait between reconnects, s", (0.05, 60.0)
+            "reconnect_max_s", DEFAULT_MAX_S, "longest wait between reconnects, s", (0.05, 60.0)
         )
         timeout_s = self.declare(
-            "command_timeout_s", 1.0, "no command for this long -> safe position, s", (0.05, 60.0)
+            "command_timeout_s",
+            DEFAULT_TIMEOUT_S,
+            "no command for this long -> safe position, s",
+            (0.05, 60.0),
         )
         eased = self.declare(
-            "sail_eased_rad", 1.2, "boom angle of the safe position (magnitude), rad", (0.0, math.pi)
+            "sail_eased_rad",
+            DEFAULT_SAIL_EASED_RAD,
+            "boom angle of the safe position (magnitude), rad",
+            (0.0, math.pi),
         )
         self.timeout = CommandTimeout(timeout_s, eased)
         self.cal: dict[str, ServoCalibration] = {
