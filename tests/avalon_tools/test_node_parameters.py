@@ -28,6 +28,16 @@ from param_nodes import NODES, RCLPY, listed, node_class, params_file, profile_e
 from rosutil import ROOT, Processes, ros_node, spin_until
 
 NS = "/pwalk"
+# The simulator refuses to start beside another publisher of its sensor topics, and the boat
+# profile's drivers publish those: it is walked in a namespace of its own.
+SIM_NS = "/pwalk_sim"
+
+
+def node_path(exe: str) -> str:
+    """The walked node's fully qualified name."""
+    return f"{SIM_NS if exe == 'simulator' else NS}/{exe}"
+
+
 WALKED = sorted(set(profile_executables("sim")) | set(profile_executables("boat")))
 #: valid new values of the live string parameters (their cores check the choices)
 STRING_CHOICES = {
@@ -165,6 +175,8 @@ def walk_nodes(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
     argv = [sys.executable, str(ROOT / "tests" / "param_nodes.py"), *WALKED]
     # the servo driver hears no command (its own remap): it holds the safe position
     ros_args = [
+        "-r",  # before the global rule: rcl takes the first rule that matches
+        f"simulator:__ns:={SIM_NS}",
         "-r",
         f"__ns:={NS}",
         "-r",
@@ -311,7 +323,7 @@ def test_walk_every_parameter_of_every_profile_node(walk_nodes) -> None:
     with ros_node("param_walk") as (node, ex):
         for exe in WALKED:
             try:
-                client = ParameterClient(node, ex, f"{NS}/{exe}", 60.0)
+                client = ParameterClient(node, ex, node_path(exe), 60.0)
             except CliError as exc:
                 pytest.fail(f"{exc}")
             totals[exe] = walk_one(client, exe)

@@ -25,6 +25,8 @@
     stale_periods: 2.5  # stale after this many expected periods
     stability_threshold_rad_s: 0.09  # e_SI threshold, rad/s (nominal 0.6 m sea: max 0.056 over 3 h)
     stability_window_s: 10.0  # e_SI window, s
+    stability_surge_gate_mps2: 1.0  # the flag is held while the measured surge acceleration exceeds the model's by this much (surf riding), m/s^2
+    stability_hold_s: 3.0  # e_SI must stay above the threshold this long before the flag goes up, s
     stability_statistic: "bias"  # e_SI over the window: bias = |mean error| (wave yaw averages out), mean_abs = mean |error| (eq. 28 as printed)
     stability_horizon_steps: 10  # eq. 26 chained over this many IMU steps (1 = one step)
     limit_cycle_enabled: true  # flag a steering limit cycle (rudder feeding a yaw oscillation) as unstable

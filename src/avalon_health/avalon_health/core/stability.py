@@ -62,7 +62,7 @@ same                                              mean_abs  0.090   0.130
 same, old residual (GPS sway, mean_abs, 5 s)      mean_abs  0.066   0.125  71-75 %
 calm sea (no waves), 600 s                        bias      0.004   0.012  never
 1.0 m waves, 3.5 s / 5 s period, 900 s            bias      0.041   0.077  never
-right rudder stuck +10 deg, no actuator feedback  bias      0.22    0.40   after 7.6 s
+right rudder stuck +10 deg, no actuator feedback  bias      0.22    0.40   7.6 s + hold
 sail CE 0.35 m / 0.5 m aft of the model's         bias      0.10    0.17   86 / 95 %
 both rudders half the modelled area               bias      0.05    0.09   5 %
 old heading PID, kp 8, kd 0 (limit cycle)         bias      0.010   0.051  never
