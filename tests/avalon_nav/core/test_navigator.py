@@ -4,6 +4,7 @@ hysteresis, jibes, in-irons recovery, avoidance hand-over, hold, ArduPilot basel
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import pytest
 
@@ -302,3 +303,71 @@ def test_header_tack(polar):
         NavigatorParams(header_tack_rad=0.0)
     with pytest.raises(ValueError, match="xtrack_leg_fraction"):
         NavigatorParams(xtrack_leg_fraction=-0.1)
+
+
+def _headed_on_port(polar, x: float, y: float, params: NavigatorParams, mark: NavWaypoint) -> int:
+    """Beat on port tack at (x, y) in a westerly until the slow mean settles, then veer the
+    wind 10 deg (headed on port); the tack the navigator then wants."""
+    up = polar.best_upwind(TWS)[0]
+    nav = Navigator(polar, params)
+    twd = math.radians(270.0)
+    for k in range(300):
+        nav.update(NavInput(float(k), x, y, twd + up, 1.9, twd, TWS, mark))
+    twd2 = math.radians(280.0)
+    return nav.update(NavInput(300.0, x, y, twd2 + up, 1.9, twd2, TWS, mark)).tack
+
+
+def test_no_header_tack_when_the_lifted_board_would_be_short(polar):
+    """Headed 10 deg with the mark 13 deg inside the port layline: far from the mark the
+    starboard board is long and the header tack pays; 100 m from it the board would last a
+    few seconds before the port layline calls the boat back (a tack and its undoing), so the
+    navigator stays on port."""
+    up = polar.best_upwind(TWS)[0]
+    mark = wp(0.0, -2000.0, radius=15.0)
+    b = math.radians(270.0) + up - math.radians(3.0)  # bearing boat -> mark
+    params = NavigatorParams(header_tack_rad=math.radians(8.0), xtrack_limit_m=5000.0)
+
+    def at(d: float) -> tuple[float, float]:
+        return mark.x - d * math.cos(b), mark.y - d * math.sin(b)
+
+    assert _headed_on_port(polar, *at(1500.0), params, mark) == 1  # long board: tack
+    assert _headed_on_port(polar, *at(100.0), params, mark) == -1  # a few seconds: stay
+    # without the board rule the short header tack is taken (the old behaviour)
+    assert _headed_on_port(polar, *at(100.0), replace(params, header_min_board_s=0.0), mark) == 1
+
+
+def test_no_header_tack_into_the_corridor_edge(polar):
+    """Headed on port in the corridor's middle: tack; 10 m from the edge the lifted
+    (starboard, south-westerly) board would cross it in seconds and the corridor would tack
+    the boat back: stay."""
+    mark = wp(0.0, -2000.0, radius=15.0)  # leg west from the origin; left of it = south
+    params = NavigatorParams(header_tack_rad=math.radians(8.0), xtrack_limit_m=150.0)
+    assert _headed_on_port(polar, 0.0, -500.0, params, mark) == 1
+    assert _headed_on_port(polar, -140.0, -500.0, params, mark) == -1
+    assert _headed_on_port(polar, -140.0, -500.0, replace(params, header_min_board_s=0.0), mark) == 1
+
+
+def test_no_new_tack_while_one_is_in_progress(polar):
+    """A layline tack is under way (the bow still on the old side) when the wind veers 12
+    deg, a header on the new tack: the navigator finishes the tack first (no reversal
+    mid-tack), and only then tacks for the header."""
+    params = NavigatorParams(
+        min_maneuver_interval_s=0.0,
+        xtrack_limit_m=1000.0,
+        header_tack_rad=math.radians(8.0),
+        header_min_board_s=0.0,
+    )
+    nav = Navigator(polar, params)
+    mark = wp(1000.0, 0.0)
+    b = math.radians(46.0)  # just past the port layline (45 deg)
+    x, y = 1000.0 - 400.0 * math.cos(b), -400.0 * math.sin(b)
+    nav.update(inp(0.0, x, y, 315.0, mark))
+    cmd = nav.update(inp(1.0, x, y, 315.0, mark))
+    assert cmd.tack == -1 and cmd.maneuver == Maneuver.TACK
+    veered = math.radians(12.0)
+    cmd = nav.update(inp(2.0, x, y, 350.0, mark, twd=veered))  # mid-tack, headed on port
+    assert cmd.tack == -1 and cmd.maneuver == Maneuver.TACK and nav.tacks == 1
+    cmd = nav.update(inp(3.0, x, y, deg(cmd.heading), mark, twd=veered))  # on the new course
+    assert cmd.maneuver == Maneuver.NONE and nav.tacks == 1
+    cmd = nav.update(inp(4.0, x, y, deg(cmd.heading), mark, twd=veered))  # now the header counts
+    assert cmd.tack == 1 and nav.tacks == 2

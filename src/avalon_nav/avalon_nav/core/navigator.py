@@ -24,8 +24,13 @@ Behaviour (thesis 3.2 "Navigator", improved):
   5 deg shifts (40 s correlation) it varied a 2 km beat's VMG by +-2 %. Inside the corridor
   only, not in the baseline. Off by default: at 8 deg it gained 0.5 % on average over 5
   seeds of the 2 km gusty beat (within the seed-to-seed spread); 5-6 deg tacked on the
-  estimator's noise and lag (19-24 tacks, slower).
-* Hysteresis: a minimum time between manoeuvres, and the wind direction used for those
+  estimator's noise and lag (19-24 tacks, slower). A header tack needs the board on the
+  lifted tack to last at least ``header_min_board_s`` (at polar speed, to the other tack's
+  layline or the corridor's edge): with the mark a few degrees inside the layline, or the
+  boat near the corridor's edge, a header tack sends the boat off for a few seconds and the
+  layline or the corridor calls it back -- a tack and its undoing.
+* Hysteresis: a minimum time between manoeuvres, no new decision while a manoeuvre is in
+  progress (unless for avoidance), and the wind direction used for those
   decisions only follows the filtered wind once it has shifted by more than
   ``wind_shift_threshold_rad`` (the steered angles follow the filtered wind all the time).
 * A manoeuvre (tack / jibe) is reported until the heading is within
@@ -55,6 +60,7 @@ from .sailing import (
     PointOfSail,
     PolarLike,
     bearing_to,
+    board_times,
     cached,
     heading_on_tack,
     point_of_sail,
@@ -105,6 +111,7 @@ class NavigatorParams:
     hold_gain_rad: float = math.radians(40.0)  # per hold radius of up/downwind offset
     hold_turn_fraction: float = 0.5
     header_tack_rad: float = math.inf  # tack when headed by more than this; inf = never
+    header_min_board_s: float = 60.0  # a header tack only when the lifted board lasts this long
     wind_mean_tau_s: float = 300.0
 
     def __post_init__(self) -> None:
@@ -118,6 +125,8 @@ class NavigatorParams:
             )
         if not self.header_tack_rad > 0.0:
             raise ValueError(f"navigator header_tack_rad must be > 0, got {self.header_tack_rad}")
+        if not self.header_min_board_s >= 0.0:
+            raise ValueError(f"navigator header_min_board_s must be >= 0, got {self.header_min_board_s}")
         if not self.wind_mean_tau_s > 0.0:
             raise ValueError(f"navigator wind_mean_tau_s must be > 0, got {self.wind_mean_tau_s}")
 
@@ -259,7 +268,12 @@ class Navigator:
 
     # ---- internals ----------------------------------------------------------------------
     def _can_maneuver(self, t: float, urgent: bool) -> bool:
-        return urgent or t - self.last_maneuver_t >= self.params.min_maneuver_interval_s
+        """A new tack/jibe now: always when ``urgent`` (avoidance), else once the last one has
+        ended and ``min_maneuver_interval_s`` has passed since it began."""
+        if urgent:
+            return True
+        idle = self.maneuver == Maneuver.NONE
+        return idle and t - self.last_maneuver_t >= self.params.min_maneuver_interval_s
 
     def _start_maneuver(self, t: float, heading_now: float, cmd: float, twd: float) -> None:
         rel0 = abs(signed_diff(heading_now, twd))
@@ -499,6 +513,7 @@ class Navigator:
             if abs(r) > down:
                 return NavMode.RUN, want, heading_on_tack(twd, down, want)
             return NavMode.DIRECT, want, b
+        p = self.params
         upwind = abs(r_ref) < up
         angle = up if upwind else down
         mode = NavMode.BEAT if upwind else NavMode.RUN
@@ -508,7 +523,11 @@ class Navigator:
             # the bow away from the mean wind on this tack and towards it on the other.
             h = heading_on_tack(twd, angle, -want)
             outward = math.sin(h - leg_brg)
-            if abs(xte) <= self._xtrack_limit or (xte > 0) != (outward > 0):
+            inward = abs(xte) <= self._xtrack_limit or (xte > 0) != (outward > 0)
+            if (
+                inward
+                and self._lifted_board_s(inp, tx, ty, twd, angle, -want, xte, leg_brg) >= p.header_min_board_s
+            ):
                 want = -want
                 self._reason = "header"
         if corridor and abs(xte) > self._xtrack_limit:
@@ -518,6 +537,31 @@ class Navigator:
                 want = -want
                 self._reason = "corridor"
         return mode, want, heading_on_tack(twd, angle, want)
+
+    def _lifted_board_s(
+        self,
+        inp: NavInput,
+        tx: float,
+        ty: float,
+        twd: float,
+        angle: float,
+        tack: int,
+        xte: float,
+        leg_brg: float,
+    ) -> float:
+        """Seconds on ``tack`` at ``angle`` off the wind ``twd`` (polar speed) before that
+        board ends: the target at (tx, ty) on the other tack's layline, or the corridor's
+        edge when the board heads out (cross-track ``xte`` m to the leg of bearing
+        ``leg_brg``); 0 when it ends at once."""
+        v = self.polar.speed(angle, inp.tws)
+        t_starboard, t_port = board_times(tx - inp.x, ty - inp.y, twd, angle, v)
+        board = t_starboard if tack == 1 else t_port
+        board = max(board, 0.0) if math.isfinite(board) else 0.0
+        outward = math.sin(heading_on_tack(twd, angle, tack) - leg_brg)  # > 0: towards the right
+        if abs(outward) > 1e-6 and v > 1e-6:
+            room = self._xtrack_limit - xte if outward > 0 else self._xtrack_limit + xte
+            board = min(board, max(room, 0.0) / (v * abs(outward)))
+        return board
 
     def _stay_on_tack(self, inp: NavInput, tx: float, ty: float, twd: float, up: float, down: float) -> float:
         """Heading on the current tack while a manoeuvre must wait (overstanding briefly)."""

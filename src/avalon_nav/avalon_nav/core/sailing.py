@@ -119,18 +119,27 @@ def course_time(dx: float, dy: float, twd: float, tws: float, polar: PolarLike) 
     if v_direct > 1e-6:
         best = dist / v_direct
     for twa, _vmg in (polar.best_upwind(tws), polar.best_downwind(tws)):
-        v = polar.speed(twa, tws)
-        if v <= 1e-6:
-            continue
-        h1 = heading_on_tack(twd, twa, 1)
-        h2 = heading_on_tack(twd, twa, -1)
-        m = np.array([[math.cos(h1), math.cos(h2)], [math.sin(h1), math.sin(h2)]]) * v
-        if abs(np.linalg.det(m)) < 1e-9:
-            continue
-        t1, t2 = np.linalg.solve(m, np.array([dx, dy]))
+        t1, t2 = board_times(dx, dy, twd, twa, polar.speed(twa, tws))
         if t1 >= -1e-9 and t2 >= -1e-9:
             best = min(best, float(max(t1, 0.0) + max(t2, 0.0)))
     return best
+
+
+def board_times(dx: float, dy: float, twd: float, twa: float, speed_mps: float) -> tuple[float, float]:
+    """(s on starboard tack, s on port tack) that cover the NED displacement (dx, dy) m with
+    two boards at true wind angle ``twa`` rad on either tack at ``speed_mps``, wind from
+    ``twd``. A negative time means that board would have to be sailed backwards (the target
+    lies outside that tack's layline); (inf, inf) when the boards are parallel or the speed
+    is zero."""
+    if not speed_mps > 1e-6:
+        return math.inf, math.inf
+    h1 = heading_on_tack(twd, twa, 1)
+    h2 = heading_on_tack(twd, twa, -1)
+    m = np.array([[math.cos(h1), math.cos(h2)], [math.sin(h1), math.sin(h2)]]) * speed_mps
+    if abs(np.linalg.det(m)) < 1e-9:
+        return math.inf, math.inf
+    t1, t2 = np.linalg.solve(m, np.array([dx, dy]))
+    return float(t1), float(t2)
 
 
 class PolarCache:

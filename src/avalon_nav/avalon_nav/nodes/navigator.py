@@ -52,6 +52,11 @@ PARAMS = (
         "tack when headed by more than this from the slow mean wind, rad (inf = never)",
         None,
     ),
+    (
+        "header_min_board_s",
+        "a header tack only when the lifted board to the other layline lasts this long, s",
+        (0.0, 3600.0),
+    ),
     ("baseline_no_go_rad", "baseline mode: fixed no-go/beat angle, rad", (0.3, 1.4)),
     ("min_maneuver_interval_s", "minimum time between tacks/jibes, s", (0.0, 600.0)),
     ("wind_shift_threshold_rad", "wind shift that changes tack decisions, rad", (0.0, 1.0)),

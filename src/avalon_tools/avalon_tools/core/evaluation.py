@@ -22,6 +22,7 @@ from avalon_nav.core.navigator import NavigatorParams
 from avalon_sim.core.scenario import Scenario, load_scenario
 from avalon_sim.core.simulation import Trajectory, run_closed_loop
 
+from . import maneuvers as mv
 from .batch import StackController, StackOptions
 
 KNOT = 1852.0 / 3600.0
@@ -91,6 +92,33 @@ def run(
     return RunResult(sc, stack, traj, stack.completed, done_at[0])
 
 
+def run_maneuvers(res: RunResult) -> list[mv.Maneuver]:
+    """The tacks and gybes of a run (:func:`avalon_tools.core.maneuvers.detect` on its true
+    state; the marks rounded are its leg changes)."""
+    a = res.trajectory.arrays
+    track = mv.Track(
+        np.asarray(a["t"]),
+        np.asarray(a["x"]),
+        np.asarray(a["y"]),
+        np.asarray(a["heading"]),
+        np.hypot(np.asarray(a["u"]), np.asarray(a["v"])),
+        np.asarray(a["twd"]),
+        np.asarray(a["tws"]),
+    )
+    marks = [e.t for e in res.stack.events if e.kind == "mark"]
+    return mv.detect(track, res.stack.polar, leg_change_times=marks)
+
+
+def maneuver_figures(ms: list[mv.Maneuver]) -> dict[str, float]:
+    """The manoeuvre columns of a suite's row: median tack duration and loss, failed tacks."""
+    s = mv.summarize(ms)
+    return {
+        "tack_s": s.tack_duration_s,
+        "tack_loss_m": s.tack_loss_m,
+        "failed_tacks": float(s.failed_tacks),
+    }
+
+
 def leg_estimate(
     polar: Polar, tws: float, twd: float, start: tuple[float, float], end: tuple[float, float]
 ) -> float:
@@ -146,6 +174,7 @@ def upwind_leg(
         "polar_vmg_mps": best,
         "ratio": vmg / best,
         "tacks": float(res.stack.tacks),
+        **maneuver_figures(run_maneuvers(res)),
     }
 
 
@@ -164,6 +193,7 @@ def course_time(seed: int = 1) -> dict[str, float]:
         "estimate_s": est,
         "ratio": res.t_complete / est,
         "tacks": float(res.stack.tacks),
+        **maneuver_figures(run_maneuvers(res)),
     }
 
 
