@@ -176,3 +176,35 @@ def campaign_scaling_2w() -> float:
     """Runs per minute on 2 workers / on 1 worker, same campaign, same bench run."""
     one, two = _campaign_rates()
     return two / one
+
+
+@functools.cache
+def _maneuvers(header_min_board_s: float | None = None) -> dict:
+    import dataclasses
+
+    from avalon_nav.core.navigator import NavigatorParams
+
+    nav = NavigatorParams.tuned()
+    if header_min_board_s is not None:
+        nav = dataclasses.replace(nav, header_min_board_s=header_min_board_s)
+    return _ev().maneuver_suite(navigator=nav)
+
+
+@benchmark("nav.tack_loss_m", unit="m", goal="(reference; lower is better)")
+def tack_loss_m() -> float:
+    """Median distance lost per tack on the 2 km upwind leg (seeds 1-3) against sailing the
+    polar's best VMG for the tack's duration (avalon_tools.core.maneuvers)."""
+    return _maneuvers()["tack_loss_m"]
+
+
+@benchmark("nav.failed_tacks", unit="count", goal="0")
+def failed_tacks() -> float:
+    """Tacks undone (reversed, or tacked back within 60 s with no wind shift and no mark
+    rounded) over the upwind legs (seeds 1-3), the 4-mark course and the default mission."""
+    return _maneuvers()["failed_tacks"]
+
+
+@benchmark("nav.failed_tacks_without_board_rule", unit="count", goal="(peer: header_min_board_s = 0)")
+def failed_tacks_without_board_rule() -> float:
+    """The same suite with header tacks allowed whatever the lifted board's length."""
+    return _maneuvers(0.0)["failed_tacks"]

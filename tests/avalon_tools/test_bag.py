@@ -529,3 +529,47 @@ def test_play_timing_qos_clock_remap_offset(tmp_path: Path) -> None:
     clock = got["clock"]
     assert len(clock) >= 50 and clock == sorted(clock)
     assert t0 + 10**9 <= clock[0] and clock[-1] <= t0 + 3 * 10**9
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_play_stopped_by_a_signal_reports_what_it_published(tmp_path: Path, sig: int) -> None:
+    """Ctrl-C (or SIGTERM) in the middle of a long bag: the player stops between messages
+    and its last line counts every message a reliable subscriber received."""
+    import re
+
+    from std_msgs.msg import UInt64
+
+    bag = tmp_path / "long"
+    w = BagWriter(bag)
+    topic = w.add_topic("/s/n", _defn(UInt64), [make_qos("reliable", "volatile", 10)])
+    t0 = 1_800_000_000 * 10**9
+    total = 6000  # 100 Hz for 60 s
+    for i in range(total):
+        w.write(topic, t0 + i * 10_000_000, serialize_message(UInt64(data=i)))
+    w.close()
+    procs = Processes()
+    got: list[int] = []
+    log = tmp_path / "play.log"
+    try:
+        with ros_node("bag_play_stop_sub") as (node, ex):
+            node.create_subscription(
+                UInt64,
+                "s/n",
+                lambda m: got.append(m.data),
+                QoSProfile(depth=total, reliability=ReliabilityPolicy.RELIABLE),
+            )
+            p = procs.start([*CLI, "bag", "play", str(bag), "--wait-for-subscribers", "30"], log=log)
+            assert spin_until(ex, lambda: len(got) >= 150, 60.0), log.read_text()
+            os.killpg(p.pid, sig)
+            assert spin_until(ex, lambda: p.poll() is not None, 20.0), log.read_text()
+            spin_until(ex, lambda: False, 0.5)  # the last acknowledged samples
+    finally:
+        procs.close()
+    text = log.read_text()
+    assert p.returncode == 0, text
+    m = re.search(r"Published (\d+) messages \(stopped at ([\d.]+) s of ([\d.]+) s", text)
+    assert m, text
+    published = int(m.group(1))
+    assert 150 <= published < total and got == list(range(published)), (published, len(got))
+    assert float(m.group(2)) == pytest.approx((published - 1) * 0.01, abs=0.051)
+    assert float(m.group(3)) == pytest.approx(59.99, abs=0.01)

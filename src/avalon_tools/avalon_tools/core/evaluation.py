@@ -147,10 +147,14 @@ def course_estimate(sc: Scenario, polar: Polar) -> float:
     return sum(leg_estimate(polar, tws, twd, a, b) for a, b in zip(pts, pts[1:], strict=False))
 
 
-def upwind_leg(
-    seed: int = 1, length_m: float = 2000.0, baseline: bool = False, tws_kn: float = 12.0
-) -> dict[str, float]:
-    """Beat to a mark ``length_m`` dead upwind. VMG ratio = achieved VMG / polar best VMG."""
+def upwind_run(
+    seed: int = 1,
+    length_m: float = 2000.0,
+    navigator: NavigatorParams | None = None,
+    tws_kn: float = 12.0,
+) -> RunResult:
+    """The batch run of a beat to a mark ``length_m`` dead upwind (tuned navigator unless
+    ``navigator`` is given; no health monitor)."""
     data = base_scenario(
         route={
             "name": "upwind",
@@ -160,9 +164,16 @@ def upwind_leg(
         sim={**BASE["sim"], "seed": seed, "duration_s": 8.0 * length_m},
     )
     data["environment"]["wind"]["speed_kn"] = tws_kn
-    sc = load_scenario(data)
+    nav = navigator if navigator is not None else NavigatorParams.tuned()
+    return run(load_scenario(data), StackOptions(navigator=nav, health=False))
+
+
+def upwind_leg(
+    seed: int = 1, length_m: float = 2000.0, baseline: bool = False, tws_kn: float = 12.0
+) -> dict[str, float]:
+    """Beat to a mark ``length_m`` dead upwind. VMG ratio = achieved VMG / polar best VMG."""
     nav = NavigatorParams.baseline() if baseline else NavigatorParams.tuned()
-    res = run(sc, StackOptions(navigator=nav, health=False))
+    res = upwind_run(seed, length_m, nav, tws_kn)
     polar = res.stack.polar
     best = polar.best_upwind(tws_kn * KNOT)[1]
     t = res.t_complete
@@ -175,6 +186,34 @@ def upwind_leg(
         "ratio": vmg / best,
         "tacks": float(res.stack.tacks),
         **maneuver_figures(run_maneuvers(res)),
+    }
+
+
+def maneuver_suite(
+    seeds: tuple[int, ...] = (1, 2, 3), length_m: float = 2000.0, navigator: NavigatorParams | None = None
+) -> dict[str, float]:
+    """Tacks over the evaluation's missions: the upwind leg on each seed, the 4-mark course
+    without traffic (seed 1) and the default mission as `avalon sim` sails it (traffic,
+    GPS freeze). ``tack_loss_m`` and ``tack_s``: medians over the upwind legs' tacks;
+    ``failed_tacks``: the count over every run."""
+    nav = navigator if navigator is not None else NavigatorParams.tuned()
+    upwind = [m for s in seeds for m in run_maneuvers(upwind_run(s, length_m, nav))]
+    course = load_scenario_dict("default")
+    course["traffic"] = {"ships": []}
+    course["faults"] = []
+    others = [
+        m
+        for data in (course, load_scenario_dict("default"))
+        for m in run_maneuvers(run(load_scenario(data), StackOptions(navigator=nav)))
+    ]
+    up = mv.summarize(upwind)
+    return {
+        "upwind_tacks": float(up.tacks),
+        "tack_s": up.tack_duration_s,
+        "tack_loss_m": up.tack_loss_m,
+        "tack_min_speed_mps": up.tack_min_speed_mps,
+        "failed_tacks": float(up.failed_tacks + mv.summarize(others).failed_tacks),
+        "runs": float(len(seeds) + 2),
     }
 
 

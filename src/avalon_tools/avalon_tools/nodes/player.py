@@ -1,11 +1,13 @@
 """Bag player node: republishes a rosbag2 bag with its recorded timing (``ros2 bag play``).
 
 Each topic gets a publisher whose QoS follows the profiles offered when it was recorded
-(reliable / transient local only if every recorded publisher was). Messages go out raw
-(CDR bytes as stored, never deserialized), each at its recorded time on
-``time.perf_counter`` (sleep, then a 0.3 ms busy-wait); a thread reads the bag ahead, so
-the publishing loop never waits on the disk. At the end it prints how late the publish
-calls were (p50/p99/max). ``--clock`` publishes ``/clock`` with the bag time at a fixed rate
+(reliable / transient local only if every recorded publisher was). Messages go out raw (CDR
+bytes as stored, never deserialized), each at its recorded time on ``time.perf_counter``
+(sleep, then a 0.3 ms busy-wait); a thread reads the bag ahead, so the publishing loop never
+waits on the disk. At the end it prints how late the publish calls were (p50/p99/max). Ctrl-C
+(SIGINT) and SIGTERM stop it between two messages (a long wait is cut into 0.1 s sleeps), so
+the count it prints is what went out; a progress line every ``progress_s`` wall seconds says
+how far into the bag it is. ``--clock`` publishes ``/clock`` with the bag time at a fixed rate
 (and skips a recorded ``/clock``), so a stack with ``use_sim_time`` follows the bag.
 """
 
@@ -51,6 +53,7 @@ class PlayOptions:
     wait_for_subscribers_s: float = 0.0
     delay_s: float = 0.0
     quiet: bool = False
+    progress_s: float = 10.0  # wall seconds between progress lines (0 = none)
 
 
 def add_play_arguments(p: argparse.ArgumentParser) -> None:
@@ -134,13 +137,27 @@ def options_from_args(args: argparse.Namespace) -> PlayOptions:
 SPIN_S = 0.0003  # the last 0.3 ms before a message is due are busy-waited (sleep overshoots ~0.1 ms)
 
 
-def _sleep_until(t: float, now: Callable[[], float] = time.perf_counter, spin_s: float = SPIN_S) -> None:
-    """Wait until ``now() >= t``: one sleep that ends ``spin_s`` early, then a busy-wait."""
-    d = t - now()
-    if d > spin_s:
-        time.sleep(d - spin_s)
+SLEEP_SLICE_S = 0.1  # a long wait is cut into sleeps this long, to notice a stop request
+
+
+def _sleep_until(
+    t: float,
+    now: Callable[[], float] = time.perf_counter,
+    spin_s: float = SPIN_S,
+    stop: threading.Event | None = None,
+) -> bool:
+    """Wait until ``now() >= t``: sleeps that end ``spin_s`` early, then a busy-wait. False
+    (at once) when ``stop`` is set before or during the wait."""
+    while True:
+        if stop is not None and stop.is_set():
+            return False
+        d = t - now() - spin_s
+        if d <= 0.0:
+            break
+        time.sleep(min(d, SLEEP_SLICE_S))
     while now() < t:
         pass
+    return True
 
 
 class _Prefetch:
@@ -271,6 +288,20 @@ class Player:
             self.clock_pub = node.create_publisher(ClockMsg, "/clock", CLOCK)
         self.published = 0
         self.timing_errors_s: list[float] = []
+        self.stop_requested = threading.Event()  # set by Ctrl-C/SIGTERM: stop after this message
+        self.bag_s = 0.0  # how far into the bag the last published message was, s
+        self.bag_duration_s = max(0.0, (self.reader.end_time - self.reader.start_time) * 1e-9)
+
+    def request_stop(self) -> None:
+        """Stop playing before the next message (safe from a signal handler)."""
+        self.stop_requested.set()
+
+    def progress(self) -> str:
+        """'12.3 s of 1380.0 s of the bag, 4512 messages published'."""
+        return (
+            f"{self.bag_s:.1f} s of {self.bag_duration_s:.1f} s of the bag, "
+            f"{self.published} messages published"
+        )
 
     def _say(self, text: str) -> None:
         if not self.opts.quiet:
@@ -280,7 +311,7 @@ class Player:
         """Wait until every publisher has at least one subscriber (or the timeout)."""
         deadline = time.monotonic() + timeout_s
         pubs = set(self.publishers.values())
-        while time.monotonic() < deadline:
+        while time.monotonic() < deadline and not self.stop_requested.is_set():
             if all(p.get_subscription_count() > 0 for p in pubs):
                 return True
             time.sleep(0.02)
@@ -300,12 +331,15 @@ class Player:
         late the publish call started.
         """
         start_ns = self.reader.start_time + int(self.opts.start_offset_s * 1e9)
+        bag0 = self.reader.start_time
         rate = self.opts.rate
+        stop = self.stop_requested
+        progress_s = 0.0 if self.opts.quiet else self.opts.progress_s
+        next_progress = time.perf_counter() + progress_s if progress_s > 0 else float("inf")
         t0_wall: float | None = None
         t0_bag = start_ns
         clock_period = 1.0 / self.opts.clock_hz if self.opts.clock_hz else 0.0
         next_clock = 0.0
-        n = 0
         stop_ns = (
             start_ns + int(self.opts.playback_duration_s * 1e9) if self.opts.playback_duration_s else None
         )
@@ -320,6 +354,7 @@ class Player:
         # the objects alive now never need collecting: a full collection over them would stop
         # the publishing loop for milliseconds
         gc.freeze()
+        n0 = self.published
         try:
             for batch in feed:
                 for cid, ts, data in batch:
@@ -330,20 +365,25 @@ class Player:
                         next_clock = t0_wall
                     target = t0_wall + (ts - t0_bag) * 1e-9 / rate
                     while self.clock_pub is not None and next_clock <= target:
-                        _sleep_until(next_clock)
+                        if not _sleep_until(next_clock, stop=stop):
+                            return self.published - n0
                         self._publish_clock(t0_bag + int((next_clock - t0_wall) * rate * 1e9))
                         next_clock += clock_period
-                    _sleep_until(target)
+                    if not _sleep_until(target, stop=stop):
+                        return self.published - n0
                     errors.append(clock() - target)
                     pub.publish(data)
-                    n += 1
+                    self.published += 1
+                    self.bag_s = (ts - bag0) * 1e-9
+                    if target >= next_progress:
+                        self._say(f"  {self.progress()}")
+                        next_progress = target + progress_s
                 if not rclpy.ok(context=self.node.context):
                     break
         finally:
             feed.close()
             gc.unfreeze()
-        self.published += n
-        return n
+        return self.published - n0
 
     def play(self) -> int:
         """Play (looping if asked) until done or interrupted; returns messages published."""
@@ -351,9 +391,11 @@ class Player:
             self.opts.wait_for_subscribers_s
         ):
             self._say("warning: not every topic has a subscriber; playing anyway")
-        if self.opts.delay_s > 0:
-            time.sleep(self.opts.delay_s)
-        while True:
+        if self.opts.delay_s > 0 and not _sleep_until(
+            time.perf_counter() + self.opts.delay_s, stop=self.stop_requested
+        ):
+            return self.published
+        while not self.stop_requested.is_set():
             self.play_once()
             if not self.opts.loop:
                 break
@@ -363,37 +405,46 @@ class Player:
         self.reader.close()
 
 
-def _interrupt(signum: int, frame: Any) -> None:
-    raise KeyboardInterrupt
-
-
 def run_player(opts: PlayOptions, ros_args: Sequence[str] | None = None, node_name: str = "player") -> int:
-    """Play a bag in this process; Ctrl-C/SIGTERM stops it."""
+    """Play a bag in this process; Ctrl-C/SIGTERM stops it after the message being sent
+    (the counts printed are what was published)."""
     ctx = rclpy.Context()
     rclpy.init(
         args=list(ros_args) if ros_args else [], context=ctx, signal_handler_options=SignalHandlerOptions.NO
     )
-    old_term = signal.signal(signal.SIGTERM, _interrupt)
+    # a signal only asks to stop: raising in the middle of the publishing loop would lose
+    # the count (or the message being sent)
+    asked: list[int] = []
+    player: Player | None = None
+
+    def on_signal(signum: int, frame: Any) -> None:
+        asked.append(signum)
+        if player is not None:
+            player.request_stop()
+
+    old = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     node = rclpy.create_node(node_name, context=ctx, start_parameter_services=False)
     # the prefetch thread parses chunks holding the GIL: let the publishing loop have it
     # back within 0.5 ms instead of the default 5 ms when a message is due
     sys.setswitchinterval(0.0005)
-    player = None
     try:
         player = Player(node, opts)
+        if asked:
+            player.request_stop()
         player._say(f"Playing '{opts.bag}' at rate {opts.rate:g}" + (" (looping)" if opts.loop else ""))
         player.play()
         # let reliable subscribers acknowledge the last samples before we vanish
         for pub in set(player.publishers.values()):
             pub.wait_for_all_acked(rclpy.duration.Duration(seconds=1.0))
-    except KeyboardInterrupt:
-        pass
     finally:
-        signal.signal(signal.SIGTERM, old_term)
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
         if player is not None:
             player.close()
+            how = "stopped" if player.stop_requested.is_set() else "done"
             player._say(
-                f"Published {player.published} messages; timing error at publish: "
+                f"Published {player.published} messages ({how} at {player.bag_s:.1f} s of "
+                f"{player.bag_duration_s:.1f} s of the bag); timing error at publish: "
                 f"{timing_summary(player.timing_errors_s)}"
             )
         node.destroy_node()
