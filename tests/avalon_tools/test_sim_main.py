@@ -52,6 +52,8 @@ def test_sim_short_default_scenario_end_to_end(tmp_path):
     assert "COLLISION" not in summary
     assert "fault        : freeze on gps at 100 s: detected after" in summary
     assert "mark 1/2 reached" in out and "fault detected  gps" in out
+    assert "] mark 1/2 M1: " in out and " m, finish " in out  # the progress line's distances
+    assert "manoeuvres   : " in summary
     bag = run_dir / "bag"
     assert (bag / "metadata.yaml").is_file()
     with AnyReader([bag]) as reader:

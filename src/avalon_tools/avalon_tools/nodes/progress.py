@@ -13,6 +13,7 @@ import time
 from dataclasses import dataclass, field
 from typing import IO
 
+import numpy as np
 from rclpy.context import Context
 from rclpy.node import Node
 
@@ -26,6 +27,8 @@ from avalon_msgs.msg import (
     SensorHealth,
     SimTruth,
 )
+
+from ..core.maneuvers import Track
 
 KNOT = 1852.0 / 3600.0
 FAULT_NAMES = {
@@ -64,6 +67,15 @@ class RunSummary:
     events: list[tuple[float, str, str]] = field(default_factory=list)
     lockstep_timeouts: int = 0
     truth_count: int = 0
+    # the boat's true state each period, for the manoeuvre report: (t, x, y, heading, speed
+    # through water, true wind from, true wind speed); one row per simulator step
+    states: list[tuple[float, float, float, float, float, float, float]] = field(default_factory=list)
+    mark_times: list[float] = field(default_factory=list)  # sim s of each mark rounded
+
+    def track(self) -> Track:
+        """The recorded states as a :class:`~avalon_tools.core.maneuvers.Track`."""
+        a = np.array(self.states, dtype=float).reshape(-1, 7)
+        return Track(*(a[:, k] for k in range(7)))
 
 
 class ProgressMonitor(Node):
@@ -105,26 +117,19 @@ class ProgressMonitor(Node):
             s.distance_m += math.hypot(msg.x - self._last_xy[0], msg.y - self._last_xy[1])
         self._last_xy = (msg.x, msg.y)
         self._speed = math.hypot(msg.u, msg.v)
+        if not s.states or t > s.states[-1][0]:  # a period re-sent by the simulator counts once
+            s.states.append(
+                (t, msg.x, msg.y, msg.heading, self._speed, msg.true_wind_direction, msg.true_wind_speed)
+            )
         self._rtf = msg.real_time_factor
         for mmsi, x, y in zip(msg.ship_mmsi, msg.ship_x, msg.ship_y, strict=False):
             d = math.hypot(x - msg.x, y - msg.y)
             s.min_dist_m[int(mmsi)] = min(d, s.min_dist_m.get(int(mmsi), math.inf))
         if t - self._last_print >= self.every_s:
             self._last_print = t
-            st = self._status
-            mark = (
-                f"mark {min(st.waypoint_index + 1, st.waypoint_count)}/{st.waypoint_count}"
-                if st
-                else "mark -/-"
-            )
-            dtg = (
-                f"{st.distance_to_go:6.0f} m to go"
-                if st and math.isfinite(st.distance_to_go)
-                else "   ? m to go"
-            )
             rtf = f"x{self._rtf:.1f}" if math.isfinite(self._rtf) else "x?"
             print(
-                f"[{clock(t)} {rtf:>6s}] {mark}  {dtg}  {self._speed / KNOT:4.1f} kn  "
+                f"[{clock(t)} {rtf:>6s}] {progress_text(self._status)}  {self._speed / KNOT:4.1f} kn  "
                 f"wall {time.monotonic() - self._wall0:5.1f} s",
                 file=self.out,
                 flush=True,
@@ -136,6 +141,7 @@ class ProgressMonitor(Node):
         s.mark_count = msg.waypoint_count
         if msg.marks_reached > s.marks:
             s.marks = msg.marks_reached
+            s.mark_times.append(t)
             self.event(t, "mark", f"mark {msg.marks_reached}/{msg.waypoint_count} reached")
         if (
             msg.state in (MissionStatus.STATE_HOLDING, MissionStatus.STATE_DONE)
@@ -177,6 +183,22 @@ class ProgressMonitor(Node):
                 self.summary.jibes += 1
                 self.event(t, "jibe", f"jibe {self.summary.jibes}")
             self._maneuver = msg.maneuver
+
+
+def _metres(d: float) -> str:
+    return f"{d:.0f} m" if math.isfinite(d) else "? m"
+
+
+def progress_text(st: MissionStatus | None) -> str:
+    """'mark 2/4 M2: 312 m, finish 1480 m': the current mark (number, name) and the distance
+    to it, and the distance to the finish along the remaining legs."""
+    if st is None or st.waypoint_count == 0:
+        return "no route yet"
+    if st.state in (MissionStatus.STATE_HOLDING, MissionStatus.STATE_DONE):
+        return f"finished ({STATE_NAMES[st.state]}), {st.marks_reached} marks"
+    n = min(st.waypoint_index + 1, st.waypoint_count)
+    name = f" {st.waypoint_name}" if st.waypoint_name else ""
+    return f"mark {n}/{st.waypoint_count}{name}: {_metres(st.distance)}, finish {_metres(st.distance_to_go)}"
 
 
 def clock(t: float) -> str:

@@ -258,6 +258,7 @@ def _print_summary(
         f"lockstep timeouts {s.lockstep_timeouts}"
     )
     print(f"sailed       : {s.distance_m:.0f} m, {s.tacks} tacks, {s.jibes} jibes")
+    _print_maneuvers(s, sc)
     for mmsi, d in sorted(s.min_dist_m.items()):
         name = next((sh.name for sh in sc.traffic.ships if sh.mmsi == mmsi), "")
         print(f"min distance : {mmsi} {name}: {d:.0f} m" + ("  COLLISION" if mmsi in collisions else ""))
@@ -271,3 +272,27 @@ def _print_summary(
     print(f"plot         : {plot_path or '(none)'}")
     print(f"logs         : {run_dir / 'logs'}")
     return collisions
+
+
+def _print_maneuvers(s, sc) -> None:
+    """Each tack and gybe the boat made (from the simulator's truth): duration to the new
+    course, minimum speed, distance lost against the polar's best VMG; failed ones flagged."""
+    from avalon_common.core.polar import load_polar
+
+    from ..core import maneuvers as mv
+
+    if len(s.states) < 2:
+        return
+    ms = mv.detect(s.track(), load_polar(sc.boat), leg_change_times=s.mark_times)
+    if not ms:
+        print("manoeuvres   : none")
+        return
+    sm = mv.summarize(ms)
+    print(
+        f"manoeuvres   : {sm.tacks} tacks (median {sm.tack_duration_s:.1f} s, {sm.tack_loss_m:.1f} m lost, "
+        f"{sm.failed_tacks} failed), {sm.gybes} gybes (median {sm.gybe_duration_s:.1f} s, "
+        f"{sm.gybe_loss_m:.1f} m lost, {sm.failed_gybes} failed); duration to the new course, "
+        "minimum speed, distance lost against the best VMG:"
+    )
+    for line in mv.format_table(ms):
+        print(f"               {line}")
