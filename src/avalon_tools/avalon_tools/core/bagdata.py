@@ -272,6 +272,20 @@ def _waypoint_row(m: Any, local: ToLocal) -> dict[str, float]:
     return dict(index=float(m.index), x=x, y=y, radius=m.radius)
 
 
+#: ControllerStatus fields that may carry the wave-filtered (low-frequency) yaw rate, rad/s:
+#: the first one a message has is plotted over the measured rate
+FILTERED_YAW_RATE_FIELDS = ("yaw_rate_filtered", "filtered_yaw_rate", "yaw_rate_lf", "yaw_rate_estimate")
+
+
+def _optional(m: Any, names: tuple[str, ...]) -> float:
+    """The first of ``names`` that ``m`` has, as a float; NaN when it has none."""
+    for name in names:
+        v = getattr(m, name, None)
+        if isinstance(v, (int, float)):
+            return float(v)
+    return math.nan
+
+
 def _add_commands(d: CourseData, raw: Rows, t0: float) -> None:
     """Heading commands, controller status, actuator commands and measured actuators."""
     d.heading_cmd = _series(
@@ -298,6 +312,7 @@ def _add_commands(d: CourseData, raw: Rows, t0: float) -> None:
                     desired_heading=m.desired_heading,
                     yaw_rate=m.yaw_rate,
                     desired_yaw_rate=m.desired_yaw_rate,
+                    yaw_rate_filtered=_optional(m, FILTERED_YAW_RATE_FIELDS),
                     rudder_left=m.rudder_left,
                     rudder_right=m.rudder_right,
                     sail=m.sail,
