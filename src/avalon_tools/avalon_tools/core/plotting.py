@@ -410,7 +410,7 @@ def _draw_yaw(ax: Axes, data: CourseData) -> bool:
 
 
 def _draw_actuators(ax: Axes, data: CourseData) -> bool:
-    ax.set_title("Rudders and sail; rudder travel per minute", pad=22)
+    ax.set_title("Rudders and sail; rudder travel per minute", pad=32)  # room for the legend
     ax.set_ylabel("deg")
     drawn = False
     tw: Axes | None = None
