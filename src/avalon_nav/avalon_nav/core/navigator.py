@@ -134,7 +134,8 @@ class NavigatorParams:
     def tuned(cls) -> NavigatorParams:
         """What the stack sails with: the corridor grows with the leg (15 % of its length,
         at least ``xtrack_limit_m``) and the boat tacks on headers of 8 deg or more. On the
-        2 km upwind leg this gives 0.955-0.976 of the polar VMG over seeds 1-3, against
+        2 km upwind leg this gives 0.951-0.975 of the polar VMG over seeds 1-3 (0.955-0.976
+        before header tacks needed a lifted board of ``header_min_board_s``), against
         0.943-0.975 for the fixed 150 m corridor (``avalon_tools.core.evaluation.upwind_leg``)."""
         return cls(xtrack_leg_fraction=0.15, header_tack_rad=math.radians(8.0))
 
