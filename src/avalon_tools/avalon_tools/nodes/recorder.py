@@ -57,6 +57,7 @@ class RecordOptions:
     batch_period_s: float = 0.02  # nap after a wake that took messages
     depth: int = 10000
     quiet: bool = False
+    progress_s: float = 10.0  # wall seconds between progress lines (0 = none)
 
 
 def add_record_arguments(p: argparse.ArgumentParser) -> None:
@@ -408,6 +409,9 @@ class Recorder:
         now = time.monotonic()
         next_flush = now + o.flush_period_s
         next_discovery = now + o.discovery_period_s
+        progress_s = 0.0 if o.quiet else o.progress_s
+        next_progress = now + progress_s if progress_s > 0 else float("inf")
+        start = now
         st = self.stats
         while not stop():
             n = self.spin_once(min(0.2, max(0.0, min(next_flush, next_discovery) - time.monotonic())))
@@ -420,8 +424,18 @@ class Recorder:
             if now >= next_discovery:
                 self.discover()
                 next_discovery = now + o.discovery_period_s
+            if now >= next_progress:
+                print(f"  {self.progress(now - start)}", flush=True)
+                next_progress = now + progress_s
             if n and o.batch_period_s > 0:
                 time.sleep(o.batch_period_s)
+
+    def progress(self, elapsed_s: float) -> str:
+        """'12345 messages on 7 topics in 60 s': what has been taken so far (the bag gets
+        every one of them, the last ones when it closes)."""
+        return (
+            f"{sum(self.counts.values())} messages on {len(self.subscriptions)} topics in {elapsed_s:.0f} s"
+        )
 
     def _warn(self, text: str) -> None:
         print(f"recorder: warning: {text}", file=sys.stderr, flush=True)
