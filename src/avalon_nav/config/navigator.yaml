@@ -15,6 +15,7 @@
     xtrack_limit_m: 150.0  # corridor half width around the leg (minimum), m
     xtrack_leg_fraction: 0.15  # corridor half width as a fraction of the leg length (0 = fixed)
     header_tack_rad: 0.13962634015954636  # tack when headed by more than this from the slow mean wind, rad (inf = never)
+    header_min_board_s: 60.0  # a header tack only when the lifted board to the other layline lasts this long, s
     baseline_no_go_rad: 0.7853981633974483  # baseline mode: fixed no-go/beat angle, rad
     min_maneuver_interval_s: 20.0  # minimum time between tacks/jibes, s
     wind_shift_threshold_rad: 0.13962634015954636  # wind shift that changes tack decisions, rad
