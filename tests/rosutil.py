@@ -36,7 +36,7 @@ def ros_node(name: str) -> Iterator[tuple[Node, SingleThreadedExecutor]]:
         rclpy.try_shutdown(context=ctx)
 
 
-def spin_until(executor: SingleThreadedExecutor, cond: Callable[[], bool], timeout_s: float) -> bool:
+def spin_until(executor: SingleThreadedExecutor, cond: Callable[[], bool], timeout_s: float = 5.0) -> bool:
     """Spin until ``cond()`` is true or ``timeout_s`` wall seconds passed; return cond()."""
     deadline = time.monotonic() + timeout_s
     while not cond():
@@ -54,6 +54,21 @@ def wait_until(cond: Callable[[], bool], timeout_s: float, poll_s: float = 0.05)
             return False
         time.sleep(poll_s)
     return True
+
+
+def stop_group(proc: subprocess.Popen, timeout_s: float = 20.0) -> None:
+    """SIGINT the process group of ``proc`` (started with ``start_new_session``), SIGKILL it
+    if it has not ended within ``timeout_s``."""
+    if proc.poll() is not None:
+        return
+    try:
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.wait(timeout_s)
+    except ProcessLookupError:
+        pass
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(5.0)
 
 
 class Processes:

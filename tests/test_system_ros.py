@@ -9,7 +9,6 @@ install no ROS distribution into its own venv, build against the prefix, and run
 from __future__ import annotations
 
 import os
-import signal
 import subprocess
 import sys
 import sysconfig
@@ -17,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from rosutil import wait_until
+from rosutil import stop_group, wait_until
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE_PYTHON = Path(getattr(sys, "_base_executable", sys.executable))
@@ -146,8 +145,4 @@ def test_setup_in_a_fresh_clone_uses_the_sourced_ros(system_ros: Path, tmp_path:
             f"nodes: {seen}; dummy log:\n{(tmp_path / 'dummy.log').read_text()[-2000:]}"
         )
     finally:
-        os.killpg(dummy.pid, signal.SIGINT)
-        try:
-            dummy.wait(10)
-        except subprocess.TimeoutExpired:
-            os.killpg(dummy.pid, signal.SIGKILL)
+        stop_group(dummy, 10.0)

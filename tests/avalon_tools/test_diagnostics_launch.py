@@ -4,8 +4,6 @@ hardware_id, about once a second from each node."""
 
 from __future__ import annotations
 
-import os
-import signal
 import subprocess
 import time
 from collections import defaultdict
@@ -15,7 +13,7 @@ import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
 from avalon_common.ros.qos import COMMAND
-from rosutil import ROOT, ros_node, spin_until
+from rosutil import ROOT, ros_node, spin_until, stop_group
 
 NAMESPACE = "diagtest"
 WINDOW_S = 5.0
@@ -70,12 +68,7 @@ def test_every_node_of_a_namespaced_launch_reports_on_slash_diagnostics_at_1hz(t
         assert {f"/{NAMESPACE}/{n}" for n in names} <= publishers
         assert launcher.poll() is None, out.read_text()[-3000:]
     finally:
-        os.killpg(launcher.pid, signal.SIGINT)
-        try:
-            launcher.wait(20.0)
-        except subprocess.TimeoutExpired:
-            os.killpg(launcher.pid, signal.SIGKILL)
-            launcher.wait(5.0)
+        stop_group(launcher)
 
     for n in names:
         named = statuses[n]

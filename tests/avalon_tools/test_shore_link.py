@@ -10,7 +10,6 @@ namespaces fails the test with that reason.
 from __future__ import annotations
 
 import os
-import signal
 import subprocess
 from collections.abc import Iterator
 from pathlib import Path
@@ -19,7 +18,7 @@ import pytest
 import yaml
 
 from avalon_msgs.msg import HealthStatus
-from rosutil import ROOT, wait_until
+from rosutil import ROOT, stop_group, wait_until
 
 AVALON = str(ROOT / "scripts" / "avalon")
 BOAT_IP, SHORE_IP = "10.99.0.1/24", "10.99.0.2/24"
@@ -76,16 +75,6 @@ def launch_boat(ns: str, profile: str, run_dir: Path, *extra: str) -> subprocess
     )
 
 
-def stop(p: subprocess.Popen) -> None:
-    if p.poll() is None:
-        os.killpg(p.pid, signal.SIGINT)
-        try:
-            p.wait(20.0)
-        except subprocess.TimeoutExpired:
-            os.killpg(p.pid, signal.SIGKILL)
-            p.wait(5.0)
-
-
 def health(ns: str, discovery: str, timeout_s: float = 10.0) -> dict | None:
     """One health/status message echoed in ``ns`` (None when none came within ``timeout_s``)."""
     out = in_ns(
@@ -119,7 +108,7 @@ def test_shore_sees_and_steers_a_subnet_boat_and_nothing_of_a_localhost_one(netn
         ).read_text()[-3000:]
         assert listed(shore, "SUBNET") == []
     finally:
-        stop(local)
+        stop_group(local)
 
     # 2. --network subnet: the shore side watches, sets a gain and injects a fault
     seen = launch_boat(boat, "sim", tmp_path / "subnet", "--network", "subnet")
@@ -148,4 +137,4 @@ def test_shore_sees_and_steers_a_subnet_boat_and_nothing_of_a_localhost_one(netn
 
         assert wait_until(imu_fault_reported, 40.0, poll_s=0.2), (tmp_path / "subnet.out").read_text()[-3000:]
     finally:
-        stop(seen)
+        stop_group(seen)

@@ -3,9 +3,6 @@ the topic and both publishers when an input has a second publisher."""
 
 from __future__ import annotations
 
-import time
-
-import pytest
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.executors import SingleThreadedExecutor
@@ -13,21 +10,7 @@ from sensor_msgs.msg import Imu
 
 from avalon_common.ros.node import AvalonNode
 from avalon_common.ros.qos import COMMAND, SENSOR
-
-
-@pytest.fixture
-def ros():
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
-
-
-def spin_until(executor, cond, timeout_s=10.0):
-    deadline = time.monotonic() + timeout_s
-    while not cond() and time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.05)
-    return cond()
+from rosutil import spin_until
 
 
 def test_a_second_publisher_of_an_input_is_a_warning_naming_both(ros) -> None:
@@ -51,7 +34,7 @@ def test_a_second_publisher_of_an_input_is_a_warning_naming_both(ros) -> None:
     for n in (node, listener):
         ex.add_node(n)
 
-    assert spin_until(ex, lambda: any(s.values for s in got))
+    assert spin_until(ex, lambda: any(s.values for s in got), 10.0)
     one = got[-1]
     assert one.level == DiagnosticStatus.OK, one.message
     assert {kv.key: kv.value for kv in one.values}["/diagns/imu/data"] == "/diagns/imu_source"
@@ -59,6 +42,6 @@ def test_a_second_publisher_of_an_input_is_a_warning_naming_both(ros) -> None:
 
     fake = rclpy.create_node("fake_imu", context=ros)
     fake.create_publisher(Imu, "/diagns/imu/data", SENSOR)
-    assert spin_until(ex, lambda: got[-1].level == DiagnosticStatus.WARN)
+    assert spin_until(ex, lambda: got[-1].level == DiagnosticStatus.WARN, 10.0)
     assert got[-1].message == "/diagns/imu/data from 2 publishers: /diagns/imu_source, /fake_imu"
     ex.shutdown()

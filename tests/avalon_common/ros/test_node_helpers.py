@@ -1,7 +1,6 @@
 """Parameter descriptors and the heartbeat, in-process with a private domain."""
 
 import os
-import time
 
 import pytest
 import rclpy
@@ -11,21 +10,7 @@ from rclpy.parameter import Parameter
 from avalon_common.ros.node import AvalonNode
 from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE
 from avalon_msgs.msg import Heartbeat
-
-
-@pytest.fixture
-def ros():
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
-
-
-def spin_until(executor, cond, timeout_s=5.0):
-    deadline = time.monotonic() + timeout_s
-    while not cond() and time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.05)
-    return cond()
+from rosutil import spin_until
 
 
 def test_declare_range_enforced_and_live_update(ros):

@@ -17,7 +17,7 @@ import yaml
 
 from avalon_common.ros.qos import COMMAND
 from avalon_msgs.msg import HealthStatus, Heartbeat
-from rosutil import ROOT, ros_node, spin_until
+from rosutil import ROOT, ros_node, spin_until, stop_group
 
 
 def process_state(pid: int) -> str | None:
@@ -71,13 +71,7 @@ def stack(tmp_path):
                 os.kill(pid, signal.SIGKILL)
             except ProcessLookupError:
                 pass
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGINT)
-            try:
-                proc.wait(15)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait(5)
+        stop_group(proc, 15.0)
 
 
 def test_sigstopped_node_is_reported_hung_and_restarted_by_the_monitor(stack):
