@@ -75,3 +75,19 @@ def test_avoidance_heading_falls_back_to_the_course():
     assert latch.heading() == 1.2
     latch.own.heading = 0.3
     assert latch.heading() == 0.3
+
+
+def test_a_ticked_input_takes_effect_at_the_first_tick_after_its_stamp():
+    from avalon_nav.core.inputs import TickedInput
+
+    waypoints: TickedInput[str] = TickedInput()
+    assert waypoints.take(0.0) is None
+    waypoints.offer(1.0, "M1")
+    # arrived before the tick it was stamped for: it waits, as it would had it come later
+    assert waypoints.take(1.0) is None
+    waypoints.offer(1.2, "M2")
+    assert waypoints.take(1.2) == "M1"  # the newest stamped before this tick
+    assert waypoints.take(1.4) == "M2" and waypoints.take(1.6) is None
+    waypoints.offer(2.0, "M3")
+    waypoints.offer(2.0, "M4")  # republished at the same tick: the newest wins
+    assert waypoints.take(2.2) == "M4"

@@ -18,7 +18,9 @@ a core sees lives here, once:
   fail-safe, else the estimate;
 * the evasive point (:meth:`NavigatorLatch.avoid_point`): dropped when the avoidance status
   is older than the timeout;
-* the avoidance's heading, preferred heading and manoeuvre hold (:func:`avoidance_step`).
+* the avoidance's heading, preferred heading and manoeuvre hold (:func:`avoidance_step`);
+* the skipper's waypoint (:class:`TickedInput`): it takes effect at the first tick after
+  its stamp, never at the tick it was stamped for, whichever arrives first.
 
 No ROS here: the nodes convert messages to plain values first.
 """
@@ -27,6 +29,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Generic, TypeVar
 
 from avalon_common.core.geodesy import LocalFrame
 
@@ -37,12 +40,39 @@ from .tracker import ContactTracker
 from .wind import WindEstimator
 
 NAN = math.nan
+T = TypeVar("T")
 
 
 def origin_from_mark(lat: float, lon: float, x: float, y: float) -> tuple[float, float]:
     """Map origin (deg) of a mark at (lat, lon) deg with map coordinates (x, y) m: the point
     (-x, -y) from the mark in the mark's tangent plane (exact to ~1e-4 of the distance)."""
     return LocalFrame(lat, lon).to_geodetic(-x, -y)
+
+
+class TickedInput(Generic[T]):
+    """An input published on the sim clock's tick grid that a consumer takes at its own ticks:
+    a value stamped ``stamp`` s takes effect at the first tick *after* it (``t > stamp``).
+
+    The skipper publishes a new waypoint at its tick; the navigator and the avoidance tick on
+    the same grid. Taking a waypoint at the tick it was stamped for would depend on whether
+    its message arrived before that tick ran (a race under load); one tick later is what
+    every run sees, graph and batch stack alike."""
+
+    def __init__(self) -> None:
+        self._pending: list[tuple[float, T]] = []
+
+    def offer(self, stamp: float, value: T) -> None:
+        """A value stamped ``stamp`` s (the publisher's tick time) has arrived."""
+        self._pending.append((stamp, value))
+
+    def take(self, t: float) -> T | None:
+        """The newest value stamped before the tick at ``t`` s (older ones are dropped), or
+        None when none is due; later ones wait."""
+        due = [v for stamp, v in self._pending if stamp < t - 1e-9]
+        if not due:
+            return None
+        self._pending = [(stamp, v) for stamp, v in self._pending if stamp >= t - 1e-9]
+        return due[-1]
 
 
 class FrameKeeper:

@@ -39,7 +39,8 @@ from avalon_msgs.msg import AisReport as AisReportMsg
 from avalon_msgs.msg import AvoidanceStatus, HeadingCommand, Route, Waypoint
 
 from ..core.avoidance import Avoidance, AvoidanceParams
-from ..core.inputs import AvoidanceLatch, FrameKeeper, avoidance_step
+from ..core.inputs import AvoidanceLatch, FrameKeeper, TickedInput, avoidance_step
+from ..core.skipper import NavWaypoint
 from ..core.tracker import ContactTracker, TrackerParams
 from .convert import (
     decision_to_msg,
@@ -100,6 +101,7 @@ class AvoidanceNode(AvalonNode):
         self.tracker_params = replace(tp, **tr_values)
         self.tracker: ContactTracker | None = None
         self.latch = AvoidanceLatch(self.frame)
+        self.waypoint_in: TickedInput[NavWaypoint] = TickedInput()
         self.own = self.latch.own
         self.pub = self.create_publisher(AvoidanceStatus, "avoidance/status", COMMAND_DURABLE)
         self.create_subscription(AisReportMsg, "ais/report", self._on_ais, EVENTS)
@@ -174,7 +176,7 @@ class AvoidanceNode(AvalonNode):
     def _on_waypoint(self, msg: Waypoint) -> None:
         if self.frame.from_waypoint(msg.latitude, msg.longitude, msg.x, msg.y):
             self._ensure_tracker()
-        self.latch.waypoint = msg_to_waypoint(msg)
+        self.waypoint_in.offer(conv.from_stamp(msg.header.stamp), msg_to_waypoint(msg))
 
     def _on_heading(self, msg: HeadingCommand) -> None:
         self.latch.command = msg_to_command(msg)
@@ -212,6 +214,9 @@ class AvoidanceNode(AvalonNode):
     def _tick(self, t: float) -> None:
         # every tick publishes, also without a decision: the status says why, and a lockstep
         # simulator waiting for this node's tick (lockstep_topics) is answered
+        wp = self.waypoint_in.take(t)
+        if wp is not None:
+            self.latch.waypoint = wp
         step = avoidance_step(self.latch, self.tracker, self.avoidance, t)
         dec = step.decision
         if dec is None or self.tracker is None:

@@ -41,8 +41,9 @@ from avalon_common.ros.node import (
 from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE, LATCHED, SENSOR
 from avalon_msgs.msg import AvoidanceStatus, HeadingCommand, HealthStatus, Route, Waypoint, Wind
 
-from ..core.inputs import FrameKeeper, NavigatorLatch, navigator_step
+from ..core.inputs import FrameKeeper, NavigatorLatch, TickedInput, navigator_step
 from ..core.navigator import Navigator, NavigatorParams
+from ..core.skipper import NavWaypoint
 from ..core.wind import WindEstimator
 from .convert import FAILSAFE_CODE, heading_to_msg, msg_to_avoid, msg_to_health, msg_to_waypoint
 from .skipper import load_polar_param
@@ -112,6 +113,7 @@ class NavigatorNode(AvalonNode):
         self.navigator = Navigator(load_polar_param(boat), params)
         self.wind = WindEstimator(window_s=window)
         self.latch = NavigatorLatch(self.frame, avoid_timeout_s)
+        self.waypoint_in: TickedInput[NavWaypoint] = TickedInput()
         self.last_t: float | None = None
         self.pub = self.create_publisher(HeadingCommand, "nav/heading_cmd", COMMAND_DURABLE)
         self.create_subscription(Waypoint, "nav/waypoint", self._on_waypoint, LATCHED)
@@ -173,7 +175,7 @@ class NavigatorNode(AvalonNode):
 
     def _on_waypoint(self, msg: Waypoint) -> None:
         self.frame.from_waypoint(msg.latitude, msg.longitude, msg.x, msg.y)
-        self.latch.waypoint = msg_to_waypoint(msg)
+        self.waypoint_in.offer(conv.from_stamp(msg.header.stamp), msg_to_waypoint(msg))
 
     def _on_avoid(self, msg: AvoidanceStatus) -> None:
         self.latch.avoid = msg_to_avoid(msg, conv.from_stamp(msg.header.stamp))
@@ -212,6 +214,9 @@ class NavigatorNode(AvalonNode):
 
     # ------------------------------------------------------------------ tick
     def _compute(self, t: float) -> None:
+        wp = self.waypoint_in.take(t)
+        if wp is not None:
+            self.latch.waypoint = wp
         cmd, twd, tws = navigator_step(self.latch, self.navigator, self.wind, t)
         self.last_t = t
         fs = FAILSAFE_CODE[self.latch.health.mode]
