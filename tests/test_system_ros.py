@@ -9,7 +9,6 @@ install no ROS distribution into its own venv, build against the prefix, and run
 from __future__ import annotations
 
 import os
-import signal
 import subprocess
 import sys
 import sysconfig
@@ -17,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from rosutil import wait_until
+from rosutil import stop_group, wait_until
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE_PYTHON = Path(getattr(sys, "_base_executable", sys.executable))
@@ -71,6 +70,7 @@ def system_ros(tmp_path_factory: pytest.TempPathFactory) -> Path:
         "install",
         "--disable-pip-version-check",
         "-q",
+        "--no-compile",  # an emulated install needs no byte-compiled ROS modules
         "--prefix",
         str(prefix),
     ]
@@ -106,6 +106,7 @@ def test_setup_in_a_fresh_clone_uses_the_sourced_ros(system_ros: Path, tmp_path:
     env = sourced_ros_env(system_ros)
     env["ROS_DOMAIN_ID"] = str(150 + os.getpid() % 80)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env["PIP_COMPILE"] = "0"  # pip's --no-compile (PIP_NO_COMPILE=1 would mean compile): no .pyc needed
     run([str(clone / "scripts" / "setup")], env, clone, 900, tmp_path / "setup.log")
     setup_log = (tmp_path / "setup.log").read_text()
     assert "using the sourced ROS 2 Jazzy" in setup_log and "ready (system ROS)" in setup_log, setup_log
@@ -144,8 +145,4 @@ def test_setup_in_a_fresh_clone_uses_the_sourced_ros(system_ros: Path, tmp_path:
             f"nodes: {seen}; dummy log:\n{(tmp_path / 'dummy.log').read_text()[-2000:]}"
         )
     finally:
-        os.killpg(dummy.pid, signal.SIGINT)
-        try:
-            dummy.wait(10)
-        except subprocess.TimeoutExpired:
-            os.killpg(dummy.pid, signal.SIGKILL)
+        stop_group(dummy, 10.0)

@@ -20,11 +20,13 @@ Run: ``ros2 run avalon_drivers ais_driver --ros-args -p port:=/dev/ttyUSB2 -p ba
 
 from __future__ import annotations
 
+from typing import Any
+
 from avalon_common.ros.node import spin_node
 from avalon_common.ros.qos import EVENTS, SENSOR
 from avalon_msgs.msg import AisReport as AisReportMsg
 
-from ..core.ais import AisCounters, AisParser, AisReport
+from ..core.ais import DEFAULT_MULTIPART_TIMEOUT_S, AisCounters, AisParser, AisReport
 from .base import LineDriverNode
 from .cdr import FastPublisher
 from .convert import AIS_REPORT_FIELDS, ais_values, stamp_parts
@@ -70,15 +72,20 @@ class AisDriver(LineDriverNode):
         counters = AisCounters()
         super().__init__("ais_driver", "/dev/ttyUSB2", 38400, counters=counters)
         timeout_s = self.declare(
-            "multipart_timeout_s", 2.0, "drop an incomplete multipart message after this long, s", (0.1, 60.0)
+            "multipart_timeout_s",
+            DEFAULT_MULTIPART_TIMEOUT_S,
+            "drop an incomplete multipart message after this long, s",
+            (0.1, 60.0),
         )
         fast = self.declare(
             "fast_publish",
             True,
             "publish reports as CDR serialised by rosbags (verified at start-up) instead "
             "of building rclpy messages",
+            read_only="the publishing path is chosen and checked at start-up",
         )
         self.parser = AisParser(counters, timeout_s=timeout_s)
+        self.on_parameters(self._apply, ["multipart_timeout_s"])
         probes = [ais_values(r, 1_700_000_000, 123_456_789) for r in _PROBES]
         probes.append(ais_values(_PROBES[0], 0, 0, ""))
         # reports are events: reliable whatever publisher_qos says about sample streams
@@ -93,6 +100,10 @@ class AisDriver(LineDriverNode):
             self.get_logger().warning(f"fast publishing off: {self.report_pub.reason}")
         self.published = {"report": 0, "own_ship": 0}
         self.start()
+
+    def _apply(self, changed: dict[str, Any]) -> None:
+        if "multipart_timeout_s" in changed:
+            self.parser.timeout_s = float(changed["multipart_timeout_s"])
 
     def handle_sentence(self, sentence: bytes, t_s: float) -> int:
         """Decode one sentence and publish a completed report, if any."""

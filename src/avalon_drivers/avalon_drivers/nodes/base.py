@@ -5,20 +5,34 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from avalon_common.ros.conversions import from_stamp
+from avalon_common.ros.diagnostics import status
 from avalon_common.ros.node import AvalonNode
-from avalon_common.ros.qos import COMMAND, SENSOR
+from avalon_common.ros.qos import SENSOR
 
-from ..core.backoff import Backoff
-from ..core.framing import Counters, LineFramer
+from ..core.backoff import DEFAULT_MAX_S, Backoff
+from ..core.framing import DEFAULT_MAX_LINE_LEN, Counters, LineFramer
 from ..core.port import ChunkWorker, PortReader, is_replay
+
+PORT_FIXED = "the port is opened at start-up"
+REPLAY_FIXED = "the replay is paced as the file is opened, at start-up"
+PUBLISHERS_FIXED = "the publishers are created with their QoS at start-up"
+#: What every line driver applies at run time (the other port parameters are read-only).
+LINE_DRIVER_LIVE = (
+    "accept_missing_checksum",
+    "max_line_len",
+    "max_queue_bytes",
+    "reconnect_max_s",
+    "stale_after_s",
+)
 
 
 class LineDriverNode(AvalonNode):
-    """Base node: declares the port parameters, runs a `PortReader`, publishes diagnostics.
+    """Base node: declares the port parameters, runs a `PortReader`, reports the port in the
+    ``<node>: serial`` diagnostics task (hardware_id = the port URL).
 
     Two threads besides the executor: the `PortReader` only reads the port and queues each
     chunk with its reception time; a `ChunkWorker` frames and decodes the queued chunks in
@@ -43,37 +57,61 @@ class LineDriverNode(AvalonNode):
             default_port,
             "pyserial URL (/dev/ttyUSB0, socket://host:port, rfc2217://, "
             "loop://) or file://PATH to replay a log",
+            read_only=PORT_FIXED,
         )
-        baudrate = self.declare("baudrate", default_baudrate, "serial baud rate", (50, 4_000_000))
+        baudrate = self.declare(
+            "baudrate", default_baudrate, "serial baud rate", (50, 4_000_000), read_only=PORT_FIXED
+        )
         replay_rate = self.declare(
-            "replay_rate_hz", 0.0, "file:// replay: lines per second, 0 = as fast as possible", (0.0, 1e7)
+            "replay_rate_hz",
+            0.0,
+            "file:// replay: lines per second, 0 = as fast as possible",
+            (0.0, 1e7),
+            read_only=REPLAY_FIXED,
         )
-        replay_loop = self.declare("replay_loop", False, "file:// replay: start again at the end")
+        replay_loop = self.declare(
+            "replay_loop", False, "file:// replay: start again at the end", read_only=REPLAY_FIXED
+        )
         replay_delay = self.declare(
             "replay_start_delay_s",
             0.0,
             "file:// replay: wait this long before the first line, s",
             (0.0, 3600.0),
+            read_only=REPLAY_FIXED,
         )
         accept_missing = self.declare(
             "accept_missing_checksum", False, "accept sentences without *HH (counted in missing_checksum)"
         )
         max_line = self.declare(
-            "max_line_len", 256, "longest sentence in bytes; longer ones are dropped", (16, 65536)
+            "max_line_len",
+            DEFAULT_MAX_LINE_LEN,
+            "longest sentence in bytes; longer ones are dropped",
+            (16, 65536),
         )
         backoff_max = self.declare(
-            "reconnect_max_s", 1.0, "longest wait between reconnect attempts, s", (0.05, 60.0)
+            "reconnect_max_s", DEFAULT_MAX_S, "longest wait between reconnect attempts, s", (0.05, 60.0)
         )
         self._diag_period = self.declare(
-            "diagnostics_period_s", 1.0, "diagnostics publishing period, s", (0.1, 60.0)
+            "diagnostics_period_s",
+            1.0,
+            "diagnostics publishing period, s",
+            (0.1, 60.0),
+            read_only="the diagnostics timer is created at start-up",
         )
         qos_name = self.declare(
             "publisher_qos",
             "sensor",
             "'sensor' (best effort, keep last 5: live data) or 'reliable' "
             "(reliable, keep last publisher_depth: lossless replays)",
+            read_only=PUBLISHERS_FIXED,
         )
-        depth = self.declare("publisher_depth", 1000, "history depth of 'reliable' publishers", (1, 100000))
+        depth = self.declare(
+            "publisher_depth",
+            1000,
+            "history depth of 'reliable' publishers",
+            (1, 100000),
+            read_only=PUBLISHERS_FIXED,
+        )
         max_queue = self.declare(
             "max_queue_bytes",
             4_000_000,
@@ -103,8 +141,9 @@ class LineDriverNode(AvalonNode):
             counters=self.counters,
         )
         self._last_output_monotonic = -1.0
-        self._diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", COMMAND)
-        self.create_timer(self._diag_period, self._publish_diagnostics)
+        self.diagnostics.hardware_id = self.port_url
+        self.diagnostics.set_period(self._diag_period)
+        self.diagnostics.add(self._serial_status)
         self._clock = self.get_clock()
         # A replay file can wait for the decoder (lossless); a live port cannot be paused.
         self._block_when_full = is_replay(self.port_url)
@@ -122,6 +161,21 @@ class LineDriverNode(AvalonNode):
             read_size=16384,
             backoff=Backoff(initial_s=min(0.1, backoff_max), max_s=backoff_max),
         )
+        self.on_parameters(self._apply_port_parameters, LINE_DRIVER_LIVE)
+
+    def _apply_port_parameters(self, changed: dict[str, Any]) -> None:
+        """The framer's, decoder queue's, reconnect and staleness settings, at once."""
+        if "accept_missing_checksum" in changed:
+            self.framer.accept_missing_checksum = bool(changed["accept_missing_checksum"])
+        if "max_line_len" in changed:
+            self.framer.max_line_len = int(changed["max_line_len"])
+        if "max_queue_bytes" in changed:
+            self.worker.max_bytes = int(changed["max_queue_bytes"])
+        if "reconnect_max_s" in changed:
+            max_s = float(changed["reconnect_max_s"])
+            self.reader.backoff = Backoff(initial_s=min(0.1, max_s), max_s=max_s)
+        if "stale_after_s" in changed:
+            self._stale_s = float(changed["stale_after_s"])
 
     def start(self) -> None:
         """Start decoding and reading (call at the end of the subclass constructor)."""
@@ -157,35 +211,27 @@ class LineDriverNode(AvalonNode):
     def _on_status(self, message: str) -> None:
         self.get_logger().info(message)
 
-    def _publish_diagnostics(self) -> None:
-        status = self.reader.status
+    def _serial_status(self) -> DiagnosticStatus:
+        """The ``serial`` task: port state, reader/decoder counters and the driver's own."""
+        status_ = self.reader.status
         # A replay is finished once the decoder has also handled everything read.
-        replay_done = status.replay_done and self.worker.queued_bytes == 0
+        replay_done = status_.replay_done and self.worker.queued_bytes == 0
         level, message = DiagnosticStatus.OK, "receiving"
         age = time.monotonic() - self._last_output_monotonic if self._last_output_monotonic >= 0 else None
-        if not status.connected:
-            level, message = DiagnosticStatus.ERROR, f"disconnected: {status.last_error or 'not opened yet'}"
+        if not status_.connected:
+            level, message = DiagnosticStatus.ERROR, f"disconnected: {status_.last_error or 'not opened yet'}"
         elif replay_done:
             level, message = DiagnosticStatus.OK, "replay finished"
         elif age is None or age > self._stale_s:
             level, message = DiagnosticStatus.WARN, "connected, no valid data"
         values = {
-            **status.as_dict(),
+            **status_.as_dict(),
             **self.worker.as_dict(),
             **self.counters.as_dict(),
             **self.extra_diagnostics(),
         }
         values["replay_done"] = replay_done
-        diag = DiagnosticStatus(
-            level=level,
-            name=self.get_fully_qualified_name(),
-            message=message,
-            hardware_id=self.port_url,
-            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()],
-        )
-        msg = DiagnosticArray(status=[diag])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self._diag_pub.publish(msg)
+        return status("serial", level, message, values)
 
     def destroy_node(self) -> None:
         """Stop the reader and decoder threads before the node goes."""

@@ -6,8 +6,10 @@ Subscribes: ``gps/fix`` (NavSatFix), ``gps/vel`` (TwistStamped ENU), ``gps/water
 (TwistStamped, body x = speed through water), ``imu/data`` (Imu), ``wind/apparent``
 (avalon_msgs/Wind; only REFERENCE_APPARENT), ``heartbeat`` (avalon_msgs/Heartbeat),
 ``control/actuators`` (ActuatorCommand), ``actuators/state`` (ActuatorState).
-Publishes at ``rate_hz``: ``health/status`` (avalon_msgs/HealthStatus) and ``diagnostics``
-(diagnostic_msgs/DiagnosticArray, one status per sensor and node). Calls
+Publishes at ``rate_hz``: ``health/status`` (avalon_msgs/HealthStatus); the newest report goes
+to ``/diagnostics`` once a second (``health_monitor: gps``, ``health_monitor: node sailor``,
+``health_monitor: failsafe``...: one task per sensor and node, stability, limit cycle,
+rudders, fail-safe). Calls
 ``launcher/restart_node`` for a dead or hung node (with back-off; escalates to the safe
 mode after ``max_restart_failures``). Every transition is logged.
 
@@ -24,11 +26,9 @@ import math
 import time
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import TwistStamped
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
-from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import Imu, NavSatFix
 
@@ -39,14 +39,20 @@ from avalon_common.ros.conversions import (
     to_stamp,
     twist_to_cog_sog,
 )
-from avalon_common.ros.node import AvalonNode, PeriodicTick, declare_lockstep_inputs, spin_node
+from avalon_common.ros.node import (
+    AvalonNode,
+    PeriodicTick,
+    declare_lockstep_inputs,
+    declare_string_list,
+    spin_node,
+)
 from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE, SENSOR
 from avalon_msgs.msg import ActuatorCommand, ActuatorState, HealthStatus, Heartbeat, Wind
 from avalon_msgs.srv import RestartNode
 
 from ..core.common import HealthError
 from ..core.heartbeats import RestartRequest
-from ..core.monitor import SENSORS, HealthMonitor
+from ..core.monitor import SENSORS, HealthMonitor, HealthReport
 from ..core.params import PARAM_SPECS, monitor_config
 from ..core.stability import YawPredictor, model_yaw_predictor
 from .convert import event_text, report_to_diagnostics, report_to_status
@@ -57,13 +63,24 @@ class HealthMonitorNode(AvalonNode):
 
     def __init__(self) -> None:
         super().__init__("health_monitor")
-        sensors = self._string_list("sensors", list(SENSORS), "monitored sensor streams (gps, imu, wind)")
-        expected = self._string_list("expected_nodes", [], "nodes reported STALE if never heard")
+        sensors = self._string_list(
+            "sensors",
+            list(SENSORS),
+            "monitored sensor streams (gps, imu, wind)",
+            read_only="the sensor checkers are made at start-up",
+        )
+        expected = self._string_list(
+            "expected_nodes",
+            [],
+            "nodes reported STALE if never heard",
+            read_only="the node table starts with them; a node heard later is tracked anyway",
+        )
         critical = self._string_list(
             "critical_nodes", [], "nodes whose loss forces the safe mode; empty = all"
         )
         values = {s.name: self.declare(s.name, s.default, s.description, s.value_range) for s in PARAM_SPECS}
         rate = float(values["rate_hz"])
+        self._lists = (sensors, expected, critical)
         try:
             config = monitor_config(values, sensors, expected, critical)
             predictor = self._predictor(
@@ -72,11 +89,15 @@ class HealthMonitorNode(AvalonNode):
         except HealthError as exc:
             raise ValueError(str(exc)) from None
         self.monitor = HealthMonitor(config, predictor)
+        self.predictor = predictor
+        self.rate_hz = rate
+        self.on_parameters(self._apply_parameters, [*(s.name for s in PARAM_SPECS), "critical_nodes"])
         self.own_name = self.get_name()
         self.last_event = ""
         self.restart_client = self.create_client(RestartNode, "launcher/restart_node")
         self.status_pub = self.create_publisher(HealthStatus, "health/status", COMMAND_DURABLE)
-        self.diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", COMMAND)
+        self._report: HealthReport | None = None
+        self.diagnostics.add(self._diagnostics)
         # Best effort like the publishers, but a deep queue: in an accelerated simulation a
         # busy monitor must fall behind, not drop samples and call the sensor stale.
         sensor_qos = QoSProfile(
@@ -103,8 +124,9 @@ class HealthMonitorNode(AvalonNode):
         self.tick = PeriodicTick(self, rate, self._tick, self.inputs)
         # Under sim time, node liveness is judged on the steady clock (see tick_heartbeats).
         self._sim_time = bool(self.get_parameter("use_sim_time").value)
+        self._hb_timer = None
         if self._sim_time:
-            self.create_timer(
+            self._hb_timer = self.create_timer(
                 1.0 / rate, self._tick_heartbeats, clock=Clock(clock_type=ClockType.STEADY_TIME)
             )
         self.get_logger().info(
@@ -114,23 +136,47 @@ class HealthMonitorNode(AvalonNode):
             f"{'on' if config.limit_cycle.enabled else 'off'}"
         )
 
+    # ------------------------------------------------------------------ parameters
+    def _apply_parameters(self, changed: dict[str, Any]) -> None:
+        """Build the whole configuration from the parameters with the changes (the core
+        checks it: HealthError = refused with the reason), then apply it at once."""
+        values = {s.name: changed.get(s.name, self.get_parameter(s.name).value) for s in PARAM_SPECS}
+        sensors, expected, critical = self._lists
+        if "critical_nodes" in changed:
+            critical = [v for v in (changed["critical_nodes"] or []) if v]
+        predictor = self.predictor
+        try:
+            config = monitor_config(values, sensors, expected, critical)
+            if {"use_model", "boat_params", "stability_sway"} & set(changed):
+                predictor = self._predictor(
+                    bool(values["use_model"]), str(values["boat_params"]), str(values["stability_sway"])
+                )
+            self.monitor.reconfigure(config, predictor)
+        except (HealthError, OSError) as exc:
+            raise ValueError(str(exc)) from None
+        self.predictor = predictor
+        self._lists = (sensors, expected, critical)
+        rate = float(values["rate_hz"])
+        if rate != self.rate_hz:
+            self.rate_hz = rate
+            self.tick.set_rate(rate)
+            if self._hb_timer is not None:
+                self.destroy_timer(self._hb_timer)
+                self._hb_timer = self.create_timer(
+                    1.0 / rate, self._tick_heartbeats, clock=Clock(clock_type=ClockType.STEADY_TIME)
+                )
+        self.get_logger().info(f"parameters applied: {', '.join(sorted(changed))}")
+
     # ------------------------------------------------------------------ setup steps
-    def _string_list(self, name: str, default: list[str], description: str) -> list[str]:
-        """A string-array parameter; an empty default needs the type declared explicitly."""
-        desc = ParameterDescriptor(name=name, description=description)
-        if default:
-            value = self.declare_parameter(name, default, desc).value
-        else:
-            value = self.declare_parameter(name, Parameter.Type.STRING_ARRAY, desc).value
-        return [v for v in (value or []) if v]
+    def _string_list(self, name: str, default: list[str], description: str, read_only: str = "") -> list[str]:
+        return declare_string_list(self, name, default, description, read_only)
 
     def _predictor(self, use_model: bool, params_path: str, sway: str) -> YawPredictor | None:
-        if not use_model:
-            return None
+        """The yaw predictor, None without the model; a boat_params file is read (checked) either way."""
         from avalon_common.core import model
 
         params = model.load_params(params_path) if params_path else model.BoatParams()
-        return model_yaw_predictor(params, sway)
+        return model_yaw_predictor(params, sway) if use_model else None
 
     def _t(self, stamp: Any) -> float:
         t = from_stamp(stamp)
@@ -236,7 +282,13 @@ class HealthMonitorNode(AvalonNode):
         # tick's health/status (lockstep_topics) sees it as done for the current period.
         stamp = to_stamp(now)
         self.status_pub.publish(report_to_status(report, stamp, self.last_event))
-        self.diag_pub.publish(report_to_diagnostics(report, stamp))
+        self._report = report
+
+    def _diagnostics(self) -> list[DiagnosticStatus]:
+        """The newest report's diagnostics tasks (one STALE status before the first tick)."""
+        if self._report is None:
+            return [DiagnosticStatus(level=DiagnosticStatus.STALE, name="monitor", message="no tick yet")]
+        return report_to_diagnostics(self._report)
 
     def _hb_now(self) -> float:
         """Time for heartbeats and restarts: steady wall time under sim time, else ROS time."""

@@ -26,13 +26,21 @@ from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import Imu, NavSatFix
 
 from avalon_common.ros import conversions as conv
-from avalon_common.ros.node import AvalonNode, PeriodicTick, declare_lockstep_inputs, spin_node
+from avalon_common.ros.node import (
+    BOAT_PARAMS_FIXED,
+    ORIGIN_FIXED,
+    AvalonNode,
+    PeriodicTick,
+    declare_lockstep_inputs,
+    spin_node,
+)
 from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE, EVENTS, LATCHED, SENSOR
 from avalon_msgs.msg import AisReport as AisReportMsg
 from avalon_msgs.msg import AvoidanceStatus, HeadingCommand, Route, Waypoint
 
 from ..core.avoidance import Avoidance, AvoidanceParams
-from ..core.inputs import AvoidanceLatch, FrameKeeper, avoidance_step
+from ..core.inputs import AvoidanceLatch, FrameKeeper, TickedInput, avoidance_step
+from ..core.skipper import NavWaypoint
 from ..core.tracker import ContactTracker, TrackerParams
 from .convert import (
     decision_to_msg,
@@ -72,11 +80,16 @@ class AvoidanceNode(AvalonNode):
         d = self.declare
         self.rate_hz = d("rate_hz", 1.0, "decision rate, Hz", (0.1, 20.0))
         self.frame = FrameKeeper(
-            d("origin_latitude", NAN, "deg, map origin (NaN = from mission/route)"),
-            d("origin_longitude", NAN, "deg, map origin (NaN = from mission/route)"),
+            d("origin_latitude", NAN, "deg, map origin (NaN = from mission/route)", read_only=ORIGIN_FIXED),
+            d("origin_longitude", NAN, "deg, map origin (NaN = from mission/route)", read_only=ORIGIN_FIXED),
         )
         own_mmsi = d("own_mmsi", 0, "our MMSI (0 = learn it from ais/own_ship)", (0, 999_999_999))
-        boat = d("boat_params", "", "boat parameter YAML for the polar ('' = defaults)")
+        boat = d(
+            "boat_params",
+            "",
+            "boat parameter YAML for the polar ('' = defaults)",
+            read_only=BOAT_PARAMS_FIXED,
+        )
         ap = AvoidanceParams()
         av_values = {}
         for name, desc, rng in AVOID_PARAMS:
@@ -88,6 +101,7 @@ class AvoidanceNode(AvalonNode):
         self.tracker_params = replace(tp, **tr_values)
         self.tracker: ContactTracker | None = None
         self.latch = AvoidanceLatch(self.frame)
+        self.waypoint_in: TickedInput[NavWaypoint] = TickedInput()
         self.own = self.latch.own
         self.pub = self.create_publisher(AvoidanceStatus, "avoidance/status", COMMAND_DURABLE)
         self.create_subscription(AisReportMsg, "ais/report", self._on_ais, EVENTS)
@@ -105,7 +119,15 @@ class AvoidanceNode(AvalonNode):
         )
         self.create_subscription(Route, "mission/route", self._on_route, LATCHED)
         self.tick = PeriodicTick(self, self.rate_hz, self._tick, self.inputs)
-        self.on_parameters(self._apply_parameters)
+        self.on_parameters(
+            self._apply_parameters,
+            [
+                "rate_hz",
+                "own_mmsi",
+                *(name for name, _, _ in AVOID_PARAMS),
+                *(name for name, _, _ in TRACK_PARAMS),
+            ],
+        )
         self._ensure_tracker()
 
     # ------------------------------------------------------------------ parameters
@@ -154,7 +176,7 @@ class AvoidanceNode(AvalonNode):
     def _on_waypoint(self, msg: Waypoint) -> None:
         if self.frame.from_waypoint(msg.latitude, msg.longitude, msg.x, msg.y):
             self._ensure_tracker()
-        self.latch.waypoint = msg_to_waypoint(msg)
+        self.waypoint_in.offer(conv.from_stamp(msg.header.stamp), msg_to_waypoint(msg))
 
     def _on_heading(self, msg: HeadingCommand) -> None:
         self.latch.command = msg_to_command(msg)
@@ -192,6 +214,9 @@ class AvoidanceNode(AvalonNode):
     def _tick(self, t: float) -> None:
         # every tick publishes, also without a decision: the status says why, and a lockstep
         # simulator waiting for this node's tick (lockstep_topics) is answered
+        wp = self.waypoint_in.take(t)
+        if wp is not None:
+            self.latch.waypoint = wp
         step = avoidance_step(self.latch, self.tracker, self.avoidance, t)
         dec = step.decision
         if dec is None or self.tracker is None:

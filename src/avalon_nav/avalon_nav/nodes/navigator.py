@@ -31,12 +31,19 @@ from sensor_msgs.msg import Imu, NavSatFix
 
 from avalon_common.core.lockstep import grid_time
 from avalon_common.ros import conversions as conv
-from avalon_common.ros.node import AvalonNode, declare_lockstep_inputs, spin_node
+from avalon_common.ros.node import (
+    BOAT_PARAMS_FIXED,
+    ORIGIN_FIXED,
+    AvalonNode,
+    declare_lockstep_inputs,
+    spin_node,
+)
 from avalon_common.ros.qos import COMMAND, COMMAND_DURABLE, LATCHED, SENSOR
 from avalon_msgs.msg import AvoidanceStatus, HeadingCommand, HealthStatus, Route, Waypoint, Wind
 
-from ..core.inputs import FrameKeeper, NavigatorLatch, navigator_step
+from ..core.inputs import FrameKeeper, NavigatorLatch, TickedInput, navigator_step
 from ..core.navigator import Navigator, NavigatorParams
+from ..core.skipper import NavWaypoint
 from ..core.wind import WindEstimator
 from .convert import FAILSAFE_CODE, heading_to_msg, msg_to_avoid, msg_to_health, msg_to_waypoint
 from .skipper import load_polar_param
@@ -51,6 +58,11 @@ PARAMS = (
         "header_tack_rad",
         "tack when headed by more than this from the slow mean wind, rad (inf = never)",
         None,
+    ),
+    (
+        "header_min_board_s",
+        "a header tack only when the lifted board to the other layline lasts this long, s",
+        (0.0, 3600.0),
     ),
     ("baseline_no_go_rad", "baseline mode: fixed no-go/beat angle, rad", (0.3, 1.4)),
     ("min_maneuver_interval_s", "minimum time between tacks/jibes, s", (0.0, 600.0)),
@@ -72,16 +84,26 @@ class NavigatorNode(AvalonNode):
         d = self.declare
         self.rate_hz = d("rate_hz", 5.0, "heading command rate, Hz", (0.5, 50.0))
         self.lockstep = d("lockstep", True, "compute tick t when imu/data stamped >= t arrives")
-        mode = d("mode", "polar", "navigator: 'polar' (VMG-optimal) or 'baseline' (ArduPilot-style)")
+        mode = d(
+            "mode",
+            "polar",
+            "navigator: 'polar' (VMG-optimal) or 'baseline' (ArduPilot-style)",
+            read_only="it picks the default gains at start-up; the gains themselves change live",
+        )
         window = d("wind_window_s", 20.0, "true wind averaging window, s", (0.5, 600.0))
         avoid_timeout_s = d(
             "avoidance_timeout_s", 10.0, "ignore an avoidance/status older than this, s", (0.5, 300.0)
         )
         self.frame = FrameKeeper(
-            d("origin_latitude", NAN, "deg, map origin (NaN = from mission/route)"),
-            d("origin_longitude", NAN, "deg, map origin (NaN = from mission/route)"),
+            d("origin_latitude", NAN, "deg, map origin (NaN = from mission/route)", read_only=ORIGIN_FIXED),
+            d("origin_longitude", NAN, "deg, map origin (NaN = from mission/route)", read_only=ORIGIN_FIXED),
         )
-        boat = d("boat_params", "", "boat parameter YAML for the polar ('' = defaults)")
+        boat = d(
+            "boat_params",
+            "",
+            "boat parameter YAML for the polar ('' = defaults)",
+            read_only=BOAT_PARAMS_FIXED,
+        )
         base = NavigatorParams.baseline() if mode == "baseline" else NavigatorParams.tuned()
         values = {name: d(name, float(getattr(base, name)), desc, rng) for name, desc, rng in PARAMS}
         try:
@@ -91,6 +113,7 @@ class NavigatorNode(AvalonNode):
         self.navigator = Navigator(load_polar_param(boat), params)
         self.wind = WindEstimator(window_s=window)
         self.latch = NavigatorLatch(self.frame, avoid_timeout_s)
+        self.waypoint_in: TickedInput[NavWaypoint] = TickedInput()
         self.last_t: float | None = None
         self.pub = self.create_publisher(HeadingCommand, "nav/heading_cmd", COMMAND_DURABLE)
         self.create_subscription(Waypoint, "nav/waypoint", self._on_waypoint, LATCHED)
@@ -113,7 +136,10 @@ class NavigatorNode(AvalonNode):
             self.inputs.qos("health/status", COMMAND),
         )
         self.timer = self.create_timer(1.0 / self.rate_hz, self._on_timer)
-        self.on_parameters(self._apply_parameters)
+        self.on_parameters(
+            self._apply_parameters,
+            ["rate_hz", "lockstep", "wind_window_s", "avoidance_timeout_s", *(name for name, _, _ in PARAMS)],
+        )
         self.get_logger().info(
             f"navigator '{params.mode}' at {self.rate_hz:g} Hz, corridor "
             f"{params.xtrack_limit_m:g} m, wind window {window:g} s"
@@ -149,7 +175,7 @@ class NavigatorNode(AvalonNode):
 
     def _on_waypoint(self, msg: Waypoint) -> None:
         self.frame.from_waypoint(msg.latitude, msg.longitude, msg.x, msg.y)
-        self.latch.waypoint = msg_to_waypoint(msg)
+        self.waypoint_in.offer(conv.from_stamp(msg.header.stamp), msg_to_waypoint(msg))
 
     def _on_avoid(self, msg: AvoidanceStatus) -> None:
         self.latch.avoid = msg_to_avoid(msg, conv.from_stamp(msg.header.stamp))
@@ -188,6 +214,9 @@ class NavigatorNode(AvalonNode):
 
     # ------------------------------------------------------------------ tick
     def _compute(self, t: float) -> None:
+        wp = self.waypoint_in.take(t)
+        if wp is not None:
+            self.latch.waypoint = wp
         cmd, twd, tws = navigator_step(self.latch, self.navigator, self.wind, t)
         self.last_t = t
         fs = FAILSAFE_CODE[self.latch.health.mode]

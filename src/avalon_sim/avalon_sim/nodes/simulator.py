@@ -26,6 +26,11 @@ Modes (parameter ``mode``, changeable at run time):
   :func:`avalon_sim.core.run_closed_loop` does, so a lockstep run with a controller that is a
   function of the published records gives the same trajectory as the closed loop.
 
+It refuses to start (one error line naming the other publisher, exit status 2) when its
+domain already has another publisher of /clock or of one of its sensor topics: another
+simulation or the boat's drivers. Before it publishes anything it watches the graph for
+``FOREIGN_CHECK_S`` wall seconds (in lockstep until its first period).
+
 This node must not use sim time itself (it makes it): its timers run on the steady clock.
 """
 
@@ -85,6 +90,25 @@ def _resolve_scenario(value: str) -> Path:
     return config_path(value)
 
 
+#: Wall seconds the simulator watches the graph for another publisher of its topics before it
+#: publishes anything. Discovery is not instant: inside this process a /clock publisher that
+#: was already running appeared in the graph 0.25-1.1 s after the node was built (load 8 on
+#: 2 cores), so a check at construction sees nothing.
+FOREIGN_CHECK_S = 2.0
+
+#: Parameters the simulator applies at run time (the others are read-only).
+LIVE_PARAMETERS = (
+    "mode",
+    "time_factor",
+    "max_burst_periods",
+    "lockstep_timeout_s",
+    "lockstep_start_timeout_s",
+    "lockstep_start_settle_s",
+    "exit_at_end",
+    "duration_s",
+)
+
+
 class SimulatorNode(AvalonNode):
     """The simulator (see module docstring)."""
 
@@ -94,6 +118,7 @@ class SimulatorNode(AvalonNode):
         sc = load_scenario(_resolve_scenario(scenario))  # ScenarioError is a ValueError
         self.sim = Simulation(sc, None if seed < 0 else seed)
         self.scenario = sc
+        self.sim_config_duration_s = sc.sim.duration_s
         self.duration_s = duration if duration > 0.0 else sc.sim.duration_s
         self.cmd = ActuatorCommand(0.0, 0.0, sc.start.sail)  # as run_closed_loop
         self.lockstep_timeouts = 0
@@ -112,8 +137,13 @@ class SimulatorNode(AvalonNode):
         self._first_resends = 0
         self._pids: dict[str, int] = {}
         self._cfg = sc.sensors
+        self.exit_code = 0  # the process's exit status (spin_node returns it)
+        self._alone_since = time.monotonic()
+        self._alone = False  # True once the graph showed no other publisher for FOREIGN_CHECK_S
+        self._last_foreign_check = -math.inf
+        self._unknown_since: float | None = None
+        self._route_msg: Route | None = None
         self._create_interfaces(sc, publish_route)
-        self._publish_clock(0.0)
         self.get_logger().info(
             f"simulator: scenario {sc.name!r} ({sc.source}), seed {self.sim.seed}, mode {self.mode}, "
             f"physics {1.0 / sc.sim.physics_dt_s:g} Hz, control {1.0 / self.sim.control_period:g} Hz, "
@@ -124,9 +154,18 @@ class SimulatorNode(AvalonNode):
         """Declare the parameters; keep the run-time ones on ``self`` and return (scenario,
         seed, duration_s, publish_route)."""
         scenario = self.declare(
-            "scenario", "default", "scenario YAML path or shipped name (config/<name>.yaml)"
+            "scenario",
+            "default",
+            "scenario YAML path or shipped name (config/<name>.yaml)",
+            read_only="the scenario is loaded at start-up; another scenario is another run",
         )
-        seed = self.declare("seed", -1, "random seed; -1 = the scenario's", (-1, 2**31 - 1))
+        seed = self.declare(
+            "seed",
+            -1,
+            "random seed; -1 = the scenario's",
+            (-1, 2**31 - 1),
+            read_only="the run's random streams are seeded at start-up",
+        )
         self.mode = self.declare("mode", "realtime", "realtime | time_factor | lockstep")
         self.time_factor = self.declare(
             "time_factor", 1.0, "sim s per wall s in time_factor mode", (0.01, 100000.0)
@@ -136,7 +175,7 @@ class SimulatorNode(AvalonNode):
                 "lockstep_topics",
                 [ACTUATORS_TOPIC],
                 "topics that must answer each period in lockstep; 'topic@P' for a node running every P s",
-                read_only=True,
+                read_only="the lockstep subscriptions are made at start-up",
             )
         )
         # topic -> answer period in sim s (None = every control period)
@@ -173,10 +212,15 @@ class SimulatorNode(AvalonNode):
             "beyond that the pace re-anchors (the run goes slower)",
             (1, 1000),
         )
-        publish_route = self.declare("publish_route", True, "publish the scenario route on mission/route")
+        publish_route = self.declare(
+            "publish_route",
+            True,
+            "publish the scenario route on mission/route",
+            read_only="the route is latched once, at start-up",
+        )
         if self.mode not in MODES:
             raise ValueError(f"parameter mode: must be one of {', '.join(MODES)}, got {self.mode!r}")
-        self.on_parameters(self._on_params)
+        self.on_parameters(self._on_params, LIVE_PARAMETERS)
         return scenario, seed, duration, publish_route
 
     def _create_interfaces(self, sc: Scenario, publish_route: bool) -> None:
@@ -194,7 +238,7 @@ class SimulatorNode(AvalonNode):
             spec = sc.route.to_spec((sc.origin_lat, sc.origin_lon))
             if not spec.name:
                 spec = dataclasses.replace(spec, name=sc.name)
-            self.pub_route.publish(conv.route_to_msg(spec, conv.to_stamp(0.0)))
+            self._route_msg = conv.route_to_msg(spec, conv.to_stamp(0.0))  # sent once alone
 
         self._lockstep_subs: dict[str, Any] = {
             ACTUATORS_TOPIC: self.create_subscription(
@@ -224,6 +268,19 @@ class SimulatorNode(AvalonNode):
         self.time_factor = changed.get("time_factor", self.time_factor)
         self.max_burst = changed.get("max_burst_periods", self.max_burst)
         self.lockstep_timeout_s = changed.get("lockstep_timeout_s", self.lockstep_timeout_s)
+        self.start_timeout_s = changed.get("lockstep_start_timeout_s", self.start_timeout_s)
+        self.start_settle_s = changed.get("lockstep_start_settle_s", self.start_settle_s)
+        self.exit_at_end = changed.get("exit_at_end", self.exit_at_end)
+        if "duration_s" in changed:
+            duration = float(changed["duration_s"])
+            self.duration_s = duration if duration > 0.0 else self.sim_config_duration_s
+        if set(changed) <= {
+            "lockstep_start_timeout_s",
+            "lockstep_start_settle_s",
+            "exit_at_end",
+            "duration_s",
+        }:
+            return
         self._rt_base = None  # re-anchor the pacing at the new rate
         self._last_advance_wall = time.monotonic()
         self._tick_timer.cancel()
@@ -272,6 +329,15 @@ class SimulatorNode(AvalonNode):
         if self.finished:
             return
         now = time.monotonic()
+        if not (self._alone and self._started) and self._refused(now):
+            return
+        if not self._alone:
+            if now - self._alone_since < FOREIGN_CHECK_S:
+                return  # nothing published until the domain looked free for a while
+            self._alone = True
+            if self._route_msg is not None:
+                self.pub_route.publish(self._route_msg)
+            self._publish_clock(self.sim.t)
         if self.mode == "lockstep":
             self._subscribe_pending_topics()
             if not self._started:
@@ -341,6 +407,63 @@ class SimulatorNode(AvalonNode):
         self._resend_period()
         self._last_advance_wall = now
         return True
+
+    def _refused(self, now: float) -> bool:
+        """Look (every 0.1 s) for another publisher of /clock or our sensor topics; on one,
+        refuse to start and return True. A publisher whose node is not known yet (its
+        endpoint is discovered before its node's name) holds the start until it is, for at
+        most FOREIGN_CHECK_S, and then counts as it is."""
+        if now - self._last_foreign_check < 0.1:
+            return self._unknown_since is not None
+        self._last_foreign_check = now
+        other, known = self._foreign_publisher()
+        if not other:
+            self._unknown_since = None
+            return False
+        if not known:
+            if self._unknown_since is None:
+                self._unknown_since = now
+            if now - self._unknown_since < FOREIGN_CHECK_S:
+                return True
+        domain = os.environ.get("ROS_DOMAIN_ID", "0")
+        self.get_logger().error(
+            f"refusing to start: {other} in ROS domain {domain}; give this simulation a domain "
+            "of its own (ROS_DOMAIN_ID, or avalon sim --domain)"
+        )
+        self.finished = True
+        self.exit_code = 2
+        self.context.try_shutdown()
+        return True
+
+    def _foreign_publisher(self) -> tuple[str, bool]:
+        """('/node already publishes /topic', node known) for a publisher of /clock or a
+        simulated sensor that is not this node's (('', True) if none): another simulator or
+        the boat's drivers. Counted by endpoint, so a second process with this node's name
+        is seen too; a known name is preferred."""
+        me = (self.get_name(), self.get_namespace())
+        pubs = (
+            self.pub_clock,
+            self.pub_imu,
+            self.pub_fix,
+            self.pub_vel,
+            self.pub_wind,
+            self.pub_act,
+            self.pub_ais,
+        )
+        found: list[tuple[str, bool]] = []
+        for pub in pubs:
+            infos = self.get_publishers_info_by_topic(pub.topic_name)
+            if len(infos) < 2:
+                continue
+            # drop one endpoint of ours; any left over is someone else's
+            mine = next((i for i in infos if (i.node_name, i.node_namespace) == me), None)
+            for i in infos:
+                if i is not mine:
+                    known = not i.node_name.startswith("_NODE_NAME_UNKNOWN")
+                    who = f"{i.node_namespace.rstrip('/')}/{i.node_name}" if known else "a node not known yet"
+                    found.append((f"{who} already publishes {pub.topic_name}", known))
+        found.sort(key=lambda f: not f[1])
+        return found[0] if found else ("", True)
 
     def _participants_ready(self) -> bool:
         """Every lockstep publisher and every sensor subscriber known to the graph is matched.
