@@ -107,3 +107,16 @@ def test_config_rejects_bad_values_with_the_name() -> None:
         WaveFilterConfig(omega_min_rps=5.0, omega_max_rps=4.0)
     with pytest.raises(ControlConfigError, match="wave_damping"):
         WaveFilterConfig(wave_damping=1.0)
+
+
+def test_a_gap_restarts_the_estimate_from_the_measurement() -> None:
+    wf = WaveFilter()
+    for k in range(100):
+        wf.update(0.1, 1.0 + 0.05 * math.sin(2.0 * k * 0.1), 0.1 * math.cos(2.0 * k * 0.1), 0.0)
+    # a node that switches from sim time to wall time sees a step of ~1e9 s
+    est = wf.update(1.8e9, 2.0, 0.0, 0.0)
+    assert est.heading == pytest.approx(2.0) and est.yaw_rate == 0.0
+    assert est.wave_heading == 0.0 and est.wave_yaw_rate == 0.0
+    for _ in range(20):  # and it goes on from there, finite
+        est = wf.update(0.1, 2.0, 0.0, 0.0)
+    assert math.isfinite(est.heading) and est.heading == pytest.approx(2.0, abs=0.01)

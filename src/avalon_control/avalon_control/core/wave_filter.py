@@ -42,6 +42,10 @@ from .errors import ControlConfigError
 
 DEG = math.pi / 180.0
 WAVE_FILTER_MODES = ("none", "kalman")
+#: A step longer than this (s) is a gap, not a step: the estimate restarts from the next
+#: measurement. The prediction over a long step is meaningless, and one of 1e9 s (a node
+#: switching from sim time to wall time) overflowed the covariance.
+MAX_STEP_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -219,6 +223,8 @@ class WaveFilter:
         """One step of ``dt`` s with the IMU heading (compass rad) and yaw rate (rad/s) and the
         model's LF yaw acceleration (rad/s^2, NaN = 0): predict, then correct. Returns the
         estimate after the correction."""
+        if self._x is not None and not 0.0 < dt <= MAX_STEP_S:
+            self.reset()
         if self._x is None:
             self._initialise(heading, yaw_rate)
             self._t = 0.0
