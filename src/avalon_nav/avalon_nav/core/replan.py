@@ -61,8 +61,9 @@ class Replanner:
     def due(self, t_s: float, lat_deg: float, lon_deg: float) -> str | None:
         """The reason to replan now (``"first plan"``, ``"new forecast"``, ``"off track ..."``,
         ``"period"``), or None."""
-        if self.route is None:
-            return "first plan"
+        if self.route is None:  # after a failed first plan, again with a new forecast or a period on
+            retry = self._new_forecast or t_s - self.planned_at_s >= self.policy.period_s
+            return "first plan" if retry else None
         if self._new_forecast:
             return "new forecast"
         xt = self.locate(lat_deg, lon_deg)[0]
@@ -75,6 +76,11 @@ class Replanner:
     def planned(self, route: Route, t_s: float, reason: str) -> None:
         """Record a new plan computed at ``t_s`` for ``reason``."""
         self.route, self.planned_at_s, self.last_reason = route, float(t_s), reason
+        self._new_forecast = False
+
+    def failed(self, t_s: float) -> None:
+        """Routing at ``t_s`` failed: the previous plan stays, the next try is a period later."""
+        self.planned_at_s = float(t_s)
         self._new_forecast = False
 
     def locate(self, lat_deg: float, lon_deg: float) -> tuple[float, float, float]:
