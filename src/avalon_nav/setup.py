@@ -11,6 +11,7 @@ CONSOLE_SCRIPTS: list[str] = [
     "skipper = avalon_nav.nodes.skipper:main",
     "navigator = avalon_nav.nodes.navigator:main",
     "avoidance = avalon_nav.nodes.avoidance:main",
+    "router = avalon_nav.nodes.router:main",
 ]
 
 setup(

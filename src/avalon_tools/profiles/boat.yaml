@@ -20,6 +20,11 @@ nodes:
     package: avalon_drivers
     executable: servo_driver
     parameters: {port: /dev/ttyACM0, command_timeout_s: 1.0}
+  # the weather router: set forecast_files and destination_latitude/_longitude in a params
+  # file, or load a forecast at sea with the router/load_forecast service
+  - name: router
+    package: avalon_nav
+    executable: router
   - name: skipper
     package: avalon_nav
     executable: skipper
@@ -36,4 +41,4 @@ nodes:
     package: avalon_health
     executable: health_monitor
     parameters:
-      expected_nodes: [gps_driver, imu_driver, ais_driver, servo_driver, skipper, navigator, avoidance, sailor]
+      expected_nodes: [gps_driver, imu_driver, ais_driver, servo_driver, router, skipper, navigator, avoidance, sailor]

@@ -12,8 +12,19 @@ from typing import Any
 
 from avalon_common.core.ais import AisReport
 from avalon_common.core.angles import wrap_2pi
+from avalon_common.core.route import RouteSpec, WaypointSpec
+from avalon_common.ros import conversions as conv
 from avalon_msgs.msg import AisReport as AisReportMsg
-from avalon_msgs.msg import AvoidanceStatus, Contact, HeadingCommand, HealthStatus, MissionStatus, Waypoint
+from avalon_msgs.msg import (
+    AvoidanceStatus,
+    Contact,
+    HeadingCommand,
+    HealthStatus,
+    MissionStatus,
+    Route,
+    RouterStatus,
+    Waypoint,
+)
 
 from ..core.avoidance import AvoidanceDecision, Situation
 from ..core.inputs import (
@@ -26,8 +37,11 @@ from ..core.inputs import (
     CommandInputs,
     HealthInputs,
 )
+from ..core.mission import Mission
 from ..core.navigator import HeadingCommand as CoreHeading
 from ..core.navigator import Maneuver, NavMode
+from ..core.passage import PassageRouter
+from ..core.replan import PlanStatus
 from ..core.sailing import PointOfSail
 from ..core.skipper import NavWaypoint, SkipperState, SkipperStatus
 from ..core.tracker import Contact as CoreContact
@@ -109,6 +123,46 @@ def status_to_msg(
     msg.distance_to_go = float(st.distance_to_go_m)
     msg.marks_reached = int(st.marks_reached)
     msg.message = message
+    return msg
+
+
+def mission_to_route_msg(mission: Mission, stamp: Any) -> Route:
+    """A core mission (geodetic marks) -> avalon_msgs/Route (origin: its first mark)."""
+    spec = RouteSpec(
+        tuple(WaypointSpec(w.lat, w.lon, w.radius_m, w.name) for w in mission.waypoints),
+        name=mission.name,
+        loop=mission.loop,
+        hold_at_end=mission.hold,
+    )
+    return conv.route_to_msg(spec, stamp)
+
+
+def router_status_to_msg(
+    router: PassageRouter, st: PlanStatus, arrived: bool, forecast: str, stamp: Any
+) -> RouterStatus:
+    """The router's state and the boat against the plan -> avalon_msgs/RouterStatus."""
+    msg = RouterStatus()
+    msg.header.stamp = stamp
+    route = router.replanner.route
+    if arrived:
+        msg.state = RouterStatus.STATE_ARRIVED
+    elif router.failed:
+        msg.state = RouterStatus.STATE_FAILED
+    else:
+        msg.state = RouterStatus.STATE_ROUTING if route is not None else RouterStatus.STATE_IDLE
+    d = router.destination
+    msg.destination_name = d.name if d is not None else ""
+    msg.destination_latitude = float(d.lat_deg) if d is not None else NAN
+    msg.destination_longitude = float(d.lon_deg) if d is not None else NAN
+    msg.eta = float(st.eta_s)
+    msg.distance_remaining = float(st.remaining_m)
+    msg.cross_track = float(st.cross_track_m)
+    msg.next_replan = float(st.next_replan_s)
+    msg.last_replan_reason = st.last_reason
+    msg.replans = int(router.replans)
+    msg.waypoint_count = len(route.waypoints) if route is not None else 0
+    msg.forecast = forecast
+    msg.message = router.message
     return msg
 
 
