@@ -22,6 +22,7 @@ Run: ``ros2 run avalon_nav router --ros-args -p forecast_files:="[gfs.grib2]"
 from __future__ import annotations
 
 import math
+import threading
 from datetime import datetime, timezone
 from typing import Any
 
@@ -103,6 +104,8 @@ class RouterNode(AvalonNode):
         self.router = PassageRouter(load_polar_param(boat), config)
         self.forecast = ""
         self.fix: tuple[float, float] | None = None
+        self._lock = threading.Lock()  # the router core: the worker thread plans, callbacks read and load
+        self._worker: threading.Thread | None = None
         self.route_pub = self.create_publisher(Route, "mission/route", LATCHED)
         self.status_pub = self.create_publisher(RouterStatus, "router/status", LATCHED)
         self.create_subscription(NavSatFix, "gps/fix", self._on_fix, SENSOR)
@@ -154,7 +157,8 @@ class RouterNode(AvalonNode):
             self.router.message = f"forecast not loaded: {exc}"
             self.get_logger().error(self.router.message)
             return False, self.router.message
-        self.router.load_forecast(fld)
+        with self._lock:
+            self.router.load_forecast(fld)
         self.forecast = fld.describe()
         self.get_logger().info(f"forecast: {self.forecast}")
         return True, self.forecast
@@ -187,10 +191,19 @@ class RouterNode(AvalonNode):
 
     # ------------------------------------------------------------------ the plan
     def _check(self, t_clock: float) -> None:
-        t = self.epoch + t_clock
-        if self.fix is None:
+        """Look at the boat; a due plan is computed on a worker thread (seconds for a long
+        passage) so the executor keeps the heartbeat and the other callbacks going."""
+        if self._worker is not None and self._worker.is_alive():
             return
-        plan = self.router.update(t, *self.fix)
+        if self.fix is None:
+            self._publish_status(t_clock)  # every tick answers, also a lockstep simulator waiting for it
+            return
+        self._worker = threading.Thread(target=self._plan, args=(t_clock, self.fix), daemon=True)
+        self._worker.start()
+
+    def _plan(self, t_clock: float, fix: tuple[float, float]) -> None:
+        with self._lock:
+            plan = self.router.update(self.epoch + t_clock, *fix)
         if plan is not None:
             self.route_pub.publish(mission_to_route_msg(plan.mission, conv.to_stamp(t_clock)))
             r = plan.route
@@ -205,11 +218,11 @@ class RouterNode(AvalonNode):
     def _publish_status(self, t_clock: float) -> None:
         t = self.epoch + t_clock
         lat, lon = self.fix if self.fix is not None else (NAN, NAN)
-        st = self.router.status(t, lat, lon)
-        arrived = self.fix is not None and self.router.arrived(lat, lon)
-        self.status_pub.publish(
-            router_status_to_msg(self.router, st, arrived, self.forecast, conv.to_stamp(t_clock))
-        )
+        with self._lock:
+            st = self.router.status(t, lat, lon)
+            arrived = self.fix is not None and self.router.arrived(lat, lon)
+            msg = router_status_to_msg(self.router, st, arrived, self.forecast, conv.to_stamp(t_clock))
+        self.status_pub.publish(msg)
 
 
 def main(args: list[str] | None = None) -> None:

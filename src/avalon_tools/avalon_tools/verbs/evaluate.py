@@ -1,5 +1,10 @@
 """`avalon evaluate [--quick]`: the seeded suites (missions, encounters, faults) in one table.
 
+`avalon evaluate --passage NAME [--direct]` sails a passage (src/avalon_tools/passages/NAME.yaml:
+``coastal``, ``offshore``) in the batch stack with the weather router (``--direct``: without it,
+the destination as a single mark) and prints the passage time, the router's ETA error, the
+distance and the land checks.
+
 `avalon evaluate --campaign FILE|NAME [--workers N | --scheduler tcp://host:8786] [--out DIR]`
 runs a campaign (avalon_tools.core.campaign) on Dask distributed: a progress line, the
 results table (DIR/results.parquet, one row per run; a rerun skips the runs already there),
@@ -21,6 +26,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", type=Path, default=None, metavar="FILE", help="also write the rows as JSON")
     parser.add_argument(
         "--campaign", default=None, metavar="FILE", help="run a campaign YAML (or a shipped name) instead"
+    )
+    parser.add_argument(
+        "--passage", default=None, metavar="NAME", help="sail a passage with the weather router instead"
+    )
+    parser.add_argument(
+        "--direct", action="store_true", help="passage: sail it without the router (a single far mark)"
     )
     parser.add_argument(
         "--workers",
@@ -113,7 +124,31 @@ def run_campaign_verb(args: argparse.Namespace) -> int:
     return 0
 
 
+def run_passage_verb(args: argparse.Namespace) -> int:
+    from ..core.passage import describe, load_passage, sail_passage
+
+    p = load_passage(args.passage)
+    mode = "direct" if args.direct else "routed"
+    print(f"avalon evaluate: passage '{p.name}' ({mode}): {p.description}", flush=True)
+    res = sail_passage(p, mode)
+    print("\n".join(describe(res)))
+    if args.json:
+        row = {
+            "passage": p.name,
+            "mode": mode,
+            "completed": res.completed,
+            "sailed_s": res.sailed_s,
+            "eta_departure_s": res.eta_departure_s,
+            "land_violations": res.land_violations,
+            "distance_sailed_m": res.distance_sailed_m,
+        }
+        args.json.write_text(json.dumps(row, indent=2) + "\n")
+    return 0 if res.completed and res.land_violations == 0 else 1
+
+
 def main(args: argparse.Namespace) -> int:
+    if args.passage:
+        return run_passage_verb(args)
     if args.campaign:
         return run_campaign_verb(args)
     rows = []

@@ -15,6 +15,8 @@ import os
 import time
 from pathlib import Path
 
+import yaml
+
 from ..core.errors import CliError
 from ..core.profile import ProfileError, load_profile, profile_path, with_recorder
 
@@ -26,6 +28,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--scenario",
         default="default",
         help="scenario YAML, or a shipped name (default: the embedded 4-mark mission)",
+    )
+    parser.add_argument(
+        "--passage",
+        default=None,
+        metavar="NAME",
+        help="sail a passage (src/avalon_tools/passages/NAME.yaml) with the weather router instead",
     )
     mode = parser.add_mutually_exclusive_group()
     mode.add_argument("--realtime", action="store_true", help="run in real time instead of lockstep")
@@ -86,7 +94,34 @@ def private_domain(requested: int | None) -> tuple[int, str]:
     return domain, why
 
 
-def build_profile(args: argparse.Namespace, scenario_path: Path, run_dir: Path):
+def passage_setup(name: str, run_dir: Path) -> tuple[Path, dict]:
+    """A passage's scenario file (written into ``run_dir``, its forecast as GRIB beside the
+    cache) and the router node's parameters for it."""
+    from datetime import datetime, timezone
+
+    from ..core.passage import load_passage, passage_grib, passage_scenario
+
+    p = load_passage(name)
+    grib = passage_grib(p)
+    path = run_dir / f"passage-{p.name}.yaml"
+    path.write_text(yaml.safe_dump(passage_scenario(p, grib), sort_keys=False))
+    d = p.destination
+    params = {
+        "forecast_files": [str(grib)],
+        "destination_latitude": d.lat_deg,
+        "destination_longitude": d.lon_deg,
+        "destination_radius_m": d.radius_m,
+        "destination_name": d.name,
+        "clock_epoch": datetime.fromtimestamp(p.start_time_s, tz=timezone.utc).isoformat(),
+        "check_period_s": 10.0,
+        **{k: v for k, v in p.router.items()},
+    }
+    return path, params
+
+
+def build_profile(
+    args: argparse.Namespace, scenario_path: Path, run_dir: Path, router_params: dict | None = None
+):
     try:
         profile = load_profile(profile_path("sim"))
     except ProfileError as exc:
@@ -99,10 +134,25 @@ def build_profile(args: argparse.Namespace, scenario_path: Path, run_dir: Path):
         sim_params["duration_s"] = float(args.duration)
     if args.seed is not None:
         sim_params["seed"] = int(args.seed)
+    if router_params is not None:
+        sim_params["publish_route"] = False  # the router publishes mission/route
+        # the simulator waits for the router's status every check (its plan comes before the
+        # next period), however long the routing takes on a loaded machine
+        sim = next(n for n in profile.nodes if n.executable == "simulator")
+        check = float(router_params.get("check_period_s", 10.0))
+        sim_params["lockstep_topics"] = [
+            *sim.parameters.get("lockstep_topics", []),
+            f"router/status@{check:g}",
+        ]
+        sim_params["lockstep_timeout_s"] = 120.0
     nodes = []
     for n in profile.nodes:
         if n.package == "avalon_sim" and n.executable == "simulator":
             n = dataclasses.replace(n, parameters={**n.parameters, **sim_params}, respawn=False)
+        if n.package == "avalon_nav" and n.executable == "router":
+            if router_params is None:
+                continue  # no passage: no router
+            n = dataclasses.replace(n, parameters={**n.parameters, **router_params})
         nodes.append(n)
     if args.dashboard:
         from ..core.resolve import ResolveError, resolve_executable
@@ -136,13 +186,20 @@ def main(args: argparse.Namespace) -> int:
 
     from ..core.evaluation import course_estimate
 
-    scenario_path, sc = _scenario(args.scenario)
-    domain, why = private_domain(args.domain)
     root = Path(os.environ.get("AVALON_ROOT", "."))
     run_dir = (args.run_dir or root / "runs" / time.strftime("%Y%m%d-%H%M%S")).resolve()
     run_dir.mkdir(parents=True, exist_ok=True)
-    profile = build_profile(args, scenario_path, run_dir)
-    estimate = course_estimate(sc, load_polar(sc.boat)) if sc.route.waypoints else math.nan
+    router_params = None
+    if args.passage:
+        path, router_params = passage_setup(args.passage, run_dir)
+        args.scenario = str(path)
+    scenario_path, sc = _scenario(args.scenario)
+    domain, why = private_domain(args.domain)
+    profile = build_profile(args, scenario_path, run_dir, router_params)
+    # a passage's course is the router's (and its wind a forecast): no straight-leg estimate
+    estimate = (
+        course_estimate(sc, load_polar(sc.boat)) if sc.route.waypoints and not args.passage else math.nan
+    )
     print(
         f"avalon sim: scenario '{sc.name}' ({scenario_path}), {len(sc.route.waypoints)} marks, "
         f"{len(sc.traffic.ships)} AIS ships, {len(sc.faults)} fault(s); run folder {run_dir}",
