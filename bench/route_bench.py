@@ -245,7 +245,9 @@ def _coastal_pairs(
 def land_violations() -> float:
     """Legs that come within the clearance (500 m) of land, checked every 1/100 of each leg,
     over 50 seeded random coastal passages (1-10 km off the coast, 10-40 NM apart) routed on
-    the real GFS forecast (tests/data, persisted) with the GLOBE land mask."""
+    the real GFS forecast (tests/data, persisted) with the GLOBE land mask; plus, for the two
+    sailed passages (coastal, offshore), every planned leg within the passage's clearance
+    and every track sample (10 s) on land."""
     from avalon_common.core.weather import read_grib
     from avalon_nav.core.landmask import LandMask
     from avalon_nav.core.routing import RouteOptions, RoutingError, compute_route
@@ -277,4 +279,59 @@ def land_violations() -> float:
         f"  {len(pairs)} passages: {len(pairs) - failed} routed ({legs} legs), {failed} without a route; "
         f"{time.process_time() - t:.0f} s CPU"
     )
+    for key in ("coastal/routed", "offshore/routed"):
+        res = _sailed()[key]
+        print(
+            f"  {key}: {res.plan_legs_near_land} planned legs near land, {res.track_on_land} track samples "
+            f"on land, closest {res.min_land_distance_m:.0f} m"
+        )
+        violations += res.land_violations
     return float(violations)
+
+
+# --- the passages sailed in the batch stack (avalon_tools.core.passage) -------------------------
+
+
+def _sail(key: str):  # type: ignore[no-untyped-def]
+    from avalon_tools.core.passage import load_passage, sail_passage
+
+    name, mode = key.split("/")
+    return sail_passage(load_passage(name), mode)
+
+
+def _sailed() -> dict:  # type: ignore[type-arg]
+    """coastal routed, offshore routed and offshore direct, sailed once per process, the
+    three in parallel worker processes (each is minutes of CPU)."""
+    if "sailed" not in _CACHE:
+        from concurrent.futures import ProcessPoolExecutor
+
+        from avalon_tools.core.passage import describe, load_passage, passage_grib
+
+        keys = ["offshore/direct", "offshore/routed", "coastal/routed"]
+        for name in ("coastal", "offshore"):
+            passage_grib(load_passage(name))  # written once, before the workers read it
+        with ProcessPoolExecutor(max_workers=3) as pool:
+            out = dict(zip(keys, pool.map(_sail, keys), strict=True))
+        for key in keys:
+            print("\n".join("  " + line for line in describe(out[key])))
+        _CACHE["sailed"] = out
+    return _CACHE["sailed"]  # type: ignore[return-value]
+
+
+@benchmark("route.eta_error_pct", unit="%", goal="|e| <= 5 on both passages")
+def eta_error_pct() -> float:
+    """The router's ETA at departure against the time the batch stack took to sail the
+    passage with the router in the loop: (sailed - planned) / planned, the larger in
+    magnitude of the coastal and the offshore passage (sign kept)."""
+    errs = [_sailed()[k].eta_error_pct for k in ("coastal/routed", "offshore/routed")]
+    print(f"  coastal {errs[0]:+.2f} %, offshore {errs[1]:+.2f} %")
+    return max(errs, key=abs)
+
+
+@benchmark("route.gain_vs_direct_pct", unit="%", goal=">= 10")
+def gain_vs_direct_pct() -> float:
+    """Offshore passage: (direct - routed) / direct sailed time, same stack, weather and seed;
+    direct = the destination as a single mark, the navigator's VMG tactics only."""
+    s = _sailed()
+    direct, routed = s["offshore/direct"], s["offshore/routed"]
+    return 100.0 * (direct.sailed_s - routed.sailed_s) / direct.sailed_s
