@@ -26,6 +26,7 @@ NODES: dict[str, tuple[str, str]] = {
     "skipper": ("avalon_nav", "avalon_nav.nodes.skipper:SkipperNode"),
     "navigator": ("avalon_nav", "avalon_nav.nodes.navigator:NavigatorNode"),
     "avoidance": ("avalon_nav", "avalon_nav.nodes.avoidance:AvoidanceNode"),
+    "router": ("avalon_nav", "avalon_nav.nodes.router:RouterNode"),
     "sailor": ("avalon_control", "avalon_control.nodes.sailor:SailorNode"),
     "health_monitor": ("avalon_health", "avalon_health.nodes.health_monitor:HealthMonitorNode"),
     "gps_driver": ("avalon_drivers", "avalon_drivers.nodes.gps_driver:GpsDriver"),

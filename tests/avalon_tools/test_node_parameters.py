@@ -48,12 +48,14 @@ STRING_CHOICES = {
     "stability_sway": "gps",
     "sail.alpha_source": "table",
     "frame_id": "other_frame",
+    "destination_name": "PENMARCH",  # router: any name
+    "wave_filter.mode": "none",  # sailor
     "boat_params": str(ROOT / "src" / "avalon_common" / "config" / "avalon_boat.yaml"),
 }
 #: values of live string parameters their cores must refuse (not a choice, no such file)
-STRING_REFUSED = {name: "no_such_choice" for name in STRING_CHOICES if name != "frame_id"} | {
-    "boat_params": "/no/such/boat.yaml"
-}
+STRING_REFUSED = {
+    name: "no_such_choice" for name in STRING_CHOICES if name not in ("frame_id", "destination_name")
+} | {"boat_params": "/no/such/boat.yaml"}
 
 
 def test_every_node_of_the_profiles_is_walked() -> None:
@@ -207,6 +209,8 @@ def valid_candidates(name: str, value: Any, d: ParamDescription) -> list[Any]:
     if isinstance(value, int):
         out = [value + k for k in (1, -1, 2, -2, 3, 5)]
         return [v for v in out if rng is None or rng[0] <= v <= rng[1]]
+    if isinstance(value, float) and math.isnan(value):  # "not set": a number within the range
+        return [0.5 * (rng[0] + rng[1]) if rng else 1.0]
     if isinstance(value, float):
         span = (rng[1] - rng[0]) if rng else 1.0
         out = [value * 1.05, value * 0.95, value + 0.01 * span, value - 0.01 * span]

@@ -30,7 +30,7 @@ from sensor_msgs.msg import NavSatFix
 
 from avalon_common.core.weather import WeatherError, read_grib
 from avalon_common.ros import conversions as conv
-from avalon_common.ros.node import AvalonNode, PeriodicTick, spin_node
+from avalon_common.ros.node import BOAT_PARAMS_FIXED, AvalonNode, PeriodicTick, declare_string_list, spin_node
 from avalon_common.ros.qos import LATCHED, SENSOR
 from avalon_msgs.msg import Route, RouterStatus
 from avalon_msgs.srv import LoadForecast
@@ -52,13 +52,28 @@ def epoch_seconds(text: str) -> float:
     return (t if t.tzinfo is not None else t.replace(tzinfo=timezone.utc)).timestamp()
 
 
+#: Parameters the router applies at run time (the others are read-only).
+LIVE_PARAMETERS = (
+    "forecast_files",
+    "persist",
+    "destination_latitude",
+    "destination_longitude",
+    "destination_radius_m",
+    "destination_name",
+    "replan_offtrack_m",
+    "replan_period_s",
+)
+
+
 class RouterNode(AvalonNode):
     """See the module docstring."""
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("router", **kwargs)
         d = self.declare
-        files = d("forecast_files", [""], "GRIB 1/2 forecast files (run-time change = load them)")
+        files = declare_string_list(
+            self, "forecast_files", [], "GRIB 1/2 forecast files (run-time change = load them)"
+        )
         self.persist = d("persist", False, "hold a single-step forecast constant in time")
         self.dest_params = (
             d("destination_latitude", NAN, "deg WGS84 of the destination (NaN = from mission/passage)"),
@@ -68,7 +83,7 @@ class RouterNode(AvalonNode):
         )
         offtrack = d("replan_offtrack_m", 2000.0, "m off the planned track that replans", (50.0, 1e6))
         period = d("replan_period_s", 21600.0, "s between periodic replans", (60.0, 7 * 86400.0))
-        ro = True  # the routing set-up applies when the node starts
+        ro = "the router's isochrone set-up is built when the node starts"
         step = d("step_s", 3600.0, "s, isochrone time step", (60.0, 6 * 3600.0), read_only=ro)
         heading = d("heading_step_deg", 5.0, "deg, heading resolution", (0.5, 45.0), read_only=ro)
         tack = d("tack_penalty_s", 60.0, "s lost per tack or gybe", (0.0, 3600.0), read_only=ro)
@@ -80,12 +95,26 @@ class RouterNode(AvalonNode):
         )
         radius = d("waypoint_radius_m", 300.0, "m, radius of the route's marks", (1.0, 50000.0), read_only=ro)
         self.check_s = d(
-            "check_period_s", 10.0, "s between looks at the boat's position", (0.1, 3600.0), read_only=ro
+            "check_period_s",
+            10.0,
+            "s between looks at the boat's position",
+            (0.1, 3600.0),
+            read_only="the position check's timer is made at start-up",
         )
         self.epoch = epoch_seconds(
-            d("clock_epoch", "", "ISO 8601 UTC of clock zero ('' = clock is UTC)", read_only=ro)
+            d(
+                "clock_epoch",
+                "",
+                "ISO 8601 UTC of clock zero ('' = clock is UTC)",
+                read_only="the clock's epoch is fixed at start-up",
+            )
         )
-        boat = d("boat_params", "", "boat parameter YAML for the polar ('' = defaults)", read_only=ro)
+        boat = d(
+            "boat_params",
+            "",
+            "boat parameter YAML for the polar ('' = defaults)",
+            read_only=BOAT_PARAMS_FIXED,
+        )
         try:
             config = PassageConfig(
                 options=RouteOptions(
@@ -117,7 +146,7 @@ class RouterNode(AvalonNode):
             ok, text = self._load(names, self.persist)
             if not ok:
                 raise ValueError(text)
-        self.on_parameters(self._apply_parameters)
+        self.on_parameters(self._apply_parameters, LIVE_PARAMETERS)
         self.tick = PeriodicTick(self, 1.0 / self.check_s, self._check)
         self._publish_status(self._clock_s())
 
@@ -132,22 +161,35 @@ class RouterNode(AvalonNode):
             self.router.set_destination(Destination(lat, lon, radius, name))
 
     def _apply_parameters(self, changed: dict) -> None:
+        """Check a run-time change (policy, destination, forecast) in the core, then apply it;
+        a ValueError refuses the set with the reason."""
+        policy = self.router.replanner.policy
         if "replan_offtrack_m" in changed or "replan_period_s" in changed:
-            pol = self.router.replanner.policy
-            self.router.replanner.policy = ReplanPolicy(
-                float(changed.get("replan_offtrack_m", pol.offtrack_m)),
-                float(changed.get("replan_period_s", pol.period_s)),
-            )
-        if "persist" in changed:
-            self.persist = bool(changed["persist"])
+            try:
+                policy = ReplanPolicy(
+                    float(changed.get("replan_offtrack_m", policy.offtrack_m)),
+                    float(changed.get("replan_period_s", policy.period_s)),
+                )
+            except RoutingError as exc:
+                raise ValueError(str(exc)) from None
         keys = ("destination_latitude", "destination_longitude", "destination_radius_m", "destination_name")
-        if any(k in changed for k in keys):
-            self.dest_params = tuple(changed.get(k, v) for k, v in zip(keys, self.dest_params, strict=True))
+        dest = tuple(changed.get(k, v) for k, v in zip(keys, self.dest_params, strict=True))
+        if any(k in changed for k in keys) and math.isfinite(dest[0]) and math.isfinite(dest[1]):
+            try:
+                Destination(float(dest[0]), float(dest[1]), float(dest[2]), str(dest[3]))
+            except RoutingError as exc:
+                raise ValueError(str(exc)) from None
+        persist = bool(changed.get("persist", self.persist))
+        names = [f for f in changed.get("forecast_files", []) if f]
+        if names:
+            ok, text = self._load(names, persist)
+            if not ok:
+                raise ValueError(text)
+        self.router.replanner.policy = policy
+        self.persist = persist
+        if dest != self.dest_params:
+            self.dest_params = dest
             self._apply_destination()
-        if "forecast_files" in changed:
-            names = [f for f in changed["forecast_files"] if f]
-            if names:
-                self._load(names, self.persist)
         self._publish_status(self._clock_s())
 
     def _load(self, files: list[str], persist: bool) -> tuple[bool, str]:
