@@ -18,11 +18,9 @@ nodes:
   # lockstep_inputs: what a node takes from the other lockstep nodes. A tick at t_k uses
   # their messages up to t_k-1 (those the simulator waited for) and waits for them, so a
   # message that reaches the simulator before this node cannot change the run.
-  # the weather router: `avalon sim --passage NAME` gives it the passage's forecast and
-  # destination (and sets the simulator's publish_route false); without a passage it is left out
-  - name: router
-    package: avalon_nav
-    executable: router
+  # the weather router joins with `avalon sim --passage NAME` (the passage's forecast and
+  # destination; the simulator then stops publishing its own route): without a passage two
+  # nodes would publish mission/route
   - name: skipper
     package: avalon_nav
     executable: skipper

@@ -119,6 +119,21 @@ def passage_setup(name: str, run_dir: Path) -> tuple[Path, dict]:
     return path, params
 
 
+def _router_node(profile, router_params: dict):
+    """The weather router of a passage, started as the profile's skipper is (sim time,
+    restarts), with the passage's parameters."""
+    from ..core.resolve import ResolveError, resolve_executable
+
+    try:
+        exe = resolve_executable("avalon_nav", "router")
+    except ResolveError as exc:
+        raise CliError(str(exc)) from None
+    skipper = next(n for n in profile.nodes if n.executable == "skipper")
+    return dataclasses.replace(
+        skipper, name="router", executable="router", executable_path=exe, parameters=dict(router_params)
+    )
+
+
 def build_profile(
     args: argparse.Namespace, scenario_path: Path, run_dir: Path, router_params: dict | None = None
 ):
@@ -149,11 +164,9 @@ def build_profile(
     for n in profile.nodes:
         if n.package == "avalon_sim" and n.executable == "simulator":
             n = dataclasses.replace(n, parameters={**n.parameters, **sim_params}, respawn=False)
-        if n.package == "avalon_nav" and n.executable == "router":
-            if router_params is None:
-                continue  # no passage: no router
-            n = dataclasses.replace(n, parameters={**n.parameters, **router_params})
         nodes.append(n)
+        if n.executable == "simulator" and router_params is not None:
+            nodes.append(_router_node(profile, router_params))
     if args.dashboard:
         from ..core.resolve import ResolveError, resolve_executable
 
