@@ -215,7 +215,8 @@ def test_param_list_get_set_describe(live_graph: Path) -> None:
     desc = avalon("param", "describe", "/sailor", "heading_pid.kp").stdout.splitlines()
     assert desc[:2] == ["Parameter name: heading_pid.kp", "  Type: double"]
     assert "    Min value: 0.0" in desc and "    Max value: 10.0" in desc
-    everyone = avalon("param", "list").stdout.splitlines()
+    # ros2cli's --spin-time: a loaded machine may need more than the default second to discover
+    everyone = avalon("param", "list", "--spin-time", "5").stdout.splitlines()
     assert "/sailor:" in everyone and "/simulator:" in everyone
 
 

@@ -33,6 +33,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     _add_node(p, required=False)
     p.add_argument("--filter", default=None, metavar="REGEX", help="only names matching REGEX")
     p.add_argument("--param-type", action="store_true", help="also print each parameter's type")
+    p.add_argument(
+        "--spin-time",
+        type=float,
+        default=1.0,
+        metavar="S",
+        help="discovery time without a name (default 1 s)",
+    )
     p = sub.add_parser("get", help="print a parameter's value")
     _add_node(p)
     p.add_argument("parameter_name")
@@ -70,7 +77,11 @@ def _list(node, ex, args) -> int:
 
     from ..nodes.graphio import ParameterClient, node_names
 
-    targets = [node_name(args.node_name)] if args.node_name else node_names(node, ex)
+    targets = (
+        [node_name(args.node_name)]
+        if args.node_name
+        else node_names(node, ex, min_s=args.spin_time, max_s=args.spin_time + 3.0)
+    )
     pattern = re.compile(args.filter) if args.filter else None
     names_by_node: dict[str, list[str]] = {}
     for target in targets:
