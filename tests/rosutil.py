@@ -56,6 +56,25 @@ def wait_until(cond: Callable[[], bool], timeout_s: float, poll_s: float = 0.05)
     return True
 
 
+def run_avalon(args: Sequence[str], timeout_s: float = 300.0) -> str:
+    """Run ``scripts/avalon ARGS`` to the end in its own process group; its output (stdout and
+    stderr). A run that outlives ``timeout_s`` is killed and fails the test with its tail."""
+    p = subprocess.Popen(
+        [str(ROOT / "scripts" / "avalon"), *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        out, _ = p.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired as err:
+        os.killpg(p.pid, signal.SIGKILL)
+        out, _ = p.communicate()
+        raise AssertionError(f"avalon {' '.join(args)} did not finish:\n" + out[-3000:]) from err
+    return out
+
+
 def stop_group(proc: subprocess.Popen, timeout_s: float = 20.0) -> None:
     """SIGINT the process group of ``proc`` (started with ``start_new_session``), SIGKILL it
     if it has not ended within ``timeout_s``."""

@@ -3,33 +3,16 @@ lockstep) and by StackController in one process gives the same sim/truth, bit fo
 
 from __future__ import annotations
 
-import os
-import signal
-import subprocess
-
 import yaml
 
 from avalon_tools.core.evaluation import batch_against_graph, load_scenario_dict
-from rosutil import ROOT
-
-AVALON = str(ROOT / "scripts" / "avalon")
+from rosutil import run_avalon
 
 
 def _sim(scenario: str, run_dir, duration_s: float) -> str:
-    p = subprocess.Popen(
-        [AVALON, "sim", "--scenario", scenario, "--duration", str(duration_s), "--run-dir", str(run_dir)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,
+    return run_avalon(
+        ["sim", "--scenario", scenario, "--duration", str(duration_s), "--run-dir", str(run_dir)]
     )
-    try:
-        out, _ = p.communicate(timeout=300)
-    except subprocess.TimeoutExpired as err:
-        os.killpg(p.pid, signal.SIGKILL)
-        out, _ = p.communicate()
-        raise AssertionError("avalon sim did not finish:\n" + out[-3000:]) from err
-    return out
 
 
 def test_batch_run_equals_the_graph_run_with_a_blocked_rudder_and_an_imu_fault(tmp_path):

@@ -4,9 +4,6 @@ skipper sails it, and the boat stays on its track and off land."""
 
 from __future__ import annotations
 
-import os
-import signal
-import subprocess
 from pathlib import Path
 from typing import Any
 
@@ -16,9 +13,8 @@ from avalon_nav.core.landmask import LandMask
 from avalon_nav.core.replan import Replanner
 from avalon_nav.core.routing import Route, Waypoint, land_box
 from avalon_tools.core.passage import load_passage
-from rosutil import ROOT
+from rosutil import run_avalon
 
-AVALON = str(ROOT / "scripts" / "avalon")
 SIM_S = 150.0
 
 
@@ -42,19 +38,9 @@ def _read(bag: Path) -> tuple[list[Any], np.ndarray]:
 
 
 def test_the_graph_sails_the_routers_route_round_the_headland(tmp_path: Path) -> None:
-    p = subprocess.Popen(
-        [AVALON, "sim", "--passage", "coastal", "--duration", str(SIM_S), "--run-dir", str(tmp_path / "run")],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,
+    out = run_avalon(
+        ["sim", "--passage", "coastal", "--duration", str(SIM_S), "--run-dir", str(tmp_path / "run")]
     )
-    try:
-        out, _ = p.communicate(timeout=300)
-    except subprocess.TimeoutExpired as err:
-        os.killpg(p.pid, signal.SIGKILL)
-        out, _ = p.communicate()
-        raise AssertionError("avalon sim did not finish:\n" + out[-3000:]) from err
     assert "lockstep timeouts 0" in out, out[-3000:]
     routes, truth = _read(tmp_path / "run" / "bag")
     passage = load_passage("coastal")

@@ -24,23 +24,26 @@ a persistent error of one sign (measured distributions below).
 The stability flag goes up once e_SI has stayed above ``threshold_rad_s`` for ``hold_s``
 and clears below ``clear_ratio * threshold_rad_s``. The hold is what tells a fault from a
 hard manoeuvre in a steep sea: there the model misses the wave yaw moment and the
-non-steady sway of the turn, and the window mean crossed 0.09 for 0.3-1.4 s at a time in
-the encounter runs (``health.false_alarms_encounters``: 0.090-0.097 rad/s, 5 of 200 runs);
-a rudder that does not act as commanded keeps e_SI up for as long as it lasts (the +10 deg
-blocked rudder below: above 0.09 from 4.9 s after the failure, and for good).
+non-steady sway of the turn, and the window mean crossed 0.09 for about 1-1.4 s at a time in
+the encounter runs looked at (``health.false_alarms_encounters``: 0.090-0.097 rad/s, 5 of
+200 runs); a rudder that does not act as commanded keeps e_SI up for as long as it lasts
+(the +10 deg blocked rudder below: above 0.09 from 4.9 s after the failure, and for good;
+with the hold the flag goes up 8.8 s after it).
 
 The flag is also held while the boat is driven by a force the model does not know, which
 the yaw residual cannot tell from a fault: surf riding. In a following sea whose waves
 travel at the boat's speed (0.75 m / 2.55 s waves: 4.0 m/s) the boat stays on one slope of
-a wave for tens of seconds, 20-40 % above the speed its sail can hold; the wave's push and
+a wave for tens of seconds (4.3 m/s, while the model brakes it at 2.4 m/s^2); the wave's push and
 yaw moment are then steady, not periodic, and e_SI rose to 0.11 rad/s for good in one of
 the 200 encounter runs. The monitor sees it in the surge: over the window the speed (from
 GPS) changes by the integral of the model's du/dt plus whatever the model misses. Sailing,
-that difference (``surge_residual``) stayed within -0.3..+0.35 m/s^2 (the default mission,
-200 encounters); surf riding it is +1.6..+2.5 m/s^2 (the model's wave-making drag brakes
+that difference (``surge_residual``) had a 1st percentile of -0.28 m/s^2 and a maximum of
++0.35 (the default mission for 900 s and seven encounter runs); surf riding it is
++1.6..+2.5 m/s^2 (the model's wave-making drag brakes
 a boat that does not slow). Above ``surge_gate_mps2`` (1.0) the boat is ``driven`` and the
 flag does not go up. A blocked rudder adds drag the model does not know, so its surge
-residual is negative (-0.05..+0.03 m/s^2 below) and the gate never hides it.
+residual stays low (1st percentile -0.05, maximum +0.03 m/s^2 below) and the gate
+never hides it.
 
 The sway velocity through the water v matters: the keel's side force makes the yaw
 moment very sensitive to it (1 deg of drift angle at 2.5 m/s is ~0.04 m/s). v from GPS
@@ -315,7 +318,7 @@ class StabilityConfig:
     max_dt_s: float = 1.0
     # e_SI must stay above the threshold this long before the flag goes up (see the module
     # docstring): 3 s is over twice the longest excursion of a manoeuvre in the encounter
-    # runs and adds 3 s to a blocked rudder's detection.
+    # runs looked at, and delays a blocked rudder's flag by as much.
     hold_s: float = 3.0
     # The flag is held while the boat is driven by a force the model does not know: the
     # window's measured surge acceleration above the model's by more than this, m/s^2 (see
