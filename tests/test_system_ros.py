@@ -20,6 +20,7 @@ from rosutil import stop_group, wait_until
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE_PYTHON = Path(getattr(sys, "_base_executable", sys.executable))
+pytestmark = pytest.mark.heavy
 
 
 def run(argv: list[str], env: dict[str, str], cwd: Path, timeout_s: float, log: Path) -> None:
@@ -104,7 +105,7 @@ def test_setup_in_a_fresh_clone_uses_the_sourced_ros(system_ros: Path, tmp_path:
     clone = tmp_path / "avalon"
     subprocess.run(["git", "clone", "-q", "--no-hardlinks", str(ROOT), str(clone)], check=True, timeout=120)
     env = sourced_ros_env(system_ros)
-    env["ROS_DOMAIN_ID"] = str(150 + os.getpid() % 80)
+    env["ROS_DOMAIN_ID"] = os.environ["ROS_DOMAIN_ID"]  # this session's (worker's) private domain
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["PIP_COMPILE"] = "0"  # pip's --no-compile (PIP_NO_COMPILE=1 would mean compile): no .pyc needed
     run([str(clone / "scripts" / "setup")], env, clone, 900, tmp_path / "setup.log")

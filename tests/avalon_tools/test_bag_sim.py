@@ -45,9 +45,13 @@ def _have(pkg: str, exe: str) -> bool:
         return False
 
 
-pytestmark = pytest.mark.skipif(
-    not _have("avalon_sim", "simulator"), reason="needs the avalon_sim simulator executable (scripts/setup)"
-)
+pytestmark = [
+    pytest.mark.heavy,
+    pytest.mark.skipif(
+        not _have("avalon_sim", "simulator"),
+        reason="needs the avalon_sim simulator executable (scripts/setup)",
+    ),
+]
 
 
 def _profile(path: Path) -> Path:

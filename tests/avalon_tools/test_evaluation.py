@@ -4,7 +4,11 @@ from __future__ import annotations
 
 import math
 
+import pytest
+
 from avalon_tools.core import evaluation as ev
+
+pytestmark = pytest.mark.heavy
 
 
 def test_upwind_leg_reaches_95_percent_of_polar_vmg_and_beats_the_45_deg_baseline():

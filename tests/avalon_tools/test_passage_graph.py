@@ -8,12 +8,15 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pytest
 
 from avalon_nav.core.landmask import LandMask
 from avalon_nav.core.replan import Replanner
 from avalon_nav.core.routing import Route, Waypoint, land_box
 from avalon_tools.core.passage import load_passage
 from rosutil import run_avalon
+
+pytestmark = pytest.mark.heavy
 
 SIM_S = 150.0
 

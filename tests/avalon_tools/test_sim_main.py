@@ -7,9 +7,12 @@ import os
 import signal
 import subprocess
 
+import pytest
 from rosbags.highlevel import AnyReader
 
 from rosutil import ROOT
+
+pytestmark = pytest.mark.heavy
 
 AVALON = str(ROOT / "scripts" / "avalon")
 
