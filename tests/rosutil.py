@@ -134,3 +134,22 @@ class Processes:
                 except ProcessLookupError:
                     pass
                 p.wait(2.0)
+
+
+def start_short_sim_graph(procs: Processes, logs: Path, health_monitor: bool = False) -> None:
+    """The small live graph the CLI tests inspect: the sailor and a simulator sailing the short
+    scenario in real time for up to 600 s (and, if asked, a health monitor on sim time)."""
+    procs.run_node("avalon_control", "sailor", log=logs / "sailor.log")
+    procs.run_node(
+        "avalon_sim",
+        "simulator",
+        "-p",
+        "scenario:=short",
+        "-p",
+        "mode:=realtime",
+        "-p",
+        "duration_s:=600.0",
+        log=logs / "sim.log",
+    )
+    if health_monitor:
+        procs.run_node("avalon_health", "health_monitor", "-p", "use_sim_time:=true", log=logs / "health.log")

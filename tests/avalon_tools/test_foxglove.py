@@ -19,7 +19,7 @@ import websockets
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from avalon_tools.nodes.foxglove_bridge import split_parameter_name, to_foxglove
-from rosutil import Processes, wait_until
+from rosutil import Processes, start_short_sim_graph, wait_until
 
 SUBPROTOCOL = "foxglove.sdk.v1"
 MESSAGE_DATA = 0x01  # server binary opcode
@@ -44,18 +44,7 @@ def bridge(tmp_path_factory: pytest.TempPathFactory):
     logs = tmp_path_factory.mktemp("foxglove")
     procs = Processes()
     try:
-        procs.run_node("avalon_control", "sailor", log=logs / "sailor.log")
-        procs.run_node(
-            "avalon_sim",
-            "simulator",
-            "-p",
-            "scenario:=short",
-            "-p",
-            "mode:=realtime",
-            "-p",
-            "duration_s:=600.0",
-            log=logs / "sim.log",
-        )
+        start_short_sim_graph(procs, logs)
         procs.start(
             [sys.executable, "-m", "avalon_tools.cli", "foxglove", "--port", "0"], log=logs / "bridge.log"
         )

@@ -30,7 +30,7 @@ from avalon_tools.core.ros_text import (
     parameters_for_node,
     parse_value,
 )
-from rosutil import Processes, wait_until
+from rosutil import Processes, start_short_sim_graph, wait_until
 
 CLI = [sys.executable, "-m", "avalon_tools.cli"]
 
@@ -158,19 +158,7 @@ def live_graph(tmp_path_factory: pytest.TempPathFactory):
     logs = tmp_path_factory.mktemp("verbs")
     procs = Processes()
     try:
-        procs.run_node("avalon_control", "sailor", log=logs / "sailor.log")
-        procs.run_node(
-            "avalon_sim",
-            "simulator",
-            "-p",
-            "scenario:=short",
-            "-p",
-            "mode:=realtime",
-            "-p",
-            "duration_s:=600.0",
-            log=logs / "sim.log",
-        )
-        procs.run_node("avalon_health", "health_monitor", "-p", "use_sim_time:=true", log=logs / "health.log")
+        start_short_sim_graph(procs, logs, health_monitor=True)
         listed: list[str] = []
 
         def all_up() -> bool:

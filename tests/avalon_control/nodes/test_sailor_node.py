@@ -86,13 +86,20 @@ def test_sailor_steers_and_applies_parameters_at_once(sailor_process):
                 health_pub.publish(health["msg"])
 
         node.create_timer(0.05, publish)  # 20 Hz, like the IMU
-        assert spin_until(ex, lambda: len(stats) >= 5, 30.0), sailor_process.read_text()
+
+        # the fake boat ignores the rudders, so the demand grows into saturation later on; on a
+        # loaded machine the first ticks may also come before the speed arrives (no root then)
+        def roots() -> list[ControllerStatus]:
+            return [x for x in stats if x.solver_case == ControllerStatus.SOLVER_ROOT]
+
+        assert spin_until(ex, lambda: len(stats) >= 5 and bool(roots()), 30.0), (
+            [x.solver_case for x in stats],
+            sailor_process.read_text(),
+        )
         s = stats[-1]
         assert s.rudder_mode == ControllerStatus.RUDDER_MODE_YAW_RATE_CASCADE
-        # the fake boat ignores the rudders, so the demand grows into saturation later on
-        roots = [x for x in stats[:3] if x.solver_case == ControllerStatus.SOLVER_ROOT]
-        assert roots and all(
-            x.solver_evaluations > x.solver_iterations > 0 and abs(x.solver_residual) < 1e-3 for x in roots
+        assert all(
+            x.solver_evaluations > x.solver_iterations > 0 and abs(x.solver_residual) < 1e-3 for x in roots()
         )
         assert s.desired_yaw_rate > 0.0 and s.desired_torque > 0.0
         assert cmds[-1].rudder_left > 0.0  # turn to starboard towards 30 deg
