@@ -341,6 +341,8 @@ def _effort_figures(traj: Any, cmd: Any, keep: Any, params: Any) -> dict[str, fl
         "energy": energy_wh_per_day(t[late], power),
         "rms": float(np.sqrt(np.mean(err[ok] ** 2))),
         "lf_rms": float(np.sqrt(np.mean(lf[window_ok] ** 2))),
+        # the wave-frequency yaw left in the heading: true heading minus its LF part
+        "wf_rms": float(np.sqrt(np.mean((err - lf)[window_ok] ** 2))),
     }
 
 

@@ -88,3 +88,6 @@
     shaping.bandwidth_scale_min: 0.5
     shaping.bandwidth_scale_max: 2.0
     shaping.hinge_moment_floor_nm: 0.5
+    shaping.travel_budget_min_rps: 0.02617993877991494
+    shaping.travel_budget_max_rps: 0.23561944901923448
+    shaping.travel_burst_s: 20.0

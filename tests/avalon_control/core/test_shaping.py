@@ -1,4 +1,4 @@
-"""Rudder command shaping: deadband, energy-budget rate limit, the response curve."""
+"""Rudder command shaping: deadband, energy-budget rate limit, travel budget, the response curve."""
 
 from __future__ import annotations
 
@@ -10,6 +10,8 @@ import pytest
 from avalon_control.core.errors import ControlConfigError
 from avalon_control.core.shaping import (
     ShapingConfig,
+    TravelBudget,
+    budget_passthrough,
     budget_rate_limit,
     response_curve,
     sea_factor,
@@ -78,3 +80,38 @@ def test_config_names_the_bad_setting() -> None:
         ShapingConfig(response=10.0)
     with pytest.raises(ControlConfigError, match="energy_budget"):
         ShapingConfig(energy_budget_wh_per_day=0.0)
+
+
+def test_travel_budget_bounds_the_travel_over_every_window() -> None:
+    cfg = ShapingConfig()
+    rate = response_curve(cfg).travel_budget_rps
+    budget = TravelBudget()
+    rng = np.random.default_rng(5)
+    dt, prev, moves, fills = 0.1, 0.0, [], []
+    for target in rng.normal(0.0, D(15), 3000):  # a controller asking far more than the budget
+        allowed = budget.allowance(cfg, dt)
+        out = shape_step(float(target), prev, 0.0, allowed / dt, dt)
+        budget.spend(out - prev)
+        moves.append(abs(out - prev))
+        fills.append(budget.fill(cfg))
+        prev = out
+    cum = np.concatenate([[0.0], np.cumsum(moves)])
+    for n in (10, 100, 600, 3000):  # windows of 1 s .. 300 s
+        worst = float(np.max(cum[n:] - cum[:-n]))
+        assert worst <= rate * (n * dt + cfg.travel_burst_s) + 1e-9
+    # in the long run it moves at the budget's rate, and the bucket is empty
+    assert (cum[-1] - cum[1000]) / (2000 * dt) == pytest.approx(rate, rel=0.02)
+    assert fills[-1] < 0.05
+    budget.reset()
+    assert budget.fill(cfg) == 1.0
+
+
+def test_travel_budget_grows_with_response_and_cuts_the_wave_passthrough() -> None:
+    rates = [response_curve(ShapingConfig(response=r)).travel_budget_rps for r in (1.0, 3.0, 5.0, 7.0, 9.0)]
+    assert np.all(np.diff(rates) > 0.0)
+    assert math.degrees(rates[2]) * 60.0 == pytest.approx(270.0)  # deg/min at the default response
+    assert budget_passthrough(0.8, 1.0) == pytest.approx(0.8)
+    assert budget_passthrough(0.8, 0.25) == pytest.approx(0.2)
+    assert budget_passthrough(0.8, 0.0) == 0.0
+    with pytest.raises(ControlConfigError, match="travel_budget"):
+        ShapingConfig(travel_budget_min_rps=0.2, travel_budget_max_rps=0.1)

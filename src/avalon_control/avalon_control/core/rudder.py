@@ -55,7 +55,7 @@ from avalon_common.core.servo_power import hinge_moment
 
 from .errors import ControlConfigError, ControlError
 from .pid import Pid, PidGains
-from .shaping import ShapingConfig, budget_rate_limit, response_curve, shape_step
+from .shaping import ShapingConfig, TravelBudget, budget_rate_limit, response_curve, shape_step
 
 DEG = math.pi / 180.0
 KNOT = 1852.0 / 3600.0
@@ -627,6 +627,7 @@ class RudderController:
         self.old_pid = Pid(config.old_pid)
         self._apply_params()
         self._prev: dict[str, float] = {}
+        self._budget = {s: TravelBudget() for s in SIDES}
         self._leeway = 0.0
         self._hold_heading: float | None = None
         self._r_des: float | None = None
@@ -661,10 +662,16 @@ class RudderController:
         self.yaw_rate_pid.reset()
         self.old_pid.reset()
         self._prev = {k: v for k, v in (("left", rudder_left), ("right", rudder_right)) if not math.isnan(v)}
+        for budget in self._budget.values():
+            budget.reset()
         self._leeway = 0.0
         self._hold_heading = None
         self._r_des = None
         self.last = None
+
+    def budget_fill(self) -> float:
+        """Share (0..1) of the rudder travel budget still held: the emptier servo's bucket."""
+        return min(b.fill(self.config.shaping) for b in self._budget.values())
 
     def _rate_limit(
         self, side: str, target: float, dt: float, deadband: float = 0.0, rate_rps: float = math.inf
@@ -766,10 +773,13 @@ class RudderController:
             prev = self._prev.get(s, angle)
             moment = hinge_moment(self.params, state, prev, s)
             rate = budget_rate_limit(sh, moment, self.params.servo_gear_efficiency, len(working))
+            # the travel budget: never more in one step than its bucket holds
+            rate = min(rate, self._budget[s].allowance(sh, dt) / dt)
             lim = min(self.config.limit_rad, self.params.rudder_limit_rad)
             target = min(max(angle, -lim), lim)
             unheld[s] = shape_step(target, prev, 0.0, min(self.config.rate_max_rps, rate), dt)
             cmds[s] = self._rate_limit(s, angle, dt, response_curve(sh).deadband_rad, rate)
+            self._budget[s].spend(cmds[s] - prev)
         for s, a in blocked.items():
             cmds[s] = unheld[s] = self._rate_limit(s, a, dt)
         return cmds, unheld

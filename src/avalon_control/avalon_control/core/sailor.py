@@ -24,7 +24,7 @@ from .errors import ControlConfigError, ControlError
 from .observer import VelocityObserver
 from .rudder import DEG, RUDDER_MODES, RudderConfig, RudderController, RudderDecision, RudderInputs
 from .sail import SailConfig, SailController, SailDecision
-from .shaping import RESPONSE_MAX, RESPONSE_MIN, response_curve, sea_factor
+from .shaping import RESPONSE_MAX, RESPONSE_MIN, budget_passthrough, response_curve, sea_factor
 from .wave_filter import WAVE_FILTER_MODES, WaveEstimate, WaveFilter, WaveFilterConfig
 
 # --------------------------------------------------------------------------------------
@@ -239,6 +239,19 @@ def _shaping_specs() -> list[ParamSpec]:
             1e3,
             "least hinge moment the energy-budget rate limit assumes, N m",
         ),
+        f(
+            "travel_budget_min_rps",
+            1e-4,
+            100.0,
+            "mean rudder travel afforded each servo at response 1 (leaky bucket), rad/s",
+        ),
+        f(
+            "travel_budget_max_rps",
+            1e-4,
+            100.0,
+            "mean rudder travel afforded each servo at response 9 (leaky bucket), rad/s",
+        ),
+        f("travel_burst_s", 0.1, 3600.0, "reserve of the rudder travel budget, seconds of budget"),
     ]
 
 
@@ -919,11 +932,13 @@ class Sailor:
 
     def _passthrough(self, wave: WaveEstimate) -> float:
         """Share of the estimated wave motion the rudder loops see: the response curve's
-        times the sea factor with the shaping on, none (LF motion only) with it off."""
+        times the sea factor, falling with the travel budget's fill, with the shaping on;
+        none (LF motion only) with it off."""
         shaping = self.config.rudder.shaping
         if not shaping.enabled:
             return 0.0
-        return response_curve(shaping).wave_passthrough * sea_factor(shaping, wave.wave_yaw_rate_rms)
+        share = response_curve(shaping).wave_passthrough * sea_factor(shaping, wave.wave_yaw_rate_rms)
+        return budget_passthrough(share, self.rudder.budget_fill())
 
     def _wave_estimate(
         self, dt: float, inp: SailorInputs, surge: float, sway: float, act: Actuators, t: float

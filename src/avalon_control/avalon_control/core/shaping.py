@@ -1,6 +1,6 @@
 """Rudder command shaping: spend servo effort where it pays.
 
-Three pieces between the controller's rudder angle and the servo:
+Four pieces between the controller's rudder angle and the servo:
 
 * a deadband on the rudder change: a new angle closer than ``deadband`` to the last command
   is not sent (the rudder rests instead of following every small correction);
@@ -10,6 +10,13 @@ Three pieces between the controller's rudder angle and the servo:
   (:func:`avalon_common.core.servo_power.hinge_moment`, floored at
   ``hinge_moment_floor_nm``) that is a mean rudder speed ``P / M``, and the rate limit is
   ``peak_factor`` times it (a rudder must be able to move faster than its mean);
+* a rudder travel budget (:class:`TravelBudget`, a leaky bucket): each servo may travel
+  ``travel_budget_rps`` on average, with a reserve of ``travel_burst_s`` seconds of it for a
+  manoeuvre; a step never moves the rudder further than the bucket holds, so over any
+  window of ``T`` seconds the travel is at most ``rate * (T + travel_burst_s)``. While the
+  bucket runs low the wave passthrough falls with its fill (:func:`budget_passthrough`):
+  the loops first stop chasing the waves, and only an LF demand beyond the budget meets the
+  hard limit;
 * one ``response`` setting, 1 (calm: least effort) .. 9 (tight: most accurate), as
   commercial autopilots have. With ``s = (response - 1) / 8`` it sets, along this curve:
 
@@ -27,6 +34,8 @@ Three pieces between the controller's rudder angle and the servo:
   rate-limit factor     ``peak_factor_min + (peak_factor_max - peak_factor_min) * s``
   wave-filter bandwidth ``lf_accel_std_rps2 * bandwidth_scale_min * (max/min)**s``
                         (geometric: each step of response multiplies the LF bandwidth)
+  travel budget         ``travel_budget_min_rps * (max/min)**s`` (geometric; with the
+                        defaults 90, 156, 270, 468, 810 deg/min at response 1, 3, 5, 7, 9)
   ====================  ==================================================================
 
   Every quantity grows (passthrough, bandwidth, rate) or shrinks (deadband) monotonically with
@@ -69,6 +78,9 @@ class ShapingConfig:
             (``lf_accel_std_rps2``) at response 1 and 9.
         hinge_moment_floor_nm: the rate limit takes at least this hinge moment, N·m (no
             infinite rate at zero angle of attack).
+        travel_budget_min_rps, travel_budget_max_rps: mean rudder travel afforded each servo
+            at response 1 and 9, rad/s.
+        travel_burst_s: the travel budget's reserve (bucket capacity), seconds of budget.
     """
 
     enabled: bool = True
@@ -84,6 +96,9 @@ class ShapingConfig:
     bandwidth_scale_min: float = 0.5
     bandwidth_scale_max: float = 2.0
     hinge_moment_floor_nm: float = 0.5
+    travel_budget_min_rps: float = 90.0 * DEG / 60.0
+    travel_budget_max_rps: float = 810.0 * DEG / 60.0
+    travel_burst_s: float = 20.0
 
     def __post_init__(self) -> None:
         if not RESPONSE_MIN <= self.response <= RESPONSE_MAX:
@@ -102,18 +117,23 @@ class ShapingConfig:
             raise ControlConfigError("shaping needs 0 < bandwidth_scale_min <= bandwidth_scale_max")
         if not self.hinge_moment_floor_nm > 0.0:
             raise ControlConfigError("shaping hinge_moment_floor_nm must be > 0")
+        if not 0.0 < self.travel_budget_min_rps <= self.travel_budget_max_rps:
+            raise ControlConfigError("shaping needs 0 < travel_budget_min_rps <= travel_budget_max_rps")
+        if not self.travel_burst_s > 0.0:
+            raise ControlConfigError("shaping travel_burst_s must be > 0")
 
 
 @dataclass(frozen=True)
 class ResponseCurve:
     """What one response setting means: share of the WF motion steered, deadband (rad),
     rate-limit factor over the budget's mean rudder speed, factor on the wave filter's LF
-    bandwidth."""
+    bandwidth, mean rudder travel afforded each servo (rad/s)."""
 
     wave_passthrough: float
     deadband_rad: float
     peak_factor: float
     bandwidth_scale: float
+    travel_budget_rps: float
 
 
 @functools.lru_cache(maxsize=64)
@@ -125,6 +145,7 @@ def response_curve(cfg: ShapingConfig) -> ResponseCurve:
         cfg.deadband_max_rad * (1.0 - s),
         cfg.peak_factor_min + (cfg.peak_factor_max - cfg.peak_factor_min) * s,
         cfg.bandwidth_scale_min * (cfg.bandwidth_scale_max / cfg.bandwidth_scale_min) ** s,
+        cfg.travel_budget_min_rps * (cfg.travel_budget_max_rps / cfg.travel_budget_min_rps) ** s,
     )
 
 
@@ -156,3 +177,47 @@ def shape_step(target: float, previous: float, deadband: float, rate_limit: floa
         return previous
     step = rate_limit * dt
     return min(max(target, previous - step), previous + step)
+
+
+class TravelBudget:
+    """Leaky-bucket rudder travel budget of one servo (module docstring).
+
+    The bucket holds at most ``rate * burst_s`` rad of travel and refills at ``rate`` rad/s;
+    :meth:`allowance` is what the next step may move, :meth:`spend` takes the step's travel.
+    It starts full.
+    """
+
+    def __init__(self) -> None:
+        self._level: float | None = None  # rad; None = full at the next step
+
+    def fill(self, cfg: ShapingConfig) -> float:
+        """Share of the bucket still held (0..1; 1 before the first step)."""
+        cap = _capacity(cfg)
+        return 1.0 if self._level is None else min(max(self._level / cap, 0.0), 1.0)
+
+    def allowance(self, cfg: ShapingConfig, dt: float) -> float:
+        """Travel (rad) the step of ``dt`` seconds may spend: the bucket refilled for it."""
+        cap = _capacity(cfg)
+        level = cap if self._level is None else self._level
+        self._level = min(cap, level + response_curve(cfg).travel_budget_rps * dt)
+        return self._level
+
+    def spend(self, travel_rad: float) -> None:
+        """Take ``|travel_rad|`` out of the bucket (after :meth:`allowance`)."""
+        if self._level is not None:
+            self._level = max(self._level - abs(travel_rad), 0.0)
+
+    def reset(self) -> None:
+        """Full again."""
+        self._level = None
+
+
+def _capacity(cfg: ShapingConfig) -> float:
+    return response_curve(cfg).travel_budget_rps * cfg.travel_burst_s
+
+
+def budget_passthrough(passthrough: float, fill: float) -> float:
+    """The wave passthrough (0..1) with the travel budget's bucket ``fill`` (0..1) left: the
+    share falls linearly with the fill, so a budget being spent faster than it refills first
+    stops the chase of the waves."""
+    return passthrough * min(max(fill, 0.0), 1.0)
