@@ -27,10 +27,14 @@ from the repo root.
   :mod:`avalon_common.core.servo_power` (boat YAML parameters) as Wh/day; heading RMS: the
   true heading against the command (the mission: against the sailor's corrected command,
   without the 20 s after each command change of more than 10 deg); "LF": the same after a
-  10 s centred moving average (the wave-frequency yaw taken out). Each row is the worst
+  10 s centred moving average (the wave-frequency yaw taken out), "WF yaw" the RMS of the
+  heading minus that LF part (the wave-frequency yaw left in). A fourth controller, the
+  default steering the LF estimate alone (wave passthrough 0) without a travel budget, is the
+  reference for the wave yaw the sea imposes on a controller that does not fight it: its
+  heading RMS is what "LF only" costs in true heading. Each row is the worst
   (travel, heading) or the mean (energy) of the five runs; ``python -m bench.control_bench
-  effort`` prints the whole table (about 3 CPU min), ``python -m bench.control_bench
-  response`` the default controller's 0.6 m holds at responses 1, 3, 5, 7, 9.
+  effort`` prints the whole table (about 4 CPU min), ``python -m bench.control_bench
+  response`` the default controller's four holds at responses 1, 3, 5, 7, 9.
 * control.latency_floor_p99_ms: the same harness with a null node in place of the sailor
   (bench/echo_node.py: same subscriptions, QoS and executor, answers each IMU sample at
   once): what DDS, rclpy and the machine cost before the sailor does any work. On these
@@ -265,7 +269,7 @@ def _latency_run(cmd: list[str], ticks: int, warmup: int, name: str = "sailor") 
 
 # --- rudder effort: three controllers side by side ------------------------------------------
 
-EFFORT_CONTROLLERS = ("old", "cascade", "new")
+EFFORT_CONTROLLERS = ("old", "cascade", "new", "lf")
 EFFORT_SEAS = (
     ("close reach", 330.0, 0.6),
     ("close reach", 330.0, 1.5),
@@ -278,11 +282,22 @@ _EFFORT: dict[str, list[dict[str, Any]]] = {}
 
 def effort_config(controller: str) -> Any:
     """SailorConfig of ``controller``: "old" heading PID and "cascade" as in the thesis (no
-    wave filter, no shaping), "new" the default."""
+    wave filter, no shaping), "new" the default, "lf" the default steering the LF estimate
+    alone (wave passthrough 0) with no travel budget: the reference for the wave yaw the sea
+    imposes on a controller that does not fight it."""
     from avalon_control.core.sailor import SailorConfig, config_from_params, thesis_config
 
     if controller == "new":
         return SailorConfig()
+    if controller == "lf":
+        return config_from_params(
+            {
+                "shaping.passthrough_max": 0.0,
+                "shaping.travel_budget_max_rps": 100.0,
+                "shaping.travel_budget_min_rps": 100.0,
+            },
+            SailorConfig(),
+        )
     if controller == "cascade":
         return thesis_config()
     return config_from_params({"rudder_mode": "heading_pid"}, thesis_config())
@@ -422,10 +437,16 @@ def effort_runs() -> dict[str, list[dict[str, Any]]]:
 
 def effort_table() -> str:
     """The three controllers' runs as a markdown table."""
-    names = {"old": "old heading PID", "cascade": "thesis cascade (IMU)", "new": "wave filter + shaping"}
+    names = {
+        "old": "old heading PID",
+        "cascade": "thesis cascade (IMU)",
+        "new": "default (wave filter, shaping, travel budget)",
+        "lf": "reference: LF only, no budget",
+    }
     lines = [
-        "| run | controller | rudder travel °/min | energy Wh/day | heading RMS ° | LF heading RMS ° |",
-        "| --- | --- | ---: | ---: | ---: | ---: |",
+        "| run | controller | rudder travel °/min | energy Wh/day | heading RMS ° | LF heading RMS ° "
+        "| WF yaw RMS ° |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: |",
     ]
     runs = effort_runs()
     for i in range(len(runs["new"])):
@@ -433,7 +454,7 @@ def effort_table() -> str:
             r = runs[c][i]
             lines.append(
                 f"| {r['run']} | {names[c]} | {r['travel']:.0f} | {r['energy']:.1f} | {r['rms']:.2f} | "
-                f"{r['lf_rms']:.2f} |"
+                f"{r['lf_rms']:.2f} | {r['wf_rms']:.2f} |"
             )
     for c in EFFORT_CONTROLLERS:
         m = runs[c][-1]
@@ -442,19 +463,18 @@ def effort_table() -> str:
 
 
 def response_table(responses: tuple[float, ...] = (1.0, 3.0, 5.0, 7.0, 9.0)) -> str:
-    """The default controller's 10-minute 0.6 m holds at each ``response`` (markdown)."""
+    """The default controller's four 10-minute holds at each ``response`` (markdown)."""
     lines = [
-        "| response | run | rudder travel °/min | energy Wh/day | heading RMS ° | LF heading RMS ° |",
-        "| ---: | --- | ---: | ---: | ---: | ---: |",
+        "| response | run | rudder travel °/min | energy Wh/day | heading RMS ° | LF heading RMS ° "
+        "| WF yaw RMS ° |",
+        "| ---: | --- | ---: | ---: | ---: | ---: | ---: |",
     ]
     for resp in responses:
         for point, hdg, waves in EFFORT_SEAS:
-            if waves != 0.6:
-                continue
             r = _effort_hold("new", hdg, waves, resp)
             lines.append(
                 f"| {resp:g} | {point}, {waves:g} m | {r['travel']:.0f} | {r['energy']:.1f} | "
-                f"{r['rms']:.2f} | {r['lf_rms']:.2f} |"
+                f"{r['rms']:.2f} | {r['lf_rms']:.2f} | {r['wf_rms']:.2f} |"
             )
     return "\n".join(lines)
 

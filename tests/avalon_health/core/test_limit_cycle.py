@@ -184,7 +184,13 @@ def test_batch_stack_old_pid_kp8_is_flagged_and_counted_as_a_stability_alarm():
     data["faults"] = []
     data["sim"] = {**data["sim"], "seed": 7, "duration_s": 75.0}
     sc = load_scenario(data)
-    stack = StackController(sc, StackOptions(sailor=with_param(SailorConfig(), "rudder_mode", "heading_pid")))
+    # the rudder free of the travel budget, as the thesis ran it: within the default budget
+    # (270 deg/min) kp 8 gives a slower heading oscillation with the rudder at +-15..19 deg,
+    # below the detector's rudder amplitude (docs/benchmarks.md, rudder effort)
+    cfg = with_param(SailorConfig(), "rudder_mode", "heading_pid")
+    cfg = with_param(cfg, "shaping.travel_budget_max_rps", 100.0)
+    cfg = with_param(cfg, "shaping.travel_budget_min_rps", 100.0)
+    stack = StackController(sc, StackOptions(sailor=cfg))
     t_switch = 40.0
     ticks = []
 
