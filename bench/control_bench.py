@@ -6,6 +6,9 @@ from the repo root.
   IMU signals, as in the thesis) in the simulator core (lockstep, no ROS), 0.5 m
   waves, gusts, default sensor noise, seeds 1-3, 60 s each (first 10 s skipped), mean of
   the three RMS values. Leeway correction off: this measures steering only.
+* control.heading_rms_deg_response9 / _lf_only: the same runs with the default controller at
+  response 9, and steering the LF estimate alone without a travel budget (the reference for
+  the wave yaw that is not fought).
 * control.loop_area_ratio: reverse-spiral hysteresis-loop area of the new controller over
   the old one's (maneuvers.reverse_spiral_test, motor ship, seeds 0-3, summed).
 * control.inversion_us: one torque -> rudder inversion (root case), median of 9 x 200.
@@ -75,8 +78,11 @@ def _scenario(waves_m: float = 0.5) -> dict[str, Any]:
     }
 
 
-def heading_rms(mode: str, seed: int, duration_s: float = 60.0) -> float:
-    """Heading-hold RMS error (deg) of one run of ``mode`` on ``seed``."""
+def heading_rms(
+    mode: str, seed: int, duration_s: float = 60.0, params: dict[str, Any] | None = None
+) -> float:
+    """Heading-hold RMS error (deg) of one run of ``mode`` on ``seed``, with the sailor
+    parameters ``params`` set after the mode."""
     import numpy as np
 
     from avalon_control.core.inputs import InputLatch
@@ -87,6 +93,8 @@ def heading_rms(mode: str, seed: int, duration_s: float = 60.0) -> float:
     sailor = Sailor(config=thesis_config() if mode == "heading_pid" else None)
     sailor.set_param("rudder_mode", mode)
     sailor.set_param("leeway.enabled", False)
+    for name, value in (params or {}).items():
+        sailor.set_param(name, value)
     latch = InputLatch()
     latch.on_heading_cmd(0.0)
 
@@ -111,6 +119,25 @@ def heading_rms_deg() -> float:
 def heading_rms_deg_old() -> float:
     """Old heading PID on the same seeds and scenario."""
     return statistics.fmean(heading_rms("heading_pid", s) for s in RMS_SEEDS)
+
+
+@benchmark("control.heading_rms_deg_response9", unit="deg", goal="(peer: response 9)")
+def heading_rms_deg_response9() -> float:
+    """The default controller at response 9 (fights the waves, 810 deg/min travel budget)."""
+    return statistics.fmean(heading_rms("yaw_rate_cascade", s, params={"response": 9.0}) for s in RMS_SEEDS)
+
+
+@benchmark("control.heading_rms_deg_lf_only", unit="deg", goal="(reference: wave yaw not fought)")
+def heading_rms_deg_lf_only() -> float:
+    """The default controller steering the LF estimate alone (wave passthrough 0) with no
+    travel budget: the true-heading RMS a controller that lets the boat yaw with the waves
+    cannot beat by much."""
+    lf_only = {
+        "shaping.passthrough_max": 0.0,
+        "shaping.travel_budget_max_rps": 100.0,
+        "shaping.travel_budget_min_rps": 100.0,
+    }
+    return statistics.fmean(heading_rms("yaw_rate_cascade", s, params=lf_only) for s in RMS_SEEDS)
 
 
 @benchmark("control.loop_area_ratio", unit="ratio", goal="<= 0.1")
