@@ -194,7 +194,8 @@ def _shaping_specs() -> list[ParamSpec]:
             "shaping.enabled",
             "rudder.shaping.enabled",
             "bool",
-            description="shape the rudder command: deadband, energy-budget rate limit, response",
+            description="shape the rudder command: deadband, energy-budget rate limit, travel budget, "
+            "response",
         ),
         ParamSpec(
             "response",
@@ -203,8 +204,8 @@ def _shaping_specs() -> list[ParamSpec]:
             RESPONSE_MIN,
             RESPONSE_MAX,
             "autopilot response, 1 (calm: least rudder effort) .. 9 (tight: most accurate); sets "
-            "the deadband, the rate-limit factor and the wave filter's bandwidth (docs: the tuning "
-            "section of the README)",
+            "the wave passthrough, the deadband, the rate-limit factor, the wave filter's bandwidth and "
+            "the rudder travel budget (docs: the tuning section of the README)",
         ),
         f("deadband_max_rad", 0.0, 0.2, "deadband on the rudder change at response 1 (0 at 9), rad"),
         f(
