@@ -6,6 +6,9 @@ from the repo root.
   IMU signals, as in the thesis) in the simulator core (lockstep, no ROS), 0.5 m
   waves, gusts, default sensor noise, seeds 1-3, 60 s each (first 10 s skipped), mean of
   the three RMS values. Leeway correction off: this measures steering only.
+* control.heading_rms_deg_response9 / _lf_only: the same runs with the default controller at
+  response 9, and steering the LF estimate alone without a travel budget (the reference for
+  the wave yaw that is not fought).
 * control.loop_area_ratio: reverse-spiral hysteresis-loop area of the new controller over
   the old one's (maneuvers.reverse_spiral_test, motor ship, seeds 0-3, summed).
 * control.inversion_us: one torque -> rudder inversion (root case), median of 9 x 200.
@@ -27,10 +30,14 @@ from the repo root.
   :mod:`avalon_common.core.servo_power` (boat YAML parameters) as Wh/day; heading RMS: the
   true heading against the command (the mission: against the sailor's corrected command,
   without the 20 s after each command change of more than 10 deg); "LF": the same after a
-  10 s centred moving average (the wave-frequency yaw taken out). Each row is the worst
+  10 s centred moving average (the wave-frequency yaw taken out), "WF yaw" the RMS of the
+  heading minus that LF part (the wave-frequency yaw left in). A fourth controller, the
+  default steering the LF estimate alone (wave passthrough 0) without a travel budget, is the
+  reference for the wave yaw the sea imposes on a controller that does not fight it: its
+  heading RMS is what "LF only" costs in true heading. Each row is the worst
   (travel, heading) or the mean (energy) of the five runs; ``python -m bench.control_bench
-  effort`` prints the whole table (about 3 CPU min), ``python -m bench.control_bench
-  response`` the default controller's 0.6 m holds at responses 1, 3, 5, 7, 9.
+  effort`` prints the whole table (about 4 CPU min), ``python -m bench.control_bench
+  response`` the default controller's four holds at responses 1, 3, 5, 7, 9.
 * control.latency_floor_p99_ms: the same harness with a null node in place of the sailor
   (bench/echo_node.py: same subscriptions, QoS and executor, answers each IMU sample at
   once): what DDS, rclpy and the machine cost before the sailor does any work. On these
@@ -71,8 +78,11 @@ def _scenario(waves_m: float = 0.5) -> dict[str, Any]:
     }
 
 
-def heading_rms(mode: str, seed: int, duration_s: float = 60.0) -> float:
-    """Heading-hold RMS error (deg) of one run of ``mode`` on ``seed``."""
+def heading_rms(
+    mode: str, seed: int, duration_s: float = 60.0, params: dict[str, Any] | None = None
+) -> float:
+    """Heading-hold RMS error (deg) of one run of ``mode`` on ``seed``, with the sailor
+    parameters ``params`` set after the mode."""
     import numpy as np
 
     from avalon_control.core.inputs import InputLatch
@@ -83,6 +93,8 @@ def heading_rms(mode: str, seed: int, duration_s: float = 60.0) -> float:
     sailor = Sailor(config=thesis_config() if mode == "heading_pid" else None)
     sailor.set_param("rudder_mode", mode)
     sailor.set_param("leeway.enabled", False)
+    for name, value in (params or {}).items():
+        sailor.set_param(name, value)
     latch = InputLatch()
     latch.on_heading_cmd(0.0)
 
@@ -107,6 +119,25 @@ def heading_rms_deg() -> float:
 def heading_rms_deg_old() -> float:
     """Old heading PID on the same seeds and scenario."""
     return statistics.fmean(heading_rms("heading_pid", s) for s in RMS_SEEDS)
+
+
+@benchmark("control.heading_rms_deg_response9", unit="deg", goal="(peer: response 9)")
+def heading_rms_deg_response9() -> float:
+    """The default controller at response 9 (fights the waves, 810 deg/min travel budget)."""
+    return statistics.fmean(heading_rms("yaw_rate_cascade", s, params={"response": 9.0}) for s in RMS_SEEDS)
+
+
+@benchmark("control.heading_rms_deg_lf_only", unit="deg", goal="(reference: wave yaw not fought)")
+def heading_rms_deg_lf_only() -> float:
+    """The default controller steering the LF estimate alone (wave passthrough 0) with no
+    travel budget: the true-heading RMS a controller that lets the boat yaw with the waves
+    cannot beat by much."""
+    lf_only = {
+        "shaping.passthrough_max": 0.0,
+        "shaping.travel_budget_max_rps": 100.0,
+        "shaping.travel_budget_min_rps": 100.0,
+    }
+    return statistics.fmean(heading_rms("yaw_rate_cascade", s, params=lf_only) for s in RMS_SEEDS)
 
 
 @benchmark("control.loop_area_ratio", unit="ratio", goal="<= 0.1")
@@ -265,7 +296,7 @@ def _latency_run(cmd: list[str], ticks: int, warmup: int, name: str = "sailor") 
 
 # --- rudder effort: three controllers side by side ------------------------------------------
 
-EFFORT_CONTROLLERS = ("old", "cascade", "new")
+EFFORT_CONTROLLERS = ("old", "cascade", "new", "lf")
 EFFORT_SEAS = (
     ("close reach", 330.0, 0.6),
     ("close reach", 330.0, 1.5),
@@ -278,11 +309,22 @@ _EFFORT: dict[str, list[dict[str, Any]]] = {}
 
 def effort_config(controller: str) -> Any:
     """SailorConfig of ``controller``: "old" heading PID and "cascade" as in the thesis (no
-    wave filter, no shaping), "new" the default."""
+    wave filter, no shaping), "new" the default, "lf" the default steering the LF estimate
+    alone (wave passthrough 0) with no travel budget: the reference for the wave yaw the sea
+    imposes on a controller that does not fight it."""
     from avalon_control.core.sailor import SailorConfig, config_from_params, thesis_config
 
     if controller == "new":
         return SailorConfig()
+    if controller == "lf":
+        return config_from_params(
+            {
+                "shaping.passthrough_max": 0.0,
+                "shaping.travel_budget_max_rps": 100.0,
+                "shaping.travel_budget_min_rps": 100.0,
+            },
+            SailorConfig(),
+        )
     if controller == "cascade":
         return thesis_config()
     return config_from_params({"rudder_mode": "heading_pid"}, thesis_config())
@@ -341,6 +383,8 @@ def _effort_figures(traj: Any, cmd: Any, keep: Any, params: Any) -> dict[str, fl
         "energy": energy_wh_per_day(t[late], power),
         "rms": float(np.sqrt(np.mean(err[ok] ** 2))),
         "lf_rms": float(np.sqrt(np.mean(lf[window_ok] ** 2))),
+        # the wave-frequency yaw left in the heading: true heading minus its LF part
+        "wf_rms": float(np.sqrt(np.mean((err - lf)[window_ok] ** 2))),
     }
 
 
@@ -420,10 +464,16 @@ def effort_runs() -> dict[str, list[dict[str, Any]]]:
 
 def effort_table() -> str:
     """The three controllers' runs as a markdown table."""
-    names = {"old": "old heading PID", "cascade": "thesis cascade (IMU)", "new": "wave filter + shaping"}
+    names = {
+        "old": "old heading PID",
+        "cascade": "thesis cascade (IMU)",
+        "new": "default (wave filter, shaping, travel budget)",
+        "lf": "reference: LF only, no budget",
+    }
     lines = [
-        "| run | controller | rudder travel °/min | energy Wh/day | heading RMS ° | LF heading RMS ° |",
-        "| --- | --- | ---: | ---: | ---: | ---: |",
+        "| run | controller | rudder travel °/min | energy Wh/day | heading RMS ° | LF heading RMS ° "
+        "| WF yaw RMS ° |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: |",
     ]
     runs = effort_runs()
     for i in range(len(runs["new"])):
@@ -431,7 +481,7 @@ def effort_table() -> str:
             r = runs[c][i]
             lines.append(
                 f"| {r['run']} | {names[c]} | {r['travel']:.0f} | {r['energy']:.1f} | {r['rms']:.2f} | "
-                f"{r['lf_rms']:.2f} |"
+                f"{r['lf_rms']:.2f} | {r['wf_rms']:.2f} |"
             )
     for c in EFFORT_CONTROLLERS:
         m = runs[c][-1]
@@ -440,19 +490,18 @@ def effort_table() -> str:
 
 
 def response_table(responses: tuple[float, ...] = (1.0, 3.0, 5.0, 7.0, 9.0)) -> str:
-    """The default controller's 10-minute 0.6 m holds at each ``response`` (markdown)."""
+    """The default controller's four 10-minute holds at each ``response`` (markdown)."""
     lines = [
-        "| response | run | rudder travel °/min | energy Wh/day | heading RMS ° | LF heading RMS ° |",
-        "| ---: | --- | ---: | ---: | ---: | ---: |",
+        "| response | run | rudder travel °/min | energy Wh/day | heading RMS ° | LF heading RMS ° "
+        "| WF yaw RMS ° |",
+        "| ---: | --- | ---: | ---: | ---: | ---: | ---: |",
     ]
     for resp in responses:
         for point, hdg, waves in EFFORT_SEAS:
-            if waves != 0.6:
-                continue
             r = _effort_hold("new", hdg, waves, resp)
             lines.append(
                 f"| {resp:g} | {point}, {waves:g} m | {r['travel']:.0f} | {r['energy']:.1f} | "
-                f"{r['rms']:.2f} | {r['lf_rms']:.2f} |"
+                f"{r['rms']:.2f} | {r['lf_rms']:.2f} | {r['wf_rms']:.2f} |"
             )
     return "\n".join(lines)
 
