@@ -77,18 +77,17 @@ def from_log_error_kn() -> float:
 
 
 N_BOATS = 10
+#: The sea of the default scenario (src/avalon_sim/config/default.yaml): regular waves
+WAVE_HEIGHT_M = 0.6
+WAVE_PERIOD_S = 3.5
+#: Boats sailed and fitted at once (separate processes; the fit is single-threaded Python)
+WORKERS = 2
 
 
-@functools.lru_cache(maxsize=1)
-def sysid_round_trip(n_boats: int = N_BOATS) -> dict[str, float]:
-    """Ten seeded boats, each free parameter perturbed by +-20-40 % from the defaults, sail
-    the excitation run in the simulator (sensor noise, 1 kn gusts; no waves: the fit has no
-    wave model); the bag goes through `avalon sysid`'s fit from the default parameters.
-    Medians over the boats of: the parameter error (% over the identifiable parameters),
-    held-out yaw-rate prediction RMS fitted / default, and the sailor's heading-tracking RMS
-    with the identified / default and true / default parameters."""
-    import numpy as np
-
+def _one_boat(k: int, wave_height_m: float) -> dict[str, object]:
+    """Boat k of the round trip: perturbed parameters (seed 100 + k), excitation run (seed
+    k), fit from the defaults, heading tracking with the default, fitted and true parameters
+    in the same gusts, waves and noise."""
     from avalon_common.core.model import load_params
     from avalon_common.core.polar import load_polar
     from avalon_tools.core.boatlog import read_boat_log
@@ -97,43 +96,58 @@ def sysid_round_trip(n_boats: int = N_BOATS) -> dict[str, float]:
     from avalon_tools.simbag import write_sim_bag
 
     p0 = load_params()
-    polar = load_polar(p0)
+    true = perturbed(p0, DEFAULT_FREE, seed=100 + k)
     tmp = Path(tempfile.mkdtemp(prefix="avalon-sysid-bench-"))
-    errs: list[float] = []
-    yaw, head_fit, head_true, n_ident = [], [], [], []
+    sea = {"wave_height_m": wave_height_m, "wave_period_s": WAVE_PERIOD_S}
     try:
-        for k in range(n_boats):
-            true = perturbed(p0, DEFAULT_FREE, seed=100 + k)
-            bag = tmp / f"boat{k}"
-            write_sim_bag(
-                bag, excitation_run(true, polar, 5.0, gust_std=1.0 * KNOT, wave_height_m=0.0, seed=k)
-            )
-            res = fit(prepare(read_boat_log(bag)), p0)
-            for name, value, ok in zip(res.names, res.value, res.identifiable, strict=False):
-                if ok:
-                    errs.append(100.0 * abs(value / getattr(true, name) - 1.0))
-            n_ident.append(float(res.identifiable.sum()))
-            yaw.append(res.after.yaw_rate_rms / res.before.yaw_rate_rms)
-            h_def = heading_tracking_rms(true, p0, seed=k)
-            head_fit.append(heading_tracking_rms(true, res.params, seed=k) / h_def)
-            head_true.append(heading_tracking_rms(true, true, seed=k) / h_def)
-            pct = [
-                round(100 * (v / getattr(true, n) - 1), 1) for n, v in zip(res.names, res.value, strict=False)
-            ]
-            print(
-                f"boat {k}: param errors {pct} %, yaw ratio {yaw[-1]:.2f}, "
-                f"heading ratio fitted {head_fit[-1]:.3f} true {head_true[-1]:.3f}",
-                flush=True,
-            )
+        bag = tmp / f"boat{k}"
+        write_sim_bag(bag, excitation_run(true, load_polar(p0), 5.0, gust_std=1.0 * KNOT, seed=k, **sea))
+        grid = prepare(read_boat_log(bag))
+        res = fit(grid, p0)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+    h_def = heading_tracking_rms(true, p0, seed=k, **sea)
+    return {
+        "errors": [100.0 * (v / getattr(true, n) - 1.0) for n, v in zip(res.names, res.value, strict=False)],
+        "identifiable": [bool(b) for b in res.identifiable],
+        "yaw": res.after.yaw_rate_rms / res.before.yaw_rate_rms,
+        "head_fit": heading_tracking_rms(true, res.params, seed=k, **sea) / h_def,
+        "head_true": heading_tracking_rms(true, true, seed=k, **sea) / h_def,
+        "waves": (grid.waves.height_m, grid.waves.period_s),
+    }
+
+
+@functools.lru_cache(maxsize=2)
+def sysid_round_trip(n_boats: int = N_BOATS, wave_height_m: float = WAVE_HEIGHT_M) -> dict[str, float]:
+    """Ten seeded boats, each free parameter perturbed by +-20-40 % from the defaults, sail
+    the excitation run in the simulator (sensor noise, 1 kn gusts, regular waves of
+    ``wave_height_m`` and 3.5 s); the bag goes through `avalon sysid`'s fit from the default
+    parameters (waves estimated from the IMU pitch). Medians over the boats of: the
+    parameter error (% over the identifiable parameters), held-out yaw-rate prediction RMS
+    fitted / default, and the sailor's heading-tracking RMS in the same sea with the
+    identified / default and true / default parameters."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    import numpy as np
+
+    with ProcessPoolExecutor(WORKERS) as pool:
+        boats = list(pool.map(_one_boat, range(n_boats), [wave_height_m] * n_boats))
+    errs: list[float] = []
+    for k, b in enumerate(boats):
+        errs += [abs(e) for e, ok in zip(b["errors"], b["identifiable"], strict=False) if ok]  # type: ignore[call-overload]
+        print(
+            f"boat {k}: param errors {[round(e, 1) for e in b['errors']]} %, "  # type: ignore[attr-defined]
+            f"identifiable {sum(b['identifiable'])}, waves {b['waves']}, yaw ratio {b['yaw']:.2f}, "  # type: ignore[arg-type]
+            f"heading ratio fitted {b['head_fit']:.3f} true {b['head_true']:.3f}",
+            flush=True,
+        )
     return {
         "param_error_pct": float(np.median(errs)) if errs else float("nan"),
         "param_error_p90_pct": float(np.percentile(errs, 90)) if errs else float("nan"),
-        "identifiable_per_boat": float(np.median(n_ident)),
-        "yaw_rate_pred_rms_ratio": float(np.median(yaw)),
-        "heading_rms_ratio": float(np.median(head_fit)),
-        "heading_rms_ratio_true": float(np.median(head_true)),
+        "identifiable_per_boat": float(np.median([sum(b["identifiable"]) for b in boats])),  # type: ignore[call-overload]
+        "yaw_rate_pred_rms_ratio": float(np.median([b["yaw"] for b in boats])),
+        "heading_rms_ratio": float(np.median([b["head_fit"] for b in boats])),
+        "heading_rms_ratio_true": float(np.median([b["head_true"] for b in boats])),
     }
 
 
@@ -165,5 +179,6 @@ if __name__ == "__main__":
         for k, v in polar_round_trip().items():
             print(f"{k} {v:.3f}")
     else:
-        for k, v in sysid_round_trip().items():
+        calm = "calm" in sys.argv[1:]  # the same round trip without waves
+        for k, v in sysid_round_trip(wave_height_m=0.0 if calm else WAVE_HEIGHT_M).items():
             print(f"{k} {v:.3f}")

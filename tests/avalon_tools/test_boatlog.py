@@ -17,7 +17,7 @@ def test_records_come_back_in_the_thesis_convention(tmp_path):
     for i in range(5):
         t = 0.1 * (i + 1)
         recs += [
-            ImuSample(t, math.radians(300.0), 0.1, 0.0, -0.05, 0.0, 0.0, -9.81),
+            ImuSample(t, math.radians(300.0), 0.1, 0.04, -0.05, 0.0, 0.0, -9.81),
             GpsVel(t, 1.5, -2.0, 2.5, math.atan2(-2.0, 1.5) % (2 * math.pi)),
             WindSample(t, -0.7, 6.0),
             ActuatorStateSample(t, 0.1, 0.12, -0.8, 0.11, 0.11, -0.8),
@@ -29,6 +29,7 @@ def test_records_come_back_in_the_thesis_convention(tmp_path):
     assert list(log.imu.t) == pytest.approx([0.1, 0.2, 0.3, 0.4, 0.5])
     assert log.imu["heading"][0] == pytest.approx(math.radians(300.0))
     assert log.imu["roll"][0] == pytest.approx(0.1)
+    assert log.imu["pitch"][0] == pytest.approx(0.04)  # + bow up, as the simulator's
     assert log.imu["yaw_rate"][0] == pytest.approx(-0.05)
     assert (log.vel["vel_north"][0], log.vel["vel_east"][0]) == pytest.approx((1.5, -2.0))
     assert (log.wind["angle"][0], log.wind["speed"][0]) == pytest.approx((-0.7, 6.0))

@@ -1,5 +1,6 @@
-"""System identification round trip on a short simulated excitation run: a boat with a
-weaker rudder and more hull drag than the defaults, recorded into a bag, fitted back."""
+"""System identification round trip on a short simulated excitation run in 0.6 m waves: a
+boat with a weaker rudder and more hull drag than the defaults, recorded into a bag, fitted
+back."""
 
 from __future__ import annotations
 
@@ -29,7 +30,15 @@ def run(tmp_path_factory):
     write_sim_bag(
         bag,
         excitation_run(
-            true, load_polar(p0), 5.0, PLAN, gust_std=0.3, wave_height_m=0.0, seed=3, physics_dt_s=0.05
+            true,
+            load_polar(p0),
+            5.0,
+            PLAN,
+            gust_std=0.3,
+            wave_height_m=0.6,
+            wave_period_s=3.5,
+            seed=3,
+            physics_dt_s=0.05,
         ),
     )
     return p0, true, bag
@@ -37,7 +46,10 @@ def run(tmp_path_factory):
 
 def test_fit_recovers_the_boat_and_predicts_better(run):
     p0, true, bag = run
-    res = fit(prepare(read_boat_log(bag)), p0, FREE)
+    grid = prepare(read_boat_log(bag))
+    assert grid.waves.height_m == pytest.approx(0.6, rel=0.05)  # the sea, from the IMU pitch
+    assert grid.waves.period_s == pytest.approx(3.5, rel=0.01)
+    res = fit(grid, p0, FREE)
     for name, value in zip(res.names, res.value, strict=True):
         assert value == pytest.approx(getattr(true, name), rel=0.1), name
     assert res.identifiable.all()

@@ -32,10 +32,11 @@ TOPICS = ("imu/data", "gps/vel", "wind/apparent", "actuators/state", "control/ac
 class BoatLog:
     """Series of one bag; a topic the bag lacks is None.
 
-    imu: heading (compass rad), roll (rad, + starboard down), yaw_rate (rad/s, + to
-    starboard); vel: vel_north, vel_east (m/s over ground); wind: angle (rad off the bow,
-    + from starboard), speed (m/s), apparent only; act: rudder_left, rudder_right, sail
-    (rad, measured, NaN unknown); cmd: the commanded angles (rad).
+    imu: heading (compass rad), roll (rad, + starboard down), pitch (rad, + bow up; the
+    FLU message's pitch is + bow down), yaw_rate (rad/s, + to starboard); vel: vel_north,
+    vel_east (m/s over ground); wind: angle (rad off the bow, + from starboard), speed
+    (m/s), apparent only; act: rudder_left, rudder_right, sail (rad, measured, NaN
+    unknown); cmd: the commanded angles (rad).
     """
 
     bag: Path
@@ -57,11 +58,11 @@ def _match(topic: str) -> str | None:
 def _imu_row(m: Any) -> dict[str, float]:
     o = m.orientation
     try:
-        roll, _pitch, yaw = rpy_from_quaternion(o.x, o.y, o.z, o.w)
+        roll, pitch, yaw = rpy_from_quaternion(o.x, o.y, o.z, o.w)
         heading = enu_yaw_to_compass(yaw)
     except ValueError:  # zero quaternion: orientation unknown
-        roll, heading = math.nan, math.nan
-    return {"heading": heading, "roll": roll, "yaw_rate": -float(m.angular_velocity.z)}
+        roll, pitch, heading = math.nan, math.nan, math.nan
+    return {"heading": heading, "roll": roll, "pitch": -pitch, "yaw_rate": -float(m.angular_velocity.z)}
 
 
 def _vel_row(m: Any) -> dict[str, float]:

@@ -45,10 +45,11 @@ def base_scenario(
     seed: int = 0,
     extra: Mapping[str, Any] | None = None,
     physics_dt_s: float = 0.02,
+    wave_period_s: float = 3.0,
 ) -> Scenario:
     """A scenario for the rigs: open water, true wind ``tws`` m/s from ``twd`` (compass rad),
-    optional gusts (speed std m/s) and waves (height m), the simulator's default sensor noise
-    (no biases), boat ``params``."""
+    optional gusts (speed std m/s) and regular waves (height m, period s, travelling east),
+    the simulator's default sensor noise (no biases), boat ``params``."""
     d: dict[str, Any] = {
         "name": "rig",
         "origin": {"lat_deg": 46.5, "lon_deg": -4.0},
@@ -65,7 +66,11 @@ def base_scenario(
             "dir_tau_s": 30.0,
         }
     if wave_height_m > 0.0:
-        d["environment"]["waves"] = {"height_m": float(wave_height_m), "period_s": 3.0, "towards_deg": 90.0}
+        d["environment"]["waves"] = {
+            "height_m": float(wave_height_m),
+            "period_s": float(wave_period_s),
+            "towards_deg": 90.0,
+        }
     for k, v in (extra or {}).items():
         d[k] = v
     sc = load_scenario(d)
@@ -278,11 +283,19 @@ def excitation_run(
     wave_height_m: float = 0.2,
     seed: int = 0,
     physics_dt_s: float = 0.02,
+    wave_period_s: float = 3.0,
 ) -> list[SensorEvent]:
     """The excitation run sailed by ``params`` in ``tws`` m/s from north with gusts and
-    waves; returns the records."""
+    regular waves (``wave_height_m``, ``wave_period_s``); returns the records."""
     sc = base_scenario(
-        params, tws, 0.0, gust_std=gust_std, wave_height_m=wave_height_m, seed=seed, physics_dt_s=physics_dt_s
+        params,
+        tws,
+        0.0,
+        gust_std=gust_std,
+        wave_height_m=wave_height_m,
+        seed=seed,
+        physics_dt_s=physics_dt_s,
+        wave_period_s=wave_period_s,
     )
     twa0 = plan.twa_deg[0] * _DEG
     sim = Simulation(_start(sc, wrap_2pi(-twa0), polar.speed(twa0, tws), _polar_sail(polar, tws, twa0)))
@@ -300,16 +313,21 @@ def heading_tracking_rms(
     hold_s: float = 30.0,
     gust_std: float = 0.5,
     seed: int = 0,
+    wave_height_m: float = 0.0,
+    wave_period_s: float = 3.5,
 ) -> float:
     """RMS heading error (rad) of the project's sailor (``avalon_control.core.sailor``,
     model-based rudder inversion with ``sailor_params``) steering ``boat`` in the simulator
     through heading steps (deg, wind from north, ``hold_s`` each), with sensor noise and
-    gusts. Same seed, same gusts and noise whatever ``sailor_params``."""
+    gusts and optional regular waves. Same seed, same gusts, waves and noise whatever
+    ``sailor_params``."""
     from avalon_control.core.inputs import InputLatch
     from avalon_control.core.sailor import Sailor
     from avalon_sim.core.samples import ActuatorStateSample, GpsVel, ImuSample, WindSample
 
-    sc = base_scenario(boat, tws, 0.0, gust_std=gust_std, seed=seed)
+    sc = base_scenario(
+        boat, tws, 0.0, gust_std=gust_std, seed=seed, wave_height_m=wave_height_m, wave_period_s=wave_period_s
+    )
     sc = _start(sc, headings_deg[0] * _DEG, 2.0, -0.6)
     sim = Simulation(sc)
     sailor = Sailor(sailor_params)

@@ -1,36 +1,56 @@
 """System identification: the shared boat model fitted to a recorded run.
 
-Method: **output error over short segments**. The log is resampled on a uniform grid
+Method: **multiple shooting over short segments**. The log is resampled on a uniform grid
 (``dt``); it is cut into segments of ``segment_s``; each segment starts from the measured
 state (heading, surge and sway from the GPS velocity rotated into the body frame, yaw rate,
-heel from the roll) and is integrated with ``avalon_common.core.model.step`` under the
-measured rudder and sail angles and the true wind computed from the apparent wind. The
-residuals are the predicted minus measured yaw rate, surge, sway and heading, each divided
-by its noise level (:class:`Weights`), and ``scipy.optimize.least_squares`` fits the free
-parameters (in log scale, so every bound is a physical factor range around the start and a
-parameter stays positive) with a soft-L1 robust loss, which keeps a gust or a wave the
-model does not know from dragging the fit.
+heel from the roll, position from the GPS velocity integrated) plus an offset on the yaw
+rate, surge and sway that is fitted with the parameters, and is integrated with
+``avalon_common.core.model.step`` under the measured rudder and sail angles, the true wind
+computed from the apparent wind and the waves estimated from the IMU pitch
+(:mod:`avalon_tools.core.sysid_waves`). The residuals are the predicted minus measured yaw
+rate, surge, sway and heading, each divided by its noise level (:class:`Weights`), and
+``scipy.optimize.least_squares`` fits the free parameters (in log scale, so every bound is
+a physical factor range around the start and a parameter stays positive) with a soft-L1
+robust loss, which keeps a gust the model does not know from dragging the fit. The
+Jacobian's structure (a segment's residuals depend on its own offsets only) makes the
+finite differences cost 3 + n_free evaluations, whatever the number of segments.
 
-Why short segments and not one long output-error run or full multiple shooting: a sailing
-boat's heading and speed wander with the gusts, so one long simulation drifts away from the
-log whatever the parameters and the cost surface gets rugged; short segments restarted from
-the measured state keep each prediction close (a nearly linear problem) while still being
-long enough (several seconds) for the damping and the rudder's effect on the yaw rate to
-show. Multiple shooting would add every segment's initial state as unknowns; starting from
-the measured states instead is cheaper and, with the sensors' noise levels, accurate enough
-(the simulator round trip measures it).
+Why short segments: a sailing boat's heading and speed wander with the gusts, so one long
+simulation drifts away from the log whatever the parameters and the cost surface gets
+rugged; short segments restarted from the measured state keep each prediction close (a
+nearly linear problem) while still being long enough (several seconds) for the damping and
+the rudder's effect on the yaw rate to show. Why the start states are fitted (multiple
+shooting) and not taken as measured (output error): a start state off by the sensors'
+noise decays over the segment, and the fit speeds the decay to shrink that error. On the
+simulator round trip (boat 0 of the benchmark, no gusts or waves, sensor noise) the yaw
+damping came out +10 % with measured start states and -0.8 % with fitted ones.
+
+Waves: in the default scenario's 0.6 m, 3.5 s sea the wave-driven motion is ten times the
+sensor noise (with the true parameters and no wave model the segments' yaw-rate residual is
+4.8 deg/s RMS and the surge's 0.54 m/s) and the fit without waves lands 10-111 % off
+(boat 0 of the benchmark; the yaw damping -82 %); with
+the waves estimated from the pitch and put into the predictor those residuals fall to
+0.55 deg/s and 0.07 m/s. The predictor carries the wave forcing rather than filtering it
+out because the model's response to it is not additive: the surge oscillation raises the
+mean of ``u^2`` that the rudder's and the sail's forces scale with.
+
+Integration step: the prediction integrates at ``dt / SUBSTEPS``. This was the rudder lift
+slope's bias of -2 to -7 %: at one 0.1 s step per grid step (the thesis's explicit update,
+five times the simulator's step) it came out -5.9 % on a noise-free simulated log (boat 0,
+no gusts or waves, measured start states) and +1.7 % at 0.02 s; with sensor noise and fitted
+start states, -1.3 % at 0.05 s (``SUBSTEPS = 2``) and +1.7 % at 0.02 s.
 
 Uncertainty: the covariance ``s^2 (J^T J)^-1`` at the solution (J the Jacobian of the
-weighted residuals, s^2 the residual variance) gives a standard error per parameter and the
-correlation matrix. A parameter is flagged unidentifiable when its relative standard error
-exceeds ``max_rel_se`` or it correlates with another beyond ``max_corr``. These standard
-errors assume independent residuals; residuals correlated in time (gusts, the sensor
-timing) make them optimistic: on the simulator round trip the rudder lift slope comes out
-2-7 % low and the yaw damping 2-12 % off, far beyond the quoted errors of a few tenths of
-a per cent.
+weighted residuals over the parameters and the start-state offsets, s^2 the residual
+variance) gives a standard error per parameter and the correlation matrix. A parameter is
+flagged unidentifiable when its relative standard error exceeds ``max_rel_se`` or it
+correlates with another beyond ``max_corr``. These standard errors assume independent
+residuals; residuals correlated in time (gusts, the waves' unmodelled structure) make them
+optimistic.
 
 Validation: every ``holdout_every``-th segment is kept out of the fit; the yaw-rate and
-speed prediction errors on those segments are reported for the start and fitted parameters.
+speed prediction errors on those segments, started from the measured state, are reported
+for the start and fitted parameters.
 """
 
 from __future__ import annotations
@@ -42,11 +62,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import least_squares
+from scipy.sparse import csr_matrix, issparse, lil_matrix, spmatrix
 
 from avalon_common.core.model import Actuators, BoatParams, BoatState, Environment, step
 
 from .boatlog import BoatLog
 from .polar_log import true_wind_over_ground
+from .sysid_waves import NO_WAVES, WaveEstimate, estimate_waves, wave_slope_across
 
 #: The coefficients the excitation run separates (fitted unless ``--free`` says otherwise).
 DEFAULT_FREE = (
@@ -98,9 +120,12 @@ class Weights:
 @dataclass
 class Grid:
     """The log on a uniform time grid (s): measured outputs (heading rad, yaw rate rad/s,
-    u, v m/s body frame through the water assuming no current, heel rad), inputs (rudders and
-    sail rad at the middle of each step, true wind speed m/s and direction compass rad from)
-    and a validity mask."""
+    u, v m/s body frame through the water assuming no current, heel rad with the waves'
+    slope taken out of the roll), the track (x, y m NED from the first sample, the GPS
+    velocity integrated), inputs (rudders and sail rad at the middle of each step, true wind
+    speed m/s and direction compass rad from), the waves estimated from the pitch (their
+    parameters in ``envs``; the model is stepped at ``t - waves.time_shift_s``) and a
+    validity mask."""
 
     t: np.ndarray
     heading: np.ndarray
@@ -108,12 +133,15 @@ class Grid:
     u: np.ndarray
     v: np.ndarray
     heel: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
     rudder_left: np.ndarray
     rudder_right: np.ndarray
     sail: np.ndarray
     tws: np.ndarray
     twd: np.ndarray
     ok: np.ndarray
+    waves: WaveEstimate = NO_WAVES
     envs: list[Environment] = field(default_factory=list)
 
 
@@ -133,8 +161,25 @@ def _smooth(y: np.ndarray, n: int) -> np.ndarray:
     return np.convolve(pad, k, mode="valid")
 
 
-def prepare(log: BoatLog, dt: float = 0.1, wind_smooth_s: float = 2.0, rate_smooth_s: float = 0.0) -> Grid:
+def _track(v: np.ndarray, dt: float) -> np.ndarray:
+    """Position (m) from velocity samples (m/s) on a grid of step dt, trapezoid rule, from 0;
+    a gap (NaN) holds the last position."""
+    inc = np.nan_to_num(0.5 * (v[1:] + v[:-1]) * dt, nan=0.0)
+    return np.concatenate([[0.0], np.cumsum(inc)])
+
+
+def prepare(
+    log: BoatLog,
+    dt: float = 0.1,
+    wind_smooth_s: float = 2.0,
+    rate_smooth_s: float = 0.0,
+    waves: bool | WaveEstimate = True,
+) -> Grid:
     """Resample the log's topics onto one grid of step ``dt`` s (see :class:`Grid`).
+
+    ``waves``: True estimates regular waves from the IMU pitch
+    (:func:`avalon_tools.core.sysid_waves.estimate_waves`) and puts them in the predictor;
+    False fits without waves; a :class:`WaveEstimate` is taken as given.
 
     The true wind is averaged over ``wind_smooth_s`` (the vane's noise is not the wind's);
     yaw rate, surge and sway optionally over a centred ``rate_smooth_s`` window (0 = raw; on
@@ -168,13 +213,23 @@ def prepare(log: BoatLog, dt: float = 0.1, wind_smooth_s: float = 2.0, rate_smoo
     tws = np.hypot(gn, ge)
     twd = np.mod(np.arctan2(-ge, -gn), 2 * math.pi)
     n_r = max(1, int(round(rate_smooth_s / dt)))
+    x, y = _track(vn, dt), _track(ve, dt)
+    if waves is True:
+        pitch = log.imu.cols.get("pitch")
+        wv = NO_WAVES if pitch is None else estimate_waves(t - t[0], x, y, hdg, _interp(t, log.imu.t, pitch))
+    else:
+        wv = waves if isinstance(waves, WaveEstimate) else NO_WAVES
+    roll = _interp(t, log.imu.t, log.imu["roll"])
     g = Grid(
         t=t - t[0],
         heading=hdg,
         yaw_rate=_smooth(_interp(t, log.imu.t, log.imu["yaw_rate"]), n_r),
         u=_smooth(vn * c + ve * s, n_r),
         v=_smooth(-vn * s + ve * c, n_r),
-        heel=_interp(t, log.imu.t, log.imu["roll"]),
+        # the IMU's roll is the heel minus the sea surface's slope across the hull
+        heel=roll + np.arctan(wave_slope_across(wv, t - t[0], x, y, hdg)),
+        x=x,
+        y=y,
         # inputs at the middle of each step: their mean over the step under linear
         # interpolation (taken at the step's start they lag by dt/2, and the fit then
         # biased the yaw damping by about +10 % on the simulator round trip)
@@ -184,11 +239,14 @@ def prepare(log: BoatLog, dt: float = 0.1, wind_smooth_s: float = 2.0, rate_smoo
         tws=tws,
         twd=twd,
         ok=np.zeros(len(t), dtype=bool),
+        waves=wv,
     )
     cols = (g.heading, g.yaw_rate, g.u, g.v, g.heel, g.rudder_left, g.rudder_right, g.sail, g.tws, g.twd)
     g.ok = np.logical_and.reduce([np.isfinite(a) for a in cols])
     g.envs = [
-        Environment(float(a), float(b)) if ok else Environment(0.0, 0.0)
+        Environment(float(a), float(b), 0.0, 0.0, wv.height_m, wv.period_s, wv.towards)
+        if ok
+        else Environment(0.0, 0.0)
         for a, b, ok in zip(tws, twd, g.ok, strict=False)
     ]
     return g
@@ -212,8 +270,8 @@ def _start_state(g: Grid, i: int, k: int = 2) -> BoatState:
     """Measured state at grid index i (rates averaged over +-k samples against the noise)."""
     sl = slice(max(0, i - k), i + k + 1)
     return BoatState(
-        0.0,
-        0.0,
+        float(g.x[i]),
+        float(g.y[i]),
         float(g.heading[i]),
         float(np.mean(g.u[sl])),
         float(np.mean(g.v[sl])),
@@ -222,22 +280,36 @@ def _start_state(g: Grid, i: int, k: int = 2) -> BoatState:
     )
 
 
-#: Model steps per grid step (the prediction integrates at dt / SUBSTEPS). Measured on the
-#: simulator round trip: 2 substeps fit no better than 1 at the 0.1 s grid, at twice the cost.
-SUBSTEPS = 1
+#: Model steps per grid step (the prediction integrates at dt / SUBSTEPS): see the module
+#: docstring (one step biased the rudder lift slope by -6 %; five cost 2.5 times two for no
+#: smaller error).
+SUBSTEPS = 2
 
 
-def simulate_segment(params: BoatParams, g: Grid, i0: int, i1: int, dt: float) -> np.ndarray:
-    """Predicted (heading, yaw rate, u, v) at grid indices i0..i1-1, shape (n, 4)."""
+def simulate_segment(
+    params: BoatParams, g: Grid, i0: int, i1: int, dt: float, offset: Sequence[float] = (0.0, 0.0, 0.0)
+) -> np.ndarray:
+    """Predicted (heading, yaw rate, u, v) at grid indices i0..i1-1, shape (n, 4), from the
+    measured start state plus ``offset`` (yaw rate rad/s, u, v m/s)."""
     h = dt / SUBSTEPS
     st = _start_state(g, i0)
+    if any(offset):
+        st = dataclasses.replace(st, yaw_rate=st.yaw_rate + offset[0], u=st.u + offset[1], v=st.v + offset[2])
     out = np.empty((i1 - i0, 4))
     out[0] = st.heading, st.yaw_rate, st.u, st.v
-    rl, rr, sl, envs, t = g.rudder_left, g.rudder_right, g.sail, g.envs, g.t
+    envs = g.envs
+    # inputs at the middle of each substep, interpolated between the grid's mid-step values
+    tm = g.t[i0:i1] + 0.5 * dt
+    tf = (g.t[i0:i1, None] + (np.arange(SUBSTEPS) + 0.5) * h).ravel()
+    rl, rr, sl = (np.interp(tf, tm, a[i0:i1]) for a in (g.rudder_left, g.rudder_right, g.sail))
+    # the model's time only sets the wave phase: the log's, shifted onto the estimated waves,
+    # at the middle of each substep (a step holds the forces of its start: evaluated there,
+    # the wave forcing lags by half a step)
+    tw = tf - g.waves.time_shift_s
     for j, i in enumerate(range(i0, i1 - 1), start=1):
-        act = Actuators(rl[i], rr[i], sl[i])
         for k in range(SUBSTEPS):
-            st = step(params, st, envs[i], act, t[i] + k * h, h)
+            f = (j - 1) * SUBSTEPS + k
+            st = step(params, st, envs[i], Actuators(rl[f], rr[f], sl[f]), tw[f], h)
         if not (abs(st.u) < 50.0 and abs(st.yaw_rate) < 10.0):  # diverged: stop predicting
             out[j:] = np.nan
             break
@@ -246,11 +318,18 @@ def simulate_segment(params: BoatParams, g: Grid, i0: int, i1: int, dt: float) -
 
 
 def _residuals(
-    params: BoatParams, g: Grid, segs: Sequence[tuple[int, int]], dt: float, w: Weights
+    params: BoatParams,
+    g: Grid,
+    segs: Sequence[tuple[int, int]],
+    dt: float,
+    w: Weights,
+    offsets: np.ndarray | None = None,
 ) -> np.ndarray:
+    """Weighted residuals of every segment, segment by segment (yaw rate, surge, sway,
+    heading blocks of each); ``offsets`` (n_segments, 3) on the start states."""
     parts = []
-    for i0, i1 in segs:
-        p = simulate_segment(params, g, i0, i1, dt)
+    for k, (i0, i1) in enumerate(segs):
+        p = simulate_segment(params, g, i0, i1, dt, (0.0, 0.0, 0.0) if offsets is None else offsets[k])
         dh = np.angle(np.exp(1j * (p[:, 0] - g.heading[i0:i1])))
         r = np.concatenate(
             [
@@ -333,8 +412,11 @@ def fit(
     max_rel_se: float = 0.1,
     max_corr: float = 0.98,
     max_nfev: int = 60,
+    shooting: bool = True,
 ) -> FitResult:
-    """Fit the ``free`` parameters of ``start`` to ``grid`` (see the module docstring)."""
+    """Fit the ``free`` parameters of ``start`` to ``grid`` (see the module docstring).
+    ``shooting`` estimates each fitted segment's start yaw rate, surge and sway with the
+    parameters (multiple shooting); False starts every segment from the measured state."""
     names = list(free)
     for n in names:
         if n not in FITTABLE:
@@ -351,22 +433,32 @@ def fit(
         bad = names[int(np.argmax(p0 <= 0.0))]
         raise SysidError(f"start value of '{bad}' must be > 0 to fit it in log scale")
 
-    def fun(theta: np.ndarray) -> np.ndarray:
-        return _residuals(with_values(start, names, p0 * np.exp(theta)), grid, fit_segs, dt, weights)
+    n_p, n_s = len(names), len(fit_segs) if shooting else 0
+    # start-state offsets in units of the residual weights, so every unknown is of order 1
+    unit = np.array([weights.yaw_rate, weights.surge, weights.sway])
+
+    def fun(x: np.ndarray) -> np.ndarray:
+        params = with_values(start, names, p0 * np.exp(x[:n_p]))
+        offsets = x[n_p:].reshape(n_s, 3) * unit if n_s else None
+        return _residuals(params, grid, fit_segs, dt, weights, offsets)
 
     lim = math.log(BOUND_FACTOR)
+    lo = np.concatenate([np.full(n_p, -lim), np.full(3 * n_s, -np.inf)])
     sol = least_squares(
         fun,
-        np.zeros(len(names)),
-        bounds=(-lim, lim),
+        np.zeros(n_p + 3 * n_s),
+        bounds=(lo, -lo),
         loss="soft_l1",
         f_scale=3.0,
         diff_step=1e-3,
         x_scale=1.0,
         max_nfev=max_nfev,
+        jac_sparsity=_sparsity(fit_segs, n_p) if n_s else None,
+        ftol=1e-5,
+        xtol=1e-5,
     )
-    value = p0 * np.exp(sol.x)
-    se_theta, corr = _uncertainty(sol.jac, sol.fun, len(names))
+    value = p0 * np.exp(sol.x[:n_p])
+    se_theta, corr = _uncertainty(sol.jac, sol.fun, n_p)
     std_err = value * se_theta
     ident = se_theta <= max_rel_se
     off = np.abs(corr - np.eye(len(names)))
@@ -391,13 +483,31 @@ def fit(
     )
 
 
-def _uncertainty(jac: np.ndarray, res: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Standard errors (of the log-parameters) and correlation from the Jacobian."""
-    m = len(res)
-    s2 = float(res @ res) / max(m - n, 1)
+def _sparsity(segs: Sequence[tuple[int, int]], n_p: int) -> csr_matrix:
+    """Jacobian structure of the multiple-shooting fit: every residual depends on the
+    parameters, a segment's residuals on its own three start-state offsets only (so the
+    finite differences perturb every segment's offsets at once: 3 + n_p evaluations)."""
+    rows = [4 * (i1 - i0) for i0, i1 in segs]
+    m = int(sum(rows))
+    a = lil_matrix((m, n_p + 3 * len(segs)), dtype=np.int8)
+    a[:, :n_p] = 1
+    r0 = 0
+    for k, n in enumerate(rows):
+        a[r0 : r0 + n, n_p + 3 * k : n_p + 3 * k + 3] = 1
+        r0 += n
+    return a.tocsr()
+
+
+def _uncertainty(jac: np.ndarray | spmatrix, res: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Standard errors (of the log-parameters, the first ``n`` unknowns) and their
+    correlation from the Jacobian; the start-state offsets of multiple shooting count as
+    unknowns (their covariance block is dropped, their uncertainty is in the rest)."""
+    m, n_all = jac.shape
+    s2 = float(res @ res) / max(m - n_all, 1)
     jtj = jac.T @ jac
+    jtj = jtj.toarray() if issparse(jtj) else np.asarray(jtj)
     try:
-        cov = np.linalg.pinv(jtj) * s2
+        cov = (np.linalg.pinv(jtj) * s2)[:n, :n]
     except np.linalg.LinAlgError:
         return np.full(n, np.inf), np.full((n, n), np.nan)
     se = np.sqrt(np.clip(np.diag(cov), 0.0, None))

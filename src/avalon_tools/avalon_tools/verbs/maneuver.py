@@ -23,9 +23,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     ex.add_argument("--params", type=Path, help="boat_params YAML of the simulated boat (default: packaged)")
     ex.add_argument("--wind-kn", type=float, default=10.0, help="true wind speed, kn (default 10)")
     ex.add_argument("--gusts-kn", type=float, default=1.0, help="gust speed std, kn (default 1)")
-    ex.add_argument(
-        "--waves-m", type=float, default=0.0, help="wave height, m (default 0: the fit has no wave model)"
-    )
+    ex.add_argument("--waves-m", type=float, default=0.0, help="regular wave height, m (default 0)")
+    ex.add_argument("--wave-period", type=float, default=3.5, help="wave period, s (default 3.5)")
     ex.add_argument("--seed", type=int, default=1)
 
 
@@ -71,6 +70,7 @@ def _excite(args: argparse.Namespace) -> int:
         args.wind_kn * KNOT,
         gust_std=args.gusts_kn * KNOT,
         wave_height_m=args.waves_m,
+        wave_period_s=args.wave_period,
         seed=args.seed,
     )
     n = write_sim_bag(args.output, records)
