@@ -130,17 +130,18 @@ def sysid_round_trip(n_boats: int = N_BOATS, wave_height_m: float = WAVE_HEIGHT_
 
     import numpy as np
 
-    with ProcessPoolExecutor(WORKERS) as pool:
-        boats = list(pool.map(_one_boat, range(n_boats), [wave_height_m] * n_boats))
+    boats = []
     errs: list[float] = []
-    for k, b in enumerate(boats):
-        errs += [abs(e) for e, ok in zip(b["errors"], b["identifiable"], strict=False) if ok]  # type: ignore[call-overload]
-        print(
-            f"boat {k}: param errors {[round(e, 1) for e in b['errors']]} %, "  # type: ignore[attr-defined]
-            f"identifiable {sum(b['identifiable'])}, waves {b['waves']}, yaw ratio {b['yaw']:.2f}, "  # type: ignore[arg-type]
-            f"heading ratio fitted {b['head_fit']:.3f} true {b['head_true']:.3f}",
-            flush=True,
-        )
+    with ProcessPoolExecutor(WORKERS) as pool:
+        for k, b in enumerate(pool.map(_one_boat, range(n_boats), [wave_height_m] * n_boats)):
+            boats.append(b)
+            errs += [abs(e) for e, ok in zip(b["errors"], b["identifiable"], strict=False) if ok]  # type: ignore[call-overload]
+            print(
+                f"boat {k}: param errors {[round(e, 1) for e in b['errors']]} %, "  # type: ignore[attr-defined]
+                f"identifiable {sum(b['identifiable'])}, waves {b['waves']}, yaw ratio {b['yaw']:.2f}, "  # type: ignore[arg-type]
+                f"heading ratio fitted {b['head_fit']:.3f} true {b['head_true']:.3f}",
+                flush=True,
+            )
     return {
         "param_error_pct": float(np.median(errs)) if errs else float("nan"),
         "param_error_p90_pct": float(np.percentile(errs, 90)) if errs else float("nan"),

@@ -5,6 +5,7 @@ back."""
 from __future__ import annotations
 
 import dataclasses
+import math
 import subprocess
 import sys
 
@@ -82,6 +83,7 @@ def test_cli_writes_boat_params_and_report(run, tmp_path):
     fitted = load_params(out)  # a valid boat_params file
     assert fitted.rudder_cl_slope == pytest.approx(true.rudder_cl_slope, rel=0.1)
     assert fitted.mass_kg == true.mass_kg  # what was not fitted keeps the start value
+    _drives_the_simulator_sailor_monitor_and_polar(fitted)
     for name in ("signals.png", "residuals.png", "report.md"):
         assert (tmp_path / "rep" / name).stat().st_size > 0
     assert "held-out yaw-rate RMS" in r.stdout
@@ -121,3 +123,35 @@ def test_fit_refuses_an_unknown_parameter(run):
     p0, _, bag = run
     with pytest.raises(SysidError, match="mass_colour"):
         fit(prepare(read_boat_log(bag)), p0, ["mass_colour"])
+
+
+def _drives_the_simulator_sailor_monitor_and_polar(params):
+    """The fitted parameters as each consumer takes them: the simulator sails, the sailor
+    steers (towards port for a target to port), the health monitor's yaw predictor and the
+    polar compute finite values that differ from the start parameters' where they depend on
+    the fitted coefficients."""
+    from avalon_common.core.polar import compute_polar
+    from avalon_control.core.inputs import InputLatch
+    from avalon_control.core.sailor import Sailor
+    from avalon_health.core.monitor import HealthMonitor
+    from avalon_health.core.stability import YawInputs, model_yaw_predictor
+    from avalon_sim.core.samples import ActuatorCommand
+    from avalon_sim.core.simulation import Simulation
+    from avalon_tools.core.simruns import base_scenario
+
+    sim = Simulation(base_scenario(params, 5.0))
+    sim.step_control_period(ActuatorCommand(0.1, 0.1, -0.6))
+    assert np.isfinite([sim.state.u, sim.state.yaw_rate]).all() and sim.state.yaw_rate > 0.0
+    latch = InputLatch()
+    latch.on_imu(math.radians(90.0), 0.0, 0.0, 1.0)
+    latch.on_gps_vel(0.0, 1.5, 1.0)
+    latch.on_wind(math.radians(-90.0), 5.0)
+    latch.on_heading_cmd(math.radians(60.0))
+    act, _ = Sailor(params).update(1.0, latch.inputs())
+    assert act.rudder_left < 0.0 and act.rudder_right < 0.0
+    x = YawInputs(math.radians(90.0), 1.5, 0.0, 0.0, 5.0, 0.0, 0.2, 0.2, -0.6)
+    r_fit = HealthMonitor(predictor=model_yaw_predictor(params)).stability.predictor(x, 0.0, 0.5)
+    r_start = model_yaw_predictor(load_params())(x, 0.0, 0.5)
+    assert math.isfinite(r_fit) and r_fit > 0.0 and r_fit != r_start
+    polar = compute_polar(params, np.radians([60.0, 90.0, 135.0]), (5.0,))
+    assert np.isfinite(polar.speeds).all() and (polar.speeds > 0.3).all()
