@@ -45,9 +45,13 @@ def run(tmp_path_factory):
     return p0, true, bag
 
 
-def test_fit_recovers_the_boat_and_predicts_better(run):
-    p0, true, bag = run
-    grid = prepare(read_boat_log(bag))
+@pytest.fixture(scope="module")
+def grid(run):
+    return prepare(read_boat_log(run[2]))
+
+
+def test_fit_recovers_the_boat_and_predicts_better(run, grid):
+    p0, true, _ = run
     assert grid.waves.height_m == pytest.approx(0.6, rel=0.05)  # the sea, from the IMU pitch
     assert grid.waves.period_s == pytest.approx(3.5, rel=0.01)
     res = fit(grid, p0, FREE)
@@ -86,7 +90,7 @@ def test_cli_writes_boat_params_and_report(run, tmp_path):
     _drives_the_simulator_sailor_monitor_and_polar(fitted)
     for name in ("signals.png", "residuals.png", "report.md"):
         assert (tmp_path / "rep" / name).stat().st_size > 0
-    assert "held-out yaw-rate RMS" in r.stdout
+    assert "held-out yaw-rate RMS" in r.stdout and "waves from the IMU pitch:" in r.stdout
 
 
 def test_cli_names_a_bad_free_parameter(run, tmp_path):
@@ -119,10 +123,9 @@ def test_perturbed_boats_are_seeded_and_within_the_range():
         assert 0.2 <= f <= 0.4
 
 
-def test_fit_refuses_an_unknown_parameter(run):
-    p0, _, bag = run
+def test_fit_refuses_an_unknown_parameter(run, grid):
     with pytest.raises(SysidError, match="mass_colour"):
-        fit(prepare(read_boat_log(bag)), p0, ["mass_colour"])
+        fit(grid, run[0], ["mass_colour"])
 
 
 def _drives_the_simulator_sailor_monitor_and_polar(params):

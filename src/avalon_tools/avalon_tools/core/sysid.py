@@ -372,7 +372,8 @@ def prediction_error(params: BoatParams, g: Grid, segs: Sequence[tuple[int, int]
 class FitResult:
     """The fit: parameter names, start and fitted values (SI), standard errors, the
     correlation matrix, flags, the fitted :class:`BoatParams`, held-out prediction errors
-    (start and fitted), the segments used and held out, and the optimiser's summary."""
+    (start and fitted), the segments used and held out, the optimiser's summary and the
+    waves the predictor carried."""
 
     names: list[str]
     start: np.ndarray
@@ -389,6 +390,18 @@ class FitResult:
     cost: float
     nfev: int
     message: str
+    waves: WaveEstimate = NO_WAVES
+
+    def waves_text(self) -> str:
+        """One line on the waves estimated from the IMU pitch."""
+        w = self.waves
+        if not w.present:
+            return f"no waves found in the IMU pitch (pitch RMS {math.degrees(w.pitch_rms):.2f} deg)"
+        return (
+            f"waves from the IMU pitch: {w.height_m:.2f} m, {w.period_s:.2f} s, travelling towards "
+            f"{math.degrees(w.towards):.0f} deg (pitch RMS {math.degrees(w.pitch_rms):.2f} deg, "
+            f"{math.degrees(w.residual_rms):.2f} deg left unexplained)"
+        )
 
     def table(self) -> str:
         """Markdown table: name, start, fitted, standard error (and %), identifiable."""
@@ -399,6 +412,17 @@ class FitResult:
             se = f"{self.std_err[i]:.2g} ({rel:.1%})"
             lines.append(f"| {n} | {self.start[i]:.4g} | {self.value[i]:.4g} | {se} | {ok} |")
         return "\n".join(lines)
+
+
+def check_free(free: Sequence[str]) -> list[str]:
+    """The free parameter names as a list; SysidError for an unknown or repeated one."""
+    names = list(free)
+    for n in names:
+        if n not in FITTABLE:
+            raise SysidError(f"cannot fit '{n}' (choose from: {', '.join(FITTABLE)})")
+    if len(set(names)) != len(names) or not names:
+        raise SysidError("give each free parameter once, at least one")
+    return names
 
 
 def fit(
@@ -417,12 +441,7 @@ def fit(
     """Fit the ``free`` parameters of ``start`` to ``grid`` (see the module docstring).
     ``shooting`` estimates each fitted segment's start yaw rate, surge and sway with the
     parameters (multiple shooting); False starts every segment from the measured state."""
-    names = list(free)
-    for n in names:
-        if n not in FITTABLE:
-            raise SysidError(f"cannot fit '{n}' (choose from: {', '.join(FITTABLE)})")
-    if len(set(names)) != len(names) or not names:
-        raise SysidError("give each free parameter once, at least one")
+    names = check_free(free)
     segs = segments(grid, segment_s, dt)
     held = segs[holdout_every - 1 :: holdout_every] if holdout_every > 1 else []
     fit_segs = [s for s in segs if s not in held]
@@ -480,6 +499,7 @@ def fit(
         float(sol.cost),
         int(sol.nfev),
         str(sol.message),
+        grid.waves,
     )
 
 

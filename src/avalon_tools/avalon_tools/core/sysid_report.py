@@ -90,17 +90,21 @@ def report_text(res: FitResult) -> str:
     lines = [
         "# System identification",
         "",
-        "Output error over short segments, each started from the measured state; "
-        "scipy.optimize.least_squares, soft-L1 loss, log-scale bounds "
-        f"(x/÷ 4 around the start). {len(res.fit_segments)} segments fitted, "
-        f"{len(res.held_out)} held out; {res.nfev} evaluations: {res.message}",
+        "Multiple shooting over short segments, each started from the measured state plus a "
+        "fitted yaw-rate, surge and sway offset; scipy.optimize.least_squares, soft-L1 loss, "
+        f"log-scale bounds (x/÷ 4 around the start). {len(res.fit_segments)} segments fitted, "
+        f"{len(res.held_out)} held out (predicted from the measured state); {res.nfev} "
+        f"evaluations: {res.message}",
+        "",
+        f"The predictor carries the {res.waves_text()}." if res.waves.present else f"{res.waves_text()}.",
         "",
         res.table(),
         "",
         "Not identifiable = relative standard error above 10 % or correlation above 0.98 with "
         "another parameter: such a value is only as good as the start. The standard errors "
         "assume independent residuals and are optimistic when the residuals are correlated in "
-        "time (gusts): the simulator round trip shows biases of a few per cent.",
+        "time (gusts, the sea's unmodelled structure): the simulator round trip shows biases of a "
+        "few per cent.",
         "",
         "## Correlation",
         "",

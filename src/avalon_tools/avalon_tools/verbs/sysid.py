@@ -39,16 +39,18 @@ def main(args: argparse.Namespace) -> int:
 
     from ..core.bagio import BagError
     from ..core.boatlog import read_boat_log
-    from ..core.sysid import SysidError, fit, prepare
+    from ..core.sysid import SysidError, check_free, fit, prepare
 
     if args.output.exists():
         raise CliError(f"output '{args.output}' exists already, not overwriting")
     try:
+        check_free(args.free)  # before the bag is read
         start = load_params(args.params)
         grid = prepare(read_boat_log(args.bag))
         res = fit(grid, start, args.free, segment_s=args.segment)
     except (BagError, SysidError, ModelParamsError) as exc:
         raise CliError(str(exc)) from None
+    print(res.waves_text())
     print(res.table())
     bad = [n for n, ok in zip(res.names, res.identifiable, strict=False) if not ok]
     if bad:
