@@ -158,3 +158,13 @@ def _drives_the_simulator_sailor_monitor_and_polar(params):
     assert math.isfinite(r_fit) and r_fit > 0.0 and r_fit != r_start
     polar = compute_polar(params, np.radians([60.0, 90.0, 135.0]), (5.0,))
     assert np.isfinite(polar.speeds).all() and (polar.speeds > 0.3).all()
+
+
+def test_without_waves_the_predictor_has_none(run, grid):
+    calm = prepare(read_boat_log(run[2]), waves=False)
+    assert not calm.waves.present and all(e.wave_height == 0.0 for e in calm.envs)
+    assert grid.waves.present and all(
+        e.wave_height == grid.waves.height_m for e, ok in zip(grid.envs, grid.ok, strict=True) if ok
+    )
+    # the waves' slope across the hull is taken out of the roll to give the heel
+    assert np.nanstd(grid.heel - calm.heel) > 1e-3

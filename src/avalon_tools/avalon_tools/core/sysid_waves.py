@@ -59,7 +59,8 @@ NO_WAVES = WaveEstimate(0.0, 0.0, 0.0, 0.0, math.nan, math.nan)
 def _design(
     omega: float, towards: float, t: np.ndarray, x: np.ndarray, y: np.ndarray, hdg: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The two regressors of tan(pitch) = a cos(theta) cos(psi_w - psi) + b sin(...) ..."""
+    """The two regressors of tan(pitch) = (a cos(theta) + b sin(theta)) cos(psi_w - psi),
+    theta = k (x cos psi_w + y sin psi_w) - omega t: linear in (a, b)."""
     k = omega * omega / G
     theta = k * (x * math.cos(towards) + y * math.sin(towards)) - omega * t
     c = np.cos(towards - hdg)
@@ -95,6 +96,8 @@ def _periodogram_start(
 def _refine(
     p: np.ndarray, t: np.ndarray, x: np.ndarray, y: np.ndarray, hdg: np.ndarray, z: np.ndarray
 ) -> np.ndarray:
+    """(omega, towards, a, b) fitted to tan(pitch) ``z`` from the start ``p``."""
+
     def res(q: np.ndarray) -> np.ndarray:
         ca, sa = _design(q[0], q[1], t, x, y, hdg)
         return q[2] * ca + q[3] * sa - z

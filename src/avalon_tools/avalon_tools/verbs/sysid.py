@@ -30,6 +30,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-o", "--output", type=Path, required=True, help="fitted boat_params YAML")
     parser.add_argument("--report", type=Path, metavar="DIR", help="write plots and report.md here")
     parser.add_argument("--segment", type=float, default=8.0, help="segment length, s (default 8)")
+    parser.add_argument(
+        "--no-waves", action="store_true", help="fit without waves (default: estimated from the IMU pitch)"
+    )
 
 
 def main(args: argparse.Namespace) -> int:
@@ -46,7 +49,7 @@ def main(args: argparse.Namespace) -> int:
     try:
         check_free(args.free)  # before the bag is read
         start = load_params(args.params)
-        grid = prepare(read_boat_log(args.bag))
+        grid = prepare(read_boat_log(args.bag), waves=not args.no_waves)
         res = fit(grid, start, args.free, segment_s=args.segment)
     except (BagError, SysidError, ModelParamsError) as exc:
         raise CliError(str(exc)) from None
