@@ -106,13 +106,17 @@ def _one_boat(k: int, wave_height_m: float) -> dict[str, object]:
         res = fit(grid, p0)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    h_def = heading_tracking_rms(true, p0, seed=k, **sea)
+    h_def, lf_def = heading_tracking_rms(true, p0, seed=k, **sea)
+    h_fit, lf_fit = heading_tracking_rms(true, res.params, seed=k, **sea)
+    h_true, lf_true = heading_tracking_rms(true, true, seed=k, **sea)
     return {
         "errors": [100.0 * (v / getattr(true, n) - 1.0) for n, v in zip(res.names, res.value, strict=False)],
         "identifiable": [bool(b) for b in res.identifiable],
         "yaw": res.after.yaw_rate_rms / res.before.yaw_rate_rms,
-        "head_fit": heading_tracking_rms(true, res.params, seed=k, **sea) / h_def,
-        "head_true": heading_tracking_rms(true, true, seed=k, **sea) / h_def,
+        "head_fit": h_fit / h_def,
+        "head_true": h_true / h_def,
+        "head_lf_fit": lf_fit / lf_def,
+        "head_lf_true": lf_true / lf_def,
         "waves": (grid.waves.height_m, grid.waves.period_s),
     }
 
@@ -139,7 +143,8 @@ def sysid_round_trip(n_boats: int = N_BOATS, wave_height_m: float = WAVE_HEIGHT_
             print(
                 f"boat {k}: param errors {[round(e, 1) for e in b['errors']]} %, "  # type: ignore[attr-defined]
                 f"identifiable {sum(b['identifiable'])}, waves {b['waves']}, yaw ratio {b['yaw']:.2f}, "  # type: ignore[arg-type]
-                f"heading ratio fitted {b['head_fit']:.3f} true {b['head_true']:.3f}",
+                f"heading ratio fitted {b['head_fit']:.3f} true {b['head_true']:.3f}, "
+                f"LF fitted {b['head_lf_fit']:.3f} true {b['head_lf_true']:.3f}",
                 flush=True,
             )
     return {
@@ -149,6 +154,8 @@ def sysid_round_trip(n_boats: int = N_BOATS, wave_height_m: float = WAVE_HEIGHT_
         "yaw_rate_pred_rms_ratio": float(np.median([b["yaw"] for b in boats])),
         "heading_rms_ratio": float(np.median([b["head_fit"] for b in boats])),
         "heading_rms_ratio_true": float(np.median([b["head_true"] for b in boats])),
+        "heading_lf_rms_ratio": float(np.median([b["head_lf_fit"] for b in boats])),
+        "heading_lf_rms_ratio_true": float(np.median([b["head_lf_true"] for b in boats])),
     }
 
 
@@ -171,6 +178,15 @@ def heading_rms_ratio() -> float:
     r = sysid_round_trip()
     print(f"sysid.heading_rms_ratio with the true parameters: {r['heading_rms_ratio_true']:.3f}")
     return r["heading_rms_ratio"]
+
+
+@benchmark("sysid.heading_lf_rms_ratio", unit="ratio", goal="< 1 (true-parameter figure printed beside)")
+def heading_lf_rms_ratio() -> float:
+    """As sysid.heading_rms_ratio on the low-frequency heading error (averaged over two wave
+    periods): what the wave-filtered autopilot steers; the true / default figure is printed."""
+    r = sysid_round_trip()
+    print(f"sysid.heading_lf_rms_ratio with the true parameters: {r['heading_lf_rms_ratio_true']:.3f}")
+    return r["heading_lf_rms_ratio"]
 
 
 if __name__ == "__main__":

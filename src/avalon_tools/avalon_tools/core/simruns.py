@@ -315,12 +315,14 @@ def heading_tracking_rms(
     seed: int = 0,
     wave_height_m: float = 0.0,
     wave_period_s: float = 3.5,
-) -> float:
+) -> tuple[float, float]:
     """RMS heading error (rad) of the project's sailor (``avalon_control.core.sailor``,
     model-based rudder inversion with ``sailor_params``) steering ``boat`` in the simulator
     through heading steps (deg, wind from north, ``hold_s`` each), with sensor noise and
     gusts and optional regular waves. Same seed, same gusts, waves and noise whatever
-    ``sailor_params``."""
+    ``sailor_params``. Returns (true heading RMS, low-frequency RMS): the second with the
+    error averaged over two wave periods (centred), i.e. without the wave-frequency yaw a
+    wave-filtered autopilot deliberately leaves alone; equal to the first in a flat sea."""
     from avalon_control.core.inputs import InputLatch
     from avalon_control.core.sailor import Sailor
     from avalon_sim.core.samples import ActuatorStateSample, GpsVel, ImuSample, WindSample
@@ -353,4 +355,9 @@ def heading_tracking_rms(
         cmd = ActuatorCommand(act.rudder_left, act.rudder_right, act.sail)
         errors.append(wrap_pi(target - sim.state.heading))
     e = np.array(errors)
-    return float(np.sqrt(np.mean(e * e)))
+    rms = float(np.sqrt(np.mean(e * e)))
+    if wave_height_m <= 0.0:
+        return rms, rms
+    n_avg = max(1, int(round(2.0 * wave_period_s / sim.control_period)))
+    e_lf = np.convolve(e, np.ones(n_avg) / n_avg, mode="same")
+    return rms, float(np.sqrt(np.mean(e_lf * e_lf)))
