@@ -63,3 +63,45 @@ def test_route_errors_are_one_line(capsys: pytest.CaptureFixture[str]) -> None:
     assert "on land" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         cli.main(["route", "--grib", str(GFS), "--from", "north", "--to", "1,2", *START])
+
+
+def _model_polar_csv(path: Path) -> None:
+    """The model's polar written as `avalon polar --from-log` writes a measured one."""
+    from avalon_common.core.model import BoatParams
+    from avalon_common.core.polar import KNOT_MPS, load_polar
+    from avalon_tools.core.polar_log import BinnedPolar, polar_csv
+
+    p = load_polar(BoatParams())
+    kn = p.speeds.T / KNOT_MPS
+    ones = np.ones(kn.shape, dtype=int)
+    path.write_text(
+        polar_csv(BinnedPolar(np.degrees(p.twa_grid), p.tws_grid / KNOT_MPS, kn, kn, kn, ones, 1))
+    )
+
+
+def test_route_with_the_model_polar_as_csv_is_the_same_route(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    csv = tmp_path / "polar.csv"
+    _model_polar_csv(csv)
+    common = [*ARGS, *START, "--persist", "--no-land", "--step-min", "30", "--json"]
+    assert cli.main(common) == 0
+    model = json.loads(capsys.readouterr().out)
+    assert cli.main([*common, "--polar", str(csv)]) == 0
+    table = json.loads(capsys.readouterr().out)
+    # the CSV holds the speeds to 0.01 kn (0.1-0.5 % of them): the same ETA to 0.5 %, the same legs
+    assert table["eta_s"] == pytest.approx(model["eta_s"], rel=5e-3)
+    assert len(table["waypoints"]) == len(model["waypoints"])
+    for a, b in zip(model["waypoints"], table["waypoints"], strict=True):
+        assert a["lat_deg"] == pytest.approx(b["lat_deg"], abs=2e-3)
+        assert a["lon_deg"] == pytest.approx(b["lon_deg"], abs=2e-3)
+
+
+def test_route_refuses_a_bad_polar_file_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bad = tmp_path / "bad.csv"
+    bad.write_text("TWA\\TWS;6;12\n0;0;0\n90;4\n")
+    assert cli.main([*ARGS, *START, "--persist", "--no-land", "--polar", str(bad)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("avalon route: error:") and "bad.csv line 3" in err and "\n" not in err

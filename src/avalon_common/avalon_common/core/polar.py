@@ -398,3 +398,92 @@ def load_polar(
         if os.path.exists(tmp):
             os.unlink(tmp)
     return polar
+
+
+# ------------------------------------------------------------------ polar tables (qtVlm CSV)
+
+KNOT_MPS = 1852.0 / 3600.0
+_CSV_CORNER = ("twa\\tws", "twa/tws")
+
+
+def read_polar_csv(path: str | Path, fallback: Polar | None = None) -> Polar:
+    """A polar from a qtVlm / OpenCPN weather-routing CSV (what ``avalon polar --from-log``
+    writes): semicolon-separated, first cell ``TWA\\TWS``, true wind speeds in knots across
+    the first line, one row per true wind angle in degrees [0, 180] (ascending), boat speed
+    through the water in knots in the cells.
+
+    Empty cells (too few readings in a measured polar) take ``fallback``'s speed there
+    scaled by the median measured/fallback ratio over the filled cells; without
+    ``fallback`` they are 0 (not sailed, so never routed through). Rows are added at 0 deg
+    (speed 0) and 180 deg (the last row's speeds) when the table stops short, so nothing is
+    held outside it. The result has speeds only (``sails`` and ``leeways`` NaN): what routing
+    needs. Raises :class:`PolarError` with a one-line message naming the problem.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise PolarError(f"polar file {p}: cannot read it ({exc})") from None
+    twa_deg, tws_kn, kn = _parse_polar_table(text, str(p))
+    filled = np.isfinite(kn)
+    if fallback is not None and not filled.all():
+        model = fallback.speed_array(np.radians(twa_deg)[:, None], (tws_kn * KNOT_MPS)[None, :]) / KNOT_MPS
+        both = filled & (model > 0.0)
+        ratio = float(np.median(kn[both] / model[both])) if np.any(both) else 1.0
+        kn = np.where(filled, kn, ratio * model)
+    kn = np.nan_to_num(kn, nan=0.0)
+    if twa_deg[0] > 0.0:
+        twa_deg, kn = np.concatenate([[0.0], twa_deg]), np.vstack([np.zeros(len(tws_kn)), kn])
+    if twa_deg[-1] < 180.0:
+        twa_deg, kn = np.concatenate([twa_deg, [180.0]]), np.vstack([kn, kn[-1]])
+    speeds = (kn * KNOT_MPS).T  # Polar: rows are wind speeds
+    nan = np.full(speeds.shape, np.nan)
+    digest = "csv-" + hashlib.sha256(text.encode()).hexdigest()[:12]
+    return Polar(np.radians(twa_deg), tws_kn * KNOT_MPS, speeds, nan, nan.copy(), digest)
+
+
+def _parse_polar_table(text: str, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(twa deg, tws kn, speeds kn (rows twa, NaN = empty)) of a qtVlm table, checked."""
+    lines = [(i + 1, ln.strip()) for i, ln in enumerate(text.splitlines()) if ln.strip()]
+    if not lines:
+        raise PolarError(f"polar file {name}: empty")
+    head_no, head = lines[0]
+    cells = [c.strip() for c in head.split(";")]
+    if len(cells) < 2:
+        raise PolarError(f"polar file {name} line {head_no}: not semicolon-separated")
+    if cells[0].lower() not in _CSV_CORNER:
+        raise PolarError(f"polar file {name} line {head_no}: first cell must be TWA\\TWS, got {cells[0]!r}")
+    tws = _numbers(cells[1:], name, head_no, "wind speed")
+    if np.any(tws <= 0.0) or np.any(np.diff(tws) <= 0.0):
+        raise PolarError(f"polar file {name} line {head_no}: wind speeds must be positive and ascending")
+    twa: list[float] = []
+    rows: list[np.ndarray] = []
+    for no, ln in lines[1:]:
+        row = [c.strip() for c in ln.split(";")]
+        if len(row) != len(cells):
+            raise PolarError(f"polar file {name} line {no}: {len(row)} cells, the header has {len(cells)}")
+        twa.append(float(_numbers(row[:1], name, no, "wind angle")[0]))
+        rows.append(_numbers(row[1:], name, no, "boat speed", empty_ok=True))
+    a = np.asarray(twa)
+    if len(a) < 2 or np.any(np.diff(a) <= 0.0) or a[0] < 0.0 or a[-1] > 180.0:
+        raise PolarError(f"polar file {name}: wind angles must be at least 2, ascending, in [0, 180] deg")
+    kn = np.vstack(rows)
+    if np.any(kn < 0.0):
+        raise PolarError(f"polar file {name}: negative boat speed")
+    if not np.any(np.isfinite(kn)):
+        raise PolarError(f"polar file {name}: no boat speed in any cell")
+    return a, tws, kn
+
+
+def _numbers(cells: list[str], name: str, line: int, what: str, empty_ok: bool = False) -> np.ndarray:
+    out = np.full(len(cells), np.nan)
+    for i, c in enumerate(cells):
+        if c == "" and empty_ok:
+            continue
+        try:
+            out[i] = float(c)
+        except ValueError:
+            raise PolarError(f"polar file {name} line {line}: {what} {c!r} is not a number") from None
+        if not math.isfinite(out[i]):
+            raise PolarError(f"polar file {name} line {line}: {what} {c!r} is not finite")
+    return out

@@ -28,6 +28,7 @@ from typing import Any
 
 from sensor_msgs.msg import NavSatFix
 
+from avalon_common.core.polar import PolarError, read_polar_csv
 from avalon_common.core.weather import WeatherError, read_grib
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.node import BOAT_PARAMS_FIXED, AvalonNode, PeriodicTick, declare_string_list, spin_node
@@ -115,6 +116,12 @@ class RouterNode(AvalonNode):
             "boat parameter YAML for the polar ('' = defaults)",
             read_only=BOAT_PARAMS_FIXED,
         )
+        polar_file = d(
+            "polar_file",
+            "",
+            "polar CSV (qtVlm layout, e.g. from avalon polar --from-log) to plan with ('' = the model's)",
+            read_only=ro,
+        )
         try:
             config = PassageConfig(
                 options=RouteOptions(
@@ -128,9 +135,11 @@ class RouterNode(AvalonNode):
                 waypoint_radius_m=radius,
                 policy=ReplanPolicy(offtrack, period),
             )
-        except RoutingError as exc:
+            model = load_polar_param(boat)
+            polar = read_polar_csv(polar_file, fallback=model) if polar_file else model
+        except (RoutingError, PolarError) as exc:
             raise ValueError(str(exc)) from None
-        self.router = PassageRouter(load_polar_param(boat), config)
+        self.router = PassageRouter(polar, config)
         self.forecast = ""
         self.fix: tuple[float, float] | None = None
         self._lock = threading.Lock()  # the router core: the worker thread plans, callbacks read and load

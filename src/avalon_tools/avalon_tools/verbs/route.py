@@ -59,6 +59,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-wave", type=float, default=math.inf, help="highest wave height to sail in (m)")
     parser.add_argument("--no-land", action="store_true", help="ignore land (open-ocean test routes)")
     parser.add_argument("--params", type=Path, default=None, help="boat parameter YAML (default: packaged)")
+    parser.add_argument(
+        "--polar",
+        type=Path,
+        default=None,
+        help="polar CSV (qtVlm layout, e.g. from avalon polar --from-log) instead of the model's; "
+        "empty cells take the model's speed scaled by the measured/model ratio",
+    )
 
 
 def _iso(t_s: float) -> str:
@@ -68,7 +75,7 @@ def _iso(t_s: float) -> str:
 def main(args: argparse.Namespace) -> int:
     from avalon_common.core.geodesy import gc_distance_m
     from avalon_common.core.model import ModelParamsError, load_params
-    from avalon_common.core.polar import PolarError, load_polar
+    from avalon_common.core.polar import PolarError, load_polar, read_polar_csv
     from avalon_common.core.weather import WeatherError, read_grib
     from avalon_nav.core.landmask import LandMask, LandMaskError
     from avalon_nav.core.routing import RouteOptions, RoutingError, compute_route, land_box
@@ -76,6 +83,8 @@ def main(args: argparse.Namespace) -> int:
     try:
         field = read_grib(args.grib, persist=args.persist, level_hpa=args.level_hpa)
         polar = load_polar(load_params(args.params))
+        if args.polar is not None:
+            polar = read_polar_csv(args.polar, fallback=polar)
         direct_m = float(gc_distance_m(*args.start, *args.dest))
         step_s = (
             args.step_min * 60.0
