@@ -65,7 +65,8 @@ def dashboard(tmp_path: Path):
 
 
 class Stack:
-    """Publishes a small scene: route, boat truth, actuators, an AIS ship, avoidance, health, mission."""
+    """Publishes a small scene: route, boat truth, actuators, an AIS ship, avoidance, health, mission,
+    the weather router's status."""
 
     def __init__(self, node) -> None:
         from avalon_msgs.msg import (
@@ -76,12 +77,14 @@ class Stack:
             HealthStatus,
             MissionStatus,
             Route,
+            RouterStatus,
             SensorHealth,
             SimTruth,
             Waypoint,
         )
 
         self.m = dict(
+            RouterStatus=RouterStatus,
             ActuatorState=ActuatorState,
             AisReport=AisReport,
             AvoidanceStatus=AvoidanceStatus,
@@ -102,6 +105,7 @@ class Stack:
             "ais": node.create_publisher(AisReport, "ais/report", SENSOR),
             "avoid": node.create_publisher(AvoidanceStatus, "avoidance/status", SENSOR),
             "health": node.create_publisher(HealthStatus, "health/status", SENSOR),
+            "router": node.create_publisher(RouterStatus, "router/status", LATCHED),
         }
 
     def matched(self) -> bool:
@@ -176,6 +180,19 @@ class Stack:
         hs = m["HealthStatus"](level=level, last_event="wind sensor stale" if level else "")
         hs.sensors.append(m["SensorHealth"](name="wind", level=level))
         self.pubs["health"].publish(hs)
+        self.pubs["router"].publish(
+            m["RouterStatus"](
+                state=1,
+                destination_name="M1",
+                eta=1_717_236_000.0,  # 2024-06-01 10:00 UTC
+                distance_remaining=25_000.0,
+                cross_track=120.0,
+                last_replan_reason="first plan",
+                replans=1,
+                waypoint_count=5,
+                forecast="gfs 0.25 deg",
+            )
+        )
 
 
 def _publish_until(stack: Stack, ex, url: str, cond, timeout_s: float, **kw) -> dict:
@@ -224,6 +241,7 @@ def test_page_shows_boat_and_live_values(dashboard: str, tmp_path: Path) -> None
                 and s["health"]
                 and s["contacts"]
                 and s["waypoints"]
+                and s["router"]
             ),
             30.0,
             heading=math.radians(45.0),
@@ -266,6 +284,10 @@ def test_page_shows_boat_and_live_values(dashboard: str, tmp_path: Path) -> None
                     "#contacts"
                 )
                 assert page.text_content("#avoidance").startswith("ACTIVE")
+                assert page.text_content("#router-state") == "routing"
+                assert page.text_content("#router-eta") == "2024-06-01 10:00"
+                assert page.text_content("#router-dtg") == "25.0 km / 120 m"
+                assert page.text_content("#router-plans") == "1, 5 points (last: first plan)"
                 page.screenshot(path=str(tmp_path / "dashboard.png"))
 
                 # the simulation moves on: new heading, speed, health; the page follows live
@@ -323,3 +345,47 @@ def test_remote_client_is_refused_without_token() -> None:
         return a, b, c
 
     assert asyncio.run(run()) == (401, 401, 200)
+
+
+def test_state_shows_the_routers_route_and_status() -> None:
+    """The router node's own messages (its core plan through its conversions) reach the page's
+    state: the route's marks on the map in order, the router card's ETA, plans and reason."""
+    from avalon_common.core.geodesy import LocalFrame as Frame
+    from avalon_common.core.model import BoatParams
+    from avalon_common.core.polar import load_polar
+    from avalon_common.core.weather import UniformField
+    from avalon_common.ros import conversions as conv
+    from avalon_nav.core.passage import Destination, PassageConfig, PassageRouter
+    from avalon_nav.core.routing import RouteOptions
+    from avalon_nav.nodes.convert import mission_to_route_msg, router_status_to_msg
+    from avalon_tools.core.dashboard_state import DashboardState
+    from avalon_tools.core.echo import message_to_ordereddict
+
+    t0, start = 1_717_221_600.0, (45.0, -30.0)
+    router = PassageRouter(
+        load_polar(BoatParams()), PassageConfig(options=RouteOptions(step_s=1800.0), land=False)
+    )
+    router.load_forecast(UniformField.from_speed_dir(7.0, 0.0))
+    router.set_destination(Destination(45.0, -29.5, 300.0, "finish"))
+    plan = router.update(t0, *start)
+    assert plan is not None
+    stamp = conv.to_stamp(0.0)
+    state = DashboardState()
+    state.update("mission/route", message_to_ordereddict(mission_to_route_msg(plan.mission, stamp)))
+    st = router_status_to_msg(router, router.status(t0, *start), False, "uniform 7 m/s", stamp)
+    state.update("/boat/router/status", message_to_ordereddict(st))
+    s = state.snapshot()
+
+    marks = plan.mission.waypoints
+    assert [w["name"] for w in s["waypoints"]] == [w.name for w in marks] and marks[-1].name == "finish"
+    frame = Frame(*s["origin"])
+    for w, m in zip(s["waypoints"], marks, strict=True):
+        x, y = frame.to_ned(m.lat, m.lon)
+        assert (w["x"], w["y"]) == pytest.approx((x, y), abs=0.5)
+    r = s["router"]
+    assert r["state"] == "routing" and r["destination"] == "finish"
+    assert r["eta"] == pytest.approx(t0 + plan.route.eta_s, abs=1.0)
+    assert r["distance_remaining"] == pytest.approx(plan.route.distance_m, rel=0.02)
+    assert r["last_replan_reason"] == "first plan" and r["replans"] == 1
+    assert r["waypoint_count"] == len(plan.route.waypoints) and r["forecast"] == "uniform 7 m/s"
+    json.dumps(s, allow_nan=False)  # what the server sends

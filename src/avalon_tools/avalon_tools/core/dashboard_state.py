@@ -37,9 +37,10 @@ TOPICS: dict[str, str] = {
     "health/status": "avalon_msgs/msg/HealthStatus",
     "mission/route": "avalon_msgs/msg/Route",
     "mission/status": "avalon_msgs/msg/MissionStatus",
+    "router/status": "avalon_msgs/msg/RouterStatus",
 }
 #: topics published latched (reliable, transient local): subscribe so to get the last one
-LATCHED_TOPICS = {"mission/route", "mission/status"}
+LATCHED_TOPICS = {"mission/route", "mission/status", "router/status"}
 
 # Labels keyed by a message field as received (any JSON value; unknown ones are not found).
 LEVELS: dict[object, str] = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
@@ -51,6 +52,7 @@ FAILSAFES: dict[object, str] = {
     4: "safe sail",
 }
 MISSION_STATES: dict[object, str] = {0: "idle", 1: "sailing", 2: "holding", 3: "done"}
+ROUTER_STATES: dict[object, str] = {0: "idle", 1: "routing", 2: "failed", 3: "arrived"}
 THREATS = {0: "none", 1: "low", 2: "medium", 3: "high"}
 SITUATIONS = {
     0: "none",
@@ -218,6 +220,7 @@ class DashboardState:
             "contacts": self._contacts(now, av),
             "health": _health(self._msg("health/status")),
             "mission": _mission(self._msg("mission/status"), route, current_wp, len(waypoints)),
+            "router": _router(self._msg("router/status")),
             "nav": _nav(hcmd),
             "ages": {k: round(now - t, 2) for k, (t, _) in self._last.items()},
             "counts": dict(self._counts),
@@ -472,6 +475,25 @@ def _mission(
             "message": "",
         }
     return None
+
+
+def _router(rs: Mapping[str, Any] | None) -> dict[str, Any] | None:
+    """The weather router's status (times POSIX s, distances m); None without a router."""
+    if rs is None:
+        return None
+    return {
+        "state": ROUTER_STATES.get(rs.get("state"), str(rs.get("state"))),
+        "destination": rs.get("destination_name", ""),
+        "eta": _num(rs.get("eta")),
+        "distance_remaining": _num(rs.get("distance_remaining")),
+        "cross_track": _num(rs.get("cross_track")),
+        "next_replan": _num(rs.get("next_replan")),
+        "last_replan_reason": rs.get("last_replan_reason", ""),
+        "replans": rs.get("replans"),
+        "waypoint_count": rs.get("waypoint_count"),
+        "forecast": rs.get("forecast", ""),
+        "message": rs.get("message", ""),
+    }
 
 
 def _nav(hcmd: Mapping[str, Any] | None) -> dict[str, Any] | None:

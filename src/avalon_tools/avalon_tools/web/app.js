@@ -15,6 +15,8 @@ const fmtS = (v) => {
   const a = Math.abs(v);
   return a >= 3600 ? `${(v / 3600).toFixed(1)} h` : a >= 120 ? `${(v / 60).toFixed(1)} min` : `${v.toFixed(0)} s`;
 };
+// POSIX seconds as "YYYY-MM-DD HH:MM" UTC
+const fmtUtc = (t) => (isNum(t) ? new Date(t * 1000).toISOString().slice(0, 16).replace("T", " ") : "–");
 const set = (id, text) => { const e = el(id); if (e.textContent !== text) e.textContent = text; };
 
 let latest = null;
@@ -231,6 +233,18 @@ function renderText(s) {
     set("mission-dtg", fmtM(m.distance_to_go));
     set("mission-message", m.message || "");
     badge("mission-badge", `mission: ${m.state}`, m.message ? "WARN" : "");
+  }
+  const r = s.router;
+  if (r) {
+    set("router-state", r.state || "–");
+    set("router-dest", r.destination || "–");
+    set("router-eta", fmtUtc(r.eta));
+    set("router-dtg", `${fmtM(r.distance_remaining)} / ${fmtM(r.cross_track)}`);
+    set("router-plans", `${isNum(r.replans) ? r.replans : "–"}, ${isNum(r.waypoint_count) ? r.waypoint_count : "–"} points` +
+      (r.last_replan_reason ? ` (last: ${r.last_replan_reason})` : ""));
+    set("router-next", fmtUtc(r.next_replan));
+    set("router-forecast", r.forecast || "–");
+    set("router-message", r.message || "");
   }
   const a = s.avoidance;
   set("avoidance", a ? (a.active ? `ACTIVE: ${a.reason}` : `inactive${a.reason ? ": " + a.reason : ""}`) : "no avoidance status");
