@@ -18,6 +18,7 @@ from avalon_tools.core.passage import (
     PASSAGE_SIM,
     PassageError,
     load_passage,
+    passage_config,
     passage_field,
     passage_grib,
     passage_names,
@@ -42,6 +43,21 @@ def test_shipped_passages_and_a_bad_name() -> None:
     assert 20.0 < _nm(load_passage("coastal")) < 35.0
     with pytest.raises(PassageError, match="no passage 'atlantis'"):
         load_passage("atlantis")
+
+
+def test_the_routers_speed_factor_comes_from_the_passage(tmp_path) -> None:
+    import yaml
+
+    d = yaml.safe_load(load_passage("offshore").source.read_text())
+    d["router"].update(speed_factor=[0.9, 0.8], speed_factor_twa_deg=[60.0, 150.0])
+    f = tmp_path / "p.yaml"
+    f.write_text(yaml.safe_dump(d))
+    opts = passage_config(load_passage(str(f))).options
+    assert opts.speed_factor == (0.9, 0.8) and opts.speed_factor_twa_deg == (60.0, 150.0)
+    d["router"].update(speed_factor=[0.9, 0.8], speed_factor_twa_deg=[60.0])
+    f.write_text(yaml.safe_dump(d))
+    with pytest.raises(PassageError, match="router: speed_factor_twa_deg needs one angle"):
+        passage_config(load_passage(str(f)))
 
 
 def _nm(p) -> float:

@@ -180,3 +180,26 @@ def test_bad_options_are_named(polar: Polar) -> None:
         compute_route(polar, WEST, START, _east_of(START, 5.0), 0.0, RouteOptions(step_s=0.0))
     with pytest.raises(RoutingError, match="not a valid position"):
         compute_route(polar, WEST, START, (95.0, 0.0), 0.0)
+
+
+def test_speed_factor_scales_the_polar_by_wind_angle(polar: Polar) -> None:
+    dest = _north_of(START, 40.0)  # a beam reach
+    d = float(gc_distance_m(*START, *dest))
+    uniform = compute_route(polar, WEST, START, dest, 0.0, RouteOptions(step_s=1800.0, speed_factor=(0.9,)))
+    assert uniform.eta_s == pytest.approx(d / (0.9 * polar.speed(math.pi / 2, TWS)), rel=0.01)
+    # by angle: 0.8 on the beam (interpolated between 60 and 120 deg), 1.0 close-hauled and running
+    banded = RouteOptions(
+        step_s=1800.0, speed_factor=(1.0, 0.8, 0.8, 1.0), speed_factor_twa_deg=(30, 60, 120, 150)
+    )
+    r = compute_route(polar, WEST, START, dest, 0.0, banded)
+    assert r.eta_s == pytest.approx(d / (0.8 * polar.speed(math.pi / 2, TWS)), rel=0.01)
+    scaled = polar.scaled((1.0, 0.8, 0.8, 1.0), (30, 60, 120, 150))
+    assert scaled.speed(math.radians(170.0), TWS) == polar.speed(math.radians(170.0), TWS)
+    assert scaled.speed(math.radians(45.0), TWS) == pytest.approx(0.9 * polar.speed(math.radians(45.0), TWS))
+    for bad, match in (
+        (RouteOptions(speed_factor=(0.0,)), "speed_factor values"),
+        (RouteOptions(speed_factor=(0.9, 0.8)), "one angle per"),
+        (RouteOptions(speed_factor=(0.9, 0.8), speed_factor_twa_deg=(90, 45)), "ascending"),
+    ):
+        with pytest.raises(RoutingError, match=match):
+            compute_route(polar, WEST, START, dest, 0.0, bad)

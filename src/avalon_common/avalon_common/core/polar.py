@@ -278,6 +278,34 @@ class Polar:
         the wind than this makes less progress to windward than beating at it."""
         return self.best_upwind(tws)[0]
 
+    def scaled(self, factor: tuple[float, ...], twa_deg: tuple[float, ...] = ()) -> Polar:
+        """This polar with every speed multiplied by ``factor``: one value for all angles, or
+        values at the true wind angles ``twa_deg`` (|TWA| degrees, ascending; linear between
+        them, held beyond). What a navigator's polar percentage does (the boat as sailed
+        against its polar); the no-go angle and best VMGs follow from the scaled speeds."""
+        f = np.asarray(factor, dtype=float)
+        a = np.asarray(twa_deg, dtype=float)
+        if f.ndim != 1 or len(f) == 0 or not np.all(np.isfinite(f)) or np.any(f <= 0.0):
+            raise PolarError("polar speed factors must be positive numbers")
+        if len(f) > 1 and (len(a) != len(f) or np.any(np.diff(a) <= 0.0)):
+            raise PolarError("polar speed factors need as many ascending wind angles (deg)")
+        if len(f) == 1 and float(f[0]) == 1.0:
+            return self
+        k = (
+            np.full(len(self.twa_grid), float(f[0]))
+            if len(f) == 1
+            else np.interp(np.degrees(self.twa_grid), a, f)
+        )
+        tag = hashlib.sha256(np.concatenate([f, a]).tobytes()).hexdigest()[:8]
+        return Polar(
+            self.twa_grid,
+            self.tws_grid,
+            self.speeds * k[None, :],
+            self.sails,
+            self.leeways,
+            f"{self.digest}*{tag}",
+        )
+
     def max_speed(self, tws: float) -> tuple[float, float]:
         """(twa rad, speed m/s) of the fastest point of sail at ``tws``."""
         angles = np.linspace(0.0, math.pi, 721)

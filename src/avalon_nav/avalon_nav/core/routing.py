@@ -52,7 +52,9 @@ class RouteOptions:
     """Routing parameters. ``step_s``: isochrone time step (s); ``heading_step_deg``: heading
     resolution; ``sector_deg``: pruning sector width seen from the start; penalties in s;
     ``max_tws_mps`` / ``max_wave_m``: limits the boat may be routed through; ``max_steps``:
-    give up after this many isochrones."""
+    give up after this many isochrones; ``speed_factor`` (at the |TWA| degrees
+    ``speed_factor_twa_deg``, or one value for all): the polar's speeds are multiplied by it
+    (:meth:`~avalon_common.core.polar.Polar.scaled`), the boat as sailed against its polar."""
 
     step_s: float = 3600.0
     heading_step_deg: float = 5.0
@@ -62,6 +64,8 @@ class RouteOptions:
     max_tws_mps: float = math.inf
     max_wave_m: float = math.inf
     max_steps: int = 2000
+    speed_factor: tuple[float, ...] = (1.0,)
+    speed_factor_twa_deg: tuple[float, ...] = ()
 
     def check(self) -> None:
         """Raise :class:`RoutingError` for a parameter out of range."""
@@ -72,6 +76,19 @@ class RouteOptions:
             (self.tack_penalty_s >= 0.0 and self.gybe_penalty_s >= 0.0, "penalties must be >= 0"),
             (self.max_tws_mps > 0.0 and self.max_wave_m > 0.0, "max_tws_mps and max_wave_m must be > 0"),
             (self.max_steps >= 1, "max_steps must be >= 1"),
+            (
+                len(self.speed_factor) >= 1 and all(0.1 <= f <= 2.0 for f in self.speed_factor),
+                "speed_factor values must be in [0.1, 2]",
+            ),
+            (
+                len(self.speed_factor) == 1 or len(self.speed_factor_twa_deg) == len(self.speed_factor),
+                "speed_factor_twa_deg needs one angle per speed_factor value",
+            ),
+            (
+                all(0.0 <= a <= 180.0 for a in self.speed_factor_twa_deg)
+                and all(np.diff(self.speed_factor_twa_deg) > 0.0),
+                "speed_factor_twa_deg must be ascending angles in [0, 180]",
+            ),
         ]
         for ok, msg in checks:
             if not ok:
@@ -167,12 +184,12 @@ class Router:
         land: LandMask | None = None,
         options: RouteOptions | None = None,
     ) -> None:
-        self.polar = polar
         self.field = field
         self.land = land
         self.opt = options or RouteOptions()
         self.opt.check()
-        self._nogo = _NoGo(polar)
+        self.polar = polar.scaled(self.opt.speed_factor, self.opt.speed_factor_twa_deg)
+        self._nogo = _NoGo(self.polar)
         self._headings = np.radians(np.arange(0.0, 360.0, self.opt.heading_step_deg))
 
     # --- one step -------------------------------------------------------------------------

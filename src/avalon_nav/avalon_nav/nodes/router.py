@@ -88,6 +88,18 @@ class RouterNode(AvalonNode):
         step = d("step_s", 3600.0, "s, isochrone time step", (60.0, 6 * 3600.0), read_only=ro)
         heading = d("heading_step_deg", 5.0, "deg, heading resolution", (0.5, 45.0), read_only=ro)
         tack = d("tack_penalty_s", 60.0, "s lost per tack or gybe", (0.0, 3600.0), read_only=ro)
+        factor = d(
+            "speed_factor",
+            [1.0],
+            "the polar's speeds are multiplied by this (one value, or one per speed_factor_twa_deg)",
+            read_only=ro,
+        )
+        factor_twa = d(
+            "speed_factor_twa_deg",
+            [90.0],
+            "deg |TWA| of the speed_factor values (linear between, held beyond; unused for one value)",
+            read_only=ro,
+        )
         max_tws = d(
             "max_tws_mps", 25.0, "m/s, strongest true wind routed through", (1.0, 100.0), read_only=ro
         )
@@ -130,6 +142,8 @@ class RouterNode(AvalonNode):
                     tack_penalty_s=tack,
                     gybe_penalty_s=tack,
                     max_tws_mps=max_tws,
+                    speed_factor=tuple(float(f) for f in factor),
+                    speed_factor_twa_deg=tuple(float(a) for a in factor_twa) if len(factor) > 1 else (),
                 ),
                 clearance_m=clearance,
                 waypoint_radius_m=radius,

@@ -46,7 +46,7 @@ from avalon_common.core.polar import default_cache_dir, load_polar
 from avalon_nav.core.landmask import LandMask
 from avalon_nav.core.passage import Destination, PassageConfig, PassageRouter, Plan
 from avalon_nav.core.replan import ReplanPolicy
-from avalon_nav.core.routing import RouteOptions, land_box
+from avalon_nav.core.routing import RouteOptions, RoutingError, land_box
 from avalon_sim.core.samples import GpsFix
 from avalon_sim.core.scenario import load_scenario
 from avalon_sim.core.simulation import Trajectory, run_closed_loop
@@ -75,7 +75,7 @@ class Passage:
     start: dict[str, float]
     destination: Destination
     weather: dict[str, Any]
-    router: dict[str, float]
+    router: dict[str, float | tuple[float, ...]]
     seed: int
     max_hours: float
     source: Path
@@ -115,13 +115,29 @@ def load_passage(name: str) -> Passage:
                 float(dest["lat_deg"]), float(dest["lon_deg"]), float(dest["radius_m"]), str(dest["name"])
             ),
             weather=dict(d["weather"]),
-            router={k: float(v) for k, v in d["router"].items()},
+            router={k: _number_or_list(v) for k, v in d["router"].items()},
             seed=int(d["seed"]),
             max_hours=float(d["max_hours"]),
             source=path,
         )
     except (KeyError, TypeError, ValueError) as exc:
         raise PassageError(f"{path}: bad passage: {exc}") from None
+
+
+def _number_or_list(v: Any) -> float | tuple[float, ...]:
+    return tuple(float(x) for x in v) if isinstance(v, list) else float(v)
+
+
+def _num(r: dict[str, float | tuple[float, ...]], key: str, default: float) -> float:
+    v = r.get(key, default)
+    if isinstance(v, tuple):
+        raise PassageError(f"router.{key} must be a number, got a list")
+    return v
+
+
+def _nums(r: dict[str, float | tuple[float, ...]], key: str, default: tuple[float, ...]) -> tuple[float, ...]:
+    v = r.get(key, default)
+    return v if isinstance(v, tuple) else (v,)
 
 
 def passage_field(p: Passage) -> weather.WeatherField:
@@ -193,12 +209,20 @@ def passage_scenario(p: Passage, grib: Path, start_offset_s: float = 0.0) -> dic
 def passage_config(p: Passage) -> PassageConfig:
     """The router's configuration from the passage's ``router`` section."""
     r = p.router
-    return PassageConfig(
-        options=RouteOptions(step_s=r.get("step_s", 3600.0)),
-        clearance_m=r.get("clearance_m", 1000.0),
-        waypoint_radius_m=r.get("waypoint_radius_m", 300.0),
-        policy=ReplanPolicy(r.get("replan_offtrack_m", 2000.0), r.get("replan_period_s", 21600.0)),
-    )
+    try:
+        options = RouteOptions(
+            step_s=_num(r, "step_s", 3600.0),
+            speed_factor=_nums(r, "speed_factor", (1.0,)),
+            speed_factor_twa_deg=_nums(r, "speed_factor_twa_deg", ()),
+        )
+        return PassageConfig(
+            options=options,
+            clearance_m=_num(r, "clearance_m", 1000.0),
+            waypoint_radius_m=_num(r, "waypoint_radius_m", 300.0),
+            policy=ReplanPolicy(_num(r, "replan_offtrack_m", 2000.0), _num(r, "replan_period_s", 21600.0)),
+        )
+    except RoutingError as exc:
+        raise PassageError(f"{p.source}: router: {exc}") from None
 
 
 @dataclass
@@ -306,7 +330,7 @@ def _track(res: PassageResult, sc: Any, traj: Trajectory) -> None:
 
 def _land_checks(res: PassageResult, p: Passage) -> None:
     """Track samples on land, and planned legs (every 1/100 of each) within the clearance."""
-    clearance = p.router.get("clearance_m", 1000.0)
+    clearance = _num(p.router, "clearance_m", 1000.0)
     box = land_box(p.start_latlon, (p.destination.lat_deg, p.destination.lon_deg))
     land = LandMask.for_box(*box, clearance_m=clearance)
     if len(res.track_lat):

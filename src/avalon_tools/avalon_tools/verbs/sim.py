@@ -114,7 +114,7 @@ def passage_setup(name: str, run_dir: Path) -> tuple[Path, dict]:
         "destination_name": d.name,
         "clock_epoch": datetime.fromtimestamp(p.start_time_s, tz=timezone.utc).isoformat(),
         "check_period_s": 10.0,
-        **{k: v for k, v in p.router.items()},
+        **{k: list(v) if isinstance(v, tuple) else v for k, v in p.router.items()},
     }
     return path, params
 
