@@ -86,3 +86,35 @@ def test_router_node_loads_a_forecast_and_publishes_the_route(procs, tmp_path: P
         assert st.waypoint_count == len(marks) + 1  # the route's points: the boat's own position too
         assert st.cross_track < 10.0 and 20_000.0 < st.distance_remaining < 25_000.0
         assert st.eta > T0 and math.isfinite(st.next_replan)
+
+
+def test_router_node_plans_with_a_polar_file_and_refuses_a_bad_one(tmp_path: Path) -> None:
+    """In process: ``polar_file`` replaces the model's polar, ``speed_factor`` scales it, a bad
+    file stops the node with the reader's one-line reason."""
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    from avalon_common.core.polar import KNOT_MPS
+    from avalon_nav.nodes.router import RouterNode
+
+    good, bad = tmp_path / "measured.csv", tmp_path / "bad.csv"
+    good.write_text("TWA\\TWS;10;20\n0;0;0\n90;4;6\n180;3;5\n")
+    bad.write_text("TWA\\TWS;10;20\n0;0;0\n90;4\n")
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    try:
+        over = [Parameter("polar_file", value=str(good)), Parameter("speed_factor", value=[0.5])]
+        node = RouterNode(context=ctx, parameter_overrides=over)
+        try:
+            router = node.router
+            # the router core plans with the file's polar scaled by the factor
+            from avalon_nav.core.routing import Router
+
+            r = Router(router.polar, UniformField.from_speed_dir(7.0, 0.0), None, router.config.options)
+            assert r.polar.speed(math.pi / 2, 10 * KNOT_MPS) == pytest.approx(0.5 * 4 * KNOT_MPS)
+        finally:
+            node.destroy_node()
+        with pytest.raises(ValueError, match=r"bad\.csv line 3: 2 cells"):
+            RouterNode(context=ctx, parameter_overrides=[Parameter("polar_file", value=str(bad))])
+    finally:
+        rclpy.try_shutdown(context=ctx)
