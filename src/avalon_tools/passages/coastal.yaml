@@ -14,6 +14,9 @@ weather:
   gusts: {speed_std_kn: 1.0, speed_tau_s: 8.0, dir_std_deg: 4.0, dir_tau_s: 40.0}
   waves: {height_m: 0.5, period_s: 3.5, towards_deg: 200.0}
 router:
+  # the stack sails at 0.944 of the model's polar (speed through the water against the polar at
+  # the true wind it met, first 10 h of the offshore passage in 1 m waves: docs/benchmarks.md)
+  speed_factor: [0.944]
   step_s: 900.0
   clearance_m: 1000.0
   waypoint_radius_m: 300.0
