@@ -28,6 +28,7 @@ from typing import Any
 
 from sensor_msgs.msg import NavSatFix
 
+from avalon_common.core.polar import PolarError, read_polar_csv
 from avalon_common.core.weather import WeatherError, read_grib
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.node import BOAT_PARAMS_FIXED, AvalonNode, PeriodicTick, declare_string_list, spin_node
@@ -87,6 +88,18 @@ class RouterNode(AvalonNode):
         step = d("step_s", 3600.0, "s, isochrone time step", (60.0, 6 * 3600.0), read_only=ro)
         heading = d("heading_step_deg", 5.0, "deg, heading resolution", (0.5, 45.0), read_only=ro)
         tack = d("tack_penalty_s", 60.0, "s lost per tack or gybe", (0.0, 3600.0), read_only=ro)
+        factor = d(
+            "speed_factor",
+            [1.0],
+            "the polar's speeds are multiplied by this (one value, or one per speed_factor_twa_deg)",
+            read_only=ro,
+        )
+        factor_twa = d(
+            "speed_factor_twa_deg",
+            [90.0],
+            "deg |TWA| of the speed_factor values (linear between, held beyond; unused for one value)",
+            read_only=ro,
+        )
         max_tws = d(
             "max_tws_mps", 25.0, "m/s, strongest true wind routed through", (1.0, 100.0), read_only=ro
         )
@@ -115,6 +128,12 @@ class RouterNode(AvalonNode):
             "boat parameter YAML for the polar ('' = defaults)",
             read_only=BOAT_PARAMS_FIXED,
         )
+        polar_file = d(
+            "polar_file",
+            "",
+            "polar CSV (qtVlm layout, e.g. from avalon polar --from-log) to plan with ('' = the model's)",
+            read_only=ro,
+        )
         try:
             config = PassageConfig(
                 options=RouteOptions(
@@ -123,14 +142,18 @@ class RouterNode(AvalonNode):
                     tack_penalty_s=tack,
                     gybe_penalty_s=tack,
                     max_tws_mps=max_tws,
+                    speed_factor=tuple(float(f) for f in factor),
+                    speed_factor_twa_deg=tuple(float(a) for a in factor_twa) if len(factor) > 1 else (),
                 ),
                 clearance_m=clearance,
                 waypoint_radius_m=radius,
                 policy=ReplanPolicy(offtrack, period),
             )
-        except RoutingError as exc:
+            model = load_polar_param(boat)
+            polar = read_polar_csv(polar_file, fallback=model) if polar_file else model
+        except (RoutingError, PolarError) as exc:
             raise ValueError(str(exc)) from None
-        self.router = PassageRouter(load_polar_param(boat), config)
+        self.router = PassageRouter(polar, config)
         self.forecast = ""
         self.fix: tuple[float, float] | None = None
         self._lock = threading.Lock()  # the router core: the worker thread plans, callbacks read and load
