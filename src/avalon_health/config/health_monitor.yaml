@@ -30,12 +30,12 @@
     stability_statistic: "bias"  # e_SI over the window: bias = |mean error| (wave yaw averages out), mean_abs = mean |error| (eq. 28 as printed)
     stability_horizon_steps: 10  # eq. 26 chained over this many IMU steps (1 = one step)
     limit_cycle_enabled: true  # flag a steering limit cycle (rudder feeding a yaw oscillation) as unstable
-    limit_cycle_window_s: 20.0  # limit-cycle window, s (holds min_half_cycles of the slowest cycle)
-    limit_cycle_rudder_amplitude_rad: 0.3  # a large rudder swing reaches this far from its slow mean, rad (the kp 8 cycle: 0.52)
+    limit_cycle_window_s: 75.0  # limit-cycle window, s (holds min_half_cycles of the slowest cycle)
+    limit_cycle_rudder_amplitude_rad: 0.2  # a large rudder swing reaches this far from zero, rad (kp 8: 0.52 stop to stop, 0.25-0.5 within the rudder travel budget)
     limit_cycle_yaw_amplitude_rad_s: 0.15  # a large yaw-rate swing reaches this far from its slow mean, rad/s
     limit_cycle_min_half_cycles: 6  # large rudder and yaw half-cycles in the window to flag
     limit_cycle_clear_half_cycles: 2  # clear at this many large half-cycles or fewer (hysteresis)
-    limit_cycle_max_half_period_s: 10.0  # longest half-cycle counted as oscillation, s
+    limit_cycle_max_half_period_s: 15.0  # longest half-cycle counted as oscillation, s
     limit_cycle_period_ratio_max: 1.5  # rudder and yaw-rate half-periods agree within this ratio
     limit_cycle_min_correlation: 0.3  # rudder-yaw rate correlation to flag (> 0: the rudder feeds the oscillation; a stable controller in waves is < 0)
     limit_cycle_clear_correlation: 0.1  # clear below this correlation (hysteresis)

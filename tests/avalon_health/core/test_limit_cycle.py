@@ -71,6 +71,31 @@ def test_clean_limit_cycle_is_flagged_within_about_three_periods():
     assert st.correlation > 0.3 and "limit cycle" in st.reason
 
 
+def test_slow_budget_limited_cycle_in_waves_is_flagged():
+    # kp 8 within the rudder travel budget: the rudder slews at its budget rate between
+    # +-0.33 rad (a triangle, period 17 s), the yaw rate follows it, and the waves add
+    # +-0.1 rad/s at 3.5 s on top (which split the yaw half-cycles now and then)
+    t = np.arange(0.0, 150.0, DT)
+    period_s, onset_s = 17.0, 10.0
+    phase = ((t - onset_s) / period_s) % 1.0
+    rudder = np.where(t >= onset_s, 0.33 * (4.0 * np.abs(phase - 0.5) - 1.0), 0.0)
+    yaw = np.zeros_like(t)
+    for k in range(1, len(t)):
+        yaw[k] = yaw[k - 1] + DT / 2.0 * (1.2 * rudder[k - 1] - yaw[k - 1])
+    rng = np.random.default_rng(3)
+    yaw += 0.1 * np.sin(2.0 * np.pi * t / 3.5) + rng.normal(0.0, 0.01, len(t))
+    det = LimitCycleDetector()
+    flags, events = drive(det, t, rudder, yaw)
+    assert not flags[t < onset_s + 2 * period_s].any()  # not before two periods
+    first = t[flags][0]
+    assert first < onset_s + 4 * period_s, first
+    assert flags[t > first].all()
+    st = det.status()
+    assert st.period_s == pytest.approx(period_s, rel=0.15)
+    assert st.correlation > 0.5
+    assert [e.to_state for e in events] == ["limit_cycle"]
+
+
 def test_wave_like_yaw_with_a_damping_rudder_is_not_flagged():
     # same period and rudder amplitude as the limit cycle, yaw rate as large: only the
     # sign of the rudder-yaw coupling differs (the rudder takes energy out)
@@ -105,9 +130,9 @@ def test_irregular_oscillation_is_not_a_limit_cycle():
 
 
 def test_flag_clears_with_hysteresis_after_the_cycle_stops():
-    t = np.arange(0.0, 120.0, DT)
-    rudder, yaw = limit_cycle(t, period_s=3.6, onset_s=5.0, end_s=60.0)
     c = LimitCycleConfig()
+    t = np.arange(0.0, 60.0 + c.window_s + 30.0, DT)
+    rudder, yaw = limit_cycle(t, period_s=3.6, onset_s=5.0, end_s=60.0)
     det = LimitCycleDetector(c)
     flags, events = drive(det, t, rudder, yaw)
     assert flags[(t > 30.0) & (t < 60.0)].all()
@@ -169,7 +194,19 @@ def test_monitor_reports_the_limit_cycle_as_unstable_without_a_predictor():
     assert not reports[50].unstable  # 5 s in: not yet three cycles
 
 
-def test_batch_stack_old_pid_kp8_is_flagged_and_counted_as_a_stability_alarm():
+@pytest.mark.parametrize(
+    ("budget_rps", "duration_s", "max_delay_s"),
+    [
+        # the default sailor: the rudder travel budget slows the cycle to a ~15-20 s weave
+        (None, 130.0, 80.0),
+        # the rudder free of the budget, as the thesis ran it: stop to stop every ~3.5 s
+        (100.0, 75.0, 25.0),
+    ],
+    ids=["default_budget", "no_budget"],
+)
+def test_batch_stack_old_pid_kp8_is_flagged_and_counted_as_a_stability_alarm(
+    budget_rps: float | None, duration_s: float, max_delay_s: float
+):
     """The default mission (0.6 m waves, gusts, current) with the old heading PID: its
     default gains for 40 s, then kp 8 / kd 0 (the limit cycle). The flag must come after
     the switch, through ``report.unstable`` (what the batch stack counts)."""
@@ -182,14 +219,12 @@ def test_batch_stack_old_pid_kp8_is_flagged_and_counted_as_a_stability_alarm():
     data = load_scenario_dict("default")
     data["traffic"] = {"ships": []}
     data["faults"] = []
-    data["sim"] = {**data["sim"], "seed": 7, "duration_s": 75.0}
+    data["sim"] = {**data["sim"], "seed": 7, "duration_s": duration_s}
     sc = load_scenario(data)
-    # the rudder free of the travel budget, as the thesis ran it: within the default budget
-    # (270 deg/min) kp 8 gives a slower heading oscillation with the rudder at +-15..19 deg,
-    # below the detector's rudder amplitude (docs/benchmarks.md, rudder effort)
     cfg = with_param(SailorConfig(), "rudder_mode", "heading_pid")
-    cfg = with_param(cfg, "shaping.travel_budget_max_rps", 100.0)
-    cfg = with_param(cfg, "shaping.travel_budget_min_rps", 100.0)
+    if budget_rps is not None:
+        cfg = with_param(cfg, "shaping.travel_budget_max_rps", budget_rps)
+        cfg = with_param(cfg, "shaping.travel_budget_min_rps", budget_rps)
     stack = StackController(sc, StackOptions(sailor=cfg))
     t_switch = 40.0
     ticks = []
@@ -208,7 +243,7 @@ def test_batch_stack_old_pid_kp8_is_flagged_and_counted_as_a_stability_alarm():
     t, cycle, unstable, residual = a[:, 0], a[:, 1] > 0, a[:, 2] > 0, a[:, 3] > 0
     assert not cycle[t < t_switch].any()
     first = t[cycle][0]
-    assert first < t_switch + 25.0, first
+    assert first < t_switch + max_delay_s, first
     assert cycle[t > first + 1.0].all()
     assert not residual.any()  # eq. 26-28 alone cannot see it
     assert (unstable == cycle).all()  # the report's stability flag carries it

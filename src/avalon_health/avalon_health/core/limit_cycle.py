@@ -84,12 +84,12 @@ class LimitCycleConfig:
     times s. ``enabled`` False keeps the detector silent."""
 
     enabled: bool = True
-    window_s: float = 20.0
-    rudder_amplitude_rad: float = 0.3
+    window_s: float = 75.0
+    rudder_amplitude_rad: float = 0.2
     yaw_amplitude_rad_s: float = 0.15
     min_half_cycles: int = 6
     clear_half_cycles: int = 2
-    max_half_period_s: float = 10.0
+    max_half_period_s: float = 15.0
     period_ratio_max: float = 1.5
     max_period_cv: float = 0.5
     min_correlation: float = 0.3
@@ -224,6 +224,14 @@ def _median(values: list[float]) -> float:
     return s[n // 2] if n % 2 else 0.5 * (s[n // 2 - 1] + s[n // 2])
 
 
+def _mean_cv(values: list[float]) -> tuple[float, float]:
+    """Mean and std / mean (NaN, NaN when empty)."""
+    if not values:
+        return math.nan, math.nan
+    m = sum(values) / len(values)
+    return m, math.sqrt(sum((v - m) ** 2 for v in values) / len(values)) / m
+
+
 class LimitCycleDetector:
     """See the module docstring: ``update(t, rudder_cmd, yaw_rate)`` per IMU sample."""
 
@@ -302,9 +310,10 @@ class LimitCycleDetector:
         big_u = self.rudder.large(c.rudder_amplitude_rad, c.max_half_period_s)
         big_r = self.yaw.large(c.yaw_amplitude_rad_s, c.max_half_period_s)
         nu, nr = len(big_u), len(big_r)
-        half_u = sum(h[1] for h in big_u) / nu if nu else math.nan
-        half_r = sum(h[1] for h in big_r) / nr if nr else math.nan
-        cv_r = math.sqrt(sum((h[1] - half_r) ** 2 for h in big_r) / nr) / half_r if nr else math.nan
+        # period and regularity from the latest min_half_cycles swings: the onset (a kick,
+        # a period still growing) must not spoil a long window that holds a slow cycle
+        half_u, _ = _mean_cv([h[1] for h in big_u[-c.min_half_cycles :]])
+        half_r, cv_r = _mean_cv([h[1] for h in big_r[-c.min_half_cycles :]])
         # the correlation costs a pass over the window: only when it can matter
         counts_set = nu >= c.min_half_cycles and nr >= c.min_half_cycles
         corr = self.correlation() if (counts_set or self.active) else math.nan

@@ -148,7 +148,8 @@ PARAM_SPECS: tuple[ParamSpec, ...] = (
     ParamSpec(
         "limit_cycle_rudder_amplitude_rad",
         _L.rudder_amplitude_rad,
-        "a large rudder swing reaches this far from its slow mean, rad (the kp 8 cycle: 0.52)",
+        "a large rudder swing reaches this far from zero, rad (kp 8: 0.52 stop to stop, 0.25-0.5 "
+        "within the rudder travel budget)",
         (0.01, 1.6),
     ),
     ParamSpec(
