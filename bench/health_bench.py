@@ -459,11 +459,17 @@ def limit_cycle_run(
     }
 
 
-@benchmark("health.limit_cycle_delay_s", unit="s", goal="<= 20 (3 cycles of ~3.5 s + margin)")
+@benchmark(
+    "health.limit_cycle_delay_s",
+    unit="s",
+    goal="<= 60 (3 periods of the ~15-20 s kp 8 cycle within the rudder travel budget)",
+)
 def limit_cycle_delay_s() -> float:
     """Old heading PID switched from its default gains to kp 8 / kd 0 at 120 s in the
     default mission (batch stack, sim seconds): switch -> first report with the limit
-    cycle flagged; worst over seeds 7, 1, 2 (NaN if one was missed or flagged before)."""
+    cycle flagged; worst over seeds 7, 1, 2 (NaN if one was missed or flagged before). The
+    default sailor's rudder travel budget slows the cycle from ~3.5 s (stop to stop) to
+    ~15-20 s; the detector needs six half-cycles of it."""
     worst = 0.0
     for seed in (7, 1, 2):
         r = limit_cycle_run(seed)

@@ -2,36 +2,51 @@
 
 The stability residual (eq. 26-28, :mod:`stability`) asks whether the boat answers the
 rudder as the model says. A controller limit cycle passes that test: the rudder does
-exactly what it is told, it is told the wrong thing. The old heading PID at kp 8 slams
-the rudder from end stop to end stop every ~3.5 s and the boat yaws +-0.5 rad/s, while
-e_SI stays at 0.010 rad/s (see the table in :mod:`stability`). This detector looks at the
-loop instead of the model.
+exactly what it is told, it is told the wrong thing. The old heading PID at kp 8 with the
+rudder free (no travel budget, as the thesis ran it) slams the rudder from end stop to end
+stop every ~3.5 s and the boat yaws +-0.5 rad/s, while e_SI stays at 0.010 rad/s (see the
+table in :mod:`stability`). Within the sailor's default rudder travel budget
+(``shaping.travel_budget_*``, 270 deg/min) the same gains give a slower weave: the rudder
+slews at the budget rate to +-0.30-0.51 rad, the heading swings +-30-40 deg, the yaw rate
++-0.33-0.46 rad/s, with a period of 16-20 s (half-periods 8-12.5 s, growing from ~13 s
+in the first minute as the budget drains). This detector looks at the loop instead of the
+model, and covers both.
 
 Inputs, per IMU sample: the commanded rudder angle (mean of both rudders, rad) and the
 measured yaw rate (rad/s). Over a sliding window of ``window_s`` it flags a sustained
 oscillation when all of these hold:
 
 1. repeated large rudder reversals: at least ``min_half_cycles`` half-cycles of the
-   command (about its slow mean, Schmitt trigger of +-``rudder_band_rad``), each shorter
-   than ``max_half_period_s`` and reaching ``rudder_amplitude_rad``;
-2. the yaw rate oscillates too: as many large half-cycles (``yaw_amplitude_rad_s``),
+   command (about zero, Schmitt trigger of +-``rudder_band_rad``), each shorter than
+   ``max_half_period_s`` and reaching ``rudder_amplitude_rad``;
+2. the yaw rate oscillates too: as many large half-cycles (``yaw_amplitude_rad_s``, about
+   its slow mean over ``detrend_s``),
 3. at the same period (mean half-periods within ``period_ratio_max`` of each other);
 4. the rudder feeds the oscillation instead of damping it: the correlation of rudder
    command and yaw rate over the window is at least ``min_correlation``.
 
-Why 4 and 5: the period is no discriminator. The kp 8 cycle is slew-limited (40 deg/s
-over +-30 deg plus a dwell at the stops) to ~3.5 s, the default mission's wave period,
-and the stable controller in waves also reverses the rudder to the stops (up to 14
-large half-cycles in 20 s in the 0.6 m sea). The difference is the energy flow. The yaw
-power the rudder delivers is ~ u r (positive rudder turns to starboard, positive yaw rate
-is to starboard): a controller holding its course against the wave yaw moment puts the
-rudder against the yaw rate (negative correlation), while a self-sustained oscillation
-must be fed by the rudder against the hull's yaw damping (u r > 0 on average). Both
-signals are high-passed (first order, ``highpass_s``) before the correlation so that a
-turn (rudder and yaw rate to the same side for ~10 s) does not count as feeding. What is
-left in 1 m waves is a controller that cannot complete a bear-away: the rudder pumps
-between the stops for a minute with the yaw rate following it (correlation up to +0.6),
-but kicked by the waves at irregular intervals. A limit cycle is a periodic orbit, so
+The window (75 s) holds six half-cycles of the slowest, budget-limited cycle (20 s
+period plus margin), ``max_half_period_s`` (15 s) its longest half-cycle, and
+``rudder_amplitude_rad`` (0.2 rad) is below its smallest swing (0.25 rad in the first
+minute). The period and the regularity (3, 5) are taken from the latest
+``min_half_cycles`` large half-cycles, not the whole window: a long window would
+otherwise keep the onset (the rudder kicked at the gain switch, 1-2 s half-cycles, the
+period still growing) for a minute and hold the flag back (seed 7: 61 s instead of 36 s).
+
+Why 4 and 5: the period is no discriminator. The free kp 8 cycle is slew-limited (40
+deg/s over +-30 deg plus a dwell at the stops) to ~3.5 s, the default mission's wave
+period, and a stable controller in waves also reverses the rudder to the stops (the
+controller without the travel budget: up to 14 large half-cycles in 20 s in the 0.6 m
+sea). The difference is the energy flow. The yaw power the rudder delivers is ~ u r
+(positive rudder turns to starboard, positive yaw rate is to starboard): a controller
+holding its course against the wave yaw moment puts the rudder against the yaw rate
+(negative correlation), while a self-sustained oscillation must be fed by the rudder
+against the hull's yaw damping (u r > 0 on average). Both signals are high-passed (first
+order, ``highpass_s``) before the correlation so that a turn (rudder and yaw rate to the
+same side for ~10 s) does not count as feeding. What is left in 1 m waves is a controller
+that cannot complete a bear-away: the rudder pumps between the stops for a minute with
+the yaw rate following it (correlation up to +0.6), but kicked by the waves at irregular
+intervals. A limit cycle is a periodic orbit, so
 5. the large yaw-rate half-periods are regular: std / mean <= ``max_period_cv``.
 
 The heading error (setpoint - heading) is not an input: the monitor does not receive
@@ -41,32 +56,43 @@ above the heading error stays at 1-2 rad for a minute too. An oscillation that d
 
 The flag goes up when 1-5 hold and clears (hysteresis) when the window holds at most
 ``clear_half_cycles`` large rudder or yaw half-cycles or the correlation falls below
-``clear_correlation``. A gap (no fresh command or IMU sample for ``max_gap_s``) resets
-the window and clears the flag: missing samples do not make an oscillation.
+``clear_correlation``: after a cycle stops the flag holds for up to one window (75 s). A
+gap (no fresh command or IMU sample for ``max_gap_s``) resets the window and clears the
+flag: missing samples do not make an oscillation.
 
 Measured (batch stack of avalon_tools, default mission: 0.6 m / 3.5 s waves, 1.5 kn
-gusts, 0.4 kn current, laps, no traffic or faults; default settings; the columns offline
-from the recorded rudder command and yaw rate, the flag from the monitor). "corr" is the
-rudder-yaw correlation in the windows where 1-3 hold (p5 / median / max), "cv" the
-period std/mean there:
+gusts, 0.4 kn current, laps, no traffic or faults; default settings, the sailor with its
+travel budget unless said; the columns offline from the recorded rudder command and yaw
+rate, the flag from the monitor). "corr" is the rudder-yaw correlation in the windows
+where 1-3 hold (p5 / median / max), "cv" the period std/mean there:
 
 ==========================================  =====================  =============  ===========
 run                                         corr                   cv             flag up
 ==========================================  =====================  =============  ===========
+nominal, 2 x 1 h (seeds 7, 1)               (1-3 never hold)                      never
+1.0 m waves, 3.5 s, 1800 s (seeds 7, 2)     (1-3 never hold)                      never
+1.0 m waves, 5 s period, 1800 s (seed 1)    (1-3 never hold)                      never
+old heading PID, kp 8, kd 0 (seeds 7, 1, 2) +0.54 / +0.81 / +0.87  <= 0.61 (p95)  33-53 s
+same, no travel budget (seed 7)             +0.65 / +0.82 / +0.84  <= 0.11 (p95)  11.3 s
+--- the controller without the travel budget, 20 s window, 0.3 rad, 10 s half-periods:
 nominal, 2 x 1 h (seeds 7, 1)               -0.30 / -0.14 / +0.02                 never
-1.0 m waves, 3.5 s, 900 s (seed 7)          -0.72 / -0.61 / +0.10                 never
-same, 1800 s (bear-away fails at 1715 s)    -0.71 / -0.56 / +0.60  >= 0.61 (p5)   never
-1.0 m waves, 5 s period, 900 s (seed 1)     (1-3 never hold)                      never
-1.0 m, 1800 s: 3.5 s (seeds 7, 2), 5 s (1)                                        never
+1.0 m waves, 3.5 s, 1800 s (bear-away fails  -0.71 / -0.56 / +0.60  >= 0.61 (p5)   never
+at 1715 s; seed 7)
 old heading PID, default gains, 2 x 1200 s  (1-3 never hold)                      never
 old heading PID, kp 8, kd 0 (limit cycle)   +0.48 / +0.67 / +0.86  <= 0.39 (p95)  11.1-12.5 s
 ==========================================  =====================  =============  ===========
 
-The kp 8 delay is from switching the gains at 120 s (seeds 7, 1, 2; ``bench/health_bench.py``
-``health.limit_cycle_delay_s``): three periods of ~3.7 s plus the first, unrecorded,
-half-cycle. Without the regularity test (5) the 1 m sea run of 1800 s raised the flag
-once at 1740 s; without the high-pass, the nominal seed 7 run raised it twice at mark
-roundings (correlation +0.20 ... +0.33).
+The kp 8 delay is from switching the gains at 120 s (``bench/health_bench.py``
+``health.limit_cycle_delay_s``): six half-cycles (three periods) plus the first,
+unrecorded, one, and the correlation over the window turning positive: 3 x 3.7 s without
+the budget, 3 x 11-18 s with it. Without the travel budget, the regularity test (5)
+stopped the 1 m sea run of 1800 s from raising the flag once at 1740 s, and the high-pass
+the nominal seed 7 run twice at mark roundings (correlation +0.20 ... +0.33). With the
+budget the stable controller's rudder no longer reverses to +-0.2 rad six times within
+15 s half-periods in these seas (nor to +-0.1 rad: 1-3 never hold in the five runs above
+with ``rudder_amplitude_rad`` 0.1 either; at most 4 large rudder half-cycles in a window,
+1 m waves), so 1-3 already keep it quiet there; 4 and 5 stay for steeper seas and hard
+manoeuvres.
 """
 
 from __future__ import annotations
