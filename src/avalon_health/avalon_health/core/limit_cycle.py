@@ -7,10 +7,10 @@ rudder free (no travel budget, as the thesis ran it) slams the rudder from end s
 stop every ~3.5 s and the boat yaws +-0.5 rad/s, while e_SI stays at 0.010 rad/s (see the
 table in :mod:`stability`). Within the sailor's default rudder travel budget
 (``shaping.travel_budget_*``, 270 deg/min) the same gains give a slower weave: the rudder
-slews at the budget rate to +-0.30-0.51 rad, the heading swings +-30-40 deg, the yaw rate
-+-0.33-0.46 rad/s, with a period of 16-20 s (half-periods 8-12.5 s, growing from ~13 s
-in the first minute as the budget drains). This detector looks at the loop instead of the
-model, and covers both.
+swings to +-0.30-0.51 rad, the heading +-50-65 deg (integrated yaw rate), the yaw rate
++-0.33-0.46 rad/s, with a period of 16-20 s (half-periods 8-12.5 s, ~13 s periods in the
+first minute after the gain switch; 240 s runs, seeds 7, 1, 2). This detector looks at the
+loop instead of the model, and covers both.
 
 Inputs, per IMU sample: the commanded rudder angle (mean of both rudders, rad) and the
 measured yaw rate (rad/s). Over a sliding window of ``window_s`` it flags a sustained
@@ -27,11 +27,11 @@ oscillation when all of these hold:
 
 The window (75 s) holds six half-cycles of the slowest, budget-limited cycle (20 s
 period plus margin), ``max_half_period_s`` (15 s) its longest half-cycle, and
-``rudder_amplitude_rad`` (0.2 rad) is below its smallest swing (0.25 rad in the first
+``rudder_amplitude_rad`` (0.2 rad) is below its smallest swing (0.22 rad in the first
 minute). The period and the regularity (3, 5) are taken from the latest
 ``min_half_cycles`` large half-cycles, not the whole window: a long window would
 otherwise keep the onset (the rudder kicked at the gain switch, 1-2 s half-cycles, the
-period still growing) for a minute and hold the flag back (seed 7: 61 s instead of 36 s).
+period still growing) for a minute and hold the flag back (seed 7, 60 s window: 61 s instead of 36 s).
 
 Why 4 and 5: the period is no discriminator. The free kp 8 cycle is slew-limited (40
 deg/s over +-30 deg plus a dwell at the stops) to ~3.5 s, the default mission's wave
