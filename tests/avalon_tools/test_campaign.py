@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from avalon_sim.core.scenario import load_scenario
@@ -68,6 +69,11 @@ def test_every_run_builds_a_valid_scenario_with_its_ships_and_fault():
         assert len(sc.faults) == (0 if spec.params["fault"] == "none" else 1)
         wp = sc.frame.to_ned(sc.route.waypoints[0].lat, sc.route.waypoints[0].lon)
         assert math.isclose(math.hypot(*wp), 60.0, rel_tol=1e-6)
+        for ship in data["traffic"]["ships"]:
+            # outside its safety radius at the start, unless already passing 0.9 along the leg
+            sx, sy = cp._ship_track(ship, np.zeros(1))
+            along = math.hypot(ship["passes_through"]["x_m"], ship["passes_through"]["y_m"]) / 60.0
+            assert math.hypot(sx[0], sy[0]) >= cp.safety_radius_m(ship) - 1e-6 or along >= 0.9 - 1e-9
 
 
 def test_a_run_that_raises_is_a_row_with_its_error(monkeypatch):
@@ -120,6 +126,20 @@ def test_summary_counts_by_condition():
     assert table["wind 20-25 kn"]["detected"] == 1.0 and table["wind 20-25 kn"]["delay_median_s"] == 2.0
     assert table["fault none"]["false_alarms_per_run"] == 1.0
     assert "| all | 2 |" in cp.format_summary(cp.summarize(rows))
+    # the second run's ships: a contact on the first (overtaken), a clear pass on the second
+    rows[1].update(
+        encounter_ship0="overtaking",
+        cpa_ship0_m=3.0,
+        contact_ship0=True,
+        encounter_ship1="head_on",
+        cpa_ship1_m=80.0,
+        contact_ship1=False,
+        collision_causes="overtaken",
+    )
+    enc = {r["encounter"]: r for r in cp.encounter_table(rows)}
+    assert enc["overtaking"]["contacts"] == enc["overtaking"]["overtaken"] == 1
+    assert enc["head_on"]["ships"] == 1 and enc["head_on"]["contacts"] == 0
+    assert enc["head_on"]["cpa_median_m"] == 80.0 and enc["crossing_port"]["ships"] == 0
 
 
 def test_the_shipped_campaigns_are_valid():
@@ -127,3 +147,85 @@ def test_the_shipped_campaigns_are_valid():
 
     sizes = {n: len(cp.expand(cp.load_campaign(campaign_path(n)))) for n in ("quick", "robustness", "suites")}
     assert sizes == {"quick": 20, "robustness": 1000, "suites": 19}
+
+
+def test_a_raised_row_and_a_finished_row_share_a_parquet_table(tmp_path, monkeypatch):
+    import pyarrow.parquet as pq
+
+    from avalon_tools import campaign_runner as cr
+
+    spec = cp.expand(cp.parse_campaign(SPEC))[0]
+
+    def finished(row, _spec):
+        row.update(completed=True, contact_ship0=False, tacks=2, collisions=0)
+
+    monkeypatch.setattr(cp, "_fill", finished)
+    ok = cp.run_one(spec)
+    monkeypatch.setattr(cp, "_fill", lambda _row, _spec: 1 / 0)
+    bad = cp.run_one(spec)
+    assert bad["error"].startswith("ZeroDivisionError") and bad["completed"] is None
+    for order in ([ok, bad], [bad, ok]):  # either one first fixes the column types
+        cr._write(tmp_path / "t.parquet", order)
+        table = pq.read_table(tmp_path / "t.parquet").to_pylist()
+        assert [r["completed"] for r in table] == [r["completed"] for r in order]
+        assert [r["contact_ship0"] for r in table] == [r["contact_ship0"] for r in order]
+
+
+SHIP = {"length_m": 200.0, "beam_m": 200.0 / 7.0, "course_deg": 90.0, "speed_kn": 10.0}
+
+
+def _passing_at(x_m):
+    return {**SHIP, "passes_through": {"x_m": x_m, "y_m": 0.0, "t_s": 30.0}}
+
+
+def test_a_wide_abeam_pass_of_a_long_ship_is_no_contact_a_hit_is():
+    t = np.arange(0.0, 60.0, 0.1)
+    # we lie still at the origin heading north (3.95 x 1 m); a 200 m ship (beam 28.6 m)
+    # steams east across our bow, its track x_m north of us
+    own = (np.zeros_like(t), np.zeros_like(t), np.zeros_like(t))
+    size = (3.95, 1.0)
+    # 50 m: centres 50 m apart abeam (under 2 m + half its length: a collision by the
+    # centre-distance rule), hulls 50 - 14.3 - 2 m apart
+    cpa, t_contact = cp.ship_pass(t, own, size, _passing_at(50.0))
+    assert math.isclose(cpa, 50.0, abs_tol=1e-6) and cpa < 2.0 + SHIP["length_m"] / 2.0
+    assert math.isnan(t_contact)
+    # 14 m: its side (14.3 m off its centre line) runs over our bow (1.98 m ahead)
+    cpa, t_contact = cp.ship_pass(t, own, size, _passing_at(14.0))
+    assert cpa < 2.0 + SHIP["length_m"] / 2.0
+    # its bow (100 m ahead of its centre, 5.14 m/s) reaches our track at t = 30 - 100 / 5.14 s
+    assert math.isclose(t_contact, 30.0 - (100.0 + 0.5) / (10.0 * cp.KNOT), abs_tol=0.11)
+    # 17 m: 0.7 m clear of the bow
+    assert math.isnan(cp.ship_pass(t, own, size, _passing_at(17.0))[1])
+
+
+def test_hull_rectangles_touch_by_orientation():
+    # two 4 x 1 m hulls, centres 2.4 m apart along x
+    z = np.zeros(1)
+    east = z + math.pi / 2
+    other = (z + 2.4, z, east)  # its length along y
+    assert not cp.hulls_touch((z, z, east), (4.0, 1.0), other, (4.0, 1.0))[0]  # side by side
+    assert cp.hulls_touch((z, z, z), (4.0, 1.0), other, (4.0, 1.0))[0]  # our bow into its side
+
+
+def test_collision_causes():
+    t = np.arange(0.0, 100.0, 0.1)
+    moving = (t * 2.0, np.zeros_like(t))  # 2 m/s north along x
+    fast, still = np.full_like(t, 2.0), np.zeros_like(t)
+    # a 60 m ship crossing from the east, through (120, 0) at 60 s: far at the start
+    cross = {**SHIP, "length_m": 60.0, "beam_m": 60.0 / 7.0, "course_deg": 270.0}
+    cross["passes_through"] = {"x_m": 120.0, "y_m": 0.0, "t_s": 60.0}
+    ships = [cross]
+
+    def cause(speed, encounters=("crossing_port",), fault=None, ships=ships):
+        return cp.collision_cause(t, moving, speed, ships, list(encounters), 0, 60.0, fault)
+
+    assert cause(fast) == "avoidance"
+    assert cause(still) == "stalled"
+    assert cause(fast, ("overtaking",)) == "overtaken"
+    assert cause(fast, fault=(20.0, 40.0)) == "fault"  # ended 20 s before: still counts
+    assert cause(fast, fault=(10.0, 25.0)) == "avoidance"  # ended 35 s before
+    # a second ship 10 m off our track at the same time
+    near = {**cross, "passes_through": {"x_m": 110.0, "y_m": 10.0, "t_s": 55.0}}
+    assert cause(fast, ("crossing_port", "head_on"), ships=[cross, near]) == "several_ships"
+    close = {**cross, "passes_through": {"x_m": 10.0, "y_m": 0.0, "t_s": 1.0}}
+    assert cause(fast, ships=[close]) == "started_close"

@@ -22,7 +22,17 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from .core.campaign import COLUMNS, Campaign, RunSpec, expand, format_summary, run_one, summarize
+from .core.campaign import (
+    COLUMNS,
+    Campaign,
+    RunSpec,
+    encounter_table,
+    expand,
+    format_encounters,
+    format_summary,
+    run_one,
+    summarize,
+)
 
 RESULTS = "results.parquet"
 PARTS = "results.parts"
@@ -203,9 +213,9 @@ def run_campaign(
 
 
 def write_summary(rows: Sequence[dict[str, Any]], out_dir: str | Path) -> str:
-    """Write ``summary.md`` and ``summary.png`` (completion and time ratio against wind speed
-    and sea state, CPA per encounter type, detection delay per fault) next to the table;
-    returns the Markdown table."""
+    """Write ``summary.md`` (the condition table, then the encounter table) and
+    ``summary.png`` (completion and time ratio against wind speed and sea state, CPA per
+    encounter type, detection delay per fault) next to the table; returns the Markdown."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -213,7 +223,7 @@ def write_summary(rows: Sequence[dict[str, Any]], out_dir: str | Path) -> str:
     import numpy as np
 
     out = Path(out_dir)
-    text = format_summary(summarize(rows))
+    text = format_summary(summarize(rows)) + "\n\n" + format_encounters(encounter_table(rows))
     (out / "summary.md").write_text(text + "\n")
     ok = [r for r in rows if not r.get("error")]
     fig, ax = plt.subplots(2, 3, figsize=(15, 8))

@@ -248,6 +248,26 @@ def test_stability_flag_reaches_the_report():
     assert r.stability is not None and r.stability.unstable and r.level == Level.WARN
 
 
+def test_stability_residual_pauses_without_a_good_gps_speed(sailing):
+    # a predictor that is right for a moving boat and wrong (by 0.2 rad/s) for one at rest:
+    # what the model does when the speed through the water is unknown (u = v = 0)
+    seen = []
+
+    def predictor(x, t, dt):
+        seen.append((t, x.u))
+        return x.yaw_rate if x.u > 0.5 else x.yaw_rate + 0.2
+
+    s = streams(sailing, gps=[("stale", 100.0, 140.0)], gps_vel=[("stale", 100.0, 140.0)])
+    mon = HealthMonitor(predictor=predictor)
+    mon.feed_command(0.0, 0.0, 0.0, 0.0)
+    reports = drive(mon, merge(**s), 0.1)
+    assert FaultKind.STALE in first(reports, lambda r: r.t > 110.0).sensors["gps"].faults
+    assert not any(r.stability.unstable for r in reports)
+    assert seen and all(u > 0.5 for _t, u in seen)  # never predicted at rest
+    assert not any(105.0 < t < 140.0 for t, _u in seen)  # paused while the GPS is stale
+    assert any(t > 150.0 for t, _u in seen)  # and back with it
+
+
 def test_bad_input_raises():
     mon = HealthMonitor()
     with pytest.raises(HealthError, match="unknown sensor"):

@@ -396,20 +396,24 @@ class HealthMonitor:
     def _update_stability(self, t: float, heading: float, yaw_rate: float) -> None:
         if self.stability is None:
             return
+        sog, cog = self.gps_vel[1], self.gps_vel[2]
+        gps_good = self._fresh(self.gps_vel[0], t) and self._sensor_ok("gps")
+        # the model's yaw moment scales with the speed through the water, which only the GPS
+        # gives: without a good one (lost, stale, faulted) the prediction would be that of a
+        # boat at rest (u = v = 0) and the residual would flag every turn, so it pauses; a
+        # monitor configured without a GPS predicts at rest throughout
         usable = (
             self._sensor_ok("imu")
             and self._fresh(self.wind[0], t)
             and self._sensor_ok("wind")
             and math.isfinite(self.command[0])
+            and ("gps" not in self.checkers or (gps_good and math.isfinite(sog) and math.isfinite(cog)))
         )
         if not usable:
             self.stability.reset()
             return
-        sog, cog = (
-            (self.gps_vel[1], self.gps_vel[2])
-            if (self._fresh(self.gps_vel[0], t) and self._sensor_ok("gps"))
-            else (math.nan, math.nan)
-        )
+        if not gps_good:
+            sog, cog = math.nan, math.nan
         left, right = self._rudder_inputs()
         sail = self.measured_sail if math.isfinite(self.measured_sail) else self.command[3]
         inputs = yaw_inputs_from_measurements(

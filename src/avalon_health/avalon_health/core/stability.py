@@ -88,6 +88,12 @@ old heading PID, default gains, 2 x 1200 s        seeds 7, 1                    
 old heading PID, kp 8, kd 0 from 120 s            seeds 7, 1, 2                   11.1-12.5 s
 ================================================  ==============================  ==========
 
+The residual pauses (its window dropped) while the GPS speed is not good (lost, stale or
+flagged) when the monitor has a GPS: the model's yaw moment needs the speed through the
+water, and at u = v = 0 it predicts a boat at rest, so every turn of the GPS outage
+became a residual of 0.11-0.22 rad/s and a flag 8-12 s into it (in the robustness campaign's
+GPS zero, freeze and dropout runs, with and without the boat perturbations).
+
 The predictor is injected: any ``YawPredictor`` callable ``(inputs, t, dt) -> r_{k+1}``;
 if it also has ``prepare(inputs) -> inputs`` that is applied once per sample (e.g. the
 sway estimate), and ``predict_many(inputs, yaw_rates, t, dt)`` is used for the chains of

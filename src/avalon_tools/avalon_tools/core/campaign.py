@@ -21,7 +21,14 @@ on the worker or the order. Parameters (:data:`PARAMS`, defaults in brackets) bu
 scenario from :data:`avalon_tools.core.evaluation.BASE`: one leg of ``leg_m`` at ``twa_deg``
 from the wind (0 = dead upwind), out and back with ``return``; ships cross that leg with a
 random COLREG geometry (head-on, crossing from either side, overtaking) at a random point
-and time; one fault of a kind in :data:`FAULTS` at ``fault_time_s``.
+and time, each starting outside its safety radius; one fault of a kind in :data:`FAULTS` at
+``fault_time_s``.
+
+Scoring: a collision is a hull contact (our hull and the ship's, oriented rectangles of
+length x beam, overlapping at a control period; :func:`ship_pass`), with its cause
+(:func:`collision_cause`); the closest approach centre to centre is its own column. A false
+alarm is a sensor or rudder alarm on a part that is not faulty (or before its fault); the
+stability flag, which names no part, is counted apart (residual and limit cycle).
 """
 
 from __future__ import annotations
@@ -40,7 +47,8 @@ import numpy as np
 from .errors import CliError
 
 KNOT = 1852.0 / 3600.0
-OWN_HALF_LENGTH_M = 2.0  # our hull half length: a ship closer than this plus its own half length hits us
+# a ship record without a beam gets length / this (merchant hulls: L/B about 6-7)
+LENGTH_BEAM_RATIO = 7.0
 MAX_SHIPS = 5
 
 Value = float | int | str | bool
@@ -220,12 +228,28 @@ def expand(c: Campaign) -> list[RunSpec]:
 # --------------------------------------------------------------------------------------
 
 
+def safety_radius_m(ship: Mapping[str, Any]) -> float:
+    """The avoidance's enlarged radius around a ship of known size (m): our radius plus the
+    safety margin (``AvoidanceParams`` defaults) plus half the ship's hull diagonal (the
+    tracker's contact radius)."""
+    from avalon_nav.core.avoidance import AvoidanceParams
+
+    a = AvoidanceParams()
+    length = float(ship["length_m"])
+    beam = float(ship.get("beam_m", length / LENGTH_BEAM_RATIO))
+    return a.own_radius_m + a.safety_margin_m + 0.5 * math.hypot(length, beam)
+
+
 def _ship(
     rng: np.random.Generator, k: int, enc: str, leg: tuple[float, float], bearing: float, t_leg: float
 ) -> dict[str, Any]:
-    """A ship meeting us on the first leg (end ``leg`` m, ``bearing`` rad) in geometry ``enc``."""
+    """A ship meeting us on the first leg (end ``leg`` m, ``bearing`` rad) in geometry ``enc``:
+    it passes the point ``frac`` along the leg when the polar estimate puts us there.
+
+    Every ship starts outside its safety radius (:func:`safety_radius_m`) of our start, so
+    that no encounter is lost before the first AIS report: the start lies
+    ``frac * |leg - v t_leg|`` from us, and ``frac`` is raised (at most to 0.9) until it does."""
     frac = float(rng.uniform(0.25, 0.75))
-    px, py = leg[0] * frac, leg[1] * frac
     if enc == "head_on":
         course, speed_kn = bearing + math.pi + math.radians(rng.uniform(-8.0, 8.0)), rng.uniform(6.0, 14.0)
     elif enc == "crossing_starboard":  # from our starboard side, heading to port
@@ -235,17 +259,22 @@ def _ship(
     else:  # overtaking: from astern, faster than any sailing speed
         course, speed_kn = bearing + math.radians(rng.uniform(-10.0, 10.0)), rng.uniform(12.0, 18.0)
     length = float(rng.uniform(20.0, 150.0))
-    return {
+    ship: dict[str, Any] = {
         "mmsi": 200_000_001 + k,
         "name": f"SHIP {k}",
         "class": "A",
         "ship_type": 70,
         "length_m": length,
-        "beam_m": length / 7.0,
+        "beam_m": length / LENGTH_BEAM_RATIO,
         "course_deg": math.degrees(course) % 360.0,
         "speed_kn": float(speed_kn),
-        "passes_through": {"x_m": px, "y_m": py, "t_s": float(frac * t_leg)},
     }
+    run = float(speed_kn) * KNOT * t_leg
+    start_per_frac = math.hypot(leg[0] - run * math.cos(course), leg[1] - run * math.sin(course))
+    if start_per_frac > 0.0:
+        frac = min(max(frac, safety_radius_m(ship) / start_per_frac), max(frac, 0.9))
+    ship["passes_through"] = {"x_m": leg[0] * frac, "y_m": leg[1] * frac, "t_s": float(frac * t_leg)}
+    return ship
 
 
 def build_scenario(spec: RunSpec) -> tuple[dict[str, Any], list[str]]:
@@ -352,13 +381,17 @@ COLUMNS = (
     "ships",
     *(f"cpa_ship{k}_m" for k in range(MAX_SHIPS)),
     *(f"encounter_ship{k}" for k in range(MAX_SHIPS)),
+    *(f"contact_ship{k}" for k in range(MAX_SHIPS)),
     "min_cpa_m",
     "collisions",
+    "collision_causes",
     "fault_kind",
     "fault_target",
     "fault_start_s",
     "detect_delay_s",
     "false_alarms",
+    "stability_flags",
+    "limit_cycle_flags",
     "periods",
     "sim_s",
     "avoidance_decisions",
@@ -381,15 +414,118 @@ def _ship_track(ship: Mapping[str, Any], t: np.ndarray) -> tuple[np.ndarray, np.
     return float(pt["x_m"]) + v * math.cos(course) * dt, float(pt["y_m"]) + v * math.sin(course) * dt
 
 
+def hulls_touch(
+    a: tuple[np.ndarray, np.ndarray, np.ndarray],
+    a_size: tuple[float, float],
+    b: tuple[np.ndarray, np.ndarray, np.ndarray],
+    b_size: tuple[float, float],
+) -> np.ndarray:
+    """Whether two hulls overlap, per sample: each an oriented rectangle of (length, beam) m
+    centred at its NED position (x, y) m with its compass heading (rad) along the length.
+
+    Separating axis test over the four edge normals, vectorised over the samples."""
+    ax, ay, ah = (np.asarray(v, dtype=float) for v in a)
+    bx, by, bh = (np.asarray(v, dtype=float) for v in b)
+    dx, dy = bx - ax, by - ay
+    # unit vectors: along (cos h, sin h) and across (-sin h, cos h) each hull, NED
+    axes = [
+        (np.cos(ah), np.sin(ah)),
+        (-np.sin(ah), np.cos(ah)),
+        (np.cos(bh), np.sin(bh)),
+        (-np.sin(bh), np.cos(bh)),
+    ]
+    half = (a_size[0] / 2.0, a_size[1] / 2.0, b_size[0] / 2.0, b_size[1] / 2.0)
+    touch = np.ones(np.broadcast(dx, ah, bh).shape, dtype=bool)
+    for lx, ly in axes:
+        reach = sum(h * np.abs(ux * lx + uy * ly) for h, (ux, uy) in zip(half, axes, strict=True))
+        touch &= np.abs(dx * lx + dy * ly) <= reach
+    return touch
+
+
+def ship_pass(
+    t: np.ndarray,
+    own: tuple[np.ndarray, np.ndarray, np.ndarray],
+    own_size: tuple[float, float],
+    ship: Mapping[str, Any],
+) -> tuple[float, float]:
+    """One scenario ship against our track (times ``t`` s, NED x, y m, compass heading rad):
+    the closest approach centre to centre (m) and the first time (s) the hulls touched
+    (NaN: never).
+
+    The ship's hull is its ``length_m`` x ``beam_m`` (beam: length / LENGTH_BEAM_RATIO when
+    the record has none) along its course. Sampled at the control period: a ship moves along
+    its length, so at 10 Hz and under 20 m/s relative speed it cannot step over a hull."""
+    sx, sy = _ship_track(ship, t)
+    d = np.hypot(own[0] - sx, own[1] - sy)
+    if not d.size:
+        return math.nan, math.nan
+    length = float(ship["length_m"])
+    beam = float(ship.get("beam_m", length / LENGTH_BEAM_RATIO))
+    course = np.full(d.shape, math.radians(float(ship["course_deg"])))
+    touch = hulls_touch(own, own_size, (sx, sy, course), (length, beam))
+    return float(d.min()), float(t[np.argmax(touch)]) if touch.any() else math.nan
+
+
+# why a collision happened, in the order they are tried (the first that applies is the cause)
+COLLISION_CAUSES = ("started_close", "stalled", "overtaken", "fault", "several_ships", "avoidance")
+STALL_SPEED_MPS = 0.5  # slower than this over the STALL_WINDOW_S before contact: cannot manoeuvre
+STALL_WINDOW_S = 30.0
+
+
+def collision_cause(
+    t: np.ndarray,
+    own_xy: tuple[np.ndarray, np.ndarray],
+    speed_mps: np.ndarray,
+    ships: Sequence[Mapping[str, Any]],
+    encounters: Sequence[str],
+    k: int,
+    t_contact: float,
+    fault: tuple[float, float] | None,
+) -> str:
+    """The cause (one of :data:`COLLISION_CAUSES`) of ship ``k`` touching our hull at
+    ``t_contact`` s, from our track (times ``t`` s, NED m, speed through the water m/s), the
+    scenario's ships and their encounter types and the fault's active interval (s):
+
+    * ``started_close``: the ship started inside its safety radius (the avoidance had lost
+      the encounter before it began);
+    * ``stalled``: we were slower than STALL_SPEED_MPS on average over the STALL_WINDOW_S
+      before (in irons or becalmed: no steerage to get out of the way);
+    * ``overtaken``: run down from astern;
+    * ``fault``: a fault was active within STALL_WINDOW_S before the contact;
+    * ``several_ships``: another ship was inside its safety radius of us then too;
+    * ``avoidance``: none of these."""
+    ship = ships[k]
+    sx0, sy0 = _ship_track(ship, t[:1])
+    if math.hypot(float(own_xy[0][0] - sx0[0]), float(own_xy[1][0] - sy0[0])) < safety_radius_m(ship):
+        return "started_close"
+    before = (t >= t_contact - STALL_WINDOW_S) & (t <= t_contact)
+    if float(np.mean(speed_mps[before])) < STALL_SPEED_MPS:
+        return "stalled"
+    if encounters[k] == "overtaking":
+        return "overtaken"
+    if fault is not None and fault[0] <= t_contact and fault[1] >= t_contact - STALL_WINDOW_S:
+        return "fault"
+    for j, other in enumerate(ships):
+        if j == k:
+            continue
+        ox, oy = _ship_track(other, t[before])
+        if np.any(np.hypot(own_xy[0][before] - ox, own_xy[1][before] - oy) < safety_radius_m(other)):
+            return "several_ships"
+    return "avoidance"
+
+
 def run_one(spec: RunSpec) -> dict[str, Any]:
     """Run one campaign run with the batch stack; the result row (``error`` set and the
     outcome columns NaN if the run raised)."""
     t0 = time.perf_counter()
     row: dict[str, Any] = {c: math.nan for c in COLUMNS}
     row.update(run_id=spec.run_id, family=spec.family, seed=spec.seed, error="")
+    # a boolean column is null, not NaN, until set: Parquet cannot mix NaN into booleans
+    row["completed"] = None
     for k in range(MAX_SHIPS):
         row[f"encounter_ship{k}"] = ""
-    row.update(fault_kind="", fault_target="")
+        row[f"contact_ship{k}"] = None
+    row.update(fault_kind="", fault_target="", collision_causes="")
     row.update({f"p_{k}": v for k, v in spec.params.items()})
     try:
         _fill(row, spec)
@@ -428,20 +564,41 @@ def _fill(row: dict[str, Any], spec: RunSpec) -> None:
         solver_saturated=stack.solver_cases.get("saturated", 0),
         solver_iterations_mean=stack.solver_iterations / max(1, sum(stack.solver_cases.values())),
     )
-    t, x, y = arr["t"], arr["x"], arr["y"]  # the run ends at the last mark
-    collisions = 0
-    cpas = []
-    for k, (ship, enc) in enumerate(zip(data["traffic"]["ships"], encounters, strict=True)):
-        sx, sy = _ship_track(ship, t)
-        d = np.hypot(x - sx, y - sy)
-        cpa = float(d.min()) if d.size else math.nan
+    _fill_ships(row, data, encounters, arr)
+    _fill_faults(row, data, stack)
+
+
+def _fill_ships(
+    row: dict[str, Any], data: Mapping[str, Any], encounters: Sequence[str], arr: Mapping[str, Any]
+) -> None:
+    """Per ship its closest approach centre to centre, whether its hull touched ours and
+    why (:func:`collision_cause`); our hull is the nominal boat's length x beam."""
+    t = np.asarray(arr["t"])
+    own = (np.asarray(arr["x"]), np.asarray(arr["y"]), np.asarray(arr["heading"]))  # to the last mark
+    speed = np.hypot(np.asarray(arr["u"]), np.asarray(arr["v"]))
+    boat = _nominal_boat()
+    ships = data["traffic"]["ships"]
+    faults = data["faults"]
+    fault = (
+        (
+            float(faults[0]["start_s"]),
+            float(faults[0]["start_s"]) + float(faults[0].get("duration_s", math.inf)),
+        )
+        if faults
+        else None
+    )
+    cpas, causes = [], []
+    for k, (ship, enc) in enumerate(zip(ships, encounters, strict=True)):
+        cpa, t_contact = ship_pass(t, own, (boat.length_m, boat.beam_m), ship)
         row[f"cpa_ship{k}_m"] = cpa
         row[f"encounter_ship{k}"] = enc
+        row[f"contact_ship{k}"] = math.isfinite(t_contact)
         cpas.append(cpa)
-        collisions += int(cpa < OWN_HALF_LENGTH_M + float(ship["length_m"]) / 2.0)
+        if math.isfinite(t_contact):
+            causes.append(collision_cause(t, own[:2], speed, ships, encounters, k, t_contact, fault))
     row["min_cpa_m"] = min(cpas) if cpas else math.nan
-    row["collisions"] = collisions
-    _fill_faults(row, data, stack)
+    row["collisions"] = len(causes)
+    row["collision_causes"] = " ".join(causes)
 
 
 def _fill_faults(row: dict[str, Any], data: Mapping[str, Any], stack: Any) -> None:
@@ -462,15 +619,21 @@ def _fill_faults(row: dict[str, Any], data: Mapping[str, Any], stack: Any) -> No
                 None,
             )
         row["detect_delay_s"] = det - start if det is not None and det >= start else math.nan
-    # a false alarm: an alarm on anything but the faulty part, or on it before the fault
-    false = 0
+    # a false alarm: a sensor or rudder alarm on anything but the faulty part, or on it
+    # before the fault. The stability flag names no part (it says the boat does not answer
+    # its rudders as the model predicts, or the steering cycles lock to lock): its onsets are
+    # counted apart, by cause, whatever the fault
+    false = residual = cycles = 0
     for e in stack.events:
         if e.kind != "fault_detected":
             continue
         name = e.text.split(":")[0].split(" ")[0]
-        if name != target or e.t < start:
+        if name == "stability":
+            cycles += int("limit cycle" in e.text)
+            residual += int("limit cycle" not in e.text)
+        elif name != target or e.t < start:
             false += 1
-    row["false_alarms"] = false
+    row.update(false_alarms=false, stability_flags=residual, limit_cycle_flags=cycles)
 
 
 # --------------------------------------------------------------------------------------
@@ -490,8 +653,9 @@ def _band(v: float, edges: Sequence[float], unit: str) -> str:
 
 def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     """The robustness table: per condition (all; wind band; wave band; fault kind; ships)
-    the runs, failures (raised), completion rate, median time ratio, collisions, runs with
-    ships, fault detection rate and median delay, false alarms per run."""
+    the runs, failures (raised), completion rate, median time ratio, collisions (hull
+    contacts), runs with ships, fault detection rate and median delay, false alarms (sensor
+    and rudder alarms) per run, and stability-residual and limit-cycle flags per run."""
     ok = [r for r in rows if not r.get("error")]
     groups: dict[str, list[Mapping[str, Any]]] = {"all": ok}
     for r in ok:
@@ -521,6 +685,8 @@ def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
                 "detected": len(delays) / len(faulty) if faulty else math.nan,
                 "delay_median_s": float(np.median(delays)) if delays else math.nan,
                 "false_alarms_per_run": float(np.mean([int(r["false_alarms"]) for r in rs])),
+                "stability_flags_per_run": float(np.mean([int(r.get("stability_flags", 0)) for r in rs])),
+                "limit_cycles_per_run": float(np.mean([int(r.get("limit_cycle_flags", 0)) for r in rs])),
             }
         )
     out.insert(1, {"condition": "raised", "runs": len(rows) - len(ok)})
@@ -540,8 +706,50 @@ def format_summary(table: Sequence[Mapping[str, Any]]) -> str:
         "detected",
         "delay_median_s",
         "false_alarms_per_run",
+        "stability_flags_per_run",
+        "limit_cycles_per_run",
+    )
+    return _markdown(cols, table)
+
+
+def encounter_table(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """Per encounter type: ships, the median and 10th percentile of the closest approach
+    (centre to centre, m), hull contacts, and the contacts by cause (:data:`COLLISION_CAUSES`:
+    the causes of a run's contacts are listed in ship order in ``collision_causes``)."""
+    by: dict[str, list[tuple[float, bool, str]]] = {e: [] for e in ENCOUNTERS}
+    for r in rows:
+        if r.get("error"):
+            continue
+        causes = iter(str(r.get("collision_causes", "")).split())
+        for k in range(MAX_SHIPS):
+            enc = r.get(f"encounter_ship{k}")
+            if enc:
+                hit = bool(r.get(f"contact_ship{k}"))
+                by[enc].append((float(r[f"cpa_ship{k}_m"]), hit, next(causes, "?") if hit else ""))
+    out = []
+    for enc, ships in by.items():
+        cpa = np.array([c for c, _h, _w in ships])
+        row: dict[str, Any] = {
+            "encounter": enc,
+            "ships": len(ships),
+            "cpa_median_m": float(np.median(cpa)) if cpa.size else math.nan,
+            "cpa_p10_m": float(np.percentile(cpa, 10)) if cpa.size else math.nan,
+            "contacts": sum(1 for _c, h, _w in ships if h),
+        }
+        for cause in COLLISION_CAUSES:
+            row[cause] = sum(1 for _c, _h, w in ships if w == cause)
+        out.append(row)
+    return out
+
+
+def format_encounters(table: Sequence[Mapping[str, Any]]) -> str:
+    """The encounter table as Markdown."""
+    return _markdown(
+        ("encounter", "ships", "cpa_median_m", "cpa_p10_m", "contacts", *COLLISION_CAUSES), table
     )
 
+
+def _markdown(cols: Sequence[str], table: Sequence[Mapping[str, Any]]) -> str:
     def fmt(v: Any) -> str:
         if isinstance(v, float):
             return "" if math.isnan(v) else f"{v:.3g}"
