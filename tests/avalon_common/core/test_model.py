@@ -535,3 +535,29 @@ def test_params_yaml_bad_key_names_the_key(tmp_path):
         BoatParams.from_dict({"rudder_x_m": 1.0})
     with pytest.raises(ModelParamsError, match="mapping"):
         BoatParams.from_dict([1, 2])  # type: ignore[arg-type]
+
+
+def test_predict_yaw_rates_equals_one_prediction_per_rate_bit_for_bit():
+    from avalon_common.core import model as m
+
+    p = m.BoatParams()
+    rng = np.random.default_rng(4)
+    for _ in range(300):
+        env = m.Environment(
+            true_wind_speed=rng.uniform(0.0, 12.0),
+            true_wind_dir=rng.uniform(0.0, 2 * math.pi),
+            current_speed=rng.uniform(0.0, 1.0),
+            current_dir=rng.uniform(0.0, 2 * math.pi),
+            wave_height=rng.uniform(0.0, 2.0),
+            wave_period=rng.choice([0.0, 3.5]),
+            wave_dir=rng.uniform(0.0, 2 * math.pi),
+        )
+        act = m.Actuators(*rng.uniform(-0.5, 0.5, 2), sail=rng.uniform(-1.4, 1.4))
+        u, v, r, heel = rng.uniform(-0.5, 4.0), rng.uniform(-0.5, 0.5), 0.1, rng.uniform(-0.7, 0.7)
+        st = m.BoatState(3.0, -2.0, rng.uniform(0.0, 2 * math.pi), u, v, r, heel)
+        rates = [*rng.uniform(-0.5, 0.5, 8), 0.0]
+        one = [
+            m.predict_yaw_rate(p, dataclasses.replace(st, yaw_rate=float(q)), env, act, 12.3, 0.1)
+            for q in rates
+        ]
+        assert m.predict_yaw_rates(p, st, env, act, 12.3, 0.1, rates) == one

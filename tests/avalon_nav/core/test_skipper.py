@@ -127,3 +127,18 @@ def test_idle_without_route():
     s = Skipper()
     st = s.update(1.0, 2.0)
     assert st.state == SkipperState.IDLE and st.waypoint is None and math.isnan(st.distance_m)
+
+
+def test_advance_moves_the_route_as_update_does():
+    a, b = Skipper(), Skipper()
+    r = route((100.0, 0.0), (100.0, 100.0), (0.0, 0.0), loop=True)
+    a.set_route(r, (0.0, 0.0))
+    b.set_route(r, (0.0, 0.0))
+    for k in range(120):  # round and round a square, 10 m a fix, past every mark
+        p = (k % 40) * 10.0
+        x, y = (p, 0.0) if p < 100 else (100.0, p - 100.0) if p < 200 else (300.0 - p, 300.0 - p)
+        st = a.update(x, y)
+        b.advance(x, y)
+        assert (b.index, b.state, b.laps, b.marks_reached) == (st.index, st.state, st.laps, a.marks_reached)
+        assert repr(b.status(x, y)) == repr(st)  # the ETAs are NaN without a polar
+    assert a.laps >= 2

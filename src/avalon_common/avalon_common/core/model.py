@@ -58,7 +58,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -527,6 +527,15 @@ def _rudder(
     return fx, fy, rx * fy - ry * fx, delta - wa, wa
 
 
+def _rudder_immersion(heel: float, inv_bmax: float) -> tuple[float, float]:
+    """Immersed fraction of the left and right rudder at ``heel`` rad (eq. 39)."""
+    if inv_bmax > 0.0:
+        fl = 1.0 - heel * inv_bmax if heel > 0.0 else 1.0
+        fr = 1.0 + heel * inv_bmax if heel < 0.0 else 1.0
+        return (0.0 if fl < 0.0 else fl), (0.0 if fr < 0.0 else fr)
+    return 1.0, 1.0
+
+
 def _wave_forces(
     kk: float,
     wh: float,
@@ -624,13 +633,7 @@ def _eval(
     yce = ce_d * _sin(sl) + ce_h * sh
     ns = xce * ys - yce * xs
     # Rudders (eq. 7-9, 39): the windward rudder lifts out as the heel grows.
-    if inv_bmax > 0.0:
-        fl = 1.0 - heel * inv_bmax if heel > 0.0 else 1.0
-        fr = 1.0 + heel * inv_bmax if heel < 0.0 else 1.0
-        fl = 0.0 if fl < 0.0 else fl
-        fr = 0.0 if fr < 0.0 else fr
-    else:
-        fl = fr = 1.0
+    fl, fr = _rudder_immersion(heel, inv_bmax)
     xl, yl, nl, al, _ = _rudder(krud, rx, -ry, r_sl, r_st, r_w, r_cd0, r_ki, r_cdf, fl, u, v, r, dl)
     xr, yr, nr, ar, _ = _rudder(krud, rx, ry, r_sl, r_st, r_w, r_cd0, r_ki, r_cdf, fr, u, v, r, dr)
     # Damping (eq. 10).
@@ -639,7 +642,7 @@ def _eval(
         xd -= dwave * (u - hull_speed) * (u - hull_speed)
     xd += thrust  # an engine pushes against the surge damping (0 for a sailing boat)
     yd = -(dv * (v if v >= 0.0 else -v) + dv1) * v
-    nd = -(dyaw * (r if r >= 0.0 else -r) + dyaw1) * r
+    nd = -(dyaw * (r if r >= 0.0 else -r) + dyaw1) * r  # as in predict_yaw_rates
     # Hull windage.
     qw = kwind * aws2
     xw = -qw * cx * ca
@@ -1023,3 +1026,47 @@ def predict_yaw_rate(
         False,
     )[2]
     return state.yaw_rate + n / params.inertia_z_kgm2 * dt
+
+
+def predict_yaw_rates(
+    params: BoatParams,
+    state: BoatState,
+    env: Environment,
+    act: Actuators,
+    t: float,
+    dt: float,
+    yaw_rates: Sequence[float],
+) -> list[float]:
+    """:func:`predict_yaw_rate` with each of ``yaw_rates`` (rad/s) in place of
+    ``state.yaw_rate``, rad/s. The sail, windage and wave moments do not depend on the yaw
+    rate and are evaluated once; the rudders and the yaw damping per rate, summed in the
+    same order, so each result equals ``predict_yaw_rate`` bit for bit."""
+    k = params._k
+    krud, rx, ry, r_sl, r_st, r_w, r_cd0, r_ki, r_cdf, inv_bmax = k[12:22]
+    dyaw, dyaw1 = k[24], k[27]
+    moments = _eval(
+        k,
+        env._k,
+        state.x,
+        state.y,
+        state.heading,
+        state.u,
+        state.v,
+        state.yaw_rate,
+        state.heel,
+        act.rudder_left,
+        act.rudder_right,
+        act.sail,
+        t,
+        True,
+    )
+    ns, nw, nwv = moments[0][2], moments[5][2], moments[6][2]
+    fl, fr = _rudder_immersion(state.heel, inv_bmax)
+    u, v, dl, dr = state.u, state.v, act.rudder_left, act.rudder_right
+    out = []
+    for r in yaw_rates:
+        nl = _rudder(krud, rx, -ry, r_sl, r_st, r_w, r_cd0, r_ki, r_cdf, fl, u, v, r, dl)[2]
+        nr = _rudder(krud, rx, ry, r_sl, r_st, r_w, r_cd0, r_ki, r_cdf, fr, u, v, r, dr)[2]
+        nd = -(dyaw * (r if r >= 0.0 else -r) + dyaw1) * r
+        out.append(r + (ns + nl + nr + nd + nw + nwv) / params.inertia_z_kgm2 * dt)
+    return out

@@ -175,8 +175,13 @@ class Skipper:
 
     def update(self, x: float, y: float, twd: float = math.nan, tws: float = math.nan) -> SkipperStatus:
         """Advance on the boat position (x, y) NED m; ``twd``/``tws`` (rad / m/s) for ETAs."""
+        self.advance(x, y)
+        return self._status(x, y, twd, tws)
+
+    def advance(self, x: float, y: float) -> None:
+        """:meth:`update` without the status (its ETAs cost two polar solves per leg)."""
         if self.route is None or not (math.isfinite(x) and math.isfinite(y)):
-            return self._status(x, y, twd, tws)
+            return
         if self._leg is None:
             self._activate_leg((x, y), x, y)
         # At most one mark per fix: overlapping circles must not spin through a looped route.
@@ -191,7 +196,6 @@ class Skipper:
                 self.last_reached_by = how
                 self.marks_reached += 1
                 self._advance(x, y)
-        return self._status(x, y, twd, tws)
 
     def _advance(self, x: float, y: float) -> None:
         assert self.route is not None
