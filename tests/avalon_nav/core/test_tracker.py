@@ -8,7 +8,14 @@ from pathlib import Path
 import pytest
 
 from avalon_common.core.ais import AisReport
-from avalon_nav.core.tracker import KNOT, ContactTracker, TrackerParams, expected_interval_s
+from avalon_nav.core.tracker import (
+    KNOT,
+    AisFields,
+    ContactTracker,
+    TrackerParams,
+    expected_interval_s,
+    tracker_report,
+)
 from datafiles import DATA
 
 LAT0, LON0 = 47.0, 8.0
@@ -234,3 +241,32 @@ def test_real_ais_log(make_frame):
         assert math.hypot(c.x, c.y) < 50_000.0
     named = [c for c in live if c.name and math.isfinite(c.length)]
     assert named, "type 5 static data should be merged into some position contact"
+
+
+def test_tracker_report_of_a_message():
+    nan = math.nan
+    pos = AisFields(
+        mmsi=211000001,
+        msg_type=1,
+        class_b=False,
+        has_position=True,
+        lat_deg=46.5,
+        lon_deg=-4.0,
+        sog_mps=5.0,
+        cog_rad=1.0,
+        heading_rad=1.1,
+        nav_status=0,
+        length_m=nan,
+        beam_m=nan,
+        dim_to_bow_m=60.0,
+        dim_to_stern_m=40.0,
+        dim_to_port_m=8.0,
+        dim_to_starboard_m=nan,
+        name="X",
+    )
+    r = tracker_report(pos, 12.5)
+    assert (r.stamp, r.msg_type, r.lat_deg, r.sog_mps, r.length_m) == (12.5, 1, 46.5, 5.0, 100.0)
+    assert math.isnan(r.beam_m)  # one side of the antenna unknown: no beam
+    # no position: the coordinates are dropped and a class B report is typed static (24)
+    static = tracker_report(AisFields(**{**pos.__dict__, "has_position": False, "class_b": True}), 13.0)
+    assert static.msg_type == 24 and math.isnan(static.lat_deg) and not static.has_position

@@ -158,6 +158,58 @@ def expected_interval_s(nav_status: int, sog_mps: float, class_b: bool, msg_type
     return 2.0
 
 
+@dataclass(frozen=True)
+class AisFields:
+    """The fields of an ``avalon_msgs/AisReport`` the tracker reads (SI, NaN = not
+    available): dimensions from the antenna (m) stand in for a missing length or beam."""
+
+    mmsi: int
+    msg_type: int
+    class_b: bool
+    has_position: bool
+    lat_deg: float
+    lon_deg: float
+    sog_mps: float
+    cog_rad: float
+    heading_rad: float
+    nav_status: int
+    length_m: float
+    beam_m: float
+    dim_to_bow_m: float
+    dim_to_stern_m: float
+    dim_to_port_m: float
+    dim_to_starboard_m: float
+    name: str
+
+
+def tracker_report(f: AisFields, stamp_s: float) -> AisReport:
+    """What the tracker is given of an AIS message received at ``stamp_s`` s: the position
+    only when the message has one, a position-less message typed static (5, or 24 for
+    class B), length and beam from the antenna dimensions when only those are known."""
+    length, beam = f.length_m, f.beam_m
+    if not math.isfinite(length) and math.isfinite(f.dim_to_bow_m) and math.isfinite(f.dim_to_stern_m):
+        length = f.dim_to_bow_m + f.dim_to_stern_m
+    if not math.isfinite(beam) and math.isfinite(f.dim_to_port_m) and math.isfinite(f.dim_to_starboard_m):
+        beam = f.dim_to_port_m + f.dim_to_starboard_m
+    msg_type = f.msg_type
+    if not f.has_position and msg_type not in (5, 24):
+        msg_type = 24 if f.class_b else 5  # static-only content
+    return AisReport(
+        mmsi=f.mmsi,
+        stamp=stamp_s,
+        msg_type=msg_type,
+        lat_deg=f.lat_deg if f.has_position else math.nan,
+        lon_deg=f.lon_deg if f.has_position else math.nan,
+        sog_mps=f.sog_mps,
+        cog_rad=f.cog_rad,
+        heading_rad=f.heading_rad,
+        nav_status=f.nav_status,
+        length_m=length,
+        beam_m=beam,
+        name=f.name,
+    )
+
+
 @dataclass
 class ContactTracker:
     """Contacts keyed by MMSI. Feed :meth:`update` with reports, :meth:`set_own_position`

@@ -44,6 +44,7 @@ from ..core.passage import PassageRouter
 from ..core.replan import PlanStatus
 from ..core.sailing import PointOfSail
 from ..core.skipper import NavWaypoint, SkipperState, SkipperStatus
+from ..core.tracker import AisFields, tracker_report
 from ..core.tracker import Contact as CoreContact
 
 NAN = math.nan
@@ -194,33 +195,29 @@ def heading_to_msg(cmd: CoreHeading, twd: float, tws: float, failsafe: int, stam
 
 
 def msg_to_ais(msg: AisReportMsg, stamp_s: float) -> AisReport:
-    """avalon_msgs/AisReport (SI, NaN = not available) -> core report at ``stamp_s``.
-
-    Length/beam fall back to the antenna dimensions when only those are given."""
-    length, beam = msg.length, msg.beam
-    if not math.isfinite(length) and math.isfinite(msg.dim_to_bow) and math.isfinite(msg.dim_to_stern):
-        length = msg.dim_to_bow + msg.dim_to_stern
-    if not math.isfinite(beam) and math.isfinite(msg.dim_to_port) and math.isfinite(msg.dim_to_starboard):
-        beam = msg.dim_to_port + msg.dim_to_starboard
-    msg_type = int(msg.msg_type)
-    if not msg.has_position and msg_type not in (5, 24):
-        msg_type = 24 if msg.ais_class == AisReportMsg.CLASS_B else 5  # static-only content
-    lat = msg.latitude if msg.has_position else NAN
-    lon = msg.longitude if msg.has_position else NAN
-    return AisReport(
+    """avalon_msgs/AisReport (SI, NaN = not available) -> core report at ``stamp_s``
+    (:func:`avalon_nav.core.tracker.tracker_report`: length/beam fall back to the antenna
+    dimensions when only those are given)."""
+    fields = AisFields(
         mmsi=int(msg.mmsi),
-        stamp=stamp_s,
-        msg_type=msg_type,
-        lat_deg=lat,
-        lon_deg=lon,
+        msg_type=int(msg.msg_type),
+        class_b=msg.ais_class == AisReportMsg.CLASS_B,
+        has_position=bool(msg.has_position),
+        lat_deg=msg.latitude,
+        lon_deg=msg.longitude,
         sog_mps=msg.sog,
         cog_rad=msg.cog,
         heading_rad=msg.heading,
         nav_status=int(msg.nav_status),
-        length_m=length,
-        beam_m=beam,
+        length_m=msg.length,
+        beam_m=msg.beam,
+        dim_to_bow_m=msg.dim_to_bow,
+        dim_to_stern_m=msg.dim_to_stern,
+        dim_to_port_m=msg.dim_to_port,
+        dim_to_starboard_m=msg.dim_to_starboard,
         name=msg.name,
     )
+    return tracker_report(fields, stamp_s)
 
 
 def decision_to_msg(

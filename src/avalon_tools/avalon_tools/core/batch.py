@@ -49,7 +49,7 @@ from avalon_nav.core.inputs import (
 from avalon_nav.core.mission import GeoWaypoint, Mission
 from avalon_nav.core.navigator import HeadingCommand, Navigator, NavigatorParams
 from avalon_nav.core.skipper import NavWaypoint, Skipper, SkipperState, SkipperStatus
-from avalon_nav.core.tracker import ContactTracker
+from avalon_nav.core.tracker import AisFields, ContactTracker, tracker_report
 from avalon_nav.core.wind import WindEstimator
 from avalon_sim.core.samples import ActuatorCommand as SimCommand
 from avalon_sim.core.samples import (
@@ -290,31 +290,38 @@ class StackController:
         if valid:
             self.nav.on_fix(r.lat, r.lon, stamp)
             self.avoid.own.lat, self.avoid.own.lon, self.avoid.own.t_fix = r.lat, r.lon, stamp
-            # skipper node: every fix advances the route, with the navigator's last wind
+            # skipper node: every fix advances the route (its status, with the ETAs from the
+            # navigator's last wind, reaches no other node: last_status builds it)
             x, y = self.frame.to_ned(r.lat, r.lon)
-            self.skipper.update(x, y, *self._skip_wind)
+            self.skipper.advance(x, y)
             self._skip_xy = (x, y)
         lat, lon = (r.lat, r.lon) if valid else (NAN, NAN)
         self._feed("gps", stamp, (lat, lon, math.sqrt(std**2) if math.isfinite(std) else NAN))
 
     def _on_ais(self, r: AisReport) -> None:
-        # what the avoidance node's message round trip keeps of the simulator's record
-        self.tracker.update(
-            AisReport(
-                mmsi=r.mmsi,
-                stamp=wire_time(r.stamp),
-                msg_type=r.msg_type,
-                lat_deg=r.lat_deg,
-                lon_deg=r.lon_deg,
-                sog_mps=r.sog_mps,
-                cog_rad=r.cog_rad,
-                heading_rad=r.heading_rad,
-                nav_status=r.nav_status if 0 <= r.nav_status <= 15 else 15,
-                length_m=r.length_m,
-                beam_m=r.beam_m,
-                name=r.name,
-            )
+        # the simulator node's message (avalon_sim.nodes.convert.ais_report: a position for
+        # the position types, nav status clipped to 0-15, the antenna amidships) as the
+        # avoidance node reads it (msg_to_ais: the same tracker_report)
+        fields = AisFields(
+            mmsi=r.mmsi,
+            msg_type=r.msg_type,
+            class_b=r.ais_class == "B",
+            has_position=r.msg_type in (1, 2, 3, 18, 19),
+            lat_deg=r.lat_deg,
+            lon_deg=r.lon_deg,
+            sog_mps=r.sog_mps,
+            cog_rad=r.cog_rad,
+            heading_rad=r.heading_rad,
+            nav_status=r.nav_status if 0 <= r.nav_status <= 15 else 15,
+            length_m=r.length_m,
+            beam_m=r.beam_m,
+            dim_to_bow_m=r.length_m / 2.0,
+            dim_to_stern_m=r.length_m / 2.0,
+            dim_to_port_m=r.beam_m / 2.0,
+            dim_to_starboard_m=r.beam_m / 2.0,
+            name=r.name,
         )
+        self.tracker.update(tracker_report(fields, wire_time(r.stamp)))
 
     def _fresh(self, stream: str, t: float) -> bool:
         if t <= self._health_seen.get(stream, -math.inf):
