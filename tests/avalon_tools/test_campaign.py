@@ -52,6 +52,9 @@ def test_runs_depend_only_on_the_campaign_seed_and_their_index():
         ([{"name": "a", "params": {"fault": {"choice": ["gps_melt"]}}}], "unknown fault 'gps_melt'"),
         ([{"name": "a", "runs": 0}], "runs: expected an integer >= 1"),
         ([], "'families' must be a non-empty list"),
+        ([{"name": "a", "params": {"kind": "replay"}}], "kind: expected one of stack, encounters"),
+        ([{"name": "a", "params": {"course": "atlantis"}}], "no shipped scenario 'atlantis'"),
+        ([{"name": "a", "grid": {"fault": ["none", "gps_melt"]}}], "unknown fault 'gps_melt'"),
     ],
 )
 def test_bad_campaigns_are_refused_in_one_line(families, message):
@@ -146,7 +149,7 @@ def test_the_shipped_campaigns_are_valid():
     from avalon_tools.verbs.evaluate import campaign_path
 
     sizes = {n: len(cp.expand(cp.load_campaign(campaign_path(n)))) for n in ("quick", "robustness", "suites")}
-    assert sizes == {"quick": 20, "robustness": 1000, "suites": 19}
+    assert sizes == {"quick": 20, "robustness": 1000, "suites": 26}
 
 
 def test_a_raised_row_and_a_finished_row_share_a_parquet_table(tmp_path, monkeypatch):
@@ -229,3 +232,28 @@ def test_collision_causes():
     assert cause(fast, ("crossing_port", "head_on"), ships=[cross, near]) == "several_ships"
     close = {**cross, "passes_through": {"x_m": 10.0, "y_m": 0.0, "t_s": 1.0}}
     assert cause(fast, ships=[close]) == "started_close"
+
+
+def test_the_evaluate_suites_run_as_campaign_families():
+    from avalon_tools.core.evaluation import load_scenario_dict
+    from avalon_tools.verbs.evaluate import campaign_path
+
+    specs = cp.expand(cp.load_campaign(campaign_path("suites")))
+    # the 4-mark course: the shipped default scenario, its traffic and faults dropped
+    course = next(s for s in specs if s.family == "course")
+    data, encounters = cp.build_scenario(course)
+    shipped = load_scenario_dict("default")
+    assert data["route"] == shipped["route"] and len(data["route"]["waypoints"]) == 4
+    assert data["environment"] == shipped["environment"] and encounters == []
+    assert data["traffic"] == {"ships": []} and data["faults"] == [] and data["sim"]["seed"] == course.seed
+    assert shipped["traffic"]["ships"] and shipped["faults"]
+    # the kinematic encounter Monte Carlo, a few encounters of it
+    enc = next(s for s in specs if s.family == "encounters")
+    small = cp.RunSpec(enc.run_id, enc.family, enc.seed, {**enc.params, "encounters": 4})
+    row = cp.run_one(small)
+    assert row["error"] == "" and row["kinematic_encounters"] == 4
+    assert 0 <= row["kinematic_collisions"] <= row["kinematic_collisions_without_avoidance"] + 4
+    assert math.isfinite(row["kinematic_min_cpa_p01_m"])
+    table = {r["condition"]: r for r in cp.summarize([row])}
+    assert "all" not in table and table["raised"]["runs"] == 0  # no stack run in it
+    assert table["kinematic encounters"]["runs_with_ships"] == 4

@@ -1,6 +1,7 @@
-# The `avalon evaluate` suites as a campaign (the 4-mark course and the kinematic encounter
-# Monte Carlo stay in `avalon evaluate`): a dead-upwind leg, the 600 m reach of the
-# evaluation scenario with each fault kind at 120 s, and nominal reaches for false alarms.
+# The `avalon evaluate` suites as a campaign: a dead-upwind leg, the default 4-mark course
+# without traffic or faults, the 600 m reach of the evaluation scenario with each fault kind
+# at 120 s, nominal reaches for false alarms, and the kinematic avoidance Monte Carlo (5 x
+# 100 seeded encounters at 12 kn).
 name: suites
 seed: 1
 families:
@@ -14,3 +15,9 @@ families:
   - name: nominal
     runs: 4
     params: {twa_deg: {uniform: [45, 180]}, leg_m: 600.0, wind_kn: {uniform: [6, 20]}, waves_m: 0.5}
+  - name: course
+    runs: 2
+    params: {course: default}
+  - name: encounters
+    runs: 5
+    params: {kind: encounters, encounters: 100, wind_kn: 12.0}

@@ -22,7 +22,9 @@ scenario from :data:`avalon_tools.core.evaluation.BASE`: one leg of ``leg_m`` at
 from the wind (0 = dead upwind), out and back with ``return``; ships cross that leg with a
 random COLREG geometry (head-on, crossing from either side, overtaking) at a random point
 and time, each starting outside its safety radius; one fault of a kind in :data:`FAULTS` at
-``fault_time_s``.
+``fault_time_s``. ``course`` names a shipped scenario to sail instead (as it is, without
+its traffic and faults); ``kind: encounters`` makes the run the kinematic avoidance Monte
+Carlo (``avalon_nav.core.encounter``) of ``encounters`` encounters.
 
 Scoring: a collision is a hull contact (our hull and the ship's, oriented rectangles of
 length x beam, overlapping at a control period; :func:`ship_pass`), with its cause
@@ -74,7 +76,11 @@ PARAMS: dict[str, Value] = {
     "damping_scale": 1.0,
     "duration_factor": 3.0,  # the run ends at this times the polar estimate + 120 s
     "max_duration_s": 3600.0,  # ... or at this, whichever comes first
+    "kind": "stack",  # "stack": a batch-stack run; "encounters": the kinematic avoidance Monte Carlo
+    "course": "leg",  # "leg": the leg above; else a shipped scenario sailed as it is, no traffic or faults
+    "encounters": 100,  # kind "encounters": encounters per run
 }
+KINDS = ("stack", "encounters")
 
 # fault name -> (kind, target, duration s); rudder_blocked: a random side and angle
 FAULTS: dict[str, tuple[str, str, float]] = {
@@ -146,6 +152,15 @@ def _check_spec(where: str, name: str, spec: Any) -> None:
                     )
     elif name == "fault" and spec != "none" and spec not in FAULTS:
         raise CampaignError(f"{where}.fault: unknown fault {spec!r}")
+    elif name == "kind" and spec not in KINDS:
+        raise CampaignError(f"{where}.kind: expected one of {', '.join(KINDS)}, got {spec!r}")
+    elif name == "course" and spec != "leg":
+        from avalon_sim.core.scenario import ScenarioError, config_path
+
+        try:
+            config_path(str(spec))
+        except ScenarioError:
+            raise CampaignError(f"{where}.course: no shipped scenario {spec!r} (or 'leg')") from None
 
 
 def parse_campaign(data: Any, source: str = "<campaign>") -> Campaign:
@@ -165,9 +180,11 @@ def parse_campaign(data: Any, source: str = "<campaign>") -> Campaign:
             raise CampaignError(f"{where}.runs: expected an integer >= 1, got {runs!r}")
         grid = dict(f.get("grid") or {})
         for k, v in grid.items():
-            _check_spec(where + ".grid", k, 0.0 if k != "fault" else "none")
+            _check_spec(where + ".grid", k, PARAMS.get(k, 0.0))
             if not isinstance(v, list) or not v:
                 raise CampaignError(f"{where}.grid.{k}: expected a non-empty list")
+            for value in v:
+                _check_spec(where + ".grid", k, value)
         params = dict(f.get("params") or {})
         for k, v in params.items():
             _check_spec(where + ".params", k, v)
@@ -284,6 +301,8 @@ def build_scenario(spec: RunSpec) -> tuple[dict[str, Any], list[str]]:
     from .evaluation import leg_estimate
 
     p = spec.params
+    if p["course"] != "leg":
+        return _shipped_course(spec), []
     rng = np.random.default_rng([spec.seed, 1])  # geometry and fault details: the run's own seed
     wind_from = math.radians(float(p["wind_from_deg"]))
     bearing = wind_from + math.radians(float(p["twa_deg"]))
@@ -355,6 +374,19 @@ def build_scenario(spec: RunSpec) -> tuple[dict[str, Any], list[str]]:
     return data, encounters
 
 
+def _shipped_course(spec: RunSpec) -> dict[str, Any]:
+    """A shipped scenario (``course``) as it is (its wind, sea, sensors, route, duration)
+    without its traffic and faults, at the run's seed: the `avalon evaluate` course suite."""
+    from .evaluation import load_scenario_dict
+
+    data = load_scenario_dict(str(spec.params["course"]))
+    data["name"] = spec.run_id
+    data["traffic"] = {"ships": []}
+    data["faults"] = []
+    data["sim"] = {**data.get("sim", {}), "seed": spec.seed}
+    return data
+
+
 @functools.cache
 def _nominal_boat() -> Any:
     """The packaged boat parameters (BoatParams defaults without the file)."""
@@ -398,6 +430,10 @@ COLUMNS = (
     "solver_steps",
     "solver_saturated",
     "solver_iterations_mean",
+    "kinematic_encounters",
+    "kinematic_collisions",
+    "kinematic_collisions_without_avoidance",
+    "kinematic_min_cpa_p01_m",
     "wall_s",
     "error",
 )
@@ -528,7 +564,10 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     row.update(fault_kind="", fault_target="", collision_causes="")
     row.update({f"p_{k}": v for k, v in spec.params.items()})
     try:
-        _fill(row, spec)
+        if spec.params.get("kind", "stack") == "encounters":
+            _fill_encounters(row, spec)
+        else:
+            _fill(row, spec)
     except Exception as exc:  # noqa: BLE001 - a run that raises is a result, the campaign goes on
         row["error"] = f"{type(exc).__name__}: {exc}".splitlines()[0][:300]
     row["wall_s"] = time.perf_counter() - t0
@@ -566,6 +605,27 @@ def _fill(row: dict[str, Any], spec: RunSpec) -> None:
     )
     _fill_ships(row, data, encounters, arr)
     _fill_faults(row, data, stack)
+
+
+def _fill_encounters(row: dict[str, Any], spec: RunSpec) -> None:
+    """A kinematic run: ``encounters`` seeded encounters of ``avalon_nav.core.encounter``
+    on the boat's polar at ``wind_kn``, flown with and without avoidance (the `avalon
+    evaluate` encounter suite)."""
+    from avalon_common.core.polar import load_polar
+    from avalon_nav.core.encounter import run_monte_carlo
+
+    s = run_monte_carlo(
+        int(spec.params["encounters"]),
+        spec.seed,
+        load_polar(_nominal_boat()),
+        tws=float(spec.params["wind_kn"]) * KNOT,
+    )
+    row.update(
+        kinematic_encounters=s.encounters,
+        kinematic_collisions=s.collisions,
+        kinematic_collisions_without_avoidance=s.collisions_without,
+        kinematic_min_cpa_p01_m=s.min_cpa_p01_m,
+    )
 
 
 def _fill_ships(
@@ -656,7 +716,8 @@ def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     the runs, failures (raised), completion rate, median time ratio, collisions (hull
     contacts), runs with ships, fault detection rate and median delay, false alarms (sensor
     and rudder alarms) per run, and stability-residual and limit-cycle flags per run."""
-    ok = [r for r in rows if not r.get("error")]
+    ok = [r for r in rows if not r.get("error") and r.get("p_kind", "stack") == "stack"]
+    kinematic = [r for r in rows if not r.get("error") and r.get("p_kind", "stack") == "encounters"]
     groups: dict[str, list[Mapping[str, Any]]] = {"all": ok}
     for r in ok:
         groups.setdefault("wind " + _band(float(r["p_wind_kn"]), WIND_BANDS_KN, "kn"), []).append(r)
@@ -666,6 +727,9 @@ def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
         groups.setdefault(f"fault {r['p_fault']}", []).append(r)
     for r in ok:
         groups.setdefault(f"ships {int(r['ships'])}", []).append(r)
+    for r in ok:
+        if r.get("p_course", "leg") != "leg":
+            groups.setdefault(f"course {r['p_course']}", []).append(r)
     out = []
     for name, rs in groups.items():
         if not rs:
@@ -689,7 +753,17 @@ def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
                 "limit_cycles_per_run": float(np.mean([int(r.get("limit_cycle_flags", 0)) for r in rs])),
             }
         )
-    out.insert(1, {"condition": "raised", "runs": len(rows) - len(ok)})
+    out.insert(1, {"condition": "raised", "runs": sum(1 for r in rows if r.get("error"))})
+    if kinematic:
+        # the kinematic Monte Carlo: its encounters stand in the ships column
+        out.append(
+            {
+                "condition": "kinematic encounters",
+                "runs": len(kinematic),
+                "collisions": int(sum(int(r["kinematic_collisions"]) for r in kinematic)),
+                "runs_with_ships": int(sum(int(r["kinematic_encounters"]) for r in kinematic)),
+            }
+        )
     return out
 
 

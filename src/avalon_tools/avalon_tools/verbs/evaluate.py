@@ -9,7 +9,9 @@ distance and the land checks.
 runs a campaign (avalon_tools.core.campaign) on Dask distributed: a progress line, the
 results table (DIR/results.parquet, one row per run; a rerun skips the runs already there),
 the summary printed and written with its plots (DIR/summary.md, DIR/summary.png). NAME is
-a campaign shipped in src/avalon_tools/campaigns/ (``quick``, ``robustness``).
+a campaign shipped in src/avalon_tools/campaigns/ (``quick``, ``robustness``, ``suites``: the
+seeded suites above as campaign families, the 4-mark course and the kinematic encounter Monte
+Carlo included).
 """
 
 from __future__ import annotations
