@@ -76,7 +76,9 @@ def test_every_run_builds_a_valid_scenario_with_its_ships_and_fault():
             # outside its safety radius at the start, unless already passing 0.9 along the leg
             sx, sy = cp._ship_track(ship, np.zeros(1))
             along = math.hypot(ship["passes_through"]["x_m"], ship["passes_through"]["y_m"]) / 60.0
-            assert math.hypot(sx[0], sy[0]) >= cp.safety_radius_m(ship) - 1e-6 or along >= 0.9 - 1e-9
+            outside = math.hypot(sx[0], sy[0]) >= cp.safety_radius_m(ship) - 1e-6
+            late = ship["passes_through"]["t_s"] >= cp.MIN_WARNING_S - 1e-6
+            assert (outside and late) or along >= 0.9 - 1e-9
 
 
 def test_a_run_that_raises_is_a_row_with_its_error(monkeypatch):
@@ -232,6 +234,9 @@ def test_collision_causes():
     assert cause(fast, ("crossing_port", "head_on"), ships=[cross, near]) == "several_ships"
     close = {**cross, "passes_through": {"x_m": 10.0, "y_m": 0.0, "t_s": 1.0}}
     assert cause(fast, ships=[close]) == "started_close"
+    # far at the start but on us within 45 s: no time either
+    soon = cp.collision_cause(t, moving, fast, ships, ["crossing_port"], 0, 40.0, None)
+    assert soon == "started_close"
 
 
 def test_the_evaluate_suites_run_as_campaign_families():

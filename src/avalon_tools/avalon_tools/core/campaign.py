@@ -245,6 +245,11 @@ def expand(c: Campaign) -> list[RunSpec]:
 # --------------------------------------------------------------------------------------
 
 
+# the avoidance's shortest horizon (AvoidanceParams.horizon_min_s): a ship meeting us sooner
+# after the start leaves a boat starting at 1 kn no time to get way on and out of its path
+MIN_WARNING_S = 45.0
+
+
 def safety_radius_m(ship: Mapping[str, Any]) -> float:
     """The avoidance's enlarged radius around a ship of known size (m): our radius plus the
     safety margin (``AvoidanceParams`` defaults) plus half the ship's hull diagonal (the
@@ -263,9 +268,11 @@ def _ship(
     """A ship meeting us on the first leg (end ``leg`` m, ``bearing`` rad) in geometry ``enc``:
     it passes the point ``frac`` along the leg when the polar estimate puts us there.
 
-    Every ship starts outside its safety radius (:func:`safety_radius_m`) of our start, so
-    that no encounter is lost before the first AIS report: the start lies
-    ``frac * |leg - v t_leg|`` from us, and ``frac`` is raised (at most to 0.9) until it does."""
+    Every ship starts outside its safety radius (:func:`safety_radius_m`) of our start and
+    meets us no sooner than the avoidance's shortest horizon (``horizon_min_s``), so that no
+    encounter is lost before the first AIS report or before the boat has way on: the start
+    lies ``frac * |leg - v t_leg|`` from us and the meeting is at ``frac * t_leg``, and
+    ``frac`` is raised (at most to 0.9) until both hold."""
     frac = float(rng.uniform(0.25, 0.75))
     if enc == "head_on":
         course, speed_kn = bearing + math.pi + math.radians(rng.uniform(-8.0, 8.0)), rng.uniform(6.0, 14.0)
@@ -288,8 +295,9 @@ def _ship(
     }
     run = float(speed_kn) * KNOT * t_leg
     start_per_frac = math.hypot(leg[0] - run * math.cos(course), leg[1] - run * math.sin(course))
-    if start_per_frac > 0.0:
-        frac = min(max(frac, safety_radius_m(ship) / start_per_frac), max(frac, 0.9))
+    if start_per_frac > 0.0 and t_leg > 0.0:
+        need = max(safety_radius_m(ship) / start_per_frac, MIN_WARNING_S / t_leg)
+        frac = min(max(frac, need), max(frac, 0.9))
     ship["passes_through"] = {"x_m": leg[0] * frac, "y_m": leg[1] * frac, "t_s": float(frac * t_leg)}
     return ship
 
@@ -522,8 +530,8 @@ def collision_cause(
     ``t_contact`` s, from our track (times ``t`` s, NED m, speed through the water m/s), the
     scenario's ships and their encounter types and the fault's active interval (s):
 
-    * ``started_close``: the ship started inside its safety radius (the avoidance had lost
-      the encounter before it began);
+    * ``started_close``: the ship started inside its safety radius, or touched us less than
+      MIN_WARNING_S after the start (the encounter was lost before it began);
     * ``stalled``: we were slower than STALL_SPEED_MPS on average over the STALL_WINDOW_S
       before (in irons or becalmed: no steerage to get out of the way);
     * ``overtaken``: run down from astern;
@@ -532,7 +540,8 @@ def collision_cause(
     * ``avoidance``: none of these."""
     ship = ships[k]
     sx0, sy0 = _ship_track(ship, t[:1])
-    if math.hypot(float(own_xy[0][0] - sx0[0]), float(own_xy[1][0] - sy0[0])) < safety_radius_m(ship):
+    inside = math.hypot(float(own_xy[0][0] - sx0[0]), float(own_xy[1][0] - sy0[0])) < safety_radius_m(ship)
+    if inside or t_contact - float(t[0]) < MIN_WARNING_S:
         return "started_close"
     before = (t >= t_contact - STALL_WINDOW_S) & (t <= t_contact)
     if float(np.mean(speed_mps[before])) < STALL_SPEED_MPS:
