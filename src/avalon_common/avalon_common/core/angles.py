@@ -56,12 +56,16 @@ def circular_mean(
     a = np.asarray(list(angles) if not isinstance(angles, np.ndarray) else angles, dtype=float)
     if a.size == 0:
         return math.nan
-    w = np.ones_like(a) if weights is None else np.asarray(weights, dtype=float)
-    if w.shape != a.shape:
-        raise ValueError(f"weights shape {w.shape} does not match angles shape {a.shape}")
-    s = float(np.sum(w * np.sin(a)))
-    c = float(np.sum(w * np.cos(a)))
-    if math.hypot(s, c) <= 1e-12 * max(1.0, float(np.sum(np.abs(w)))):
+    if weights is None:  # unit weights: the same sums as 1.0 * x, without the products
+        s, c, total = float(np.sum(np.sin(a))), float(np.sum(np.cos(a))), float(a.size)
+    else:
+        w = np.asarray(weights, dtype=float)
+        if w.shape != a.shape:
+            raise ValueError(f"weights shape {w.shape} does not match angles shape {a.shape}")
+        s = float(np.sum(w * np.sin(a)))
+        c = float(np.sum(w * np.cos(a)))
+        total = float(np.sum(np.abs(w)))
+    if math.hypot(s, c) <= 1e-12 * max(1.0, total):
         return math.nan
     return wrap_2pi(math.atan2(s, c))
 

@@ -11,7 +11,6 @@ over a time window: circular mean for the direction, arithmetic mean for the spe
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -67,12 +66,21 @@ class WindEstimator:
     ``window_s``: averaging window in seconds (a parameter of the navigator node);
     ``min_direction_speed_mps``: samples slower than this contribute to the mean speed but
     not to the direction (the direction of a near calm is noise).
+
+    The samples live in three growing numpy columns (time, direction, speed) with the
+    window as a slice, so an estimate reduces contiguous arrays instead of converting a
+    deque of tuples each time (the navigator asks at 5 Hz; the same values in the same
+    order give the same means bit for bit).
     """
 
     window_s: float = 20.0
     min_direction_speed_mps: float = 0.2
     rejected: int = 0
-    _samples: deque[tuple[float, float, float]] = field(default_factory=deque, repr=False)
+    _t: np.ndarray = field(default_factory=lambda: np.empty(64), repr=False)
+    _dir: np.ndarray = field(default_factory=lambda: np.empty(64), repr=False)
+    _speed: np.ndarray = field(default_factory=lambda: np.empty(64), repr=False)
+    _lo: int = field(default=0, repr=False)  # the window is [_lo, _hi) of the columns
+    _hi: int = field(default=0, repr=False)
 
     def __post_init__(self) -> None:
         if not (self.window_s > 0.0 and math.isfinite(self.window_s)):
@@ -80,7 +88,7 @@ class WindEstimator:
 
     def reset(self) -> None:
         """Drop all samples."""
-        self._samples.clear()
+        self._lo = self._hi = 0
 
     def add(self, t: float, awa: float, aws: float, heading: float, cog: float, sog: float) -> bool:
         """Add one observation at time ``t`` (s); returns False (and counts it) if unusable."""
@@ -95,27 +103,41 @@ class WindEstimator:
         if not (math.isfinite(t) and math.isfinite(tws)):
             self.rejected += 1
             return False
-        self._samples.append((t, twd, tws))
+        if self._hi == len(self._t):
+            self._make_room()
+        i = self._hi
+        self._t[i], self._dir[i], self._speed[i] = t, twd, tws
+        self._hi = i + 1
         self._prune(t)
         return True
 
+    def _make_room(self) -> None:
+        n = self._hi - self._lo
+        size = len(self._t) if n < len(self._t) // 2 else 2 * len(self._t)
+        for name in ("_t", "_dir", "_speed"):
+            col = np.empty(size)
+            col[:n] = getattr(self, name)[self._lo : self._hi]
+            setattr(self, name, col)
+        self._lo, self._hi = 0, n
+
     def _prune(self, t: float) -> None:
-        while self._samples and self._samples[0][0] < t - self.window_s:
-            self._samples.popleft()
+        lo, hi, times = self._lo, self._hi, self._t
+        while lo < hi and times[lo] < t - self.window_s:
+            lo += 1
+        self._lo = lo
 
     def estimate(self, t: float | None = None) -> WindEstimate:
         """Mean over the samples within ``window_s`` before ``t`` (default: the newest)."""
         if t is not None:
             self._prune(t)
-        if not self._samples:
+        if self._hi == self._lo:
             return WindEstimate(math.nan, math.nan, 0, self.window_s, math.nan)
-        arr = np.asarray(self._samples, dtype=float)
-        speeds = arr[:, 2]
-        dirs = arr[:, 1]
+        speeds = self._speed[self._lo : self._hi]
+        dirs = self._dir[self._lo : self._hi]
         usable = np.isfinite(dirs) & (speeds >= self.min_direction_speed_mps)
         twd = circular_mean(dirs[usable]) if np.any(usable) else math.nan
         return WindEstimate(
-            float(twd), float(np.mean(speeds)), len(arr), self.window_s, float(np.std(speeds))
+            float(twd), float(np.mean(speeds)), len(speeds), self.window_s, float(np.std(speeds))
         )
 
 
