@@ -118,17 +118,33 @@ def _hms(s: float) -> str:
     return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}"
 
 
+# A local cluster's housekeeping, cut down: on a 2-core machine the scheduler, the client and
+# the workers' own monitors share the cores with the runs. Measured (8 runs of 60 m legs, 1
+# worker, CPU seconds of the whole process tree, load 13-14): 12.8 and 10.3 s with the
+# defaults, 9.8 and 7.3 s with these and no dashboard.
+QUIET_CLUSTER = {
+    "distributed.worker.profile.enabled": False,  # a stack sample of the run every 10 ms
+    "distributed.admin.system-monitor.interval": "5s",  # psutil CPU/memory/disk, was 0.5 s
+    "distributed.admin.system-monitor.gil.enabled": False,
+    "distributed.admin.tick.interval": "500ms",  # event-loop health check, was 20 ms
+    "distributed.worker.memory.monitor-interval": "1s",  # was 100 ms
+}
+
+
 def _client(workers: int | None, scheduler: str | None) -> Any:
+    import dask
     from distributed import Client, LocalCluster
 
     if scheduler:
         return Client(scheduler, timeout="30s")
     n = workers or os.cpu_count() or 1
-    # processes, one thread each: a run is pure Python (the GIL would serialise threads)
-    cluster = LocalCluster(
-        n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=40
-    )
-    return Client(cluster)
+    # processes, one thread each: a run is pure Python (the GIL would serialise threads); the
+    # nannies hand the configuration to the worker processes they start
+    with dask.config.set(QUIET_CLUSTER):
+        cluster = LocalCluster(
+            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=40
+        )
+        return Client(cluster)
 
 
 def run_campaign(
