@@ -561,3 +561,23 @@ def test_predict_yaw_rates_equals_one_prediction_per_rate_bit_for_bit():
             for q in rates
         ]
         assert m.predict_yaw_rates(p, st, env, act, 12.3, 0.1, rates) == one
+
+
+def test_sway_acceleration_fn_equals_the_derivative_bit_for_bit():
+    from avalon_common.core import model as m
+
+    p = m.BoatParams()
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        env = m.Environment(
+            true_wind_speed=rng.uniform(0.0, 12.0),
+            true_wind_dir=rng.uniform(0.0, 2 * math.pi),
+            current_speed=rng.uniform(0.0, 1.0),
+            wave_height=rng.uniform(0.0, 2.0),
+            wave_period=rng.choice([0.0, 3.5]),
+        )
+        act = m.Actuators(*rng.uniform(-0.5, 0.5, 2), sail=rng.uniform(-1.4, 1.4))
+        st = m.BoatState(*rng.uniform(-50, 50, 2), rng.uniform(0, 6.3), *rng.uniform(-0.5, 3.0, 4))
+        accel = m.sway_acceleration_fn(p, st, env, act, 7.5)
+        for v in rng.uniform(-2.0, 2.0, 5):
+            assert accel(v) == m.derivatives(p, dataclasses.replace(st, v=float(v)), env, act, 7.5)[4]

@@ -58,7 +58,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -1026,6 +1026,24 @@ def predict_yaw_rate(
         False,
     )[2]
     return state.yaw_rate + n / params.inertia_z_kgm2 * dt
+
+
+def sway_acceleration_fn(
+    params: BoatParams, state: BoatState, env: Environment, act: Actuators, t: float = 0.0
+) -> Callable[[float], float]:
+    """v (m/s) -> the sway acceleration dv/dt (m/s^2) of :func:`derivatives` with the sway
+    velocity of ``state`` replaced by v, everything else as given: the same value bit for
+    bit, without building a state and the other six derivatives per call (a root search
+    over v calls it many times)."""
+    k, e = params._k, env._k
+    m = k[0]
+    x, y, psi, u, r, heel = state.x, state.y, state.heading, state.u, state.yaw_rate, state.heel
+    dl, dr, sl = act.rudder_left, act.rudder_right, act.sail
+
+    def accel(v: float) -> float:
+        return _eval(k, e, x, y, psi, u, v, r, heel, dl, dr, sl, t, False)[1] / m - u * r
+
+    return accel
 
 
 def predict_yaw_rates(

@@ -193,10 +193,8 @@ class ModelYawPredictor:
         previous root (the drift changes little from one sample to the next)."""
         m = self._m
         env, act = self._env_act(x)
-        params, deriv, state_cls = self.params, m.derivatives, m.BoatState
-
-        def sway_accel(v: float) -> float:
-            return deriv(params, state_cls(0.0, 0.0, x.heading, x.u, v, x.yaw_rate, x.heel), env, act)[4]
+        state = m.BoatState(0.0, 0.0, x.heading, x.u, 0.0, x.yaw_rate, x.heel)
+        sway_accel = m.sway_acceleration_fn(self.params, state, env, act)  # = derivatives(...)[4]
 
         vmax = self.max_sway_mps
         centre = min(max(self._last_sway, -vmax), vmax) if math.isfinite(self._last_sway) else 0.0
