@@ -25,6 +25,7 @@
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- pip: dask==2026.8.0 (no rosdep key) -->
   <!-- pip: distributed==2026.8.0 (no rosdep key) -->
   <!-- pip: foxglove-sdk==0.30.3 (no rosdep key) -->
   <!-- pip: lz4==4.4.5 (no rosdep key) -->
