@@ -896,9 +896,11 @@ class SensorChecker:
     @property
     def level(self) -> Level:
         """STALE if stale, else ERROR/WARN/OK from R_s and the thresholds."""
+        return self._level(self.residual)
+
+    def _level(self, r: float) -> Level:
         if self.stale.latch.active:
             return Level.STALE
-        r = self.residual
         if r >= self.config.error_threshold:
             return Level.ERROR
         if r >= self.config.warn_threshold:
@@ -918,11 +920,10 @@ class SensorChecker:
         values["stale_residual"] = self.stale.last_residual
         values["period_s"] = self.stale.period_s
         values["last_msg_t"] = self.stale.last_msg_t
-        values["R_s"] = self.residual
+        r = self.residual  # once: the level and the report share it
+        values["R_s"] = r
         detected = {c.kind.value: c.latch.detected_at for c in self._checks() if c.latch.active}
-        return SensorStatus(
-            self.name, self.level, self.faults, self.residual, detected, values, self.last_good
-        )
+        return SensorStatus(self.name, self._level(r), self.faults, r, detected, values, self.last_good)
 
 
 class GpsChecker(SensorChecker):
