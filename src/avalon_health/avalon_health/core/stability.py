@@ -88,6 +88,12 @@ old heading PID, default gains, 2 x 1200 s        seeds 7, 1                    
 old heading PID, kp 8, kd 0 from 120 s            seeds 7, 1, 2                   11.1-12.5 s
 ================================================  ==============================  ==========
 
+The residual pauses (its window dropped) while the GPS speed is not good (lost, stale or
+flagged) when the monitor has a GPS: the model's yaw moment needs the speed through the
+water, and at u = v = 0 it predicts a boat at rest, so every turn of the GPS outage
+became a residual of 0.11-0.22 rad/s and a flag 8-12 s into it (in the robustness campaign's
+GPS zero, freeze and dropout runs, with and without the boat perturbations).
+
 The predictor is injected: any ``YawPredictor`` callable ``(inputs, t, dt) -> r_{k+1}``;
 if it also has ``prepare(inputs) -> inputs`` that is applied once per sample (e.g. the
 sway estimate), and ``predict_many(inputs, yaw_rates, t, dt)`` is used for the chains of
@@ -187,10 +193,8 @@ class ModelYawPredictor:
         previous root (the drift changes little from one sample to the next)."""
         m = self._m
         env, act = self._env_act(x)
-        params, deriv, state_cls = self.params, m.derivatives, m.BoatState
-
-        def sway_accel(v: float) -> float:
-            return deriv(params, state_cls(0.0, 0.0, x.heading, x.u, v, x.yaw_rate, x.heel), env, act)[4]
+        state = m.BoatState(0.0, 0.0, x.heading, x.u, 0.0, x.yaw_rate, x.heel)
+        sway_accel = m.sway_acceleration_fn(self.params, state, env, act)  # = derivatives(...)[4]
 
         vmax = self.max_sway_mps
         centre = min(max(self._last_sway, -vmax), vmax) if math.isfinite(self._last_sway) else 0.0
@@ -230,11 +234,10 @@ class ModelYawPredictor:
         ``x.yaw_rate``: the chained predictions of one step share everything else."""
         m = self._m
         env, act = self._env_act(x)
-        params, predict, state_cls = self.params, m.predict_yaw_rate, m.BoatState
-        return [
-            float(predict(params, state_cls(0.0, 0.0, x.heading, x.u, x.v, r, x.heel), env, act, t, dt))
-            for r in yaw_rates
-        ]
+        state = m.BoatState(0.0, 0.0, x.heading, x.u, x.v, x.yaw_rate, x.heel)
+        # the moments that do not depend on the yaw rate once: equal to one predict_yaw_rate
+        # per rate bit for bit, in a third of the time for the 10 chains
+        return m.predict_yaw_rates(self.params, state, env, act, t, dt, [float(r) for r in yaw_rates])
 
     def __call__(self, x: YawInputs, t: float, dt: float) -> float:
         return self.predict_many(x, (x.yaw_rate,), t, dt)[0]
