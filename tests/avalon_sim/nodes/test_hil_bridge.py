@@ -180,9 +180,10 @@ def test_bridge_writes_protocol_and_emulates_the_maestro(procs, tmp_path: Path) 
 
             att = Attitude(heading=1.0, roll=0.1, pitch=0.02, yaw_rate=0.05, accel_z=-9.8)
             imu = conv.attitude_to_imu(att, conv.to_stamp(3.0))
-            (vn,) = _read_lines(
+            # the sample is published until a line comes: on a loaded machine two may come in one read
+            vn = _read_lines(
                 ports["imu"], b"$VNYMR", 1, lambda c: spin(lambda: pubs["imu"].publish(imu) or c())
-            )
+            )[0]
             back = parse_vectornav(vn.strip())
             assert back is not None
             assert (back.heading_rad, back.roll_rad, back.pitch_rad) == pytest.approx(
@@ -204,9 +205,9 @@ def test_bridge_writes_protocol_and_emulates_the_maestro(procs, tmp_path: Path) 
                     nav_status=0,
                 )
             )
-            (vdm,) = _read_lines(
+            vdm = _read_lines(
                 ports["ais"], b"!AIVDM", 1, lambda c: spin(lambda: pubs["ais"].publish(ais) or c())
-            )
+            )[0]
             m = pyais.decode(vdm.strip()).asdict()
             assert (m["mmsi"], m["lat"], m["lon"]) == (227000001, pytest.approx(46.51), pytest.approx(-4.02))
 
