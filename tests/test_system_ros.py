@@ -105,7 +105,7 @@ def test_setup_in_a_fresh_clone_uses_the_sourced_ros(system_ros: Path, tmp_path:
     clone = tmp_path / "avalon"
     subprocess.run(["git", "clone", "-q", "--no-hardlinks", str(ROOT), str(clone)], check=True, timeout=120)
     env = sourced_ros_env(system_ros)
-    env["ROS_DOMAIN_ID"] = os.environ["ROS_DOMAIN_ID"]  # this session's (worker's) private domain
+    env["ROS_DOMAIN_ID"] = os.environ["ROS_DOMAIN_ID"]  # the private domain conftest.py gives this process
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["PIP_COMPILE"] = "0"  # pip's --no-compile (PIP_NO_COMPILE=1 would mean compile): no .pyc needed
     run([str(clone / "scripts" / "setup")], env, clone, 900, tmp_path / "setup.log")

@@ -537,22 +537,29 @@ def test_params_yaml_bad_key_names_the_key(tmp_path):
         BoatParams.from_dict([1, 2])  # type: ignore[arg-type]
 
 
+def _random_wind_sea_and_actuators(rng: np.random.Generator):
+    """Wind, current, regular waves (or none) and actuator angles drawn over the model's range."""
+    from avalon_common.core import model as m
+
+    env = m.Environment(
+        true_wind_speed=rng.uniform(0.0, 12.0),
+        true_wind_dir=rng.uniform(0.0, 2 * math.pi),
+        current_speed=rng.uniform(0.0, 1.0),
+        current_dir=rng.uniform(0.0, 2 * math.pi),
+        wave_height=rng.uniform(0.0, 2.0),
+        wave_period=rng.choice([0.0, 3.5]),
+        wave_dir=rng.uniform(0.0, 2 * math.pi),
+    )
+    return env, m.Actuators(*rng.uniform(-0.5, 0.5, 2), sail=rng.uniform(-1.4, 1.4))
+
+
 def test_predict_yaw_rates_equals_one_prediction_per_rate_bit_for_bit():
     from avalon_common.core import model as m
 
     p = m.BoatParams()
     rng = np.random.default_rng(4)
     for _ in range(300):
-        env = m.Environment(
-            true_wind_speed=rng.uniform(0.0, 12.0),
-            true_wind_dir=rng.uniform(0.0, 2 * math.pi),
-            current_speed=rng.uniform(0.0, 1.0),
-            current_dir=rng.uniform(0.0, 2 * math.pi),
-            wave_height=rng.uniform(0.0, 2.0),
-            wave_period=rng.choice([0.0, 3.5]),
-            wave_dir=rng.uniform(0.0, 2 * math.pi),
-        )
-        act = m.Actuators(*rng.uniform(-0.5, 0.5, 2), sail=rng.uniform(-1.4, 1.4))
+        env, act = _random_wind_sea_and_actuators(rng)
         u, v, r, heel = rng.uniform(-0.5, 4.0), rng.uniform(-0.5, 0.5), 0.1, rng.uniform(-0.7, 0.7)
         st = m.BoatState(3.0, -2.0, rng.uniform(0.0, 2 * math.pi), u, v, r, heel)
         rates = [*rng.uniform(-0.5, 0.5, 8), 0.0]
@@ -569,14 +576,7 @@ def test_sway_acceleration_fn_equals_the_derivative_bit_for_bit():
     p = m.BoatParams()
     rng = np.random.default_rng(5)
     for _ in range(200):
-        env = m.Environment(
-            true_wind_speed=rng.uniform(0.0, 12.0),
-            true_wind_dir=rng.uniform(0.0, 2 * math.pi),
-            current_speed=rng.uniform(0.0, 1.0),
-            wave_height=rng.uniform(0.0, 2.0),
-            wave_period=rng.choice([0.0, 3.5]),
-        )
-        act = m.Actuators(*rng.uniform(-0.5, 0.5, 2), sail=rng.uniform(-1.4, 1.4))
+        env, act = _random_wind_sea_and_actuators(rng)
         st = m.BoatState(*rng.uniform(-50, 50, 2), rng.uniform(0, 6.3), *rng.uniform(-0.5, 3.0, 4))
         accel = m.sway_acceleration_fn(p, st, env, act, 7.5)
         for v in rng.uniform(-2.0, 2.0, 5):

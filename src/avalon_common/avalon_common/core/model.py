@@ -707,11 +707,18 @@ def apparent_wind(state: BoatState, env: Environment) -> tuple[float, float]:
     return aws, wrap_pi(_atan2(-wy, -wx))
 
 
-def compute_forces(
-    params: BoatParams, state: BoatState, env: Environment, act: Actuators, t: float = 0.0
-) -> Forces:
-    """Full force breakdown (body frame) at ``state`` with actuators ``act`` at time t (s)."""
-    res = _eval(
+def _eval_at(
+    params: BoatParams,
+    state: BoatState,
+    env: Environment,
+    rudder_left: float,
+    rudder_right: float,
+    sail: float,
+    t: float,
+    full: bool,
+) -> Any:
+    """:func:`_eval` at ``state`` with these actuator angles (rad) at time t (s)."""
+    return _eval(
         params._k,
         env._k,
         state.x,
@@ -721,12 +728,19 @@ def compute_forces(
         state.v,
         state.yaw_rate,
         state.heel,
-        act.rudder_left,
-        act.rudder_right,
-        act.sail,
+        rudder_left,
+        rudder_right,
+        sail,
         t,
-        True,
+        full,
     )
+
+
+def compute_forces(
+    params: BoatParams, state: BoatState, env: Environment, act: Actuators, t: float = 0.0
+) -> Forces:
+    """Full force breakdown (body frame) at ``state`` with actuators ``act`` at time t (s)."""
+    res = _eval_at(params, state, env, act.rudder_left, act.rudder_right, act.sail, t, True)
     # mypy cannot see the fixed lengths of the slices of the packed result
     return Forces(*res[:11], state.heel, *res[11:])  # type: ignore[call-arg]
 
@@ -837,22 +851,7 @@ def moment_without_rudders(
 ) -> float:
     """n(s) of eq. 20: total yaw moment (N·m) of everything except the two rudders
     (sail, damping, current, hull wind, waves) at boom angle ``sail`` rad, time t s."""
-    f = _eval(
-        params._k,
-        env._k,
-        state.x,
-        state.y,
-        state.heading,
-        state.u,
-        state.v,
-        state.yaw_rate,
-        state.heel,
-        0.0,
-        0.0,
-        sail,
-        t,
-        True,
-    )
+    f = _eval_at(params, state, env, 0.0, 0.0, sail, t, True)
     return f[0][2] + f[3][2] + f[4][2] + f[5][2] + f[6][2]
 
 
@@ -1009,22 +1008,7 @@ def predict_yaw_rate(
     params: BoatParams, state: BoatState, env: Environment, act: Actuators, t: float, dt: float
 ) -> float:
     """Predicted yaw rate after dt seconds (eq. 26): r + N_tot / I_z * dt, rad/s."""
-    n = _eval(
-        params._k,
-        env._k,
-        state.x,
-        state.y,
-        state.heading,
-        state.u,
-        state.v,
-        state.yaw_rate,
-        state.heel,
-        act.rudder_left,
-        act.rudder_right,
-        act.sail,
-        t,
-        False,
-    )[2]
+    n = _eval_at(params, state, env, act.rudder_left, act.rudder_right, act.sail, t, False)[2]
     return state.yaw_rate + n / params.inertia_z_kgm2 * dt
 
 
@@ -1062,22 +1046,7 @@ def predict_yaw_rates(
     k = params._k
     krud, rx, ry, r_sl, r_st, r_w, r_cd0, r_ki, r_cdf, inv_bmax = k[12:22]
     dyaw, dyaw1 = k[24], k[27]
-    moments = _eval(
-        k,
-        env._k,
-        state.x,
-        state.y,
-        state.heading,
-        state.u,
-        state.v,
-        state.yaw_rate,
-        state.heel,
-        act.rudder_left,
-        act.rudder_right,
-        act.sail,
-        t,
-        True,
-    )
+    moments = _eval_at(params, state, env, act.rudder_left, act.rudder_right, act.sail, t, True)
     ns, nw, nwv = moments[0][2], moments[5][2], moments[6][2]
     fl, fr = _rudder_immersion(state.heel, inv_bmax)
     u, v, dl, dr = state.u, state.v, act.rudder_left, act.rudder_right
