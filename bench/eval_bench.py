@@ -118,7 +118,7 @@ BENCH_CAMPAIGN = {
     "families": [
         {
             "name": "short_legs",
-            "runs": 16,
+            "runs": 32,
             "params": {
                 "leg_m": 150.0,
                 "twa_deg": {"uniform": [50, 130]},
@@ -136,32 +136,25 @@ BENCH_CAMPAIGN = {
 
 @functools.cache
 def _campaign_rates() -> tuple[float, float]:
-    """Runs per minute of the same 16-run campaign on a LocalCluster of 1 and of 2 workers,
-    from the first finished run to the last (cluster start-up left out)."""
+    """Runs per minute of the same 32-run campaign on a LocalCluster of 1 and of 2 workers,
+    from the submission to the last result (cluster start-up and shutdown left out, each
+    worker's first import and the last run's tail kept in)."""
     import tempfile
-    import time
 
     from avalon_tools.campaign_runner import run_campaign
     from avalon_tools.core.campaign import parse_campaign
 
     rates = []
     for workers in (1, 2):
-        stamps: list[float] = []
         with tempfile.TemporaryDirectory() as tmp:
-            run_campaign(
-                parse_campaign(BENCH_CAMPAIGN),
-                tmp,
-                workers=workers,
-                progress=None,
-                on_row=lambda _r, s=stamps: s.append(time.monotonic()),
-            )
-        rates.append(60.0 * (len(stamps) - 1) / (stamps[-1] - stamps[0]))
+            rep = run_campaign(parse_campaign(BENCH_CAMPAIGN), tmp, workers=workers, progress=None)
+        rates.append(60.0 * rep.ran / rep.runs_wall_s)
     return rates[0], rates[1]
 
 
 @benchmark("eval.campaign_runs_per_min_1w", unit="runs/min", goal="(reference)")
 def campaign_runs_per_min_1w() -> float:
-    """16 runs (150 m legs, ships, faults, ~3 CPU s each) on a LocalCluster of 1 worker process."""
+    """32 runs (150 m legs, ships, faults, ~3 CPU s each) on a LocalCluster of 1 worker process."""
     return _campaign_rates()[0]
 
 

@@ -75,8 +75,12 @@ def test_campaign_on_two_workers_survives_a_killed_worker_resumes_and_matches_on
     assert all(r["sim_s"] > 0 for r in rows)
     assert any(r["fault_kind"] for r in rows) and any(r["ships"] for r in rows)
 
+    # the runs' own span (submission to last result) sits inside the call's wall time
+    assert 0.0 < rep.runs_wall_s < rep.wall_s
+
     again = run_campaign(_campaign(20), tmp_path / "two", workers=2, progress=None)
     assert again.skipped == 20 and again.ran == 0
+    assert math.isnan(again.runs_wall_s)  # nothing submitted
 
     one = run_campaign(_campaign(6), tmp_path / "one", workers=1, progress=None)
     assert one.ran == 6

@@ -41,8 +41,10 @@ PARTS = "results.parts"
 @dataclass
 class CampaignReport:
     """What a campaign call did: runs in the campaign, skipped (already in the table), run
-    now, failed (raised, or lost), wall seconds, the table's path, all its rows, and the runs
-    lost with their workers too often (not in the table: the next call runs them)."""
+    now, failed (raised, or lost), wall seconds, the table's path, all its rows, the runs
+    lost with their workers too often (not in the table: the next call runs them), and the
+    wall seconds from the first submission to the last result (the cluster's start-up and
+    shutdown left out: the runs' own throughput)."""
 
     total: int
     skipped: int
@@ -52,6 +54,7 @@ class CampaignReport:
     results: Path
     rows: list[dict[str, Any]]
     lost: list[str]
+    runs_wall_s: float = math.nan
 
 
 def read_rows(out_dir: Path) -> list[dict[str, Any]]:
@@ -172,6 +175,7 @@ def run_campaign(
     bar = Progress(len(todo), progress)
     failed = 0
     lost: list[str] = []
+    runs_wall_s = math.nan
     if todo:
         client = _client(workers, scheduler)
         try:
@@ -179,6 +183,7 @@ def run_campaign(
             # retries cover a run lost with a worker more than once
             keys = [f"run-{campaign.name}-{s.run_id}" for s in todo]
             by_key = dict(zip(keys, todo, strict=True))
+            t_submit = time.monotonic()
             futures = client.map(run_one, todo, key=keys, retries=3)
             buf: list[dict[str, Any]] = []
             part = len(list((out / PARTS).glob("*.parquet")))
@@ -203,6 +208,7 @@ def run_campaign(
                         _write(out / PARTS / f"part-{part:05d}.parquet", buf)
                         part, buf = part + 1, []
                     fut.release()
+                runs_wall_s = time.monotonic() - t_submit
             finally:  # also on Ctrl-C: what finished is kept, a rerun does the rest
                 if buf:
                     _write(out / PARTS / f"part-{part:05d}.parquet", buf)
@@ -225,6 +231,7 @@ def run_campaign(
         out / RESULTS,
         rows,
         lost,
+        runs_wall_s,
     )
 
 
