@@ -9,7 +9,6 @@ namespaces fails the test with that reason.
 
 from __future__ import annotations
 
-import os
 import subprocess
 from collections.abc import Iterator
 from pathlib import Path
@@ -18,45 +17,18 @@ import pytest
 import yaml
 
 from avalon_msgs.msg import HealthStatus
+from netns import two_hosts
 from rosutil import ROOT, stop_group, wait_until
 
 AVALON = str(ROOT / "scripts" / "avalon")
 BOAT_IP, SHORE_IP = "10.99.0.1/24", "10.99.0.2/24"
 
 
-def ip(*args: str) -> None:
-    """Run ``ip ARGS``; fail the test with ip's own words when it cannot."""
-    try:
-        res = subprocess.run(["ip", *args], capture_output=True, text=True, timeout=20)
-    except FileNotFoundError:
-        pytest.fail("cannot build the network namespaces: no 'ip' command (iproute2)")
-    if res.returncode != 0:
-        pytest.fail(f"cannot build the network namespaces: ip {' '.join(args)}: {res.stderr.strip()}")
-
-
 @pytest.fixture
 def netns() -> Iterator[tuple[str, str]]:
-    """(boat, shore) network namespaces on one veth pair, loopback up, multicast routed."""
-    tag = str(os.getpid())
-    boat, shore = f"avalon-boat-{tag}", f"avalon-shore-{tag}"
-    veth = (f"avb{tag}", f"avs{tag}")
-    made: list[str] = []
-    try:
-        for ns in (boat, shore):
-            ip("netns", "add", ns)
-            made.append(ns)
-        ip("link", "add", veth[0], "type", "veth", "peer", "name", veth[1])
-        for ns, dev, addr in ((boat, veth[0], BOAT_IP), (shore, veth[1], SHORE_IP)):
-            ip("link", "set", dev, "netns", ns)
-            ip("-n", ns, "addr", "add", addr, "dev", dev)
-            ip("-n", ns, "link", "set", "lo", "up")
-            ip("-n", ns, "link", "set", dev, "up")
-            # DDS discovery is multicast: route it onto the link
-            ip("-n", ns, "route", "add", "224.0.0.0/4", "dev", dev)
-        yield boat, shore
-    finally:
-        for ns in made:  # the veth pair goes with its namespaces
-            subprocess.run(["ip", "netns", "del", ns], capture_output=True, timeout=20)
+    """(boat, shore) network namespaces on one veth pair, multicast routed (DDS discovery)."""
+    with two_hosts(("boat", "shore"), (BOAT_IP, SHORE_IP), multicast=True) as hosts:
+        yield hosts
 
 
 def in_ns(ns: str, *argv: str, discovery: str, timeout_s: float = 30.0) -> subprocess.CompletedProcess:

@@ -139,13 +139,22 @@ def _client(workers: int | None, scheduler: str | None) -> Any:
     from distributed import Client, LocalCluster
 
     if scheduler:
-        return Client(scheduler, timeout="30s")
+        # Dask's own connect timeout (30 s; DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT=5s, or
+        # the user's dask config, changes it)
+        return Client(scheduler, timeout=dask.config.get("distributed.comm.timeouts.connect"))
     n = workers or os.cpu_count() or 1
     # processes, one thread each: a run is pure Python (the GIL would serialise threads); the
     # nannies hand the configuration to the worker processes they start
     with dask.config.set(QUIET_CLUSTER):
+        # no dashboard; the scheduler's small HTTP server (health, metrics) on a free port, so
+        # two campaigns on one machine do not both ask for 8787
         cluster = LocalCluster(
-            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=40
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            scheduler_kwargs={"dashboard_address": ":0"},
+            silence_logs=40,
         )
         return Client(cluster)
 
