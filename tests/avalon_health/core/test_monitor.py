@@ -268,6 +268,26 @@ def test_stability_residual_pauses_without_a_good_gps_speed(sailing):
     assert any(t > 150.0 for t, _u in seen)  # and back with it
 
 
+def test_a_faulted_gps_course_is_no_evidence_against_the_imu():
+    """A GPS fault that moves the fix and the course (a random walk) is flagged on the GPS;
+    its wild course must not make a steady, healthy IMU look frozen (the course says the boat
+    turned, the IMU says it did not). With the course swinging while the GPS is trusted,
+    the same steady IMU is a freeze: the evidence itself still works."""
+    straight = make_track(200.0, dt=0.05, speed_mps=2.5, turn_amp_rad_s=0.0, seed=4)
+
+    def imu_faults(gps_faulted: bool) -> list:
+        s = streams(straight)
+        if gps_faulted:
+            s["gps"] = inject(s["gps"], "jump", 100.0, 140.0, (0.002, 0.002))  # ~250 m away
+        s["gps_vel"] = inject(s["gps_vel"], "jump", 100.0, 140.0, (0.0, 0.6))  # the course 0.6 rad off
+        reports = drive(HealthMonitor(), merge(**s), 0.1)
+        assert not any(r.sensors["imu"].faults for r in reports if r.t < 100.0)
+        return [r for r in reports if FaultKind.FREEZE in r.sensors["imu"].faults]
+
+    assert imu_faults(gps_faulted=False), "a steady IMU under a turning, trusted course is a freeze"
+    assert imu_faults(gps_faulted=True) == []
+
+
 def test_bad_input_raises():
     mon = HealthMonitor()
     with pytest.raises(HealthError, match="unknown sensor"):

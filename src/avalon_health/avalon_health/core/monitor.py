@@ -21,7 +21,8 @@ the water speed or GPS speed over ground is >= ``moving_speed_mps``; the IMU hea
 turn when its own yaw rate says so (beyond a dead band) or the course over ground (above
 ``cog_evidence_speed_mps``) turns; the apparent wind should change when the boat turns or
 moves in more than a calm. A moored or becalmed boat gives no evidence, so it never shows
-a freeze.
+a freeze. A faulted sensor is no evidence for another (the GPS velocity of a faulted GPS
+proves nothing about the IMU or the wind; a faulted IMU's yaw rate nothing about the wind).
 
 The system is unstable (``HealthReport.unstable``, WARN) when the yaw-rate residual
 (:mod:`stability`, needs a predictor) or the steering limit-cycle detector
@@ -258,18 +259,28 @@ class HealthMonitor:
         ch = self.checkers.get(name)
         return ch is not None and ch.level in (Level.OK, Level.WARN)
 
-    def _speed_evidence(self, t: float) -> float:
-        """Best non-position evidence of the boat's speed, m/s (0 when none)."""
+    def _gps_trusted(self) -> bool:
+        """The GPS is not checked, or its check passes (OK or WARN)."""
+        return "gps" not in self.checkers or self._sensor_ok("gps")
+
+    def _speed_evidence(self, t: float, own_check: bool = False) -> float:
+        """Best non-position evidence of the boat's speed, m/s (0 when none). A faulted
+        GPS's velocity is evidence only for the GPS's own freeze check (a frozen receiver
+        keeps its last speed: that is how its freeze shows), never for another sensor's."""
         speeds = []
         if self._fresh(self.water_speed[0], t) and math.isfinite(self.water_speed[1]):
             speeds.append(self.water_speed[1])
-        if self._fresh(self.gps_vel[0], t) and math.isfinite(self.gps_vel[1]):
+        gps_ok = own_check or self._gps_trusted()
+        if gps_ok and self._fresh(self.gps_vel[0], t) and math.isfinite(self.gps_vel[1]):
             speeds.append(self.gps_vel[1])
         return max(speeds) if speeds else 0.0
 
     def _cog_evidence(self, t: float) -> float:
+        """The smoothed GPS course, compass rad, as turn evidence; NaN when stale, too slow
+        for a course, or from a faulted GPS (a random walk's course turns wildly while the
+        boat holds its heading: no evidence of an IMU freeze)."""
         ts, s, c = self.cog_smooth
-        if not self._fresh(ts, t) or not self._fresh(self.gps_vel[0], t):
+        if not self._fresh(ts, t) or not self._fresh(self.gps_vel[0], t) or not self._gps_trusted():
             return math.nan
         if not self.gps_vel[1] >= self.config.cog_evidence_speed_mps:
             return math.nan
@@ -288,7 +299,10 @@ class HealthMonitor:
                 raise HealthError(f"gps_vel value needs 2 fields (sog, cog), got {len(value)}")
             sog, cog = float(value[0]), float(value[1])
             self.gps_vel = (t, sog, cog)
-            if math.isfinite(sog) and math.isfinite(cog):
+            # the smoothed course takes only trusted samples: after a GPS fault the first good
+            # one outweighs the old average (its weight grows with the gap), no faulty course
+            # lingers for a smoothing time
+            if math.isfinite(sog) and math.isfinite(cog) and self._gps_trusted():
                 ts, s, c = self.cog_smooth
                 a = (
                     1.0
@@ -329,7 +343,7 @@ class HealthMonitor:
             self._feed_wind(checker, t, value)
 
     def _feed_gps(self, ch: SensorChecker, t: float, value: Sequence[float]) -> None:
-        speed = self._speed_evidence(t)
+        speed = self._speed_evidence(t, own_check=True)
         rate = speed if speed >= self.config.moving_speed_mps else 0.0
         freeze_was = ch.freeze.latch.active
         self._events += ch.update(t, value, evidence_rate=rate)
