@@ -16,7 +16,14 @@ from sensor_msgs.msg import Imu
 from avalon_common.core.frames import Attitude
 from avalon_common.ros import conversions as conv
 from avalon_common.ros.qos import COMMAND, SENSOR
-from avalon_msgs.msg import ActuatorCommand, ControllerStatus, HeadingCommand, HealthStatus, Wind
+from avalon_msgs.msg import (
+    ActuatorCommand,
+    ActuatorState,
+    ControllerStatus,
+    HeadingCommand,
+    HealthStatus,
+    Wind,
+)
 from rosutil import ROOT, Processes, ros_node, spin_until
 
 
@@ -181,6 +188,7 @@ def test_garbage_collection_after_each_tick_and_given_back_on_destroy(gc_after_t
         )
         assert gc.isenabled() is not gc_after_tick
         node._on_heading(HeadingCommand(heading=0.3))
+        node._on_actuators(ActuatorState(rudder_left=0.0, rudder_right=0.0, sail=0.5))
         for k in range(1, 4):
             node._on_imu(conv.attitude_to_imu(Attitude(heading=0.0), conv.to_stamp(0.1 * k)))
         assert node.ticks == 3
@@ -190,3 +198,54 @@ def test_garbage_collection_after_each_tick_and_given_back_on_destroy(gc_after_t
     finally:
         gc.enable()
         rclpy.try_shutdown(context=ctx)
+
+
+@pytest.fixture
+def sim_time_sailor():
+    """A sailor node in this process on sim time (no /clock: t = 0), lockstep on; its
+    callbacks are called directly, so nothing depends on discovery."""
+    import rclpy
+
+    from avalon_control.nodes.sailor import SailorNode
+
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    node = SailorNode(context=ctx, parameter_overrides=[Parameter("use_sim_time", value=True)])
+    try:
+        yield node
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+
+
+def _imu(t: float) -> Imu:
+    return conv.attitude_to_imu(Attitude(heading=0.2, yaw_rate=0.01), conv.to_stamp(t))
+
+
+def test_the_first_lockstep_tick_waits_for_the_servo_feedback(sim_time_sailor):
+    """A lockstep simulator's first period whose actuators/state was dropped by a
+    subscription still matching: the IMU alone does not step the controller (it would start
+    from rudders and sail at 0); the period sent again, feedback first, does, from the
+    measured angles. Later ticks do not wait."""
+    node = sim_time_sailor
+    node._on_imu(_imu(0.0))
+    assert node.ticks == 0
+    node._on_actuators(ActuatorState(rudder_left=0.05, rudder_right=0.05, sail=1.0))
+    node._on_imu(_imu(0.0))
+    assert node.ticks == 1
+    assert node.sailor.last_command.sail == pytest.approx(1.0, abs=0.1)
+    node._on_imu(_imu(0.1))
+    assert node.ticks == 2
+
+
+def test_without_any_servo_feedback_the_timer_steers(sim_time_sailor):
+    """No actuators/state at all (a servo driver that never reports): the IMU-triggered first
+    tick waits, the timer fallback steps the controller instead, and the IMU triggers the
+    ticks after it."""
+    node = sim_time_sailor
+    node._on_imu(_imu(0.0))
+    assert node.ticks == 0
+    node._on_timer()
+    assert node.ticks == 1
+    node._on_imu(_imu(0.1))
+    assert node.ticks == 2

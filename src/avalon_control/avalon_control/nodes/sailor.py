@@ -13,11 +13,14 @@ Every gain and limit of :data:`avalon_control.core.sailor.PARAM_SPECS` is a para
 a descriptor (range, description); a change through the parameter services is checked by
 the core and applied at once (no restart), or rejected with the reason.
 
-Lockstep (docs/ROS_READY.md): ticks lie on the grid t_k = k / rate_hz. With ``lockstep`` on,
+Lockstep (docs/architecture.md): ticks lie on the grid t_k = k / rate_hz. With ``lockstep`` on,
 the tick t_k is computed in the ``imu/data`` callback as soon as a sample stamped >= t_k
 arrives (the IMU is the trigger input, so the command does not wait for ``/clock`` and the
 timer); the timer is only the fallback that steers with the data at hand when the IMU is
-more than half a period overdue. With ``lockstep`` off the timer alone drives the ticks.
+more than half a period overdue. The first tick also waits for an ``actuators/state``
+message (the servo feedback the controller starts from): a lockstep simulator sends the
+period again when it is not answered, and without any feedback the timer steps one period
+later. With ``lockstep`` off the timer alone drives the ticks.
 ``lockstep_inputs`` (the sim profile: ``nav/heading_cmd@0.2``, ``health/status``) makes tick
 t_k take the navigator's and the monitor's messages only up to t_k-1, and wait for them,
 so every run sees the same inputs (:class:`avalon_common.ros.node.LockstepInputs`).
@@ -111,6 +114,7 @@ class SailorNode(AvalonNode):
         self.sailor = Sailor(params, config)
         self.latch = InputLatch()
         self.last_t: float | None = None
+        self._have_actuators = False  # any actuators/state received (the first tick waits for one)
         self.ticks = 0
         self.act_pub = self.create_publisher(ActuatorCommand, "control/actuators", COMMAND_DURABLE)
         self.status_pub = self.create_publisher(ControllerStatus, "control/status", COMMAND)
@@ -186,6 +190,13 @@ class SailorNode(AvalonNode):
         att = imu_to_attitude(msg)
         stamp = from_stamp(msg.header.stamp)
         self.latch.on_imu(att.heading, att.yaw_rate, att.roll, stamp)
+        if self.lockstep and self.last_t is None and not self._have_actuators:
+            # The first step sets the controller's state from the servo feedback. A lockstep
+            # simulator sends the feedback of a period before its IMU sample, but a
+            # subscription still matching can drop it: this first tick then waits for the
+            # period to be sent again (or, with no feedback at all, for the timer fallback
+            # one period later), so the run does not depend on start-up timing.
+            return
         if self.lockstep:
             self.inputs.schedule_tick(
                 grid_time(stamp, self.rate_hz), self.last_t, 1.0 / self.rate_hz, self._compute
@@ -199,6 +210,7 @@ class SailorNode(AvalonNode):
         self.latch.on_gps_vel(*twist_to_ned_velocity(msg), from_stamp(msg.header.stamp))
 
     def _on_actuators(self, msg: ActuatorState) -> None:
+        self._have_actuators = True
         self.latch.on_actuators(msg.rudder_left, msg.rudder_right, msg.sail)
 
     def _on_health(self, msg: HealthStatus) -> None:

@@ -13,7 +13,7 @@ The true wind is estimated from the apparent wind, COG/SOG and heading, averaged
 the navigator steers for its evasive waypoint and returns to the route when it clears.
 ``mode`` = "baseline" gives the ArduPilot-style fixed 45 deg / 10 m corridor navigator.
 
-Lockstep (docs/ROS_READY.md): ticks on the grid t_k = k / rate_hz; with ``lockstep`` on the
+Lockstep (docs/architecture.md): ticks on the grid t_k = k / rate_hz; with ``lockstep`` on the
 tick is computed when the ``imu/data`` sample stamped >= t_k arrives, the timer is a
 fallback when the IMU is overdue.
 

@@ -752,7 +752,7 @@ def _whole(a: float, b: float) -> bool:
 
 
 def _check_imu_lockstep(imu: ImuConfig, sim: SimSettings, src: str) -> None:
-    """Lockstep (docs/ROS_READY.md) triggers on the IMU sample stamped at every control
+    """Lockstep (docs/architecture.md) triggers on the IMU sample stamped at every control
     period, so the IMU must sample on the physics grid and on every control boundary."""
     period = 1.0 / imu.rate_hz
     if not (_whole(period, sim.physics_dt_s) and _whole(sim.control_period_s, period)):

@@ -15,7 +15,7 @@ One physics step (``scenario.sim.physics_dt_s``) from time t0 to t1 = t0 + dt:
    :class:`FaultEvent` records are returned, a blocked rudder is pinned at once);
 4. every sensor due at t1 samples the truth, and the fault manager may freeze / offset /
    zero / drop the sample; the AIS traffic advances to t1. Within a tick the IMU sample
-   comes last (the lockstep trigger of docs/ROS_READY.md).
+   comes last (the lockstep trigger of docs/architecture.md).
 
 Determinism: every random component has its own generator derived from (seed, component
 name) (:func:`avalon_sim.core._rng.stream`), time is an integer tick count times dt, and
@@ -313,7 +313,7 @@ class Simulation:
 
     def _sample(self, t: float, out: list[SensorEvent]) -> None:
         """Sensor samples due at tick time ``t``, the IMU last: it is the lockstep trigger
-        (docs/ROS_READY.md), so within a tick everything else precedes it."""
+        (docs/architecture.md), so within a tick everything else precedes it."""
         s = self._state
         apply = self.faults.apply
         if self._gps_fix.schedule.due(t):

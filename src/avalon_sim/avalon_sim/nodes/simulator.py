@@ -13,7 +13,7 @@ Modes (parameter ``mode``, changeable at run time):
 * ``time_factor``: ``time_factor`` sim seconds per wall second (catching up in bursts of at
   most ``max_burst_periods`` when a callback was late, never faster on average; a burst
   handles no input, so hardware-in-the-loop keeps it small and runs slower instead);
-* ``lockstep`` (docs/ROS_READY.md): at control period k the node publishes every sample with
+* ``lockstep`` (docs/architecture.md): at control period k the node publishes every sample with
   stamp <= t_k in time order (the imu/data sample stamped t_k last), sim/truth, then
   /clock = t_k, and advances to t_k+1 once each of ``lockstep_topics`` has answered t_k, or
   after ``lockstep_timeout_s`` wall seconds (counted, SimTruth.lockstep_timeouts). An entry
