@@ -262,3 +262,41 @@ def test_the_evaluate_suites_run_as_campaign_families():
     table = {r["condition"]: r for r in cp.summarize([row])}
     assert "all" not in table and table["raised"]["runs"] == 0  # no stack run in it
     assert table["kinematic encounters"]["runs_with_ships"] == 4
+
+
+def test_a_gps_random_walk_run_sails_on_without_raising():
+    """A robustness run (its parameters and seed as the campaign drew them) whose GPS random
+    walk fed the sailor's velocity observer metres per second of sway: the explicit sway step
+    went unstable and the sailor raised OverflowError 14 s into the fault."""
+    spec = cp.RunSpec(
+        "legs/002/00223",
+        "legs",
+        369770790,
+        {
+            "wind_kn": 18.07825343024841,
+            "wind_from_deg": 47.151279816021656,
+            "gust_kn": 2.7605925776923375,
+            "waves_m": 0.5474564012369096,
+            "wave_towards_deg": 10.929579106711799,
+            "current_kn": 1.0568915994091777,
+            "current_towards_deg": 286.7691194442008,
+            "leg_m": 215.9009819566799,
+            "twa_deg": 150.0,
+            "return": False,
+            "ships": 1,
+            "fault": "gps_random_walk",
+            "fault_time_s": 22.955490762429466,
+            "mass_scale": 0.9627512803987748,
+            "sail_area_scale": 1.0921433626696295,
+            "rudder_area_scale": 0.962521549658175,
+            "damping_scale": 0.9118496661161243,
+            "duration_factor": 3.0,
+            "max_duration_s": 3600.0,
+            "kind": "stack",
+            "course": "leg",
+            "encounters": 100,
+        },
+    )
+    row = cp.run_one(spec)
+    assert row["error"] == "" and row["sim_s"] > 60.0, row["error"]
+    assert row["fault_kind"] == "random_walk" and math.isfinite(row["detect_delay_s"])

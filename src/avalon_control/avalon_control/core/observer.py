@@ -9,13 +9,35 @@ complementary observer: predicted with the shared model's sway acceleration
 actuators and the estimated wind), corrected towards the GPS value with time constant
 ``tau_s``. Surge is only low-passed (the water angle is insensitive to small surge
 errors, and the model cannot know e.g. a motor's thrust).
+
+The sway is stiff: its damping rate k = -d(dv/dt)/dv grows with |v| (at 2 m/s of surge
+and dt = 0.1 s: k dt = 0.36 at 0.1 m/s of sway, 1.4 at 0.5 m/s, 2.6 at 1 m/s). One explicit
+Euler step overshoots the equilibrium beyond k dt = 1 and is unstable beyond 2: a GPS
+velocity fault (a random walk: metres per second of sway) once drove the estimate there and
+on to 1e210 m/s. So the prediction measures k by a difference and, where k dt >
+``STABLE_STEP``, takes Euler sub-steps of k h <= ``SUB_STEP``; below it, one Euler step.
 """
 
 from __future__ import annotations
 
 import math
 
-from avalon_common.core.model import Actuators, BoatParams, BoatState, Environment, derivatives
+from avalon_common.core.model import (
+    Actuators,
+    BoatParams,
+    BoatState,
+    Environment,
+    derivatives,
+    sway_acceleration_fn,
+)
+
+STABLE_STEP = 1.0
+"""Largest k dt taken as one explicit Euler step of the sway (beyond it the step crosses
+the equilibrium; beyond 2 it is unstable)."""
+SUB_STEP = 0.25
+"""k h of each sub-step where the sway is stiffer (accurate to a few per cent)."""
+SWAY_DIFF_MPS = 1e-3
+"""Sway step of the difference that measures the damping rate k, m/s."""
 
 
 class VelocityObserver:
@@ -53,8 +75,8 @@ class VelocityObserver:
             return (0.0 if self.surge is None else self.surge, 0.0 if self.sway is None else self.sway)
         u, v = self.surge, self.sway
         heel_ = 0.0 if math.isnan(heel) else heel
-        d = derivatives(params, BoatState(0.0, 0.0, heading, u, v, yaw_rate, heel_), env, act, t)
-        v_pred = v + d[4] * dt
+        state = BoatState(0.0, 0.0, heading, u, v, yaw_rate, heel_)
+        v_pred = _predict_sway(params, state, env, act, t, derivatives(params, state, env, act, t)[4], dt)
         gain = dt / (self.tau_s + dt)
         if have:
             self.surge = u + gain * (surge_meas - u)
@@ -62,3 +84,20 @@ class VelocityObserver:
         else:
             self.sway = v_pred
         return self.surge, self.sway
+
+
+def _predict_sway(
+    params: BoatParams, state: BoatState, env: Environment, act: Actuators, t: float, accel: float, dt: float
+) -> float:
+    """The sway ``dt`` s on from ``state`` (m/s), whose sway acceleration is ``accel``
+    (m/s^2): one Euler step, or stable sub-steps where the sway is stiff (module docstring)."""
+    v = state.v
+    sway_accel = sway_acceleration_fn(params, state, env, act, t)
+    stiffness = -(sway_accel(v + SWAY_DIFF_MPS) - accel) / SWAY_DIFF_MPS  # 1/s
+    if not stiffness * dt > STABLE_STEP:
+        return v + accel * dt
+    n = math.ceil(stiffness * dt / SUB_STEP)
+    h = dt / n
+    for k in range(n):
+        v += (accel if k == 0 else sway_accel(v)) * h
+    return v
