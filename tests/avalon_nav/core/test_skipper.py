@@ -33,6 +33,17 @@ def test_reached_by_crossing_the_perpendicular_line_without_orbiting():
     assert st.index == 1 and s.last_reached_by == "line"
 
 
+def test_a_fix_thousands_of_km_beyond_the_line_passes_nothing():
+    """A GPS zero fault: 0 N 0 E lies beyond every passage line of a route near 47 N. The
+    mission goes on, and the real passage later counts."""
+    s = Skipper()
+    s.set_route(route((-100.0, -20.0), hold=False), (0.0, 0.0))  # a leg to the south-south-west
+    s.update(-40.0, -5.0)
+    st = s.update(-5.2e6, -6.3e5)  # 0 N 0 E seen from 47 N 8 E
+    assert st.state == SkipperState.SAILING and s.index == 0 and s.marks_reached == 0
+    assert s.update(-110.0, 10.0).state == SkipperState.DONE and s.last_reached_by == "line"
+
+
 def test_not_reached_before_the_line_outside_radius():
     s = Skipper()
     s.set_route(route((100.0, 0.0)), (0.0, 0.0))

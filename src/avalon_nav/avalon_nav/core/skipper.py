@@ -3,7 +3,10 @@
 A waypoint counts as reached when the boat is inside its radius, or once the boat is past
 the line through the waypoint perpendicular to the leg (the leg runs from the previous
 waypoint, or from where the boat was when the leg became active). With the line rule a tack
-or a gust that makes the boat miss the circle never makes it orbit the mark.
+or a gust that makes the boat miss the circle never makes it orbit the mark. A position
+beyond the line but farther from the mark than the leg is long (and than
+``LINE_REACH_RADII`` radii) passes nothing: a GPS reporting 0 N 0 E, thousands of km away
+and beyond every line, ended a mission at the fault's first fix.
 
 After the last waypoint the skipper either starts over (loop), holds at the last waypoint
 (state ``holding``: the navigator station-keeps within the hold radius) or is ``done``.
@@ -20,6 +23,9 @@ from typing import Any
 
 from .mission import FrameLike, LocalRoute, Mission, MissionError, mission_from_source
 from .sailing import PolarLike, bearing_to, cached, course_time
+
+LINE_REACH_RADII = 10.0
+"""A line passage counts within max(leg length, this many mark radii) of the mark."""
 
 
 class SkipperState(str, enum.Enum):
@@ -156,12 +162,13 @@ class Skipper:
         return wp.x, wp.y, wp.radius_m
 
     def _past_line(self, x: float, y: float) -> bool:
-        """True if (x, y) lies beyond the line through the target perpendicular to the leg."""
+        """True if (x, y) lies beyond the line through the target perpendicular to the leg,
+        within reach of the mark (module docstring)."""
         assert self._leg is not None
-        wx, wy, _ = self._target()
+        wx, wy, r = self._target()
         lx, ly = wx - self._leg.start[0], wy - self._leg.start[1]
         norm = math.hypot(lx, ly)
-        if norm < 1e-6:
+        if norm < 1e-6 or math.hypot(x - wx, y - wy) > max(norm, LINE_REACH_RADII * r):
             return False
         return (x - wx) * lx + (y - wy) * ly >= 0.0
 
