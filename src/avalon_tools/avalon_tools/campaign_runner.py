@@ -292,7 +292,7 @@ def write_summary(rows: Sequence[dict[str, Any]], out_dir: str | Path) -> str:
     if delays:
         ax[1][2].boxplot(list(delays.values()), tick_labels=list(delays))
         ax[1][2].set(ylabel="detection delay, s")
-        ax[1][2].tick_params(axis="x", rotation=20)
+        plt.setp(ax[1][2].get_xticklabels(), rotation=35, ha="right")  # long fault names
     fig.tight_layout()
     fig.savefig(out / "summary.png", dpi=90)
     plt.close(fig)
