@@ -44,3 +44,11 @@ def test_a_stiff_sway_follows_the_model_instead_of_blowing_up() -> None:
     assert abs(sways[0] - exact.y[0][0]) < 0.05  # the stiff step, sub-stepped
     assert all(abs(v) <= 1.5 for v in sways)
     assert abs(sways[-1] - exact.y[0][-1]) < 0.01  # the same equilibrium
+
+
+def test_a_clock_jump_starts_again_from_the_measurement() -> None:
+    """A node that switches from sim time to wall time sees a step of ~1e9 s: no prediction
+    over it (sub-steps for k dt ~ 1e10 would never end), the measurement is the estimate."""
+    obs = _observer(2.0, 0.1)
+    assert obs.update(PARAMS, ENV, 1.8e9, 2.5, 0.05, 0.3, 0.0, 0.0, ACT) == (2.5, 0.05)
+    assert obs.update(PARAMS, ENV, 1.8e9, math.nan, math.nan, 0.3, 0.0, 0.0, ACT) == (2.5, 0.05)

@@ -38,6 +38,11 @@ SUB_STEP = 0.25
 """k h of each sub-step where the sway is stiffer (accurate to a few per cent)."""
 SWAY_DIFF_MPS = 1e-3
 """Sway step of the difference that measures the damping rate k, m/s."""
+MAX_SUB_STEPS = 100
+"""Sub-steps per prediction at most (stable up to k = 2000/s at dt = 0.1 s: a sway of tens
+of m/s, far beyond any boat)."""
+MAX_STEP_S = 1.0
+"""A longer step (a clock jump, a pause) starts the estimate again from the measurement."""
 
 
 class VelocityObserver:
@@ -69,7 +74,7 @@ class VelocityObserver:
         """Advance the estimate by ``dt`` s and correct it with the measured surge/sway (m/s;
         NaN = no new measurement, predict only). Returns (surge, sway), m/s."""
         have = not (math.isnan(surge_meas) or math.isnan(sway_meas))
-        if self.surge is None or self.sway is None or self.tau_s <= 0.0:
+        if self.surge is None or self.sway is None or self.tau_s <= 0.0 or not 0.0 < dt <= MAX_STEP_S:
             if have:
                 self.surge, self.sway = surge_meas, sway_meas
             return (0.0 if self.surge is None else self.surge, 0.0 if self.sway is None else self.sway)
@@ -96,7 +101,7 @@ def _predict_sway(
     stiffness = -(sway_accel(v + SWAY_DIFF_MPS) - accel) / SWAY_DIFF_MPS  # 1/s
     if not stiffness * dt > STABLE_STEP:
         return v + accel * dt
-    n = math.ceil(stiffness * dt / SUB_STEP)
+    n = min(math.ceil(stiffness * dt / SUB_STEP), MAX_SUB_STEPS)
     h = dt / n
     for k in range(n):
         v += (accel if k == 0 else sway_accel(v)) * h
