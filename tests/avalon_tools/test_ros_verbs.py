@@ -172,10 +172,12 @@ def live_graph(tmp_path_factory: pytest.TempPathFactory):
 
 
 def test_node_list_and_info(live_graph: Path) -> None:
-    out = avalon("node", "list")
+    # a fresh participant each call: on a loaded machine discovery takes more than the
+    # default second (CI once listed nobody), so give it ros2cli's --spin-time
+    out = avalon("node", "list", "--spin-time", "5")
     assert out.returncode == 0 and {"/sailor", "/simulator", "/health_monitor"} <= set(out.stdout.split())
     assert not any(n.startswith("/_avalon") for n in out.stdout.split())
-    info = avalon("node", "info", "/simulator")
+    info = avalon("node", "info", "/simulator", "--spin-time", "5")
     assert info.returncode == 0, info.stderr
     lines = info.stdout.splitlines()
     assert lines[0] == "/simulator"
