@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import os
 import subprocess
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from pathlib import Path
 
 import pytest
 
@@ -52,3 +53,14 @@ def two_hosts(
     finally:
         for ns in made:  # the veth pair goes with its namespaces
             subprocess.run(["ip", "netns", "del", ns], capture_output=True, timeout=20)
+
+
+def spawn(ns: str, argv: Sequence[str], log: Path) -> subprocess.Popen:
+    """``argv`` started in namespace ``ns``, output to ``log``, in its own process group (so
+    ``rosutil.stop_group`` stops all of it)."""
+    return subprocess.Popen(
+        ["ip", "netns", "exec", ns, *argv],
+        stdout=open(log, "wb"),
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
+    )

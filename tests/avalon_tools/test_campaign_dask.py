@@ -16,7 +16,7 @@ import yaml
 
 from avalon_tools.campaign_runner import read_rows, run_campaign
 from avalon_tools.core.campaign import TIMING_COLUMNS, parse_campaign
-from netns import two_hosts
+from netns import spawn, two_hosts
 from rosutil import ROOT, stop_group, wait_until
 
 
@@ -102,12 +102,7 @@ SCHEDULER_IP, WORKER_IP = "10.98.0.1", "10.98.0.2"
 
 def _in_ns(ns: str, shell: str, log: Path) -> subprocess.Popen:
     """``shell`` run by bash in namespace ``ns`` with the workspace sourced (own process group)."""
-    return subprocess.Popen(
-        ["ip", "netns", "exec", ns, "bash", "-c", f"source {ROOT}/scripts/env.sh && exec {shell}"],
-        stdout=open(log, "wb"),
-        stderr=subprocess.STDOUT,
-        start_new_session=True,
-    )
+    return spawn(ns, ["bash", "-c", f"source {ROOT}/scripts/env.sh && exec {shell}"], log)
 
 
 def test_campaign_on_a_scheduler_of_another_host_gives_the_local_table(tmp_path):

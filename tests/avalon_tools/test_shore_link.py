@@ -17,7 +17,7 @@ import pytest
 import yaml
 
 from avalon_msgs.msg import HealthStatus
-from netns import two_hosts
+from netns import spawn, two_hosts
 from rosutil import ROOT, stop_group, wait_until
 
 AVALON = str(ROOT / "scripts" / "avalon")
@@ -39,11 +39,8 @@ def in_ns(ns: str, *argv: str, discovery: str, timeout_s: float = 30.0) -> subpr
 
 def launch_boat(ns: str, profile: str, run_dir: Path, *extra: str) -> subprocess.Popen:
     """``avalon launch PROFILE`` in the boat namespace (its own process group)."""
-    return subprocess.Popen(
-        ["ip", "netns", "exec", ns, AVALON, "launch", profile, "--run-dir", str(run_dir), *extra],
-        stdout=open(run_dir.with_suffix(".out"), "wb"),
-        stderr=subprocess.STDOUT,
-        start_new_session=True,
+    return spawn(
+        ns, [AVALON, "launch", profile, "--run-dir", str(run_dir), *extra], run_dir.with_suffix(".out")
     )
 
 

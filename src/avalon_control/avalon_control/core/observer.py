@@ -27,7 +27,6 @@ from avalon_common.core.model import (
     BoatParams,
     BoatState,
     Environment,
-    derivatives,
     sway_acceleration_fn,
 )
 
@@ -81,7 +80,7 @@ class VelocityObserver:
         u, v = self.surge, self.sway
         heel_ = 0.0 if math.isnan(heel) else heel
         state = BoatState(0.0, 0.0, heading, u, v, yaw_rate, heel_)
-        v_pred = _predict_sway(params, state, env, act, t, derivatives(params, state, env, act, t)[4], dt)
+        v_pred = _predict_sway(params, state, env, act, t, dt)
         gain = dt / (self.tau_s + dt)
         if have:
             self.surge = u + gain * (surge_meas - u)
@@ -92,12 +91,14 @@ class VelocityObserver:
 
 
 def _predict_sway(
-    params: BoatParams, state: BoatState, env: Environment, act: Actuators, t: float, accel: float, dt: float
+    params: BoatParams, state: BoatState, env: Environment, act: Actuators, t: float, dt: float
 ) -> float:
-    """The sway ``dt`` s on from ``state`` (m/s), whose sway acceleration is ``accel``
-    (m/s^2): one Euler step, or stable sub-steps where the sway is stiff (module docstring)."""
+    """The sway ``dt`` s on from ``state`` (m/s): one Euler step of the model's sway
+    acceleration, or stable sub-steps where the sway is stiff (module docstring)."""
     v = state.v
+    # the sway acceleration alone (equal bit for bit to derivatives()[4], without the others)
     sway_accel = sway_acceleration_fn(params, state, env, act, t)
+    accel = sway_accel(v)
     stiffness = -(sway_accel(v + SWAY_DIFF_MPS) - accel) / SWAY_DIFF_MPS  # 1/s
     if not stiffness * dt > STABLE_STEP:
         return v + accel * dt
