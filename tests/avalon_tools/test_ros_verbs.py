@@ -230,12 +230,17 @@ def test_param_dump_then_load_a_namespace_wildcard_file(live_graph: Path, tmp_pa
 
 
 def test_service_list_type_and_topic_info(live_graph: Path) -> None:
-    listed = avalon("service", "list", "-t").stdout.splitlines()
+    # each call is a fresh participant: on a loaded machine one second of discovery once saw
+    # the sailor's subscription and not yet the simulator's publisher (--spin-time, as ros2cli)
+    spin = ("--spin-time", "5")
+    listed = avalon("service", "list", "-t", *spin).stdout.splitlines()
     assert "/sim/inject_fault [avalon_msgs/srv/InjectFault]" in listed
-    assert avalon("service", "type", "sim/inject_fault").stdout.strip() == "avalon_msgs/srv/InjectFault"
-    info = avalon("topic", "info", "imu/data").stdout.splitlines()
+    assert (
+        avalon("service", "type", "sim/inject_fault", *spin).stdout.strip() == "avalon_msgs/srv/InjectFault"
+    )
+    info = avalon("topic", "info", "imu/data", *spin).stdout.splitlines()
     assert info[0] == "Type: sensor_msgs/msg/Imu" and info[1] == "Publisher count: 1"
-    verbose = avalon("topic", "info", "imu/data", "-v").stdout
+    verbose = avalon("topic", "info", "imu/data", "-v", *spin).stdout
     assert "Node name: simulator" in verbose and "Endpoint type: PUBLISHER" in verbose
     assert "  Reliability: BEST_EFFORT" in verbose and "Node name: sailor" in verbose
     shown = avalon("interface", "show", "avalon_msgs/srv/InjectFault").stdout
